@@ -1,0 +1,33 @@
+//! The BSDF interface shared by the woven BYSDF, the Lambertian reference, the renderer's
+//! materials and the test harness ([`crate::testing`]).
+//!
+//! Directions are unit vectors in the implementor's local frame — for every BSDF in woven the
+//! local shading frame of the surface hit (`z` = shading normal, see [`crate::frame`]) — and
+//! point away from the surface: `wo` towards the camera, `wi` towards the light.
+//! Implementations are plain structs used through generics or closed enums: no `dyn` per sample.
+
+use glam::{Vec2, Vec3};
+
+/// One sampled direction.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BsdfSample {
+    /// The sampled direction towards the light (unit, local frame).
+    pub wi: Vec3,
+    /// `eval(wo, wi) / pdf` (for a delta lobe: the lobe's weight, its reflectance or transmittance).
+    pub weight: Vec3,
+    /// Solid-angle density of `wi` (for a delta lobe: the discrete probability of choosing it).
+    pub pdf: f32,
+    /// True when `wi` comes from a delta (specular) lobe: `eval` and `pdf` are zero for it.
+    pub delta: bool,
+}
+
+/// A bidirectional scattering distribution function in a local frame.
+pub trait Bsdf {
+    /// `f(wo, wi) · |cos θ_i|` (the cosine is folded in), RGB.
+    fn eval(&self, wo: Vec3, wi: Vec3) -> Vec3;
+    /// Solid-angle density with which [`Bsdf::sample`] produces `wi` (0 for delta lobes).
+    fn pdf(&self, wo: Vec3, wi: Vec3) -> f32;
+    /// Sample `wi` from two random numbers: `uc` picks a lobe, `u` the direction in it.
+    /// `None` when no direction could be produced (e.g. a microfacet sample below the horizon).
+    fn sample(&self, wo: Vec3, uc: f32, u: Vec2) -> Option<BsdfSample>;
+}

@@ -1,0 +1,4 @@
+//! Ply and fibre detail through two 1D cross-section textures (paper §4.2).
+
+pub mod detail;
+pub mod xsection;

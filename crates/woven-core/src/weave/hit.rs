@@ -1,0 +1,64 @@
+//! What pattern mapping and parallax return for one hit: a yarn point or a gap.
+//!
+//! All vectors are in the **local shading frame of the mesh hit** (`x = t`, `y = b`, `z = n`,
+//! see [`crate::frame`]); all lengths are world units.
+
+use glam::{Vec2, Vec3};
+
+/// Which family of yarns a point belongs to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum YarnFamily {
+    /// Warp yarns: pattern row `i`, running along U.
+    Warp,
+    /// Weft yarns: pattern column `j`, running along V.
+    Weft,
+}
+
+/// A point on an implicit yarn (model.md §3.8).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct YarnHit {
+    /// Warp or weft.
+    pub family: YarnFamily,
+    /// Global yarn index (warp: `floor(cv)`, weft: `floor(cu)`), not reduced modulo the tile.
+    pub yarn_id: i64,
+    /// Cell in the pattern tile: `(row i, column j)`.
+    pub cell: (u32, u32),
+    /// The (parallax-corrected) UV at which this yarn was mapped.
+    pub uv: Vec2,
+    /// Lateral phase in `[-1, 1]`, 0 on the yarn axis (paper §4.1).
+    pub s: f32,
+    /// Cross-section angle `ψ` (model.md §3.5): `asin(s)` on the front, `π − asin(s)` on the back.
+    pub psi: f32,
+    /// Arc length along the curved yarn centreline (world units, `f64`, model.md §3.6).
+    pub l: f64,
+    /// Height of the centreline above the yarn mid-plane (world units, along `n`).
+    pub centre_height: f32,
+    /// Depth of the hit below the mesh along `n` (`H0 − top`), used by the shadow test.
+    pub depth: f32,
+    /// Yarn tangent `T` (local frame).
+    pub tangent: Vec3,
+    /// Reference normal `N_ref` (mesh normal with its `T` component removed).
+    pub ref_normal: Vec3,
+    /// Lateral axis `L = N_ref × T`.
+    pub lateral: Vec3,
+    /// Cylinder normal `N = s L ± sqrt(1 − s²) N_ref`.
+    pub normal: Vec3,
+    /// Radius of this yarn (world units).
+    pub radius: f32,
+    /// Whether the other family is present at this UV (for the double layer, model.md §6).
+    pub other_present: bool,
+    /// The other family's lateral phase at this UV (meaningful when `other_present`).
+    pub s_other: f32,
+    /// The other family's radius (world units).
+    pub radius_other: f32,
+}
+
+/// The outcome of mapping a point: a yarn, or a gap through which the ray continues unchanged.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum PatternResult {
+    /// The point lies on a yarn.
+    Yarn(YarnHit),
+    /// No yarn covers the point: delta transmission, weight 1.
+    Gap,
+}
