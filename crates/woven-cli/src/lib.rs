@@ -5,6 +5,10 @@
 
 #![deny(missing_docs)]
 
+pub mod diag;
+pub mod weaves;
+pub mod wif;
+
 use std::process::ExitCode;
 
 /// Run the command line with the process arguments; exit code 2 on a user error.

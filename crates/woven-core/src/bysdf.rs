@@ -1,1 +1,399 @@
-//! (to be written)
+//! The four-lobe BYSDF of a yarn point (paper §5.1, Eq. 2, §6.1; model.md §5).
+//!
+//! Directions follow [`crate::frame`] / [`crate::bsdf`]: unit vectors pointing away from the
+//! surface, `wo` towards the camera, `wi` towards the light, `eval = f · |cos θ_i|`.
+//!
+//! * The lobes ([`lobe`]) live in the **fibre frame** (x across the fibre, y along it, z the fibre
+//!   normal, model.md §4.4); [`YarnBsdf`] takes directions in the **mesh's local shading frame**
+//!   and holds the fibre frame expressed there, plus the geometric normal `n_g`.
+//! * Reflection or transmission is decided by `n_g` (model.md §5.7): `(wo·n_g)(wi·n_g) > 0` →
+//!   backward lobes `f_x^S`, `f_x^B`, else forward lobes `f_y^S`, `f_y^B`. A fibre frame whose
+//!   normal faces away from the viewer's side of `n_g` is flipped to it; a lobe whose own
+//!   hemisphere test fails in the fibre frame returns 0 (and so does its pdf).
+//! * Forward lobes carry the double-layer attenuations `τ_S`, `τ_B` (paper §5.2, Eq. 4; computed
+//!   by [`crate::weave::layer`]); body lobes carry the AO factor `S = S_p S_f` (model.md §4.4).
+//! * Combination ([`CombineMode`], model.md §5.8): `Normalized` (default) is energy-safe for every
+//!   parameter in range. The spec's argument (`F + (1 − F)² ≤ 1` per microfacet) only holds when
+//!   `f_x^S` and `f_y^S` share a roughness; here `f_y^S` is scaled by the reciprocal factor
+//!   `c(wo, wi) = min(1, q(wo), q(wi))`, `q(w) = (1 − k̂_x Ê_x(w)) / (k̂_y Ê_y(w))`, where `Ê_x`,
+//!   `Ê_y` are upper bounds of the two lobes' colourless directional albedos read from small
+//!   tables built with the material ([`EnergyTable`]) and `k̂` the largest colour channel. Then
+//!   `∫ f_x^S + c f_y^S ≤ k̂_x Ê_x(wo) + q(wo) k̂_y Ê_y(wo) ≤ 1`, the body pair is ≤ 1 on its own,
+//!   and `β`, `m_r` only mix: the total albedo is ≤ 1 (the furnace tests check it).
+//! * Sampling (paper §6.1, model.md §5.9): one lobe chosen with probabilities that depend on `wo`
+//!   only (from `β`, `m_r`, the colours, `F(wo_z)`, `τ`, `S`), GGX visible normals for the
+//!   specular lobes, cosine for the body lobes; `pdf` is the mixture `Σ p_k pdf_k`, and `eval`,
+//!   `pdf`, `sample` share the same `p_k`.
+
+pub mod fresnel;
+pub mod ggx;
+pub mod lobe;
+pub mod params;
+
+pub use lobe::{BodyReflection, BodyTransmission, SpecularReflection, SpecularTransmission};
+pub use params::{CombineMode, ParamError, YarnAppearance};
+
+use crate::bsdf::{Bsdf, BsdfSample};
+use crate::frame::Frame;
+use fresnel::fresnel_dielectric;
+use ggx::{Ggx, reflect};
+use glam::{Vec2, Vec3};
+
+/// Luminance weights (model.md §1).
+#[inline(always)]
+pub fn lum(c: Vec3) -> f32 {
+    0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z
+}
+
+const MU_N: usize = 24;
+const C2_N: usize = 5;
+const MU_MIN: f32 = 0.001;
+const STRATA: usize = 16;
+
+/// Upper bounds of the colourless directional albedos of `f_x^S` (over `cos θ` and `cos² φ`, it
+/// is anisotropic) and `f_y^S` (over `cos θ`), built once per yarn family by stratified
+/// visible-normal quadrature (256 samples per entry) and read conservatively: the maximum of
+/// the surrounding entries, times 1.02, plus 0.005.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EnergyTable {
+    ex: [f32; MU_N * C2_N],
+    ey: [f32; MU_N],
+}
+
+#[inline]
+fn table_dir(mu: f32, c2: f32) -> Vec3 {
+    let s = crate::math::safe_sqrt(1.0 - mu * mu);
+    Vec3::new(
+        s * crate::math::safe_sqrt(c2),
+        s * crate::math::safe_sqrt(1.0 - c2),
+        mu,
+    )
+}
+
+#[inline]
+fn mu_of(k: usize) -> f32 {
+    MU_MIN + (1.0 - MU_MIN) * k as f32 / (MU_N - 1) as f32
+}
+
+impl EnergyTable {
+    /// Tabulate `Ê_x` for the reflection GGX `gx` and `Ê_y` for the transmission GGX `gy`.
+    pub fn build(gx: Ggx, gy: Ggx, eta: f32) -> EnergyTable {
+        let mut ex = [0.0f32; MU_N * C2_N];
+        let mut ey = [0.0f32; MU_N];
+        for k in 0..MU_N {
+            let mu = mu_of(k);
+            for j in 0..C2_N {
+                let wo = table_dir(mu, j as f32 / (C2_N - 1) as f32);
+                ex[k * C2_N + j] = Self::albedo(gx, wo, eta, false);
+            }
+            ey[k] = Self::albedo(gy, table_dir(mu, 0.5), eta, true);
+        }
+        EnergyTable { ex, ey }
+    }
+
+    /// Stratified estimate of `E[F G1(wi)]` (reflection) or `E[(1 − F)² G1(w̃i)]` (mirrored
+    /// transmission) over visible normals: the colourless directional albedo.
+    fn albedo(g: Ggx, wo: Vec3, eta: f32, transmit: bool) -> f32 {
+        let mut sum = 0.0f32;
+        for a in 0..STRATA {
+            for b in 0..STRATA {
+                let u = Vec2::new(
+                    (a as f32 + 0.5) / STRATA as f32,
+                    (b as f32 + 0.5) / STRATA as f32,
+                );
+                let m = g.sample_visible(wo, u);
+                let wr = reflect(wo, m);
+                if wr.z <= 0.0 {
+                    continue;
+                }
+                let f = fresnel_dielectric(wo.dot(m), eta);
+                let e = if transmit { (1.0 - f) * (1.0 - f) } else { f };
+                sum += e * g.g1(wr);
+            }
+        }
+        sum / (STRATA * STRATA) as f32
+    }
+
+    #[inline]
+    fn upper(v: f32) -> f32 {
+        (v * 1.02 + 0.005).min(1.0)
+    }
+
+    /// Conservative `Ê_x(w)` and `Ê_y(w)` for a direction in the fibre frame (either side).
+    #[inline]
+    pub fn bounds(&self, w: Vec3) -> (f32, f32) {
+        let mu = w.z.abs().clamp(MU_MIN, 1.0);
+        let p = (mu - MU_MIN) / (1.0 - MU_MIN) * (MU_N - 1) as f32;
+        let k0 = (p as usize).min(MU_N - 1);
+        let k1 = (k0 + 1).min(MU_N - 1);
+        let r2 = w.x * w.x + w.y * w.y;
+        let c2 = if r2 > 0.0 { w.x * w.x / r2 } else { 0.5 };
+        let pc = c2.clamp(0.0, 1.0) * (C2_N - 1) as f32;
+        let j0 = (pc as usize).min(C2_N - 1);
+        let j1 = (j0 + 1).min(C2_N - 1);
+        let ex = self.ex[k0 * C2_N + j0]
+            .max(self.ex[k0 * C2_N + j1])
+            .max(self.ex[k1 * C2_N + j0])
+            .max(self.ex[k1 * C2_N + j1]);
+        let ey = self.ey[k0].max(self.ey[k1]);
+        (Self::upper(ex), Self::upper(ey))
+    }
+}
+
+/// The per-family, per-material part of the BYSDF: lobes, splits and energy tables, built once
+/// from a [`YarnAppearance`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct FamilyLobes {
+    /// `f_x^S`.
+    pub spec_x: SpecularReflection,
+    /// `f_y^S` (surface version).
+    pub spec_y: SpecularTransmission,
+    /// `f_x^B`.
+    pub body_x: BodyReflection,
+    /// `f_y^B`.
+    pub body_y: BodyTransmission,
+    /// `β`.
+    pub beta: f32,
+    /// `m_r`.
+    pub m_r: f32,
+    /// Combination mode.
+    pub mode: CombineMode,
+    table: EnergyTable,
+    kx_max: f32,
+    ky_max: f32,
+    lum_kx: f32,
+    lum_ky: f32,
+    lum_rx: f32,
+    lum_ry: f32,
+}
+
+impl FamilyLobes {
+    /// Build the lobes from validated parameters.
+    pub fn new(p: &YarnAppearance, mode: CombineMode) -> Result<FamilyLobes, ParamError> {
+        p.validate(None)?;
+        let gx = Ggx {
+            alpha: p.spec_roughness,
+        };
+        let gy = Ggx {
+            alpha: Vec2::splat(p.trans_roughness),
+        };
+        Ok(FamilyLobes {
+            spec_x: SpecularReflection {
+                k: p.spec_colour,
+                ggx: gx,
+                eta: p.eta,
+            },
+            spec_y: SpecularTransmission {
+                k: p.trans_colour,
+                ggx: gy,
+                eta: p.eta,
+            },
+            body_x: BodyReflection::from_albedo(p.body_reflection, p.eta),
+            body_y: BodyTransmission {
+                rho: p.body_transmission,
+            },
+            beta: p.beta,
+            m_r: p.m_r,
+            mode,
+            table: EnergyTable::build(gx, gy, p.eta),
+            kx_max: p.spec_colour.max_element(),
+            ky_max: p.trans_colour.max_element(),
+            lum_kx: lum(p.spec_colour),
+            lum_ky: lum(p.trans_colour),
+            lum_rx: lum(p.body_reflection),
+            lum_ry: lum(p.body_transmission),
+        })
+    }
+
+    /// `q(w)` of the energy-normalised mode (module docs), in `[0, 1]`.
+    #[inline]
+    pub fn energy_q(&self, w: Vec3) -> f32 {
+        let (ex, ey) = self.table.bounds(w);
+        let den = self.ky_max * ey;
+        if den <= 0.0 {
+            return 1.0;
+        }
+        ((1.0 - self.kx_max * ex) / den).clamp(0.0, 1.0)
+    }
+}
+
+/// The BYSDF at one yarn point: the family's lobes plus the per-hit fibre frame, geometric
+/// normal, attenuations and AO (model.md §5). Directions in the mesh's local shading frame.
+#[derive(Clone, Copy, Debug)]
+pub struct YarnBsdf<'a> {
+    /// The family's lobes.
+    pub lobes: &'a FamilyLobes,
+    /// Fibre frame (`t` across the fibre, `b` along it, `n` the fibre normal), in the mesh's
+    /// local shading frame.
+    pub frame: Frame,
+    /// Geometric normal in the mesh's local shading frame (unit).
+    pub ng: Vec3,
+    /// Attenuation of the specular forward lobe, `τ_S ∈ [0, 1]`.
+    pub tau_s: f32,
+    /// Attenuation of the body forward lobe, `τ_B ∈ [0, 1]`.
+    pub tau_b: f32,
+    /// AO factor `S_p S_f ∈ [0, 1]` on the body lobes.
+    pub ao: f32,
+}
+
+/// Lobe weights of the combination (before the per-pair factor `c`).
+#[derive(Clone, Copy)]
+struct Weights {
+    sx: f32,
+    sy: f32,
+    bx: f32,
+    by: f32,
+}
+
+impl<'a> YarnBsdf<'a> {
+    #[inline]
+    fn weights(&self) -> Weights {
+        let l = self.lobes;
+        match l.mode {
+            CombineMode::Normalized => Weights {
+                sx: l.beta,
+                sy: l.beta * self.tau_s,
+                bx: (1.0 - l.beta) * self.ao * l.m_r,
+                by: (1.0 - l.beta) * self.ao * (1.0 - l.m_r) * self.tau_b,
+            },
+            CombineMode::Additive => Weights {
+                sx: l.m_r,
+                sy: (1.0 - l.m_r) * self.tau_s,
+                bx: l.m_r * self.ao,
+                by: (1.0 - l.m_r) * self.ao * self.tau_b,
+            },
+        }
+    }
+
+    /// The fibre frame oriented towards the viewer's side of `n_g`, or `None` at the horizon.
+    #[inline]
+    fn oriented(&self, wo: Vec3) -> Option<Frame> {
+        let so = wo.dot(self.ng);
+        if so == 0.0 {
+            return None;
+        }
+        if (self.frame.n.dot(self.ng) >= 0.0) == (so > 0.0) {
+            Some(self.frame)
+        } else {
+            Some(self.frame.flipped())
+        }
+    }
+
+    /// Lobe selection probabilities `(p_Sx, p_Sy, p_Bx, p_By)` for `wo_f` (fibre frame, `z > 0`).
+    #[inline]
+    fn probs(&self, w: &Weights, wo_f: Vec3) -> [f32; 4] {
+        let l = self.lobes;
+        let f = fresnel_dielectric(wo_f.z, l.spec_x.eta);
+        let qy = if l.mode == CombineMode::Normalized {
+            l.energy_q(wo_f)
+        } else {
+            1.0
+        };
+        let mut p = [
+            w.sx * l.lum_kx * f,
+            w.sy * qy * l.lum_ky * (1.0 - f) * (1.0 - f),
+            w.bx * l.lum_rx,
+            w.by * l.lum_ry,
+        ];
+        let sum = p[0] + p[1] + p[2] + p[3];
+        if sum > 0.0 && sum.is_finite() {
+            let inv = 1.0 / sum;
+            for v in &mut p {
+                *v *= inv;
+            }
+        } else {
+            p = [0.0, 0.0, 0.5, 0.5];
+        }
+        p
+    }
+
+    /// `(f · |wi_z|, pdf)` in one pass (local directions in the oriented fibre frame).
+    #[inline]
+    fn eval_pdf_local(&self, w: &Weights, wo_f: Vec3, wi_f: Vec3, reflect: bool) -> (Vec3, f32) {
+        let l = self.lobes;
+        let p = self.probs(w, wo_f);
+        let cos_i = wi_f.z.abs();
+        if reflect {
+            let f = l.spec_x.f_up(wo_f, wi_f) * w.sx + l.body_x.f_up(wo_f, wi_f) * w.bx;
+            let pdf = p[0] * l.spec_x.pdf_up(wo_f, wi_f) + p[2] * l.body_x.pdf_up(wo_f, wi_f);
+            (f * cos_i, pdf)
+        } else {
+            let c = if l.mode == CombineMode::Normalized && w.sy > 0.0 {
+                l.energy_q(wo_f).min(l.energy_q(wi_f))
+            } else {
+                1.0
+            };
+            let f = l.spec_y.f_up(wo_f, wi_f) * (w.sy * c) + l.body_y.f_up(wo_f, wi_f) * w.by;
+            let pdf = p[1] * l.spec_y.pdf_up(wo_f, wi_f) + p[3] * l.body_y.pdf_up(wo_f, wi_f);
+            (f * cos_i, pdf)
+        }
+    }
+
+    /// `eval` and `pdf` together (what a path tracer needs for MIS), local shading frame.
+    #[inline]
+    pub fn eval_pdf(&self, wo: Vec3, wi: Vec3) -> (Vec3, f32) {
+        let Some(fr) = self.oriented(wo) else {
+            return (Vec3::ZERO, 0.0);
+        };
+        let si = wi.dot(self.ng);
+        if si == 0.0 {
+            return (Vec3::ZERO, 0.0);
+        }
+        let reflect = (wo.dot(self.ng) > 0.0) == (si > 0.0);
+        let wo_f = fr.to_local(wo);
+        if wo_f.z <= 0.0 {
+            return (Vec3::ZERO, 0.0);
+        }
+        let w = self.weights();
+        self.eval_pdf_local(&w, wo_f, fr.to_local(wi), reflect)
+    }
+}
+
+impl Bsdf for YarnBsdf<'_> {
+    /// `f(wo, wi) · |cos θ_i|` (θ_i against the fibre normal, the lobes' frame).
+    #[inline]
+    fn eval(&self, wo: Vec3, wi: Vec3) -> Vec3 {
+        self.eval_pdf(wo, wi).0
+    }
+
+    #[inline]
+    fn pdf(&self, wo: Vec3, wi: Vec3) -> f32 {
+        self.eval_pdf(wo, wi).1
+    }
+
+    fn sample(&self, wo: Vec3, uc: f32, u: Vec2) -> Option<BsdfSample> {
+        let fr = self.oriented(wo)?;
+        let wo_f = fr.to_local(wo);
+        if wo_f.z <= 0.0 {
+            return None;
+        }
+        let w = self.weights();
+        let p = self.probs(&w, wo_f);
+        let l = self.lobes;
+        let (wi_f, want_reflect) = if uc < p[0] {
+            (l.spec_x.sample_up(wo_f, u)?, true)
+        } else if uc < p[0] + p[1] {
+            (l.spec_y.sample_up(wo_f, u)?, false)
+        } else if uc < p[0] + p[1] + p[2] {
+            (l.body_x.sample_up(wo_f, u)?, true)
+        } else {
+            (l.body_y.sample_up(wo_f, u)?, false)
+        };
+        let wi = fr.to_world(wi_f);
+        let so = wo.dot(self.ng);
+        let si = wi.dot(self.ng);
+        if si == 0.0 || ((so > 0.0) == (si > 0.0)) != want_reflect {
+            return None;
+        }
+        let (f, pdf) = self.eval_pdf_local(&w, wo_f, wi_f, want_reflect);
+        if !(pdf > 0.0) || !pdf.is_finite() {
+            return None;
+        }
+        Some(BsdfSample {
+            wi,
+            weight: f / pdf,
+            pdf,
+            delta: false,
+        })
+    }
+}

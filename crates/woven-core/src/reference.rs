@@ -1,1 +1,514 @@
-//! (to be written)
+//! Explicit swept tubes: an independent geometric reference for pattern mapping and parallax
+//! (model.md §10.2 "Fig. 4", Appendix A.1; paper §4.1, Fig. 4).
+//!
+//! The reference geometry is the union of tubes of radius `R_w` (warps) and `R_f` (wefts) swept
+//! along the model's own 3-D centrelines, in *cell space scaled to world*, with `z` up along the
+//! mesh normal and the yarn mid-plane at `z = 0` (a mesh at height `H0` is the plane `z = H0`):
+//!
+//! ```text
+//! warp i:  (ξ, (i + ½) Δ_V, A · Y_w,i(ξ / Δ_U))        weft j:  ((j + ½) Δ_U, η, A · Y_f,j(η / Δ_V))
+//! ```
+//!
+//! with the C1 cosine rule `Y` of model.md §3.2, the sequences of §3.3 (warp `i` reads row `i`,
+//! weft `j` reads column `j` complemented) and `A = (R_w + R_f)/2`. The centrelines are evaluated
+//! by this module's own code straight from the pattern bits (not by `weave::profile`; a test
+//! checks that the two agree). **Shared centrelines are intended: the tubes validate the surface
+//! approximation (pattern mapping, yarn-top models, parallax), not the centreline shape.** Nothing
+//! here uses the mapping or the yarn-top models that it is meant to judge.
+//!
+//! Intersection ([`TubeSet::intersect`]) is sphere tracing of the exact distance to the union:
+//! the distance to one centreline is found per cell piece (plateaus in closed form, cosine pieces
+//! by sampling plus safeguarded Newton), only over the three nearest warps and wefts (any other
+//! yarn is at least one spacing away). Tracing stops when the distance falls below
+//! [`HIT_TOLERANCE`] `· min(Δ_U, Δ_V)`; a few Newton steps on the signed distance along the ray
+//! then put the hit on the surface (to ~1e-9 spacing for rays not grazing it). A ray that never
+//! comes that close is a miss through a gap. No allocation per ray.
+//!
+//! [`TubeSet::tessellate`] turns the tubes into a triangle mesh (rings of vertices around the
+//! centreline, capped ends) for the renderer's explicit-yarn mode and the CLI's OBJ export.
+
+mod centreline;
+mod dvec;
+mod tessellate;
+
+pub use tessellate::TubeMesh;
+
+use crate::math::f64::{floor, sqrt};
+use crate::weave::hit::YarnFamily;
+use crate::weave::pattern::WeavePattern;
+use centreline::{Along, Bits, Piece};
+use dvec::DVec3;
+use glam::{Vec2, Vec3};
+
+/// Sphere tracing stops when the distance to the tubes is below this fraction of the smaller
+/// yarn spacing (the stated tolerance of the reference; a Newton refinement follows).
+pub const HIT_TOLERANCE: f64 = 1e-4;
+
+/// Upper bound on sphere-tracing steps per ray; a ray that has not converged by then (it would
+/// have to run alongside a tube within a few tolerances for thousands of steps) is a miss.
+pub const MAX_TRACE_STEPS: usize = 20_000;
+
+/// Parameters of the tube reference, all lengths in world units.
+///
+/// UVs: one pattern tile spans `1 / tiles_u` UV units along U and `1 / tiles_v` along V, as in
+/// the mapping, so the world size of one UV unit is `Δ_U · W · tiles_u` (and `Δ_V · H · tiles_v`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct TubeParams {
+    /// Cell size along U, `Δ_U` (distance between neighbouring weft axes), `> 0`.
+    pub spacing_u: f32,
+    /// Cell size along V, `Δ_V` (distance between neighbouring warp axes), `> 0`.
+    pub spacing_v: f32,
+    /// Warp radius `R_w`, `0 < R_w ≤ Δ_V / 2`.
+    pub radius_warp: f32,
+    /// Weft radius `R_f`, `0 < R_f ≤ Δ_U / 2`.
+    pub radius_weft: f32,
+    /// Pattern tiles per UV unit along U (`nU`), `> 0`.
+    pub tiles_u: f32,
+    /// Pattern tiles per UV unit along V (`nV`), `> 0`.
+    pub tiles_v: f32,
+}
+
+impl TubeParams {
+    /// Unit cells (`Δ_U = Δ_V = 1`), one tile per UV unit and both radii `radius` (a fraction
+    /// of the spacing: `0.5` = touching yarns), the set-up of model.md A.1.
+    pub fn unit_cells(radius: f32) -> TubeParams {
+        TubeParams {
+            spacing_u: 1.0,
+            spacing_v: 1.0,
+            radius_warp: radius,
+            radius_weft: radius,
+            tiles_u: 1.0,
+            tiles_v: 1.0,
+        }
+    }
+}
+
+/// Why a [`TubeSet`] or a [`TubeMesh`] could not be built.
+#[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum ReferenceError {
+    /// A parameter that must be positive and finite is not.
+    NotPositive {
+        /// Parameter name (a field of [`TubeParams`], or a tessellation argument).
+        name: &'static str,
+        /// The offending value.
+        value: f64,
+    },
+    /// A radius exceeds half the spacing across its yarn (tubes of one family would overlap;
+    /// the reference only looks at the nearest three yarns per family).
+    RadiusTooLarge {
+        /// Which family.
+        family: YarnFamily,
+        /// The radius given.
+        radius: f32,
+        /// Half the spacing across that family's yarns.
+        max: f32,
+    },
+    /// The pattern has no rows or no columns.
+    EmptyPattern,
+    /// The tessellation would exceed the vertex budget (or `u32` indices).
+    TooManyVertices {
+        /// Vertices the request needs.
+        requested: u64,
+        /// The largest count accepted.
+        max: u64,
+    },
+}
+
+impl core::fmt::Display for ReferenceError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            ReferenceError::NotPositive { name, value } => {
+                write!(f, "tube reference: `{name}` must be positive and finite, got {value}")
+            }
+            ReferenceError::RadiusTooLarge {
+                family,
+                radius,
+                max,
+            } => write!(
+                f,
+                "tube reference: {family:?} radius {radius} exceeds half the yarn spacing ({max})"
+            ),
+            ReferenceError::EmptyPattern => write!(f, "tube reference: the pattern is empty"),
+            ReferenceError::TooManyVertices { requested, max } => write!(
+                f,
+                "tube tessellation: {requested} vertices requested, at most {max} allowed"
+            ),
+        }
+    }
+}
+
+#[cfg(feature = "std")]
+impl std::error::Error for ReferenceError {}
+
+/// A ray's first hit on the tubes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TubeHit {
+    /// Ray parameter of the hit (in units of the direction passed in).
+    pub t: f32,
+    /// The hit point (world, mid-plane at `z = 0`).
+    pub point: Vec3,
+    /// Outward unit normal of the tube: from the closest centreline point to the hit.
+    pub normal: Vec3,
+    /// Unit tangent of the centreline at its closest point (along `+x` for warps, `+y` for
+    /// wefts).
+    pub tangent: Vec3,
+    /// Warp or weft.
+    pub family: YarnFamily,
+    /// Global yarn index (warp: `floor(y / Δ_V)`, weft: `floor(x / Δ_U)`), not reduced modulo
+    /// the tile.
+    pub yarn_id: i64,
+    /// The hit projected on the mesh plane, in the mapping's UV units.
+    pub uv: Vec2,
+}
+
+/// Result of one signed-distance query (crate-internal; f64 throughout).
+#[derive(Clone, Copy, Debug)]
+struct Nearest {
+    /// Signed distance to the union of tubes, capped at one spacing.
+    value: f64,
+    /// The yarn that realises it (absent when the cap was returned).
+    yarn: Option<(YarnFamily, i64, f64, Piece)>,
+}
+
+/// The union of swept tubes for one pattern: see the [module docs](self).
+#[derive(Clone, Debug)]
+pub struct TubeSet {
+    bits: Bits,
+    params: TubeParams,
+    /// Warp centrelines run along x with spacing `Δ_U`.
+    warp: Along,
+    /// Weft centrelines run along y with spacing `Δ_V`.
+    weft: Along,
+    du: f64,
+    dv: f64,
+    rw: f64,
+    rf: f64,
+    /// Distance cap of the signed distance (`min(Δ_U, Δ_V)`): every yarn outside the three
+    /// nearest per family is at least this far away.
+    cap: f64,
+    /// Distance at which tracing stops.
+    eps: f64,
+    /// Half-height of the slab holding every tube: `A + max(R_w, R_f)`.
+    half_height: f64,
+}
+
+fn positive(name: &'static str, v: f32) -> Result<f64, ReferenceError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(v as f64)
+    } else {
+        Err(ReferenceError::NotPositive {
+            name,
+            value: v as f64,
+        })
+    }
+}
+
+impl TubeSet {
+    /// Tubes for `pattern` (rows = warps along U, columns = wefts along V, 1 = warp over weft).
+    pub fn new(pattern: &WeavePattern, params: TubeParams) -> Result<TubeSet, ReferenceError> {
+        let (height, width) = (pattern.height(), pattern.width());
+        if height == 0 || width == 0 {
+            return Err(ReferenceError::EmptyPattern);
+        }
+        let du = positive("spacing_u", params.spacing_u)?;
+        let dv = positive("spacing_v", params.spacing_v)?;
+        let rw = positive("radius_warp", params.radius_warp)?;
+        let rf = positive("radius_weft", params.radius_weft)?;
+        positive("tiles_u", params.tiles_u)?;
+        positive("tiles_v", params.tiles_v)?;
+        // A tiny slack so that R = Δ/2 given in f32 is accepted.
+        if rw > 0.5 * dv * (1.0 + 1e-6) {
+            return Err(ReferenceError::RadiusTooLarge {
+                family: YarnFamily::Warp,
+                radius: params.radius_warp,
+                max: 0.5 * params.spacing_v,
+            });
+        }
+        if rf > 0.5 * du * (1.0 + 1e-6) {
+            return Err(ReferenceError::RadiusTooLarge {
+                family: YarnFamily::Weft,
+                radius: params.radius_weft,
+                max: 0.5 * params.spacing_u,
+            });
+        }
+        let amplitude = 0.5 * (rw + rf);
+        let cap = du.min(dv);
+        Ok(TubeSet {
+            bits: Bits::from_fn(height, width, |r, c| pattern.get(r as i64, c as i64)),
+            params,
+            warp: Along {
+                spacing: du,
+                amplitude,
+            },
+            weft: Along {
+                spacing: dv,
+                amplitude,
+            },
+            du,
+            dv,
+            rw,
+            rf,
+            cap,
+            eps: HIT_TOLERANCE * cap,
+            half_height: amplitude + rw.max(rf),
+        })
+    }
+
+    /// The parameters this set was built with.
+    pub fn params(&self) -> &TubeParams {
+        &self.params
+    }
+
+    /// Pattern size `(rows H, columns W)` = (warps, wefts) per tile.
+    pub fn pattern_size(&self) -> (usize, usize) {
+        (self.bits.height(), self.bits.width())
+    }
+
+    /// Centreline amplitude `A = (R_w + R_f)/2` (world, model.md §3.3).
+    pub fn amplitude(&self) -> f32 {
+        self.warp.amplitude as f32
+    }
+
+    /// Half-height `A + max(R_w, R_f)` of the slab `|z| ≤ A + R` that holds every tube.
+    pub fn half_height(&self) -> f32 {
+        self.half_height as f32
+    }
+
+    /// Height `h` and slope `dh/dξ` (world units) of the centreline of yarn `(family, id)` at
+    /// `along` (world `x` for warps, `y` for wefts): model.md §3.2–3.3, this module's own
+    /// evaluation.
+    pub fn centreline(&self, family: YarnFamily, id: i64, along: f64) -> (f64, f64) {
+        let al = self.along(family);
+        let (h, h1, _) = al.piece_at(&self.bits, family, id, along).eval(along);
+        (h, h1)
+    }
+
+    /// The mapping's UV of a world point (its projection on the mesh plane).
+    pub fn uv_of(&self, p: Vec3) -> Vec2 {
+        let (h, w) = (self.bits.height() as f64, self.bits.width() as f64);
+        Vec2::new(
+            (p.x as f64 / (self.du * w * self.params.tiles_u as f64)) as f32,
+            (p.y as f64 / (self.dv * h * self.params.tiles_v as f64)) as f32,
+        )
+    }
+
+    /// Radius of the tubes of `family`.
+    pub fn radius(&self, family: YarnFamily) -> f32 {
+        match family {
+            YarnFamily::Warp => self.params.radius_warp,
+            YarnFamily::Weft => self.params.radius_weft,
+        }
+    }
+
+    #[inline]
+    fn along(&self, family: YarnFamily) -> &Along {
+        match family {
+            YarnFamily::Warp => &self.warp,
+            YarnFamily::Weft => &self.weft,
+        }
+    }
+
+    /// Signed distance from `p` to the union of tubes (negative inside), exact up to the
+    /// closest-point search, capped at `min(Δ_U, Δ_V)` far from every tube.
+    pub fn signed_distance(&self, p: Vec3) -> f32 {
+        self.nearest(DVec3::from_vec3(p)).value as f32
+    }
+
+    /// Whether `p` lies inside (or on) a tube.
+    pub fn inside(&self, p: Vec3) -> bool {
+        self.nearest(DVec3::from_vec3(p)).value <= 0.0
+    }
+
+    /// The nearest tube to `p` among the three nearest warps and wefts.
+    fn nearest(&self, p: DVec3) -> Nearest {
+        let mut best = self.cap;
+        let mut yarn = None;
+        // Warps: lateral coordinate y, along x.
+        let i0 = floor(p.y / self.dv) as i64;
+        for i in i0 - 1..=i0 + 1 {
+            let dy = p.y - (i as f64 + 0.5) * self.dv;
+            if let Some((d, xi, piece)) =
+                self.yarn_distance(YarnFamily::Warp, i, dy, p.x, p.z, self.rw, best)
+            {
+                best = d;
+                yarn = Some((YarnFamily::Warp, i, xi, piece));
+            }
+        }
+        let j0 = floor(p.x / self.du) as i64;
+        for j in j0 - 1..=j0 + 1 {
+            let dx = p.x - (j as f64 + 0.5) * self.du;
+            if let Some((d, xi, piece)) =
+                self.yarn_distance(YarnFamily::Weft, j, dx, p.y, p.z, self.rf, best)
+            {
+                best = d;
+                yarn = Some((YarnFamily::Weft, j, xi, piece));
+            }
+        }
+        Nearest { value: best, yarn }
+    }
+
+    /// Signed distance to one tube if it is below `best`.
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    fn yarn_distance(
+        &self,
+        family: YarnFamily,
+        id: i64,
+        lateral: f64,
+        along: f64,
+        z: f64,
+        radius: f64,
+        best: f64,
+    ) -> Option<(f64, f64, Piece)> {
+        let limit = best + radius;
+        if limit <= 0.0 || lateral.abs() >= limit {
+            return None;
+        }
+        let w = sqrt(limit * limit - lateral * lateral);
+        let al = self.along(family);
+        if z.abs() - al.amplitude >= w {
+            return None;
+        }
+        let (d2, xi, piece) = al.closest(&self.bits, family, id, along, z, w)?;
+        let d = sqrt(lateral * lateral + d2) - radius;
+        (d < best).then_some((d, xi, piece))
+    }
+
+    /// First hit of the ray `origin + t·dir`, `0 ≤ t ≤ tmax`, on the tubes (see the
+    /// [module docs](self)); `None` when the ray passes through the gaps.
+    pub fn intersect(&self, origin: Vec3, dir: Vec3, tmax: f32) -> Option<TubeHit> {
+        self.intersect_range(origin, dir, 0.0, tmax)
+    }
+
+    /// First crossing of the tube surface for `tmin ≤ t ≤ tmax`. A ray starting inside a tube
+    /// finds where it leaves (the normal still points out of the tube).
+    pub fn intersect_range(
+        &self,
+        origin: Vec3,
+        dir: Vec3,
+        tmin: f32,
+        tmax: f32,
+    ) -> Option<TubeHit> {
+        let len = DVec3::from_vec3(dir).length();
+        if !(len > 0.0) || !len.is_finite() || !origin.is_finite() {
+            return None;
+        }
+        let o = DVec3::from_vec3(origin);
+        let d = DVec3::from_vec3(dir) * (1.0 / len);
+        // Ray parameters in units of the unit direction.
+        let (mut t0, mut t1) = (tmin as f64 * len, tmax as f64 * len);
+        if !(t0 <= t1) {
+            return None;
+        }
+        // Clip to the slab |z| ≤ half_height (+ tolerance).
+        let zmax = self.half_height + 2.0 * self.eps;
+        if d.z.abs() < 1e-300 {
+            if o.z.abs() > zmax {
+                return None;
+            }
+        } else {
+            let ta = (zmax - o.z) / d.z;
+            let tb = (-zmax - o.z) / d.z;
+            t0 = t0.max(ta.min(tb));
+            t1 = t1.min(ta.max(tb));
+            if t0 > t1 {
+                return None;
+            }
+        }
+        let mut t = t0;
+        let start = self.nearest(o + d * t);
+        let side = if start.value < 0.0 { -1.0 } else { 1.0 };
+        let mut cur = start;
+        for _ in 0..MAX_TRACE_STEPS {
+            let g = side * cur.value;
+            if g < self.eps {
+                return self.refine(o, d, t, cur, len, t1);
+            }
+            t += g;
+            if t > t1 {
+                return None;
+            }
+            cur = self.nearest(o + d * t);
+        }
+        None
+    }
+
+    /// Newton steps on the signed distance along the ray, then the hit record.
+    fn refine(
+        &self,
+        o: DVec3,
+        d: DVec3,
+        mut t: f64,
+        mut cur: Nearest,
+        len: f64,
+        t1: f64,
+    ) -> Option<TubeHit> {
+        let t_in = t;
+        for _ in 0..4 {
+            let Some(yarn) = cur.yarn else { break };
+            let p = o + d * t;
+            let (_, n, _) = self.frame_at(p, yarn);
+            let slope = n.dot(d);
+            if slope.abs() < 1e-3 || cur.value.abs() < 1e-12 * self.cap {
+                break;
+            }
+            let step = -cur.value / slope;
+            // Never move further than the tolerance allows (grazing rays stay put).
+            if step.abs() > 50.0 * self.eps {
+                break;
+            }
+            let tn = t + step;
+            let next = self.nearest(o + d * tn);
+            if next.yarn.is_none() {
+                break;
+            }
+            t = tn;
+            cur = next;
+        }
+        if t > t1 + self.eps {
+            t = t_in;
+            cur = self.nearest(o + d * t);
+        }
+        let yarn = cur.yarn?;
+        let p = o + d * t;
+        let (_, n, tangent) = self.frame_at(p, yarn);
+        let point = p.as_vec3();
+        Some(TubeHit {
+            t: (t / len) as f32,
+            point,
+            normal: n.as_vec3(),
+            tangent: tangent.as_vec3(),
+            family: yarn.0,
+            yarn_id: yarn.1,
+            uv: self.uv_of(point),
+        })
+    }
+
+    /// Closest centreline point, outward normal and tangent for `p` and its nearest yarn.
+    fn frame_at(&self, p: DVec3, yarn: (YarnFamily, i64, f64, Piece)) -> (DVec3, DVec3, DVec3) {
+        let (family, id, xi, piece) = yarn;
+        let (h, h1, _) = piece.eval(xi);
+        let (c, t) = match family {
+            YarnFamily::Warp => (
+                DVec3::new(xi, (id as f64 + 0.5) * self.dv, h),
+                DVec3::new(1.0, 0.0, h1),
+            ),
+            YarnFamily::Weft => (
+                DVec3::new((id as f64 + 0.5) * self.du, xi, h),
+                DVec3::new(0.0, 1.0, h1),
+            ),
+        };
+        let t = t.normalize();
+        let r = p - c;
+        let len = r.length();
+        let n = if len > 1e-300 {
+            r * (1.0 / len)
+        } else {
+            // On the axis itself: any direction ⊥ T; take the upward one.
+            (DVec3::Z - t * t.z).normalize()
+        };
+        (c, n, t)
+    }
+}

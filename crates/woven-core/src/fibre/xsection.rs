@@ -1,1 +1,522 @@
-//! (to be written)
+//! Yarn and ply cross-sections and their 1D textures (paper §4.2; model.md §4.1–§4.3).
+//!
+//! A [`CrossSection`] is a list of circles in the unit disk (parent strand radius 1; scale only
+//! enters through the twist products `r·k`, model.md §4.4). Generators: the KZP*24 ring [C],
+//! the ZLB16 fibre density [Z] and dart throwing with a packing density [N]; all deterministic
+//! from a seed ([`SplitMix64`], no `rand`). [`CrossSection::bake`] casts one inward radial ray per
+//! texel from the outer boundary (radius 1) and records the hit circle and the normal
+//! perturbation, plus the code's AO ([`BakedTexture`], `f32`); [`Texture1D`] is the quantised
+//! render-time copy (4 bytes per texel: `delta` as `i16`, circle index as `u8`, AO as `u8`; the
+//! circle phase and centre distance come from a per-circle table), ≈ 4 kB per 1000 texels.
+
+use crate::bysdf::params::ParamError;
+use crate::math::{PI, TAU, atan2, cos, rem_euclid, safe_sqrt, sin, sqrt};
+use alloc::vec::Vec;
+use glam::Vec2;
+
+/// SplitMix64 (Steele, Lea, Flood 2014): a tiny deterministic generator and hash.
+#[derive(Clone, Debug)]
+pub struct SplitMix64(pub u64);
+
+impl SplitMix64 {
+    /// Next 64 random bits.
+    #[inline]
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        mix64(self.0)
+    }
+    /// Uniform in `[0, 1)` (24 bits).
+    #[inline]
+    pub fn next_f32(&mut self) -> f32 {
+        (self.next_u64() >> 40) as f32 * (1.0 / 16_777_216.0)
+    }
+}
+
+/// The SplitMix64 finaliser: a 64-bit integer hash.
+#[inline]
+pub fn mix64(mut z: u64) -> u64 {
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// Hash of `(a, b)` to `[0, 1)` in `f64` (53 bits).
+#[inline]
+pub fn hash_unit(a: u64, b: u64) -> f64 {
+    let h = mix64(mix64(a ^ 0x6A09_E667_F3BC_C909).wrapping_add(b));
+    (h >> 11) as f64 * (1.0 / 9_007_199_254_740_992.0)
+}
+
+/// One strand of a cross-section: centre (normalised), radius, phase = `ψ`-angle of the centre
+/// (model.md §1: from `+Y` towards `+X`), in `[0, 2π)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Circle {
+    /// Centre, `(X, Y)` in units of the parent radius.
+    pub centre: Vec2,
+    /// Radius, in units of the parent radius.
+    pub radius: f32,
+    /// `ψ`-angle of the centre.
+    pub phase: f32,
+}
+
+/// `ψ`-angle of a 2-D vector (`atan2(x, y)`), in `[0, 2π)`.
+#[inline]
+pub fn psi_angle(v: Vec2) -> f32 {
+    rem_euclid(atan2(v.x, v.y), TAU)
+}
+
+/// Wrap an angle to `(−π, π]`.
+#[inline]
+pub fn wrap_pi(a: f32) -> f32 {
+    let r = rem_euclid(a + PI, TAU) - PI;
+    if r <= -PI { r + TAU } else { r }
+}
+
+/// How a cross-section's circles are placed (model.md §4.1).
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum Generator {
+    /// `count` circles on a ring, neighbours touching (KZP*24 code [C]).
+    Ring {
+        /// Number of circles, `1..=255` (1: one centred circle of radius 1, no detail).
+        count: u32,
+        /// Circle radius (fraction of the parent radius); `None`: inscribed,
+        /// `sin(π/n) / (1 + sin(π/n))` [PROP]. Must satisfy `r0 + ρ ≤ 1`, `r0 = ρ / sin(π/n)`.
+        radius: Option<f32>,
+        /// Radial jitter `c_i = (r0 − U_i · jitter · 2ρ)(sin φ_i, cos φ_i)`, `[0, 1]` (the code's
+        /// fibre ring uses 1; 0 = exact ring).
+        jitter: f32,
+        /// Seed of the jitter.
+        seed: u64,
+    },
+    /// ZLB16 density `p(R) = (1 − 2ε)((e − e^R)/(e − 1))^β + ε` by rejection, no overlaps [Z].
+    Density {
+        /// Fibres wanted, `1..=255` (fewer if they do not fit in `1000 × count` attempts).
+        count: u32,
+        /// Fibre radius, `(0, 0.5]`.
+        fibre_radius: f32,
+        /// `ε ∈ [0, 0.5]` (ZLB16; KZP*24 builds 0.5).
+        epsilon: f32,
+        /// `β ∈ [0, 10]`.
+        beta: f32,
+        /// Seed.
+        seed: u64,
+    },
+    /// Dart throwing with a packing density: `ρ_f = sqrt(packing / count)`, `10 × count`
+    /// candidates [N].
+    DartThrowing {
+        /// Fibres wanted, `1..=255`.
+        count: u32,
+        /// Area fraction covered by fibres, `(0, 0.6]`.
+        packing: f32,
+        /// Seed.
+        seed: u64,
+    },
+}
+
+/// A normalised cross-section (model.md §4.1).
+#[derive(Clone, Debug, PartialEq)]
+pub struct CrossSection {
+    circles: Vec<Circle>,
+}
+
+fn bad(field: &'static str, value: f32, min: f32, max: f32) -> ParamError {
+    ParamError::OutOfRange {
+        family: None,
+        field,
+        value: value as f64,
+        min: min as f64,
+        max: max as f64,
+    }
+}
+
+impl CrossSection {
+    /// Build from explicit circles (each must lie in the unit disk; at most 255).
+    pub fn from_circles(mut circles: Vec<Circle>) -> Result<CrossSection, ParamError> {
+        if circles.is_empty() || circles.len() > 255 {
+            return Err(bad("circles", circles.len() as f32, 1.0, 255.0));
+        }
+        for c in &mut circles {
+            let ext = c.centre.length() + c.radius;
+            if !(c.radius > 0.0) || !(ext <= 1.0 + 1e-5) {
+                return Err(bad("circle extent", ext, 0.0, 1.0));
+            }
+            c.phase = if c.centre.length() > 0.0 {
+                psi_angle(c.centre)
+            } else {
+                0.0
+            };
+        }
+        Ok(CrossSection { circles })
+    }
+
+    /// Run a generator.
+    pub fn generate(g: &Generator) -> Result<CrossSection, ParamError> {
+        let mut out = Vec::new();
+        match *g {
+            Generator::Ring {
+                count,
+                radius,
+                jitter,
+                seed,
+            } => {
+                if !(1..=255).contains(&count) {
+                    return Err(bad("ring.count", count as f32, 1.0, 255.0));
+                }
+                if !(0.0..=1.0).contains(&jitter) {
+                    return Err(bad("ring.jitter", jitter, 0.0, 1.0));
+                }
+                if count == 1 {
+                    out.push(Circle {
+                        centre: Vec2::ZERO,
+                        radius: 1.0,
+                        phase: 0.0,
+                    });
+                } else {
+                    let sp = sin(PI / count as f32);
+                    let rho = radius.unwrap_or(sp / (1.0 + sp));
+                    let r0 = rho / sp;
+                    if !(rho > 0.0) || !(r0 + rho <= 1.0 + 1e-5) {
+                        return Err(bad("ring.radius", rho, 0.0, sp / (1.0 + sp)));
+                    }
+                    let mut rng = SplitMix64(seed);
+                    for i in 0..count {
+                        let phi = TAU * i as f32 / count as f32;
+                        let r = r0 - rng.next_f32() * jitter * 2.0 * rho;
+                        out.push(Circle {
+                            centre: Vec2::new(sin(phi), cos(phi)) * r.max(0.0),
+                            radius: rho,
+                            phase: 0.0,
+                        });
+                    }
+                }
+            }
+            Generator::Density {
+                count,
+                fibre_radius,
+                epsilon,
+                beta,
+                seed,
+            } => {
+                if !(1..=255).contains(&count) {
+                    return Err(bad("density.count", count as f32, 1.0, 255.0));
+                }
+                if !(fibre_radius > 0.0 && fibre_radius <= 0.5) {
+                    return Err(bad("density.fibre_radius", fibre_radius, 0.0, 0.5));
+                }
+                if !(0.0..=0.5).contains(&epsilon) {
+                    return Err(bad("density.epsilon", epsilon, 0.0, 0.5));
+                }
+                if !(0.0..=10.0).contains(&beta) {
+                    return Err(bad("density.beta", beta, 0.0, 10.0));
+                }
+                let e = core::f32::consts::E;
+                let mut rng = SplitMix64(seed);
+                let lim = 1.0 - fibre_radius;
+                for _ in 0..1000 * count {
+                    if out.len() == count as usize {
+                        break;
+                    }
+                    let r = sqrt(rng.next_f32());
+                    let a = TAU * rng.next_f32();
+                    let p = (1.0 - 2.0 * epsilon)
+                        * crate::math::powf(((e - crate::math::exp(r)) / (e - 1.0)).max(0.0), beta)
+                        + epsilon;
+                    if rng.next_f32() >= p {
+                        continue;
+                    }
+                    let c = Vec2::new(sin(a), cos(a)) * (r * lim);
+                    if out
+                        .iter()
+                        .all(|o: &Circle| o.centre.distance(c) >= 2.0 * fibre_radius)
+                    {
+                        out.push(Circle {
+                            centre: c,
+                            radius: fibre_radius,
+                            phase: 0.0,
+                        });
+                    }
+                }
+            }
+            Generator::DartThrowing {
+                count,
+                packing,
+                seed,
+            } => {
+                if !(1..=255).contains(&count) {
+                    return Err(bad("dart.count", count as f32, 1.0, 255.0));
+                }
+                if !(packing > 0.0 && packing <= 0.6) {
+                    return Err(bad("dart.packing", packing, 0.0, 0.6));
+                }
+                let rf = sqrt(packing / count as f32);
+                let mut rng = SplitMix64(seed);
+                for _ in 0..10 * count {
+                    if out.len() == count as usize {
+                        break;
+                    }
+                    let c = Vec2::new(rng.next_f32() * 2.0 - 1.0, rng.next_f32() * 2.0 - 1.0);
+                    if c.length() > 1.0 - rf {
+                        continue;
+                    }
+                    if out.iter().all(|o: &Circle| o.centre.distance(c) >= 2.0 * rf) {
+                        out.push(Circle {
+                            centre: c,
+                            radius: rf,
+                            phase: 0.0,
+                        });
+                    }
+                }
+            }
+        }
+        CrossSection::from_circles(out)
+    }
+
+    /// The circles.
+    pub fn circles(&self) -> &[Circle] {
+        &self.circles
+    }
+
+    /// Mean distance of the circle centres from the axis (the ring radius `r0` for a ring).
+    pub fn mean_centre_distance(&self) -> f32 {
+        self.circles.iter().map(|c| c.centre.length()).sum::<f32>() / self.circles.len() as f32
+    }
+
+    /// The inward radial ray from the boundary point at angle `psi` (radius 1): the first circle
+    /// hit (`t ≥ 0`) and the outward normal there, or — when the ray slips between circles — the
+    /// circle nearest to the ray and its normal towards the ray's closest approach (the
+    /// documented fallback, model.md §4.3). Returns `(index, normal, hit point, fallback)`.
+    pub fn radial_hit(&self, psi: f32) -> (usize, Vec2, Vec2, bool) {
+        let o = Vec2::new(sin(psi), cos(psi));
+        let d = -o;
+        let mut best = (usize::MAX, f32::INFINITY);
+        for (i, c) in self.circles.iter().enumerate() {
+            let oc = c.centre - o;
+            let b = d.dot(oc);
+            let disc = b * b - oc.length_squared() + c.radius * c.radius;
+            if disc < 0.0 {
+                continue;
+            }
+            let sq = sqrt(disc);
+            let t = if b - sq >= 0.0 { b - sq } else { b + sq };
+            if t >= 0.0 && t < best.1 {
+                best = (i, t);
+            }
+        }
+        if best.0 != usize::MAX {
+            let c = &self.circles[best.0];
+            let q = o + d * best.1;
+            return (best.0, (q - c.centre) / c.radius, q, false);
+        }
+        // Fallback: the circle whose boundary passes nearest to the ray.
+        let mut near = (0usize, f32::INFINITY, Vec2::ZERO);
+        for (i, c) in self.circles.iter().enumerate() {
+            let t = d.dot(c.centre - o).max(0.0);
+            let p = o + d * t;
+            let gap = p.distance(c.centre) - c.radius;
+            if gap < near.1 {
+                near = (i, gap, p);
+            }
+        }
+        let c = &self.circles[near.0];
+        let n = (near.2 - c.centre).normalize_or(o);
+        (near.0, n, c.centre + n * c.radius, true)
+    }
+
+    /// Bake the 1D texture (model.md §4.3): `resolution` texels (16..=65536), `ao_rays` AO
+    /// segments per texel (the code's full-circle, min–max rescaled AO; 0 = no AO, all 1).
+    pub fn bake(&self, resolution: usize, ao_rays: usize, seed: u64) -> Result<BakedTexture, ParamError> {
+        if !(16..=65536).contains(&resolution) {
+            return Err(bad("resolution", resolution as f32, 16.0, 65536.0));
+        }
+        if ao_rays > 100_000 {
+            return Err(bad("ao_rays", ao_rays as f32, 0.0, 100_000.0));
+        }
+        let mut delta = Vec::with_capacity(resolution);
+        let mut index = Vec::with_capacity(resolution);
+        let mut ao_raw = Vec::with_capacity(resolution);
+        let mut fallback = 0usize;
+        let mut rng = SplitMix64(seed);
+        for j in 0..resolution {
+            let psi = TAU * j as f32 / resolution as f32;
+            let (i, n, q, fb) = self.radial_hit(psi);
+            fallback += fb as usize;
+            delta.push(wrap_pi(psi_angle(n) - psi));
+            index.push(i as u8);
+            let mut count = 0usize;
+            let jit = rng.next_f32();
+            for k in 0..ao_rays {
+                let a = TAU * (k as f32 + jit) / ao_rays as f32;
+                let dir = Vec2::new(cos(a), sin(a));
+                if self.circles.iter().any(|c| segment_hits(q, dir, 1.0, c)) {
+                    count += 1;
+                }
+            }
+            ao_raw.push(if ao_rays > 0 {
+                count as f32 / ao_rays as f32
+            } else {
+                0.0
+            });
+        }
+        let (mn, mx) = ao_raw
+            .iter()
+            .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+        let ao = ao_raw
+            .iter()
+            .map(|&v| if mx > mn { 1.0 - (v - mn) / (mx - mn) } else { 1.0 })
+            .collect();
+        Ok(BakedTexture {
+            delta,
+            index,
+            ao,
+            fallback_texels: fallback,
+            circles: self.circles.clone(),
+        })
+    }
+}
+
+/// Does the segment `q + t dir`, `1e-3 < t ≤ len`, meet circle `c`?
+#[inline]
+fn segment_hits(q: Vec2, dir: Vec2, len: f32, c: &Circle) -> bool {
+    let oc = q - c.centre;
+    let b = oc.dot(dir);
+    let cc = oc.length_squared() - c.radius * c.radius;
+    let disc = b * b - cc;
+    if disc < 0.0 {
+        return false;
+    }
+    let sq = safe_sqrt(disc);
+    let (t1, t2) = (-b - sq, -b + sq);
+    (t1 > 1e-3 && t1 <= len) || (t2 > 1e-3 && t2 <= len)
+}
+
+/// One texture lookup (model.md §4.4).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Texel {
+    /// Normal perturbation `δ` (signed angle from the radial to the hit circle's normal).
+    pub delta: f32,
+    /// Phase `φ_i` of the hit circle.
+    pub phase: f32,
+    /// Centre distance `|c_i|` of the hit circle (normalised).
+    pub rad: f32,
+    /// Radius of the hit circle (normalised).
+    pub radius: f32,
+    /// AO in `[0, 1]` (1 = open).
+    pub ao: f32,
+    /// Index of the hit circle.
+    pub index: u8,
+}
+
+/// The full-precision bake (kept for tests; the renderer uses [`Texture1D`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct BakedTexture {
+    /// `δ` per texel, `(−π, π]`.
+    pub delta: Vec<f32>,
+    /// Hit circle per texel.
+    pub index: Vec<u8>,
+    /// AO per texel, `[0, 1]`.
+    pub ao: Vec<f32>,
+    /// Texels that used the nearest-circle fallback.
+    pub fallback_texels: usize,
+    /// The circles.
+    pub circles: Vec<Circle>,
+}
+
+#[inline]
+fn lookup_with(
+    n: usize,
+    theta: f32,
+    delta: impl Fn(usize) -> f32,
+    ao: impl Fn(usize) -> f32,
+    index: impl Fn(usize) -> u8,
+    circles: &[Circle],
+) -> Texel {
+    let u = rem_euclid(theta, TAU) * (n as f32 / TAU);
+    let j = (u as usize).min(n - 1);
+    let w = (u - j as f32).clamp(0.0, 1.0);
+    let j1 = if j + 1 == n { 0 } else { j + 1 };
+    let (d0, d1) = (delta(j), delta(j1));
+    let d = d0 + w * wrap_pi(d1 - d0);
+    let a = ao(j) + w * (ao(j1) - ao(j));
+    let idx = if w < 0.5 { index(j) } else { index(j1) };
+    let c = &circles[idx as usize];
+    Texel {
+        delta: d,
+        phase: c.phase,
+        rad: c.centre.length(),
+        radius: c.radius,
+        ao: a,
+        index: idx,
+    }
+}
+
+impl BakedTexture {
+    /// Interpolated lookup at angle `theta` (any real; wrapped).
+    pub fn lookup(&self, theta: f32) -> Texel {
+        lookup_with(
+            self.delta.len(),
+            theta,
+            |j| self.delta[j],
+            |j| self.ao[j],
+            |j| self.index[j],
+            &self.circles,
+        )
+    }
+}
+
+/// Quantised render-time texture: `delta` as `i16` (π / 32767 steps), circle index `u8`, AO `u8`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Texture1D {
+    delta: Vec<i16>,
+    index: Vec<u8>,
+    ao: Vec<u8>,
+    circles: Vec<Circle>,
+}
+
+const DQ: f32 = 32767.0 / PI;
+
+impl Texture1D {
+    /// Quantise a bake.
+    pub fn from_baked(b: &BakedTexture) -> Texture1D {
+        Texture1D {
+            delta: b
+                .delta
+                .iter()
+                .map(|&d| crate::math::round(d * DQ).clamp(-32767.0, 32767.0) as i16)
+                .collect(),
+            index: b.index.clone(),
+            ao: b
+                .ao
+                .iter()
+                .map(|&a| crate::math::round(a * 255.0).clamp(0.0, 255.0) as u8)
+                .collect(),
+            circles: b.circles.clone(),
+        }
+    }
+
+    /// Number of texels.
+    pub fn resolution(&self) -> usize {
+        self.delta.len()
+    }
+
+    /// Interpolated lookup at angle `theta` (any real; wrapped), model.md §4.4.
+    #[inline]
+    pub fn lookup(&self, theta: f32) -> Texel {
+        lookup_with(
+            self.delta.len(),
+            theta,
+            |j| self.delta[j] as f32 * (1.0 / DQ),
+            |j| self.ao[j] as f32 * (1.0 / 255.0),
+            |j| self.index[j],
+            &self.circles,
+        )
+    }
+
+    /// Heap bytes held (texels plus the circle table).
+    pub fn storage_bytes(&self) -> usize {
+        self.delta.len() * 2
+            + self.index.len()
+            + self.ao.len()
+            + self.circles.len() * core::mem::size_of::<Circle>()
+    }
+}

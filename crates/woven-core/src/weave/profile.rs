@@ -1,1 +1,180 @@
-//! (to be written)
+//! Yarn centrelines and their arc length (model.md §3.2, §3.6; paper §4.1, Eq. 1).
+//!
+//! A yarn's over/under sequence `c_k` (`true`: this yarn on top at crossing `k`) is read straight
+//! from the pattern bits: warp `i` reads row `i`, weft `j` the complement of column `j`
+//! ([`WeavePattern::warp_over`], [`WeavePattern::weft_over`]). With `q_k = 2c_k − 1` and cell
+//! centres at `x_k = k + ½` (x in cell units along the yarn):
+//!
+//! ```text
+//! k = floor(x − ½),  τ = x − ½ − k,
+//! Y(x)  = ½(q_k + q_{k+1}) + ½(q_k − q_{k+1}) cos(πτ)
+//! Y'(x) = −½(q_k − q_{k+1}) π sin(πτ)
+//! ```
+//!
+//! C1 with `Y' = 0` at every centre; floats of any length and the tile wrap-around need no special
+//! case. The arc length uses the fact that every transition piece has the same length `L_T`:
+//! `l = n_tile·L_tile + T(m)·L_T + (m − T(m))·Δ + ℓ(τ)` with the O(1) transition counts of
+//! [`WeavePattern`]. No per-row or per-column float tables.
+
+use super::hit::YarnFamily;
+use super::pattern::WeavePattern;
+use crate::math;
+
+/// Centreline value and slope (both in units of the amplitude `A`, slope per cell).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ProfileValue {
+    /// `Y(x) ∈ [−1, 1]`.
+    pub y: f64,
+    /// `dY/dx` (per cell unit).
+    pub dy: f64,
+}
+
+/// Over/under at crossing `k` of yarn `yarn` of `family` (indices reduced modulo the tile).
+#[inline(always)]
+pub fn over(pattern: &WeavePattern, family: YarnFamily, yarn: i64, k: i64) -> bool {
+    match family {
+        YarnFamily::Warp => pattern.warp_over(yarn, k),
+        YarnFamily::Weft => pattern.weft_over(yarn, k),
+    }
+}
+
+/// The C1 cosine rule for a piece: neighbours `q0 = q_k`, `q1 = q_{k+1}` (±1), phase `τ ∈ [0,1)`.
+#[inline(always)]
+pub fn piece(q0: f64, q1: f64, tau: f64) -> ProfileValue {
+    let pt = core::f64::consts::PI * tau;
+    ProfileValue {
+        y: 0.5 * (q0 + q1) + 0.5 * (q0 - q1) * math::f64::cos(pt),
+        dy: -0.5 * (q0 - q1) * core::f64::consts::PI * math::f64::sin(pt),
+    }
+}
+
+/// `Y(x)`, `Y'(x)` of a yarn (model.md §3.2); `x` in cell units along the yarn (`cu` for a
+/// warp, `cv` for a weft), `yarn` the global yarn index (reduced modulo the tile here).
+#[inline]
+pub fn centreline(pattern: &WeavePattern, family: YarnFamily, yarn: i64, x: f64) -> ProfileValue {
+    let xk = x - 0.5;
+    let kf = math::f64::floor(xk);
+    let k = kf as i64;
+    let tau = xk - kf;
+    let q = |b: bool| if b { 1.0 } else { -1.0 };
+    piece(
+        q(over(pattern, family, yarn, k)),
+        q(over(pattern, family, yarn, k.wrapping_add(1))),
+        tau,
+    )
+}
+
+/// 8-point Gauss–Legendre nodes on `[−1, 1]` (positive half; symmetric).
+const GL8_X: [f64; 4] = [
+    0.183_434_642_495_649_8,
+    0.525_532_409_916_329,
+    0.796_666_477_413_626_7,
+    0.960_289_856_497_536_3,
+];
+/// 8-point Gauss–Legendre weights matching [`GL8_X`].
+const GL8_W: [f64; 4] = [
+    0.362_683_783_378_362,
+    0.313_706_645_877_887_3,
+    0.222_381_034_453_374_5,
+    0.101_228_536_290_376_3,
+];
+
+/// `∫_0^θ sqrt(1 + κ² sin² φ) dφ` by 8-point Gauss–Legendre (`θ ≤ π/2` for full accuracy).
+#[inline]
+fn elliptic_e_gl8(theta: f64, kappa2: f64) -> f64 {
+    let half = 0.5 * theta;
+    let mut acc = 0.0;
+    for i in 0..4 {
+        for sgn in [-1.0, 1.0] {
+            let phi = half * (1.0 + sgn * GL8_X[i]);
+            let s = math::f64::sin(phi);
+            acc += GL8_W[i] * math::f64::sqrt(1.0 + kappa2 * s * s);
+        }
+    }
+    acc * half
+}
+
+/// Arc-length data of one family at one hit (model.md §3.6), in **cell units** (multiply by the
+/// cell size `Δ` along the yarn for world units).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ArcLength {
+    /// `κ = Aπ/Δ` (amplitude over cell size along the yarn, times π).
+    pub kappa: f64,
+    /// Half a transition piece, `(1/π)·∫_0^{π/2} sqrt(1 + κ² sin² φ) dφ`.
+    half_transition: f64,
+}
+
+impl ArcLength {
+    /// Arc-length data for amplitude/cell ratio `a_over_delta = A/Δ` (`κ = π A/Δ`).
+    #[inline]
+    pub fn new(a_over_delta: f64) -> Self {
+        let kappa = core::f64::consts::PI * a_over_delta;
+        let half = elliptic_e_gl8(core::f64::consts::FRAC_PI_2, kappa * kappa)
+            * core::f64::consts::FRAC_1_PI;
+        ArcLength {
+            kappa,
+            half_transition: half,
+        }
+    }
+
+    /// Length of a whole transition piece `L_T/Δ = (2/π) E(−κ²) ≥ 1` (cell units).
+    #[inline]
+    pub fn transition(&self) -> f64 {
+        2.0 * self.half_transition
+    }
+
+    /// `ℓ_T(τ)/Δ`: length of a transition piece from its start to phase `τ ∈ [0, 1]`.
+    #[inline]
+    pub fn transition_partial(&self, tau: f64) -> f64 {
+        let k2 = self.kappa * self.kappa;
+        let inv_pi = core::f64::consts::FRAC_1_PI;
+        if tau <= 0.5 {
+            elliptic_e_gl8(core::f64::consts::PI * tau, k2) * inv_pi
+        } else {
+            // Symmetry about τ = ½ keeps the Gauss–Legendre interval at most π/2.
+            self.transition()
+                - elliptic_e_gl8(core::f64::consts::PI * (1.0 - tau), k2) * inv_pi
+        }
+    }
+
+    /// Arc length (cell units) along yarn `yarn` of `family` from the centre of crossing 0 of
+    /// the tile containing global crossing 0 to position `x` (cell units along the yarn),
+    /// model.md §3.6. O(1) in the pattern size; continuous and increasing in `x`, also across
+    /// tile seams.
+    pub fn length(&self, pattern: &WeavePattern, family: YarnFamily, yarn: i64, x: f64) -> f64 {
+        let xk = x - 0.5;
+        let kf = math::f64::floor(xk);
+        let tau = xk - kf;
+        let k = kf as i64;
+        let (n, line) = match family {
+            YarnFamily::Warp => (
+                pattern.width() as i64,
+                yarn.rem_euclid(pattern.height() as i64) as usize,
+            ),
+            YarnFamily::Weft => (
+                pattern.height() as i64,
+                yarn.rem_euclid(pattern.width() as i64) as usize,
+            ),
+        };
+        let m = k.rem_euclid(n);
+        let tiles = k.div_euclid(n);
+        let count = |mm: usize| -> u32 {
+            match family {
+                YarnFamily::Warp => pattern.row_transitions_before(line, mm),
+                YarnFamily::Weft => pattern.col_transitions_before(line, mm),
+            }
+        };
+        let lt = self.transition();
+        let t_before = count(m as usize) as f64;
+        let t_tile = count(n as usize) as f64;
+        let tile_len = t_tile * lt + (n as f64 - t_tile);
+        let before = t_before * lt + (m as f64 - t_before);
+        let is_transition = over(pattern, family, yarn, m) != over(pattern, family, yarn, m + 1);
+        let part = if is_transition {
+            self.transition_partial(tau)
+        } else {
+            tau
+        };
+        tiles as f64 * tile_len + before + part
+    }
+}

@@ -1,0 +1,266 @@
+//! The four lobes of the BYSDF in the fibre frame (model.md §5.3–§5.6; paper §5.1, Eq. 2).
+//!
+//! Each lobe is written for `wo_z > 0` (the `*_up` functions: `f` without the cosine, the lobe's
+//! own pdf and sampler). The [`Bsdf`] implementations make every lobe usable on its own (and by
+//! the test harness): for `wo_z < 0` both directions are mirrored in `z` first (model.md §5.2),
+//! so every lobe is two-sided.
+
+use super::fresnel::fresnel_dielectric;
+use super::ggx::{Ggx, reflect};
+use crate::bsdf::{Bsdf, BsdfSample};
+use crate::math::INV_PI;
+use crate::sampling::{cosine_hemisphere_pdf, sample_cosine_hemisphere};
+use glam::{Vec2, Vec3};
+
+#[inline(always)]
+fn flip_z(w: Vec3) -> Vec3 {
+    Vec3::new(w.x, w.y, -w.z)
+}
+
+/// Shared two-sided wrapper: mirror both directions when `wo` is below the fibre plane.
+macro_rules! two_sided_bsdf {
+    ($ty:ty) => {
+        impl Bsdf for $ty {
+            /// `f(wo, wi) · |wi_z|`; both directions mirrored in `z` when `wo_z < 0`.
+            #[inline]
+            fn eval(&self, wo: Vec3, wi: Vec3) -> Vec3 {
+                if wo.z > 0.0 {
+                    self.f_up(wo, wi) * wi.z.abs()
+                } else if wo.z < 0.0 {
+                    self.f_up(flip_z(wo), flip_z(wi)) * wi.z.abs()
+                } else {
+                    Vec3::ZERO
+                }
+            }
+            #[inline]
+            fn pdf(&self, wo: Vec3, wi: Vec3) -> f32 {
+                if wo.z > 0.0 {
+                    self.pdf_up(wo, wi)
+                } else if wo.z < 0.0 {
+                    self.pdf_up(flip_z(wo), flip_z(wi))
+                } else {
+                    0.0
+                }
+            }
+            #[inline]
+            fn sample(&self, wo: Vec3, _uc: f32, u: Vec2) -> Option<BsdfSample> {
+                let up = wo.z > 0.0;
+                if wo.z == 0.0 {
+                    return None;
+                }
+                let wo_u = if up { wo } else { flip_z(wo) };
+                let wi_u = self.sample_up(wo_u, u)?;
+                let pdf = self.pdf_up(wo_u, wi_u);
+                if !(pdf > 0.0) {
+                    return None;
+                }
+                let weight = self.f_up(wo_u, wi_u) * (wi_u.z.abs() / pdf);
+                let wi = if up { wi_u } else { flip_z(wi_u) };
+                Some(BsdfSample {
+                    wi,
+                    weight,
+                    pdf,
+                    delta: false,
+                })
+            }
+        }
+    };
+}
+
+/// `f_x^S`: rough dielectric specular reflection at the entry point (model.md §5.3, [C]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SpecularReflection {
+    /// Colour `k_Sx` (RGB, each in `[0, 1]`).
+    pub k: Vec3,
+    /// GGX roughness (across, along the fibre).
+    pub ggx: Ggx,
+    /// Fibre refractive index `η`.
+    pub eta: f32,
+}
+
+impl SpecularReflection {
+    /// `k · F(wo·h) · D(h) · G1(wo) G1(wi) / (4 wo_z wi_z)`, `wo_z > 0`; 0 unless `wi_z > 0`.
+    #[inline]
+    pub fn f_up(&self, wo: Vec3, wi: Vec3) -> Vec3 {
+        self.k * self.f_scalar(wo, wi)
+    }
+
+    /// The colourless part of [`Self::f_up`].
+    #[inline]
+    pub fn f_scalar(&self, wo: Vec3, wi: Vec3) -> f32 {
+        if wi.z <= 0.0 || wo.z <= 0.0 {
+            return 0.0;
+        }
+        let h = (wo + wi).normalize();
+        let f = fresnel_dielectric(wo.dot(h), self.eta);
+        f * self.ggx.d(h) * self.ggx.g1(wo) * self.ggx.g1(wi) / (4.0 * wo.z * wi.z)
+    }
+
+    /// Visible-normal pdf `D_wo(h) / (4 |wi·h|)`, `wo_z > 0`; 0 unless `wi_z > 0`.
+    #[inline]
+    pub fn pdf_up(&self, wo: Vec3, wi: Vec3) -> f32 {
+        if wi.z <= 0.0 || wo.z <= 0.0 {
+            return 0.0;
+        }
+        let h = (wo + wi).normalize();
+        let dwh = wi.dot(h).abs();
+        if dwh == 0.0 {
+            return 0.0;
+        }
+        self.ggx.d_visible(wo, h) / (4.0 * dwh)
+    }
+
+    /// Sample `wi = reflect(wo, m)`, `m ~ D_wo`; `None` below the fibre plane.
+    #[inline]
+    pub fn sample_up(&self, wo: Vec3, u: Vec2) -> Option<Vec3> {
+        let m = self.ggx.sample_visible(wo, u);
+        let wi = reflect(wo, m);
+        if wi.z > 0.0 { Some(wi) } else { None }
+    }
+}
+two_sided_bsdf!(SpecularReflection);
+
+/// `f_y^S`, surface version: mirrored rough reflection through a thin rough slab
+/// (model.md §5.5 [PROP]): `wi` is on the far side, `w̃i = (wi_x, wi_y, −wi_z)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SpecularTransmission {
+    /// Colour `k_Sy` (RGB, each in `[0, 1]`).
+    pub k: Vec3,
+    /// GGX roughness (isotropic in the presets: `α_y` twice).
+    pub ggx: Ggx,
+    /// Fibre refractive index `η`.
+    pub eta: f32,
+}
+
+impl SpecularTransmission {
+    /// `k (1 − F(wo·h̃))² D(h̃) G1(wo) G1(w̃i) / (4 wo_z |wi_z|)`; 0 unless `wi_z < 0`.
+    #[inline]
+    pub fn f_up(&self, wo: Vec3, wi: Vec3) -> Vec3 {
+        self.k * self.f_scalar(wo, wi)
+    }
+
+    /// The colourless part of [`Self::f_up`].
+    #[inline]
+    pub fn f_scalar(&self, wo: Vec3, wi: Vec3) -> f32 {
+        if wi.z >= 0.0 || wo.z <= 0.0 {
+            return 0.0;
+        }
+        let wm = flip_z(wi);
+        let h = (wo + wm).normalize();
+        let t = 1.0 - fresnel_dielectric(wo.dot(h), self.eta);
+        t * t * self.ggx.d(h) * self.ggx.g1(wo) * self.ggx.g1(wm) / (4.0 * wo.z * wm.z)
+    }
+
+    /// `D_wo(h̃) / (4 |w̃i·h̃|)`; 0 unless `wi_z < 0`.
+    #[inline]
+    pub fn pdf_up(&self, wo: Vec3, wi: Vec3) -> f32 {
+        if wi.z >= 0.0 || wo.z <= 0.0 {
+            return 0.0;
+        }
+        let wm = flip_z(wi);
+        let h = (wo + wm).normalize();
+        let dwh = wm.dot(h).abs();
+        if dwh == 0.0 {
+            return 0.0;
+        }
+        self.ggx.d_visible(wo, h) / (4.0 * dwh)
+    }
+
+    /// Sample `w_r = reflect(wo, m)`, `m ~ D_wo`, and mirror it to the far side.
+    #[inline]
+    pub fn sample_up(&self, wo: Vec3, u: Vec2) -> Option<Vec3> {
+        let m = self.ggx.sample_visible(wo, u);
+        let wr = reflect(wo, m);
+        if wr.z > 0.0 { Some(flip_z(wr)) } else { None }
+    }
+}
+two_sided_bsdf!(SpecularTransmission);
+
+/// `f_x^B`: body reflection, a blend of single scattering and the dipole's multiple scattering
+/// (model.md §5.4, [C] with the [PROP] blend weight `w = (wo_z + wi_z)/2`):
+/// `f = (1 − w) R_d/π + w α'/(4π (wo_z + wi_z)) = (1 − w) R_d/π + α'/(8π)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BodyReflection {
+    /// Reduced single-scattering albedo `α'` per channel (from the user albedo by
+    /// [`super::fresnel::invert_dipole_albedo`]).
+    pub alpha_prime: Vec3,
+    /// Dipole albedo `R_d(α')` per channel (≈ the user albedo `ρ_x`).
+    pub rd: Vec3,
+}
+
+impl BodyReflection {
+    /// The body reflection for user albedo `rho` (each channel in `[0, 1]`) and index `eta`.
+    pub fn from_albedo(rho: Vec3, eta: f32) -> BodyReflection {
+        use super::fresnel::{dipole_albedo, invert_dipole_albedo};
+        let ap = Vec3::new(
+            invert_dipole_albedo(rho.x, eta),
+            invert_dipole_albedo(rho.y, eta),
+            invert_dipole_albedo(rho.z, eta),
+        );
+        let rd = Vec3::new(
+            dipole_albedo(ap.x, eta),
+            dipole_albedo(ap.y, eta),
+            dipole_albedo(ap.z, eta),
+        );
+        BodyReflection {
+            alpha_prime: ap,
+            rd,
+        }
+    }
+
+    /// `f` without the cosine; 0 unless both directions are above the fibre plane.
+    #[inline]
+    pub fn f_up(&self, wo: Vec3, wi: Vec3) -> Vec3 {
+        if wi.z <= 0.0 || wo.z <= 0.0 {
+            return Vec3::ZERO;
+        }
+        let w = 0.5 * (wo.z + wi.z);
+        self.rd * ((1.0 - w) * INV_PI) + self.alpha_prime * (0.125 * INV_PI)
+    }
+
+    /// Cosine-weighted pdf on the viewer's hemisphere.
+    #[inline]
+    pub fn pdf_up(&self, _wo: Vec3, wi: Vec3) -> f32 {
+        cosine_hemisphere_pdf(wi.z)
+    }
+
+    /// Cosine-weighted sample on the viewer's hemisphere.
+    #[inline]
+    pub fn sample_up(&self, _wo: Vec3, u: Vec2) -> Option<Vec3> {
+        let wi = sample_cosine_hemisphere(u);
+        if wi.z > 0.0 { Some(wi) } else { None }
+    }
+}
+two_sided_bsdf!(BodyReflection);
+
+/// `f_y^B`: body transmission `ρ_y / π` to the far side (model.md §5.6, [C]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BodyTransmission {
+    /// Albedo `ρ_y` per channel, in `[0, 1]`.
+    pub rho: Vec3,
+}
+
+impl BodyTransmission {
+    /// `ρ/π` when `wi_z < 0`, else 0.
+    #[inline]
+    pub fn f_up(&self, wo: Vec3, wi: Vec3) -> Vec3 {
+        if wi.z >= 0.0 || wo.z <= 0.0 {
+            return Vec3::ZERO;
+        }
+        self.rho * INV_PI
+    }
+
+    /// Cosine-weighted pdf on the far hemisphere.
+    #[inline]
+    pub fn pdf_up(&self, _wo: Vec3, wi: Vec3) -> f32 {
+        cosine_hemisphere_pdf(-wi.z)
+    }
+
+    /// Cosine-weighted sample on the far hemisphere.
+    #[inline]
+    pub fn sample_up(&self, _wo: Vec3, u: Vec2) -> Option<Vec3> {
+        let wi = sample_cosine_hemisphere(u);
+        if wi.z > 0.0 { Some(flip_z(wi)) } else { None }
+    }
+}
+two_sided_bsdf!(BodyTransmission);

@@ -1,0 +1,369 @@
+//! The per-hit BSDFs of the renderer's materials, as one closed enum implementing
+//! [`woven_core::Bsdf`] in the local shading frame (`z` = shading normal; `wo`, `wi` point away
+//! from the surface; `eval` returns `f · |cos θi|`).
+
+pub mod microfacet;
+
+use glam::{Vec2, Vec3};
+use woven_core::lambert::Lambert;
+use woven_core::{Bsdf, BsdfSample};
+
+use microfacet::{Ggx, SMOOTH_ALPHA, fresnel_conductor, fresnel_dielectric};
+
+/// Mirror `w` about the normal `n`: `−w + 2 (w·n) n`.
+#[inline]
+fn reflect(w: Vec3, n: Vec3) -> Vec3 {
+    -w + n * (2.0 * w.dot(n))
+}
+
+/// Refract `w` (pointing away) through a surface with normal `n` (on `w`'s side) and relative
+/// IOR `eta` = transmitted-side / incident-side; `None` under total internal reflection.
+#[inline]
+fn refract(w: Vec3, n: Vec3, eta: f32) -> Option<Vec3> {
+    let cos_i = w.dot(n);
+    let sin2_t = (1.0 - cos_i * cos_i).max(0.0) / (eta * eta);
+    if sin2_t >= 1.0 {
+        return None;
+    }
+    let cos_t = (1.0 - sin2_t).sqrt();
+    Some(-w / eta + n * (cos_i / eta - cos_t))
+}
+
+/// A rough (GGX) or smooth conductor: reflection only, two-sided (mirrors to `wo`'s side).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ConductorBsdf {
+    /// Real part of the complex IOR per RGB channel.
+    pub eta: Vec3,
+    /// Imaginary part (extinction) per RGB channel.
+    pub k: Vec3,
+    /// GGX `α`; below [`SMOOTH_ALPHA`] the lobe is a perfect mirror (delta).
+    pub alpha: f32,
+}
+
+impl Bsdf for ConductorBsdf {
+    /// `D G F / (4 |cos θo|)` (that is `f · |cos θi|`), 0 for a smooth conductor.
+    fn eval(&self, wo: Vec3, wi: Vec3) -> Vec3 {
+        if self.alpha < SMOOTH_ALPHA || wo.z * wi.z <= 0.0 {
+            return Vec3::ZERO;
+        }
+        let s = wo.z.signum();
+        let (wo, wi) = (wo * s, wi * s);
+        let wm = (wo + wi).normalize_or_zero();
+        if wm == Vec3::ZERO {
+            return Vec3::ZERO;
+        }
+        let g = Ggx { alpha: self.alpha };
+        let f = fresnel_conductor(wo.dot(wm).abs(), self.eta, self.k);
+        f * (g.d(wm) * g.g(wo, wi) / (4.0 * wo.z))
+    }
+
+    fn pdf(&self, wo: Vec3, wi: Vec3) -> f32 {
+        if self.alpha < SMOOTH_ALPHA || wo.z * wi.z <= 0.0 {
+            return 0.0;
+        }
+        let s = wo.z.signum();
+        let (wo, wi) = (wo * s, wi * s);
+        let wm = (wo + wi).normalize_or_zero();
+        if wm == Vec3::ZERO {
+            return 0.0;
+        }
+        let g = Ggx { alpha: self.alpha };
+        g.pdf_visible(wo, wm) / (4.0 * wo.dot(wm).abs())
+    }
+
+    fn sample(&self, wo: Vec3, _uc: f32, u: Vec2) -> Option<BsdfSample> {
+        if wo.z == 0.0 {
+            return None;
+        }
+        let s = wo.z.signum();
+        let wo_u = wo * s;
+        if self.alpha < SMOOTH_ALPHA {
+            let wi = Vec3::new(-wo.x, -wo.y, wo.z);
+            return Some(BsdfSample {
+                wi,
+                weight: fresnel_conductor(wo_u.z, self.eta, self.k),
+                pdf: 1.0,
+                delta: true,
+            });
+        }
+        let g = Ggx { alpha: self.alpha };
+        let wm = g.sample_visible(wo_u, u);
+        let wi_u = reflect(wo_u, wm);
+        if wi_u.z <= 0.0 {
+            return None;
+        }
+        let wi = wi_u * s;
+        let pdf = self.pdf(wo, wi);
+        if !(pdf > 0.0) {
+            return None;
+        }
+        Some(BsdfSample {
+            wi,
+            weight: self.eval(wo, wi) / pdf,
+            pdf,
+            delta: false,
+        })
+    }
+}
+
+/// A dielectric interface (rough GGX or smooth), reflection and refraction with Fresnel
+/// weights; the `+z` side is outside. Radiance transport: refraction scales by `1/η²`
+/// (pbrt-v4 `DielectricBxDF`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DielectricBsdf {
+    /// IOR inside / outside (> 0, ≠ 1 for a visible interface).
+    pub eta: f32,
+    /// GGX `α`; below [`SMOOTH_ALPHA`] both lobes are delta lobes.
+    pub alpha: f32,
+}
+
+impl DielectricBsdf {
+    /// Generalised half vector on the `+z` side, and the relative IOR `η'` of the pair.
+    #[inline]
+    fn half(&self, wo: Vec3, wi: Vec3) -> Option<(Vec3, f32, bool)> {
+        let reflect = wo.z * wi.z > 0.0;
+        let etap = if reflect {
+            1.0
+        } else if wo.z > 0.0 {
+            self.eta
+        } else {
+            1.0 / self.eta
+        };
+        let wm = wi * etap + wo;
+        if wo.z == 0.0 || wi.z == 0.0 || wm.length_squared() == 0.0 {
+            return None;
+        }
+        let mut wm = wm.normalize();
+        if wm.z < 0.0 {
+            wm = -wm;
+        }
+        // Discard back-facing microfacets.
+        if wm.dot(wi) * wi.z < 0.0 || wm.dot(wo) * wo.z < 0.0 {
+            return None;
+        }
+        Some((wm, etap, reflect))
+    }
+}
+
+impl Bsdf for DielectricBsdf {
+    /// Microfacet reflection + refraction `f · |cos θi|`; 0 for a smooth interface.
+    fn eval(&self, wo: Vec3, wi: Vec3) -> Vec3 {
+        if self.alpha < SMOOTH_ALPHA || self.eta == 1.0 {
+            return Vec3::ZERO;
+        }
+        let Some((wm, etap, refl)) = self.half(wo, wi) else {
+            return Vec3::ZERO;
+        };
+        let g = Ggx { alpha: self.alpha };
+        let f = fresnel_dielectric(wo.dot(wm), self.eta);
+        if refl {
+            let v = g.d(wm) * g.g(wo, wi) * f / (4.0 * wo.z.abs());
+            Vec3::splat(v)
+        } else {
+            let denom = wi.dot(wm) + wo.dot(wm) / etap;
+            let denom = denom * denom;
+            let v = g.d(wm) * g.g(wo, wi) * (1.0 - f) * (wi.dot(wm) * wo.dot(wm)).abs()
+                / (wo.z.abs() * denom);
+            // Radiance: divide by η'².
+            Vec3::splat(v / (etap * etap))
+        }
+    }
+
+    fn pdf(&self, wo: Vec3, wi: Vec3) -> f32 {
+        if self.alpha < SMOOTH_ALPHA || self.eta == 1.0 {
+            return 0.0;
+        }
+        let Some((wm, etap, refl)) = self.half(wo, wi) else {
+            return 0.0;
+        };
+        let g = Ggx { alpha: self.alpha };
+        let r = fresnel_dielectric(wo.dot(wm), self.eta);
+        let t = 1.0 - r;
+        if refl {
+            g.pdf_visible(wo, wm) / (4.0 * wo.dot(wm).abs()) * r / (r + t)
+        } else {
+            let denom = wi.dot(wm) + wo.dot(wm) / etap;
+            let dwm_dwi = wi.dot(wm).abs() / (denom * denom);
+            g.pdf_visible(wo, wm) * dwm_dwi * t / (r + t)
+        }
+    }
+
+    fn sample(&self, wo: Vec3, uc: f32, u: Vec2) -> Option<BsdfSample> {
+        if wo.z == 0.0 {
+            return None;
+        }
+        let n = Vec3::new(0.0, 0.0, wo.z.signum());
+        let etap_o = if wo.z > 0.0 { self.eta } else { 1.0 / self.eta };
+        if self.alpha < SMOOTH_ALPHA || self.eta == 1.0 {
+            let r = fresnel_dielectric(wo.z, self.eta);
+            let t = 1.0 - r;
+            if uc < r / (r + t) {
+                let wi = Vec3::new(-wo.x, -wo.y, wo.z);
+                return Some(BsdfSample {
+                    wi,
+                    weight: Vec3::ONE,
+                    pdf: r / (r + t),
+                    delta: true,
+                });
+            }
+            let wi = refract(wo, n, etap_o)?;
+            return Some(BsdfSample {
+                wi,
+                weight: Vec3::splat(1.0 / (etap_o * etap_o)),
+                pdf: t / (r + t),
+                delta: true,
+            });
+        }
+        let g = Ggx { alpha: self.alpha };
+        // Visible normal on the +z side (the formulas below take cosines w.r.t. +z = outside).
+        let wm = g.sample_visible(wo, u);
+        let c = wo.dot(wm);
+        let r = fresnel_dielectric(c, self.eta);
+        let t = 1.0 - r;
+        let wi = if uc < r / (r + t) {
+            let wi = reflect(wo, wm);
+            if wi.z * wo.z <= 0.0 {
+                return None;
+            }
+            wi
+        } else {
+            let (nn, e) = if c > 0.0 {
+                (wm, self.eta)
+            } else {
+                (-wm, 1.0 / self.eta)
+            };
+            let wi = refract(wo, nn, e)?;
+            if wi.z * wo.z >= 0.0 {
+                return None;
+            }
+            wi
+        };
+        let pdf = self.pdf(wo, wi);
+        if !(pdf > 0.0) {
+            return None;
+        }
+        Some(BsdfSample {
+            wi,
+            weight: self.eval(wo, wi) / pdf,
+            pdf,
+            delta: false,
+        })
+    }
+}
+
+/// A thin dielectric slab (window glass): specular reflection and straight-through
+/// transmission, with the inter-reflections inside the slab summed (pbrt-v4
+/// `ThinDielectricBxDF`). Both lobes are delta lobes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ThinDielectricBsdf {
+    /// IOR of the slab (> 0).
+    pub eta: f32,
+}
+
+impl Bsdf for ThinDielectricBsdf {
+    /// Always 0 (delta lobes only).
+    fn eval(&self, _wo: Vec3, _wi: Vec3) -> Vec3 {
+        Vec3::ZERO
+    }
+
+    fn pdf(&self, _wo: Vec3, _wi: Vec3) -> f32 {
+        0.0
+    }
+
+    fn sample(&self, wo: Vec3, uc: f32, _u: Vec2) -> Option<BsdfSample> {
+        if wo.z == 0.0 {
+            return None;
+        }
+        let mut r = fresnel_dielectric(wo.z.abs(), self.eta);
+        let mut t = 1.0 - r;
+        if r < 1.0 {
+            r += t * t * r / (1.0 - r * r);
+            t = 1.0 - r;
+        }
+        if uc < r / (r + t) {
+            Some(BsdfSample {
+                wi: Vec3::new(-wo.x, -wo.y, wo.z),
+                weight: Vec3::ONE,
+                pdf: r / (r + t),
+                delta: true,
+            })
+        } else {
+            Some(BsdfSample {
+                wi: -wo,
+                weight: Vec3::ONE,
+                pdf: t / (r + t),
+                delta: true,
+            })
+        }
+    }
+}
+
+/// The BSDF of one surface hit: a closed enum, dispatched by `match`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum HitBsdf {
+    /// Ideal diffuse reflection.
+    Lambert(Lambert),
+    /// Rough or smooth conductor.
+    Conductor(ConductorBsdf),
+    /// Rough or smooth dielectric interface.
+    Dielectric(DielectricBsdf),
+    /// Thin dielectric slab.
+    ThinDielectric(ThinDielectricBsdf),
+}
+
+const _: () = assert!(std::mem::size_of::<HitBsdf>() <= 32);
+
+impl HitBsdf {
+    /// True when the BSDF has only delta lobes (next-event estimation is pointless).
+    #[inline]
+    pub fn is_delta(&self) -> bool {
+        match self {
+            HitBsdf::Lambert(_) => false,
+            HitBsdf::Conductor(c) => c.alpha < SMOOTH_ALPHA,
+            HitBsdf::Dielectric(d) => d.alpha < SMOOTH_ALPHA || d.eta == 1.0,
+            HitBsdf::ThinDielectric(_) => true,
+        }
+    }
+
+    /// A reflectance estimate for the albedo AOV.
+    #[inline]
+    pub fn albedo(&self) -> Vec3 {
+        match self {
+            HitBsdf::Lambert(l) => l.albedo,
+            HitBsdf::Conductor(c) => fresnel_conductor(1.0, c.eta, c.k),
+            HitBsdf::Dielectric(_) | HitBsdf::ThinDielectric(_) => Vec3::ONE,
+        }
+    }
+}
+
+impl Bsdf for HitBsdf {
+    #[inline]
+    fn eval(&self, wo: Vec3, wi: Vec3) -> Vec3 {
+        match self {
+            HitBsdf::Lambert(b) => b.eval(wo, wi),
+            HitBsdf::Conductor(b) => b.eval(wo, wi),
+            HitBsdf::Dielectric(b) => b.eval(wo, wi),
+            HitBsdf::ThinDielectric(b) => b.eval(wo, wi),
+        }
+    }
+
+    #[inline]
+    fn pdf(&self, wo: Vec3, wi: Vec3) -> f32 {
+        match self {
+            HitBsdf::Lambert(b) => b.pdf(wo, wi),
+            HitBsdf::Conductor(b) => b.pdf(wo, wi),
+            HitBsdf::Dielectric(b) => b.pdf(wo, wi),
+            HitBsdf::ThinDielectric(b) => b.pdf(wo, wi),
+        }
+    }
+
+    #[inline]
+    fn sample(&self, wo: Vec3, uc: f32, u: Vec2) -> Option<BsdfSample> {
+        match self {
+            HitBsdf::Lambert(b) => b.sample(wo, uc, u),
+            HitBsdf::Conductor(b) => b.sample(wo, uc, u),
+            HitBsdf::Dielectric(b) => b.sample(wo, uc, u),
+            HitBsdf::ThinDielectric(b) => b.sample(wo, uc, u),
+        }
+    }
+}

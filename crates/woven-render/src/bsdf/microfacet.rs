@@ -1,0 +1,203 @@
+//! The GGX (Trowbridge–Reitz) microfacet distribution with visible-normal sampling
+//! (Heitz 2018), and the Fresnel equations (dielectric and conductor, per RGB channel).
+
+use glam::{Vec2, Vec3};
+
+/// Below this `α` a microfacet lobe is treated as perfectly smooth (a delta lobe).
+pub const SMOOTH_ALPHA: f32 = 1e-3;
+
+/// Isotropic GGX with roughness `α` (the width parameter, not its square root).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Ggx {
+    /// `α` > 0.
+    pub alpha: f32,
+}
+
+impl Ggx {
+    /// Normal distribution `D(wm)` (projected-area normalised: `∫ D cos θm dω = 1`).
+    #[inline]
+    pub fn d(&self, wm: Vec3) -> f32 {
+        let c2 = wm.z * wm.z;
+        if c2 <= 0.0 {
+            return 0.0;
+        }
+        let a2 = self.alpha * self.alpha;
+        let t = c2 * (a2 - 1.0) + 1.0;
+        a2 / (std::f32::consts::PI * t * t)
+    }
+
+    /// Smith `Λ(w)`.
+    #[inline]
+    pub fn lambda(&self, w: Vec3) -> f32 {
+        let c2 = w.z * w.z;
+        if c2 <= 0.0 {
+            return f32::INFINITY;
+        }
+        let t2 = (1.0 - c2).max(0.0) / c2;
+        0.5 * ((1.0 + self.alpha * self.alpha * t2).sqrt() - 1.0)
+    }
+
+    /// Smith masking `G1(w)`.
+    #[inline]
+    pub fn g1(&self, w: Vec3) -> f32 {
+        1.0 / (1.0 + self.lambda(w))
+    }
+
+    /// Height-correlated masking–shadowing `G(wo, wi)`.
+    #[inline]
+    pub fn g(&self, wo: Vec3, wi: Vec3) -> f32 {
+        1.0 / (1.0 + self.lambda(wo) + self.lambda(wi))
+    }
+
+    /// Density of visible normals `D_wo(wm) = G1(wo) max(0, wo·wm) D(wm) / |cos θo|`.
+    #[inline]
+    pub fn pdf_visible(&self, wo: Vec3, wm: Vec3) -> f32 {
+        let c = wo.z.abs();
+        if c == 0.0 {
+            return 0.0;
+        }
+        self.g1(wo) * wo.dot(wm).abs() * self.d(wm) / c
+    }
+
+    /// Sample a visible normal for `wo` (on either side; the result is in the `+z` hemisphere).
+    #[inline]
+    pub fn sample_visible(&self, wo: Vec3, u: Vec2) -> Vec3 {
+        let wo = if wo.z < 0.0 { -wo } else { wo };
+        // Stretch, sample the projected hemisphere, unstretch (Heitz 2018).
+        let wh = Vec3::new(self.alpha * wo.x, self.alpha * wo.y, wo.z).normalize();
+        let t1 = if wh.z < 0.99999 {
+            Vec3::Z.cross(wh).normalize()
+        } else {
+            Vec3::X
+        };
+        let t2 = wh.cross(t1);
+        let r = u.x.sqrt();
+        let phi = std::f32::consts::TAU * u.y;
+        let (p1, mut p2) = (r * phi.cos(), r * phi.sin());
+        let h = (1.0 - p1 * p1).max(0.0).sqrt();
+        let s = 0.5 * (1.0 + wh.z);
+        p2 = (1.0 - s) * h + s * p2;
+        let pz = (1.0 - p1 * p1 - p2 * p2).max(0.0).sqrt();
+        let nh = t1 * p1 + t2 * p2 + wh * pz;
+        Vec3::new(self.alpha * nh.x, self.alpha * nh.y, nh.z.max(1e-6)).normalize()
+    }
+}
+
+/// Unpolarised Fresnel reflectance of a dielectric interface; `cos_i` signed (negative: from
+/// inside), `eta` = inside IOR / outside IOR.
+#[inline]
+pub fn fresnel_dielectric(cos_i: f32, eta: f32) -> f32 {
+    let (cos_i, eta) = if cos_i < 0.0 {
+        (-cos_i, 1.0 / eta)
+    } else {
+        (cos_i, eta)
+    };
+    let sin2_t = (1.0 - cos_i * cos_i).max(0.0) / (eta * eta);
+    if sin2_t >= 1.0 {
+        return 1.0;
+    }
+    let cos_t = (1.0 - sin2_t).max(0.0).sqrt();
+    let rp = (eta * cos_i - cos_t) / (eta * cos_i + cos_t);
+    let rs = (cos_i - eta * cos_t) / (cos_i + eta * cos_t);
+    0.5 * (rp * rp + rs * rs)
+}
+
+/// Fresnel reflectance of a conductor with complex IOR `eta + i k` (per channel), `cos_i ≥ 0`.
+#[inline]
+pub fn fresnel_conductor(cos_i: f32, eta: Vec3, k: Vec3) -> Vec3 {
+    Vec3::new(
+        fresnel_complex(cos_i, eta.x, k.x),
+        fresnel_complex(cos_i, eta.y, k.y),
+        fresnel_complex(cos_i, eta.z, k.z),
+    )
+}
+
+#[derive(Clone, Copy)]
+struct C(f32, f32);
+impl C {
+    fn add(self, o: C) -> C {
+        C(self.0 + o.0, self.1 + o.1)
+    }
+    fn sub(self, o: C) -> C {
+        C(self.0 - o.0, self.1 - o.1)
+    }
+    fn mul(self, o: C) -> C {
+        C(self.0 * o.0 - self.1 * o.1, self.0 * o.1 + self.1 * o.0)
+    }
+    fn div(self, o: C) -> C {
+        let d = o.0 * o.0 + o.1 * o.1;
+        C((self.0 * o.0 + self.1 * o.1) / d, (self.1 * o.0 - self.0 * o.1) / d)
+    }
+    fn norm(self) -> f32 {
+        self.0 * self.0 + self.1 * self.1
+    }
+    fn sqrt(self) -> C {
+        let n = self.norm().sqrt();
+        if n == 0.0 {
+            return C(0.0, 0.0);
+        }
+        let t1 = (0.5 * (n + self.0.abs())).sqrt();
+        let t2 = 0.5 * self.1 / t1;
+        if self.0 >= 0.0 {
+            C(t1, t2)
+        } else {
+            C(t2.abs(), t1.copysign(self.1))
+        }
+    }
+}
+
+fn fresnel_complex(cos_i: f32, eta: f32, k: f32) -> f32 {
+    let cos_i = cos_i.clamp(0.0, 1.0);
+    let e = C(eta, k);
+    let sin2_i = 1.0 - cos_i * cos_i;
+    let sin2_t = C(sin2_i, 0.0).div(e.mul(e));
+    let cos_t = C(1.0, 0.0).sub(sin2_t).sqrt();
+    let ci = C(cos_i, 0.0);
+    let r_parl = e.mul(ci).sub(cos_t).div(e.mul(ci).add(cos_t));
+    let r_perp = ci.sub(e.mul(cos_t)).div(ci.add(e.mul(cos_t)));
+    0.5 * (r_parl.norm() + r_perp.norm())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ggx_projected_area_and_visible_normal_pdf_integrate_to_one() {
+        for alpha in [0.1f32, 0.4, 0.9] {
+            let g = Ggx { alpha };
+            let wo = Vec3::new(0.5, 0.1, 0.86).normalize();
+            let (n_t, n_p) = (800, 200);
+            let (mut i_d, mut i_v) = (0.0f64, 0.0f64);
+            for i in 0..n_t {
+                // Uniform in cos θ over the upper hemisphere.
+                let c = (i as f32 + 0.5) / n_t as f32;
+                let s = (1.0 - c * c).sqrt();
+                for j in 0..n_p {
+                    let phi = std::f32::consts::TAU * (j as f32 + 0.5) / n_p as f32;
+                    let wm = Vec3::new(s * phi.cos(), s * phi.sin(), c);
+                    let dw = std::f64::consts::TAU / (n_t * n_p) as f64;
+                    i_d += (g.d(wm) * c) as f64 * dw;
+                    i_v += g.pdf_visible(wo, wm) as f64 * dw;
+                }
+            }
+            assert!((i_d - 1.0).abs() < 0.02, "alpha {alpha}: ∫D cos = {i_d}");
+            assert!((i_v - 1.0).abs() < 0.02, "alpha {alpha}: ∫D_wo = {i_v}");
+        }
+    }
+
+    #[test]
+    fn fresnel_limits() {
+        // Normal incidence: ((η−1)/(η+1))².
+        assert!((fresnel_dielectric(1.0, 1.5) - 0.04).abs() < 1e-6);
+        // Total internal reflection from inside beyond the critical angle.
+        assert_eq!(fresnel_dielectric(-0.1, 1.5), 1.0);
+        // A conductor with k = 0 is a dielectric.
+        let c = fresnel_conductor(0.7, Vec3::splat(1.5), Vec3::ZERO);
+        assert!((c.x - fresnel_dielectric(0.7, 1.5)).abs() < 1e-5);
+        // Normal incidence conductor: ((n−1)² + k²)/((n+1)² + k²).
+        let c = fresnel_conductor(1.0, Vec3::splat(0.2), Vec3::splat(3.9));
+        let e = (0.64 + 3.9f32 * 3.9) / (1.44 + 3.9 * 3.9);
+        assert!((c.x - e).abs() < 1e-5);
+    }
+}

@@ -1,0 +1,292 @@
+//! Unidirectional path tracing with next-event estimation and multiple importance sampling
+//! (power heuristic), Russian roulette, null events (capped) and shadow rays that pass null
+//! surfaces.
+
+use glam::Vec3;
+use woven_core::Bsdf;
+use woven_core::sampling::power_heuristic;
+
+use crate::light::SceneLight;
+use crate::material::SurfaceEvent;
+use crate::sampler::Sampler;
+use crate::scene::Scene;
+
+/// Per-path options (copied from the render settings).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct PathOptions {
+    pub max_depth: u32,
+    pub max_null_events: u32,
+    pub rr_depth: u32,
+    pub bsdf_only: bool,
+}
+
+/// What the camera ray saw at its first non-null surface (for the AOVs).
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct Primary {
+    pub hit: bool,
+    pub albedo: Vec3,
+    pub normal: Vec3,
+    pub depth: f32,
+}
+
+/// Ray counters of one thread / tile.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct Counters {
+    pub rays: u64,
+    pub shadow_rays: u64,
+}
+
+const NO_SLOT: u32 = u32::MAX;
+
+/// Offset a point off the surface along the geometric normal, to the side of `dir`.
+#[inline]
+fn offset(p: Vec3, ng: Vec3, dir: Vec3, eps: f32) -> Vec3 {
+    if ng.dot(dir) >= 0.0 {
+        p + ng * eps
+    } else {
+        p - ng * eps
+    }
+}
+
+/// Transmittance from `p` along `dir` over `dist` (0 when blocked by an opaque surface).
+#[inline]
+fn transmittance(
+    scene: &Scene,
+    p: Vec3,
+    dir: Vec3,
+    dist: f32,
+    skip: u32,
+    opts: &PathOptions,
+    counters: &mut Counters,
+) -> Vec3 {
+    let tmax = if dist.is_finite() {
+        dist * (1.0 - 1e-4)
+    } else {
+        f32::INFINITY
+    };
+    counters.shadow_rays += 1;
+    if !scene.shadow_walk {
+        return if scene.accel.occluded(p, dir, 0.0, tmax, skip) {
+            Vec3::ZERO
+        } else {
+            Vec3::ONE
+        };
+    }
+    let mut tr = Vec3::ONE;
+    let (mut o, mut remaining, mut skip) = (p, tmax, skip);
+    for _ in 0..=opts.max_null_events {
+        let Some(h) = scene.intersect(o, dir, 0.0, remaining, skip) else {
+            return tr;
+        };
+        let m = &scene.materials[h.material as usize];
+        tr *= m.shadow_transmission(&h.ctx, dir);
+        if tr.max_element() <= 0.0 {
+            return Vec3::ZERO;
+        }
+        o = h.ctx.position;
+        remaining -= h.ctx.t;
+        skip = h.slot;
+        if remaining <= 0.0 {
+            return tr;
+        }
+    }
+    // Too many surfaces: treat as blocked (consistent with the camera path's null cap).
+    Vec3::ZERO
+}
+
+/// Radiance along the camera ray `(o, d)`; also fills the primary-hit record.
+pub(crate) fn li(
+    scene: &Scene,
+    mut o: Vec3,
+    mut d: Vec3,
+    sampler: &mut Sampler,
+    opts: &PathOptions,
+    counters: &mut Counters,
+    primary: &mut Primary,
+) -> Vec3 {
+    let eps = scene.eps();
+    let n_lights = scene.lights.len();
+    let sel_pdf = if n_lights > 0 {
+        1.0 / n_lights as f32
+    } else {
+        0.0
+    };
+    let mut l = Vec3::ZERO;
+    let mut beta = Vec3::ONE;
+    let mut bounces = 0u32;
+    let mut nulls = 0u32;
+    let mut skip = NO_SLOT;
+    let mut prev_pdf = 0.0f32;
+    let mut prev_delta = true;
+    // BSDF-only: every emitter hit gets full weight.
+    let full_weight = opts.bsdf_only;
+    let mut prev_p = o;
+    let mut travelled = 0.0f32;
+    loop {
+        counters.rays += 1;
+        let Some(hit) = scene.intersect(o, d, 0.0, f32::INFINITY, skip) else {
+            // Escaped: environment and cone-shaped distant lights.
+            if let Some(ei) = scene.env_light
+                && let SceneLight::Environment(env) = &scene.lights[ei as usize]
+            {
+                let le = env.radiance(d);
+                let w = if prev_delta || full_weight {
+                    1.0
+                } else {
+                    power_heuristic(prev_pdf, sel_pdf * env.pdf(d))
+                };
+                l += beta * le * w;
+            }
+            for &ci in &scene.distant_cones {
+                if let SceneLight::Directional {
+                    to_light,
+                    radiance,
+                    cos_max,
+                    ..
+                } = &scene.lights[ci as usize]
+                    && d.dot(*to_light) >= *cos_max
+                {
+                    let pdf = woven_core::sampling::uniform_cone_pdf(*cos_max);
+                    let w = if prev_delta || full_weight {
+                        1.0
+                    } else {
+                        power_heuristic(prev_pdf, sel_pdf * pdf)
+                    };
+                    l += beta * *radiance * w;
+                }
+            }
+            break;
+        };
+        let ctx = &hit.ctx;
+        travelled += ctx.t;
+        let material = &scene.materials[hit.material as usize];
+
+        let le = material.emitted(ctx);
+        if le.max_element() > 0.0 {
+            let w = if prev_delta || full_weight {
+                1.0
+            } else {
+                let inst = &scene.instances[ctx.instance as usize];
+                match inst.light.map(|li| &scene.lights[li as usize]) {
+                    Some(SceneLight::Area(a)) => {
+                        let d2 = (ctx.position - prev_p).length_squared();
+                        let cos_l = ctx.geometric_normal.dot(d).abs();
+                        let pdf_l = if cos_l > 0.0 {
+                            sel_pdf * d2 / (cos_l * a.area)
+                        } else {
+                            0.0
+                        };
+                        power_heuristic(prev_pdf, pdf_l)
+                    }
+                    _ => 1.0,
+                }
+            };
+            l += beta * le * w;
+        }
+
+        match material.at_hit(ctx) {
+            SurfaceEvent::Absorb => {
+                if !primary.hit && bounces == 0 {
+                    *primary = Primary {
+                        hit: true,
+                        albedo: Vec3::ZERO,
+                        normal: ctx.geometric_normal * ctx.geometric_normal.dot(ctx.wo).signum(),
+                        depth: travelled,
+                    };
+                }
+                break;
+            }
+            SurfaceEvent::Null => {
+                nulls += 1;
+                if nulls > opts.max_null_events {
+                    break;
+                }
+                o = ctx.position;
+                skip = hit.slot;
+                continue;
+            }
+            SurfaceEvent::Scatter(bh) => {
+                if bounces == 0 && !primary.hit {
+                    let n = bh.frame.n;
+                    *primary = Primary {
+                        hit: true,
+                        albedo: bh.bsdf.albedo(),
+                        normal: if n.dot(ctx.wo) < 0.0 { -n } else { n },
+                        depth: travelled,
+                    };
+                }
+                if bounces >= opts.max_depth {
+                    break;
+                }
+                let p = ctx.position;
+                let ng = ctx.geometric_normal;
+                let wo_l = bh.frame.to_local(ctx.wo);
+
+                // Next-event estimation.
+                if n_lights > 0 && !bh.bsdf.is_delta() && !opts.bsdf_only {
+                    let k = ((sampler.next_1d() * n_lights as f32) as usize).min(n_lights - 1);
+                    let u = sampler.next_2d();
+                    if let Some(ls) = scene.lights[k].sample(p, u) {
+                        let wi_l = bh.frame.to_local(ls.wi);
+                        let f = bh.bsdf.eval(wo_l, wi_l) * bh.shadow_factor(ls.wi);
+                        if f.max_element() > 0.0 && ls.pdf > 0.0 {
+                            let origin = offset(p, ng, ls.wi, eps);
+                            let tr = transmittance(
+                                scene,
+                                origin,
+                                ls.wi,
+                                ls.dist,
+                                hit.slot,
+                                opts,
+                                counters,
+                            );
+                            if tr.max_element() > 0.0 {
+                                let pl = ls.pdf * sel_pdf;
+                                let w = if ls.delta {
+                                    1.0
+                                } else {
+                                    power_heuristic(pl, bh.bsdf.pdf(wo_l, wi_l))
+                                };
+                                l += beta * f * ls.li * tr * (w / pl);
+                            }
+                        }
+                    }
+                } else {
+                    // Keep the random stream aligned between delta and non-delta vertices.
+                    sampler.next_1d();
+                    sampler.next_2d();
+                }
+
+                // BSDF sampling.
+                let uc = sampler.next_1d();
+                let u = sampler.next_2d();
+                let Some(bs) = bh.bsdf.sample(wo_l, uc, u) else {
+                    break;
+                };
+                let wi = bh.frame.to_world(bs.wi).normalize();
+                beta *= bs.weight * bh.shadow_factor(wi);
+                if !(beta.max_element() > 0.0) {
+                    break;
+                }
+                prev_pdf = bs.pdf;
+                prev_delta = bs.delta;
+                prev_p = p;
+                bounces += 1;
+                o = offset(p, ng, wi, eps);
+                d = wi;
+                skip = hit.slot;
+
+                // Russian roulette.
+                if bounces >= opts.rr_depth {
+                    let q = beta.max_element().min(0.95);
+                    let ur = sampler.next_1d();
+                    if ur >= q {
+                        break;
+                    }
+                    beta /= q;
+                }
+            }
+        }
+    }
+    l
+}

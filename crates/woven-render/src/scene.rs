@@ -1,0 +1,418 @@
+//! Scene description and construction: meshes, materials, instances, lights, environment and
+//! camera go into a [`SceneBuilder`]; [`SceneBuilder::build`] validates everything, flattens
+//! the instances into world space and builds the BVH. A [`Scene`] is valid once it exists.
+//!
+//! Instances are flattened (one BVH over all world-space triangles) rather than a two-level
+//! TLAS/BLAS: simplest and correct; memory grows with instance count.
+
+use glam::{Affine3A, Mat3, Vec2, Vec3, Vec3A};
+use woven_core::Frame;
+
+use crate::accel::{Accel, BvhKind};
+use crate::camera::{Camera, CameraBasis};
+use crate::distribution::Distribution1D;
+use crate::error::SceneError;
+use crate::light::{AreaLight, EnvLight, Environment, Light, SceneLight};
+use crate::material::{HitContext, Material};
+use crate::mesh::Mesh;
+
+/// An object-to-world placement.
+pub type Transform = Affine3A;
+
+/// Index of a mesh in the builder.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct MeshId(pub u32);
+
+/// Index of a material in the builder.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct MaterialId(pub u32);
+
+/// Index of an instance in the builder (also [`HitContext::instance`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct InstanceId(pub u32);
+
+/// One placement of a mesh with a material.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Instance {
+    /// The mesh.
+    pub mesh: MeshId,
+    /// The material.
+    pub material: MaterialId,
+    /// Object → world.
+    pub transform: Transform,
+}
+
+/// Collects a scene; see the module docs.
+#[derive(Clone, Debug, Default)]
+pub struct SceneBuilder {
+    meshes: Vec<Mesh>,
+    materials: Vec<Material>,
+    instances: Vec<Instance>,
+    lights: Vec<Light>,
+    environment: Option<Environment>,
+    camera: Option<Camera>,
+    bvh: BvhKind,
+}
+
+impl SceneBuilder {
+    /// An empty builder.
+    pub fn new() -> SceneBuilder {
+        SceneBuilder::default()
+    }
+
+    /// Adds a mesh (object space).
+    pub fn add_mesh(&mut self, mesh: Mesh) -> MeshId {
+        self.meshes.push(mesh);
+        MeshId(self.meshes.len() as u32 - 1)
+    }
+
+    /// Adds a material.
+    pub fn add_material(&mut self, material: Material) -> MaterialId {
+        self.materials.push(material);
+        MaterialId(self.materials.len() as u32 - 1)
+    }
+
+    /// Places `mesh` with `material` by `transform`. An instance with an
+    /// [`Material::Emission`] material is an area light.
+    pub fn add_instance(
+        &mut self,
+        mesh: MeshId,
+        material: MaterialId,
+        transform: Transform,
+    ) -> InstanceId {
+        self.instances.push(Instance {
+            mesh,
+            material,
+            transform,
+        });
+        InstanceId(self.instances.len() as u32 - 1)
+    }
+
+    /// Adds a point, spot or directional light.
+    pub fn add_light(&mut self, light: Light) -> &mut Self {
+        self.lights.push(light);
+        self
+    }
+
+    /// Sets the environment (default: none, black).
+    pub fn set_environment(&mut self, env: Environment) -> &mut Self {
+        self.environment = Some(env);
+        self
+    }
+
+    /// Sets the camera (required).
+    pub fn set_camera(&mut self, camera: Camera) -> &mut Self {
+        self.camera = Some(camera);
+        self
+    }
+
+    /// Chooses the BVH layout (default [`BvhKind::CwBvh`]).
+    pub fn set_bvh(&mut self, kind: BvhKind) -> &mut Self {
+        self.bvh = kind;
+        self
+    }
+
+    /// Validates, flattens instances and builds the BVH.
+    pub fn build(self) -> Result<Scene, SceneError> {
+        let camera = self.camera.ok_or(SceneError::NoCamera)?;
+        camera.validate().map_err(|reason| SceneError::BadParameter {
+            what: "camera".into(),
+            reason,
+        })?;
+        let basis = camera.look_at().basis().ok_or(SceneError::NoCamera)?;
+        for (i, m) in self.materials.iter().enumerate() {
+            m.validate().map_err(|reason| SceneError::BadParameter {
+                what: format!("material {i}"),
+                reason,
+            })?;
+        }
+        for (i, l) in self.lights.iter().enumerate() {
+            l.validate().map_err(|reason| SceneError::BadParameter {
+                what: format!("light {i}"),
+                reason,
+            })?;
+        }
+        if let Some(env) = &self.environment {
+            match env {
+                Environment::Constant(c) => {
+                    if !(c.is_finite() && c.min_element() >= 0.0) {
+                        return Err(SceneError::BadParameter {
+                            what: "environment".into(),
+                            reason: "radiance must be finite and >= 0",
+                        });
+                    }
+                }
+                Environment::Map {
+                    map,
+                    scale,
+                    rotation,
+                } => {
+                    if !map.is_valid() {
+                        return Err(SceneError::BadImage {
+                            what: "environment".into(),
+                            expected: map.width as usize * map.height as usize,
+                            got: map.texels.len(),
+                        });
+                    }
+                    if map
+                        .texels
+                        .iter()
+                        .any(|t| !(t.is_finite() && t.min_element() >= 0.0))
+                    {
+                        return Err(SceneError::BadParameter {
+                            what: "environment".into(),
+                            reason: "texels must be finite and >= 0",
+                        });
+                    }
+                    if !(scale.is_finite() && *scale >= 0.0) {
+                        return Err(SceneError::BadParameter {
+                            what: "environment".into(),
+                            reason: "scale must be finite and >= 0",
+                        });
+                    }
+                    let rtr = *rotation * rotation.transpose();
+                    if !rotation.is_finite() || !rtr.abs_diff_eq(Mat3::IDENTITY, 1e-3) {
+                        return Err(SceneError::BadParameter {
+                            what: "environment".into(),
+                            reason: "rotation must be a rotation matrix",
+                        });
+                    }
+                }
+            }
+        }
+
+        let mut instances = Vec::with_capacity(self.instances.len());
+        let mut tri_ref: Vec<(u32, u32)> = Vec::new();
+        let mut world_tris: Vec<[Vec3A; 3]> = Vec::new();
+        let mut lights: Vec<SceneLight> = self.lights.iter().map(SceneLight::from_light).collect();
+        let mut any_transmit = false;
+        for (i, inst) in self.instances.iter().enumerate() {
+            let mesh = self
+                .meshes
+                .get(inst.mesh.0 as usize)
+                .ok_or(SceneError::UnknownMesh {
+                    instance: i,
+                    mesh: inst.mesh.0,
+                })?;
+            let material =
+                self.materials
+                    .get(inst.material.0 as usize)
+                    .ok_or(SceneError::UnknownMaterial {
+                        instance: i,
+                        material: inst.material.0,
+                    })?;
+            let m3 = Mat3::from(inst.transform.matrix3);
+            let det = m3.determinant();
+            if !inst.transform.is_finite() || !(det.abs() > 1e-20) || !det.is_finite() {
+                return Err(SceneError::BadTransform { instance: i });
+            }
+            let normal_matrix = m3.inverse().transpose();
+            if tri_ref.len() + mesh.triangle_count() > u32::MAX as usize - 1 {
+                return Err(SceneError::TooLarge);
+            }
+            any_transmit |= material.may_transmit_shadow();
+            let mut light_tris = Vec::new();
+            for (t, idx) in mesh.indices.iter().enumerate() {
+                let p = idx.map(|k| inst.transform.transform_point3(mesh.positions[k as usize]));
+                world_tris.push(p.map(Vec3A::from));
+                tri_ref.push((i as u32, t as u32));
+                if material.is_emissive() {
+                    light_tris.push(p);
+                }
+            }
+            let mut light = None;
+            if let Material::Emission {
+                radiance,
+                two_sided,
+            } = material
+                && material.is_emissive()
+            {
+                let areas: Vec<f32> = light_tris
+                    .iter()
+                    .map(|p| 0.5 * (p[1] - p[0]).cross(p[2] - p[0]).length())
+                    .collect();
+                let area: f32 = areas.iter().map(|&a| a as f64).sum::<f64>() as f32;
+                if area > 0.0 {
+                    light = Some(lights.len() as u32);
+                    lights.push(SceneLight::Area(AreaLight {
+                        radiance: *radiance,
+                        two_sided: *two_sided,
+                        tris: light_tris,
+                        select: Distribution1D::new(&areas),
+                        area,
+                    }));
+                }
+            }
+            instances.push(InstanceData {
+                mesh: inst.mesh.0,
+                material: inst.material.0,
+                to_world: inst.transform,
+                normal_matrix,
+                flip: det < 0.0,
+                light,
+            });
+        }
+        let mut env_light = None;
+        if let Some(env) = &self.environment {
+            env_light = Some(lights.len() as u32);
+            lights.push(SceneLight::Environment(EnvLight::new(env)));
+        }
+        let distant_cones = lights
+            .iter()
+            .enumerate()
+            .filter(|(_, l)| matches!(l, SceneLight::Directional { delta: false, .. }))
+            .map(|(i, _)| i as u32)
+            .collect();
+        let accel = Accel::build(&world_tris, self.bvh);
+        // Scene bounds for ray offsets.
+        let extent = world_tris
+            .iter()
+            .flat_map(|t| t.iter())
+            .fold(0.0f32, |m, p| m.max(p.abs().max_element()));
+        Ok(Scene {
+            meshes: self.meshes,
+            materials: self.materials,
+            instances,
+            tri_ref,
+            accel,
+            lights,
+            env_light,
+            distant_cones,
+            camera,
+            basis,
+            shadow_walk: any_transmit,
+            extent,
+        })
+    }
+}
+
+#[derive(Clone, Debug)]
+pub(crate) struct InstanceData {
+    pub mesh: u32,
+    pub material: u32,
+    pub to_world: Affine3A,
+    pub normal_matrix: Mat3,
+    pub flip: bool,
+    pub light: Option<u32>,
+}
+
+/// A built, valid scene ready to render (immutable, shared by all render threads).
+pub struct Scene {
+    pub(crate) meshes: Vec<Mesh>,
+    pub(crate) materials: Vec<Material>,
+    pub(crate) instances: Vec<InstanceData>,
+    /// Global triangle id → (instance, triangle in mesh).
+    pub(crate) tri_ref: Vec<(u32, u32)>,
+    pub(crate) accel: Accel,
+    pub(crate) lights: Vec<SceneLight>,
+    pub(crate) env_light: Option<u32>,
+    pub(crate) distant_cones: Vec<u32>,
+    pub(crate) camera: Camera,
+    pub(crate) basis: CameraBasis,
+    pub(crate) shadow_walk: bool,
+    pub(crate) extent: f32,
+}
+
+impl std::fmt::Debug for Scene {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Scene")
+            .field("triangles", &self.tri_ref.len())
+            .field("instances", &self.instances.len())
+            .field("lights", &self.lights.len())
+            .finish()
+    }
+}
+
+/// A closest hit: its BVH slot and the reconstructed context.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct SurfaceHit {
+    pub slot: u32,
+    pub ctx: HitContext,
+    pub material: u32,
+}
+
+impl Scene {
+    /// Number of triangles after flattening instances.
+    pub fn triangle_count(&self) -> usize {
+        self.tri_ref.len()
+    }
+
+    /// The camera.
+    pub fn camera(&self) -> &Camera {
+        &self.camera
+    }
+
+    /// The material with id `id`.
+    pub fn material(&self, id: MaterialId) -> Option<&Material> {
+        self.materials.get(id.0 as usize)
+    }
+
+    /// Ray offset scale: absolute epsilon for spawning rays off surfaces.
+    #[inline]
+    pub(crate) fn eps(&self) -> f32 {
+        1e-5 * (1.0 + self.extent)
+    }
+
+    /// Closest hit along `o + t d`, `t` in `(tmin, tmax)`, skipping slot `skip`.
+    #[inline]
+    pub(crate) fn intersect(
+        &self,
+        o: Vec3,
+        d: Vec3,
+        tmin: f32,
+        tmax: f32,
+        skip: u32,
+    ) -> Option<SurfaceHit> {
+        let (slot, t, b1, b2) = self.accel.closest(o, d, tmin, tmax, skip)?;
+        Some(self.reconstruct(slot, t, b1, b2, o, d))
+    }
+
+    /// Rebuilds the hit context from a slot and barycentrics.
+    pub(crate) fn reconstruct(&self, slot: u32, t: f32, b1: f32, b2: f32, o: Vec3, d: Vec3) -> SurfaceHit {
+        let gid = self.accel.slot_to_tri[slot as usize];
+        let (ii, prim) = self.tri_ref[gid as usize];
+        let inst = &self.instances[ii as usize];
+        let mesh = &self.meshes[inst.mesh as usize];
+        let idx = mesh.indices[prim as usize];
+        let b0 = 1.0 - b1 - b2;
+        let w = self.accel.tris[slot as usize];
+        let (p0, p1, p2) = (Vec3::from(w[0]), Vec3::from(w[1]), Vec3::from(w[2]));
+        let position = p0 * b0 + p1 * b1 + p2 * b2;
+        let ng = (p1 - p0).cross(p2 - p0).normalize_or(Vec3::Z);
+        let [uv0, uv1, uv2] = mesh.triangle_uvs(prim as usize);
+        let uv = uv0 * b0 + uv1 * b1 + uv2 * b2;
+        let (i0, i1, i2) = (idx[0] as usize, idx[1] as usize, idx[2] as usize);
+        let lin = |v: Vec3| inst.to_world.transform_vector3(v);
+        let dpdu = lin(mesh.dpdu[i0] * b0 + mesh.dpdu[i1] * b1 + mesh.dpdu[i2] * b2);
+        let dpdv = lin(mesh.dpdv[i0] * b0 + mesh.dpdv[i1] * b1 + mesh.dpdv[i2] * b2);
+        let mut ns = match &mesh.normals {
+            Some(n) => (inst.normal_matrix * (n[i0] * b0 + n[i1] * b1 + n[i2] * b2))
+                .try_normalize()
+                .unwrap_or(ng),
+            None => ng,
+        };
+        // Keep the shading normal on the geometric normal's side.
+        if ns.dot(ng) < 0.0 {
+            ns = -ns;
+        }
+        let frame = Frame::from_normal_tangent(ns, dpdu);
+        let _ = inst.flip;
+        let _: Vec2 = uv;
+        SurfaceHit {
+            slot,
+            material: inst.material,
+            ctx: HitContext {
+                position: if position.is_finite() { position } else { o + d * t },
+                geometric_normal: ng,
+                frame,
+                uv,
+                dpdu,
+                dpdv,
+                wo: -d,
+                t,
+                instance: ii,
+                primitive: prim,
+            },
+        }
+    }
+}

@@ -1,0 +1,114 @@
+//! The renderer's BSDFs against woven-core's statistical harness: chi-square of `sample`
+//! against `pdf`, white furnace, pdf integral, `weight == eval/pdf`, reciprocity.
+
+use glam::Vec3;
+use woven_core::testing::{ChiSquareConfig, FurnaceConfig, chi_square, furnace, reciprocity};
+use woven_render::HitBsdf;
+use woven_render::Metal;
+use woven_render::bsdf::{ConductorBsdf, DielectricBsdf, ThinDielectricBsdf};
+
+fn cases() -> Vec<(&'static str, HitBsdf)> {
+    let (eta, k) = Metal::Gold.eta_k();
+    vec![
+        (
+            "conductor a=0.3",
+            HitBsdf::Conductor(ConductorBsdf { eta, k, alpha: 0.3 }),
+        ),
+        (
+            "conductor a=0.05",
+            HitBsdf::Conductor(ConductorBsdf { eta, k, alpha: 0.05 }),
+        ),
+        (
+            "dielectric a=0.3",
+            HitBsdf::Dielectric(DielectricBsdf { eta: 1.5, alpha: 0.3 }),
+        ),
+        (
+            "dielectric a=0.6",
+            HitBsdf::Dielectric(DielectricBsdf { eta: 1.33, alpha: 0.6 }),
+        ),
+        (
+            "smooth dielectric",
+            HitBsdf::Dielectric(DielectricBsdf { eta: 1.5, alpha: 0.0 }),
+        ),
+        (
+            "thin dielectric",
+            HitBsdf::ThinDielectric(ThinDielectricBsdf { eta: 1.5 }),
+        ),
+    ]
+}
+
+fn wos() -> [Vec3; 3] {
+    [
+        Vec3::new(0.3, 0.2, 0.93).normalize(),
+        Vec3::new(-0.8, 0.1, 0.25).normalize(),
+        Vec3::new(0.4, -0.3, -0.6).normalize(),
+    ]
+}
+
+#[test]
+fn chi_square_sample_matches_pdf() {
+    let cs = cases();
+    let tests = cs.len() * wos().len();
+    for (name, b) in &cs {
+        for wo in wos() {
+            let cfg = ChiSquareConfig {
+                tests,
+                samples: 1_000_000,
+                ..ChiSquareConfig::default()
+            };
+            let r = chi_square(b, wo, &cfg);
+            assert!(r.passed(), "{name} wo={wo}: {r}");
+        }
+    }
+}
+
+#[test]
+fn chi_square_detects_a_wrong_pdf() {
+    // Negative control: report a GGX pdf of a different roughness than the sampler uses.
+    struct Wrong(ConductorBsdf, ConductorBsdf);
+    impl woven_core::Bsdf for Wrong {
+        fn eval(&self, wo: Vec3, wi: Vec3) -> Vec3 {
+            self.0.eval(wo, wi)
+        }
+        fn pdf(&self, wo: Vec3, wi: Vec3) -> f32 {
+            self.1.pdf(wo, wi)
+        }
+        fn sample(&self, wo: Vec3, uc: f32, u: glam::Vec2) -> Option<woven_core::BsdfSample> {
+            self.0.sample(wo, uc, u)
+        }
+    }
+    let (eta, k) = Metal::Silver.eta_k();
+    let w = Wrong(
+        ConductorBsdf { eta, k, alpha: 0.3 },
+        ConductorBsdf { eta, k, alpha: 0.36 },
+    );
+    let r = chi_square(&w, wos()[0], &ChiSquareConfig::default());
+    assert!(!r.passed(), "the test cannot fail: {r}");
+}
+
+#[test]
+fn furnace_energy_and_consistency() {
+    for (name, b) in cases() {
+        for wo in wos() {
+            let r = furnace(&b, wo, &FurnaceConfig::default());
+            assert!(r.passed(), "{name} wo={wo}: {r}");
+        }
+    }
+    // A dielectric with the same IOR on both sides (no refraction, little reflection) and a
+    // white conductor lose almost nothing at low roughness: the furnace mean is close to 1.
+    let white = HitBsdf::Conductor(ConductorBsdf {
+        eta: Vec3::splat(1e-4),
+        k: Vec3::splat(1e3),
+        alpha: 0.05,
+    });
+    let r = furnace(&white, wos()[0], &FurnaceConfig::default());
+    assert!(r.mean_weight[0] > 0.97 && r.passed(), "{r}");
+}
+
+#[test]
+fn reciprocity_of_reflection() {
+    let (eta, k) = Metal::Copper.eta_k();
+    let c = HitBsdf::Conductor(ConductorBsdf { eta, k, alpha: 0.25 });
+    let r = reciprocity(&c, 20_000, 3, 1e-3);
+    assert!(r.passed(), "{r:?}");
+}
