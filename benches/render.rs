@@ -1,9 +1,124 @@
-//! Criterion benchmarks: render (placeholder until the stage lands).
-use criterion::{Criterion, criterion_group, criterion_main};
+//! Criterion benchmarks of woven-render: closest-hit and shadow rays on a 200k-triangle mesh
+//! (UV sphere 317×317 + ground, as dependencies.md §1) for both BVH layouts, in rays/s, and a
+//! whole single-threaded render of a diffuse scene, in samples/s.
+//!
+//! `cargo bench --bench render -- --warm-up-time 1 --measurement-time 3`
 
-fn placeholder(c: &mut Criterion) {
-    c.bench_function("render_placeholder", |b| b.iter(|| std::hint::black_box(1 + 1)));
+use std::hint::black_box;
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use glam::{Affine3A, Vec3};
+use woven_render::*;
+
+fn scene(kind: BvhKind) -> Scene {
+    let mut b = SceneBuilder::new();
+    let sphere = b.add_mesh(Mesh::sphere(1.0, 317, 317).unwrap());
+    let ground = b.add_mesh(Mesh::rectangle(20.0, 20.0, 1, 1).unwrap());
+    let white = b.add_material(Material::Diffuse {
+        reflectance: Vec3::splat(0.7),
+        texture: None,
+    });
+    b.add_instance(sphere, white, Affine3A::from_translation(Vec3::new(0.0, 0.0, 1.0)));
+    b.add_instance(ground, white, Affine3A::IDENTITY);
+    b.add_light(Light::Point {
+        position: Vec3::new(2.0, -3.0, 4.0),
+        intensity: Vec3::splat(30.0),
+    });
+    b.set_environment(Environment::Constant(Vec3::splat(0.2)));
+    b.set_camera(Camera::Perspective {
+        look_at: LookAt {
+            eye: Vec3::new(0.0, -4.0, 2.0),
+            target: Vec3::new(0.0, 0.0, 0.8),
+            up: Vec3::Z,
+        },
+        fov_y_degrees: 60.0,
+    });
+    b.set_bvh(kind);
+    b.build().unwrap()
 }
 
-criterion_group!(benches, placeholder);
+/// Primary rays of a `n × n` 60° pinhole camera.
+fn primary_rays(n: u32) -> Vec<(Vec3, Vec3)> {
+    let eye = Vec3::new(0.0, -4.0, 2.0);
+    let fwd = (Vec3::new(0.0, 0.0, 0.8) - eye).normalize();
+    let right = fwd.cross(Vec3::Z).normalize();
+    let up = right.cross(fwd);
+    let t = (30f32).to_radians().tan();
+    let mut v = Vec::with_capacity((n * n) as usize);
+    for y in 0..n {
+        for x in 0..n {
+            let sx = (2.0 * (x as f32 + 0.5) / n as f32 - 1.0) * t;
+            let sy = (1.0 - 2.0 * (y as f32 + 0.5) / n as f32) * t;
+            v.push((eye, (fwd + right * sx + up * sy).normalize()));
+        }
+    }
+    v
+}
+
+fn rays(c: &mut Criterion) {
+    let rays = primary_rays(256);
+    for (name, kind) in [("cwbvh", BvhKind::CwBvh), ("bvh2", BvhKind::Bvh2)] {
+        let t0 = std::time::Instant::now();
+        let s = scene(kind);
+        eprintln!(
+            "{name}: {} triangles, scene build (BVH included) {:?}",
+            s.triangle_count(),
+            t0.elapsed()
+        );
+        let light = Vec3::new(2.0, -3.0, 4.0);
+        let shadow: Vec<(Vec3, Vec3, f32)> = rays
+            .iter()
+            .filter_map(|&(o, d)| {
+                let t = s.hit_distance(o, d, f32::INFINITY)?;
+                let p = o + d * t * (1.0 - 1e-4);
+                let l = light - p;
+                let dist = l.length();
+                Some((p, l / dist, dist * 0.9999))
+            })
+            .collect();
+        let mut g = c.benchmark_group(format!("rays_{name}"));
+        g.throughput(Throughput::Elements(rays.len() as u64));
+        g.bench_function("closest_hit", |b| {
+            b.iter(|| {
+                let mut hits = 0u32;
+                for &(o, d) in &rays {
+                    hits += s.hit_distance(o, d, f32::INFINITY).is_some() as u32;
+                }
+                black_box(hits)
+            })
+        });
+        g.throughput(Throughput::Elements(shadow.len() as u64));
+        g.bench_function("shadow", |b| {
+            b.iter(|| {
+                let mut occluded = 0u32;
+                for &(o, d, t) in &shadow {
+                    occluded += s.occluded(o, d, t) as u32;
+                }
+                black_box(occluded)
+            })
+        });
+        g.finish();
+    }
+}
+
+fn whole_render(c: &mut Criterion) {
+    let s = scene(BvhKind::CwBvh);
+    let settings = RenderSettings {
+        width: 64,
+        height: 64,
+        spp: 4,
+        max_depth: 4,
+        threads: Some(1),
+        ..RenderSettings::default()
+    };
+    let mut g = c.benchmark_group("render_diffuse");
+    g.throughput(Throughput::Elements(64 * 64 * 4));
+    g.sample_size(10);
+    g.bench_function("64x64x4spp_1thread", |b| {
+        b.iter(|| black_box(render(&s, &settings, &RenderControl::default()).unwrap()))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, rays, whole_render);
 criterion_main!(benches);

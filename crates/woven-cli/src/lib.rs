@@ -1,17 +1,73 @@
 //! # woven-cli
 //!
-//! The `woven` command line as a library: `run()` parses arguments, reads TOML scenes and
+//! The `woven` command line as a library: [`run`] parses arguments, reads TOML scenes and
 //! writes EXR/PNG images. `anyhow` lives here, at the edge, and nowhere else.
+//!
+//! Data flow: [`args`] (clap) → [`scene_file`] (TOML into spanned `*Desc` types) → [`convert`]
+//! (validation, paths, meshes via [`mesh_io`], patterns via [`weaves`], [`wif`] and
+//! [`image_pattern`], woven materials) → `woven_render::render` → [`image_io`] (EXR + PNG).
+//! Every user-facing problem is a [`diag::Diagnostic`] naming file, line, column and key.
+//!
+//! ```
+//! use woven_cli::diag::SourceFile;
+//! use woven_cli::scene_file::parse_scene_text;
+//! let src = SourceFile::new("s.toml", "[render]\nspq = 4\n");
+//! let err = parse_scene_text(&src).unwrap_err().to_string();
+//! assert!(err.contains("s.toml:2:1") && err.contains("did you mean `spp`?"));
+//! ```
 
 #![deny(missing_docs)]
 
+pub mod args;
+pub mod commands;
+pub mod convert;
 pub mod diag;
+pub mod image_io;
+pub mod image_pattern;
+pub mod mesh_io;
+pub mod scene_file;
 pub mod weaves;
 pub mod wif;
 
+use std::ffi::OsString;
 use std::process::ExitCode;
+
+use clap::Parser;
 
 /// Run the command line with the process arguments; exit code 2 on a user error.
 pub fn run() -> ExitCode {
-    ExitCode::SUCCESS
+    run_with(std::env::args_os())
+}
+
+/// Run with explicit arguments (the first is the program name). Exit code 0 on success, 2 on
+/// any error (bad arguments, bad input files, unwritable outputs); errors go to stderr.
+pub fn run_with<I, T>(args: I) -> ExitCode
+where
+    I: IntoIterator<Item = T>,
+    T: Into<OsString> + Clone,
+{
+    let cli = match args::Cli::try_parse_from(args) {
+        Ok(c) => c,
+        Err(e) => {
+            let _ = e.print();
+            return if e.use_stderr() { ExitCode::from(2) } else { ExitCode::SUCCESS };
+        }
+    };
+    let result = match &cli.command {
+        args::Command::Render(a) => commands::render_cmd(a),
+        args::Command::Validate { scene } => commands::validate_cmd(scene),
+        args::Command::Pattern(a) => commands::pattern_cmd(a),
+        args::Command::Yarns(a) => commands::yarns_cmd(a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            if commands::is_user_error(&e) {
+                eprintln!("{e}");
+            } else {
+                eprintln!("error: {e:#}");
+            }
+            ExitCode::from(2)
+        }
+    }
 }

@@ -386,7 +386,7 @@ impl Bsdf for YarnBsdf<'_> {
             return None;
         }
         let (f, pdf) = self.eval_pdf_local(&w, wo_f, wi_f, want_reflect);
-        if !(pdf > 0.0) || !pdf.is_finite() {
+        if pdf.is_nan() || pdf <= 0.0 || !pdf.is_finite() {
             return None;
         }
         Some(BsdfSample {

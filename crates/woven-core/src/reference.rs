@@ -35,6 +35,7 @@ pub use tessellate::TubeMesh;
 
 use crate::math::f64::{floor, sqrt};
 use crate::weave::hit::YarnFamily;
+use crate::weave::mapping::WeaveParams;
 use crate::weave::pattern::WeavePattern;
 use centreline::{Along, Bits, Piece};
 use dvec::DVec3;
@@ -82,6 +83,24 @@ impl TubeParams {
             tiles_v: 1.0,
         }
     }
+
+    /// The tubes matching a woven material's geometry on a flat, axis-aligned UV layout whose
+    /// one UV unit spans `size_u` × `size_v` world units (`|dP/dU|`, `|dP/dV|`): spacings
+    /// `Δ_U = size_u / (nU·W)`, `Δ_V = size_v / (nV·H)`, radii `radius_warp·Δ_V`,
+    /// `radius_weft·Δ_U` (model.md §3.1, §3.3). The mesh of that material lies at
+    /// `z = params.h0 · (A + max(R_w, R_f))` ([`TubeSet::half_height`]) in tube coordinates.
+    pub fn from_weave(params: &WeaveParams, size_u: f32, size_v: f32) -> TubeParams {
+        let du = size_u / (params.tiles_u * params.pattern.width() as f32);
+        let dv = size_v / (params.tiles_v * params.pattern.height() as f32);
+        TubeParams {
+            spacing_u: du,
+            spacing_v: dv,
+            radius_warp: params.radius_warp * dv,
+            radius_weft: params.radius_weft * du,
+            tiles_u: params.tiles_u,
+            tiles_v: params.tiles_v,
+        }
+    }
 }
 
 /// Why a [`TubeSet`] or a [`TubeMesh`] could not be built.
@@ -120,7 +139,10 @@ impl core::fmt::Display for ReferenceError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         match self {
             ReferenceError::NotPositive { name, value } => {
-                write!(f, "tube reference: `{name}` must be positive and finite, got {value}")
+                write!(
+                    f,
+                    "tube reference: `{name}` must be positive and finite, got {value}"
+                )
             }
             ReferenceError::RadiusTooLarge {
                 family,
@@ -392,14 +414,14 @@ impl TubeSet {
         tmax: f32,
     ) -> Option<TubeHit> {
         let len = DVec3::from_vec3(dir).length();
-        if !(len > 0.0) || !len.is_finite() || !origin.is_finite() {
+        if !len.is_finite() || len <= 0.0 || !origin.is_finite() {
             return None;
         }
         let o = DVec3::from_vec3(origin);
         let d = DVec3::from_vec3(dir) * (1.0 / len);
         // Ray parameters in units of the unit direction.
         let (mut t0, mut t1) = (tmin as f64 * len, tmax as f64 * len);
-        if !(t0 <= t1) {
+        if t0.is_nan() || t1.is_nan() || t0 > t1 {
             return None;
         }
         // Clip to the slab |z| ≤ half_height (+ tolerance).

@@ -6,7 +6,8 @@
 //!   outcomes with their own expected counts (`N ×` the reported discrete probability), and
 //!   sampling failures (`None`) one more outcome (expected `N × (1 − ∫pdf − Σ P_delta)`). Cells
 //!   with expected count < 5 are pooled (sorted by expectation; the last incomplete pool is merged
-//!   into the smallest bin, not dropped); any sample in a cell whose integrated pdf is 0 fails.
+//!   into the smallest bin, not dropped); any sample where `pdf()` is 0, or in a cell whose
+//!   integrated pdf is 0, fails.
 //!   The p-value comes from the regularised upper incomplete gamma function ([`gamma_q`]), the
 //!   threshold is `α` with Šidák correction over the number of tests run.
 //! * [`furnace`]: mean sample weight ≤ 1 + 4σ (+ 1e-5) per channel; `∫pdf` (quadrature) equal to the
@@ -46,9 +47,7 @@ impl Pcg32 {
     /// Next 32 random bits.
     pub fn next_u32(&mut self) -> u32 {
         let old = self.state;
-        self.state = old
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(self.inc);
+        self.state = old.wrapping_mul(6364136223846793005).wrapping_add(self.inc);
         let xs = (((old >> 18) ^ old) >> 27) as u32;
         let rot = (old >> 59) as u32;
         xs.rotate_right(rot)
@@ -196,6 +195,7 @@ fn gl_rect<F: Fn(Vec3) -> f64>(f: &F, z0: f64, z1: f64, p0: f64, p1: f64) -> f64
 
 /// Adaptive integral of `f` over the `(cos θ, φ)` rectangle (solid angle `dz dφ`). Refines
 /// while the error estimate exceeds `tol`, at most `depth` levels.
+#[allow(clippy::too_many_arguments)]
 fn integrate<F: Fn(Vec3) -> f64>(
     f: &F,
     z0: f64,
@@ -321,7 +321,8 @@ pub struct ChiSquareReport {
     pub bins: usize,
     /// Cells merged into pools.
     pub pooled_cells: usize,
-    /// Samples that fell into cells whose integrated pdf is 0.
+    /// Non-delta samples where `pdf(wo, wi) = 0`, plus samples in cells whose integrated pdf is
+    /// 0 (after a fully subdivided second quadrature of such cells).
     pub zero_pdf_hits: usize,
     /// Samples with a non-finite direction, weight or pdf, or a non-unit direction.
     pub bad_samples: usize,
@@ -386,6 +387,7 @@ pub fn chi_square<B: Bsdf>(bsdf: &B, wo: Vec3, cfg: &ChiSquareConfig) -> ChiSqua
     let mut observed = vec![0u64; nc * np];
     let mut rng = Pcg32::new(cfg.seed, 0x5eed);
     let (mut failures, mut bad, mut delta_samples) = (0usize, 0usize, 0usize);
+    let mut zero_pdf_samples = 0usize;
     // Delta atoms: quantised direction -> (count, summed discrete probability).
     let mut atoms: HashMap<(i32, i32, i32), (u64, f64)> = HashMap::new();
     for _ in 0..n {
@@ -405,10 +407,41 @@ pub fn chi_square<B: Bsdf>(bsdf: &B, wo: Vec3, cfg: &ChiSquareConfig) -> ChiSqua
                 e.0 += 1;
                 e.1 += s.pdf as f64;
             }
-            Some(s) => observed[cell_of(s.wi, nc, np)] += 1,
+            Some(s) => {
+                let p = bsdf.pdf(wo, s.wi);
+                if p.is_nan() || p <= 0.0 {
+                    zero_pdf_samples += 1;
+                }
+                observed[cell_of(s.wi, nc, np)] += 1
+            }
         }
     }
-    let cells = integrate_pdf_cells(bsdf, wo, nc, np, n);
+    let mut cells = integrate_pdf_cells(bsdf, wo, nc, np, n);
+    // Cells that received samples but whose quadrature found no mass (a sliver of support
+    // between the quadrature points): integrate them again, fully subdivided.
+    let f = |w: Vec3| {
+        let p = bsdf.pdf(wo, w) as f64;
+        if p.is_finite() { p } else { 0.0 }
+    };
+    let dz = 2.0 / nc as f64;
+    let dp = std::f64::consts::TAU / np as f64;
+    for (k, c) in cells.iter_mut().enumerate() {
+        if *c <= 0.0 && observed[k] > 0 {
+            let (i, j) = (k / np, k % np);
+            let z0 = -1.0 + dz * i as f64;
+            let p0 = dp * j as f64;
+            *c = integrate(
+                &f,
+                z0,
+                (z0 + dz).min(1.0),
+                p0,
+                p0 + dp,
+                f64::INFINITY,
+                -1.0,
+                4,
+            );
+        }
+    }
     let pdf_integral: f64 = cells.iter().sum();
     let nf = n as f64;
     // (expected, observed, id) for every outcome.
@@ -427,7 +460,7 @@ pub fn chi_square<B: Bsdf>(bsdf: &B, wo: Vec3, cfg: &ChiSquareConfig) -> ChiSqua
     let fail_p = (1.0 - pdf_integral - delta_mass).max(0.0);
     outcomes.push((fail_p * nf, failures as f64, nc * np));
 
-    let mut zero_pdf_hits = 0usize;
+    let mut zero_pdf_hits = zero_pdf_samples;
     outcomes.retain(|&(e, o, _)| {
         if e <= 0.0 {
             zero_pdf_hits += o as usize;
@@ -722,7 +755,12 @@ impl fmt::Display for ReciprocityReport {
 
 /// `f(wo, wi) = f(wi, wo)` (as `eval/|cos θ_i|`) over `pairs` random direction pairs on the
 /// whole sphere.
-pub fn reciprocity<B: Bsdf>(bsdf: &B, pairs: usize, seed: u64, tolerance: f64) -> ReciprocityReport {
+pub fn reciprocity<B: Bsdf>(
+    bsdf: &B,
+    pairs: usize,
+    seed: u64,
+    tolerance: f64,
+) -> ReciprocityReport {
     let mut rng = Pcg32::new(seed, 0x2ec);
     let mut rep = ReciprocityReport {
         pairs: 0,
@@ -768,7 +806,10 @@ mod tests {
         // k = 2 dof: Q(1, x) = e^{-x}; k = 4: Q(2, x) = e^{-x}(1 + x).
         for &x in &[0.1f64, 0.7, 1.0, 3.0, 12.0, 40.0] {
             assert!((gamma_q(1.0, x) - (-x).exp()).abs() < 1e-12, "{x}");
-            assert!((gamma_q(2.0, x) - (-x).exp() * (1.0 + x)).abs() < 1e-12, "{x}");
+            assert!(
+                (gamma_q(2.0, x) - (-x).exp() * (1.0 + x)).abs() < 1e-12,
+                "{x}"
+            );
         }
         // Large dof: the median of χ²_k is ≈ k(1 − 2/(9k))³.
         let k = 5000.0f64;

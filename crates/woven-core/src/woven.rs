@@ -1,1 +1,445 @@
-//! (to be written)
+//! [`WovenMaterial`]: the whole model behind one small API (model.md §9; paper §4–§6).
+//!
+//! Built once from [`WovenParams`] (weave geometry for [`WeaveGeometry`], both families'
+//! appearance and fibre detail, toggles); per hit:
+//!
+//! 1. [`WovenMaterial::resolve`]`(&MeshPoint, wo)` → [`Resolved::Gap`] (the ray continues
+//!    unchanged: delta transmission, weight 1) or [`Resolved::Yarn`]`(YarnPoint)` — parallax,
+//!    pattern mapping, fibre lookup and double-layer attenuation are done here;
+//! 2. [`YarnPoint`] implements [`Bsdf`] (`eval` = f·|cos|, `pdf`, `sample`);
+//! 3. [`WovenMaterial::shadow`] gives the inter-yarn shadowing factor (0 or 1) for a light
+//!    direction (1 when shadowing is off).
+//!
+//! Directions and `MeshPoint` vectors are in the mesh's local shading frame (`z` = shading
+//! normal). Nothing here allocates per call or uses `dyn`.
+
+use crate::bsdf::{Bsdf, BsdfSample};
+use crate::bysdf::{CombineMode, FamilyLobes, YarnAppearance, YarnBsdf};
+use crate::fibre::detail::{FibreDetail, FibreParams, yarn_frame};
+use crate::fibre::xsection::Generator;
+use crate::frame::Frame;
+use crate::weave::hit::{PatternResult, YarnFamily, YarnHit};
+use crate::weave::layer::transmittance;
+use crate::weave::mapping::{MeshPoint, WeaveGeometry, WeaveParams};
+use crate::weave::pattern::{Face, WeavePattern};
+use glam::{Vec2, Vec3};
+
+pub use crate::bysdf::ParamError;
+
+/// Appearance and fibre detail of one yarn family.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct FamilyParams {
+    /// The four lobes' parameters.
+    pub appearance: YarnAppearance,
+    /// Ply/fibre cross-sections and twist.
+    pub fibre: FibreParams,
+}
+
+/// Everything a [`WovenMaterial`] is built from.
+#[derive(Clone, Debug, PartialEq)]
+pub struct WovenParams {
+    /// Pattern, tiling, radii, mesh height, parallax mode, yarn-top model, shadow tolerance
+    /// (helper G1's [`WeaveParams`]; `parallax: ParallaxMode::Off` turns parallax off).
+    pub weave: WeaveParams,
+    /// Warp yarns.
+    pub warp: FamilyParams,
+    /// Weft yarns.
+    pub weft: FamilyParams,
+    /// Lobe combination (model.md §5.8); default [`CombineMode::Normalized`].
+    pub combine: CombineMode,
+    /// Inter-yarn shadowing (model.md §8); default on.
+    pub shadowing: bool,
+    /// Double layer (model.md §6): on = the hit yarn's `τ` times the other family's where it is
+    /// present; off = the hit yarn's `τ` only. Default on.
+    pub double_layer: bool,
+    /// Ply and fibre detail (model.md §4); off = the smooth cylinder frame, AO 1. Default on.
+    pub fibre_detail: bool,
+}
+
+impl WovenParams {
+    /// Defaults for a pattern and tiling: both families [`FamilyParams::default`], everything on.
+    pub fn new(pattern: WeavePattern, tiles_u: f32, tiles_v: f32) -> WovenParams {
+        WovenParams {
+            weave: WeaveParams::new(pattern, tiles_u, tiles_v),
+            warp: FamilyParams::default(),
+            weft: FamilyParams::default(),
+            combine: CombineMode::Normalized,
+            shadowing: true,
+            double_layer: true,
+            fibre_detail: true,
+        }
+    }
+
+    /// A named preset (see [`Preset`] for where each number comes from).
+    pub fn preset(p: Preset, tiles_u: f32, tiles_v: f32) -> WovenParams {
+        let ring = |count, radius: Option<f32>| Generator::Ring {
+            count,
+            radius,
+            jitter: 0.0,
+            seed: 1,
+        };
+        match p {
+            Preset::CottonPlain => {
+                let app = YarnAppearance {
+                    spec_colour: Vec3::splat(0.175),
+                    spec_roughness: Vec2::new(0.5, 0.5),
+                    body_reflection: Vec3::new(0.8, 0.78, 0.72),
+                    body_transmission: Vec3::new(0.8, 0.78, 0.72),
+                    ..YarnAppearance::default()
+                };
+                let fibre = FibreParams {
+                    fibres: Generator::DartThrowing {
+                        count: 120,
+                        packing: 0.35,
+                        seed: 11,
+                    },
+                    fibre_twist_r: 0.42,
+                    ao_rays: 256,
+                    ..FibreParams::default()
+                };
+                let fam = FamilyParams {
+                    appearance: app,
+                    fibre,
+                };
+                WovenParams {
+                    warp: fam,
+                    weft: fam,
+                    ..WovenParams::new(WeavePattern::plain(), tiles_u, tiles_v)
+                }
+            }
+            Preset::SilkSatin => {
+                let app = YarnAppearance {
+                    spec_colour: Vec3::ONE,
+                    spec_roughness: Vec2::new(0.2, 0.3),
+                    body_reflection: Vec3::new(0.8, 0.05, 0.1),
+                    body_transmission: Vec3::new(0.8, 0.05, 0.1),
+                    sigma_body_r: 0.6,
+                    ..YarnAppearance::default()
+                };
+                let fibre = FibreParams {
+                    fibre_twist_r: 0.0,
+                    ..FibreParams::default()
+                };
+                let fam = FamilyParams {
+                    appearance: app,
+                    fibre,
+                };
+                let pat =
+                    WeavePattern::satin(5, 2, Face::Warp).unwrap_or_else(|_| WeavePattern::plain());
+                WovenParams {
+                    warp: fam,
+                    weft: fam,
+                    ..WovenParams::new(pat, tiles_u, tiles_v)
+                }
+            }
+            Preset::PolyesterTwill => {
+                let app = YarnAppearance {
+                    spec_colour: Vec3::splat(0.5),
+                    spec_roughness: Vec2::new(0.4, 0.4),
+                    body_reflection: Vec3::splat(0.7),
+                    body_transmission: Vec3::splat(0.7),
+                    ..YarnAppearance::default()
+                };
+                let fibre = FibreParams {
+                    fibres: ring(40, None),
+                    fibre_twist_r: 1.4,
+                    ..FibreParams::default()
+                };
+                let fam = FamilyParams {
+                    appearance: app,
+                    fibre,
+                };
+                let pat = WeavePattern::twill(2, 2, 1, Face::Warp)
+                    .unwrap_or_else(|_| WeavePattern::plain());
+                WovenParams {
+                    warp: fam,
+                    weft: fam,
+                    ..WovenParams::new(pat, tiles_u, tiles_v)
+                }
+            }
+            Preset::DenimTwill => {
+                let indigo = Vec3::new(0.05, 0.09, 0.28);
+                let ecru = Vec3::new(0.8, 0.78, 0.7);
+                let base = YarnAppearance {
+                    spec_colour: Vec3::splat(0.175),
+                    spec_roughness: Vec2::new(0.5, 0.5),
+                    ..YarnAppearance::default()
+                };
+                let warp = FamilyParams {
+                    appearance: YarnAppearance {
+                        body_reflection: indigo,
+                        body_transmission: indigo,
+                        ..base
+                    },
+                    fibre: FibreParams::default(),
+                };
+                let weft = FamilyParams {
+                    appearance: YarnAppearance {
+                        body_reflection: ecru,
+                        body_transmission: ecru,
+                        ..base
+                    },
+                    fibre: FibreParams::default(),
+                };
+                let pat = WeavePattern::twill(3, 1, 1, Face::Warp)
+                    .unwrap_or_else(|_| WeavePattern::plain());
+                WovenParams {
+                    warp,
+                    weft,
+                    ..WovenParams::new(pat, tiles_u, tiles_v)
+                }
+            }
+        }
+    }
+}
+
+/// Named starting points. Provenance ([C] = KZP*24 code values, model.md §2/§4.1; [N] = SM24
+/// presets, model.md §4.1; ours = chosen by us, untuned):
+///
+/// * `CottonPlain`: plain weave; `f_x^S` colour 0.175 and roughness 0.5/0.5 [C, basket scene];
+///   body albedo (0.8, 0.78, 0.72) ours; fibres by dart throwing at packing 0.35 [N, cotton],
+///   120 fibres (ours; [N] has 600, above our 255 cap), fibre twist `k_f R = 0.42` from [N]'s
+///   `α = 0.06` (`k_f R_p = πα`, `R_p = 0.45 R`); AO with 256 rays (ours, bake cost).
+/// * `SilkSatin`: 5-harness warp-faced satin; `f_x^S` colour 1.0, roughness 0.2/0.3 [C, satin];
+///   `σ_B R = 0.6` [C, satin 0.3 per code unit]; body albedo (0.8, 0.05, 0.1) ours (the code's
+///   satin uses (1, 0, 0)); no fibre twist ([N] silk `α = 0`).
+/// * `PolyesterTwill`: 2/2 twill; roughness 0.4/0.4 [C, knit]; body albedo 0.7 grey [N, polyester
+///   R colour]; `f_x^S` colour 0.5 ours; fibre twist `k_f R = 1.4` from [N]'s `α = 0.2`.
+/// * `DenimTwill`: 3/1 warp-faced twill; indigo warp (0.05, 0.09, 0.28) and ecru weft
+///   (0.8, 0.78, 0.7), both ours; specular as `CottonPlain` [C, basket].
+///
+/// All other values are the [`YarnAppearance`] / [`FibreParams`] defaults (model.md §2).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum Preset {
+    /// Cotton, plain weave.
+    CottonPlain,
+    /// Silk, 5-harness satin.
+    SilkSatin,
+    /// Polyester, 2/2 twill.
+    PolyesterTwill,
+    /// Denim-like 3/1 twill, indigo warp, ecru weft.
+    DenimTwill,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+struct FamilyData {
+    lobes: FamilyLobes,
+    detail: FibreDetail,
+    sigma_spec_r: f32,
+    sigma_body_r: f32,
+    thr_p: f32,
+    thr_f: f32,
+}
+
+impl FamilyData {
+    fn new(p: &FamilyParams, mode: CombineMode, fam: YarnFamily) -> Result<Self, ParamError> {
+        let tag = |e: ParamError| match e {
+            ParamError::OutOfRange {
+                field,
+                value,
+                min,
+                max,
+                ..
+            } => ParamError::OutOfRange {
+                family: Some(fam),
+                field,
+                value,
+                min,
+                max,
+            },
+            other => other,
+        };
+        p.appearance.validate(Some(fam))?;
+        Ok(FamilyData {
+            lobes: FamilyLobes::new(&p.appearance, mode).map_err(tag)?,
+            detail: FibreDetail::new(&p.fibre).map_err(tag)?,
+            sigma_spec_r: p.appearance.sigma_spec_r,
+            sigma_body_r: p.appearance.sigma_body_r,
+            thr_p: p.appearance.ao_floor_ply,
+            thr_f: p.appearance.ao_floor_fibre,
+        })
+    }
+}
+
+/// A woven material, built once (textures baked, tables built); shared read-only by all threads.
+#[derive(Clone, Debug, PartialEq)]
+pub struct WovenMaterial {
+    geometry: WeaveGeometry,
+    warp: FamilyData,
+    weft: FamilyData,
+    shadowing: bool,
+    double_layer: bool,
+    fibre_detail: bool,
+}
+
+/// The outcome of [`WovenMaterial::resolve`].
+#[derive(Clone, Copy, Debug)]
+pub enum Resolved<'a> {
+    /// No yarn: the ray continues unchanged (delta transmission, weight 1).
+    Gap,
+    /// A yarn point with its BYSDF.
+    Yarn(YarnPoint<'a>),
+}
+
+/// A resolved yarn point: the hit and its BYSDF ([`Bsdf`], local shading frame of the mesh).
+#[derive(Clone, Copy, Debug)]
+pub struct YarnPoint<'a> {
+    bsdf: YarnBsdf<'a>,
+    hit: YarnHit,
+    uv_offset: Vec2,
+}
+
+impl YarnPoint<'_> {
+    /// Warp or weft.
+    pub fn family(&self) -> YarnFamily {
+        self.hit.family
+    }
+    /// Global yarn id.
+    pub fn yarn_id(&self) -> i64 {
+        self.hit.yarn_id
+    }
+    /// Lateral phase `s ∈ [−1, 1]`.
+    pub fn s(&self) -> f32 {
+        self.hit.s
+    }
+    /// The (parallax-corrected) UV this point was mapped at.
+    pub fn uv(&self) -> Vec2 {
+        self.hit.uv
+    }
+    /// Parallax UV offset (corrected UV − mesh UV).
+    pub fn uv_offset(&self) -> Vec2 {
+        self.uv_offset
+    }
+    /// Double-layer attenuation of the specular forward lobe, `τ_S` (for an AOV).
+    pub fn attenuation(&self) -> f32 {
+        self.bsdf.tau_s
+    }
+    /// Double-layer attenuation of the body forward lobe, `τ_B`.
+    pub fn body_attenuation(&self) -> f32 {
+        self.bsdf.tau_b
+    }
+    /// AO factor `S_p S_f` applied to the body lobes.
+    pub fn ao(&self) -> f32 {
+        self.bsdf.ao
+    }
+    /// The fibre frame (mesh local shading frame).
+    pub fn frame(&self) -> Frame {
+        self.bsdf.frame
+    }
+    /// The underlying yarn hit (for debug AOVs).
+    pub fn hit(&self) -> &YarnHit {
+        &self.hit
+    }
+    /// `eval` and `pdf` together.
+    #[inline]
+    pub fn eval_pdf(&self, wo: Vec3, wi: Vec3) -> (Vec3, f32) {
+        self.bsdf.eval_pdf(wo, wi)
+    }
+}
+
+impl Bsdf for YarnPoint<'_> {
+    /// `f(wo, wi) · |cos θ_i|` of the four-lobe BYSDF (model.md §5).
+    #[inline]
+    fn eval(&self, wo: Vec3, wi: Vec3) -> Vec3 {
+        self.bsdf.eval(wo, wi)
+    }
+    #[inline]
+    fn pdf(&self, wo: Vec3, wi: Vec3) -> f32 {
+        self.bsdf.pdf(wo, wi)
+    }
+    #[inline]
+    fn sample(&self, wo: Vec3, uc: f32, u: Vec2) -> Option<BsdfSample> {
+        self.bsdf.sample(wo, uc, u)
+    }
+}
+
+impl WovenMaterial {
+    /// Validate and build (bakes four 1D textures and two energy tables; milliseconds).
+    pub fn new(p: WovenParams) -> Result<WovenMaterial, ParamError> {
+        let warp = FamilyData::new(&p.warp, p.combine, YarnFamily::Warp)?;
+        let weft = FamilyData::new(&p.weft, p.combine, YarnFamily::Weft)?;
+        let geometry = WeaveGeometry::new(p.weave).map_err(ParamError::Geometry)?;
+        Ok(WovenMaterial {
+            geometry,
+            warp,
+            weft,
+            shadowing: p.shadowing,
+            double_layer: p.double_layer,
+            fibre_detail: p.fibre_detail,
+        })
+    }
+
+    /// The implicit yarn geometry.
+    pub fn geometry(&self) -> &WeaveGeometry {
+        &self.geometry
+    }
+
+    /// Bytes of the render-time textures of both families (excluding the pattern's bits).
+    pub fn texture_bytes(&self) -> usize {
+        self.warp.detail.storage_bytes() + self.weft.detail.storage_bytes()
+    }
+
+    /// Parallax + pattern mapping + fibre lookup + attenuation at a mesh hit seen from `wo`
+    /// (local shading frame). O(1), no allocation.
+    #[inline]
+    pub fn resolve(&self, p: &MeshPoint, wo: Vec3) -> Resolved<'_> {
+        match self.geometry.resolve(p, wo) {
+            PatternResult::Gap => Resolved::Gap,
+            PatternResult::Yarn(hit) => Resolved::Yarn(self.yarn_point(p, hit)),
+        }
+    }
+
+    /// The BYSDF at a yarn hit already mapped (e.g. by [`WeaveGeometry::map`]).
+    #[inline]
+    pub fn yarn_point(&self, p: &MeshPoint, hit: YarnHit) -> YarnPoint<'_> {
+        let fd = match hit.family {
+            YarnFamily::Warp => &self.warp,
+            YarnFamily::Weft => &self.weft,
+        };
+        let (frame, ao) = if self.fibre_detail {
+            let d = fd.detail.lookup(&hit);
+            let sp = d.ao_ply * (1.0 - fd.thr_p) + fd.thr_p;
+            let sf = d.ao_fibre * (1.0 - fd.thr_f) + fd.thr_f;
+            (d.frame, sp * sf)
+        } else {
+            (yarn_frame(&hit), 1.0)
+        };
+        let r = hit.radius.max(1e-30);
+        let tau = |sigma_r: f32| {
+            let sigma = sigma_r / r;
+            let top = transmittance(sigma, hit.radius, hit.s);
+            if self.double_layer && hit.other_present {
+                top * transmittance(sigma, hit.radius_other, hit.s_other)
+            } else {
+                top
+            }
+        };
+        let ng = p.ng.normalize_or(Vec3::Z);
+        YarnPoint {
+            bsdf: YarnBsdf {
+                lobes: &fd.lobes,
+                frame,
+                ng,
+                tau_s: tau(fd.sigma_spec_r),
+                tau_b: tau(fd.sigma_body_r),
+                ao,
+            },
+            hit,
+            uv_offset: hit.uv - p.uv,
+        }
+    }
+
+    /// Inter-yarn shadowing factor for light from `wi` at a yarn point resolved at `p` from `wo`
+    /// (model.md §8, G1's four-step test on a locally flat mesh): 1 lit, 0 occluded; 1 when
+    /// shadowing is off or the light is behind the cloth.
+    #[inline]
+    pub fn shadow(&self, y: &YarnPoint<'_>, p: &MeshPoint, wo: Vec3, wi: Vec3) -> f32 {
+        if !self.shadowing || self.geometry.visible(p, wo, &y.hit, wi) {
+            1.0
+        } else {
+            0.0
+        }
+    }
+}

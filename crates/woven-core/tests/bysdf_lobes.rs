@@ -6,7 +6,9 @@ use glam::{Vec2, Vec3};
 use woven_core::bsdf::Bsdf;
 use woven_core::bysdf::fresnel::{CODE_ALPHA_PRIME_TABLE, dipole_albedo, invert_dipole_albedo};
 use woven_core::bysdf::ggx::Ggx;
-use woven_core::bysdf::{BodyReflection, BodyTransmission, SpecularReflection, SpecularTransmission};
+use woven_core::bysdf::{
+    BodyReflection, BodyTransmission, SpecularReflection, SpecularTransmission,
+};
 use woven_core::testing::{
     ChiSquareConfig, FurnaceConfig, Pcg32, chi_square, furnace, reciprocity,
 };

@@ -60,6 +60,8 @@ struct Method {
 fn methods() -> Vec<Method> {
     use ParallaxMode::*;
     use YarnTop::*;
+    // The shipped default, whatever it is (model.md §7.3: Bracketed{4, midpoint} on Envelope1).
+    let shipped = WeaveParams::new(WeavePattern::plain(), 1.0, 1.0);
     let m = |label, parallax, yarn_top, h0| Method {
         label,
         parallax,
@@ -91,8 +93,8 @@ fn methods() -> Vec<Method> {
             Corrected,
             0.0,
         ),
-        m("default", ParallaxMode::DEFAULT, Envelope1, 0.0),
-        m("exact", ParallaxMode::DEFAULT, Exact, 0.0),
+        m("default", shipped.parallax, shipped.yarn_top, shipped.h0),
+        m("exact", shipped.parallax, Exact, shipped.h0),
     ]
 }
 const OFF: usize = 0;
@@ -102,6 +104,12 @@ const DEFAULT: usize = 10;
 struct Acc {
     both: usize,
     wrong: usize,
+    /// Truth a yarn, method a gap.
+    missed: usize,
+    /// Truth a gap, method a yarn.
+    false_hit: usize,
+    /// Either reports a yarn (coverage union).
+    either: usize,
     normal_err: f64,
     uv_err: f64,
 }
@@ -114,6 +122,12 @@ struct Metrics {
     uv: f64,
     /// Wrong class, % of all rays.
     wrong: f64,
+    /// Truth yarn, method gap, % of all rays.
+    missed: f64,
+    /// Truth gap, method yarn, % of all rays.
+    false_hit: f64,
+    /// Coverage IoU (yarn vs gap).
+    iou: f64,
 }
 
 struct Row {
@@ -212,8 +226,17 @@ fn measure(
                     let mp = MeshPoint::flat(tubes.uv_of(pm), w as f32, h as f32);
                     let res = g.resolve(&mp, wo);
                     let a = &mut acc[mi];
-                    if class(&res) != truth.map(|t| t.family) {
+                    let (ours, theirs) = (class(&res), truth.map(|t| t.family));
+                    if ours != theirs {
                         a.wrong += 1;
+                    }
+                    match (ours.is_some(), theirs.is_some()) {
+                        (false, true) => a.missed += 1,
+                        (true, false) => a.false_hit += 1,
+                        _ => {}
+                    }
+                    if ours.is_some() || theirs.is_some() {
+                        a.either += 1;
                     }
                     if let (PatternResult::Yarn(y), Some(t)) = (res, truth) {
                         a.both += 1;
@@ -234,6 +257,9 @@ fn measure(
                     normal: a.normal_err / a.both.max(1) as f64,
                     uv: a.uv_err / a.both.max(1) as f64,
                     wrong: 100.0 * a.wrong as f64 / rays as f64,
+                    missed: 100.0 * a.missed as f64 / rays as f64,
+                    false_hit: 100.0 * a.false_hit as f64 / rays as f64,
+                    iou: a.both as f64 / a.either.max(1) as f64,
                 })
                 .collect(),
         });
@@ -265,8 +291,14 @@ fn fig4_mapping_and_parallax_against_swept_tubes() {
     let start = Instant::now();
     let patterns: Vec<(&'static str, WeavePattern)> = vec![
         ("plain", WeavePattern::plain()),
-        ("twill 2/1", WeavePattern::twill(2, 1, 1, Face::Warp).unwrap()),
-        ("twill 2/2", WeavePattern::twill(2, 2, 1, Face::Warp).unwrap()),
+        (
+            "twill 2/1",
+            WeavePattern::twill(2, 1, 1, Face::Warp).unwrap(),
+        ),
+        (
+            "twill 2/2",
+            WeavePattern::twill(2, 2, 1, Face::Warp).unwrap(),
+        ),
         ("basket 2", WeavePattern::basket(2).unwrap()),
         ("satin 5", WeavePattern::satin(5, 2, Face::Warp).unwrap()),
     ];
@@ -278,7 +310,14 @@ fn fig4_mapping_and_parallax_against_swept_tubes() {
     let mut trace_time = 0.0;
     for (name, p) in &patterns {
         for radius in [0.5f32, 0.35] {
-            rows.extend(measure(name, p, radius, &mut rng, &methods, &mut trace_time));
+            rows.extend(measure(
+                name,
+                p,
+                radius,
+                &mut rng,
+                &methods,
+                &mut trace_time,
+            ));
         }
     }
     let rays = rows.len() * 12 * rays_per_azimuth();
@@ -294,9 +333,31 @@ fn fig4_mapping_and_parallax_against_swept_tubes() {
          (spec); default = Bracketed{{4, midpoint}} on Envelope1; exact = the same on Exact; \
          ᵗ = mesh on the crests (H0 = A + R), else H0 = 0. gap% = see-through of the tubes."
     );
-    print_table("mean |N − N_ref|² (rays both hit)", &rows, &methods, |m| format!("{:.4}", m.normal));
-    print_table("mean UV error, cells (rays both hit)", &rows, &methods, |m| format!("{:.3}", m.uv));
-    print_table("wrong class warp/weft/gap, % of rays", &rows, &methods, |m| format!("{:.1}", m.wrong));
+    print_table(
+        "mean |N − N_ref|² (rays both hit)",
+        &rows,
+        &methods,
+        |m| format!("{:.4}", m.normal),
+    );
+    print_table(
+        "mean UV error, cells (rays both hit)",
+        &rows,
+        &methods,
+        |m| format!("{:.3}", m.uv),
+    );
+    print_table(
+        "wrong class warp/weft/gap, % of rays",
+        &rows,
+        &methods,
+        |m| format!("{:.1}", m.wrong),
+    );
+    print_table(
+        "coverage: missed (yarn → gap) / false hits (gap → yarn), % of rays; IoU of the yarn coverage",
+        &rows,
+        &methods,
+        |m| format!("{:.1}/{:.1}", m.missed, m.false_hit),
+    );
+    print_table("coverage IoU", &rows, &methods, |m| format!("{:.4}", m.iou));
 
     // Default vs spec A.3.2 (reported side by side, asserted with a margin).
     println!("\ndefault vs model.md A.3.2 (UV cells / wrong %):");
@@ -320,7 +381,14 @@ fn fig4_mapping_and_parallax_against_swept_tubes() {
             if !(d.normal < off.normal && d.uv < off.uv && d.wrong < off.wrong) {
                 failures.push(format!(
                     "{} R {} {}°: default {:.4}/{:.3}/{:.1} does not beat Off {:.4}/{:.3}/{:.1}",
-                    r.pattern, r.radius, r.elevation, d.normal, d.uv, d.wrong, off.normal, off.uv,
+                    r.pattern,
+                    r.radius,
+                    r.elevation,
+                    d.normal,
+                    d.uv,
+                    d.wrong,
+                    off.normal,
+                    off.uv,
                     off.wrong
                 ));
             }
@@ -329,6 +397,33 @@ fn fig4_mapping_and_parallax_against_swept_tubes() {
             failures.push(format!(
                 "{} R {} 90°: default {:.4}/{:.3}/{:.1} worse than Off {:.4}/{:.3}/{:.1}",
                 r.pattern, r.radius, d.normal, d.uv, d.wrong, off.normal, off.uv, off.wrong
+            ));
+        }
+    }
+    // The reference itself: see-through at normal incidence is (1 − 2R/Δ)² (model.md §3.7,
+    // within 3σ of the binomial noise), and for thin yarns it falls with obliquity (§10.2).
+    for r in &rows {
+        let n = (12 * rays_per_azimuth()) as f64;
+        if r.elevation == 90.0 {
+            let p = (1.0 - 2.0 * r.radius as f64).powi(2);
+            let sigma = 100.0 * (p * (1.0 - p) / n).sqrt();
+            if (r.see_through - 100.0 * p).abs() > 3.0 * sigma + 1e-9 {
+                failures.push(format!(
+                    "{} R {}: tube see-through {:.2} % vs (1 − 2R)² = {:.2} %",
+                    r.pattern,
+                    r.radius,
+                    r.see_through,
+                    100.0 * p
+                ));
+            }
+        }
+    }
+    for w in rows.windows(2) {
+        let (a, b) = (&w[0], &w[1]);
+        if a.pattern == b.pattern && a.radius == b.radius && b.see_through > a.see_through + 0.5 {
+            failures.push(format!(
+                "{} R {}: see-through grows from {}° to {}°",
+                a.pattern, a.radius, a.elevation, b.elevation
             ));
         }
     }

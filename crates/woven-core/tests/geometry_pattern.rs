@@ -55,8 +55,14 @@ fn parse_accepts_spaces_comments_and_blank_lines() {
 fn every_error_case() {
     let empty: [[u8; 0]; 0] = [];
     assert_eq!(WeavePattern::from_rows(&empty), Err(PatternError::Empty));
-    assert_eq!(WeavePattern::from_rows(&[[0u8; 0]]), Err(PatternError::Empty));
-    assert_eq!(WeavePattern::parse("# nothing\n\n"), Err(PatternError::Empty));
+    assert_eq!(
+        WeavePattern::from_rows(&[[0u8; 0]]),
+        Err(PatternError::Empty)
+    );
+    assert_eq!(
+        WeavePattern::parse("# nothing\n\n"),
+        Err(PatternError::Empty)
+    );
     assert!(matches!(
         WeavePattern::from_fn(0, 3, |_, _| true),
         Err(PatternError::Empty)
@@ -114,15 +120,24 @@ fn every_error_case() {
     ));
     assert!(matches!(
         WeavePattern::basket(0),
-        Err(PatternError::IllegalPreset { preset: "basket", .. })
+        Err(PatternError::IllegalPreset {
+            preset: "basket",
+            ..
+        })
     ));
     assert!(matches!(
         WeavePattern::twill(0, 2, 1, Face::Warp),
-        Err(PatternError::IllegalPreset { preset: "twill", .. })
+        Err(PatternError::IllegalPreset {
+            preset: "twill",
+            ..
+        })
     ));
     assert!(matches!(
         WeavePattern::twill(2, 2, 4, Face::Warp),
-        Err(PatternError::IllegalPreset { preset: "twill", .. })
+        Err(PatternError::IllegalPreset {
+            preset: "twill",
+            ..
+        })
     ));
     // Satin legality (model.md §11.2): 6 has no legal move; gcd and 1 < M < n - 1.
     for m in 0..8 {
@@ -230,17 +245,31 @@ fn satin_has_one_interlacing_per_row_and_column() {
 #[test]
 fn transition_counts_match_brute_force() {
     // Sizes around word and block boundaries, and one large pattern.
-    for (w, h, seed) in [(1, 1, 1), (2, 3, 2), (63, 65, 3), (64, 128, 4), (65, 129, 5), (300, 257, 6)]
-    {
+    for (w, h, seed) in [
+        (1, 1, 1),
+        (2, 3, 2),
+        (63, 65, 3),
+        (64, 128, 4),
+        (65, 129, 5),
+        (300, 257, 6),
+    ] {
         let p = random_pattern(w, h, seed);
         for i in 0..h {
             for m in 0..=w {
-                assert_eq!(p.row_transitions_before(i, m), brute_row(&p, i, m), "{w}x{h}");
+                assert_eq!(
+                    p.row_transitions_before(i, m),
+                    brute_row(&p, i, m),
+                    "{w}x{h}"
+                );
             }
         }
         for j in 0..w {
             for m in 0..=h {
-                assert_eq!(p.col_transitions_before(j, m), brute_col(&p, j, m), "{w}x{h}");
+                assert_eq!(
+                    p.col_transitions_before(j, m),
+                    brute_col(&p, j, m),
+                    "{w}x{h}"
+                );
             }
         }
     }
@@ -339,6 +368,7 @@ fn cap_floats_bounds_every_run() {
         assert!(before.0 > 8 || before.1 > 8);
         for max in [2usize, 3, 8] {
             let mut q = p.clone();
+            eprintln!("seed {seed} max {max}");
             let flips = q.cap_floats(max).unwrap();
             assert!(flips > 0);
             let (lr, lc) = brute_longest(&q);

@@ -76,11 +76,7 @@ impl Bsdf for MirrorMix {
         .eval(wo, wi)
     }
     fn pdf(&self, wo: Vec3, wi: Vec3) -> f32 {
-        (1.0 - self.p_mirror)
-            * Lambert {
-                albedo: Vec3::ONE,
-            }
-            .pdf(wo, wi)
+        (1.0 - self.p_mirror) * Lambert { albedo: Vec3::ONE }.pdf(wo, wi)
     }
     fn sample(&self, wo: Vec3, uc: f32, u: Vec2) -> Option<BsdfSample> {
         if uc < self.p_mirror {
@@ -91,10 +87,7 @@ impl Bsdf for MirrorMix {
                 delta: true,
             });
         }
-        let s = Lambert {
-            albedo: Vec3::ONE,
-        }
-        .sample(wo, uc, u)?;
+        let s = Lambert { albedo: Vec3::ONE }.sample(wo, uc, u)?;
         let pdf = self.pdf(wo, s.wi);
         Some(BsdfSample {
             pdf,

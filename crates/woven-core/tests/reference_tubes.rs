@@ -27,7 +27,13 @@ impl Rng {
 
 /// The C1 cosine rule (model.md §3.2–3.3) written independently from the pattern bits:
 /// height (world) of yarn `(family, id)` at `along` (world).
-fn rule_height(p: &WeavePattern, params: &TubeParams, family: YarnFamily, id: i64, along: f64) -> f64 {
+fn rule_height(
+    p: &WeavePattern,
+    params: &TubeParams,
+    family: YarnFamily,
+    id: i64,
+    along: f64,
+) -> f64 {
     let a = 0.5 * (params.radius_warp as f64 + params.radius_weft as f64);
     let spacing = match family {
         YarnFamily::Warp => params.spacing_u as f64,
@@ -82,8 +88,14 @@ fn brute_sd(p: &WeavePattern, params: &TubeParams, q: [f64; 3]) -> (f64, YarnFam
 fn presets() -> Vec<(&'static str, WeavePattern)> {
     vec![
         ("plain", WeavePattern::plain()),
-        ("twill 2/1", WeavePattern::twill(2, 1, 1, Face::Warp).unwrap()),
-        ("twill 2/2", WeavePattern::twill(2, 2, 1, Face::Warp).unwrap()),
+        (
+            "twill 2/1",
+            WeavePattern::twill(2, 1, 1, Face::Warp).unwrap(),
+        ),
+        (
+            "twill 2/2",
+            WeavePattern::twill(2, 2, 1, Face::Warp).unwrap(),
+        ),
         ("basket 2", WeavePattern::basket(2).unwrap()),
         ("satin 5", WeavePattern::satin(5, 2, Face::Warp).unwrap()),
     ]
@@ -109,7 +121,10 @@ fn centrelines_agree_with_the_rule_and_with_weave_profile() {
     for n in [3usize, 7, 13] {
         let bits: Vec<bool> = (0..n * (n + 2)).map(|_| rng.next_u64() & 1 == 1).collect();
         let w = n + 2;
-        patterns.push(("random", WeavePattern::from_fn(w, n, |i, j| bits[i * w + j]).unwrap()));
+        patterns.push((
+            "random",
+            WeavePattern::from_fn(w, n, |i, j| bits[i * w + j]).unwrap(),
+        ));
     }
     for (name, p) in &patterns {
         for params in [TubeParams::unit_cells(0.5), odd_params()] {
@@ -117,7 +132,11 @@ fn centrelines_agree_with_the_rule_and_with_weave_profile() {
             let a = 0.5 * (params.radius_warp as f64 + params.radius_weft as f64);
             assert!((tubes.amplitude() as f64 - a).abs() < 1e-7);
             for _ in 0..2000 {
-                let family = if rng.next_u64() & 1 == 0 { YarnFamily::Warp } else { YarnFamily::Weft };
+                let family = if rng.next_u64() & 1 == 0 {
+                    YarnFamily::Warp
+                } else {
+                    YarnFamily::Weft
+                };
                 let id = (rng.next_u64() % 40) as i64 - 20;
                 let along = (rng.f64() - 0.5) * 60.0;
                 let (h, slope) = tubes.centreline(family, id, along);
@@ -128,7 +147,11 @@ fn centrelines_agree_with_the_rule_and_with_weave_profile() {
                 let expect = rule_height(p, &params, family, id, along);
                 assert!((h - expect).abs() < 1e-12, "{name}: h {h} vs rule {expect}");
                 let pv = profile::centreline(p, family, id, along / spacing);
-                assert!((h - a * pv.y).abs() < 1e-9, "{name}: h {h} vs profile {}", a * pv.y);
+                assert!(
+                    (h - a * pv.y).abs() < 1e-9,
+                    "{name}: h {h} vs profile {}",
+                    a * pv.y
+                );
                 assert!(
                     (slope - a * pv.dy / spacing).abs() < 1e-9,
                     "{name}: slope {slope} vs profile {}",
@@ -139,7 +162,10 @@ fn centrelines_agree_with_the_rule_and_with_weave_profile() {
                 let fd = (tubes.centreline(family, id, along + e).0
                     - tubes.centreline(family, id, along - e).0)
                     / (2.0 * e);
-                assert!((fd - slope).abs() < 1e-5, "{name}: slope {slope} vs fd {fd}");
+                assert!(
+                    (fd - slope).abs() < 1e-5,
+                    "{name}: slope {slope} vs fd {fd}"
+                );
             }
         }
     }
@@ -151,7 +177,11 @@ fn signed_distance_matches_brute_force() {
     let mut worst: f64 = 0.0;
     let mut compared = 0;
     for (name, p) in presets() {
-        for params in [TubeParams::unit_cells(0.5), TubeParams::unit_cells(0.35), odd_params()] {
+        for params in [
+            TubeParams::unit_cells(0.5),
+            TubeParams::unit_cells(0.35),
+            odd_params(),
+        ] {
             let tubes = TubeSet::new(&p, params).unwrap();
             let hh = tubes.half_height() as f64;
             let (lx, ly) = (
@@ -165,12 +195,16 @@ fn signed_distance_matches_brute_force() {
                     (rng.f64() * 2.0 - 1.0) * hh,
                 ];
                 let (bd, _, _) = brute_sd(&p, &params, q);
-                let sd = tubes.signed_distance(Vec3::new(q[0] as f32, q[1] as f32, q[2] as f32)) as f64;
+                let sd =
+                    tubes.signed_distance(Vec3::new(q[0] as f32, q[1] as f32, q[2] as f32)) as f64;
                 // The f32 point differs from q by ~1e-7 relative.
                 if bd.abs() < 0.1 {
                     compared += 1;
                     worst = worst.max((sd - bd).abs());
-                    assert!((sd - bd).abs() < 2e-5, "{name} {params:?} at {q:?}: {sd} vs brute {bd}");
+                    assert!(
+                        (sd - bd).abs() < 2e-5,
+                        "{name} {params:?} at {q:?}: {sd} vs brute {bd}"
+                    );
                 } else if bd > 0.0 {
                     // Far from every tube the distance is capped, never below the brute force.
                     assert!(sd >= 0.1 - 2e-5, "{name}: {sd} vs brute {bd}");
@@ -188,7 +222,14 @@ fn signed_distance_matches_brute_force() {
 
 /// An independent tracer on the brute-force distance: conservative steps (at least 1e-3), then
 /// 40 bisections once inside. Returns `(t, family, id)`.
-fn brute_trace(p: &WeavePattern, params: &TubeParams, o: [f64; 3], d: [f64; 3], t0: f64, t1: f64) -> Option<(f64, YarnFamily, i64)> {
+fn brute_trace(
+    p: &WeavePattern,
+    params: &TubeParams,
+    o: [f64; 3],
+    d: [f64; 3],
+    t0: f64,
+    t1: f64,
+) -> Option<(f64, YarnFamily, i64)> {
     let at = |t: f64| [o[0] + d[0] * t, o[1] + d[1] * t, o[2] + d[2] * t];
     let mut t = t0;
     let mut prev = t0;
@@ -198,7 +239,11 @@ fn brute_trace(p: &WeavePattern, params: &TubeParams, o: [f64; 3], d: [f64; 3], 
             let (mut lo, mut hi) = (prev, t);
             for _ in 0..40 {
                 let m = 0.5 * (lo + hi);
-                if brute_sd(p, params, at(m)).0 <= 0.0 { hi = m } else { lo = m }
+                if brute_sd(p, params, at(m)).0 <= 0.0 {
+                    hi = m
+                } else {
+                    lo = m
+                }
             }
             let (_, f, id) = brute_sd(p, params, at(hi));
             return Some((hi, f, id));
@@ -215,7 +260,11 @@ fn ray_hits_match_an_independent_brute_force_tracer() {
     let (mut rays, mut agree, mut hits) = (0, 0, 0);
     let mut worst_dt: f64 = 0.0;
     for (name, p) in presets().into_iter().step_by(2) {
-        for params in [TubeParams::unit_cells(0.5), TubeParams::unit_cells(0.35), odd_params()] {
+        for params in [
+            TubeParams::unit_cells(0.5),
+            TubeParams::unit_cells(0.35),
+            odd_params(),
+        ] {
             let tubes = TubeSet::new(&p, params).unwrap();
             let hh = tubes.half_height() as f64;
             for k in 0..24 {
@@ -223,10 +272,17 @@ fn ray_hits_match_an_independent_brute_force_tracer() {
                 let phi = rng.f64() * std::f64::consts::TAU;
                 let wo = [elev.cos() * phi.cos(), elev.cos() * phi.sin(), elev.sin()];
                 let target = [rng.f64() * 4.0, rng.f64() * 4.0, 0.0];
-                let o = [target[0] + 3.0 * wo[0], target[1] + 3.0 * wo[1], target[2] + 3.0 * wo[2]];
+                let o = [
+                    target[0] + 3.0 * wo[0],
+                    target[1] + 3.0 * wo[1],
+                    target[2] + 3.0 * wo[2],
+                ];
                 let d = [-wo[0], -wo[1], -wo[2]];
                 // The slab |z| ≤ A + R along the ray.
-                let (ta, tb) = ((3.0 * wo[2] - hh - 1e-3) / wo[2], (3.0 * wo[2] + hh + 1e-3) / wo[2]);
+                let (ta, tb) = (
+                    (3.0 * wo[2] - hh - 1e-3) / wo[2],
+                    (3.0 * wo[2] + hh + 1e-3) / wo[2],
+                );
                 let brute = brute_trace(&p, &params, o, d, ta, tb);
                 let ours = tubes.intersect(
                     Vec3::new(o[0] as f32, o[1] as f32, o[2] as f32),
@@ -243,7 +299,10 @@ fn ray_hits_match_an_independent_brute_force_tracer() {
                         if dt < 2e-3 && h.family == fb && h.yarn_id == ib {
                             agree += 1;
                         } else {
-                            eprintln!("{name}: disagree t {} vs {tb}, {:?}/{} vs {fb:?}/{ib}", h.t, h.family, h.yarn_id);
+                            eprintln!(
+                                "{name}: disagree t {} vs {tb}, {:?}/{} vs {fb:?}/{ib}",
+                                h.t, h.family, h.yarn_id
+                            );
                         }
                         // The reported point is on the surface and the normal is the distance
                         // gradient (one-sided finite difference of the brute force).
@@ -258,7 +317,10 @@ fn ray_hits_match_an_independent_brute_force_tracer() {
                             q[2] + n.z as f64 * e,
                         ];
                         let (sd2, _, _) = brute_sd(&p, &params, q2);
-                        assert!(((sd2 - sd) / e - 1.0).abs() < 0.05, "{name}: normal not the gradient");
+                        assert!(
+                            ((sd2 - sd) / e - 1.0).abs() < 0.05,
+                            "{name}: normal not the gradient"
+                        );
                         assert!(h.normal.dot(h.tangent).abs() < 1e-4);
                         assert!(h.tangent.dot(h.normal).abs() < 1e-4);
                     }
@@ -307,7 +369,9 @@ fn vertical_rays_reproduce_closed_forms() {
                 Some(h) => {
                     assert!(band_w || band_f, "hit outside every band at ({x}, {y})");
                     assert_eq!(h.uv, tubes.uv_of(h.point));
-                    assert!((h.point.x as f64 - x).abs() < 1e-5 && (h.point.y as f64 - y).abs() < 1e-5);
+                    assert!(
+                        (h.point.x as f64 - x).abs() < 1e-5 && (h.point.y as f64 - y).abs() < 1e-5
+                    );
                     // A warp-faced satin 5 has warp floats over 4 cells: away from the single
                     // interlacing, warp i is a plateau at +A.
                     let i = (y / 1.2).floor() as i64;
@@ -317,7 +381,11 @@ fn vertical_rays_reproduce_closed_forms() {
                     if h.family == YarnFamily::Warp && flat {
                         let dy = y - (i as f64 + 0.5) * 1.2;
                         let top = a + (0.09 - dy * dy).sqrt();
-                        assert!((h.point.z as f64 - top).abs() < 1e-5, "{} vs {top}", h.point.z);
+                        assert!(
+                            (h.point.z as f64 - top).abs() < 1e-5,
+                            "{} vs {top}",
+                            h.point.z
+                        );
                         let nz = (0.09 - dy * dy).sqrt() / 0.3;
                         assert!((h.normal.z as f64 - nz).abs() < 1e-4);
                         assert!((h.normal.y as f64 - dy / 0.3).abs() < 1e-4);
@@ -330,7 +398,10 @@ fn vertical_rays_reproduce_closed_forms() {
     }
     let expect = (1.0 - 2.0 * 0.3 / 1.2) * (1.0 - 2.0 * 0.45 / 1.0);
     let frac = gaps as f64 / (n * n) as f64;
-    assert!((frac - expect).abs() < 0.01, "gap fraction {frac} vs {expect}");
+    assert!(
+        (frac - expect).abs() < 0.01,
+        "gap fraction {frac} vs {expect}"
+    );
     assert!(plateau_checks > 1000);
 }
 
@@ -340,7 +411,10 @@ fn uv_follows_the_mapping_units() {
     let tubes = TubeSet::new(&p, odd_params()).unwrap();
     // One tile = W·Δ_U world = 1/tiles_u UV units.
     let uv = tubes.uv_of(Vec3::new(3.0 * 1.3, 3.0 * 0.8, 0.2));
-    assert!((uv - Vec2::new(0.5, 1.0 / 3.0)).abs().max_element() < 1e-6, "{uv}");
+    assert!(
+        (uv - Vec2::new(0.5, 1.0 / 3.0)).abs().max_element() < 1e-6,
+        "{uv}"
+    );
 }
 
 #[test]
@@ -355,18 +429,46 @@ fn rays_from_inside_find_the_exit_and_misses_are_misses() {
     assert!((hit.t - 0.35).abs() < 1e-5, "exit at {}", hit.t);
     assert!(hit.normal.dot(Vec3::Z) > 0.9999);
     // Rays above the slab going up, or parallel to it above the tubes, miss.
-    assert!(tubes.intersect(Vec3::new(0.2, 0.3, 2.0), Vec3::Z, 100.0).is_none());
-    assert!(tubes.intersect(Vec3::new(0.2, 0.3, 0.8), Vec3::X, 100.0).is_none());
+    assert!(
+        tubes
+            .intersect(Vec3::new(0.2, 0.3, 2.0), Vec3::Z, 100.0)
+            .is_none()
+    );
+    assert!(
+        tubes
+            .intersect(Vec3::new(0.2, 0.3, 0.8), Vec3::X, 100.0)
+            .is_none()
+    );
     // tmax before the tubes: no hit.
-    assert!(tubes.intersect(Vec3::new(0.5, 0.5, 5.0), Vec3::NEG_Z, 3.0).is_none());
+    assert!(
+        tubes
+            .intersect(Vec3::new(0.5, 0.5, 5.0), Vec3::NEG_Z, 3.0)
+            .is_none()
+    );
     // Degenerate directions are refused quietly.
-    assert!(tubes.intersect(Vec3::new(0.5, 0.5, 5.0), Vec3::ZERO, 10.0).is_none());
-    assert!(tubes.intersect(Vec3::new(0.5, 0.5, 5.0), Vec3::splat(f32::NAN), 10.0).is_none());
+    assert!(
+        tubes
+            .intersect(Vec3::new(0.5, 0.5, 5.0), Vec3::ZERO, 10.0)
+            .is_none()
+    );
+    assert!(
+        tubes
+            .intersect(Vec3::new(0.5, 0.5, 5.0), Vec3::splat(f32::NAN), 10.0)
+            .is_none()
+    );
     // Through the see-through gap at the cell corner, straight down: a miss.
-    assert!(tubes.intersect(Vec3::new(0.0, 0.0, 5.0), Vec3::NEG_Z, 10.0).is_none());
+    assert!(
+        tubes
+            .intersect(Vec3::new(0.0, 0.0, 5.0), Vec3::NEG_Z, 10.0)
+            .is_none()
+    );
     // A long direction vector: t is in units of it.
-    let a = tubes.intersect(Vec3::new(0.5, 0.5, 5.0), Vec3::NEG_Z, 10.0).unwrap();
-    let b = tubes.intersect(Vec3::new(0.5, 0.5, 5.0), Vec3::NEG_Z * 4.0, 10.0).unwrap();
+    let a = tubes
+        .intersect(Vec3::new(0.5, 0.5, 5.0), Vec3::NEG_Z, 10.0)
+        .unwrap();
+    let b = tubes
+        .intersect(Vec3::new(0.5, 0.5, 5.0), Vec3::NEG_Z * 4.0, 10.0)
+        .unwrap();
     assert!((a.t - 4.0 * b.t).abs() < 1e-5);
 }
 
@@ -377,13 +479,19 @@ fn invalid_parameters_are_refused() {
     params.radius_warp = 0.51;
     assert!(matches!(
         TubeSet::new(&p, params),
-        Err(ReferenceError::RadiusTooLarge { family: YarnFamily::Warp, .. })
+        Err(ReferenceError::RadiusTooLarge {
+            family: YarnFamily::Warp,
+            ..
+        })
     ));
     let mut params = TubeParams::unit_cells(0.5);
     params.spacing_u = 0.9;
     assert!(matches!(
         TubeSet::new(&p, params),
-        Err(ReferenceError::RadiusTooLarge { family: YarnFamily::Weft, .. })
+        Err(ReferenceError::RadiusTooLarge {
+            family: YarnFamily::Weft,
+            ..
+        })
     ));
     for field in 0..6 {
         for bad in [0.0f32, -1.0, f32::NAN, f32::INFINITY] {
@@ -401,4 +509,20 @@ fn invalid_parameters_are_refused() {
             assert!(!err.to_string().is_empty());
         }
     }
+}
+
+#[test]
+fn params_from_a_woven_material_match_its_cells() {
+    use woven_core::weave::mapping::WeaveParams;
+    let mut wp = WeaveParams::new(WeavePattern::twill(2, 1, 1, Face::Warp).unwrap(), 4.0, 2.0);
+    wp.radius_warp = 0.35;
+    wp.radius_weft = 0.5;
+    // One UV unit = 6 × 3 world units: Δ_U = 6 / (4·3) = 0.5, Δ_V = 3 / (2·3) = 0.5.
+    let tp = TubeParams::from_weave(&wp, 6.0, 3.0);
+    assert!((tp.spacing_u - 0.5).abs() < 1e-6 && (tp.spacing_v - 0.5).abs() < 1e-6);
+    assert!((tp.radius_warp - 0.175).abs() < 1e-6 && (tp.radius_weft - 0.25).abs() < 1e-6);
+    let tubes = TubeSet::new(&wp.pattern, tp).unwrap();
+    // A point one tile (3 cells) along x is u = 1/4.
+    let uv = tubes.uv_of(Vec3::new(1.5, 0.0, 0.0));
+    assert!((uv.x - 0.25).abs() < 1e-6, "{uv}");
 }

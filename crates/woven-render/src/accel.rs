@@ -13,7 +13,8 @@ use obvhs::BvhBuildParams;
 use obvhs::bvh2::Bvh2;
 use obvhs::cwbvh::CwBvh;
 use obvhs::ray::{Ray, RayHit};
-use obvhs::triangle::Triangle;
+use obvhs::Boundable;
+use obvhs::aabb::Aabb;
 
 /// Which obvhs BVH layout to build.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -110,6 +111,15 @@ impl WoopRay {
     }
 }
 
+/// A triangle's bounding box, padded.
+struct PaddedTri(Aabb);
+
+impl Boundable for PaddedTri {
+    fn aabb(&self) -> Aabb {
+        self.0
+    }
+}
+
 /// The BVH and the triangles in slot order.
 pub(crate) struct Accel {
     bvh: Bvh,
@@ -134,31 +144,31 @@ impl Accel {
                 slot_to_tri: Vec::new(),
             };
         }
-        let t: Vec<Triangle> = tris
+        // obvhs' slab test is not conservative: a ray crossing a flat (zero-thickness) box
+        // exactly on the boundary between two leaves can miss both. Pad every triangle box by a
+        // few ulps of the scene's extent (Ize 2013 makes the same point for the traversal).
+        let extent = tris
             .iter()
-            .map(|v| Triangle {
-                v0: v[0],
-                v1: v[1],
-                v2: v[2],
+            .flat_map(|t| t.iter())
+            .fold(0.0f32, |m, p| m.max(p.abs().max_element()));
+        let pad = Vec3A::splat(4e-6 * (1.0 + extent));
+        let t: Vec<PaddedTri> = tris
+            .iter()
+            .map(|v| {
+                let mn = v[0].min(v[1]).min(v[2]) - pad;
+                let mx = v[0].max(v[1]).max(v[2]) + pad;
+                PaddedTri(Aabb::new(mn, mx))
             })
             .collect();
         let params = BvhBuildParams::medium_build();
         let (bvh, idx) = match kind {
             BvhKind::CwBvh => {
-                let b = obvhs::cwbvh::builder::build_cwbvh_from_tris(
-                    &t,
-                    params,
-                    &mut Duration::default(),
-                );
+                let b = obvhs::cwbvh::builder::build_cwbvh(&t, params, &mut Duration::default());
                 let idx = b.primitive_indices.clone();
                 (Bvh::Cw(b), idx)
             }
             BvhKind::Bvh2 => {
-                let b = obvhs::bvh2::builder::build_bvh2_from_tris(
-                    &t,
-                    params,
-                    &mut Duration::default(),
-                );
+                let b = obvhs::bvh2::builder::build_bvh2(&t, params, &mut Duration::default());
                 let idx = b.primitive_indices.clone();
                 (Bvh::B2(b), idx)
             }
@@ -235,5 +245,108 @@ impl Accel {
             Bvh::B2(b) => b.ray_traverse_miss(ray, f),
         };
         !visible
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use woven_core::testing::Pcg32;
+
+    fn grid(n: usize) -> Vec<[Vec3A; 3]> {
+        // A z = 0 grid of 2n² triangles over [−1, 1]² sharing edges and vertices.
+        let mut t = Vec::new();
+        let p = |i: usize, j: usize| {
+            Vec3A::new(
+                -1.0 + 2.0 * i as f32 / n as f32,
+                -1.0 + 2.0 * j as f32 / n as f32,
+                0.0,
+            )
+        };
+        for j in 0..n {
+            for i in 0..n {
+                t.push([p(i, j), p(i + 1, j), p(i + 1, j + 1)]);
+                t.push([p(i, j), p(i + 1, j + 1), p(i, j + 1)]);
+            }
+        }
+        t
+    }
+
+    #[test]
+    fn negative_zero_directions_hit_in_both_layouts() {
+        let tris = grid(4);
+        for kind in [BvhKind::CwBvh, BvhKind::Bvh2] {
+            let a = Accel::build(&tris, kind);
+            // -Vec3::Z is (-0.0, -0.0, -1.0).
+            let d = -Vec3::Z;
+            assert!(d.x.is_sign_negative());
+            let h = a.closest(Vec3::new(0.1, 0.2, 1.0), d, 0.0, f32::INFINITY, u32::MAX);
+            assert!(h.is_some(), "{kind:?} missed a -0.0 ray");
+            assert!((h.unwrap().1 - 1.0).abs() < 1e-6);
+            assert!(a.occluded(Vec3::new(0.1, 0.2, 1.0), d, 0.0, 2.0, u32::MAX));
+        }
+    }
+
+    #[test]
+    fn watertight_on_shared_edges_and_vertices() {
+        // Rays through grid vertices and edge midpoints must hit exactly once-closest.
+        let n = 8;
+        let a = Accel::build(&grid(n), BvhKind::CwBvh);
+        for j in 0..=2 * n {
+            for i in 0..=2 * n {
+                let x = -1.0 + i as f32 / n as f32;
+                let y = -1.0 + j as f32 / n as f32;
+                if x.abs() >= 1.0 || y.abs() >= 1.0 {
+                    continue;
+                }
+                let o = Vec3::new(x, y, 1.0);
+                assert!(
+                    a.closest(o, Vec3::NEG_Z, 0.0, f32::INFINITY, u32::MAX).is_some(),
+                    "leak at ({x}, {y})"
+                );
+                // And an oblique ray through the same point.
+                let d = Vec3::new(0.3, -0.2, -1.0).normalize();
+                let o2 = Vec3::new(x, y, 0.0) - d * 2.0;
+                let w = WoopRay::new(Vec3A::from(o2), Vec3A::from(d));
+                let brute = grid(n).iter().filter(|t| w.intersect(t, 0.0, f32::INFINITY).is_some()).count();
+                assert!(brute >= 1, "woop leak at ({x}, {y})");
+                assert!(a.closest(o2, d, 0.0, f32::INFINITY, u32::MAX).is_some(), "bvh leak at ({x}, {y})");
+            }
+        }
+    }
+
+    #[test]
+    fn bvh_agrees_with_brute_force_and_barycentrics_reproduce_the_point() {
+        let mut rng = Pcg32::new(5, 1);
+        let mut tris = Vec::new();
+        for _ in 0..300 {
+            let c = Vec3A::new(rng.range(-2.0, 2.0), rng.range(-2.0, 2.0), rng.range(-2.0, 2.0));
+            let r = |rng: &mut Pcg32| Vec3A::new(rng.range(-0.3, 0.3), rng.range(-0.3, 0.3), rng.range(-0.3, 0.3));
+            tris.push([c + r(&mut rng), c + r(&mut rng), c + r(&mut rng)]);
+        }
+        for kind in [BvhKind::CwBvh, BvhKind::Bvh2] {
+            let a = Accel::build(&tris, kind);
+            for _ in 0..2000 {
+                let o = Vec3::from(rng.sphere()) * 4.0;
+                let d = (Vec3::from(rng.sphere()) - o * 0.2).normalize();
+                let w = WoopRay::new(Vec3A::from(o), Vec3A::from(d));
+                let brute = tris
+                    .iter()
+                    .filter_map(|t| w.intersect(t, 0.0, f32::INFINITY).map(|h| h.0))
+                    .fold(f32::INFINITY, f32::min);
+                let h = a.closest(o, d, 0.0, f32::INFINITY, u32::MAX);
+                match h {
+                    None => assert!(brute.is_infinite()),
+                    Some((slot, t, b1, b2)) => {
+                        assert_eq!(t, brute);
+                        let v = a.tris[slot as usize];
+                        let p = v[0] * (1.0 - b1 - b2) + v[1] * b1 + v[2] * b2;
+                        let q = Vec3A::from(o + d * t);
+                        assert!((p - q).length() < 1e-4, "{p} vs {q}");
+                    }
+                }
+                assert_eq!(a.occluded(o, d, 0.0, f32::INFINITY, u32::MAX), brute.is_finite());
+            }
+        }
     }
 }

@@ -199,7 +199,8 @@ pub(crate) enum SceneLight {
 /// Direction (map space) ↔ map coordinates in `[0, 1)²`.
 #[inline]
 pub(crate) fn dir_to_uv(d: Vec3) -> Vec2 {
-    let theta = d.y.clamp(-1.0, 1.0).acos();
+    // atan2 keeps θ accurate near the poles (acos is ill-conditioned there).
+    let theta = (d.x * d.x + d.z * d.z).sqrt().atan2(d.y);
     let mut phi = d.z.atan2(d.x);
     if phi < 0.0 {
         phi += std::f32::consts::TAU;
@@ -502,5 +503,80 @@ impl Distribution1D {
     #[inline]
     pub(crate) fn cdf_at(&self, i: usize) -> f32 {
         self.cdf_slice()[i]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use woven_core::testing::Pcg32;
+
+    fn map() -> Environment {
+        let (w, h) = (32u32, 16u32);
+        let texels = (0..w * h)
+            .map(|i| {
+                let (x, y) = (i % w, i / w);
+                Vec3::splat(0.1 + if (5..8).contains(&x) && (3..5).contains(&y) { 50.0 } else { 0.0 })
+            })
+            .collect();
+        Environment::Map {
+            map: EnvMap {
+                width: w,
+                height: h,
+                texels,
+            },
+            scale: 2.0,
+            rotation: Mat3::from_rotation_x(0.4),
+        }
+    }
+
+    #[test]
+    fn env_importance_and_uniform_sampling_agree_in_the_mean() {
+        let env = EnvLight::new(&map());
+        let n = Vec3::new(0.2, 0.9, 0.3).normalize();
+        let mut rng = Pcg32::new(3, 4);
+        let count = 400_000;
+        let (mut is, mut is2, mut un, mut un2) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+        for _ in 0..count {
+            // Importance sampled: L cos / pdf, and pdf() agrees with the sample's pdf.
+            let (wi, li, pdf) = env.sample(rng.vec2()).unwrap();
+            assert!((env.pdf(wi) - pdf).abs() <= 1e-3 * pdf, "{} vs {pdf}", env.pdf(wi));
+            assert!((env.radiance(wi) - li).length() <= 1e-6 * li.length());
+            let v = (li.x * wi.dot(n).max(0.0) / pdf) as f64;
+            is += v;
+            is2 += v * v;
+            // Uniform sphere.
+            let w = sample_uniform_sphere(rng.vec2());
+            let v = (env.radiance(w).x * w.dot(n).max(0.0) / UNIFORM_SPHERE_PDF) as f64;
+            un += v;
+            un2 += v * v;
+        }
+        let c = count as f64;
+        let (mi, mu) = (is / c, un / c);
+        let (si, su) = (((is2 / c - mi * mi) / c).sqrt(), ((un2 / c - mu * mu) / c).sqrt());
+        assert!((mi - mu).abs() < 4.0 * (si * si + su * su).sqrt(), "{mi} ± {si} vs {mu} ± {su}");
+        // Importance sampling is the better estimator here.
+        assert!(si < su);
+    }
+
+    #[test]
+    fn sun_cone_radiance_reproduces_the_irradiance() {
+        let l = SceneLight::from_light(&Light::Directional {
+            to_light: Vec3::new(0.3, 0.2, 1.0),
+            irradiance: Vec3::splat(3.0),
+            angular_radius_degrees: 5.0,
+        });
+        // ∫ L cos dω over the cone (on a surface facing the sun), estimated from light samples,
+        // equals the irradiance.
+        let mut rng = Pcg32::new(9, 9);
+        let mut e = 0.0f64;
+        let n = 10_000;
+        for _ in 0..n {
+            let s = l.sample(Vec3::ZERO, rng.vec2()).unwrap();
+            assert!(!s.delta);
+            let axis = Vec3::new(0.3, 0.2, 1.0).normalize();
+            e += (s.li.x * s.wi.dot(axis) / s.pdf) as f64 / n as f64;
+        }
+        assert!((e - 3.0).abs() < 1e-3, "{e}");
     }
 }

@@ -254,7 +254,13 @@ impl Mesh {
         for j in 0..=nv {
             let v = j as f32 / nv as f32;
             let theta = std::f32::consts::PI * (1.0 - v);
-            let (st, ct) = theta.sin_cos();
+            let (st, ct) = if j == 0 {
+                (0.0, -1.0)
+            } else if j == nv {
+                (0.0, 1.0)
+            } else {
+                theta.sin_cos()
+            };
             for i in 0..=nu {
                 let u = i as f32 / nu as f32;
                 let (sp, cp) = (std::f32::consts::TAU * u).sin_cos();
@@ -427,11 +433,13 @@ mod tests {
             assert!((r.dpdu[i] - Vec3::new(2.0, 0.0, 0.0)).length() < 1e-5);
             assert!((r.dpdv[i] - Vec3::new(0.0, 4.0, 0.0)).length() < 1e-5);
         }
-        // On the sphere dP/dU points along +φ: perpendicular to the normal.
+        // On the sphere dP/dU points along +φ: perpendicular to the normal (away from the
+        // u seam, where a vertex sees only the chords on one side).
         let s = Mesh::sphere(1.0, 32, 16).unwrap();
         for i in 0..s.positions.len() {
             let n = s.normals.as_ref().unwrap()[i];
-            if n.z.abs() < 0.9 {
+            let u = s.uvs.as_ref().unwrap()[i].x;
+            if n.z.abs() < 0.9 && u > 0.0 && u < 1.0 {
                 assert!(s.dpdu[i].normalize().dot(n).abs() < 0.05);
                 assert!(s.dpdu[i].normalize().dot(Vec3::Z.cross(n).normalize()) > 0.95);
             }

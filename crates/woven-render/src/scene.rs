@@ -347,6 +347,24 @@ impl Scene {
         self.materials.get(id.0 as usize)
     }
 
+    /// Distance to the closest surface along `o + t d` for `t` in `(0, tmax)` (`d` unit).
+    pub fn hit_distance(&self, o: Vec3, d: Vec3, tmax: f32) -> Option<f32> {
+        self.accel
+            .closest(o, d, 0.0, tmax, u32::MAX)
+            .map(|h| h.1)
+    }
+
+    /// The full hit context of the closest surface along `o + t d`, `t > 0` (`d` unit).
+    pub fn closest_hit(&self, o: Vec3, d: Vec3) -> Option<HitContext> {
+        self.intersect(o, d, 0.0, f32::INFINITY, u32::MAX)
+            .map(|h| h.ctx)
+    }
+
+    /// True when any surface (null ones included) lies along `o + t d` for `t` in `(0, tmax)`.
+    pub fn occluded(&self, o: Vec3, d: Vec3, tmax: f32) -> bool {
+        self.accel.occluded(o, d, 0.0, tmax, u32::MAX)
+    }
+
     /// Ray offset scale: absolute epsilon for spawning rays off surfaces.
     #[inline]
     pub(crate) fn eps(&self) -> f32 {

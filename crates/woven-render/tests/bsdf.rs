@@ -91,7 +91,19 @@ fn furnace_energy_and_consistency() {
     for (name, b) in cases() {
         for wo in wos() {
             let r = furnace(&b, wo, &FurnaceConfig::default());
-            assert!(r.passed(), "{name} wo={wo}: {r}");
+            // Radiance transport through a dielectric from inside gains η² (pbrt's radiance
+            // scaling), so energy is bounded by 1 only from outside there.
+            let refracts = matches!(b, HitBsdf::Dielectric(_));
+            if refracts && wo.z < 0.0 {
+                assert!(r.consistent() && r.pdf_integral_ok(), "{name} wo={wo}: {r}");
+                let eta2 = match b {
+                    HitBsdf::Dielectric(d) => d.eta * d.eta,
+                    _ => 1.0,
+                };
+                assert!(r.mean_weight[0] <= eta2 as f64 * (1.0 + 4.0 * r.sigma[0]), "{r}");
+            } else {
+                assert!(r.passed(), "{name} wo={wo}: {r}");
+            }
         }
     }
     // A dielectric with the same IOR on both sides (no refraction, little reflection) and a

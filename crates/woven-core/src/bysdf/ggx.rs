@@ -92,7 +92,9 @@ mod tests {
     #[test]
     fn ndf_projected_area_is_one() {
         for &(ax, ay) in &[(0.3f32, 0.3f32), (0.2, 0.6), (0.9, 0.5)] {
-            let g = Ggx { alpha: Vec2::new(ax, ay) };
+            let g = Ggx {
+                alpha: Vec2::new(ax, ay),
+            };
             let (nz, nphi) = (2000, 256);
             let mut sum = 0.0f64;
             for i in 0..nz {
@@ -112,7 +114,9 @@ mod tests {
     /// Visible normals have unit density mass and lie in the upper hemisphere facing `w`.
     #[test]
     fn visible_normals_face_the_viewer() {
-        let g = Ggx { alpha: Vec2::new(0.4, 0.15) };
+        let g = Ggx {
+            alpha: Vec2::new(0.4, 0.15),
+        };
         let w = Vec3::new(0.6, -0.3, 0.2).normalize();
         for i in 0..32 {
             for j in 0..32 {

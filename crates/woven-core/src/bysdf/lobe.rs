@@ -51,7 +51,7 @@ macro_rules! two_sided_bsdf {
                 let wo_u = if up { wo } else { flip_z(wo) };
                 let wi_u = self.sample_up(wo_u, u)?;
                 let pdf = self.pdf_up(wo_u, wi_u);
-                if !(pdf > 0.0) {
+                if pdf.is_nan() || pdf <= 0.0 {
                     return None;
                 }
                 let weight = self.f_up(wo_u, wi_u) * (wi_u.z.abs() / pdf);

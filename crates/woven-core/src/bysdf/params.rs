@@ -21,8 +21,9 @@ pub enum ParamError {
         /// Inclusive upper bound.
         max: f64,
     },
-    /// The weave geometry was rejected (pattern, radii, tiling); the message says why.
-    Geometry(alloc::string::String),
+    /// The weave geometry (pattern, tiling, radii, parallax settings) was rejected by
+    /// [`crate::weave::mapping::WeaveGeometry::new`].
+    Geometry(crate::weave::mapping::ParamError),
 }
 
 impl core::fmt::Display for ParamError {
@@ -40,7 +41,7 @@ impl core::fmt::Display for ParamError {
                 }
                 write!(f, "{field} = {value} is outside [{min}, {max}]")
             }
-            ParamError::Geometry(m) => write!(f, "invalid weave geometry: {m}"),
+            ParamError::Geometry(e) => write!(f, "invalid weave geometry: {e}"),
         }
     }
 }
@@ -168,8 +169,20 @@ impl YarnAppearance {
             0.0,
             1.0,
         )?;
-        check(f, "spec_roughness.x", self.spec_roughness.x, MIN_ROUGHNESS, 1.0)?;
-        check(f, "spec_roughness.y", self.spec_roughness.y, MIN_ROUGHNESS, 1.0)?;
+        check(
+            f,
+            "spec_roughness.x",
+            self.spec_roughness.x,
+            MIN_ROUGHNESS,
+            1.0,
+        )?;
+        check(
+            f,
+            "spec_roughness.y",
+            self.spec_roughness.y,
+            MIN_ROUGHNESS,
+            1.0,
+        )?;
         check3(
             f,
             ["trans_colour.r", "trans_colour.g", "trans_colour.b"],
@@ -177,7 +190,13 @@ impl YarnAppearance {
             0.0,
             1.0,
         )?;
-        check(f, "trans_roughness", self.trans_roughness, MIN_ROUGHNESS, 1.0)?;
+        check(
+            f,
+            "trans_roughness",
+            self.trans_roughness,
+            MIN_ROUGHNESS,
+            1.0,
+        )?;
         check3(
             f,
             [

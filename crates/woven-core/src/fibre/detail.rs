@@ -167,7 +167,7 @@ impl FibreDetail {
         let xp = yp.cross(tp);
         let omega = atan2(np.dot(xp), np.dot(yp)) as f64;
         let rp0k = self.ply_ring as f64 * self.k_p_r;
-        let lp = hit.l * (1.0 + rp0k * rp0k).sqrt();
+        let lp = hit.l * crate::math::f64::sqrt(1.0 + rp0k * rp0k);
         // Ply level.
         let kfl = self.k_f_r / r * lp;
         let phi_p = TAU as f64 * hash_unit(hit.yarn_id as u64 ^ 0x9137, ty.index as u64);

@@ -138,7 +138,7 @@ impl CrossSection {
         }
         for c in &mut circles {
             let ext = c.centre.length() + c.radius;
-            if !(c.radius > 0.0) || !(ext <= 1.0 + 1e-5) {
+            if c.radius.is_nan() || c.radius <= 0.0 || ext.is_nan() || ext > 1.0 + 1e-5 {
                 return Err(bad("circle extent", ext, 0.0, 1.0));
             }
             c.phase = if c.centre.length() > 0.0 {
@@ -176,7 +176,7 @@ impl CrossSection {
                     let sp = sin(PI / count as f32);
                     let rho = radius.unwrap_or(sp / (1.0 + sp));
                     let r0 = rho / sp;
-                    if !(rho > 0.0) || !(r0 + rho <= 1.0 + 1e-5) {
+                    if rho.is_nan() || rho <= 0.0 || r0 + rho > 1.0 + 1e-5 {
                         return Err(bad("ring.radius", rho, 0.0, sp / (1.0 + sp)));
                     }
                     let mut rng = SplitMix64(seed);
@@ -259,7 +259,10 @@ impl CrossSection {
                     if c.length() > 1.0 - rf {
                         continue;
                     }
-                    if out.iter().all(|o: &Circle| o.centre.distance(c) >= 2.0 * rf) {
+                    if out
+                        .iter()
+                        .all(|o: &Circle| o.centre.distance(c) >= 2.0 * rf)
+                    {
                         out.push(Circle {
                             centre: c,
                             radius: rf,
@@ -298,15 +301,20 @@ impl CrossSection {
                 continue;
             }
             let sq = sqrt(disc);
-            let t = if b - sq >= 0.0 { b - sq } else { b + sq };
-            if t >= 0.0 && t < best.1 {
+            if b + sq < 0.0 {
+                continue; // behind the ray
+            }
+            // An origin inside a circle (rounding: circles touch the boundary) is an entry at
+            // t = 0, never the exit through the far side.
+            let t = (b - sq).max(0.0);
+            if t < best.1 {
                 best = (i, t);
             }
         }
         if best.0 != usize::MAX {
             let c = &self.circles[best.0];
-            let q = o + d * best.1;
-            return (best.0, (q - c.centre) / c.radius, q, false);
+            let n = (o + d * best.1 - c.centre).normalize_or(o);
+            return (best.0, n, c.centre + n * c.radius, false);
         }
         // Fallback: the circle whose boundary passes nearest to the ray.
         let mut near = (0usize, f32::INFINITY, Vec2::ZERO);
@@ -325,7 +333,12 @@ impl CrossSection {
 
     /// Bake the 1D texture (model.md §4.3): `resolution` texels (16..=65536), `ao_rays` AO
     /// segments per texel (the code's full-circle, min–max rescaled AO; 0 = no AO, all 1).
-    pub fn bake(&self, resolution: usize, ao_rays: usize, seed: u64) -> Result<BakedTexture, ParamError> {
+    pub fn bake(
+        &self,
+        resolution: usize,
+        ao_rays: usize,
+        seed: u64,
+    ) -> Result<BakedTexture, ParamError> {
         if !(16..=65536).contains(&resolution) {
             return Err(bad("resolution", resolution as f32, 16.0, 65536.0));
         }
@@ -360,10 +373,18 @@ impl CrossSection {
         }
         let (mn, mx) = ao_raw
             .iter()
-            .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+            .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), &v| {
+                (a.min(v), b.max(v))
+            });
         let ao = ao_raw
             .iter()
-            .map(|&v| if mx > mn { 1.0 - (v - mn) / (mx - mn) } else { 1.0 })
+            .map(|&v| {
+                if mx > mn {
+                    1.0 - (v - mn) / (mx - mn)
+                } else {
+                    1.0
+                }
+            })
             .collect();
         Ok(BakedTexture {
             delta,

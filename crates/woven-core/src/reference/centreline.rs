@@ -150,7 +150,10 @@ impl Along {
     ///
     /// Per piece overlapping the window: plateaus in closed form; cosine pieces sampled at
     /// 8 points per cell, then safeguarded Newton (bisection fallback) on
-    /// `D'(ξ)/2 = (ξ − pa) + (h − pz) h'` from every discrete local minimum.
+    /// `D'(ξ)/2 = (ξ − pa) + (h − pz) h'` from every discrete local minimum, resampled twice
+    /// more where a sample bracket holds several critical points (points farther from the
+    /// centreline than its radius of curvature, e.g. on the ring of a touching yarn under a
+    /// crest, see two minima). Agrees with a 1e-3-grid brute force to ~1e-6 (tests).
     pub(crate) fn closest(
         &self,
         bits: &Bits,
@@ -180,10 +183,7 @@ impl Along {
             if a > b {
                 continue;
             }
-            let dist2 = |xi: f64| {
-                let (h, _, _) = piece.eval(xi);
-                (xi - pa) * (xi - pa) + (h - pz) * (h - pz)
-            };
+            let dist2 = |xi: f64| dist2(&piece, pa, pz, xi);
             if piece.amp == 0.0 {
                 let xi = pa.clamp(a, b);
                 consider(dist2(xi), xi, piece, &mut best_d2);
@@ -211,7 +211,7 @@ impl Along {
                 if ds[m] <= left && ds[m] <= right {
                     let blo = if m == 0 { a } else { xs[m - 1] };
                     let bhi = if m + 1 == n { b } else { xs[m + 1] };
-                    let xi = newton_min(&piece, pa, pz, xs[m], blo, bhi);
+                    let xi = refine_min(&piece, pa, pz, xs[m], blo, bhi, 2);
                     consider(dist2(xi), xi, piece, &mut best_d2);
                 }
             }
@@ -220,24 +220,68 @@ impl Along {
     }
 }
 
-/// Safeguarded Newton for the minimum of `D(ξ) = (ξ − pa)² + (h(ξ) − pz)²` on `[lo, hi]`,
-/// starting at `x0`: Newton steps on `D'/2`, bisection whenever Newton leaves the bracket or
-/// `D'' ≤ 0`.
+/// Squared planar distance `D(ξ) = (ξ − pa)² + (h(ξ) − pz)²` on one piece.
+#[inline]
+fn dist2(piece: &Piece, pa: f64, pz: f64, xi: f64) -> f64 {
+    let (h, _, _) = piece.eval(xi);
+    (xi - pa) * (xi - pa) + (h - pz) * (h - pz)
+}
+
+/// The minimiser of `D` on `[lo, hi]` around the discrete minimum `x0` (`D(x0) ≤ D(lo), D(hi)`
+/// from the sampling). With a clean bracket (`D'(lo) < 0 < D'(hi)`): safeguarded Newton.
+/// Otherwise the interval holds more than one critical point (a point beyond the centreline's
+/// radius of curvature sees two nearby minima): it is resampled at 9 points and every discrete
+/// minimum refined again (`depth` levels), keeping the lowest `D`.
+fn refine_min(piece: &Piece, pa: f64, pz: f64, x0: f64, lo: f64, hi: f64, depth: u32) -> f64 {
+    let f = |xi: f64| {
+        let (h, h1, _) = piece.eval(xi);
+        (xi - pa) + (h - pz) * h1
+    };
+    if f(lo) < 0.0 && f(hi) > 0.0 {
+        return newton_min(piece, pa, pz, x0, lo, hi);
+    }
+    let mut best = x0;
+    let mut best_d = dist2(piece, pa, pz, x0);
+    if depth == 0 {
+        return best;
+    }
+    const N: usize = 9;
+    let mut xs = [0.0f64; N];
+    let mut ds = [0.0f64; N];
+    for k in 0..N {
+        xs[k] = if k == N - 1 {
+            hi
+        } else {
+            lo + (hi - lo) * k as f64 / (N - 1) as f64
+        };
+        ds[k] = dist2(piece, pa, pz, xs[k]);
+    }
+    for k in 0..N {
+        let left = if k == 0 { f64::INFINITY } else { ds[k - 1] };
+        let right = if k + 1 == N { f64::INFINITY } else { ds[k + 1] };
+        if ds[k] <= left && ds[k] <= right {
+            let a = if k == 0 { lo } else { xs[k - 1] };
+            let b = if k + 1 == N { hi } else { xs[k + 1] };
+            let x = refine_min(piece, pa, pz, xs[k], a, b, depth - 1);
+            let d = dist2(piece, pa, pz, x);
+            if d < best_d {
+                best_d = d;
+                best = x;
+            }
+        }
+    }
+    best
+}
+
+/// Safeguarded Newton for the minimum of `D` in a clean bracket `D'(lo) < 0 < D'(hi)`,
+/// starting at `x0`: Newton steps on `D'/2 = (ξ − pa) + (h − pz) h'`, bisection whenever Newton
+/// leaves the bracket or `D'' ≤ 0`.
 fn newton_min(piece: &Piece, pa: f64, pz: f64, x0: f64, lo: f64, hi: f64) -> f64 {
     let g = |xi: f64| {
         let (h, h1, h2) = piece.eval(xi);
         ((xi - pa) + (h - pz) * h1, 1.0 + h1 * h1 + (h - pz) * h2)
     };
     let (mut lo, mut hi) = (lo, hi);
-    let (glo, _) = g(lo);
-    let (ghi, _) = g(hi);
-    // The constrained minimum sits at an end when D' does not change sign inside.
-    if glo >= 0.0 {
-        return lo;
-    }
-    if ghi <= 0.0 {
-        return hi;
-    }
     let mut x = x0.clamp(lo, hi);
     let tol = 1e-13 * (1.0 + pa.abs());
     for _ in 0..NEWTON_ITERS {

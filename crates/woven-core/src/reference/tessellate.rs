@@ -1,12 +1,12 @@
 //! Triangle mesh of the swept tubes (rings of vertices around the centreline, flat end caps),
 //! for the renderer's explicit-yarn reference mode and the CLI's OBJ export.
 
+use super::dvec::DVec3;
 use super::{ReferenceError, TubeSet};
 use crate::math::f64::{cos, sin};
 use crate::weave::hit::YarnFamily;
 use alloc::vec::Vec;
 use core::f64::consts::TAU;
-use super::dvec::DVec3;
 use glam::{Vec2, Vec3};
 
 /// Vertex budget of one tessellation (refused beyond, before allocating).

@@ -244,8 +244,18 @@ impl WeaveGeometry {
         check("tiles_u", params.tiles_u, params.tiles_u > 0.0, "> 0")?;
         check("tiles_v", params.tiles_v, params.tiles_v > 0.0, "> 0")?;
         let r_ok = |r: f32| r > 0.0 && r <= 1.0;
-        check("radius_warp", params.radius_warp, r_ok(params.radius_warp), "in (0, 1]")?;
-        check("radius_weft", params.radius_weft, r_ok(params.radius_weft), "in (0, 1]")?;
+        check(
+            "radius_warp",
+            params.radius_warp,
+            r_ok(params.radius_warp),
+            "in (0, 1]",
+        )?;
+        check(
+            "radius_weft",
+            params.radius_weft,
+            r_ok(params.radius_weft),
+            "in (0, 1]",
+        )?;
         check("h0", params.h0, params.h0.abs() <= 4.0, "in [-4, 4]")?;
         check(
             "grazing_min",
@@ -313,10 +323,7 @@ impl WeaveGeometry {
         let du = (off.x * pv.y - off.y * pv.x) / det;
         let dv = (pu.x * off.y - pu.y * off.x) / det;
         let g = (du as f64 * self.cells_u, dv as f64 * self.cells_v);
-        let c0 = (
-            p.uv.x as f64 * self.cells_u,
-            p.uv.y as f64 * self.cells_v,
-        );
+        let c0 = (p.uv.x as f64 * self.cells_u, p.uv.y as f64 * self.cells_v);
         let r_w = prm.radius_warp as f64 * dv_cell;
         let r_f = prm.radius_weft as f64 * du_cell;
         let amp = 0.5 * (r_w + r_f);
@@ -454,10 +461,7 @@ impl WeaveGeometry {
             i.rem_euclid(pat.height() as i64) as u32,
             j.rem_euclid(pat.width() as i64) as u32,
         );
-        let uv = Vec2::new(
-            (cu / self.cells_u) as f32,
-            (cv / self.cells_v) as f32,
-        );
+        let uv = Vec2::new((cu / self.cells_u) as f32, (cv / self.cells_v) as f32);
         let uv = if d_uv == 0.0 { p.uv } else { uv };
         YarnHit {
             family,

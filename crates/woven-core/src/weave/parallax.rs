@@ -190,7 +190,13 @@ impl WeaveGeometry {
     /// `g(d) = (H0' − d) − top(UV(d))` of `family` along the ray of `w` through `p`
     /// (band from the position), `None` where absent; and the mirrored mesh height `H0'`.
     /// For dense-march tests of the solver.
-    pub fn ray_gap(&self, p: &MeshPoint, w: Vec3, family: YarnFamily, d: f64) -> Option<(f64, i64)> {
+    pub fn ray_gap(
+        &self,
+        p: &MeshPoint,
+        w: Vec3,
+        family: YarnFamily,
+        d: f64,
+    ) -> Option<(f64, i64)> {
         let ctx = self.context(p, w)?;
         let fam = match family {
             YarnFamily::Warp => ctx.warp,
@@ -213,7 +219,12 @@ impl WeaveGeometry {
 
     /// Solves one family along the ray (model.md §7.3) with the configured mode and yarn top;
     /// `None` when that family is not hit.
-    pub fn solve_family(&self, p: &MeshPoint, w: Vec3, family: YarnFamily) -> Option<FamilySolution> {
+    pub fn solve_family(
+        &self,
+        p: &MeshPoint,
+        w: Vec3,
+        family: YarnFamily,
+    ) -> Option<FamilySolution> {
         let ctx = self.context(p, w)?;
         let fam = match family {
             YarnFamily::Warp => ctx.warp,
@@ -251,9 +262,8 @@ impl WeaveGeometry {
             let fp = fam.at_depth(pat, d, None);
             ctx.h0m - self.top(fam, &fp)
         };
-        let finish_at = |d: f64| -> Option<(f64, f64)> {
-            self.top_depth(ctx, fam, d).map(|t| (d, t))
-        };
+        let finish_at =
+            |d: f64| -> Option<(f64, f64)> { self.top_depth(ctx, fam, d).map(|t| (d, t)) };
         match self.params.parallax {
             ParallaxMode::Off => finish_at(0.0),
             ParallaxMode::FixedPoint { n } => {

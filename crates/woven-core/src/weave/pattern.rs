@@ -119,7 +119,10 @@ impl fmt::Display for PatternError {
                 write!(f, "float cap {max} is too small (at least 2)")
             }
             PatternError::OutOfRange { row, col } => {
-                write!(f, "cell (row {row}, column {col}) is outside the weave pattern")
+                write!(
+                    f,
+                    "cell (row {row}, column {col}) is outside the weave pattern"
+                )
             }
         }
     }
@@ -845,10 +848,11 @@ impl WeavePattern {
                     let mut pick = mid;
                     for off in 0..len {
                         let cand = [mid + off, mid.wrapping_sub(off)];
-                        if let Some(&c) = cand
-                            .iter()
-                            .find(|&&c| c >= 1 && c + 1 < len && self.cross_run_if_flipped(is_row, at(k + c)) <= max)
-                        {
+                        if let Some(&c) = cand.iter().find(|&&c| {
+                            c >= 1
+                                && c + 1 < len
+                                && self.cross_run_if_flipped(is_row, at(k + c)) <= max
+                        }) {
                             pick = c;
                             break;
                         }
@@ -908,7 +912,10 @@ mod tests {
         );
         let s5 = WeavePattern::satin(5, 2, Face::Warp).unwrap();
         assert_eq!(rows(&s5), "01111 11011 11110 10111 11101");
-        assert_eq!(WeavePattern::satin(5, 2, Face::Weft).unwrap(), s5.complement());
+        assert_eq!(
+            WeavePattern::satin(5, 2, Face::Weft).unwrap(),
+            s5.complement()
+        );
         assert_eq!(
             rows(&WeavePattern::satin(8, 3, Face::Warp).unwrap()),
             "01111111 11101111 11111101 10111111 11110111 11111110 11011111 11111011"

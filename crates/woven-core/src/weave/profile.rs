@@ -132,8 +132,7 @@ impl ArcLength {
             elliptic_e_gl8(core::f64::consts::PI * tau, k2) * inv_pi
         } else {
             // Symmetry about τ = ½ keeps the Gauss–Legendre interval at most π/2.
-            self.transition()
-                - elliptic_e_gl8(core::f64::consts::PI * (1.0 - tau), k2) * inv_pi
+            self.transition() - elliptic_e_gl8(core::f64::consts::PI * (1.0 - tau), k2) * inv_pi
         }
     }
 

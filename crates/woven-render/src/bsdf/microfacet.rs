@@ -49,14 +49,15 @@ impl Ggx {
         1.0 / (1.0 + self.lambda(wo) + self.lambda(wi))
     }
 
-    /// Density of visible normals `D_wo(wm) = G1(wo) max(0, wo·wm) D(wm) / |cos θo|`.
+    /// Density of visible normals `D_wo(wm) = G1(wo) max(0, wo·wm) D(wm) / cos θo`, with `wo`
+    /// mirrored to the `+z` side first (as [`Ggx::sample_visible`] does).
     #[inline]
     pub fn pdf_visible(&self, wo: Vec3, wm: Vec3) -> f32 {
-        let c = wo.z.abs();
-        if c == 0.0 {
+        let wo = if wo.z < 0.0 { -wo } else { wo };
+        if wo.z == 0.0 {
             return 0.0;
         }
-        self.g1(wo) * wo.dot(wm).abs() * self.d(wm) / c
+        self.g1(wo) * wo.dot(wm).max(0.0) * self.d(wm) / wo.z
     }
 
     /// Sample a visible normal for `wo` (on either side; the result is in the `+z` hemisphere).

@@ -1,0 +1,155 @@
+//! Command-line arguments (clap derive).
+
+use std::path::PathBuf;
+
+use clap::{Parser, Subcommand};
+
+/// Render woven fabrics with the texture-free surface model (Khattar, Zhu, Yan, Montazeri).
+#[derive(Debug, Parser)]
+#[command(name = "woven", version, about, long_about = None)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Render a TOML scene to an EXR (beauty + AOVs) and a PNG preview.
+    #[command(after_help = "Example:\n  woven render assets/scenes/default.toml -o out.exr --png out.png --spp 64\n\n\
+        Ctrl-C stops after the current tiles; the image rendered so far is written.")]
+    Render(RenderArgs),
+    /// Check a scene and report every problem without rendering.
+    #[command(after_help = "Example:\n  woven validate assets/scenes/default.toml")]
+    Validate {
+        /// The scene file.
+        scene: PathBuf,
+    },
+    /// Draw a pattern's drawdown (warp/weft colours) as a PNG and print its weavability.
+    #[command(after_help = "Examples:\n  woven pattern twill2/2 -o twill.png\n  \
+        woven pattern assets/patterns/eight_shaft.wif -o draft.png --cell 8\n  \
+        woven pattern assets/patterns/picture.png -o picture-pattern.png")]
+    Pattern(PatternArgs),
+    /// Write the explicit yarn tubes of a pattern (or of a scene's first woven material) as OBJ.
+    #[command(after_help = "Examples:\n  woven yarns satin5 -o satin.obj\n  woven yarns assets/scenes/default.toml -o yarns.obj")]
+    Yarns(YarnsArgs),
+}
+
+/// `woven render`.
+#[derive(Debug, clap::Args)]
+pub struct RenderArgs {
+    /// The scene file.
+    pub scene: PathBuf,
+    /// EXR output (default: `[render] output`, else the scene's name with `.exr` in the current
+    /// directory).
+    #[arg(short, long)]
+    pub output: Option<PathBuf>,
+    /// PNG preview (default: the EXR path with `.png`).
+    #[arg(long)]
+    pub png: Option<PathBuf>,
+    /// Do not write a PNG preview.
+    #[arg(long)]
+    pub no_png: bool,
+    /// Samples per pixel (overrides `[render] spp`).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=(1 << 20)))]
+    pub spp: Option<u32>,
+    /// Time budget in seconds: no new pass starts after it (overrides `[render] time`).
+    #[arg(long, value_parser = parse_seconds)]
+    pub time: Option<f64>,
+    /// Render threads, 0 = all cores (overrides `[render] threads`).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(0..=1024))]
+    pub threads: Option<u32>,
+    /// Random seed (overrides `[render] seed`).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Image size `WxH`, e.g. `320x240` (overrides `[render] resolution`).
+    #[arg(long, value_parser = parse_resolution)]
+    pub resolution: Option<(u32, u32)>,
+    /// AOVs, comma separated: albedo, normal, depth (overrides `[render] aov`; empty for none).
+    #[arg(long, value_delimiter = ',')]
+    pub aov: Option<Vec<String>>,
+    /// No progress bar.
+    #[arg(short, long)]
+    pub quiet: bool,
+}
+
+/// `woven pattern`.
+#[derive(Debug, clap::Args)]
+pub struct PatternArgs {
+    /// A weave name (plain, basket2, twill2/2, twill3/1/1, satin8, sateen5, ...) or a file:
+    /// `.wif`, a picture (`.png`, Fig. 15 conversion) or a text pattern.
+    pub source: String,
+    /// Output PNG.
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Pixels per cell.
+    #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u32).range(1..=64))]
+    pub cell: u32,
+    /// Repeats drawn in each direction.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=64))]
+    pub repeat: u32,
+}
+
+/// `woven yarns`.
+#[derive(Debug, clap::Args)]
+pub struct YarnsArgs {
+    /// A weave name or pattern file, or a scene whose first woven material is used.
+    pub source: String,
+    /// Output OBJ.
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Yarn radius as a fraction of the spacing (0.5 = touching), for a pattern source.
+    #[arg(long, default_value_t = 0.4)]
+    pub radius: f32,
+    /// Pattern repeats in each direction.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=64))]
+    pub repeat: u32,
+}
+
+fn parse_seconds(s: &str) -> Result<f64, String> {
+    let t: f64 = s.parse().map_err(|_| format!("`{s}` is not a number of seconds"))?;
+    if t.is_finite() && t > 0.0 && t <= 1e7 {
+        Ok(t)
+    } else {
+        Err(format!("{t} seconds: must be in (0, 1e7]"))
+    }
+}
+
+/// `WxH` with both sides in `1..=16384`.
+pub fn parse_resolution(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("`{s}`: expected WIDTHxHEIGHT, e.g. 640x480"))?;
+    let side = |v: &str| -> Result<u32, String> {
+        let n: u32 = v.trim().parse().map_err(|_| format!("`{v}` is not a whole number"))?;
+        if (1..=crate::convert::MAX_RESOLUTION).contains(&n) {
+            Ok(n)
+        } else {
+            Err(format!("{n}: each side must be in 1..={}", crate::convert::MAX_RESOLUTION))
+        }
+    };
+    Ok((side(w)?, side(h)?))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn resolution_and_limits() {
+        assert_eq!(parse_resolution("320x240"), Ok((320, 240)));
+        assert!(parse_resolution("320").is_err());
+        assert!(parse_resolution("0x10").is_err());
+        assert!(parse_resolution("20000x10").is_err());
+        assert!(Cli::try_parse_from(["woven", "render", "s.toml", "--spp", "2000000"]).is_err());
+        let c = Cli::try_parse_from(["woven", "render", "s.toml", "--aov", "albedo,depth", "--time", "2.5"]).unwrap();
+        match c.command {
+            Command::Render(r) => {
+                assert_eq!(r.aov.unwrap(), ["albedo", "depth"]);
+                assert_eq!(r.time, Some(2.5));
+            }
+            _ => panic!("not render"),
+        }
+    }
+}

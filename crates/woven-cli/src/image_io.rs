@@ -1,0 +1,412 @@
+//! Image files: the EXR output (beauty RGBA + AOV channels + metadata), the tone-mapped PNG
+//! preview, atomic writes, and reading environment maps (Radiance `.hdr`, OpenEXR).
+
+use std::fs;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use exr::prelude::*;
+
+/// Largest accepted environment map side (pixels); bigger files are refused before decoding.
+pub const MAX_ENV_SIDE: usize = 16384;
+
+/// One named plane set of the output: `name.channel` for each channel, values interleaved.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Layer {
+    /// Layer name (`albedo`, `N`, ...); empty for the beauty layer (channels `R`, `G`, `B`, `A`).
+    pub name: String,
+    /// Channel names (`R`, `G`, `B` / `X`, `Y`, `Z` / `Z` alone for depth).
+    pub channels: Vec<String>,
+    /// `width * height * channels.len()` values, row-major from the top-left pixel, interleaved.
+    pub data: Vec<f32>,
+}
+
+impl Layer {
+    /// A layer from interleaved data.
+    pub fn new(name: &str, channels: &[&str], data: Vec<f32>) -> Self {
+        Self {
+            name: name.to_string(),
+            channels: channels.iter().map(|c| c.to_string()).collect(),
+            data,
+        }
+    }
+
+    /// The full EXR channel name of channel `c` (`albedo.R`, or `R` for the beauty layer).
+    pub fn channel_name(&self, c: usize) -> String {
+        if self.name.is_empty() {
+            self.channels[c].clone()
+        } else {
+            format!("{}.{}", self.name, self.channels[c])
+        }
+    }
+}
+
+/// Everything written to the EXR: layers plus text metadata.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct OutputImage {
+    /// Width in pixels.
+    pub width: usize,
+    /// Height in pixels.
+    pub height: usize,
+    /// The beauty layer first (`name` empty, channels `R G B A`), then the AOVs.
+    pub layers: Vec<Layer>,
+    /// Extra header attributes (`woven.samples`, `woven.seconds`, ...), written as text.
+    pub metadata: Vec<(String, String)>,
+}
+
+impl OutputImage {
+    /// The beauty layer's RGB of pixel `(x, y)` (zeros when there is no beauty layer).
+    pub fn beauty_rgb(&self, x: usize, y: usize) -> [f32; 3] {
+        match self.layers.iter().find(|l| l.name.is_empty()) {
+            Some(l) => {
+                let n = l.channels.len();
+                let k = (y * self.width + x) * n;
+                [l.data[k], l.data[k + 1.min(n - 1)], l.data[k + 2.min(n - 1)]]
+            }
+            None => [0.0; 3],
+        }
+    }
+}
+
+/// The temporary file next to `path` used for atomic writes (`out.exr` → `out.exr.tmp`).
+pub fn temp_path(path: &Path) -> PathBuf {
+    let mut name = path.file_name().map(|n| n.to_os_string()).unwrap_or_default();
+    name.push(".tmp");
+    path.with_file_name(name)
+}
+
+/// Write through a temporary file in the same directory, then rename over `path`, so readers
+/// never see a half-written file and an interrupted write leaves the old file intact.
+pub fn write_atomically(path: &Path, write: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty())
+        && !dir.is_dir()
+    {
+        bail!("cannot write {}: the directory {} does not exist", path.display(), dir.display());
+    }
+    let tmp = temp_path(path);
+    let result = write(&tmp).and_then(|()| {
+        fs::rename(&tmp, path).with_context(|| format!("cannot rename {} to {}", tmp.display(), path.display()))
+    });
+    if result.is_err() {
+        let _ = fs::remove_file(&tmp);
+    }
+    result
+}
+
+/// Write the EXR: one part, ZIP-compressed 32-bit float channels, AOVs as `layer.channel`.
+pub fn write_exr(path: &Path, img: &OutputImage) -> Result<()> {
+    let (w, h) = (img.width, img.height);
+    let mut channels = Vec::new();
+    for layer in &img.layers {
+        let n = layer.channels.len();
+        if layer.data.len() != w * h * n {
+            bail!(
+                "internal error: layer `{}` has {} values for {}x{}x{}",
+                layer.name,
+                layer.data.len(),
+                w,
+                h,
+                n
+            );
+        }
+        for c in 0..n {
+            let plane: Vec<f32> = layer.data.iter().skip(c).step_by(n).copied().collect();
+            channels.push(AnyChannel::new(layer.channel_name(c).as_str(), FlatSamples::F32(plane)));
+        }
+    }
+    let channels = AnyChannels::sort(SmallVec::from_vec(channels));
+    let mut attributes = LayerAttributes::named("beauty");
+    for (k, v) in &img.metadata {
+        attributes
+            .other
+            .insert(Text::from(k.as_str()), AttributeValue::Text(Text::from(v.as_str())));
+    }
+    let layer = exr::image::Layer::new((w, h), attributes, Encoding::SMALL_LOSSLESS, channels);
+    let image = Image::from_layer(layer);
+    write_atomically(path, |tmp| {
+        image
+            .write()
+            .to_file(tmp)
+            .with_context(|| format!("cannot write {}", path.display()))
+    })
+}
+
+/// The tone curve of the PNG preview.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum ToneCurve {
+    /// Clamp to `[0, 1]`, then the sRGB transfer function.
+    Srgb,
+    /// A filmic shoulder (the Narkowicz fit of the ACES reference curve), then sRGB.
+    #[default]
+    Filmic,
+}
+
+/// The sRGB transfer function (linear → encoded), `[0, 1]` → `[0, 1]`.
+pub fn linear_to_srgb(c: f32) -> f32 {
+    if c <= 0.003_130_8 {
+        12.92 * c
+    } else {
+        1.055 * c.powf(1.0 / 2.4) - 0.055
+    }
+}
+
+/// Map one linear value through exposure (stops) and the curve to an 8-bit sRGB value.
+/// Non-finite and negative values map to 0.
+pub fn tone_map(c: f32, exposure: f32, curve: ToneCurve) -> u8 {
+    let x = if c.is_finite() { (c * exposure.exp2()).max(0.0) } else { 0.0 };
+    let y = match curve {
+        ToneCurve::Srgb => x,
+        ToneCurve::Filmic => (x * (2.51 * x + 0.03)) / (x * (2.43 * x + 0.59) + 0.14),
+    };
+    (linear_to_srgb(y.clamp(0.0, 1.0)) * 255.0 + 0.5) as u8
+}
+
+/// Write the PNG preview of the beauty layer.
+pub fn write_png(path: &Path, img: &OutputImage, exposure: f32, curve: ToneCurve) -> Result<()> {
+    let mut rgb = Vec::with_capacity(img.width * img.height * 3);
+    for y in 0..img.height {
+        for x in 0..img.width {
+            for c in img.beauty_rgb(x, y) {
+                rgb.push(tone_map(c, exposure, curve));
+            }
+        }
+    }
+    write_png_rgb8(path, img.width, img.height, &rgb)
+}
+
+/// Write an 8-bit RGB PNG atomically.
+pub fn write_png_rgb8(path: &Path, width: usize, height: usize, rgb: &[u8]) -> Result<()> {
+    write_atomically(path, |tmp| {
+        image::save_buffer_with_format(
+            tmp,
+            rgb,
+            width as u32,
+            height as u32,
+            image::ExtendedColorType::Rgb8,
+            image::ImageFormat::Png,
+        )
+        .with_context(|| format!("cannot write {}", path.display()))
+    })
+}
+
+/// A linear RGB picture read from disk (environment maps).
+#[derive(Clone, Debug, PartialEq)]
+pub struct RgbImage {
+    /// Width in pixels.
+    pub width: usize,
+    /// Height in pixels.
+    pub height: usize,
+    /// Row-major from the top-left pixel.
+    pub pixels: Vec<[f32; 3]>,
+}
+
+/// Read a Radiance `.hdr` or OpenEXR file as linear RGB, refusing files over
+/// [`MAX_ENV_SIDE`] per side before decoding.
+pub fn read_rgb(path: &Path) -> Result<RgbImage> {
+    if !path.is_file() {
+        bail!("file not found: {}", path.display());
+    }
+    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
+    let too_big = |w: usize, h: usize| {
+        (w > MAX_ENV_SIDE || h > MAX_ENV_SIDE).then(|| {
+            anyhow::anyhow!(
+                "{} is {w}x{h} pixels; at most {MAX_ENV_SIDE} per side are accepted",
+                path.display()
+            )
+        })
+    };
+    if ext == "exr" {
+        let meta = exr::meta::MetaData::read_from_file(path, false)
+            .with_context(|| format!("cannot read the EXR header of {}", path.display()))?;
+        let header = meta.headers.first().with_context(|| format!("{} has no image", path.display()))?;
+        let size = header.layer_size;
+        if let Some(e) = too_big(size.width(), size.height()) {
+            return Err(e);
+        }
+        let img = exr::prelude::read_first_rgba_layer_from_file(
+            path,
+            |res, _| RgbImage {
+                width: res.width(),
+                height: res.height(),
+                pixels: vec![[0.0; 3]; res.width() * res.height()],
+            },
+            |img: &mut RgbImage, pos, (r, g, b, _a): (f32, f32, f32, f32)| {
+                let k = pos.y() * img.width + pos.x();
+                img.pixels[k] = [r, g, b];
+            },
+        )
+        .with_context(|| format!("cannot read {} as an RGB EXR", path.display()))?;
+        return Ok(img.layer_data.channel_data.pixels);
+    }
+    let reader = image::ImageReader::open(path)
+        .and_then(|r| r.with_guessed_format())
+        .with_context(|| format!("cannot open {}", path.display()))?;
+    let (w, h) = reader
+        .into_dimensions()
+        .with_context(|| format!("cannot read {}", path.display()))?;
+    if let Some(e) = too_big(w as usize, h as usize) {
+        return Err(e);
+    }
+    let img = image::ImageReader::open(path)
+        .and_then(|r| r.with_guessed_format())
+        .with_context(|| format!("cannot open {}", path.display()))?
+        .decode()
+        .with_context(|| format!("cannot decode {}", path.display()))?;
+    let is_hdr = matches!(ext.as_str(), "hdr" | "pic");
+    let rgb = img.to_rgb32f();
+    let pixels = rgb
+        .pixels()
+        .map(|p| {
+            if is_hdr {
+                [p[0], p[1], p[2]]
+            } else {
+                // 8/16-bit pictures are sRGB-encoded.
+                [p[0], p[1], p[2]].map(crate::wif::srgb_to_linear)
+            }
+        })
+        .collect();
+    Ok(RgbImage {
+        width: w as usize,
+        height: h as usize,
+        pixels,
+    })
+}
+
+/// Write a linear RGB picture as Radiance `.hdr` (used for generated environment maps).
+pub fn write_hdr(path: &Path, img: &RgbImage) -> Result<()> {
+    write_atomically(path, |tmp| {
+        let file = fs::File::create(tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
+        let enc = image::codecs::hdr::HdrEncoder::new(std::io::BufWriter::new(file));
+        let px: Vec<image::Rgb<f32>> = img.pixels.iter().map(|p| image::Rgb(*p)).collect();
+        enc.encode(&px, img.width, img.height)
+            .with_context(|| format!("cannot write {}", path.display()))
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn tmpdir(name: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("woven-cli-{name}-{}", std::process::id()));
+        fs::create_dir_all(&d).unwrap();
+        d
+    }
+
+    #[test]
+    fn exr_round_trip_keeps_layout_channels_and_metadata() {
+        // 37x19 so that x/y mix-ups show.
+        let (w, h) = (37, 19);
+        let beauty: Vec<f32> = (0..w * h)
+            .flat_map(|k| {
+                let (x, y) = ((k % w) as f32, (k / w) as f32);
+                [x, y, x + y, 1.0]
+            })
+            .collect();
+        let normal: Vec<f32> = (0..w * h).flat_map(|k| [k as f32, -(k as f32), 0.5]).collect();
+        let depth: Vec<f32> = (0..w * h).map(|k| 100.0 + k as f32).collect();
+        let img = OutputImage {
+            width: w,
+            height: h,
+            layers: vec![
+                Layer::new("", &["R", "G", "B", "A"], beauty),
+                Layer::new("N", &["X", "Y", "Z"], normal),
+                Layer::new("", &["Z"], depth),
+            ],
+            metadata: vec![("woven.samples".into(), "16".into())],
+        };
+        let dir = tmpdir("exr");
+        let path = dir.join("t.exr");
+        write_exr(&path, &img).unwrap();
+        assert!(!temp_path(&path).exists());
+        let back = read()
+            .no_deep_data()
+            .largest_resolution_level()
+            .all_channels()
+            .first_valid_layer()
+            .all_attributes()
+            .from_file(&path)
+            .unwrap();
+        let names: Vec<String> = back.layer_data.channel_data.list.iter().map(|c| c.name.to_string()).collect();
+        assert_eq!(names, ["A", "B", "G", "N.X", "N.Y", "N.Z", "R", "Z"]);
+        let get = |name: &str, x: usize, y: usize| {
+            let ch = back.layer_data.channel_data.list.iter().find(|c| c.name.to_string() == name).unwrap();
+            match &ch.sample_data {
+                FlatSamples::F32(v) => v[y * w + x],
+                _ => panic!("not f32"),
+            }
+        };
+        assert_eq!(get("R", 30, 2), 30.0);
+        assert_eq!(get("G", 30, 2), 2.0);
+        assert_eq!(get("B", 5, 17), 22.0);
+        assert_eq!(get("N.Y", 3, 1), -40.0);
+        assert_eq!(get("Z", 0, 18), 100.0 + (18 * w) as f32);
+        let meta = back.layer_data.attributes.other.get(&Text::from("woven.samples")).unwrap();
+        assert_eq!(meta, &AttributeValue::Text(Text::from("16")));
+        fs::remove_dir_all(dir).unwrap();
+    }
+
+    #[test]
+    fn tone_curves() {
+        assert!((linear_to_srgb(0.5) - 0.7354).abs() < 1e-4);
+        assert_eq!(tone_map(0.0, 0.0, ToneCurve::Srgb), 0);
+        assert_eq!(tone_map(1.0, 0.0, ToneCurve::Srgb), 255);
+        assert_eq!(tone_map(4.0, 0.0, ToneCurve::Srgb), 255);
+        assert_eq!(tone_map(f32::NAN, 0.0, ToneCurve::Filmic), 0);
+        assert_eq!(tone_map(-1.0, 0.0, ToneCurve::Filmic), 0);
+        // One stop of exposure doubles the linear value.
+        assert_eq!(tone_map(0.25, 1.0, ToneCurve::Srgb), tone_map(0.5, 0.0, ToneCurve::Srgb));
+        // The filmic curve is monotonic, keeps highlights below white for a while and saturates.
+        let f: Vec<u8> = [0.01, 0.1, 0.5, 1.0, 2.0, 8.0, 1e4].iter().map(|&c| tone_map(c, 0.0, ToneCurve::Filmic)).collect();
+        assert!(f.windows(2).all(|p| p[0] <= p[1]), "{f:?}");
+        assert!(f[3] < 255 && f[6] == 255, "{f:?}");
+    }
+
+    #[test]
+    fn atomic_write_leaves_old_file_on_failure_and_png_round_trips() {
+        let dir = tmpdir("atomic");
+        let p = dir.join("a.png");
+        write_png_rgb8(&p, 2, 1, &[255, 0, 0, 0, 0, 255]).unwrap();
+        let r = write_atomically(&p, |tmp| {
+            fs::write(tmp, b"partial")?;
+            bail!("interrupted")
+        });
+        assert!(r.is_err());
+        assert!(!temp_path(&p).exists());
+        let back = image::open(&p).unwrap().to_rgb8();
+        assert_eq!(back.get_pixel(0, 0).0, [255, 0, 0]);
+        assert_eq!(back.get_pixel(1, 0).0, [0, 0, 255]);
+        assert!(write_png_rgb8(&dir.join("missing/x.png"), 1, 1, &[0, 0, 0]).is_err());
+        fs::remove_dir_all(dir).unwrap();
+    }
+
+    #[test]
+    fn hdr_and_exr_environment_maps_read_back() {
+        let dir = tmpdir("env");
+        let img = RgbImage {
+            width: 4,
+            height: 2,
+            pixels: (0..8).map(|k| [k as f32, 0.5, 2.0]).collect(),
+        };
+        let p = dir.join("sky.hdr");
+        write_hdr(&p, &img).unwrap();
+        let back = read_rgb(&p).unwrap();
+        assert_eq!((back.width, back.height), (4, 2));
+        for (a, b) in back.pixels.iter().zip(&img.pixels) {
+            for c in 0..3 {
+                assert!((a[c] - b[c]).abs() <= 0.01 * b[c].max(0.5), "{a:?} {b:?}");
+            }
+        }
+        let e = dir.join("sky.exr");
+        let out = OutputImage {
+            width: 4,
+            height: 2,
+            layers: vec![Layer::new("", &["R", "G", "B"], img.pixels.iter().flatten().copied().collect())],
+            metadata: vec![],
+        };
+        write_exr(&e, &out).unwrap();
+        assert_eq!(read_rgb(&e).unwrap(), img);
+        assert!(read_rgb(&dir.join("none.hdr")).unwrap_err().to_string().contains("none.hdr"));
+        fs::remove_dir_all(dir).unwrap();
+    }
+}
