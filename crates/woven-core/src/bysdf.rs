@@ -31,7 +31,7 @@ pub mod lobe;
 pub mod params;
 
 pub use lobe::{BodyReflection, BodyTransmission, SpecularReflection, SpecularTransmission};
-pub use params::{CombineMode, ParamError, YarnAppearance};
+pub use params::{CombineMode, MIN_ROUGHNESS, ParamError, YarnAppearance};
 
 use crate::bsdf::{Bsdf, BsdfSample};
 use crate::frame::Frame;

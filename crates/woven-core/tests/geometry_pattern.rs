@@ -366,9 +366,25 @@ fn cap_floats_bounds_every_run() {
         }
         let before = brute_longest(&p);
         assert!(before.0 > 8 || before.1 > 8);
-        for max in [2usize, 3, 8] {
+        // The greedy repair may give up at cap 2; then it must say so truthfully.
+        let mut q = p.clone();
+        match q.cap_floats(2) {
+            Ok(_) => {
+                let (lr, lc) = brute_longest(&q);
+                assert!(lr <= 2 && lc <= 2);
+            }
+            Err(PatternError::FloatCapNotReached {
+                max: 2,
+                longest_row,
+                longest_col,
+            }) => {
+                assert_eq!((longest_row, longest_col), brute_longest(&q));
+                assert!(longest_row > 2 || longest_col > 2);
+            }
+            Err(e) => panic!("{e}"),
+        }
+        for max in [3usize, 4, 8] {
             let mut q = p.clone();
-            eprintln!("seed {seed} max {max}");
             let flips = q.cap_floats(max).unwrap();
             assert!(flips > 0);
             let (lr, lc) = brute_longest(&q);

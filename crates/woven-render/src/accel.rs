@@ -202,6 +202,12 @@ impl Accel {
             if slot as u32 == skip {
                 return f32::INFINITY;
             }
+            if option_env!("WOVEN_OBVHS_TRI").is_some() {
+                let v = &tris[slot];
+                let t = obvhs::triangle::Triangle { v0: v[0], v1: v[1], v2: v[2] }.intersect(r);
+                if t < best.0 { best = (t, 0.0, 0.0, slot as u32); return t; }
+                return f32::INFINITY;
+            }
             match woop.intersect(&tris[slot], r.tmin, r.tmax.min(best.0)) {
                 Some((t, b1, b2)) => {
                     best = (t, b1, b2, slot as u32);
@@ -233,6 +239,10 @@ impl Accel {
         let f = |r: &Ray, slot: usize| -> f32 {
             if slot as u32 == skip {
                 return f32::INFINITY;
+            }
+            if option_env!("WOVEN_OBVHS_TRI").is_some() {
+                let v = &tris[slot];
+                return obvhs::triangle::Triangle { v0: v[0], v1: v[1], v2: v[2] }.intersect(r);
             }
             match woop.intersect(&tris[slot], r.tmin, r.tmax) {
                 Some((t, _, _)) => t,

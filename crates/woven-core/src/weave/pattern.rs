@@ -79,6 +79,16 @@ pub enum PatternError {
         /// The cap passed.
         max: usize,
     },
+    /// [`WeavePattern::cap_floats`] did not reach the cap within its pass budget (the pattern
+    /// keeps the flips made so far).
+    FloatCapNotReached {
+        /// The cap asked for.
+        max: usize,
+        /// Longest cyclic float left in a row.
+        longest_row: usize,
+        /// Longest cyclic float left in a column.
+        longest_col: usize,
+    },
     /// A cell index outside the pattern (for [`WeavePattern::set`]).
     OutOfRange {
         /// Requested row.
@@ -118,6 +128,14 @@ impl fmt::Display for PatternError {
             PatternError::BadFloatCap { max } => {
                 write!(f, "float cap {max} is too small (at least 2)")
             }
+            PatternError::FloatCapNotReached {
+                max,
+                longest_row,
+                longest_col,
+            } => write!(
+                f,
+                "could not cap floats at {max}: longest float left {longest_row} in a row, {longest_col} in a column"
+            ),
             PatternError::OutOfRange { row, col } => {
                 write!(
                     f,
@@ -756,10 +774,12 @@ impl WeavePattern {
     }
 
     /// Caps floats at `max` cells: repeatedly flips the middle cell of every cyclic run longer
-    /// than `max` in rows, then columns, until no run is longer (model.md §11.3). Returns the
-    /// number of flipped cells. Bounded: at most 64 passes (a flip in a column can lengthen a row
-    /// run; in practice one or two passes suffice). A run spanning a whole row or column (a
-    /// constant line) is split too, so the result interlaces everywhere when it converges.
+    /// than `max` in rows, then columns, until no run is longer (model.md §11.3); when the middle
+    /// cell's flip would create a float longer than `max` across the line, the nearest cell that
+    /// does not is flipped instead. Returns the number of flipped cells. Bounded: at most 64
+    /// passes; a greedy repair, so very tight caps (2) may fail with
+    /// [`PatternError::FloatCapNotReached`]. A constant row or column is split too, so the
+    /// result interlaces everywhere on success.
     pub fn cap_floats(&mut self, max: usize) -> Result<usize, PatternError> {
         if max < 2 {
             return Err(PatternError::BadFloatCap { max });
@@ -778,6 +798,14 @@ impl WeavePattern {
             }
         }
         self.rebuild_counts();
+        let report = self.weavability();
+        if report.longest_float_row > max || report.longest_float_col > max {
+            return Err(PatternError::FloatCapNotReached {
+                max,
+                longest_row: report.longest_float_row,
+                longest_col: report.longest_float_col,
+            });
+        }
         Ok(flips)
     }
 
@@ -812,7 +840,8 @@ impl WeavePattern {
         let n = if is_row { self.width } else { self.height };
         let at = |k: usize| if is_row { (idx, k % n) } else { (k % n, idx) };
         let mut changed = false;
-        loop {
+        // Each flip splits a run (the picked cell has equal neighbours), so at most n flips.
+        for _ in 0..=n {
             let cell = |p: &Self, k: usize| {
                 let (i, j) = at(k);
                 p.bit(i, j)
@@ -850,7 +879,7 @@ impl WeavePattern {
                         let cand = [mid + off, mid.wrapping_sub(off)];
                         if let Some(&c) = cand.iter().find(|&&c| {
                             c >= 1
-                                && c + 1 < len
+                                && c < len - 1
                                 && self.cross_run_if_flipped(is_row, at(k + c)) <= max
                         }) {
                             pick = c;
@@ -868,16 +897,13 @@ impl WeavePattern {
                 }
             }
         }
+        changed
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn m(text: &str) -> WeavePattern {
-        WeavePattern::parse(text).unwrap()
-    }
 
     #[test]
     fn presets_match_model_11_1() {
