@@ -139,6 +139,12 @@ fn bench(cr: &mut Criterion) {
                 black_box(matches!(m.resolve(&c.mesh[k], c.wo[k]), Resolved::Yarn(_)))
             })
         });
+        g.bench_function(format!("{tag}/geometry.resolve (G1 only)"), |b| {
+            b.iter(|| {
+                k = (k + 1) % N;
+                black_box(m.geometry().resolve(&c.mesh[k], c.wo[k]))
+            })
+        });
         g.bench_function(format!("{tag}/resolve+eval+sample"), |b| {
             b.iter(|| {
                 k = (k + 1) % N;

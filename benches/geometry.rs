@@ -1,9 +1,116 @@
-//! Criterion benchmarks: geometry (placeholder until the stage lands).
-use criterion::{Criterion, criterion_group, criterion_main};
+//! Criterion benchmarks of the woven-core geometry stage: pattern mapping, parallax + mapping
+//! and the inter-yarn shadow test, per call, over one fixed stream of random UVs and directions,
+//! for 2x2, 1024x1024 and 16384x16384 random patterns (the cost must not grow with the pattern
+//! beyond cache effects). Throughput is reported per call (1024 calls per iteration).
+//!
+//! `cargo bench --bench geometry -- --warm-up-time 1 --measurement-time 2`
 
-fn placeholder(c: &mut Criterion) {
-    c.bench_function("geometry_placeholder", |b| b.iter(|| std::hint::black_box(1 + 1)));
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use glam::{Vec2, Vec3};
+use std::hint::black_box;
+use woven_core::PatternResult;
+use woven_core::weave::mapping::{MeshPoint, WeaveGeometry, WeaveParams};
+use woven_core::weave::parallax::ParallaxMode;
+use woven_core::weave::pattern::WeavePattern;
+
+const BATCH: usize = 1024;
+
+fn mix(mut z: u64) -> u64 {
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
 }
 
-criterion_group!(benches, placeholder);
+fn random_pattern(n: usize) -> WeavePattern {
+    WeavePattern::from_fn(n, n, |i, j| mix((i as u64) << 32 | j as u64) & 1 == 1).unwrap()
+}
+
+struct Sample {
+    p: MeshPoint,
+    wo: Vec3,
+    wi: Vec3,
+}
+
+fn stream() -> Vec<Sample> {
+    let mut s = 7u64;
+    let mut f = move || {
+        s = s.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        (mix(s) >> 40) as f32 / (1u64 << 24) as f32
+    };
+    let dir = |e: f32, a: f32| Vec3::new(e.cos() * a.cos(), e.cos() * a.sin(), e.sin());
+    (0..BATCH)
+        .map(|_| Sample {
+            p: MeshPoint::flat(Vec2::new(f(), f()), 1.0, 1.0),
+            wo: dir(0.3 + 1.2 * f(), 6.283 * f()),
+            wi: dir(0.2 + 1.3 * f(), 6.283 * f()),
+        })
+        .collect()
+}
+
+fn geometry(pattern: WeavePattern, mode: ParallaxMode) -> WeaveGeometry {
+    // Square cells of size 1/n in UV on a unit mesh: the same yarn size for every pattern.
+    let mut prm = WeaveParams::new(pattern, 1.0, 1.0);
+    prm.parallax = mode;
+    prm.radius_warp = 0.45;
+    prm.radius_weft = 0.45;
+    WeaveGeometry::new(prm).unwrap()
+}
+
+fn bench(c: &mut Criterion) {
+    let samples = stream();
+    let sizes = [2usize, 1024, 16384];
+    let patterns: Vec<WeavePattern> = sizes.iter().map(|&n| random_pattern(n)).collect();
+    let mut group = c.benchmark_group("geometry");
+    group.throughput(Throughput::Elements(BATCH as u64));
+    for (n, pat) in sizes.iter().zip(&patterns) {
+        let off = geometry(pat.clone(), ParallaxMode::Off);
+        let def = geometry(pat.clone(), ParallaxMode::DEFAULT);
+        let fp2 = geometry(pat.clone(), ParallaxMode::FixedPoint { n: 2 });
+        // Scale the UV stream so each call lands on a random cell of the big tile as well.
+        group.bench_with_input(BenchmarkId::new("map", n), &off, |b, g| {
+            b.iter(|| {
+                for s in &samples {
+                    black_box(g.map(black_box(&s.p), s.wo));
+                }
+            })
+        });
+        group.bench_with_input(BenchmarkId::new("resolve_bracketed4", n), &def, |b, g| {
+            b.iter(|| {
+                for s in &samples {
+                    black_box(g.resolve(black_box(&s.p), s.wo));
+                }
+            })
+        });
+        group.bench_with_input(BenchmarkId::new("resolve_fixedpoint2", n), &fp2, |b, g| {
+            b.iter(|| {
+                for s in &samples {
+                    black_box(g.resolve(black_box(&s.p), s.wo));
+                }
+            })
+        });
+        let hits: Vec<_> = samples
+            .iter()
+            .filter_map(|s| match def.resolve(&s.p, s.wo) {
+                PatternResult::Yarn(h) => Some((s, h)),
+                PatternResult::Gap => None,
+            })
+            .collect();
+        group.bench_with_input(BenchmarkId::new("shadow", n), &def, |b, g| {
+            b.iter(|| {
+                for (s, h) in hits.iter().cycle().take(BATCH) {
+                    black_box(g.visible(black_box(&s.p), s.wo, h, s.wi));
+                }
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default()
+        .warm_up_time(std::time::Duration::from_secs(1))
+        .measurement_time(std::time::Duration::from_secs(2));
+    targets = bench
+}
 criterion_main!(benches);

@@ -18,7 +18,11 @@ fn scene(kind: BvhKind) -> Scene {
         reflectance: Vec3::splat(0.7),
         texture: None,
     });
-    b.add_instance(sphere, white, Affine3A::from_translation(Vec3::new(0.0, 0.0, 1.0)));
+    b.add_instance(
+        sphere,
+        white,
+        Affine3A::from_translation(Vec3::new(0.0, 0.0, 1.0)),
+    );
     b.add_instance(ground, white, Affine3A::IDENTITY);
     b.add_light(Light::Point {
         position: Vec3::new(2.0, -3.0, 4.0),

@@ -8,7 +8,12 @@ use woven_cli::weaves::rows;
 use woven_cli::wif::{Wif, srgb_to_linear};
 
 fn read(name: &str) -> Wif {
-    Wif::read(&Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/patterns").join(name)).unwrap()
+    Wif::read(
+        &Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("assets/patterns")
+            .join(name),
+    )
+    .unwrap()
 }
 
 #[test]
@@ -29,8 +34,16 @@ fn eight_shafts_straight_draw_twill_tieup_and_a_two_treadle_pick() {
         "000000110", // end 8
     ];
     assert_eq!(rows(&w.pattern().unwrap()), expected);
-    let red = [srgb_to_linear(200.0 / 255.0), srgb_to_linear(30.0 / 255.0), srgb_to_linear(30.0 / 255.0)];
-    assert!(w.warp_colours.iter().all(|c| *c == Some([red[0], red[1], red[2]])));
+    let red = [
+        srgb_to_linear(200.0 / 255.0),
+        srgb_to_linear(30.0 / 255.0),
+        srgb_to_linear(30.0 / 255.0),
+    ];
+    assert!(
+        w.warp_colours
+            .iter()
+            .all(|c| *c == Some([red[0], red[1], red[2]]))
+    );
     assert!(w.weft_colours.iter().all(|c| c.is_some()));
 }
 

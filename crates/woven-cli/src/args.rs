@@ -17,8 +17,10 @@ pub struct Cli {
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Render a TOML scene to an EXR (beauty + AOVs) and a PNG preview.
-    #[command(after_help = "Example:\n  woven render assets/scenes/default.toml -o out.exr --png out.png --spp 64\n\n\
-        Ctrl-C stops after the current tiles; the image rendered so far is written.")]
+    #[command(
+        after_help = "Example:\n  woven render assets/scenes/default.toml -o out.exr --png out.png --spp 64\n\n\
+        Ctrl-C stops after the current tiles; the image rendered so far is written."
+    )]
     Render(RenderArgs),
     /// Check a scene and report every problem without rendering.
     #[command(after_help = "Example:\n  woven validate assets/scenes/default.toml")]
@@ -32,7 +34,9 @@ pub enum Command {
         woven pattern assets/patterns/picture.png -o picture-pattern.png")]
     Pattern(PatternArgs),
     /// Write the explicit yarn tubes of a pattern (or of a scene's first woven material) as OBJ.
-    #[command(after_help = "Examples:\n  woven yarns satin5 -o satin.obj\n  woven yarns assets/scenes/default.toml -o yarns.obj")]
+    #[command(
+        after_help = "Examples:\n  woven yarns satin5 -o satin.obj\n  woven yarns assets/scenes/default.toml -o yarns.obj"
+    )]
     Yarns(YarnsArgs),
 }
 
@@ -108,7 +112,9 @@ pub struct YarnsArgs {
 }
 
 fn parse_seconds(s: &str) -> Result<f64, String> {
-    let t: f64 = s.parse().map_err(|_| format!("`{s}` is not a number of seconds"))?;
+    let t: f64 = s
+        .parse()
+        .map_err(|_| format!("`{s}` is not a number of seconds"))?;
     if t.is_finite() && t > 0.0 && t <= 1e7 {
         Ok(t)
     } else {
@@ -122,11 +128,17 @@ pub fn parse_resolution(s: &str) -> Result<(u32, u32), String> {
         .split_once(['x', 'X'])
         .ok_or_else(|| format!("`{s}`: expected WIDTHxHEIGHT, e.g. 640x480"))?;
     let side = |v: &str| -> Result<u32, String> {
-        let n: u32 = v.trim().parse().map_err(|_| format!("`{v}` is not a whole number"))?;
+        let n: u32 = v
+            .trim()
+            .parse()
+            .map_err(|_| format!("`{v}` is not a whole number"))?;
         if (1..=crate::convert::MAX_RESOLUTION).contains(&n) {
             Ok(n)
         } else {
-            Err(format!("{n}: each side must be in 1..={}", crate::convert::MAX_RESOLUTION))
+            Err(format!(
+                "{n}: each side must be in 1..={}",
+                crate::convert::MAX_RESOLUTION
+            ))
         }
     };
     Ok((side(w)?, side(h)?))
@@ -143,7 +155,16 @@ mod tests {
         assert!(parse_resolution("0x10").is_err());
         assert!(parse_resolution("20000x10").is_err());
         assert!(Cli::try_parse_from(["woven", "render", "s.toml", "--spp", "2000000"]).is_err());
-        let c = Cli::try_parse_from(["woven", "render", "s.toml", "--aov", "albedo,depth", "--time", "2.5"]).unwrap();
+        let c = Cli::try_parse_from([
+            "woven",
+            "render",
+            "s.toml",
+            "--aov",
+            "albedo,depth",
+            "--time",
+            "2.5",
+        ])
+        .unwrap();
         match c.command {
             Command::Render(r) => {
                 assert_eq!(r.aov.unwrap(), ["albedo", "depth"]);

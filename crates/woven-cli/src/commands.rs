@@ -47,7 +47,10 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
         threads: a.threads,
         seed: a.seed,
         resolution: a.resolution,
-        aovs: a.aov.clone().map(|v| v.into_iter().filter(|s| !s.is_empty()).collect()),
+        aovs: a
+            .aov
+            .clone()
+            .map(|v| v.into_iter().filter(|s| !s.is_empty()).collect()),
     };
     let t_load = Instant::now();
     let loaded = convert::load(&a.scene, &ov).map_err(UserError::from)?;
@@ -62,13 +65,24 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
         .output
         .clone()
         .or(loaded.output.exr.clone())
-        .unwrap_or_else(|| PathBuf::from(a.scene.file_stem().unwrap_or_default()).with_extension("exr"));
-    let png_path = (!a.no_png).then(|| a.png.clone().unwrap_or_else(|| exr_path.with_extension("png")));
+        .unwrap_or_else(|| {
+            PathBuf::from(a.scene.file_stem().unwrap_or_default()).with_extension("exr")
+        });
+    let png_path = (!a.no_png).then(|| {
+        a.png
+            .clone()
+            .unwrap_or_else(|| exr_path.with_extension("png"))
+    });
     for p in std::iter::once(&exr_path).chain(png_path.as_ref()) {
         if let Some(d) = p.parent().filter(|d| !d.as_os_str().is_empty())
             && !d.is_dir()
         {
-            return Err(UserError(format!("cannot write {}: the directory {} does not exist", p.display(), d.display())).into());
+            return Err(UserError(format!(
+                "cannot write {}: the directory {} does not exist",
+                p.display(),
+                d.display()
+            ))
+            .into());
         }
     }
     // Ctrl-C: one handler per process (a second registration fails; the first one stays).
@@ -81,8 +95,10 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
     } else {
         let b = indicatif::ProgressBar::new(1000);
         b.set_style(
-            indicatif::ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:40} {percent:>3}% ETA {eta} {msg}")
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+            indicatif::ProgressStyle::with_template(
+                "{spinner} [{elapsed_precise}] {bar:40} {percent:>3}% ETA {eta} {msg}",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
         );
         b
     };
@@ -93,14 +109,18 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
             s.width,
             s.height,
             s.spp,
-            s.time_budget.map(|t| format!(", budget {:.0} s", t.as_secs_f64())).unwrap_or_default(),
+            s.time_budget
+                .map(|t| format!(", budget {:.0} s", t.as_secs_f64()))
+                .unwrap_or_default(),
             t_load.elapsed().as_secs_f64()
         );
     }
     let progress = |p: woven_render::Progress| {
         let target = p.samples_per_pixel_target.max(1) as f64;
         let pass = (p.samples_per_pixel_pass_end - p.samples_per_pixel_done) as f64;
-        let frac = (p.samples_per_pixel_done as f64 + pass * p.tiles_done as f64 / p.tiles_total.max(1) as f64) / target;
+        let frac = (p.samples_per_pixel_done as f64
+            + pass * p.tiles_done as f64 / p.tiles_total.max(1) as f64)
+            / target;
         bar.set_position((frac * 1000.0) as u64);
         bar.set_message(format!("{} spp", p.samples_per_pixel_done));
     };
@@ -108,7 +128,8 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
         cancel: Some(&CANCEL),
         progress: Some(&progress),
     };
-    let out = render(&loaded.scene, s, &control).map_err(|e| UserError(format!("{}: {e}", a.scene.display())))?;
+    let out = render(&loaded.scene, s, &control)
+        .map_err(|e| UserError(format!("{}: {e}", a.scene.display())))?;
     bar.finish_and_clear();
     let img = output_image(&out, s.seed, s.spp);
     write_exr(&exr_path, &img)?;
@@ -128,7 +149,11 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
         st.non_finite_dropped
     );
     if st.stopped_early {
-        line.push_str(if CANCEL.load(Ordering::SeqCst) { " (interrupted)" } else { " (time budget)" });
+        line.push_str(if CANCEL.load(Ordering::SeqCst) {
+            " (interrupted)"
+        } else {
+            " (time budget)"
+        });
     }
     if let Some(p) = &png_path {
         line.push_str(&format!(", preview {}", p.display()));
@@ -140,7 +165,11 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
 /// The EXR contents of a render: beauty RGBA, AOVs as `albedo.RGB`, `N.XYZ`, `Z`, metadata.
 pub fn output_image(out: &RenderOutput, seed: u64, spp: u32) -> OutputImage {
     let f = &out.film;
-    let mut layers = vec![Layer::new("", &["R", "G", "B", "A"], f.beauty.iter().flatten().copied().collect())];
+    let mut layers = vec![Layer::new(
+        "",
+        &["R", "G", "B", "A"],
+        f.beauty.iter().flatten().copied().collect(),
+    )];
     for a in &f.aovs {
         let layer = match a.aov {
             woven_render::Aov::Albedo => Layer::new("albedo", &["R", "G", "B"], a.data.clone()),
@@ -154,12 +183,24 @@ pub fn output_image(out: &RenderOutput, seed: u64, spp: u32) -> OutputImage {
         height: f.height as usize,
         layers,
         metadata: vec![
-            ("woven.samples".into(), out.samples_per_pixel_reached.to_string()),
+            (
+                "woven.samples".into(),
+                out.samples_per_pixel_reached.to_string(),
+            ),
             ("woven.spp_requested".into(), spp.to_string()),
-            ("woven.seconds".into(), format!("{:.3}", out.stats.time.as_secs_f64())),
+            (
+                "woven.seconds".into(),
+                format!("{:.3}", out.stats.time.as_secs_f64()),
+            ),
             ("woven.seed".into(), seed.to_string()),
-            ("woven.stopped_early".into(), out.stats.stopped_early.to_string()),
-            ("woven.non_finite_dropped".into(), out.stats.non_finite_dropped.to_string()),
+            (
+                "woven.stopped_early".into(),
+                out.stats.stopped_early.to_string(),
+            ),
+            (
+                "woven.non_finite_dropped".into(),
+                out.stats.non_finite_dropped.to_string(),
+            ),
         ],
     }
 }
@@ -183,7 +224,10 @@ pub fn validate_cmd(scene: &Path) -> Result<()> {
 }
 
 fn indent(s: &str) -> String {
-    s.lines().map(|l| format!("  {l}")).collect::<Vec<_>>().join("\n")
+    s.lines()
+        .map(|l| format!("  {l}"))
+        .collect::<Vec<_>>()
+        .join("\n")
 }
 
 /// A pattern (and optional per-yarn colours) from a name or a file.
@@ -210,32 +254,49 @@ pub fn pattern_source(source: &str) -> Result<PatternSource> {
             Ok(p) => Ok(plain(p)),
             Err(e) => {
                 if source.contains('.') || source.contains('/') {
-                    Err(UserError(format!("file not found: {source} (and it is not a weave name: {e})")).into())
+                    Err(UserError(format!(
+                        "file not found: {source} (and it is not a weave name: {e})"
+                    ))
+                    .into())
                 } else {
                     Err(UserError(e.to_string()).into())
                 }
             }
         };
     }
-    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase();
     match ext.as_str() {
         "wif" => {
             let w = Wif::read(path).map_err(|e| UserError(e.to_string()))?;
             Ok(PatternSource {
-                pattern: w.pattern().map_err(|e| UserError(format!("{source}: {e}")))?,
+                pattern: w
+                    .pattern()
+                    .map_err(|e| UserError(format!("{source}: {e}")))?,
                 warp_colours: w.warp_colours,
                 weft_colours: w.weft_colours,
             })
         }
         "png" | "jpg" | "jpeg" | "hdr" => {
             let img = GreyImage::read(path).map_err(|e| UserError(e.to_string()))?;
-            let (p, st) = pattern_from_image(&img, &ImagePatternOptions::new()).map_err(|e| UserError(format!("{source}: {e}")))?;
-            eprintln!("{source}: {} cells flipped to cap floats at {}", st.flipped, crate::image_pattern::DEFAULT_MAX_FLOAT);
+            let (p, st) = pattern_from_image(&img, &ImagePatternOptions::new())
+                .map_err(|e| UserError(format!("{source}: {e}")))?;
+            eprintln!(
+                "{source}: {} cells flipped to cap floats at {}",
+                st.flipped,
+                crate::image_pattern::DEFAULT_MAX_FLOAT
+            );
             Ok(plain(p))
         }
         _ => {
-            let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {source}"))?;
-            Ok(plain(WeavePattern::parse(&text).map_err(|e| UserError(format!("{source}: {e}")))?))
+            let text =
+                std::fs::read_to_string(path).with_context(|| format!("cannot read {source}"))?;
+            Ok(plain(
+                WeavePattern::parse(&text).map_err(|e| UserError(format!("{source}: {e}")))?,
+            ))
         }
     }
 }
@@ -256,8 +317,12 @@ pub fn pattern_cmd(a: &PatternArgs) -> Result<()> {
     if iw > 16384 || ih > 16384 {
         return Err(UserError(format!("the picture would be {iw}x{ih} pixels; reduce --cell or --repeat (at most 16384 per side)")).into());
     }
-    let enc = |c: [f32; 3]| c.map(|v| (crate::image_io::linear_to_srgb(v.clamp(0.0, 1.0)) * 255.0 + 0.5) as u8);
-    let colour = |list: &[Option<[f32; 3]>], k: usize, default: [u8; 3]| list.get(k).copied().flatten().map_or(default, enc);
+    let enc = |c: [f32; 3]| {
+        c.map(|v| (crate::image_io::linear_to_srgb(v.clamp(0.0, 1.0)) * 255.0 + 0.5) as u8)
+    };
+    let colour = |list: &[Option<[f32; 3]>], k: usize, default: [u8; 3]| {
+        list.get(k).copied().flatten().map_or(default, enc)
+    };
     let mut rgb = vec![0u8; iw * ih * 3];
     for y in 0..ih {
         let i = (h * rep - 1 - y / cell) % h;
@@ -276,7 +341,10 @@ pub fn pattern_cmd(a: &PatternArgs) -> Result<()> {
     }
     write_png_rgb8(&a.output, iw, ih, &rgb)?;
     println!("{}", weaves::report(p, &p.weavability()));
-    println!("drawdown written to {} (U to the right, V up: warp 0 is the bottom row)", a.output.display());
+    println!(
+        "drawdown written to {} (U to the right, V up: warp 0 is the bottom row)",
+        a.output.display()
+    );
     Ok(())
 }
 
@@ -284,7 +352,8 @@ pub fn pattern_cmd(a: &PatternArgs) -> Result<()> {
 pub fn yarns_cmd(a: &YarnsArgs) -> Result<()> {
     let is_scene = a.source.ends_with(".toml");
     let (pattern, params) = if is_scene {
-        let loaded = convert::load(Path::new(&a.source), &Overrides::default()).map_err(UserError::from)?;
+        let loaded =
+            convert::load(Path::new(&a.source), &Overrides::default()).map_err(UserError::from)?;
         let w = loaded
             .woven
             .first()
@@ -298,16 +367,26 @@ pub fn yarns_cmd(a: &YarnsArgs) -> Result<()> {
         if !(a.radius > 0.0 && a.radius <= 0.5) {
             return Err(UserError(format!("--radius {}: must be in (0, 0.5]", a.radius)).into());
         }
-        (pattern_source(&a.source)?.pattern, TubeParams::unit_cells(a.radius))
+        (
+            pattern_source(&a.source)?.pattern,
+            TubeParams::unit_cells(a.radius),
+        )
     };
-    let set = TubeSet::new(&pattern, params).map_err(|e| UserError(format!("{}: {e}", a.source)))?;
+    let set =
+        TubeSet::new(&pattern, params).map_err(|e| UserError(format!("{}: {e}", a.source)))?;
     let mesh = set
         .tessellate(a.repeat, a.repeat, 8, 12)
         .map_err(|e| UserError(format!("{}: {e}", a.source)))?;
     crate::image_io::write_atomically(&a.output, |tmp| {
-        let f = std::fs::File::create(tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
+        let f = std::fs::File::create(tmp)
+            .with_context(|| format!("cannot create {}", tmp.display()))?;
         let mut w = std::io::BufWriter::new(f);
-        writeln!(w, "# woven yarns: {} ({} triangles)", a.source, mesh.triangle_count())?;
+        writeln!(
+            w,
+            "# woven yarns: {} ({} triangles)",
+            a.source,
+            mesh.triangle_count()
+        )?;
         for p in &mesh.positions {
             writeln!(w, "v {} {} {}", p.x, p.y, p.z)?;
         }
@@ -323,7 +402,12 @@ pub fn yarns_cmd(a: &YarnsArgs) -> Result<()> {
         }
         w.flush().map_err(|e| anyhow!(e))
     })?;
-    println!("{}: {} triangles, {} vertices", a.output.display(), mesh.triangle_count(), mesh.positions.len());
+    println!(
+        "{}: {} triangles, {} vertices",
+        a.output.display(),
+        mesh.triangle_count(),
+        mesh.positions.len()
+    );
     Ok(())
 }
 

@@ -14,7 +14,10 @@ use woven_core::fibre::xsection::Generator;
 use woven_core::weave::parallax::{ParallaxMode, TwoStepReading, YarnTop};
 use woven_core::weave::pattern::{Face, WeavePattern};
 use woven_core::woven::{FamilyParams, Preset, WovenMaterial, WovenParams};
-use woven_render::{Aov, Camera, EnvMap, Environment, Filter, Light, LookAt, Material, Mesh, Metal, RenderSettings, Scene, SceneBuilder};
+use woven_render::{
+    Aov, Camera, EnvMap, Environment, Filter, Light, LookAt, Material, Mesh, Metal, RenderSettings,
+    Scene, SceneBuilder,
+};
 
 use crate::diag::{Diagnostic, Diagnostics, SourceFile, suggest};
 use crate::image_io::{ToneCurve, read_rgb};
@@ -95,7 +98,8 @@ pub const RENDERER_SUPPORTS_WOVEN: bool = false;
 pub fn woven_to_render_material(material: WovenMaterial, params: &WovenParams) -> Material {
     let _ = material;
     let f = warp_fraction(&params.weave.pattern) as f32;
-    let albedo = params.warp.appearance.body_reflection * f + params.weft.appearance.body_reflection * (1.0 - f);
+    let albedo = params.warp.appearance.body_reflection * f
+        + params.weft.appearance.body_reflection * (1.0 - f);
     Material::Diffuse {
         reflectance: albedo.clamp(Vec3::ZERO, Vec3::ONE),
         texture: None,
@@ -134,7 +138,13 @@ impl Cx<'_> {
         self.diags.push(d);
     }
 
-    fn err_help<T>(&mut self, v: &Spanned<T>, key: &str, msg: impl Into<String>, help: impl Into<String>) {
+    fn err_help<T>(
+        &mut self,
+        v: &Spanned<T>,
+        key: &str,
+        msg: impl Into<String>,
+        help: impl Into<String>,
+    ) {
         let d = self.src.at(v.span(), key, msg).with_help(help);
         self.diags.push(d);
     }
@@ -163,7 +173,11 @@ impl Cx<'_> {
                 if x.is_finite() && x.min_element() >= lo && x.max_element() <= hi {
                     x
                 } else {
-                    self.err(s, key, format!("{:?} has a component outside [{lo}, {hi}]", s.get_ref()));
+                    self.err(
+                        s,
+                        key,
+                        format!("{:?} has a component outside [{lo}, {hi}]", s.get_ref()),
+                    );
                     default
                 }
             }
@@ -189,13 +203,24 @@ impl Cx<'_> {
         self.vec3(v, key, -1e7, 1e7, default)
     }
 
-    fn choice<'c>(&mut self, v: &Opt<String>, key: &str, options: &[&'c str], default: &'c str) -> &'c str {
+    fn choice<'c>(
+        &mut self,
+        v: &Opt<String>,
+        key: &str,
+        options: &[&'c str],
+        default: &'c str,
+    ) -> &'c str {
         match v {
             None => default,
             Some(s) => match options.iter().find(|o| **o == s.get_ref().as_str()) {
                 Some(o) => o,
                 None => {
-                    self.err_help(s, key, format!("unknown value `{}`", s.get_ref()), suggest(s.get_ref(), options));
+                    self.err_help(
+                        s,
+                        key,
+                        format!("unknown value `{}`", s.get_ref()),
+                        suggest(s.get_ref(), options),
+                    );
                     default
                 }
             },
@@ -208,7 +233,14 @@ impl Cx<'_> {
         if p.is_file() {
             Some(p)
         } else {
-            self.err(v, key, format!("file not found: {} (paths are relative to the scene file)", p.display()));
+            self.err(
+                v,
+                key,
+                format!(
+                    "file not found: {} (paths are relative to the scene file)",
+                    p.display()
+                ),
+            );
             None
         }
     }
@@ -239,7 +271,11 @@ pub fn convert(src: &SourceFile, desc: &SceneDesc, ov: &Overrides) -> Result<Loa
     let mut woven_names = Vec::new();
     for (name, m) in &desc.materials {
         let key = format!("material.{}", name.get_ref());
-        let kind = m.get_ref().kind.as_ref().map_or("diffuse", |k| k.get_ref().as_str());
+        let kind = m
+            .get_ref()
+            .kind
+            .as_ref()
+            .map_or("diffuse", |k| k.get_ref().as_str());
         let mat = if kind == "woven" {
             woven_names.push(name.get_ref().clone());
             match woven_material(&mut cx, m, &key) {
@@ -270,7 +306,11 @@ pub fn convert(src: &SourceFile, desc: &SceneDesc, ov: &Overrides) -> Result<Loa
             ids.insert(name.get_ref().clone(), b.add_material(mat));
         }
     }
-    let names: Vec<&str> = desc.materials.iter().map(|(n, _)| n.get_ref().as_str()).collect();
+    let names: Vec<&str> = desc
+        .materials
+        .iter()
+        .map(|(n, _)| n.get_ref().as_str())
+        .collect();
     for (i, s) in desc.shapes.iter().enumerate() {
         let key = format!("shape[{i}]");
         let sd = s.get_ref();
@@ -290,7 +330,8 @@ pub fn convert(src: &SourceFile, desc: &SceneDesc, ov: &Overrides) -> Result<Loa
                 let id = b.add_mesh(mesh);
                 b.add_instance(id, mid, xf);
             }
-            None if names.contains(&mname.get_ref().as_str()) => {} // its own error was reported
+            None if names.contains(&mname.get_ref().as_str())
+                || desc.failed_materials.contains(mname.get_ref()) => {} // its own error was reported
             None => cx.err_help(
                 mname,
                 &format!("{key}.material"),
@@ -331,7 +372,11 @@ fn render_settings(cx: &mut Cx<'_>, desc: &SceneDesc, ov: &Overrides) -> RenderS
     if let Some(res) = &r.resolution {
         let [w, h] = *res.get_ref();
         if w == 0 || h == 0 || w > MAX_RESOLUTION || h > MAX_RESOLUTION {
-            cx.err(res, "render.resolution", format!("{w}x{h}: each side must be in 1..={MAX_RESOLUTION}"));
+            cx.err(
+                res,
+                "render.resolution",
+                format!("{w}x{h}: each side must be in 1..={MAX_RESOLUTION}"),
+            );
         } else {
             (s.width, s.height) = (w, h);
         }
@@ -353,7 +398,11 @@ fn render_settings(cx: &mut Cx<'_>, desc: &SceneDesc, ov: &Overrides) -> RenderS
     if let Some(v) = &r.time {
         let t = *v.get_ref();
         if !(t.is_finite() && t > 0.0 && t <= 1e7) {
-            cx.err(v, "render.time", format!("{t} seconds: must be in (0, 1e7]"));
+            cx.err(
+                v,
+                "render.time",
+                format!("{t} seconds: must be in (0, 1e7]"),
+            );
         } else {
             s.time_budget = Some(Duration::from_secs_f64(t));
         }
@@ -375,13 +424,24 @@ fn render_settings(cx: &mut Cx<'_>, desc: &SceneDesc, ov: &Overrides) -> RenderS
     if let Some(seed) = ov.seed {
         s.seed = seed;
     }
-    let kind = cx.choice(&r.filter, "render.filter", &["box", "tent", "gaussian"], "box");
+    let kind = cx.choice(
+        &r.filter,
+        "render.filter",
+        &["box", "tent", "gaussian"],
+        "box",
+    );
     let default_radius = match kind {
         "box" => 0.5,
         "tent" => 1.0,
         _ => 0.5,
     };
-    let radius = cx.range(&r.filter_radius, "render.filter_radius", 0.01, 64.0, default_radius);
+    let radius = cx.range(
+        &r.filter_radius,
+        "render.filter_radius",
+        0.01,
+        64.0,
+        default_radius,
+    );
     s.filter = match kind {
         "tent" => Filter::Tent { radius },
         "gaussian" => Filter::Gaussian { sigma: radius },
@@ -416,7 +476,9 @@ fn render_settings(cx: &mut Cx<'_>, desc: &SceneDesc, ov: &Overrides) -> RenderS
                     let help = suggest(a, &AOV_NAMES);
                     match span {
                         Some(sp) => cx.err_help(sp, "render.aov", msg, help),
-                        None => cx.diags.push(Diagnostic::file("--aov", "", msg).with_help(help)),
+                        None => cx
+                            .diags
+                            .push(Diagnostic::file("--aov", "", msg).with_help(help)),
                     }
                 }
             }
@@ -445,20 +507,32 @@ fn output_options(cx: &mut Cx<'_>, desc: &SceneDesc) -> OutputOptions {
         _ => ToneCurve::Filmic,
     };
     OutputOptions {
-        exr: r.output.as_ref().map(|o| resolve(&cx.src.path, o.get_ref())),
+        exr: r
+            .output
+            .as_ref()
+            .map(|o| resolve(&cx.src.path, o.get_ref())),
         exposure: cx.range(&r.exposure, "render.exposure", -64.0, 64.0, 0.0),
         tone,
     }
 }
 
 fn camera(cx: &mut Cx<'_>, desc: &SceneDesc) -> Camera {
-    let d = desc.camera.as_ref().map(|c| c.get_ref().clone()).unwrap_or_default();
+    let d = desc
+        .camera
+        .as_ref()
+        .map(|c| c.get_ref().clone())
+        .unwrap_or_default();
     let eye = cx.point(&d.position, "camera.position", Vec3::new(0.0, -4.0, 3.0));
     let target = cx.point(&d.look_at, "camera.look_at", Vec3::ZERO);
     let up = cx.direction(&d.up, "camera.up", Vec3::Z);
     let look_at = LookAt { eye, target, up };
     if (target - eye).length_squared() == 0.0 || (target - eye).cross(up).length_squared() < 1e-12 {
-        let span = d.position.as_ref().map(|p| p.span()).or(desc.camera.as_ref().map(|c| c.span())).unwrap_or(0..0);
+        let span = d
+            .position
+            .as_ref()
+            .map(|p| p.span())
+            .or(desc.camera.as_ref().map(|c| c.span()))
+            .unwrap_or(0..0);
         cx.diags.push(cx.src.at(
             span,
             "camera",
@@ -466,12 +540,22 @@ fn camera(cx: &mut Cx<'_>, desc: &SceneDesc) -> Camera {
         ));
     }
     let fov = cx.range(&d.fov, "camera.fov", 0.01, 179.0, 40.0);
-    match d.kind.as_ref().map_or("perspective", |k| k.get_ref().as_str()) {
+    match d
+        .kind
+        .as_ref()
+        .map_or("perspective", |k| k.get_ref().as_str())
+    {
         "thin_lens" => Camera::ThinLens {
             look_at,
             fov_y_degrees: fov,
             aperture_radius: cx.range(&d.aperture_radius, "camera.aperture_radius", 0.0, 1e6, 0.0),
-            focus_distance: cx.range(&d.focus_distance, "camera.focus_distance", 1e-6, 1e7, (target - eye).length().max(1e-3)),
+            focus_distance: cx.range(
+                &d.focus_distance,
+                "camera.focus_distance",
+                1e-6,
+                1e7,
+                (target - eye).length().max(1e-3),
+            ),
         },
         "orthographic" => Camera::Orthographic {
             look_at,
@@ -486,7 +570,15 @@ fn camera(cx: &mut Cx<'_>, desc: &SceneDesc) -> Camera {
 
 /// The procedural sky: a lat-long map (zenith row first, `+y` up in map space) blending
 /// `ground` below the horizon, `horizon` at it and `zenith` above, plus a sun disc.
-pub fn sky_map(width: u32, zenith: Vec3, horizon: Vec3, ground: Vec3, sun_dir: Vec3, sun: Vec3, sun_size_deg: f32) -> EnvMap {
+pub fn sky_map(
+    width: u32,
+    zenith: Vec3,
+    horizon: Vec3,
+    ground: Vec3,
+    sun_dir: Vec3,
+    sun: Vec3,
+    sun_size_deg: f32,
+) -> EnvMap {
     let height = (width / 2).max(1);
     let sun_dir = sun_dir.normalize();
     let cos_sun = sun_size_deg.to_radians().cos();
@@ -495,17 +587,29 @@ pub fn sky_map(width: u32, zenith: Vec3, horizon: Vec3, ground: Vec3, sun_dir: V
         let theta = PI * (y as f32 + 0.5) / height as f32;
         for x in 0..width {
             let phi = 2.0 * PI * (x as f32 + 0.5) / width as f32;
-            let d = Vec3::new(theta.sin() * phi.cos(), theta.cos(), theta.sin() * phi.sin());
+            let d = Vec3::new(
+                theta.sin() * phi.cos(),
+                theta.cos(),
+                theta.sin() * phi.sin(),
+            );
             let base = if d.y >= 0.0 {
                 horizon.lerp(zenith, d.y.powf(0.5))
             } else {
                 horizon.lerp(ground, (-d.y * 8.0).min(1.0))
             };
-            let s = if d.dot(sun_dir) >= cos_sun { sun } else { Vec3::ZERO };
+            let s = if d.dot(sun_dir) >= cos_sun {
+                sun
+            } else {
+                Vec3::ZERO
+            };
             texels.push(base + s);
         }
     }
-    EnvMap { width, height, texels }
+    EnvMap {
+        width,
+        height,
+        texels,
+    }
 }
 
 fn environment(cx: &mut Cx<'_>, desc: &SceneDesc) -> Option<Environment> {
@@ -514,10 +618,18 @@ fn environment(cx: &mut Cx<'_>, desc: &SceneDesc) -> Option<Environment> {
     let up = cx.direction(&d.up, "environment.up", Vec3::Z).normalize();
     let rot_deg = cx.range(&d.rotation, "environment.rotation", -3600.0, 3600.0, 0.0);
     // Map space has +y up: put it on the world's up axis, then turn about that axis.
-    let rotation = Mat3::from_quat(Quat::from_axis_angle(up, rot_deg.to_radians()) * Quat::from_rotation_arc(Vec3::Y, up));
+    let rotation = Mat3::from_quat(
+        Quat::from_axis_angle(up, rot_deg.to_radians()) * Quat::from_rotation_arc(Vec3::Y, up),
+    );
     let scale = cx.range(&d.scale, "environment.scale", 0.0, 1e6, 1.0);
     match d.kind.as_ref().map(|k| k.get_ref().as_str()) {
-        Some("constant") => Some(Environment::Constant(cx.vec3(&d.radiance, "environment.radiance", 0.0, 1e6, Vec3::ONE))),
+        Some("constant") => Some(Environment::Constant(cx.vec3(
+            &d.radiance,
+            "environment.radiance",
+            0.0,
+            1e6,
+            Vec3::ONE,
+        ))),
         Some("map") => {
             let Some(p) = &d.path else {
                 cx.err(e, "environment", "a `map` environment needs a `path`");
@@ -529,7 +641,11 @@ fn environment(cx: &mut Cx<'_>, desc: &SceneDesc) -> Option<Environment> {
                     map: EnvMap {
                         width: img.width as u32,
                         height: img.height as u32,
-                        texels: img.pixels.iter().map(|p| Vec3::from_array(*p).max(Vec3::ZERO)).collect(),
+                        texels: img
+                            .pixels
+                            .iter()
+                            .map(|p| Vec3::from_array(*p).max(Vec3::ZERO))
+                            .collect(),
                     },
                     scale,
                     rotation,
@@ -543,7 +659,11 @@ fn environment(cx: &mut Cx<'_>, desc: &SceneDesc) -> Option<Environment> {
         Some("sky") => {
             let res = match &d.resolution {
                 Some(r) if !(8..=4096).contains(r.get_ref()) => {
-                    cx.err(r, "environment.resolution", format!("{} is outside 8..=4096", r.get_ref()));
+                    cx.err(
+                        r,
+                        "environment.resolution",
+                        format!("{} is outside 8..=4096", r.get_ref()),
+                    );
                     256
                 }
                 Some(r) => *r.get_ref(),
@@ -551,15 +671,43 @@ fn environment(cx: &mut Cx<'_>, desc: &SceneDesc) -> Option<Environment> {
             };
             let map = sky_map(
                 res,
-                cx.vec3(&d.zenith, "environment.zenith", 0.0, 1e6, Vec3::new(0.35, 0.55, 1.0)),
-                cx.vec3(&d.horizon, "environment.horizon", 0.0, 1e6, Vec3::new(1.0, 0.95, 0.9)),
+                cx.vec3(
+                    &d.zenith,
+                    "environment.zenith",
+                    0.0,
+                    1e6,
+                    Vec3::new(0.35, 0.55, 1.0),
+                ),
+                cx.vec3(
+                    &d.horizon,
+                    "environment.horizon",
+                    0.0,
+                    1e6,
+                    Vec3::new(1.0, 0.95, 0.9),
+                ),
                 cx.vec3(&d.ground, "environment.ground", 0.0, 1e6, Vec3::splat(0.2)),
                 // map space: +y up; sun_direction is given in world space and mapped back.
-                rotation.transpose() * cx.direction(&d.sun_direction, "environment.sun_direction", Vec3::new(0.5, -0.3, 0.8)).normalize(),
-                cx.vec3(&d.sun_radiance, "environment.sun_radiance", 0.0, 1e9, Vec3::splat(2000.0)),
+                rotation.transpose()
+                    * cx.direction(
+                        &d.sun_direction,
+                        "environment.sun_direction",
+                        Vec3::new(0.5, -0.3, 0.8),
+                    )
+                    .normalize(),
+                cx.vec3(
+                    &d.sun_radiance,
+                    "environment.sun_radiance",
+                    0.0,
+                    1e9,
+                    Vec3::splat(2000.0),
+                ),
                 cx.range(&d.sun_size, "environment.sun_size", 0.1, 45.0, 1.5),
             );
-            Some(Environment::Map { map, scale, rotation })
+            Some(Environment::Map {
+                map,
+                scale,
+                rotation,
+            })
         }
         _ => None, // kind errors were reported while parsing
     }
@@ -575,7 +723,9 @@ fn light(cx: &mut Cx<'_>, d: &crate::scene_file::LightDesc, key: &str) -> Option
         Some("spot") => {
             let position = cx.point(&d.position, &k("position"), Vec3::new(0.0, 0.0, 5.0));
             let direction = match (&d.direction, &d.target) {
-                (Some(_), _) | (None, None) => cx.direction(&d.direction, &k("direction"), -Vec3::Z),
+                (Some(_), _) | (None, None) => {
+                    cx.direction(&d.direction, &k("direction"), -Vec3::Z)
+                }
                 (None, Some(t)) => {
                     let tp = cx.point(&d.target, &k("target"), Vec3::ZERO);
                     if (tp - position).length_squared() == 0.0 {
@@ -590,13 +740,25 @@ fn light(cx: &mut Cx<'_>, d: &crate::scene_file::LightDesc, key: &str) -> Option
                 direction,
                 intensity: cx.vec3(&d.intensity, &k("intensity"), 0.0, 1e9, Vec3::splat(10.0)),
                 cone_angle_degrees: cone,
-                falloff_start_degrees: cx.range(&d.falloff_start, &k("falloff_start"), 0.0, cone, cone * 0.8),
+                falloff_start_degrees: cx.range(
+                    &d.falloff_start,
+                    &k("falloff_start"),
+                    0.0,
+                    cone,
+                    cone * 0.8,
+                ),
             })
         }
         Some("directional") => Some(Light::Directional {
             to_light: cx.direction(&d.direction, &k("direction"), Vec3::Z),
             irradiance: cx.vec3(&d.irradiance, &k("irradiance"), 0.0, 1e9, Vec3::splat(3.0)),
-            angular_radius_degrees: cx.range(&d.angular_radius, &k("angular_radius"), 0.0, 89.0, 0.27),
+            angular_radius_degrees: cx.range(
+                &d.angular_radius,
+                &k("angular_radius"),
+                0.0,
+                89.0,
+                0.27,
+            ),
         }),
         _ => None,
     }
@@ -612,7 +774,12 @@ fn plain_material(cx: &mut Cx<'_>, d: &MaterialDesc, kind: &str, key: &str) -> O
         "conductor" => {
             let (mut eta, mut kk) = Metal::Aluminium.eta_k();
             if let Some(m) = &d.metal {
-                let metal = match cx.choice(&d.metal, &k("metal"), &["gold", "silver", "copper", "aluminium"], "aluminium") {
+                let metal = match cx.choice(
+                    &d.metal,
+                    &k("metal"),
+                    &["gold", "silver", "copper", "aluminium"],
+                    "aluminium",
+                ) {
                     "gold" => Metal::Gold,
                     "silver" => Metal::Silver,
                     "copper" => Metal::Copper,
@@ -678,7 +845,11 @@ fn pattern(cx: &mut Cx<'_>, ps: &Spanned<PatternDesc>, key: &str) -> Option<Load
             if sources.is_empty() {
                 "the pattern gives no source".to_string()
             } else {
-                format!("the pattern gives {} sources ({}); give exactly one", sources.len(), sources.join(", "))
+                format!(
+                    "the pattern gives {} sources ({}); give exactly one",
+                    sources.len(),
+                    sources.join(", ")
+                )
             },
             "one of `name`, `preset`, `rows`, `file`, `wif`, `image`",
         );
@@ -707,13 +878,24 @@ fn pattern(cx: &mut Cx<'_>, ps: &Spanned<PatternDesc>, key: &str) -> Option<Load
             let r = match pr.get_ref().as_str() {
                 "plain" => Ok(WeavePattern::plain()),
                 "basket" => WeavePattern::basket(get(&p.n, 2) as usize),
-                "twill" => WeavePattern::twill(get(&p.up, 2), get(&p.down, 2), get(&p.shift, 1), face),
+                "twill" => {
+                    WeavePattern::twill(get(&p.up, 2), get(&p.down, 2), get(&p.shift, 1), face)
+                }
                 "satin" => {
                     let n = get(&p.n, 5);
-                    WeavePattern::satin(n, get(&p.shift, weaves::default_satin_move(n).unwrap_or(2)), face)
+                    WeavePattern::satin(
+                        n,
+                        get(&p.shift, weaves::default_satin_move(n).unwrap_or(2)),
+                        face,
+                    )
                 }
                 other => {
-                    cx.err_help(pr, &k("preset"), format!("unknown preset `{other}`"), suggest(other, &["plain", "basket", "twill", "satin"]));
+                    cx.err_help(
+                        pr,
+                        &k("preset"),
+                        format!("unknown preset `{other}`"),
+                        suggest(other, &["plain", "basket", "twill", "satin"]),
+                    );
                     return None;
                 }
             };
@@ -741,7 +923,11 @@ fn pattern(cx: &mut Cx<'_>, ps: &Spanned<PatternDesc>, key: &str) -> Option<Load
             let text = match std::fs::read_to_string(&path) {
                 Ok(t) => t,
                 Err(e) => {
-                    cx.err(f, &k("file"), format!("cannot read {}: {e}", path.display()));
+                    cx.err(
+                        f,
+                        &k("file"),
+                        format!("cannot read {}: {e}", path.display()),
+                    );
                     return None;
                 }
             };
@@ -833,7 +1019,13 @@ fn mean_colour(c: &[[f32; 3]]) -> Option<Vec3> {
     (!c.is_empty()).then(|| c.iter().map(|x| Vec3::from_array(*x)).sum::<Vec3>() / c.len() as f32)
 }
 
-fn family(cx: &mut Cx<'_>, fd: Option<&Spanned<FamilyDesc>>, base: FamilyParams, key: &str, wif_colour: Option<Vec3>) -> FamilyParams {
+fn family(
+    cx: &mut Cx<'_>,
+    fd: Option<&Spanned<FamilyDesc>>,
+    base: FamilyParams,
+    key: &str,
+    wif_colour: Option<Vec3>,
+) -> FamilyParams {
     let mut f = base;
     if let Some(c) = wif_colour {
         f.appearance.body_reflection = c;
@@ -857,19 +1049,75 @@ fn family(cx: &mut Cx<'_>, fd: Option<&Spanned<FamilyDesc>>, base: FamilyParams,
         if v.min_element() >= woven_core::bysdf::params::MIN_ROUGHNESS && v.max_element() <= 1.0 {
             a.spec_roughness = v;
         } else {
-            cx.err(r, &k("spec_roughness"), format!("{:?}: each must be in [{}, 1]", r.get_ref(), woven_core::bysdf::params::MIN_ROUGHNESS));
+            cx.err(
+                r,
+                &k("spec_roughness"),
+                format!(
+                    "{:?}: each must be in [{}, 1]",
+                    r.get_ref(),
+                    woven_core::bysdf::params::MIN_ROUGHNESS
+                ),
+            );
         }
     }
-    a.trans_colour = cx.vec3(&d.trans_colour, &k("trans_colour"), 0.0, 1.0, a.trans_colour);
-    a.trans_roughness = cx.range(&d.trans_roughness, &k("trans_roughness"), woven_core::bysdf::params::MIN_ROUGHNESS, 1.0, a.trans_roughness);
-    a.body_reflection = cx.vec3(&d.body_reflection, &k("body_reflection"), 0.0, 1.0, a.body_reflection);
-    a.body_transmission = cx.vec3(&d.body_transmission, &k("body_transmission"), 0.0, 1.0, a.body_transmission);
+    a.trans_colour = cx.vec3(
+        &d.trans_colour,
+        &k("trans_colour"),
+        0.0,
+        1.0,
+        a.trans_colour,
+    );
+    a.trans_roughness = cx.range(
+        &d.trans_roughness,
+        &k("trans_roughness"),
+        woven_core::bysdf::params::MIN_ROUGHNESS,
+        1.0,
+        a.trans_roughness,
+    );
+    a.body_reflection = cx.vec3(
+        &d.body_reflection,
+        &k("body_reflection"),
+        0.0,
+        1.0,
+        a.body_reflection,
+    );
+    a.body_transmission = cx.vec3(
+        &d.body_transmission,
+        &k("body_transmission"),
+        0.0,
+        1.0,
+        a.body_transmission,
+    );
     a.m_r = cx.range(&d.m_r, &k("m_r"), 0.0, 1.0, a.m_r);
     a.beta = cx.range(&d.beta, &k("beta"), 0.0, 1.0, a.beta);
-    a.sigma_spec_r = cx.range(&d.sigma_spec_r, &k("sigma_spec_r"), 0.0, 1e4, a.sigma_spec_r);
-    a.sigma_body_r = cx.range(&d.sigma_body_r, &k("sigma_body_r"), 0.0, 1e4, a.sigma_body_r);
-    a.ao_floor_ply = cx.range(&d.ao_floor_ply, &k("ao_floor_ply"), 0.0, 1.0, a.ao_floor_ply);
-    a.ao_floor_fibre = cx.range(&d.ao_floor_fibre, &k("ao_floor_fibre"), 0.0, 1.0, a.ao_floor_fibre);
+    a.sigma_spec_r = cx.range(
+        &d.sigma_spec_r,
+        &k("sigma_spec_r"),
+        0.0,
+        1e4,
+        a.sigma_spec_r,
+    );
+    a.sigma_body_r = cx.range(
+        &d.sigma_body_r,
+        &k("sigma_body_r"),
+        0.0,
+        1e4,
+        a.sigma_body_r,
+    );
+    a.ao_floor_ply = cx.range(
+        &d.ao_floor_ply,
+        &k("ao_floor_ply"),
+        0.0,
+        1.0,
+        a.ao_floor_ply,
+    );
+    a.ao_floor_fibre = cx.range(
+        &d.ao_floor_fibre,
+        &k("ao_floor_fibre"),
+        0.0,
+        1.0,
+        a.ao_floor_fibre,
+    );
     let fp = &mut f.fibre;
     if let Some(n) = &d.plies {
         if !(1..=16).contains(n.get_ref()) {
@@ -885,7 +1133,11 @@ fn family(cx: &mut Cx<'_>, fd: Option<&Spanned<FamilyDesc>>, base: FamilyParams,
     }
     if let Some(n) = &d.fibres {
         if !(1..=255).contains(n.get_ref()) {
-            cx.err(n, &k("fibres"), format!("{} is outside 1..=255", n.get_ref()));
+            cx.err(
+                n,
+                &k("fibres"),
+                format!("{} is outside 1..=255", n.get_ref()),
+            );
         } else {
             fp.fibres = Generator::Ring {
                 count: *n.get_ref(),
@@ -895,13 +1147,29 @@ fn family(cx: &mut Cx<'_>, fd: Option<&Spanned<FamilyDesc>>, base: FamilyParams,
             };
         }
     }
-    fp.ply_twist_r = cx.range(&d.ply_twist_r, &k("ply_twist_r"), -20.0, 20.0, fp.ply_twist_r);
-    fp.fibre_twist_r = cx.range(&d.fibre_twist_r, &k("fibre_twist_r"), -20.0, 20.0, fp.fibre_twist_r);
+    fp.ply_twist_r = cx.range(
+        &d.ply_twist_r,
+        &k("ply_twist_r"),
+        -20.0,
+        20.0,
+        fp.ply_twist_r,
+    );
+    fp.fibre_twist_r = cx.range(
+        &d.fibre_twist_r,
+        &k("fibre_twist_r"),
+        -20.0,
+        20.0,
+        fp.fibre_twist_r,
+    );
     f
 }
 
 /// Woven material keys → `WovenParams` (A's type) plus the pattern's weavability report.
-fn woven_material(cx: &mut Cx<'_>, m: &Spanned<MaterialDesc>, key: &str) -> Option<(WovenParams, String)> {
+fn woven_material(
+    cx: &mut Cx<'_>,
+    m: &Spanned<MaterialDesc>,
+    key: &str,
+) -> Option<(WovenParams, String)> {
     let d = m.get_ref();
     let k = |s: &str| format!("{key}.{s}");
     let (tu, tv) = match &d.repeat {
@@ -911,7 +1179,11 @@ fn woven_material(cx: &mut Cx<'_>, m: &Spanned<MaterialDesc>, key: &str) -> Opti
             if u.is_finite() && v.is_finite() && u > 0.0 && v > 0.0 && u <= 1e6 && v <= 1e6 {
                 (u, v)
             } else {
-                cx.err(r, &k("repeat"), format!("{:?}: both must be in (0, 1e6]", r.get_ref()));
+                cx.err(
+                    r,
+                    &k("repeat"),
+                    format!("{:?}: both must be in (0, 1e6]", r.get_ref()),
+                );
                 (1.0, 1.0)
             }
         }
@@ -925,7 +1197,12 @@ fn woven_material(cx: &mut Cx<'_>, m: &Spanned<MaterialDesc>, key: &str) -> Opti
                 "polyester_twill" => Some(Preset::PolyesterTwill),
                 "denim_twill" => Some(Preset::DenimTwill),
                 other => {
-                    cx.err_help(p, &k("preset"), format!("unknown woven preset `{other}`"), suggest(other, &WOVEN_PRESETS));
+                    cx.err_help(
+                        p,
+                        &k("preset"),
+                        format!("unknown woven preset `{other}`"),
+                        suggest(other, &WOVEN_PRESETS),
+                    );
                     None
                 }
             };
@@ -942,7 +1219,12 @@ fn woven_material(cx: &mut Cx<'_>, m: &Spanned<MaterialDesc>, key: &str) -> Opti
             params.weave.pattern = lp.pattern;
         }
         None if d.preset.is_none() => {
-            cx.err_help(m, key, "a woven material needs a `pattern` or a `preset`", "e.g. pattern = { name = \"twill2/2\" }");
+            cx.err_help(
+                m,
+                key,
+                "a woven material needs a `pattern` or a `preset`",
+                "e.g. pattern = { name = \"twill2/2\" }",
+            );
             return None;
         }
         None => {}
@@ -954,20 +1236,47 @@ fn woven_material(cx: &mut Cx<'_>, m: &Spanned<MaterialDesc>, key: &str) -> Opti
     w.shadow_eps = cx.range(&d.shadow_eps, &k("shadow_eps"), 0.0, 1.0, w.shadow_eps);
     let iters = match &d.parallax_iters {
         Some(n) if !(1..=64).contains(n.get_ref()) => {
-            cx.err(n, &k("parallax_iters"), format!("{} is outside 1..=64", n.get_ref()));
+            cx.err(
+                n,
+                &k("parallax_iters"),
+                format!("{} is outside 1..=64", n.get_ref()),
+            );
             4
         }
         Some(n) => *n.get_ref(),
         None => 4,
     };
-    w.parallax = match cx.choice(&d.parallax, &k("parallax"), &["bracketed", "fixed_point", "paper_two_step", "paper_two_step_a", "off"], "bracketed") {
+    w.parallax = match cx.choice(
+        &d.parallax,
+        &k("parallax"),
+        &[
+            "bracketed",
+            "fixed_point",
+            "paper_two_step",
+            "paper_two_step_a",
+            "off",
+        ],
+        "bracketed",
+    ) {
         "off" => ParallaxMode::Off,
         "fixed_point" => ParallaxMode::FixedPoint { n: iters },
-        "paper_two_step" => ParallaxMode::PaperTwoStep { reading: TwoStepReading::B },
-        "paper_two_step_a" => ParallaxMode::PaperTwoStep { reading: TwoStepReading::A },
-        _ => ParallaxMode::Bracketed { iters, midpoint: true },
+        "paper_two_step" => ParallaxMode::PaperTwoStep {
+            reading: TwoStepReading::B,
+        },
+        "paper_two_step_a" => ParallaxMode::PaperTwoStep {
+            reading: TwoStepReading::A,
+        },
+        _ => ParallaxMode::Bracketed {
+            iters,
+            midpoint: true,
+        },
     };
-    w.yarn_top = match cx.choice(&d.yarn_top, &k("yarn_top"), &["envelope1", "centreline", "corrected", "exact"], "envelope1") {
+    w.yarn_top = match cx.choice(
+        &d.yarn_top,
+        &k("yarn_top"),
+        &["envelope1", "centreline", "corrected", "exact"],
+        "envelope1",
+    ) {
         "centreline" => YarnTop::Centreline,
         "corrected" => YarnTop::Corrected,
         "exact" => YarnTop::Exact,
@@ -982,7 +1291,12 @@ fn woven_material(cx: &mut Cx<'_>, m: &Spanned<MaterialDesc>, key: &str) -> Opti
     if let Some(b) = &d.fibre_detail {
         params.fibre_detail = *b.get_ref();
     }
-    params.combine = match cx.choice(&d.combine, &k("combine"), &["normalized", "additive"], "normalized") {
+    params.combine = match cx.choice(
+        &d.combine,
+        &k("combine"),
+        &["normalized", "additive"],
+        "normalized",
+    ) {
         "additive" => CombineMode::Additive,
         _ => CombineMode::Normalized,
     };
@@ -993,7 +1307,12 @@ fn woven_material(cx: &mut Cx<'_>, m: &Spanned<MaterialDesc>, key: &str) -> Opti
 }
 
 /// Woven presets accepted by `preset`.
-pub const WOVEN_PRESETS: [&str; 4] = ["cotton_plain", "silk_satin", "polyester_twill", "denim_twill"];
+pub const WOVEN_PRESETS: [&str; 4] = [
+    "cotton_plain",
+    "silk_satin",
+    "polyester_twill",
+    "denim_twill",
+];
 
 fn shape_mesh(cx: &mut Cx<'_>, s: &Spanned<ShapeDesc>, key: &str, woven: bool) -> Option<Mesh> {
     let d = s.get_ref();
@@ -1015,7 +1334,12 @@ fn shape_mesh(cx: &mut Cx<'_>, s: &Spanned<ShapeDesc>, key: &str, woven: bool) -
     let size_n = |cx: &mut Cx<'_>, n: usize, default: &[f32]| -> Vec<f32> {
         match &d.size {
             None => default.to_vec(),
-            Some(v) if v.get_ref().len() == n && v.get_ref().iter().all(|x| x.is_finite() && *x > 0.0) => v.get_ref().clone(),
+            Some(v)
+                if v.get_ref().len() == n
+                    && v.get_ref().iter().all(|x| x.is_finite() && *x > 0.0) =>
+            {
+                v.get_ref().clone()
+            }
             Some(v) => {
                 cx.err(v, &k("size"), format!("{n} positive numbers expected"));
                 default.to_vec()
@@ -1067,7 +1391,12 @@ fn shape_mesh(cx: &mut Cx<'_>, s: &Spanned<ShapeDesc>, key: &str, woven: bool) -
     };
     if let Some(pu) = &d.planar_uv {
         match crate::mesh_io::planar_uvs(&mesh, pu.get_ref()) {
-            Some(uv) => match Mesh::new(mesh.positions.clone(), mesh.normals.clone(), Some(uv), mesh.indices.clone()) {
+            Some(uv) => match Mesh::new(
+                mesh.positions.clone(),
+                mesh.normals.clone(),
+                Some(uv),
+                mesh.indices.clone(),
+            ) {
                 Ok(m) => mesh = m,
                 Err(e) => {
                     cx.err(pu, &k("planar_uv"), e.to_string());
@@ -1075,7 +1404,12 @@ fn shape_mesh(cx: &mut Cx<'_>, s: &Spanned<ShapeDesc>, key: &str, woven: bool) -
                 }
             },
             None => {
-                cx.err_help(pu, &k("planar_uv"), format!("unknown projection `{}`", pu.get_ref()), "one of `xy`, `xz`, `yz`");
+                cx.err_help(
+                    pu,
+                    &k("planar_uv"),
+                    format!("unknown projection `{}`", pu.get_ref()),
+                    "one of `xy`, `xz`, `yz`",
+                );
                 return None;
             }
         }
@@ -1108,12 +1442,28 @@ fn transform(cx: &mut Cx<'_>, d: &ShapeDesc, key: &str) -> Option<Affine3A> {
             }
         }
     };
-    let q = Quat::from_rotation_z(r.z.to_radians()) * Quat::from_rotation_y(r.y.to_radians()) * Quat::from_rotation_x(r.x.to_radians());
+    let q = Quat::from_rotation_z(r.z.to_radians())
+        * Quat::from_rotation_y(r.y.to_radians())
+        * Quat::from_rotation_x(r.x.to_radians());
     Some(Affine3A::from_scale_rotation_translation(s, q, t))
 }
 
 /// Read, parse and convert a scene file.
 pub fn load(path: &Path, ov: &Overrides) -> Result<Loaded, Diagnostics> {
-    let (src, desc) = crate::scene_file::read_scene(path)?;
-    convert(&src, &desc, ov)
+    let (src, desc, mut diags) = crate::scene_file::read_scene(path)?;
+    if diags
+        .0
+        .iter()
+        .any(|d| d.message.starts_with("TOML syntax error"))
+    {
+        return Err(diags);
+    }
+    match convert(&src, &desc, ov) {
+        Ok(l) if diags.is_empty() => Ok(l),
+        Ok(_) => Err(diags.into_result().unwrap_err()),
+        Err(more) => {
+            diags.0.extend(more.0);
+            Err(diags.into_result().unwrap_err())
+        }
+    }
 }

@@ -31,7 +31,12 @@ impl SourceFile {
     }
 
     /// A diagnostic at a byte span of this file.
-    pub fn at(&self, span: Range<usize>, key: impl Into<String>, message: impl Into<String>) -> Diagnostic {
+    pub fn at(
+        &self,
+        span: Range<usize>,
+        key: impl Into<String>,
+        message: impl Into<String>,
+    ) -> Diagnostic {
         let (line, column) = self.line_col(span.start);
         Diagnostic {
             path: self.path.clone(),
@@ -48,7 +53,9 @@ impl SourceFile {
     fn snippet(&self, span: Range<usize>) -> Option<String> {
         let start = span.start.min(self.text.len());
         let line_start = self.text[..start].rfind('\n').map_or(0, |i| i + 1);
-        let line_end = self.text[start..].find('\n').map_or(self.text.len(), |i| start + i);
+        let line_end = self.text[start..]
+            .find('\n')
+            .map_or(self.text.len(), |i| start + i);
         let line = self.text[line_start..line_end].trim_end_matches('\r');
         if line.trim().is_empty() {
             return None;
@@ -94,7 +101,11 @@ pub struct Diagnostic {
 
 impl Diagnostic {
     /// A problem with a whole file (no line known), e.g. a missing file.
-    pub fn file(path: impl AsRef<Path>, key: impl Into<String>, message: impl Into<String>) -> Self {
+    pub fn file(
+        path: impl AsRef<Path>,
+        key: impl Into<String>,
+        message: impl Into<String>,
+    ) -> Self {
         Self {
             path: path.as_ref().to_path_buf(),
             line: 0,
@@ -160,8 +171,9 @@ impl Diagnostics {
 
     /// Sort by file, line and column, dropping exact duplicates.
     pub fn sort(&mut self) {
-        self.0
-            .sort_by(|a, b| (&a.path, a.line, a.column, &a.key).cmp(&(&b.path, b.line, b.column, &b.key)));
+        self.0.sort_by(|a, b| {
+            (&a.path, a.line, a.column, &a.key).cmp(&(&b.path, b.line, b.column, &b.key))
+        });
         self.0.dedup();
     }
 
@@ -242,7 +254,11 @@ pub fn suggest(word: &str, candidates: &[&str]) -> String {
 
 /// `` `a`, `b`, `c` ``.
 pub fn quote_list(items: &[&str]) -> String {
-    items.iter().map(|s| format!("`{s}`")).collect::<Vec<_>>().join(", ")
+    items
+        .iter()
+        .map(|s| format!("`{s}`"))
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 #[cfg(test)]
@@ -281,9 +297,14 @@ mod tests {
     #[test]
     fn display_names_file_line_column_and_key() {
         let src = SourceFile::new("scene.toml", "[render]\nspq = 4\n");
-        let d = src.at(9..12, "render.spq", "unknown key").with_help("did you mean `spp`?");
+        let d = src
+            .at(9..12, "render.spq", "unknown key")
+            .with_help("did you mean `spp`?");
         let s = d.to_string();
-        assert!(s.starts_with("scene.toml:2:1: `render.spq`: unknown key"), "{s}");
+        assert!(
+            s.starts_with("scene.toml:2:1: `render.spq`: unknown key"),
+            "{s}"
+        );
         assert!(s.contains("spq = 4\n    | ^^^"), "{s}");
         assert!(s.contains("did you mean `spp`?"), "{s}");
     }

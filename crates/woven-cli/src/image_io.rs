@@ -61,7 +61,11 @@ impl OutputImage {
             Some(l) => {
                 let n = l.channels.len();
                 let k = (y * self.width + x) * n;
-                [l.data[k], l.data[k + 1.min(n - 1)], l.data[k + 2.min(n - 1)]]
+                [
+                    l.data[k],
+                    l.data[k + 1.min(n - 1)],
+                    l.data[k + 2.min(n - 1)],
+                ]
             }
             None => [0.0; 3],
         }
@@ -70,7 +74,10 @@ impl OutputImage {
 
 /// The temporary file next to `path` used for atomic writes (`out.exr` → `out.exr.tmp`).
 pub fn temp_path(path: &Path) -> PathBuf {
-    let mut name = path.file_name().map(|n| n.to_os_string()).unwrap_or_default();
+    let mut name = path
+        .file_name()
+        .map(|n| n.to_os_string())
+        .unwrap_or_default();
     name.push(".tmp");
     path.with_file_name(name)
 }
@@ -81,11 +88,16 @@ pub fn write_atomically(path: &Path, write: impl FnOnce(&Path) -> Result<()>) ->
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty())
         && !dir.is_dir()
     {
-        bail!("cannot write {}: the directory {} does not exist", path.display(), dir.display());
+        bail!(
+            "cannot write {}: the directory {} does not exist",
+            path.display(),
+            dir.display()
+        );
     }
     let tmp = temp_path(path);
     let result = write(&tmp).and_then(|()| {
-        fs::rename(&tmp, path).with_context(|| format!("cannot rename {} to {}", tmp.display(), path.display()))
+        fs::rename(&tmp, path)
+            .with_context(|| format!("cannot rename {} to {}", tmp.display(), path.display()))
     });
     if result.is_err() {
         let _ = fs::remove_file(&tmp);
@@ -111,15 +123,19 @@ pub fn write_exr(path: &Path, img: &OutputImage) -> Result<()> {
         }
         for c in 0..n {
             let plane: Vec<f32> = layer.data.iter().skip(c).step_by(n).copied().collect();
-            channels.push(AnyChannel::new(layer.channel_name(c).as_str(), FlatSamples::F32(plane)));
+            channels.push(AnyChannel::new(
+                layer.channel_name(c).as_str(),
+                FlatSamples::F32(plane),
+            ));
         }
     }
     let channels = AnyChannels::sort(SmallVec::from_vec(channels));
     let mut attributes = LayerAttributes::named("beauty");
     for (k, v) in &img.metadata {
-        attributes
-            .other
-            .insert(Text::from(k.as_str()), AttributeValue::Text(Text::from(v.as_str())));
+        attributes.other.insert(
+            Text::from(k.as_str()),
+            AttributeValue::Text(Text::from(v.as_str())),
+        );
     }
     let layer = exr::image::Layer::new((w, h), attributes, Encoding::SMALL_LOSSLESS, channels);
     let image = Image::from_layer(layer);
@@ -153,7 +169,11 @@ pub fn linear_to_srgb(c: f32) -> f32 {
 /// Map one linear value through exposure (stops) and the curve to an 8-bit sRGB value.
 /// Non-finite and negative values map to 0.
 pub fn tone_map(c: f32, exposure: f32, curve: ToneCurve) -> u8 {
-    let x = if c.is_finite() { (c * exposure.exp2()).max(0.0) } else { 0.0 };
+    let x = if c.is_finite() {
+        (c * exposure.exp2()).max(0.0)
+    } else {
+        0.0
+    };
     let y = match curve {
         ToneCurve::Srgb => x,
         ToneCurve::Filmic => (x * (2.51 * x + 0.03)) / (x * (2.43 * x + 0.59) + 0.14),
@@ -206,7 +226,11 @@ pub fn read_rgb(path: &Path) -> Result<RgbImage> {
     if !path.is_file() {
         bail!("file not found: {}", path.display());
     }
-    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase();
     let too_big = |w: usize, h: usize| {
         (w > MAX_ENV_SIDE || h > MAX_ENV_SIDE).then(|| {
             anyhow::anyhow!(
@@ -218,7 +242,10 @@ pub fn read_rgb(path: &Path) -> Result<RgbImage> {
     if ext == "exr" {
         let meta = exr::meta::MetaData::read_from_file(path, false)
             .with_context(|| format!("cannot read the EXR header of {}", path.display()))?;
-        let header = meta.headers.first().with_context(|| format!("{} has no image", path.display()))?;
+        let header = meta
+            .headers
+            .first()
+            .with_context(|| format!("{} has no image", path.display()))?;
         let size = header.layer_size;
         if let Some(e) = too_big(size.width(), size.height()) {
             return Err(e);
@@ -275,12 +302,37 @@ pub fn read_rgb(path: &Path) -> Result<RgbImage> {
 /// Write a linear RGB picture as Radiance `.hdr` (used for generated environment maps).
 pub fn write_hdr(path: &Path, img: &RgbImage) -> Result<()> {
     write_atomically(path, |tmp| {
-        let file = fs::File::create(tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
+        let file =
+            fs::File::create(tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
         let enc = image::codecs::hdr::HdrEncoder::new(std::io::BufWriter::new(file));
         let px: Vec<image::Rgb<f32>> = img.pixels.iter().map(|p| image::Rgb(*p)).collect();
         enc.encode(&px, img.width, img.height)
             .with_context(|| format!("cannot write {}", path.display()))
     })
+}
+
+/// Write an 8-bit grey PNG atomically (generated pattern pictures).
+pub fn write_grey_png(path: &Path, width: usize, height: usize, grey: &[u8]) -> Result<()> {
+    write_atomically(path, |tmp| {
+        image::save_buffer_with_format(
+            tmp,
+            grey,
+            width as u32,
+            height as u32,
+            image::ExtendedColorType::L8,
+            image::ImageFormat::Png,
+        )
+        .with_context(|| format!("cannot write {}", path.display()))
+    })
+}
+
+/// Read any picture as 8-bit grey: `(width, height, pixels)`.
+pub fn read_grey_png(path: &Path) -> Result<(usize, usize, Vec<u8>)> {
+    let img = image::open(path)
+        .with_context(|| format!("cannot read {}", path.display()))?
+        .to_luma8();
+    let (w, h) = img.dimensions();
+    Ok((w as usize, h as usize, img.into_raw()))
 }
 
 #[cfg(test)]
@@ -303,7 +355,9 @@ mod tests {
                 [x, y, x + y, 1.0]
             })
             .collect();
-        let normal: Vec<f32> = (0..w * h).flat_map(|k| [k as f32, -(k as f32), 0.5]).collect();
+        let normal: Vec<f32> = (0..w * h)
+            .flat_map(|k| [k as f32, -(k as f32), 0.5])
+            .collect();
         let depth: Vec<f32> = (0..w * h).map(|k| 100.0 + k as f32).collect();
         let img = OutputImage {
             width: w,
@@ -327,10 +381,22 @@ mod tests {
             .all_attributes()
             .from_file(&path)
             .unwrap();
-        let names: Vec<String> = back.layer_data.channel_data.list.iter().map(|c| c.name.to_string()).collect();
+        let names: Vec<String> = back
+            .layer_data
+            .channel_data
+            .list
+            .iter()
+            .map(|c| c.name.to_string())
+            .collect();
         assert_eq!(names, ["A", "B", "G", "N.X", "N.Y", "N.Z", "R", "Z"]);
         let get = |name: &str, x: usize, y: usize| {
-            let ch = back.layer_data.channel_data.list.iter().find(|c| c.name.to_string() == name).unwrap();
+            let ch = back
+                .layer_data
+                .channel_data
+                .list
+                .iter()
+                .find(|c| c.name.to_string() == name)
+                .unwrap();
             match &ch.sample_data {
                 FlatSamples::F32(v) => v[y * w + x],
                 _ => panic!("not f32"),
@@ -341,7 +407,12 @@ mod tests {
         assert_eq!(get("B", 5, 17), 22.0);
         assert_eq!(get("N.Y", 3, 1), -40.0);
         assert_eq!(get("Z", 0, 18), 100.0 + (18 * w) as f32);
-        let meta = back.layer_data.attributes.other.get(&Text::from("woven.samples")).unwrap();
+        let meta = back
+            .layer_data
+            .attributes
+            .other
+            .get(&Text::from("woven.samples"))
+            .unwrap();
         assert_eq!(meta, &AttributeValue::Text(Text::from("16")));
         fs::remove_dir_all(dir).unwrap();
     }
@@ -355,9 +426,15 @@ mod tests {
         assert_eq!(tone_map(f32::NAN, 0.0, ToneCurve::Filmic), 0);
         assert_eq!(tone_map(-1.0, 0.0, ToneCurve::Filmic), 0);
         // One stop of exposure doubles the linear value.
-        assert_eq!(tone_map(0.25, 1.0, ToneCurve::Srgb), tone_map(0.5, 0.0, ToneCurve::Srgb));
+        assert_eq!(
+            tone_map(0.25, 1.0, ToneCurve::Srgb),
+            tone_map(0.5, 0.0, ToneCurve::Srgb)
+        );
         // The filmic curve is monotonic, keeps highlights below white for a while and saturates.
-        let f: Vec<u8> = [0.01, 0.1, 0.5, 1.0, 2.0, 8.0, 1e4].iter().map(|&c| tone_map(c, 0.0, ToneCurve::Filmic)).collect();
+        let f: Vec<u8> = [0.01, 0.1, 0.5, 1.0, 2.0, 8.0, 1e4]
+            .iter()
+            .map(|&c| tone_map(c, 0.0, ToneCurve::Filmic))
+            .collect();
         assert!(f.windows(2).all(|p| p[0] <= p[1]), "{f:?}");
         assert!(f[3] < 255 && f[6] == 255, "{f:?}");
     }
@@ -401,12 +478,21 @@ mod tests {
         let out = OutputImage {
             width: 4,
             height: 2,
-            layers: vec![Layer::new("", &["R", "G", "B"], img.pixels.iter().flatten().copied().collect())],
+            layers: vec![Layer::new(
+                "",
+                &["R", "G", "B"],
+                img.pixels.iter().flatten().copied().collect(),
+            )],
             metadata: vec![],
         };
         write_exr(&e, &out).unwrap();
         assert_eq!(read_rgb(&e).unwrap(), img);
-        assert!(read_rgb(&dir.join("none.hdr")).unwrap_err().to_string().contains("none.hdr"));
+        assert!(
+            read_rgb(&dir.join("none.hdr"))
+                .unwrap_err()
+                .to_string()
+                .contains("none.hdr")
+        );
         fs::remove_dir_all(dir).unwrap();
     }
 }

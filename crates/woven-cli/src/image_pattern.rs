@@ -135,13 +135,19 @@ impl GreyImage {
             .and_then(|r| r.with_guessed_format())
             .map_err(|e| ImagePatternError::Read(format!("cannot open {}: {e}", path.display())))?
             .decode()
-            .map_err(|e| ImagePatternError::Read(format!("cannot decode {}: {e}", path.display())))?;
+            .map_err(|e| {
+                ImagePatternError::Read(format!("cannot decode {}: {e}", path.display()))
+            })?;
         let rgb = img.to_rgb32f();
         let pixels = rgb
             .pixels()
             .map(|p| (0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2]).clamp(0.0, 1.0))
             .collect();
-        Ok(Self { width, height, pixels })
+        Ok(Self {
+            width,
+            height,
+            pixels,
+        })
     }
 }
 
@@ -189,7 +195,9 @@ pub fn pattern_from_image(
         opts.fill[class_of(i, j)].get(i as i64, j as i64)
     })
     .map_err(ImagePatternError::Pattern)?;
-    stats.flipped = p.cap_floats(opts.max_float).map_err(ImagePatternError::Pattern)?;
+    stats.flipped = p
+        .cap_floats(opts.max_float)
+        .map_err(ImagePatternError::Pattern)?;
     Ok((p, stats))
 }
 
@@ -201,7 +209,9 @@ mod tests {
         GreyImage {
             width: w,
             height: h,
-            pixels: (0..w * h).map(|k| (k % w) as f32 / (w - 1) as f32).collect(),
+            pixels: (0..w * h)
+                .map(|k| (k % w) as f32 / (w - 1) as f32)
+                .collect(),
         }
     }
 
@@ -214,7 +224,9 @@ mod tests {
         assert_eq!(stats.class_cells[..4].iter().sum::<usize>(), 48 * 64);
         let w = p.weavability();
         assert!(w.is_weavable(), "{w:?}");
-        assert!(w.longest_float_row <= DEFAULT_MAX_FLOAT && w.longest_float_col <= DEFAULT_MAX_FLOAT);
+        assert!(
+            w.longest_float_row <= DEFAULT_MAX_FLOAT && w.longest_float_col <= DEFAULT_MAX_FLOAT
+        );
         let warp_frac = |j0: usize, j1: usize| {
             let mut n = 0;
             for i in 0..48 {
@@ -241,7 +253,10 @@ mod tests {
         };
         let frac = |p: &WeavePattern, rows: std::ops::Range<i64>| {
             let n = rows.clone().count() * 16;
-            rows.flat_map(|i| (0..16).map(move |j| (i, j))).filter(|&(i, j)| p.get(i, j)).count() as f64 / n as f64
+            rows.flat_map(|i| (0..16).map(move |j| (i, j)))
+                .filter(|&(i, j)| p.get(i, j))
+                .count() as f64
+                / n as f64
         };
         let mut o = ImagePatternOptions::new();
         let (up, _) = pattern_from_image(&img, &o).unwrap();
@@ -265,12 +280,17 @@ mod tests {
         ));
         o.size = None;
         o.fill.truncate(1);
-        assert!(matches!(pattern_from_image(&img, &o), Err(ImagePatternError::BadClassCount(1))));
+        assert!(matches!(
+            pattern_from_image(&img, &o),
+            Err(ImagePatternError::BadClassCount(1))
+        ));
         let mut o = ImagePatternOptions::new();
         o.max_float = 1;
         assert!(matches!(
             pattern_from_image(&img, &o),
-            Err(ImagePatternError::Pattern(PatternError::BadFloatCap { max: 1 }))
+            Err(ImagePatternError::Pattern(PatternError::BadFloatCap {
+                max: 1
+            }))
         ));
     }
 }

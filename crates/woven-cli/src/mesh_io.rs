@@ -20,8 +20,8 @@ pub fn load_obj(path: &Path) -> Result<Mesh> {
         single_index: true,
         ..Default::default()
     };
-    let (models, _materials) =
-        tobj::load_obj(path, &opts).with_context(|| format!("cannot read the OBJ file {}", path.display()))?;
+    let (models, _materials) = tobj::load_obj(path, &opts)
+        .with_context(|| format!("cannot read the OBJ file {}", path.display()))?;
     if models.is_empty() {
         bail!("{} contains no geometry", path.display());
     }
@@ -34,22 +34,29 @@ pub fn load_obj(path: &Path) -> Result<Mesh> {
         if idx.len() + mm.indices.len() / 3 > MAX_TRIANGLES {
             bail!("{} has more than {MAX_TRIANGLES} triangles", path.display());
         }
-        pos.extend(mm.positions.chunks_exact(3).map(|p| Vec3::new(p[0], p[1], p[2])));
+        pos.extend(
+            mm.positions
+                .chunks_exact(3)
+                .map(|p| Vec3::new(p[0], p[1], p[2])),
+        );
         if all_normals {
-            nrm.extend(mm.normals.chunks_exact(3).map(|n| Vec3::new(n[0], n[1], n[2]).normalize_or_zero()));
+            nrm.extend(
+                mm.normals
+                    .chunks_exact(3)
+                    .map(|n| Vec3::new(n[0], n[1], n[2]).normalize_or_zero()),
+            );
         }
         if all_uvs {
             uv.extend(mm.texcoords.chunks_exact(2).map(|t| Vec2::new(t[0], t[1])));
         }
-        idx.extend(mm.indices.chunks_exact(3).map(|t| [base + t[0], base + t[1], base + t[2]]));
+        idx.extend(
+            mm.indices
+                .chunks_exact(3)
+                .map(|t| [base + t[0], base + t[1], base + t[2]]),
+        );
     }
-    Mesh::new(
-        pos,
-        all_normals.then_some(nrm),
-        all_uvs.then_some(uv),
-        idx,
-    )
-    .with_context(|| format!("invalid mesh in {}", path.display()))
+    Mesh::new(pos, all_normals.then_some(nrm), all_uvs.then_some(uv), idx)
+        .with_context(|| format!("invalid mesh in {}", path.display()))
 }
 
 /// Planar UVs: the object-space bounding box projected on the plane of two axes (`xy`, `xz`,
@@ -61,8 +68,14 @@ pub fn planar_uvs(mesh: &Mesh, axes: &str) -> Option<Vec<Vec2>> {
         "yz" => (1, 2),
         _ => return None,
     };
-    let lo = mesh.positions.iter().fold(Vec3::splat(f32::INFINITY), |m, p| m.min(*p));
-    let hi = mesh.positions.iter().fold(Vec3::splat(f32::NEG_INFINITY), |m, p| m.max(*p));
+    let lo = mesh
+        .positions
+        .iter()
+        .fold(Vec3::splat(f32::INFINITY), |m, p| m.min(*p));
+    let hi = mesh
+        .positions
+        .iter()
+        .fold(Vec3::splat(f32::NEG_INFINITY), |m, p| m.max(*p));
     let ext = (hi - lo).max(Vec3::splat(1e-12));
     Some(
         mesh.positions
@@ -94,9 +107,21 @@ mod tests {
         let m = load_obj(&without).unwrap();
         assert!(m.uvs.is_none());
         let uv = planar_uvs(&m, "xy").unwrap();
-        assert_eq!(uv, [Vec2::new(0.0, 0.0), Vec2::new(1.0, 0.0), Vec2::new(1.0, 1.0)]);
+        assert_eq!(
+            uv,
+            [
+                Vec2::new(0.0, 0.0),
+                Vec2::new(1.0, 0.0),
+                Vec2::new(1.0, 1.0)
+            ]
+        );
         assert!(planar_uvs(&m, "uv").is_none());
-        assert!(load_obj(&dir.join("missing.obj")).unwrap_err().to_string().contains("missing.obj"));
+        assert!(
+            load_obj(&dir.join("missing.obj"))
+                .unwrap_err()
+                .to_string()
+                .contains("missing.obj")
+        );
         std::fs::remove_dir_all(dir).unwrap();
     }
 }

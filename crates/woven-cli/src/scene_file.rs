@@ -331,10 +331,20 @@ pub struct SceneDesc {
     pub shapes: Vec<Spanned<ShapeDesc>>,
     /// `[[light]]`, in file order.
     pub lights: Vec<Spanned<LightDesc>>,
+    /// Names of `[material.<name>]` sections that failed to parse (their errors are reported;
+    /// shapes using them are not reported again).
+    pub failed_materials: Vec<String>,
 }
 
 /// Top-level keys.
-pub const SECTIONS: &[&str] = &["render", "camera", "environment", "material", "shape", "light"];
+pub const SECTIONS: &[&str] = &[
+    "render",
+    "camera",
+    "environment",
+    "material",
+    "shape",
+    "light",
+];
 
 /// Keys each kind accepts (besides `kind`), for the "does not apply" check.
 pub fn kind_keys(section: &str, kind: &str) -> Option<&'static [&'static str]> {
@@ -347,7 +357,14 @@ pub fn kind_keys(section: &str, kind: &str) -> Option<&'static [&'static str]> {
     }
     Some(match (section, kind) {
         ("camera", "perspective") => &["position", "look_at", "up", "fov"],
-        ("camera", "thin_lens") => &["position", "look_at", "up", "fov", "aperture_radius", "focus_distance"],
+        ("camera", "thin_lens") => &[
+            "position",
+            "look_at",
+            "up",
+            "fov",
+            "aperture_radius",
+            "focus_distance",
+        ],
         ("camera", "orthographic") => &["position", "look_at", "up", "height"],
         ("environment", "constant") => &["radiance"],
         ("environment", "map") => &["path", "scale", "rotation", "up"],
@@ -370,7 +387,14 @@ pub fn kind_keys(section: &str, kind: &str) -> Option<&'static [&'static str]> {
         ("shape", "cylinder") => with_xf!("radius", "height", "segments"),
         ("shape", "disk") => with_xf!("radius", "segments"),
         ("light", "point") => &["position", "intensity"],
-        ("light", "spot") => &["position", "intensity", "direction", "target", "cone_angle", "falloff_start"],
+        ("light", "spot") => &[
+            "position",
+            "intensity",
+            "direction",
+            "target",
+            "cone_angle",
+            "falloff_start",
+        ],
         ("light", "directional") => &["direction", "irradiance", "angular_radius"],
         ("material", "diffuse") => &["albedo"],
         ("material", "conductor") => &["metal", "eta", "k", "roughness"],
@@ -407,7 +431,15 @@ pub fn kinds(section: &str) -> &'static [&'static str] {
         "environment" => &["constant", "map", "sky"],
         "shape" => &["obj", "rectangle", "cuboid", "sphere", "cylinder", "disk"],
         "light" => &["point", "spot", "directional"],
-        "material" => &["diffuse", "conductor", "dielectric", "thin_dielectric", "emission", "null", "woven"],
+        "material" => &[
+            "diffuse",
+            "conductor",
+            "dielectric",
+            "thin_dielectric",
+            "emission",
+            "null",
+            "woven",
+        ],
         _ => &[],
     }
 }
@@ -447,7 +479,13 @@ fn key_at(table: &DeTable<'_>, pos: usize, prefix: &str) -> Option<String> {
 }
 
 /// Turn a toml/serde error inside one section into a diagnostic with key path and suggestion.
-fn section_error(src: &SourceFile, e: &toml::de::Error, table: Option<&DeTable<'_>>, prefix: &str, fallback: Range<usize>) -> Diagnostic {
+fn section_error(
+    src: &SourceFile,
+    e: &toml::de::Error,
+    table: Option<&DeTable<'_>>,
+    prefix: &str,
+    fallback: Range<usize>,
+) -> Diagnostic {
     let span = e.span().unwrap_or(fallback);
     let key = table
         .and_then(|t| key_at(t, span.start, prefix))
@@ -475,7 +513,10 @@ fn section<T: for<'de> Deserialize<'de>>(
         diags.push(src.at(
             value.span(),
             prefix,
-            format!("`{prefix}` must be a table, found {}", value.get_ref().type_str()),
+            format!(
+                "`{prefix}` must be a table, found {}",
+                value.get_ref().type_str()
+            ),
         ));
         return None;
     };
@@ -486,7 +527,11 @@ fn section<T: for<'de> Deserialize<'de>>(
             Some(k) => match k.get_ref().as_str() {
                 Some(s) => Some((s.to_string(), k.span())),
                 None => {
-                    diags.push(src.at(k.span(), format!("{prefix}.kind"), "`kind` must be a string"));
+                    diags.push(src.at(
+                        k.span(),
+                        format!("{prefix}.kind"),
+                        "`kind` must be a string",
+                    ));
                     ok = false;
                     None
                 }
@@ -512,15 +557,22 @@ fn section<T: for<'de> Deserialize<'de>>(
                         None => format!("one of {}", quote_list(known)),
                     };
                     diags.push(
-                        src.at(kspan, format!("{prefix}.kind"), format!("unknown {section_name} kind `{kind}`"))
-                            .with_help(help),
+                        src.at(
+                            kspan,
+                            format!("{prefix}.kind"),
+                            format!("unknown {section_name} kind `{kind}`"),
+                        )
+                        .with_help(help),
                     );
                     ok = false;
                 }
                 Some(allowed) => {
                     for (k, _) in table.iter() {
                         let name = k.get_ref().as_ref();
-                        if name != "kind" && !allowed.contains(&name) && is_known_field::<T>(section_name, name) {
+                        if name != "kind"
+                            && !allowed.contains(&name)
+                            && is_known_field::<T>(section_name, name)
+                        {
                             diags.push(
                                 src.at(
                                     k.span(),
@@ -553,15 +605,26 @@ fn is_known_field<T>(section_name: &str, name: &str) -> bool {
         .any(|keys| keys.contains(&name))
 }
 
-/// Read and parse a scene file. All problems found are returned together.
+/// Parse a scene file. All problems found are returned together.
 pub fn parse_scene_text(src: &SourceFile) -> Result<SceneDesc, Diagnostics> {
+    let (desc, diags) = parse_scene_partial(src);
+    diags.into_result().map(|()| desc)
+}
+
+/// Parse a scene file, keeping every section that parsed (a syntax error gives an empty
+/// description) together with the problems of the others.
+pub fn parse_scene_partial(src: &SourceFile) -> (SceneDesc, Diagnostics) {
     let mut diags = Diagnostics::default();
     let doc = match DeTable::parse(&src.text) {
         Ok(d) => d,
         Err(e) => {
             let span = e.span().unwrap_or(0..0);
-            diags.push(src.at(span, "", format!("TOML syntax error: {}", e.message().trim())));
-            return Err(diags);
+            diags.push(src.at(
+                span,
+                "",
+                format!("TOML syntax error: {}", e.message().trim()),
+            ));
+            return (SceneDesc::default(), diags);
         }
     };
     let mut desc = SceneDesc::default();
@@ -574,17 +637,26 @@ pub fn parse_scene_text(src: &SourceFile) -> Result<SceneDesc, Diagnostics> {
                 }
             }
             "camera" => desc.camera = section(src, v, "camera", "camera", &mut diags),
-            "environment" => desc.environment = section(src, v, "environment", "environment", &mut diags),
+            "environment" => {
+                desc.environment = section(src, v, "environment", "environment", &mut diags)
+            }
             "material" => match v.get_ref().as_table() {
                 Some(t) => {
                     for (mk, mv) in t.iter() {
                         let prefix = format!("material.{}", mk.get_ref());
-                        if let Some(m) = section(src, mv, "material", &prefix, &mut diags) {
-                            desc.materials.push((Spanned::new(mk.span(), mk.get_ref().to_string()), m));
+                        match section(src, mv, "material", &prefix, &mut diags) {
+                            Some(m) => desc
+                                .materials
+                                .push((Spanned::new(mk.span(), mk.get_ref().to_string()), m)),
+                            None => desc.failed_materials.push(mk.get_ref().to_string()),
                         }
                     }
                 }
-                None => diags.push(src.at(v.span(), "material", "`material` must be a table of named materials")),
+                None => diags.push(src.at(
+                    v.span(),
+                    "material",
+                    "`material` must be a table of named materials",
+                )),
             },
             "shape" | "light" => match v.get_ref().as_array() {
                 Some(a) => {
@@ -599,9 +671,11 @@ pub fn parse_scene_text(src: &SourceFile) -> Result<SceneDesc, Diagnostics> {
                         }
                     }
                 }
-                None => diags.push(
-                    src.at(v.span(), name, format!("`{name}` must be an array of tables: write `[[{name}]]`")),
-                ),
+                None => diags.push(src.at(
+                    v.span(),
+                    name,
+                    format!("`{name}` must be an array of tables: write `[[{name}]]`"),
+                )),
             },
             other => diags.push(
                 src.at(k.span(), other, format!("unknown section `{other}`"))
@@ -610,16 +684,21 @@ pub fn parse_scene_text(src: &SourceFile) -> Result<SceneDesc, Diagnostics> {
         }
     }
     desc.materials.sort_by_key(|(n, _)| n.span().start);
-    diags.into_result().map(|()| desc)
+    (desc, diags)
 }
 
-/// Read a scene file from disk and parse it.
-pub fn read_scene(path: &Path) -> Result<(SourceFile, SceneDesc), Diagnostics> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| Diagnostic::file(path, "", format!("cannot read the scene file {}: {e}", path.display())))?;
+/// Read a scene file from disk and parse it as far as possible ([`parse_scene_partial`]).
+pub fn read_scene(path: &Path) -> Result<(SourceFile, SceneDesc, Diagnostics), Diagnostics> {
+    let text = std::fs::read_to_string(path).map_err(|e| {
+        Diagnostic::file(
+            path,
+            "",
+            format!("cannot read the scene file {}: {e}", path.display()),
+        )
+    })?;
     let src = SourceFile::new(path, text);
-    let desc = parse_scene_text(&src)?;
-    Ok((src, desc))
+    let (desc, diags) = parse_scene_partial(&src);
+    Ok((src, desc, diags))
 }
 
 #[cfg(test)]
@@ -641,7 +720,17 @@ mod tests {
         assert_eq!(&text[spp.span()], "8");
         assert_eq!(d.materials[0].0.get_ref(), "cloth");
         let m = d.materials[0].1.get_ref();
-        assert_eq!(m.pattern.as_ref().unwrap().get_ref().name.as_ref().unwrap().get_ref(), "twill2/2");
+        assert_eq!(
+            m.pattern
+                .as_ref()
+                .unwrap()
+                .get_ref()
+                .name
+                .as_ref()
+                .unwrap()
+                .get_ref(),
+            "twill2/2"
+        );
         assert_eq!(d.shapes.len(), 1);
     }
 
@@ -666,7 +755,10 @@ mod tests {
         assert!(s.contains("did you mean `spp`?"), "{s}");
         assert!(s.contains("did you mean `sphere`?"), "{s}");
         assert!(s.contains("did you mean `material`?"), "{s}");
-        assert!(s.contains("`size` does not apply to a shape of kind `sphere`"), "{s}");
+        assert!(
+            s.contains("`size` does not apply to a shape of kind `sphere`"),
+            "{s}"
+        );
     }
 
     #[test]
@@ -678,7 +770,10 @@ mod tests {
         let d = parse("[material.c]\nkind = 'woven'\npattern = { name = 3 }\n").unwrap_err();
         assert_eq!(d.0[0].key, "material.c.pattern.name");
         let d = parse("[render]\nspp = -3\n").unwrap_err();
-        assert_eq!((d.0[0].key.as_str(), d.0[0].line, d.0[0].column), ("render.spp", 2, 7));
+        assert_eq!(
+            (d.0[0].key.as_str(), d.0[0].line, d.0[0].column),
+            ("render.spp", 2, 7)
+        );
         let d = parse("[render\nspp = 1\n").unwrap_err();
         assert_eq!(d.0[0].line, 1);
         assert!(d.0[0].message.contains("syntax"));

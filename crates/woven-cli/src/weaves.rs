@@ -10,7 +10,8 @@ use std::fmt;
 use woven_core::weave::pattern::{Face, PatternError, WeavabilityReport, WeavePattern};
 
 /// The names [`named`] accepts, for help texts.
-pub const NAME_FORMS: &str = "plain, basketN, twillU/D, twillU/D/M, satinN, satinN/M, sateenN, sateenN/M";
+pub const NAME_FORMS: &str =
+    "plain, basketN, twillU/D, twillU/D/M, satinN, satinN/M, sateenN, sateenN/M";
 
 /// Why a weave name was refused.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -59,7 +60,9 @@ pub fn named(name: &str) -> Result<WeavePattern, NameError> {
         if rest.is_empty() {
             return Ok(Vec::new());
         }
-        rest.split('/').map(|p| p.parse::<u32>().map_err(|_| unknown())).collect()
+        rest.split('/')
+            .map(|p| p.parse::<u32>().map_err(|_| unknown()))
+            .collect()
     };
     if clean == "plain" {
         return Ok(WeavePattern::plain());
@@ -172,8 +175,23 @@ mod tests {
 
     #[test]
     fn default_moves_follow_the_legal_table() {
-        let got: Vec<Option<u32>> = [5, 6, 7, 8, 9, 10, 12, 14].iter().map(|&n| default_satin_move(n)).collect();
-        assert_eq!(got, [Some(2), None, Some(2), Some(3), Some(2), Some(3), Some(5), Some(3)]);
+        let got: Vec<Option<u32>> = [5, 6, 7, 8, 9, 10, 12, 14]
+            .iter()
+            .map(|&n| default_satin_move(n))
+            .collect();
+        assert_eq!(
+            got,
+            [
+                Some(2),
+                None,
+                Some(2),
+                Some(3),
+                Some(2),
+                Some(3),
+                Some(5),
+                Some(3)
+            ]
+        );
     }
 
     #[test]

@@ -110,20 +110,30 @@ impl Ctx<'_> {
     }
 
     fn value(&self, section: &str, key: &str) -> Option<&Entry> {
-        self.section(section)?.entries.iter().rev().find(|e| e.key == key)
+        self.section(section)?
+            .entries
+            .iter()
+            .rev()
+            .find(|e| e.key == key)
     }
 
     fn usize_value(&self, section: &str, key: &str, max: usize) -> Result<Option<usize>, WifError> {
         let Some(e) = self.value(section, key) else {
             return Ok(None);
         };
-        let n: usize = e
-            .value
-            .trim()
-            .parse()
-            .map_err(|_| self.err(section, e.line, format!("`{}` must be a whole number, got `{}`", e.key, e.value)))?;
+        let n: usize = e.value.trim().parse().map_err(|_| {
+            self.err(
+                section,
+                e.line,
+                format!("`{}` must be a whole number, got `{}`", e.key, e.value),
+            )
+        })?;
         if n > max {
-            return Err(self.err(section, e.line, format!("`{}` = {n} is over the supported maximum {max}", e.key)));
+            return Err(self.err(
+                section,
+                e.line,
+                format!("`{}` = {n} is over the supported maximum {max}", e.key),
+            ));
         }
         Ok(Some(n))
     }
@@ -135,7 +145,11 @@ impl Ctx<'_> {
         match e.value.trim().to_ascii_lowercase().as_str() {
             "yes" | "true" | "on" | "1" => Ok(Some(true)),
             "no" | "false" | "off" | "0" => Ok(Some(false)),
-            other => Err(self.err(section, e.line, format!("`{}` must be yes or no, got `{other}`", e.key))),
+            other => Err(self.err(
+                section,
+                e.line,
+                format!("`{}` must be yes or no, got `{other}`", e.key),
+            )),
         }
     }
 
@@ -153,13 +167,19 @@ impl Ctx<'_> {
             return Ok(out);
         };
         for e in &sec.entries {
-            let idx: usize = e
-                .key
-                .trim()
-                .parse()
-                .map_err(|_| self.err(section, e.line, format!("`{}` is not a thread number", e.key)))?;
+            let idx: usize = e.key.trim().parse().map_err(|_| {
+                self.err(
+                    section,
+                    e.line,
+                    format!("`{}` is not a thread number", e.key),
+                )
+            })?;
             if idx == 0 || idx > max_index {
-                return Err(self.err(section, e.line, format!("thread number {idx} is outside 1..={max_index}")));
+                return Err(self.err(
+                    section,
+                    e.line,
+                    format!("thread number {idx} is outside 1..={max_index}"),
+                ));
             }
             let mut vals = Vec::new();
             for part in e.value.split(',') {
@@ -167,18 +187,26 @@ impl Ctx<'_> {
                 if p.is_empty() {
                     continue;
                 }
-                let v: usize = p
-                    .parse()
-                    .map_err(|_| self.err(section, e.line, format!("`{p}` is not a {what} number")))?;
+                let v: usize = p.parse().map_err(|_| {
+                    self.err(section, e.line, format!("`{p}` is not a {what} number"))
+                })?;
                 if v > max_value {
-                    return Err(self.err(section, e.line, format!("{what} {v} is outside 1..={max_value}")));
+                    return Err(self.err(
+                        section,
+                        e.line,
+                        format!("{what} {v} is outside 1..={max_value}"),
+                    ));
                 }
                 if v > 0 && !vals.contains(&(v - 1)) {
                     vals.push(v - 1);
                 }
             }
             if let Some((_, first)) = out.insert(idx, (vals, e.line)) {
-                return Err(self.err(section, e.line, format!("entry {idx} appears twice (first on line {first})")));
+                return Err(self.err(
+                    section,
+                    e.line,
+                    format!("entry {idx} appears twice (first on line {first})"),
+                ));
             }
         }
         Ok(out)
@@ -224,7 +252,11 @@ fn split_sections(path: &Path, text: &str) -> Result<BTreeMap<String, Section>, 
         };
         // Free-text sections may contain anything; only known sections are strict.
         let strict = KNOWN_SECTIONS.contains(&section.as_str());
-        let content = if strict { trimmed.split(';').next().unwrap_or("").trim() } else { trimmed };
+        let content = if strict {
+            trimmed.split(';').next().unwrap_or("").trim()
+        } else {
+            trimmed
+        };
         if content.is_empty() {
             continue;
         }
@@ -239,11 +271,15 @@ fn split_sections(path: &Path, text: &str) -> Result<BTreeMap<String, Section>, 
             }
             continue;
         };
-        sections.get_mut(section).expect("current section exists").entries.push(Entry {
-            key: k.trim().to_ascii_lowercase(),
-            value: v.trim().to_string(),
-            line: line_no,
-        });
+        sections
+            .get_mut(section)
+            .expect("current section exists")
+            .entries
+            .push(Entry {
+                key: k.trim().to_ascii_lowercase(),
+                value: v.trim().to_string(),
+                line: line_no,
+            });
     }
     Ok(sections)
 }
@@ -305,18 +341,28 @@ impl Wif {
 
         let shaft_bound = declared_shafts.unwrap_or(MAX_SHAFTS);
         let treadle_bound = declared_treadles.unwrap_or(MAX_SHAFTS);
-        let threading = cx.index_lists("THREADING", warp_threads.unwrap_or(MAX_PATTERN_SIDE), shaft_bound, "shaft")?;
+        let threading = cx.index_lists(
+            "THREADING",
+            warp_threads.unwrap_or(MAX_PATTERN_SIDE),
+            shaft_bound,
+            "shaft",
+        )?;
         if cx.section("THREADING").is_none() {
             return Err(whole("the file has no [THREADING] section"));
         }
         let has_liftplan = cx.section("LIFTPLAN").is_some();
         let has_treadling = cx.section("TREADLING").is_some() && cx.section("TIEUP").is_some();
         if !has_liftplan && !has_treadling {
-            return Err(whole("the file has neither [LIFTPLAN] nor [TREADLING] with [TIEUP]"));
+            return Err(whole(
+                "the file has neither [LIFTPLAN] nor [TREADLING] with [TIEUP]",
+            ));
         }
         let pick_bound = weft_threads.unwrap_or(MAX_PATTERN_SIDE);
         let (lift_map, from_liftplan) = if has_liftplan {
-            (cx.index_lists("LIFTPLAN", pick_bound, shaft_bound, "shaft")?, true)
+            (
+                cx.index_lists("LIFTPLAN", pick_bound, shaft_bound, "shaft")?,
+                true,
+            )
         } else {
             let tieup = cx.index_lists("TIEUP", treadle_bound, shaft_bound, "shaft")?;
             let treadling = cx.index_lists("TREADLING", pick_bound, treadle_bound, "treadle")?;
@@ -352,7 +398,11 @@ impl Wif {
             .max()
             .unwrap_or(0);
         let shafts = declared_shafts.unwrap_or(used_shafts);
-        let treadles = if from_liftplan { 0 } else { declared_treadles.unwrap_or(0) };
+        let treadles = if from_liftplan {
+            0
+        } else {
+            declared_treadles.unwrap_or(0)
+        };
 
         let mut thr = vec![Vec::new(); ends];
         for (e, (v, _)) in threading {
@@ -388,7 +438,9 @@ impl Wif {
 
     /// Whether warp end `end` (0-based) is up on pick `pick` (0-based).
     pub fn warp_up(&self, end: usize, pick: usize) -> bool {
-        let lifted = self.threading[end].iter().any(|s| self.lifts[pick].contains(s));
+        let lifted = self.threading[end]
+            .iter()
+            .any(|s| self.lifts[pick].contains(s));
         lifted == self.rising_shed
     }
 
@@ -429,7 +481,10 @@ fn read_colours(cx: &Ctx<'_>, ends: usize, picks: usize) -> Result<(Colours, Col
                     return Err(cx.err(
                         "COLOR PALETTE",
                         e.line,
-                        format!("`Range` must be `min,max` with max > min, got `{}`", e.value),
+                        format!(
+                            "`Range` must be `min,max` with max > min, got `{}`",
+                            e.value
+                        ),
                     ));
                 }
             }
@@ -443,22 +498,33 @@ fn read_colours(cx: &Ctx<'_>, ends: usize, picks: usize) -> Result<(Colours, Col
                 let mut c = [0.0; 3];
                 for (k, v) in [r, g, b].into_iter().enumerate() {
                     if *v < lo || *v > hi {
-                        return Err(cx.err(section, e.line, format!("colour value {v} is outside the palette range {lo}..{hi}")));
+                        return Err(cx.err(
+                            section,
+                            e.line,
+                            format!("colour value {v} is outside the palette range {lo}..{hi}"),
+                        ));
                     }
                     c[k] = srgb_to_linear((v - lo) / (hi - lo));
                 }
                 Ok(c)
             }
-            _ => Err(cx.err(section, e.line, format!("a colour must be `r,g,b`, got `{value}`"))),
+            _ => Err(cx.err(
+                section,
+                e.line,
+                format!("a colour must be `r,g,b`, got `{value}`"),
+            )),
         }
     };
     let mut table: BTreeMap<usize, [f32; 3]> = BTreeMap::new();
     if let Some(sec) = cx.section("COLOR TABLE") {
         for e in &sec.entries {
-            let idx: usize = e
-                .key
-                .parse()
-                .map_err(|_| cx.err("COLOR TABLE", e.line, format!("`{}` is not a colour number", e.key)))?;
+            let idx: usize = e.key.parse().map_err(|_| {
+                cx.err(
+                    "COLOR TABLE",
+                    e.line,
+                    format!("`{}` is not a colour number", e.key),
+                )
+            })?;
             table.insert(idx, to_rgb("COLOR TABLE", e, &e.value)?);
         }
     }
@@ -470,10 +536,13 @@ fn read_colours(cx: &Ctx<'_>, ends: usize, picks: usize) -> Result<(Colours, Col
         let idx: usize = v
             .parse()
             .map_err(|_| cx.err(section, e.line, format!("`{v}` is not a colour number")))?;
-        table
-            .get(&idx)
-            .copied()
-            .ok_or_else(|| cx.err(section, e.line, format!("colour {idx} is not in [COLOR TABLE]")))
+        table.get(&idx).copied().ok_or_else(|| {
+            cx.err(
+                section,
+                e.line,
+                format!("colour {idx} is not in [COLOR TABLE]"),
+            )
+        })
     };
     let per_thread = |family: &str, list: &str, n: usize| -> Result<Colours, WifError> {
         let default = match cx.value(family, "color") {
@@ -483,19 +552,25 @@ fn read_colours(cx: &Ctx<'_>, ends: usize, picks: usize) -> Result<(Colours, Col
         let mut out = vec![default; n];
         if let Some(sec) = cx.section(list) {
             for e in &sec.entries {
-                let idx: usize = e
-                    .key
-                    .parse()
-                    .map_err(|_| cx.err(list, e.line, format!("`{}` is not a thread number", e.key)))?;
+                let idx: usize = e.key.parse().map_err(|_| {
+                    cx.err(list, e.line, format!("`{}` is not a thread number", e.key))
+                })?;
                 if idx == 0 || idx > n {
-                    return Err(cx.err(list, e.line, format!("thread number {idx} is outside 1..={n}")));
+                    return Err(cx.err(
+                        list,
+                        e.line,
+                        format!("thread number {idx} is outside 1..={n}"),
+                    ));
                 }
                 out[idx - 1] = Some(lookup(list, e)?);
             }
         }
         Ok(out)
     };
-    Ok((per_thread("WARP", "WARP COLORS", ends)?, per_thread("WEFT", "WEFT COLORS", picks)?))
+    Ok((
+        per_thread("WARP", "WARP COLORS", ends)?,
+        per_thread("WEFT", "WEFT COLORS", picks)?,
+    ))
 }
 
 #[cfg(test)]
@@ -535,7 +610,11 @@ mod tests {
     fn errors_name_file_section_and_line() {
         let e = parse("[WEAVING]\nShafts=2\n[THREADING]\n1=1\n2=3\n[LIFTPLAN]\n1=1\n").unwrap_err();
         assert_eq!((e.section.as_str(), e.line), ("THREADING", 5));
-        assert!(e.to_string().starts_with("test.wif:5: [THREADING]: shaft 3"), "{e}");
+        assert!(
+            e.to_string()
+                .starts_with("test.wif:5: [THREADING]: shaft 3"),
+            "{e}"
+        );
         let e = parse("[WEAVING]\nShafts=x\n").unwrap_err();
         assert_eq!((e.section.as_str(), e.line), ("WEAVING", 2));
         let e = parse("[THREADING]\n1=1\n1=2\n[LIFTPLAN]\n1=1\n").unwrap_err();
@@ -559,9 +638,15 @@ mod tests {
              [THREADING]\n1=1\n2=1\n[LIFTPLAN]\n1=1\n",
         )
         .unwrap();
-        assert_eq!(w.warp_colours, vec![Some([1.0, 0.0, 0.0]), Some([0.0, 0.0, 1.0])]);
+        assert_eq!(
+            w.warp_colours,
+            vec![Some([1.0, 0.0, 0.0]), Some([0.0, 0.0, 1.0])]
+        );
         assert_eq!(w.weft_colours, vec![None]);
-        let w = parse("[COLOR TABLE]\n1=255,128,0\n[WEFT]\nColor=1\n[THREADING]\n1=1\n[LIFTPLAN]\n1=1\n").unwrap();
+        let w = parse(
+            "[COLOR TABLE]\n1=255,128,0\n[WEFT]\nColor=1\n[THREADING]\n1=1\n[LIFTPLAN]\n1=1\n",
+        )
+        .unwrap();
         let c = w.weft_colours[0].unwrap();
         assert!((c[1] - srgb_to_linear(128.0 / 255.0)).abs() < 1e-6 && c[0] == 1.0 && c[2] == 0.0);
         let e = parse("[COLOR PALETTE]\nRange=0,255\n[COLOR TABLE]\n1=300,0,0\n[THREADING]\n1=1\n[LIFTPLAN]\n1=1\n")

@@ -307,45 +307,62 @@ impl<'a> YarnBsdf<'a> {
         p
     }
 
-    /// `(f · |wi_z|, pdf)` in one pass (local directions in the oriented fibre frame).
+    /// `f · |wi_z|` (local directions in the oriented fibre frame, `wo_f.z > 0`).
     #[inline]
-    fn eval_pdf_local(&self, w: &Weights, wo_f: Vec3, wi_f: Vec3, reflect: bool) -> (Vec3, f32) {
+    fn eval_local(&self, w: &Weights, wo_f: Vec3, wi_f: Vec3, reflect: bool) -> Vec3 {
         let l = self.lobes;
-        let p = self.probs(w, wo_f);
         let cos_i = wi_f.z.abs();
         if reflect {
-            let f = l.spec_x.f_up(wo_f, wi_f) * w.sx + l.body_x.f_up(wo_f, wi_f) * w.bx;
-            let pdf = p[0] * l.spec_x.pdf_up(wo_f, wi_f) + p[2] * l.body_x.pdf_up(wo_f, wi_f);
-            (f * cos_i, pdf)
+            (l.spec_x.f_up(wo_f, wi_f) * w.sx + l.body_x.f_up(wo_f, wi_f) * w.bx) * cos_i
         } else {
-            let c = if l.mode == CombineMode::Normalized && w.sy > 0.0 {
+            let c = if l.mode == CombineMode::Normalized && w.sy > 0.0 && wi_f.z < 0.0 {
                 l.energy_q(wo_f).min(l.energy_q(wi_f))
             } else {
                 1.0
             };
-            let f = l.spec_y.f_up(wo_f, wi_f) * (w.sy * c) + l.body_y.f_up(wo_f, wi_f) * w.by;
-            let pdf = p[1] * l.spec_y.pdf_up(wo_f, wi_f) + p[3] * l.body_y.pdf_up(wo_f, wi_f);
-            (f * cos_i, pdf)
+            (l.spec_y.f_up(wo_f, wi_f) * (w.sy * c) + l.body_y.f_up(wo_f, wi_f) * w.by) * cos_i
         }
+    }
+
+    /// Mixture pdf (local directions in the oriented fibre frame, `wo_f.z > 0`).
+    #[inline]
+    fn pdf_local(&self, w: &Weights, wo_f: Vec3, wi_f: Vec3, reflect: bool) -> f32 {
+        let l = self.lobes;
+        let p = self.probs(w, wo_f);
+        if reflect {
+            p[0] * l.spec_x.pdf_up(wo_f, wi_f) + p[2] * l.body_x.pdf_up(wo_f, wi_f)
+        } else {
+            p[1] * l.spec_y.pdf_up(wo_f, wi_f) + p[3] * l.body_y.pdf_up(wo_f, wi_f)
+        }
+    }
+
+    /// Orientation, branch and fibre-frame directions shared by `eval` and `pdf`.
+    #[inline]
+    fn setup(&self, wo: Vec3, wi: Vec3) -> Option<(Vec3, Vec3, bool)> {
+        let fr = self.oriented(wo)?;
+        let si = wi.dot(self.ng);
+        if si == 0.0 {
+            return None;
+        }
+        let reflect = (wo.dot(self.ng) > 0.0) == (si > 0.0);
+        let wo_f = fr.to_local(wo);
+        if wo_f.z <= 0.0 {
+            return None;
+        }
+        Some((wo_f, fr.to_local(wi), reflect))
     }
 
     /// `eval` and `pdf` together (what a path tracer needs for MIS), local shading frame.
     #[inline]
     pub fn eval_pdf(&self, wo: Vec3, wi: Vec3) -> (Vec3, f32) {
-        let Some(fr) = self.oriented(wo) else {
+        let Some((wo_f, wi_f, reflect)) = self.setup(wo, wi) else {
             return (Vec3::ZERO, 0.0);
         };
-        let si = wi.dot(self.ng);
-        if si == 0.0 {
-            return (Vec3::ZERO, 0.0);
-        }
-        let reflect = (wo.dot(self.ng) > 0.0) == (si > 0.0);
-        let wo_f = fr.to_local(wo);
-        if wo_f.z <= 0.0 {
-            return (Vec3::ZERO, 0.0);
-        }
         let w = self.weights();
-        self.eval_pdf_local(&w, wo_f, fr.to_local(wi), reflect)
+        (
+            self.eval_local(&w, wo_f, wi_f, reflect),
+            self.pdf_local(&w, wo_f, wi_f, reflect),
+        )
     }
 }
 
@@ -353,12 +370,18 @@ impl Bsdf for YarnBsdf<'_> {
     /// `f(wo, wi) · |cos θ_i|` (θ_i against the fibre normal, the lobes' frame).
     #[inline]
     fn eval(&self, wo: Vec3, wi: Vec3) -> Vec3 {
-        self.eval_pdf(wo, wi).0
+        match self.setup(wo, wi) {
+            Some((wo_f, wi_f, reflect)) => self.eval_local(&self.weights(), wo_f, wi_f, reflect),
+            None => Vec3::ZERO,
+        }
     }
 
     #[inline]
     fn pdf(&self, wo: Vec3, wi: Vec3) -> f32 {
-        self.eval_pdf(wo, wi).1
+        match self.setup(wo, wi) {
+            Some((wo_f, wi_f, reflect)) => self.pdf_local(&self.weights(), wo_f, wi_f, reflect),
+            None => 0.0,
+        }
     }
 
     fn sample(&self, wo: Vec3, uc: f32, u: Vec2) -> Option<BsdfSample> {
@@ -385,7 +408,8 @@ impl Bsdf for YarnBsdf<'_> {
         if si == 0.0 || ((so > 0.0) == (si > 0.0)) != want_reflect {
             return None;
         }
-        let (f, pdf) = self.eval_pdf_local(&w, wo_f, wi_f, want_reflect);
+        let f = self.eval_local(&w, wo_f, wi_f, want_reflect);
+        let pdf = self.pdf_local(&w, wo_f, wi_f, want_reflect);
         if pdf.is_nan() || pdf <= 0.0 || !pdf.is_finite() {
             return None;
         }

@@ -38,7 +38,10 @@ fn check_frame(h: &YarnHit, back: bool) {
     assert!(h.tangent.dot(h.lateral).abs() < eps);
     assert!(h.lateral.dot(h.ref_normal).abs() < eps);
     // (X, Y, Z) = (L, N_ref, T) right-handed.
-    assert!((h.lateral.cross(h.ref_normal) - h.tangent).length() < eps, "{h:?}");
+    assert!(
+        (h.lateral.cross(h.ref_normal) - h.tangent).length() < eps,
+        "{h:?}"
+    );
     assert!(h.normal.dot(h.tangent).abs() < eps);
     assert!(h.s.abs() <= 1.0);
     let c = (1.0 - h.s * h.s).max(0.0).sqrt();
@@ -109,18 +112,17 @@ fn lateral_phase_matches_explicit_distance_on_sheared_and_mirrored_layouts() {
             n_hits += 1;
             let pos = dpdu * uv.x + dpdv * uv.y;
             let (axis_point, axis_dir) = match h.family {
-                YarnFamily::Warp => (
-                    dpdv * ((h.yarn_id as f32 + 0.5) / cv_per),
-                    dpdu.normalize(),
-                ),
-                YarnFamily::Weft => (
-                    dpdu * ((h.yarn_id as f32 + 0.5) / cu_per),
-                    dpdv.normalize(),
-                ),
+                YarnFamily::Warp => (dpdv * ((h.yarn_id as f32 + 0.5) / cv_per), dpdu.normalize()),
+                YarnFamily::Weft => (dpdu * ((h.yarn_id as f32 + 0.5) / cu_per), dpdv.normalize()),
             };
             let l = Vec3::Z.cross(axis_dir);
             let dist = (pos - axis_point).dot(l);
-            assert!((h.s * h.radius - dist).abs() < 1e-4, "{:?}: {} vs {dist}", h.family, h.s * h.radius);
+            assert!(
+                (h.s * h.radius - dist).abs() < 1e-4,
+                "{:?}: {} vs {dist}",
+                h.family,
+                h.s * h.radius
+            );
             assert!((h.lateral - l).length() < 1e-4);
             // The normal tilts away from the axis.
             if h.s.abs() > 0.05 {
@@ -165,7 +167,12 @@ fn gap_fraction_at_normal_incidence() {
         (0.35, 0.22, ParallaxMode::Off),
         (0.2, 0.45, ParallaxMode::DEFAULT),
     ] {
-        let g = geometry(WeavePattern::twill(2, 1, 1, Face::Warp).unwrap(), rw, rf, mode);
+        let g = geometry(
+            WeavePattern::twill(2, 1, 1, Face::Warp).unwrap(),
+            rw,
+            rf,
+            mode,
+        );
         let mut r = Rng(3);
         let n = 200_000;
         let mut gaps = 0;
@@ -178,7 +185,10 @@ fn gap_fraction_at_normal_incidence() {
         let expect = (1.0 - 2.0 * rw as f64) * (1.0 - 2.0 * rf as f64);
         let frac = gaps as f64 / n as f64;
         let sigma = (expect * (1.0 - expect) / n as f64).sqrt();
-        assert!((frac - expect).abs() < 3.0 * sigma, "{rw} {rf}: {frac} vs {expect}");
+        assert!(
+            (frac - expect).abs() < 3.0 * sigma,
+            "{rw} {rf}: {frac} vs {expect}"
+        );
     }
 }
 
@@ -191,8 +201,12 @@ fn front_sees_the_upper_yarn_back_sees_the_lower() {
         (Vec2::new(0.75, 0.25), YarnFamily::Weft, YarnFamily::Warp),
     ] {
         let p = MeshPoint::flat(uv, 1.0, 1.0);
-        let PatternResult::Yarn(f) = g.map(&p, Vec3::Z) else { panic!() };
-        let PatternResult::Yarn(b) = g.map(&p, -Vec3::Z) else { panic!() };
+        let PatternResult::Yarn(f) = g.map(&p, Vec3::Z) else {
+            panic!()
+        };
+        let PatternResult::Yarn(b) = g.map(&p, -Vec3::Z) else {
+            panic!()
+        };
         assert_eq!((f.family, b.family), (front, back));
         assert!(f.centre_height > 0.0 && b.centre_height < 0.0);
         assert!(b.normal.z < 0.0 && f.normal.z > 0.0);
@@ -210,7 +224,10 @@ fn global_ids_cells_and_tiling() {
     for _ in 0..2000 {
         let uv = Vec2::new(r.f() * 8.0 - 4.0, r.f() * 8.0 - 4.0);
         let a = g.map(&MeshPoint::flat(uv, 1.0, 1.0), Vec3::Z);
-        let b = g.map(&MeshPoint::flat(uv + Vec2::new(0.5, 1.0 / 3.0), 1.0, 1.0), Vec3::Z);
+        let b = g.map(
+            &MeshPoint::flat(uv + Vec2::new(0.5, 1.0 / 3.0), 1.0, 1.0),
+            Vec3::Z,
+        );
         match (a, b) {
             (PatternResult::Yarn(a), PatternResult::Yarn(b)) => {
                 assert_eq!(a.family, b.family);

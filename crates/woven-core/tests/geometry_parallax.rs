@@ -47,16 +47,31 @@ fn dir(elev_deg: f32, az_deg: f32) -> Vec3 {
 fn zero_offset_at_normal_incidence() {
     let modes = [
         ParallaxMode::Off,
-        ParallaxMode::PaperTwoStep { reading: TwoStepReading::A },
-        ParallaxMode::PaperTwoStep { reading: TwoStepReading::B },
+        ParallaxMode::PaperTwoStep {
+            reading: TwoStepReading::A,
+        },
+        ParallaxMode::PaperTwoStep {
+            reading: TwoStepReading::B,
+        },
         ParallaxMode::FixedPoint { n: 3 },
-        ParallaxMode::Bracketed { iters: 4, midpoint: true },
-        ParallaxMode::Bracketed { iters: 2, midpoint: false },
+        ParallaxMode::Bracketed {
+            iters: 4,
+            midpoint: true,
+        },
+        ParallaxMode::Bracketed {
+            iters: 2,
+            midpoint: false,
+        },
     ];
     let mut r = Rng(2);
     for mode in modes {
         for top in [YarnTop::Centreline, YarnTop::Corrected, YarnTop::Envelope1] {
-            let g = geometry(WeavePattern::twill(2, 2, 1, Face::Warp).unwrap(), 0.45, mode, top);
+            let g = geometry(
+                WeavePattern::twill(2, 2, 1, Face::Warp).unwrap(),
+                0.45,
+                mode,
+                top,
+            );
             for _ in 0..500 {
                 let p = point(&g, r.f() * 4.0, r.f() * 4.0);
                 for w in [Vec3::Z, -Vec3::Z] {
@@ -65,7 +80,11 @@ fn zero_offset_at_normal_incidence() {
                     match (a, b) {
                         (PatternResult::Yarn(a), PatternResult::Yarn(b)) => {
                             assert!((a.uv - p.uv).length() < 1e-6, "{mode:?}");
-                            assert_eq!((a.family, a.yarn_id), (b.family, b.yarn_id), "{mode:?} {top:?}");
+                            assert_eq!(
+                                (a.family, a.yarn_id),
+                                (b.family, b.yarn_id),
+                                "{mode:?} {top:?}"
+                            );
                             assert!((a.depth - b.depth).abs() < 1e-5);
                         }
                         (PatternResult::Gap, PatternResult::Gap) => {}
@@ -112,7 +131,12 @@ fn corrected_sign_lands_on_an_explicit_straight_tube() {
     // yarn-top model except Centreline describes exactly. Eq. 5's sign would miss by 2|r|cot(e).
     let r = 0.35f32;
     for top in [YarnTop::Corrected, YarnTop::Envelope1, YarnTop::Exact] {
-        let g = geometry(WeavePattern::from_fn(4, 4, |_, _| true).unwrap(), r, ParallaxMode::DEFAULT, top);
+        let g = geometry(
+            WeavePattern::from_fn(4, 4, |_, _| true).unwrap(),
+            r,
+            ParallaxMode::DEFAULT,
+            top,
+        );
         let a = r as f64; // A = (Rw + Rf)/2
         let mut rng = Rng(5);
         let (mut n, mut good, mut missed, mut far) = (0, 0, 0, 0);
@@ -137,7 +161,9 @@ fn corrected_sign_lands_on_an_explicit_straight_tube() {
                         missed += 1;
                         continue;
                     };
-                    let e = ((sol.uv.x as f64 * 4.0 - x).powi(2) + (sol.uv.y as f64 * 4.0 - y).powi(2)).sqrt();
+                    let e = ((sol.uv.x as f64 * 4.0 - x).powi(2)
+                        + (sol.uv.y as f64 * 4.0 - y).powi(2))
+                    .sqrt();
                     if e > 0.02 {
                         far += 1;
                     }
@@ -148,7 +174,9 @@ fn corrected_sign_lands_on_an_explicit_straight_tube() {
             }
         }
         let rate = good as f64 / n as f64;
-        println!("{top:?}: {n} top hits, {good} within 1e-3 cell, {far} beyond 0.02, {missed} missed");
+        println!(
+            "{top:?}: {n} top hits, {good} within 1e-3 cell, {far} beyond 0.02, {missed} missed"
+        );
         assert!(rate > 0.97, "{top:?}: {rate}");
         assert!(missed as f64 <= 0.01 * n as f64 && far as f64 <= 0.01 * n as f64);
     }
@@ -191,7 +219,10 @@ fn bracketed_solver_agrees_with_a_dense_march() {
         let g = geometry(
             WeavePattern::plain(),
             0.5,
-            ParallaxMode::Bracketed { iters, midpoint: true },
+            ParallaxMode::Bracketed {
+                iters,
+                midpoint: true,
+            },
             YarnTop::Envelope1,
         );
         let mut rng = Rng(9);
@@ -219,7 +250,10 @@ fn bracketed_solver_agrees_with_a_dense_march() {
             println!("iters {iters}, elevation {elev}: agreement {rate:.3} over {n}");
             assert!(rate >= min_rate, "iters {iters} elevation {elev}: {rate}");
             if iters == 2 {
-                assert!(rate < 0.94, "2 iterations should not reach the 4-iteration rate");
+                assert!(
+                    rate < 0.94,
+                    "2 iterations should not reach the 4-iteration rate"
+                );
             }
         }
     }

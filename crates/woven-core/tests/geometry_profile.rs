@@ -120,7 +120,10 @@ fn transition_length_matches_dense_quadrature() {
             let dense = dense_length(&plain, YarnFamily::Warp, 0, a_over_delta, 0.5, 0.5 + tau);
             let gl = arc.transition_partial(tau);
             let rel = (gl - dense).abs() / dense.max(1e-300);
-            assert!(tau == 0.0 && gl.abs() < 1e-15 || rel < 1e-5, "A/Δ={a_over_delta} τ={tau}: {gl} vs {dense}");
+            assert!(
+                tau == 0.0 && gl.abs() < 1e-15 || rel < 1e-5,
+                "A/Δ={a_over_delta} τ={tau}: {gl} vs {dense}"
+            );
         }
     }
 }
@@ -174,7 +177,11 @@ fn arc_length_counts_equal_brute_force_on_large_patterns() {
             let k_end = (x - 0.5).floor() as i64;
             let tau = x - 0.5 - k_end as f64;
             let mut brute = 0.0f64;
-            let (lo, hi, sign) = if k_end >= 0 { (0, k_end, 1.0) } else { (k_end, 0, -1.0) };
+            let (lo, hi, sign) = if k_end >= 0 {
+                (0, k_end, 1.0)
+            } else {
+                (k_end, 0, -1.0)
+            };
             for k in lo..hi {
                 brute += sign * if over(k) != over(k + 1) { lt } else { 1.0 };
             }
@@ -184,7 +191,10 @@ fn arc_length_counts_equal_brute_force_on_large_patterns() {
                 tau
             };
             let fast = arc.length(&p, fam, yarn, x);
-            assert!((fast - brute).abs() < 1e-9 * brute.abs().max(1.0), "{fam:?} {yarn} {x}: {fast} vs {brute}");
+            assert!(
+                (fast - brute).abs() < 1e-9 * brute.abs().max(1.0),
+                "{fam:?} {yarn} {x}: {fast} vs {brute}"
+            );
         }
     }
 }

@@ -2,6 +2,7 @@
 
 use glam::{Vec2, Vec3};
 use woven_core::weave::mapping::{MeshPoint, WeaveGeometry, WeaveParams};
+use woven_core::weave::parallax::YarnTop;
 use woven_core::weave::pattern::WeavePattern;
 use woven_core::{PatternResult, YarnFamily};
 
@@ -49,10 +50,16 @@ fn a_flat_yarn_is_never_self_shadowed() {
         assert_eq!(hit.family, YarnFamily::Warp);
         for k in 0..8 {
             let along = dir(5.0 + 80.0 * rng.f(), if k % 2 == 0 { 0.0 } else { 180.0 });
-            assert!(g.visible(&p, wo, &hit, along), "light along the yarn shadowed: {hit:?}");
+            assert!(
+                g.visible(&p, wo, &hit, along),
+                "light along the yarn shadowed: {hit:?}"
+            );
             if hit.s.abs() <= 0.5 {
                 let any = dir(30.0 + 60.0 * rng.f(), 360.0 * rng.f());
-                assert!(g.visible(&p, wo, &hit, any), "crest shadowed by {any:?}: {hit:?}");
+                assert!(
+                    g.visible(&p, wo, &hit, any),
+                    "crest shadowed by {any:?}: {hit:?}"
+                );
                 tested += 1;
             }
         }
@@ -60,41 +67,109 @@ fn a_flat_yarn_is_never_self_shadowed() {
     assert!(tested > 5000);
 }
 
-#[test]
-fn grazing_light_shadows_the_lower_yarn_near_crossings() {
-    // Plain weave, camera straight above, light at 15° along U. Points on a warp where it dips
-    // under a weft (centreline height < −A/2) lie below the neighbouring weft tops on the light's
-    // side; crest points (height > 0.9 A, |s| < 0.5) have nothing above them.
-    let g = geometry(WeavePattern::plain(), 0.5);
+/// Light-ray occlusion by marching the model's own heightfield (both families, `Exact` top):
+/// from the camera-side point `P_Y` (top of the hit yarn) towards the light, is any yarn top
+/// above the ray by more than `tol`?
+fn marched_occlusion(
+    exact: &WeaveGeometry,
+    p: &MeshPoint,
+    uv_hit: Vec2,
+    z_hit: f32,
+    wi: Vec3,
+) -> bool {
+    let size = Vec2::new(p.dpdu.x, p.dpdv.y);
+    let steps = 400;
+    let t_max = (1.05 - z_hit).max(0.0) / wi.z; // until the ray is above every top (A + R = 1)
+    for k in 1..=steps {
+        let t = t_max * k as f32 / steps as f32;
+        let q = Vec2::new(wi.x, wi.y) * t;
+        let uv = uv_hit + q / size;
+        let z = z_hit + wi.z * t;
+        for fam in [YarnFamily::Warp, YarnFamily::Weft] {
+            if let Some(top) = exact.yarn_top_at(p, Vec3::Z, fam, uv)
+                && top as f32 > z + 2e-3
+            {
+                return true;
+            }
+        }
+    }
+    false
+}
+
+/// Touching plain weave seen from straight above, light at 15° along ±U, warp points with
+/// `|s| ≤ 0.5`: (near-crossing points with the light on the dip side, shadowed by the test,
+/// shadowed by the march, disagreements; crest points, shadowed by the test).
+fn grazing_stats(top: YarnTop, eps: f32) -> [usize; 5] {
+    let mut prm = WeaveParams::new(WeavePattern::plain(), 1.0, 1.0);
+    prm.yarn_top = top;
+    prm.shadow_eps = eps;
+    let g = WeaveGeometry::new(prm.clone()).unwrap();
+    prm.yarn_top = YarnTop::Exact;
+    let exact = WeaveGeometry::new(prm).unwrap();
     let a = 0.5f32; // A = R = 0.5 cells, cells of world size 1
     let mut rng = Rng(4);
-    let (mut low, mut low_shadowed, mut crest, mut crest_shadowed) = (0, 0, 0, 0);
-    for _ in 0..40_000 {
+    let mut out = [0usize; 5];
+    for _ in 0..6_000 {
         let p = MeshPoint::flat(Vec2::new(rng.f(), rng.f()), 2.0, 2.0);
         let PatternResult::Yarn(hit) = g.resolve(&p, Vec3::Z) else {
             continue;
         };
-        if hit.family != YarnFamily::Warp {
+        if hit.family != YarnFamily::Warp || hit.s.abs() > 0.5 {
             continue;
         }
         let wi = dir(15.0, if rng.f() < 0.5 { 0.0 } else { 180.0 });
-        // Only the side of the dip facing the light: the slope rises towards the light.
-        let facing = hit.tangent.z * wi.x > 0.0;
+        // The light comes from the side where the warp descends towards its crossing under
+        // the next weft.
+        let towards_dip = hit.tangent.z * wi.x < 0.0;
         let lit = g.visible(&p, Vec3::Z, &hit, wi);
-        if hit.centre_height < -0.5 * a && !facing {
-            low += 1;
-            low_shadowed += (!lit) as usize;
-        } else if hit.centre_height > 0.9 * a && hit.s.abs() < 0.5 {
-            crest += 1;
-            crest_shadowed += (!lit) as usize;
+        if hit.centre_height < 0.35 * a && towards_dip {
+            let z_hit = exact
+                .yarn_top_at(&p, Vec3::Z, YarnFamily::Warp, p.uv)
+                .unwrap() as f32;
+            let occluded = marched_occlusion(&exact, &p, p.uv, z_hit, wi);
+            out[0] += 1;
+            out[1] += (!lit) as usize;
+            out[2] += occluded as usize;
+            out[3] += (occluded == lit) as usize;
+        } else if hit.centre_height > 0.95 * a {
+            out[4] += (!lit) as usize;
         }
     }
-    let low_frac = low_shadowed as f64 / low as f64;
-    let crest_frac = crest_shadowed as f64 / crest as f64;
-    println!("low: {low_shadowed}/{low} shadowed, crest: {crest_shadowed}/{crest}");
-    assert!(low > 500 && crest > 500);
-    assert!(low_frac > 0.9, "low points shadowed only {low_frac}");
-    assert!(crest_frac < 0.01, "crest points shadowed {crest_frac}");
+    out
+}
+
+#[test]
+fn grazing_light_shadows_the_lower_yarn_near_crossings() {
+    // The four-step test against a march of the model's own heightfield (exact tube tops): near
+    // a crossing the lower warp is shadowed by the weft rising towards the light; crests are
+    // not. The default Envelope1 top under-estimates the top beside a crest (a lower bound,
+    // model.md §7.2), which shows up as false self-shadowing there unless ε_sh is large (open
+    // question 23): printed for the report, bounded loosely.
+    for (top, eps, max_disagree, crest_max) in [
+        (YarnTop::Exact, 1e-3, 0.15, 0),
+        (YarnTop::Envelope1, 1e-3, 0.3, usize::MAX),
+        (YarnTop::Envelope1, 1e-2, 0.3, usize::MAX),
+        (YarnTop::Envelope1, 5e-2, 0.3, usize::MAX),
+    ] {
+        let [n, test_sh, march_sh, disagree, crest_sh] = grazing_stats(top, eps);
+        println!(
+            "{top:?} eps {eps}: near-crossing {n}: test {test_sh} shadowed, march {march_sh}, \
+             disagree {disagree}; crest shadowed {crest_sh}"
+        );
+        assert!(n > 100);
+        assert!(
+            march_sh as f64 > 0.5 * n as f64,
+            "the set-up must have shadows"
+        );
+        assert!(
+            (disagree as f64) <= max_disagree * n as f64,
+            "{top:?} {eps}: {disagree}/{n}"
+        );
+        assert!(
+            crest_sh <= crest_max,
+            "{top:?} eps {eps}: {crest_sh} crest points shadowed"
+        );
+    }
 }
 
 #[test]

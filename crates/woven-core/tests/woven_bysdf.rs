@@ -124,10 +124,14 @@ fn random_point<'a>(m: &'a WovenMaterial, rng: &mut Pcg32, wo: Vec3) -> (YarnPoi
     loop {
         let mut uv = rng.vec2();
         if rng.f32() < 0.5 {
-            // Near the edge of a warp band (rows along V) or a weft band (columns along U).
-            let cells = 3.0 * m.geometry().pattern().height() as f32;
-            let band = (uv.y * cells).floor();
-            uv.y = (band + 0.5 + 0.49 * if rng.f32() < 0.5 { 1.0 } else { -1.0 }) / cells;
+            // Near the edge of a warp band (rows along V) and of a weft band (columns along U).
+            let g = m.geometry().pattern();
+            let (cu, cv) = (3.0 * g.width() as f32, 3.0 * g.height() as f32);
+            let edge = |x: f32, cells: f32, r: f32| {
+                let band = (x * cells).floor();
+                (band + 0.5 + (0.47 + 0.03 * r) * if r < 0.5 { 1.0 } else { -1.0 }) / cells
+            };
+            uv = Vec2::new(edge(uv.x, cu, rng.f32()), edge(uv.y, cv, rng.f32()));
         }
         let p = MeshPoint::flat(uv, 1.0, 1.0);
         if let Resolved::Yarn(y) = m.resolve(&p, wo) {
@@ -211,6 +215,7 @@ fn run_group(group: usize, mode: CombineMode) -> Coverage {
             assert!(rr.passed(), "config {idx}:\n{rr}");
         }
     }
+    eprintln!("group {group} ({mode:?}): {cov:?}");
     cov
 }
 

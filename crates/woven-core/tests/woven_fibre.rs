@@ -74,7 +74,10 @@ fn every_texel_hits_a_circle_or_uses_the_fallback() {
             let (i, normal, q, fb) = cs.radial_hit(psi);
             let c = cs.circles()[i];
             // The recorded point is on the circle, the normal is its outward unit normal.
-            assert!((q.distance(c.centre) - c.radius).abs() < 1e-4, "section {k}, texel {j}");
+            assert!(
+                (q.distance(c.centre) - c.radius).abs() < 1e-4,
+                "section {k}, texel {j}"
+            );
             assert!((normal.length() - 1.0).abs() < 1e-4);
             assert!((c.centre + normal * c.radius).distance(q) < 1e-4);
             if fb {
@@ -89,7 +92,10 @@ fn every_texel_hits_a_circle_or_uses_the_fallback() {
         assert_eq!(b.fallback_texels, fallbacks);
         assert!(b.ao.iter().all(|a| (0.0..=1.0).contains(a)));
         if k < 3 {
-            assert!(fallbacks <= n / 100, "ring {k}: {fallbacks} fallback texels");
+            assert!(
+                fallbacks <= n / 100,
+                "ring {k}: {fallbacks} fallback texels"
+            );
         }
         eprintln!("section {k}: {fallbacks} fallback texels of {n}");
     }
@@ -179,7 +185,11 @@ fn twisted_lookup_matches_explicitly_rotated_cross_section() {
         let got = det.lookup(&hit).frame.n;
         let angle = got.dot(explicit).clamp(-1.0, 1.0).acos();
         if angle > 0.1 && worst < 0.1 {
-            eprintln!("s {s} l {l} id {id} rot {rot} psi {} got {got:?} explicit {explicit:?} i {i} tex {:?}", hit.psi, det.lookup(&hit));
+            eprintln!(
+                "s {s} l {l} id {id} rot {rot} psi {} got {got:?} explicit {explicit:?} i {i} tex {:?}",
+                hit.psi,
+                det.lookup(&hit)
+            );
         }
         worst = worst.max(angle);
         compared += 1;
@@ -223,7 +233,10 @@ fn quantised_textures_are_small_and_change_nothing_that_matters() {
     eprintln!(
         "quantisation: normal angle mean {mean:.2e}, median {p50:.2e}, p90 {p90:.2e}, p99 {p99:.2e}, max {max:.2e} rad"
     );
-    assert!(p50 < 5e-4 && p90 < 2e-3 && p99 < 0.03 && mean < 1e-3, "mean {mean}, p50 {p50}, p99 {p99}");
+    assert!(
+        p50 < 5e-4 && p90 < 2e-3 && p99 < 0.03 && mean < 1e-3,
+        "mean {mean}, p50 {p50}, p99 {p99}"
+    );
 
     // BYSDF albedo with the quantised vs f32 frames, same random numbers: the difference is far
     // below the Monte Carlo noise of 1e5 samples (≤ σ/4).
@@ -253,7 +266,10 @@ fn quantised_textures_are_small_and_change_nothing_that_matters() {
         let fq = furnace(&mk(det.lookup(&hit).frame), wo, &cfg);
         let ff = furnace(&mk(det.lookup_f32(&hit).frame), wo, &cfg);
         let d = (fq.mean_weight[1] - ff.mean_weight[1]).abs();
-        eprintln!("albedo quantised {:.6} vs f32 {:.6} (σ {:.1e})", fq.mean_weight[1], ff.mean_weight[1], ff.sigma[1]);
+        eprintln!(
+            "albedo quantised {:.6} vs f32 {:.6} (σ {:.1e})",
+            fq.mean_weight[1], ff.mean_weight[1], ff.sigma[1]
+        );
         assert!(d <= 0.25 * ff.sigma[1], "Δ albedo {d} vs σ {}", ff.sigma[1]);
     }
 }

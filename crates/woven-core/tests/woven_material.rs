@@ -49,13 +49,20 @@ fn out_of_range_parameters_name_field_family_and_bound() {
     p.weft.fibre.ply_twist_r = 100.0;
     assert!(matches!(
         WovenMaterial::new(p),
-        Err(ParamError::OutOfRange { family: Some(YarnFamily::Weft), field: "ply_twist_r", .. })
+        Err(ParamError::OutOfRange {
+            family: Some(YarnFamily::Weft),
+            field: "ply_twist_r",
+            ..
+        })
     ));
     let mut p = base();
     p.warp.fibre.resolution = 4;
     assert!(matches!(
         WovenMaterial::new(p),
-        Err(ParamError::OutOfRange { field: "resolution", .. })
+        Err(ParamError::OutOfRange {
+            field: "resolution",
+            ..
+        })
     ));
     let mut p = base();
     p.weave.radius_warp = 3.0;
@@ -94,10 +101,16 @@ fn fibre_detail_toggle_perturbs_the_frame_and_applies_ao() {
         .filter(|(y, _)| y.frame().n.dot(y.hit().normal) < 0.995)
         .count();
     let shaded = pts.iter().filter(|(y, _)| y.ao() < 1.0).count();
-    assert!(tilted > 100 && shaded > 50, "tilted {tilted}, ao < 1: {shaded}");
+    assert!(
+        tilted > 100 && shaded > 50,
+        "tilted {tilted}, ao < 1: {shaded}"
+    );
     for (y, _) in &pts {
         let f = y.frame();
-        assert!((f.t.cross(f.b) - f.n).length() < 1e-4, "frame not right-handed");
+        assert!(
+            (f.t.cross(f.b) - f.n).length() < 1e-4,
+            "frame not right-handed"
+        );
         assert!((0.0..=1.0).contains(&y.ao()));
     }
 }
@@ -114,7 +127,10 @@ fn double_layer_multiplies_in_the_other_family() {
     let double = WovenMaterial::new(p).unwrap();
     let sigma_r = 11.0f32;
     let (mut both, mut alone) = (0, 0);
-    for ((y1, _), (y2, _)) in points(&single, 300, wo, 2).iter().zip(points(&double, 300, wo, 2).iter()) {
+    for ((y1, _), (y2, _)) in points(&single, 300, wo, 2)
+        .iter()
+        .zip(points(&double, 300, wo, 2).iter())
+    {
         let h = y2.hit();
         let g = |s: f32| (2.0 - s.abs().min(1.0)).ln();
         let own = (-sigma_r * g(h.s)).exp();
@@ -143,12 +159,25 @@ fn shadowing_toggle() {
     p.shadowing = false;
     let off = WovenMaterial::new(p).unwrap();
     let pts = points(&on, 2000, wo, 3);
-    let shadowed = pts.iter().filter(|(y, mp)| on.shadow(y, mp, wo, wi) == 0.0).count();
+    let shadowed = pts
+        .iter()
+        .filter(|(y, mp)| on.shadow(y, mp, wo, wi) == 0.0)
+        .count();
     let behind = Vec3::new(0.3, 0.2, -0.93).normalize();
-    assert!(pts.iter().all(|(y, mp)| on.shadow(y, mp, wo, behind) == 1.0));
-    assert!(points(&off, 500, wo, 3).iter().all(|(y, mp)| off.shadow(y, mp, wo, wi) == 1.0));
+    assert!(
+        pts.iter()
+            .all(|(y, mp)| on.shadow(y, mp, wo, behind) == 1.0)
+    );
+    assert!(
+        points(&off, 500, wo, 3)
+            .iter()
+            .all(|(y, mp)| off.shadow(y, mp, wo, wi) == 1.0)
+    );
     let frac = shadowed as f64 / pts.len() as f64;
-    eprintln!("grazing light across plain weave: {:.1} % shadowed", 100.0 * frac);
+    eprintln!(
+        "grazing light across plain weave: {:.1} % shadowed",
+        100.0 * frac
+    );
     assert!(frac > 0.02 && frac < 0.9, "{frac}");
 }
 
@@ -162,7 +191,11 @@ fn presets_build_small_and_render_finite_values() {
         Preset::DenimTwill,
     ] {
         let m = WovenMaterial::new(WovenParams::preset(preset, 8.0, 8.0)).unwrap();
-        assert!(m.texture_bytes() <= 20 * 1024, "{preset:?}: {} bytes", m.texture_bytes());
+        assert!(
+            m.texture_bytes() <= 20 * 1024,
+            "{preset:?}: {} bytes",
+            m.texture_bytes()
+        );
         for (y, _) in points(&m, 50, wo, 4) {
             let f = y.eval(wo, Vec3::new(-0.2, 0.1, 0.97).normalize());
             assert!(f.is_finite() && f.min_element() >= 0.0);

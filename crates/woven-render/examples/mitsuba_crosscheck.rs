@@ -61,13 +61,19 @@ fn write_pfm(path: &std::path::Path, w: u32, h: u32, px: &[[f32; 4]]) -> std::io
 
 fn scenes() -> Vec<CrossScene> {
     let quad = || Mesh::rectangle(4.0, 4.0, 1, 1).expect("quad");
-    let diffuse = Material::Diffuse { reflectance: Vec3::new(0.8, 0.5, 0.2), texture: None };
+    let diffuse = Material::Diffuse {
+        reflectance: Vec3::new(0.8, 0.5, 0.2),
+        texture: None,
+    };
     let top = Vec3::new(0.0, -2.5, 3.5);
     vec![
         CrossScene {
             name: "diffuse_point",
             meshes: vec![("quad".into(), quad(), diffuse.clone())],
-            lights: vec![Light::Point { position: Vec3::new(0.5, 0.3, 1.5), intensity: Vec3::splat(4.0) }],
+            lights: vec![Light::Point {
+                position: Vec3::new(0.5, 0.3, 1.5),
+                intensity: Vec3::splat(4.0),
+            }],
             env: None,
             eye: top,
             target: Vec3::ZERO,
@@ -85,14 +91,25 @@ fn scenes() -> Vec<CrossScene> {
         CrossScene {
             name: "rough_conductor",
             meshes: vec![
-                ("sphere".into(), Mesh::sphere(1.0, 64, 32).expect("sphere"), Material::Conductor {
-                    eta: Vec3::new(0.143, 0.374, 1.442),
-                    k: Vec3::new(3.983, 2.385, 1.603),
-                    roughness: 0.3,
-                }),
-                ("floor".into(), Mesh::rectangle(8.0, 8.0, 1, 1).expect("floor"), diffuse.clone()),
+                (
+                    "sphere".into(),
+                    Mesh::sphere(1.0, 64, 32).expect("sphere"),
+                    Material::Conductor {
+                        eta: Vec3::new(0.143, 0.374, 1.442),
+                        k: Vec3::new(3.983, 2.385, 1.603),
+                        roughness: 0.3,
+                    },
+                ),
+                (
+                    "floor".into(),
+                    Mesh::rectangle(8.0, 8.0, 1, 1).expect("floor"),
+                    diffuse.clone(),
+                ),
             ],
-            lights: vec![Light::Point { position: Vec3::new(2.0, -2.0, 4.0), intensity: Vec3::splat(20.0) }],
+            lights: vec![Light::Point {
+                position: Vec3::new(2.0, -2.0, 4.0),
+                intensity: Vec3::splat(20.0),
+            }],
             env: Some(Vec3::splat(0.3)),
             eye: Vec3::new(0.0, -5.0, 2.5),
             target: Vec3::new(0.0, 0.0, 0.6),
@@ -101,13 +118,24 @@ fn scenes() -> Vec<CrossScene> {
         CrossScene {
             name: "mesh_200k",
             meshes: vec![
-                ("sphere".into(), Mesh::sphere(1.0, 317, 317).expect("sphere"), Material::Diffuse {
-                    reflectance: Vec3::splat(0.7),
-                    texture: None,
-                }),
-                ("floor".into(), Mesh::rectangle(8.0, 8.0, 1, 1).expect("floor"), diffuse),
+                (
+                    "sphere".into(),
+                    Mesh::sphere(1.0, 317, 317).expect("sphere"),
+                    Material::Diffuse {
+                        reflectance: Vec3::splat(0.7),
+                        texture: None,
+                    },
+                ),
+                (
+                    "floor".into(),
+                    Mesh::rectangle(8.0, 8.0, 1, 1).expect("floor"),
+                    diffuse,
+                ),
             ],
-            lights: vec![Light::Point { position: Vec3::new(2.0, -2.0, 4.0), intensity: Vec3::splat(20.0) }],
+            lights: vec![Light::Point {
+                position: Vec3::new(2.0, -2.0, 4.0),
+                intensity: Vec3::splat(20.0),
+            }],
             env: Some(Vec3::splat(0.3)),
             eye: Vec3::new(0.0, -5.0, 2.5),
             target: Vec3::new(0.0, 0.0, 0.6),
@@ -138,7 +166,11 @@ fn main() {
             b.set_environment(Environment::Constant(e));
         }
         b.set_camera(Camera::Perspective {
-            look_at: LookAt { eye: s.eye, target: s.target, up: Vec3::Z },
+            look_at: LookAt {
+                eye: s.eye,
+                target: s.target,
+                up: Vec3::Z,
+            },
             fov_y_degrees: s.fov_y,
         });
         let scene = b.build().expect("scene");
@@ -161,20 +193,30 @@ fn main() {
                 mean[c] += p[c] as f64 / n;
             }
         }
-        write_pfm(&out.join(format!("{}_woven.pfm", s.name)), width, width, &r.film.beauty)
-            .expect("write pfm");
+        write_pfm(
+            &out.join(format!("{}_woven.pfm", s.name)),
+            width,
+            width,
+            &r.film.beauty,
+        )
+        .expect("write pfm");
         let (e, t) = (s.eye, s.target);
         let lights: Vec<String> = s
             .lights
             .iter()
             .map(|l| match l {
-                Light::Point { position: p, intensity: i } => {
+                Light::Point {
+                    position: p,
+                    intensity: i,
+                } => {
                     format!("[{},{},{},{},{},{}]", p.x, p.y, p.z, i.x, i.y, i.z)
                 }
                 _ => "null".into(),
             })
             .collect();
-        let env = s.env.map_or("null".into(), |e| format!("[{},{},{}]", e.x, e.y, e.z));
+        let env = s
+            .env
+            .map_or("null".into(), |e| format!("[{},{},{}]", e.x, e.y, e.z));
         let meshes: Vec<String> = s
             .meshes
             .iter()

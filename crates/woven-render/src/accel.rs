@@ -8,13 +8,13 @@
 
 use std::time::Duration;
 
-use glam::{Vec3, Vec3A};
+use glam::{Mat3A, Vec3, Vec3A};
+use obvhs::Boundable;
 use obvhs::BvhBuildParams;
+use obvhs::aabb::Aabb;
 use obvhs::bvh2::Bvh2;
 use obvhs::cwbvh::CwBvh;
 use obvhs::ray::{Ray, RayHit};
-use obvhs::Boundable;
-use obvhs::aabb::Aabb;
 
 /// Which obvhs BVH layout to build.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -26,16 +26,13 @@ pub enum BvhKind {
     Bvh2,
 }
 
-/// Per-ray constants of the watertight test.
+/// Per-ray constants of the watertight test (Woop, Benthin and Wald 2013): the ray origin and
+/// the shear that maps the ray to the `+z` axis of a permuted frame (largest direction
+/// component as `z`), stored as one matrix so the per-triangle work is index-free SIMD.
 #[derive(Clone, Copy)]
 pub(crate) struct WoopRay {
     org: Vec3A,
-    kx: usize,
-    ky: usize,
-    kz: usize,
-    sx: f32,
-    sy: f32,
-    sz: f32,
+    shear: Mat3A,
 }
 
 impl WoopRay {
@@ -51,41 +48,35 @@ impl WoopRay {
         };
         let mut kx = (kz + 1) % 3;
         let mut ky = (kx + 1) % 3;
+        // Swap to keep the winding (and so the sign convention of the edge functions).
         if dir[kz] < 0.0 {
             std::mem::swap(&mut kx, &mut ky);
         }
         let sz = 1.0 / dir[kz];
+        let (sx, sy) = (dir[kx] * sz, dir[ky] * sz);
+        let e = |k: usize| Vec3A::AXES[k];
+        // Rows: x' = v[kx] − sx v[kz], y' = v[ky] − sy v[kz], z' = sz v[kz].
+        let rows = [e(kx) - e(kz) * sx, e(ky) - e(kz) * sy, e(kz) * sz];
         WoopRay {
             org,
-            kx,
-            ky,
-            kz,
-            sx: dir[kx] * sz,
-            sy: dir[ky] * sz,
-            sz,
+            shear: Mat3A::from_cols(rows[0], rows[1], rows[2]).transpose(),
         }
     }
 
     /// `(t, b1, b2)` of the hit with `p = (1−b1−b2) v0 + b1 v1 + b2 v2`, if `tmin < t < tmax`.
     #[inline]
     pub fn intersect(&self, v: &[Vec3A; 3], tmin: f32, tmax: f32) -> Option<(f32, f32, f32)> {
-        let a = v[0] - self.org;
-        let b = v[1] - self.org;
-        let c = v[2] - self.org;
-        let (kx, ky, kz) = (self.kx, self.ky, self.kz);
-        let ax = a[kx] - self.sx * a[kz];
-        let ay = a[ky] - self.sy * a[kz];
-        let bx = b[kx] - self.sx * b[kz];
-        let by = b[ky] - self.sy * b[kz];
-        let cx = c[kx] - self.sx * c[kz];
-        let cy = c[ky] - self.sy * c[kz];
-        let mut u = cx * by - cy * bx;
-        let mut w = bx * ay - by * ax;
-        let mut vv = ax * cy - ay * cx;
+        let a = self.shear * (v[0] - self.org);
+        let b = self.shear * (v[1] - self.org);
+        let c = self.shear * (v[2] - self.org);
+        let mut u = c.x * b.y - c.y * b.x;
+        let mut vv = a.x * c.y - a.y * c.x;
+        let mut w = b.x * a.y - b.y * a.x;
         if u == 0.0 || vv == 0.0 || w == 0.0 {
-            // Edge case: recompute in double precision.
-            let (ax, ay, bx, by, cx, cy) =
-                (ax as f64, ay as f64, bx as f64, by as f64, cx as f64, cy as f64);
+            // On an edge in single precision: decide in double precision (watertight).
+            let (ax, ay, bx, by, cx, cy) = (
+                a.x as f64, a.y as f64, b.x as f64, b.y as f64, c.x as f64, c.y as f64,
+            );
             u = (cx * by - cy * bx) as f32;
             vv = (ax * cy - ay * cx) as f32;
             w = (bx * ay - by * ax) as f32;
@@ -97,12 +88,8 @@ impl WoopRay {
         if det == 0.0 {
             return None;
         }
-        let az = self.sz * a[kz];
-        let bz = self.sz * b[kz];
-        let cz = self.sz * c[kz];
-        let t_scaled = u * az + vv * bz + w * cz;
         let inv = 1.0 / det;
-        let t = t_scaled * inv;
+        let t = (u * a.z + vv * b.z + w * c.z) * inv;
         if !(t > tmin && t < tmax) {
             return None;
         }
@@ -202,12 +189,6 @@ impl Accel {
             if slot as u32 == skip {
                 return f32::INFINITY;
             }
-            if option_env!("WOVEN_OBVHS_TRI").is_some() {
-                let v = &tris[slot];
-                let t = obvhs::triangle::Triangle { v0: v[0], v1: v[1], v2: v[2] }.intersect(r);
-                if t < best.0 { best = (t, 0.0, 0.0, slot as u32); return t; }
-                return f32::INFINITY;
-            }
             match woop.intersect(&tris[slot], r.tmin, r.tmax.min(best.0)) {
                 Some((t, b1, b2)) => {
                     best = (t, b1, b2, slot as u32);
@@ -239,10 +220,6 @@ impl Accel {
         let f = |r: &Ray, slot: usize| -> f32 {
             if slot as u32 == skip {
                 return f32::INFINITY;
-            }
-            if option_env!("WOVEN_OBVHS_TRI").is_some() {
-                let v = &tris[slot];
-                return obvhs::triangle::Triangle { v0: v[0], v1: v[1], v2: v[2] }.intersect(r);
             }
             match woop.intersect(&tris[slot], r.tmin, r.tmax) {
                 Some((t, _, _)) => t,
@@ -311,16 +288,23 @@ mod tests {
                 }
                 let o = Vec3::new(x, y, 1.0);
                 assert!(
-                    a.closest(o, Vec3::NEG_Z, 0.0, f32::INFINITY, u32::MAX).is_some(),
+                    a.closest(o, Vec3::NEG_Z, 0.0, f32::INFINITY, u32::MAX)
+                        .is_some(),
                     "leak at ({x}, {y})"
                 );
                 // And an oblique ray through the same point.
                 let d = Vec3::new(0.3, -0.2, -1.0).normalize();
                 let o2 = Vec3::new(x, y, 0.0) - d * 2.0;
                 let w = WoopRay::new(Vec3A::from(o2), Vec3A::from(d));
-                let brute = grid(n).iter().filter(|t| w.intersect(t, 0.0, f32::INFINITY).is_some()).count();
+                let brute = grid(n)
+                    .iter()
+                    .filter(|t| w.intersect(t, 0.0, f32::INFINITY).is_some())
+                    .count();
                 assert!(brute >= 1, "woop leak at ({x}, {y})");
-                assert!(a.closest(o2, d, 0.0, f32::INFINITY, u32::MAX).is_some(), "bvh leak at ({x}, {y})");
+                assert!(
+                    a.closest(o2, d, 0.0, f32::INFINITY, u32::MAX).is_some(),
+                    "bvh leak at ({x}, {y})"
+                );
             }
         }
     }
@@ -330,15 +314,25 @@ mod tests {
         let mut rng = Pcg32::new(5, 1);
         let mut tris = Vec::new();
         for _ in 0..300 {
-            let c = Vec3A::new(rng.range(-2.0, 2.0), rng.range(-2.0, 2.0), rng.range(-2.0, 2.0));
-            let r = |rng: &mut Pcg32| Vec3A::new(rng.range(-0.3, 0.3), rng.range(-0.3, 0.3), rng.range(-0.3, 0.3));
+            let c = Vec3A::new(
+                rng.range(-2.0, 2.0),
+                rng.range(-2.0, 2.0),
+                rng.range(-2.0, 2.0),
+            );
+            let r = |rng: &mut Pcg32| {
+                Vec3A::new(
+                    rng.range(-0.3, 0.3),
+                    rng.range(-0.3, 0.3),
+                    rng.range(-0.3, 0.3),
+                )
+            };
             tris.push([c + r(&mut rng), c + r(&mut rng), c + r(&mut rng)]);
         }
         for kind in [BvhKind::CwBvh, BvhKind::Bvh2] {
             let a = Accel::build(&tris, kind);
             for _ in 0..2000 {
-                let o = Vec3::from(rng.sphere()) * 4.0;
-                let d = (Vec3::from(rng.sphere()) - o * 0.2).normalize();
+                let o = rng.sphere() * 4.0;
+                let d = (rng.sphere() - o * 0.2).normalize();
                 let w = WoopRay::new(Vec3A::from(o), Vec3A::from(d));
                 let brute = tris
                     .iter()
@@ -355,7 +349,10 @@ mod tests {
                         assert!((p - q).length() < 1e-4, "{p} vs {q}");
                     }
                 }
-                assert_eq!(a.occluded(o, d, 0.0, f32::INFINITY, u32::MAX), brute.is_finite());
+                assert_eq!(
+                    a.occluded(o, d, 0.0, f32::INFINITY, u32::MAX),
+                    brute.is_finite()
+                );
             }
         }
     }

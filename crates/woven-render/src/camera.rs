@@ -119,7 +119,13 @@ impl Camera {
     /// A primary ray `(origin, unit direction)` through the image-plane point `film` in
     /// `[0, 1]²` (`(0, 0)` top-left), with lens sample `u_lens`. Call only on a validated camera.
     #[inline]
-    pub(crate) fn generate_ray(&self, basis: &CameraBasis, aspect: f32, film: Vec2, u_lens: Vec2) -> (Vec3, Vec3) {
+    pub(crate) fn generate_ray(
+        &self,
+        basis: &CameraBasis,
+        aspect: f32,
+        film: Vec2,
+        u_lens: Vec2,
+    ) -> (Vec3, Vec3) {
         let sx = 2.0 * film.x - 1.0;
         let sy = 1.0 - 2.0 * film.y;
         match *self {
@@ -191,7 +197,11 @@ mod tests {
         let b = LA.basis().unwrap();
         let film = Vec2::new(0.3, 0.6);
         let mut pts = Vec::new();
-        for u in [Vec2::new(0.1, 0.2), Vec2::new(0.9, 0.4), Vec2::new(0.5, 0.95)] {
+        for u in [
+            Vec2::new(0.1, 0.2),
+            Vec2::new(0.9, 0.4),
+            Vec2::new(0.5, 0.95),
+        ] {
             let (o, d) = cam.generate_ray(&b, 1.0, film, u);
             let t = (3.0 - (LA.eye.z - o.z)) / -d.z;
             pts.push(o + d * t);
@@ -199,7 +209,10 @@ mod tests {
         assert!((pts[0] - pts[1]).length() < 1e-4 && (pts[0] - pts[2]).length() < 1e-4);
         assert!(cam.validate().is_ok());
         let bad = Camera::Perspective {
-            look_at: LookAt { target: LA.eye, ..LA },
+            look_at: LookAt {
+                target: LA.eye,
+                ..LA
+            },
             fov_y_degrees: 40.0,
         };
         assert!(bad.validate().is_err());

@@ -99,7 +99,11 @@ impl Distribution1D {
     fn find(&self, u: f32) -> usize {
         // Largest i with cdf[i] <= u, among cells with nonzero weight.
         let n = self.func.len();
-        let mut i = self.cdf.partition_point(|&c| c <= u).saturating_sub(1).min(n - 1);
+        let mut i = self
+            .cdf
+            .partition_point(|&c| c <= u)
+            .saturating_sub(1)
+            .min(n - 1);
         while self.func[i] == 0.0 && i > 0 {
             i -= 1;
         }
@@ -125,7 +129,13 @@ impl Distribution2D {
             .collect();
         let m: Vec<f32> = rows
             .iter()
-            .map(|r| if r.func.iter().any(|&f| f > 0.0) { r.integral() } else { 0.0 })
+            .map(|r| {
+                if r.func.iter().any(|&f| f > 0.0) {
+                    r.integral()
+                } else {
+                    0.0
+                }
+            })
             .collect();
         Distribution2D {
             rows,
@@ -187,7 +197,10 @@ mod tests {
         let mut s = 0.0;
         for i in 0..300 {
             for j in 0..300 {
-                s += d.pdf(Vec2::new((i as f32 + 0.5) / 300.0, (j as f32 + 0.5) / 300.0));
+                s += d.pdf(Vec2::new(
+                    (i as f32 + 0.5) / 300.0,
+                    (j as f32 + 0.5) / 300.0,
+                ));
             }
         }
         assert!((s / 90_000.0 - 1.0).abs() < 1e-3);

@@ -67,7 +67,10 @@ impl fmt::Display for MeshError {
                 attribute,
                 len,
                 expected,
-            } => write!(f, "{attribute} has {len} entries, expected {expected} (one per position)"),
+            } => write!(
+                f,
+                "{attribute} has {len} entries, expected {expected} (one per position)"
+            ),
             MeshError::IndexOutOfRange {
                 triangle,
                 index,
@@ -150,20 +153,29 @@ impl fmt::Display for SceneError {
                 write!(f, "instance {instance} refers to unknown mesh {mesh}")
             }
             SceneError::UnknownMaterial { instance, material } => {
-                write!(f, "instance {instance} refers to unknown material {material}")
+                write!(
+                    f,
+                    "instance {instance} refers to unknown material {material}"
+                )
             }
             SceneError::UnknownTexture { material, texture } => {
                 write!(f, "material {material} refers to unknown texture {texture}")
             }
             SceneError::BadTransform { instance } => {
-                write!(f, "transform of instance {instance} is not finite or not invertible")
+                write!(
+                    f,
+                    "transform of instance {instance} is not finite or not invertible"
+                )
             }
             SceneError::BadParameter { what, reason } => write!(f, "{what}: {reason}"),
             SceneError::BadImage {
                 what,
                 expected,
                 got,
-            } => write!(f, "{what}: expected {expected} texels (width × height), got {got}"),
+            } => write!(
+                f,
+                "{what}: expected {expected} texels (width × height), got {got}"
+            ),
             SceneError::NoCamera => write!(f, "the scene has no camera"),
             SceneError::TooLarge => write!(f, "the scene has more triangles than u32 ids address"),
         }
@@ -190,7 +202,9 @@ pub enum RenderError {
 impl fmt::Display for RenderError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            RenderError::BadSettings { what, reason } => write!(f, "render setting {what}: {reason}"),
+            RenderError::BadSettings { what, reason } => {
+                write!(f, "render setting {what}: {reason}")
+            }
             RenderError::ThreadPool(e) => write!(f, "could not create the thread pool: {e}"),
         }
     }

@@ -45,9 +45,7 @@ impl Filter {
         match *self {
             Filter::Box { radius } => (u * 2.0 - Vec2::ONE) * radius,
             Filter::Tent { radius } => Vec2::new(tent(u.x), tent(u.y)) * radius,
-            Filter::Gaussian { sigma } => {
-                Vec2::new(gauss(u.x, sigma), gauss(u.y, sigma))
-            }
+            Filter::Gaussian { sigma } => Vec2::new(gauss(u.x, sigma), gauss(u.y, sigma)),
         }
     }
 }
@@ -62,9 +60,8 @@ fn tent(u: f32) -> f32 {
     }
 }
 
-/// Inverse CDF of a Gaussian truncated to `[−3σ, 3σ]` (Acklam-free: bisection on `erf`-free
-/// closed form via the logistic approximation is not exact, so use a few Newton steps on the
-/// normal CDF computed with `erfc` from Abramowitz–Stegun 7.1.26).
+/// Inverse CDF of a Gaussian truncated to `[−3σ, 3σ]`, by bisection on the normal CDF
+/// ([`phi`]); called once per camera sample, not per bounce.
 #[inline]
 fn gauss(u: f32, sigma: f32) -> f32 {
     let lo = phi(-3.0);
@@ -89,9 +86,14 @@ fn phi(x: f64) -> f64 {
     let t = 1.0 / (1.0 + 0.327_591_1 * z);
     let poly = t
         * (0.254_829_592
-            + t * (-0.284_496_736 + t * (1.421_413_741 + t * (-1.453_152_027 + t * 1.061_405_429))));
+            + t * (-0.284_496_736
+                + t * (1.421_413_741 + t * (-1.453_152_027 + t * 1.061_405_429))));
     let erfc = poly * (-z * z).exp();
-    if x >= 0.0 { 1.0 - 0.5 * erfc } else { 0.5 * erfc }
+    if x >= 0.0 {
+        1.0 - 0.5 * erfc
+    } else {
+        0.5 * erfc
+    }
 }
 
 /// An arbitrary output variable recorded at the first non-null surface a camera ray meets.
@@ -178,7 +180,11 @@ mod tests {
             m_gauss += g * g;
         }
         // Variance of the triangle on [−r, r]: r²/6; of the 3σ-truncated normal: 0.9733 σ².
-        assert!((m_tent / n as f64 - 4.0 / 6.0).abs() < 0.01, "{}", m_tent / n as f64);
+        assert!(
+            (m_tent / n as f64 - 4.0 / 6.0).abs() < 0.01,
+            "{}",
+            m_tent / n as f64
+        );
         let vg = m_gauss / n as f64;
         assert!((vg - 0.9733 * 0.49).abs() < 0.01, "{vg}");
     }

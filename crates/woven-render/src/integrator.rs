@@ -232,13 +232,7 @@ pub(crate) fn li(
                         if f.max_element() > 0.0 && ls.pdf > 0.0 {
                             let origin = offset(p, ng, ls.wi, eps);
                             let tr = transmittance(
-                                scene,
-                                origin,
-                                ls.wi,
-                                ls.dist,
-                                hit.slot,
-                                opts,
-                                counters,
+                                scene, origin, ls.wi, ls.dist, hit.slot, opts, counters,
                             );
                             if tr.max_element() > 0.0 {
                                 let pl = ls.pdf * sel_pdf;

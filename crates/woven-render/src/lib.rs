@@ -26,6 +26,8 @@
 //! ```
 
 #![deny(missing_docs)]
+// `!(x > 0.0)` is deliberate throughout: it is also true for NaN, which must be rejected too.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub(crate) mod accel;
 pub mod bsdf;
@@ -46,7 +48,7 @@ pub use accel::BvhKind;
 pub use bsdf::HitBsdf;
 pub use camera::{Camera, LookAt};
 pub use error::{MeshError, RenderError, SceneError};
-pub use film::{Aov, AovImage, Filter, Film};
+pub use film::{Aov, AovImage, Film, Filter};
 pub use light::{Environment, Light};
 pub use material::{BsdfAtHit, HitContext, Material, Metal, SurfaceEvent};
 pub use mesh::Mesh;

@@ -116,7 +116,7 @@ impl Light {
                 if !nonneg(irradiance) {
                     return Err("irradiance must be finite and >= 0");
                 }
-                if !(angular_radius_degrees >= 0.0 && angular_radius_degrees < 90.0) {
+                if !(0.0..90.0).contains(&angular_radius_degrees) {
                     return Err("angular_radius_degrees must be in [0, 90)");
                 }
             }
@@ -450,7 +450,11 @@ impl SceneLight {
                 // Reuse u.x within the selected cell.
                 let tri = a.tris[ti];
                 let (c0, c1) = (cum(&a.select, ti), cum(&a.select, ti) + ptri);
-                let ux = if c1 > c0 { ((u.x - c0) / (c1 - c0)).clamp(0.0, 1.0 - f32::EPSILON) } else { 0.5 };
+                let ux = if c1 > c0 {
+                    ((u.x - c0) / (c1 - c0)).clamp(0.0, 1.0 - f32::EPSILON)
+                } else {
+                    0.5
+                };
                 let b = sample_uniform_triangle(Vec2::new(ux, u.y));
                 let q = tri[0] * (1.0 - b.x - b.y) + tri[1] * b.x + tri[2] * b.y;
                 let ng = (tri[1] - tri[0]).cross(tri[2] - tri[0]).normalize_or_zero();
@@ -516,7 +520,13 @@ mod tests {
         let texels = (0..w * h)
             .map(|i| {
                 let (x, y) = (i % w, i / w);
-                Vec3::splat(0.1 + if (5..8).contains(&x) && (3..5).contains(&y) { 50.0 } else { 0.0 })
+                Vec3::splat(
+                    0.1 + if (5..8).contains(&x) && (3..5).contains(&y) {
+                        50.0
+                    } else {
+                        0.0
+                    },
+                )
             })
             .collect();
         Environment::Map {
@@ -540,7 +550,11 @@ mod tests {
         for _ in 0..count {
             // Importance sampled: L cos / pdf, and pdf() agrees with the sample's pdf.
             let (wi, li, pdf) = env.sample(rng.vec2()).unwrap();
-            assert!((env.pdf(wi) - pdf).abs() <= 1e-3 * pdf, "{} vs {pdf}", env.pdf(wi));
+            assert!(
+                (env.pdf(wi) - pdf).abs() <= 1e-3 * pdf,
+                "{} vs {pdf}",
+                env.pdf(wi)
+            );
             assert!((env.radiance(wi) - li).length() <= 1e-6 * li.length());
             let v = (li.x * wi.dot(n).max(0.0) / pdf) as f64;
             is += v;
@@ -553,8 +567,14 @@ mod tests {
         }
         let c = count as f64;
         let (mi, mu) = (is / c, un / c);
-        let (si, su) = (((is2 / c - mi * mi) / c).sqrt(), ((un2 / c - mu * mu) / c).sqrt());
-        assert!((mi - mu).abs() < 4.0 * (si * si + su * su).sqrt(), "{mi} ± {si} vs {mu} ± {su}");
+        let (si, su) = (
+            ((is2 / c - mi * mi) / c).sqrt(),
+            ((un2 / c - mu * mu) / c).sqrt(),
+        );
+        assert!(
+            (mi - mu).abs() < 4.0 * (si * si + su * su).sqrt(),
+            "{mi} ± {si} vs {mu} ± {su}"
+        );
         // Importance sampling is the better estimator here.
         assert!(si < su);
     }

@@ -44,10 +44,22 @@ impl Metal {
     /// `(eta, k)` per RGB channel.
     pub fn eta_k(self) -> (Vec3, Vec3) {
         match self {
-            Metal::Gold => (Vec3::new(0.143, 0.374, 1.442), Vec3::new(3.983, 2.385, 1.603)),
-            Metal::Silver => (Vec3::new(0.155, 0.117, 0.138), Vec3::new(4.828, 3.122, 2.147)),
-            Metal::Copper => (Vec3::new(0.200, 0.924, 1.102), Vec3::new(3.912, 2.452, 2.142)),
-            Metal::Aluminium => (Vec3::new(1.657, 0.880, 0.521), Vec3::new(9.224, 6.270, 4.837)),
+            Metal::Gold => (
+                Vec3::new(0.143, 0.374, 1.442),
+                Vec3::new(3.983, 2.385, 1.603),
+            ),
+            Metal::Silver => (
+                Vec3::new(0.155, 0.117, 0.138),
+                Vec3::new(4.828, 3.122, 2.147),
+            ),
+            Metal::Copper => (
+                Vec3::new(0.200, 0.924, 1.102),
+                Vec3::new(3.912, 2.452, 2.142),
+            ),
+            Metal::Aluminium => (
+                Vec3::new(1.657, 0.880, 0.521),
+                Vec3::new(9.224, 6.270, 4.837),
+            ),
         }
     }
 }
@@ -170,7 +182,10 @@ impl Material {
         let unit = |r: f32| r.is_finite() && (0.0..=1.0).contains(&r);
         let nonneg = |v: Vec3| v.is_finite() && v.min_element() >= 0.0;
         match self {
-            Material::Diffuse { reflectance, texture } => {
+            Material::Diffuse {
+                reflectance,
+                texture,
+            } => {
                 if !nonneg(*reflectance) || reflectance.max_element() > 1.0 {
                     return Err("reflectance must be in [0, 1]");
                 }
@@ -219,7 +234,10 @@ impl Material {
     pub fn at_hit(&self, ctx: &HitContext) -> SurfaceEvent {
         let frame = ctx.frame;
         let bsdf = match self {
-            Material::Diffuse { reflectance, texture } => {
+            Material::Diffuse {
+                reflectance,
+                texture,
+            } => {
                 let albedo = match texture {
                     Some(t) => *reflectance * t.lookup(ctx.uv),
                     None => *reflectance,
@@ -243,12 +261,12 @@ impl Material {
         };
         // Dielectrics need the outside on +z: orient the shading frame with the geometric
         // normal (front face = outside).
-        let frame = if matches!(bsdf, HitBsdf::Dielectric(_)) && frame.n.dot(ctx.geometric_normal) < 0.0
-        {
-            frame.flipped()
-        } else {
-            frame
-        };
+        let frame =
+            if matches!(bsdf, HitBsdf::Dielectric(_)) && frame.n.dot(ctx.geometric_normal) < 0.0 {
+                frame.flipped()
+            } else {
+                frame
+            };
         SurfaceEvent::Scatter(BsdfAtHit { frame, bsdf })
     }
 
@@ -271,7 +289,10 @@ impl Material {
     #[inline]
     pub fn emitted(&self, ctx: &HitContext) -> Vec3 {
         match self {
-            Material::Emission { radiance, two_sided } => {
+            Material::Emission {
+                radiance,
+                two_sided,
+            } => {
                 if *two_sided || ctx.wo.dot(ctx.geometric_normal) > 0.0 {
                     *radiance
                 } else {

@@ -335,7 +335,14 @@ impl Mesh {
 }
 
 /// `(dP/dU, dP/dV)` of a triangle from its positions and UVs.
-pub fn triangle_dpduv(p0: Vec3, p1: Vec3, p2: Vec3, uv0: Vec2, uv1: Vec2, uv2: Vec2) -> (Vec3, Vec3) {
+pub fn triangle_dpduv(
+    p0: Vec3,
+    p1: Vec3,
+    p2: Vec3,
+    uv0: Vec2,
+    uv1: Vec2,
+    uv2: Vec2,
+) -> (Vec3, Vec3) {
     let (duv02, duv12) = (uv0 - uv2, uv1 - uv2);
     let (dp02, dp12) = (p0 - p2, p1 - p2);
     let det = duv02.x * duv12.y - duv02.y * duv12.x;

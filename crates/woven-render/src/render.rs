@@ -291,8 +291,8 @@ fn render_inner(scene: &Scene, s: &RenderSettings, control: &RenderControl<'_>) 
                 for i in 0..t.w {
                     let k = (t.y0 + j) as usize * w as usize + (t.x0 + i) as usize;
                     let lk = (j * t.w + i) as usize;
-                    for c in 0..4 {
-                        beauty[k][c] += r.beauty[lk][c];
+                    for (acc, v) in beauty[k].iter_mut().zip(r.beauty[lk]) {
+                        *acc += v;
                     }
                     for c in 0..aov_ch {
                         aov[k * aov_ch + c] += r.aov[lk * aov_ch + c];

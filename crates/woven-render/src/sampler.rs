@@ -88,7 +88,13 @@ mod tests {
         }
         assert!((cov / n as f64).abs() < 0.003, "{cov}");
         // Different seeds differ; equal inputs agree.
-        assert_ne!(Sampler::new(1, 0, 0, 0).next_u32(), Sampler::new(2, 0, 0, 0).next_u32());
-        assert_eq!(Sampler::new(1, 5, 6, 7).next_u32(), Sampler::new(1, 5, 6, 7).next_u32());
+        assert_ne!(
+            Sampler::new(1, 0, 0, 0).next_u32(),
+            Sampler::new(2, 0, 0, 0).next_u32()
+        );
+        assert_eq!(
+            Sampler::new(1, 5, 6, 7).next_u32(),
+            Sampler::new(1, 5, 6, 7).next_u32()
+        );
     }
 }

@@ -115,10 +115,12 @@ impl SceneBuilder {
     /// Validates, flattens instances and builds the BVH.
     pub fn build(self) -> Result<Scene, SceneError> {
         let camera = self.camera.ok_or(SceneError::NoCamera)?;
-        camera.validate().map_err(|reason| SceneError::BadParameter {
-            what: "camera".into(),
-            reason,
-        })?;
+        camera
+            .validate()
+            .map_err(|reason| SceneError::BadParameter {
+                what: "camera".into(),
+                reason,
+            })?;
         let basis = camera.look_at().basis().ok_or(SceneError::NoCamera)?;
         for (i, m) in self.materials.iter().enumerate() {
             m.validate().map_err(|reason| SceneError::BadParameter {
@@ -194,13 +196,12 @@ impl SceneBuilder {
                     instance: i,
                     mesh: inst.mesh.0,
                 })?;
-            let material =
-                self.materials
-                    .get(inst.material.0 as usize)
-                    .ok_or(SceneError::UnknownMaterial {
-                        instance: i,
-                        material: inst.material.0,
-                    })?;
+            let material = self.materials.get(inst.material.0 as usize).ok_or(
+                SceneError::UnknownMaterial {
+                    instance: i,
+                    material: inst.material.0,
+                },
+            )?;
             let m3 = Mat3::from(inst.transform.matrix3);
             let det = m3.determinant();
             if !inst.transform.is_finite() || !(det.abs() > 1e-20) || !det.is_finite() {
@@ -349,9 +350,7 @@ impl Scene {
 
     /// Distance to the closest surface along `o + t d` for `t` in `(0, tmax)` (`d` unit).
     pub fn hit_distance(&self, o: Vec3, d: Vec3, tmax: f32) -> Option<f32> {
-        self.accel
-            .closest(o, d, 0.0, tmax, u32::MAX)
-            .map(|h| h.1)
+        self.accel.closest(o, d, 0.0, tmax, u32::MAX).map(|h| h.1)
     }
 
     /// The full hit context of the closest surface along `o + t d`, `t > 0` (`d` unit).
@@ -386,7 +385,15 @@ impl Scene {
     }
 
     /// Rebuilds the hit context from a slot and barycentrics.
-    pub(crate) fn reconstruct(&self, slot: u32, t: f32, b1: f32, b2: f32, o: Vec3, d: Vec3) -> SurfaceHit {
+    pub(crate) fn reconstruct(
+        &self,
+        slot: u32,
+        t: f32,
+        b1: f32,
+        b2: f32,
+        o: Vec3,
+        d: Vec3,
+    ) -> SurfaceHit {
         let gid = self.accel.slot_to_tri[slot as usize];
         let (ii, prim) = self.tri_ref[gid as usize];
         let inst = &self.instances[ii as usize];
@@ -420,7 +427,11 @@ impl Scene {
             slot,
             material: inst.material,
             ctx: HitContext {
-                position: if position.is_finite() { position } else { o + d * t },
+                position: if position.is_finite() {
+                    position
+                } else {
+                    o + d * t
+                },
                 geometric_normal: ng,
                 frame,
                 uv,

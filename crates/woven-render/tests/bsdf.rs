@@ -16,19 +16,32 @@ fn cases() -> Vec<(&'static str, HitBsdf)> {
         ),
         (
             "conductor a=0.05",
-            HitBsdf::Conductor(ConductorBsdf { eta, k, alpha: 0.05 }),
+            HitBsdf::Conductor(ConductorBsdf {
+                eta,
+                k,
+                alpha: 0.05,
+            }),
         ),
         (
             "dielectric a=0.3",
-            HitBsdf::Dielectric(DielectricBsdf { eta: 1.5, alpha: 0.3 }),
+            HitBsdf::Dielectric(DielectricBsdf {
+                eta: 1.5,
+                alpha: 0.3,
+            }),
         ),
         (
             "dielectric a=0.6",
-            HitBsdf::Dielectric(DielectricBsdf { eta: 1.33, alpha: 0.6 }),
+            HitBsdf::Dielectric(DielectricBsdf {
+                eta: 1.33,
+                alpha: 0.6,
+            }),
         ),
         (
             "smooth dielectric",
-            HitBsdf::Dielectric(DielectricBsdf { eta: 1.5, alpha: 0.0 }),
+            HitBsdf::Dielectric(DielectricBsdf {
+                eta: 1.5,
+                alpha: 0.0,
+            }),
         ),
         (
             "thin dielectric",
@@ -80,7 +93,11 @@ fn chi_square_detects_a_wrong_pdf() {
     let (eta, k) = Metal::Silver.eta_k();
     let w = Wrong(
         ConductorBsdf { eta, k, alpha: 0.3 },
-        ConductorBsdf { eta, k, alpha: 0.36 },
+        ConductorBsdf {
+            eta,
+            k,
+            alpha: 0.36,
+        },
     );
     let r = chi_square(&w, wos()[0], &ChiSquareConfig::default());
     assert!(!r.passed(), "the test cannot fail: {r}");
@@ -100,7 +117,10 @@ fn furnace_energy_and_consistency() {
                     HitBsdf::Dielectric(d) => d.eta * d.eta,
                     _ => 1.0,
                 };
-                assert!(r.mean_weight[0] <= eta2 as f64 * (1.0 + 4.0 * r.sigma[0]), "{r}");
+                assert!(
+                    r.mean_weight[0] <= eta2 as f64 * (1.0 + 4.0 * r.sigma[0]),
+                    "{r}"
+                );
             } else {
                 assert!(r.passed(), "{name} wo={wo}: {r}");
             }
@@ -120,7 +140,11 @@ fn furnace_energy_and_consistency() {
 #[test]
 fn reciprocity_of_reflection() {
     let (eta, k) = Metal::Copper.eta_k();
-    let c = HitBsdf::Conductor(ConductorBsdf { eta, k, alpha: 0.25 });
+    let c = HitBsdf::Conductor(ConductorBsdf {
+        eta,
+        k,
+        alpha: 0.25,
+    });
     let r = reciprocity(&c, 20_000, 3, 1e-3);
     assert!(r.passed(), "{r:?}");
 }

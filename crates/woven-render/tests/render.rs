@@ -106,7 +106,8 @@ fn white_furnace_rough_white_conductor_matches_its_directional_albedo() {
     // albedo averaged over the projected disk (cos θo uniform in its square), computed here with
     // the BSDF harness; single-scattering GGX loses energy (rays reflected below the horizon)
     // and never gains.
-    let bsdf = woven_render::HitBsdf::Conductor(woven_render::bsdf::ConductorBsdf { eta, k, alpha });
+    let bsdf =
+        woven_render::HitBsdf::Conductor(woven_render::bsdf::ConductorBsdf { eta, k, alpha });
     let strata = 20;
     let mut albedo = 0.0f64;
     for i in 0..strata {
@@ -119,7 +120,10 @@ fn white_furnace_rough_white_conductor_matches_its_directional_albedo() {
         albedo += woven_core::testing::furnace(&bsdf, wo, &cfg).mean_weight[1] / strata as f64;
     }
     assert!(albedo < 1.0);
-    assert!((m - albedo).abs() < 4.0 * se + 0.01 * albedo, "{m} ± {se} vs {albedo}");
+    assert!(
+        (m - albedo).abs() < 4.0 * se + 0.01 * albedo,
+        "{m} ± {se} vs {albedo}"
+    );
 }
 
 #[test]
@@ -159,6 +163,86 @@ fn diffuse_plane_under_a_point_light_matches_the_closed_form_per_pixel() {
             }
         }
     }
+}
+
+#[test]
+fn spot_and_sun_match_their_closed_forms() {
+    let rho = 0.5f32;
+    let plane = |light: Light| {
+        let mut b = SceneBuilder::new();
+        let m = b.add_mesh(Mesh::rectangle(4.0, 4.0, 1, 1).unwrap());
+        let mat = b.add_material(diffuse(rho));
+        b.add_instance(m, mat, Affine3A::IDENTITY);
+        b.add_light(light);
+        b.set_camera(top_ortho(4.0));
+        b.build().unwrap()
+    };
+    let (w, h) = (20u32, 20u32);
+    let mut s = settings(w, h, 1);
+    s.filter = Filter::Box { radius: 1e-4 };
+    let centre = |x: u32, y: u32| {
+        Vec3::new(
+            ((x as f32 + 0.5) / w as f32 - 0.5) * 4.0,
+            (0.5 - (y as f32 + 0.5) / h as f32) * 4.0,
+            0.0,
+        )
+    };
+    // Spot straight down from height 2: full intensity inside the falloff start, none outside
+    // the cone.
+    let (i0, lp) = (8.0f32, Vec3::new(0.0, 0.0, 2.0));
+    let spot = run(
+        &plane(Light::Spot {
+            position: lp,
+            direction: Vec3::NEG_Z,
+            intensity: Vec3::splat(i0),
+            cone_angle_degrees: 35.0,
+            falloff_start_degrees: 25.0,
+        }),
+        &s,
+    );
+    let (mut inside, mut outside) = (0, 0);
+    for y in 0..h {
+        for x in 0..w {
+            let p = centre(x, y);
+            let d = lp - p;
+            let angle = (d.z / d.length()).acos().to_degrees();
+            let got = spot.film.beauty[(y * w + x) as usize][0];
+            if angle < 25.0 {
+                let r2 = d.length_squared();
+                let expect = i0 * rho / PI * (d.z / r2.sqrt()) / r2;
+                assert!((got - expect).abs() < 2e-3 * expect, "({x},{y}) {got} vs {expect}");
+                inside += 1;
+            } else if angle > 35.0 {
+                assert_eq!(got, 0.0);
+                outside += 1;
+            }
+        }
+    }
+    assert!(inside > 20 && outside > 20);
+    // A delta sun: L = ρ/π E cos θ everywhere; a sun with an angular radius of 2° gives the
+    // same mean (E is defined facing the sun) up to the cosine's variation over the cone.
+    let to_light = Vec3::new(0.3, -0.4, 1.0);
+    let e = Vec3::new(2.0, 1.0, 0.5);
+    let cos = to_light.normalize().z;
+    let sun = |r: f32| Light::Directional {
+        to_light,
+        irradiance: e,
+        angular_radius_degrees: r,
+    };
+    let delta = run(&plane(sun(0.0)), &s);
+    for p in &delta.film.beauty {
+        for c in 0..3 {
+            let expect = rho / PI * e[c] * cos;
+            assert!((p[c] - expect).abs() < 1e-5 * expect.max(1.0), "{} vs {expect}", p[c]);
+        }
+    }
+    let mut s2 = settings(w, h, 16);
+    s2.max_depth = 2;
+    let cone = run(&plane(sun(2.0)), &s2);
+    let v: Vec<f32> = cone.film.beauty.iter().map(|p| p[0]).collect();
+    let (m, se) = mean_se(&v);
+    let expect = (rho / PI * e[0] * cos) as f64;
+    assert!((m - expect).abs() < 4.0 * se + 2e-3 * expect, "{m} ± {se} vs {expect}");
 }
 
 /// A downward-facing disk light of radius `r` at height `h` over a diffuse plane.
@@ -206,7 +290,8 @@ fn area_light_irradiance_on_a_plane_matches_the_disk_formula() {
             }
             // Irradiance from a uniform disk on a parallel plane at lateral offset d.
             let a = h * h + d2 + r * r;
-            let e = 0.5 * PI * le * (1.0 - (h * h + d2 - r * r) / (a * a - 4.0 * r * r * d2).sqrt());
+            let e =
+                0.5 * PI * le * (1.0 - (h * h + d2 - r * r) / (a * a - 4.0 * r * r * d2).sqrt());
             let expect = 0.5 / PI * e;
             let got = out.film.beauty[(y * w + x) as usize][0];
             sum_got += got as f64;
@@ -222,7 +307,10 @@ fn area_light_irradiance_on_a_plane_matches_the_disk_formula() {
     assert!(rel < 0.01, "mean ratio off by {rel}");
     for (i, (g, e)) in rings.iter().enumerate() {
         let q = g / e;
-        assert!((q - 1.0).abs() < 0.03, "ring {i}: rendered / closed form = {q}");
+        assert!(
+            (q - 1.0).abs() < 0.03,
+            "ring {i}: rendered / closed form = {q}"
+        );
     }
 }
 
@@ -262,7 +350,10 @@ fn mis_and_bsdf_only_sampling_agree_in_the_mean() {
     // Per-pixel means are themselves noisy: compare image means with the per-image noise of
     // the pixel estimates (a conservative bound: pixel variance includes image variation).
     let diff = (m1 - m2).abs();
-    assert!(diff < 0.02 * m1.max(m2), "MIS {m1} ± {e1} vs BSDF {m2} ± {e2}");
+    assert!(
+        diff < 0.02 * m1.max(m2),
+        "MIS {m1} ± {e1} vs BSDF {m2} ± {e2}"
+    );
     // MIS must be much less noisy: compare per-pixel differences of two seeds.
     let mut s2 = s.clone();
     s2.seed = 99;
@@ -311,7 +402,8 @@ fn environment_importance_sampling_matches_the_irradiance_integral() {
             let l = map.texels[y * w + x].y as f64;
             for sy in 0..n_sub {
                 for sx in 0..n_sub {
-                    let theta = PI as f64 * (y as f64 + (sy as f64 + 0.5) / n_sub as f64) / h as f64;
+                    let theta =
+                        PI as f64 * (y as f64 + (sy as f64 + 0.5) / n_sub as f64) / h as f64;
                     let phi =
                         2.0 * PI as f64 * (x as f64 + (sx as f64 + 0.5) / n_sub as f64) / w as f64;
                     let d = Vec3::new(
@@ -330,7 +422,10 @@ fn environment_importance_sampling_matches_the_irradiance_integral() {
         }
     }
     let expect = 0.5 / PI as f64 * e;
-    assert!((m_img - expect).abs() < 4.0 * se + 0.01 * expect, "{m_img} ± {se} vs {expect}");
+    assert!(
+        (m_img - expect).abs() < 4.0 * se + 0.01 * expect,
+        "{m_img} ± {se} vs {expect}"
+    );
 }
 
 #[test]
@@ -421,8 +516,14 @@ fn all_materials_render_finite_images() {
     s.filter = Filter::Tent { radius: 1.0 };
     let out = run(&scene, &s);
     assert_eq!(out.stats.non_finite_dropped, 0);
-    assert!(out.film.beauty.iter().all(|p| p.iter().all(|c| c.is_finite())));
-    let mean: f32 = out.film.beauty.iter().map(|p| p[0]).sum::<f32>() / out.film.beauty.len() as f32;
+    assert!(
+        out.film
+            .beauty
+            .iter()
+            .all(|p| p.iter().all(|c| c.is_finite()))
+    );
+    let mean: f32 =
+        out.film.beauty.iter().map(|p| p[0]).sum::<f32>() / out.film.beauty.len() as f32;
     assert!(mean > 0.05);
 }
 
@@ -435,7 +536,11 @@ fn a_null_plane_between_camera_light_and_surface_changes_nothing() {
         b.add_instance(plane, white, Affine3A::IDENTITY);
         if with_null {
             let null = b.add_material(Material::Null);
-            b.add_instance(plane, null, Affine3A::from_translation(Vec3::new(0.0, 0.0, 0.5)));
+            b.add_instance(
+                plane,
+                null,
+                Affine3A::from_translation(Vec3::new(0.0, 0.0, 0.5)),
+            );
         }
         b.add_light(Light::Point {
             position: Vec3::new(0.2, 0.1, 2.0),
@@ -459,7 +564,11 @@ fn a_null_plane_between_camera_light_and_surface_changes_nothing() {
     let mut bb = SceneBuilder::new();
     let plane = bb.add_mesh(Mesh::rectangle(4.0, 4.0, 1, 1).unwrap());
     let black = bb.add_material(diffuse(0.0));
-    bb.add_instance(plane, black, Affine3A::from_translation(Vec3::new(0.0, 0.0, 0.5)));
+    bb.add_instance(
+        plane,
+        black,
+        Affine3A::from_translation(Vec3::new(0.0, 0.0, 0.5)),
+    );
     bb.set_camera(top_ortho(3.0));
     let c = run(&bb.build().unwrap(), &s);
     assert_ne!(a.film.beauty, c.film.beauty);
@@ -517,7 +626,10 @@ fn invalid_input_is_an_error_not_a_panic() {
     b.add_instance(m, MaterialId(3), Affine3A::IDENTITY);
     b.set_camera(top_ortho(1.0));
     assert!(matches!(b.build(), Err(SceneError::UnknownMaterial { .. })));
-    assert!(matches!(SceneBuilder::new().build(), Err(SceneError::NoCamera)));
+    assert!(matches!(
+        SceneBuilder::new().build(),
+        Err(SceneError::NoCamera)
+    ));
     let mut b = SceneBuilder::new();
     b.add_material(Material::Dielectric {
         ior: -1.0,
@@ -526,7 +638,14 @@ fn invalid_input_is_an_error_not_a_panic() {
     b.set_camera(top_ortho(1.0));
     assert!(matches!(b.build(), Err(SceneError::BadParameter { .. })));
     let scene = furnace_scene(diffuse(0.5));
-    for s in [settings(0, 4, 1), settings(4, 4, 0), RenderSettings { threads: Some(0), ..settings(4, 4, 1) }] {
+    for s in [
+        settings(0, 4, 1),
+        settings(4, 4, 0),
+        RenderSettings {
+            threads: Some(0),
+            ..settings(4, 4, 1)
+        },
+    ] {
         assert!(render(&scene, &s, &RenderControl::default()).is_err());
     }
 }

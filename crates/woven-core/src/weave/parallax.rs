@@ -295,7 +295,9 @@ impl WeaveGeometry {
     /// The bracketed first-crossing solver (model.md §7.3 steps 1–4).
     fn bracketed(&self, ctx: &Ctx, fam: &Fam, iters: u32, midpoint: bool) -> Option<(f64, f64)> {
         let pat = &self.params.pattern;
-        let ext = fam.amp + fam.r;
+        // The whole layer, widened a little so that a crest exactly at `A + R` starts the
+        // bracket with `g > 0`.
+        let ext = (fam.amp + fam.r) * (1.0 + 1e-5);
         let d0 = ctx.h0m - ext;
         let d1 = ctx.h0m + ext;
         let eps = 1e-9 * (d1 - d0);
