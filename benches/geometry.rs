@@ -41,8 +41,8 @@ fn stream() -> Vec<Sample> {
     (0..BATCH)
         .map(|_| Sample {
             p: MeshPoint::flat(Vec2::new(f(), f()), 1.0, 1.0),
-            wo: dir(0.3 + 1.2 * f(), 6.283 * f()),
-            wi: dir(0.2 + 1.3 * f(), 6.283 * f()),
+            wo: dir(0.3 + 1.2 * f(), std::f32::consts::TAU * f()),
+            wi: dir(0.2 + 1.3 * f(), std::f32::consts::TAU * f()),
         })
         .collect()
 }

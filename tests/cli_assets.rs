@@ -11,7 +11,7 @@
 //! check once the renderer has the woven material (and regenerates the means).
 
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use woven_cli::convert::{Overrides, RENDERER_SUPPORTS_WOVEN, load};
 use woven_cli::image_io::{read_grey_png, write_grey_png};
@@ -147,5 +147,4 @@ fn every_asset_scene_renders_and_matches_its_mean() {
         }
         std::fs::write(expected_path(), s).unwrap();
     }
-    let _ = Path::new("");
 }

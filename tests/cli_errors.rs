@@ -1,6 +1,6 @@
 //! Bad input: every case exits with code 2, names file, line, column and key, and never panics.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::Command;
 
 fn dir(name: &str) -> PathBuf {
@@ -224,5 +224,4 @@ fn bad_command_lines_exit_with_2() {
     let (code, out, _) = woven(&["render", "--help"]);
     assert_eq!(code, 0);
     assert!(out.contains("Example"), "{out}");
-    let _ = Path::new("");
 }

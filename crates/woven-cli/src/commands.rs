@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
-use anyhow::{Context, Result, anyhow, bail};
+use anyhow::{Context, Result, anyhow};
 use woven_core::reference::{TubeParams, TubeSet};
 use woven_core::weave::pattern::WeavePattern;
 use woven_render::{RenderControl, RenderOutput, render};
@@ -414,13 +414,4 @@ pub fn yarns_cmd(a: &YarnsArgs) -> Result<()> {
 /// Whether an error is the user's (exit code 2) rather than the program's.
 pub fn is_user_error(e: &anyhow::Error) -> bool {
     e.downcast_ref::<UserError>().is_some()
-}
-
-/// Refuse an absent file early with the path tried.
-pub fn require_file(p: &Path) -> Result<()> {
-    if p.is_file() {
-        Ok(())
-    } else {
-        bail!(UserError(format!("file not found: {}", p.display())))
-    }
 }

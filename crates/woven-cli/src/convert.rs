@@ -460,7 +460,8 @@ fn render_settings(cx: &mut Cx<'_>, desc: &SceneDesc, ov: &Overrides) -> RenderS
         (None, None) => 0,
     };
     s.threads = (threads > 0).then_some(threads as usize);
-    let aov_names: Option<(Vec<String>, Option<&Spanned<Vec<String>>>)> = match (&ov.aovs, &r.aov) {
+    type AovList<'a> = Option<(Vec<String>, Option<&'a Spanned<Vec<String>>>)>;
+    let aov_names: AovList<'_> = match (&ov.aovs, &r.aov) {
         (Some(list), _) => Some((list.clone(), None)),
         (None, Some(v)) => Some((v.get_ref().clone(), Some(v))),
         (None, None) => None,
@@ -1418,7 +1419,7 @@ fn shape_mesh(cx: &mut Cx<'_>, s: &Spanned<ShapeDesc>, key: &str, woven: bool) -
         let span = d.path.as_ref().map_or(s.span(), |p| p.span());
         cx.diags.push(
             cx.src
-                .at(span, &k("path"), "a woven material needs texture coordinates, and this mesh has none")
+                .at(span, k("path"), "a woven material needs texture coordinates, and this mesh has none")
                 .with_help("add UVs to the OBJ file, or set `planar_uv = \"xy\"` (or \"xz\", \"yz\") on the shape"),
         );
         return None;

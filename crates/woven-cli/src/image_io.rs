@@ -335,6 +335,48 @@ pub fn read_grey_png(path: &Path) -> Result<(usize, usize, Vec<u8>)> {
     Ok((w as usize, h as usize, img.into_raw()))
 }
 
+/// What [`read_exr`] returns: width, height, channels `(name, values)`, text attributes.
+pub type ExrContents = (usize, usize, Vec<(String, Vec<f32>)>, Vec<(String, String)>);
+
+/// Read back an EXR written by [`write_exr`]: size, channels (sorted by name) and the text
+/// attributes.
+pub fn read_exr(path: &Path) -> Result<ExrContents> {
+    let img = read()
+        .no_deep_data()
+        .largest_resolution_level()
+        .all_channels()
+        .first_valid_layer()
+        .all_attributes()
+        .from_file(path)
+        .with_context(|| format!("cannot read {}", path.display()))?;
+    let size = img.layer_data.size;
+    let channels = img
+        .layer_data
+        .channel_data
+        .list
+        .iter()
+        .map(|c| {
+            let v = match &c.sample_data {
+                FlatSamples::F32(v) => v.clone(),
+                FlatSamples::F16(v) => v.iter().map(|x| x.to_f32()).collect(),
+                FlatSamples::U32(v) => v.iter().map(|x| *x as f32).collect(),
+            };
+            (c.name.to_string(), v)
+        })
+        .collect();
+    let attrs = img
+        .layer_data
+        .attributes
+        .other
+        .iter()
+        .filter_map(|(k, v)| match v {
+            AttributeValue::Text(t) => Some((k.to_string(), t.to_string())),
+            _ => None,
+        })
+        .collect();
+    Ok((size.width(), size.height(), channels, attrs))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -571,7 +571,7 @@ fn section<T: for<'de> Deserialize<'de>>(
                         let name = k.get_ref().as_ref();
                         if name != "kind"
                             && !allowed.contains(&name)
-                            && is_known_field::<T>(section_name, name)
+                            && is_known_field(section_name, name)
                         {
                             diags.push(
                                 src.at(
@@ -598,7 +598,7 @@ fn section<T: for<'de> Deserialize<'de>>(
 }
 
 /// Whether `name` is a field of the section's Desc type (unknown keys are reported by serde).
-fn is_known_field<T>(section_name: &str, name: &str) -> bool {
+fn is_known_field(section_name: &str, name: &str) -> bool {
     kinds(section_name)
         .iter()
         .filter_map(|k| kind_keys(section_name, k))

@@ -403,13 +403,14 @@ impl Bsdf for YarnBsdf<'_> {
             (l.body_y.sample_up(wo_f, u)?, false)
         };
         let wi = fr.to_world(wi_f);
-        let so = wo.dot(self.ng);
-        let si = wi.dot(self.ng);
-        if si == 0.0 || ((so > 0.0) == (si > 0.0)) != want_reflect {
+        // Re-derive the local directions from the world `wi` exactly as `eval`/`pdf` do, so that
+        // the returned pdf equals `pdf(wo, wi)` bit for bit (no rounding flips at the horizon).
+        let (wo_f, wi_f, reflect) = self.setup(wo, wi)?;
+        if reflect != want_reflect {
             return None;
         }
-        let f = self.eval_local(&w, wo_f, wi_f, want_reflect);
-        let pdf = self.pdf_local(&w, wo_f, wi_f, want_reflect);
+        let f = self.eval_local(&w, wo_f, wi_f, reflect);
+        let pdf = self.pdf_local(&w, wo_f, wi_f, reflect);
         if pdf.is_nan() || pdf <= 0.0 || !pdf.is_finite() {
             return None;
         }

@@ -179,49 +179,86 @@ fn dir_of(z: f64, phi: f64) -> Vec3 {
     Vec3::new((r * phi.cos()) as f32, (r * phi.sin()) as f32, z as f32)
 }
 
-fn gl_rect<F: Fn(Vec3) -> f64>(f: &F, z0: f64, z1: f64, p0: f64, p1: f64) -> f64 {
-    let (zc, zh) = (0.5 * (z0 + z1), 0.5 * (z1 - z0));
+/// How a row of cells is parameterised along `cos θ`: uniformly in `z`, or (the rows touching
+/// the poles) in `t = sqrt(1 ∓ z)`, which resolves features within a fraction of a degree of
+/// the pole (e.g. a hemisphere boundary tilted by 0.4°).
+#[derive(Clone, Copy)]
+enum RowMap {
+    Z,
+    North,
+    South,
+}
+
+impl RowMap {
+    /// `(z, dz/da)` at coordinate `a`.
+    #[inline]
+    fn z(self, a: f64) -> (f64, f64) {
+        match self {
+            RowMap::Z => (a, 1.0),
+            RowMap::North => (1.0 - a * a, 2.0 * a),
+            RowMap::South => (-1.0 + a * a, 2.0 * a),
+        }
+    }
+}
+
+fn gl_rect<F: Fn(Vec3) -> f64>(f: &F, m: RowMap, a0: f64, a1: f64, p0: f64, p1: f64) -> f64 {
+    let (ac, ah) = (0.5 * (a0 + a1), 0.5 * (a1 - a0));
     let (pc, ph) = (0.5 * (p0 + p1), 0.5 * (p1 - p0));
     let mut s = 0.0;
     for i in 0..4 {
-        let z = zc + zh * GL4_X[i];
+        let (z, jac) = m.z(ac + ah * GL4_X[i]);
         for j in 0..4 {
             let p = pc + ph * GL4_X[j];
-            s += GL4_W[i] * GL4_W[j] * f(dir_of(z, p));
+            s += GL4_W[i] * GL4_W[j] * jac * f(dir_of(z, p));
         }
     }
-    s * zh * ph
+    s * ah * ph
 }
 
-/// Adaptive integral of `f` over the `(cos θ, φ)` rectangle (solid angle `dz dφ`). Refines
-/// while the error estimate exceeds `tol`, at most `depth` levels.
+/// Adaptive integral of `f` over a rectangle in `(a, φ)` (row map `m`; solid angle
+/// `dz dφ`). Refines while the error estimate exceeds `tol`, at most `depth` levels.
 #[allow(clippy::too_many_arguments)]
 fn integrate<F: Fn(Vec3) -> f64>(
     f: &F,
-    z0: f64,
-    z1: f64,
+    m: RowMap,
+    a0: f64,
+    a1: f64,
     p0: f64,
     p1: f64,
     coarse: f64,
     tol: f64,
     depth: u32,
 ) -> f64 {
-    let (zm, pm) = (0.5 * (z0 + z1), 0.5 * (p0 + p1));
+    let (am, pm) = (0.5 * (a0 + a1), 0.5 * (p0 + p1));
     let q = [
-        gl_rect(f, z0, zm, p0, pm),
-        gl_rect(f, zm, z1, p0, pm),
-        gl_rect(f, z0, zm, pm, p1),
-        gl_rect(f, zm, z1, pm, p1),
+        gl_rect(f, m, a0, am, p0, pm),
+        gl_rect(f, m, am, a1, p0, pm),
+        gl_rect(f, m, a0, am, pm, p1),
+        gl_rect(f, m, am, a1, pm, p1),
     ];
     let fine: f64 = q.iter().sum();
     if depth == 0 || (fine - coarse).abs() <= tol {
         return fine;
     }
     let t = tol * 0.5;
-    integrate(f, z0, zm, p0, pm, q[0], t, depth - 1)
-        + integrate(f, zm, z1, p0, pm, q[1], t, depth - 1)
-        + integrate(f, z0, zm, pm, p1, q[2], t, depth - 1)
-        + integrate(f, zm, z1, pm, p1, q[3], t, depth - 1)
+    integrate(f, m, a0, am, p0, pm, q[0], t, depth - 1)
+        + integrate(f, m, am, a1, p0, pm, q[1], t, depth - 1)
+        + integrate(f, m, a0, am, pm, p1, q[2], t, depth - 1)
+        + integrate(f, m, am, a1, pm, p1, q[3], t, depth - 1)
+}
+
+/// Row `i` of `cos_bins`: its map and coordinate range.
+fn row(i: usize, cos_bins: usize) -> (RowMap, f64, f64) {
+    let dz = 2.0 / cos_bins as f64;
+    let z0 = -1.0 + dz * i as f64;
+    let z1 = if i + 1 == cos_bins { 1.0 } else { z0 + dz };
+    if i + 1 == cos_bins && cos_bins > 1 {
+        (RowMap::North, 0.0, (1.0 - z0).max(0.0).sqrt())
+    } else if i == 0 && cos_bins > 1 {
+        (RowMap::South, 0.0, (1.0 + z1).max(0.0).sqrt())
+    } else {
+        (RowMap::Z, z0, z1)
+    }
 }
 
 /// Integral of `bsdf.pdf(wo, ·)` over each of `cos_bins × phi_bins` equal-area cells
@@ -240,18 +277,16 @@ pub fn integrate_pdf_cells<B: Bsdf>(
     };
     let n = samples.max(1) as f64;
     let mut out = Vec::with_capacity(cos_bins * phi_bins);
-    let dz = 2.0 / cos_bins as f64;
     let dp = std::f64::consts::TAU / phi_bins as f64;
     for i in 0..cos_bins {
-        let z0 = -1.0 + dz * i as f64;
-        let z1 = if i + 1 == cos_bins { 1.0 } else { z0 + dz };
+        let (m, a0, a1) = row(i, cos_bins);
         for j in 0..phi_bins {
             let p0 = dp * j as f64;
             let p1 = p0 + dp;
-            let coarse = gl_rect(&f, z0, z1, p0, p1);
+            let coarse = gl_rect(&f, m, a0, a1, p0, p1);
             // Tolerance in probability: 0.05 σ of the cell's Poisson count.
             let tol = 0.05 * (coarse.max(1.0 / n) / n).sqrt();
-            out.push(integrate(&f, z0, z1, p0, p1, coarse, tol, 5));
+            out.push(integrate(&f, m, a0, a1, p0, p1, coarse, tol, 5));
         }
     }
     out
@@ -423,23 +458,13 @@ pub fn chi_square<B: Bsdf>(bsdf: &B, wo: Vec3, cfg: &ChiSquareConfig) -> ChiSqua
         let p = bsdf.pdf(wo, w) as f64;
         if p.is_finite() { p } else { 0.0 }
     };
-    let dz = 2.0 / nc as f64;
     let dp = std::f64::consts::TAU / np as f64;
     for (k, c) in cells.iter_mut().enumerate() {
         if *c <= 0.0 && observed[k] > 0 {
             let (i, j) = (k / np, k % np);
-            let z0 = -1.0 + dz * i as f64;
+            let (m, a0, a1) = row(i, nc);
             let p0 = dp * j as f64;
-            *c = integrate(
-                &f,
-                z0,
-                (z0 + dz).min(1.0),
-                p0,
-                p0 + dp,
-                f64::INFINITY,
-                -1.0,
-                4,
-            );
+            *c = integrate(&f, m, a0, a1, p0, p0 + dp, f64::INFINITY, -1.0, 5);
         }
     }
     let pdf_integral: f64 = cells.iter().sum();

@@ -5,10 +5,11 @@
 //!
 //! Set-up: a custom, weavable 8×8 pattern with floats of both families (lengths 1–4), one tile of
 //! unit cells, a flat mesh, back light at normal incidence (rays straight down, `wo = wi = n`),
-//! a dense regular grid of rays over the tile, touching (`R = 0.5 Δ`) and thin (`R = 0.35 Δ`)
-//! yarns. Classes are geometric facts of the tubes at normal incidence: a vertical ray crosses
-//! warp `i` iff `|y − y_i| < R_w` and weft `j` iff `|x − x_j| < R_f` (a tube swept along a curve
-//! in the `xz` plane projects onto exactly that band), so "overlap" = both, "single" = one.
+//! a dense stratified (jittered) grid of rays over the tile, touching (`R = 0.5 Δ`) and thin
+//! (`R = 0.35 Δ`) yarns. Classes are geometric facts of the tubes at normal incidence: a
+//! vertical ray crosses warp `i` iff `|y − y_i| < R_w` and weft `j` iff `|x − x_j| < R_f` (a
+//! tube swept along a curve in the `xz` plane projects onto exactly that band), so "overlap" =
+//! both, "single" = one.
 //!
 //! `L` is the length inside the *union* of the tubes (where a warp and a weft interpenetrate, near
 //! steep transitions, the shared part counts once); it is `chord_w + chord_f` elsewhere.

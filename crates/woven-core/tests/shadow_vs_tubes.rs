@@ -7,8 +7,8 @@
 //! `Envelope1`) gives its yarn hit at the same mesh point. A light direction `wi` at a fixed
 //! elevation (60°, 30°, 15°) and random azimuth. Truth: lit iff the ray from `P + 1e-3·N`
 //! (cells) towards `wi` meets no tube. Model: `WeaveGeometry::visible` (steps 2–4 on the flat
-//! mesh) with `ε_sh ∈ {0, 1e-3, 1e-2, 5e-2, 0.1, 0.25}·R`, and the baseline "no shadow test"
-//! (always lit).
+//! mesh) with `ε_sh ∈ {0, 1e-3, 1e-2, 5e-2, 0.1, 0.15, 0.2, 0.25, 0.35, 0.5}·R` (the first
+//! four are the sweep of open question 23), and the baseline "no shadow test" (always lit).
 //!
 //! Counted: samples where both the tubes and the model see a yarn and the light is in front of
 //! the tube surface (`N·wi > 0`; a light behind the yarn's own surface is the BSDF's business,
@@ -31,8 +31,8 @@ use woven_core::weave::pattern::{Face, WeavePattern};
 
 /// Camera samples per (pattern, radius, light elevation).
 const SAMPLES: usize = 3000;
-/// `ε_sh` as fractions of `R` (the first four are the sweep of open question 23).
-const EPS: [f32; 7] = [0.0, 1e-3, 1e-2, 5e-2, 0.1, 0.25, 0.5];
+/// `ε_sh` as fractions of `min(R_w, R_f)` (the first four are the sweep of open question 23).
+const EPS: [f32; 10] = [0.0, 1e-3, 1e-2, 5e-2, 0.1, 0.15, 0.2, 0.25, 0.35, 0.5];
 const LIGHT_ELEVATIONS: [f32; 3] = [60.0, 30.0, 15.0];
 /// Offset of the truth shadow ray's origin along the tube normal (cells; the tube tracing
 /// tolerance is 1e-4 cells).
@@ -74,6 +74,11 @@ struct Bucket {
     fs_mismatch: Vec<usize>,
     /// Sum of |model depth − tube depth| (cells) over counted samples.
     depth_err: f64,
+    /// Sum of the signed model depth − tube depth (cells; > 0: the model's point lies deeper).
+    depth_bias: f64,
+    /// By light azimuth sector (0: within 22.5° of ±U, along the warps; 1: of ±V, along the
+    /// wefts; 2: diagonal): counted, truth shadowed, total errors per ε.
+    sectors: [(usize, usize, [usize; EPS.len()]); 3],
     /// Seconds spent tracing truth shadow rays.
     trace: f64,
 }
@@ -109,7 +114,17 @@ fn measure(pattern: &WeavePattern, radius: f32, light_elev: f32, rng: &mut Rng) 
     for _ in 0..SAMPLES {
         let wo = dir(45.0 + 45.0 * rng.f32(), 360.0 * rng.f32());
         let p0 = Vec3::new(rng.f32() * w as f32, rng.f32() * h as f32, 0.0);
-        let wi = dir(light_elev, 360.0 * rng.f32());
+        let az = 360.0 * rng.f32();
+        let wi = dir(light_elev, az);
+        let (ca, sa) = (az.to_radians().cos().abs(), az.to_radians().sin().abs());
+        let cos_sector = 22.5f32.to_radians().cos();
+        let sector = if ca >= cos_sector {
+            0
+        } else if sa >= cos_sector {
+            1
+        } else {
+            2
+        };
         let origin = p0 + wo * ((hh + 1.0) / wo.z);
         let Some(truth) = tubes.intersect(origin, -wo, 1e3) else {
             b.gaps += 1;
@@ -130,13 +145,17 @@ fn measure(pattern: &WeavePattern, radius: f32, light_elev: f32, rng: &mut Rng) 
             .is_none();
         b.trace += t0.elapsed().as_secs_f64();
         b.n += 1;
+        b.sectors[sector].0 += 1;
+        b.sectors[sector].1 += (!lit) as usize;
         b.shadowed += (!lit) as usize;
         let mismatch = hit.family != truth.family || hit.yarn_id != truth.yarn_id;
         b.mismatch += mismatch as usize;
         // The tube point's depth below the mesh (H0 = 0): −z.
         b.depth_err += (hit.depth + truth.point.z).abs() as f64;
+        b.depth_bias += (hit.depth + truth.point.z) as f64;
         for (e, g) in geoms.iter().enumerate() {
             let model_lit = g.visible(&mp, wo, &hit, wi);
+            b.sectors[sector].2[e] += (lit != model_lit) as usize;
             match (lit, model_lit) {
                 (true, false) => {
                     b.errors[e].0 += 1;
@@ -216,19 +235,52 @@ fn four_step_shadow_test_against_tube_visibility() {
     }
     println!(
         "\ncamera side: yarn mismatch (model family/id ≠ tubes') % of counted, mean |depth error| \
-         (cells), and the share of the default ε_sh's false shadows that fall on mismatched hits"
+         and mean signed depth error (model − tubes, cells; > 0 = model deeper), and the share of the default ε_sh's false shadows that fall on mismatched hits"
     );
     for (name, radius, el, b) in &rows {
         let fs = b.errors[default_idx].0;
         println!(
-            "{:<10} {:>4.2} {:>3}°  mismatch {:>5.1} %  |Δdepth| {:.4}  false shadows on mismatch {:>5.1} %",
+            "{:<10} {:>4.2} {:>3}°  mismatch {:>5.1} %  |Δdepth| {:.4}  Δdepth {:+.4}  false shadows on mismatch {:>5.1} %",
             name,
             radius,
             *el as i32,
             b.pct(b.mismatch),
             b.depth_err / b.n.max(1) as f64,
+            b.depth_bias / b.n.max(1) as f64,
             100.0 * b.fs_mismatch[default_idx] as f64 / fs.max(1) as f64
         );
+    }
+    // By light azimuth (all patterns and radii pooled).
+    println!(
+        "\ntotal error % by light azimuth sector (pooled): along U (warps) / along V (wefts) / diagonal"
+    );
+    let mut head = format!("{:>4}", "lgt");
+    for e in EPS {
+        head += &format!(" {:>17}", format!("ε={e}"));
+    }
+    head += &format!(" {:>17}", "lit");
+    println!("{head}");
+    for &el in &LIGHT_ELEVATIONS {
+        let sel: Vec<&Bucket> = rows.iter().filter(|r| r.2 == el).map(|r| &r.3).collect();
+        let n = |k: usize| sel.iter().map(|b| b.sectors[k].0).sum::<usize>().max(1) as f64;
+        let mut line = format!("{:>3}°", el as i32);
+        for e in 0..EPS.len() {
+            let v: Vec<String> = (0..3)
+                .map(|k| {
+                    let t: usize = sel.iter().map(|b| b.sectors[k].2[e]).sum();
+                    format!("{:.1}", 100.0 * t as f64 / n(k))
+                })
+                .collect();
+            line += &format!(" {:>17}", v.join("/"));
+        }
+        let v: Vec<String> = (0..3)
+            .map(|k| {
+                let t: usize = sel.iter().map(|b| b.sectors[k].1).sum();
+                format!("{:.1}", 100.0 * t as f64 / n(k))
+            })
+            .collect();
+        line += &format!(" {:>17}", v.join("/"));
+        println!("{line}");
     }
     // Totals per light elevation (all patterns and radii pooled).
     println!("\ntotal error (false shadow + false lit), % — pooled over patterns and radii");

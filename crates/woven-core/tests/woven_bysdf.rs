@@ -127,11 +127,17 @@ fn random_point<'a>(m: &'a WovenMaterial, rng: &mut Pcg32, wo: Vec3) -> (YarnPoi
             // Near the edge of a warp band (rows along V) and of a weft band (columns along U).
             let g = m.geometry().pattern();
             let (cu, cv) = (3.0 * g.width() as f32, 3.0 * g.height() as f32);
-            let edge = |x: f32, cells: f32, r: f32| {
+            let (rw, rf) = (
+                m.geometry().params().radius_warp,
+                m.geometry().params().radius_weft,
+            );
+            // Offset from the band centre: 90–100 % of the yarn radius (|s| ∈ [0.9, 1]).
+            let edge = |x: f32, cells: f32, radius: f32, r: f32| {
                 let band = (x * cells).floor();
-                (band + 0.5 + (0.47 + 0.03 * r) * if r < 0.5 { 1.0 } else { -1.0 }) / cells
+                let off = radius * (0.9 + 0.1 * (2.0 * r - 1.0).abs());
+                (band + 0.5 + if r < 0.5 { off } else { -off }) / cells
             };
-            uv = Vec2::new(edge(uv.x, cu, rng.f32()), edge(uv.y, cv, rng.f32()));
+            uv = Vec2::new(edge(uv.x, cu, rf, rng.f32()), edge(uv.y, cv, rw, rng.f32()));
         }
         let p = MeshPoint::flat(uv, 1.0, 1.0);
         if let Resolved::Yarn(y) = m.resolve(&p, wo) {
@@ -219,31 +225,33 @@ fn run_group(group: usize, mode: CombineMode) -> Coverage {
     cov
 }
 
+/// Every group must have covered warps, wefts, yarn edges, back-side views and fibre normals
+/// facing away from the viewer's side.
+fn check_coverage(c: &Coverage) {
+    assert!(
+        c.warp > 0 && c.weft > 0 && c.edge >= 3 && c.back_wo > 0 && c.flipped_fibre > 0,
+        "{c:?}"
+    );
+}
+
 #[test]
 fn bysdf_group_0_normalized() {
-    let c = run_group(0, CombineMode::Normalized);
-    assert!(c.warp > 0 && c.weft > 0, "{c:?}");
+    check_coverage(&run_group(0, CombineMode::Normalized));
 }
 
 #[test]
 fn bysdf_group_1_normalized() {
-    let c = run_group(1, CombineMode::Normalized);
-    assert!(c.back_wo > 0 && c.edge > 0, "{c:?}");
+    check_coverage(&run_group(1, CombineMode::Normalized));
 }
 
 #[test]
 fn bysdf_group_2_normalized() {
-    let c = run_group(2, CombineMode::Normalized);
-    assert!(c.flipped_fibre > 0 || c.detail > 0, "{c:?}");
+    check_coverage(&run_group(2, CombineMode::Normalized));
 }
 
 #[test]
 fn bysdf_group_3_additive() {
-    let c = run_group(3, CombineMode::Additive);
-    assert!(
-        c.warp + c.weft == MATERIALS_PER_GROUP * POINTS_PER_MATERIAL,
-        "{c:?}"
-    );
+    check_coverage(&run_group(3, CombineMode::Additive));
 }
 
 /// White furnace (model.md §10.3 (v)): colours 1, τ = 1, AO 1, normalised mode, random

@@ -184,7 +184,7 @@ impl fmt::Display for SceneError {
 
 impl std::error::Error for SceneError {}
 
-/// A render could not start ([`crate::render`]).
+/// A render could not start ([`crate::render()`]).
 #[derive(Clone, Debug, PartialEq)]
 #[non_exhaustive]
 pub enum RenderError {

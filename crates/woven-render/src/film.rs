@@ -97,6 +97,11 @@ fn phi(x: f64) -> f64 {
 }
 
 /// An arbitrary output variable recorded at the first non-null surface a camera ray meets.
+///
+/// To add one (e.g. the woven debug views: yarn family/id, `s`, `τ`, gap mask, UV offset): add
+/// a variant with its [`Aov::channels`] and [`Aov::name`], record the value in
+/// `integrator::Primary` at the first `Scatter` event (where the material's `at_hit` result is
+/// known), and write it in `render::render_tile`'s AOV `match`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Aov {
     /// BSDF reflectance estimate (RGB); 0 where the ray escapes.

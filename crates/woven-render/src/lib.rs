@@ -4,7 +4,7 @@
 //! material of `woven-core`. Works on data in memory; file formats live in `woven-cli`.
 //!
 //! Build a [`Scene`] with a [`SceneBuilder`] (meshes, [`Material`]s, instances, [`Light`]s, an
-//! [`Environment`], a [`Camera`]), then call [`render`] with [`RenderSettings`] and a
+//! [`Environment`], a [`Camera`]), then call [`render()`] with [`RenderSettings`] and a
 //! [`RenderControl`] (cancel flag, progress callback):
 //!
 //! ```

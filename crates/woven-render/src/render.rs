@@ -20,8 +20,9 @@ use crate::scene::Scene;
 
 /// Largest accepted image side.
 pub const MAX_IMAGE_SIDE: u32 = 1 << 15;
-/// Largest accepted pixel count.
-pub const MAX_PIXELS: u64 = 1 << 28;
+/// Largest accepted pixel count (8192²; the accumulators take 32 bytes per pixel plus 8 per
+/// AOV channel).
+pub const MAX_PIXELS: u64 = 1 << 26;
 
 /// What to render and how.
 #[derive(Clone, Debug, PartialEq)]
@@ -161,7 +162,7 @@ impl RenderSettings {
             return bad("height", "must be in 1..=32768");
         }
         if self.width as u64 * self.height as u64 > MAX_PIXELS {
-            return bad("width × height", "must be at most 2^28 pixels");
+            return bad("width × height", "must be at most 2^26 pixels");
         }
         if self.spp == 0 {
             return bad("spp", "must be >= 1");

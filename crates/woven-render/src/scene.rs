@@ -218,7 +218,8 @@ impl SceneBuilder {
                 world_tris.push(p.map(Vec3A::from));
                 tri_ref.push((i as u32, t as u32));
                 if material.is_emissive() {
-                    light_tris.push(p);
+                    // Light triangles keep the object-space winding (front = emitting side).
+                    light_tris.push(if det < 0.0 { [p[0], p[2], p[1]] } else { p });
                 }
             }
             let mut light = None;
@@ -403,7 +404,10 @@ impl Scene {
         let w = self.accel.tris[slot as usize];
         let (p0, p1, p2) = (Vec3::from(w[0]), Vec3::from(w[1]), Vec3::from(w[2]));
         let position = p0 * b0 + p1 * b1 + p2 * b2;
+        // The front face is the mesh's winding side in object space: a mirroring transform
+        // (negative determinant) reverses the world-space winding, so flip it back.
         let ng = (p1 - p0).cross(p2 - p0).normalize_or(Vec3::Z);
+        let ng = if inst.flip { -ng } else { ng };
         let [uv0, uv1, uv2] = mesh.triangle_uvs(prim as usize);
         let uv = uv0 * b0 + uv1 * b1 + uv2 * b2;
         let (i0, i1, i2) = (idx[0] as usize, idx[1] as usize, idx[2] as usize);
@@ -421,7 +425,6 @@ impl Scene {
             ns = -ns;
         }
         let frame = Frame::from_normal_tangent(ns, dpdu);
-        let _ = inst.flip;
         let _: Vec2 = uv;
         SurfaceHit {
             slot,

@@ -210,7 +210,10 @@ fn spot_and_sun_match_their_closed_forms() {
             if angle < 25.0 {
                 let r2 = d.length_squared();
                 let expect = i0 * rho / PI * (d.z / r2.sqrt()) / r2;
-                assert!((got - expect).abs() < 2e-3 * expect, "({x},{y}) {got} vs {expect}");
+                assert!(
+                    (got - expect).abs() < 2e-3 * expect,
+                    "({x},{y}) {got} vs {expect}"
+                );
                 inside += 1;
             } else if angle > 35.0 {
                 assert_eq!(got, 0.0);
@@ -233,7 +236,11 @@ fn spot_and_sun_match_their_closed_forms() {
     for p in &delta.film.beauty {
         for c in 0..3 {
             let expect = rho / PI * e[c] * cos;
-            assert!((p[c] - expect).abs() < 1e-5 * expect.max(1.0), "{} vs {expect}", p[c]);
+            assert!(
+                (p[c] - expect).abs() < 1e-5 * expect.max(1.0),
+                "{} vs {expect}",
+                p[c]
+            );
         }
     }
     let mut s2 = settings(w, h, 16);
@@ -242,11 +249,25 @@ fn spot_and_sun_match_their_closed_forms() {
     let v: Vec<f32> = cone.film.beauty.iter().map(|p| p[0]).collect();
     let (m, se) = mean_se(&v);
     let expect = (rho / PI * e[0] * cos) as f64;
-    assert!((m - expect).abs() < 4.0 * se + 2e-3 * expect, "{m} ± {se} vs {expect}");
+    assert!(
+        (m - expect).abs() < 4.0 * se + 2e-3 * expect,
+        "{m} ± {se} vs {expect}"
+    );
 }
 
 /// A downward-facing disk light of radius `r` at height `h` over a diffuse plane.
 fn disk_light_scene(r: f32, h: f32, le: f32, env: Option<Environment>) -> Scene {
+    disk_light_scene_with(r, h, le, env, Affine3A::from_rotation_x(PI))
+}
+
+/// The same, with the disk (normal +z in object space) oriented by `orient`.
+fn disk_light_scene_with(
+    r: f32,
+    h: f32,
+    le: f32,
+    env: Option<Environment>,
+    orient: Affine3A,
+) -> Scene {
     let mut b = SceneBuilder::new();
     let plane = b.add_mesh(Mesh::rectangle(8.0, 8.0, 1, 1).unwrap());
     let disk = b.add_mesh(Mesh::disk(r, 256).unwrap());
@@ -259,7 +280,7 @@ fn disk_light_scene(r: f32, h: f32, le: f32, env: Option<Environment>) -> Scene 
     b.add_instance(
         disk,
         light,
-        Affine3A::from_translation(Vec3::new(0.0, 0.0, h)) * Affine3A::from_rotation_x(PI),
+        Affine3A::from_translation(Vec3::new(0.0, 0.0, h)) * orient,
     );
     if let Some(e) = env {
         b.set_environment(e);
@@ -648,4 +669,116 @@ fn invalid_input_is_an_error_not_a_panic() {
     ] {
         assert!(render(&scene, &s, &RenderControl::default()).is_err());
     }
+}
+
+#[test]
+fn empty_and_single_triangle_scenes_render() {
+    // No geometry: every pixel sees the environment, alpha 0.
+    let mut b = SceneBuilder::new();
+    b.set_environment(Environment::Constant(Vec3::new(0.25, 0.5, 1.0)));
+    b.set_camera(top_ortho(1.0));
+    let out = run(&b.build().unwrap(), &settings(5, 3, 2));
+    for p in &out.film.beauty {
+        assert_eq!(*p, [0.25, 0.5, 1.0, 0.0]);
+    }
+    // One triangle without normals or UVs, wound clockwise as seen from the camera and light.
+    let mut b = SceneBuilder::new();
+    let m = b.add_mesh(
+        Mesh::new(
+            vec![
+                Vec3::new(-5.0, -5.0, 0.0),
+                Vec3::new(5.0, -5.0, 0.0),
+                Vec3::new(0.0, 5.0, 0.0),
+            ],
+            None,
+            None,
+            vec![[0, 2, 1]],
+        )
+        .unwrap(),
+    );
+    let mat = b.add_material(diffuse(0.5));
+    b.add_instance(m, mat, Affine3A::IDENTITY);
+    b.add_light(Light::Point {
+        position: Vec3::new(0.0, 0.0, 1.0),
+        intensity: Vec3::ONE,
+    });
+    b.set_camera(top_ortho(0.5));
+    let out = run(&b.build().unwrap(), &settings(4, 4, 2));
+    for p in &out.film.beauty {
+        // Two-sided Lambert: lit from the camera's side regardless of winding.
+        assert!(p[3] == 1.0 && p[0] > 0.0, "{p:?}");
+    }
+}
+
+#[test]
+fn hit_contexts_agree_with_explicit_geometry_and_mirroring_keeps_the_front_face() {
+    for (name, t) in [
+        (
+            "plain",
+            Affine3A::from_translation(Vec3::new(0.5, 0.0, 0.0)),
+        ),
+        (
+            "mirrored",
+            Affine3A::from_translation(Vec3::new(0.5, 0.0, 0.0))
+                * Affine3A::from_scale(Vec3::new(-1.0, 1.0, 1.0)),
+        ),
+    ] {
+        let mut b = SceneBuilder::new();
+        let m = b.add_mesh(Mesh::sphere(1.0, 64, 32).unwrap());
+        let mat = b.add_material(diffuse(0.5));
+        b.add_instance(m, mat, t);
+        b.set_camera(top_ortho(1.0));
+        let scene = b.build().unwrap();
+        let centre = Vec3::new(0.5, 0.0, 0.0);
+        for k in 0..50 {
+            let a = k as f32 * 0.37;
+            let dir = Vec3::new(a.cos() * 0.1, a.sin() * 0.1, -1.0).normalize();
+            let o = centre + Vec3::new(0.2 * a.sin(), 0.1, 3.0);
+            let h = scene.closest_hit(o, dir).unwrap();
+            let radial = (h.position - centre).normalize();
+            // On the sphere (tessellation error), outward geometric and shading normals.
+            assert!(
+                ((h.position - centre).length() - 1.0).abs() < 2e-3,
+                "{name}"
+            );
+            assert!(
+                h.geometric_normal.dot(radial) > 0.99,
+                "{name}: {}",
+                h.geometric_normal
+            );
+            assert!(h.frame.n.dot(radial) > 0.999, "{name}");
+            // dP/dU points along ±φ around the z axis, perpendicular to the normal.
+            assert!(h.dpdu.normalize().dot(h.frame.n).abs() < 0.05, "{name}");
+            assert!((h.wo + dir).length() < 1e-6);
+            assert!(h.uv.x >= 0.0 && h.uv.x <= 1.0 && h.uv.y >= 0.5);
+        }
+    }
+}
+
+#[test]
+fn a_mirrored_one_sided_emitter_lights_like_a_rotated_one() {
+    // Mirroring z turns the disk's front face down, as the rotation by π does; both NEE (light
+    // triangles) and emitter hits (front face) must agree on the emitting side.
+    let rotated = disk_light_scene(0.5, 1.0, 2.0, None);
+    let mirrored = disk_light_scene_with(
+        0.5,
+        1.0,
+        2.0,
+        None,
+        Affine3A::from_scale(Vec3::new(1.0, 1.0, -1.0)),
+    );
+    let mut s = settings(16, 16, 64);
+    s.max_depth = 1;
+    let mean = |sc: &Scene, st: Strategy| {
+        let mut s = s.clone();
+        s.strategy = st;
+        let o = run(sc, &s);
+        o.film.beauty.iter().map(|p| p[0] as f64).sum::<f64>() / o.film.beauty.len() as f64
+    };
+    let a = mean(&rotated, Strategy::Mis);
+    let b = mean(&mirrored, Strategy::Mis);
+    let c = mean(&mirrored, Strategy::BsdfOnly);
+    assert!(a > 0.01);
+    assert!((a - b).abs() < 0.01 * a, "{a} vs {b}");
+    assert!((b - c).abs() < 0.05 * b, "MIS {b} vs BSDF-only {c}");
 }

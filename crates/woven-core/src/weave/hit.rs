@@ -34,7 +34,9 @@ pub struct YarnHit {
     pub l: f64,
     /// Height of the centreline above the yarn mid-plane (world units, along `n`).
     pub centre_height: f32,
-    /// Depth of the hit below the mesh along `n` (`H0 − top`), used by the shadow test.
+    /// Depth of the hit below the mesh along `n` (`H0 − top`; negative above the mesh), used by
+    /// the shadow test. On the back side (`w · n_g < 0`) heights are mirrored (model.md §7.5), so
+    /// this is the depth measured from the mesh into the cloth, away from the viewer.
     pub depth: f32,
     /// Yarn tangent `T` (local frame).
     pub tangent: Vec3,

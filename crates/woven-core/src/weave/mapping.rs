@@ -307,11 +307,9 @@ impl WeaveGeometry {
         let pu = Vec2::new(p.dpdu.x, p.dpdu.y);
         let pv = Vec2::new(p.dpdv.x, p.dpdv.y);
         let det = pu.perp_dot(pv);
-        if !(du_cell > 0.0 && dv_cell > 0.0 && du_cell.is_finite() && dv_cell.is_finite())
-            || !(det.abs() > 1e-12 * pu.length_squared().max(pv.length_squared()))
-            || !p.uv.is_finite()
-            || !w.is_finite()
-        {
+        let cells_ok = du_cell > 0.0 && dv_cell > 0.0 && du_cell.is_finite() && dv_cell.is_finite();
+        let axes_ok = det.abs() > 1e-12 * pu.length_squared().max(pv.length_squared());
+        if !(cells_ok && axes_ok && p.uv.is_finite() && w.is_finite()) {
             return None;
         }
         let e_u = Vec3::new(pu.x, pu.y, 0.0).normalize();

@@ -324,9 +324,11 @@ impl WeaveGeometry {
             let nl = next_cut(lat, fam.g_lat, &lat_offsets[..n_lat]);
             let b = (a + na.min(nl).max(eps)).min(d1);
             let m = 0.5 * (a + b);
-            let fm = fam.at_depth(pat, m, None);
-            if fm.s.abs() <= 1.0 {
-                let band = fm.band;
+            // Presence and band depend on the lateral coordinate only (no profile needed).
+            let lat_m = fam.lat0 + m * fam.g_lat;
+            let band_f = math::f64::floor(lat_m);
+            if ((lat_m - band_f - 0.5) * fam.lat_k).abs() <= 1.0 {
+                let band = band_f as i64;
                 let ga = gfun(a, band);
                 if ga > 0.0 {
                     let mut bracket = None;

@@ -390,8 +390,8 @@ impl WeavePattern {
                 reason: "n must be at least 1",
             });
         }
-        let s = n.checked_mul(2).unwrap_or(usize::MAX);
-        Self::from_fn(s, s, |i, j| (i / n + j / n) % 2 == 0)
+        let s = n.saturating_mul(2);
+        Self::from_fn(s, s, |i, j| (i / n + j / n).is_multiple_of(2))
     }
 
     /// Twill `up/down` with move `shift` (size `n = up + down`):
@@ -412,7 +412,7 @@ impl WeavePattern {
                 max: MAX_SIDE,
             });
         }
-        if (shift as u64) % n == 0 {
+        if (shift as u64).is_multiple_of(n) {
             return Err(PatternError::IllegalPreset {
                 preset: "twill",
                 reason: "the move must not be a multiple of up + down (that is a rib, not a twill)",
@@ -946,5 +946,39 @@ mod tests {
             rows(&WeavePattern::satin(8, 3, Face::Warp).unwrap()),
             "01111111 11101111 11111101 10111111 11110111 11111110 11011111 11111011"
         );
+    }
+}
+
+/// serde: a pattern is (de)serialised as its text grid (the [`WeavePattern::parse`] format,
+/// one line of `0`/`1` per row), so scene files can write it as a multi-line string; parse
+/// errors become the deserialiser's custom error with row and column.
+#[cfg(feature = "serde")]
+mod serde_impl {
+    use super::WeavePattern;
+    use alloc::string::ToString;
+    use core::fmt;
+
+    impl serde::Serialize for WeavePattern {
+        fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+            s.serialize_str(&self.to_string())
+        }
+    }
+
+    struct TextVisitor;
+
+    impl serde::de::Visitor<'_> for TextVisitor {
+        type Value = WeavePattern;
+        fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+            f.write_str("a weave pattern: lines of 0 and 1")
+        }
+        fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<WeavePattern, E> {
+            WeavePattern::parse(v).map_err(E::custom)
+        }
+    }
+
+    impl<'de> serde::Deserialize<'de> for WeavePattern {
+        fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+            d.deserialize_str(TextVisitor)
+        }
     }
 }

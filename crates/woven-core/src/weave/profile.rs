@@ -104,13 +104,42 @@ pub struct ArcLength {
     half_transition: f64,
 }
 
+/// `sin²` of the 8 Gauss–Legendre nodes mapped to `[0, π/2]` (constant: the complete integral
+/// needs no trigonometry per call). Checked against `sin` in the tests below.
+const GL8_SIN2_HALF_PI: [f64; 8] = {
+    // sin²(π/4 (1 ± x)) = (1 − cos(π/2 (1 ± x)))/2 = (1 ± sin(π x / 2))/2.
+    const S: [f64; 4] = [
+        0.284_167_923_901_928_74, // sin(π/2 · 0.1834346424956498)
+        0.734_889_938_755_432_3,  // sin(π/2 · 0.5255324099163290)
+        0.949_425_384_298_818_8,  // sin(π/2 · 0.7966664774136267)
+        0.998_055_213_850_506_8,  // sin(π/2 · 0.9602898564975363)
+    ];
+    [
+        (1.0 - S[0]) * 0.5,
+        (1.0 + S[0]) * 0.5,
+        (1.0 - S[1]) * 0.5,
+        (1.0 + S[1]) * 0.5,
+        (1.0 - S[2]) * 0.5,
+        (1.0 + S[2]) * 0.5,
+        (1.0 - S[3]) * 0.5,
+        (1.0 + S[3]) * 0.5,
+    ]
+};
+
 impl ArcLength {
     /// Arc-length data for amplitude/cell ratio `a_over_delta = A/Δ` (`κ = π A/Δ`).
     #[inline]
     pub fn new(a_over_delta: f64) -> Self {
         let kappa = core::f64::consts::PI * a_over_delta;
-        let half = elliptic_e_gl8(core::f64::consts::FRAC_PI_2, kappa * kappa)
-            * core::f64::consts::FRAC_1_PI;
+        let k2 = kappa * kappa;
+        let mut acc = 0.0;
+        for i in 0..4 {
+            acc += GL8_W[i]
+                * (math::f64::sqrt(1.0 + k2 * GL8_SIN2_HALF_PI[2 * i])
+                    + math::f64::sqrt(1.0 + k2 * GL8_SIN2_HALF_PI[2 * i + 1]));
+        }
+        // ∫_0^{π/2} = (π/4) Σ w f; times 1/π.
+        let half = 0.25 * acc;
         ArcLength {
             kappa,
             half_transition: half,
@@ -175,5 +204,27 @@ impl ArcLength {
             tau
         };
         tiles as f64 * tile_len + before + part
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn constant_nodes_match_sine() {
+        for (i, x) in GL8_X.iter().enumerate() {
+            for (k, sgn) in [(2 * i, -1.0), (2 * i + 1, 1.0)] {
+                let phi = core::f64::consts::FRAC_PI_4 * (1.0 + sgn * x);
+                let s = math::f64::sin(phi);
+                assert!((GL8_SIN2_HALF_PI[k] - s * s).abs() < 1e-15);
+            }
+        }
+        for a in [0.0, 0.2, 0.5, 0.9] {
+            let arc = ArcLength::new(a);
+            let k2 = arc.kappa * arc.kappa;
+            let direct = elliptic_e_gl8(core::f64::consts::FRAC_PI_2, k2) / core::f64::consts::PI;
+            assert!((arc.transition() - 2.0 * direct).abs() < 1e-14);
+        }
     }
 }

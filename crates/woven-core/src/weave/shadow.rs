@@ -53,7 +53,7 @@ impl WeaveGeometry {
         let pu = Vec2::new(p.dpdu.x, p.dpdu.y);
         let pv = Vec2::new(p.dpdv.x, p.dpdv.y);
         let det = pu.perp_dot(pv);
-        if !(det.abs() > 0.0) {
+        if det == 0.0 || det.is_nan() {
             return true;
         }
         let du = (dx * pv.y - dy * pv.x) / det;

@@ -1,0 +1,117 @@
+//! Every ```toml block of docs/scene-format.md parses and converts without a problem, and every
+//! key the scene format accepts is documented there.
+
+use std::path::PathBuf;
+
+use woven_cli::convert::{Overrides, convert};
+use woven_cli::diag::SourceFile;
+use woven_cli::scene_file::{kind_keys, kinds, parse_scene_text};
+
+fn doc() -> String {
+    std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("docs/scene-format.md"))
+        .unwrap()
+}
+
+fn toml_blocks(text: &str) -> Vec<(usize, String)> {
+    let mut out = Vec::new();
+    let mut cur: Option<(usize, String)> = None;
+    for (n, line) in text.lines().enumerate() {
+        match (&mut cur, line.trim_start()) {
+            (None, l) if l.starts_with("```toml") => cur = Some((n + 1, String::new())),
+            (Some(_), l) if l.starts_with("```") => out.push(cur.take().unwrap()),
+            (Some((_, s)), _) => {
+                s.push_str(line);
+                s.push('\n');
+            }
+            _ => {}
+        }
+    }
+    out
+}
+
+#[test]
+fn every_toml_example_parses_and_converts() {
+    let blocks = toml_blocks(&doc());
+    assert!(blocks.len() >= 8, "only {} toml blocks", blocks.len());
+    // Paths in the examples are relative to assets/scenes.
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/scenes/doc-example.toml");
+    for (line, text) in blocks {
+        let src = SourceFile::new(&path, text);
+        let desc = parse_scene_text(&src).unwrap_or_else(|e| panic!("docs line {line}: {e}"));
+        if let Err(e) = convert(&src, &desc, &Overrides::default()) {
+            panic!("docs line {line}: {e}");
+        }
+    }
+}
+
+#[test]
+fn every_key_is_documented() {
+    let d = doc();
+    let mut keys: Vec<&str> = vec![
+        "resolution",
+        "spp",
+        "time",
+        "max_depth",
+        "seed",
+        "filter",
+        "filter_radius",
+        "threads",
+        "aov",
+        "exposure",
+        "tonemap",
+        "output",
+    ];
+    for section in ["camera", "environment", "shape", "light", "material"] {
+        for k in kinds(section) {
+            assert!(
+                d.contains(&format!("`{k}`")),
+                "kind `{k}` of {section} is not documented"
+            );
+            keys.extend(kind_keys(section, k).unwrap());
+        }
+    }
+    keys.extend([
+        "name",
+        "preset",
+        "n",
+        "up",
+        "down",
+        "move",
+        "face",
+        "rows",
+        "file",
+        "wif",
+        "image",
+        "fill",
+        "max_float",
+        "size",
+        "upright",
+        "transpose",
+        "invert",
+        "wif_colours",
+        "colour",
+        "eta",
+        "spec_colour",
+        "spec_roughness",
+        "trans_colour",
+        "trans_roughness",
+        "body_reflection",
+        "body_transmission",
+        "m_r",
+        "beta",
+        "sigma_spec_r",
+        "sigma_body_r",
+        "ao_floor_ply",
+        "ao_floor_fibre",
+        "plies",
+        "fibres",
+        "ply_twist_r",
+        "fibre_twist_r",
+    ]);
+    for k in keys {
+        assert!(
+            d.contains(&format!("| `{k}`")) || d.contains(&format!(", `{k}`")),
+            "key `{k}` is not in a table of docs/scene-format.md"
+        );
+    }
+}

@@ -1,0 +1,157 @@
+//! End to end: `woven render` writes an EXR (beauty + AOV channels + metadata) and a PNG;
+//! Ctrl-C and the time budget stop the render early and the image is still written.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+use woven_cli::image_io::read_exr;
+
+fn scene(name: &str) -> String {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("assets/scenes")
+        .join(name)
+        .to_string_lossy()
+        .to_string()
+}
+
+fn out_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("woven-cli-render-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn attr<'a>(attrs: &'a [(String, String)], k: &str) -> &'a str {
+    attrs
+        .iter()
+        .find(|(n, _)| n == k)
+        .map(|(_, v)| v.as_str())
+        .unwrap_or_else(|| panic!("no {k}"))
+}
+
+#[test]
+fn render_writes_exr_with_aovs_and_metadata_and_a_png() {
+    let d = out_dir("exr");
+    let exr = d.join("m.exr");
+    let png = d.join("m.png");
+    let out = Command::new(env!("CARGO_BIN_EXE_woven"))
+        .args([
+            "render",
+            &scene("materials.toml"),
+            "-o",
+            exr.to_str().unwrap(),
+            "--png",
+            png.to_str().unwrap(),
+        ])
+        .args([
+            "--spp",
+            "4",
+            "--resolution",
+            "40x30",
+            "--aov",
+            "albedo,normal,depth",
+            "--seed",
+            "3",
+        ])
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        stdout.contains("Msamples/s")
+            && stdout.contains("Mrays/s")
+            && stdout.contains("non-finite dropped"),
+        "{stdout}"
+    );
+    let (w, h, ch, attrs) = read_exr(&exr).unwrap();
+    assert_eq!((w, h), (40, 30));
+    let names: Vec<&str> = ch.iter().map(|(n, _)| n.as_str()).collect();
+    assert_eq!(
+        names,
+        [
+            "A", "B", "G", "N.X", "N.Y", "N.Z", "R", "Z", "albedo.B", "albedo.G", "albedo.R"
+        ]
+    );
+    assert_eq!(attr(&attrs, "woven.samples"), "4");
+    assert_eq!(attr(&attrs, "woven.seed"), "3");
+    assert_eq!(attr(&attrs, "woven.stopped_early"), "false");
+    // The floor and the balls fill the lower half: alpha 1 there, depth positive, unit normals.
+    let get = |n: &str| &ch.iter().find(|(c, _)| c == n).unwrap().1;
+    let k = 28 * w + 20;
+    assert_eq!(get("A")[k], 1.0);
+    assert!(get("Z")[k] > 0.0);
+    let nl = (get("N.X")[k].powi(2) + get("N.Y")[k].powi(2) + get("N.Z")[k].powi(2)).sqrt();
+    assert!((nl - 1.0).abs() < 1e-3, "{nl}");
+    assert!(png.is_file());
+    assert!(!Path::new(&format!("{}.tmp", exr.display())).exists());
+}
+
+#[test]
+fn ctrl_c_stops_the_render_and_the_image_is_written() {
+    let d = out_dir("ctrlc");
+    let exr = d.join("c.exr");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_woven"))
+        .args([
+            "render",
+            &scene("materials.toml"),
+            "-o",
+            exr.to_str().unwrap(),
+            "--no-png",
+        ])
+        .args([
+            "--spp",
+            "1048576",
+            "--resolution",
+            "64x48",
+            "--threads",
+            "1",
+            "-q",
+        ])
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(1500));
+    let t = Instant::now();
+    let kill = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let status = child.wait().unwrap();
+    assert!(status.success(), "{status:?}");
+    assert!(t.elapsed() < Duration::from_secs(30));
+    let (_, _, _, attrs) = read_exr(&exr).unwrap();
+    assert_eq!(attr(&attrs, "woven.stopped_early"), "true");
+    let n: u32 = attr(&attrs, "woven.samples").parse().unwrap();
+    assert!(n < 1048576, "{n}");
+}
+
+#[test]
+fn the_time_budget_stops_the_render() {
+    let d = out_dir("time");
+    let exr = d.join("t.exr");
+    let t = Instant::now();
+    let out = Command::new(env!("CARGO_BIN_EXE_woven"))
+        .args([
+            "render",
+            &scene("materials.toml"),
+            "-o",
+            exr.to_str().unwrap(),
+            "--no-png",
+        ])
+        .args(["--spp", "1048576", "--resolution", "32x24", "--time", "1"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(t.elapsed() < Duration::from_secs(30));
+    let (_, _, _, attrs) = read_exr(&exr).unwrap();
+    assert_eq!(attr(&attrs, "woven.stopped_early"), "true");
+    assert!(String::from_utf8_lossy(&out.stdout).contains("(time budget)"));
+}
