@@ -46,7 +46,7 @@ impl Frame {
     pub fn from_normal_tangent(n: Vec3, t: Vec3) -> Frame {
         let tp = t - n * n.dot(t);
         let len2 = tp.length_squared();
-        if !(len2 > 1e-12) || !len2.is_finite() {
+        if len2.is_nan() || len2 <= 1e-12 || !len2.is_finite() {
             return Frame::from_normal(n);
         }
         let t = tp * (1.0 / crate::math::sqrt(len2));
