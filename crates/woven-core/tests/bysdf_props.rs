@@ -64,7 +64,7 @@ proptest! {
     fn out_of_range_appearance_is_refused(v in prop_oneof![-10.0f32..-1e-3, 1.001f32..10.0]) {
         let app = YarnAppearance { beta: v, ..YarnAppearance::default() };
         prop_assert!(FamilyLobes::new(&app, CombineMode::Normalized).is_err());
-        let app = YarnAppearance { spec_roughness: Vec2::new(0.3, v.abs() * 0.04), ..YarnAppearance::default() };
+        let app = YarnAppearance { spec_roughness: Vec2::new(0.3, v), ..YarnAppearance::default() };
         prop_assert!(FamilyLobes::new(&app, CombineMode::Normalized).is_err());
     }
 }

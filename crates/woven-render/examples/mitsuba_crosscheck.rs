@@ -160,7 +160,7 @@ fn main() {
             b.add_instance(m, mat, Affine3A::IDENTITY);
         }
         for l in &s.lights {
-            b.add_light(l.clone());
+            b.add_light(*l);
         }
         if let Some(e) = s.env {
             b.set_environment(Environment::Constant(e));
