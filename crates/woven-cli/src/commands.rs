@@ -55,12 +55,6 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
     let t_load = Instant::now();
     let loaded = convert::load(&a.scene, &ov).map_err(UserError::from)?;
     let quiet = a.quiet || !std::io::stderr().is_terminal();
-    if loaded.woven_stand_ins > 0 {
-        eprintln!(
-            "note: {} woven material(s) rendered as a diffuse stand-in: the renderer has no woven material yet",
-            loaded.woven_stand_ins
-        );
-    }
     let exr_path = a
         .output
         .clone()

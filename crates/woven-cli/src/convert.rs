@@ -82,39 +82,15 @@ pub struct Loaded {
     pub output: OutputOptions,
     /// Woven materials (for reports and `woven yarns`).
     pub woven: Vec<WovenEntry>,
-    /// Woven materials that were handed to the renderer as a diffuse stand-in because the
-    /// renderer has no woven material yet (see [`woven_to_render_material`]).
-    pub woven_stand_ins: usize,
 }
 
-/// Whether the renderer can draw woven materials. **Integration flag**: `false` until
-/// `woven_render::Material` has a woven variant; then [`woven_to_render_material`] changes and
-/// this becomes `true` (the asset test skips woven scenes while it is `false`).
-pub const RENDERER_SUPPORTS_WOVEN: bool = false;
+/// Whether the renderer draws woven materials (`woven_render::Material::Woven`). The asset test
+/// skips the mean comparison of woven scenes only while this is `false`.
+pub const RENDERER_SUPPORTS_WOVEN: bool = true;
 
-/// **THE INTEGRATION POINT**: the one place where a woven material is handed to the renderer.
-/// Until `woven_render::Material` has a woven variant this returns a Lambertian stand-in with
-/// the pattern-weighted body albedo of the two families, and the caller counts it.
-pub fn woven_to_render_material(material: WovenMaterial, params: &WovenParams) -> Material {
-    let _ = material;
-    let f = warp_fraction(&params.weave.pattern) as f32;
-    let albedo = params.warp.appearance.body_reflection * f
-        + params.weft.appearance.body_reflection * (1.0 - f);
-    Material::Diffuse {
-        reflectance: albedo.clamp(Vec3::ZERO, Vec3::ONE),
-        texture: None,
-    }
-}
-
-/// Fraction of cells with the warp on top.
-pub fn warp_fraction(p: &WeavePattern) -> f64 {
-    let mut n = 0usize;
-    for i in 0..p.height() as i64 {
-        for j in 0..p.width() as i64 {
-            n += usize::from(p.get(i, j));
-        }
-    }
-    n as f64 / (p.width() * p.height()) as f64
+/// **The integration point**: the one place where a woven material is handed to the renderer.
+pub fn woven_to_render_material(material: WovenMaterial, _params: &WovenParams) -> Material {
+    Material::Woven(std::sync::Arc::new(material))
 }
 
 /// Resolve a path from the scene file relative to the scene file's directory.
@@ -267,7 +243,6 @@ pub fn convert(src: &SourceFile, desc: &SceneDesc, ov: &Overrides) -> Result<Loa
     // Materials by name.
     let mut ids = HashMap::new();
     let mut woven = Vec::new();
-    let mut woven_stand_ins = 0;
     let mut woven_names = Vec::new();
     for (name, m) in &desc.materials {
         let key = format!("material.{}", name.get_ref());
@@ -282,9 +257,6 @@ pub fn convert(src: &SourceFile, desc: &SceneDesc, ov: &Overrides) -> Result<Loa
                 Some((params, report)) => match WovenMaterial::new(params.clone()) {
                     Ok(built) => {
                         let mat = woven_to_render_material(built, &params);
-                        if !RENDERER_SUPPORTS_WOVEN {
-                            woven_stand_ins += 1;
-                        }
                         woven.push(WovenEntry {
                             name: name.get_ref().clone(),
                             params,
@@ -353,7 +325,6 @@ pub fn convert(src: &SourceFile, desc: &SceneDesc, ov: &Overrides) -> Result<Loa
             settings,
             output,
             woven,
-            woven_stand_ins,
         }),
         Err(e) => Err(Diagnostic::file(&src.path, "", format!("invalid scene: {e}")).into()),
     }

@@ -26,9 +26,12 @@
 //!
 //! [`TubeSet::tessellate`] turns the tubes into a triangle mesh (rings of vertices around the
 //! centreline, capped ends) for the renderer's explicit-yarn mode and the CLI's OBJ export.
+//! [`shading`] is that mode's BSDF: entry and exit vertices on the tubes, the BYSDF lobes at
+//! each and Beer–Lambert attenuation inside (model.md §5.11).
 
 mod centreline;
 mod dvec;
+pub mod shading;
 mod tessellate;
 
 pub use tessellate::TubeMesh;

@@ -123,6 +123,7 @@ fn ggx_pdf_off_by_ten_percent_roughness_is_rejected() {
     };
     let wo = wo_at(0.8, 0.3);
     let r = chi_square(&b, wo, &cfg(21));
+    eprintln!("negative control (GGX 0.20 sampled, 0.22 in pdf): {r}");
     assert!(!r.passed(), "negative control accepted: {r}");
     // The same lobe with matching roughness is accepted.
     let ok = chi_square(&spec(0.20), wo, &cfg(22));
@@ -135,6 +136,7 @@ fn albedo_above_one_fails_the_furnace() {
         albedo: Vec3::splat(1.02),
     };
     let f = furnace(&l, wo_at(0.5, 1.0), &FurnaceConfig::default());
+    eprintln!("negative control (albedo 1.02): {f}");
     assert!(!f.energy_ok(), "albedo 1.02 accepted: {f}");
     assert!(f.pdf_integral_ok() && f.consistent(), "{f}");
     let ok = Lambert {
@@ -163,6 +165,7 @@ fn delta_lobes_are_discrete_outcomes() {
         claimed: 0.33,
     };
     let r = chi_square(&bad, wo, &cfg(32));
+    eprintln!("negative control (delta probability 0.33 reported, 0.30 used): {r}");
     assert!(!r.passed(), "{r}");
 }
 

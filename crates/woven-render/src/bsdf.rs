@@ -6,6 +6,7 @@ pub mod microfacet;
 
 use glam::{Vec2, Vec3};
 use woven_core::lambert::Lambert;
+use woven_core::woven::YarnPoint;
 use woven_core::{Bsdf, BsdfSample};
 
 use microfacet::{Ggx, SMOOTH_ALPHA, fresnel_conductor, fresnel_dielectric};
@@ -298,9 +299,10 @@ impl Bsdf for ThinDielectricBsdf {
     }
 }
 
-/// The BSDF of one surface hit: a closed enum, dispatched by `match`.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum HitBsdf {
+/// The BSDF of one surface hit: a closed enum, dispatched by `match`. It borrows the material
+/// it came from (the woven BYSDF reads its lobe tables there).
+#[derive(Clone, Copy, Debug)]
+pub enum HitBsdf<'a> {
     /// Ideal diffuse reflection.
     Lambert(Lambert),
     /// Rough or smooth conductor.
@@ -309,11 +311,15 @@ pub enum HitBsdf {
     Dielectric(DielectricBsdf),
     /// Thin dielectric slab.
     ThinDielectric(ThinDielectricBsdf),
+    /// A point on an implicit woven yarn: the four-lobe BYSDF (woven-core).
+    Woven(YarnPoint<'a>),
 }
 
-const _: () = assert!(std::mem::size_of::<HitBsdf>() <= 32);
+// The woven yarn point carries its whole yarn hit (frames, phases) for the shadow test and the
+// debug AOVs; everything else fits in 32 bytes.
+const _: () = assert!(std::mem::size_of::<HitBsdf>() <= 320);
 
-impl HitBsdf {
+impl HitBsdf<'_> {
     /// True when the BSDF has only delta lobes (next-event estimation is pointless).
     #[inline]
     pub fn is_delta(&self) -> bool {
@@ -322,21 +328,25 @@ impl HitBsdf {
             HitBsdf::Conductor(c) => c.alpha < SMOOTH_ALPHA,
             HitBsdf::Dielectric(d) => d.alpha < SMOOTH_ALPHA || d.eta == 1.0,
             HitBsdf::ThinDielectric(_) => true,
+            HitBsdf::Woven(_) => false,
         }
     }
 
-    /// A reflectance estimate for the albedo AOV.
+    /// A reflectance estimate for the albedo AOV; `None` for BSDFs without a closed form (the
+    /// woven BYSDF), whose AOV takes the first BSDF sample's weight instead (an unbiased
+    /// one-sample estimate of the directional albedo, averaged over the pixel's samples).
     #[inline]
-    pub fn albedo(&self) -> Vec3 {
+    pub fn albedo(&self) -> Option<Vec3> {
         match self {
-            HitBsdf::Lambert(l) => l.albedo,
-            HitBsdf::Conductor(c) => fresnel_conductor(1.0, c.eta, c.k),
-            HitBsdf::Dielectric(_) | HitBsdf::ThinDielectric(_) => Vec3::ONE,
+            HitBsdf::Lambert(l) => Some(l.albedo),
+            HitBsdf::Conductor(c) => Some(fresnel_conductor(1.0, c.eta, c.k)),
+            HitBsdf::Dielectric(_) | HitBsdf::ThinDielectric(_) => Some(Vec3::ONE),
+            HitBsdf::Woven(_) => None,
         }
     }
 }
 
-impl Bsdf for HitBsdf {
+impl Bsdf for HitBsdf<'_> {
     #[inline]
     fn eval(&self, wo: Vec3, wi: Vec3) -> Vec3 {
         match self {
@@ -344,6 +354,7 @@ impl Bsdf for HitBsdf {
             HitBsdf::Conductor(b) => b.eval(wo, wi),
             HitBsdf::Dielectric(b) => b.eval(wo, wi),
             HitBsdf::ThinDielectric(b) => b.eval(wo, wi),
+            HitBsdf::Woven(b) => b.eval(wo, wi),
         }
     }
 
@@ -354,6 +365,7 @@ impl Bsdf for HitBsdf {
             HitBsdf::Conductor(b) => b.pdf(wo, wi),
             HitBsdf::Dielectric(b) => b.pdf(wo, wi),
             HitBsdf::ThinDielectric(b) => b.pdf(wo, wi),
+            HitBsdf::Woven(b) => b.pdf(wo, wi),
         }
     }
 
@@ -364,6 +376,7 @@ impl Bsdf for HitBsdf {
             HitBsdf::Conductor(b) => b.sample(wo, uc, u),
             HitBsdf::Dielectric(b) => b.sample(wo, uc, u),
             HitBsdf::ThinDielectric(b) => b.sample(wo, uc, u),
+            HitBsdf::Woven(b) => b.sample(wo, uc, u),
         }
     }
 }

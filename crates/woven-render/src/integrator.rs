@@ -210,7 +210,7 @@ pub(crate) fn li(
                     let n = bh.frame.n;
                     *primary = Primary {
                         hit: true,
-                        albedo: bh.bsdf.albedo(),
+                        albedo: bh.bsdf.albedo().unwrap_or(Vec3::ZERO),
                         normal: if n.dot(ctx.wo) < 0.0 { -n } else { n },
                         depth: travelled,
                     };
@@ -228,7 +228,7 @@ pub(crate) fn li(
                     let u = sampler.next_2d();
                     if let Some(ls) = scene.lights[k].sample(p, u) {
                         let wi_l = bh.frame.to_local(ls.wi);
-                        let f = bh.bsdf.eval(wo_l, wi_l) * bh.shadow_factor(ls.wi);
+                        let f = bh.bsdf.eval(wo_l, wi_l) * bh.shadow_factor(ctx.wo, ls.wi);
                         if f.max_element() > 0.0 && ls.pdf > 0.0 {
                             let origin = offset(p, ng, ls.wi, eps);
                             let tr = transmittance(
@@ -258,7 +258,10 @@ pub(crate) fn li(
                     break;
                 };
                 let wi = bh.frame.to_world(bs.wi).normalize();
-                beta *= bs.weight * bh.shadow_factor(wi);
+                if bounces == 0 && bh.bsdf.albedo().is_none() {
+                    primary.albedo = bs.weight;
+                }
+                beta *= bs.weight * bh.shadow_factor(ctx.wo, wi);
                 if !(beta.max_element() > 0.0) {
                     break;
                 }

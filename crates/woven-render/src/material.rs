@@ -19,8 +19,10 @@
 use std::sync::Arc;
 
 use glam::{Vec2, Vec3};
-use woven_core::Frame;
 use woven_core::lambert::Lambert;
+use woven_core::weave::mapping::MeshPoint;
+use woven_core::woven::{Resolved, WovenMaterial};
+use woven_core::{Frame, PatternResult};
 
 use crate::bsdf::microfacet::SMOOTH_ALPHA;
 use crate::bsdf::{ConductorBsdf, DielectricBsdf, HitBsdf, ThinDielectricBsdf};
@@ -105,6 +107,10 @@ pub enum Material {
     },
     /// Invisible: every hit is a null event; rays and shadow rays pass unchanged.
     Null,
+    /// The texture-free woven fabric model (woven-core): parallax and pattern mapping at every
+    /// hit; a yarn gap is a null event (delta transmission), a yarn point scatters with the
+    /// four-lobe BYSDF and inter-yarn shadowing. Needs a UV layout on the mesh.
+    Woven(Arc<WovenMaterial>),
 }
 
 /// Everything a material may use at a surface hit (world space unless stated).
@@ -133,42 +139,59 @@ pub struct HitContext {
 }
 
 /// The per-hit BSDF, in the local shading frame `frame`, plus the vertex's shadow factor.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct BsdfAtHit {
+#[derive(Clone, Copy, Debug)]
+pub struct BsdfAtHit<'a> {
     /// The local shading frame in which `bsdf` works.
     pub frame: Frame,
     /// The BSDF.
-    pub bsdf: HitBsdf,
+    pub bsdf: HitBsdf<'a>,
+    /// For a woven yarn point: its material and the mesh point it was resolved at (the
+    /// inter-yarn shadow test needs both).
+    pub woven: Option<(&'a WovenMaterial, MeshPoint)>,
 }
 
-impl BsdfAtHit {
-    /// Multiplicative reflection shadow factor in `[0, 1]` for the world direction `wi`;
-    /// applied to both the light sample and the BSDF-sampled direction. 1 for all built-in
-    /// materials (the woven inter-yarn shadow, model.md §8, goes here).
+impl BsdfAtHit<'_> {
+    /// Multiplicative reflection shadow factor in `[0, 1]` for the world directions `wo`
+    /// (towards the camera) and `wi` (towards the light); applied to both the light sample and
+    /// the BSDF-sampled direction, so MIS combines estimators of one integrand. 1 for every
+    /// material but the woven one, whose inter-yarn shadow test (model.md §8, paper §6.3) runs
+    /// here (itself 1 for light behind the cloth and with shadowing off).
     #[inline]
-    pub fn shadow_factor(&self, wi: Vec3) -> f32 {
-        let _ = wi;
-        match self.bsdf {
-            HitBsdf::Lambert(_)
-            | HitBsdf::Conductor(_)
-            | HitBsdf::Dielectric(_)
-            | HitBsdf::ThinDielectric(_) => 1.0,
+    pub fn shadow_factor(&self, wo: Vec3, wi: Vec3) -> f32 {
+        match (&self.bsdf, &self.woven) {
+            (HitBsdf::Woven(y), Some((m, p))) => {
+                m.shadow(y, p, self.frame.to_local(wo), self.frame.to_local(wi))
+            }
+            _ => 1.0,
         }
     }
 }
 
+/// The woven material's view of a mesh hit: UV, `dP/dU`, `dP/dV` and the geometric normal in
+/// the local shading frame.
+#[inline]
+fn mesh_point(ctx: &HitContext) -> MeshPoint {
+    let f = &ctx.frame;
+    MeshPoint {
+        uv: ctx.uv,
+        dpdu: f.to_local(ctx.dpdu),
+        dpdv: f.to_local(ctx.dpdv),
+        ng: f.to_local(ctx.geometric_normal),
+    }
+}
+
 /// What happens to a path at a surface.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum SurfaceEvent {
+#[derive(Clone, Copy, Debug)]
+pub enum SurfaceEvent<'a> {
     /// A scattering vertex.
-    Scatter(BsdfAtHit),
+    Scatter(BsdfAtHit<'a>),
     /// The ray continues unchanged (not a bounce).
     Null,
     /// The path ends (emitters are black).
     Absorb,
 }
 
-const _: () = assert!(std::mem::size_of::<SurfaceEvent>() <= 80);
+const _: () = assert!(std::mem::size_of::<SurfaceEvent>() <= 400);
 
 impl Material {
     /// A rough conductor made of a named metal.
@@ -224,14 +247,14 @@ impl Material {
                     return Err("radiance must be finite and >= 0");
                 }
             }
-            Material::Null => {}
+            Material::Null | Material::Woven(_) => {}
         }
         Ok(())
     }
 
     /// The surface event at a hit.
     #[inline]
-    pub fn at_hit(&self, ctx: &HitContext) -> SurfaceEvent {
+    pub fn at_hit(&self, ctx: &HitContext) -> SurfaceEvent<'_> {
         let frame = ctx.frame;
         let bsdf = match self {
             Material::Diffuse {
@@ -258,6 +281,17 @@ impl Material {
             }
             Material::Emission { .. } => return SurfaceEvent::Absorb,
             Material::Null => return SurfaceEvent::Null,
+            Material::Woven(m) => {
+                let p = mesh_point(ctx);
+                return match m.resolve(&p, frame.to_local(ctx.wo)) {
+                    Resolved::Gap => SurfaceEvent::Null,
+                    Resolved::Yarn(y) => SurfaceEvent::Scatter(BsdfAtHit {
+                        frame,
+                        bsdf: HitBsdf::Woven(y),
+                        woven: Some((m, p)),
+                    }),
+                };
+            }
         };
         // Dielectrics need the outside on +z: orient the shading frame with the geometric
         // normal (front face = outside).
@@ -267,16 +301,27 @@ impl Material {
             } else {
                 frame
             };
-        SurfaceEvent::Scatter(BsdfAtHit { frame, bsdf })
+        SurfaceEvent::Scatter(BsdfAtHit {
+            frame,
+            bsdf,
+            woven: None,
+        })
     }
 
     /// Transmittance of this surface for a shadow ray crossing it along the world direction
-    /// `dir`: 0 for opaque surfaces, 1 for null ones.
+    /// `dir`: 0 for opaque surfaces, 1 for null ones. Woven cloth is resolved for the shadow
+    /// ray's own direction (parallax for `−dir`): 1 through a yarn gap, 0 on a yarn.
     #[inline]
     pub fn shadow_transmission(&self, ctx: &HitContext, dir: Vec3) -> Vec3 {
-        let _ = (ctx, dir);
         match self {
             Material::Null => Vec3::ONE,
+            Material::Woven(m) => {
+                let p = mesh_point(ctx);
+                match m.geometry().resolve(&p, ctx.frame.to_local(-dir)) {
+                    PatternResult::Gap => Vec3::ONE,
+                    PatternResult::Yarn(_) => Vec3::ZERO,
+                }
+            }
             Material::Diffuse { .. }
             | Material::Conductor { .. }
             | Material::Dielectric { .. }
@@ -306,7 +351,7 @@ impl Material {
     /// True when the material can let shadow rays through (then shadow rays walk through the
     /// scene surface by surface instead of using an any-hit occlusion test).
     pub(crate) fn may_transmit_shadow(&self) -> bool {
-        matches!(self, Material::Null)
+        matches!(self, Material::Null | Material::Woven(_))
     }
 
     /// True when the material is an emitter.

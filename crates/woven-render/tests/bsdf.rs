@@ -7,7 +7,7 @@ use woven_render::HitBsdf;
 use woven_render::Metal;
 use woven_render::bsdf::{ConductorBsdf, DielectricBsdf, ThinDielectricBsdf};
 
-fn cases() -> Vec<(&'static str, HitBsdf)> {
+fn cases() -> Vec<(&'static str, HitBsdf<'static>)> {
     let (eta, k) = Metal::Gold.eta_k();
     vec![
         (

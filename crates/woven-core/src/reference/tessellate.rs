@@ -20,6 +20,10 @@ pub struct TubeMesh {
     pub positions: Vec<Vec3>,
     /// Unit vertex normals: the ring direction on the tube wall, `±T` on the caps.
     pub normals: Vec<Vec3>,
+    /// Unit vertex tangents, ⊥ the normal: the centreline tangent `T` (`+x` for warps, `+y`
+    /// for wefts, tilted by the slope) on the wall; on the caps the ring's upward axis. With
+    /// the normal, what [`super::shading::tube_frame`] needs.
+    pub tangents: Vec<Vec3>,
     /// Vertex UVs: the vertex projected on the mesh plane, in the mapping's UV units
     /// ([`TubeSet::uv_of`]).
     pub uvs: Vec<Vec2>,
@@ -87,6 +91,7 @@ impl TubeSet {
         let mut mesh = TubeMesh {
             positions: Vec::with_capacity(requested as usize),
             normals: Vec::with_capacity(requested as usize),
+            tangents: Vec::with_capacity(requested as usize),
             uvs: Vec::with_capacity(requested as usize),
             indices: Vec::with_capacity(tris as usize),
             yarn: Vec::with_capacity(tris as usize),
@@ -152,18 +157,19 @@ impl TubeSet {
         let dphi = TAU / around as f64;
         let base = mesh.positions.len() as u32;
         let step = spacing / per_cell as f64;
-        let push = |mesh: &mut TubeMesh, p: DVec3, n: DVec3| {
+        let push = |mesh: &mut TubeMesh, p: DVec3, n: DVec3, t: DVec3| {
             let p = p.as_vec3();
             mesh.positions.push(p);
             mesh.normals.push(n.as_vec3());
+            mesh.tangents.push(t.as_vec3());
             mesh.uvs.push(self.uv_of(p));
         };
         for k in 0..rings {
-            let (c, _, e1, e2) = frame(k as f64 * step);
+            let (c, t, e1, e2) = frame(k as f64 * step);
             for m in 0..n_around {
                 let phi = m as f64 * dphi;
                 let dir = e1 * cos(phi) + e2 * sin(phi);
-                push(mesh, c + dir * radius, dir);
+                push(mesh, c + dir * radius, dir, t);
             }
         }
         let a = around;
@@ -185,10 +191,10 @@ impl TubeSet {
             let (c, t, e1, e2) = frame(xi);
             let n = t * sign;
             let centre = mesh.positions.len() as u32;
-            push(mesh, c, n);
+            push(mesh, c, n, e1);
             for m in 0..n_around {
                 let phi = m as f64 * dphi;
-                push(mesh, c + (e1 * cos(phi) + e2 * sin(phi)) * radius, n);
+                push(mesh, c + (e1 * cos(phi) + e2 * sin(phi)) * radius, n, e1);
             }
             for m in 0..a {
                 let v0 = centre + 1 + m;

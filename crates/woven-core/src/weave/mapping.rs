@@ -220,6 +220,13 @@ impl Fam {
         }
     }
 
+    /// Band (global yarn index) and lateral phase `s` at lateral coordinate `lat` (no profile).
+    #[inline(always)]
+    pub fn band_s(&self, lat: f64) -> (i64, f64) {
+        let band = math::f64::floor(lat);
+        (band as i64, (lat - band - 0.5) * self.lat_k)
+    }
+
     /// Mirrored centreline height at `along` of yarn `band` (used by `Envelope1`/`Exact`).
     #[inline]
     pub fn height_m(&self, pattern: &WeavePattern, band: i64, along: f64) -> f64 {
@@ -386,10 +393,11 @@ impl WeaveGeometry {
     /// the family is absent there (`|s| > 1`).
     #[inline]
     pub(crate) fn top_depth(&self, ctx: &Ctx, fam: &Fam, d: f64) -> Option<f64> {
-        let fp = fam.at_depth(&self.params.pattern, d, None);
-        if fp.s.abs() > 1.0 {
+        let (band, s) = fam.band_s(fam.lat0 + d * fam.g_lat);
+        if s.abs() > 1.0 {
             return None;
         }
+        let fp = fam.at_depth(&self.params.pattern, d, Some(band));
         Some(ctx.h0m - self.top(fam, &fp))
     }
 
@@ -434,9 +442,9 @@ impl WeaveGeometry {
             YarnFamily::Warp => (&ctx.warp, &ctx.weft, ctx.e_u),
             YarnFamily::Weft => (&ctx.weft, &ctx.warp, ctx.e_v),
         };
-        let (along, lat, oalong, olat) = match family {
-            YarnFamily::Warp => (cu, cv, cv, cu),
-            YarnFamily::Weft => (cv, cu, cu, cv),
+        let (along, lat, olat) = match family {
+            YarnFamily::Warp => (cu, cv, cu),
+            YarnFamily::Weft => (cv, cu, cv),
         };
         let fp = me.at(pat, along, lat, None);
         let s = fp.s.clamp(-1.0, 1.0) as f32;
@@ -450,7 +458,7 @@ impl WeaveGeometry {
         } else {
             (math::PI - math::asin(s), lateral * s - ref_normal * c)
         };
-        let op = other.at(pat, oalong, olat, None);
+        let (_, s_other) = other.band_s(olat);
         let arc = ArcLength::new(me.amp / me.delta_along);
         let l = arc.length(pat, family, fp.band, along) * me.delta_along;
         let i = math::f64::floor(cv) as i64;
@@ -476,8 +484,8 @@ impl WeaveGeometry {
             lateral,
             normal,
             radius: me.r as f32,
-            other_present: op.s.abs() <= 1.0,
-            s_other: op.s.clamp(-1.0, 1.0) as f32,
+            other_present: s_other.abs() <= 1.0,
+            s_other: s_other.clamp(-1.0, 1.0) as f32,
             radius_other: other.r as f32,
         }
     }

@@ -1,0 +1,381 @@
+//! The woven material inside the path tracer (issue "woven model inside the renderer"):
+//! gaps as null events, shadow rays through gaps, energy, MIS with inter-yarn shadowing.
+
+use glam::{Affine3A, Vec2, Vec3};
+use std::sync::Arc;
+use woven_core::PatternResult;
+use woven_core::weave::mapping::MeshPoint;
+use woven_core::weave::parallax::{ParallaxMode, TwoStepReading, YarnTop};
+use woven_core::weave::pattern::WeavePattern;
+use woven_core::woven::{WovenMaterial, WovenParams};
+use woven_render::*;
+
+const SIZE: f32 = 2.0;
+const TILES: f32 = 8.0;
+
+fn woven(radius: f32, edit: impl FnOnce(&mut WovenParams)) -> Arc<WovenMaterial> {
+    let mut p = WovenParams::new(WeavePattern::plain(), TILES, TILES);
+    p.weave.radius_warp = radius;
+    p.weave.radius_weft = radius;
+    edit(&mut p);
+    Arc::new(WovenMaterial::new(p).expect("woven params"))
+}
+
+fn ortho_down(height: f32) -> Camera {
+    Camera::Orthographic {
+        look_at: LookAt {
+            eye: Vec3::new(0.0, 0.0, 3.0),
+            target: Vec3::ZERO,
+            up: Vec3::Y,
+        },
+        height,
+    }
+}
+
+/// A woven quad (2 × 2 world units, UV [0,1]², normal +z) and optionally a backdrop below it.
+fn cloth_scene(
+    cloth: Arc<WovenMaterial>,
+    backdrop: Option<Material>,
+    env: Vec3,
+    camera: Camera,
+) -> Scene {
+    let mut b = SceneBuilder::new();
+    let quad = b.add_mesh(Mesh::rectangle(SIZE, SIZE, 1, 1).unwrap());
+    let m = b.add_material(Material::Woven(cloth));
+    b.add_instance(quad, m, Affine3A::IDENTITY);
+    if let Some(bd) = backdrop {
+        let big = b.add_mesh(Mesh::rectangle(20.0, 20.0, 1, 1).unwrap());
+        let bm = b.add_material(bd);
+        b.add_instance(
+            big,
+            bm,
+            Affine3A::from_translation(Vec3::new(0.0, 0.0, -0.5)),
+        );
+    }
+    b.set_environment(Environment::Constant(env));
+    b.set_camera(camera);
+    b.build().unwrap()
+}
+
+fn settings(w: u32, h: u32, spp: u32) -> RenderSettings {
+    RenderSettings {
+        width: w,
+        height: h,
+        spp,
+        threads: Some(2),
+        ..RenderSettings::default()
+    }
+}
+
+#[test]
+fn gap_fraction_at_normal_incidence_matches_the_geometric_formula() {
+    // Thin yarns (R = 0.35 spacing): gaps cover (1 − 2R)² = 0.09 of the cloth at normal
+    // incidence (model.md §3.7). The film's alpha is the fraction of camera samples that hit a
+    // non-null surface; nothing lies behind the cloth.
+    let scene = cloth_scene(woven(0.35, |_| {}), None, Vec3::ZERO, ortho_down(1.5));
+    let out = render(&scene, &settings(48, 48, 16), &RenderControl::default()).unwrap();
+    let n = out.film.beauty.len() as f64;
+    let gap = 1.0 - out.film.beauty.iter().map(|p| p[3] as f64).sum::<f64>() / n;
+    assert!((gap - 0.09).abs() < 0.006, "gap fraction {gap}");
+    // Touching yarns leave no gap.
+    let scene = cloth_scene(woven(0.5, |_| {}), None, Vec3::ZERO, ortho_down(1.5));
+    let out = render(&scene, &settings(32, 32, 4), &RenderControl::default()).unwrap();
+    assert!(out.film.beauty.iter().all(|p| p[3] == 1.0));
+}
+
+#[test]
+fn an_object_behind_the_cloth_shows_exactly_through_the_gaps() {
+    // Black cloth (no light in front), an emitter behind it: a camera ray through the pixel
+    // centre sees the emitter iff the woven mapping reports a gap for that ray.
+    let cloth = woven(0.35, |p| {
+        for f in [&mut p.warp, &mut p.weft] {
+            f.appearance.spec_colour = Vec3::ZERO;
+            f.appearance.trans_colour = Vec3::ZERO;
+            f.appearance.body_reflection = Vec3::ZERO;
+            f.appearance.body_transmission = Vec3::ZERO;
+        }
+    });
+    let backdrop = Material::Emission {
+        radiance: Vec3::ONE,
+        two_sided: true,
+    };
+    // Oblique view: the gaps seen through depend on parallax.
+    let eye = Vec3::new(0.0, -1.2, 2.0);
+    let camera = Camera::Orthographic {
+        look_at: LookAt {
+            eye,
+            target: Vec3::ZERO,
+            up: Vec3::Z,
+        },
+        height: 1.0,
+    };
+    let scene = cloth_scene(cloth.clone(), Some(backdrop), Vec3::ZERO, camera);
+    let (w, h) = (40, 40);
+    let mut s = settings(w, h, 1);
+    s.filter = Filter::Box { radius: 1e-4 };
+    let out = render(&scene, &s, &RenderControl::default()).unwrap();
+    // The same rays, mapped directly with woven-core.
+    let fwd = (Vec3::ZERO - eye).normalize();
+    let right = fwd.cross(Vec3::Z).normalize();
+    let up = right.cross(fwd);
+    let (mut agree, mut gaps) = (0, 0);
+    for y in 0..h {
+        for x in 0..w {
+            let fx = (x as f32 + 0.5) / w as f32 - 0.5;
+            let fy = 0.5 - (y as f32 + 0.5) / h as f32;
+            let o = eye + right * (fx * 1.0) + up * (fy * 1.0);
+            let t = -o.z / fwd.z;
+            let hit = o + fwd * t;
+            let uv = Vec2::new(hit.x / SIZE + 0.5, hit.y / SIZE + 0.5);
+            let p = MeshPoint {
+                uv,
+                dpdu: Vec3::X * SIZE,
+                dpdv: Vec3::Y * SIZE,
+                ng: Vec3::Z,
+            };
+            let is_gap = matches!(cloth.geometry().resolve(&p, -fwd), PatternResult::Gap);
+            let px = out.film.beauty[(y * w + x) as usize];
+            let sees_backdrop = px[0] > 0.5;
+            gaps += is_gap as u32;
+            agree += (is_gap == sees_backdrop) as u32;
+        }
+    }
+    let total = w * h;
+    assert!(gaps > 0, "the oblique view should still see some gaps");
+    // Pixel-centre rays and the direct mapping can differ only by rounding at gap edges.
+    assert!(
+        agree as f32 >= 0.995 * total as f32,
+        "{agree}/{total} agree ({gaps} gaps)"
+    );
+}
+
+fn mean_and_se(v: &[f32]) -> (f64, f64) {
+    let n = v.len() as f64;
+    let m = v.iter().map(|&x| x as f64).sum::<f64>() / n;
+    let var = v.iter().map(|&x| (x as f64 - m).powi(2)).sum::<f64>() / (n - 1.0);
+    (m, (var / n).sqrt())
+}
+
+#[test]
+fn a_white_cloth_in_a_white_furnace_returns_at_most_one() {
+    // White yarns, no absorption (σ = 0), AO floors 1, shadowing off, a flat cloth in a white
+    // environment: every camera ray scatters once and escapes, so a pixel sees exactly the
+    // BYSDF's directional albedo at its resolved yarn point (1 through a gap). The render must
+    // be ≤ 1 and equal that albedo, estimated here independently with woven-core alone.
+    let cloth = woven(0.45, |p| {
+        p.shadowing = false;
+        for f in [&mut p.warp, &mut p.weft] {
+            let a = &mut f.appearance;
+            a.spec_colour = Vec3::ONE;
+            a.trans_colour = Vec3::ONE;
+            a.body_reflection = Vec3::ONE;
+            a.body_transmission = Vec3::ONE;
+            a.sigma_spec_r = 0.0;
+            a.sigma_body_r = 0.0;
+            a.ao_floor_ply = 1.0;
+            a.ao_floor_fibre = 1.0;
+        }
+    });
+    let eye = Vec3::new(0.0, -1.5, 2.0);
+    let camera = Camera::Orthographic {
+        look_at: LookAt {
+            eye,
+            target: Vec3::ZERO,
+            up: Vec3::Z,
+        },
+        height: 1.0,
+    };
+    let scene = cloth_scene(cloth.clone(), None, Vec3::ONE, camera);
+    let (w, h) = (24, 24);
+    let mut s = settings(w, h, 256);
+    s.filter = Filter::Box { radius: 1e-4 };
+    s.max_depth = 32;
+    s.russian_roulette_depth = 32;
+    let out = render(&scene, &s, &RenderControl::default()).unwrap();
+    assert_eq!(out.stats.non_finite_dropped, 0);
+    let lum: Vec<f32> = out
+        .film
+        .beauty
+        .iter()
+        .map(|p| (p[0] + p[1] + p[2]) / 3.0)
+        .collect();
+    let (m, se) = mean_and_se(&lum);
+    assert!(m <= 1.0 + 4.0 * se + 1e-3, "furnace mean {m} ± {se}");
+    // The directional albedo at each pixel-centre ray, by 1024 BSDF samples per pixel.
+    let fwd = (Vec3::ZERO - eye).normalize();
+    let right = fwd.cross(Vec3::Z).normalize();
+    let up = right.cross(fwd);
+    let mut expect = 0.0f64;
+    let mut rng = 0x9E3779B97F4A7C15u64;
+    let mut next = || {
+        rng ^= rng << 13;
+        rng ^= rng >> 7;
+        rng ^= rng << 17;
+        (rng >> 40) as f32 / (1u64 << 24) as f32
+    };
+    for y in 0..h {
+        for x in 0..w {
+            let fx = (x as f32 + 0.5) / w as f32 - 0.5;
+            let fy = 0.5 - (y as f32 + 0.5) / h as f32;
+            let o = eye + right * fx + up * fy;
+            let hit = o + fwd * (-o.z / fwd.z);
+            let uv = Vec2::new(hit.x / SIZE + 0.5, hit.y / SIZE + 0.5);
+            let p = MeshPoint {
+                uv,
+                dpdu: Vec3::X * SIZE,
+                dpdv: Vec3::Y * SIZE,
+                ng: Vec3::Z,
+            };
+            match cloth.resolve(&p, -fwd) {
+                woven_core::woven::Resolved::Gap => expect += 1.0,
+                woven_core::woven::Resolved::Yarn(yp) => {
+                    use woven_core::Bsdf;
+                    let n = 1024;
+                    let mut acc = 0.0f64;
+                    for _ in 0..n {
+                        if let Some(bs) = yp.sample(-fwd, next(), Vec2::new(next(), next())) {
+                            acc += ((bs.weight.x + bs.weight.y + bs.weight.z) / 3.0) as f64;
+                        }
+                    }
+                    expect += acc / n as f64;
+                }
+            }
+        }
+    }
+    expect /= (w * h) as f64;
+    eprintln!("white woven furnace: render {m:.4} ± {se:.4}, directional albedo {expect:.4}");
+    assert!(
+        (m - expect).abs() < 4.0 * se + 0.01,
+        "render {m} ± {se} vs albedo {expect}"
+    );
+}
+
+#[test]
+fn mis_and_bsdf_only_agree_with_inter_yarn_shadowing_on() {
+    // A sky-like environment (no delta lights): both estimators converge to the same mean
+    // only if the shadow factor multiplies the light samples and the BSDF samples alike.
+    let cloth = woven(0.5, |_| {});
+    let eye = Vec3::new(0.0, -1.0, 1.2);
+    let camera = Camera::Perspective {
+        look_at: LookAt {
+            eye,
+            target: Vec3::ZERO,
+            up: Vec3::Z,
+        },
+        fov_y_degrees: 20.0,
+    };
+    let scene = cloth_scene(cloth, None, Vec3::new(0.8, 0.9, 1.0), camera);
+    let mut s = settings(16, 16, 128);
+    s.max_depth = 3;
+    let mis = render(&scene, &s, &RenderControl::default()).unwrap();
+    s.strategy = Strategy::BsdfOnly;
+    let bsdf = render(&scene, &s, &RenderControl::default()).unwrap();
+    let l = |o: &RenderOutput| -> Vec<f32> {
+        o.film.beauty.iter().map(|p| p[0] + p[1] + p[2]).collect()
+    };
+    let (a, sa) = mean_and_se(&l(&mis));
+    let (b, sb) = mean_and_se(&l(&bsdf));
+    let tol = 4.0 * (sa * sa + sb * sb).sqrt() + 1e-3;
+    assert!(
+        (a - b).abs() < tol,
+        "MIS {a} ± {sa} vs BSDF-only {b} ± {sb}"
+    );
+}
+
+#[test]
+fn every_parallax_mode_and_yarn_top_renders_finite_images() {
+    let modes = [
+        ParallaxMode::Off,
+        ParallaxMode::PaperTwoStep {
+            reading: TwoStepReading::A,
+        },
+        ParallaxMode::PaperTwoStep {
+            reading: TwoStepReading::B,
+        },
+        ParallaxMode::FixedPoint { n: 2 },
+        ParallaxMode::Bracketed {
+            iters: 4,
+            midpoint: true,
+        },
+        ParallaxMode::Bracketed {
+            iters: 2,
+            midpoint: false,
+        },
+    ];
+    let tops = [
+        YarnTop::Centreline,
+        YarnTop::Corrected,
+        YarnTop::Envelope1,
+        YarnTop::Exact,
+    ];
+    for (k, mode) in modes.iter().enumerate() {
+        let top = tops[k % tops.len()];
+        let cloth = woven(0.4, |p| {
+            p.weave.parallax = *mode;
+            p.weave.yarn_top = top;
+        });
+        let eye = Vec3::new(0.3, -1.0, 0.8);
+        let camera = Camera::Perspective {
+            look_at: LookAt {
+                eye,
+                target: Vec3::ZERO,
+                up: Vec3::Z,
+            },
+            fov_y_degrees: 30.0,
+        };
+        let mut b = SceneBuilder::new();
+        let quad = b.add_mesh(Mesh::rectangle(SIZE, SIZE, 1, 1).unwrap());
+        let m = b.add_material(Material::Woven(cloth));
+        b.add_instance(quad, m, Affine3A::IDENTITY);
+        b.add_light(Light::Point {
+            position: Vec3::new(1.0, 1.0, 2.0),
+            intensity: Vec3::splat(5.0),
+        });
+        b.add_light(Light::Point {
+            position: Vec3::new(0.0, 0.0, -2.0),
+            intensity: Vec3::splat(5.0),
+        });
+        b.set_environment(Environment::Constant(Vec3::splat(0.2)));
+        b.set_camera(camera);
+        let scene = b.build().unwrap();
+        let out = render(&scene, &settings(16, 16, 4), &RenderControl::default()).unwrap();
+        assert_eq!(out.stats.non_finite_dropped, 0, "{mode:?}/{top:?}");
+        assert!(
+            out.film
+                .beauty
+                .iter()
+                .all(|p| p.iter().all(|c| c.is_finite()))
+        );
+        let mean: f32 = out.film.beauty.iter().map(|p| p[0]).sum::<f32>() / 256.0;
+        assert!(mean > 0.0, "{mode:?}/{top:?} rendered black");
+    }
+}
+
+#[test]
+fn light_behind_the_cloth_reaches_the_camera_through_the_transmission_lobes() {
+    // Touching yarns (no gaps): only the forward lobes can carry light from a light behind.
+    let cloth = woven(0.5, |_| {});
+    let mut b = SceneBuilder::new();
+    let quad = b.add_mesh(Mesh::rectangle(SIZE, SIZE, 1, 1).unwrap());
+    let m = b.add_material(Material::Woven(cloth));
+    b.add_instance(quad, m, Affine3A::IDENTITY);
+    b.add_light(Light::Point {
+        position: Vec3::new(0.0, 0.0, -1.0),
+        intensity: Vec3::splat(10.0),
+    });
+    b.set_camera(ortho_down(1.0));
+    let scene = b.build().unwrap();
+    let out = render(&scene, &settings(16, 16, 8), &RenderControl::default()).unwrap();
+    let mean: f32 = out
+        .film
+        .beauty
+        .iter()
+        .map(|p| p[0] + p[1] + p[2])
+        .sum::<f32>()
+        / 256.0;
+    assert!(mean > 1e-3, "no light came through: {mean}");
+    assert!(
+        out.film.beauty.iter().all(|p| p[3] == 1.0),
+        "touching yarns leave no gaps"
+    );
+}
