@@ -124,5 +124,64 @@ fn whole_render(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, rays, whole_render);
+/// The woven close-up of the model's default look (parallax and shadowing on) and the same
+/// scene with a Lambertian cloth: the per-sample cost ratio of the woven material (issue goal:
+/// at most 1.5x). Plus the same woven scene with 1024² and 16384² random patterns (cost must
+/// not depend on the pattern size).
+fn woven_render(c: &mut Criterion) {
+    use std::sync::Arc;
+    use woven_core::weave::pattern::WeavePattern;
+    use woven_core::woven::{WovenMaterial, WovenParams};
+    let closeup = |cloth: Material| {
+        let mut b = SceneBuilder::new();
+        let quad = b.add_mesh(Mesh::rectangle(1.0, 1.0, 1, 1).unwrap());
+        let m = b.add_material(cloth);
+        b.add_instance(quad, m, glam::Affine3A::IDENTITY);
+        b.add_light(Light::Point { position: Vec3::new(0.6, -0.4, 0.8), intensity: Vec3::splat(1.0) });
+        b.set_environment(Environment::Constant(Vec3::splat(0.1)));
+        b.set_camera(Camera::Perspective {
+            look_at: LookAt { eye: Vec3::new(0.0, -0.35, 0.35), target: Vec3::ZERO, up: Vec3::Z },
+            fov_y_degrees: 30.0,
+        });
+        b.build().unwrap()
+    };
+    let woven = |pattern: WeavePattern| {
+        let tiles = 16.0 / pattern.width() as f32;
+        Material::Woven(Arc::new(WovenMaterial::new(WovenParams::new(pattern, tiles, tiles)).unwrap()))
+    };
+    let random = |n: usize| {
+        WeavePattern::from_fn(n, n, |i, j| {
+            let mut x = (i as u64) << 32 ^ j as u64 ^ 0x2545F4914F6CDD1D;
+            x = (x ^ (x >> 30)).wrapping_mul(0xBF58476D1CE4E5B9);
+            x = (x ^ (x >> 27)).wrapping_mul(0x94D049BB133111EB);
+            (x ^ (x >> 31)) & 1 == 1
+        })
+        .unwrap()
+    };
+    let scenes = [
+        ("lambert_cloth", closeup(Material::Diffuse { reflectance: Vec3::splat(0.5), texture: None })),
+        ("woven_plain_2x2", closeup(woven(WeavePattern::plain()))),
+        ("woven_random_1024", closeup(woven(random(1024)))),
+        ("woven_random_16384", closeup(woven(random(16384)))),
+    ];
+    let settings = RenderSettings {
+        width: 64,
+        height: 64,
+        spp: 4,
+        max_depth: 4,
+        threads: Some(1),
+        ..RenderSettings::default()
+    };
+    let mut g = c.benchmark_group("render_woven_closeup");
+    g.throughput(Throughput::Elements(64 * 64 * 4));
+    g.sample_size(10);
+    for (name, s) in &scenes {
+        g.bench_function(*name, |b| {
+            b.iter(|| black_box(render(s, &settings, &RenderControl::default()).unwrap()))
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, rays, whole_render, woven_render);
 criterion_main!(benches);

@@ -4,16 +4,11 @@
 //! The expected means were generated once with `WOVEN_REGENERATE=1 cargo test --release --test
 //! cli_assets` (which also rewrites `assets/patterns/picture.png` from [`picture`]); rerun it
 //! only when a change of the model or the renderer is meant to change the images.
-//!
-//! **Integration check**: while `woven_cli::convert::RENDERER_SUPPORTS_WOVEN` is false, woven
-//! materials render as a diffuse stand-in, so scenes with a woven material are rendered and
-//! checked for NaN but their means are not compared (`skip_woven_means`). The lead removes that
-//! check once the renderer has the woven material (and regenerates the means).
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
-use woven_cli::convert::{Overrides, RENDERER_SUPPORTS_WOVEN, load};
+use woven_cli::convert::{Overrides, load};
 use woven_cli::image_io::{read_grey_png, write_grey_png};
 use woven_render::{RenderControl, render};
 
@@ -81,11 +76,6 @@ fn read_expected() -> BTreeMap<String, [f64; 3]> {
         .collect()
 }
 
-/// Scenes with a woven material are not compared while the renderer has no woven material.
-fn skip_woven_means(has_woven: bool) -> bool {
-    has_woven && !RENDERER_SUPPORTS_WOVEN
-}
-
 #[test]
 fn every_asset_scene_renders_and_matches_its_mean() {
     let dir = root().join("assets/scenes");
@@ -119,10 +109,6 @@ fn every_asset_scene_renders_and_matches_its_mean() {
         mean = mean.map(|m| m / n);
         assert!(mean.iter().sum::<f64>() > 0.0, "{name}: black image");
         assert_eq!(out.stats.non_finite_dropped, 0, "{name}");
-        let has_woven = !loaded.woven.is_empty();
-        if skip_woven_means(has_woven) {
-            continue;
-        }
         measured.insert(name.clone(), mean);
         if regenerate() {
             continue;

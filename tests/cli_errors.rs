@@ -103,15 +103,15 @@ fn absurd_sizes_are_refused_before_allocation() {
     let err = bad("spp", &format!("[render]\nspp = 2000000\n{BASE}"));
     has_location(&err, 2, 7, "render.spp");
     assert!(err.contains("1048576"), "{err}");
-    let err = bad(
-        "pattern-size",
-        &BASE.replace(
-            "kind = 'diffuse'",
-            "kind = 'woven'\npattern = { image = 'big.png', size = [40000, 8] }",
-        ),
+    // The size is refused before the picture is read or anything is allocated.
+    let picture = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/patterns/picture.png");
+    let m = format!(
+        "kind = 'woven'\npattern = {{ image = '{}', size = [40000, 8] }}",
+        picture.display()
     );
+    let err = bad("pattern-size", &BASE.replace("kind = 'diffuse'", &m));
     assert!(
-        err.contains("file not found") || err.contains("too large"),
+        err.contains("`material.m.pattern.size`") && err.contains("32768"),
         "{err}"
     );
     let d = dir("wif-size");

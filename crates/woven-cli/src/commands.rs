@@ -54,7 +54,7 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
     };
     let t_load = Instant::now();
     let loaded = convert::load(&a.scene, &ov).map_err(UserError::from)?;
-    let quiet = a.quiet || !std::io::stderr().is_terminal();
+    let quiet = a.quiet || !std::io::stdout().is_terminal();
     let exr_path = a
         .output
         .clone()

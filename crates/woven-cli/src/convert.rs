@@ -84,10 +84,6 @@ pub struct Loaded {
     pub woven: Vec<WovenEntry>,
 }
 
-/// Whether the renderer draws woven materials (`woven_render::Material::Woven`). The asset test
-/// skips the mean comparison of woven scenes only while this is `false`.
-pub const RENDERER_SUPPORTS_WOVEN: bool = true;
-
 /// **The integration point**: the one place where a woven material is handed to the renderer.
 pub fn woven_to_render_material(material: WovenMaterial, _params: &WovenParams) -> Material {
     Material::Woven(std::sync::Arc::new(material))
@@ -952,6 +948,15 @@ fn pattern(cx: &mut Cx<'_>, ps: &Spanned<PatternDesc>, key: &str) -> Option<Load
             }
             if let Some(s) = &p.size {
                 let [r, c] = *s.get_ref();
+                let max = woven_core::weave::pattern::MAX_SIDE as u32;
+                if r == 0 || c == 0 || r > max || c > max {
+                    cx.err(
+                        s,
+                        &k("size"),
+                        format!("{r}x{c}: each side must be in 1..={max}"),
+                    );
+                    return None;
+                }
                 opts.size = Some((r as usize, c as usize));
             }
             if let Some(u) = &p.upright {

@@ -98,8 +98,8 @@ fn marched_occlusion(
 
 /// Touching plain weave seen from straight above, light at 15° along ±U, warp points with
 /// `|s| ≤ 0.5`: (near-crossing points with the light on the dip side, shadowed by the test,
-/// shadowed by the march, disagreements; crest points, shadowed by the test).
-fn grazing_stats(top: YarnTop, eps: f32) -> [usize; 5] {
+/// shadowed by the march, disagreements; crest points shadowed by the test, crest points).
+fn grazing_stats(top: YarnTop, eps: f32) -> [usize; 6] {
     let mut prm = WeaveParams::new(WeavePattern::plain(), 1.0, 1.0);
     prm.yarn_top = top;
     prm.shadow_eps = eps;
@@ -108,7 +108,7 @@ fn grazing_stats(top: YarnTop, eps: f32) -> [usize; 5] {
     let exact = WeaveGeometry::new(prm).unwrap();
     let a = 0.5f32; // A = R = 0.5 cells, cells of world size 1
     let mut rng = Rng(4);
-    let mut out = [0usize; 5];
+    let mut out = [0usize; 6];
     for _ in 0..6_000 {
         let p = MeshPoint::flat(Vec2::new(rng.f(), rng.f()), 2.0, 2.0);
         let PatternResult::Yarn(hit) = g.resolve(&p, Vec3::Z) else {
@@ -133,6 +133,7 @@ fn grazing_stats(top: YarnTop, eps: f32) -> [usize; 5] {
             out[3] += (occluded == lit) as usize;
         } else if hit.centre_height > 0.95 * a {
             out[4] += (!lit) as usize;
+            out[5] += 1;
         }
     }
     out
@@ -151,12 +152,12 @@ fn grazing_light_shadows_the_lower_yarn_near_crossings() {
         (YarnTop::Envelope1, 1e-2, 0.3, usize::MAX),
         (YarnTop::Envelope1, 5e-2, 0.3, usize::MAX),
     ] {
-        let [n, test_sh, march_sh, disagree, crest_sh] = grazing_stats(top, eps);
+        let [n, test_sh, march_sh, disagree, crest_sh, crest_n] = grazing_stats(top, eps);
         println!(
             "{top:?} eps {eps}: near-crossing {n}: test {test_sh} shadowed, march {march_sh}, \
-             disagree {disagree}; crest shadowed {crest_sh}"
+             disagree {disagree}; crest shadowed {crest_sh}/{crest_n}"
         );
-        assert!(n > 100);
+        assert!(n > 100 && crest_n > 100);
         assert!(
             march_sh as f64 > 0.5 * n as f64,
             "the set-up must have shadows"

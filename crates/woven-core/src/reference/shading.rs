@@ -113,6 +113,11 @@ pub fn tube_frame(n: Vec3, tangent: Vec3) -> Frame {
     Frame::from_normal_tangent(n, n.cross(tangent))
 }
 
+/// Smallest fibre index accepted by [`ExplicitYarnShading::new`]: as `η → 1` the refraction
+/// lobes collapse to a pass-through delta (`wi = −wo`), which this BSDF does not represent
+/// (the surface model's `η = 1` is fine; the explicit reference needs a real interface).
+pub const MIN_ETA: f32 = 1.05;
+
 /// One GGX rough dielectric (Walter et al. 2007, separable Smith `G2 = G1 G1`), outside = `+z`,
 /// with separate colour weights for its reflection and transmission halves.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -210,7 +215,14 @@ impl Dielectric {
             return (Vec3::ZERO, 0.0);
         };
         let om = wo.dot(m).abs();
-        let f = fresnel_dielectric(om, self.eta_rel(wo));
+        // Fresnel from the outside cosine for a refraction pair (the same value as from wo's
+        // side, without the cancellation near the critical angle inside), so that the
+        // η relation of the module docs holds to rounding.
+        let f = if reflect || wo.z > 0.0 {
+            fresnel_dielectric(om, self.eta_rel(wo))
+        } else {
+            fresnel_dielectric(wi.dot(m), self.eta)
+        };
         let d = self.ggx.d(m);
         let g1o = self.ggx.g1(wo);
         // D_wo(m) = G1(wo) |wo·m| D(m) / |wo_z|: the visible-normal density from wo's side.
@@ -276,11 +288,20 @@ pub struct ExplicitYarnShading {
 
 impl ExplicitYarnShading {
     /// Shading for tubes of radius `radius` (world units, `> 0`) with appearance `p`
-    /// (validated; `σ = σR / radius`). Uses `η`, `k_Sx`, `spec_roughness`, `k_Sy`,
+    /// (validated, and `η ≥` [`MIN_ETA`]; `σ = σR / radius`). Uses `η`, `k_Sx`, `spec_roughness`, `k_Sy`,
     /// `trans_roughness`, `ρ_x`, `ρ_y`, `β`, `m_r`, `sigma_spec_r`, `sigma_body_r`; the AO
     /// floors are not used (no ply or fibre texture on the tubes).
     pub fn new(p: &YarnAppearance, radius: f32) -> Result<ExplicitYarnShading, ParamError> {
         p.validate(None)?;
+        if p.eta < MIN_ETA {
+            return Err(ParamError::OutOfRange {
+                family: None,
+                field: "eta",
+                value: p.eta as f64,
+                min: MIN_ETA as f64,
+                max: 3.0,
+            });
+        }
         if !(radius > 0.0 && radius.is_finite()) {
             return Err(ParamError::OutOfRange {
                 family: None,
