@@ -165,12 +165,8 @@ pub fn output_image(out: &RenderOutput, seed: u64, spp: u32) -> OutputImage {
         f.beauty.iter().flatten().copied().collect(),
     )];
     for a in &f.aovs {
-        let layer = match a.aov {
-            woven_render::Aov::Albedo => Layer::new("albedo", &["R", "G", "B"], a.data.clone()),
-            woven_render::Aov::Normal => Layer::new("N", &["X", "Y", "Z"], a.data.clone()),
-            woven_render::Aov::Depth => Layer::new("", &["Z"], a.data.clone()),
-        };
-        layers.push(layer);
+        // Layer and channel names come from woven-render (`albedo.R`, `N.X`, `Z`, `tau.V`, ...).
+        layers.push(Layer::new(a.aov.name(), a.aov.channel_names(), a.data.clone()));
     }
     OutputImage {
         width: f.width as usize,

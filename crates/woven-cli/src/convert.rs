@@ -456,16 +456,19 @@ fn render_settings(cx: &mut Cx<'_>, desc: &SceneDesc, ov: &Overrides) -> RenderS
     s
 }
 
-/// AOV names accepted by `[render] aov` and `--aov`.
-pub const AOV_NAMES: [&str; 3] = ["albedo", "normal", "depth"];
+/// AOV names accepted by `[render] aov` and `--aov` (woven-render's [`Aov::key`]s).
+pub const AOV_NAMES: [&str; Aov::ALL.len()] = {
+    let mut names = [""; Aov::ALL.len()];
+    let mut i = 0;
+    while i < names.len() {
+        names[i] = Aov::ALL[i].key();
+        i += 1;
+    }
+    names
+};
 
 fn parse_aov(s: &str) -> Option<Aov> {
-    match s.trim().to_ascii_lowercase().as_str() {
-        "albedo" => Some(Aov::Albedo),
-        "normal" | "n" => Some(Aov::Normal),
-        "depth" | "z" => Some(Aov::Depth),
-        _ => None,
-    }
+    Aov::from_key(s)
 }
 
 fn output_options(cx: &mut Cx<'_>, desc: &SceneDesc) -> OutputOptions {

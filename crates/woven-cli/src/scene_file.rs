@@ -319,7 +319,7 @@ pub struct MaterialDesc {
 /// A whole scene file as written.
 #[derive(Clone, Debug, Default)]
 pub struct SceneDesc {
-    /// `[render]` (span of the section, or `None` when absent).
+    /// `[render]` (all keys optional).
     pub render: RenderDesc,
     /// `[camera]`.
     pub camera: Option<Spanned<CameraDesc>>,

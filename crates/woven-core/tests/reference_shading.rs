@@ -4,7 +4,7 @@
 //! (`wo_z > 0`) and exit (`wo_z < 0`) vertices over random parameters and directions; the
 //! smooth-interface limits (Fresnel, total internal reflection); Beer–Lambert per exit lobe;
 //! reciprocity of the reflection lobes and the generalised relation of the refraction; the
-//! tangents stored in the tube mesh.
+//! tangents stored in the tube mesh; a slab traced end to end with entry and exit vertices.
 
 use glam::{Vec2, Vec3};
 use woven_core::bsdf::{Bsdf, BsdfSample};
@@ -369,4 +369,65 @@ fn mesh_tangents_give_tube_frames() {
         .unwrap();
     let sh = ExplicitYarnShading::for_family(&YarnAppearance::default(), &tubes, hit.family);
     assert!(sh.is_ok());
+}
+
+/// End to end: a near-smooth slab of thickness 1 traced with entry and exit vertices (the
+/// renderer recipe of the module docs: side from `wo·n`, distance = segment length, internal
+/// reflections as further exits). At normal incidence the slab's reflectance and transmittance
+/// with all internal bounces are `R = F + (1 − F)² F t² / (1 − F² t²)`, `T = (1 − F)² t / (1 − F² t²)`,
+/// `t = exp(−σ)`: the importance-form refraction's missing `η²` factors cancel between entry and
+/// exit, as claimed.
+#[test]
+fn slab_entry_exit_paths_match_the_closed_form() {
+    let eta = 1.5;
+    for sigma in [0.0f32, 0.7] {
+        let p = YarnAppearance {
+            sigma_spec_r: sigma,
+            ..glass(0.05, eta)
+        };
+        let sh = ExplicitYarnShading::new(&p, 1.0).unwrap();
+        let mut rng = Pcg32::new(11, 4);
+        let n = 200_000;
+        let (mut r_sum, mut t_sum) = (0.0f64, 0.0f64);
+        for _ in 0..n {
+            // World slab z ∈ [−1, 0]; top normal +z, bottom normal −z; camera ray going down.
+            let mut dir = Vec3::new(0.0, 0.0, -1.0);
+            let mut z = 0.0f32; // current vertex on the top face
+            let mut dist = 0.0f32;
+            let mut beta = 1.0f32;
+            for _bounce in 0..64 {
+                let n_out = if z == 0.0 { Vec3::Z } else { -Vec3::Z };
+                let frame = tube_frame(n_out, Vec3::X);
+                let wo = frame.to_local(-dir);
+                let Some(s) = sh.at(dist).sample(wo, rng.f32(), rng.vec2()) else {
+                    break;
+                };
+                beta *= s.weight.x;
+                let wi = frame.to_world(s.wi);
+                if s.wi.z > 0.0 {
+                    // Leaves the slab through this face.
+                    if z == 0.0 {
+                        r_sum += beta as f64;
+                    } else {
+                        t_sum += beta as f64;
+                    }
+                    break;
+                }
+                // Inside: go to the other face.
+                dist = 1.0 / wi.z.abs();
+                z = if z == 0.0 { -1.0 } else { 0.0 };
+                dir = wi;
+            }
+        }
+        let (r, t) = (r_sum / n as f64, t_sum / n as f64);
+        let f = fresnel_dielectric(1.0, eta) as f64;
+        let a = (-sigma as f64).exp();
+        let r_ref = f + (1.0 - f).powi(2) * f * a * a / (1.0 - f * f * a * a);
+        let t_ref = (1.0 - f).powi(2) * a / (1.0 - f * f * a * a);
+        eprintln!("slab σ = {sigma}: R {r:.4} (closed form {r_ref:.4}), T {t:.4} ({t_ref:.4})");
+        assert!(
+            (r - r_ref).abs() < 0.01 && (t - t_ref).abs() < 0.01,
+            "{r} {t}"
+        );
+    }
 }

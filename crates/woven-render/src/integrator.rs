@@ -6,8 +6,9 @@ use glam::Vec3;
 use woven_core::Bsdf;
 use woven_core::sampling::power_heuristic;
 
+use crate::bsdf::HitBsdf;
 use crate::light::SceneLight;
-use crate::material::SurfaceEvent;
+use crate::material::{Material, SurfaceEvent};
 use crate::sampler::Sampler;
 use crate::scene::Scene;
 
@@ -27,6 +28,22 @@ pub(crate) struct Primary {
     pub albedo: Vec3,
     pub normal: Vec3,
     pub depth: f32,
+    pub uv: glam::Vec2,
+    /// Woven debug values at the first scattering vertex (zero elsewhere).
+    pub woven: WovenDebug,
+    /// 1 when the camera ray crossed a woven yarn gap before its first scattering vertex.
+    pub gap: f32,
+}
+
+/// The woven material's debug views at the first scattering vertex.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct WovenDebug {
+    pub yarn_normal: Vec3,
+    pub family: f32,
+    pub yarn_id: f32,
+    pub s: f32,
+    pub tau: f32,
+    pub uv_offset: glam::Vec2,
 }
 
 /// Ray counters of one thread / tile.
@@ -192,11 +209,16 @@ pub(crate) fn li(
                         albedo: Vec3::ZERO,
                         normal: ctx.geometric_normal * ctx.geometric_normal.dot(ctx.wo).signum(),
                         depth: travelled,
+                        uv: ctx.uv,
+                        ..*primary
                     };
                 }
                 break;
             }
             SurfaceEvent::Null => {
+                if bounces == 0 && !primary.hit && matches!(material, Material::Woven(_)) {
+                    primary.gap = 1.0;
+                }
                 nulls += 1;
                 if nulls > opts.max_null_events {
                     break;
@@ -207,12 +229,32 @@ pub(crate) fn li(
             }
             SurfaceEvent::Scatter(bh) => {
                 if bounces == 0 && !primary.hit {
-                    let n = bh.frame.n;
+                    let (n, woven) = match &bh.bsdf {
+                        HitBsdf::Woven(y) => {
+                            let h = y.hit();
+                            let debug = WovenDebug {
+                                yarn_normal: bh.frame.to_world(h.normal),
+                                family: match h.family {
+                                    woven_core::YarnFamily::Warp => 1.0,
+                                    woven_core::YarnFamily::Weft => 2.0,
+                                },
+                                yarn_id: h.yarn_id as f32,
+                                s: h.s,
+                                tau: y.attenuation(),
+                                uv_offset: y.uv_offset(),
+                            };
+                            (bh.frame.to_world(y.frame().n), debug)
+                        }
+                        _ => (bh.frame.n, WovenDebug::default()),
+                    };
                     *primary = Primary {
                         hit: true,
                         albedo: bh.bsdf.albedo().unwrap_or(Vec3::ZERO),
                         normal: if n.dot(ctx.wo) < 0.0 { -n } else { n },
                         depth: travelled,
+                        uv: ctx.uv,
+                        woven,
+                        gap: primary.gap,
                     };
                 }
                 if bounces >= opts.max_depth {

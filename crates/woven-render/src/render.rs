@@ -416,6 +416,14 @@ fn render_tile(
                         Aov::Albedo => primary.albedo.to_array(),
                         Aov::Normal => primary.normal.to_array(),
                         Aov::Depth => [primary.depth, 0.0, 0.0],
+                        Aov::Uv => [primary.uv.x, primary.uv.y, 0.0],
+                        Aov::YarnNormal => primary.woven.yarn_normal.to_array(),
+                        Aov::YarnFamily => [primary.woven.family, 0.0, 0.0],
+                        Aov::YarnId => [primary.woven.yarn_id, 0.0, 0.0],
+                        Aov::LateralPhase => [primary.woven.s, 0.0, 0.0],
+                        Aov::Attenuation => [primary.woven.tau, 0.0, 0.0],
+                        Aov::GapMask => [primary.gap, 0.0, 0.0],
+                        Aov::UvOffset => [primary.woven.uv_offset.x, primary.woven.uv_offset.y, 0.0],
                     };
                     for &vv in v.iter().take(a.channels()) {
                         aov[c] += if vv.is_finite() { vv as f64 } else { 0.0 };

@@ -379,3 +379,46 @@ fn light_behind_the_cloth_reaches_the_camera_through_the_transmission_lobes() {
         "touching yarns leave no gaps"
     );
 }
+
+#[test]
+fn woven_debug_aovs_hold_their_invariants() {
+    // Top-down orthographic view of thin yarns, one pixel-centre sample per pixel.
+    let scene = cloth_scene(woven(0.35, |_| {}), None, Vec3::splat(0.5), ortho_down(1.0));
+    // 61 pixels over 7.6 yarn spacings: not commensurate with the pattern.
+    let (w, h) = (61, 61);
+    let mut s = settings(w, h, 1);
+    s.filter = Filter::Box { radius: 1e-4 };
+    s.aovs = Aov::ALL.to_vec();
+    let out = render(&scene, &s, &RenderControl::default()).unwrap();
+    let get = |a: Aov| out.film.aov(a).expect("aov requested").data.clone();
+    let (gap, fam, sv, tau, off, yn) = (
+        get(Aov::GapMask),
+        get(Aov::YarnFamily),
+        get(Aov::LateralPhase),
+        get(Aov::Attenuation),
+        get(Aov::UvOffset),
+        get(Aov::YarnNormal),
+    );
+    let n = (w * h) as usize;
+    let mut gaps = 0;
+    for i in 0..n {
+        let alpha = out.film.beauty[i][3];
+        if gap[i] == 1.0 {
+            gaps += 1;
+            // A gap pixel: nothing behind, so no hit and no yarn data.
+            assert_eq!(alpha, 0.0);
+            assert_eq!(fam[i], 0.0);
+        } else {
+            assert_eq!(alpha, 1.0);
+            assert!(fam[i] == 1.0 || fam[i] == 2.0, "family {}", fam[i]);
+            assert!(sv[i].abs() <= 1.0);
+            assert!(tau[i] > 0.0 && tau[i] <= 1.0, "tau {}", tau[i]);
+            // Normal incidence: parallax moves nothing (model.md §10.3).
+            assert!(off[2 * i].abs() < 1e-5 && off[2 * i + 1].abs() < 1e-5);
+            let nrm = Vec3::new(yn[3 * i], yn[3 * i + 1], yn[3 * i + 2]);
+            assert!((nrm.length() - 1.0).abs() < 1e-3 && nrm.z > 0.0, "{nrm}");
+        }
+    }
+    let frac = gaps as f32 / n as f32;
+    assert!((frac - 0.09).abs() < 0.015, "gap fraction {frac}");
+}
