@@ -6,10 +6,17 @@
 //! * The lobes ([`lobe`]) live in the **fibre frame** (x across the fibre, y along it, z the fibre
 //!   normal, model.md §4.4); [`YarnBsdf`] takes directions in the **mesh's local shading frame**
 //!   and holds the fibre frame expressed there, plus the geometric normal `n_g`.
-//! * Reflection or transmission is decided by `n_g` (model.md §5.7): `(wo·n_g)(wi·n_g) > 0` →
-//!   backward lobes `f_x^S`, `f_x^B`, else forward lobes `f_y^S`, `f_y^B`. A fibre frame whose
-//!   normal faces away from the viewer's side of `n_g` is flipped to it; a lobe whose own
-//!   hemisphere test fails in the fibre frame returns 0 (and so does its pdf).
+//! * Which lobes apply where (model.md §5.7, refined here [PROP]): the **body** pair is split by
+//!   the geometric normal `n_g` — `(wo·n_g)(wi·n_g) > 0` → `f_x^B`, else `f_y^B` — and both are
+//!   functions of `|cos|` against the fibre normal over the whole geometric hemisphere, sampled
+//!   cosine-weighted about the fibre normal and point-mirrored (`wi → −wi`) onto the wanted side
+//!   of `n_g`. Since `∫_{w·g>0} h(|w·n|) dω = ∫_{w·n>0} h(w·n) dω` for any unit `g`, `n`, a
+//!   tilted fibre normal loses no body energy (the earlier rule, 0 unless the fibre-frame
+//!   hemisphere test also passes, lost 1 − (1 + cos tilt)/2 of each body lobe and all of a point
+//!   whose fibre normal faces away from the viewer: white albedo 0.36 on a flat plain weave seen
+//!   at 53°, see `tests/woven_energy.rs`). The **specular** pair follows its microfacet geometry
+//!   in the fibre frame: `f_x^S` for `wi` above the fibre plane, `f_y^S` below it. Every lobe is
+//!   two-sided: the frame is oriented so that `wo` is above the fibre plane.
 //! * Forward lobes carry the double-layer attenuations `τ_S`, `τ_B` (paper §5.2, Eq. 4; computed
 //!   by [`crate::weave::layer`]); body lobes carry the AO factor `S = S_p S_f` (model.md §4.4).
 //! * Combination ([`CombineMode`], model.md §5.8): `Normalized` (default) is energy-safe for every
@@ -39,6 +46,16 @@ use fresnel::fresnel_dielectric;
 use ggx::{Ggx, reflect};
 use glam::{Vec2, Vec3};
 
+#[inline(always)]
+fn up(w: Vec3) -> Vec3 {
+    Vec3::new(w.x, w.y, w.z.abs())
+}
+
+#[inline(always)]
+fn down(w: Vec3) -> Vec3 {
+    Vec3::new(w.x, w.y, -w.z.abs())
+}
+
 /// Luminance weights (model.md §1).
 #[inline(always)]
 pub fn lum(c: Vec3) -> f32 {
@@ -58,6 +75,11 @@ const STRATA: usize = 16;
 pub struct EnergyTable {
     ex: [f32; MU_N * C2_N],
     ey: [f32; MU_N],
+    /// Per `cos θ` cell: `min(1, Ê_x + Ê_y)` (maximised over azimuth), a piecewise-constant
+    /// upper bound of the white specular pair's albedo, for the compensation lobe.
+    ep: [f32; MU_N - 1],
+    /// `∫ ep(μ) 2μ dμ` over `[0, 1]`, exact for the piecewise-constant `ep`.
+    ep_avg: f32,
 }
 
 #[inline]
@@ -88,7 +110,47 @@ impl EnergyTable {
             }
             ey[k] = Self::albedo(gy, table_dir(mu, 0.5), eta, true);
         }
-        EnergyTable { ex, ey }
+        let mut ep = [0.0f32; MU_N - 1];
+        let mut avg = 0.0f64;
+        for (k, e) in ep.iter_mut().enumerate() {
+            let mut x = 0.0f32;
+            for j in 0..C2_N {
+                x = x.max(ex[k * C2_N + j]).max(ex[(k + 1) * C2_N + j]);
+            }
+            *e = (Self::upper(x) + Self::upper(ey[k].max(ey[k + 1]))).min(1.0);
+            let lo = if k == 0 { 0.0 } else { mu_of(k) as f64 };
+            let hi = if k + 2 == MU_N { 1.0 } else { mu_of(k + 1) as f64 };
+            avg += *e as f64 * (hi * hi - lo * lo);
+        }
+        EnergyTable {
+            ex,
+            ey,
+            ep,
+            ep_avg: avg.min(1.0) as f32,
+        }
+    }
+
+    /// The compensation factor `(1 − ê_p(|w_z|)) / sqrt(1 − ê_avg)` (0 when the bound is 1), so
+    /// that `g(wo) g(wi) / π` has directional albedo `1 − ê_p(wo_z) ≤ 1 − E_pair(wo)`.
+    #[inline]
+    pub fn compensation(&self, w: Vec3) -> f32 {
+        let rest = 1.0 - self.ep_avg;
+        if rest <= 1e-6 {
+            return 0.0;
+        }
+        let mu = w.z.abs().clamp(MU_MIN, 1.0);
+        let p = (mu - MU_MIN) / (1.0 - MU_MIN) * (MU_N - 1) as f32;
+        let k = (p as usize).min(MU_N - 2);
+        // Cell boundaries may round either way: take the larger bound of the two neighbours so
+        // the value never exceeds the cell the exact integral assigned.
+        let e = if k + 1 < MU_N - 1 && (p - (k + 1) as f32).abs() < 1e-4 {
+            self.ep[k].max(self.ep[k + 1])
+        } else if k > 0 && (p - k as f32).abs() < 1e-4 {
+            self.ep[k].max(self.ep[k - 1])
+        } else {
+            self.ep[k]
+        };
+        (1.0 - e).max(0.0) / crate::math::sqrt(rest)
     }
 
     /// Stratified estimate of `E[F G1(wi)]` (reflection) or `E[(1 − F)² G1(w̃i)]` (mirrored
@@ -177,6 +239,7 @@ impl FamilyLobes {
         let gy = Ggx {
             alpha: Vec2::splat(p.trans_roughness),
         };
+        let body_x = BodyReflection::from_albedo(p.body_reflection, p.eta);
         Ok(FamilyLobes {
             spec_x: SpecularReflection {
                 k: p.spec_colour,
@@ -188,7 +251,7 @@ impl FamilyLobes {
                 ggx: gy,
                 eta: p.eta,
             },
-            body_x: BodyReflection::from_albedo(p.body_reflection, p.eta),
+            body_x,
             body_y: BodyTransmission {
                 rho: p.body_transmission,
             },
@@ -200,7 +263,7 @@ impl FamilyLobes {
             ky_max: p.trans_colour.max_element(),
             lum_kx: lum(p.spec_colour),
             lum_ky: lum(p.trans_colour),
-            lum_rx: lum(p.body_reflection),
+            lum_rx: lum(body_x.albedo()),
             lum_ry: lum(p.body_transmission),
         })
     }
@@ -243,6 +306,8 @@ struct Weights {
     sy: f32,
     bx: f32,
     by: f32,
+    /// Weight of the specular compensation lobe (0 in the additive mode).
+    cy: f32,
 }
 
 impl<'a> YarnBsdf<'a> {
@@ -255,24 +320,29 @@ impl<'a> YarnBsdf<'a> {
                 sy: l.beta * self.tau_s,
                 bx: (1.0 - l.beta) * self.ao * l.m_r,
                 by: (1.0 - l.beta) * self.ao * (1.0 - l.m_r) * self.tau_b,
+                cy: l.beta * self.tau_s,
             },
             CombineMode::Additive => Weights {
                 sx: l.m_r,
                 sy: (1.0 - l.m_r) * self.tau_s,
                 bx: l.m_r * self.ao,
                 by: (1.0 - l.m_r) * self.ao * self.tau_b,
+                cy: 0.0,
             },
         }
     }
 
-    /// The fibre frame oriented towards the viewer's side of `n_g`, or `None` at the horizon.
+    /// The fibre frame oriented so that `wo` is above its fibre plane (`wo_f.z > 0`), or `None`
+    /// when `wo` lies in that plane or in the geometric plane. Every lobe is two-sided (symmetric
+    /// under `n → −n`), so this choice changes no value; it only lets the lobes be written for
+    /// `wo_z > 0`.
     #[inline]
     fn oriented(&self, wo: Vec3) -> Option<Frame> {
-        let so = wo.dot(self.ng);
-        if so == 0.0 {
+        let c = wo.dot(self.frame.n);
+        if c == 0.0 || wo.dot(self.ng) == 0.0 {
             return None;
         }
-        if (self.frame.n.dot(self.ng) >= 0.0) == (so > 0.0) {
+        if c > 0.0 {
             Some(self.frame)
         } else {
             Some(self.frame.flipped())
@@ -281,7 +351,7 @@ impl<'a> YarnBsdf<'a> {
 
     /// Lobe selection probabilities `(p_Sx, p_Sy, p_Bx, p_By)` for `wo_f` (fibre frame, `z > 0`).
     #[inline]
-    fn probs(&self, w: &Weights, wo_f: Vec3) -> [f32; 4] {
+    fn probs(&self, w: &Weights, wo_f: Vec3) -> [f32; 5] {
         let l = self.lobes;
         let f = fresnel_dielectric(wo_f.z, l.spec_x.eta);
         let qy = if l.mode == CombineMode::Normalized {
@@ -289,39 +359,63 @@ impl<'a> YarnBsdf<'a> {
         } else {
             1.0
         };
+        let gc = if w.cy > 0.0 {
+            l.table.compensation(wo_f)
+        } else {
+            0.0
+        };
         let mut p = [
             w.sx * l.lum_kx * f,
             w.sy * qy * l.lum_ky * (1.0 - f) * (1.0 - f),
             w.bx * l.lum_rx,
             w.by * l.lum_ry,
+            // Albedo of the compensation lobe: k_y τ_S g(wo) ∫ g(wi)|cos|/π = k_y τ_S (1 − ê_p).
+            w.cy * l.lum_ky * gc * crate::math::sqrt(1.0 - l.table.ep_avg),
         ];
-        let sum = p[0] + p[1] + p[2] + p[3];
+        let sum = p[0] + p[1] + p[2] + p[3] + p[4];
         if sum > 0.0 && sum.is_finite() {
             let inv = 1.0 / sum;
             for v in &mut p {
                 *v *= inv;
             }
         } else {
-            p = [0.0, 0.0, 0.5, 0.5];
+            p = [0.0, 0.0, 0.5, 0.5, 0.0];
         }
         p
     }
 
-    /// `f · |wi_z|` (local directions in the oriented fibre frame, `wo_f.z > 0`).
+    /// `f · |wi_z|` (local directions in the oriented fibre frame, `wo_f.z > 0`; `reflect`
+    /// = same side of `n_g`). The specular pair is split by the fibre plane (its microfacet
+    /// geometry), the body pair by `n_g` with `|cos|` against the fibre normal.
     #[inline]
     fn eval_local(&self, w: &Weights, wo_f: Vec3, wi_f: Vec3, reflect: bool) -> Vec3 {
         let l = self.lobes;
         let cos_i = wi_f.z.abs();
-        if reflect {
-            (l.spec_x.f_up(wo_f, wi_f) * w.sx + l.body_x.f_up(wo_f, wi_f) * w.bx) * cos_i
+        let spec = if wi_f.z > 0.0 {
+            l.spec_x.f_up(wo_f, wi_f) * w.sx
         } else {
-            let c = if l.mode == CombineMode::Normalized && w.sy > 0.0 && wi_f.z < 0.0 {
+            let c = if l.mode == CombineMode::Normalized && w.sy > 0.0 {
                 l.energy_q(wo_f).min(l.energy_q(wi_f))
             } else {
                 1.0
             };
-            (l.spec_y.f_up(wo_f, wi_f) * (w.sy * c) + l.body_y.f_up(wo_f, wi_f) * w.by) * cos_i
-        }
+            l.spec_y.f_up(wo_f, wi_f) * (w.sy * c)
+        };
+        let body = if reflect {
+            l.body_x.f_up(wo_f, up(wi_f)) * w.bx
+        } else {
+            let comp = if w.cy > 0.0 {
+                l.spec_y.k
+                    * (w.cy
+                        * l.table.compensation(wo_f)
+                        * l.table.compensation(wi_f)
+                        * crate::math::INV_PI)
+            } else {
+                Vec3::ZERO
+            };
+            l.body_y.f_up(wo_f, down(wi_f)) * w.by + comp
+        };
+        (spec + body) * cos_i
     }
 
     /// Mixture pdf (local directions in the oriented fibre frame, `wo_f.z > 0`).
@@ -329,11 +423,15 @@ impl<'a> YarnBsdf<'a> {
     fn pdf_local(&self, w: &Weights, wo_f: Vec3, wi_f: Vec3, reflect: bool) -> f32 {
         let l = self.lobes;
         let p = self.probs(w, wo_f);
-        if reflect {
-            p[0] * l.spec_x.pdf_up(wo_f, wi_f) + p[2] * l.body_x.pdf_up(wo_f, wi_f)
+        let spec = if wi_f.z > 0.0 {
+            p[0] * l.spec_x.pdf_up(wo_f, wi_f)
         } else {
-            p[1] * l.spec_y.pdf_up(wo_f, wi_f) + p[3] * l.body_y.pdf_up(wo_f, wi_f)
-        }
+            p[1] * l.spec_y.pdf_up(wo_f, wi_f)
+        };
+        // Body lobes: cosine about the fibre normal, folded onto the wanted side of `n_g`
+        // (module docs): density `|wi_z|/π` there.
+        let pb = if reflect { p[2] } else { p[3] + p[4] };
+        spec + pb * wi_f.z.abs() * crate::math::INV_PI
     }
 
     /// Orientation, branch and fibre-frame directions shared by `eval` and `pdf`.
@@ -349,7 +447,11 @@ impl<'a> YarnBsdf<'a> {
         if wo_f.z <= 0.0 {
             return None;
         }
-        Some((wo_f, fr.to_local(wi), reflect))
+        let wi_f = fr.to_local(wi);
+        if wi_f.z == 0.0 {
+            return None;
+        }
+        Some((wo_f, wi_f, reflect))
     }
 
     /// `eval` and `pdf` together (what a path tracer needs for MIS), local shading frame.
@@ -393,22 +495,21 @@ impl Bsdf for YarnBsdf<'_> {
         let w = self.weights();
         let p = self.probs(&w, wo_f);
         let l = self.lobes;
-        let (wi_f, want_reflect) = if uc < p[0] {
-            (l.spec_x.sample_up(wo_f, u)?, true)
+        let wi = if uc < p[0] {
+            fr.to_world(l.spec_x.sample_up(wo_f, u)?)
         } else if uc < p[0] + p[1] {
-            (l.spec_y.sample_up(wo_f, u)?, false)
-        } else if uc < p[0] + p[1] + p[2] {
-            (l.body_x.sample_up(wo_f, u)?, true)
+            fr.to_world(l.spec_y.sample_up(wo_f, u)?)
         } else {
-            (l.body_y.sample_up(wo_f, u)?, false)
+            // Body lobes: a cosine sample about the fibre normal, point-mirrored (`wi → −wi`,
+            // which keeps `|wi·n_f|`) when it lands on the wrong side of `n_g`.
+            let want_reflect = uc < p[0] + p[1] + p[2];
+            let wi = fr.to_world(l.body_x.sample_up(wo_f, u)?);
+            let same = (wi.dot(self.ng) > 0.0) == (wo.dot(self.ng) > 0.0);
+            if same == want_reflect { wi } else { -wi }
         };
-        let wi = fr.to_world(wi_f);
         // Re-derive the local directions from the world `wi` exactly as `eval`/`pdf` do, so that
         // the returned pdf equals `pdf(wo, wi)` bit for bit (no rounding flips at the horizon).
         let (wo_f, wi_f, reflect) = self.setup(wo, wi)?;
-        if reflect != want_reflect {
-            return None;
-        }
         let f = self.eval_local(&w, wo_f, wi_f, reflect);
         let pdf = self.pdf_local(&w, wo_f, wi_f, reflect);
         if pdf.is_nan() || pdf <= 0.0 || !pdf.is_finite() {

@@ -9,6 +9,7 @@ use woven_core::lambert::Lambert;
 use woven_core::woven::YarnPoint;
 use woven_core::{Bsdf, BsdfSample};
 
+use crate::explicit_yarn::ExplicitYarnHit;
 use microfacet::{Ggx, SMOOTH_ALPHA, fresnel_conductor, fresnel_dielectric};
 
 /// Mirror `w` about the normal `n`: `−w + 2 (w·n) n`.
@@ -313,6 +314,8 @@ pub enum HitBsdf<'a> {
     ThinDielectric(ThinDielectricBsdf),
     /// A point on an implicit woven yarn: the four-lobe BYSDF (woven-core).
     Woven(YarnPoint<'a>),
+    /// A tube hit of the explicit-yarn reference (entry or exit vertex, model.md §5.11).
+    ExplicitYarn(ExplicitYarnHit<'a>),
 }
 
 // The woven yarn point carries its whole yarn hit (frames, phases) for the shadow test and the
@@ -328,7 +331,7 @@ impl HitBsdf<'_> {
             HitBsdf::Conductor(c) => c.alpha < SMOOTH_ALPHA,
             HitBsdf::Dielectric(d) => d.alpha < SMOOTH_ALPHA || d.eta == 1.0,
             HitBsdf::ThinDielectric(_) => true,
-            HitBsdf::Woven(_) => false,
+            HitBsdf::Woven(_) | HitBsdf::ExplicitYarn(_) => false,
         }
     }
 
@@ -341,7 +344,7 @@ impl HitBsdf<'_> {
             HitBsdf::Lambert(l) => Some(l.albedo),
             HitBsdf::Conductor(c) => Some(fresnel_conductor(1.0, c.eta, c.k)),
             HitBsdf::Dielectric(_) | HitBsdf::ThinDielectric(_) => Some(Vec3::ONE),
-            HitBsdf::Woven(_) => None,
+            HitBsdf::Woven(_) | HitBsdf::ExplicitYarn(_) => None,
         }
     }
 }
@@ -355,6 +358,7 @@ impl Bsdf for HitBsdf<'_> {
             HitBsdf::Dielectric(b) => b.eval(wo, wi),
             HitBsdf::ThinDielectric(b) => b.eval(wo, wi),
             HitBsdf::Woven(b) => b.eval(wo, wi),
+            HitBsdf::ExplicitYarn(b) => b.eval(wo, wi),
         }
     }
 
@@ -366,6 +370,7 @@ impl Bsdf for HitBsdf<'_> {
             HitBsdf::Dielectric(b) => b.pdf(wo, wi),
             HitBsdf::ThinDielectric(b) => b.pdf(wo, wi),
             HitBsdf::Woven(b) => b.pdf(wo, wi),
+            HitBsdf::ExplicitYarn(b) => b.pdf(wo, wi),
         }
     }
 
@@ -377,6 +382,7 @@ impl Bsdf for HitBsdf<'_> {
             HitBsdf::Dielectric(b) => b.sample(wo, uc, u),
             HitBsdf::ThinDielectric(b) => b.sample(wo, uc, u),
             HitBsdf::Woven(b) => b.sample(wo, uc, u),
+            HitBsdf::ExplicitYarn(b) => b.sample(wo, uc, u),
         }
     }
 }

@@ -26,6 +26,7 @@ use woven_core::{Frame, PatternResult};
 
 use crate::bsdf::microfacet::SMOOTH_ALPHA;
 use crate::bsdf::{ConductorBsdf, DielectricBsdf, HitBsdf, ThinDielectricBsdf};
+use crate::explicit_yarn::ExplicitYarn;
 use crate::texture::Texture;
 
 /// Named metals with RGB complex indices of refraction (approximate optical constants of the
@@ -111,6 +112,12 @@ pub enum Material {
     /// hit; a yarn gap is a null event (delta transmission), a yarn point scatters with the
     /// four-lobe BYSDF and inter-yarn shadowing. Needs a UV layout on the mesh.
     Woven(Arc<WovenMaterial>),
+    /// One yarn family of the explicit-yarn reference (tessellated tubes as real geometry,
+    /// [`crate::explicit_yarn`]): entry and exit vertices on the tube, the BYSDF lobes at each,
+    /// Beer–Lambert attenuation over the segment inside (model.md §5.11). Opaque to shadow
+    /// rays. Needs the meshes of [`crate::explicit_yarn::ExplicitYarnCloth`] (their `dP/dU` is
+    /// the tube direction).
+    ExplicitYarn(Arc<ExplicitYarn>),
 }
 
 /// Everything a material may use at a surface hit (world space unless stated).
@@ -181,6 +188,8 @@ fn mesh_point(ctx: &HitContext) -> MeshPoint {
 }
 
 /// What happens to a path at a surface.
+// Returned by value once per hit; boxing the scatter variant would allocate per sample.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Copy, Debug)]
 pub enum SurfaceEvent<'a> {
     /// A scattering vertex.
@@ -247,7 +256,7 @@ impl Material {
                     return Err("radiance must be finite and >= 0");
                 }
             }
-            Material::Null | Material::Woven(_) => {}
+            Material::Null | Material::Woven(_) | Material::ExplicitYarn(_) => {}
         }
         Ok(())
     }
@@ -292,6 +301,14 @@ impl Material {
                     }),
                 };
             }
+            Material::ExplicitYarn(m) => {
+                let (frame, bsdf) = m.at_hit(ctx);
+                return SurfaceEvent::Scatter(BsdfAtHit {
+                    frame,
+                    bsdf: HitBsdf::ExplicitYarn(bsdf),
+                    woven: None,
+                });
+            }
         };
         // Dielectrics need the outside on +z: orient the shading frame with the geometric
         // normal (front face = outside).
@@ -326,7 +343,8 @@ impl Material {
             | Material::Conductor { .. }
             | Material::Dielectric { .. }
             | Material::ThinDielectric { .. }
-            | Material::Emission { .. } => Vec3::ZERO,
+            | Material::Emission { .. }
+            | Material::ExplicitYarn(_) => Vec3::ZERO,
         }
     }
 

@@ -176,9 +176,19 @@ impl SpecularTransmission {
 }
 two_sided_bsdf!(SpecularTransmission);
 
-/// `f_x^B`: body reflection, a blend of single scattering and the dipole's multiple scattering
-/// (model.md §5.4, [C] with the [PROP] blend weight `w = (wo_z + wi_z)/2`):
-/// `f = (1 − w) R_d/π + w α'/(4π (wo_z + wi_z)) = (1 − w) R_d/π + α'/(8π)`.
+/// `f_x^B`: body reflection, single scattering plus the dipole's multiple scattering
+/// (model.md §5.4, [C] with the [PROP] blend weight `w = (wo_z + wi_z)/2`), made
+/// energy-complete [PROP, this crate]:
+///
+/// `f = s/π + m · [ (1 − w)/π + (1 − E(μo)) (1 − E(μi)) / (π (1 − E_avg)) ]`
+///
+/// with `s = α'/8` (the blended single-scattering term `w α'/(4π(μo + μi)) = α'/(8π)`),
+/// `E(μ) = 2/3 − μ/2` the directional albedo of `(1 − w)/π`, `E_avg = 1/3` its cosine-weighted
+/// mean, and `m = max(R_d − s, 0)`. The second bracket is the Kulla–Conty style reciprocal
+/// complement of `(1 − w)/π`, so the bracket has albedo exactly 1 at every `μo` and the lobe's
+/// directional albedo is `max(R_d, α'/8)` ≈ the user albedo `ρ_x` for every `wo` (the code's blend
+/// alone, `(1 − w) R_d/π + α'/(8π)`, keeps only `R_d (2/3 − μo/2) + α'/8`: 0.39 for white at
+/// `μo = 0.8`). Symmetric in `wo`, `wi` (reciprocal).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BodyReflection {
     /// Reduced single-scattering albedo `α'` per channel (from the user albedo by
@@ -215,7 +225,17 @@ impl BodyReflection {
             return Vec3::ZERO;
         }
         let w = 0.5 * (wo.z + wi.z);
-        self.rd * ((1.0 - w) * INV_PI) + self.alpha_prime * (0.125 * INV_PI)
+        // (1 − E(μo))(1 − E(μi)) / (1 − E_avg), E(μ) = 2/3 − μ/2, E_avg = 1/3.
+        let comp = (1.0 / 3.0 + 0.5 * wo.z) * (1.0 / 3.0 + 0.5 * wi.z) * 1.5;
+        let s = self.alpha_prime * 0.125;
+        let m = (self.rd - s).max(Vec3::ZERO);
+        (m * ((1.0 - w) + comp) + s) * INV_PI
+    }
+
+    /// The directional albedo `max(R_d, α'/8)` per channel (the same for every `wo`).
+    #[inline]
+    pub fn albedo(&self) -> Vec3 {
+        self.rd.max(self.alpha_prime * 0.125)
     }
 
     /// Cosine-weighted pdf on the viewer's hemisphere.

@@ -1,0 +1,326 @@
+//! The explicit-yarn reference mode inside the path tracer (issue "woven model inside the
+//! renderer" §3, model.md §5.11, §10.2): tessellated tubes in the BVH, shaded with entry and
+//! exit vertices; coverage, tangents, rays inside a tube, energy, MIS, and the side-by-side
+//! comparison with the surface model.
+
+use glam::{Affine3A, Vec2, Vec3};
+use std::sync::Arc;
+use woven_core::Bsdf;
+use woven_core::weave::pattern::WeavePattern;
+use woven_core::woven::{WovenMaterial, WovenParams};
+use woven_render::*;
+
+const SIZE: f32 = 2.0;
+const TILES: f32 = 8.0;
+
+fn params(radius: f32, edit: impl FnOnce(&mut WovenParams)) -> WovenParams {
+    let mut p = WovenParams::new(WeavePattern::plain(), TILES, TILES);
+    p.weave.radius_warp = radius;
+    p.weave.radius_weft = radius;
+    edit(&mut p);
+    p
+}
+
+fn ortho_down(height: f32) -> Camera {
+    Camera::Orthographic {
+        look_at: LookAt {
+            eye: Vec3::new(0.0, 0.0, 3.0),
+            target: Vec3::ZERO,
+            up: Vec3::Y,
+        },
+        height,
+    }
+}
+
+fn oblique(eye: Vec3, height: f32) -> Camera {
+    Camera::Orthographic {
+        look_at: LookAt {
+            eye,
+            target: Vec3::ZERO,
+            up: Vec3::Z,
+        },
+        height,
+    }
+}
+
+/// The tubes of `p` on the `SIZE × SIZE` footprint centred at the origin.
+fn tube_scene(p: &WovenParams, env: Vec3, light: Option<Light>, camera: Camera) -> Scene {
+    let cloth = ExplicitYarnCloth::new(p, &ClothLayout::new(SIZE, SIZE)).unwrap();
+    let mut b = SceneBuilder::new();
+    cloth.add_to(&mut b, Affine3A::IDENTITY);
+    if let Some(l) = light {
+        b.add_light(l);
+    }
+    b.set_environment(Environment::Constant(env));
+    b.set_camera(camera);
+    b.build().unwrap()
+}
+
+/// The surface model of `p` on the same footprint.
+fn quad_scene(p: &WovenParams, env: Vec3, light: Option<Light>, camera: Camera) -> Scene {
+    let mut b = SceneBuilder::new();
+    let quad = b.add_mesh(Mesh::rectangle(SIZE, SIZE, 1, 1).unwrap());
+    let m = b.add_material(Material::Woven(Arc::new(
+        WovenMaterial::new(p.clone()).unwrap(),
+    )));
+    b.add_instance(quad, m, Affine3A::IDENTITY);
+    if let Some(l) = light {
+        b.add_light(l);
+    }
+    b.set_environment(Environment::Constant(env));
+    b.set_camera(camera);
+    b.build().unwrap()
+}
+
+fn settings(w: u32, h: u32, spp: u32) -> RenderSettings {
+    RenderSettings {
+        width: w,
+        height: h,
+        spp,
+        threads: Some(2),
+        ..RenderSettings::default()
+    }
+}
+
+fn mean_and_se(v: &[f32]) -> (f64, f64) {
+    let n = v.len() as f64;
+    let m = v.iter().map(|&x| x as f64).sum::<f64>() / n;
+    let var = v.iter().map(|&x| (x as f64 - m).powi(2)).sum::<f64>() / (n - 1.0);
+    (m, (var / n).sqrt())
+}
+
+fn lum(o: &RenderOutput) -> Vec<f32> {
+    o.film
+        .beauty
+        .iter()
+        .map(|p| (p[0] + p[1] + p[2]) / 3.0)
+        .collect()
+}
+
+#[test]
+fn coverage_at_normal_incidence_matches_the_gap_formula() {
+    // As for the surface model: yarns of radius 0.35 spacing leave gaps (1 − 2R)² = 0.09 seen
+    // straight down (model.md §3.7); 16 vertices per ring keep the projected width exactly 2R.
+    let scene = tube_scene(&params(0.35, |_| {}), Vec3::ZERO, None, ortho_down(1.5));
+    let out = render(&scene, &settings(48, 48, 16), &RenderControl::default()).unwrap();
+    let n = out.film.beauty.len() as f64;
+    let gap = 1.0 - out.film.beauty.iter().map(|p| p[3] as f64).sum::<f64>() / n;
+    eprintln!("explicit tubes: gap fraction {gap:.4} (formula 0.09)");
+    assert!((gap - 0.09).abs() < 0.006, "gap fraction {gap}");
+    assert!(out.film.beauty.iter().all(|p| p.iter().all(|c| c.is_finite())));
+}
+
+#[test]
+fn tube_hits_carry_the_tube_direction_and_the_outward_normal() {
+    let p = params(0.4, |_| {});
+    let scene = tube_scene(&p, Vec3::ZERO, None, ortho_down(1.5));
+    let (mut warps, mut wefts) = (0, 0);
+    for k in 0..400 {
+        let x = -0.9 + 1.8 * ((k % 20) as f32 + 0.37) / 20.0;
+        let y = -0.9 + 1.8 * ((k / 20) as f32 + 0.61) / 20.0;
+        let Some(h) = scene.closest_hit(Vec3::new(x, y, 1.0), -Vec3::Z) else {
+            continue;
+        };
+        let t = h.dpdu.normalize();
+        // Outward: seen from above, the first hit is on the upper half of a tube.
+        assert!(h.geometric_normal.z > 0.0, "{h:?}");
+        assert!(t.dot(h.geometric_normal).abs() < 1e-3, "{h:?}");
+        // Instance 0 holds the warps (along x), instance 1 the wefts (along y); the centreline
+        // slope is at most A·π/(2Δ) ≈ 0.63 here, so the tangent stays within ~32° of its axis.
+        match h.instance {
+            0 => {
+                warps += 1;
+                assert!(t.x.abs() > 0.84 && t.y.abs() < 1e-3, "warp tangent {t}");
+            }
+            1 => {
+                wefts += 1;
+                assert!(t.y.abs() > 0.84 && t.x.abs() < 1e-3, "weft tangent {t}");
+            }
+            i => panic!("instance {i}"),
+        }
+    }
+    assert!(warps > 100 && wefts > 100, "{warps} warps, {wefts} wefts");
+}
+
+#[test]
+fn a_refracted_ray_continues_inside_its_tube_and_meets_the_wall_from_inside() {
+    // The integrator's rule: offset the new origin along the geometric normal to the side of
+    // the new direction. A direction refracted into a tube (wi_z < 0) must then travel inside
+    // and end on the same tube's wall as an exit vertex, after at most a diameter.
+    let p = params(0.4, |_| {});
+    let cloth = ExplicitYarnCloth::new(&p, &ClothLayout::new(SIZE, SIZE)).unwrap();
+    let scene = tube_scene(&p, Vec3::ZERO, None, ortho_down(1.5));
+    let diameter = 2.0 * cloth.tubes.radius(woven_core::weave::hit::YarnFamily::Warp);
+    let eps = 1e-5 * (1.0 + 2.0 * SIZE);
+    let mut inside = 0;
+    for k in 0..200 {
+        let x = -0.7 + 1.4 * ((k % 14) as f32 + 0.3) / 14.0;
+        let y = -0.7 + 1.4 * ((k / 14) as f32 + 0.7) / 14.0;
+        let d = Vec3::new(0.2, -0.1, -1.0).normalize();
+        let Some(h) = scene.closest_hit(Vec3::new(x, y, 1.0) - d, d) else {
+            continue;
+        };
+        let material = if h.instance == 0 {
+            &cloth.warp
+        } else {
+            &cloth.weft
+        };
+        let SurfaceEvent::Scatter(bh) = material.at_hit(&h) else {
+            panic!("a tube scatters");
+        };
+        let wo = bh.frame.to_local(h.wo);
+        assert!(wo.z > 0.0, "an entry vertex");
+        for j in 0..8 {
+            let u = Vec2::new((j as f32 + 0.5) / 8.0, 0.37);
+            // uc near 1 selects the refraction of the entry dielectric.
+            let Some(s) = bh.bsdf.sample(wo, 0.999, u) else {
+                continue;
+            };
+            if s.wi.z >= 0.0 {
+                continue;
+            }
+            let wi = bh.frame.to_world(s.wi).normalize();
+            assert!(wi.dot(h.geometric_normal) < 0.0);
+            let o = h.position - h.geometric_normal * eps;
+            let h2 = scene.closest_hit(o, wi).expect("the ray stays in the cloth");
+            assert_eq!(h2.instance, h.instance, "the same family's tube");
+            assert!(h2.t <= diameter * 1.01, "segment {} > {diameter}", h2.t);
+            assert!(h2.wo.dot(h2.geometric_normal) < 0.0, "met from inside");
+            let SurfaceEvent::Scatter(b2) = material.at_hit(&h2) else {
+                panic!("a tube scatters");
+            };
+            assert!(b2.frame.to_local(h2.wo).z < 0.0, "an exit vertex");
+            inside += 1;
+        }
+    }
+    assert!(inside > 200, "{inside} refracted rays checked");
+}
+
+#[test]
+fn white_tubes_in_a_white_furnace_return_at_most_one() {
+    // White yarns without absorption in a white environment: every path ends in the sky, so
+    // the image is the cloth's albedo, ≤ 1 (paths cut at the depth limit only lose energy).
+    let p = params(0.45, |p| {
+        for f in [&mut p.warp, &mut p.weft] {
+            let a = &mut f.appearance;
+            a.spec_colour = Vec3::ONE;
+            a.trans_colour = Vec3::ONE;
+            a.body_reflection = Vec3::ONE;
+            a.body_transmission = Vec3::ONE;
+            a.sigma_spec_r = 0.0;
+            a.sigma_body_r = 0.0;
+        }
+    });
+    let camera = oblique(Vec3::new(0.0, -1.5, 2.0), 1.0);
+    let scene = tube_scene(&p, Vec3::ONE, None, camera);
+    let mut s = settings(24, 24, 128);
+    s.max_depth = 64;
+    s.russian_roulette_depth = 64;
+    let out = render(&scene, &s, &RenderControl::default()).unwrap();
+    assert_eq!(out.stats.non_finite_dropped, 0);
+    let (m, se) = mean_and_se(&lum(&out));
+    eprintln!("white explicit furnace: {m:.4} ± {se:.4}");
+    assert!(m <= 1.0 + 4.0 * se + 1e-3, "furnace mean {m} ± {se}");
+    // Microfacet dielectrics lose only their multiple scattering, body lobes nothing: far
+    // from black (a wall crossed the wrong way, or light trapped inside, would show here).
+    assert!(m > 0.8, "furnace mean {m} ± {se}");
+}
+
+#[test]
+fn mis_and_bsdf_only_agree_on_the_tubes() {
+    // A sky-like environment: next-event estimation must not light the inside of a tube (the
+    // shadow ray starts inside and meets the wall), or MIS would exceed BSDF-only sampling.
+    let p = params(0.45, |_| {});
+    let camera = Camera::Perspective {
+        look_at: LookAt {
+            eye: Vec3::new(0.0, -1.0, 1.2),
+            target: Vec3::ZERO,
+            up: Vec3::Z,
+        },
+        fov_y_degrees: 20.0,
+    };
+    let scene = tube_scene(&p, Vec3::new(0.8, 0.9, 1.0), None, camera);
+    let mut s = settings(16, 16, 128);
+    s.max_depth = 6;
+    let mis = render(&scene, &s, &RenderControl::default()).unwrap();
+    s.strategy = Strategy::BsdfOnly;
+    let bsdf = render(&scene, &s, &RenderControl::default()).unwrap();
+    let (a, sa) = mean_and_se(&lum(&mis));
+    let (b, sb) = mean_and_se(&lum(&bsdf));
+    eprintln!("explicit tubes: MIS {a:.4} ± {sa:.4}, BSDF-only {b:.4} ± {sb:.4}");
+    let tol = 4.0 * (sa * sa + sb * sb).sqrt() + 1e-3;
+    assert!((a - b).abs() < tol, "MIS {a} vs BSDF-only {b} (tol {tol})");
+}
+
+#[test]
+fn surface_model_and_explicit_tubes_agree_roughly_on_a_plain_close_up() {
+    // The same plain cloth (default appearance, touching yarns) both ways under a point light
+    // and a dim sky. The explicit reference is not the surface model's ground truth in every
+    // respect (model.md §10.2: ply/fibre AO, implicit vs explicit interior), so only a loose
+    // sanity bound is asserted; the bias is printed for the report.
+    let p = params(0.5, |_| {});
+    let camera = Camera::Perspective {
+        look_at: LookAt {
+            eye: Vec3::new(0.0, -0.7, 0.7),
+            target: Vec3::ZERO,
+            up: Vec3::Z,
+        },
+        fov_y_degrees: 30.0,
+    };
+    let light = || {
+        Some(Light::Point {
+            position: Vec3::new(1.2, -0.8, 1.6),
+            intensity: Vec3::splat(4.0),
+        })
+    };
+    let env = Vec3::splat(0.1);
+    let quad = quad_scene(&p, env, light(), camera.clone());
+    let tubes = tube_scene(&p, env, light(), camera);
+    let s = settings(48, 48, 32);
+    let a = render(&quad, &s, &RenderControl::default()).unwrap();
+    let b = render(&tubes, &s, &RenderControl::default()).unwrap();
+    let (ma, sa) = mean_and_se(&lum(&a));
+    let (mb, sb) = mean_and_se(&lum(&b));
+    let sps = |o: &RenderOutput| (48 * 48 * 32) as f64 / o.stats.time.as_secs_f64();
+    let mrays = |o: &RenderOutput| {
+        (o.stats.rays + o.stats.shadow_rays) as f64 / o.stats.time.as_secs_f64() / 1e6
+    };
+    eprintln!(
+        "plain close-up: surface {ma:.4} ± {sa:.4}, explicit {mb:.4} ± {sb:.4}, bias {:+.1}%; \
+         surface {:.0} samples/s {:.2} Mrays/s, explicit {:.0} samples/s {:.2} Mrays/s \
+         ({} tube triangles)",
+        100.0 * (ma - mb) / mb,
+        sps(&a),
+        mrays(&a),
+        sps(&b),
+        mrays(&b),
+        tubes.triangle_count(),
+    );
+    assert_eq!(a.stats.non_finite_dropped + b.stats.non_finite_dropped, 0);
+    assert!(ma > 0.0 && mb > 0.0);
+    let ratio = ma / mb;
+    assert!((0.5..2.0).contains(&ratio), "surface / explicit = {ratio}");
+}
+
+#[test]
+fn fractional_tiles_and_bad_appearances_are_errors() {
+    let p = WovenParams::new(WeavePattern::plain(), 2.5, 2.0);
+    assert!(matches!(
+        ExplicitYarnCloth::new(&p, &ClothLayout::new(1.0, 1.0)),
+        Err(ExplicitYarnError::FractionalTiles {
+            name: "tiles_u",
+            ..
+        })
+    ));
+    let mut p = WovenParams::new(WeavePattern::plain(), 2.0, 2.0);
+    p.weft.appearance.eta = 1.0;
+    let e = ExplicitYarnCloth::new(&p, &ClothLayout::new(1.0, 1.0)).unwrap_err();
+    assert!(matches!(e, ExplicitYarnError::Appearance(_)), "{e}");
+    let p = WovenParams::new(WeavePattern::plain(), 2.0, 2.0);
+    let mut l = ClothLayout::new(1.0, 1.0);
+    l.segments_around = 2;
+    assert!(matches!(
+        ExplicitYarnCloth::new(&p, &l),
+        Err(ExplicitYarnError::Reference(_))
+    ));
+}
