@@ -376,6 +376,12 @@ impl WovenMaterial {
         &self.geometry
     }
 
+    /// Whether inter-yarn shadowing is on (renderers that trace the shadow test's second
+    /// lookup on curved meshes skip the trace when it is off).
+    pub fn shadowing(&self) -> bool {
+        self.shadowing
+    }
+
     /// Bytes of the render-time textures of both families (excluding the pattern's bits).
     pub fn texture_bytes(&self) -> usize {
         self.warp.detail.storage_bytes() + self.weft.detail.storage_bytes()

@@ -8,7 +8,9 @@ use woven_core::sampling::power_heuristic;
 
 use crate::bsdf::HitBsdf;
 use crate::light::SceneLight;
-use crate::material::{Material, SurfaceEvent};
+use crate::material::{BsdfAtHit, Material, SurfaceEvent};
+use crate::scene::SurfaceHit;
+use woven_core::weave::mapping::MeshPoint;
 use crate::sampler::Sampler;
 use crate::scene::Scene;
 
@@ -109,6 +111,52 @@ fn transmittance(
     }
     // Too many surfaces: treat as blocked (consistent with the camera path's null cap).
     Vec3::ZERO
+}
+
+/// The vertex's reflection shadow factor for the world direction `wi` (model.md §8). On a
+/// planar cloth mesh the woven test uses its flat approximation; on a curved one its second
+/// lookup is traced: from the yarn point `P_Y` below (or above) the mesh along `±wi` to the
+/// fabric mesh itself, then the light-side parallax at that mesh point.
+#[inline]
+fn shadow_factor(scene: &Scene, bh: &BsdfAtHit<'_>, hit: &SurfaceHit, wi: Vec3) -> f32 {
+    let (HitBsdf::Woven(y), Some((m, p))) = (&bh.bsdf, &bh.woven) else {
+        return 1.0;
+    };
+    let ctx = &hit.ctx;
+    if scene.instances[ctx.instance as usize].planar {
+        return bh.shadow_factor(ctx.wo, wi);
+    }
+    let geometry = m.geometry();
+    let (wo_l, wi_l) = (bh.frame.to_local(ctx.wo), bh.frame.to_local(wi));
+    // Shadowing off, or the light behind the cloth: lit, no trace.
+    if !m.shadowing() || wi_l.dot(p.ng) * wo_l.dot(p.ng) <= 0.0 {
+        return 1.0;
+    }
+    let h = y.hit();
+    let p_y = ctx.position + bh.frame.to_world(geometry.shadow_origin(p, wo_l, h));
+    // P_Y lies below the mesh for a positive depth (then the light ray crosses it going
+    // towards the light) and above it for a negative one (then the mesh lies behind P_Y).
+    let dir = if h.depth >= 0.0 { wi } else { -wi };
+    let reach = 4.0 * (h.depth.abs() + h.radius + h.radius_other) / wi_l.z.abs().max(0.05);
+    match scene.intersect(p_y, dir, 0.0, reach, u32::MAX) {
+        Some(h2) if h2.ctx.instance == ctx.instance => {
+            let c2 = &h2.ctx;
+            let f2 = &c2.frame;
+            let p2 = MeshPoint {
+                uv: c2.uv,
+                dpdu: f2.to_local(c2.dpdu),
+                dpdv: f2.to_local(c2.dpdv),
+                ng: f2.to_local(c2.geometric_normal),
+            };
+            if geometry.visible_from(&p2, f2.to_local(wi), h) {
+                1.0
+            } else {
+                0.0
+            }
+        }
+        // The fabric mesh is not where the yarn geometry says (a fold, an edge): flat test.
+        _ => bh.shadow_factor(ctx.wo, wi),
+    }
 }
 
 /// Radiance along the camera ray `(o, d)`; also fills the primary-hit record.
@@ -270,7 +318,7 @@ pub(crate) fn li(
                     let u = sampler.next_2d();
                     if let Some(ls) = scene.lights[k].sample(p, u) {
                         let wi_l = bh.frame.to_local(ls.wi);
-                        let f = bh.bsdf.eval(wo_l, wi_l) * bh.shadow_factor(ctx.wo, ls.wi);
+                        let f = bh.bsdf.eval(wo_l, wi_l) * shadow_factor(scene, &bh, &hit, ls.wi);
                         if f.max_element() > 0.0 && ls.pdf > 0.0 {
                             let origin = offset(p, ng, ls.wi, eps);
                             let tr = transmittance(
@@ -303,7 +351,7 @@ pub(crate) fn li(
                 if bounces == 0 && bh.bsdf.albedo().is_none() {
                     primary.albedo = bs.weight;
                 }
-                beta *= bs.weight * bh.shadow_factor(ctx.wo, wi);
+                beta *= bs.weight * shadow_factor(scene, &bh, &hit, wi);
                 if !(beta.max_element() > 0.0) {
                     break;
                 }

@@ -252,6 +252,7 @@ impl SceneBuilder {
                 normal_matrix,
                 flip: det < 0.0,
                 light,
+                planar: is_planar(&self.meshes[inst.mesh.0 as usize]),
             });
         }
         let mut env_light = None;
@@ -288,6 +289,29 @@ impl SceneBuilder {
     }
 }
 
+/// Whether all vertices lie in one plane and all shading normals (if any) are that plane's.
+fn is_planar(mesh: &Mesh) -> bool {
+    let Some(&[a, b, c]) = mesh.indices.first().map(|t| t.map(|i| mesh.positions[i as usize])).as_ref()
+    else {
+        return true;
+    };
+    let n = (b - a).cross(c - a).normalize_or_zero();
+    if n == Vec3::ZERO {
+        return false;
+    }
+    let scale = mesh
+        .positions
+        .iter()
+        .fold(0.0f32, |m, p| m.max((*p - a).abs().max_element()))
+        .max(1e-30);
+    let flat = mesh.positions.iter().all(|p| (*p - a).dot(n).abs() <= 1e-5 * scale);
+    let normals = mesh
+        .normals
+        .as_ref()
+        .is_none_or(|ns| ns.iter().all(|v| v.dot(n).abs() >= 1.0 - 1e-5));
+    flat && normals
+}
+
 #[derive(Clone, Debug)]
 pub(crate) struct InstanceData {
     pub mesh: u32,
@@ -296,6 +320,9 @@ pub(crate) struct InstanceData {
     pub normal_matrix: Mat3,
     pub flip: bool,
     pub light: Option<u32>,
+    /// The mesh is planar (one plane, one shading normal): the woven shadow test's flat
+    /// approximation is exact there; curved meshes trace its second lookup (model.md §8).
+    pub planar: bool,
 }
 
 /// A built, valid scene ready to render (immutable, shared by all render threads).

@@ -422,3 +422,37 @@ fn woven_debug_aovs_hold_their_invariants() {
     let frac = gaps as f32 / n as f32;
     assert!((frac - 0.09).abs() < 0.015, "gap fraction {frac}");
 }
+
+#[test]
+fn cloth_on_a_curved_mesh_traces_its_shadow_test_and_darkens_under_grazing_light() {
+    // A woven cylinder (paper Fig. 17): the shadow test's second lookup is traced to the
+    // curved fabric mesh. Under a low sun, inter-yarn shadows must darken the cloth.
+    let render_with = |shadowing: bool| {
+        let cloth = woven(0.5, |p| {
+            p.shadowing = shadowing;
+            p.weave.tiles_u = 24.0;
+            p.weave.tiles_v = 8.0;
+        });
+        let mut b = SceneBuilder::new();
+        let cyl = b.add_mesh(Mesh::cylinder(0.5, 1.0, 96).unwrap());
+        let m = b.add_material(Material::Woven(cloth));
+        b.add_instance(cyl, m, Affine3A::IDENTITY);
+        b.add_light(Light::Directional {
+            to_light: Vec3::new(1.0, -0.2, 0.25),
+            irradiance: Vec3::splat(3.0),
+            angular_radius_degrees: 0.0,
+        });
+        b.set_camera(Camera::Perspective {
+            look_at: LookAt { eye: Vec3::new(2.0, -2.0, 0.6), target: Vec3::ZERO, up: Vec3::Z },
+            fov_y_degrees: 35.0,
+        });
+        let scene = b.build().unwrap();
+        render(&scene, &settings(32, 32, 8), &RenderControl::default()).unwrap()
+    };
+    let (on, off) = (render_with(true), render_with(false));
+    assert_eq!(on.stats.non_finite_dropped + off.stats.non_finite_dropped, 0);
+    let mean = |o: &RenderOutput| o.film.beauty.iter().map(|p| (p[0] + p[1] + p[2]) as f64).sum::<f64>();
+    let (a, b) = (mean(&on), mean(&off));
+    assert!(b > 0.0);
+    assert!(a < 0.97 * b, "shadowed {a} vs unshadowed {b}");
+}

@@ -38,14 +38,77 @@ pub fn over(pattern: &WeavePattern, family: YarnFamily, yarn: i64, k: i64) -> bo
     }
 }
 
+/// `floor(x)` as an integer without a libm call (the baseline x86-64 target has no rounding
+/// instruction, so `f64::floor` is a software routine). Exact for `|x| < 2^63`; saturates
+/// beyond (callers reject non-finite input earlier).
+#[inline(always)]
+pub fn floor_i64(x: f64) -> i64 {
+    let i = x as i64;
+    i - ((i as f64) > x) as i64
+}
+
+/// `(sin x, cos x)` for `|x| ≤ π/2` by Taylor polynomials (degree 15 / 16, absolute error below
+/// 1e-11 on that interval): plain arithmetic, no argument reduction, no libm call.
+#[inline(always)]
+pub(crate) fn sin_cos_half_range(x: f64) -> (f64, f64) {
+    let z = x * x;
+    // sin: x − x³/3! + … − x¹⁵/15!
+    let s = 1.0
+        + z * (-1.0 / 6.0
+            + z * (1.0 / 120.0
+                + z * (-1.0 / 5040.0
+                    + z * (1.0 / 362_880.0
+                        + z * (-1.0 / 39_916_800.0
+                            + z * (1.0 / 6_227_020_800.0 + z * (-1.0 / 1_307_674_368_000.0)))))));
+    // cos: 1 − x²/2! + … + x¹⁶/16!
+    let c = 1.0
+        + z * (-0.5
+            + z * (1.0 / 24.0
+                + z * (-1.0 / 720.0
+                    + z * (1.0 / 40_320.0
+                        + z * (-1.0 / 3_628_800.0
+                            + z * (1.0 / 479_001_600.0
+                                + z * (-1.0 / 87_178_291_200.0
+                                    + z * (1.0 / 20_922_789_888_000.0))))))));
+    (x * s, c)
+}
+
+/// `(cos πτ, sin πτ)` for `τ ∈ [0, 1]` (via `x = π(τ − ½) ∈ [−π/2, π/2]`:
+/// `cos πτ = −sin x`, `sin πτ = cos x`).
+#[inline(always)]
+fn cos_sin_pi(tau: f64) -> (f64, f64) {
+    let (s, c) = sin_cos_half_range(core::f64::consts::PI * (tau - 0.5));
+    (-s, c)
+}
+
 /// The C1 cosine rule for a piece: neighbours `q0 = q_k`, `q1 = q_{k+1}` (±1), phase `τ ∈ [0,1)`.
+/// A piece between equal neighbours (a float) is constant: no trigonometry.
 #[inline(always)]
 pub fn piece(q0: f64, q1: f64, tau: f64) -> ProfileValue {
-    let pt = core::f64::consts::PI * tau;
-    ProfileValue {
-        y: 0.5 * (q0 + q1) + 0.5 * (q0 - q1) * math::f64::cos(pt),
-        dy: -0.5 * (q0 - q1) * core::f64::consts::PI * math::f64::sin(pt),
+    if q0 == q1 {
+        return ProfileValue { y: q0, dy: 0.0 };
     }
+    let (c, s) = cos_sin_pi(tau);
+    ProfileValue {
+        y: 0.5 * (q0 + q1) + 0.5 * (q0 - q1) * c,
+        dy: -0.5 * (q0 - q1) * core::f64::consts::PI * s,
+    }
+}
+
+/// Only `Y(x)` of [`centreline`] (no slope): the Envelope1 top's second evaluation.
+#[inline]
+pub fn centreline_y(pattern: &WeavePattern, family: YarnFamily, yarn: i64, x: f64) -> f64 {
+    let xk = x - 0.5;
+    let k = floor_i64(xk);
+    let tau = xk - k as f64;
+    let c0 = over(pattern, family, yarn, k);
+    let c1 = over(pattern, family, yarn, k.wrapping_add(1));
+    let q0 = if c0 { 1.0 } else { -1.0 };
+    if c0 == c1 {
+        return q0;
+    }
+    // q1 = −q0: Y = q0 cos πτ.
+    q0 * cos_sin_pi(tau).0
 }
 
 /// `Y(x)`, `Y'(x)` of a yarn (model.md §3.2); `x` in cell units along the yarn (`cu` for a
@@ -53,9 +116,8 @@ pub fn piece(q0: f64, q1: f64, tau: f64) -> ProfileValue {
 #[inline]
 pub fn centreline(pattern: &WeavePattern, family: YarnFamily, yarn: i64, x: f64) -> ProfileValue {
     let xk = x - 0.5;
-    let kf = math::f64::floor(xk);
-    let k = kf as i64;
-    let tau = xk - kf;
+    let k = floor_i64(xk);
+    let tau = xk - k as f64;
     let q = |b: bool| if b { 1.0 } else { -1.0 };
     piece(
         q(over(pattern, family, yarn, k)),
