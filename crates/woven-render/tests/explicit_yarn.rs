@@ -213,7 +213,8 @@ fn white_tubes_in_a_white_furnace_return_at_most_one() {
     // reflection half keeps β·F of F (model.md §5.11), so each vertex keeps ≥ ~98% (an
     // α = 0.9 exit dielectric, the default, keeps only ~50% and the image would be dark
     // for that reason alone).
-    let p = params(0.45, |p| {
+    let r: f32 = std::env::var("R").map(|v| v.parse().unwrap()).unwrap_or(0.45);
+    let p = params(r, |p| {
         for f in [&mut p.warp, &mut p.weft] {
             let a = &mut f.appearance;
             a.spec_colour = Vec3::ONE;

@@ -13,7 +13,7 @@
 
 use super::hit::{PatternResult, YarnFamily, YarnHit};
 use super::parallax::{ParallaxMode, YarnTop};
-use super::pattern::WeavePattern;
+use super::pattern::{WeavePattern, reduce};
 use super::profile::{self, ArcLength};
 use crate::math;
 use core::fmt;
@@ -208,7 +208,7 @@ impl Fam {
     /// The family's data at cell coordinates (`along`, `lat`).
     #[inline]
     pub fn at(&self, pattern: &WeavePattern, along: f64, lat: f64, band: Option<i64>) -> FamPoint {
-        let band = band.unwrap_or_else(|| math::f64::floor(lat) as i64);
+        let band = band.unwrap_or_else(|| profile::floor_i64(lat));
         let s = (lat - band as f64 - 0.5) * self.lat_k;
         let pv = profile::centreline(pattern, self.family, band, along);
         FamPoint {
@@ -223,14 +223,14 @@ impl Fam {
     /// Band (global yarn index) and lateral phase `s` at lateral coordinate `lat` (no profile).
     #[inline(always)]
     pub fn band_s(&self, lat: f64) -> (i64, f64) {
-        let band = math::f64::floor(lat);
-        (band as i64, (lat - band - 0.5) * self.lat_k)
+        let band = profile::floor_i64(lat);
+        (band, (lat - band as f64 - 0.5) * self.lat_k)
     }
 
     /// Mirrored centreline height at `along` of yarn `band` (used by `Envelope1`/`Exact`).
     #[inline]
     pub fn height_m(&self, pattern: &WeavePattern, band: i64, along: f64) -> f64 {
-        self.side * self.amp * profile::centreline(pattern, self.family, band, along).y
+        self.side * self.amp * profile::centreline_y(pattern, self.family, band, along)
     }
 }
 
@@ -461,11 +461,11 @@ impl WeaveGeometry {
         let (_, s_other) = other.band_s(olat);
         let arc = ArcLength::new(me.amp / me.delta_along);
         let l = arc.length(pat, family, fp.band, along) * me.delta_along;
-        let i = math::f64::floor(cv) as i64;
-        let j = math::f64::floor(cu) as i64;
+        let i = profile::floor_i64(cv);
+        let j = profile::floor_i64(cu);
         let cell = (
-            i.rem_euclid(pat.height() as i64) as u32,
-            j.rem_euclid(pat.width() as i64) as u32,
+            reduce(i, pat.height()) as u32,
+            reduce(j, pat.width()) as u32,
         );
         let uv = Vec2::new((cu / self.cells_u) as f32, (cv / self.cells_v) as f32);
         let uv = if d_uv == 0.0 { p.uv } else { uv };

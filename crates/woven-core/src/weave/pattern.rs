@@ -231,6 +231,19 @@ fn low_mask(n: usize) -> u64 {
     if n >= 64 { !0 } else { (1u64 << n) - 1 }
 }
 
+/// `k mod n` (Euclidean) for `n ≥ 1` without a division in the common cases: `k` already in
+/// the tile (one compare) or a power-of-two `n` (a mask, also right for negative `k`).
+#[inline(always)]
+pub(crate) fn reduce(k: i64, n: usize) -> usize {
+    if (k as u64) < n as u64 {
+        k as usize
+    } else if n & (n - 1) == 0 {
+        (k & (n as i64 - 1)) as usize
+    } else {
+        k.rem_euclid(n as i64) as usize
+    }
+}
+
 fn gcd(mut a: u32, mut b: u32) -> u32 {
     while b != 0 {
         let t = a % b;
@@ -484,8 +497,8 @@ impl WeavePattern {
     /// pattern tiles the plane).
     #[inline(always)]
     pub fn get(&self, row: i64, col: i64) -> bool {
-        let i = row.rem_euclid(self.height as i64) as usize;
-        let j = col.rem_euclid(self.width as i64) as usize;
+        let i = reduce(row, self.height);
+        let j = reduce(col, self.width);
         self.bit(i, j)
     }
 

@@ -17,7 +17,7 @@
 //! [`WeavePattern`]. No per-row or per-column float tables.
 
 use super::hit::YarnFamily;
-use super::pattern::WeavePattern;
+use super::pattern::{WeavePattern, reduce};
 use crate::math;
 
 /// Centreline value and slope (both in units of the amplitude `A`, slope per cell).
@@ -149,7 +149,8 @@ fn elliptic_e_gl8(theta: f64, kappa2: f64) -> f64 {
     for i in 0..4 {
         for sgn in [-1.0, 1.0] {
             let phi = half * (1.0 + sgn * GL8_X[i]);
-            let s = math::f64::sin(phi);
+            // φ ∈ [0, π/2]: the polynomial sine is accurate there.
+            let s = sin_cos_half_range(phi).0;
             acc += GL8_W[i] * math::f64::sqrt(1.0 + kappa2 * s * s);
         }
     }
@@ -233,21 +234,15 @@ impl ArcLength {
     /// tile seams.
     pub fn length(&self, pattern: &WeavePattern, family: YarnFamily, yarn: i64, x: f64) -> f64 {
         let xk = x - 0.5;
-        let kf = math::f64::floor(xk);
-        let tau = xk - kf;
-        let k = kf as i64;
+        let k = floor_i64(xk);
+        let tau = xk - k as f64;
         let (n, line) = match family {
-            YarnFamily::Warp => (
-                pattern.width() as i64,
-                yarn.rem_euclid(pattern.height() as i64) as usize,
-            ),
-            YarnFamily::Weft => (
-                pattern.height() as i64,
-                yarn.rem_euclid(pattern.width() as i64) as usize,
-            ),
+            YarnFamily::Warp => (pattern.width(), reduce(yarn, pattern.height())),
+            YarnFamily::Weft => (pattern.height(), reduce(yarn, pattern.width())),
         };
-        let m = k.rem_euclid(n);
-        let tiles = k.div_euclid(n);
+        let m = reduce(k, n) as i64;
+        let n = n as i64;
+        let tiles = (k - m) / n; // exact: k − m is a multiple of n
         let count = |mm: usize| -> u32 {
             match family {
                 YarnFamily::Warp => pattern.row_transitions_before(line, mm),
