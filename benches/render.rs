@@ -183,5 +183,76 @@ fn woven_render(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, rays, whole_render, woven_render);
+/// The same plain close-up (1 × 1 cloth, 8 × 8 plain tiles, default appearance) rendered with
+/// the surface model on a quad and as explicit tubes ([`ExplicitYarnCloth`], 16 vertices per
+/// ring, 8 rings per cell) on the same footprint, single-threaded: samples/s of each, so the
+/// speed ratio comes from one process and one machine state. Also prints Mrays/s per mode.
+fn explicit_vs_surface(c: &mut Criterion) {
+    use std::sync::Arc;
+    use woven_core::weave::pattern::WeavePattern;
+    use woven_core::woven::{WovenMaterial, WovenParams};
+    let params = WovenParams::new(WeavePattern::plain(), 8.0, 8.0);
+    let finish = |mut b: SceneBuilder| {
+        b.add_light(Light::Point {
+            position: Vec3::new(0.6, -0.4, 0.8),
+            intensity: Vec3::splat(1.0),
+        });
+        b.set_environment(Environment::Constant(Vec3::splat(0.1)));
+        b.set_camera(Camera::Perspective {
+            look_at: LookAt {
+                eye: Vec3::new(0.0, -0.35, 0.35),
+                target: Vec3::ZERO,
+                up: Vec3::Z,
+            },
+            fov_y_degrees: 30.0,
+        });
+        b.build().unwrap()
+    };
+    let surface = {
+        let mut b = SceneBuilder::new();
+        let quad = b.add_mesh(Mesh::rectangle(1.0, 1.0, 1, 1).unwrap());
+        let m = b.add_material(Material::Woven(Arc::new(
+            WovenMaterial::new(params.clone()).unwrap(),
+        )));
+        b.add_instance(quad, m, Affine3A::IDENTITY);
+        finish(b)
+    };
+    let explicit = {
+        let cloth = ExplicitYarnCloth::new(&params, &ClothLayout::new(1.0, 1.0)).unwrap();
+        let mut b = SceneBuilder::new();
+        cloth.add_to(&mut b, Affine3A::IDENTITY);
+        finish(b)
+    };
+    let settings = RenderSettings {
+        width: 64,
+        height: 64,
+        spp: 4,
+        max_depth: 8,
+        threads: Some(1),
+        ..RenderSettings::default()
+    };
+    for (name, s) in [("surface", &surface), ("explicit", &explicit)] {
+        let out = render(s, &settings, &RenderControl::default()).unwrap();
+        let secs = out.stats.time.as_secs_f64();
+        eprintln!(
+            "{name}: {} triangles, {:.0} samples/s, {:.3} Mrays/s ({} rays + {} shadow rays)",
+            s.triangle_count(),
+            (64 * 64 * 4) as f64 / secs,
+            (out.stats.rays + out.stats.shadow_rays) as f64 / secs / 1e6,
+            out.stats.rays,
+            out.stats.shadow_rays
+        );
+    }
+    let mut g = c.benchmark_group("render_explicit_vs_surface");
+    g.throughput(Throughput::Elements(64 * 64 * 4));
+    g.sample_size(10);
+    for (name, s) in [("surface_plain", &surface), ("explicit_plain", &explicit)] {
+        g.bench_function(name, |b| {
+            b.iter(|| black_box(render(s, &settings, &RenderControl::default()).unwrap()))
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, rays, whole_render, woven_render, explicit_vs_surface);
 criterion_main!(benches);

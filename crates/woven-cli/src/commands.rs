@@ -166,7 +166,11 @@ pub fn output_image(out: &RenderOutput, seed: u64, spp: u32) -> OutputImage {
     )];
     for a in &f.aovs {
         // Layer and channel names come from woven-render (`albedo.R`, `N.X`, `Z`, `tau.V`, ...).
-        layers.push(Layer::new(a.aov.name(), a.aov.channel_names(), a.data.clone()));
+        layers.push(Layer::new(
+            a.aov.name(),
+            a.aov.channel_names(),
+            a.data.clone(),
+        ));
     }
     OutputImage {
         width: f.width as usize,

@@ -75,10 +75,11 @@ const STRATA: usize = 16;
 pub struct EnergyTable {
     ex: [f32; MU_N * C2_N],
     ey: [f32; MU_N],
-    /// Per `cos θ` cell: `min(1, Ê_x + Ê_y)` (maximised over azimuth), a piecewise-constant
-    /// upper bound of the white specular pair's albedo, for the compensation lobe.
-    ep: [f32; MU_N - 1],
-    /// `∫ ep(μ) 2μ dμ` over `[0, 1]`, exact for the piecewise-constant `ep`.
+    /// Per `cos θ` node: `min(1, Ê_x + Ê_y)` (maximised over azimuth and the neighbouring nodes);
+    /// interpolated linearly, an upper bound `ê_p(μ)` of the white specular pair's albedo, for
+    /// the compensation lobe.
+    ep: [f32; MU_N],
+    /// `∫ ê_p(μ) 2μ dμ` over `[0, 1]`, exact for the piecewise-linear `ê_p`.
     ep_avg: f32,
 }
 
@@ -110,23 +111,34 @@ impl EnergyTable {
             }
             ey[k] = Self::albedo(gy, table_dir(mu, 0.5), eta, true);
         }
-        let mut ep = [0.0f32; MU_N - 1];
-        let mut avg = 0.0f64;
-        for (k, e) in ep.iter_mut().enumerate() {
-            let mut x = 0.0f32;
-            for j in 0..C2_N {
-                x = x.max(ex[k * C2_N + j]).max(ex[(k + 1) * C2_N + j]);
+        // Node k bounds the pair on both neighbouring cells, so the linear interpolation between
+        // nodes k and k + 1 is ≥ max(E_k, E_k+1) on that cell (the same assumption as `bounds`).
+        let mut node = [0.0f32; MU_N];
+        for (k, e) in node.iter_mut().enumerate() {
+            let (k0, k1) = (k.saturating_sub(1), (k + 1).min(MU_N - 1));
+            let (mut x, mut y) = (0.0f32, 0.0f32);
+            for kk in k0..=k1 {
+                y = y.max(ey[kk]);
+                for j in 0..C2_N {
+                    x = x.max(ex[kk * C2_N + j]);
+                }
             }
-            *e = (Self::upper(x) + Self::upper(ey[k].max(ey[k + 1]))).min(1.0);
-            let lo = if k == 0 { 0.0 } else { mu_of(k) as f64 };
-            let hi = if k + 2 == MU_N { 1.0 } else { mu_of(k + 1) as f64 };
-            avg += *e as f64 * (hi * hi - lo * lo);
+            *e = (Self::upper(x) + Self::upper(y)).min(1.0);
+        }
+        // Exact ∫ ê(μ) 2μ dμ: constant ê_0 on [0, μ_0], linear between nodes.
+        let m0 = mu_of(0) as f64;
+        let mut avg = node[0] as f64 * m0 * m0;
+        for k in 0..MU_N - 1 {
+            let (a, b) = (mu_of(k) as f64, mu_of(k + 1) as f64);
+            let (ea, eb) = (node[k] as f64, node[k + 1] as f64);
+            avg += ea * (b * b - a * a)
+                + (eb - ea) / (b - a) * (2.0 * (b * b * b - a * a * a) / 3.0 - a * (b * b - a * a));
         }
         EnergyTable {
             ex,
             ey,
-            ep,
-            ep_avg: avg.min(1.0) as f32,
+            ep: node,
+            ep_avg: avg.clamp(0.0, 1.0) as f32,
         }
     }
 
@@ -141,15 +153,8 @@ impl EnergyTable {
         let mu = w.z.abs().clamp(MU_MIN, 1.0);
         let p = (mu - MU_MIN) / (1.0 - MU_MIN) * (MU_N - 1) as f32;
         let k = (p as usize).min(MU_N - 2);
-        // Cell boundaries may round either way: take the larger bound of the two neighbours so
-        // the value never exceeds the cell the exact integral assigned.
-        let e = if k + 1 < MU_N - 1 && (p - (k + 1) as f32).abs() < 1e-4 {
-            self.ep[k].max(self.ep[k + 1])
-        } else if k > 0 && (p - k as f32).abs() < 1e-4 {
-            self.ep[k].max(self.ep[k - 1])
-        } else {
-            self.ep[k]
-        };
+        let t = (p - k as f32).clamp(0.0, 1.0);
+        let e = self.ep[k] + (self.ep[k + 1] - self.ep[k]) * t;
         (1.0 - e).max(0.0) / crate::math::sqrt(rest)
     }
 

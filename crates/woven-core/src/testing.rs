@@ -2,7 +2,8 @@
 //!
 //! * [`chi_square`]: goodness of fit of `sample` against `pdf` over the whole sphere, in
 //!   equal-area cells (uniform in `cos θ` × uniform in `φ`), the pdf integrated per cell by
-//!   adaptive Gauss–Legendre quadrature; delta samples (`BsdfSample::delta`) are discrete
+//!   adaptive Gauss–Legendre quadrature (forced to three levels of subdivision where the nodes
+//!   of a cell, or of a cell and its neighbour, straddle a support boundary of the pdf); delta samples (`BsdfSample::delta`) are discrete
 //!   outcomes with their own expected counts (`N ×` the reported discrete probability), and
 //!   sampling failures (`None`) one more outcome (expected `N × (1 − ∫pdf − Σ P_delta)`). Cells
 //!   with expected count < 5 are pooled (sorted by expectation; the last incomplete pool is merged
@@ -201,22 +202,67 @@ impl RowMap {
     }
 }
 
-fn gl_rect<F: Fn(Vec3) -> f64>(f: &F, m: RowMap, a0: f64, a1: f64, p0: f64, p1: f64) -> f64 {
+/// 4 × 4 Gauss–Legendre estimate over a rectangle, and which values its nodes saw (bit 0: a
+/// zero, bit 1: a non-zero; both = [`MIXED`]: a support boundary, e.g. a hemisphere edge or a
+/// refraction cut-off, crosses the rectangle).
+fn gl_rect<F: Fn(Vec3) -> f64>(f: &F, m: RowMap, a0: f64, a1: f64, p0: f64, p1: f64) -> (f64, u8) {
     let (ac, ah) = (0.5 * (a0 + a1), 0.5 * (a1 - a0));
     let (pc, ph) = (0.5 * (p0 + p1), 0.5 * (p1 - p0));
     let mut s = 0.0;
+    let (mut zero, mut nonzero) = (false, false);
+    let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
     for i in 0..4 {
         let (z, jac) = m.z(ac + ah * GL4_X[i]);
         for j in 0..4 {
             let p = pc + ph * GL4_X[j];
-            s += GL4_W[i] * GL4_W[j] * jac * f(dir_of(z, p));
+            let v = f(dir_of(z, p));
+            if v > 0.0 {
+                nonzero = true;
+            } else {
+                zero = true;
+            }
+            lo = lo.min(v);
+            hi = hi.max(v);
+            s += GL4_W[i] * GL4_W[j] * jac * v;
         }
     }
-    s * ah * ph
+    // Probes just inside the middle of each edge: a jump in a sliver along an edge, which no
+    // node reaches, shows as a probe far outside the nodes' range.
+    let e = 1e-3;
+    let probes = [
+        (ac - ah * (1.0 - e), pc),
+        (ac + ah * (1.0 - e), pc),
+        (ac, pc - ph * (1.0 - e)),
+        (ac, pc + ph * (1.0 - e)),
+    ];
+    let mut jump = false;
+    for (a, p) in probes {
+        let v = f(dir_of(m.z(a).0, p));
+        if v > 0.0 {
+            nonzero = true;
+        } else {
+            zero = true;
+        }
+        jump |= v > 1.25 * hi || v < 0.8 * lo;
+    }
+    let bits = if jump {
+        MIXED
+    } else {
+        zero as u8 | (nonzero as u8) << 1
+    };
+    (s * ah * ph, bits)
 }
 
+const MIXED: u8 = 3;
+
+/// Levels of subdivision always applied where a support boundary crosses the rectangle: a
+/// jump can make the coarse and fine estimates agree by accident (a grazing rough-dielectric
+/// cut-off gave a chi-square p = 1e-54 at 50 `cos` bins and p ≥ 0.39 at 49, 51 or 53).
+const FORCED_LEVELS_AT_EDGES: u32 = 3;
+
 /// Adaptive integral of `f` over a rectangle in `(a, φ)` (row map `m`; solid angle
-/// `dz dφ`). Refines while the error estimate exceeds `tol`, at most `depth` levels.
+/// `dz dφ`). Refines while the error estimate exceeds `tol`, at most `depth` levels; where the
+/// nodes straddle a support boundary, at least `forced` levels regardless of the estimate.
 #[allow(clippy::too_many_arguments)]
 fn integrate<F: Fn(Vec3) -> f64>(
     f: &F,
@@ -225,9 +271,10 @@ fn integrate<F: Fn(Vec3) -> f64>(
     a1: f64,
     p0: f64,
     p1: f64,
-    coarse: f64,
+    coarse: (f64, u8),
     tol: f64,
     depth: u32,
+    forced: u32,
 ) -> f64 {
     let (am, pm) = (0.5 * (a0 + a1), 0.5 * (p0 + p1));
     let q = [
@@ -236,15 +283,18 @@ fn integrate<F: Fn(Vec3) -> f64>(
         gl_rect(f, m, a0, am, pm, p1),
         gl_rect(f, m, am, a1, pm, p1),
     ];
-    let fine: f64 = q.iter().sum();
-    if depth == 0 || (fine - coarse).abs() <= tol {
+    let fine: f64 = q.iter().map(|c| c.0).sum();
+    let edge = coarse.1 == MIXED || q.iter().any(|c| c.1 == MIXED);
+    let forced = if edge { forced } else { 0 };
+    if depth == 0 || (forced == 0 && (fine - coarse.0).abs() <= tol) {
         return fine;
     }
     let t = tol * 0.5;
-    integrate(f, m, a0, am, p0, pm, q[0], t, depth - 1)
-        + integrate(f, m, am, a1, p0, pm, q[1], t, depth - 1)
-        + integrate(f, m, a0, am, pm, p1, q[2], t, depth - 1)
-        + integrate(f, m, am, a1, pm, p1, q[3], t, depth - 1)
+    let fc = forced.saturating_sub(1);
+    integrate(f, m, a0, am, p0, pm, q[0], t, depth - 1, fc)
+        + integrate(f, m, am, a1, p0, pm, q[1], t, depth - 1, fc)
+        + integrate(f, m, a0, am, pm, p1, q[2], t, depth - 1, fc)
+        + integrate(f, m, am, a1, pm, p1, q[3], t, depth - 1, fc)
 }
 
 /// Row `i` of `cos_bins`: its map and coordinate range.
@@ -276,17 +326,52 @@ pub fn integrate_pdf_cells<B: Bsdf>(
         if p.is_finite() { p } else { 0.0 }
     };
     let n = samples.max(1) as f64;
-    let mut out = Vec::with_capacity(cos_bins * phi_bins);
     let dp = std::f64::consts::TAU / phi_bins as f64;
-    for i in 0..cos_bins {
+    let rect = |i: usize, j: usize| {
         let (m, a0, a1) = row(i, cos_bins);
+        let p0 = dp * j as f64;
+        (m, a0, a1, p0, p0 + dp)
+    };
+    let coarse: Vec<(f64, u8)> = (0..cos_bins * phi_bins)
+        .map(|c| {
+            let (m, a0, a1, p0, p1) = rect(c / phi_bins, c % phi_bins);
+            gl_rect(&f, m, a0, a1, p0, p1)
+        })
+        .collect();
+    let mut out = Vec::with_capacity(cos_bins * phi_bins);
+    for i in 0..cos_bins {
         for j in 0..phi_bins {
-            let p0 = dp * j as f64;
-            let p1 = p0 + dp;
-            let coarse = gl_rect(&f, m, a0, a1, p0, p1);
+            let (m, a0, a1, p0, p1) = rect(i, j);
+            let c = coarse[i * phi_bins + j];
+            // A support boundary can hide in a sliver next to a cell edge that no node of the
+            // cell reaches; it shows as a neighbour whose nodes saw something else.
+            let jn = [(j + 1) % phi_bins, (j + phi_bins - 1) % phi_bins];
+            let mut neighbours = jn
+                .iter()
+                .map(|&jj| coarse[i * phi_bins + jj].1)
+                .collect::<Vec<_>>();
+            if i > 0 {
+                neighbours.push(coarse[(i - 1) * phi_bins + j].1);
+            }
+            if i + 1 < cos_bins {
+                neighbours.push(coarse[(i + 1) * phi_bins + j].1);
+            }
+            let hint = neighbours.iter().any(|&b| b != c.1);
+            let start = if hint { (c.0, MIXED) } else { c };
             // Tolerance in probability: 0.05 σ of the cell's Poisson count.
-            let tol = 0.05 * (coarse.max(1.0 / n) / n).sqrt();
-            out.push(integrate(&f, m, a0, a1, p0, p1, coarse, tol, 5));
+            let tol = 0.05 * (c.0.max(1.0 / n) / n).sqrt();
+            out.push(integrate(
+                &f,
+                m,
+                a0,
+                a1,
+                p0,
+                p1,
+                start,
+                tol,
+                5,
+                FORCED_LEVELS_AT_EDGES,
+            ));
         }
     }
     out
@@ -464,7 +549,18 @@ pub fn chi_square<B: Bsdf>(bsdf: &B, wo: Vec3, cfg: &ChiSquareConfig) -> ChiSqua
             let (i, j) = (k / np, k % np);
             let (m, a0, a1) = row(i, nc);
             let p0 = dp * j as f64;
-            *c = integrate(&f, m, a0, a1, p0, p0 + dp, f64::INFINITY, -1.0, 5);
+            *c = integrate(
+                &f,
+                m,
+                a0,
+                a1,
+                p0,
+                p0 + dp,
+                (f64::INFINITY, MIXED),
+                -1.0,
+                5,
+                0,
+            );
         }
     }
     let pdf_integral: f64 = cells.iter().sum();

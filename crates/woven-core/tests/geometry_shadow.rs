@@ -36,8 +36,14 @@ fn geometry(pattern: WeavePattern, r: f32) -> WeaveGeometry {
 fn a_flat_yarn_is_never_self_shadowed() {
     // All-ones pattern: straight warps. Light along the yarn, at any elevation, and light from
     // any azimuth at >= 30° on the crest region |s| <= 0.5 (a neighbour tube cannot reach it: the
-    // light ray's distance to the neighbour axis is >= 0.75 cells > R), is never blocked.
-    let g = geometry(WeavePattern::from_fn(4, 4, |_, _| true).unwrap(), 0.5);
+    // light ray's distance to the neighbour axis is >= 0.75 cells > R), is never blocked. Run
+    // with a near-zero ε_sh (1e-3·R, far stricter than the default 0.25) so that any false
+    // self-shadowing of the straight yarn shows.
+    let mut prm = WeaveParams::new(WeavePattern::from_fn(4, 4, |_, _| true).unwrap(), 1.0, 1.0);
+    prm.radius_warp = 0.5;
+    prm.radius_weft = 0.5;
+    prm.shadow_eps = 1e-3;
+    let g = WeaveGeometry::new(prm).unwrap();
     let mut rng = Rng(1);
     let mut tested = 0;
     for _ in 0..3000 {

@@ -1,10 +1,19 @@
-//! Diagnostic (temporary).
+//! A white, non-absorbing yarn looks white (model.md §5.4, §5.7, §5.8; `crate::bysdf` docs).
+//!
+//! With every colour 1, σ = 0 and AO 1, the energy-normalised BYSDF should return (almost) all
+//! the light it receives: the body pair exactly (its albedo does not depend on how far the fibre
+//! normal is tilted from the geometric normal), the specular pair up to the slack of its
+//! conservative energy bounds. Before the fix this was 0.36 on the lead's flat plain-weave
+//! furnace scene (body lobes cut by the fibre-frame hemisphere test, the single-scattering
+//! GGX loss of `f_y^S` at α = 0.9, and a body reflection whose blend kept 0.39 at μ = 0.8).
+
 use glam::{Vec2, Vec3};
 use woven_core::bsdf::Bsdf;
 use woven_core::bysdf::{CombineMode, FamilyLobes, YarnAppearance, YarnBsdf};
-use woven_core::testing::Pcg32;
+use woven_core::frame::Frame;
+use woven_core::testing::{FurnaceConfig, Pcg32, furnace};
 use woven_core::weave::mapping::MeshPoint;
-use woven_core::weave::pattern::WeavePattern;
+use woven_core::weave::pattern::{Face, WeavePattern};
 use woven_core::woven::{Resolved, WovenMaterial, WovenParams};
 
 fn white() -> YarnAppearance {
@@ -21,6 +30,12 @@ fn white() -> YarnAppearance {
     }
 }
 
+fn dir(cos_theta: f32, phi: f32) -> Vec3 {
+    let s = (1.0 - cos_theta * cos_theta).max(0.0).sqrt();
+    Vec3::new(s * phi.cos(), s * phi.sin(), cos_theta)
+}
+
+/// Mean sample weight (channel 0) of `n` samples: the directional albedo.
 fn albedo<B: Bsdf>(b: &B, wo: Vec3, rng: &mut Pcg32, n: usize) -> f64 {
     let mut acc = 0.0;
     for _ in 0..n {
@@ -31,8 +46,12 @@ fn albedo<B: Bsdf>(b: &B, wo: Vec3, rng: &mut Pcg32, n: usize) -> f64 {
     acc / n as f64
 }
 
+/// The lead's render-test scene (`woven-render/tests/woven.rs`): flat plain weave, R = 0.45,
+/// white yarns, shadowing off, viewed at 53° elevation. Per-lobe albedos averaged over resolved
+/// yarn points, with and without fibre detail.
 #[test]
-fn diag() {
+fn white_plain_weave_at_53_degrees_returns_almost_everything() {
+    let wo = Vec3::new(0.0, 0.6, 0.8);
     for detail in [true, false] {
         let mut p = WovenParams::new(WeavePattern::plain(), 8.0, 8.0);
         p.weave.radius_warp = 0.45;
@@ -42,47 +61,179 @@ fn diag() {
         p.warp.appearance = white();
         p.weft.appearance = white();
         let m = WovenMaterial::new(p).unwrap();
-        let wo = Vec3::new(0.0, 0.6, 0.8);
         let a = white();
+        // β = 1 isolates the specular pair, β = 0 with m_r = 1 / 0 one body lobe; the default
+        // (β = m_r = 0.5) is their mixture.
         let variants = [
-            ("all", a),
-            ("spec pair", YarnAppearance { beta: 1.0, ..a }),
-            ("spec_x only", YarnAppearance { beta: 1.0, trans_colour: Vec3::ZERO, ..a }),
-            ("spec_y only", YarnAppearance { beta: 1.0, spec_colour: Vec3::ZERO, ..a }),
-            ("body_x", YarnAppearance { beta: 0.0, m_r: 1.0, ..a }),
-            ("body_y", YarnAppearance { beta: 0.0, m_r: 0.0, ..a }),
+            a,
+            YarnAppearance { beta: 1.0, ..a },
+            YarnAppearance {
+                beta: 0.0,
+                m_r: 1.0,
+                ..a
+            },
+            YarnAppearance {
+                beta: 0.0,
+                m_r: 0.0,
+                ..a
+            },
         ];
-        let lobes: Vec<_> = variants
+        let lobes: Vec<FamilyLobes> = variants
             .iter()
-            .map(|(n, v)| (*n, FamilyLobes::new(v, CombineMode::Normalized).unwrap()))
+            .map(|v| FamilyLobes::new(v, CombineMode::Normalized).unwrap())
             .collect();
-        let mut sums = vec![0.0f64; lobes.len()];
-        let mut cnt = 0usize;
-        let mut back = 0usize;
-        let mut cosf = 0.0f64;
-        let mut tilt = 0.0f64;
+        let mut sums = [0.0f64; 4];
+        let (mut points, mut away) = (0usize, 0usize);
         let mut rng = Pcg32::new(1, 1);
-        for i in 0..400 {
-            let uv = Vec2::new(rng.f32(), rng.f32());
-            let mp = MeshPoint { uv, dpdu: Vec3::X * 2.0, dpdv: Vec3::Y * 2.0, ng: Vec3::Z };
-            let Resolved::Yarn(y) = m.resolve(&mp, wo) else { continue };
-            cnt += 1;
-            let fr = y.frame();
-            let mut n = fr.n;
-            if n.z < 0.0 { n = -n; }
-            let c = n.dot(wo);
-            if c <= 0.0 { back += 1; }
-            cosf += c as f64;
-            tilt += n.z.acos().to_degrees() as f64;
-            for (k, (_, l)) in lobes.iter().enumerate() {
-                let b = YarnBsdf { lobes: l, frame: fr, ng: Vec3::Z, tau_s: y.attenuation(), tau_b: y.body_attenuation(), ao: y.ao() };
+        while points < 300 {
+            let uv = rng.vec2();
+            let mp = MeshPoint {
+                uv,
+                dpdu: Vec3::X * 2.0,
+                dpdv: Vec3::Y * 2.0,
+                ng: Vec3::Z,
+            };
+            let Resolved::Yarn(y) = m.resolve(&mp, wo) else {
+                continue;
+            };
+            points += 1;
+            let n = y.frame().n;
+            away += (n.dot(wo) * n.z.signum() <= 0.0) as usize;
+            for (k, l) in lobes.iter().enumerate() {
+                let b = YarnBsdf {
+                    lobes: l,
+                    frame: y.frame(),
+                    ng: Vec3::Z,
+                    tau_s: y.attenuation(),
+                    tau_b: y.body_attenuation(),
+                    ao: y.ao(),
+                };
                 sums[k] += albedo(&b, wo, &mut rng, 2000);
             }
-            let _ = i;
         }
-        eprintln!("detail {detail}: {cnt} yarn points, {back} with n_f·wo<=0, mean n_f·wo {:.3}, mean tilt {:.1}°", cosf / cnt as f64, tilt / cnt as f64);
-        for (k, (n, _)) in lobes.iter().enumerate() {
-            eprintln!("  {n:12}: {:.4}", sums[k] / cnt as f64);
+        let [all, spec, bx, by] = sums.map(|s| s / points as f64);
+        eprintln!(
+            "detail {detail}: {points} points ({away} with the fibre normal facing away from the \
+             viewer): albedo {all:.4} = spec pair {spec:.4}, body refl {bx:.4}, body trans {by:.4}"
+        );
+        // 600k samples per mean: σ ≲ 1e-3 for the body lobes (weights ≈ 1), ≲ 2e-3 overall.
+        assert!(
+            (bx - 1.0).abs() < 0.005 && (by - 1.0).abs() < 0.005,
+            "{bx} {by}"
+        );
+        assert!(spec > 0.9 && spec < 1.0 + 0.01, "{spec}");
+        assert!(all > 0.93 && all < 1.0 + 0.005, "{all}");
+        // The mixture is linear in the lobes.
+        assert!((all - (0.5 * spec + 0.25 * (bx + by))).abs() < 0.02);
+    }
+}
+
+/// The body pair keeps albedo exactly ρ = 1 however far the fibre normal is tilted from the
+/// geometric normal (`∫_{w·g>0} h(|w·n|) dω` does not depend on the angle between `g` and `n`).
+#[test]
+fn body_pair_albedo_does_not_depend_on_the_fibre_tilt() {
+    let cfg = FurnaceConfig {
+        samples: 40_000,
+        seed: 5,
+        cos_bins: 8,
+        phi_bins: 16,
+    };
+    for m_r in [0.0, 1.0, 0.5] {
+        let l = FamilyLobes::new(
+            &YarnAppearance {
+                beta: 0.0,
+                m_r,
+                ..white()
+            },
+            CombineMode::Normalized,
+        )
+        .unwrap();
+        for tilt in [0.0f32, 30.0, 60.0, 85.0, 120.0] {
+            let n = dir(tilt.to_radians().cos(), 0.7);
+            let b = YarnBsdf {
+                lobes: &l,
+                frame: Frame::from_normal(n),
+                ng: Vec3::Z,
+                tau_s: 1.0,
+                tau_b: 1.0,
+                ao: 1.0,
+            };
+            for wo in [dir(0.8, 1.9), dir(0.2, -0.4), dir(-0.6, 2.5)] {
+                let f = furnace(&b, wo, &cfg);
+                let a = f.mean_weight[0];
+                assert!(f.passed(), "m_r {m_r}, tilt {tilt}:\n{f}");
+                assert!(
+                    (a - 1.0).abs() < 4.0 * f.sigma[0] + 1e-4,
+                    "m_r {m_r}, tilt {tilt}: {f}"
+                );
+            }
         }
     }
+}
+
+/// Random white materials (patterns, radii, roughnesses, η, β, m_r, fibre detail on/off),
+/// random resolved points and views (both sides, down to 3° above the cloth): every point's
+/// albedo lies in [0.8, 1] (the upper bound within 4σ).
+#[test]
+fn white_yarn_albedo_over_random_points_is_between_0_8_and_1() {
+    let mut rng = Pcg32::new(2024, 7);
+    let (mut lo, mut hi, mut sum, mut count) = (f64::MAX, 0.0f64, 0.0f64, 0usize);
+    for mi in 0..24 {
+        let pattern = match mi % 4 {
+            0 => WeavePattern::plain(),
+            1 => WeavePattern::twill(2, 2, 1, Face::Warp).unwrap(),
+            2 => WeavePattern::satin(5, 2, Face::Weft).unwrap(),
+            _ => WeavePattern::basket(2).unwrap(),
+        };
+        let mut p = WovenParams::new(pattern, 3.0, 3.0);
+        p.weave.radius_warp = rng.range(0.3, 0.5);
+        p.weave.radius_weft = rng.range(0.3, 0.5);
+        p.shadowing = false;
+        p.fibre_detail = mi % 3 != 0;
+        p.warp.fibre.ao_rays = 16;
+        p.weft.fibre.ao_rays = 16;
+        for a in [&mut p.warp.appearance, &mut p.weft.appearance] {
+            *a = YarnAppearance {
+                eta: rng.range(1.2, 2.0),
+                spec_roughness: Vec2::new(rng.range(0.05, 1.0), rng.range(0.05, 1.0)),
+                trans_roughness: rng.range(0.05, 1.0),
+                m_r: rng.f32(),
+                beta: rng.f32(),
+                ..white()
+            };
+        }
+        let m = WovenMaterial::new(p).unwrap();
+        for k in 0..10 {
+            let c = if k == 0 { 0.05 } else { rng.range(0.05, 1.0) };
+            let c = if k % 3 == 2 { -c } else { c };
+            let wo = dir(c, rng.range(0.0, std::f32::consts::TAU));
+            let y = loop {
+                let mp = MeshPoint::flat(rng.vec2(), 1.0, 1.0);
+                if let Resolved::Yarn(y) = m.resolve(&mp, wo) {
+                    break y;
+                }
+            };
+            let f = furnace(
+                &y,
+                wo,
+                &FurnaceConfig {
+                    samples: 8_000,
+                    seed: (mi * 16 + k) as u64,
+                    cos_bins: 6,
+                    phi_bins: 12,
+                },
+            );
+            let a = f.mean_weight[0];
+            assert!(f.energy_ok(), "material {mi}, wo {k}:\n{f}");
+            assert!(a >= 0.8, "material {mi}, wo {k}: albedo {a}\n{f}");
+            lo = lo.min(a);
+            hi = hi.max(a);
+            sum += a;
+            count += 1;
+        }
+    }
+    eprintln!(
+        "white yarn albedo over {count} random points: min {lo:.4}, mean {:.4}, max {hi:.4}",
+        sum / count as f64
+    );
 }

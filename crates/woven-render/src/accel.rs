@@ -116,19 +116,39 @@ pub(crate) struct Accel {
     pub slot_to_tri: Vec<u32>,
 }
 
+/// Scenes with at most this many triangles skip the BVH: testing every triangle costs less
+/// than any traversal (one watertight test is ~50 instructions; a CWBVH root visit with its
+/// node decoding is several hundred).
+const FLAT_MAX: usize = 8;
+
 enum Bvh {
     Empty,
+    /// No hierarchy: every ray tests every triangle (tiny scenes).
+    Flat,
     Cw(CwBvh),
     B2(Bvh2),
 }
 
 impl Accel {
     pub fn build(tris: &[[Vec3A; 3]], kind: BvhKind) -> Accel {
+        Accel::build_with(tris, kind, FLAT_MAX)
+    }
+
+    /// [`Accel::build`] with the flat-list threshold as a parameter (tests force either path).
+    pub(crate) fn build_with(tris: &[[Vec3A; 3]], kind: BvhKind, flat_max: usize) -> Accel {
+        let kind = match std::env::var("WOVEN_BVH_EXPERIMENT").as_deref() { Ok("2") => BvhKind::Bvh2, Ok("8") => BvhKind::CwBvh, _ => kind };
         if tris.is_empty() {
             return Accel {
                 bvh: Bvh::Empty,
                 tris: Vec::new(),
                 slot_to_tri: Vec::new(),
+            };
+        }
+        if tris.len() <= flat_max {
+            return Accel {
+                bvh: Bvh::Flat,
+                tris: tris.to_vec(),
+                slot_to_tri: (0..tris.len() as u32).collect(),
             };
         }
         // obvhs' slab test is not conservative: a ray crossing a flat (zero-thickness) box
@@ -180,33 +200,49 @@ impl Accel {
     ) -> Option<(u32, f32, f32, f32)> {
         let org = Vec3A::from(o);
         let dir = Vec3A::from(d) + Vec3A::ZERO;
-        let ray = Ray::new(org, dir, tmin, tmax);
         let woop = WoopRay::new(org, dir);
-        let mut hit = RayHit::none();
-        let mut best = (tmax, 0.0f32, 0.0f32, u32::MAX);
         let tris = &self.tris;
-        let mut f = |r: &Ray, slot: usize| -> f32 {
-            if slot as u32 == skip {
-                return f32::INFINITY;
-            }
-            match woop.intersect(&tris[slot], r.tmin, r.tmax.min(best.0)) {
-                Some((t, b1, b2)) => {
-                    best = (t, b1, b2, slot as u32);
-                    t
+        let mut best = (tmax, 0.0f32, 0.0f32, u32::MAX);
+        match &self.bvh {
+            Bvh::Empty => {}
+            Bvh::Flat => {
+                for (slot, tri) in tris.iter().enumerate() {
+                    if slot as u32 == skip {
+                        continue;
+                    }
+                    if let Some((t, b1, b2)) = woop.intersect(tri, tmin, best.0) {
+                        best = (t, b1, b2, slot as u32);
+                    }
                 }
-                None => f32::INFINITY,
             }
-        };
-        let found = match &self.bvh {
-            Bvh::Empty => false,
-            Bvh::Cw(b) => b.ray_traverse(ray, &mut hit, &mut f),
-            Bvh::B2(b) => b.ray_traverse(ray, &mut hit, &mut f),
-        };
-        if found && best.3 != u32::MAX {
-            Some((best.3, best.0, best.1, best.2))
-        } else {
-            None
+            Bvh::Cw(_) | Bvh::B2(_) => {
+                let ray = Ray::new(org, dir, tmin, tmax);
+                let mut hit = RayHit::none();
+                // obvhs lowers `tmax` to every returned `t`, so the test sees the closest so far.
+                let mut f = |r: &Ray, slot: usize| -> f32 {
+                    if slot as u32 == skip {
+                        return f32::INFINITY;
+                    }
+                    match woop.intersect(&tris[slot], r.tmin, r.tmax) {
+                        Some((t, b1, b2)) => {
+                            best = (t, b1, b2, slot as u32);
+                            t
+                        }
+                        None => f32::INFINITY,
+                    }
+                };
+                match &self.bvh {
+                    Bvh::Cw(b) => {
+                        b.ray_traverse(ray, &mut hit, &mut f);
+                    }
+                    Bvh::B2(b) => {
+                        b.ray_traverse(ray, &mut hit, &mut f);
+                    }
+                    Bvh::Empty | Bvh::Flat => {}
+                }
+            }
         }
+        (best.3 != u32::MAX).then_some((best.3, best.0, best.1, best.2))
     }
 
     /// True when anything (other than slot `skip`) lies in `(tmin, tmax)`.
@@ -214,7 +250,6 @@ impl Accel {
     pub fn occluded(&self, o: Vec3, d: Vec3, tmin: f32, tmax: f32, skip: u32) -> bool {
         let org = Vec3A::from(o);
         let dir = Vec3A::from(d) + Vec3A::ZERO;
-        let ray = Ray::new(org, dir, tmin, tmax);
         let woop = WoopRay::new(org, dir);
         let tris = &self.tris;
         let f = |r: &Ray, slot: usize| -> f32 {
@@ -226,12 +261,15 @@ impl Accel {
                 None => f32::INFINITY,
             }
         };
-        let visible = match &self.bvh {
-            Bvh::Empty => true,
-            Bvh::Cw(b) => b.ray_traverse_miss(ray, f),
-            Bvh::B2(b) => b.ray_traverse_miss(ray, f),
-        };
-        !visible
+        // Any hit ends the traversal (`ray_traverse_miss` stops at the first `t < tmax`).
+        match &self.bvh {
+            Bvh::Empty => false,
+            Bvh::Flat => tris.iter().enumerate().any(|(slot, tri)| {
+                slot as u32 != skip && woop.intersect(tri, tmin, tmax).is_some()
+            }),
+            Bvh::Cw(b) => !b.ray_traverse_miss(Ray::new(org, dir, tmin, tmax), f),
+            Bvh::B2(b) => !b.ray_traverse_miss(Ray::new(org, dir, tmin, tmax), f),
+        }
     }
 }
 
@@ -262,8 +300,12 @@ mod tests {
     #[test]
     fn negative_zero_directions_hit_in_both_layouts() {
         let tris = grid(4);
-        for kind in [BvhKind::CwBvh, BvhKind::Bvh2] {
-            let a = Accel::build(&tris, kind);
+        for (kind, flat_max) in [
+            (BvhKind::CwBvh, 0),
+            (BvhKind::Bvh2, 0),
+            (BvhKind::CwBvh, 64),
+        ] {
+            let a = Accel::build_with(&tris, kind, flat_max);
             // -Vec3::Z is (-0.0, -0.0, -1.0).
             let d = -Vec3::Z;
             assert!(d.x.is_sign_negative());
@@ -277,34 +319,36 @@ mod tests {
     #[test]
     fn watertight_on_shared_edges_and_vertices() {
         // Rays through grid vertices and edge midpoints must hit exactly once-closest.
-        let n = 8;
-        let a = Accel::build(&grid(n), BvhKind::CwBvh);
-        for j in 0..=2 * n {
-            for i in 0..=2 * n {
-                let x = -1.0 + i as f32 / n as f32;
-                let y = -1.0 + j as f32 / n as f32;
-                if x.abs() >= 1.0 || y.abs() >= 1.0 {
-                    continue;
+        for (n, flat_max) in [(8, 0), (1, 8)] {
+            let a = Accel::build_with(&grid(n), BvhKind::CwBvh, flat_max);
+            assert_eq!(matches!(a.bvh, Bvh::Flat), flat_max > 0);
+            for j in 0..=2 * n {
+                for i in 0..=2 * n {
+                    let x = -1.0 + i as f32 / n as f32;
+                    let y = -1.0 + j as f32 / n as f32;
+                    if x.abs() >= 1.0 || y.abs() >= 1.0 {
+                        continue;
+                    }
+                    let o = Vec3::new(x, y, 1.0);
+                    assert!(
+                        a.closest(o, Vec3::NEG_Z, 0.0, f32::INFINITY, u32::MAX)
+                            .is_some(),
+                        "leak at ({x}, {y})"
+                    );
+                    // And an oblique ray through the same point.
+                    let d = Vec3::new(0.3, -0.2, -1.0).normalize();
+                    let o2 = Vec3::new(x, y, 0.0) - d * 2.0;
+                    let w = WoopRay::new(Vec3A::from(o2), Vec3A::from(d));
+                    let brute = grid(n)
+                        .iter()
+                        .filter(|t| w.intersect(t, 0.0, f32::INFINITY).is_some())
+                        .count();
+                    assert!(brute >= 1, "woop leak at ({x}, {y})");
+                    assert!(
+                        a.closest(o2, d, 0.0, f32::INFINITY, u32::MAX).is_some(),
+                        "bvh leak at ({x}, {y})"
+                    );
                 }
-                let o = Vec3::new(x, y, 1.0);
-                assert!(
-                    a.closest(o, Vec3::NEG_Z, 0.0, f32::INFINITY, u32::MAX)
-                        .is_some(),
-                    "leak at ({x}, {y})"
-                );
-                // And an oblique ray through the same point.
-                let d = Vec3::new(0.3, -0.2, -1.0).normalize();
-                let o2 = Vec3::new(x, y, 0.0) - d * 2.0;
-                let w = WoopRay::new(Vec3A::from(o2), Vec3A::from(d));
-                let brute = grid(n)
-                    .iter()
-                    .filter(|t| w.intersect(t, 0.0, f32::INFINITY).is_some())
-                    .count();
-                assert!(brute >= 1, "woop leak at ({x}, {y})");
-                assert!(
-                    a.closest(o2, d, 0.0, f32::INFINITY, u32::MAX).is_some(),
-                    "bvh leak at ({x}, {y})"
-                );
             }
         }
     }
@@ -328,8 +372,14 @@ mod tests {
             };
             tris.push([c + r(&mut rng), c + r(&mut rng), c + r(&mut rng)]);
         }
-        for kind in [BvhKind::CwBvh, BvhKind::Bvh2] {
-            let a = Accel::build(&tris, kind);
+        // The two layouts, and the flat list (forced on the same triangles).
+        for (kind, flat_max) in [
+            (BvhKind::CwBvh, 0),
+            (BvhKind::Bvh2, 0),
+            (BvhKind::CwBvh, 300),
+        ] {
+            let a = Accel::build_with(&tris, kind, flat_max);
+            assert_eq!(matches!(a.bvh, Bvh::Flat), flat_max > 0);
             for _ in 0..2000 {
                 let o = rng.sphere() * 4.0;
                 let d = (rng.sphere() - o * 0.2).normalize();

@@ -118,7 +118,7 @@ impl Camera {
 
     /// A primary ray `(origin, unit direction)` through the image-plane point `film` in
     /// `[0, 1]²` (`(0, 0)` top-left), with lens sample `u_lens`. Call only on a validated camera.
-    #[inline]
+    #[cfg(test)]
     pub(crate) fn generate_ray(
         &self,
         basis: &CameraBasis,
@@ -126,21 +126,77 @@ impl Camera {
         film: Vec2,
         u_lens: Vec2,
     ) -> (Vec3, Vec3) {
-        let sx = 2.0 * film.x - 1.0;
-        let sy = 1.0 - 2.0 * film.y;
-        match *self {
+        self.prepare(basis, aspect).generate_ray(film, u_lens)
+    }
+
+    /// The per-render constants of [`Camera::generate_ray`] (the field-of-view tangent is
+    /// computed once here instead of once per sample).
+    #[inline]
+    pub(crate) fn prepare(&self, basis: &CameraBasis, aspect: f32) -> RayGenerator {
+        let (kind, th) = match *self {
             Camera::Perspective { fov_y_degrees, .. } => {
-                let th = (0.5 * fov_y_degrees.to_radians()).tan();
-                let d = basis.forward + basis.right * (sx * th * aspect) + basis.up * (sy * th);
-                (basis.eye, d.normalize())
+                (GenKind::Pinhole, (0.5 * fov_y_degrees.to_radians()).tan())
             }
             Camera::ThinLens {
                 fov_y_degrees,
                 aperture_radius,
                 focus_distance,
                 ..
+            } => (
+                GenKind::Lens {
+                    aperture_radius,
+                    focus_distance,
+                },
+                (0.5 * fov_y_degrees.to_radians()).tan(),
+            ),
+            Camera::Orthographic { height, .. } => (GenKind::Ortho { height }, 0.0),
+        };
+        RayGenerator {
+            basis: *basis,
+            aspect,
+            th,
+            kind,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug)]
+enum GenKind {
+    Pinhole,
+    Lens {
+        aperture_radius: f32,
+        focus_distance: f32,
+    },
+    Ortho {
+        height: f32,
+    },
+}
+
+/// A camera with its per-render constants (basis, aspect, `tan(fov_y / 2)`).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct RayGenerator {
+    basis: CameraBasis,
+    aspect: f32,
+    th: f32,
+    kind: GenKind,
+}
+
+impl RayGenerator {
+    /// See [`Camera::generate_ray`].
+    #[inline]
+    pub(crate) fn generate_ray(&self, film: Vec2, u_lens: Vec2) -> (Vec3, Vec3) {
+        let (basis, aspect, th) = (&self.basis, self.aspect, self.th);
+        let sx = 2.0 * film.x - 1.0;
+        let sy = 1.0 - 2.0 * film.y;
+        match self.kind {
+            GenKind::Pinhole => {
+                let d = basis.forward + basis.right * (sx * th * aspect) + basis.up * (sy * th);
+                (basis.eye, d.normalize())
+            }
+            GenKind::Lens {
+                aperture_radius,
+                focus_distance,
             } => {
-                let th = (0.5 * fov_y_degrees.to_radians()).tan();
                 let d = basis.forward + basis.right * (sx * th * aspect) + basis.up * (sy * th);
                 // Point in focus: on the plane at focus_distance along the view axis.
                 let focus = basis.eye + d * focus_distance;
@@ -148,7 +204,7 @@ impl Camera {
                 let o = basis.eye + basis.right * lens.x + basis.up * lens.y;
                 (o, (focus - o).normalize())
             }
-            Camera::Orthographic { height, .. } => {
+            GenKind::Ortho { height } => {
                 let o = basis.eye
                     + basis.right * (sx * 0.5 * height * aspect)
                     + basis.up * (sy * 0.5 * height);

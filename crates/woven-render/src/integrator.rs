@@ -117,8 +117,19 @@ fn transmittance(
 /// planar cloth mesh the woven test uses its flat approximation; on a curved one its second
 /// lookup is traced: from the yarn point `P_Y` below (or above) the mesh along `±wi` to the
 /// fabric mesh itself, then the light-side parallax at that mesh point.
-#[inline]
+#[inline(always)]
 fn shadow_factor(scene: &Scene, bh: &BsdfAtHit<'_>, hit: &SurfaceHit, wi: Vec3) -> f32 {
+    // Only the woven material shadows; keep the common case free of the call.
+    if matches!(bh.bsdf, HitBsdf::Woven(_)) {
+        woven_shadow_factor(scene, bh, hit, wi)
+    } else {
+        1.0
+    }
+}
+
+/// [`shadow_factor`] of a woven vertex.
+#[inline(never)]
+fn woven_shadow_factor(scene: &Scene, bh: &BsdfAtHit<'_>, hit: &SurfaceHit, wi: Vec3) -> f32 {
     let (HitBsdf::Woven(y), Some((m, p))) = (&bh.bsdf, &bh.woven) else {
         return 1.0;
     };
@@ -249,7 +260,10 @@ pub(crate) fn li(
             l += beta * le * w;
         }
 
-        match material.at_hit(ctx) {
+        // Matched by reference: the event is large (a woven yarn point), and moving the BSDF
+        // out of it costs a copy per vertex.
+        let event = material.at_hit(ctx);
+        match &event {
             SurfaceEvent::Absorb => {
                 if !primary.hit && bounces == 0 {
                     *primary = Primary {
@@ -318,7 +332,7 @@ pub(crate) fn li(
                     let u = sampler.next_2d();
                     if let Some(ls) = scene.lights[k].sample(p, u) {
                         let wi_l = bh.frame.to_local(ls.wi);
-                        let f = bh.bsdf.eval(wo_l, wi_l) * shadow_factor(scene, &bh, &hit, ls.wi);
+                        let f = bh.bsdf.eval(wo_l, wi_l) * shadow_factor(scene, bh, &hit, ls.wi);
                         if f.max_element() > 0.0 && ls.pdf > 0.0 {
                             let origin = offset(p, ng, ls.wi, eps);
                             let tr = transmittance(
@@ -351,7 +365,7 @@ pub(crate) fn li(
                 if bounces == 0 && bh.bsdf.albedo().is_none() {
                     primary.albedo = bs.weight;
                 }
-                beta *= bs.weight * shadow_factor(scene, &bh, &hit, wi);
+                beta *= bs.weight * shadow_factor(scene, bh, &hit, wi);
                 if !(beta.max_element() > 0.0) {
                     break;
                 }

@@ -384,6 +384,7 @@ fn render_tile(
     let mut counters = Counters::default();
     let mut non_finite = 0u64;
     let aspect = s.width as f32 / s.height as f32;
+    let camera = scene.camera.prepare(&scene.basis, aspect);
     for j in 0..t.h {
         for i in 0..t.w {
             let (x, y) = (t.x0 + i, t.y0 + j);
@@ -396,9 +397,7 @@ fn render_tile(
                     (y as f32 + 0.5 + off.y) / s.height as f32,
                 );
                 let u_lens = sampler.next_2d();
-                let (o, d) = scene
-                    .camera
-                    .generate_ray(&scene.basis, aspect, film, u_lens);
+                let (o, d) = camera.generate_ray(film, u_lens);
                 let mut primary = Primary::default();
                 let mut l = li(scene, o, d, &mut sampler, opts, &mut counters, &mut primary);
                 if !l.is_finite() {
@@ -423,7 +422,9 @@ fn render_tile(
                         Aov::LateralPhase => [primary.woven.s, 0.0, 0.0],
                         Aov::Attenuation => [primary.woven.tau, 0.0, 0.0],
                         Aov::GapMask => [primary.gap, 0.0, 0.0],
-                        Aov::UvOffset => [primary.woven.uv_offset.x, primary.woven.uv_offset.y, 0.0],
+                        Aov::UvOffset => {
+                            [primary.woven.uv_offset.x, primary.woven.uv_offset.y, 0.0]
+                        }
                     };
                     for &vv in v.iter().take(a.channels()) {
                         aov[c] += if vv.is_finite() { vv as f64 } else { 0.0 };

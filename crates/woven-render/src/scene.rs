@@ -5,7 +5,7 @@
 //! Instances are flattened (one BVH over all world-space triangles) rather than a two-level
 //! TLAS/BLAS: simplest and correct; memory grows with instance count.
 
-use glam::{Affine3A, Mat3, Vec2, Vec3, Vec3A};
+use glam::{Affine3A, Mat3, Vec3, Vec3A};
 use woven_core::Frame;
 
 use crate::accel::{Accel, BvhKind};
@@ -253,6 +253,7 @@ impl SceneBuilder {
                 flip: det < 0.0,
                 light,
                 planar: is_planar(&self.meshes[inst.mesh.0 as usize]),
+                identity: inst.transform == Affine3A::IDENTITY,
             });
         }
         let mut env_light = None;
@@ -267,6 +268,25 @@ impl SceneBuilder {
             .map(|(i, _)| i as u32)
             .collect();
         let accel = Accel::build(&world_tris, self.bvh);
+        let slots = accel
+            .slot_to_tri
+            .iter()
+            .zip(&accel.tris)
+            .map(|(&gid, w)| {
+                let (ii, prim) = tri_ref[gid as usize];
+                let inst = &instances[ii as usize];
+                let (p0, p1, p2) = (Vec3::from(w[0]), Vec3::from(w[1]), Vec3::from(w[2]));
+                // The front face is the mesh's winding side in object space: a mirroring
+                // transform (negative determinant) reverses the world-space winding.
+                let ng = (p1 - p0).cross(p2 - p0).normalize_or(Vec3::Z);
+                SlotInfo {
+                    ng: if inst.flip { -ng } else { ng },
+                    instance: ii,
+                    prim,
+                    material: inst.material,
+                }
+            })
+            .collect();
         // Scene bounds for ray offsets.
         let extent = world_tris
             .iter()
@@ -278,6 +298,7 @@ impl SceneBuilder {
             instances,
             tri_ref,
             accel,
+            slots,
             lights,
             env_light,
             distant_cones,
@@ -291,7 +312,11 @@ impl SceneBuilder {
 
 /// Whether all vertices lie in one plane and all shading normals (if any) are that plane's.
 fn is_planar(mesh: &Mesh) -> bool {
-    let Some(&[a, b, c]) = mesh.indices.first().map(|t| t.map(|i| mesh.positions[i as usize])).as_ref()
+    let Some(&[a, b, c]) = mesh
+        .indices
+        .first()
+        .map(|t| t.map(|i| mesh.positions[i as usize]))
+        .as_ref()
     else {
         return true;
     };
@@ -304,7 +329,10 @@ fn is_planar(mesh: &Mesh) -> bool {
         .iter()
         .fold(0.0f32, |m, p| m.max((*p - a).abs().max_element()))
         .max(1e-30);
-    let flat = mesh.positions.iter().all(|p| (*p - a).dot(n).abs() <= 1e-5 * scale);
+    let flat = mesh
+        .positions
+        .iter()
+        .all(|p| (*p - a).dot(n).abs() <= 1e-5 * scale);
     let normals = mesh
         .normals
         .as_ref()
@@ -323,6 +351,19 @@ pub(crate) struct InstanceData {
     /// The mesh is planar (one plane, one shading normal): the woven shadow test's flat
     /// approximation is exact there; curved meshes trace its second lookup (model.md §8).
     pub planar: bool,
+    /// The transform is the identity: hit reconstruction skips the vector transforms.
+    pub identity: bool,
+}
+
+/// Per BVH slot: everything a hit needs before touching the mesh (one load instead of the
+/// slot → triangle → instance chain, and the normalised geometric normal precomputed).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct SlotInfo {
+    /// Unit geometric normal, front face = the object-space winding side.
+    pub ng: Vec3,
+    pub instance: u32,
+    pub prim: u32,
+    pub material: u32,
 }
 
 /// A built, valid scene ready to render (immutable, shared by all render threads).
@@ -333,6 +374,8 @@ pub struct Scene {
     /// Global triangle id → (instance, triangle in mesh).
     pub(crate) tri_ref: Vec<(u32, u32)>,
     pub(crate) accel: Accel,
+    /// Per BVH slot (see [`SlotInfo`]).
+    pub(crate) slots: Vec<SlotInfo>,
     pub(crate) lights: Vec<SceneLight>,
     pub(crate) env_light: Option<u32>,
     pub(crate) distant_cones: Vec<u32>,
@@ -422,29 +465,33 @@ impl Scene {
         o: Vec3,
         d: Vec3,
     ) -> SurfaceHit {
-        let gid = self.accel.slot_to_tri[slot as usize];
-        let (ii, prim) = self.tri_ref[gid as usize];
+        let info = self.slots[slot as usize];
+        let (ii, prim, ng) = (info.instance, info.prim, info.ng);
         let inst = &self.instances[ii as usize];
         let mesh = &self.meshes[inst.mesh as usize];
         let idx = mesh.indices[prim as usize];
         let b0 = 1.0 - b1 - b2;
-        let w = self.accel.tris[slot as usize];
-        let (p0, p1, p2) = (Vec3::from(w[0]), Vec3::from(w[1]), Vec3::from(w[2]));
-        let position = p0 * b0 + p1 * b1 + p2 * b2;
-        // The front face is the mesh's winding side in object space: a mirroring transform
-        // (negative determinant) reverses the world-space winding, so flip it back.
-        let ng = (p1 - p0).cross(p2 - p0).normalize_or(Vec3::Z);
-        let ng = if inst.flip { -ng } else { ng };
+        let w = &self.accel.tris[slot as usize];
+        let position = Vec3::from(w[0] * b0 + w[1] * b1 + w[2] * b2);
         let [uv0, uv1, uv2] = mesh.triangle_uvs(prim as usize);
         let uv = uv0 * b0 + uv1 * b1 + uv2 * b2;
         let (i0, i1, i2) = (idx[0] as usize, idx[1] as usize, idx[2] as usize);
-        let lin = |v: Vec3| inst.to_world.transform_vector3(v);
-        let dpdu = lin(mesh.dpdu[i0] * b0 + mesh.dpdu[i1] * b1 + mesh.dpdu[i2] * b2);
-        let dpdv = lin(mesh.dpdv[i0] * b0 + mesh.dpdv[i1] * b1 + mesh.dpdv[i2] * b2);
+        let lerp = |a: &[Vec3]| a[i0] * b0 + a[i1] * b1 + a[i2] * b2;
+        let (mut dpdu, mut dpdv) = (lerp(&mesh.dpdu), lerp(&mesh.dpdv));
+        if !inst.identity {
+            dpdu = inst.to_world.transform_vector3(dpdu);
+            dpdv = inst.to_world.transform_vector3(dpdv);
+        }
         let mut ns = match &mesh.normals {
-            Some(n) => (inst.normal_matrix * (n[i0] * b0 + n[i1] * b1 + n[i2] * b2))
-                .try_normalize()
-                .unwrap_or(ng),
+            Some(n) => {
+                let n = lerp(n);
+                let n = if inst.identity {
+                    n
+                } else {
+                    inst.normal_matrix * n
+                };
+                n.try_normalize().unwrap_or(ng)
+            }
             None => ng,
         };
         // Keep the shading normal on the geometric normal's side.
@@ -452,10 +499,9 @@ impl Scene {
             ns = -ns;
         }
         let frame = Frame::from_normal_tangent(ns, dpdu);
-        let _: Vec2 = uv;
         SurfaceHit {
             slot,
-            material: inst.material,
+            material: info.material,
             ctx: HitContext {
                 position: if position.is_finite() {
                     position

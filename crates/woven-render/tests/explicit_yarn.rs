@@ -147,11 +147,15 @@ fn tube_hits_carry_the_tube_direction_and_the_outward_normal() {
 fn a_refracted_ray_continues_inside_its_tube_and_meets_the_wall_from_inside() {
     // The integrator's rule: offset the new origin along the geometric normal to the side of
     // the new direction. A direction refracted into a tube (wi_z < 0) must then travel inside
-    // and end on the same tube's wall as an exit vertex, after at most a diameter.
-    let p = params(0.4, |_| {});
+    // and end on the same tube's wall as an exit vertex, having run inside the tube all the way.
+    // Thin yarns (R = 0.2 spacing, A = R): warps and wefts touch at crossings but do not
+    // interpenetrate (they do for A > Δ/(π√2) ≈ 0.225 Δ, where the centreline curvature brings
+    // the tubes closer off the crossing than at it), and the rings do not fold; so the inside
+    // of a tube holds no other wall.
+    let p = params(0.2, |_| {});
     let cloth = ExplicitYarnCloth::new(&p, &ClothLayout::new(SIZE, SIZE)).unwrap();
     let scene = tube_scene(&p, Vec3::ZERO, None, ortho_down(1.5));
-    let diameter = 2.0 * cloth.tubes.radius(woven_core::weave::hit::YarnFamily::Warp);
+    let radius = cloth.tubes.radius(woven_core::weave::hit::YarnFamily::Warp);
     let eps = 1e-5 * (1.0 + 2.0 * SIZE);
     let (mut inside, mut total) = (0, 0);
     for k in 0..200 {
@@ -184,15 +188,20 @@ fn a_refracted_ray_continues_inside_its_tube_and_meets_the_wall_from_inside() {
             assert!(wi.dot(h.geometric_normal) < 0.0);
             let o = h.position - h.geometric_normal * eps;
             total += 1;
-            // Warps and wefts touch at every crossing (2A = R_w + R_f), so a ray leaving a
-            // tube near the contact may meet the other family's wall first.
+            // Near a contact point (2A = R_w + R_f) a chord of the other tube may come first.
             let Some(h2) = scene.closest_hit(o, wi) else {
                 continue;
             };
             if h2.instance != h.instance {
                 continue;
             }
-            assert!(h2.t <= diameter * 1.01, "segment {} > {diameter}", h2.t);
+            // The whole segment runs inside the tubes (up to the rings' chord error, 2% of R).
+            let to_tube = cloth.placement.inverse();
+            for f in [0.25f32, 0.5, 0.75] {
+                let q = to_tube.transform_point3(o + wi * (f * h2.t));
+                let sd = cloth.tubes.signed_distance(q);
+                assert!(sd <= 0.03 * radius, "segment point {f} at {sd} outside the tubes");
+            }
             assert!(h2.wo.dot(h2.geometric_normal) < 0.0, "met from inside");
             let SurfaceEvent::Scatter(b2) = material.at_hit(&h2) else {
                 panic!("a tube scatters");
@@ -202,19 +211,61 @@ fn a_refracted_ray_continues_inside_its_tube_and_meets_the_wall_from_inside() {
         }
     }
     eprintln!("refracted rays: {inside}/{total} end on their own tube's wall from inside");
-    assert!(total > 200 && inside as f32 >= 0.95 * total as f32, "{inside}/{total}");
+    assert!(total > 200 && inside as f32 >= 0.98 * total as f32, "{inside}/{total}");
+}
+
+/// A plain random walk with only `closest_hit`, `Material::at_hit` and BSDF sampling (no
+/// next-event estimation, no MIS, no Russian roulette), the integrator's offset rule, and a
+/// constant white sky: the mean throughput of escaping paths.
+fn furnace_walk(scene: &Scene, cloth: &ExplicitYarnCloth, rays: &[(Vec3, Vec3)], walks: u32) -> (f64, f64) {
+    let eps = 1e-5 * (1.0 + 2.0 * SIZE);
+    let mut rng = 0x9E3779B97F4A7C15u64;
+    let mut next = || {
+        rng ^= rng << 13;
+        rng ^= rng >> 7;
+        rng ^= rng << 17;
+        (rng >> 40) as f32 / (1u64 << 24) as f32
+    };
+    let mut v = Vec::with_capacity(rays.len() * walks as usize);
+    for &(o0, d0) in rays {
+        for _ in 0..walks {
+            let (mut o, mut d, mut beta) = (o0, d0, 1.0f32);
+            let mut escaped = false;
+            for _ in 0..=64 {
+                let Some(h) = scene.closest_hit(o, d) else {
+                    escaped = true;
+                    break;
+                };
+                let m = if h.instance == 0 { &cloth.warp } else { &cloth.weft };
+                let SurfaceEvent::Scatter(bh) = m.at_hit(&h) else {
+                    panic!("a tube scatters");
+                };
+                let wo = bh.frame.to_local(h.wo);
+                let Some(s) = bh.bsdf.sample(wo, next(), Vec2::new(next(), next())) else {
+                    break;
+                };
+                beta *= s.weight.x;
+                d = bh.frame.to_world(s.wi).normalize();
+                let ng = h.geometric_normal;
+                o = h.position + ng * (eps * ng.dot(d).signum());
+            }
+            v.push(if escaped { beta } else { 0.0 });
+        }
+    }
+    mean_and_se(&v)
 }
 
 #[test]
-fn white_tubes_in_a_white_furnace_return_at_most_one() {
+fn white_tubes_in_a_white_furnace_return_at_most_one_and_match_a_plain_walk() {
     // White yarns without absorption in a white environment: every path ends in the sky, so
-    // the image is the cloth's albedo, ≤ 1 (paths cut at the depth limit only lose energy).
-    // Smooth lobes (α = 0.1): single-scattering GGX then loses little, and the entry's
-    // reflection half keeps β·F of F (model.md §5.11), so each vertex keeps ≥ ~98% (an
-    // α = 0.9 exit dielectric, the default, keeps only ~50% and the image would be dark
-    // for that reason alone).
-    let r: f32 = std::env::var("R").map(|v| v.parse().unwrap()).unwrap_or(0.45);
-    let p = params(r, |p| {
+    // the image is the cloth's albedo, ≤ 1. It is well below 1 here, and not by a renderer
+    // fault: light is guided along the tubes by internal reflection (dozens of vertices), and
+    // every rough-dielectric vertex loses its multiple scattering (α = 0.9 exit: ~35%), the
+    // entry's reflection keeps only β of F (model.md §5.11). So the render is also compared
+    // with a plain random walk through the same tubes (no NEE, MIS or roulette): the two agree
+    // only if the integrator continues rays inside tubes, blocks shadow rays there and
+    // attenuates over the right segments.
+    let p = params(0.45, |p| {
         for f in [&mut p.warp, &mut p.weft] {
             let a = &mut f.appearance;
             a.spec_colour = Vec3::ONE;
@@ -223,22 +274,35 @@ fn white_tubes_in_a_white_furnace_return_at_most_one() {
             a.body_transmission = Vec3::ONE;
             a.sigma_spec_r = 0.0;
             a.sigma_body_r = 0.0;
-            a.spec_roughness = Vec2::splat(0.1);
-            a.trans_roughness = 0.1;
         }
     });
-    let camera = oblique(Vec3::new(0.0, -1.5, 2.0), 1.0);
-    let scene = tube_scene(&p, Vec3::ONE, None, camera);
-    let mut s = settings(24, 24, 128);
+    let cloth = ExplicitYarnCloth::new(&p, &ClothLayout::new(SIZE, SIZE)).unwrap();
+    let eye = Vec3::new(0.0, -1.5, 2.0);
+    let scene = tube_scene(&p, Vec3::ONE, None, oblique(eye, 1.0));
+    let (w, h) = (16, 16);
+    let mut s = settings(w, h, 128);
+    s.filter = Filter::Box { radius: 1e-4 };
     s.max_depth = 64;
     s.russian_roulette_depth = 64;
     let out = render(&scene, &s, &RenderControl::default()).unwrap();
     assert_eq!(out.stats.non_finite_dropped, 0);
     let (m, se) = mean_and_se(&lum(&out));
-    eprintln!("white explicit furnace: {m:.4} ± {se:.4}");
     assert!(m <= 1.0 + 4.0 * se + 1e-3, "furnace mean {m} ± {se}");
-    // A wall crossed the wrong way, or light trapped inside, would show here.
-    assert!(m > 0.85, "furnace mean {m} ± {se}");
+    let fwd = (Vec3::ZERO - eye).normalize();
+    let right = fwd.cross(Vec3::Z).normalize();
+    let up = right.cross(fwd);
+    let mut rays = Vec::new();
+    for y in 0..h {
+        for x in 0..w {
+            let fx = (x as f32 + 0.5) / w as f32 - 0.5;
+            let fy = 0.5 - (y as f32 + 0.5) / h as f32;
+            rays.push((eye + right * fx + up * fy, fwd));
+        }
+    }
+    let (mw, sw) = furnace_walk(&scene, &cloth, &rays, 128);
+    eprintln!("white explicit furnace: render {m:.4} ± {se:.4}, plain walk {mw:.4} ± {sw:.4}");
+    let tol = 4.0 * (se * se + sw * sw).sqrt() + 0.005;
+    assert!((m - mw).abs() < tol, "render {m} ± {se} vs walk {mw} ± {sw}");
 }
 
 #[test]
@@ -339,4 +403,3 @@ fn fractional_tiles_and_bad_appearances_are_errors() {
         Err(ExplicitYarnError::Reference(_))
     ));
 }
-

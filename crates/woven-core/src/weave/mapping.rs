@@ -70,7 +70,10 @@ pub struct WeaveParams {
     /// Grazing guard: the normal component of the view direction is clamped to at least this
     /// (§7.1, default 0.05), in `(0, 1]`.
     pub grazing_min: f32,
-    /// Shadow tolerance `ε_sh` as a fraction of `min(R_w, R_f)` (§8, default 1e-3), `≥ 0`.
+    /// Shadow tolerance `ε_sh` as a fraction of `min(R_w, R_f)` (§8), in `[0, 1]`. Default
+    /// 0.25: the smallest swept value whose shadowing error against swept tubes beats
+    /// always-lit in every case at 30° and 15° light elevation (plain/twill/basket, touching and
+    /// thin; `crates/woven-core/tests/shadow_vs_tubes.rs`, docs/validation.md).
     pub shadow_eps: f32,
 }
 
@@ -88,7 +91,7 @@ impl WeaveParams {
             parallax: ParallaxMode::DEFAULT,
             yarn_top: YarnTop::Envelope1,
             grazing_min: 0.05,
-            shadow_eps: 1e-3,
+            shadow_eps: 0.25,
         }
     }
 }

@@ -9,6 +9,9 @@
 
 use super::hit::{PatternResult, YarnFamily};
 use super::mapping::{Ctx, Fam, FamPoint, MeshPoint, WeaveGeometry};
+use super::pattern::WeavePattern;
+use super::profile::ProfileValue;
+use super::profile;
 use crate::math;
 use glam::{Vec2, Vec3};
 
@@ -114,6 +117,7 @@ impl WeaveGeometry {
         match self.params.yarn_top {
             YarnTop::Centreline => hm,
             YarnTop::Corrected => hm + rho / math::f64::sqrt(1.0 + slope_m * slope_m),
+            YarnTop::Envelope1 if slope_m == 0.0 => hm + rho,
             YarnTop::Envelope1 => {
                 let q = math::f64::sqrt(1.0 + slope_m * slope_m);
                 let (sin_a, cos_a) = (slope_m / q, 1.0 / q);
@@ -249,13 +253,48 @@ impl WeaveGeometry {
         let Some(ctx) = self.context(p, w) else {
             return PatternResult::Gap;
         };
-        let a = self.solve(&ctx, &ctx.warp);
-        let b = self.solve(&ctx, &ctx.weft);
+        let (a, b) = self.solve_both(&ctx);
         self.finish(&ctx, p, a, b)
     }
 
+    /// Only the depth below the mesh (`H0' − top`, world units, mirrored on the back side) of
+    /// the first yarn along the ray: the [`YarnHit::depth`](super::hit::YarnHit::depth) that
+    /// [`Self::resolve`] would return, without building the hit (no frames, no arc length).
+    /// `None` for a gap. The shadow test's second lookup (model.md §8 step 4).
+    pub fn first_depth(&self, p: &MeshPoint, w: Vec3) -> Option<f32> {
+        let ctx = self.context(p, w)?;
+        let (a, b) = self.solve_both(&ctx);
+        let (a, b) = (a.map(|x| x.1), b.map(|x| x.1));
+        let d = match (a, b) {
+            (None, None) => return None,
+            (Some(a), None) => a,
+            (None, Some(b)) => b,
+            (Some(a), Some(b)) => a.min(b),
+        };
+        Some(d as f32)
+    }
+
+    /// Both families for the interlacing (§7.4): the warp over the whole layer, then the weft
+    /// only down to the warp's top depth (a weft crossing found deeper cannot be the first
+    /// yarn along the ray; it is reported as `None`, which [`Self::finish`] treats the same).
+    #[inline]
+    fn solve_both(&self, ctx: &Ctx) -> (Option<(f64, f64)>, Option<(f64, f64)>) {
+        let a = self.solve(ctx, &ctx.warp);
+        let stop = a.map_or(f64::INFINITY, |x| x.1);
+        let b = self.solve_until(ctx, &ctx.weft, stop);
+        (a, b)
+    }
+
     /// One family: `(ray depth whose UV is used, depth of the top there)` or `None`.
+    #[inline]
     pub(crate) fn solve(&self, ctx: &Ctx, fam: &Fam) -> Option<(f64, f64)> {
+        self.solve_until(ctx, fam, f64::INFINITY)
+    }
+
+    /// [`Self::solve`], where the bracketed solver may stop walking at pieces starting below
+    /// ray depth `d_stop` (a crossing found there could not be above a top at `d_stop`; the
+    /// other modes ignore it).
+    pub(crate) fn solve_until(&self, ctx: &Ctx, fam: &Fam, d_stop: f64) -> Option<(f64, f64)> {
         let pat = &self.params.pattern;
         // Depth of the (clamped-s) top at ray depth d: defined everywhere in the band.
         let clamped = |d: f64| -> f64 {
@@ -287,13 +326,23 @@ impl WeaveGeometry {
                 finish_at(d)
             }
             ParallaxMode::Bracketed { iters, midpoint } => {
-                self.bracketed(ctx, fam, iters, midpoint)
+                self.bracketed(ctx, fam, iters, midpoint, d_stop)
             }
         }
     }
 
-    /// The bracketed first-crossing solver (model.md §7.3 steps 1–4).
-    fn bracketed(&self, ctx: &Ctx, fam: &Fam, iters: u32, midpoint: bool) -> Option<(f64, f64)> {
+    /// The bracketed first-crossing solver (model.md §7.3 steps 1–4), walking only pieces that
+    /// start at ray depth `a ≤ d_stop` (`+∞`: the whole layer). A family whose first crossing
+    /// lies deeper than another family's top cannot win the interlacing (§7.4), so
+    /// [`Self::resolve`] stops the second family's walk there.
+    fn bracketed(
+        &self,
+        ctx: &Ctx,
+        fam: &Fam,
+        iters: u32,
+        midpoint: bool,
+        d_stop: f64,
+    ) -> Option<(f64, f64)> {
         let pat = &self.params.pattern;
         // The whole layer, widened a little so that a crest exactly at `A + R` starts the
         // bracket with `g > 0`.
@@ -301,58 +350,82 @@ impl WeaveGeometry {
         let d0 = ctx.h0m - ext;
         let d1 = ctx.h0m + ext;
         let eps = 1e-9 * (d1 - d0);
-        // Lateral cut offsets within a band: border 0, axis ½, edges ½ ± hw (if inside).
+        // Lateral cut offsets within a band: axis ½ and edges ½ ± hw when the yarn is narrower
+        // than its band (the border then lies inside a gap and needs no cut), else border 0
+        // and axis ½.
         let hw = if fam.lat_k.abs() > 0.0 {
             1.0 / fam.lat_k.abs()
         } else {
             f64::INFINITY
         };
-        let lat_offsets = [0.0, 0.5, 0.5 - hw, 0.5 + hw];
-        let n_lat = if hw < 0.5 { 4 } else { 2 };
-        let gfun = |d: f64, band: i64| -> f64 {
-            let fp = fam.at_depth(pat, d, Some(band));
-            ctx.h0m - d - self.top(fam, &fp)
+        let narrow = hw < 0.5;
+        let lat_offsets: &[f64] = if narrow {
+            &[0.5 - hw, 0.5, 0.5 + hw]
+        } else {
+            &[0.0, 0.5]
         };
+        let envelope = self.params.yarn_top == YarnTop::Envelope1;
+        // Mirrored yarn top at ray depth d in `band`, with the piece's over/under window.
+        let top_at = |d: f64, band: i64, win: &Window| -> f64 {
+            if envelope {
+                win.envelope1_top(pat, fam, band, d)
+            } else {
+                let fp = fam.at_depth(pat, d, Some(band));
+                self.top(fam, &fp)
+            }
+        };
+        let gfun = |d: f64, band: i64, win: &Window| -> f64 { ctx.h0m - d - top_at(d, band, win) };
+        let mut along_cuts = Cuts::new(fam.along0, fam.g_along, &[0.5], d0);
+        let mut lat_cuts = Cuts::new(fam.lat0, fam.g_lat, lat_offsets, d0);
         let mut a = d0;
+        // `g(a)` of the band of the previous piece when that piece evaluated its end point (the
+        // next piece starts there): saves one evaluation per piece.
+        let mut carry: Option<(i64, f64)> = None;
         for _ in 0..MAX_PIECES {
-            if a >= d1 - eps {
+            if a >= d1 - eps || a > d_stop {
                 break;
             }
-            let along = fam.along0 + a * fam.g_along;
-            let lat = fam.lat0 + a * fam.g_lat;
-            let na = next_cut(along, fam.g_along, &[0.5]);
-            let nl = next_cut(lat, fam.g_lat, &lat_offsets[..n_lat]);
-            let b = (a + na.min(nl).max(eps)).min(d1);
+            let b = (along_cuts.next.min(lat_cuts.next).max(a + eps)).min(d1);
+            along_cuts.pass(b);
+            lat_cuts.pass(b);
             let m = 0.5 * (a + b);
             // Presence and band depend on the lateral coordinate only (no profile needed).
             let lat_m = fam.lat0 + m * fam.g_lat;
-            let band_f = math::f64::floor(lat_m);
-            if ((lat_m - band_f - 0.5) * fam.lat_k).abs() <= 1.0 {
-                let band = band_f as i64;
-                let ga = gfun(a, band);
+            let band = profile::floor_i64(lat_m);
+            let mut next_carry = None;
+            if ((lat_m - band as f64 - 0.5) * fam.lat_k).abs() <= 1.0 {
+                let win = Window::new(pat, fam, band, fam.along0 + m * fam.g_along);
+                let ga = match carry {
+                    Some((cb, g)) if cb == band => g,
+                    _ => gfun(a, band, &win),
+                };
                 if ga > 0.0 {
                     let mut bracket = None;
                     if midpoint {
-                        let gm = gfun(m, band);
+                        let gm = gfun(m, band, &win);
                         if gm <= 0.0 {
                             bracket = Some((a, ga, m, gm));
                         } else {
-                            let gb = gfun(b, band);
+                            let gb = gfun(b, band, &win);
                             if gb <= 0.0 {
                                 bracket = Some((m, gm, b, gb));
+                            } else {
+                                next_carry = Some((band, gb));
                             }
                         }
                     } else {
-                        let gb = gfun(b, band);
+                        let gb = gfun(b, band, &win);
                         if gb <= 0.0 {
                             bracket = Some((a, ga, b, gb));
+                        } else {
+                            next_carry = Some((band, gb));
                         }
                     }
                     if let Some((mut xa, mut fa, mut xb, mut fb)) = bracket {
                         let mut last = 0i32;
                         for _ in 0..iters {
                             let c = false_position(xa, fa, xb, fb);
-                            let fc = gfun(c, band);
+                            let fc = gfun(c, band, &win);
                             if fc > 0.0 {
                                 xa = c;
                                 fa = fc;
@@ -370,14 +443,168 @@ impl WeaveGeometry {
                             }
                         }
                         let d = false_position(xa, fa, xb, fb);
-                        let fp = fam.at_depth(pat, d, Some(band));
-                        return Some((d, ctx.h0m - self.top(fam, &fp)));
+                        return Some((d, ctx.h0m - top_at(d, band, &win)));
                     }
                 }
             }
+            carry = next_carry;
             a = b;
         }
         None
+    }
+}
+
+/// Over/under signs `q_{k−1} … q_{k+2}` of one yarn around the piece `k` a solver piece lies
+/// in (model.md §3.2), read from the pattern once per piece: the profile evaluations inside the
+/// piece (including Envelope1's shifted second one, which may reach a neighbouring piece) then
+/// need no bit reads. Positions outside the window fall back to [`profile::centreline`].
+struct Window {
+    k: i64,
+    q: [f64; 4],
+}
+
+impl Window {
+    #[inline(always)]
+    fn new(pat: &WeavePattern, fam: &Fam, band: i64, along: f64) -> Self {
+        let k = profile::floor_i64(along - 0.5);
+        let q = |j: i64| {
+            if profile::over(pat, fam.family, band, k.wrapping_add(j)) {
+                1.0
+            } else {
+                -1.0
+            }
+        };
+        Window {
+            k,
+            q: [q(-1), q(0), q(1), q(2)],
+        }
+    }
+
+    /// `Y`, `Y'` at `x` (cell units along the yarn), as [`profile::centreline`].
+    #[inline(always)]
+    fn value(&self, pat: &WeavePattern, fam: &Fam, band: i64, x: f64) -> ProfileValue {
+        let xk = x - 0.5;
+        let kx = profile::floor_i64(xk);
+        let o = kx.wrapping_sub(self.k).wrapping_add(1);
+        if (0..3).contains(&o) {
+            let o = o as usize;
+            profile::piece(self.q[o], self.q[o + 1], xk - kx as f64)
+        } else {
+            profile::centreline(pat, fam.family, band, x)
+        }
+    }
+
+    /// The Envelope1 top (model.md §7.2) of `fam` in `band` at ray depth `d`: the same formula
+    /// and operation order as [`WeaveGeometry::top`] on [`Fam::at_depth`].
+    #[inline(always)]
+    fn envelope1_top(&self, pat: &WeavePattern, fam: &Fam, band: i64, d: f64) -> f64 {
+        let along = fam.along0 + d * fam.g_along;
+        let lat = fam.lat0 + d * fam.g_lat;
+        let s = (lat - band as f64 - 0.5) * fam.lat_k;
+        let pv = self.value(pat, fam, band, along);
+        let hm = fam.side * (fam.amp * pv.y);
+        let slope_m = fam.side * (fam.amp * pv.dy / fam.delta_along);
+        let rho = fam.r * cap(s);
+        if slope_m == 0.0 {
+            return hm + rho;
+        }
+        let q = math::f64::sqrt(1.0 + slope_m * slope_m);
+        let (sin_a, cos_a) = (slope_m / q, 1.0 / q);
+        let x = along + rho * sin_a / fam.delta_along;
+        fam.side * fam.amp * self.value(pat, fam, band, x).y + rho * cos_a
+    }
+}
+
+/// The depths at which a coordinate `x(d) = x0 + d·g` crosses values with fractional parts in
+/// `offsets` (ascending, in `[0, 1)`), walked in order of increasing depth: one multiply per
+/// cut instead of a search per piece.
+struct Cuts<'a> {
+    x0: f64,
+    inv_g: f64,
+    offsets: &'a [f64],
+    /// Integer part and offset index of the next cut value.
+    n: i64,
+    idx: usize,
+    up: bool,
+    /// Depth of the next cut (`+∞` if `x` does not move).
+    next: f64,
+}
+
+impl<'a> Cuts<'a> {
+    /// The first cut strictly beyond depth `d` (by a relative 1e-12 in `x`).
+    #[inline]
+    fn new(x0: f64, g: f64, offsets: &'a [f64], d: f64) -> Self {
+        let mut c = Cuts {
+            x0,
+            inv_g: 1.0 / g,
+            offsets,
+            n: 0,
+            idx: 0,
+            up: g > 0.0,
+            next: f64::INFINITY,
+        };
+        if g == 0.0 || !g.is_finite() {
+            return c;
+        }
+        let x = x0 + d * g;
+        let tiny = 1e-12 * (1.0 + x.abs());
+        let base = profile::floor_i64(x);
+        let last = offsets.len() - 1;
+        if c.up {
+            // Smallest base + j + o > x + tiny, j ∈ {0, 1}.
+            c.n = base;
+            match offsets.iter().position(|&o| base as f64 + o > x + tiny) {
+                Some(i) => c.idx = i,
+                None => {
+                    c.n = base + 1;
+                    c.idx = 0;
+                }
+            }
+        } else {
+            // Largest base + j + o < x − tiny, j ∈ {0, −1}.
+            c.n = base;
+            match offsets.iter().rposition(|&o| (base as f64 + o) < x - tiny) {
+                Some(i) => c.idx = i,
+                None => {
+                    c.n = base - 1;
+                    c.idx = last;
+                }
+            }
+        }
+        c.next = c.depth();
+        c
+    }
+
+    #[inline(always)]
+    fn depth(&self) -> f64 {
+        (self.n as f64 + self.offsets[self.idx] - self.x0) * self.inv_g
+    }
+
+    /// Moves past every cut at depth `≤ b`: one step in the common case, a fresh start beyond
+    /// `b` when several cuts fall at or before `b` (coinciding offsets, forced tiny pieces).
+    #[inline(always)]
+    fn pass(&mut self, b: f64) {
+        if !(self.next <= b) {
+            return;
+        }
+        let last = self.offsets.len() - 1;
+        if self.up {
+            if self.idx == last {
+                self.idx = 0;
+                self.n += 1;
+            } else {
+                self.idx += 1;
+            }
+        } else if self.idx == 0 {
+            self.idx = last;
+            self.n -= 1;
+        } else {
+            self.idx -= 1;
+        }
+        self.next = self.depth();
+        if self.next <= b {
+            *self = Cuts::new(self.x0, 1.0 / self.inv_g, self.offsets, b);
+        }
     }
 }
 
@@ -390,29 +617,4 @@ fn false_position(a: f64, fa: f64, b: f64, fb: f64) -> f64 {
     } else {
         b
     }
-}
-
-/// Ray-depth increment until coordinate `x` (moving at rate `g` per unit depth) next crosses a
-/// value whose fractional part is one of `offsets`; `+∞` if it does not move.
-#[inline]
-fn next_cut(x: f64, g: f64, offsets: &[f64]) -> f64 {
-    if g == 0.0 || !g.is_finite() {
-        return f64::INFINITY;
-    }
-    let base = math::f64::floor(x);
-    let mut best = f64::INFINITY;
-    let tiny = 1e-12 * (1.0 + x.abs());
-    for k in [-1.0, 0.0, 1.0, 2.0] {
-        for &o in offsets {
-            let v = base + k + o;
-            let dv = v - x;
-            if (g > 0.0 && dv > tiny) || (g < 0.0 && dv < -tiny) {
-                let t = dv / g;
-                if t < best {
-                    best = t;
-                }
-            }
-        }
-    }
-    best
 }

@@ -47,30 +47,45 @@ pub fn floor_i64(x: f64) -> i64 {
     i - ((i as f64) > x) as i64
 }
 
-/// `(sin x, cos x)` for `|x| ≤ π/2` by Taylor polynomials (degree 15 / 16, absolute error below
-/// 1e-11 on that interval): plain arithmetic, no argument reduction, no libm call.
+/// `(sin x, cos x)` for `|x| ≤ π/2` by Taylor polynomials (degree 19 / 20: truncation error
+/// below 3e-16 on that interval, i.e. f64 rounding level): plain arithmetic, no argument
+/// reduction, no libm call.
 #[inline(always)]
 pub(crate) fn sin_cos_half_range(x: f64) -> (f64, f64) {
+    // Coefficients (−1)^k / (2k+1)! and (−1)^k / (2k)!, k = 1..
+    const S: [f64; 9] = [
+        -1.0 / 6.0,
+        1.0 / 120.0,
+        -1.0 / 5040.0,
+        1.0 / 362_880.0,
+        -1.0 / 39_916_800.0,
+        1.0 / 6_227_020_800.0,
+        -1.0 / 1_307_674_368_000.0,
+        1.0 / 355_687_428_096_000.0,
+        -1.0 / 121_645_100_408_832_000.0,
+    ];
+    const C: [f64; 10] = [
+        -0.5,
+        1.0 / 24.0,
+        -1.0 / 720.0,
+        1.0 / 40_320.0,
+        -1.0 / 3_628_800.0,
+        1.0 / 479_001_600.0,
+        -1.0 / 87_178_291_200.0,
+        1.0 / 20_922_789_888_000.0,
+        -1.0 / 6_402_373_705_728_000.0,
+        1.0 / 2_432_902_008_176_640_000.0,
+    ];
     let z = x * x;
-    // sin: x − x³/3! + … − x¹⁵/15!
-    let s = 1.0
-        + z * (-1.0 / 6.0
-            + z * (1.0 / 120.0
-                + z * (-1.0 / 5040.0
-                    + z * (1.0 / 362_880.0
-                        + z * (-1.0 / 39_916_800.0
-                            + z * (1.0 / 6_227_020_800.0 + z * (-1.0 / 1_307_674_368_000.0)))))));
-    // cos: 1 − x²/2! + … + x¹⁶/16!
-    let c = 1.0
-        + z * (-0.5
-            + z * (1.0 / 24.0
-                + z * (-1.0 / 720.0
-                    + z * (1.0 / 40_320.0
-                        + z * (-1.0 / 3_628_800.0
-                            + z * (1.0 / 479_001_600.0
-                                + z * (-1.0 / 87_178_291_200.0
-                                    + z * (1.0 / 20_922_789_888_000.0))))))));
-    (x * s, c)
+    let mut s = S[8];
+    for k in (0..8).rev() {
+        s = S[k] + z * s;
+    }
+    let mut c = C[9];
+    for k in (0..9).rev() {
+        c = C[k] + z * c;
+    }
+    (x + x * z * s, 1.0 + z * c)
 }
 
 /// `(cos πτ, sin πτ)` for `τ ∈ [0, 1]` (via `x = π(τ − ½) ∈ [−π/2, π/2]`:

@@ -11,7 +11,7 @@
 //!    path: occluded iff `r' < r − ε_sh`; a gap means lit. Lights behind the cloth (on the other
 //!    side from `wo`) are skipped (reported visible): transmission is governed by `τ`.
 
-use super::hit::{PatternResult, YarnHit};
+use super::hit::YarnHit;
 use super::mapping::{MeshPoint, WeaveGeometry};
 use glam::{Vec2, Vec3};
 
@@ -69,9 +69,9 @@ impl WeaveGeometry {
     /// `P_Y` towards the light meets the fabric mesh; `wi` in `p2`'s local frame): lit unless the
     /// first yarn on the light path lies above the camera-side point by more than `ε_sh`.
     pub fn visible_from(&self, p2: &MeshPoint, wi: Vec3, hit: &YarnHit) -> bool {
-        match self.resolve(p2, wi) {
-            PatternResult::Gap => true,
-            PatternResult::Yarn(h2) => h2.depth >= hit.depth - self.shadow_tolerance(hit),
+        match self.first_depth(p2, wi) {
+            None => true,
+            Some(depth) => depth >= hit.depth - self.shadow_tolerance(hit),
         }
     }
 }
