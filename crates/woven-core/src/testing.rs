@@ -243,7 +243,7 @@ fn gl_rect<F: Fn(Vec3) -> f64>(f: &F, m: RowMap, a0: f64, a1: f64, p0: f64, p1: 
         } else {
             zero = true;
         }
-        jump |= v > 1.25 * hi || v < 0.8 * lo;
+        jump |= v > 2.0 * hi || v < 0.5 * lo;
     }
     let bits = if jump {
         MIXED

@@ -237,3 +237,85 @@ fn white_yarn_albedo_over_random_points_is_between_0_8_and_1() {
         sum / count as f64
     );
 }
+
+/// The presets' body budget at real resolved points (fibre detail, AO and `τ_B` as rendered):
+/// with the specular colours set to 0 the albedo is exactly
+/// `(1 − β) S (m_r A_x + (1 − m_r) τ_B ρ_y)` per channel, `A_x = max(R_d, α'/8)` the body
+/// reflection's albedo, whatever the fibre normal's tilt. Also prints each preset's
+/// white-light albedo at 53° elevation (the number its provenance note quotes).
+#[test]
+fn preset_body_budget_is_exact_at_resolved_points() {
+    use woven_core::woven::Preset;
+    let wo53 = Vec3::new(0.0, 0.6, 0.8);
+    for (pi, pr) in [
+        Preset::CottonPlain,
+        Preset::SilkSatin,
+        Preset::PolyesterTwill,
+        Preset::DenimTwill,
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let full = WovenMaterial::new(WovenParams::preset(pr, 8.0, 8.0)).unwrap();
+        let mut rng = Pcg32::new(40 + pi as u64, 1);
+        let (mut total, mut n) = (Vec3::ZERO, 0usize);
+        while n < 100 {
+            let Resolved::Yarn(y) = full.resolve(&MeshPoint::flat(rng.vec2(), 2.0, 2.0), wo53)
+            else {
+                continue;
+            };
+            n += 1;
+            for _ in 0..500 {
+                if let Some(s) = y.sample(wo53, rng.f32(), rng.vec2()) {
+                    total += s.weight;
+                }
+            }
+        }
+        eprintln!(
+            "{pr:?}: white-light albedo at 53° {:.3?}",
+            total / (n * 500) as f32
+        );
+
+        let mut p = WovenParams::preset(pr, 8.0, 8.0);
+        p.warp.appearance.spec_colour = Vec3::ZERO;
+        p.warp.appearance.trans_colour = Vec3::ZERO;
+        p.weft.appearance.spec_colour = Vec3::ZERO;
+        p.weft.appearance.trans_colour = Vec3::ZERO;
+        let m = WovenMaterial::new(p.clone()).unwrap();
+        for k in 0..12 {
+            let c = rng.range(0.1, 1.0) * if k % 4 == 3 { -1.0 } else { 1.0 };
+            let wo = dir(c, rng.range(0.0, std::f32::consts::TAU));
+            let y = loop {
+                if let Resolved::Yarn(y) = m.resolve(&MeshPoint::flat(rng.vec2(), 1.0, 1.0), wo) {
+                    break y;
+                }
+            };
+            let app = match y.family() {
+                woven_core::weave::hit::YarnFamily::Warp => p.warp.appearance,
+                woven_core::weave::hit::YarnFamily::Weft => p.weft.appearance,
+            };
+            let l = FamilyLobes::new(&app, CombineMode::Normalized).unwrap();
+            let expect = (l.body_x.albedo() * app.m_r
+                + app.body_transmission * ((1.0 - app.m_r) * y.body_attenuation()))
+                * ((1.0 - app.beta) * y.ao());
+            let f = furnace(
+                &y,
+                wo,
+                &FurnaceConfig {
+                    samples: 4_000,
+                    seed: (pi * 100 + k) as u64,
+                    cos_bins: 4,
+                    phi_bins: 8,
+                },
+            );
+            for ch in 0..3 {
+                let (a, s) = (f.mean_weight[ch], f.sigma[ch]);
+                assert!(
+                    (a - expect[ch] as f64).abs() <= 4.0 * s + 1e-4,
+                    "{pr:?} point {k} channel {ch}: albedo {a} ± {s}, expected {}",
+                    expect[ch]
+                );
+            }
+        }
+    }
+}

@@ -136,7 +136,6 @@ impl Accel {
 
     /// [`Accel::build`] with the flat-list threshold as a parameter (tests force either path).
     pub(crate) fn build_with(tris: &[[Vec3A; 3]], kind: BvhKind, flat_max: usize) -> Accel {
-        let kind = match std::env::var("WOVEN_BVH_EXPERIMENT").as_deref() { Ok("2") => BvhKind::Bvh2, Ok("8") => BvhKind::CwBvh, _ => kind };
         if tris.is_empty() {
             return Accel {
                 bvh: Bvh::Empty,

@@ -9,10 +9,10 @@ use woven_core::sampling::power_heuristic;
 use crate::bsdf::HitBsdf;
 use crate::light::SceneLight;
 use crate::material::{BsdfAtHit, Material, SurfaceEvent};
-use crate::scene::SurfaceHit;
-use woven_core::weave::mapping::MeshPoint;
 use crate::sampler::Sampler;
 use crate::scene::Scene;
+use crate::scene::SurfaceHit;
+use woven_core::weave::mapping::MeshPoint;
 
 /// Per-path options (copied from the render settings).
 #[derive(Clone, Copy, Debug)]

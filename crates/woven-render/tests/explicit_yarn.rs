@@ -107,7 +107,12 @@ fn coverage_at_normal_incidence_matches_the_gap_formula() {
     let gap = 1.0 - out.film.beauty.iter().map(|p| p[3] as f64).sum::<f64>() / n;
     eprintln!("explicit tubes: gap fraction {gap:.4} (formula 0.09)");
     assert!((gap - 0.09).abs() < 0.006, "gap fraction {gap}");
-    assert!(out.film.beauty.iter().all(|p| p.iter().all(|c| c.is_finite())));
+    assert!(
+        out.film
+            .beauty
+            .iter()
+            .all(|p| p.iter().all(|c| c.is_finite()))
+    );
 }
 
 #[test]
@@ -200,7 +205,10 @@ fn a_refracted_ray_continues_inside_its_tube_and_meets_the_wall_from_inside() {
             for f in [0.25f32, 0.5, 0.75] {
                 let q = to_tube.transform_point3(o + wi * (f * h2.t));
                 let sd = cloth.tubes.signed_distance(q);
-                assert!(sd <= 0.03 * radius, "segment point {f} at {sd} outside the tubes");
+                assert!(
+                    sd <= 0.03 * radius,
+                    "segment point {f} at {sd} outside the tubes"
+                );
             }
             assert!(h2.wo.dot(h2.geometric_normal) < 0.0, "met from inside");
             let SurfaceEvent::Scatter(b2) = material.at_hit(&h2) else {
@@ -211,13 +219,21 @@ fn a_refracted_ray_continues_inside_its_tube_and_meets_the_wall_from_inside() {
         }
     }
     eprintln!("refracted rays: {inside}/{total} end on their own tube's wall from inside");
-    assert!(total > 200 && inside as f32 >= 0.98 * total as f32, "{inside}/{total}");
+    assert!(
+        total > 200 && inside as f32 >= 0.98 * total as f32,
+        "{inside}/{total}"
+    );
 }
 
 /// A plain random walk with only `closest_hit`, `Material::at_hit` and BSDF sampling (no
 /// next-event estimation, no MIS, no Russian roulette), the integrator's offset rule, and a
 /// constant white sky: the mean throughput of escaping paths.
-fn furnace_walk(scene: &Scene, cloth: &ExplicitYarnCloth, rays: &[(Vec3, Vec3)], walks: u32) -> (f64, f64) {
+fn furnace_walk(
+    scene: &Scene,
+    cloth: &ExplicitYarnCloth,
+    rays: &[(Vec3, Vec3)],
+    walks: u32,
+) -> (f64, f64) {
     let eps = 1e-5 * (1.0 + 2.0 * SIZE);
     let mut rng = 0x9E3779B97F4A7C15u64;
     let mut next = || {
@@ -236,7 +252,11 @@ fn furnace_walk(scene: &Scene, cloth: &ExplicitYarnCloth, rays: &[(Vec3, Vec3)],
                     escaped = true;
                     break;
                 };
-                let m = if h.instance == 0 { &cloth.warp } else { &cloth.weft };
+                let m = if h.instance == 0 {
+                    &cloth.warp
+                } else {
+                    &cloth.weft
+                };
                 let SurfaceEvent::Scatter(bh) = m.at_hit(&h) else {
                     panic!("a tube scatters");
                 };
@@ -302,7 +322,10 @@ fn white_tubes_in_a_white_furnace_return_at_most_one_and_match_a_plain_walk() {
     let (mw, sw) = furnace_walk(&scene, &cloth, &rays, 128);
     eprintln!("white explicit furnace: render {m:.4} ± {se:.4}, plain walk {mw:.4} ± {sw:.4}");
     let tol = 4.0 * (se * se + sw * sw).sqrt() + 0.005;
-    assert!((m - mw).abs() < tol, "render {m} ± {se} vs walk {mw} ± {sw}");
+    assert!(
+        (m - mw).abs() < tol,
+        "render {m} ± {se} vs walk {mw} ± {sw}"
+    );
 }
 
 #[test]
@@ -353,7 +376,7 @@ fn surface_model_and_explicit_tubes_agree_roughly_on_a_plain_close_up() {
         })
     };
     let env = Vec3::splat(0.1);
-    let quad = quad_scene(&p, env, light(), camera.clone());
+    let quad = quad_scene(&p, env, light(), camera);
     let tubes = tube_scene(&p, env, light(), camera);
     let s = settings(48, 48, 32);
     let a = render(&quad, &s, &RenderControl::default()).unwrap();

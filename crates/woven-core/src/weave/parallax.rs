@@ -395,6 +395,14 @@ impl WeaveGeometry {
             let mut next_carry = None;
             if ((lat_m - band as f64 - 0.5) * fam.lat_k).abs() <= 1.0 {
                 let win = Window::new(pat, fam, band, fam.along0 + m * fam.g_along);
+                // Cheap bound first: every top in this piece is at most the window's highest
+                // centreline plus the largest ρ on [a, b]; if the ray is still above that at b,
+                // `g > 0` on the whole piece and nothing needs evaluating (same result).
+                if self.piece_above(fam, &win, band, a, b, ctx.h0m) {
+                    carry = None;
+                    a = b;
+                    continue;
+                }
                 let ga = match carry {
                     Some((cb, g)) if cb == band => g,
                     _ => gfun(a, band, &win),
@@ -454,6 +462,29 @@ impl WeaveGeometry {
     }
 }
 
+impl WeaveGeometry {
+    /// Whether the ray stays above every possible yarn top of `fam` in `band` on the depth
+    /// interval `[a, b]` (model.md §7.2 tops are at most `max(side·Y)·A + ρ`, and with
+    /// `R ≤ Δ` Envelope1's shifted evaluation stays inside the window).
+    #[inline(always)]
+    fn piece_above(&self, fam: &Fam, win: &Window, band: i64, a: f64, b: f64, h0m: f64) -> bool {
+        let window_ok = match self.params.yarn_top {
+            YarnTop::Centreline | YarnTop::Corrected => true,
+            YarnTop::Envelope1 | YarnTop::Exact => fam.r <= fam.delta_along,
+        };
+        let up = !window_ok || win.q.iter().any(|&q| fam.side * q > 0.0);
+        let h_max = if up { fam.amp } else { -fam.amp };
+        let lat_s = |d: f64| (fam.lat0 + d * fam.g_lat - band as f64 - 0.5) * fam.lat_k;
+        let (sa, sb) = (lat_s(a), lat_s(b));
+        let rho_max = if sa * sb <= 0.0 {
+            fam.r
+        } else {
+            fam.r * cap(sa.abs().min(sb.abs()))
+        };
+        h0m - b - (h_max + rho_max) > 0.0
+    }
+}
+
 /// Over/under signs `q_{k−1} … q_{k+2}` of one yarn around the piece `k` a solver piece lies
 /// in (model.md §3.2), read from the pattern once per piece: the profile evaluations inside the
 /// piece (including Envelope1's shifted second one, which may reach a neighbouring piece) then
@@ -494,6 +525,20 @@ impl Window {
         }
     }
 
+    /// `Y` alone at `x`, as [`profile::centreline_y`].
+    #[inline(always)]
+    fn y(&self, pat: &WeavePattern, fam: &Fam, band: i64, x: f64) -> f64 {
+        let xk = x - 0.5;
+        let kx = profile::floor_i64(xk);
+        let o = kx.wrapping_sub(self.k).wrapping_add(1);
+        if (0..3).contains(&o) {
+            let o = o as usize;
+            profile::piece_y(self.q[o], self.q[o + 1], xk - kx as f64)
+        } else {
+            profile::centreline_y(pat, fam.family, band, x)
+        }
+    }
+
     /// The Envelope1 top (model.md §7.2) of `fam` in `band` at ray depth `d`: the same formula
     /// and operation order as [`WeaveGeometry::top`] on [`Fam::at_depth`].
     #[inline(always)]
@@ -511,7 +556,7 @@ impl Window {
         let q = math::f64::sqrt(1.0 + slope_m * slope_m);
         let (sin_a, cos_a) = (slope_m / q, 1.0 / q);
         let x = along + rho * sin_a / fam.delta_along;
-        fam.side * fam.amp * self.value(pat, fam, band, x).y + rho * cos_a
+        fam.side * fam.amp * self.y(pat, fam, band, x) + rho * cos_a
     }
 }
 

@@ -683,25 +683,38 @@ impl WeavePattern {
         let m = m.min(self.height);
         let b = m / COL_BLOCK_ROWS;
         let lo = b * COL_BLOCK_ROWS;
-        let diff = |r: usize| -> u32 {
-            let nr = if r + 1 == self.height { 0 } else { r + 1 };
-            (self.bit(r, j) != self.bit(nr, j)) as u32
-        };
         if b < self.col_blocks {
             let hi = ((b + 1) * COL_BLOCK_ROWS).min(self.height);
             if hi - m < m - lo {
-                let mut acc = self.col_prefix[(b + 1) * self.width + j] as u32;
-                for r in m..hi {
-                    acc -= diff(r);
-                }
-                return acc;
+                return self.col_prefix[(b + 1) * self.width + j] as u32
+                    - self.col_diff_sum(j, m, hi);
             }
         }
-        let mut acc = self.col_prefix[b * self.width + j] as u32;
-        for r in lo..m {
-            acc += diff(r);
+        self.col_prefix[b * self.width + j] as u32 + self.col_diff_sum(j, lo, m)
+    }
+
+    /// Transitions of column `j` at pieces `r0 ≤ r < r1` (`r1 ≤ height`, cyclic at the last
+    /// row): each bit read once, striding down the column.
+    #[inline]
+    fn col_diff_sum(&self, j: usize, r0: usize, r1: usize) -> u32 {
+        if r0 >= r1 {
+            return 0;
         }
-        acc
+        let wpr = self.words_per_row;
+        let (wi, sh) = (j >> 6, j & 63);
+        let mut rows = self.bits[r0 * wpr + wi..]
+            .iter()
+            .step_by(wpr)
+            .take(r1 - r0)
+            .map(|&w| (w >> sh) as u32 & 1);
+        let mut prev = rows.next().unwrap_or(0);
+        let mut acc = 0;
+        for bit in rows {
+            acc += prev ^ bit;
+            prev = bit;
+        }
+        let nr = if r1 == self.height { 0 } else { r1 };
+        acc + (prev ^ ((self.bits[nr * wpr + wi] >> sh) as u32 & 1))
     }
 
     /// Transition pieces per tile of warp `row`.

@@ -88,12 +88,44 @@ pub(crate) fn sin_cos_half_range(x: f64) -> (f64, f64) {
     (x + x * z * s, 1.0 + z * c)
 }
 
-/// `(cos πτ, sin πτ)` for `τ ∈ [0, 1]` (via `x = π(τ − ½) ∈ [−π/2, π/2]`:
-/// `cos πτ = −sin x`, `sin πτ = cos x`).
+/// `sin x` for `|x| ≤ π/2`, Taylor to degree 15 (error below 7e-12: far below what the f32
+/// shading quantities resolve, and cheaper than [`sin_cos_half_range`]).
 #[inline(always)]
-fn cos_sin_pi(tau: f64) -> (f64, f64) {
-    let (s, c) = sin_cos_half_range(core::f64::consts::PI * (tau - 0.5));
-    (-s, c)
+fn sin_profile(x: f64) -> f64 {
+    let z = x * x;
+    let p = -1.0 / 6.0
+        + z * (1.0 / 120.0
+            + z * (-1.0 / 5040.0
+                + z * (1.0 / 362_880.0
+                    + z * (-1.0 / 39_916_800.0
+                        + z * (1.0 / 6_227_020_800.0 + z * (-1.0 / 1_307_674_368_000.0))))));
+    x + x * z * p
+}
+
+/// `cos x` for `|x| ≤ π/2`, Taylor to degree 16 (error below 6e-13).
+#[inline(always)]
+fn cos_profile(x: f64) -> f64 {
+    let z = x * x;
+    let p = -0.5
+        + z * (1.0 / 24.0
+            + z * (-1.0 / 720.0
+                + z * (1.0 / 40_320.0
+                    + z * (-1.0 / 3_628_800.0
+                        + z * (1.0 / 479_001_600.0
+                            + z * (-1.0 / 87_178_291_200.0 + z * (1.0 / 20_922_789_888_000.0)))))));
+    1.0 + z * p
+}
+
+/// `cos πτ` for `τ ∈ [0, 1]` (`= −sin x`, `x = π(τ − ½) ∈ [−π/2, π/2]`).
+#[inline(always)]
+fn cos_pi(tau: f64) -> f64 {
+    -sin_profile(core::f64::consts::PI * (tau - 0.5))
+}
+
+/// `sin πτ` for `τ ∈ [0, 1]` (`= cos x`).
+#[inline(always)]
+fn sin_pi(tau: f64) -> f64 {
+    cos_profile(core::f64::consts::PI * (tau - 0.5))
 }
 
 /// The C1 cosine rule for a piece: neighbours `q0 = q_k`, `q1 = q_{k+1}` (±1), phase `τ ∈ [0,1)`.
@@ -103,11 +135,20 @@ pub fn piece(q0: f64, q1: f64, tau: f64) -> ProfileValue {
     if q0 == q1 {
         return ProfileValue { y: q0, dy: 0.0 };
     }
-    let (c, s) = cos_sin_pi(tau);
     ProfileValue {
-        y: 0.5 * (q0 + q1) + 0.5 * (q0 - q1) * c,
-        dy: -0.5 * (q0 - q1) * core::f64::consts::PI * s,
+        y: 0.5 * (q0 + q1) + 0.5 * (q0 - q1) * cos_pi(tau),
+        dy: -0.5 * (q0 - q1) * core::f64::consts::PI * sin_pi(tau),
     }
+}
+
+/// `Y` alone of [`piece`] (same value, no slope: one polynomial instead of two).
+#[inline(always)]
+pub fn piece_y(q0: f64, q1: f64, tau: f64) -> f64 {
+    if q0 == q1 {
+        return q0;
+    }
+    // q1 = −q0: Y = q0 cos πτ.
+    q0 * cos_pi(tau)
 }
 
 /// Only `Y(x)` of [`centreline`] (no slope): the Envelope1 top's second evaluation.
@@ -116,14 +157,12 @@ pub fn centreline_y(pattern: &WeavePattern, family: YarnFamily, yarn: i64, x: f6
     let xk = x - 0.5;
     let k = floor_i64(xk);
     let tau = xk - k as f64;
-    let c0 = over(pattern, family, yarn, k);
-    let c1 = over(pattern, family, yarn, k.wrapping_add(1));
-    let q0 = if c0 { 1.0 } else { -1.0 };
-    if c0 == c1 {
-        return q0;
-    }
-    // q1 = −q0: Y = q0 cos πτ.
-    q0 * cos_sin_pi(tau).0
+    let q = |b: bool| if b { 1.0 } else { -1.0 };
+    piece_y(
+        q(over(pattern, family, yarn, k)),
+        q(over(pattern, family, yarn, k.wrapping_add(1))),
+        tau,
+    )
 }
 
 /// `Y(x)`, `Y'(x)` of a yarn (model.md §3.2); `x` in cell units along the yarn (`cu` for a
