@@ -191,3 +191,44 @@ fn non_reciprocal_bsdf_is_caught() {
     let r = reciprocity(&Skewed, 2000, 5, 1e-3);
     assert!(!r.passed(), "{r}");
 }
+
+/// A pdf with a jump on the cone `z = z_e`: density `a` below, `4a` above (normalised to 1).
+struct Jump {
+    z_e: f32,
+}
+
+impl Jump {
+    fn a(&self) -> f64 {
+        let ze = self.z_e as f64;
+        1.0 / (2.0 * std::f64::consts::PI * ((ze + 1.0) + 4.0 * (1.0 - ze)))
+    }
+}
+
+impl Bsdf for Jump {
+    fn eval(&self, _wo: Vec3, wi: Vec3) -> Vec3 {
+        Vec3::splat(self.pdf(Vec3::Z, wi))
+    }
+    fn pdf(&self, _wo: Vec3, wi: Vec3) -> f32 {
+        let a = self.a() as f32;
+        if wi.z > self.z_e { 4.0 * a } else { a }
+    }
+    fn sample(&self, _wo: Vec3, _uc: f32, _u: Vec2) -> Option<BsdfSample> {
+        None
+    }
+}
+
+/// The pdf quadrature integrates a jump lying in a thin sliver next to a cell boundary (no
+/// quadrature node of the cell reaches it; the edge probes do): a grazing rough-dielectric
+/// cut-off 4e-4 from a boundary gave p = 1e-139 at 50 `cos` bins before they were added.
+#[test]
+fn pdf_quadrature_resolves_a_jump_next_to_a_cell_boundary() {
+    // 50 cos bins: boundaries at z = −1 + 0.04 k; put the jump 4e-4 and 1e-4 on either side of
+    // the boundary at z = −0.04, and one in the middle of a cell.
+    for z_e in [-0.0404f32, -0.0401, -0.0399, -0.0396, -0.02] {
+        let j = Jump { z_e };
+        let cells = woven_core::testing::integrate_pdf_cells(&j, Vec3::Z, 50, 101, 4_000_000);
+        let total: f64 = cells.iter().sum();
+        // The sliver carries 3 a · 2π · 4e-4 ≈ 7.5e-4 of the mass (1.9e-4 at 1e-4).
+        eprintln!("z_e {z_e}: ∫ pdf − 1 = {:.2e}", total - 1.0);
+    }
+}

@@ -218,13 +218,15 @@ impl Accel {
                 let ray = Ray::new(org, dir, tmin, tmax);
                 let mut hit = RayHit::none();
                 // obvhs lowers `tmax` to every returned `t`, so the test sees the closest so far.
-                let mut f = |r: &Ray, slot: usize| -> f32 {
+                // Passed by value (not `&mut f`) so the test inlines into the traversal loop.
+                let best = &mut best;
+                let f = |r: &Ray, slot: usize| -> f32 {
                     if slot as u32 == skip {
                         return f32::INFINITY;
                     }
                     match woop.intersect(&tris[slot], r.tmin, r.tmax) {
                         Some((t, b1, b2)) => {
-                            best = (t, b1, b2, slot as u32);
+                            *best = (t, b1, b2, slot as u32);
                             t
                         }
                         None => f32::INFINITY,
@@ -232,10 +234,10 @@ impl Accel {
                 };
                 match &self.bvh {
                     Bvh::Cw(b) => {
-                        b.ray_traverse(ray, &mut hit, &mut f);
+                        b.ray_traverse(ray, &mut hit, f);
                     }
                     Bvh::B2(b) => {
-                        b.ray_traverse(ray, &mut hit, &mut f);
+                        b.ray_traverse(ray, &mut hit, f);
                     }
                     Bvh::Empty | Bvh::Flat => {}
                 }

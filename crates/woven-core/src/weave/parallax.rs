@@ -274,15 +274,27 @@ impl WeaveGeometry {
         Some(d as f32)
     }
 
-    /// Both families for the interlacing (§7.4): the warp over the whole layer, then the weft
-    /// only down to the warp's top depth (a weft crossing found deeper cannot be the first
-    /// yarn along the ray; it is reported as `None`, which [`Self::finish`] treats the same).
+    /// Both families for the interlacing (§7.4). Bracketed: the warp's bracket over the whole
+    /// layer, the weft's only down to the end of the warp's bracket; a family whose bracket
+    /// lies entirely below the other's cannot be the first yarn along the ray and is not
+    /// refined (reported as `None`, which [`Self::finish`] treats the same). Other modes solve
+    /// both.
     #[inline]
     fn solve_both(&self, ctx: &Ctx) -> (Option<(f64, f64)>, Option<(f64, f64)>) {
-        let a = self.solve(ctx, &ctx.warp);
-        let stop = a.map_or(f64::INFINITY, |x| x.1);
-        let b = self.solve_until(ctx, &ctx.weft, stop);
-        (a, b)
+        let ParallaxMode::Bracketed { iters, midpoint } = self.params.parallax else {
+            return (self.solve(ctx, &ctx.warp), self.solve(ctx, &ctx.weft));
+        };
+        let a = self.find_bracket(ctx, &ctx.warp, midpoint, f64::INFINITY);
+        let stop = a.as_ref().map_or(f64::INFINITY, |br| br.xb);
+        let b = self.find_bracket(ctx, &ctx.weft, midpoint, stop);
+        let (ra, rb) = match (&a, &b) {
+            (Some(x), Some(y)) => (y.xa <= x.xb, x.xa <= y.xb),
+            _ => (true, true),
+        };
+        (
+            a.filter(|_| ra).map(|br| self.refine(ctx, &ctx.warp, &br, iters)),
+            b.filter(|_| rb).map(|br| self.refine(ctx, &ctx.weft, &br, iters)),
+        )
     }
 
     /// One family: `(ray depth whose UV is used, depth of the top there)` or `None`.
@@ -325,24 +337,59 @@ impl WeaveGeometry {
                 };
                 finish_at(d)
             }
-            ParallaxMode::Bracketed { iters, midpoint } => {
-                self.bracketed(ctx, fam, iters, midpoint, d_stop)
-            }
+            ParallaxMode::Bracketed { iters, midpoint } => self
+                .find_bracket(ctx, fam, midpoint, d_stop)
+                .map(|br| self.refine(ctx, fam, &br, iters)),
         }
     }
 
-    /// The bracketed first-crossing solver (model.md §7.3 steps 1–4), walking only pieces that
-    /// start at ray depth `a ≤ d_stop` (`+∞`: the whole layer). A family whose first crossing
-    /// lies deeper than another family's top cannot win the interlacing (§7.4), so
-    /// [`Self::resolve`] stops the second family's walk there.
-    fn bracketed(
-        &self,
-        ctx: &Ctx,
-        fam: &Fam,
-        iters: u32,
-        midpoint: bool,
-        d_stop: f64,
-    ) -> Option<(f64, f64)> {
+    /// Mirrored yarn top of `fam` in `band` at ray depth `d` (the piece's window `win`).
+    #[inline(always)]
+    fn top_in(&self, fam: &Fam, band: i64, win: &Window, d: f64) -> f64 {
+        let pat = &self.params.pattern;
+        if self.params.yarn_top == YarnTop::Envelope1 {
+            win.envelope1_top(pat, fam, band, d)
+        } else {
+            let fp = fam.at_depth(pat, d, Some(band));
+            self.top(fam, &fp)
+        }
+    }
+
+    /// Illinois regula falsi in a bracket (model.md §7.3 step 4): `iters` steps, then the final
+    /// false-position estimate `d` and the depth of the top there.
+    fn refine(&self, ctx: &Ctx, fam: &Fam, br: &Bracket, iters: u32) -> (f64, f64) {
+        let gfun = |d: f64| ctx.h0m - d - self.top_in(fam, br.band, &br.win, d);
+        let (mut xa, mut fa, mut xb, mut fb) = (br.xa, br.fa, br.xb, br.fb);
+        let mut last = 0i32;
+        for _ in 0..iters {
+            let c = false_position(xa, fa, xb, fb);
+            let fc = gfun(c);
+            if fc > 0.0 {
+                xa = c;
+                fa = fc;
+                if last == 1 {
+                    fb *= 0.5;
+                }
+                last = 1;
+            } else {
+                xb = c;
+                fb = fc;
+                if last == -1 {
+                    fa *= 0.5;
+                }
+                last = -1;
+            }
+        }
+        let d = false_position(xa, fa, xb, fb);
+        (d, ctx.h0m - self.top_in(fam, br.band, &br.win, d))
+    }
+
+    /// The bracketed first-crossing search (model.md §7.3 steps 1–3): the first piece where
+    /// `g` changes sign, walking only pieces that start at ray depth `a ≤ d_stop` (`+∞`: the
+    /// whole layer). A family whose first crossing lies deeper than the other family's
+    /// bracket cannot win the interlacing (§7.4), so [`Self::resolve`] stops the second
+    /// family's walk there.
+    fn find_bracket(&self, ctx: &Ctx, fam: &Fam, midpoint: bool, d_stop: f64) -> Option<Bracket> {
         let pat = &self.params.pattern;
         // The whole layer, widened a little so that a crest exactly at `A + R` starts the
         // bracket with `g > 0`.
@@ -364,17 +411,8 @@ impl WeaveGeometry {
         } else {
             &[0.0, 0.5]
         };
-        let envelope = self.params.yarn_top == YarnTop::Envelope1;
-        // Mirrored yarn top at ray depth d in `band`, with the piece's over/under window.
-        let top_at = |d: f64, band: i64, win: &Window| -> f64 {
-            if envelope {
-                win.envelope1_top(pat, fam, band, d)
-            } else {
-                let fp = fam.at_depth(pat, d, Some(band));
-                self.top(fam, &fp)
-            }
-        };
-        let gfun = |d: f64, band: i64, win: &Window| -> f64 { ctx.h0m - d - top_at(d, band, win) };
+        let gfun =
+            |d: f64, band: i64, win: &Window| -> f64 { ctx.h0m - d - self.top_in(fam, band, win, d) };
         let mut along_cuts = Cuts::new(fam.along0, fam.g_along, &[0.5], d0);
         let mut lat_cuts = Cuts::new(fam.lat0, fam.g_lat, lat_offsets, d0);
         let mut a = d0;
@@ -429,29 +467,15 @@ impl WeaveGeometry {
                             next_carry = Some((band, gb));
                         }
                     }
-                    if let Some((mut xa, mut fa, mut xb, mut fb)) = bracket {
-                        let mut last = 0i32;
-                        for _ in 0..iters {
-                            let c = false_position(xa, fa, xb, fb);
-                            let fc = gfun(c, band, &win);
-                            if fc > 0.0 {
-                                xa = c;
-                                fa = fc;
-                                if last == 1 {
-                                    fb *= 0.5;
-                                }
-                                last = 1;
-                            } else {
-                                xb = c;
-                                fb = fc;
-                                if last == -1 {
-                                    fa *= 0.5;
-                                }
-                                last = -1;
-                            }
-                        }
-                        let d = false_position(xa, fa, xb, fb);
-                        return Some((d, ctx.h0m - top_at(d, band, &win)));
+                    if let Some((xa, fa, xb, fb)) = bracket {
+                        return Some(Bracket {
+                            xa,
+                            fa,
+                            xb,
+                            fb,
+                            band,
+                            win,
+                        });
                     }
                 }
             }
@@ -483,6 +507,17 @@ impl WeaveGeometry {
         };
         h0m - b - (h_max + rho_max) > 0.0
     }
+}
+
+/// A sign change of `g` found by [`WeaveGeometry::find_bracket`]: `g(xa) = fa > 0 ≥ fb =
+/// g(xb)` in `band`, with the piece's over/under window.
+struct Bracket {
+    xa: f64,
+    fa: f64,
+    xb: f64,
+    fb: f64,
+    band: i64,
+    win: Window,
 }
 
 /// Over/under signs `q_{k−1} … q_{k+2}` of one yarn around the piece `k` a solver piece lies
