@@ -27,10 +27,18 @@
 //!   tables built with the material ([`EnergyTable`]) and `k̂` the largest colour channel. Then
 //!   `∫ f_x^S + c f_y^S ≤ k̂_x Ê_x(wo) + q(wo) k̂_y Ê_y(wo) ≤ 1`, the body pair is ≤ 1 on its own,
 //!   and `β`, `m_r` only mix: the total albedo is ≤ 1 (the furnace tests check it).
+//! * Specular compensation (`Normalized` only) [PROP]: single-scattering GGX loses energy
+//!   (`f_y^S` at the code's `α_y = 0.9` returns 0.33 of 1 at the lead's furnace points: its
+//!   VNDF reflections that leave below the microsurface). A fifth, body-like lobe on the far
+//!   side of `n_g`, `β τ_S k_Sy g(wo) g(wi) / π` with `g(w) = (1 − ê_p(|w_z|)) / sqrt(1 − ê_avg)`,
+//!   returns it: `ê_p ≥ Ê_x + Ê_y` (an upper bound of the white pair's albedo, piecewise
+//!   linear in `cos θ`, [`EnergyTable::compensation`]) and `ê_avg = ∫ ê_p 2μ dμ` exactly, so its
+//!   albedo is `k_Sy τ_S (1 − ê_p(wo)) ≤ 1 − E_pair(wo)` and the specular share stays ≤ 1.
+//!   Reciprocal. White yarn: pair 0.95, total 0.976 at those points (`tests/woven_energy.rs`).
 //! * Sampling (paper §6.1, model.md §5.9): one lobe chosen with probabilities that depend on `wo`
-//!   only (from `β`, `m_r`, the colours, `F(wo_z)`, `τ`, `S`), GGX visible normals for the
-//!   specular lobes, cosine for the body lobes; `pdf` is the mixture `Σ p_k pdf_k`, and `eval`,
-//!   `pdf`, `sample` share the same `p_k`.
+//!   only (from `β`, `m_r`, the colours, `F(wo_z)`, `τ`, `S`, the compensation's albedo), GGX
+//!   visible normals for the specular lobes, cosine for the body lobes and the compensation;
+//!   `pdf` is the mixture `Σ p_k pdf_k`, and `eval`, `pdf`, `sample` share the same `p_k`.
 
 pub mod fresnel;
 pub mod ggx;

@@ -2,8 +2,8 @@
 //!
 //! * [`chi_square`]: goodness of fit of `sample` against `pdf` over the whole sphere, in
 //!   equal-area cells (uniform in `cos θ` × uniform in `φ`), the pdf integrated per cell by
-//!   adaptive Gauss–Legendre quadrature (forced to three levels of subdivision where the nodes
-//!   of a cell, or of a cell and its neighbour, straddle a support boundary of the pdf); delta samples (`BsdfSample::delta`) are discrete
+//!   adaptive Gauss–Legendre quadrature (subdivided to the full depth, five levels, where the
+//!   nodes or edge probes of a cell, or a cell and its neighbour, see a jump of the pdf); delta samples (`BsdfSample::delta`) are discrete
 //!   outcomes with their own expected counts (`N ×` the reported discrete probability), and
 //!   sampling failures (`None`) one more outcome (expected `N × (1 − ∫pdf − Σ P_delta)`). Cells
 //!   with expected count < 5 are pooled (sorted by expectation; the last incomplete pool is merged
@@ -255,10 +255,13 @@ fn gl_rect<F: Fn(Vec3) -> f64>(f: &F, m: RowMap, a0: f64, a1: f64, p0: f64, p1: 
 
 const MIXED: u8 = 3;
 
-/// Levels of subdivision always applied where a support boundary crosses the rectangle: a
-/// jump can make the coarse and fine estimates agree by accident (a grazing rough-dielectric
-/// cut-off gave a chi-square p = 1e-54 at 50 `cos` bins and p ≥ 0.39 at 49, 51 or 53).
-const FORCED_LEVELS_AT_EDGES: u32 = 3;
+/// Levels of subdivision always applied where a jump of the pdf crosses the rectangle (nodes
+/// that saw zero and non-zero values, an edge probe far outside the nodes' range, or a neighbour
+/// cell whose nodes saw something else): a jump can make the coarse and fine estimates agree by
+/// accident, or hide in a sliver next to a cell edge that no node reaches (a grazing
+/// rough-dielectric cut-off gave a chi-square p = 1e-54 at 50 `cos` bins and p ≥ 0.39 at 49, 51
+/// or 53). Measured in `tests/harness_controls.rs`.
+const FORCED_LEVELS_AT_EDGES: u32 = 5;
 
 /// Adaptive integral of `f` over a rectangle in `(a, φ)` (row map `m`; solid angle
 /// `dz dφ`). Refines while the error estimate exceeds `tol`, at most `depth` levels; where the

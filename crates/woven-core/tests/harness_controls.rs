@@ -218,8 +218,10 @@ impl Bsdf for Jump {
 }
 
 /// The pdf quadrature integrates a jump lying in a thin sliver next to a cell boundary (no
-/// quadrature node of the cell reaches it; the edge probes do): a grazing rough-dielectric
-/// cut-off 4e-4 from a boundary gave p = 1e-139 at 50 `cos` bins before they were added.
+/// quadrature node of the cell reaches it; the edge probes do, and force refinement): without
+/// them the whole sliver was missed (−2.34e-4 of mass at 4e-4 from the boundary, −5.86e-5 at
+/// 1e-4), which is how a grazing rough-dielectric cut-off failed the chi-square at 50 `cos`
+/// bins. What is left is the Gauss–Legendre error of a step inside the finest rectangle.
 #[test]
 fn pdf_quadrature_resolves_a_jump_next_to_a_cell_boundary() {
     // 50 cos bins: boundaries at z = −1 + 0.04 k; put the jump 4e-4 and 1e-4 on either side of
@@ -227,8 +229,16 @@ fn pdf_quadrature_resolves_a_jump_next_to_a_cell_boundary() {
     for z_e in [-0.0404f32, -0.0401, -0.0399, -0.0396, -0.02] {
         let j = Jump { z_e };
         let cells = woven_core::testing::integrate_pdf_cells(&j, Vec3::Z, 50, 101, 4_000_000);
-        let total: f64 = cells.iter().sum();
-        // The sliver carries 3 a · 2π · 4e-4 ≈ 7.5e-4 of the mass (1.9e-4 at 1e-4).
-        eprintln!("z_e {z_e}: ∫ pdf − 1 = {:.2e}", total - 1.0);
+        let err = cells.iter().sum::<f64>() - 1.0;
+        // Mass of the jump's sliver between z_e and the nearest cell boundary.
+        let gap = (z_e as f64 - (z_e as f64 / 0.04).round() * 0.04).abs();
+        let sliver = 3.0 * j.a() * std::f64::consts::TAU * gap;
+        eprintln!("z_e {z_e}: ∫ pdf − 1 = {err:.2e} (sliver mass {sliver:.2e})");
+        let bound = if gap > 0.01 {
+            1e-6
+        } else {
+            0.25 * sliver + 1e-7
+        };
+        assert!(err.abs() <= bound, "z_e {z_e}: ∫ pdf − 1 = {err}");
     }
 }

@@ -91,7 +91,8 @@ pub const MIN_ROUGHNESS: f32 = 0.05;
 pub enum CombineMode {
     /// Energy-safe: `β [f_x^S + c τ_S f_y^S] + (1 − β) S [m_r f_x^B + (1 − m_r) τ_B f_y^B]`,
     /// with the reciprocal factor `c(wo, wi) = min(1, q(wo), q(wi))` that keeps the specular pair's
-    /// albedo ≤ 1 for any roughnesses (see [`crate::bysdf`]). The default.
+    /// albedo ≤ 1 for any roughnesses, plus a reciprocal compensation lobe that returns the
+    /// single-scattering GGX loss (see [`crate::bysdf`]). The default.
     #[default]
     Normalized,
     /// The KZP*24 code's form [C]: `m_r (f_x^S + S f_x^B) + (1 − m_r)(τ_S f_y^S + S τ_B f_y^B)`;

@@ -10,8 +10,8 @@
 use super::hit::{PatternResult, YarnFamily};
 use super::mapping::{Ctx, Fam, FamPoint, MeshPoint, WeaveGeometry};
 use super::pattern::WeavePattern;
-use super::profile::ProfileValue;
 use super::profile;
+use super::profile::ProfileValue;
 use crate::math;
 use glam::{Vec2, Vec3};
 
@@ -288,12 +288,14 @@ impl WeaveGeometry {
         let stop = a.as_ref().map_or(f64::INFINITY, |br| br.xb);
         let b = self.find_bracket(ctx, &ctx.weft, midpoint, stop);
         let (ra, rb) = match (&a, &b) {
-            (Some(x), Some(y)) => (y.xa <= x.xb, x.xa <= y.xb),
+            (Some(x), Some(y)) => (x.xa <= y.xb, y.xa <= x.xb),
             _ => (true, true),
         };
         (
-            a.filter(|_| ra).map(|br| self.refine(ctx, &ctx.warp, &br, iters)),
-            b.filter(|_| rb).map(|br| self.refine(ctx, &ctx.weft, &br, iters)),
+            a.filter(|_| ra)
+                .map(|br| self.refine(ctx, &ctx.warp, &br, iters)),
+            b.filter(|_| rb)
+                .map(|br| self.refine(ctx, &ctx.weft, &br, iters)),
         )
     }
 
@@ -411,14 +413,17 @@ impl WeaveGeometry {
         } else {
             &[0.0, 0.5]
         };
-        let gfun =
-            |d: f64, band: i64, win: &Window| -> f64 { ctx.h0m - d - self.top_in(fam, band, win, d) };
+        let gfun = |d: f64, band: i64, win: &Window| -> f64 {
+            ctx.h0m - d - self.top_in(fam, band, win, d)
+        };
         let mut along_cuts = Cuts::new(fam.along0, fam.g_along, &[0.5], d0);
         let mut lat_cuts = Cuts::new(fam.lat0, fam.g_lat, lat_offsets, d0);
         let mut a = d0;
         // `g(a)` of the band of the previous piece when that piece evaluated its end point (the
         // next piece starts there): saves one evaluation per piece.
         let mut carry: Option<(i64, f64)> = None;
+        // The last window read and its band (consecutive pieces mostly share it).
+        let mut cur: Option<(i64, Window)> = None;
         for _ in 0..MAX_PIECES {
             if a >= d1 - eps || a > d_stop {
                 break;
@@ -432,7 +437,12 @@ impl WeaveGeometry {
             let band = profile::floor_i64(lat_m);
             let mut next_carry = None;
             if ((lat_m - band as f64 - 0.5) * fam.lat_k).abs() <= 1.0 {
-                let win = Window::new(pat, fam, band, fam.along0 + m * fam.g_along);
+                let along_m = fam.along0 + m * fam.g_along;
+                let win = match &cur {
+                    Some((cb, w)) if *cb == band => w.moved(pat, fam, band, along_m),
+                    _ => Window::new(pat, fam, band, along_m),
+                };
+                cur = Some((band, win));
                 // Cheap bound first: every top in this piece is at most the window's highest
                 // centreline plus the largest ρ on [a, b]; if the ray is still above that at b,
                 // `g > 0` on the whole piece and nothing needs evaluating (same result).
@@ -524,53 +534,100 @@ struct Bracket {
 /// in (model.md §3.2), read from the pattern once per piece: the profile evaluations inside the
 /// piece (including Envelope1's shifted second one, which may reach a neighbouring piece) then
 /// need no bit reads. Positions outside the window fall back to [`profile::centreline`].
+#[derive(Clone, Copy)]
 struct Window {
     k: i64,
+    /// `k` as a float (the offset test in [`Self::value`] stays in floating point).
+    kf: f64,
     q: [f64; 4],
 }
 
+/// `q = ±1` of `yarn` of `fam` at crossing `k`.
+#[inline(always)]
+fn q_at(pat: &WeavePattern, fam: &Fam, band: i64, k: i64) -> f64 {
+    if profile::over(pat, fam.family, band, k) {
+        1.0
+    } else {
+        -1.0
+    }
+}
+
 impl Window {
+    /// The window of the piece containing `along` (cell units along the yarn).
     #[inline(always)]
     fn new(pat: &WeavePattern, fam: &Fam, band: i64, along: f64) -> Self {
-        let k = profile::floor_i64(along - 0.5);
-        let q = |j: i64| {
-            if profile::over(pat, fam.family, band, k.wrapping_add(j)) {
-                1.0
-            } else {
-                -1.0
-            }
-        };
+        Self::at_k(pat, fam, band, profile::floor_i64(along - 0.5))
+    }
+
+    #[inline(always)]
+    fn at_k(pat: &WeavePattern, fam: &Fam, band: i64, k: i64) -> Self {
+        let q = |j: i64| q_at(pat, fam, band, k.wrapping_add(j));
         Window {
             k,
+            kf: k as f64,
             q: [q(-1), q(0), q(1), q(2)],
+        }
+    }
+
+    /// The window for the piece containing `along` of the same yarn, reusing this one's bits:
+    /// nothing to read when the piece index is unchanged (a lateral cut), one bit for a step
+    /// to a neighbouring piece.
+    #[inline(always)]
+    fn moved(&self, pat: &WeavePattern, fam: &Fam, band: i64, along: f64) -> Self {
+        let k = profile::floor_i64(along - 0.5);
+        let q = self.q;
+        if k == self.k {
+            *self
+        } else if k == self.k.wrapping_add(1) {
+            Window {
+                k,
+                kf: k as f64,
+                q: [q[1], q[2], q[3], q_at(pat, fam, band, k.wrapping_add(2))],
+            }
+        } else if k == self.k.wrapping_sub(1) {
+            Window {
+                k,
+                kf: k as f64,
+                q: [q_at(pat, fam, band, k.wrapping_sub(1)), q[0], q[1], q[2]],
+            }
+        } else {
+            Self::at_k(pat, fam, band, k)
+        }
+    }
+
+    /// The piece `(q_kx, q_kx+1, τ)` at `x` if `kx` is inside the window.
+    #[inline(always)]
+    fn lookup(&self, x: f64) -> Option<(f64, f64, f64)> {
+        let xk = x - 0.5;
+        let kx = profile::floor_f64(xk);
+        let tau = xk - kx;
+        let o = kx - self.kf;
+        if o == 0.0 {
+            Some((self.q[1], self.q[2], tau))
+        } else if o == 1.0 {
+            Some((self.q[2], self.q[3], tau))
+        } else if o == -1.0 {
+            Some((self.q[0], self.q[1], tau))
+        } else {
+            None
         }
     }
 
     /// `Y`, `Y'` at `x` (cell units along the yarn), as [`profile::centreline`].
     #[inline(always)]
     fn value(&self, pat: &WeavePattern, fam: &Fam, band: i64, x: f64) -> ProfileValue {
-        let xk = x - 0.5;
-        let kx = profile::floor_i64(xk);
-        let o = kx.wrapping_sub(self.k).wrapping_add(1);
-        if (0..3).contains(&o) {
-            let o = o as usize;
-            profile::piece(self.q[o], self.q[o + 1], xk - kx as f64)
-        } else {
-            profile::centreline(pat, fam.family, band, x)
+        match self.lookup(x) {
+            Some((q0, q1, tau)) => profile::piece(q0, q1, tau),
+            None => profile::centreline(pat, fam.family, band, x),
         }
     }
 
     /// `Y` alone at `x`, as [`profile::centreline_y`].
     #[inline(always)]
     fn y(&self, pat: &WeavePattern, fam: &Fam, band: i64, x: f64) -> f64 {
-        let xk = x - 0.5;
-        let kx = profile::floor_i64(xk);
-        let o = kx.wrapping_sub(self.k).wrapping_add(1);
-        if (0..3).contains(&o) {
-            let o = o as usize;
-            profile::piece_y(self.q[o], self.q[o + 1], xk - kx as f64)
-        } else {
-            profile::centreline_y(pat, fam.family, band, x)
+        match self.lookup(x) {
+            Some((q0, q1, tau)) => profile::piece_y(q0, q1, tau),
+            None => profile::centreline_y(pat, fam.family, band, x),
         }
     }
 

@@ -47,6 +47,20 @@ pub fn floor_i64(x: f64) -> i64 {
     i - ((i as f64) > x) as i64
 }
 
+/// `floor(x)` as a float without a libm call: round-to-nearest by adding and subtracting
+/// `1.5·2^52`, then step down if that rounded up (exact for `|x| < 2^51`; larger or non-finite
+/// values take `math::f64::floor`).
+#[inline(always)]
+pub fn floor_f64(x: f64) -> f64 {
+    const M: f64 = 6_755_399_441_055_744.0;
+    if x.abs() < 2.0e15 {
+        let r = (x + M) - M;
+        if r > x { r - 1.0 } else { r }
+    } else {
+        math::f64::floor(x)
+    }
+}
+
 /// `(sin x, cos x)` for `|x| ≤ π/2` by Taylor polynomials (degree 19 / 20: truncation error
 /// below 3e-16 on that interval, i.e. f64 rounding level): plain arithmetic, no argument
 /// reduction, no libm call.
@@ -88,32 +102,16 @@ pub(crate) fn sin_cos_half_range(x: f64) -> (f64, f64) {
     (x + x * z * s, 1.0 + z * c)
 }
 
-/// `sin x` for `|x| ≤ π/2`, Taylor to degree 15 (error below 7e-12: far below what the f32
-/// shading quantities resolve, and cheaper than [`sin_cos_half_range`]).
+/// `sin x` for `|x| ≤ π/2` ([`sin_cos_half_range`]'s sine alone).
 #[inline(always)]
 fn sin_profile(x: f64) -> f64 {
-    let z = x * x;
-    let p = -1.0 / 6.0
-        + z * (1.0 / 120.0
-            + z * (-1.0 / 5040.0
-                + z * (1.0 / 362_880.0
-                    + z * (-1.0 / 39_916_800.0
-                        + z * (1.0 / 6_227_020_800.0 + z * (-1.0 / 1_307_674_368_000.0))))));
-    x + x * z * p
+    sin_cos_half_range(x).0
 }
 
-/// `cos x` for `|x| ≤ π/2`, Taylor to degree 16 (error below 6e-13).
+/// `cos x` for `|x| ≤ π/2` ([`sin_cos_half_range`]'s cosine alone).
 #[inline(always)]
 fn cos_profile(x: f64) -> f64 {
-    let z = x * x;
-    let p = -0.5
-        + z * (1.0 / 24.0
-            + z * (-1.0 / 720.0
-                + z * (1.0 / 40_320.0
-                    + z * (-1.0 / 3_628_800.0
-                        + z * (1.0 / 479_001_600.0
-                            + z * (-1.0 / 87_178_291_200.0 + z * (1.0 / 20_922_789_888_000.0)))))));
-    1.0 + z * p
+    sin_cos_half_range(x).1
 }
 
 /// `cos πτ` for `τ ∈ [0, 1]` (`= −sin x`, `x = π(τ − ½) ∈ [−π/2, π/2]`).
