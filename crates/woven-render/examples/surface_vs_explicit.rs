@@ -7,13 +7,18 @@
 //! model's own centrelines, radii and mesh height) and prints Markdown tables of
 //!
 //! 1. time per sample (same process, interleaved, 2 threads);
-//! 2. spp and seconds to reach 5 % and 2 % relative RMSE against each model's *own* converged
-//!    image, and the speed-up (explicit seconds / surface seconds at equal noise);
-//! 3. the bias between the two converged images (relative mean difference, relative RMSE);
+//! 2. spp and seconds to reach 10 %, 5 % and 2 % relative RMSE against each model's *own*
+//!    converged image, and the speed-up (explicit seconds / surface seconds at equal noise);
+//! 3. the bias between the two converged images (relative mean difference, relative RMSE),
+//!    plus, for plain, the surface model with the fibre detail off (the tubes are smooth) and
+//!    both with direct lighting only;
 //! 4. storage: pattern bits + textures vs the tube meshes;
-//! 5. the Fig. 12 ablation on plain: parallax on/off × shadowing on/off against the converged
-//!    explicit reference, for a point light at the camera, a sharp directional light and a
-//!    grazing view (cloth tilted).
+//! 5. the Fig. 12 ablation on plain: parallax on/off × shadowing on/off (fibre detail off) and
+//!    the full model, against the converged explicit reference, for a point light at the
+//!    camera, a sharp directional light and a grazing view (cloth tilted).
+//!
+//! Image size 96×72 (quick: 48×36); the full run takes about 4–6 minutes on 2 busy cores, the
+//! quick one under 20 s. No images are written.
 //!
 //! `cargo run --release -p woven-render --example surface_vs_explicit -- [quick]`
 //!
@@ -47,9 +52,12 @@ const TARGETS: [f64; 3] = [0.10, 0.05, 0.02];
 const TILT_DEGREES: f32 = 32.0;
 
 /// Run sizes.
+#[derive(Clone)]
 struct Config {
     width: u32,
     height: u32,
+    /// Scattering bounces per path (the renderer's default 8; 1 = direct lighting only).
+    max_depth: u32,
     /// spp of each converged image (two halves of `ref_spp / 2`).
     ref_spp: u32,
     /// Largest spp of the convergence ladder (powers of two from 1).
@@ -158,6 +166,7 @@ fn render_img(scene: &Scene, cfg: &Config, spp: u32, seed: u64) -> (Image, f64, 
         spp,
         seed,
         threads: Some(THREADS),
+        max_depth: cfg.max_depth,
         ..RenderSettings::default()
     };
     let t0 = Instant::now();
@@ -278,6 +287,7 @@ fn main() {
         Config {
             width: 48,
             height: 36,
+            max_depth: 8,
             ref_spp: 64,
             ladder_max: 16,
             timing_spp: 4,
@@ -289,8 +299,9 @@ fn main() {
         Config {
             width: 96,
             height: 72,
-            ref_spp: 512,
-            ladder_max: 128,
+            max_depth: 8,
+            ref_spp: 768,
+            ladder_max: 256,
             timing_spp: 16,
             timing_reps: 3,
             abl_ref_spp: 512,
@@ -328,8 +339,10 @@ fn main() {
     println!(
         "{}×{} px, {YARNS}×{YARNS} yarns on a {SIZE}×{SIZE} footprint, `Preset::CottonPlain` yarns \
          (appearance and fibres) with `WeaveParams::new` geometry (touching yarns, mesh at the mid-surface, default parallax, \
-         shadowing on), max depth 8, MIS, {THREADS} threads. Lights: point light near the camera, \
-         delta directional light at 27° elevation, constant environment 0.05. The explicit tubes \
+         shadowing on), max depth 8, MIS, {THREADS} threads. Camera at (0, −1, 1.2) looking at the \
+         cloth centre (40° from the normal), vertical fov 28°. Lights: point light of intensity \
+         2 at the camera + (0.25, 0, 0.15), delta directional light of irradiance 1.5 at 30° \
+         elevation (to_light (0.7, 0.4, 0.46)), constant environment 0.05. The explicit tubes \
          are swept along the surface model's own centrelines (same pattern, tiling, radii, mesh \
          height; {} rings per cell, {} vertices per ring).\n",
         cfg.width, cfg.height, layout.segments_along_per_cell, layout.segments_around
@@ -357,6 +370,9 @@ fn main() {
     let mut per_sample = Vec::new();
     for (c, (s, e)) in cases.iter().zip(&scenes) {
         let (mut ts, mut te) = (Vec::new(), Vec::new());
+        // Untimed warm-up (thread pool, caches, page faults of the BVH).
+        render_img(s, &cfg, 1, 99);
+        render_img(e, &cfg, 1, 99);
         for rep in 0..cfg.timing_reps {
             let seed = 100 + rep as u64;
             ts.push(render_img(s, &cfg, cfg.timing_spp, seed).1);
@@ -464,15 +480,37 @@ fn main() {
     let mut smooth = cases[0].params.clone();
     smooth.fibre_detail = false;
     let smooth_ref = converged(&surface_scene(&smooth, &view), &cfg, cfg.ref_spp, 1);
+    // Direct lighting only (max depth 1), half the spp: separates the first-vertex shading
+    // from the multiple scattering (inside the tubes, between yarns).
+    let direct = Config {
+        max_depth: 1,
+        ..cfg.clone()
+    };
+    let direct_spp = (cfg.ref_spp / 2).max(2);
+    let explicit_direct = converged(&scenes[0].1, &direct, direct_spp, 1);
+    let surface_direct = converged(&scenes[0].0, &direct, direct_spp, 1);
+    let smooth_direct = converged(&surface_scene(&smooth, &view), &direct, direct_spp, 1);
     let rows = cases
         .iter()
         .zip(&refs)
         .map(|(c, (rs, re))| (c.name.to_string(), rs, re))
-        .chain(std::iter::once((
-            "plain, fibre detail off".to_string(),
-            &smooth_ref,
-            &refs[0].1,
-        )));
+        .chain([
+            (
+                "plain, fibre detail off".to_string(),
+                &smooth_ref,
+                &refs[0].1,
+            ),
+            (
+                "plain, direct only (max depth 1)".to_string(),
+                &surface_direct,
+                &explicit_direct,
+            ),
+            (
+                "plain, fibre detail off, direct only".to_string(),
+                &smooth_direct,
+                &explicit_direct,
+            ),
+        ]);
     for (name, rs, re) in rows {
         let (ms, me) = (mean(&rs.img), mean(&re.img));
         println!(
@@ -496,12 +534,14 @@ fn main() {
          `WovenMaterial::texture_bytes` (both families' baked textures); the quad itself (4 \
          vertices) not counted. Explicit: the two render meshes as built by \
          `ExplicitYarnCloth` (un-indexed: position 12 B + normal 12 B + uv 8 B per corner, 12 B \
-         per triangle), BVH not counted.\n"
+         per triangle), BVH not counted. The surface model's bytes do not grow with the yarn count; \
+         the tubes' grow with the number of crossings (last column: this tessellation density \
+         scaled to 1000×1000 yarns).\n"
     );
     println!(
-        "| pattern | pattern bytes | texture bytes | surface total | tube triangles | tube mesh bytes | ratio |"
+        "| pattern | pattern bytes | texture bytes | surface total | tube triangles | tube mesh bytes | ratio | tube bytes / crossing | tubes at 1000×1000 yarns (linear) |"
     );
-    println!("|---|---:|---:|---:|---:|---:|---:|");
+    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|");
     for c in &cases {
         let pb = c.params.weave.pattern.memory_bytes();
         let tb = WovenMaterial::new(c.params.clone())
@@ -509,14 +549,16 @@ fn main() {
             .texture_bytes();
         let eb = mesh_bytes(&c.cloth.warp_mesh) + mesh_bytes(&c.cloth.weft_mesh);
         println!(
-            "| {} | {} | {} | {} | {} | {} | {:.0}× |",
+            "| {} | {} | {} | {} | {} | {} | {:.0}× | {:.0} | {:.1} GiB |",
             c.name,
             pb,
             tb,
             kib(pb + tb),
             c.cloth.triangle_count(),
             kib(eb),
-            eb as f64 / (pb + tb) as f64
+            eb as f64 / (pb + tb) as f64,
+            eb as f64 / (YARNS * YARNS) as f64,
+            eb as f64 / (YARNS * YARNS) as f64 * 1e6 / (1u64 << 30) as f64,
         );
     }
 

@@ -274,13 +274,35 @@ impl WeaveGeometry {
         Some(d as f32)
     }
 
+    /// Whether the first yarn along the ray lies above depth `thr` (its top depth `< thr`):
+    /// the shadow test's second lookup (model.md §8 step 4) as a threshold query. Bracketed:
+    /// each family is walked only down to `thr`, and a bracket that ends above `thr` decides
+    /// without refining (its root is above `thr`); other modes compare [`Self::first_depth`].
+    pub(crate) fn first_yarn_above(&self, p: &MeshPoint, w: Vec3, thr: f32) -> bool {
+        let ParallaxMode::Bracketed { iters, midpoint } = self.params.parallax else {
+            return self.first_depth(p, w).is_some_and(|d| d < thr);
+        };
+        let Some(ctx) = self.context(p, w) else {
+            return false;
+        };
+        let t = thr as f64;
+        for fam in [&ctx.warp, &ctx.weft] {
+            if let Some(br) = self.find_bracket(&ctx, fam, midpoint, t) {
+                if br.xb < t || (self.refine(&ctx, fam, &br, iters).1 as f32) < thr {
+                    return true;
+                }
+            }
+        }
+        false
+    }
+
     /// Both families for the interlacing (§7.4). Bracketed: the warp's bracket over the whole
     /// layer, the weft's only down to the end of the warp's bracket; a family whose bracket
     /// lies entirely below the other's cannot be the first yarn along the ray and is not
     /// refined (reported as `None`, which [`Self::finish`] treats the same). Other modes solve
     /// both.
     #[inline]
-    fn solve_both(&self, ctx: &Ctx) -> (Option<(f64, f64)>, Option<(f64, f64)>) {
+    fn solve_both(&self, ctx: &Ctx) -> (Option<Solved>, Option<Solved>) {
         let ParallaxMode::Bracketed { iters, midpoint } = self.params.parallax else {
             return (self.solve(ctx, &ctx.warp), self.solve(ctx, &ctx.weft));
         };
@@ -519,6 +541,9 @@ impl WeaveGeometry {
     }
 }
 
+/// A family's solution: `(ray depth whose UV is used, depth of the top there)`.
+type Solved = (f64, f64);
+
 /// A sign change of `g` found by [`WeaveGeometry::find_bracket`]: `g(xa) = fa > 0 ≥ fb =
 /// g(xb)` in `band`, with the piece's over/under window.
 struct Bracket {
@@ -721,7 +746,11 @@ impl<'a> Cuts<'a> {
     /// `b` when several cuts fall at or before `b` (coinciding offsets, forced tiny pieces).
     #[inline(always)]
     fn pass(&mut self, b: f64) {
-        if !(self.next <= b) {
+        // Nothing to pass unless `next ≤ b` (a NaN depth is never passed).
+        if !matches!(
+            self.next.partial_cmp(&b),
+            Some(core::cmp::Ordering::Less | core::cmp::Ordering::Equal)
+        ) {
             return;
         }
         let last = self.offsets.len() - 1;

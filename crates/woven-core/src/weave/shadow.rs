@@ -69,9 +69,6 @@ impl WeaveGeometry {
     /// `P_Y` towards the light meets the fabric mesh; `wi` in `p2`'s local frame): lit unless the
     /// first yarn on the light path lies above the camera-side point by more than `ε_sh`.
     pub fn visible_from(&self, p2: &MeshPoint, wi: Vec3, hit: &YarnHit) -> bool {
-        match self.first_depth(p2, wi) {
-            None => true,
-            Some(depth) => depth >= hit.depth - self.shadow_tolerance(hit),
-        }
+        !self.first_yarn_above(p2, wi, hit.depth - self.shadow_tolerance(hit))
     }
 }
