@@ -137,17 +137,26 @@ fn woven_render(c: &mut Criterion) {
         let quad = b.add_mesh(Mesh::rectangle(1.0, 1.0, 1, 1).unwrap());
         let m = b.add_material(cloth);
         b.add_instance(quad, m, glam::Affine3A::IDENTITY);
-        b.add_light(Light::Point { position: Vec3::new(0.6, -0.4, 0.8), intensity: Vec3::splat(1.0) });
+        b.add_light(Light::Point {
+            position: Vec3::new(0.6, -0.4, 0.8),
+            intensity: Vec3::splat(1.0),
+        });
         b.set_environment(Environment::Constant(Vec3::splat(0.1)));
         b.set_camera(Camera::Perspective {
-            look_at: LookAt { eye: Vec3::new(0.0, -0.35, 0.35), target: Vec3::ZERO, up: Vec3::Z },
+            look_at: LookAt {
+                eye: Vec3::new(0.0, -0.35, 0.35),
+                target: Vec3::ZERO,
+                up: Vec3::Z,
+            },
             fov_y_degrees: 30.0,
         });
         b.build().unwrap()
     };
     let woven = |pattern: WeavePattern| {
         let tiles = 16.0 / pattern.width() as f32;
-        Material::Woven(Arc::new(WovenMaterial::new(WovenParams::new(pattern, tiles, tiles)).unwrap()))
+        Material::Woven(Arc::new(
+            WovenMaterial::new(WovenParams::new(pattern, tiles, tiles)).unwrap(),
+        ))
     };
     let random = |n: usize| {
         WeavePattern::from_fn(n, n, |i, j| {
@@ -159,7 +168,13 @@ fn woven_render(c: &mut Criterion) {
         .unwrap()
     };
     let scenes = [
-        ("lambert_cloth", closeup(Material::Diffuse { reflectance: Vec3::splat(0.5), texture: None })),
+        (
+            "lambert_cloth",
+            closeup(Material::Diffuse {
+                reflectance: Vec3::splat(0.5),
+                texture: None,
+            }),
+        ),
         ("woven_plain_2x2", closeup(woven(WeavePattern::plain()))),
         ("woven_random_1024", closeup(woven(random(1024)))),
         ("woven_random_16384", closeup(woven(random(16384)))),
@@ -254,5 +269,11 @@ fn explicit_vs_surface(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, rays, whole_render, woven_render, explicit_vs_surface);
+criterion_group!(
+    benches,
+    rays,
+    whole_render,
+    woven_render,
+    explicit_vs_surface
+);
 criterion_main!(benches);

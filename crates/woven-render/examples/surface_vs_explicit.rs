@@ -302,8 +302,8 @@ fn main() {
             max_depth: 8,
             ref_spp: 768,
             ladder_max: 256,
-            timing_spp: 16,
-            timing_reps: 3,
+            timing_spp: 8,
+            timing_reps: 5,
             abl_ref_spp: 512,
             abl_spp: 128,
         }
@@ -409,28 +409,32 @@ fn main() {
         "Converged image: {} spp (two seeds). Ladder: {:?} spp (seed 7), relative RMSE with the \
          converged image's noise removed; spp to reach the target by log–log interpolation \
          between rungs (`*`: extrapolated by 1/√spp beyond the last rung); seconds = spp × \
-         pixels × the §1 time per sample.\n",
+         pixels × the §1 time per sample (the last column: the \
+         ladder renders' own time per sample, not interleaved, for comparison).\n",
         cfg.ref_spp, ladder
     );
     println!(
-        "| pattern | model | rel. RMSE at {} | at {} spp | spp @10% | s @10% | spp @5% | s @5% | spp @2% | s @2% |",
+        "| pattern | model | rel. RMSE at {} | at {} spp | spp @10% | s @10% | spp @5% | s @5% | spp @2% | s @2% | ladder µs/sample |",
         ladder[0],
         ladder.last().expect("ladder")
     );
-    println!("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|");
+    println!("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     let mut speedups = Vec::new();
     for ((c, (s, e)), ((rs, re), &(us_s, us_e))) in
         cases.iter().zip(&scenes).zip(refs.iter().zip(&per_sample))
     {
         let mut secs_at = Vec::new();
         for (label, scene, r, us) in [("surface", s, rs, us_s), ("explicit", e, re, us_e)] {
+            let mut ladder_secs = 0.0;
             let rungs: Vec<(u32, f64)> = ladder
                 .iter()
                 .map(|&n| {
-                    let (img, _, _) = render_img(scene, &cfg, n, 7);
+                    let (img, t, _) = render_img(scene, &cfg, n, 7);
+                    ladder_secs += t;
                     (n, rel_rmse_corrected(&img, 0.0, r))
                 })
                 .collect();
+            let ladder_us = ladder_secs / (pixels * ladder.iter().sum::<u32>() as f64) * 1e6;
             let mut cells = Vec::new();
             let mut secs = Vec::new();
             for target in TARGETS {
@@ -442,14 +446,15 @@ fn main() {
             }
             secs_at.push(secs);
             println!(
-                "| {} | {} | {:.2}% | {:.2}% | {} | {} | {} |",
+                "| {} | {} | {:.2}% | {:.2}% | {} | {} | {} | {:.2} |",
                 c.name,
                 label,
                 100.0 * rungs[0].1,
                 100.0 * rungs.last().expect("rungs").1,
                 cells[0],
                 cells[1],
-                cells[2]
+                cells[2],
+                ladder_us
             );
         }
         let ratio: Vec<f64> = (0..TARGETS.len())
@@ -469,7 +474,10 @@ fn main() {
     println!("\n## 3. Bias: surface model vs explicit tubes, converged images\n");
     println!(
         "Relative to the explicit image's mean. RMSE with both images' noise removed; the \
-         noise floor is what was removed.\n"
+         noise floor is what was removed. The last three rows (plain only): the surface model \
+         with `fibre_detail = false` (smooth cylinder frame, AO 1; the tubes are smooth and have \
+         no ply/fibre AO), and both models with direct lighting only (max depth 1, half the \
+         spp).\n"
     );
     println!(
         "| pattern | surface mean | explicit mean | rel. mean diff | rel. RMSE | noise floor | coverage s / e |"

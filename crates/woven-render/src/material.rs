@@ -19,10 +19,10 @@
 use std::sync::Arc;
 
 use glam::{Vec2, Vec3};
+use woven_core::Frame;
 use woven_core::lambert::Lambert;
 use woven_core::weave::mapping::MeshPoint;
 use woven_core::woven::{Resolved, WovenMaterial};
-use woven_core::{Frame, PatternResult};
 
 use crate::bsdf::microfacet::SMOOTH_ALPHA;
 use crate::bsdf::{ConductorBsdf, DielectricBsdf, HitBsdf, ThinDielectricBsdf};
@@ -334,9 +334,10 @@ impl Material {
             Material::Null => Vec3::ONE,
             Material::Woven(m) => {
                 let p = mesh_point(ctx);
-                match m.geometry().resolve(&p, ctx.frame.to_local(-dir)) {
-                    PatternResult::Gap => Vec3::ONE,
-                    PatternResult::Yarn(_) => Vec3::ZERO,
+                // Only whether a yarn lies on the ray: the depth search without building a hit.
+                match m.geometry().first_depth(&p, ctx.frame.to_local(-dir)) {
+                    None => Vec3::ONE,
+                    Some(_) => Vec3::ZERO,
                 }
             }
             Material::Diffuse { .. }

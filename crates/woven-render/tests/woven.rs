@@ -443,15 +443,28 @@ fn cloth_on_a_curved_mesh_traces_its_shadow_test_and_darkens_under_grazing_light
             angular_radius_degrees: 0.0,
         });
         b.set_camera(Camera::Perspective {
-            look_at: LookAt { eye: Vec3::new(2.0, -2.0, 0.6), target: Vec3::ZERO, up: Vec3::Z },
+            look_at: LookAt {
+                eye: Vec3::new(2.0, -2.0, 0.6),
+                target: Vec3::ZERO,
+                up: Vec3::Z,
+            },
             fov_y_degrees: 35.0,
         });
         let scene = b.build().unwrap();
         render(&scene, &settings(32, 32, 8), &RenderControl::default()).unwrap()
     };
     let (on, off) = (render_with(true), render_with(false));
-    assert_eq!(on.stats.non_finite_dropped + off.stats.non_finite_dropped, 0);
-    let mean = |o: &RenderOutput| o.film.beauty.iter().map(|p| (p[0] + p[1] + p[2]) as f64).sum::<f64>();
+    assert_eq!(
+        on.stats.non_finite_dropped + off.stats.non_finite_dropped,
+        0
+    );
+    let mean = |o: &RenderOutput| {
+        o.film
+            .beauty
+            .iter()
+            .map(|p| (p[0] + p[1] + p[2]) as f64)
+            .sum::<f64>()
+    };
     let (a, b) = (mean(&on), mean(&off));
     assert!(b > 0.0);
     assert!(a < 0.97 * b, "shadowed {a} vs unshadowed {b}");

@@ -287,10 +287,10 @@ impl WeaveGeometry {
         };
         let t = thr as f64;
         for fam in [&ctx.warp, &ctx.weft] {
-            if let Some(br) = self.find_bracket(&ctx, fam, midpoint, t) {
-                if br.xb < t || (self.refine(&ctx, fam, &br, iters).1 as f32) < thr {
-                    return true;
-                }
+            if let Some(br) = self.find_bracket(&ctx, fam, midpoint, t)
+                && (br.xb < t || (self.refine(&ctx, fam, &br, iters).1 as f32) < thr)
+            {
+                return true;
             }
         }
         false
