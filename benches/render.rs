@@ -124,6 +124,24 @@ fn whole_render(c: &mut Criterion) {
     g.finish();
 }
 
+/// The woven close-ups' lights and camera (shared by the surface/Lambert/explicit benches).
+fn closeup_finish(mut b: SceneBuilder) -> Scene {
+    b.add_light(Light::Point {
+        position: Vec3::new(0.6, -0.4, 0.8),
+        intensity: Vec3::splat(1.0),
+    });
+    b.set_environment(Environment::Constant(Vec3::splat(0.1)));
+    b.set_camera(Camera::Perspective {
+        look_at: LookAt {
+            eye: Vec3::new(0.0, -0.35, 0.35),
+            target: Vec3::ZERO,
+            up: Vec3::Z,
+        },
+        fov_y_degrees: 30.0,
+    });
+    b.build().unwrap()
+}
+
 /// The woven close-up of the model's default look (parallax and shadowing on) and the same
 /// scene with a Lambertian cloth: the per-sample cost ratio of the woven material (issue goal:
 /// at most 1.5x). Plus the same woven scene with 1024² and 16384² random patterns (cost must
@@ -137,20 +155,7 @@ fn woven_render(c: &mut Criterion) {
         let quad = b.add_mesh(Mesh::rectangle(1.0, 1.0, 1, 1).unwrap());
         let m = b.add_material(cloth);
         b.add_instance(quad, m, glam::Affine3A::IDENTITY);
-        b.add_light(Light::Point {
-            position: Vec3::new(0.6, -0.4, 0.8),
-            intensity: Vec3::splat(1.0),
-        });
-        b.set_environment(Environment::Constant(Vec3::splat(0.1)));
-        b.set_camera(Camera::Perspective {
-            look_at: LookAt {
-                eye: Vec3::new(0.0, -0.35, 0.35),
-                target: Vec3::ZERO,
-                up: Vec3::Z,
-            },
-            fov_y_degrees: 30.0,
-        });
-        b.build().unwrap()
+        closeup_finish(b)
     };
     let woven = |pattern: WeavePattern| {
         let tiles = 16.0 / pattern.width() as f32;
@@ -207,22 +212,6 @@ fn explicit_vs_surface(c: &mut Criterion) {
     use woven_core::weave::pattern::WeavePattern;
     use woven_core::woven::{WovenMaterial, WovenParams};
     let params = WovenParams::new(WeavePattern::plain(), 8.0, 8.0);
-    let finish = |mut b: SceneBuilder| {
-        b.add_light(Light::Point {
-            position: Vec3::new(0.6, -0.4, 0.8),
-            intensity: Vec3::splat(1.0),
-        });
-        b.set_environment(Environment::Constant(Vec3::splat(0.1)));
-        b.set_camera(Camera::Perspective {
-            look_at: LookAt {
-                eye: Vec3::new(0.0, -0.35, 0.35),
-                target: Vec3::ZERO,
-                up: Vec3::Z,
-            },
-            fov_y_degrees: 30.0,
-        });
-        b.build().unwrap()
-    };
     let surface = {
         let mut b = SceneBuilder::new();
         let quad = b.add_mesh(Mesh::rectangle(1.0, 1.0, 1, 1).unwrap());
@@ -230,13 +219,13 @@ fn explicit_vs_surface(c: &mut Criterion) {
             WovenMaterial::new(params.clone()).unwrap(),
         )));
         b.add_instance(quad, m, Affine3A::IDENTITY);
-        finish(b)
+        closeup_finish(b)
     };
     let explicit = {
         let cloth = ExplicitYarnCloth::new(&params, &ClothLayout::new(1.0, 1.0)).unwrap();
         let mut b = SceneBuilder::new();
         cloth.add_to(&mut b, Affine3A::IDENTITY);
-        finish(b)
+        closeup_finish(b)
     };
     let settings = RenderSettings {
         width: 64,

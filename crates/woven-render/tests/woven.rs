@@ -83,6 +83,26 @@ fn gap_fraction_at_normal_incidence_matches_the_geometric_formula() {
     assert!(out.film.beauty.iter().all(|p| p[3] == 1.0));
 }
 
+/// The mesh point hit by the pixel-centre ray of an orthographic camera of height 1 at `eye`
+/// looking at the origin (up = +z), on the cloth quad at z = 0; and the ray's direction.
+fn pixel_centre_point(eye: Vec3, w: u32, h: u32, x: u32, y: u32) -> (MeshPoint, Vec3) {
+    let fwd = (Vec3::ZERO - eye).normalize();
+    let right = fwd.cross(Vec3::Z).normalize();
+    let up = right.cross(fwd);
+    let fx = (x as f32 + 0.5) / w as f32 - 0.5;
+    let fy = 0.5 - (y as f32 + 0.5) / h as f32;
+    let o = eye + right * fx + up * fy;
+    let hit = o + fwd * (-o.z / fwd.z);
+    let uv = Vec2::new(hit.x / SIZE + 0.5, hit.y / SIZE + 0.5);
+    let p = MeshPoint {
+        uv,
+        dpdu: Vec3::X * SIZE,
+        dpdv: Vec3::Y * SIZE,
+        ng: Vec3::Z,
+    };
+    (p, fwd)
+}
+
 #[test]
 fn an_object_behind_the_cloth_shows_exactly_through_the_gaps() {
     // Black cloth (no light in front), an emitter behind it: a camera ray through the pixel
@@ -115,24 +135,10 @@ fn an_object_behind_the_cloth_shows_exactly_through_the_gaps() {
     s.filter = Filter::Box { radius: 1e-4 };
     let out = render(&scene, &s, &RenderControl::default()).unwrap();
     // The same rays, mapped directly with woven-core.
-    let fwd = (Vec3::ZERO - eye).normalize();
-    let right = fwd.cross(Vec3::Z).normalize();
-    let up = right.cross(fwd);
     let (mut agree, mut gaps) = (0, 0);
     for y in 0..h {
         for x in 0..w {
-            let fx = (x as f32 + 0.5) / w as f32 - 0.5;
-            let fy = 0.5 - (y as f32 + 0.5) / h as f32;
-            let o = eye + right * (fx * 1.0) + up * (fy * 1.0);
-            let t = -o.z / fwd.z;
-            let hit = o + fwd * t;
-            let uv = Vec2::new(hit.x / SIZE + 0.5, hit.y / SIZE + 0.5);
-            let p = MeshPoint {
-                uv,
-                dpdu: Vec3::X * SIZE,
-                dpdv: Vec3::Y * SIZE,
-                ng: Vec3::Z,
-            };
+            let (p, fwd) = pixel_centre_point(eye, w, h, x, y);
             let is_gap = matches!(cloth.geometry().resolve(&p, -fwd), PatternResult::Gap);
             let px = out.film.beauty[(y * w + x) as usize];
             let sees_backdrop = px[0] > 0.5;
@@ -202,9 +208,6 @@ fn a_white_cloth_in_a_white_furnace_returns_at_most_one() {
     let (m, se) = mean_and_se(&lum);
     assert!(m <= 1.0 + 4.0 * se + 1e-3, "furnace mean {m} ± {se}");
     // The directional albedo at each pixel-centre ray, by 1024 BSDF samples per pixel.
-    let fwd = (Vec3::ZERO - eye).normalize();
-    let right = fwd.cross(Vec3::Z).normalize();
-    let up = right.cross(fwd);
     let mut expect = 0.0f64;
     let mut rng = 0x9E3779B97F4A7C15u64;
     let mut next = || {
@@ -215,17 +218,7 @@ fn a_white_cloth_in_a_white_furnace_returns_at_most_one() {
     };
     for y in 0..h {
         for x in 0..w {
-            let fx = (x as f32 + 0.5) / w as f32 - 0.5;
-            let fy = 0.5 - (y as f32 + 0.5) / h as f32;
-            let o = eye + right * fx + up * fy;
-            let hit = o + fwd * (-o.z / fwd.z);
-            let uv = Vec2::new(hit.x / SIZE + 0.5, hit.y / SIZE + 0.5);
-            let p = MeshPoint {
-                uv,
-                dpdu: Vec3::X * SIZE,
-                dpdv: Vec3::Y * SIZE,
-                ng: Vec3::Z,
-            };
+            let (p, fwd) = pixel_centre_point(eye, w, h, x, y);
             match cloth.resolve(&p, -fwd) {
                 woven_core::woven::Resolved::Gap => expect += 1.0,
                 woven_core::woven::Resolved::Yarn(yp) => {
