@@ -6,6 +6,27 @@
 //! tangent-plane Jacobian. Each family is solved on its own yarn-top model ([`YarnTop`]) with the
 //! chosen [`ParallaxMode`]; the family hit first along the ray wins (§7.4). Every solve is bounded
 //! (at most [`MAX_PIECES`] pieces and a fixed iteration count) and allocates nothing.
+//!
+//! ## Why the default is `Bracketed { iters: 4, midpoint: true }` on [`YarnTop::Envelope1`]
+//!
+//! Measured against swept tubes along the same centrelines (`tests/fig4.rs`, 3000 orthographic
+//! rays per case, mesh at the mid-plane; full tables in `docs/validation.md`). Mean UV error in
+//! cells / wrong warp-weft-gap class in %, touching yarns (`R = 0.5 Δ`):
+//!
+//! | pattern, elevation | no parallax | paper two-step A | two-step B | **default** | same on `Exact` |
+//! |---|---|---|---|---|---|
+//! | plain, 60° | 0.477 / 42.0 | 0.565 / 37.4 | 0.488 / 38.6 | **0.038 / 2.8** | 0.001 / 1.1 |
+//! | plain, 45° | 0.832 / 56.5 | 0.875 / 46.2 | 0.789 / 51.9 | **0.067 / 5.2** | 0.002 / 1.4 |
+//! | plain, 30° | 1.459 / 46.1 | 1.636 / 39.9 | 1.401 / 44.0 | **0.117 / 10.4** | 0.011 / 2.6 |
+//! | twill 2/2, 45° | 0.865 / 36.4 | 1.034 / 33.4 | 0.853 / 34.1 | **0.032 / 2.7** | 0.003 / 1.1 |
+//! | basket 2×2, 45° | 0.862 / 36.7 | 1.034 / 33.9 | 0.861 / 33.1 | **0.029 / 2.3** | 0.002 / 0.7 |
+//! | satin 5, 45° | 0.871 / 28.9 | 1.124 / 24.2 | 0.850 / 24.9 | **0.028 / 1.8** | 0.003 / 0.9 |
+//!
+//! Thin yarns (`R = 0.35 Δ`) at 30°: no parallax 0.88–0.92 cells / 46–59 %, default
+//! 0.023–0.039 / 3.1–8.7 %. The paper's two-step procedure on the centreline is no better than no
+//! parallax; the default beats no parallax in normal error, UV error and class at every oblique
+//! elevation for plain, twill 2/1, twill 2/2, basket and satin 5, and equals it at 90°. Cost:
+//! 0.79 µs per `resolve` on a 2×2 pattern, 1.07 µs on 16384² (`benches/geometry.rs`).
 
 use super::hit::{PatternResult, YarnFamily};
 use super::mapping::{Ctx, Fam, FamPoint, MeshPoint, WeaveGeometry};
