@@ -75,3 +75,61 @@ fn sinking_shed_inverts_the_drawdown() {
     // (shaft 2) on picks 2 and 3, end 3 like end 1. Sinking: the tied shafts go down.
     assert_eq!(rows(&w.pattern().unwrap()), ["010", "100", "010"]);
 }
+
+/// WIF per-thread colours reach the material as per-yarn tints (family colour = per-channel
+/// maximum, tint × family colour = the thread's colour); a family `colour` overrides them.
+#[test]
+fn wif_thread_colours_become_per_yarn_tints() {
+    let wif = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/patterns/liftplan.wif");
+    let dir = std::env::temp_dir().join(format!("woven_wif_tints_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let scene = |extra: &str| {
+        format!(
+            "[render]\nresolution = [8, 8]\nspp = 1\n[camera]\nposition = [0.0, -1.0, 1.0]\n\
+             look_at = [0.0, 0.0, 0.0]\nfov = 30\n[material.cloth]\nkind = \"woven\"\n\
+             pattern = {{ wif = {:?} }}\n{extra}\n[[shape]]\nkind = \"rectangle\"\n\
+             size = [1.0, 1.0]\nmaterial = \"cloth\"\n",
+            wif.to_str().unwrap()
+        )
+    };
+    let load = |text: String| {
+        let path = dir.join("scene.toml");
+        std::fs::write(&path, text).unwrap();
+        let l = woven_cli::convert::load(&path, &woven_cli::convert::Overrides::default())
+            .unwrap_or_else(|_| panic!("scene did not load"));
+        l.woven[0].params.clone()
+    };
+    let w = read("liftplan.wif");
+    let p = load(scene(""));
+    for (tints, fam, colours) in [
+        (
+            &p.warp_tints,
+            p.warp.appearance.body_reflection,
+            &w.warp_colours,
+        ),
+        (
+            &p.weft_tints,
+            p.weft.appearance.body_reflection,
+            &w.weft_colours,
+        ),
+    ] {
+        let cs: Vec<[f32; 3]> = colours.iter().flatten().copied().collect();
+        assert_eq!(tints.len(), cs.len());
+        for k in 0..3 {
+            let m = cs.iter().fold(0.0f32, |m, c| m.max(c[k]));
+            assert_eq!(fam[k], if m > 0.0 { m } else { 1.0 });
+        }
+        for (t, c) in tints.iter().zip(&cs) {
+            let got = *t * fam;
+            for k in 0..3 {
+                assert!((got[k] - c[k]).abs() < 1e-5, "{got} vs {c:?}");
+            }
+        }
+    }
+    // End 1 is red and end 3 blue: different tints.
+    assert_ne!(p.warp_tints[0], p.warp_tints[2]);
+    let p = load(scene("warp = { colour = [0.5, 0.5, 0.5] }"));
+    assert!(p.warp_tints.is_empty() && !p.weft_tints.is_empty());
+    assert_eq!(p.warp.appearance.body_reflection, glam::Vec3::splat(0.5));
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -995,8 +995,22 @@ fn pattern(cx: &mut Cx<'_>, ps: &Spanned<PatternDesc>, key: &str) -> Option<Load
     })
 }
 
-fn mean_colour(c: &[[f32; 3]]) -> Option<Vec3> {
-    (!c.is_empty()).then(|| c.iter().map(|x| Vec3::from_array(*x)).sum::<Vec3>() / c.len() as f32)
+/// Family colour and per-thread tints from WIF per-thread colours: the family colour is the
+/// per-channel maximum over the threads (1 where that is 0), each thread's tint its colour
+/// divided by it, so thread `i` renders in its own colour.
+fn wif_tints(c: &[[f32; 3]]) -> Option<(Vec3, Vec<Vec3>)> {
+    if c.is_empty() {
+        return None;
+    }
+    let max = c
+        .iter()
+        .fold(Vec3::ZERO, |m, x| m.max(Vec3::from_array(*x)));
+    let fam = Vec3::select(max.cmpgt(Vec3::ZERO), max, Vec3::ONE);
+    let tints = c
+        .iter()
+        .map(|x| (Vec3::from_array(*x) / fam).clamp(Vec3::ZERO, Vec3::ONE))
+        .collect();
+    Some((fam, tints))
 }
 
 fn family(
@@ -1194,8 +1208,8 @@ fn woven_material(
     match &d.pattern {
         Some(ps) => {
             let lp = pattern(cx, ps, &k("pattern"))?;
-            wif_warp = mean_colour(&lp.warp_colours);
-            wif_weft = mean_colour(&lp.weft_colours);
+            wif_warp = wif_tints(&lp.warp_colours);
+            wif_weft = wif_tints(&lp.weft_colours);
             params.weave.pattern = lp.pattern;
         }
         None if d.preset.is_none() => {
@@ -1280,8 +1294,19 @@ fn woven_material(
         "additive" => CombineMode::Additive,
         _ => CombineMode::Normalized,
     };
-    params.warp = family(cx, d.warp.as_ref(), params.warp, &k("warp"), wif_warp);
-    params.weft = family(cx, d.weft.as_ref(), params.weft, &k("weft"), wif_weft);
+    // WIF colours apply unless the family's `colour` is given (which then wins).
+    let own =
+        |f: &Option<Spanned<FamilyDesc>>| f.as_ref().is_some_and(|f| f.get_ref().colour.is_some());
+    let (wif_warp, wif_weft) = (
+        wif_warp.filter(|_| !own(&d.warp)),
+        wif_weft.filter(|_| !own(&d.weft)),
+    );
+    let (warp_c, warp_t) = wif_warp.map_or((None, Vec::new()), |(c, t)| (Some(c), t));
+    let (weft_c, weft_t) = wif_weft.map_or((None, Vec::new()), |(c, t)| (Some(c), t));
+    params.warp = family(cx, d.warp.as_ref(), params.warp, &k("warp"), warp_c);
+    params.weft = family(cx, d.weft.as_ref(), params.weft, &k("weft"), weft_c);
+    params.warp_tints = warp_t;
+    params.weft_tints = weft_t;
     let report = weaves::report(&params.weave.pattern, &params.weave.pattern.weavability());
     Some((params, report))
 }

@@ -22,6 +22,7 @@ use crate::weave::hit::{PatternResult, YarnFamily, YarnHit};
 use crate::weave::layer::transmittance;
 use crate::weave::mapping::{MeshPoint, WeaveGeometry, WeaveParams};
 use crate::weave::pattern::{Face, WeavePattern};
+use alloc::vec::Vec;
 use glam::{Vec2, Vec3};
 
 pub use crate::bysdf::ParamError;
@@ -55,7 +56,18 @@ pub struct WovenParams {
     pub double_layer: bool,
     /// Ply and fibre detail (model.md §4); off = the smooth cylinder frame, AO 1. Default on.
     pub fibre_detail: bool,
+    /// Per-yarn tints of the warp's body lobes (empty = none, the default): warp yarn `id`
+    /// takes entry `id.rem_euclid(len)`, so a table as long as the pattern tile repeats with
+    /// it. Each channel in `[0, 1]` scales the body albedo of `f_x^B` and `f_y^B` relative to
+    /// the family colour (a linear scale, so energy safety is kept; the dipole's angular shape
+    /// stays that of the family colour, an approximation). At most [`MAX_TINTS`] entries.
+    pub warp_tints: Vec<Vec3>,
+    /// Per-yarn tints of the weft's body lobes (as [`WovenParams::warp_tints`]).
+    pub weft_tints: Vec<Vec3>,
 }
+
+/// Maximum length of a per-yarn tint table ([`WovenParams::warp_tints`]).
+pub const MAX_TINTS: usize = 65536;
 
 impl WovenParams {
     /// Defaults for a pattern and tiling: both families [`FamilyParams::default`], everything on.
@@ -68,6 +80,8 @@ impl WovenParams {
             shadowing: true,
             double_layer: true,
             fibre_detail: true,
+            warp_tints: Vec::new(),
+            weft_tints: Vec::new(),
         }
     }
 
@@ -251,6 +265,10 @@ pub enum Preset {
 #[derive(Clone, Debug, PartialEq)]
 struct FamilyData {
     lobes: FamilyLobes,
+    /// One copy of `lobes` per distinct tint, body lobes scaled (built once).
+    tinted: Vec<FamilyLobes>,
+    /// Per table entry: index into `tinted` (empty = no tints).
+    tint_index: Vec<u32>,
     detail: FibreDetail,
     sigma_spec_r: f32,
     sigma_body_r: f32,
@@ -259,7 +277,12 @@ struct FamilyData {
 }
 
 impl FamilyData {
-    fn new(p: &FamilyParams, mode: CombineMode, fam: YarnFamily) -> Result<Self, ParamError> {
+    fn new(
+        p: &FamilyParams,
+        tints: &[Vec3],
+        mode: CombineMode,
+        fam: YarnFamily,
+    ) -> Result<Self, ParamError> {
         let tag = |e: ParamError| match e {
             ParamError::OutOfRange {
                 field,
@@ -277,8 +300,12 @@ impl FamilyData {
             other => other,
         };
         p.appearance.validate(Some(fam))?;
+        let lobes = FamilyLobes::new(&p.appearance, mode).map_err(tag)?;
+        let (tinted, tint_index) = build_tints(&lobes, tints, fam)?;
         Ok(FamilyData {
-            lobes: FamilyLobes::new(&p.appearance, mode).map_err(tag)?,
+            lobes,
+            tinted,
+            tint_index,
             detail: FibreDetail::new(&p.fibre).map_err(tag)?,
             sigma_spec_r: p.appearance.sigma_spec_r,
             sigma_body_r: p.appearance.sigma_body_r,
@@ -287,6 +314,76 @@ impl FamilyData {
         })
     }
 }
+
+/// Validate a tint table and build one tinted copy of `lobes` per distinct tint.
+///
+/// The body reflection `f_x^B` is linear in `(α', R_d)` jointly (per channel, for a scale in
+/// `[0, 1]`), so scaling both scales the lobe by the tint exactly; `f_y^B` scales through `ρ_y`.
+/// The lobe-selection weights keep the family colour's luminance (sampling only; `pdf` agrees).
+fn build_tints(
+    lobes: &FamilyLobes,
+    tints: &[Vec3],
+    fam: YarnFamily,
+) -> Result<(Vec<FamilyLobes>, Vec<u32>), ParamError> {
+    if tints.len() > MAX_TINTS {
+        return Err(ParamError::OutOfRange {
+            family: Some(fam),
+            field: "tints.len",
+            value: tints.len() as f64,
+            min: 0.0,
+            max: MAX_TINTS as f64,
+        });
+    }
+    for (i, t) in tints.iter().enumerate() {
+        for c in t.to_array() {
+            if !(0.0..=1.0).contains(&c) {
+                return Err(ParamError::OutOfRange {
+                    family: Some(fam),
+                    field: TINT_FIELDS[i.min(TINT_FIELDS.len() - 1)],
+                    value: c as f64,
+                    min: 0.0,
+                    max: 1.0,
+                });
+            }
+        }
+    }
+    let mut order: Vec<(u32, u32, u32, u32)> = tints
+        .iter()
+        .enumerate()
+        .map(|(i, t)| (t.x.to_bits(), t.y.to_bits(), t.z.to_bits(), i as u32))
+        .collect();
+    order.sort_unstable();
+    let mut tinted: Vec<FamilyLobes> = Vec::new();
+    let mut index = alloc::vec![0u32; tints.len()];
+    let mut last = None;
+    for &(x, y, z, i) in &order {
+        if last != Some((x, y, z)) {
+            last = Some((x, y, z));
+            let t = tints[i as usize];
+            let mut l = lobes.clone();
+            l.body_x.alpha_prime *= t;
+            l.body_x.rd *= t;
+            l.body_y.rho *= t;
+            tinted.push(l);
+        }
+        index[i as usize] = (tinted.len() - 1) as u32;
+    }
+    Ok((tinted, index))
+}
+
+/// Field names for a bad tint: the index of the first few entries is named, later ones share
+/// the last name (the value is reported either way).
+const TINT_FIELDS: [&str; 9] = [
+    "tints[0]",
+    "tints[1]",
+    "tints[2]",
+    "tints[3]",
+    "tints[4]",
+    "tints[5]",
+    "tints[6]",
+    "tints[7]",
+    "tints[8+]",
+];
 
 /// A woven material, built once (textures baked, tables built); shared read-only by all threads.
 #[derive(Clone, Debug, PartialEq)]
@@ -383,8 +480,8 @@ impl Bsdf for YarnPoint<'_> {
 impl WovenMaterial {
     /// Validate and build (bakes four 1D textures and two energy tables; milliseconds).
     pub fn new(p: WovenParams) -> Result<WovenMaterial, ParamError> {
-        let warp = FamilyData::new(&p.warp, p.combine, YarnFamily::Warp)?;
-        let weft = FamilyData::new(&p.weft, p.combine, YarnFamily::Weft)?;
+        let warp = FamilyData::new(&p.warp, &p.warp_tints, p.combine, YarnFamily::Warp)?;
+        let weft = FamilyData::new(&p.weft, &p.weft_tints, p.combine, YarnFamily::Weft)?;
         let geometry = WeaveGeometry::new(p.weave).map_err(ParamError::Geometry)?;
         Ok(WovenMaterial {
             geometry,
@@ -448,9 +545,15 @@ impl WovenMaterial {
             }
         };
         let ng = p.ng.normalize_or(Vec3::Z);
+        let lobes = if fd.tint_index.is_empty() {
+            &fd.lobes
+        } else {
+            let k = hit.yarn_id.rem_euclid(fd.tint_index.len() as i64) as usize;
+            &fd.tinted[fd.tint_index[k] as usize]
+        };
         YarnPoint {
             bsdf: YarnBsdf {
-                lobes: &fd.lobes,
+                lobes,
                 frame,
                 ng,
                 tau_s: tau(fd.sigma_spec_r),
