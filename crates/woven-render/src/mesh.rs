@@ -32,6 +32,30 @@ pub struct Mesh {
 /// Default UVs of a triangle without UVs.
 const DEFAULT_UVS: [Vec2; 3] = [Vec2::ZERO, Vec2::X, Vec2::Y];
 
+/// An optional per-vertex attribute must have one finite value per vertex.
+fn check_attribute<T>(
+    values: &[T],
+    n: usize,
+    attribute: &'static str,
+    element: &'static str,
+    finite: impl Fn(&T) -> bool,
+) -> Result<(), MeshError> {
+    if values.len() != n {
+        return Err(MeshError::LengthMismatch {
+            attribute,
+            len: values.len(),
+            expected: n,
+        });
+    }
+    match values.iter().position(|v| !finite(v)) {
+        Some(index) => Err(MeshError::NonFinite {
+            attribute: element,
+            index,
+        }),
+        None => Ok(()),
+    }
+}
+
 impl Mesh {
     /// Validates the arrays and computes per-vertex `dP/dU`, `dP/dV`.
     ///
@@ -57,34 +81,10 @@ impl Mesh {
             });
         }
         if let Some(ns) = &normals {
-            if ns.len() != n {
-                return Err(MeshError::LengthMismatch {
-                    attribute: "normals",
-                    len: ns.len(),
-                    expected: n,
-                });
-            }
-            if let Some(i) = ns.iter().position(|v| !v.is_finite()) {
-                return Err(MeshError::NonFinite {
-                    attribute: "normal",
-                    index: i,
-                });
-            }
+            check_attribute(ns, n, "normals", "normal", |v| v.is_finite())?;
         }
         if let Some(uv) = &uvs {
-            if uv.len() != n {
-                return Err(MeshError::LengthMismatch {
-                    attribute: "uvs",
-                    len: uv.len(),
-                    expected: n,
-                });
-            }
-            if let Some(i) = uv.iter().position(|v| !v.is_finite()) {
-                return Err(MeshError::NonFinite {
-                    attribute: "uv",
-                    index: i,
-                });
-            }
+            check_attribute(uv, n, "uvs", "uv", |v| v.is_finite())?;
         }
         for (t, tri) in indices.iter().enumerate() {
             for &i in tri {
