@@ -125,6 +125,19 @@ impl Light {
     }
 }
 
+/// Unit direction, distance and squared distance from `p` to a point light at `position`
+/// (`None` when they coincide).
+#[inline]
+fn towards(position: Vec3, p: Vec3) -> Option<(Vec3, f32, f32)> {
+    let d = position - p;
+    let d2 = d.length_squared();
+    if !(d2 > 0.0) {
+        return None;
+    }
+    let dist = d2.sqrt();
+    Some((d / dist, dist, d2))
+}
+
 /// A light sample seen from a shading point.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct LightSample {
@@ -379,14 +392,9 @@ impl SceneLight {
                 position,
                 intensity,
             } => {
-                let d = *position - p;
-                let d2 = d.length_squared();
-                if !(d2 > 0.0) {
-                    return None;
-                }
-                let dist = d2.sqrt();
+                let (wi, dist, d2) = towards(*position, p)?;
                 Some(LightSample {
-                    wi: d / dist,
+                    wi,
                     dist,
                     li: *intensity / d2,
                     pdf: 1.0,
@@ -400,13 +408,7 @@ impl SceneLight {
                 cos_total,
                 cos_start,
             } => {
-                let d = *position - p;
-                let d2 = d.length_squared();
-                if !(d2 > 0.0) {
-                    return None;
-                }
-                let dist = d2.sqrt();
-                let wi = d / dist;
+                let (wi, dist, d2) = towards(*position, p)?;
                 let c = (-wi).dot(*axis);
                 let f = smoothstep(*cos_total, *cos_start, c);
                 if f <= 0.0 {
