@@ -83,6 +83,19 @@ fn gap_fraction_at_normal_incidence_matches_the_geometric_formula() {
     assert!(out.film.beauty.iter().all(|p| p[3] == 1.0));
 }
 
+/// The orthographic camera of height 1 at `eye` looking at the origin (up = +z) that
+/// [`pixel_centre_point`] assumes.
+fn ortho_at(eye: Vec3) -> Camera {
+    Camera::Orthographic {
+        look_at: LookAt {
+            eye,
+            target: Vec3::ZERO,
+            up: Vec3::Z,
+        },
+        height: 1.0,
+    }
+}
+
 /// The mesh point hit by the pixel-centre ray of an orthographic camera of height 1 at `eye`
 /// looking at the origin (up = +z), on the cloth quad at z = 0; and the ray's direction.
 fn pixel_centre_point(eye: Vec3, w: u32, h: u32, x: u32, y: u32) -> (MeshPoint, Vec3) {
@@ -121,14 +134,7 @@ fn an_object_behind_the_cloth_shows_exactly_through_the_gaps() {
     };
     // Oblique view: the gaps seen through depend on parallax.
     let eye = Vec3::new(0.0, -1.2, 2.0);
-    let camera = Camera::Orthographic {
-        look_at: LookAt {
-            eye,
-            target: Vec3::ZERO,
-            up: Vec3::Z,
-        },
-        height: 1.0,
-    };
+    let camera = ortho_at(eye);
     let scene = cloth_scene(cloth.clone(), Some(backdrop), Vec3::ZERO, camera);
     let (w, h) = (40, 40);
     let mut s = settings(w, h, 1);
@@ -183,14 +189,7 @@ fn a_white_cloth_in_a_white_furnace_returns_at_most_one() {
         }
     });
     let eye = Vec3::new(0.0, -1.5, 2.0);
-    let camera = Camera::Orthographic {
-        look_at: LookAt {
-            eye,
-            target: Vec3::ZERO,
-            up: Vec3::Z,
-        },
-        height: 1.0,
-    };
+    let camera = ortho_at(eye);
     let scene = cloth_scene(cloth.clone(), None, Vec3::ONE, camera);
     let (w, h) = (24, 24);
     let mut s = settings(w, h, 256);

@@ -99,23 +99,13 @@ impl SpecularReflection {
     /// Visible-normal pdf `D_wo(h) / (4 |wi·h|)`, `wo_z > 0`; 0 unless `wi_z > 0`.
     #[inline]
     pub fn pdf_up(&self, wo: Vec3, wi: Vec3) -> f32 {
-        if wi.z <= 0.0 || wo.z <= 0.0 {
-            return 0.0;
-        }
-        let h = (wo + wi).normalize();
-        let dwh = wi.dot(h).abs();
-        if dwh == 0.0 {
-            return 0.0;
-        }
-        self.ggx.d_visible(wo, h) / (4.0 * dwh)
+        reflection_pdf(&self.ggx, wo, wi)
     }
 
     /// Sample `wi = reflect(wo, m)`, `m ~ D_wo`; `None` below the fibre plane.
     #[inline]
     pub fn sample_up(&self, wo: Vec3, u: Vec2) -> Option<Vec3> {
-        let m = self.ggx.sample_visible(wo, u);
-        let wi = reflect(wo, m);
-        if wi.z > 0.0 { Some(wi) } else { None }
+        reflection_sample(&self.ggx, wo, u)
     }
 }
 two_sided_bsdf!(SpecularReflection);
@@ -154,24 +144,14 @@ impl SpecularTransmission {
     /// `D_wo(h̃) / (4 |w̃i·h̃|)`; 0 unless `wi_z < 0`.
     #[inline]
     pub fn pdf_up(&self, wo: Vec3, wi: Vec3) -> f32 {
-        if wi.z >= 0.0 || wo.z <= 0.0 {
-            return 0.0;
-        }
-        let wm = flip_z(wi);
-        let h = (wo + wm).normalize();
-        let dwh = wm.dot(h).abs();
-        if dwh == 0.0 {
-            return 0.0;
-        }
-        self.ggx.d_visible(wo, h) / (4.0 * dwh)
+        // The mirrored lobe's density is the reflection density of the mirrored direction.
+        reflection_pdf(&self.ggx, wo, flip_z(wi))
     }
 
     /// Sample `w_r = reflect(wo, m)`, `m ~ D_wo`, and mirror it to the far side.
     #[inline]
     pub fn sample_up(&self, wo: Vec3, u: Vec2) -> Option<Vec3> {
-        let m = self.ggx.sample_visible(wo, u);
-        let wr = reflect(wo, m);
-        if wr.z > 0.0 { Some(flip_z(wr)) } else { None }
+        reflection_sample(&self.ggx, wo, u).map(flip_z)
     }
 }
 two_sided_bsdf!(SpecularTransmission);
@@ -284,3 +264,24 @@ impl BodyTransmission {
     }
 }
 two_sided_bsdf!(BodyTransmission);
+
+/// Sample `wi = reflect(wo, m)`, `m ~ D_wo` (visible normals); `None` below the plane.
+#[inline]
+fn reflection_sample(ggx: &Ggx, wo: Vec3, u: Vec2) -> Option<Vec3> {
+    let m = ggx.sample_visible(wo, u);
+    let wi = reflect(wo, m);
+    if wi.z > 0.0 { Some(wi) } else { None }
+}
+/// Density of [`reflection_sample`]: `D_wo(h) / (4 |wi·h|)` for `wo`, `wi` above the plane.
+#[inline]
+fn reflection_pdf(ggx: &Ggx, wo: Vec3, wi: Vec3) -> f32 {
+    if wi.z <= 0.0 || wo.z <= 0.0 {
+        return 0.0;
+    }
+    let h = (wo + wi).normalize();
+    let dwh = wi.dot(h).abs();
+    if dwh == 0.0 {
+        return 0.0;
+    }
+    ggx.d_visible(wo, h) / (4.0 * dwh)
+}
