@@ -313,7 +313,7 @@ pub struct YarnBsdf<'a> {
 }
 
 /// Lobe weights of the combination (before the per-pair factor `c`).
-#[derive(Clone, Copy)]
+#[derive(Clone, Copy, Debug)]
 struct Weights {
     sx: f32,
     sy: f32,
@@ -321,6 +321,46 @@ struct Weights {
     by: f32,
     /// Weight of the specular compensation lobe (0 in the additive mode).
     cy: f32,
+}
+
+/// The `wo`-dependent terms of a [`YarnBsdf`], computed once per path vertex (model.md §5.9:
+/// the lobe-selection probabilities depend on `wo` and the shading point only): the fibre
+/// frame's orientation, `wo` in the oriented fibre frame, the side of `n_g`, the lobe weights
+/// and probabilities (with `F(wo_z)`, `q(wo)` and the compensation's `g(wo)` inside), and both
+/// GGX masking terms `G1(wo)`. With them [`YarnBsdf::eval_with`], [`YarnBsdf::pdf_with`],
+/// [`YarnBsdf::eval_pdf_with`] and [`YarnBsdf::sample_with`] do only the `wi`-dependent work.
+/// [`YarnBsdf`]'s own [`Bsdf`] methods build one per call, so both routes give the same values
+/// bit for bit.
+#[derive(Clone, Copy, Debug)]
+pub struct ViewTerms {
+    /// The `wo` (mesh local shading frame) these terms were computed for.
+    wo: Vec3,
+    /// `wo` in the oriented fibre frame (`z > 0`).
+    wo_f: Vec3,
+    /// Whether the fibre frame is flipped ([`Frame::flipped`]) so that `wo` is above it.
+    flip: bool,
+    /// `wo · n_g > 0`.
+    front: bool,
+    w: Weights,
+    /// Lobe probabilities `(p_Sx, p_Sy, p_Bx, p_By, p_C)`.
+    p: [f32; 5],
+    /// `q(wo)` of the energy-normalised mode (1 in the additive mode).
+    q_o: f32,
+    /// `w_C g(wo)`: the compensation lobe's weight times its `wo` factor (0 when off).
+    cg_o: f32,
+    /// `G1(wo)` of `f_x^S` and of `f_y^S`.
+    g1x_o: f32,
+    g1y_o: f32,
+}
+
+impl ViewTerms {
+    /// Whether these terms were computed for exactly this `wo` (bitwise).
+    #[inline(always)]
+    pub fn is_for(&self, wo: Vec3) -> bool {
+        self.wo.x.to_bits() == wo.x.to_bits()
+            && self.wo.y.to_bits() == wo.y.to_bits()
+            && self.wo.z.to_bits() == wo.z.to_bits()
+    }
 }
 
 impl<'a> YarnBsdf<'a> {
@@ -345,26 +385,23 @@ impl<'a> YarnBsdf<'a> {
         }
     }
 
-    /// The fibre frame oriented so that `wo` is above its fibre plane (`wo_f.z > 0`), or `None`
-    /// when `wo` lies in that plane or in the geometric plane. Every lobe is two-sided (symmetric
-    /// under `n → −n`), so this choice changes no value; it only lets the lobes be written for
-    /// `wo_z > 0`.
-    #[inline]
-    fn oriented(&self, wo: Vec3) -> Option<Frame> {
-        let c = wo.dot(self.frame.n);
-        if c == 0.0 || wo.dot(self.ng) == 0.0 {
-            return None;
-        }
-        if c > 0.0 {
-            Some(self.frame)
+    /// The fibre frame, flipped when `flip` ([`ViewTerms::flip`]). Every lobe is two-sided
+    /// (symmetric under `n → −n`), so the orientation changes no value; it only lets the lobes
+    /// be written for `wo_z > 0`.
+    #[inline(always)]
+    fn oriented_frame(&self, flip: bool) -> Frame {
+        if flip {
+            self.frame.flipped()
         } else {
-            Some(self.frame.flipped())
+            self.frame
         }
     }
 
-    /// Lobe selection probabilities `(p_Sx, p_Sy, p_Bx, p_By)` for `wo_f` (fibre frame, `z > 0`).
+    /// Lobe selection probabilities `(p_Sx, p_Sy, p_Bx, p_By, p_C)` for `wo_f` (fibre frame,
+    /// `z > 0`), with `q(wo)` (1 in the additive mode) and the compensation factor `g(wo)` (0
+    /// when the compensation is off) they use.
     #[inline]
-    fn probs(&self, w: &Weights, wo_f: Vec3) -> [f32; 5] {
+    fn probs(&self, w: &Weights, wo_f: Vec3) -> ([f32; 5], f32, f32) {
         let l = self.lobes;
         let f = fresnel_dielectric(wo_f.z, l.spec_x.eta);
         let qy = if l.mode == CombineMode::Normalized {
@@ -394,120 +431,152 @@ impl<'a> YarnBsdf<'a> {
         } else {
             p = [0.0, 0.0, 0.5, 0.5, 0.0];
         }
-        p
+        (p, qy, gc)
     }
 
-    /// `f · |wi_z|` (local directions in the oriented fibre frame, `wo_f.z > 0`; `reflect`
-    /// = same side of `n_g`). The specular pair is split by the fibre plane (its microfacet
-    /// geometry), the body pair by `n_g` with `|cos|` against the fibre normal.
+    /// The `wo`-dependent terms ([`ViewTerms`]), or `None` when `wo` lies in the fibre plane or
+    /// in the geometric plane (then every value is 0 and sampling fails).
     #[inline]
-    fn eval_local(&self, w: &Weights, wo_f: Vec3, wi_f: Vec3, reflect: bool) -> Vec3 {
+    pub fn view_terms(&self, wo: Vec3) -> Option<ViewTerms> {
+        let c = wo.dot(self.frame.n);
+        let so = wo.dot(self.ng);
+        if c == 0.0 || so == 0.0 {
+            return None;
+        }
+        let flip = c < 0.0;
+        let wo_f = self.oriented_frame(flip).to_local(wo);
+        if wo_f.z <= 0.0 {
+            return None;
+        }
+        let w = self.weights();
+        let (p, q_o, g_o) = self.probs(&w, wo_f);
         let l = self.lobes;
-        let cos_i = wi_f.z.abs();
-        let spec = if wi_f.z > 0.0 {
-            l.spec_x.f_up(wo_f, wi_f) * w.sx
-        } else {
-            let c = if l.mode == CombineMode::Normalized && w.sy > 0.0 {
-                l.energy_q(wo_f).min(l.energy_q(wi_f))
-            } else {
-                1.0
-            };
-            l.spec_y.f_up(wo_f, wi_f) * (w.sy * c)
-        };
-        let body = if reflect {
-            l.body_x.f_up(wo_f, up(wi_f)) * w.bx
-        } else {
-            let comp = if w.cy > 0.0 {
-                l.spec_y.k
-                    * (w.cy
-                        * l.table.compensation(wo_f)
-                        * l.table.compensation(wi_f)
-                        * crate::math::INV_PI)
-            } else {
-                Vec3::ZERO
-            };
-            l.body_y.f_up(wo_f, down(wi_f)) * w.by + comp
-        };
-        (spec + body) * cos_i
+        Some(ViewTerms {
+            wo,
+            wo_f,
+            flip,
+            front: so > 0.0,
+            w,
+            p,
+            q_o,
+            cg_o: w.cy * g_o,
+            g1x_o: l.spec_x.ggx.g1(wo_f),
+            g1y_o: l.spec_y.ggx.g1(wo_f),
+        })
     }
 
-    /// Mixture pdf (local directions in the oriented fibre frame, `wo_f.z > 0`).
-    #[inline]
-    fn pdf_local(&self, w: &Weights, wo_f: Vec3, wi_f: Vec3, reflect: bool) -> f32 {
-        let l = self.lobes;
-        let p = self.probs(w, wo_f);
-        let spec = if wi_f.z > 0.0 {
-            p[0] * l.spec_x.pdf_up(wo_f, wi_f)
-        } else {
-            p[1] * l.spec_y.pdf_up(wo_f, wi_f)
-        };
-        // Body lobes: cosine about the fibre normal, folded onto the wanted side of `n_g`
-        // (module docs): density `|wi_z|/π` there.
-        let pb = if reflect { p[2] } else { p[3] + p[4] };
-        spec + pb * wi_f.z.abs() * crate::math::INV_PI
-    }
-
-    /// Orientation, branch and fibre-frame directions shared by `eval` and `pdf`.
-    #[inline]
-    fn setup(&self, wo: Vec3, wi: Vec3) -> Option<(Vec3, Vec3, bool)> {
-        let fr = self.oriented(wo)?;
+    /// `wi` in the oriented fibre frame and the branch (`reflect` = same side of `n_g` as
+    /// `wo`), or `None` when `wi` lies in the geometric or the fibre plane.
+    #[inline(always)]
+    fn split(&self, v: &ViewTerms, wi: Vec3) -> Option<(Vec3, bool)> {
         let si = wi.dot(self.ng);
         if si == 0.0 {
             return None;
         }
-        let reflect = (wo.dot(self.ng) > 0.0) == (si > 0.0);
-        let wo_f = fr.to_local(wo);
-        if wo_f.z <= 0.0 {
-            return None;
-        }
-        let wi_f = fr.to_local(wi);
+        let reflect = v.front == (si > 0.0);
+        let wi_f = self.oriented_frame(v.flip).to_local(wi);
         if wi_f.z == 0.0 {
             return None;
         }
-        Some((wo_f, wi_f, reflect))
+        Some((wi_f, reflect))
     }
 
-    /// `eval` and `pdf` together (what a path tracer needs for MIS), local shading frame.
-    #[inline]
-    pub fn eval_pdf(&self, wo: Vec3, wi: Vec3) -> (Vec3, f32) {
-        let Some((wo_f, wi_f, reflect)) = self.setup(wo, wi) else {
-            return (Vec3::ZERO, 0.0);
+    /// `(f · |wi_z|, pdf)` for `wi_f` in the oriented fibre frame (`reflect` = same side of
+    /// `n_g`); the `EVAL` / `PDF` flags drop the part a caller does not need. The specular
+    /// pair is split by the fibre plane (its microfacet geometry), the body pair by `n_g` with
+    /// `|cos|` against the fibre normal; a lobe of zero weight is skipped (its probability is 0
+    /// too).
+    #[inline(always)]
+    fn local<const EVAL: bool, const PDF: bool>(
+        &self,
+        v: &ViewTerms,
+        wi_f: Vec3,
+        reflect: bool,
+    ) -> (Vec3, f32) {
+        let l = self.lobes;
+        let w = &v.w;
+        let wo_f = v.wo_f;
+        let (mut spec, mut spec_pdf) = (Vec3::ZERO, 0.0f32);
+        if wi_f.z > 0.0 {
+            if w.sx > 0.0 {
+                let (s, pd) = l.spec_x.scalar_pdf_up(wo_f, wi_f, v.g1x_o);
+                spec = l.spec_x.k * s * w.sx;
+                spec_pdf = v.p[0] * pd;
+            }
+        } else if w.sy > 0.0 {
+            let (s, pd) = l.spec_y.scalar_pdf_up(wo_f, wi_f, v.g1y_o);
+            if EVAL {
+                let c = if l.mode == CombineMode::Normalized {
+                    v.q_o.min(l.energy_q(wi_f))
+                } else {
+                    1.0
+                };
+                spec = l.spec_y.k * s * (w.sy * c);
+            }
+            spec_pdf = v.p[1] * pd;
+        }
+        let f = if EVAL {
+            let body = if reflect {
+                l.body_x.f_up(wo_f, up(wi_f)) * w.bx
+            } else {
+                let comp = if v.cg_o > 0.0 {
+                    l.spec_y.k
+                        * (v.cg_o * l.table.compensation(wi_f) * crate::math::INV_PI)
+                } else {
+                    Vec3::ZERO
+                };
+                l.body_y.f_up(wo_f, down(wi_f)) * w.by + comp
+            };
+            (spec + body) * wi_f.z.abs()
+        } else {
+            Vec3::ZERO
         };
-        let w = self.weights();
-        (
-            self.eval_local(&w, wo_f, wi_f, reflect),
-            self.pdf_local(&w, wo_f, wi_f, reflect),
-        )
+        let pdf = if PDF {
+            // Body lobes: cosine about the fibre normal, folded onto the wanted side of `n_g`
+            // (module docs): density `|wi_z|/π` there.
+            let pb = if reflect { v.p[2] } else { v.p[3] + v.p[4] };
+            spec_pdf + pb * wi_f.z.abs() * crate::math::INV_PI
+        } else {
+            0.0
+        };
+        (f, pdf)
     }
-}
 
-impl Bsdf for YarnBsdf<'_> {
-    /// `f(wo, wi) · |cos θ_i|` (θ_i against the fibre normal, the lobes' frame).
+    /// `f(wo, wi) · |cos θ_i|` for the `wo` of `v` (local shading frame).
     #[inline]
-    fn eval(&self, wo: Vec3, wi: Vec3) -> Vec3 {
-        match self.setup(wo, wi) {
-            Some((wo_f, wi_f, reflect)) => self.eval_local(&self.weights(), wo_f, wi_f, reflect),
+    pub fn eval_with(&self, v: &ViewTerms, wi: Vec3) -> Vec3 {
+        match self.split(v, wi) {
+            Some((wi_f, reflect)) => self.local::<true, false>(v, wi_f, reflect).0,
             None => Vec3::ZERO,
         }
     }
 
+    /// The mixture pdf for the `wo` of `v`.
     #[inline]
-    fn pdf(&self, wo: Vec3, wi: Vec3) -> f32 {
-        match self.setup(wo, wi) {
-            Some((wo_f, wi_f, reflect)) => self.pdf_local(&self.weights(), wo_f, wi_f, reflect),
+    pub fn pdf_with(&self, v: &ViewTerms, wi: Vec3) -> f32 {
+        match self.split(v, wi) {
+            Some((wi_f, reflect)) => self.local::<false, true>(v, wi_f, reflect).1,
             None => 0.0,
         }
     }
 
-    fn sample(&self, wo: Vec3, uc: f32, u: Vec2) -> Option<BsdfSample> {
-        let fr = self.oriented(wo)?;
-        let wo_f = fr.to_local(wo);
-        if wo_f.z <= 0.0 {
-            return None;
+    /// `eval` and `pdf` together for the `wo` of `v` (one half vector, one `D(h)`).
+    #[inline]
+    pub fn eval_pdf_with(&self, v: &ViewTerms, wi: Vec3) -> (Vec3, f32) {
+        match self.split(v, wi) {
+            Some((wi_f, reflect)) => self.local::<true, true>(v, wi_f, reflect),
+            None => (Vec3::ZERO, 0.0),
         }
-        let w = self.weights();
-        let p = self.probs(&w, wo_f);
+    }
+
+    /// Sample for the `wo` of `v`: one lobe chosen with `uc` and `v`'s probabilities, then its
+    /// own sampler with `u` (model.md §5.9).
+    #[inline]
+    pub fn sample_with(&self, v: &ViewTerms, uc: f32, u: Vec2) -> Option<BsdfSample> {
+        let p = &v.p;
         let l = self.lobes;
+        let fr = self.oriented_frame(v.flip);
+        let wo_f = v.wo_f;
         let wi = if uc < p[0] {
             fr.to_world(l.spec_x.sample_up(wo_f, u)?)
         } else if uc < p[0] + p[1] {
@@ -517,14 +586,13 @@ impl Bsdf for YarnBsdf<'_> {
             // which keeps `|wi·n_f|`) when it lands on the wrong side of `n_g`.
             let want_reflect = uc < p[0] + p[1] + p[2];
             let wi = fr.to_world(l.body_x.sample_up(wo_f, u)?);
-            let same = (wi.dot(self.ng) > 0.0) == (wo.dot(self.ng) > 0.0);
+            let same = (wi.dot(self.ng) > 0.0) == v.front;
             if same == want_reflect { wi } else { -wi }
         };
-        // Re-derive the local directions from the world `wi` exactly as `eval`/`pdf` do, so that
+        // Re-derive the local direction from the world `wi` exactly as `eval`/`pdf` do, so that
         // the returned pdf equals `pdf(wo, wi)` bit for bit (no rounding flips at the horizon).
-        let (wo_f, wi_f, reflect) = self.setup(wo, wi)?;
-        let f = self.eval_local(&w, wo_f, wi_f, reflect);
-        let pdf = self.pdf_local(&w, wo_f, wi_f, reflect);
+        let (wi_f, reflect) = self.split(v, wi)?;
+        let (f, pdf) = self.local::<true, true>(v, wi_f, reflect);
         if pdf.is_nan() || pdf <= 0.0 || !pdf.is_finite() {
             return None;
         }
@@ -534,5 +602,37 @@ impl Bsdf for YarnBsdf<'_> {
             pdf,
             delta: false,
         })
+    }
+
+    /// `eval` and `pdf` together (what a path tracer needs for MIS), local shading frame.
+    #[inline]
+    pub fn eval_pdf(&self, wo: Vec3, wi: Vec3) -> (Vec3, f32) {
+        match self.view_terms(wo) {
+            Some(v) => self.eval_pdf_with(&v, wi),
+            None => (Vec3::ZERO, 0.0),
+        }
+    }
+}
+
+impl Bsdf for YarnBsdf<'_> {
+    /// `f(wo, wi) · |cos θ_i|` (θ_i against the fibre normal, the lobes' frame).
+    #[inline]
+    fn eval(&self, wo: Vec3, wi: Vec3) -> Vec3 {
+        match self.view_terms(wo) {
+            Some(v) => self.eval_with(&v, wi),
+            None => Vec3::ZERO,
+        }
+    }
+
+    #[inline]
+    fn pdf(&self, wo: Vec3, wi: Vec3) -> f32 {
+        match self.view_terms(wo) {
+            Some(v) => self.pdf_with(&v, wi),
+            None => 0.0,
+        }
+    }
+
+    fn sample(&self, wo: Vec3, uc: f32, u: Vec2) -> Option<BsdfSample> {
+        self.sample_with(&self.view_terms(wo)?, uc, u)
     }
 }

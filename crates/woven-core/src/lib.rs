@@ -52,6 +52,67 @@
 //! # Ok::<(), woven_core::woven::ParamError>(())
 //! ```
 //!
+//! ## Material files
+//!
+//! With the feature `serde` (it works without `std`; `alloc` is enough),
+//! [`woven::WovenParams`] and everything in it implement `Serialize` and `Deserialize`, so a
+//! material description can be stored in and loaded from TOML, JSON or any other serde format.
+//! The keys are the Rust field names ([`woven::WovenParams`] → `weave`
+//! ([`weave::mapping::WeaveParams`]), `warp` / `weft` ([`woven::FamilyParams`]: `appearance`,
+//! `fibre`), `combine`, the toggles and the tint tables). Every key is optional: what a file
+//! leaves out keeps its default (`WovenParams::new(WeavePattern::plain(), 1.0, 1.0)`, i.e. one
+//! pattern tile per UV unit; [`bysdf::YarnAppearance`] and [`fibre::detail::FibreParams`]
+//! defaults for each family), and an unknown key is an error that names it. Vectors are
+//! arrays (`[r, g, b]`); enums are written by variant name (`yarn_top = "Exact"`,
+//! `parallax = { FixedPoint = { n = 3 } }`); a pattern is its rows, one string of `0`/`1` per
+//! warp (`1` = warp over weft), checked while it is read: a bad character or a ragged row is an
+//! error naming the 0-based row and column, and the size limit
+//! [`weave::pattern::MAX_SIDE`] holds. Numeric ranges are *not* checked by deserialising: they
+//! are checked by [`woven::WovenMaterial::new`], which returns a typed
+//! [`woven::ParamError`] naming the family, field and range.
+//!
+//! ```
+//! # #[cfg(feature = "serde")]
+//! # fn main() -> Result<(), Box<dyn std::error::Error>> {
+//! use glam::Vec3;
+//! use woven_core::bysdf::YarnAppearance;
+//! use woven_core::weave::pattern::{Face, WeavePattern};
+//! use woven_core::woven::{WovenMaterial, WovenParams};
+//!
+//! // A 3/1 twill with an indigo warp; everything not given keeps its default.
+//! let text = r#"
+//!     [weave]
+//!     pattern = { rows = ["1110", "0111", "1011", "1101"] }
+//!     tiles_u = 40.0
+//!     tiles_v = 40.0
+//!
+//!     [warp.appearance]
+//!     body_reflection = [0.05, 0.09, 0.28]
+//!     body_transmission = [0.05, 0.09, 0.28]
+//!
+//!     [weft.fibre]
+//!     plies = { Ring = { count = 2, radius = 0.45, jitter = 0.0, seed = 1 } }
+//! "#;
+//! let params: WovenParams = toml::from_str(text)?;
+//! assert_eq!(params.weave.pattern, WeavePattern::twill(3, 1, 1, Face::Warp)?);
+//! assert_eq!(params.warp.appearance.body_reflection, Vec3::new(0.05, 0.09, 0.28));
+//! assert_eq!(params.weft.appearance, YarnAppearance::default());
+//!
+//! // Written back, it reads as the same description.
+//! let again: WovenParams = toml::from_str(&toml::to_string(&params)?)?;
+//! assert_eq!(again, params);
+//!
+//! // Typos are errors that name the key; ranges are checked when the material is built.
+//! let typo = toml::from_str::<WovenParams>("[weave]\ntiles_uu = 4.0").unwrap_err();
+//! assert!(typo.to_string().contains("tiles_uu"));
+//! let material = WovenMaterial::new(params)?;
+//! # let _ = material;
+//! # Ok(())
+//! # }
+//! # #[cfg(not(feature = "serde"))]
+//! # fn main() {}
+//! ```
+//!
 //! Test your own BSDFs with the same statistics as this crate's: feature `testing`
 //! (`testing` module: chi-square, white furnace, reciprocity).
 

@@ -127,3 +127,71 @@ mod tests {
         assert_eq!(safe_sqrt(-1e-9), 0.0);
     }
 }
+
+// ---- Appended by the fibre-detail lookup (helper F, session 2): branch-free polynomial
+// trigonometry in *turns* (1 turn = 2π), for per-sample code whose angles are texture
+// coordinates or twist phases. Accuracy is tested in `tests/fibre_lookup.rs`.
+
+/// `x − round(x)` for `f64`, in `[−1/2, 1/2]`: a phase in turns reduced to one turn, by the
+/// float-magic rounding (exact for `|x| < 2^51`; beyond, where `x` has no fractional bits left,
+/// the result is still in `[−1/2, 1/2]`).
+#[inline(always)]
+pub fn rem_turn_f64(x: f64) -> f64 {
+    const MAGIC: f64 = 6_755_399_441_055_744.0; // 1.5 · 2^52
+    let r = x - ((x + MAGIC) - MAGIC);
+    if r.abs() <= 0.5 { r } else { 0.0 }
+}
+
+/// `(sin 2πt, cos 2πt)` for `|t| < 2^20` turns, branch free: the quadrant comes from rounding `4t`
+/// by the float-magic trick, the remainder (`|x| ≤ π/4`) goes through degree-9/8 Taylor
+/// polynomials (truncation error < 3e-8). Absolute error ≲ 2e-7 for `|t| ≤ 1`.
+#[inline(always)]
+pub fn sin_cos_turns(t: f32) -> (f32, f32) {
+    const MAGIC: f32 = 12_582_912.0; // 1.5 · 2^23: adding it rounds to an integer
+    let k = 4.0 * t + MAGIC;
+    let q = k.to_bits();
+    let r = 4.0 * t - (k - MAGIC); // in [−0.5, 0.5] quarter turns, exact
+    let x = r * core::f32::consts::FRAC_PI_2;
+    let x2 = x * x;
+    let s = x * (1.0
+        + x2 * (-1.0 / 6.0 + x2 * (1.0 / 120.0 + x2 * (-1.0 / 5040.0 + x2 * (1.0 / 362_880.0)))));
+    let c = 1.0
+        + x2 * (-0.5 + x2 * (1.0 / 24.0 + x2 * (-1.0 / 720.0 + x2 * (1.0 / 40_320.0))));
+    // sin(x + qπ/2): q = 0 (s, c), 1 (c, −s), 2 (−s, −c), 3 (−c, s).
+    let (s1, c1) = if q & 1 == 0 { (s, c) } else { (c, s) };
+    let sin_sign = (q & 2) << 30;
+    let cos_sign = (q.wrapping_add(1) & 2) << 30;
+    (
+        f32::from_bits(s1.to_bits() ^ sin_sign),
+        f32::from_bits(c1.to_bits() ^ cos_sign),
+    )
+}
+
+/// `atan2(y, x) / 2π` in `[−1/2, 1/2]` turns, branch free: octant reduction, then
+/// `atan z = π/4 + atan((z − 1)/(z + 1))` above `tan(π/8)` so that the odd Taylor series runs on
+/// `|z| ≤ 0.415` (truncation error < 2e-8 rad). `atan2_turns(0, 0) = 0`.
+#[inline(always)]
+pub fn atan2_turns(y: f32, x: f32) -> f32 {
+    const TAN_PI_8: f32 = 0.414_213_57;
+    let (ax, ay) = (x.abs(), y.abs());
+    let (mn, mx) = (ax.min(ay), ax.max(ay));
+    let big = mn > TAN_PI_8 * mx;
+    let num = if big { mn - mx } else { mn };
+    let den = if big { mn + mx } else { mx };
+    let z = num / den.max(f32::MIN_POSITIVE);
+    let z2 = z * z;
+    let p = z * (1.0
+        + z2 * (-1.0 / 3.0
+            + z2 * (1.0 / 5.0
+                + z2 * (-1.0 / 7.0
+                    + z2 * (1.0 / 9.0
+                        + z2 * (-1.0 / 11.0 + z2 * (1.0 / 13.0 + z2 * (-1.0 / 15.0))))))));
+    let mut a = p * (0.5 * core::f32::consts::FRAC_1_PI) + if big { 0.125 } else { 0.0 };
+    if ay > ax {
+        a = 0.25 - a;
+    }
+    if x < 0.0 {
+        a = 0.5 - a;
+    }
+    if y < 0.0 { -a } else { a }
+}

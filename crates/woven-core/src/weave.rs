@@ -30,5 +30,7 @@ pub mod layer;
 pub mod mapping;
 pub mod parallax;
 pub mod pattern;
+#[cfg(feature = "serde")]
+pub(crate) mod pattern_serde;
 pub mod profile;
 pub mod shadow;

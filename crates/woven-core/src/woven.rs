@@ -14,12 +14,12 @@
 //! normal). Nothing here allocates per call or uses `dyn`.
 
 use crate::bsdf::{Bsdf, BsdfSample};
-use crate::bysdf::{CombineMode, FamilyLobes, YarnAppearance, YarnBsdf};
+use crate::bysdf::{CombineMode, FamilyLobes, ViewTerms, YarnAppearance, YarnBsdf};
 use crate::fibre::detail::{FibreDetail, FibreParams, yarn_frame};
 use crate::fibre::xsection::Generator;
 use crate::frame::Frame;
 use crate::weave::hit::{PatternResult, YarnFamily, YarnHit};
-use crate::weave::layer::transmittance;
+use crate::weave::layer::path_factor;
 use crate::weave::mapping::{MeshPoint, WeaveGeometry, WeaveParams};
 use crate::weave::pattern::{Face, WeavePattern};
 use alloc::vec::Vec;
@@ -30,6 +30,7 @@ pub use crate::bysdf::ParamError;
 /// Appearance and fibre detail of one yarn family.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct FamilyParams {
     /// The four lobes' parameters.
     pub appearance: YarnAppearance,
@@ -39,6 +40,14 @@ pub struct FamilyParams {
 
 /// Everything a [`WovenMaterial`] is built from.
 #[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(
+        default = "crate::weave::pattern_serde::default_woven_params",
+        deny_unknown_fields
+    )
+)]
 pub struct WovenParams {
     /// Pattern, tiling, radii, mesh height, parallax mode, yarn-top model, shadow tolerance
     /// (helper G1's [`WeaveParams`]; `parallax: ParallaxMode::Off` turns parallax off).
@@ -406,9 +415,17 @@ pub enum Resolved<'a> {
 }
 
 /// A resolved yarn point: the hit and its BYSDF ([`Bsdf`], local shading frame of the mesh).
+///
+/// A point from [`WovenMaterial::resolve`] also holds the BYSDF's `wo`-dependent terms
+/// ([`ViewTerms`]: lobe probabilities, Fresnel and masking at `wo`, frame orientation), so that
+/// `eval`, `pdf`, `eval_pdf` and `sample` called with that same `wo` (bitwise) do only the
+/// `wi`-dependent work; any other `wo` computes its terms per call (same values either way).
 #[derive(Clone, Copy, Debug)]
 pub struct YarnPoint<'a> {
     bsdf: YarnBsdf<'a>,
+    /// The terms for the `wo` the point was resolved from (`None`: not prepared, or `wo` in
+    /// the fibre or geometric plane).
+    view: Option<ViewTerms>,
     hit: YarnHit,
     uv_offset: Vec2,
 }
@@ -454,10 +471,30 @@ impl YarnPoint<'_> {
     pub fn hit(&self) -> &YarnHit {
         &self.hit
     }
-    /// `eval` and `pdf` together.
+    /// `eval` and `pdf` together (one half vector and one `D(h)` for both).
     #[inline]
     pub fn eval_pdf(&self, wo: Vec3, wi: Vec3) -> (Vec3, f32) {
-        self.bsdf.eval_pdf(wo, wi)
+        self.with_view(wo, (Vec3::ZERO, 0.0), |v| self.bsdf.eval_pdf_with(v, wi))
+    }
+
+    /// Compute the `wo`-dependent terms for `wo` now (done by [`WovenMaterial::resolve`]), so
+    /// that later calls with this `wo` skip them.
+    #[inline]
+    pub fn prepare(&mut self, wo: Vec3) {
+        self.view = self.bsdf.view_terms(wo);
+    }
+
+    /// Run `f` with the terms for `wo`: the stored ones when they are for this `wo`, else
+    /// fresh ones; `none` when `wo` lies in the fibre or geometric plane.
+    #[inline(always)]
+    fn with_view<R>(&self, wo: Vec3, none: R, f: impl FnOnce(&ViewTerms) -> R) -> R {
+        match &self.view {
+            Some(v) if v.is_for(wo) => f(v),
+            _ => match self.bsdf.view_terms(wo) {
+                Some(v) => f(&v),
+                None => none,
+            },
+        }
     }
 }
 
@@ -465,15 +502,15 @@ impl Bsdf for YarnPoint<'_> {
     /// `f(wo, wi) · |cos θ_i|` of the four-lobe BYSDF (model.md §5).
     #[inline]
     fn eval(&self, wo: Vec3, wi: Vec3) -> Vec3 {
-        self.bsdf.eval(wo, wi)
+        self.with_view(wo, Vec3::ZERO, |v| self.bsdf.eval_with(v, wi))
     }
     #[inline]
     fn pdf(&self, wo: Vec3, wi: Vec3) -> f32 {
-        self.bsdf.pdf(wo, wi)
+        self.with_view(wo, 0.0, |v| self.bsdf.pdf_with(v, wi))
     }
     #[inline]
     fn sample(&self, wo: Vec3, uc: f32, u: Vec2) -> Option<BsdfSample> {
-        self.bsdf.sample(wo, uc, u)
+        self.with_view(wo, None, |v| self.bsdf.sample_with(v, uc, u))
     }
 }
 
@@ -510,12 +547,17 @@ impl WovenMaterial {
     }
 
     /// Parallax + pattern mapping + fibre lookup + attenuation at a mesh hit seen from `wo`
-    /// (local shading frame). O(1), no allocation.
+    /// (local shading frame), with the BYSDF's `wo`-dependent terms ready
+    /// ([`YarnPoint::prepare`]). O(1), no allocation.
     #[inline]
     pub fn resolve(&self, p: &MeshPoint, wo: Vec3) -> Resolved<'_> {
         match self.geometry.resolve(p, wo) {
             PatternResult::Gap => Resolved::Gap,
-            PatternResult::Yarn(hit) => Resolved::Yarn(self.yarn_point(p, hit)),
+            PatternResult::Yarn(hit) => {
+                let mut y = self.yarn_point(p, hit);
+                y.prepare(wo);
+                Resolved::Yarn(y)
+            }
         }
     }
 
@@ -535,11 +577,16 @@ impl WovenMaterial {
             (yarn_frame(&hit), 1.0)
         };
         let r = hit.radius.max(1e-30);
+        // τ = exp(−σ R G(s)) per layer (model.md §6, `weave::layer::transmittance`), with the
+        // path factors G(s) shared by τ_S and τ_B.
+        let both = self.double_layer && hit.other_present;
+        let g_top = path_factor(hit.s);
+        let g_other = if both { path_factor(hit.s_other) } else { 0.0 };
         let tau = |sigma_r: f32| {
             let sigma = sigma_r / r;
-            let top = transmittance(sigma, hit.radius, hit.s);
-            if self.double_layer && hit.other_present {
-                top * transmittance(sigma, hit.radius_other, hit.s_other)
+            let top = crate::math::exp(-sigma * hit.radius * g_top);
+            if both {
+                top * crate::math::exp(-sigma * hit.radius_other * g_other)
             } else {
                 top
             }
@@ -560,6 +607,7 @@ impl WovenMaterial {
                 tau_b: tau(fd.sigma_body_r),
                 ao,
             },
+            view: None,
             hit,
             uv_offset: hit.uv - p.uv,
         }

@@ -51,6 +51,8 @@ fn random_appearance(rng: &mut Pcg32, white: bool) -> YarnAppearance {
     }
 }
 
+// `..default()` keeps this literal compiling while helper F adds fields to `FibreParams`.
+#[allow(clippy::needless_update)]
 fn random_fibre(rng: &mut Pcg32) -> FibreParams {
     let fibres = match rng.next_u32() % 3 {
         0 => Generator::Ring {
@@ -85,6 +87,7 @@ fn random_fibre(rng: &mut Pcg32) -> FibreParams {
         resolution: 200 + rng.next_u32() % 800,
         ao_rays: 32,
         seed: rng.next_u32() as u64,
+        ..FibreParams::default()
     }
 }
 

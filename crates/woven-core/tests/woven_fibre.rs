@@ -150,6 +150,7 @@ fn twisted_lookup_matches_explicitly_rotated_cross_section() {
         resolution: 1000,
         ao_rays: 0,
         seed: 0,
+        ..FibreParams::default()
     };
     let det = FibreDetail::new(&params).unwrap();
     let cs = CrossSection::generate(&params.plies).unwrap();

@@ -205,5 +205,7 @@ fn presets_build_small_and_render_finite_values() {
         "YarnPoint: {} bytes",
         std::mem::size_of::<YarnPoint<'static>>()
     );
-    assert!(std::mem::size_of::<YarnPoint<'static>>() <= 256);
+    // 192 bytes of hit and BYSDF plus the 84 bytes of `wo`-dependent terms computed once per
+    // vertex (`bysdf::ViewTerms`); it must stay well inside the renderer's per-hit event.
+    assert!(std::mem::size_of::<YarnPoint<'static>>() <= 288);
 }

@@ -2,7 +2,8 @@
 //! meshes as OBJ, the image as PFM and one JSON line (mean per channel, render seconds).
 //!
 //! Driven by `scripts/mitsuba_crosscheck.py` (not part of CI):
-//! `cargo run --release --example mitsuba_crosscheck -- OUT_DIR [WIDTH SPP THREADS]`.
+//! `cargo run --release --example mitsuba_crosscheck -- OUT_DIR [WIDTH SPP THREADS [SCENE]]`
+//! (`SCENE`: render only the scene of that name, e.g. for a callgrind profile).
 //! Depth: `max_depth` here counts scattering bounces; Mitsuba's `max_depth` also counts the
 //! camera ray, so the script passes `max_depth + 1` to Mitsuba.
 
@@ -150,8 +151,12 @@ fn main() {
     let width: u32 = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(512);
     let spp: u32 = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(64);
     let threads: usize = args.get(4).and_then(|s| s.parse().ok()).unwrap_or(2);
+    let only = args.get(5).cloned();
     std::fs::create_dir_all(&out).expect("create output dir");
     for s in scenes() {
+        if only.as_deref().is_some_and(|n| n != s.name) {
+            continue;
+        }
         let mut b = SceneBuilder::new();
         for (name, mesh, material) in &s.meshes {
             write_obj(&out.join(format!("{}_{name}.obj", s.name)), mesh).expect("write obj");

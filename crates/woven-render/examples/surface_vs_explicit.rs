@@ -8,25 +8,35 @@
 //!
 //! 1. time per sample (same process, interleaved, 2 threads);
 //! 2. spp and seconds to reach 10 %, 5 % and 2 % relative RMSE against each model's *own*
-//!    converged image, and the speed-up (explicit seconds / surface seconds at equal noise);
-//! 3. the bias between the two converged images (relative mean difference, relative RMSE),
-//!    plus, for plain, the surface model with the fibre detail off (the tubes are smooth) and
-//!    both with direct lighting only;
+//!    converged image, and the speed-up (explicit seconds / surface seconds at equal noise),
+//!    both at the same depth (8 / 8) and with the paper's Table 1 protocol (paper §7.1, text
+//!    after Table 1; model.md §10.1): the surface model with a single cloth bounce (max depth 1)
+//!    against the explicit yarns at depth 8, which need 2–4 bounces to leave the cloth;
+//! 3. the bias between the two converged images (relative mean difference, relative RMSE) for
+//!    both protocols, plus, for plain, the surface model with the fibre detail off (the tubes
+//!    are smooth) and both with direct lighting only;
 //! 4. storage: pattern bits + textures vs the tube meshes;
 //! 5. the Fig. 12 ablation on plain: parallax on/off × shadowing on/off (fibre detail off) and
 //!    the full model, against the converged explicit reference, for a point light at the
-//!    camera, a sharp directional light and a grazing view (cloth tilted).
+//!    camera, a sharp directional light and a grazing view (cloth tilted);
+//! 6. pictures `docs/images/sve_{plain,twill,basket}.png` (surface | explicit | error map of the
+//!    converged images; the quick run writes them to the temp dir instead).
 //!
-//! Image size 96×72 (quick: 48×36); the full run takes about 4–6 minutes on 2 busy cores, the
-//! quick one under 20 s. No images are written.
+//! Image size 96×72 (quick: 48×36); the full run takes about 6–8 minutes on 2 busy cores, the
+//! quick one under 30 s.
 //!
 //! `cargo run --release -p woven-render --example surface_vs_explicit -- [quick]`
 //!
-//! Error measures: relative RMSE = `sqrt(mean over pixels and RGB of (a − b)²) / mean(b)`.
-//! Every "converged" image is the average of two renders with different seeds; the noise left
-//! in it is estimated from their difference (`MSE(h₁ − h₂) / 4`) and subtracted (in quadrature)
-//! from the measured errors, which are otherwise inflated by the reference's own noise.
+//! Error measures: see `support/measure.rs` (relative RMSE against two-seed converged images,
+//! the references' own noise removed in quadrature).
 
+#[path = "support/measure.rs"]
+mod measure;
+#[allow(dead_code)]
+#[path = "support/pictures.rs"]
+mod pictures;
+
+use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -36,6 +46,9 @@ use woven_core::weave::parallax::ParallaxMode;
 use woven_core::weave::pattern::{Face, WeavePattern};
 use woven_core::woven::{Preset, WovenMaterial, WovenParams};
 use woven_render::*;
+
+use measure::{Converged, Image, mean, median, rel_rmse_corrected, spp_for};
+use pictures::Picture;
 
 /// Footprint side (world units) of the square cloth, centred at the origin, normal `+z`.
 const SIZE: f32 = 2.0;
@@ -79,9 +92,6 @@ struct View {
     env: Vec3,
     to_world: Affine3A,
 }
-
-/// An image as linear RGB (alpha dropped).
-type Image = Vec<[f32; 3]>;
 
 fn close_up_eye() -> Vec3 {
     Vec3::new(0.0, -1.0, 1.2)
@@ -158,106 +168,23 @@ fn finish(mut b: SceneBuilder, v: &View) -> Scene {
     b.build().expect("scene")
 }
 
-/// One render: the image, seconds, and the mean alpha (cloth coverage of the frame).
-fn render_img(scene: &Scene, cfg: &Config, spp: u32, seed: u64) -> (Image, f64, f64) {
-    let s = RenderSettings {
+/// The render settings of `cfg` (spp and seed are set per render).
+fn base(cfg: &Config) -> RenderSettings {
+    RenderSettings {
         width: cfg.width,
         height: cfg.height,
-        spp,
-        seed,
         threads: Some(THREADS),
         max_depth: cfg.max_depth,
         ..RenderSettings::default()
-    };
-    let t0 = Instant::now();
-    let out = render(scene, &s, &RenderControl::default()).expect("render");
-    let secs = t0.elapsed().as_secs_f64();
-    let n = out.film.beauty.len() as f64;
-    let alpha = out.film.beauty.iter().map(|p| p[3] as f64).sum::<f64>() / n;
-    let img = out.film.beauty.iter().map(|p| [p[0], p[1], p[2]]).collect();
-    (img, secs, alpha)
+    }
 }
 
-fn mean(a: &Image) -> f64 {
-    a.iter().flatten().map(|&x| x as f64).sum::<f64>() / (3 * a.len()) as f64
-}
-
-fn mse(a: &Image, b: &Image) -> f64 {
-    a.iter()
-        .flatten()
-        .zip(b.iter().flatten())
-        .map(|(&x, &y)| (x as f64 - y as f64).powi(2))
-        .sum::<f64>()
-        / (3 * a.len()) as f64
-}
-
-/// A converged image: the mean of two half renders, and the MSE of the noise left in it.
-struct Converged {
-    img: Image,
-    noise_mse: f64,
-    secs: f64,
-    alpha: f64,
+fn render_img(scene: &Scene, cfg: &Config, spp: u32, seed: u64) -> (Image, f64, f64) {
+    measure::render_img(scene, &base(cfg), spp, seed)
 }
 
 fn converged(scene: &Scene, cfg: &Config, spp: u32, seed: u64) -> Converged {
-    let half = (spp / 2).max(1);
-    let (a, ta, aa) = render_img(scene, cfg, half, seed);
-    let (b, tb, ab) = render_img(scene, cfg, half, seed + 1000);
-    let noise_mse = mse(&a, &b) / 4.0;
-    let img = a
-        .iter()
-        .zip(&b)
-        .map(|(x, y)| {
-            [
-                0.5 * (x[0] + y[0]),
-                0.5 * (x[1] + y[1]),
-                0.5 * (x[2] + y[2]),
-            ]
-        })
-        .collect();
-    Converged {
-        img,
-        noise_mse,
-        secs: ta + tb,
-        alpha: 0.5 * (aa + ab),
-    }
-}
-
-/// Relative RMSE of `a` against `r`, with the noise MSEs of both removed (clamped at 0).
-fn rel_rmse_corrected(a: &Image, a_noise: f64, r: &Converged) -> f64 {
-    (mse(a, &r.img) - a_noise - r.noise_mse).max(0.0).sqrt() / mean(&r.img)
-}
-
-/// spp at which the ladder `(spp, relative RMSE)` first reaches `target` (log–log
-/// interpolation between rungs; beyond the last rung, the `1/√spp` law from it).
-fn spp_for(ladder: &[(u32, f64)], target: f64) -> (f64, bool) {
-    let mut prev: Option<(u32, f64)> = None;
-    for &(n, e) in ladder {
-        if e <= target {
-            return match prev {
-                None => (n as f64, true),
-                Some((n0, e0)) if e0 > e && e > 0.0 => {
-                    let t = (e0 / target).ln() / (e0 / e).ln();
-                    let ln = (n0 as f64).ln() + t * ((n as f64).ln() - (n0 as f64).ln());
-                    (ln.exp(), true)
-                }
-                Some(_) => (n as f64, true),
-            };
-        }
-        prev = Some((n, e));
-    }
-    let &(n, e) = ladder.last().expect("ladder");
-    (n as f64 * (e / target).powi(2), false)
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
+    measure::converged(scene, &base(cfg), spp, seed)
 }
 
 fn mesh_bytes(m: &Mesh) -> usize {
@@ -272,6 +199,15 @@ fn kib(b: usize) -> String {
         format!("{:.2} MiB", b as f64 / (1u64 << 20) as f64)
     } else {
         format!("{:.1} KiB", b as f64 / 1024.0)
+    }
+}
+
+/// Where the pictures go: `docs/images/` of the repository (full run), the temp dir (quick).
+fn picture_dir(quick: bool) -> PathBuf {
+    if quick {
+        std::env::temp_dir()
+    } else {
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../docs/images")
     }
 }
 
@@ -358,59 +294,80 @@ fn main() {
             )
         })
         .collect();
+    // The paper's Table 1 protocol (paper §7.1, text after Table 1): the surface model with a
+    // single cloth bounce (max depth 1: direct light at the first vertex, the BSDF-sampled
+    // ray may still reach the environment), the explicit yarns with the depth they need.
+    let cfg1 = Config {
+        max_depth: 1,
+        ..cfg.clone()
+    };
     println!("## 1. Time per sample (camera path incl. all bounces and shadow rays)\n");
     println!(
-        "{} spp per render, {} renders per model, interleaved surface/explicit; median.\n",
+        "{} spp per render, {} renders per model, interleaved surface / surface 1 bounce / \
+         explicit; median.\n",
         cfg.timing_spp, cfg.timing_reps
     );
     println!(
-        "| pattern | tube triangles | surface µs/sample | explicit µs/sample | explicit / surface |"
+        "| pattern | tube triangles | surface µs/sample | surface, 1 bounce µs/sample | explicit µs/sample | explicit / surface | explicit / surface 1 bounce |"
     );
-    println!("|---|---:|---:|---:|---:|");
+    println!("|---|---:|---:|---:|---:|---:|---:|");
     let mut per_sample = Vec::new();
     for (c, (s, e)) in cases.iter().zip(&scenes) {
-        let (mut ts, mut te) = (Vec::new(), Vec::new());
+        let (mut ts, mut t1, mut te) = (Vec::new(), Vec::new(), Vec::new());
         // Untimed warm-up (thread pool, caches, page faults of the BVH).
         render_img(s, &cfg, 1, 99);
         render_img(e, &cfg, 1, 99);
         for rep in 0..cfg.timing_reps {
             let seed = 100 + rep as u64;
             ts.push(render_img(s, &cfg, cfg.timing_spp, seed).1);
+            t1.push(render_img(s, &cfg1, cfg.timing_spp, seed).1);
             te.push(render_img(e, &cfg, cfg.timing_spp, seed).1);
         }
         let n = pixels * cfg.timing_spp as f64;
-        let (us_s, us_e) = (median(ts) / n * 1e6, median(te) / n * 1e6);
-        per_sample.push((us_s, us_e));
+        let us = |t: Vec<f64>| median(t) / n * 1e6;
+        let (us_s, us_1, us_e) = (us(ts), us(t1), us(te));
+        per_sample.push((us_s, us_1, us_e));
         println!(
-            "| {} | {} | {:.2} | {:.2} | {:.2} |",
+            "| {} | {} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} |",
             c.name,
             c.cloth.triangle_count(),
             us_s,
+            us_1,
             us_e,
-            us_e / us_s
+            us_e / us_s,
+            us_e / us_1
         );
     }
 
     // --- 2. and 3. convergence and bias ---
+    // (surface, surface 1 bounce, explicit) converged images per pattern.
     let mut refs = Vec::new();
     for (s, e) in &scenes {
         refs.push((
             converged(s, &cfg, cfg.ref_spp, 1),
+            converged(s, &cfg1, cfg.ref_spp, 1),
             converged(e, &cfg, cfg.ref_spp, 1),
         ));
     }
-    let mut ladder = vec![1u32];
-    while *ladder.last().expect("ladder") < cfg.ladder_max {
-        let n = ladder.last().expect("ladder") * 2;
-        ladder.push(n);
-    }
+    let ladder = measure::ladder(cfg.ladder_max);
+    // On a lone flat quad every path leaves the cloth after one scattering event, so the
+    // 1-bounce images should equal the depth-8 ones; print how far apart they are.
+    let max_diff = refs
+        .iter()
+        .flat_map(|(a, b, _)| a.img.iter().flatten().zip(b.img.iter().flatten()))
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0f32, f32::max);
     println!("\n## 2. Time to a given noise level against each model's own converged image\n");
     println!(
         "Converged image: {} spp (two seeds). Ladder: {:?} spp (seed 7), relative RMSE with the \
          converged image's noise removed; spp to reach the target by log–log interpolation \
          between rungs (`*`: extrapolated by 1/√spp beyond the last rung); seconds = spp × \
          pixels × the §1 time per sample (the last column: the \
-         ladder renders' own time per sample, not interleaved, for comparison).\n",
+         ladder renders' own time per sample, not interleaved, for comparison). \"surface, 1 \
+         bounce\" is the paper's Table 1 protocol (max depth 1 for the surface model; the \
+         explicit yarns keep depth 8). Largest |difference| between the surface model's \
+         converged images at depth 8 and at depth 1, over all pixels, channels and patterns: \
+         {max_diff:e}.\n",
         cfg.ref_spp, ladder
     );
     println!(
@@ -420,16 +377,20 @@ fn main() {
     );
     println!("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     let mut speedups = Vec::new();
-    for ((c, (s, e)), ((rs, re), &(us_s, us_e))) in
+    for ((c, (s, e)), ((rs, r1, re), &(us_s, us_1, us_e))) in
         cases.iter().zip(&scenes).zip(refs.iter().zip(&per_sample))
     {
         let mut secs_at = Vec::new();
-        for (label, scene, r, us) in [("surface", s, rs, us_s), ("explicit", e, re, us_e)] {
+        for (label, scene, r, us, conf) in [
+            ("surface", s, rs, us_s, &cfg),
+            ("surface, 1 bounce", s, r1, us_1, &cfg1),
+            ("explicit", e, re, us_e, &cfg),
+        ] {
             let mut ladder_secs = 0.0;
             let rungs: Vec<(u32, f64)> = ladder
                 .iter()
                 .map(|&n| {
-                    let (img, t, _) = render_img(scene, &cfg, n, 7);
+                    let (img, t, _) = render_img(scene, conf, n, 7);
                     ladder_secs += t;
                     (n, rel_rmse_corrected(&img, 0.0, r))
                 })
@@ -457,24 +418,32 @@ fn main() {
                 ladder_us
             );
         }
-        let ratio: Vec<f64> = (0..TARGETS.len())
-            .map(|k| secs_at[1][k] / secs_at[0][k])
-            .collect();
-        speedups.push((c.name, ratio));
+        let ratio = |k: usize| -> Vec<f64> {
+            (0..TARGETS.len())
+                .map(|t| secs_at[2][t] / secs_at[k][t])
+                .collect()
+        };
+        speedups.push((c.name, ratio(0), ratio(1)));
     }
     println!(
-        "\nSpeed-up of the surface model at equal noise (explicit seconds / surface seconds):\n"
+        "\nSpeed-up of the surface model at equal noise (explicit seconds / surface seconds), \
+         same depth (8 / 8) and the paper's protocol (surface 1 bounce / explicit 8):\n"
     );
-    println!("| pattern | @10% | @5% | @2% |");
-    println!("|---|---:|---:|---:|");
-    for (name, r) in &speedups {
-        println!("| {name} | {:.2}× | {:.2}× | {:.2}× |", r[0], r[1], r[2]);
+    println!("| pattern | @10% | @5% | @2% | 1 bounce @10% | 1 bounce @5% | 1 bounce @2% |");
+    println!("|---|---:|---:|---:|---:|---:|---:|");
+    for (name, r, r1) in &speedups {
+        println!(
+            "| {name} | {:.2}× | {:.2}× | {:.2}× | {:.2}× | {:.2}× | {:.2}× |",
+            r[0], r[1], r[2], r1[0], r1[1], r1[2]
+        );
     }
 
     println!("\n## 3. Bias: surface model vs explicit tubes, converged images\n");
     println!(
         "Relative to the explicit image's mean. RMSE with both images' noise removed; the \
-         noise floor is what was removed. The last three rows (plain only): the surface model \
+         noise floor is what was removed. Rows \"…, surface 1 bounce\": the surface model at max \
+         depth 1 (the paper's Table 1 protocol) against the explicit tubes at depth 8. The last \
+         three rows (plain only): the surface model \
          with `fibre_detail = false` (smooth cylinder frame, AO 1; the tubes are smooth and have \
          no ply/fibre AO), and both models with direct lighting only (max depth 1, half the \
          spp).\n"
@@ -501,12 +470,18 @@ fn main() {
     let rows = cases
         .iter()
         .zip(&refs)
-        .map(|(c, (rs, re))| (c.name.to_string(), rs, re))
+        .map(|(c, (rs, _, re))| (c.name.to_string(), rs, re))
+        .chain(
+            cases
+                .iter()
+                .zip(&refs)
+                .map(|(c, (_, r1, re))| (format!("{}, surface 1 bounce", c.name), r1, re)),
+        )
         .chain([
             (
                 "plain, fibre detail off".to_string(),
                 &smooth_ref,
-                &refs[0].1,
+                &refs[0].2,
             ),
             (
                 "plain, direct only (max depth 1)".to_string(),
@@ -533,7 +508,38 @@ fn main() {
             re.alpha
         );
     }
-    let ref_secs: f64 = refs.iter().map(|(a, b)| a.secs + b.secs).sum();
+
+    // --- pictures: surface | explicit | error map, converged images, central crop ---
+    let dir = picture_dir(quick);
+    println!(
+        "\nPictures (surface | explicit | error map; same exposure: the explicit mean at linear \
+         0.3; error ramp black → red → yellow → white at 0 → 1 × the explicit mean, mean \
+         |Δ| over RGB) in {}:\n",
+        dir.display()
+    );
+    for ((c, (rs, _, re)), file) in
+        cases
+            .iter()
+            .zip(&refs)
+            .zip(["sve_plain.png", "sve_twill.png", "sve_basket.png"])
+    {
+        let (w, h) = (cfg.width as usize, cfg.height as usize);
+        let m = mean(&re.img) as f32;
+        let crop_w = w - w / 12;
+        let x0 = (w - crop_w) / 2;
+        let panels = [
+            Picture::from_linear(&rs.img, w, h, 0.3 / m),
+            Picture::from_linear(&re.img, w, h, 0.3 / m),
+            Picture::error_map(&rs.img, &re.img, w, h, m),
+        ]
+        .map(|p| p.crop(x0, 0, crop_w, h));
+        let path = dir.join(file);
+        let bytes = Picture::hstack(&panels, 2)
+            .write_png(&path)
+            .expect("write png");
+        println!("- {}: {} ({bytes} bytes)", c.name, path.display());
+    }
+    let ref_secs: f64 = refs.iter().map(|(a, b, c)| a.secs + b.secs + c.secs).sum();
 
     // --- 4. storage ---
     println!("\n## 4. Storage\n");

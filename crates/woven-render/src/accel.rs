@@ -8,7 +8,7 @@
 
 use std::time::Duration;
 
-use glam::{Mat3A, Vec3, Vec3A};
+use glam::{Vec3, Vec3A, Vec4, Vec4Swizzles};
 use obvhs::Boundable;
 use obvhs::BvhBuildParams;
 use obvhs::aabb::Aabb;
@@ -16,23 +16,51 @@ use obvhs::bvh2::Bvh2;
 use obvhs::cwbvh::CwBvh;
 use obvhs::ray::{Ray, RayHit};
 
-/// Which obvhs BVH layout to build.
+/// Which BVH layout to build.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum BvhKind {
-    /// Compressed wide BVH (8-wide, SSE2 node tests): faster shadow rays (dependencies.md §1).
+    /// woven's own 4-wide BVH: obvhs' binary BVH (PLOC, reinsertion, SAH leaf collapse)
+    /// collapsed into nodes holding four child boxes in SoA form, tested four at a time
+    /// (`glam::Vec4`, SSE2 on x86-64) by a hand-written stack traversal with the watertight
+    /// triangle test inlined; shadow rays stop at the first hit. The fastest layout here.
     #[default]
+    Bvh4,
+    /// obvhs' compressed wide BVH (8-wide, SSE2 node tests, generic closure traversal).
     CwBvh,
-    /// Binary BVH.
+    /// obvhs' binary BVH (generic closure traversal).
     Bvh2,
 }
 
-/// Per-ray constants of the watertight test (Woop, Benthin and Wald 2013): the ray origin and
-/// the shear that maps the ray to the `+z` axis of a permuted frame (largest direction
-/// component as `z`), stored as one matrix so the per-triangle work is index-free SIMD.
+/// A triangle laid out for the watertight test: `c[axis]` holds the three vertices'
+/// coordinates along `axis` in lanes 0, 1, 2 (lane 3 and `c[3]` are padding), so that the
+/// per-ray axis permutation is an index and the shear of all three vertices is four-wide SIMD.
+#[derive(Clone, Copy, Debug)]
+#[repr(C, align(64))]
+pub(crate) struct SoaTri {
+    c: [Vec4; 4],
+}
+
+impl SoaTri {
+    #[inline]
+    pub fn new(v: &[Vec3A; 3]) -> SoaTri {
+        let axis = |a: usize| Vec4::new(v[0][a], v[1][a], v[2][a], 0.0);
+        SoaTri {
+            c: [axis(0), axis(1), axis(2), Vec4::ZERO],
+        }
+    }
+}
+
+/// Per-ray constants of the watertight test (Woop, Benthin and Wald 2013): the axis
+/// permutation that makes the largest direction component `z`, the permuted origin and the
+/// shear `(sx, sy, sz)` that maps the ray to `+z`, each splatted over four lanes.
 #[derive(Clone, Copy)]
 pub(crate) struct WoopRay {
-    org: Vec3A,
-    shear: Mat3A,
+    /// `kx, ky, kz` (each < 3).
+    k: [usize; 3],
+    /// Origin components along `kx, ky, kz`.
+    o: [Vec4; 3],
+    /// `sx, sy, sz`.
+    s: [Vec4; 3],
 }
 
 impl WoopRay {
@@ -54,28 +82,46 @@ impl WoopRay {
         }
         let sz = 1.0 / dir[kz];
         let (sx, sy) = (dir[kx] * sz, dir[ky] * sz);
-        let e = |k: usize| Vec3A::AXES[k];
-        // Rows: x' = v[kx] − sx v[kz], y' = v[ky] − sy v[kz], z' = sz v[kz].
-        let rows = [e(kx) - e(kz) * sx, e(ky) - e(kz) * sy, e(kz) * sz];
         WoopRay {
-            org,
-            shear: Mat3A::from_cols(rows[0], rows[1], rows[2]).transpose(),
+            k: [kx, ky, kz],
+            o: [
+                Vec4::splat(org[kx]),
+                Vec4::splat(org[ky]),
+                Vec4::splat(org[kz]),
+            ],
+            s: [Vec4::splat(sx), Vec4::splat(sy), Vec4::splat(sz)],
         }
     }
 
     /// `(t, b1, b2)` of the hit with `p = (1−b1−b2) v0 + b1 v1 + b2 v2`, if `tmin < t < tmax`.
     #[inline]
     pub fn intersect(&self, v: &[Vec3A; 3], tmin: f32, tmax: f32) -> Option<(f32, f32, f32)> {
-        let a = self.shear * (v[0] - self.org);
-        let b = self.shear * (v[1] - self.org);
-        let c = self.shear * (v[2] - self.org);
-        let mut u = c.x * b.y - c.y * b.x;
-        let mut vv = a.x * c.y - a.y * c.x;
-        let mut w = b.x * a.y - b.y * a.x;
-        if u == 0.0 || vv == 0.0 || w == 0.0 {
+        self.intersect_soa(&SoaTri::new(v), tmin, tmax)
+    }
+
+    /// [`WoopRay::intersect`] on the SIMD layout: the sheared vertices `x' = v[kx] − sx v[kz]`,
+    /// `y' = v[ky] − sy v[kz]`, `z' = sz v[kz]` (relative to the origin) of all three vertices at
+    /// once, then the three edge functions at once.
+    #[inline(always)]
+    pub fn intersect_soa(&self, tri: &SoaTri, tmin: f32, tmax: f32) -> Option<(f32, f32, f32)> {
+        let dz = tri.c[self.k[2] & 3] - self.o[2];
+        let px = (tri.c[self.k[0] & 3] - self.o[0]) - self.s[0] * dz;
+        let py = (tri.c[self.k[1] & 3] - self.o[1]) - self.s[1] * dz;
+        let pz = self.s[2] * dz;
+        // Lanes 0, 1, 2 of `e`: the edge functions u = c.x b.y − c.y b.x (weight of v0),
+        // v = a.x c.y − a.y c.x (of v1), w = b.x a.y − b.y a.x (of v2), with a, b, c the
+        // sheared vertices (lanes 0, 1, 2 of px, py, pz).
+        let e = px.zxyw() * py.yzxw() - py.zxyw() * px.yzxw();
+        let (mut u, mut vv, mut w) = (e.x, e.y, e.z);
+        if e.cmpeq(Vec4::ZERO).bitmask() & 7 != 0 {
             // On an edge in single precision: decide in double precision (watertight).
             let (ax, ay, bx, by, cx, cy) = (
-                a.x as f64, a.y as f64, b.x as f64, b.y as f64, c.x as f64, c.y as f64,
+                px.x as f64,
+                py.x as f64,
+                px.y as f64,
+                py.y as f64,
+                px.z as f64,
+                py.z as f64,
             );
             u = (cx * by - cy * bx) as f32;
             vv = (ax * cy - ay * cx) as f32;
@@ -89,7 +135,7 @@ impl WoopRay {
             return None;
         }
         let inv = 1.0 / det;
-        let t = (u * a.z + vv * b.z + w * c.z) * inv;
+        let t = (u * pz.x + vv * pz.y + w * pz.z) * inv;
         if !(t > tmin && t < tmax) {
             return None;
         }
@@ -112,6 +158,8 @@ pub(crate) struct Accel {
     bvh: Bvh,
     /// World-space triangles in BVH slot order.
     pub tris: Vec<[Vec3A; 3]>,
+    /// The same triangles laid out for the intersection test.
+    soa: Vec<SoaTri>,
     /// Slot → global triangle id (index into the scene's flattened triangle list).
     pub slot_to_tri: Vec<u32>,
 }
@@ -127,6 +175,306 @@ enum Bvh {
     Flat,
     Cw(CwBvh),
     B2(Bvh2),
+    B4(Bvh4),
+}
+
+/// A node of [`Bvh4`]: the boxes of up to four children in SoA form (`lo[axis]` holds the
+/// four children's minima along `axis`), and per child a reference: a node index, or
+/// [`LEAF`] `| first_slot << LEAF_COUNT_BITS | (count − 1)` for a leaf.
+#[derive(Clone, Copy)]
+#[repr(C, align(64))]
+struct Node4 {
+    lo: [Vec4; 3],
+    hi: [Vec4; 3],
+    child: [u32; 4],
+    /// Lanes `0..n` are children (`(1 << n) − 1` masks the rest off).
+    mask: u32,
+}
+
+const LEAF: u32 = 1 << 31;
+const LEAF_COUNT_BITS: u32 = 5;
+/// Largest slot index a leaf reference can hold.
+const LEAF_MAX_FIRST: usize = (1 << (31 - LEAF_COUNT_BITS)) - 1;
+/// Largest leaf size a reference can hold.
+const LEAF_MAX_COUNT: u32 = 1 << LEAF_COUNT_BITS;
+/// Traversal stack size: a traversal pushes at most 3 entries per level, so trees deeper
+/// than `STACK / 3` levels are not collapsed (the binary BVH is kept instead). Small, since the
+/// array is initialised per ray.
+const STACK: usize = 64;
+
+/// Largest leaf of [`Bvh4`] (the binary BVH's SAH leaf collapse stops there).
+const BVH4_LEAF_MAX: u32 = 2;
+
+/// woven's 4-wide BVH (see [`BvhKind::Bvh4`]); node 0 is the root.
+struct Bvh4 {
+    nodes: Vec<Node4>,
+}
+
+/// Per-ray constants of the box test: origin and (safe) reciprocal direction per axis,
+/// splatted over the four lanes.
+struct BoxRay {
+    o: [Vec4; 3],
+    inv: [Vec4; 3],
+}
+
+impl BoxRay {
+    #[inline(always)]
+    fn new(o: Vec3A, d: Vec3A) -> BoxRay {
+        // A finite huge reciprocal for zero components: (lo − o) · inv stays ±huge or 0, never
+        // NaN (boxes are padded, so a ray in a box face plane cannot reach its triangle).
+        let inv = |x: f32| {
+            if x.abs() > 1e-30 {
+                1.0 / x
+            } else {
+                1e30f32.copysign(x)
+            }
+        };
+        BoxRay {
+            o: [Vec4::splat(o.x), Vec4::splat(o.y), Vec4::splat(o.z)],
+            inv: [
+                Vec4::splat(inv(d.x)),
+                Vec4::splat(inv(d.y)),
+                Vec4::splat(inv(d.z)),
+            ],
+        }
+    }
+
+    /// Entry distances of the four child boxes and the mask of those overlapping
+    /// `(tmin, tmax)` (slab test; the exit distance is widened by a few ulps so that
+    /// rounding cannot reject a box the ray touches, Ize 2013).
+    #[inline(always)]
+    fn test(&self, n: &Node4, tmin: f32, tmax: f32) -> (Vec4, u32) {
+        let mut near = Vec4::splat(tmin);
+        let mut far = Vec4::splat(tmax);
+        for a in 0..3 {
+            let t0 = (n.lo[a] - self.o[a]) * self.inv[a];
+            let t1 = (n.hi[a] - self.o[a]) * self.inv[a];
+            near = near.max(t0.min(t1));
+            far = far.min(t0.max(t1));
+        }
+        let far = far * Vec4::splat(1.0 + 4.0 * f32::EPSILON);
+        (near, near.cmple(far).bitmask() & n.mask)
+    }
+}
+
+impl Bvh4 {
+    /// Collapses obvhs' binary BVH: each node takes its two children and keeps opening the
+    /// inner child with the largest surface area until it has four. `None` when a leaf does
+    /// not fit a reference (more than 32 triangles, or slots beyond 2^26) or the tree is deeper
+    /// than `STACK / 3` four-wide levels.
+    fn from_bvh2(b: &Bvh2) -> Option<Bvh4> {
+        if b.nodes.is_empty() || b.primitive_indices.len() > LEAF_MAX_FIRST {
+            return None;
+        }
+        let mut nodes = Vec::with_capacity(b.nodes.len() / 2 + 1);
+        Bvh4::collapse(b, 0, &mut nodes, 1)?;
+        Some(Bvh4 { nodes })
+    }
+
+    fn collapse(b: &Bvh2, n2: usize, out: &mut Vec<Node4>, depth: usize) -> Option<u32> {
+        if 3 * depth > STACK {
+            return None;
+        }
+        let idx = out.len();
+        out.push(Node4 {
+            lo: [Vec4::ZERO; 3],
+            hi: [Vec4::ZERO; 3],
+            child: [0; 4],
+            mask: 0,
+        });
+        let root = &b.nodes[n2];
+        let mut ch = [0usize; 4];
+        let mut n = 0;
+        if root.is_leaf() {
+            ch[0] = n2;
+            n = 1;
+        } else {
+            ch[0] = root.first_index as usize;
+            ch[1] = ch[0] + 1;
+            n = n.max(2);
+            while n < 4 {
+                let best = (0..n)
+                    .filter(|&i| !b.nodes[ch[i]].is_leaf())
+                    .max_by(|&i, &j| {
+                        let (ai, aj) = (b.nodes[ch[i]].aabb(), b.nodes[ch[j]].aabb());
+                        ai.half_area().total_cmp(&aj.half_area())
+                    });
+                let Some(i) = best else { break };
+                let first = b.nodes[ch[i]].first_index as usize;
+                ch[i] = first;
+                ch[n] = first + 1;
+                n += 1;
+            }
+        }
+        let mut node = out[idx];
+        node.mask = (1u32 << n) - 1;
+        for lane in 0..4 {
+            // Unused lanes: an empty box (masked off anyway).
+            let (mn, mx) = if lane < n {
+                let c = &b.nodes[ch[lane]];
+                (c.aabb().min, c.aabb().max)
+            } else {
+                (Vec3A::splat(f32::INFINITY), Vec3A::splat(f32::NEG_INFINITY))
+            };
+            for a in 0..3 {
+                node.lo[a][lane] = mn[a];
+                node.hi[a][lane] = mx[a];
+            }
+        }
+        for (lane, &c2) in ch.iter().enumerate().take(n) {
+            let c = &b.nodes[c2];
+            node.child[lane] = if c.is_leaf() {
+                let (first, count) = (c.first_index as usize, c.prim_count);
+                if count == 0 || count > LEAF_MAX_COUNT || first > LEAF_MAX_FIRST {
+                    return None;
+                }
+                LEAF | (first as u32) << LEAF_COUNT_BITS | (count - 1)
+            } else {
+                Bvh4::collapse(b, c2, out, depth + 1)?
+            };
+        }
+        out[idx] = node;
+        Some(idx as u32)
+    }
+
+    /// Closest hit: stack traversal descending into the nearest child box first (the others
+    /// pushed, the nearer of them on top), entries farther than the closest hit so far skipped.
+    #[inline(always)]
+    fn closest(
+        &self,
+        tris: &[SoaTri],
+        woop: &WoopRay,
+        ray: &BoxRay,
+        tmin: f32,
+        best: &mut (f32, f32, f32, u32),
+        skip: u32,
+    ) {
+        let mut stack = [(0u32, 0.0f32); STACK];
+        let mut sp = 0usize;
+        let mut cur = 0u32;
+        loop {
+            if cur & LEAF != 0 {
+                let first = ((cur & !LEAF) >> LEAF_COUNT_BITS) as usize;
+                let count = (cur & (LEAF_MAX_COUNT - 1)) as usize + 1;
+                for (k, tri) in tris[first..first + count].iter().enumerate() {
+                    let slot = (first + k) as u32;
+                    if slot == skip {
+                        continue;
+                    }
+                    if let Some((t, b1, b2)) = woop.intersect_soa(tri, tmin, best.0) {
+                        *best = (t, b1, b2, slot);
+                    }
+                }
+            } else {
+                let node = &self.nodes[cur as usize];
+                let (near, mut mask) = ray.test(node, tmin, best.0);
+                if mask != 0 {
+                    // The nearest child next, the others pushed far-to-near.
+                    let i0 = mask.trailing_zeros() as usize;
+                    mask &= mask - 1;
+                    if mask == 0 {
+                        cur = node.child[i0];
+                        continue;
+                    }
+                    let i1 = mask.trailing_zeros() as usize;
+                    mask &= mask - 1;
+                    let (a, b) = ((node.child[i0], near[i0]), (node.child[i1], near[i1]));
+                    let (mut nearest, far) = if a.1 <= b.1 { (a, b) } else { (b, a) };
+                    if mask == 0 {
+                        // Two children (the common case): no sort.
+                        stack[sp] = far;
+                        sp += 1;
+                        cur = nearest.0;
+                        continue;
+                    }
+                    // Three or four: push all but the nearest (the pop order among them only
+                    // matters for culling), keep the nearest.
+                    stack[sp] = far;
+                    sp += 1;
+                    while mask != 0 {
+                        let i = mask.trailing_zeros() as usize;
+                        mask &= mask - 1;
+                        let c = (node.child[i], near[i]);
+                        let pushed = if c.1 < nearest.1 {
+                            std::mem::replace(&mut nearest, c)
+                        } else {
+                            c
+                        };
+                        // Keep the stack top the nearer of the pushed ones.
+                        if pushed.1 > stack[sp - 1].1 {
+                            stack[sp] = stack[sp - 1];
+                            stack[sp - 1] = pushed;
+                        } else {
+                            stack[sp] = pushed;
+                        }
+                        sp += 1;
+                    }
+                    cur = nearest.0;
+                    continue;
+                }
+            }
+            // Pop the next entry still nearer than the closest hit.
+            loop {
+                if sp == 0 {
+                    return;
+                }
+                sp -= 1;
+                let (r, t) = stack[sp];
+                if t <= best.0 {
+                    cur = r;
+                    break;
+                }
+            }
+        }
+    }
+
+    /// Any hit in `(tmin, tmax)` other than slot `skip`: unordered, stops at the first one.
+    #[inline(always)]
+    fn occluded(
+        &self,
+        tris: &[SoaTri],
+        woop: &WoopRay,
+        ray: &BoxRay,
+        tmin: f32,
+        tmax: f32,
+        skip: u32,
+    ) -> bool {
+        let mut stack = [0u32; STACK];
+        let mut sp = 0usize;
+        let mut cur = 0u32;
+        loop {
+            if cur & LEAF != 0 {
+                let first = ((cur & !LEAF) >> LEAF_COUNT_BITS) as usize;
+                let count = (cur & (LEAF_MAX_COUNT - 1)) as usize + 1;
+                for (k, tri) in tris[first..first + count].iter().enumerate() {
+                    if (first + k) as u32 != skip && woop.intersect_soa(tri, tmin, tmax).is_some()
+                    {
+                        return true;
+                    }
+                }
+            } else {
+                let node = &self.nodes[cur as usize];
+                let (_, mut mask) = ray.test(node, tmin, tmax);
+                if mask != 0 {
+                    let i0 = mask.trailing_zeros() as usize;
+                    mask &= mask - 1;
+                    while mask != 0 {
+                        let i = mask.trailing_zeros() as usize;
+                        mask &= mask - 1;
+                        stack[sp] = node.child[i];
+                        sp += 1;
+                    }
+                    cur = node.child[i0];
+                    continue;
+                }
+            }
+            if sp == 0 {
+                return false;
+            }
+            sp -= 1;
+            cur = stack[sp];
+        }
+    }
 }
 
 impl Accel {
@@ -140,6 +488,7 @@ impl Accel {
             return Accel {
                 bvh: Bvh::Empty,
                 tris: Vec::new(),
+                soa: Vec::new(),
                 slot_to_tri: Vec::new(),
             };
         }
@@ -147,6 +496,7 @@ impl Accel {
             return Accel {
                 bvh: Bvh::Flat,
                 tris: tris.to_vec(),
+                soa: tris.iter().map(SoaTri::new).collect(),
                 slot_to_tri: (0..tris.len() as u32).collect(),
             };
         }
@@ -178,10 +528,24 @@ impl Accel {
                 let idx = b.primitive_indices.clone();
                 (Bvh::B2(b), idx)
             }
+            BvhKind::Bvh4 => {
+                let params = BvhBuildParams {
+                    max_prims_per_leaf: BVH4_LEAF_MAX,
+                    ..params
+                };
+                let b = obvhs::bvh2::builder::build_bvh2(&t, params, &mut Duration::default());
+                let idx = b.primitive_indices.clone();
+                match Bvh4::from_bvh2(&b) {
+                    Some(b4) => (Bvh::B4(b4), idx),
+                    // A leaf too large for a reference, or a tree too deep for the stack.
+                    None => (Bvh::B2(b), idx),
+                }
+            }
         };
-        let slot_tris = idx.iter().map(|&i| tris[i as usize]).collect();
+        let slot_tris: Vec<[Vec3A; 3]> = idx.iter().map(|&i| tris[i as usize]).collect();
         Accel {
             bvh,
+            soa: slot_tris.iter().map(SoaTri::new).collect(),
             tris: slot_tris,
             slot_to_tri: idx,
         }
@@ -200,7 +564,7 @@ impl Accel {
         let org = Vec3A::from(o);
         let dir = Vec3A::from(d) + Vec3A::ZERO;
         let woop = WoopRay::new(org, dir);
-        let tris = &self.tris;
+        let tris = &self.soa;
         let mut best = (tmax, 0.0f32, 0.0f32, u32::MAX);
         match &self.bvh {
             Bvh::Empty => {}
@@ -209,7 +573,7 @@ impl Accel {
                     if slot as u32 == skip {
                         continue;
                     }
-                    if let Some((t, b1, b2)) = woop.intersect(tri, tmin, best.0) {
+                    if let Some((t, b1, b2)) = woop.intersect_soa(tri, tmin, best.0) {
                         best = (t, b1, b2, slot as u32);
                     }
                 }
@@ -224,7 +588,7 @@ impl Accel {
                     if slot as u32 == skip {
                         return f32::INFINITY;
                     }
-                    match woop.intersect(&tris[slot], r.tmin, r.tmax) {
+                    match woop.intersect_soa(&tris[slot], r.tmin, r.tmax) {
                         Some((t, b1, b2)) => {
                             *best = (t, b1, b2, slot as u32);
                             t
@@ -239,8 +603,12 @@ impl Accel {
                     Bvh::B2(b) => {
                         b.ray_traverse(ray, &mut hit, f);
                     }
-                    Bvh::Empty | Bvh::Flat => {}
+                    Bvh::Empty | Bvh::Flat | Bvh::B4(_) => {}
                 }
+            }
+            Bvh::B4(b) => {
+                let ray = BoxRay::new(org, dir);
+                b.closest(tris, &woop, &ray, tmin, &mut best, skip);
             }
         }
         (best.3 != u32::MAX).then_some((best.3, best.0, best.1, best.2))
@@ -252,12 +620,12 @@ impl Accel {
         let org = Vec3A::from(o);
         let dir = Vec3A::from(d) + Vec3A::ZERO;
         let woop = WoopRay::new(org, dir);
-        let tris = &self.tris;
+        let tris = &self.soa;
         let f = |r: &Ray, slot: usize| -> f32 {
             if slot as u32 == skip {
                 return f32::INFINITY;
             }
-            match woop.intersect(&tris[slot], r.tmin, r.tmax) {
+            match woop.intersect_soa(&tris[slot], r.tmin, r.tmax) {
                 Some((t, _, _)) => t,
                 None => f32::INFINITY,
             }
@@ -266,10 +634,11 @@ impl Accel {
         match &self.bvh {
             Bvh::Empty => false,
             Bvh::Flat => tris.iter().enumerate().any(|(slot, tri)| {
-                slot as u32 != skip && woop.intersect(tri, tmin, tmax).is_some()
+                slot as u32 != skip && woop.intersect_soa(tri, tmin, tmax).is_some()
             }),
             Bvh::Cw(b) => !b.ray_traverse_miss(Ray::new(org, dir, tmin, tmax), f),
             Bvh::B2(b) => !b.ray_traverse_miss(Ray::new(org, dir, tmin, tmax), f),
+            Bvh::B4(b) => b.occluded(tris, &woop, &BoxRay::new(org, dir), tmin, tmax, skip),
         }
     }
 }
@@ -304,6 +673,7 @@ mod tests {
         for (kind, flat_max) in [
             (BvhKind::CwBvh, 0),
             (BvhKind::Bvh2, 0),
+            (BvhKind::Bvh4, 0),
             (BvhKind::CwBvh, 64),
         ] {
             let a = Accel::build_with(&tris, kind, flat_max);
@@ -320,8 +690,12 @@ mod tests {
     #[test]
     fn watertight_on_shared_edges_and_vertices() {
         // Rays through grid vertices and edge midpoints must hit exactly once-closest.
-        for (n, flat_max) in [(8, 0), (1, 8)] {
-            let a = Accel::build_with(&grid(n), BvhKind::CwBvh, flat_max);
+        for (n, kind, flat_max) in [
+            (8, BvhKind::CwBvh, 0),
+            (8, BvhKind::Bvh4, 0),
+            (1, BvhKind::CwBvh, 8),
+        ] {
+            let a = Accel::build_with(&grid(n), kind, flat_max);
             assert_eq!(matches!(a.bvh, Bvh::Flat), flat_max > 0);
             for j in 0..=2 * n {
                 for i in 0..=2 * n {
@@ -377,6 +751,7 @@ mod tests {
         for (kind, flat_max) in [
             (BvhKind::CwBvh, 0),
             (BvhKind::Bvh2, 0),
+            (BvhKind::Bvh4, 0),
             (BvhKind::CwBvh, 300),
         ] {
             let a = Accel::build_with(&tris, kind, flat_max);

@@ -116,12 +116,19 @@ fn transmittance(
 /// The vertex's reflection shadow factor for the world direction `wi` (model.md §8). On a
 /// planar cloth mesh the woven test uses its flat approximation; on a curved one its second
 /// lookup is traced: from the yarn point `P_Y` below (or above) the mesh along `±wi` to the
-/// fabric mesh itself, then the light-side parallax at that mesh point.
+/// fabric mesh itself, then the light-side parallax at that mesh point. `wo_l` is the vertex's
+/// `ctx.wo` in the local shading frame (computed once per vertex by the caller).
 #[inline(always)]
-fn shadow_factor(scene: &Scene, bh: &BsdfAtHit<'_>, hit: &SurfaceHit, wi: Vec3) -> f32 {
+fn shadow_factor(
+    scene: &Scene,
+    bh: &BsdfAtHit<'_>,
+    hit: &SurfaceHit,
+    wo_l: Vec3,
+    wi: Vec3,
+) -> f32 {
     // Only the woven material shadows; keep the common case free of the call.
     if matches!(bh.bsdf, HitBsdf::Woven(_)) {
-        woven_shadow_factor(scene, bh, hit, wi)
+        woven_shadow_factor(scene, bh, hit, wo_l, wi)
     } else {
         1.0
     }
@@ -129,16 +136,22 @@ fn shadow_factor(scene: &Scene, bh: &BsdfAtHit<'_>, hit: &SurfaceHit, wi: Vec3) 
 
 /// [`shadow_factor`] of a woven vertex.
 #[inline(never)]
-fn woven_shadow_factor(scene: &Scene, bh: &BsdfAtHit<'_>, hit: &SurfaceHit, wi: Vec3) -> f32 {
+fn woven_shadow_factor(
+    scene: &Scene,
+    bh: &BsdfAtHit<'_>,
+    hit: &SurfaceHit,
+    wo_l: Vec3,
+    wi: Vec3,
+) -> f32 {
     let (HitBsdf::Woven(y), Some((m, p))) = (&bh.bsdf, &bh.woven) else {
         return 1.0;
     };
     let ctx = &hit.ctx;
+    let wi_l = bh.frame.to_local(wi);
     if scene.instances[ctx.instance as usize].planar {
-        return bh.shadow_factor(ctx.wo, wi);
+        return m.shadow(y, p, wo_l, wi_l);
     }
     let geometry = m.geometry();
-    let (wo_l, wi_l) = (bh.frame.to_local(ctx.wo), bh.frame.to_local(wi));
     // Shadowing off, or the light behind the cloth: lit, no trace.
     if !m.shadowing() || wi_l.dot(p.ng) * wo_l.dot(p.ng) <= 0.0 {
         return 1.0;
@@ -166,7 +179,7 @@ fn woven_shadow_factor(scene: &Scene, bh: &BsdfAtHit<'_>, hit: &SurfaceHit, wi: 
             }
         }
         // The fabric mesh is not where the yarn geometry says (a fold, an edge): flat test.
-        _ => bh.shadow_factor(ctx.wo, wi),
+        _ => m.shadow(y, p, wo_l, wi_l),
     }
 }
 
@@ -332,7 +345,20 @@ pub(crate) fn li(
                     let u = sampler.next_2d();
                     if let Some(ls) = scene.lights[k].sample(p, u) {
                         let wi_l = bh.frame.to_local(ls.wi);
-                        let f = bh.bsdf.eval(wo_l, wi_l) * shadow_factor(scene, bh, &hit, ls.wi);
+                        // A woven yarn point gives eval and pdf in one call (MIS needs both).
+                        let (f, pdf_b) = match &bh.bsdf {
+                            HitBsdf::Woven(y) if !ls.delta => {
+                                let (f, pdf) = y.eval_pdf(wo_l, wi_l);
+                                (f, Some(pdf))
+                            }
+                            _ => (bh.bsdf.eval(wo_l, wi_l), None),
+                        };
+                        // The woven shadow test only where the light sample can contribute.
+                        let f = if f.max_element() > 0.0 && ls.pdf > 0.0 {
+                            f * shadow_factor(scene, bh, &hit, wo_l, ls.wi)
+                        } else {
+                            f
+                        };
                         if f.max_element() > 0.0 && ls.pdf > 0.0 {
                             let origin = offset(p, ng, ls.wi, eps);
                             let tr = transmittance(
@@ -343,7 +369,9 @@ pub(crate) fn li(
                                 let w = if ls.delta {
                                     1.0
                                 } else {
-                                    power_heuristic(pl, bh.bsdf.pdf(wo_l, wi_l))
+                                    let pdf_b =
+                                        pdf_b.unwrap_or_else(|| bh.bsdf.pdf(wo_l, wi_l));
+                                    power_heuristic(pl, pdf_b)
                                 };
                                 l += beta * f * ls.li * tr * (w / pl);
                             }
@@ -365,7 +393,7 @@ pub(crate) fn li(
                 if bounces == 0 && bh.bsdf.albedo().is_none() {
                     primary.albedo = bs.weight;
                 }
-                beta *= bs.weight * shadow_factor(scene, bh, &hit, wi);
+                beta *= bs.weight * shadow_factor(scene, bh, &hit, wo_l, wi);
                 if !(beta.max_element() > 0.0) {
                     break;
                 }

@@ -88,12 +88,22 @@ impl SpecularReflection {
     /// The colourless part of [`Self::f_up`].
     #[inline]
     pub fn f_scalar(&self, wo: Vec3, wi: Vec3) -> f32 {
+        self.scalar_pdf_up(wo, wi, self.ggx.g1(wo)).0
+    }
+
+    /// [`Self::f_scalar`] and [`Self::pdf_up`] together, with `G1(wo)` given (it depends on
+    /// `wo` only, so a path vertex computes it once): one half vector, one `D(h)`. The same
+    /// values as the separate functions, bit for bit.
+    #[inline(always)]
+    pub fn scalar_pdf_up(&self, wo: Vec3, wi: Vec3, g1_wo: f32) -> (f32, f32) {
         if wi.z <= 0.0 || wo.z <= 0.0 {
-            return 0.0;
+            return (0.0, 0.0);
         }
         let h = (wo + wi).normalize();
+        let d = self.ggx.d(h);
         let f = fresnel_dielectric(wo.dot(h), self.eta);
-        f * self.ggx.d(h) * self.ggx.g1(wo) * self.ggx.g1(wi) / (4.0 * wo.z * wi.z)
+        let value = f * d * g1_wo * self.ggx.g1(wi) / (4.0 * wo.z * wi.z);
+        (value, visible_reflection_pdf(d, g1_wo, wo, wi, h))
     }
 
     /// Visible-normal pdf `D_wo(h) / (4 |wi·h|)`, `wo_z > 0`; 0 unless `wi_z > 0`.
@@ -132,13 +142,22 @@ impl SpecularTransmission {
     /// The colourless part of [`Self::f_up`].
     #[inline]
     pub fn f_scalar(&self, wo: Vec3, wi: Vec3) -> f32 {
+        self.scalar_pdf_up(wo, wi, self.ggx.g1(wo)).0
+    }
+
+    /// [`Self::f_scalar`] and [`Self::pdf_up`] together, with `G1(wo)` given (as
+    /// [`SpecularReflection::scalar_pdf_up`]); the same values as the separate functions.
+    #[inline(always)]
+    pub fn scalar_pdf_up(&self, wo: Vec3, wi: Vec3, g1_wo: f32) -> (f32, f32) {
         if wi.z >= 0.0 || wo.z <= 0.0 {
-            return 0.0;
+            return (0.0, 0.0);
         }
         let wm = flip_z(wi);
         let h = (wo + wm).normalize();
+        let d = self.ggx.d(h);
         let t = 1.0 - fresnel_dielectric(wo.dot(h), self.eta);
-        t * t * self.ggx.d(h) * self.ggx.g1(wo) * self.ggx.g1(wm) / (4.0 * wo.z * wm.z)
+        let value = t * t * d * g1_wo * self.ggx.g1(wm) / (4.0 * wo.z * wm.z);
+        (value, visible_reflection_pdf(d, g1_wo, wo, wm, h))
     }
 
     /// `D_wo(h̃) / (4 |w̃i·h̃|)`; 0 unless `wi_z < 0`.
@@ -279,9 +298,17 @@ fn reflection_pdf(ggx: &Ggx, wo: Vec3, wi: Vec3) -> f32 {
         return 0.0;
     }
     let h = (wo + wi).normalize();
+    visible_reflection_pdf(ggx.d(h), ggx.g1(wo), wo, wi, h)
+}
+
+/// `D_wo(h) / (4 |wi·h|)` with `D_wo(h) = G1(wo) max(0, wo·h) D(h) / wo_z` (the same expression
+/// as [`Ggx::d_visible`]) from `d = D(h)` and `g1_wo = G1(wo)`, for `wo_z > 0` and the half
+/// vector `h` of `wo` and `wi`.
+#[inline(always)]
+fn visible_reflection_pdf(d: f32, g1_wo: f32, wo: Vec3, wi: Vec3, h: Vec3) -> f32 {
     let dwh = wi.dot(h).abs();
     if dwh == 0.0 {
         return 0.0;
     }
-    ggx.d_visible(wo, h) / (4.0 * dwh)
+    g1_wo * wo.dot(h).max(0.0) * d / wo.z / (4.0 * dwh)
 }

@@ -106,6 +106,7 @@ pub enum CombineMode {
 /// `[MIN_ROUGHNESS, 1]`; extinctions are given times the yarn radius (dimensionless).
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct YarnAppearance {
     /// Fibre refractive index `η`, `[1, 3]`; default 1.5 [C].
     pub eta: f32,

@@ -34,7 +34,7 @@ impl SplitMix64 {
 
 /// The SplitMix64 finaliser: a 64-bit integer hash.
 #[inline]
-pub fn mix64(mut z: u64) -> u64 {
+pub const fn mix64(mut z: u64) -> u64 {
     z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
     z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
     z ^ (z >> 31)
@@ -75,6 +75,7 @@ pub fn wrap_pi(a: f32) -> f32 {
 /// How a cross-section's circles are placed (model.md §4.1).
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub enum Generator {
     /// `count` circles on a ring, neighbours touching (KZP*24 code [C]).
     Ring {
@@ -331,11 +332,24 @@ impl CrossSection {
         (near.0, n, c.centre + n * c.radius, true)
     }
 
-    /// Bake the 1D texture (model.md §4.3): `resolution` texels (16..=65536), `ao_rays` AO
-    /// segments per texel (the code's full-circle, min–max rescaled AO; 0 = no AO, all 1).
+    /// Bake the 1D texture (model.md §4.3) with the code's AO ([`AoModel::Code`]):
+    /// `resolution` texels (16..=65536), `ao_rays` AO segments per texel (the code's full-circle,
+    /// min–max rescaled AO; 0 = no AO, all 1).
     pub fn bake(
         &self,
         resolution: usize,
+        ao_rays: usize,
+        seed: u64,
+    ) -> Result<BakedTexture, ParamError> {
+        self.bake_with(resolution, AoModel::Code, ao_rays, seed)
+    }
+
+    /// Bake with a choice of AO model (model.md §4.3); `ao_rays` and `seed` are used by
+    /// [`AoModel::Code`] only.
+    pub fn bake_with(
+        &self,
+        resolution: usize,
+        ao_model: AoModel,
         ao_rays: usize,
         seed: u64,
     ) -> Result<BakedTexture, ParamError> {
@@ -350,42 +364,53 @@ impl CrossSection {
         let mut ao_raw = Vec::with_capacity(resolution);
         let mut fallback = 0usize;
         let mut rng = SplitMix64(seed);
+        let mut scratch = Vec::new();
         for j in 0..resolution {
             let psi = TAU * j as f32 / resolution as f32;
             let (i, n, q, fb) = self.radial_hit(psi);
             fallback += fb as usize;
             delta.push(wrap_pi(psi_angle(n) - psi));
             index.push(i as u8);
-            let mut count = 0usize;
-            let jit = rng.next_f32();
-            for k in 0..ao_rays {
-                let a = TAU * (k as f32 + jit) / ao_rays as f32;
-                let dir = Vec2::new(cos(a), sin(a));
-                if self.circles.iter().any(|c| segment_hits(q, dir, 1.0, c)) {
-                    count += 1;
+            match ao_model {
+                AoModel::Code => {
+                    let mut count = 0usize;
+                    let jit = rng.next_f32();
+                    for k in 0..ao_rays {
+                        let a = TAU * (k as f32 + jit) / ao_rays as f32;
+                        let dir = Vec2::new(cos(a), sin(a));
+                        if self.circles.iter().any(|c| segment_hits(q, dir, 1.0, c)) {
+                            count += 1;
+                        }
+                    }
+                    ao_raw.push(if ao_rays > 0 {
+                        count as f32 / ao_rays as f32
+                    } else {
+                        0.0
+                    });
                 }
+                AoModel::Geometric => ao_raw.push(self.geometric_ao_with(i, q, n, &mut scratch)),
             }
-            ao_raw.push(if ao_rays > 0 {
-                count as f32 / ao_rays as f32
-            } else {
-                0.0
-            });
         }
-        let (mn, mx) = ao_raw
-            .iter()
-            .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), &v| {
-                (a.min(v), b.max(v))
-            });
-        let ao = ao_raw
-            .iter()
-            .map(|&v| {
-                if mx > mn {
-                    1.0 - (v - mn) / (mx - mn)
-                } else {
-                    1.0
-                }
-            })
-            .collect();
+        let ao = match ao_model {
+            AoModel::Geometric => ao_raw,
+            AoModel::Code => {
+                let (mn, mx) = ao_raw
+                    .iter()
+                    .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), &v| {
+                        (a.min(v), b.max(v))
+                    });
+                ao_raw
+                    .iter()
+                    .map(|&v| {
+                        if mx > mn {
+                            1.0 - (v - mn) / (mx - mn)
+                        } else {
+                            1.0
+                        }
+                    })
+                    .collect()
+            }
+        };
         Ok(BakedTexture {
             delta,
             index,
@@ -394,6 +419,78 @@ impl CrossSection {
             circles: self.circles.clone(),
         })
     }
+
+    /// Geometric AO at a boundary point (model.md §4.3 "physical variant", exact): the
+    /// cosine-weighted fraction of the outward half-plane `{d : d·n > 0}` at `q` (on circle
+    /// `own`, outward unit normal `n`) whose rays escape every *other* circle of the section.
+    /// In 2-D the cosine-weighted measure of directions at angle `θ ∈ [−π/2, π/2]` from `n` is
+    /// `cos θ dθ / 2`; circle `k` at distance `D_k` (centre at angle `β_k` from `n`) blocks
+    /// `[β_k − asin(ρ_k/D_k), β_k + asin(ρ_k/D_k)]`, so the AO is
+    /// `1 − ½ Σ_union (sin b − sin a)` over the union of those intervals clipped to the
+    /// half-plane. A point on or inside another circle (touching circles) has that circle block
+    /// the whole half-plane facing it. `1` = open, `0` = fully blocked.
+    pub fn geometric_ao(&self, own: usize, q: Vec2, n: Vec2) -> f32 {
+        self.geometric_ao_with(own, q, n, &mut Vec::new())
+    }
+
+    fn geometric_ao_with(
+        &self,
+        own: usize,
+        q: Vec2,
+        n: Vec2,
+        iv: &mut Vec<(f32, f32)>,
+    ) -> f32 {
+        const HALF_PI: f32 = core::f32::consts::FRAC_PI_2;
+        iv.clear();
+        for (k, c) in self.circles.iter().enumerate() {
+            if k == own {
+                continue;
+            }
+            let v = c.centre - q;
+            let dist = v.length();
+            if dist <= 0.0 {
+                return 0.0;
+            }
+            let half = crate::math::asin((c.radius / dist).min(1.0));
+            let beta = atan2(n.perp_dot(v), n.dot(v));
+            let (a, b) = ((beta - half).max(-HALF_PI), (beta + half).min(HALF_PI));
+            if b > a {
+                iv.push((a, b));
+            }
+        }
+        iv.sort_by(|x, y| x.0.total_cmp(&y.0));
+        let mut blocked = 0.0f32;
+        let mut cur: Option<(f32, f32)> = None;
+        for &(a, b) in iv.iter() {
+            cur = match cur {
+                Some((ca, cb)) if a <= cb => Some((ca, cb.max(b))),
+                Some((ca, cb)) => {
+                    blocked += sin(cb) - sin(ca);
+                    Some((a, b))
+                }
+                None => Some((a, b)),
+            };
+        }
+        if let Some((ca, cb)) = cur {
+            blocked += sin(cb) - sin(ca);
+        }
+        (1.0 - 0.5 * blocked).clamp(0.0, 1.0)
+    }
+}
+
+/// How the baked AO is computed (model.md §4.3).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[non_exhaustive]
+pub enum AoModel {
+    /// The KZP*24 code's AO [C]: `ao_rays` segments of length 1 over the full circle, the hit
+    /// count min–max rescaled over all texels, `ao = 1 − rescaled` (the default; darkens the
+    /// least occluded texel's neighbours even on an open ring).
+    #[default]
+    Code,
+    /// Geometric AO [PROP]: the exact cosine-weighted unblocked fraction of the outward
+    /// half-plane ([`CrossSection::geometric_ao`]), no rescale.
+    Geometric,
 }
 
 /// Does the segment `q + t dir`, `1e-3 < t ≤ len`, meet circle `c`?
@@ -485,59 +582,228 @@ impl BakedTexture {
     }
 }
 
-/// Quantised render-time texture: `delta` as `i16` (π / 32767 steps), circle index `u8`, AO `u8`.
+
+/// What one render-time texture fetch returns (model.md §4.4): interpolated `δ` and AO, and the
+/// nearer texel's circle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Fetched {
+    /// Normal perturbation `δ` (radians).
+    pub delta: f32,
+    /// AO in `[0, 1]`.
+    pub ao: f32,
+    /// Index of the circle of the nearer texel.
+    pub index: u8,
+}
+
+/// A render-time texture: one fetch per lookup at an angle in *turns* in `[0, 1]` (model.md
+/// §4.4: `u = t · N_tex`, `j = ⌊u⌋`, linear `δ` and AO between `j` and `j + 1 mod N_tex`, circle
+/// of the nearer texel). Implemented by [`Texture1D`] (quantised) and [`TextureF32`].
+pub trait TexelFetch {
+    /// Fetch at `t ∈ [0, 1]` turns (values outside are clamped to the end texels).
+    fn fetch(&self, t: f32) -> Fetched;
+    /// The circles the indices refer to.
+    fn circles(&self) -> &[Circle];
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C)]
+struct QTexel {
+    delta: i16,
+    index: u8,
+    ao: u8,
+}
+
+/// Quantised render-time texture (model.md §4.3 storage): `δ` as a signed integer of
+/// `delta_bits` bits (step `π / (2^(bits−1) − 1)`; 16 bits by default), circle index `u8`, AO
+/// in `ao_bits` bits (8 by default): 4 bytes per texel, one extra texel (a copy of the first) so
+/// that a fetch never wraps, plus the circle table.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Texture1D {
-    delta: Vec<i16>,
-    index: Vec<u8>,
-    ao: Vec<u8>,
+    texels: Vec<QTexel>,
+    n: usize,
+    n_f: f32,
+    delta_step: f32,
+    delta_half: i32,
+    ao_step: f32,
     circles: Vec<Circle>,
 }
 
-const DQ: f32 = 32767.0 / PI;
-
 impl Texture1D {
-    /// Quantise a bake.
+    /// Quantise a bake at the default precision (16-bit `δ`, 8-bit AO).
     pub fn from_baked(b: &BakedTexture) -> Texture1D {
-        Texture1D {
-            delta: b
-                .delta
-                .iter()
-                .map(|&d| crate::math::round(d * DQ).clamp(-32767.0, 32767.0) as i16)
-                .collect(),
-            index: b.index.clone(),
-            ao: b
-                .ao
-                .iter()
-                .map(|&a| crate::math::round(a * 255.0).clamp(0.0, 255.0) as u8)
-                .collect(),
-            circles: b.circles.clone(),
+        Texture1D::quantised(b, 16, 8).expect("default bits are in range")
+    }
+
+    /// Quantise a bake with `delta_bits ∈ 2..=16` bits for `δ` and `ao_bits ∈ 1..=8` for AO.
+    pub fn quantised(
+        b: &BakedTexture,
+        delta_bits: u8,
+        ao_bits: u8,
+    ) -> Result<Texture1D, ParamError> {
+        if !(2..=16).contains(&delta_bits) {
+            return Err(bad("delta_bits", delta_bits as f32, 2.0, 16.0));
         }
+        if !(1..=8).contains(&ao_bits) {
+            return Err(bad("ao_bits", ao_bits as f32, 1.0, 8.0));
+        }
+        let n = b.delta.len();
+        if n == 0 || b.index.len() != n || b.ao.len() != n {
+            return Err(bad("texels", n as f32, 1.0, 65536.0));
+        }
+        let half = (1i32 << (delta_bits - 1)) - 1;
+        let delta_step = PI / half as f32;
+        let amax = ((1u32 << ao_bits) - 1) as f32;
+        let mut texels: Vec<QTexel> = (0..n)
+            .map(|j| QTexel {
+                delta: crate::math::round(b.delta[j] / delta_step)
+                    .clamp(-(half as f32), half as f32) as i16,
+                index: b.index[j],
+                ao: crate::math::round(b.ao[j].clamp(0.0, 1.0) * amax) as u8,
+            })
+            .collect();
+        texels.push(texels[0]);
+        Ok(Texture1D {
+            texels,
+            n,
+            n_f: n as f32,
+            delta_step,
+            delta_half: half,
+            ao_step: 1.0 / amax,
+            circles: b.circles.clone(),
+        })
     }
 
     /// Number of texels.
     pub fn resolution(&self) -> usize {
-        self.delta.len()
+        self.n
     }
 
-    /// Interpolated lookup at angle `theta` (any real; wrapped), model.md §4.4.
+    /// Interpolated lookup at angle `theta` (radians, any real; wrapped), model.md §4.4.
     #[inline]
     pub fn lookup(&self, theta: f32) -> Texel {
-        lookup_with(
-            self.delta.len(),
-            theta,
-            |j| self.delta[j] as f32 * (1.0 / DQ),
-            |j| self.ao[j] as f32 * (1.0 / 255.0),
-            |j| self.index[j],
-            &self.circles,
-        )
+        texel_of(self, rem_euclid(theta, TAU) * (1.0 / TAU))
     }
 
     /// Heap bytes held (texels plus the circle table).
     pub fn storage_bytes(&self) -> usize {
-        self.delta.len() * 2
-            + self.index.len()
-            + self.ao.len()
+        self.texels.len() * core::mem::size_of::<QTexel>()
             + self.circles.len() * core::mem::size_of::<Circle>()
+    }
+}
+
+fn texel_of<T: TexelFetch>(tex: &T, t: f32) -> Texel {
+    let f = tex.fetch(t);
+    let c = &tex.circles()[f.index as usize];
+    Texel {
+        delta: f.delta,
+        phase: c.phase,
+        rad: c.centre.length(),
+        radius: c.radius,
+        ao: f.ao,
+        index: f.index,
+    }
+}
+
+/// `(⌊u⌋ clamped to [0, n−1], u − ⌊u⌋ clamped to [0, 1])` for `u = t · n`.
+#[inline(always)]
+fn texel_coord(t: f32, n: usize, n_f: f32) -> (usize, f32) {
+    let u = t * n_f;
+    // `as i32` (one truncating conversion) rather than `as usize`; `u ≥ 0` for `t ≥ 0`.
+    let j = (u as i32).clamp(0, n as i32 - 1) as usize;
+    (j, (u - j as f32).clamp(0.0, 1.0))
+}
+
+impl TexelFetch for Texture1D {
+    #[inline(always)]
+    fn fetch(&self, t: f32) -> Fetched {
+        let (j, w) = texel_coord(t, self.n, self.n_f);
+        let (a, b) = (self.texels[j], self.texels[j + 1]);
+        let mut dd = b.delta as i32 - a.delta as i32;
+        let full = 2 * self.delta_half;
+        dd -= if dd > self.delta_half { full } else { 0 };
+        dd += if dd < -self.delta_half { full } else { 0 };
+        Fetched {
+            delta: (a.delta as f32 + w * dd as f32) * self.delta_step,
+            ao: (a.ao as f32 + w * (b.ao as f32 - a.ao as f32)) * self.ao_step,
+            index: if w < 0.5 { a.index } else { b.index },
+        }
+    }
+    #[inline(always)]
+    fn circles(&self) -> &[Circle] {
+        &self.circles
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct FTexel {
+    delta: f32,
+    ddelta: f32,
+    ao: f32,
+    dao: f32,
+    index: u8,
+    index_next: u8,
+}
+
+/// Full-precision render-time texture (the reference for the quantised one): per texel `δ`,
+/// the wrapped difference to the next texel, AO and its difference, and both circle indices
+/// (20 bytes per texel), so that a fetch reads one texel.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TextureF32 {
+    texels: Vec<FTexel>,
+    n_f: f32,
+    circles: Vec<Circle>,
+}
+
+impl TextureF32 {
+    /// Build from a bake (no quantisation).
+    pub fn from_baked(b: &BakedTexture) -> TextureF32 {
+        let n = b.delta.len();
+        let texels = (0..n)
+            .map(|j| {
+                let k = if j + 1 == n { 0 } else { j + 1 };
+                FTexel {
+                    delta: b.delta[j],
+                    ddelta: wrap_pi(b.delta[k] - b.delta[j]),
+                    ao: b.ao[j],
+                    dao: b.ao[k] - b.ao[j],
+                    index: b.index[j],
+                    index_next: b.index[k],
+                }
+            })
+            .collect();
+        TextureF32 {
+            texels,
+            n_f: n as f32,
+            circles: b.circles.clone(),
+        }
+    }
+
+    /// Interpolated lookup at angle `theta` (radians, any real; wrapped), model.md §4.4.
+    #[inline]
+    pub fn lookup(&self, theta: f32) -> Texel {
+        texel_of(self, rem_euclid(theta, TAU) * (1.0 / TAU))
+    }
+
+    /// Heap bytes held (texels plus the circle table).
+    pub fn storage_bytes(&self) -> usize {
+        self.texels.len() * core::mem::size_of::<FTexel>()
+            + self.circles.len() * core::mem::size_of::<Circle>()
+    }
+}
+
+impl TexelFetch for TextureF32 {
+    #[inline(always)]
+    fn fetch(&self, t: f32) -> Fetched {
+        let (j, w) = texel_coord(t, self.texels.len(), self.n_f);
+        let a = self.texels[j];
+        Fetched {
+            delta: a.delta + w * a.ddelta,
+            ao: a.ao + w * a.dao,
+            index: if w < 0.5 { a.index } else { a.index_next },
+        }
+    }
+    #[inline(always)]
+    fn circles(&self) -> &[Circle] {
+        &self.circles
     }
 }

@@ -49,6 +49,14 @@ impl MeshPoint {
 
 /// Parameters of the implicit yarn geometry (model.md §2).
 #[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(
+        default = "crate::weave::pattern_serde::default_weave_params",
+        deny_unknown_fields
+    )
+)]
 pub struct WeaveParams {
     /// The weave matrix (rows = warps along U, columns = wefts along V, 1 = warp over weft).
     pub pattern: WeavePattern,
@@ -175,6 +183,30 @@ pub(crate) struct FamPoint {
     /// Physical centreline height and physical world slope along the yarn.
     pub h: f64,
     pub slope: f64,
+}
+
+/// The direction-free part of a per-hit context (see [`WeaveGeometry::context_base`]).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct CtxBase {
+    /// Tangent-plane projections of `dP/dU`, `dP/dV` and their determinant.
+    pub pu: Vec2,
+    pub pv: Vec2,
+    pub det: f32,
+    /// Cell sizes `Δ_U`, `Δ_V` (world).
+    pub du_cell: f64,
+    pub dv_cell: f64,
+    /// Tangent-plane UV axes (unit, local frame, z = 0).
+    pub e_u: Vec3,
+    pub e_v: Vec3,
+    /// Radii (world) and amplitude `A`.
+    pub r_w: f64,
+    pub r_f: f64,
+    pub amp: f64,
+    /// Lateral scales `s = (lat − band − ½) · k`.
+    pub k_w: f64,
+    pub k_f: f64,
+    /// Physical mesh height `H0` above the mid-plane (world).
+    pub h0: f64,
 }
 
 /// Per-hit context.
@@ -308,7 +340,21 @@ impl WeaveGeometry {
 
     /// Builds the per-hit context for direction `w` (from the surface towards the ray origin).
     /// `None` for degenerate input (non-finite values, zero-length or parallel UV axes).
+    #[inline]
     pub(crate) fn context(&self, p: &MeshPoint, w: Vec3) -> Option<Ctx> {
+        let base = self.context_base(p)?;
+        if !(p.uv.is_finite() && w.is_finite()) {
+            return None;
+        }
+        let side: f32 = if w.dot(p.ng) < 0.0 { -1.0 } else { 1.0 };
+        Some(self.context_dir(&base, p.uv, w, side))
+    }
+
+    /// The direction-free half of [`Self::context`] (cell sizes, UV axes, radii, lateral
+    /// scales): one per mesh point, shared by every direction evaluated there (the shadow
+    /// test's light directions, [`super::shadow::ShadowQuery`]). `None` for degenerate UV axes.
+    #[inline]
+    pub(crate) fn context_base(&self, p: &MeshPoint) -> Option<CtxBase> {
         let prm = &self.params;
         let len_u = p.dpdu.length() as f64;
         let len_v = p.dpdv.length() as f64;
@@ -319,19 +365,11 @@ impl WeaveGeometry {
         let det = pu.perp_dot(pv);
         let cells_ok = du_cell > 0.0 && dv_cell > 0.0 && du_cell.is_finite() && dv_cell.is_finite();
         let axes_ok = det.abs() > 1e-12 * pu.length_squared().max(pv.length_squared());
-        if !(cells_ok && axes_ok && p.uv.is_finite() && w.is_finite()) {
+        if !(cells_ok && axes_ok) {
             return None;
         }
         let e_u = Vec3::new(pu.x, pu.y, 0.0).normalize();
         let e_v = Vec3::new(pv.x, pv.y, 0.0).normalize();
-        let side: f32 = if w.dot(p.ng) < 0.0 { -1.0 } else { 1.0 };
-        let w_n = (side * w.z).max(prm.grazing_min);
-        // World offset per unit depth (§7.1): −(w_t, w_b)/w_n; UV through the inverse Jacobian.
-        let off = Vec2::new(-w.x / w_n, -w.y / w_n);
-        let du = (off.x * pv.y - off.y * pv.x) / det;
-        let dv = (pu.x * off.y - pu.y * off.x) / det;
-        let g = (du as f64 * self.cells_u, dv as f64 * self.cells_v);
-        let c0 = (p.uv.x as f64 * self.cells_u, p.uv.y as f64 * self.cells_v);
         let r_w = prm.radius_warp as f64 * dv_cell;
         let r_f = prm.radius_weft as f64 * du_cell;
         let amp = 0.5 * (r_w + r_f);
@@ -340,6 +378,36 @@ impl WeaveGeometry {
         let l_f = Vec3::Z.cross(e_v);
         let k_w = dv_cell * e_v.dot(l_w) as f64 / r_w;
         let k_f = du_cell * e_u.dot(l_f) as f64 / r_f;
+        let h0 = prm.h0 as f64 * (amp + r_w.max(r_f));
+        Some(CtxBase {
+            pu,
+            pv,
+            det,
+            du_cell,
+            dv_cell,
+            e_u,
+            e_v,
+            r_w,
+            r_f,
+            amp,
+            k_w,
+            k_f,
+            h0,
+        })
+    }
+
+    /// The per-direction half of [`Self::context`]: `w` (finite, from the surface towards the
+    /// ray origin) seen from side `side` (±1, from `w · n_g`) at UV `uv` (finite).
+    #[inline]
+    pub(crate) fn context_dir(&self, b: &CtxBase, uv: Vec2, w: Vec3, side: f32) -> Ctx {
+        let w_n = (side * w.z).max(self.params.grazing_min);
+        // World offset per unit depth (§7.1): −(w_t, w_b)/w_n; UV through the inverse Jacobian.
+        let off = Vec2::new(-w.x / w_n, -w.y / w_n);
+        let (pu, pv) = (b.pu, b.pv);
+        let du = (off.x * pv.y - off.y * pv.x) / b.det;
+        let dv = (pu.x * off.y - pu.y * off.x) / b.det;
+        let g = (du as f64 * self.cells_u, dv as f64 * self.cells_v);
+        let c0 = (uv.x as f64 * self.cells_u, uv.y as f64 * self.cells_v);
         let sd = side as f64;
         let warp = Fam {
             family: YarnFamily::Warp,
@@ -347,10 +415,10 @@ impl WeaveGeometry {
             g_along: g.0,
             lat0: c0.1,
             g_lat: g.1,
-            delta_along: du_cell,
-            lat_k: k_w,
-            r: r_w,
-            amp,
+            delta_along: b.du_cell,
+            lat_k: b.k_w,
+            r: b.r_w,
+            amp: b.amp,
             side: sd,
         };
         let weft = Fam {
@@ -359,24 +427,23 @@ impl WeaveGeometry {
             g_along: g.1,
             lat0: c0.0,
             g_lat: g.0,
-            delta_along: dv_cell,
-            lat_k: k_f,
-            r: r_f,
-            amp,
+            delta_along: b.dv_cell,
+            lat_k: b.k_f,
+            r: b.r_f,
+            amp: b.amp,
             side: sd,
         };
-        let h0 = prm.h0 as f64 * (amp + r_w.max(r_f));
-        Some(Ctx {
+        Ctx {
             warp,
             weft,
-            h0m: sd * h0,
-            e_u,
-            e_v,
+            h0m: sd * b.h0,
+            e_u: b.e_u,
+            e_v: b.e_v,
             w_n,
             side,
             c0,
             g,
-        })
+        }
     }
 
     /// Pattern mapping at the mesh point's own UV, no parallax (model.md §3.9): selection by the

@@ -50,6 +50,7 @@ pub enum TwoStepReading {
 /// Parallax solver (model.md §7.3).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub enum ParallaxMode {
     /// No parallax: both families mapped at the mesh UV.
     Off,
@@ -284,7 +285,12 @@ impl WeaveGeometry {
     /// `None` for a gap. The shadow test's second lookup (model.md §8 step 4).
     pub fn first_depth(&self, p: &MeshPoint, w: Vec3) -> Option<f32> {
         let ctx = self.context(p, w)?;
-        let (a, b) = self.solve_both(&ctx);
+        self.first_depth_ctx(&ctx)
+    }
+
+    /// [`Self::first_depth`] on a prepared context.
+    fn first_depth_ctx(&self, ctx: &Ctx) -> Option<f32> {
+        let (a, b) = self.solve_both(ctx);
         let (a, b) = (a.map(|x| x.1), b.map(|x| x.1));
         let d = match (a, b) {
             (None, None) => return None,
@@ -296,22 +302,34 @@ impl WeaveGeometry {
     }
 
     /// Whether the first yarn along the ray lies above depth `thr` (its top depth `< thr`):
-    /// the shadow test's second lookup (model.md §8 step 4) as a threshold query. Bracketed:
-    /// each family is walked only down to `thr`, and a bracket that ends above `thr` decides
-    /// without refining (its root is above `thr`); other modes compare [`Self::first_depth`].
+    /// the shadow test's second lookup (model.md §8 step 4) as a threshold query.
     pub(crate) fn first_yarn_above(&self, p: &MeshPoint, w: Vec3, thr: f32) -> bool {
-        let ParallaxMode::Bracketed { iters, midpoint } = self.params.parallax else {
-            return self.first_depth(p, w).is_some_and(|d| d < thr);
-        };
-        let Some(ctx) = self.context(p, w) else {
-            return false;
+        match self.context(p, w) {
+            Some(ctx) => self.first_yarn_above_ctx(&ctx, thr),
+            None => false,
+        }
+    }
+
+    /// [`Self::first_yarn_above`] on a prepared context. Bracketed: each family is walked only
+    /// down to `t = thr`; a bracket `[xa, xb]` of the first crossing decides without refining —
+    /// `xb < t`: the crossing is above `t`; `xa ≥ t`: below; `xa < t ≤ xb`: one evaluation of
+    /// `g(t)` (`g(xa) > 0`, so `g(t) ≤ 0` iff the ray is already inside the yarn top at `t`,
+    /// i.e. it crossed above `t`). That is the exact answer for the model's first crossing, where
+    /// refining and comparing the root was within the solver residual of it. Other modes compare
+    /// [`Self::first_depth`].
+    pub(crate) fn first_yarn_above_ctx(&self, ctx: &Ctx, thr: f32) -> bool {
+        let ParallaxMode::Bracketed { midpoint, .. } = self.params.parallax else {
+            return self.first_depth_ctx(ctx).is_some_and(|d| d < thr);
         };
         let t = thr as f64;
         for fam in [&ctx.warp, &ctx.weft] {
-            if let Some(br) = self.find_bracket(&ctx, fam, midpoint, t)
-                && (br.xb < t || (self.refine(&ctx, fam, &br, iters).1 as f32) < thr)
-            {
-                return true;
+            if let Some(br) = self.find_bracket(ctx, fam, midpoint, t) {
+                if br.xb < t {
+                    return true;
+                }
+                if br.xa < t && ctx.h0m - t - self.top_in(fam, br.band, &br.win, t) <= 0.0 {
+                    return true;
+                }
             }
         }
         false
@@ -607,11 +625,11 @@ impl Window {
 
     #[inline(always)]
     fn at_k(pat: &WeavePattern, fam: &Fam, band: i64, k: i64) -> Self {
-        let q = |j: i64| q_at(pat, fam, band, k.wrapping_add(j));
+        let bits: [bool; 4] = profile::over_run(pat, fam.family, band, k.wrapping_sub(1));
         Window {
             k,
             kf: k as f64,
-            q: [q(-1), q(0), q(1), q(2)],
+            q: bits.map(|b| if b { 1.0 } else { -1.0 }),
         }
     }
 

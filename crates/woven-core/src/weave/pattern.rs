@@ -502,6 +502,40 @@ impl WeavePattern {
         self.bit(i, j)
     }
 
+    /// Warp `i`'s over/under bits at the `N` consecutive crossings `k0, k0 + 1, …`
+    /// ([`Self::warp_over`] of each): one reduction of each index, then steps with a wrap
+    /// instead of a reduction per bit.
+    #[inline(always)]
+    pub fn warp_over_run<const N: usize>(&self, i: i64, k0: i64) -> [bool; N] {
+        let row = reduce(i, self.height) * self.words_per_row;
+        let mut j = reduce(k0, self.width);
+        core::array::from_fn(|_| {
+            let b = (self.bits[row + (j >> 6)] >> (j & 63)) & 1 == 1;
+            j += 1;
+            if j == self.width {
+                j = 0;
+            }
+            b
+        })
+    }
+
+    /// Weft `j`'s over/under bits at the `N` consecutive crossings `k0, k0 + 1, …`
+    /// ([`Self::weft_over`] of each), as [`Self::warp_over_run`].
+    #[inline(always)]
+    pub fn weft_over_run<const N: usize>(&self, j: i64, k0: i64) -> [bool; N] {
+        let col = reduce(j, self.width);
+        let (w, sh) = (col >> 6, col & 63);
+        let mut i = reduce(k0, self.height);
+        core::array::from_fn(|_| {
+            let b = (self.bits[i * self.words_per_row + w] >> sh) & 1 == 0;
+            i += 1;
+            if i == self.height {
+                i = 0;
+            }
+            b
+        })
+    }
+
     /// Over/under sequence of warp `i` at crossing `k` (`true` = the warp is on top):
     /// `P[i][k]`, indices reduced modulo the tile (model.md §3.3).
     #[inline(always)]
@@ -975,36 +1009,4 @@ mod tests {
     }
 }
 
-/// serde: a pattern is (de)serialised as its text grid (the [`WeavePattern::parse`] format,
-/// one line of `0`/`1` per row), so scene files can write it as a multi-line string; parse
-/// errors become the deserialiser's custom error with row and column.
-#[cfg(feature = "serde")]
-mod serde_impl {
-    use super::WeavePattern;
-    use alloc::string::ToString;
-    use core::fmt;
-
-    impl serde::Serialize for WeavePattern {
-        fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-            s.serialize_str(&self.to_string())
-        }
-    }
-
-    struct TextVisitor;
-
-    impl serde::de::Visitor<'_> for TextVisitor {
-        type Value = WeavePattern;
-        fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-            f.write_str("a weave pattern: lines of 0 and 1")
-        }
-        fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<WeavePattern, E> {
-            WeavePattern::parse(v).map_err(E::custom)
-        }
-    }
-
-    impl<'de> serde::Deserialize<'de> for WeavePattern {
-        fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-            d.deserialize_str(TextVisitor)
-        }
-    }
-}
+// serde (feature `serde`): the `Serialize` / `Deserialize` impls are in `pattern_serde.rs`.

@@ -38,6 +38,21 @@ pub fn over(pattern: &WeavePattern, family: YarnFamily, yarn: i64, k: i64) -> bo
     }
 }
 
+/// Over/under at the `N` consecutive crossings `k0, k0 + 1, …` of yarn `yarn` of `family`
+/// (each as [`over`]).
+#[inline(always)]
+pub fn over_run<const N: usize>(
+    pattern: &WeavePattern,
+    family: YarnFamily,
+    yarn: i64,
+    k0: i64,
+) -> [bool; N] {
+    match family {
+        YarnFamily::Warp => pattern.warp_over_run(yarn, k0),
+        YarnFamily::Weft => pattern.weft_over_run(yarn, k0),
+    }
+}
+
 /// `floor(x)` as an integer without a libm call (the baseline x86-64 target has no rounding
 /// instruction, so `f64::floor` is a software routine). Exact for `|x| < 2^63`; saturates
 /// beyond (callers reject non-finite input earlier).
@@ -61,42 +76,41 @@ pub fn floor_f64(x: f64) -> f64 {
     }
 }
 
-/// `(sin x, cos x)` for `|x| ≤ π/2` by Taylor polynomials (degree 19 / 20: truncation error
-/// below 3e-16 on that interval, i.e. f64 rounding level): plain arithmetic, no argument
+/// `(sin x, cos x)` for `|x| ≤ π/2`: `x + x³ P(x²)` and `1 + x² Q(x²)` with `P`, `Q` the
+/// degree-6 and degree-7 Chebyshev fits (on `x² ∈ [0, π²/4]`) of `(sin x − x)/x³` and
+/// `(cos x − 1)/x²`, computed for this crate with 50-digit arithmetic. Evaluated in `f64`
+/// the error is at most 9e-16 (sine) and 3e-16 (cosine) on the interval, i.e. f64 rounding
+/// level (the tests compare with `sin`/`cos` on a dense grid), with 7 + 8 instead of the 9 + 10
+/// Horner steps that Taylor polynomials need for that accuracy. Plain arithmetic, no argument
 /// reduction, no libm call.
 #[inline(always)]
 pub(crate) fn sin_cos_half_range(x: f64) -> (f64, f64) {
-    // Coefficients (−1)^k / (2k+1)! and (−1)^k / (2k)!, k = 1..
-    const S: [f64; 9] = [
-        -1.0 / 6.0,
-        1.0 / 120.0,
-        -1.0 / 5040.0,
-        1.0 / 362_880.0,
-        -1.0 / 39_916_800.0,
-        1.0 / 6_227_020_800.0,
-        -1.0 / 1_307_674_368_000.0,
-        1.0 / 355_687_428_096_000.0,
-        -1.0 / 121_645_100_408_832_000.0,
+    const S: [f64; 7] = [
+        -0.166_666_666_666_666_5,
+        0.008_333_333_333_325_933,
+        -0.000_198_412_698_364_690_24,
+        2.755_731_805_568_578_3e-6,
+        -2.505_197_292_154_555e-8,
+        1.605_097_224_413_563_6e-10,
+        -7.408_054_889_542_61e-13,
     ];
-    const C: [f64; 10] = [
+    const C: [f64; 8] = [
         -0.5,
-        1.0 / 24.0,
-        -1.0 / 720.0,
-        1.0 / 40_320.0,
-        -1.0 / 3_628_800.0,
-        1.0 / 479_001_600.0,
-        -1.0 / 87_178_291_200.0,
-        1.0 / 20_922_789_888_000.0,
-        -1.0 / 6_402_373_705_728_000.0,
-        1.0 / 2_432_902_008_176_640_000.0,
+        0.041_666_666_666_666_34,
+        -0.001_388_888_888_886_070_9,
+        2.480_158_729_244_621_3e-5,
+        -2.755_731_776_732_053e-7,
+        2.087_663_086_742_299_4e-9,
+        -1.146_468_988_572_002_9e-11,
+        4.627_675_985_018_171_6e-14,
     ];
     let z = x * x;
-    let mut s = S[8];
-    for k in (0..8).rev() {
+    let mut s = S[6];
+    for k in (0..6).rev() {
         s = S[k] + z * s;
     }
-    let mut c = C[9];
-    for k in (0..9).rev() {
+    let mut c = C[7];
+    for k in (0..7).rev() {
         c = C[k] + z * c;
     }
     (x + x * z * s, 1.0 + z * c)
@@ -319,6 +333,19 @@ impl ArcLength {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn half_range_polynomials_match_sin_and_cos() {
+        let n = 100_000;
+        let (mut es, mut ec) = (0f64, 0f64);
+        for i in 0..=n {
+            let x = core::f64::consts::FRAC_PI_2 * (2.0 * i as f64 / n as f64 - 1.0);
+            let (s, c) = sin_cos_half_range(x);
+            es = es.max((s - math::f64::sin(x)).abs());
+            ec = ec.max((c - math::f64::cos(x)).abs());
+        }
+        assert!(es < 1.2e-15 && ec < 5e-16, "sin {es:e}, cos {ec:e}");
+    }
 
     #[test]
     fn constant_nodes_match_sine() {

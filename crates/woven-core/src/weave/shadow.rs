@@ -12,7 +12,7 @@
 //!    side from `wo`) are skipped (reported visible): transmission is governed by `τ`.
 
 use super::hit::YarnHit;
-use super::mapping::{MeshPoint, WeaveGeometry};
+use super::mapping::{CtxBase, MeshPoint, WeaveGeometry};
 use glam::{Vec2, Vec3};
 
 impl WeaveGeometry {
@@ -38,31 +38,70 @@ impl WeaveGeometry {
 
     /// Steps 3–4 on a locally flat mesh: whether the light in direction `wi` (local frame, unit)
     /// reaches the camera-side yarn point `hit` found at `p` along `wo`. O(1), no allocation.
+    /// For several lights at one vertex, [`Self::shadow_query`] + [`Self::visible_at`] does the
+    /// camera-side and per-mesh-point work once (same results).
     pub fn visible(&self, p: &MeshPoint, wo: Vec3, hit: &YarnHit, wi: Vec3) -> bool {
+        match self.shadow_query(p, wo, hit) {
+            Some(q) => self.visible_at(&q, wi),
+            None => true,
+        }
+    }
+
+    /// Steps 1–2 of the shadow test (model.md §8) for the camera-side yarn point `hit` found at
+    /// `p` along `wo`, plus everything of steps 3–4 that does not depend on the light: the
+    /// offset `P_Y − P_mesh`, the tangent-plane Jacobian, cell sizes and radii at `p`, the
+    /// threshold depth `r − ε_sh`. Evaluate any number of light directions with
+    /// [`Self::visible_at`] (or [`Self::visible_all`]). `None` for degenerate input (then every
+    /// light is lit, as in [`Self::visible`]).
+    pub fn shadow_query(&self, p: &MeshPoint, wo: Vec3, hit: &YarnHit) -> Option<ShadowQuery> {
+        if !(p.uv.is_finite() && wo.is_finite()) {
+            return None;
+        }
+        let base = self.context_base(p)?;
         let side = Self::side_of(p, wo);
-        if side * wi.dot(p.ng) <= 0.0 || !wi.is_finite() {
+        let wo_n = (side * wo.z).max(self.params.grazing_min);
+        let r = hit.depth;
+        Some(ShadowQuery {
+            base,
+            uv: p.uv,
+            ng: p.ng,
+            side,
+            cam: Vec2::new(-wo.x * r / wo_n, -wo.y * r / wo_n),
+            r,
+            thr: hit.depth - self.shadow_tolerance(hit),
+        })
+    }
+
+    /// Steps 3–4 for one light direction `wi` (local frame, unit) with a prepared
+    /// [`ShadowQuery`]: exactly [`Self::visible`] for the query's point, view and hit.
+    pub fn visible_at(&self, q: &ShadowQuery, wi: Vec3) -> bool {
+        let side = q.side;
+        if side * wi.dot(q.ng) <= 0.0 || !wi.is_finite() {
             return true;
         }
         let g = self.params.grazing_min;
-        let wo_n = (side * wo.z).max(g);
         let wi_n = (side * wi.z).max(g);
-        let r = hit.depth;
+        let r = q.r;
         // Lateral world offset from the mesh hit to P' on the mesh plane.
-        let dx = -wo.x * r / wo_n + wi.x * r / wi_n;
-        let dy = -wo.y * r / wo_n + wi.y * r / wi_n;
-        let pu = Vec2::new(p.dpdu.x, p.dpdu.y);
-        let pv = Vec2::new(p.dpdv.x, p.dpdv.y);
-        let det = pu.perp_dot(pv);
-        if det == 0.0 || det.is_nan() {
-            return true;
-        }
+        let dx = q.cam.x + wi.x * r / wi_n;
+        let dy = q.cam.y + wi.y * r / wi_n;
+        let (pu, pv, det) = (q.base.pu, q.base.pv, q.base.det);
         let du = (dx * pv.y - dy * pv.x) / det;
         let dv = (pu.x * dy - pu.y * dx) / det;
-        let p2 = MeshPoint {
-            uv: p.uv + Vec2::new(du, dv),
-            ..*p
-        };
-        self.visible_from(&p2, wi, hit)
+        let uv = q.uv + Vec2::new(du, dv);
+        if !uv.is_finite() {
+            return true;
+        }
+        let ctx = self.context_dir(&q.base, uv, wi, side);
+        !self.first_yarn_above_ctx(&ctx, q.thr)
+    }
+
+    /// [`Self::visible_at`] for every direction of `wi`, results into `lit` (pairs up to the
+    /// shorter of the two slices).
+    pub fn visible_all(&self, q: &ShadowQuery, wi: &[Vec3], lit: &mut [bool]) {
+        for (w, l) in wi.iter().zip(lit.iter_mut()) {
+            *l = self.visible_at(q, *w);
+        }
     }
 
     /// Step 4 at a second mesh point `p2` supplied by the renderer (where the ray from
@@ -70,5 +109,31 @@ impl WeaveGeometry {
     /// first yarn on the light path lies above the camera-side point by more than `ε_sh`.
     pub fn visible_from(&self, p2: &MeshPoint, wi: Vec3, hit: &YarnHit) -> bool {
         !self.first_yarn_above(p2, wi, hit.depth - self.shadow_tolerance(hit))
+    }
+}
+
+/// The light-independent part of the shadow test at one vertex (model.md §8): built by
+/// [`WeaveGeometry::shadow_query`] from the mesh point, `wo` and the camera-side hit, then
+/// evaluated per light direction by [`WeaveGeometry::visible_at`]. Plain data (`Copy`), no
+/// allocation.
+#[derive(Clone, Copy, Debug)]
+pub struct ShadowQuery {
+    base: CtxBase,
+    uv: Vec2,
+    ng: Vec3,
+    /// Side of `wo` (+1 front, −1 back).
+    side: f32,
+    /// `(P_Y − P_mesh)` in the tangent plane (world units, local frame).
+    cam: Vec2,
+    /// Depth `r` of the camera-side point below the mesh.
+    r: f32,
+    /// `r − ε_sh`.
+    thr: f32,
+}
+
+impl ShadowQuery {
+    /// The depth `r − ε_sh` above which a yarn on the light path occludes.
+    pub fn threshold(&self) -> f32 {
+        self.thr
     }
 }
