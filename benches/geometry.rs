@@ -102,6 +102,20 @@ fn bench(c: &mut Criterion) {
                 }
             })
         });
+        // Four lights per vertex through one `shadow_query` (per light: BATCH / 4 vertices).
+        group.bench_with_input(BenchmarkId::new("shadow_query4", n), &def, |b, g| {
+            b.iter(|| {
+                let mut k = 0usize;
+                for (s, h) in hits.iter().cycle().take(BATCH / 4) {
+                    if let Some(q) = g.shadow_query(black_box(&s.p), s.wo, h) {
+                        for _ in 0..4 {
+                            black_box(g.visible_at(&q, samples[k % BATCH].wi));
+                            k += 1;
+                        }
+                    }
+                }
+            })
+        });
     }
     group.finish();
 }

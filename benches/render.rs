@@ -1,6 +1,7 @@
 //! Criterion benchmarks of woven-render: closest-hit and shadow rays on a 200k-triangle mesh
-//! (UV sphere 317×317 + ground, as dependencies.md §1) for both BVH layouts, in rays/s, and a
-//! whole single-threaded render of a diffuse scene, in samples/s.
+//! (UV sphere 317×317 + ground, as dependencies.md §1) for each BVH layout, in rays/s, a
+//! whole single-threaded render of a diffuse scene, and the Mitsuba cross-check scenes, in
+//! samples/s.
 //!
 //! `cargo bench --bench render -- --warm-up-time 1 --measurement-time 3`
 
@@ -61,7 +62,11 @@ fn primary_rays(n: u32) -> Vec<(Vec3, Vec3)> {
 
 fn rays(c: &mut Criterion) {
     let rays = primary_rays(256);
-    for (name, kind) in [("cwbvh", BvhKind::CwBvh), ("bvh2", BvhKind::Bvh2)] {
+    for (name, kind) in [
+        ("cwbvh", BvhKind::CwBvh),
+        ("bvh2", BvhKind::Bvh2),
+        ("bvh4", BvhKind::Bvh4),
+    ] {
         let t0 = std::time::Instant::now();
         let s = scene(kind);
         eprintln!(
@@ -107,6 +112,7 @@ fn rays(c: &mut Criterion) {
 
 fn whole_render(c: &mut Criterion) {
     let s = scene(BvhKind::CwBvh);
+    let s4 = scene(BvhKind::Bvh4);
     let settings = RenderSettings {
         width: 64,
         height: 64,
@@ -121,6 +127,117 @@ fn whole_render(c: &mut Criterion) {
     g.bench_function("64x64x4spp_1thread", |b| {
         b.iter(|| black_box(render(&s, &settings, &RenderControl::default()).unwrap()))
     });
+    g.bench_function("64x64x4spp_1thread_bvh4", |b| {
+        b.iter(|| black_box(render(&s4, &settings, &RenderControl::default()).unwrap()))
+    });
+    g.finish();
+}
+
+/// The Mitsuba cross-check scenes (`examples/mitsuba_crosscheck.rs`: diffuse quad with a
+/// point light, and the rough gold sphere and the 200k-triangle sphere on a floor under a
+/// point light and a constant environment; path depth 7, box filter), 96 × 96 × 4 spp on one
+/// thread, with obvhs' CWBVH and woven's BVH4 side by side in one process.
+fn mitsuba_scenes(c: &mut Criterion) {
+    let diffuse = Material::Diffuse {
+        reflectance: Vec3::new(0.8, 0.5, 0.2),
+        texture: None,
+    };
+    let build = |meshes: Vec<(Mesh, Material)>,
+                 env: Option<Vec3>,
+                 light: Light,
+                 eye: Vec3,
+                 target: Vec3,
+                 fov: f32,
+                 kind: BvhKind| {
+        let mut b = SceneBuilder::new();
+        for (mesh, material) in meshes {
+            let m = b.add_mesh(mesh);
+            let mat = b.add_material(material);
+            b.add_instance(m, mat, Affine3A::IDENTITY);
+        }
+        b.add_light(light);
+        if let Some(e) = env {
+            b.set_environment(Environment::Constant(e));
+        }
+        b.set_camera(Camera::Perspective {
+            look_at: LookAt {
+                eye,
+                target,
+                up: Vec3::Z,
+            },
+            fov_y_degrees: fov,
+        });
+        b.set_bvh(kind);
+        b.build().unwrap()
+    };
+    let sphere_scene = |sphere: Mesh, material: Material, kind| {
+        build(
+            vec![
+                (sphere, material),
+                (Mesh::rectangle(8.0, 8.0, 1, 1).unwrap(), diffuse.clone()),
+            ],
+            Some(Vec3::splat(0.3)),
+            Light::Point {
+                position: Vec3::new(2.0, -2.0, 4.0),
+                intensity: Vec3::splat(20.0),
+            },
+            Vec3::new(0.0, -5.0, 2.5),
+            Vec3::new(0.0, 0.0, 0.6),
+            40.0,
+            kind,
+        )
+    };
+    let gold = Material::Conductor {
+        eta: Vec3::new(0.143, 0.374, 1.442),
+        k: Vec3::new(3.983, 2.385, 1.603),
+        roughness: 0.3,
+    };
+    let white = Material::Diffuse {
+        reflectance: Vec3::splat(0.7),
+        texture: None,
+    };
+    let mut scenes = vec![(
+        "diffuse_point".to_string(),
+        build(
+            vec![(Mesh::rectangle(4.0, 4.0, 1, 1).unwrap(), diffuse.clone())],
+            None,
+            Light::Point {
+                position: Vec3::new(0.5, 0.3, 1.5),
+                intensity: Vec3::splat(4.0),
+            },
+            Vec3::new(0.0, -2.5, 3.5),
+            Vec3::ZERO,
+            45.0,
+            BvhKind::default(),
+        ),
+    )];
+    for (name, kind) in [("cwbvh", BvhKind::CwBvh), ("bvh4", BvhKind::Bvh4)] {
+        scenes.push((
+            format!("rough_conductor_{name}"),
+            sphere_scene(Mesh::sphere(1.0, 64, 32).unwrap(), gold.clone(), kind),
+        ));
+        scenes.push((
+            format!("mesh_200k_{name}"),
+            sphere_scene(Mesh::sphere(1.0, 317, 317).unwrap(), white.clone(), kind),
+        ));
+    }
+    let settings = RenderSettings {
+        width: 96,
+        height: 96,
+        spp: 4,
+        max_depth: 7,
+        threads: Some(1),
+        filter: Filter::Box { radius: 0.5 },
+        ..RenderSettings::default()
+    };
+    let mut g = c.benchmark_group("render_mitsuba_scenes");
+    g.throughput(Throughput::Elements(96 * 96 * 4));
+    g.sample_size(10);
+    for (name, s) in &scenes {
+        g.bench_function(name.as_str(), |b| {
+            b.iter(|| black_box(render(s, &settings, &RenderControl::default()).unwrap()))
+        });
+    }
     g.finish();
 }
 
@@ -262,6 +379,7 @@ criterion_group!(
     benches,
     rays,
     whole_render,
+    mitsuba_scenes,
     woven_render,
     explicit_vs_surface
 );

@@ -10,7 +10,10 @@
 //! 2. when run as a benchmark (`cargo bench`, not `cargo test`), first an **interleaved**
 //!    thread-scaling table on stderr: 1-thread and 2-thread renders alternate (`REPS` each,
 //!    after one untimed warm-up of each), the medians and their ratio. On a shared machine this
-//!    ratio is the number to quote; criterion's two groups run minutes apart.
+//!    ratio is the number to quote; criterion's two groups run minutes apart. The table also
+//!    gives the CPU time of the renders (`/proc/self/stat`, Linux): CPU / wall = the cores the
+//!    renders actually got (a loaded machine caps the speed-up there), CPU(2) / CPU(1) = the
+//!    work the second thread adds.
 //!
 //! `cargo bench --bench scene -- --warm-up-time 1 --measurement-time 5`
 
@@ -50,11 +53,28 @@ fn settings(l: &Loaded, threads: usize) -> RenderSettings {
     }
 }
 
-/// One render's wall time in seconds (the renderer's own clock: scene loading excluded).
-fn secs(l: &Loaded, s: &RenderSettings) -> f64 {
+/// CPU seconds (user + system, all threads) used by this process so far, from
+/// `/proc/self/stat` (Linux; clock ticks of 1/100 s). `None` elsewhere.
+fn cpu_secs() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // Fields after the parenthesised command name: state is field 3, utime 14, stime 15.
+    let rest = &stat[stat.rfind(')')? + 2..];
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let ticks = f.get(11)?.parse::<f64>().ok()? + f.get(12)?.parse::<f64>().ok()?;
+    Some(ticks / 100.0)
+}
+
+/// One render's wall time in seconds (the renderer's own clock: scene loading excluded) and
+/// the process CPU seconds it took (`NaN` when unavailable).
+fn secs(l: &Loaded, s: &RenderSettings) -> (f64, f64) {
+    let c0 = cpu_secs();
     let out = render(&l.scene, s, &RenderControl::default()).expect("render");
     black_box(&out.film.beauty);
-    out.stats.time.as_secs_f64()
+    let cpu = match (c0, cpu_secs()) {
+        (Some(a), Some(b)) => b - a,
+        _ => f64::NAN,
+    };
+    (out.stats.time.as_secs_f64(), cpu)
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -62,17 +82,26 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
-/// The interleaved 1-vs-2-thread table (stderr).
+/// The interleaved 1-vs-2-thread table (stderr): wall time, and CPU time summed over the
+/// renders (10 ms ticks, so only the sum is meaningful). CPU(2) / CPU(1) is the work added by
+/// the second thread (contention, scheduling); CPU / wall the cores the renders actually got,
+/// which on a loaded machine caps the wall-clock speed-up whatever the code does.
 fn scaling_table(l: &Loaded) {
     let (s1, s2) = (settings(l, 1), settings(l, 2));
     secs(l, &s1);
     secs(l, &s2);
     let (mut t1, mut t2) = (Vec::new(), Vec::new());
+    let (mut c1, mut c2) = (0.0, 0.0);
     let wall = Instant::now();
     for _ in 0..REPS {
-        t1.push(secs(l, &s1));
-        t2.push(secs(l, &s2));
+        let (t, c) = secs(l, &s1);
+        t1.push(t);
+        c1 += c;
+        let (t, c) = secs(l, &s2);
+        t2.push(t);
+        c2 += c;
     }
+    let (w1, w2): (f64, f64) = (t1.iter().sum(), t2.iter().sum());
     let samples = (WIDTH * HEIGHT * SPP) as f64;
     let (m1, m2) = (median(t1), median(t2));
     eprintln!(
@@ -81,13 +110,22 @@ fn scaling_table(l: &Loaded) {
         l.settings.max_depth,
         wall.elapsed().as_secs_f64()
     );
-    eprintln!("| threads | median s | Msamples/s | speed-up |");
-    eprintln!("|---:|---:|---:|---:|");
-    eprintln!("| 1 | {m1:.4} | {:.3} | 1.00× |", samples / m1 / 1e6);
+    eprintln!("| threads | median s | Msamples/s | speed-up | CPU s (sum) | CPU / wall |");
+    eprintln!("|---:|---:|---:|---:|---:|---:|");
     eprintln!(
-        "| 2 | {m2:.4} | {:.3} | {:.2}× |",
+        "| 1 | {m1:.4} | {:.3} | 1.00× | {c1:.2} | {:.2} |",
+        samples / m1 / 1e6,
+        c1 / w1
+    );
+    eprintln!(
+        "| 2 | {m2:.4} | {:.3} | {:.2}× | {c2:.2} | {:.2} |",
         samples / m2 / 1e6,
-        m1 / m2
+        m1 / m2,
+        c2 / w2
+    );
+    eprintln!(
+        "work added by the second thread: CPU(2) / CPU(1) = {:.2}",
+        c2 / c1
     );
 }
 

@@ -39,6 +39,11 @@
 //!   only (from `β`, `m_r`, the colours, `F(wo_z)`, `τ`, `S`, the compensation's albedo), GGX
 //!   visible normals for the specular lobes, cosine for the body lobes and the compensation;
 //!   `pdf` is the mixture `Σ p_k pdf_k`, and `eval`, `pdf`, `sample` share the same `p_k`.
+//! * Cost: everything that depends on `wo` only (frame orientation, `wo` in the fibre frame,
+//!   weights, `p_k` with `F(wo_z)`, `q(wo)`, `g(wo)`, and `G1(wo)` of both GGX lobes) is a
+//!   [`ViewTerms`], built once per path vertex ([`YarnBsdf::view_terms`]); the `*_with`
+//!   methods then do only the `wi`-dependent work, `eval_pdf_with` shares the half vector and
+//!   `D(h)` between value and density, and a lobe of zero weight is skipped.
 
 pub mod fresnel;
 pub mod ggx;
@@ -520,8 +525,7 @@ impl<'a> YarnBsdf<'a> {
                 l.body_x.f_up(wo_f, up(wi_f)) * w.bx
             } else {
                 let comp = if v.cg_o > 0.0 {
-                    l.spec_y.k
-                        * (v.cg_o * l.table.compensation(wi_f) * crate::math::INV_PI)
+                    l.spec_y.k * (v.cg_o * l.table.compensation(wi_f) * crate::math::INV_PI)
                 } else {
                     Vec3::ZERO
                 };

@@ -107,27 +107,6 @@ pub const PI: f32 = core::f32::consts::PI;
 pub const TAU: f32 = core::f32::consts::TAU;
 pub const INV_PI: f32 = core::f32::consts::FRAC_1_PI;
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-    #[test]
-    fn rem_euclid_is_in_range() {
-        for &(x, m) in &[(-0.0f32, 1.0f32), (-1e-9, 1.0), (7.5, 2.0), (-7.5, 2.0)] {
-            let r = rem_euclid(x, m);
-            assert!((0.0..m).contains(&r), "{x} mod {m} = {r}");
-        }
-        let r = rem_euclid_f64(-1e-18, core::f64::consts::TAU);
-        assert!((0.0..core::f64::consts::TAU).contains(&r));
-    }
-    #[test]
-    fn functions_match_known_values() {
-        assert!((sin(PI / 2.0) - 1.0).abs() < 1e-6);
-        assert!((atan2(1.0, 1.0) - PI / 4.0).abs() < 1e-6);
-        assert!((f64::exp(1.0) - core::f64::consts::E).abs() < 1e-12);
-        assert_eq!(safe_sqrt(-1e-9), 0.0);
-    }
-}
-
 // ---- Appended by the fibre-detail lookup (helper F, session 2): branch-free polynomial
 // trigonometry in *turns* (1 turn = 2π), for per-sample code whose angles are texture
 // coordinates or twist phases. Accuracy is tested in `tests/fibre_lookup.rs`.
@@ -153,10 +132,11 @@ pub fn sin_cos_turns(t: f32) -> (f32, f32) {
     let r = 4.0 * t - (k - MAGIC); // in [−0.5, 0.5] quarter turns, exact
     let x = r * core::f32::consts::FRAC_PI_2;
     let x2 = x * x;
-    let s = x * (1.0
-        + x2 * (-1.0 / 6.0 + x2 * (1.0 / 120.0 + x2 * (-1.0 / 5040.0 + x2 * (1.0 / 362_880.0)))));
-    let c = 1.0
-        + x2 * (-0.5 + x2 * (1.0 / 24.0 + x2 * (-1.0 / 720.0 + x2 * (1.0 / 40_320.0))));
+    let s = x
+        * (1.0
+            + x2 * (-1.0 / 6.0
+                + x2 * (1.0 / 120.0 + x2 * (-1.0 / 5040.0 + x2 * (1.0 / 362_880.0)))));
+    let c = 1.0 + x2 * (-0.5 + x2 * (1.0 / 24.0 + x2 * (-1.0 / 720.0 + x2 * (1.0 / 40_320.0))));
     // sin(x + qπ/2): q = 0 (s, c), 1 (c, −s), 2 (−s, −c), 3 (−c, s).
     let (s1, c1) = if q & 1 == 0 { (s, c) } else { (c, s) };
     let sin_sign = (q & 2) << 30;
@@ -180,12 +160,13 @@ pub fn atan2_turns(y: f32, x: f32) -> f32 {
     let den = if big { mn + mx } else { mx };
     let z = num / den.max(f32::MIN_POSITIVE);
     let z2 = z * z;
-    let p = z * (1.0
-        + z2 * (-1.0 / 3.0
-            + z2 * (1.0 / 5.0
-                + z2 * (-1.0 / 7.0
-                    + z2 * (1.0 / 9.0
-                        + z2 * (-1.0 / 11.0 + z2 * (1.0 / 13.0 + z2 * (-1.0 / 15.0))))))));
+    let p = z
+        * (1.0
+            + z2 * (-1.0 / 3.0
+                + z2 * (1.0 / 5.0
+                    + z2 * (-1.0 / 7.0
+                        + z2 * (1.0 / 9.0
+                            + z2 * (-1.0 / 11.0 + z2 * (1.0 / 13.0 + z2 * (-1.0 / 15.0))))))));
     let mut a = p * (0.5 * core::f32::consts::FRAC_1_PI) + if big { 0.125 } else { 0.0 };
     if ay > ax {
         a = 0.25 - a;
@@ -194,4 +175,25 @@ pub fn atan2_turns(y: f32, x: f32) -> f32 {
         a = 0.5 - a;
     }
     if y < 0.0 { -a } else { a }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    #[test]
+    fn rem_euclid_is_in_range() {
+        for &(x, m) in &[(-0.0f32, 1.0f32), (-1e-9, 1.0), (7.5, 2.0), (-7.5, 2.0)] {
+            let r = rem_euclid(x, m);
+            assert!((0.0..m).contains(&r), "{x} mod {m} = {r}");
+        }
+        let r = rem_euclid_f64(-1e-18, core::f64::consts::TAU);
+        assert!((0.0..core::f64::consts::TAU).contains(&r));
+    }
+    #[test]
+    fn functions_match_known_values() {
+        assert!((sin(PI / 2.0) - 1.0).abs() < 1e-6);
+        assert!((atan2(1.0, 1.0) - PI / 4.0).abs() < 1e-6);
+        assert!((f64::exp(1.0) - core::f64::consts::E).abs() < 1e-12);
+        assert_eq!(safe_sqrt(-1e-9), 0.0);
+    }
 }

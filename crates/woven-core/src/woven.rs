@@ -6,9 +6,12 @@
 //! 1. [`WovenMaterial::resolve`]`(&MeshPoint, wo)` → [`Resolved::Gap`] (the ray continues
 //!    unchanged: delta transmission, weight 1) or [`Resolved::Yarn`]`(YarnPoint)` — parallax,
 //!    pattern mapping, fibre lookup and double-layer attenuation are done here;
-//! 2. [`YarnPoint`] implements [`Bsdf`] (`eval` = f·|cos|, `pdf`, `sample`);
+//! 2. [`YarnPoint`] implements [`Bsdf`] (`eval` = f·|cos|, `pdf`, `sample`; plus
+//!    [`YarnPoint::eval_pdf`]), with the BYSDF's `wo`-only terms computed once in `resolve`;
 //! 3. [`WovenMaterial::shadow`] gives the inter-yarn shadowing factor (0 or 1) for a light
-//!    direction (1 when shadowing is off).
+//!    direction (1 when shadowing is off); [`WovenMaterial::shadow_query`] once per vertex and
+//!    [`WovenMaterial::shadow_with`] per direction give the same factor with the
+//!    light-independent part shared.
 //!
 //! Directions and `MeshPoint` vectors are in the mesh's local shading frame (`z` = shading
 //! normal). Nothing here allocates per call or uses `dyn`.
@@ -22,6 +25,7 @@ use crate::weave::hit::{PatternResult, YarnFamily, YarnHit};
 use crate::weave::layer::path_factor;
 use crate::weave::mapping::{MeshPoint, WeaveGeometry, WeaveParams};
 use crate::weave::pattern::{Face, WeavePattern};
+use crate::weave::shadow::ShadowQuery;
 use alloc::vec::Vec;
 use glam::{Vec2, Vec3};
 
@@ -406,6 +410,8 @@ pub struct WovenMaterial {
 }
 
 /// The outcome of [`WovenMaterial::resolve`].
+// Returned by value once per hit; boxing the yarn variant would allocate per sample.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Copy, Debug)]
 pub enum Resolved<'a> {
     /// No yarn: the ray continues unchanged (delta transmission, weight 1).
@@ -622,6 +628,28 @@ impl WovenMaterial {
             1.0
         } else {
             0.0
+        }
+    }
+
+    /// The light-independent part of [`Self::shadow`] at a yarn point resolved at `p` from `wo`
+    /// (model.md §8 steps 1–2 and the per-point part of 3–4: [`ShadowQuery`]), built once per
+    /// vertex and shared by every light direction there ([`Self::shadow_with`]). `None` when
+    /// shadowing is off or the input is degenerate: then every direction is lit.
+    #[inline]
+    pub fn shadow_query(&self, y: &YarnPoint<'_>, p: &MeshPoint, wo: Vec3) -> Option<ShadowQuery> {
+        if !self.shadowing {
+            return None;
+        }
+        self.geometry.shadow_query(p, wo, &y.hit)
+    }
+
+    /// [`Self::shadow`] for the light direction `wi` from a prepared [`Self::shadow_query`]:
+    /// the same value (1 lit, 0 occluded).
+    #[inline]
+    pub fn shadow_with(&self, q: &Option<ShadowQuery>, wi: Vec3) -> f32 {
+        match q {
+            Some(q) if !self.geometry.visible_at(q, wi) => 0.0,
+            _ => 1.0,
         }
     }
 }

@@ -7,7 +7,7 @@
 use glam::{Vec2, Vec3};
 use woven_core::Bsdf;
 use woven_core::bysdf::YarnAppearance;
-use woven_core::fibre::detail::{FibreDetail, FibreParams};
+use woven_core::fibre::detail::FibreParams;
 use woven_core::fibre::xsection::{AoModel, Circle, CrossSection, Generator};
 use woven_core::testing::Pcg32;
 use woven_core::weave::mapping::MeshPoint;
@@ -17,7 +17,14 @@ use woven_core::woven::{Resolved, WovenMaterial, WovenParams};
 /// Brute force: `n` cosine-weighted directions in the half-plane about `normal` (2-D: angle
 /// `θ = asin(2u − 1)` from the normal has density `cos θ / 2`), each traced as an unbounded ray
 /// from `q` against every other circle. Returns the unblocked fraction.
-fn brute_force(cs: &CrossSection, own: usize, q: Vec2, normal: Vec2, n: usize, rng: &mut Pcg32) -> f64 {
+fn brute_force(
+    cs: &CrossSection,
+    own: usize,
+    q: Vec2,
+    normal: Vec2,
+    n: usize,
+    rng: &mut Pcg32,
+) -> f64 {
     let perp = Vec2::new(-normal.y, normal.x);
     let mut open = 0usize;
     for _ in 0..n {
@@ -41,11 +48,51 @@ fn brute_force(cs: &CrossSection, own: usize, q: Vec2, normal: Vec2, n: usize, r
 fn sections() -> Vec<(&'static str, CrossSection)> {
     let g = |g: Generator| CrossSection::generate(&g).unwrap();
     vec![
-        ("3 plies, r 0.45", g(Generator::Ring { count: 3, radius: Some(0.45), jitter: 0.0, seed: 1 })),
-        ("40-fibre ring", g(Generator::Ring { count: 40, radius: None, jitter: 0.0, seed: 2 })),
-        ("jittered ring", g(Generator::Ring { count: 30, radius: None, jitter: 1.0, seed: 5 })),
-        ("dart 120 / 0.35", g(Generator::DartThrowing { count: 120, packing: 0.35, seed: 11 })),
-        ("density 40", g(Generator::Density { count: 40, fibre_radius: 0.07, epsilon: 0.5, beta: 0.5, seed: 9 })),
+        (
+            "3 plies, r 0.45",
+            g(Generator::Ring {
+                count: 3,
+                radius: Some(0.45),
+                jitter: 0.0,
+                seed: 1,
+            }),
+        ),
+        (
+            "40-fibre ring",
+            g(Generator::Ring {
+                count: 40,
+                radius: None,
+                jitter: 0.0,
+                seed: 2,
+            }),
+        ),
+        (
+            "jittered ring",
+            g(Generator::Ring {
+                count: 30,
+                radius: None,
+                jitter: 1.0,
+                seed: 5,
+            }),
+        ),
+        (
+            "dart 120 / 0.35",
+            g(Generator::DartThrowing {
+                count: 120,
+                packing: 0.35,
+                seed: 11,
+            }),
+        ),
+        (
+            "density 40",
+            g(Generator::Density {
+                count: 40,
+                fibre_radius: 0.07,
+                epsilon: 0.5,
+                beta: 0.5,
+                seed: 9,
+            }),
+        ),
     ]
 }
 
@@ -70,34 +117,66 @@ fn geometric_ao_matches_brute_force_rays() {
             worst = worst.max(z);
             sum += exact;
         }
-        eprintln!("{name}: mean AO {:.3}, worst |exact − MC| {worst:.2} σ", sum / 40.0);
+        eprintln!(
+            "{name}: mean AO {:.3}, worst |exact − MC| {worst:.2} σ",
+            sum / 40.0
+        );
     }
 }
 
 #[test]
 fn geometric_ao_of_known_configurations() {
     // One circle: nothing else blocks, AO 1 everywhere.
-    let one = CrossSection::from_circles(vec![Circle { centre: Vec2::ZERO, radius: 1.0, phase: 0.0 }]).unwrap();
+    let one = CrossSection::from_circles(vec![Circle {
+        centre: Vec2::ZERO,
+        radius: 1.0,
+        phase: 0.0,
+    }])
+    .unwrap();
     let b = one.bake_with(64, AoModel::Geometric, 0, 0).unwrap();
     assert!(b.ao.iter().all(|&a| a == 1.0));
-    // Two touching circles of radius 1/2 at x = ±1/2: at the contact point facing the other
-    // circle the half-plane is fully blocked; at the far side it is fully open; at the top of
-    // the left circle (q = (−1/2, 1/2), normal +y) the other circle subtends the directions
-    // from the normal towards +x by between 45° − asin(1/(2·√(1/2)))… = [0°, 90°]: it blocks
-    // θ ∈ [0, π/2], half the cosine weight, so AO = 1/2.
+    // Two touching circles of radius 1/2 at x = ±1/2. At the contact point, facing the other
+    // circle, the half-plane is fully blocked; on the far side it is fully open; at the top of
+    // the left circle the tangent line y = 1/2 grazes the right circle: open (up to measure 0).
     let two = CrossSection::from_circles(vec![
-        Circle { centre: Vec2::new(-0.5, 0.0), radius: 0.5, phase: 0.0 },
-        Circle { centre: Vec2::new(0.5, 0.0), radius: 0.5, phase: 0.0 },
+        Circle {
+            centre: Vec2::new(-0.5, 0.0),
+            radius: 0.5,
+            phase: 0.0,
+        },
+        Circle {
+            centre: Vec2::new(0.5, 0.0),
+            radius: 0.5,
+            phase: 0.0,
+        },
     ])
     .unwrap();
     assert!(two.geometric_ao(0, Vec2::new(0.0, 0.0), Vec2::X) < 1e-6);
     assert_eq!(two.geometric_ao(0, Vec2::new(-1.0, 0.0), -Vec2::X), 1.0);
-    let top = two.geometric_ao(0, Vec2::new(-0.5, 0.5), Vec2::Y);
-    assert!((top - 0.5).abs() < 1e-5, "{top}");
+    assert!((two.geometric_ao(0, Vec2::new(-0.5, 0.5), Vec2::Y) - 1.0).abs() < 1e-6);
+    // At 45° on the left circle the right circle blocks the directions from the normal's
+    // clockwise horizon (−90°) up to the upper tangent from q to it, at angle −α from the
+    // normal; in 2-D the cosine-weighted blocked fraction is (1 − sin α)/2, so AO = (1 + sin α)/2.
+    let h = std::f64::consts::FRAC_1_SQRT_2;
+    let (qx, qy) = (-0.5 + 0.5 * h, 0.5 * h);
+    let (vx, vy) = (0.5 - qx, -qy);
+    let dist = (vx * vx + vy * vy).sqrt();
+    let tangent_angle = vy.atan2(vx) + (0.5 / dist).asin(); // upper tangent direction
+    let alpha = std::f64::consts::FRAC_PI_4 - tangent_angle; // clockwise from the normal
+    let expect = 0.5 * (1.0 + alpha.sin());
+    let got = two.geometric_ao(0, Vec2::new(qx as f32, qy as f32), Vec2::splat(h as f32)) as f64;
+    eprintln!("two circles at 45°: AO {got:.5}, tangent construction {expect:.5}");
+    assert!((got - expect).abs() < 1e-5, "{got} vs {expect}");
     // A touching ring: the outermost texel of each circle (ψ = its phase) sees no other circle
     // over the whole half-plane only if its tangent line misses the neighbours, which for a
     // touching ring of n circles holds; the AO is 1 there and the bake keeps values, no rescale.
-    let ring = CrossSection::generate(&Generator::Ring { count: 40, radius: None, jitter: 0.0, seed: 0 }).unwrap();
+    let ring = CrossSection::generate(&Generator::Ring {
+        count: 40,
+        radius: None,
+        jitter: 0.0,
+        seed: 0,
+    })
+    .unwrap();
     let b = ring.bake_with(4000, AoModel::Geometric, 0, 0).unwrap();
     assert!((b.ao[0] - 1.0).abs() < 1e-6, "{}", b.ao[0]);
     let min = b.ao.iter().copied().fold(1.0f32, f32::min);
@@ -133,14 +212,20 @@ fn white_cloth(ao: AoModel, floors: Option<(f32, f32)>, detail: bool, wo: Vec3) 
             f.appearance.ao_floor_ply = fp;
             f.appearance.ao_floor_fibre = ff;
         }
-        f.fibre = FibreParams { ao, ao_rays: 256, ..FibreParams::default() };
+        f.fibre = FibreParams {
+            ao,
+            ao_rays: 256,
+            ..FibreParams::default()
+        };
     }
     let m = WovenMaterial::new(p).unwrap();
     let mut rng = Pcg32::new(7, 3);
     let (mut points, mut sum, mut sum2, mut ao_sum) = (0usize, 0.0f64, 0.0f64, 0.0f64);
     while points < 1500 {
         let mp = MeshPoint::flat(rng.vec2(), 2.0, 2.0);
-        let Resolved::Yarn(y) = m.resolve(&mp, wo) else { continue };
+        let Resolved::Yarn(y) = m.resolve(&mp, wo) else {
+            continue;
+        };
         points += 1;
         ao_sum += y.ao() as f64;
         let k = 64;
@@ -163,9 +248,10 @@ fn white_cloth(ao: AoModel, floors: Option<(f32, f32)>, detail: bool, wo: Vec3) 
 /// White cloth (every colour 1, σ = 0), plain weave, mean directional albedo over resolved
 /// yarn points at `wo` 0° and 60°: the code AO (default) against the geometric AO, both with
 /// the default floors (0.6 ply, 0.5 fibre) and with no floor, plus AO off (floors 1) and fibre
-/// detail off. The AO scales the BYSDF, so the albedo ratio between two AO models must equal
-/// the ratio of their mean AO factors up to the covariance of AO and the AO-free albedo; with
-/// the same points and random numbers in every run, that is checked to 2 %.
+/// detail off. Same points and random numbers in every run. The AO scales the body lobes only
+/// (`bysdf` module), so the albedo lost to AO is at most the body share times `1 − AO`:
+/// `albedo(AO off) − albedo ≤ (1 − mean AO factor) · albedo(AO off)` up to noise, and more AO
+/// (a larger factor) must mean a brighter cloth.
 #[test]
 fn geometric_ao_brightens_a_white_cloth() {
     for deg in [0.0f32, 60.0] {
@@ -181,18 +267,30 @@ fn geometric_ao_brightens_a_white_cloth() {
             "wo {deg}°: albedo (± s.e., mean AO factor): detail off {:.4} ± {:.4}; AO off {:.4} ± {:.4}; \
              code AO {:.4} ± {:.4} ({:.3}); geometric AO {:.4} ± {:.4} ({:.3}); \
              no floors: code {:.4} ({:.3}), geometric {:.4} ({:.3})",
-            smooth.0, smooth.1, off.0, off.1, code.0, code.1, code.2, geo.0, geo.1, geo.2, code0.0,
-            code0.2, geo0.0, geo0.2
+            smooth.0,
+            smooth.1,
+            off.0,
+            off.1,
+            code.0,
+            code.1,
+            code.2,
+            geo.0,
+            geo.1,
+            geo.2,
+            code0.0,
+            code0.2,
+            geo0.0,
+            geo0.2
         );
-        for (a, b) in [(code, off), (geo, off), (code0, off), (geo0, off)] {
-            let ratio = a.0 / b.0;
+        for a in [code, geo, code0, geo0] {
+            let lost = off.0 - a.0;
             assert!(
-                (ratio / a.2 - 1.0).abs() < 0.02,
-                "albedo ratio {ratio} vs mean AO factor {}",
-                a.2
+                lost > 0.0 && lost <= (1.0 - a.2) * off.0 + 4.0 * (a.1 + off.1),
+                "{a:?} {off:?}"
             );
         }
-        // The geometric AO darkens less than the code's rescaled AO.
+        // The geometric AO darkens less than the code's rescaled AO, and the cloth is brighter.
         assert!(geo.2 > code.2 && geo0.2 > code0.2);
+        assert!(geo.0 > code.0 + 4.0 * (geo.1 + code.1) && geo0.0 > code0.0);
     }
 }

@@ -38,7 +38,10 @@ fn polynomial_sin_cos_and_atan2_match_libm() {
             worst.1 = worst.1.max(err);
         }
     }
-    eprintln!("sin_cos_turns: max abs error {:.2e} (|t| ≤ 2), {:.2e} (|t| ≤ 1000)", worst.0, worst.1);
+    eprintln!(
+        "sin_cos_turns: max abs error {:.2e} (|t| ≤ 2), {:.2e} (|t| ≤ 1000)",
+        worst.0, worst.1
+    );
     assert!(worst.0 < 5e-7, "{worst:?}");
     // 1000 turns: f32 t itself is only known to 6e-5 turns, the reduction is exact.
     assert!(worst.1 < 5e-7, "{worst:?}");
@@ -60,8 +63,16 @@ fn polynomial_sin_cos_and_atan2_match_libm() {
         }
         worst_a = worst_a.max(d);
     }
-    for (y, x) in [(0.0, 1.0), (1.0, 0.0), (0.0, -1.0), (-1.0, 0.0), (1.0, 1.0), (-2.0, -2.0)] {
-        let d = (std::f64::consts::TAU * atan2_turns(y, x) as f64 - (y as f64).atan2(x as f64)).abs();
+    for (y, x) in [
+        (0.0, 1.0),
+        (1.0, 0.0),
+        (0.0, -1.0),
+        (-1.0, 0.0),
+        (1.0, 1.0),
+        (-2.0, -2.0),
+    ] {
+        let d =
+            (std::f64::consts::TAU * atan2_turns(y, x) as f64 - (y as f64).atan2(x as f64)).abs();
         worst_a = worst_a.max(d.min(std::f64::consts::TAU - d));
     }
     eprintln!("atan2_turns: max abs error {worst_a:.2e} rad");
@@ -208,7 +219,10 @@ fn fast_lookup_agrees_with_the_literal_transcription() {
     );
     assert!(all[n / 2] < 2e-5, "median {}", all[n / 2]);
     assert!(all[n * 99 / 100] < 5e-4, "p99 {}", all[n * 99 / 100]);
-    assert!((flips as f64) < 0.01 * total as f64, "{flips} flips of {total}");
+    assert!(
+        (flips as f64) < 0.01 * total as f64,
+        "{flips} flips of {total}"
+    );
     assert!(worst_ok < 1e-3);
     assert!(worst_orth < 1e-5, "{worst_orth}");
     // AO is linear in the texture coordinate with slopes up to one AO unit per texel: a
@@ -272,4 +286,36 @@ fn precision_setting_selects_the_textures_lookup_reads() {
     })
     .unwrap();
     assert_ne!(g.baked.0.ao, q.baked.0.ao);
+}
+
+#[test]
+fn malformed_bakes_are_rejected_not_panicked_on() {
+    use woven_core::fibre::xsection::{CrossSection, Texture1D, TextureF32};
+    let cs = CrossSection::generate(&Generator::Ring {
+        count: 3,
+        radius: None,
+        jitter: 0.0,
+        seed: 0,
+    })
+    .unwrap();
+    let good = cs.bake(64, 8, 1).unwrap();
+    assert!(Texture1D::from_baked(&good).is_ok() && TextureF32::from_baked(&good).is_ok());
+    let mut bad_index = good.clone();
+    bad_index.index[5] = 3; // only circles 0..=2 exist
+    let mut short = good.clone();
+    short.ao.pop();
+    for b in [&bad_index, &short] {
+        assert!(Texture1D::from_baked(b).is_err());
+        assert!(TextureF32::from_baked(b).is_err());
+    }
+    // A valid quantised texture reproduces the f32 bake's δ to half a 16-bit step.
+    let q = Texture1D::from_baked(&good).unwrap();
+    for j in 0..64 {
+        let theta = std::f32::consts::TAU * j as f32 / 64.0;
+        let d = (q.lookup(theta).delta - good.delta[j]).abs();
+        assert!(
+            d <= 0.5 * std::f32::consts::PI / 32767.0 + 1e-6,
+            "texel {j}: {d}"
+        );
+    }
 }

@@ -299,3 +299,73 @@ fn envelope1_is_a_lower_bound_of_the_exact_top() {
         }
     }
 }
+
+/// `resolve` (both families walked and refined together, the deeper family's refinement cut
+/// short once its bracket lies below the other's) against each family solved on its own
+/// (`solve_family`, full refinement): the family met first along the ray wins, with exactly
+/// its solution's depth, and the hit's centreline height and tangent are those of the
+/// explicit profile at the hit's UV. Differences are only allowed at near-ties (the two tops
+/// within 1e-3 R of each other), where the solutions' residuals decide.
+#[test]
+fn resolve_picks_the_family_met_first_with_its_own_solution() {
+    for (pattern, r) in [
+        (WeavePattern::plain(), 0.5f32),
+        (WeavePattern::twill(2, 2, 1, Face::Warp).unwrap(), 0.5),
+        (WeavePattern::satin(5, 2, Face::Warp).unwrap(), 0.35),
+    ] {
+        let g = geometry(pattern, r, ParallaxMode::DEFAULT, YarnTop::Envelope1);
+        let (w, h) = (g.pattern().width() as f32, g.pattern().height() as f32);
+        let mut rng = Rng(77);
+        let (mut both, mut ties) = (0usize, 0usize);
+        for _ in 0..3000 {
+            let p = point(&g, rng.f() * w, rng.f() * h);
+            let wo = dir(25.0 + 65.0 * rng.f(), 360.0 * rng.f());
+            let sw = g.solve_family(&p, wo, YarnFamily::Warp);
+            let sf = g.solve_family(&p, wo, YarnFamily::Weft);
+            let expect = match (sw, sf) {
+                (None, None) => None,
+                (Some(a), None) => Some((YarnFamily::Warp, a)),
+                (None, Some(b)) => Some((YarnFamily::Weft, b)),
+                (Some(a), Some(b)) => {
+                    both += 1;
+                    if (a.top_depth - b.top_depth).abs() < 1e-3 * r as f64 {
+                        ties += 1;
+                        continue;
+                    }
+                    if a.top_depth <= b.top_depth {
+                        Some((YarnFamily::Warp, a))
+                    } else {
+                        Some((YarnFamily::Weft, b))
+                    }
+                }
+            };
+            match (g.resolve(&p, wo), expect) {
+                (PatternResult::Gap, None) => {}
+                (PatternResult::Yarn(hit), Some((fam, sol))) => {
+                    assert_eq!(hit.family, fam);
+                    assert_eq!(hit.depth, sol.top_depth as f32);
+                    assert_eq!(hit.uv, sol.uv);
+                    let (cu, cv) = (hit.uv.x as f64 * w as f64, hit.uv.y as f64 * h as f64);
+                    let along = if fam == YarnFamily::Warp { cu } else { cv };
+                    let pv = centreline(g.pattern(), fam, hit.yarn_id, along);
+                    let amp = r as f64; // A = (R_w + R_f)/2, cells of world size 1
+                    assert!((hit.centre_height as f64 - amp * pv.y).abs() < 1e-4);
+                    let e = if fam == YarnFamily::Warp {
+                        Vec3::X
+                    } else {
+                        Vec3::Y
+                    };
+                    let t = (e + Vec3::Z * (amp * pv.dy) as f32).normalize();
+                    assert!(
+                        (hit.tangent - t).length() < 1e-4,
+                        "{:?} vs {t:?}",
+                        hit.tangent
+                    );
+                }
+                (res, exp) => panic!("resolve {res:?}, expected {exp:?}"),
+            }
+        }
+        // Both families are candidates on a good share of rays; near-ties are rare.
+        assert!(both > 300 && ties * 100 < both, "{both} both, {ties} ties");
+    }
+}

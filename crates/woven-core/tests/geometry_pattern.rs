@@ -399,3 +399,45 @@ fn cap_floats_bounds_every_run() {
     assert_eq!(t.cap_floats(2).unwrap(), 0);
     assert_eq!(t, WeavePattern::twill(2, 2, 1, Face::Warp).unwrap());
 }
+
+/// The run readers (`warp_over_run`, `weft_over_run`, used by the parallax walk's window) give
+/// bit for bit the single reads at every crossing, across word boundaries, tile seams and for
+/// negative or huge indices.
+#[test]
+fn over_runs_match_single_reads() {
+    let mut r = Rng(31);
+    for (w, h) in [
+        (1usize, 1usize),
+        (2, 2),
+        (3, 5),
+        (64, 3),
+        (65, 130),
+        (7, 129),
+    ] {
+        let p = random_pattern(w, h, 1000 + (w * h) as u64);
+        for _ in 0..400 {
+            let yarn = r.below(4 * (w + h)) as i64 - 2 * (w + h) as i64;
+            let k0 = match r.below(3) {
+                0 => r.below(3 * w.max(h)) as i64 - w.max(h) as i64,
+                1 => i64::MAX / 4 - r.below(1000) as i64,
+                _ => -(i64::MAX / 4) + r.below(1000) as i64,
+            };
+            let warp: [bool; 4] = p.warp_over_run(yarn, k0);
+            let weft: [bool; 7] = p.weft_over_run(yarn, k0);
+            for (j, &b) in warp.iter().enumerate() {
+                assert_eq!(
+                    b,
+                    p.warp_over(yarn, k0 + j as i64),
+                    "{w}x{h} warp {yarn} {k0}+{j}"
+                );
+            }
+            for (j, &b) in weft.iter().enumerate() {
+                assert_eq!(
+                    b,
+                    p.weft_over(yarn, k0 + j as i64),
+                    "{w}x{h} weft {yarn} {k0}+{j}"
+                );
+            }
+        }
+    }
+}

@@ -3,7 +3,7 @@
 use glam::{Vec2, Vec3};
 use woven_core::weave::mapping::{MeshPoint, WeaveGeometry, WeaveParams};
 use woven_core::weave::parallax::YarnTop;
-use woven_core::weave::pattern::WeavePattern;
+use woven_core::weave::pattern::{Face, WeavePattern};
 use woven_core::{PatternResult, YarnFamily};
 
 struct Rng(u64);
@@ -201,4 +201,111 @@ fn lights_behind_the_cloth_and_gaps_are_lit() {
         }
     }
     assert!(gap_paths > 0);
+}
+
+/// `shadow_query` + `visible_at` / `visible_all` is `visible`, decision for decision: front and
+/// back side, lights behind the cloth, sheared and tilted UV axes, several lights per vertex.
+#[test]
+fn shadow_query_reproduces_visible_for_many_lights() {
+    let mut prm = WeaveParams::new(WeavePattern::twill(2, 1, 1, Face::Warp).unwrap(), 3.0, 2.0);
+    prm.radius_weft = 0.35;
+    let g = WeaveGeometry::new(prm).unwrap();
+    let mut rng = Rng(21);
+    let (mut tests, mut shadowed) = (0usize, 0usize);
+    for k in 0..3000 {
+        let mut p = MeshPoint::flat(Vec2::new(rng.f(), rng.f()), 1.0, 1.3);
+        if k % 2 == 0 {
+            p.dpdu = Vec3::new(1.0, 0.2 * rng.f() - 0.1, 0.3 * rng.f() - 0.15);
+            p.dpdv = Vec3::new(0.2 * rng.f() - 0.1, 1.2, 0.1 * rng.f());
+        }
+        let back = k % 3 == 0;
+        let flip = |w: Vec3| if back { Vec3::new(w.x, w.y, -w.z) } else { w };
+        let wo = flip(dir(20.0 + 70.0 * rng.f(), 360.0 * rng.f()));
+        let PatternResult::Yarn(hit) = g.resolve(&p, wo) else {
+            continue;
+        };
+        let wis: Vec<Vec3> = (0..4)
+            .map(|j| {
+                let w = flip(dir(5.0 + 80.0 * rng.f(), 360.0 * rng.f()));
+                if j == 3 { Vec3::new(w.x, w.y, -w.z) } else { w }
+            })
+            .collect();
+        let q = g.shadow_query(&p, wo, &hit).expect("finite input");
+        let mut all = [false; 4];
+        g.visible_all(&q, &wis, &mut all);
+        for (wi, lit_all) in wis.iter().zip(all) {
+            let lit = g.visible(&p, wo, &hit, *wi);
+            assert_eq!(lit, g.visible_at(&q, *wi));
+            assert_eq!(lit, lit_all);
+            tests += 1;
+            shadowed += (!lit) as usize;
+        }
+    }
+    // The comparison covers both outcomes.
+    assert!(tests > 5000 && shadowed > tests / 50, "{shadowed}/{tests}");
+}
+
+/// The shadow decision against a dense march of the model's own gap function `g(d)` along the
+/// light ray from `P'` (both families, 1500 depths down to `r − ε_sh`): occluded iff the ray is
+/// inside a yarn top somewhere above the threshold. The bracketed walk samples each piece at
+/// its ends and middle, so rays that graze a top within one piece can differ; measured
+/// agreement 99.3 % (plain, touching), 98.6 % (plain, thin), 99.6 % / 98.2 % (twill 2/2) on
+/// 6000 rays, the same as the HEAD-of-session code that refined the light-side root (the
+/// threshold decision by one evaluation of `g` is exact for the model's first crossing). A
+/// wrong decision rule falls far below the bound.
+#[test]
+fn shadow_decision_agrees_with_a_dense_march_of_the_gap_function() {
+    for (pattern, r, min_agree) in [
+        (WeavePattern::plain(), 0.5, 0.985),
+        (WeavePattern::plain(), 0.35, 0.97),
+        (
+            WeavePattern::twill(2, 2, 1, Face::Warp).unwrap(),
+            0.5,
+            0.985,
+        ),
+    ] {
+        let g = geometry(pattern, r);
+        let mut rng = Rng(99);
+        let (mut n, mut agree, mut occluded) = (0usize, 0usize, 0usize);
+        for _ in 0..1500 {
+            let p = MeshPoint::flat(Vec2::new(rng.f(), rng.f()), 1.0, 1.0);
+            let wo = dir(20.0 + 69.0 * rng.f(), 360.0 * rng.f());
+            let wi = dir(9.0 + 69.0 * rng.f(), 360.0 * rng.f());
+            let PatternResult::Yarn(h) = g.resolve(&p, wo) else {
+                continue;
+            };
+            let lit = g.visible(&p, wo, &h, wi);
+            let depth = h.depth;
+            let d = Vec2::new(
+                -wo.x * depth / wo.z + wi.x * depth / wi.z,
+                -wo.y * depth / wo.z + wi.y * depth / wi.z,
+            );
+            let p2 = MeshPoint { uv: p.uv + d, ..p };
+            let thr = (depth - g.shadow_tolerance(&h)) as f64;
+            let mut occ = false;
+            for fam in [YarnFamily::Warp, YarnFamily::Weft] {
+                let (lo, _) = g.layer_range(&p2, wi, fam).unwrap();
+                let steps = 1500;
+                for k in 0..=steps {
+                    let dd = lo + (thr - lo) * k as f64 / steps as f64;
+                    if g.ray_gap(&p2, wi, fam, dd)
+                        .is_some_and(|(gap, _)| gap <= 0.0)
+                    {
+                        occ = true;
+                        break;
+                    }
+                }
+            }
+            n += 1;
+            agree += (occ != lit) as usize;
+            occluded += occ as usize;
+        }
+        let rate = agree as f64 / n as f64;
+        println!(
+            "R {r}: agreement {agree}/{n} ({:.2} %), {occluded} occluded",
+            100.0 * rate
+        );
+        assert!(occluded > n / 20, "the set-up must have shadows");
+        assert!(rate >= min_agree, "R {r}: {agree}/{n}");
+    }
 }

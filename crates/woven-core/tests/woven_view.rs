@@ -78,7 +78,11 @@ fn prepared_terms_give_the_unprepared_values_bit_for_bit() {
                 assert_eq!(bits(f), bits(fresh.eval(wo_q, wi)), "eval {wo_q} {wi}");
                 assert_eq!(pdf.to_bits(), fresh.pdf(wo_q, wi).to_bits(), "pdf");
                 let (fe, pe) = y.eval_pdf(wo_q, wi);
-                assert_eq!((bits(fe), pe.to_bits()), (bits(f), pdf.to_bits()), "eval_pdf");
+                assert_eq!(
+                    (bits(fe), pe.to_bits()),
+                    (bits(f), pdf.to_bits()),
+                    "eval_pdf"
+                );
                 let (uc, u) = (rng.f32(), rng.vec2());
                 match (y.sample(wo_q, uc, u), fresh.sample(wo_q, uc, u)) {
                     (Some(a), Some(b)) => {
@@ -155,4 +159,48 @@ fn wo_in_the_geometric_plane_scatters_nothing() {
         assert_eq!(y.pdf(flat, wi), 0.0);
         assert!(y.sample(flat, 0.5, Vec2::splat(0.5)).is_none());
     }
+}
+
+/// The shadow test from a per-vertex query (`shadow_query` once, `shadow_with` per light) is
+/// the direct test (`shadow`) for every light direction, lit and occluded ones both occurring;
+/// with shadowing off every direction is lit.
+#[test]
+fn shadow_query_gives_the_direct_shadow_test() {
+    let mut rng = Pcg32::new(21, 4);
+    let mut params = WovenParams::new(WeavePattern::plain(), 4.0, 4.0);
+    params.fibre_detail = false;
+    let on = WovenMaterial::new(params.clone()).expect("builds");
+    params.shadowing = false;
+    let off = WovenMaterial::new(params).expect("builds");
+    let (mut lit, mut dark) = (0, 0);
+    let mut points = 0;
+    while points < 300 {
+        let wo = direction(&mut rng);
+        let p = MeshPoint::flat(rng.vec2(), 1.0, 1.0);
+        let Resolved::Yarn(y) = on.resolve(&p, wo) else {
+            continue;
+        };
+        points += 1;
+        let q = on.shadow_query(&y, &p, wo);
+        for _ in 0..6 {
+            // Light mostly at grazing angles on the viewer's side, where yarns shadow each other.
+            let mut wi = direction(&mut rng);
+            wi.z = 0.25 * wi.z.abs().copysign(wo.z);
+            let wi = wi.normalize();
+            let s = on.shadow(&y, &p, wo, wi);
+            assert_eq!(s.to_bits(), on.shadow_with(&q, wi).to_bits(), "{wo} {wi}");
+            if s == 1.0 {
+                lit += 1;
+            } else {
+                dark += 1;
+            }
+        }
+        let Resolved::Yarn(y_off) = off.resolve(&p, wo) else {
+            panic!("same geometry, same resolve");
+        };
+        let q_off = off.shadow_query(&y_off, &p, wo);
+        assert!(q_off.is_none());
+        assert_eq!(off.shadow_with(&q_off, direction(&mut rng)), 1.0);
+    }
+    assert!(lit > 100 && dark > 50, "lit {lit}, occluded {dark}");
 }

@@ -32,7 +32,7 @@
 //! transmission) and a constant environment (seen through the gaps). 96×72 px (quick: 48×36).
 //!
 //! `cargo run --release -p woven-render --example far_view -- [quick]`
-//! (full: about 4–6 minutes on 2 busy cores; quick: under 30 s).
+//! (full: 5.5 minutes at load 7–8 on 2 cores; quick: under 30 s).
 
 #[allow(dead_code)]
 #[path = "support/measure.rs"]
@@ -466,8 +466,7 @@ fn main() {
             + m.uvs.as_ref().map_or(0, |u| u.len() * 8)
             + m.indices.len() * 12
     };
-    let per_crossing =
-        (bytes(&small.warp_mesh) + bytes(&small.weft_mesh)) as f64 / (8.0 * 8.0) as f64;
+    let per_crossing = (bytes(&small.warp_mesh) + bytes(&small.weft_mesh)) as f64 / 64.0;
     let tex = WovenMaterial::new(cloth_params(2.0))
         .expect("woven material")
         .texture_bytes();

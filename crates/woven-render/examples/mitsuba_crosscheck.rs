@@ -24,6 +24,19 @@ struct CrossScene {
     fov_y: f32,
 }
 
+/// User + system CPU time of this process so far (Linux `/proc/self/stat`, 100 ticks/s;
+/// NaN elsewhere): on a shared machine the CPU time of a render is steadier than its wall time.
+fn cpu_seconds() -> f64 {
+    let Ok(stat) = std::fs::read_to_string("/proc/self/stat") else {
+        return f64::NAN;
+    };
+    // Fields after the parenthesised command name: state is field 3, utime 14, stime 15.
+    let rest = stat.rsplit_once(')').map_or("", |(_, r)| r);
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let tick = |i: usize| f.get(i).and_then(|v| v.parse::<f64>().ok()).unwrap_or(f64::NAN);
+    (tick(11) + tick(12)) / 100.0
+}
+
 fn write_obj(path: &std::path::Path, mesh: &Mesh) -> std::io::Result<()> {
     let mut f = std::io::BufWriter::new(std::fs::File::create(path)?);
     for p in &mesh.positions {
@@ -188,9 +201,10 @@ fn main() {
             filter: Filter::Box { radius: 0.5 },
             ..RenderSettings::default()
         };
-        let t0 = Instant::now();
+        let (t0, c0) = (Instant::now(), cpu_seconds());
         let r = render(&scene, &settings, &RenderControl::default()).expect("render");
         let secs = t0.elapsed().as_secs_f64();
+        let cpu = cpu_seconds() - c0;
         let n = r.film.beauty.len() as f64;
         let mut mean = [0.0f64; 3];
         for p in &r.film.beauty {
@@ -240,7 +254,7 @@ fn main() {
             })
             .collect();
         println!(
-            "{{\"name\":\"{}\",\"seconds\":{secs},\"mean\":[{},{},{}],\"width\":{width},\"spp\":{spp},\"max_depth\":{MAX_DEPTH},\"eye\":[{},{},{}],\"target\":[{},{},{}],\"fov_y\":{},\"lights\":[{}],\"env\":{env},\"meshes\":[{}],\"triangles\":{},\"rays\":{}}}",
+            "{{\"name\":\"{}\",\"seconds\":{secs},\"cpu_seconds\":{cpu},\"mean\":[{},{},{}],\"width\":{width},\"spp\":{spp},\"max_depth\":{MAX_DEPTH},\"eye\":[{},{},{}],\"target\":[{},{},{}],\"fov_y\":{},\"lights\":[{}],\"env\":{env},\"meshes\":[{}],\"triangles\":{},\"rays\":{}}}",
             s.name,
             mean[0],
             mean[1],

@@ -22,7 +22,7 @@
 //! 6. pictures `docs/images/sve_{plain,twill,basket}.png` (surface | explicit | error map of the
 //!    converged images; the quick run writes them to the temp dir instead).
 //!
-//! Image size 96×72 (quick: 48×36); the full run takes about 6–8 minutes on 2 busy cores, the
+//! Image size 96×72 (quick: 48×36); the full run took 15 minutes at load 7–8 on 2 cores, the
 //! quick one under 30 s.
 //!
 //! `cargo run --release -p woven-render --example surface_vs_explicit -- [quick]`

@@ -6,9 +6,10 @@
 //! `primitive_indices` (triangles are stored in slot order); `−0.0` direction components are
 //! cleared (`d + 0`); `tmin > 0` plus skipping the triangle the ray leaves.
 
+use std::mem::MaybeUninit;
 use std::time::Duration;
 
-use glam::{Vec3, Vec3A, Vec4, Vec4Swizzles};
+use glam::{Vec3, Vec3A, Vec3Swizzles, Vec4, Vec4Swizzles};
 use obvhs::Boundable;
 use obvhs::BvhBuildParams;
 use obvhs::aabb::Aabb;
@@ -67,34 +68,31 @@ impl WoopRay {
     #[inline]
     pub fn new(org: Vec3A, dir: Vec3A) -> WoopRay {
         let a = dir.abs();
-        let kz = if a.x > a.y {
-            if a.x > a.z { 0 } else { 2 }
-        } else if a.y > a.z {
-            1
+        // The permutation as constant swizzles (no indexing through memory).
+        let (k, d, o) = if a.x > a.y && a.x > a.z {
+            ([1, 2, 0], dir.yzx(), org.yzx())
+        } else if a.y > a.z && !(a.x > a.y) {
+            ([2, 0, 1], dir.zxy(), org.zxy())
         } else {
-            2
+            ([0, 1, 2], dir, org)
         };
-        let mut kx = (kz + 1) % 3;
-        let mut ky = (kx + 1) % 3;
         // Swap to keep the winding (and so the sign convention of the edge functions).
-        if dir[kz] < 0.0 {
-            std::mem::swap(&mut kx, &mut ky);
-        }
-        let sz = 1.0 / dir[kz];
-        let (sx, sy) = (dir[kx] * sz, dir[ky] * sz);
+        let (k, d, o) = if d.z < 0.0 {
+            ([k[1], k[0], k[2]], d.yxz(), o.yxz())
+        } else {
+            (k, d, o)
+        };
+        let sz = 1.0 / d.z;
+        let (sx, sy) = (d.x * sz, d.y * sz);
         WoopRay {
-            k: [kx, ky, kz],
-            o: [
-                Vec4::splat(org[kx]),
-                Vec4::splat(org[ky]),
-                Vec4::splat(org[kz]),
-            ],
+            k,
+            o: [Vec4::splat(o.x), Vec4::splat(o.y), Vec4::splat(o.z)],
             s: [Vec4::splat(sx), Vec4::splat(sy), Vec4::splat(sz)],
         }
     }
 
     /// `(t, b1, b2)` of the hit with `p = (1−b1−b2) v0 + b1 v1 + b2 v2`, if `tmin < t < tmax`.
-    #[inline]
+    #[cfg(test)]
     pub fn intersect(&self, v: &[Vec3A; 3], tmin: f32, tmax: f32) -> Option<(f32, f32, f32)> {
         self.intersect_soa(&SoaTri::new(v), tmin, tmax)
     }
@@ -197,13 +195,48 @@ const LEAF_COUNT_BITS: u32 = 5;
 const LEAF_MAX_FIRST: usize = (1 << (31 - LEAF_COUNT_BITS)) - 1;
 /// Largest leaf size a reference can hold.
 const LEAF_MAX_COUNT: u32 = 1 << LEAF_COUNT_BITS;
-/// Traversal stack size: a traversal pushes at most 3 entries per level, so trees deeper
-/// than `STACK / 3` levels are not collapsed (the binary BVH is kept instead). Small, since the
-/// array is initialised per ray.
+/// Traversal stack size. A node with `n` children pushes at most `n − 1` entries, so a
+/// subtree needs at most `n − 1` plus its deepest child's need; trees needing more are not
+/// collapsed (the binary BVH is kept instead). Small, since the array is initialised per ray.
 const STACK: usize = 64;
 
 /// Largest leaf of [`Bvh4`] (the binary BVH's SAH leaf collapse stops there).
 const BVH4_LEAF_MAX: u32 = 2;
+
+/// A fixed-capacity traversal stack left uninitialised: zeroing a 64-entry array per ray
+/// costs about as much as traversing a small scene.
+struct Stack<T: Copy> {
+    items: [MaybeUninit<T>; STACK],
+    len: usize,
+}
+
+impl<T: Copy> Stack<T> {
+    #[inline(always)]
+    fn new() -> Self {
+        Stack {
+            items: [const { MaybeUninit::uninit() }; STACK],
+            len: 0,
+        }
+    }
+
+    /// Pushes `v` (the build bounds the need by `STACK`; beyond it this panics, it cannot
+    /// read uninitialised memory).
+    #[inline(always)]
+    fn push(&mut self, v: T) {
+        self.items[self.len].write(v);
+        self.len += 1;
+    }
+
+    #[inline(always)]
+    fn pop(&mut self) -> Option<T> {
+        if self.len == 0 {
+            return None;
+        }
+        self.len -= 1;
+        // SAFETY: every entry below `len` was written by `push`, and `len` only grows there.
+        Some(unsafe { self.items[self.len].assume_init() })
+    }
+}
 
 /// woven's 4-wide BVH (see [`BvhKind::Bvh4`]); node 0 is the root.
 struct Bvh4 {
@@ -260,21 +293,19 @@ impl BoxRay {
 impl Bvh4 {
     /// Collapses obvhs' binary BVH: each node takes its two children and keeps opening the
     /// inner child with the largest surface area until it has four. `None` when a leaf does
-    /// not fit a reference (more than 32 triangles, or slots beyond 2^26) or the tree is deeper
-    /// than `STACK / 3` four-wide levels.
+    /// not fit a reference (more than 32 triangles, or slots beyond 2^26) or the traversal
+    /// could need more than `STACK` stack entries.
     fn from_bvh2(b: &Bvh2) -> Option<Bvh4> {
         if b.nodes.is_empty() || b.primitive_indices.len() > LEAF_MAX_FIRST {
             return None;
         }
         let mut nodes = Vec::with_capacity(b.nodes.len() / 2 + 1);
-        Bvh4::collapse(b, 0, &mut nodes, 1)?;
-        Some(Bvh4 { nodes })
+        let (_, need) = Bvh4::collapse(b, 0, &mut nodes)?;
+        (need <= STACK).then_some(Bvh4 { nodes })
     }
 
-    fn collapse(b: &Bvh2, n2: usize, out: &mut Vec<Node4>, depth: usize) -> Option<u32> {
-        if 3 * depth > STACK {
-            return None;
-        }
+    /// Builds the subtree of binary node `n2`: its index and its worst-case stack need.
+    fn collapse(b: &Bvh2, n2: usize, out: &mut Vec<Node4>) -> Option<(u32, usize)> {
         let idx = out.len();
         out.push(Node4 {
             lo: [Vec4::ZERO; 3],
@@ -308,10 +339,10 @@ impl Bvh4 {
         }
         let mut node = out[idx];
         node.mask = (1u32 << n) - 1;
-        for lane in 0..4 {
+        for (lane, &c2) in ch.iter().enumerate() {
             // Unused lanes: an empty box (masked off anyway).
             let (mn, mx) = if lane < n {
-                let c = &b.nodes[ch[lane]];
+                let c = &b.nodes[c2];
                 (c.aabb().min, c.aabb().max)
             } else {
                 (Vec3A::splat(f32::INFINITY), Vec3A::splat(f32::NEG_INFINITY))
@@ -321,6 +352,7 @@ impl Bvh4 {
                 node.hi[a][lane] = mx[a];
             }
         }
+        let mut child_need = 0;
         for (lane, &c2) in ch.iter().enumerate().take(n) {
             let c = &b.nodes[c2];
             node.child[lane] = if c.is_leaf() {
@@ -330,11 +362,16 @@ impl Bvh4 {
                 }
                 LEAF | (first as u32) << LEAF_COUNT_BITS | (count - 1)
             } else {
-                Bvh4::collapse(b, c2, out, depth + 1)?
+                let (i, need) = Bvh4::collapse(b, c2, out)?;
+                if need > STACK {
+                    return None;
+                }
+                child_need = child_need.max(need);
+                i
             };
         }
         out[idx] = node;
-        Some(idx as u32)
+        Some((idx as u32, n - 1 + child_need))
     }
 
     /// Closest hit: stack traversal descending into the nearest child box first (the others
@@ -349,8 +386,7 @@ impl Bvh4 {
         best: &mut (f32, f32, f32, u32),
         skip: u32,
     ) {
-        let mut stack = [(0u32, 0.0f32); STACK];
-        let mut sp = 0usize;
+        let mut stack = Stack::<(u32, f32)>::new();
         let mut cur = 0u32;
         loop {
             if cur & LEAF != 0 {
@@ -382,15 +418,13 @@ impl Bvh4 {
                     let (mut nearest, far) = if a.1 <= b.1 { (a, b) } else { (b, a) };
                     if mask == 0 {
                         // Two children (the common case): no sort.
-                        stack[sp] = far;
-                        sp += 1;
+                        stack.push(far);
                         cur = nearest.0;
                         continue;
                     }
                     // Three or four: push all but the nearest (the pop order among them only
                     // matters for culling), keep the nearest.
-                    stack[sp] = far;
-                    sp += 1;
+                    stack.push(far);
                     while mask != 0 {
                         let i = mask.trailing_zeros() as usize;
                         mask &= mask - 1;
@@ -401,13 +435,17 @@ impl Bvh4 {
                             c
                         };
                         // Keep the stack top the nearer of the pushed ones.
-                        if pushed.1 > stack[sp - 1].1 {
-                            stack[sp] = stack[sp - 1];
-                            stack[sp - 1] = pushed;
-                        } else {
-                            stack[sp] = pushed;
+                        match stack.pop() {
+                            Some(top) if pushed.1 > top.1 => {
+                                stack.push(pushed);
+                                stack.push(top);
+                            }
+                            Some(top) => {
+                                stack.push(top);
+                                stack.push(pushed);
+                            }
+                            None => stack.push(pushed),
                         }
-                        sp += 1;
                     }
                     cur = nearest.0;
                     continue;
@@ -415,11 +453,9 @@ impl Bvh4 {
             }
             // Pop the next entry still nearer than the closest hit.
             loop {
-                if sp == 0 {
+                let Some((r, t)) = stack.pop() else {
                     return;
-                }
-                sp -= 1;
-                let (r, t) = stack[sp];
+                };
                 if t <= best.0 {
                     cur = r;
                     break;
@@ -439,16 +475,14 @@ impl Bvh4 {
         tmax: f32,
         skip: u32,
     ) -> bool {
-        let mut stack = [0u32; STACK];
-        let mut sp = 0usize;
+        let mut stack = Stack::<u32>::new();
         let mut cur = 0u32;
         loop {
             if cur & LEAF != 0 {
                 let first = ((cur & !LEAF) >> LEAF_COUNT_BITS) as usize;
                 let count = (cur & (LEAF_MAX_COUNT - 1)) as usize + 1;
                 for (k, tri) in tris[first..first + count].iter().enumerate() {
-                    if (first + k) as u32 != skip && woop.intersect_soa(tri, tmin, tmax).is_some()
-                    {
+                    if (first + k) as u32 != skip && woop.intersect_soa(tri, tmin, tmax).is_some() {
                         return true;
                     }
                 }
@@ -461,18 +495,16 @@ impl Bvh4 {
                     while mask != 0 {
                         let i = mask.trailing_zeros() as usize;
                         mask &= mask - 1;
-                        stack[sp] = node.child[i];
-                        sp += 1;
+                        stack.push(node.child[i]);
                     }
                     cur = node.child[i0];
                     continue;
                 }
             }
-            if sp == 0 {
-                return false;
+            match stack.pop() {
+                Some(c) => cur = c,
+                None => return false,
             }
-            sp -= 1;
-            cur = stack[sp];
         }
     }
 }

@@ -302,6 +302,8 @@ impl Bsdf for ThinDielectricBsdf {
 
 /// The BSDF of one surface hit: a closed enum, dispatched by `match`. It borrows the material
 /// it came from (the woven BYSDF reads its lobe tables there).
+// Built once per hit on the stack; boxing the woven variant would allocate per sample.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Copy, Debug)]
 pub enum HitBsdf<'a> {
     /// Ideal diffuse reflection.

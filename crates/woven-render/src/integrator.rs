@@ -117,7 +117,9 @@ fn transmittance(
 /// planar cloth mesh the woven test uses its flat approximation; on a curved one its second
 /// lookup is traced: from the yarn point `P_Y` below (or above) the mesh along `±wi` to the
 /// fabric mesh itself, then the light-side parallax at that mesh point. `wo_l` is the vertex's
-/// `ctx.wo` in the local shading frame (computed once per vertex by the caller).
+/// `ctx.wo` in the local shading frame (computed once per vertex by the caller); `cache` holds
+/// the flat test's light-independent part, built on first use and shared by the light sample
+/// and the BSDF-sampled direction of the vertex.
 #[inline(always)]
 fn shadow_factor(
     scene: &Scene,
@@ -125,14 +127,19 @@ fn shadow_factor(
     hit: &SurfaceHit,
     wo_l: Vec3,
     wi: Vec3,
+    cache: &mut ShadowCache,
 ) -> f32 {
     // Only the woven material shadows; keep the common case free of the call.
     if matches!(bh.bsdf, HitBsdf::Woven(_)) {
-        woven_shadow_factor(scene, bh, hit, wo_l, wi)
+        woven_shadow_factor(scene, bh, hit, wo_l, wi, cache)
     } else {
         1.0
     }
 }
+
+/// Per-vertex cache of the woven flat shadow test's light-independent part
+/// ([`woven_core::woven::WovenMaterial::shadow_query`]): `None` until first used.
+type ShadowCache = Option<Option<woven_core::weave::shadow::ShadowQuery>>;
 
 /// [`shadow_factor`] of a woven vertex.
 #[inline(never)]
@@ -142,14 +149,21 @@ fn woven_shadow_factor(
     hit: &SurfaceHit,
     wo_l: Vec3,
     wi: Vec3,
+    cache: &mut ShadowCache,
 ) -> f32 {
     let (HitBsdf::Woven(y), Some((m, p))) = (&bh.bsdf, &bh.woven) else {
         return 1.0;
     };
     let ctx = &hit.ctx;
     let wi_l = bh.frame.to_local(wi);
+    let mut flat = || {
+        m.shadow_with(
+            cache.get_or_insert_with(|| m.shadow_query(y, p, wo_l)),
+            wi_l,
+        )
+    };
     if scene.instances[ctx.instance as usize].planar {
-        return m.shadow(y, p, wo_l, wi_l);
+        return flat();
     }
     let geometry = m.geometry();
     // Shadowing off, or the light behind the cloth: lit, no trace.
@@ -179,7 +193,7 @@ fn woven_shadow_factor(
             }
         }
         // The fabric mesh is not where the yarn geometry says (a fold, an edge): flat test.
-        _ => m.shadow(y, p, wo_l, wi_l),
+        _ => flat(),
     }
 }
 
@@ -338,6 +352,7 @@ pub(crate) fn li(
                 let p = ctx.position;
                 let ng = ctx.geometric_normal;
                 let wo_l = bh.frame.to_local(ctx.wo);
+                let mut shadow_cache: ShadowCache = None;
 
                 // Next-event estimation.
                 if n_lights > 0 && !bh.bsdf.is_delta() && !opts.bsdf_only {
@@ -355,7 +370,7 @@ pub(crate) fn li(
                         };
                         // The woven shadow test only where the light sample can contribute.
                         let f = if f.max_element() > 0.0 && ls.pdf > 0.0 {
-                            f * shadow_factor(scene, bh, &hit, wo_l, ls.wi)
+                            f * shadow_factor(scene, bh, &hit, wo_l, ls.wi, &mut shadow_cache)
                         } else {
                             f
                         };
@@ -369,8 +384,7 @@ pub(crate) fn li(
                                 let w = if ls.delta {
                                     1.0
                                 } else {
-                                    let pdf_b =
-                                        pdf_b.unwrap_or_else(|| bh.bsdf.pdf(wo_l, wi_l));
+                                    let pdf_b = pdf_b.unwrap_or_else(|| bh.bsdf.pdf(wo_l, wi_l));
                                     power_heuristic(pl, pdf_b)
                                 };
                                 l += beta * f * ls.li * tr * (w / pl);
@@ -393,7 +407,7 @@ pub(crate) fn li(
                 if bounces == 0 && bh.bsdf.albedo().is_none() {
                     primary.albedo = bs.weight;
                 }
-                beta *= bs.weight * shadow_factor(scene, bh, &hit, wo_l, wi);
+                beta *= bs.weight * shadow_factor(scene, bh, &hit, wo_l, wi, &mut shadow_cache);
                 if !(beta.max_element() > 0.0) {
                     break;
                 }

@@ -1,7 +1,5 @@
-//! A deterministic per-sample random number stream: PCG32 (O'Neill 2014) whose state is a hash
-//! of `(seed, pixel, sample index)`, so every sample is reproducible regardless of scheduling.
-//! All streams share one PCG increment and start at hashed points of its 2^64-long cycle (two
-//! SplitMix64 finalisers per sample instead of a per-stream increment and warm-up steps).
+//! A deterministic per-sample random number stream: PCG32 (O'Neill 2014) seeded by a hash of
+//! `(seed, pixel, sample index)`, so every sample is reproducible regardless of scheduling.
 
 use glam::Vec2;
 
@@ -17,28 +15,33 @@ fn mix64(mut z: u64) -> u64 {
 #[derive(Clone, Copy, Debug)]
 pub struct Sampler {
     state: u64,
+    inc: u64,
 }
-
-/// The PCG32 increment shared by all streams (O'Neill's default stream).
-const INC: u64 = 1_442_695_040_888_963_407;
 
 impl Sampler {
     /// The stream of sample `index` of pixel `(x, y)` for `seed`.
     #[inline]
     pub fn new(seed: u64, x: u32, y: u32, index: u32) -> Sampler {
-        // mix64 is a bijection: within a pixel, distinct indices give distinct states.
         let pixel = ((y as u64) << 32) | x as u64;
-        let h = mix64(seed ^ pixel.wrapping_mul(0x9e37_79b9_7f4a_7c15));
-        Sampler {
-            state: mix64(h ^ (index as u64).wrapping_mul(0xd1b5_4a32_d192_ed03)),
-        }
+        let h1 = mix64(seed ^ mix64(pixel.wrapping_add(0x9e37_79b9_7f4a_7c15)));
+        let h2 = mix64(h1 ^ mix64(index as u64 ^ 0xd1b5_4a32_d192_ed03));
+        let mut s = Sampler {
+            state: 0,
+            inc: (mix64(h2 ^ 0x632b_e59b_d9b4_e019) << 1) | 1,
+        };
+        s.next_u32();
+        s.state = s.state.wrapping_add(h2);
+        s.next_u32();
+        s
     }
 
     /// Next 32 random bits.
     #[inline]
     pub fn next_u32(&mut self) -> u32 {
         let old = self.state;
-        self.state = old.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(INC);
+        self.state = old
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(self.inc);
         let xorshifted = (((old >> 18) ^ old) >> 27) as u32;
         let rot = (old >> 59) as u32;
         xorshifted.rotate_right(rot)

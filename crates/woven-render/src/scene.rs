@@ -284,6 +284,7 @@ impl SceneBuilder {
                     instance: ii,
                     prim,
                     material: inst.material,
+                    idx: self.meshes[inst.mesh as usize].indices[prim as usize],
                 }
             })
             .collect();
@@ -364,6 +365,8 @@ pub(crate) struct SlotInfo {
     pub instance: u32,
     pub prim: u32,
     pub material: u32,
+    /// The triangle's vertex indices in its mesh.
+    pub idx: [u32; 3],
 }
 
 /// A built, valid scene ready to render (immutable, shared by all render threads).
@@ -465,18 +468,27 @@ impl Scene {
         o: Vec3,
         d: Vec3,
     ) -> SurfaceHit {
-        let info = self.slots[slot as usize];
+        let info = &self.slots[slot as usize];
         let (ii, prim, ng) = (info.instance, info.prim, info.ng);
         let inst = &self.instances[ii as usize];
         let mesh = &self.meshes[inst.mesh as usize];
-        let idx = mesh.indices[prim as usize];
         let b0 = 1.0 - b1 - b2;
         let w = &self.accel.tris[slot as usize];
         let position = Vec3::from(w[0] * b0 + w[1] * b1 + w[2] * b2);
-        let [uv0, uv1, uv2] = mesh.triangle_uvs(prim as usize);
+        let (i0, i1, i2) = (
+            info.idx[0] as usize,
+            info.idx[1] as usize,
+            info.idx[2] as usize,
+        );
+        let [uv0, uv1, uv2] = match &mesh.uvs {
+            Some(uv) => [uv[i0], uv[i1], uv[i2]],
+            None => mesh.triangle_uvs(prim as usize),
+        };
         let uv = uv0 * b0 + uv1 * b1 + uv2 * b2;
-        let (i0, i1, i2) = (idx[0] as usize, idx[1] as usize, idx[2] as usize);
-        let lerp = |a: &[Vec3]| a[i0] * b0 + a[i1] * b1 + a[i2] * b2;
+        // Vec3A: the same per-component arithmetic as Vec3 (no fused operations), in SIMD.
+        let lerp = |a: &[Vec3]| {
+            Vec3::from(Vec3A::from(a[i0]) * b0 + Vec3A::from(a[i1]) * b1 + Vec3A::from(a[i2]) * b2)
+        };
         let (mut dpdu, mut dpdv) = (lerp(&mesh.dpdu), lerp(&mesh.dpdv));
         if !inst.identity {
             dpdu = inst.to_world.transform_vector3(dpdu);

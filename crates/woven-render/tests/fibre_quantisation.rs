@@ -3,8 +3,8 @@
 //! quarter of the Monte Carlo noise").
 //!
 //! Scene: a close-up of a plain weave (two yarns across the frame, 48 × 48 pixels, fibre detail
-//! on, ply/fibre AO on) under a grazing directional light, so that the fibre normals and the AO
-//! show. Renders, all with the same settings:
+//! on, ply/fibre AO on) under a low directional light (34° elevation), so that the fibre
+//! normals and the AO show. Renders, all with the same settings:
 //! * `Q`: quantised textures (the default, 16-bit `δ`, 8-bit AO), seed `s₀`;
 //! * `F₀ … F₇`: `f32` textures, seeds `s₀ … s₇` (`F₀` uses the same random numbers as `Q`).
 //!
@@ -16,8 +16,11 @@
 //!    `σ_p = 0` must have `d_p = 0` to within 1e-6 · the image mean);
 //! 2. **mean**: `|mean_p d_p| < 0.25 σ_mean` (no systematic shift of the brightness).
 //!
+//! `σ_p` from eight renders scatters by ≈ 25 % and `E[1/σ̂²] ≈ 1.4/σ²` for seven degrees of
+//! freedom, so criterion 1 errs on the strict side.
+//!
 //! The check can fail: the same criterion applied to a deliberately coarse quantisation (4-bit
-//! `δ`, 4-bit AO) must fail.
+//! `δ`, 4-bit AO) must fail. The test also prints the criterion for 10-, 8- and 6-bit `δ`.
 
 use glam::{Affine3A, Vec3};
 use std::sync::Arc;
@@ -96,7 +99,11 @@ fn criterion(test: &[f64], same_seed: &[f64], sigma: &[f64], sigma_mean: f64) ->
             bad += 1;
         }
     }
-    ((z2 / used.max(1) as f64).sqrt(), (dsum / n).abs() / sigma_mean, bad)
+    (
+        (z2 / used.max(1) as f64).sqrt(),
+        (dsum / n).abs() / sigma_mean,
+        bad,
+    )
 }
 
 #[test]
@@ -148,7 +155,10 @@ fn quantised_and_f32_renders_differ_by_less_than_a_quarter_of_the_noise() {
         let (r, m, _) = criterion(&x, &runs[0], &sigma, sigma_mean);
         eprintln!("{bits:2}-bit δ, 8-bit AO: RMS d/σ {r:.4}, |mean d|/σ_mean {m:.4}");
     }
-    assert!(rms < 0.25 && mean < 0.25 && bad == 0, "16-bit fails: {rms} {mean} {bad}");
+    assert!(
+        rms < 0.25 && mean < 0.25 && bad == 0,
+        "16-bit fails: {rms} {mean} {bad}"
+    );
     assert!(
         !(c_rms < 0.25 && c_mean < 0.25 && c_bad == 0),
         "the criterion cannot tell a 4-bit quantisation: {c_rms} {c_mean} {c_bad}"

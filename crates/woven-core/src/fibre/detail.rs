@@ -9,7 +9,7 @@
 //! ## How the lookup is evaluated
 //!
 //! [`FibreDetail::lookup_reference`] transcribes §4.4 literally. [`FibreDetail::lookup`] computes
-//! the same quantities with the algebra done at build time (measured ≈ 5× fewer instructions;
+//! the same quantities with the algebra done at build time (measured: half the instructions;
 //! its distance to the reference is bounded in `tests/fibre_lookup.rs`):
 //! * phases are kept in *turns*; `f64` only for `k_p l`, `k_f l_p` and the hashes, reduced by
 //!   truncation; one `sin_cos_turns` of each twist phase, combined with each circle's stored
@@ -30,7 +30,7 @@ use super::xsection::{
 };
 use crate::bysdf::params::{ParamError, check};
 use crate::frame::Frame;
-use crate::math::{TAU, atan2, atan2_turns, cos, rem_turn_f64, rem_euclid_f64, sin, sin_cos_turns};
+use crate::math::{TAU, atan2, atan2_turns, cos, rem_euclid_f64, rem_turn_f64, sin, sin_cos_turns};
 use crate::weave::hit::{YarnFamily, YarnHit};
 use alloc::vec::Vec;
 use glam::Vec3;
@@ -84,7 +84,12 @@ pub struct FibreParams {
     pub ao_rays: u32,
     /// Seed of the AO jitter.
     pub seed: u64,
-    /// How the AO is baked; default [`AoModel::Code`] (the code's min–max rescaled AO).
+    /// How the AO is baked (model.md §4.3); default [`AoModel::Code`] (the code's min–max
+    /// rescaled AO). [`AoModel::Geometric`] is the exact cosine-weighted open fraction of each
+    /// texel's outward half-plane (no rays, no rescale); measured on a white plain weave it
+    /// raises the mean AO factor from 0.77 to 0.85 (default floors) and the directional albedo
+    /// from 0.857 to 0.897 at normal view (`tests/fibre_ao.rs`). The floors
+    /// `ao_floor_ply`/`ao_floor_fibre` apply to either.
     pub ao: AoModel,
     /// Precision of the textures [`FibreDetail::lookup`] reads; default 16-bit `δ`, 8-bit AO.
     pub precision: TexturePrecision,
@@ -270,8 +275,8 @@ impl FibreDetail {
         Ok(FibreDetail {
             yarn_q: Texture1D::quantised(&yb, db, ab)?,
             ply_q: Texture1D::quantised(&pb, db, ab)?,
-            yarn_f: TextureF32::from_baked(&yb),
-            ply_f: TextureF32::from_baked(&pb),
+            yarn_f: TextureF32::from_baked(&yb)?,
+            ply_f: TextureF32::from_baked(&pb)?,
             plies,
             fibres,
             kp_turns: kp as f64 / core::f64::consts::TAU,
@@ -392,13 +397,14 @@ impl FibreDetail {
         let n = hit.normal;
         // Yarn level.
         let kpl = self.k_p_r / r * hit.l;
-        let phi_y = TAU as f64 * hash_unit(
-            match hit.family {
-                YarnFamily::Warp => 0x57A9,
-                YarnFamily::Weft => 0x3EF7,
-            },
-            hit.yarn_id as u64,
-        );
+        let phi_y = TAU as f64
+            * hash_unit(
+                match hit.family {
+                    YarnFamily::Warp => 0x57A9,
+                    YarnFamily::Weft => 0x3EF7,
+                },
+                hit.yarn_id as u64,
+            );
         let theta_y = rem_euclid_f64(hit.psi as f64 - kpl - phi_y, core::f64::consts::TAU) as f32;
         let ty = self.baked.0.lookup(theta_y);
         let gamma = rem_euclid_f64(ty.phase as f64 + kpl, core::f64::consts::TAU) as f32;

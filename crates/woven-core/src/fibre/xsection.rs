@@ -3,11 +3,13 @@
 //! A [`CrossSection`] is a list of circles in the unit disk (parent strand radius 1; scale only
 //! enters through the twist products `r·k`, model.md §4.4). Generators: the KZP*24 ring [C],
 //! the ZLB16 fibre density [Z] and dart throwing with a packing density [N]; all deterministic
-//! from a seed ([`SplitMix64`], no `rand`). [`CrossSection::bake`] casts one inward radial ray per
-//! texel from the outer boundary (radius 1) and records the hit circle and the normal
-//! perturbation, plus the code's AO ([`BakedTexture`], `f32`); [`Texture1D`] is the quantised
-//! render-time copy (4 bytes per texel: `delta` as `i16`, circle index as `u8`, AO as `u8`; the
-//! circle phase and centre distance come from a per-circle table), ≈ 4 kB per 1000 texels.
+//! from a seed ([`SplitMix64`], no `rand`). [`CrossSection::bake_with`] casts one inward radial
+//! ray per texel from the outer boundary (radius 1) and records the hit circle and the normal
+//! perturbation, plus an AO ([`AoModel`]: the code's rescaled AO, or the exact geometric one),
+//! into a [`BakedTexture`] (`f32`). Render-time copies implement [`TexelFetch`]:
+//! [`Texture1D`], quantised (4 bytes per texel: `delta` as `i16` — fewer bits on request —,
+//! circle index `u8`, AO `u8`; the circle phase and centre distance come from a per-circle
+//! table), ≈ 4 kB per 1000 texels; and [`TextureF32`], the unquantised reference.
 
 use crate::bysdf::params::ParamError;
 use crate::math::{PI, TAU, atan2, cos, rem_euclid, safe_sqrt, sin, sqrt};
@@ -433,13 +435,7 @@ impl CrossSection {
         self.geometric_ao_with(own, q, n, &mut Vec::new())
     }
 
-    fn geometric_ao_with(
-        &self,
-        own: usize,
-        q: Vec2,
-        n: Vec2,
-        iv: &mut Vec<(f32, f32)>,
-    ) -> f32 {
+    fn geometric_ao_with(&self, own: usize, q: Vec2, n: Vec2, iv: &mut Vec<(f32, f32)>) -> f32 {
         const HALF_PI: f32 = core::f32::consts::FRAC_PI_2;
         iv.clear();
         for (k, c) in self.circles.iter().enumerate() {
@@ -582,7 +578,6 @@ impl BakedTexture {
     }
 }
 
-
 /// What one render-time texture fetch returns (model.md §4.4): interpolated `δ` and AO, and the
 /// nearer texel's circle.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -629,12 +624,15 @@ pub struct Texture1D {
 }
 
 impl Texture1D {
-    /// Quantise a bake at the default precision (16-bit `δ`, 8-bit AO).
-    pub fn from_baked(b: &BakedTexture) -> Texture1D {
-        Texture1D::quantised(b, 16, 8).expect("default bits are in range")
+    /// Quantise a bake at the default precision (16-bit `δ`, 8-bit AO); fails like
+    /// [`Texture1D::quantised`].
+    pub fn from_baked(b: &BakedTexture) -> Result<Texture1D, ParamError> {
+        Texture1D::quantised(b, 16, 8)
     }
 
-    /// Quantise a bake with `delta_bits ∈ 2..=16` bits for `δ` and `ao_bits ∈ 1..=8` for AO.
+    /// Quantise a bake with `delta_bits ∈ 2..=16` bits for `δ` and `ao_bits ∈ 1..=8` for AO;
+    /// fails on bits out of range and on a bake whose channels disagree in length or whose
+    /// circle indices are out of range.
     pub fn quantised(
         b: &BakedTexture,
         delta_bits: u8,
@@ -646,10 +644,7 @@ impl Texture1D {
         if !(1..=8).contains(&ao_bits) {
             return Err(bad("ao_bits", ao_bits as f32, 1.0, 8.0));
         }
-        let n = b.delta.len();
-        if n == 0 || b.index.len() != n || b.ao.len() != n {
-            return Err(bad("texels", n as f32, 1.0, 65536.0));
-        }
+        let n = check_baked(b)?;
         let half = (1i32 << (delta_bits - 1)) - 1;
         let delta_step = PI / half as f32;
         let amax = ((1u32 << ao_bits) - 1) as f32;
@@ -689,6 +684,19 @@ impl Texture1D {
         self.texels.len() * core::mem::size_of::<QTexel>()
             + self.circles.len() * core::mem::size_of::<Circle>()
     }
+}
+
+/// A bake's texel count, after checking that its channels agree and its indices are valid.
+fn check_baked(b: &BakedTexture) -> Result<usize, ParamError> {
+    let n = b.delta.len();
+    if !(1..=65536).contains(&n) || b.index.len() != n || b.ao.len() != n {
+        return Err(bad("texels", n as f32, 1.0, 65536.0));
+    }
+    let nc = b.circles.len();
+    if let Some(&i) = b.index.iter().find(|&&i| i as usize >= nc) {
+        return Err(bad("texel circle index", i as f32, 0.0, nc as f32 - 1.0));
+    }
+    Ok(n)
 }
 
 fn texel_of<T: TexelFetch>(tex: &T, t: f32) -> Texel {
@@ -755,9 +763,10 @@ pub struct TextureF32 {
 }
 
 impl TextureF32 {
-    /// Build from a bake (no quantisation).
-    pub fn from_baked(b: &BakedTexture) -> TextureF32 {
-        let n = b.delta.len();
+    /// Build from a bake (no quantisation); fails on a bake whose channels disagree in length
+    /// or whose circle indices are out of range.
+    pub fn from_baked(b: &BakedTexture) -> Result<TextureF32, ParamError> {
+        let n = check_baked(b)?;
         let texels = (0..n)
             .map(|j| {
                 let k = if j + 1 == n { 0 } else { j + 1 };
@@ -771,11 +780,11 @@ impl TextureF32 {
                 }
             })
             .collect();
-        TextureF32 {
+        Ok(TextureF32 {
             texels,
             n_f: n as f32,
             circles: b.circles.clone(),
-        }
+        })
     }
 
     /// Interpolated lookup at angle `theta` (radians, any real; wrapped), model.md §4.4.

@@ -14,7 +14,7 @@
 use super::hit::{PatternResult, YarnFamily, YarnHit};
 use super::parallax::{ParallaxMode, YarnTop};
 use super::pattern::{WeavePattern, reduce};
-use super::profile::{self, ArcLength};
+use super::profile::{self, ArcLength, ProfileValue};
 use crate::math;
 use core::fmt;
 use glam::{Vec2, Vec3};
@@ -209,6 +209,9 @@ pub(crate) struct CtxBase {
     pub h0: f64,
 }
 
+/// A solver's centreline value `Y`, `Y'` at its solution, with the yarn (band) it belongs to.
+pub(crate) type ProfileHint = Option<(i64, ProfileValue)>;
+
 /// Per-hit context.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Ctx {
@@ -244,8 +247,14 @@ impl Fam {
     #[inline]
     pub fn at(&self, pattern: &WeavePattern, along: f64, lat: f64, band: Option<i64>) -> FamPoint {
         let band = band.unwrap_or_else(|| profile::floor_i64(lat));
-        let s = (lat - band as f64 - 0.5) * self.lat_k;
         let pv = profile::centreline(pattern, self.family, band, along);
+        self.with_profile(band, along, lat, pv)
+    }
+
+    /// [`Self::at`] with the centreline value `pv` at `along` of yarn `band` already known.
+    #[inline(always)]
+    pub fn with_profile(&self, band: i64, along: f64, lat: f64, pv: ProfileValue) -> FamPoint {
+        let s = (lat - band as f64 - 0.5) * self.lat_k;
         FamPoint {
             band,
             along,
@@ -353,7 +362,7 @@ impl WeaveGeometry {
     /// The direction-free half of [`Self::context`] (cell sizes, UV axes, radii, lateral
     /// scales): one per mesh point, shared by every direction evaluated there (the shadow
     /// test's light directions, [`super::shadow::ShadowQuery`]). `None` for degenerate UV axes.
-    #[inline]
+    #[inline(always)]
     pub(crate) fn context_base(&self, p: &MeshPoint) -> Option<CtxBase> {
         let prm = &self.params;
         let len_u = p.dpdu.length() as f64;
@@ -398,7 +407,7 @@ impl WeaveGeometry {
 
     /// The per-direction half of [`Self::context`]: `w` (finite, from the surface towards the
     /// ray origin) seen from side `side` (±1, from `w · n_g`) at UV `uv` (finite).
-    #[inline]
+    #[inline(always)]
     pub(crate) fn context_dir(&self, b: &CtxBase, uv: Vec2, w: Vec3, side: f32) -> Ctx {
         let w_n = (side * w.z).max(self.params.grazing_min);
         // World offset per unit depth (§7.1): −(w_t, w_b)/w_n; UV through the inverse Jacobian.
@@ -454,7 +463,12 @@ impl WeaveGeometry {
             Some(ctx) => {
                 let a = self.top_depth(&ctx, &ctx.warp, 0.0);
                 let b = self.top_depth(&ctx, &ctx.weft, 0.0);
-                self.finish(&ctx, p, a.map(|d| (0.0, d)), b.map(|d| (0.0, d)))
+                self.finish(
+                    &ctx,
+                    p,
+                    a.map(|d| (0.0, d, None)),
+                    b.map(|d| (0.0, d, None)),
+                )
             }
         }
     }
@@ -477,8 +491,8 @@ impl WeaveGeometry {
         &self,
         ctx: &Ctx,
         p: &MeshPoint,
-        warp: Option<(f64, f64)>,
-        weft: Option<(f64, f64)>,
+        warp: Option<(f64, f64, ProfileHint)>,
+        weft: Option<(f64, f64, ProfileHint)>,
     ) -> PatternResult {
         let pick = match (warp, weft) {
             (None, None) => return PatternResult::Gap,
@@ -492,11 +506,13 @@ impl WeaveGeometry {
                 }
             }
         };
-        let (family, (d_uv, depth)) = pick;
-        PatternResult::Yarn(self.build_hit(ctx, p, family, d_uv, depth))
+        let (family, (d_uv, depth, hint)) = pick;
+        PatternResult::Yarn(self.build_hit(ctx, p, family, d_uv, depth, hint))
     }
 
-    /// Fills a [`YarnHit`] for `family` at the UV reached at ray depth `d_uv`.
+    /// Fills a [`YarnHit`] for `family` at the UV reached at ray depth `d_uv`; `hint`: the
+    /// solver's centreline value there (used when its band is the band at that UV, which gives
+    /// the same numbers as evaluating it again).
     pub(crate) fn build_hit(
         &self,
         ctx: &Ctx,
@@ -504,6 +520,7 @@ impl WeaveGeometry {
         family: YarnFamily,
         d_uv: f64,
         depth: f64,
+        hint: ProfileHint,
     ) -> YarnHit {
         let pat = &self.params.pattern;
         let cu = ctx.c0.0 + d_uv * ctx.g.0;
@@ -516,7 +533,12 @@ impl WeaveGeometry {
             YarnFamily::Warp => (cu, cv, cu),
             YarnFamily::Weft => (cv, cu, cv),
         };
-        let fp = me.at(pat, along, lat, None);
+        let fp = match hint {
+            Some((band, pv)) if band == profile::floor_i64(lat) => {
+                me.with_profile(band, along, lat, pv)
+            }
+            _ => me.at(pat, along, lat, None),
+        };
         let s = fp.s.clamp(-1.0, 1.0) as f32;
         let n = Vec3::Z;
         let tangent = (e_along + n * fp.slope as f32).normalize();

@@ -29,7 +29,7 @@
 //! 0.79 µs per `resolve` on a 2×2 pattern, 1.07 µs on 16384² (`benches/geometry.rs`).
 
 use super::hit::{PatternResult, YarnFamily};
-use super::mapping::{Ctx, Fam, FamPoint, MeshPoint, WeaveGeometry};
+use super::mapping::{Ctx, Fam, FamPoint, MeshPoint, ProfileHint, WeaveGeometry};
 use super::pattern::WeavePattern;
 use super::profile;
 use super::profile::ProfileValue;
@@ -322,17 +322,8 @@ impl WeaveGeometry {
             return self.first_depth_ctx(ctx).is_some_and(|d| d < thr);
         };
         let t = thr as f64;
-        for fam in [&ctx.warp, &ctx.weft] {
-            if let Some(br) = self.find_bracket(ctx, fam, midpoint, t) {
-                if br.xb < t {
-                    return true;
-                }
-                if br.xa < t && ctx.h0m - t - self.top_in(fam, br.band, &br.win, t) <= 0.0 {
-                    return true;
-                }
-            }
-        }
-        false
+        self.crossed_above(ctx, &ctx.warp, midpoint, t)
+            || self.crossed_above(ctx, &ctx.weft, midpoint, t)
     }
 
     /// Both families for the interlacing (§7.4). Bracketed: the warp's bracket over the whole
@@ -343,20 +334,63 @@ impl WeaveGeometry {
     #[inline]
     fn solve_both(&self, ctx: &Ctx) -> (Option<Solved>, Option<Solved>) {
         let ParallaxMode::Bracketed { iters, midpoint } = self.params.parallax else {
-            return (self.solve(ctx, &ctx.warp), self.solve(ctx, &ctx.weft));
+            let plain = |fam: &Fam| self.solve(ctx, fam).map(|(d, t)| (d, t, None));
+            return (plain(&ctx.warp), plain(&ctx.weft));
         };
         let a = self.find_bracket(ctx, &ctx.warp, midpoint, f64::INFINITY);
         let stop = a.as_ref().map_or(f64::INFINITY, |br| br.xb);
         let b = self.find_bracket(ctx, &ctx.weft, midpoint, stop);
-        let (ra, rb) = match (&a, &b) {
-            (Some(x), Some(y)) => (x.xa <= y.xb, y.xa <= x.xb),
-            _ => (true, true),
-        };
+        match (a, b) {
+            (Some(x), Some(y)) => {
+                if y.xa > x.xb {
+                    (Some(self.refine(ctx, &ctx.warp, &x, iters)), None)
+                } else if x.xa > y.xb {
+                    (None, Some(self.refine(ctx, &ctx.weft, &y, iters)))
+                } else {
+                    self.refine_pair(ctx, &x, &y, iters)
+                }
+            }
+            (a, b) => (
+                a.map(|br| self.refine(ctx, &ctx.warp, &br, iters)),
+                b.map(|br| self.refine(ctx, &ctx.weft, &br, iters)),
+            ),
+        }
+    }
+
+    /// Both families' brackets overlap (either could be the first yarn): Illinois steps on both
+    /// in lockstep, and as soon as one bracket lies entirely below the other, that family cannot
+    /// win (§7.4) and is dropped; the other finishes its `iters` steps. The winner's iterates are
+    /// exactly those of [`Self::refine`], so only the loser's work is saved.
+    fn refine_pair(
+        &self,
+        ctx: &Ctx,
+        x: &Bracket,
+        y: &Bracket,
+        iters: u32,
+    ) -> (Option<Solved>, Option<Solved>) {
+        let (fw, ff) = (&ctx.warp, &ctx.weft);
+        let gw = |d: f64| ctx.h0m - d - self.top_in(fw, x.band, &x.win, d);
+        let gf = |d: f64| ctx.h0m - d - self.top_in(ff, y.band, &y.win, d);
+        let (mut sw, mut sf) = (Illinois::new(x), Illinois::new(y));
+        for k in 0..iters {
+            sw.step(gw);
+            sf.step(gf);
+            if sf.xa > sw.xb {
+                for _ in k + 1..iters {
+                    sw.step(gw);
+                }
+                return (Some(self.finish_refine(ctx, fw, x, &sw)), None);
+            }
+            if sw.xa > sf.xb {
+                for _ in k + 1..iters {
+                    sf.step(gf);
+                }
+                return (None, Some(self.finish_refine(ctx, ff, y, &sf)));
+            }
+        }
         (
-            a.filter(|_| ra)
-                .map(|br| self.refine(ctx, &ctx.warp, &br, iters)),
-            b.filter(|_| rb)
-                .map(|br| self.refine(ctx, &ctx.weft, &br, iters)),
+            Some(self.finish_refine(ctx, fw, x, &sw)),
+            Some(self.finish_refine(ctx, ff, y, &sf)),
         )
     }
 
@@ -400,51 +434,52 @@ impl WeaveGeometry {
                 };
                 finish_at(d)
             }
-            ParallaxMode::Bracketed { iters, midpoint } => self
-                .find_bracket(ctx, fam, midpoint, d_stop)
-                .map(|br| self.refine(ctx, fam, &br, iters)),
+            ParallaxMode::Bracketed { iters, midpoint } => {
+                self.find_bracket(ctx, fam, midpoint, d_stop).map(|br| {
+                    let (d, depth, _) = self.refine(ctx, fam, &br, iters);
+                    (d, depth)
+                })
+            }
         }
     }
 
     /// Mirrored yarn top of `fam` in `band` at ray depth `d` (the piece's window `win`).
     #[inline(always)]
     fn top_in(&self, fam: &Fam, band: i64, win: &Window, d: f64) -> f64 {
+        self.top_in_pv(fam, band, win, d).0
+    }
+
+    /// [`Self::top_in`] and, for `Envelope1`, the centreline value `Y`, `Y'` at the ray's
+    /// along coordinate (what [`WeaveGeometry::build_hit`] would compute again).
+    #[inline(always)]
+    fn top_in_pv(&self, fam: &Fam, band: i64, win: &Window, d: f64) -> (f64, Option<ProfileValue>) {
         let pat = &self.params.pattern;
         if self.params.yarn_top == YarnTop::Envelope1 {
-            win.envelope1_top(pat, fam, band, d)
+            let (top, pv) = win.envelope1_top_pv(pat, fam, band, d);
+            (top, Some(pv))
         } else {
             let fp = fam.at_depth(pat, d, Some(band));
-            self.top(fam, &fp)
+            (self.top(fam, &fp), None)
         }
     }
 
     /// Illinois regula falsi in a bracket (model.md §7.3 step 4): `iters` steps, then the final
     /// false-position estimate `d` and the depth of the top there.
-    fn refine(&self, ctx: &Ctx, fam: &Fam, br: &Bracket, iters: u32) -> (f64, f64) {
+    fn refine(&self, ctx: &Ctx, fam: &Fam, br: &Bracket, iters: u32) -> Solved {
         let gfun = |d: f64| ctx.h0m - d - self.top_in(fam, br.band, &br.win, d);
-        let (mut xa, mut fa, mut xb, mut fb) = (br.xa, br.fa, br.xb, br.fb);
-        let mut last = 0i32;
+        let mut st = Illinois::new(br);
         for _ in 0..iters {
-            let c = false_position(xa, fa, xb, fb);
-            let fc = gfun(c);
-            if fc > 0.0 {
-                xa = c;
-                fa = fc;
-                if last == 1 {
-                    fb *= 0.5;
-                }
-                last = 1;
-            } else {
-                xb = c;
-                fb = fc;
-                if last == -1 {
-                    fa *= 0.5;
-                }
-                last = -1;
-            }
+            st.step(gfun);
         }
-        let d = false_position(xa, fa, xb, fb);
-        (d, ctx.h0m - self.top_in(fam, br.band, &br.win, d))
+        self.finish_refine(ctx, fam, br, &st)
+    }
+
+    /// The final false-position estimate `d` of a refined bracket and the top depth there.
+    #[inline(always)]
+    fn finish_refine(&self, ctx: &Ctx, fam: &Fam, br: &Bracket, st: &Illinois) -> Solved {
+        let d = false_position(st.xa, st.fa, st.xb, st.fb);
+        let (top, pv) = self.top_in_pv(fam, br.band, &br.win, d);
+        (d, ctx.h0m - top, pv.map(|pv| (br.band, pv)))
     }
 
     /// The bracketed first-crossing search (model.md §7.3 steps 1–3): the first piece where
@@ -452,14 +487,9 @@ impl WeaveGeometry {
     /// whole layer). A family whose first crossing lies deeper than the other family's
     /// bracket cannot win the interlacing (§7.4), so [`Self::resolve`] stops the second
     /// family's walk there.
+    /// The walk covers the whole layer `[H0' − (A + R), H0' + A + R]`, widened a little so
+    /// that a crest exactly at `A + R` starts the bracket with `g > 0`.
     fn find_bracket(&self, ctx: &Ctx, fam: &Fam, midpoint: bool, d_stop: f64) -> Option<Bracket> {
-        let pat = &self.params.pattern;
-        // The whole layer, widened a little so that a crest exactly at `A + R` starts the
-        // bracket with `g > 0`.
-        let ext = (fam.amp + fam.r) * (1.0 + 1e-5);
-        let d0 = ctx.h0m - ext;
-        let d1 = ctx.h0m + ext;
-        let eps = 1e-9 * (d1 - d0);
         // Lateral cut offsets within a band: axis ½ and edges ½ ± hw when the yarn is narrower
         // than its band (the border then lies inside a gap and needs no cut), else border 0
         // and axis ½.
@@ -468,16 +498,54 @@ impl WeaveGeometry {
         } else {
             f64::INFINITY
         };
-        let narrow = hw < 0.5;
-        let lat_offsets: &[f64] = if narrow {
-            &[0.5 - hw, 0.5, 0.5 + hw]
+        if hw < 0.5 {
+            self.find_bracket_in::<3, false>(ctx, fam, midpoint, d_stop, [0.5 - hw, 0.5, 0.5 + hw])
         } else {
-            &[0.0, 0.5]
+            self.find_bracket_in::<2, false>(ctx, fam, midpoint, d_stop, [0.0, 0.5])
+        }
+    }
+
+    /// The shadow test's walk (model.md §8 step 4): whether `g ≤ 0` at one of the samples of
+    /// [`Self::find_bracket`] above depth `t`, where the piece containing `t` is sampled at its
+    /// start, its middle if that lies above `t`, and at `t` itself (instead of its middle and
+    /// end, which may lie below `t`). Every crossing the bracket search would report above `t`
+    /// is found, plus rays already inside a yarn at `t` whose crossing fell between samples.
+    fn crossed_above(&self, ctx: &Ctx, fam: &Fam, midpoint: bool, t: f64) -> bool {
+        let hw = if fam.lat_k.abs() > 0.0 {
+            1.0 / fam.lat_k.abs()
+        } else {
+            f64::INFINITY
         };
+        let br = if hw < 0.5 {
+            self.find_bracket_in::<3, true>(ctx, fam, midpoint, t, [0.5 - hw, 0.5, 0.5 + hw])
+        } else {
+            self.find_bracket_in::<2, true>(ctx, fam, midpoint, t, [0.0, 0.5])
+        };
+        br.is_some()
+    }
+
+    /// [`Self::find_bracket`] with the lateral cut offsets of the family (a fixed-size array:
+    /// the cut search unrolls).
+    #[inline(always)]
+    /// `CLIP`: the walk of [`Self::crossed_above`] (the piece containing `d_stop` is sampled at
+    /// `d_stop` and any bracket returned ends at or above `d_stop`).
+    fn find_bracket_in<const L: usize, const CLIP: bool>(
+        &self,
+        ctx: &Ctx,
+        fam: &Fam,
+        midpoint: bool,
+        d_stop: f64,
+        lat_offsets: [f64; L],
+    ) -> Option<Bracket> {
+        let pat = &self.params.pattern;
+        let ext = (fam.amp + fam.r) * (1.0 + 1e-5);
+        let d0 = ctx.h0m - ext;
+        let d1 = ctx.h0m + ext;
+        let eps = 1e-9 * (d1 - d0);
         let gfun = |d: f64, band: i64, win: &Window| -> f64 {
             ctx.h0m - d - self.top_in(fam, band, win, d)
         };
-        let mut along_cuts = Cuts::new(fam.along0, fam.g_along, &[0.5], d0);
+        let mut along_cuts = Cuts::new(fam.along0, fam.g_along, [0.5], d0);
         let mut lat_cuts = Cuts::new(fam.lat0, fam.g_lat, lat_offsets, d0);
         let mut a = d0;
         // `g(a)` of the band of the previous piece when that piece evaluated its end point (the
@@ -511,6 +579,44 @@ impl WeaveGeometry {
                     carry = None;
                     a = b;
                     continue;
+                }
+                if CLIP && b >= d_stop {
+                    // The last piece: samples a, m (if above d_stop), d_stop.
+                    let t = d_stop;
+                    if self.piece_above(fam, &win, band, a, t, ctx.h0m) {
+                        return None;
+                    }
+                    let ga = match carry {
+                        Some((cb, g)) if cb == band => g,
+                        _ => gfun(a, band, &win),
+                    };
+                    if ga <= 0.0 {
+                        return None;
+                    }
+                    let (mut xa, mut fa) = (a, ga);
+                    if midpoint && m < t {
+                        let gm = gfun(m, band, &win);
+                        if gm <= 0.0 {
+                            return Some(Bracket {
+                                xa,
+                                fa,
+                                xb: m,
+                                fb: gm,
+                                band,
+                                win,
+                            });
+                        }
+                        (xa, fa) = (m, gm);
+                    }
+                    let gt = gfun(t, band, &win);
+                    return (gt <= 0.0).then_some(Bracket {
+                        xa,
+                        fa,
+                        xb: t,
+                        fb: gt,
+                        band,
+                        win,
+                    });
                 }
                 let ga = match carry {
                     Some((cb, g)) if cb == band => g,
@@ -580,8 +686,9 @@ impl WeaveGeometry {
     }
 }
 
-/// A family's solution: `(ray depth whose UV is used, depth of the top there)`.
-type Solved = (f64, f64);
+/// A family's solution: `(ray depth whose UV is used, depth of the top there, the centreline
+/// value there when the solver computed it)`.
+type Solved = (f64, f64, ProfileHint);
 
 /// A sign change of `g` found by [`WeaveGeometry::find_bracket`]: `g(xa) = fa > 0 ≥ fb =
 /// g(xb)` in `band`, with the piece's over/under window.
@@ -696,9 +803,16 @@ impl Window {
     }
 
     /// The Envelope1 top (model.md §7.2) of `fam` in `band` at ray depth `d`: the same formula
-    /// and operation order as [`WeaveGeometry::top`] on [`Fam::at_depth`].
+    /// and operation order as [`WeaveGeometry::top`] on [`Fam::at_depth`]; also returns the
+    /// centreline value `Y`, `Y'` at the ray's along coordinate.
     #[inline(always)]
-    fn envelope1_top(&self, pat: &WeavePattern, fam: &Fam, band: i64, d: f64) -> f64 {
+    fn envelope1_top_pv(
+        &self,
+        pat: &WeavePattern,
+        fam: &Fam,
+        band: i64,
+        d: f64,
+    ) -> (f64, ProfileValue) {
         let along = fam.along0 + d * fam.g_along;
         let lat = fam.lat0 + d * fam.g_lat;
         let s = (lat - band as f64 - 0.5) * fam.lat_k;
@@ -707,22 +821,25 @@ impl Window {
         let slope_m = fam.side * (fam.amp * pv.dy / fam.delta_along);
         let rho = fam.r * cap(s);
         if slope_m == 0.0 {
-            return hm + rho;
+            return (hm + rho, pv);
         }
         let q = math::f64::sqrt(1.0 + slope_m * slope_m);
         let (sin_a, cos_a) = (slope_m / q, 1.0 / q);
         let x = along + rho * sin_a / fam.delta_along;
-        fam.side * fam.amp * self.y(pat, fam, band, x) + rho * cos_a
+        (
+            fam.side * fam.amp * self.y(pat, fam, band, x) + rho * cos_a,
+            pv,
+        )
     }
 }
 
 /// The depths at which a coordinate `x(d) = x0 + d·g` crosses values with fractional parts in
 /// `offsets` (ascending, in `[0, 1)`), walked in order of increasing depth: one multiply per
 /// cut instead of a search per piece.
-struct Cuts<'a> {
+struct Cuts<const N: usize> {
     x0: f64,
     inv_g: f64,
-    offsets: &'a [f64],
+    offsets: [f64; N],
     /// Integer part and offset index of the next cut value.
     n: i64,
     idx: usize,
@@ -731,10 +848,10 @@ struct Cuts<'a> {
     next: f64,
 }
 
-impl<'a> Cuts<'a> {
+impl<const N: usize> Cuts<N> {
     /// The first cut strictly beyond depth `d` (by a relative 1e-12 in `x`).
     #[inline]
-    fn new(x0: f64, g: f64, offsets: &'a [f64], d: f64) -> Self {
+    fn new(x0: f64, g: f64, offsets: [f64; N], d: f64) -> Self {
         let mut c = Cuts {
             x0,
             inv_g: 1.0 / g,
@@ -750,7 +867,7 @@ impl<'a> Cuts<'a> {
         let x = x0 + d * g;
         let tiny = 1e-12 * (1.0 + x.abs());
         let base = profile::floor_i64(x);
-        let last = offsets.len() - 1;
+        let last = N - 1;
         if c.up {
             // Smallest base + j + o > x + tiny, j ∈ {0, 1}.
             c.n = base;
@@ -792,7 +909,7 @@ impl<'a> Cuts<'a> {
         ) {
             return;
         }
-        let last = self.offsets.len() - 1;
+        let last = N - 1;
         if self.up {
             if self.idx == last {
                 self.idx = 0;
@@ -809,6 +926,54 @@ impl<'a> Cuts<'a> {
         self.next = self.depth();
         if self.next <= b {
             *self = Cuts::new(self.x0, 1.0 / self.inv_g, self.offsets, b);
+        }
+    }
+}
+
+/// Illinois regula-falsi state in a bracket: `g(xa) = fa > 0 ≥ fb = g(xb)` (up to the
+/// Illinois halving of the retained end's value).
+#[derive(Clone, Copy)]
+struct Illinois {
+    xa: f64,
+    fa: f64,
+    xb: f64,
+    fb: f64,
+    /// Side replaced by the previous step (+1: `a`, −1: `b`, 0: none yet).
+    last: i32,
+}
+
+impl Illinois {
+    #[inline(always)]
+    fn new(br: &Bracket) -> Self {
+        Illinois {
+            xa: br.xa,
+            fa: br.fa,
+            xb: br.xb,
+            fb: br.fb,
+            last: 0,
+        }
+    }
+
+    /// One step: evaluate `g` at the false-position estimate and replace the matching end;
+    /// an end retained twice in a row has its value halved.
+    #[inline(always)]
+    fn step(&mut self, g: impl Fn(f64) -> f64) {
+        let c = false_position(self.xa, self.fa, self.xb, self.fb);
+        let fc = g(c);
+        if fc > 0.0 {
+            self.xa = c;
+            self.fa = fc;
+            if self.last == 1 {
+                self.fb *= 0.5;
+            }
+            self.last = 1;
+        } else {
+            self.xb = c;
+            self.fb = fc;
+            if self.last == -1 {
+                self.fa *= 0.5;
+            }
+            self.last = -1;
         }
     }
 }

@@ -7,7 +7,7 @@
 //! Storage: the bits, row-major, each row padded to whole 64-bit words, plus small prefix counts
 //! of *transitions* (cells whose yarn changes from over to under or back before the next cell,
 //! cyclically) so that the arc length of model.md §3.6 is O(1) for any row or column without
-//! per-yarn float tables. The counts cost 6.25 % (rows) + 12.5 % (columns) of the bits, at most
+//! per-yarn float tables. The counts cost 6.25 % (rows, plus one total per row) + 12.5 % (columns) of the bits, at most
 //! 18.75 % together for large patterns (plus rounding for tiny ones).
 
 use alloc::vec;
@@ -188,7 +188,9 @@ pub struct WeavePattern {
     height: usize,
     words_per_row: usize,
     bits: Vec<u64>,
-    /// `row_prefix[i * row_groups + g]`: transitions of row `i` at pieces `k < 64·4·g`.
+    /// `row_prefix[i * (row_groups + 1) + g]`: transitions of row `i` at pieces `k < 64·4·g`
+    /// for `g < row_groups`; entry `g = row_groups` is the row's total (the arc length of a
+    /// whole tile, model.md §3.6, in O(1)).
     row_prefix: Vec<u16>,
     row_groups: usize,
     /// `col_prefix[b * width + j]`: transitions of column `j` at pieces `k < min(128·b, H)`,
@@ -279,7 +281,7 @@ impl WeavePattern {
             height,
             words_per_row,
             bits: vec![0; words_per_row * height],
-            row_prefix: vec![0; row_groups * height],
+            row_prefix: vec![0; (row_groups + 1) * height],
             row_groups,
             col_prefix: vec![0; (col_blocks + 1) * width],
             col_blocks,
@@ -509,6 +511,11 @@ impl WeavePattern {
     pub fn warp_over_run<const N: usize>(&self, i: i64, k0: i64) -> [bool; N] {
         let row = reduce(i, self.height) * self.words_per_row;
         let mut j = reduce(k0, self.width);
+        if N <= 64 && j + N <= self.width && (j & 63) + N <= 64 {
+            // All in one word: one load.
+            let w = self.bits[row + (j >> 6)] >> (j & 63);
+            return core::array::from_fn(|t| (w >> t) & 1 == 1);
+        }
         core::array::from_fn(|_| {
             let b = (self.bits[row + (j >> 6)] >> (j & 63)) & 1 == 1;
             j += 1;
@@ -638,14 +645,16 @@ impl WeavePattern {
 
     fn rebuild_row(&mut self, i: usize) {
         let mut acc = 0u32;
+        let stride = self.row_groups + 1;
         for g in 0..self.row_groups {
-            self.row_prefix[i * self.row_groups + g] = acc as u16;
+            self.row_prefix[i * stride + g] = acc as u16;
             let w0 = g * ROW_GROUP_WORDS;
             let w1 = (w0 + ROW_GROUP_WORDS).min(self.words_per_row);
             for w in w0..w1 {
                 acc += self.row_diff_word(i, w).count_ones();
             }
         }
+        self.row_prefix[i * stride + self.row_groups] = acc as u16;
     }
 
     fn rebuild_col(&mut self, j: usize) {
@@ -697,7 +706,7 @@ impl WeavePattern {
         let m = m.min(self.width);
         let w_end = m >> 6;
         let g = (w_end / ROW_GROUP_WORDS).min(self.row_groups - 1);
-        let mut acc = self.row_prefix[row * self.row_groups + g] as u32;
+        let mut acc = self.row_prefix[row * (self.row_groups + 1) + g] as u32;
         for w in g * ROW_GROUP_WORDS..w_end {
             acc += self.row_diff_word(row, w).count_ones();
         }
@@ -751,10 +760,12 @@ impl WeavePattern {
         acc + (prev ^ ((self.bits[nr * wpr + wi] >> sh) as u32 & 1))
     }
 
-    /// Transition pieces per tile of warp `row`.
+    /// Transition pieces per tile of warp `row` (stored: O(1)). Out-of-range rows are clamped.
     #[inline]
     pub fn row_transitions(&self, row: usize) -> u32 {
-        self.row_transitions_before(row, self.width)
+        let row = row.min(self.height - 1);
+        let stride = self.row_groups + 1;
+        self.row_prefix[row * stride + self.row_groups] as u32
     }
 
     /// Transition pieces per tile of weft `col`.

@@ -170,11 +170,8 @@ pub fn centreline_y(pattern: &WeavePattern, family: YarnFamily, yarn: i64, x: f6
     let k = floor_i64(xk);
     let tau = xk - k as f64;
     let q = |b: bool| if b { 1.0 } else { -1.0 };
-    piece_y(
-        q(over(pattern, family, yarn, k)),
-        q(over(pattern, family, yarn, k.wrapping_add(1))),
-        tau,
-    )
+    let [b0, b1] = over_run(pattern, family, yarn, k);
+    piece_y(q(b0), q(b1), tau)
 }
 
 /// `Y(x)`, `Y'(x)` of a yarn (model.md §3.2); `x` in cell units along the yarn (`cu` for a
@@ -185,11 +182,8 @@ pub fn centreline(pattern: &WeavePattern, family: YarnFamily, yarn: i64, x: f64)
     let k = floor_i64(xk);
     let tau = xk - k as f64;
     let q = |b: bool| if b { 1.0 } else { -1.0 };
-    piece(
-        q(over(pattern, family, yarn, k)),
-        q(over(pattern, family, yarn, k.wrapping_add(1))),
-        tau,
-    )
+    let [b0, b1] = over_run(pattern, family, yarn, k);
+    piece(q(b0), q(b1), tau)
 }
 
 /// 8-point Gauss–Legendre nodes on `[−1, 1]` (positive half; symmetric).
@@ -317,10 +311,14 @@ impl ArcLength {
         };
         let lt = self.transition();
         let t_before = count(m as usize) as f64;
-        let t_tile = count(n as usize) as f64;
+        let t_tile = match family {
+            YarnFamily::Warp => pattern.row_transitions(line),
+            YarnFamily::Weft => pattern.col_transitions(line),
+        } as f64;
         let tile_len = t_tile * lt + (n as f64 - t_tile);
         let before = t_before * lt + (m as f64 - t_before);
-        let is_transition = over(pattern, family, yarn, m) != over(pattern, family, yarn, m + 1);
+        let [b0, b1] = over_run(pattern, family, yarn, m);
+        let is_transition = b0 != b1;
         let part = if is_transition {
             self.transition_partial(tau)
         } else {
