@@ -59,16 +59,18 @@ for variant in args.variants.split(","):
     for s in scenes:
         sc = mi.load_dict(scene_dict(s))
         img = np.array(mi.render(sc, spp=s["spp"], seed=1))  # warm-up (JIT, caches)
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         img = np.array(mi.render(sc, spp=s["spp"], seed=2))
         dr.eval(img) if hasattr(dr, "eval") else None
-        secs = time.perf_counter() - t0
+        secs, cpu = time.perf_counter() - t0, time.process_time() - c0
         mm = img.reshape(-1, img.shape[-1])[:, :3].mean(axis=0)
         ours = np.array(s["mean"])
         rel = (ours - mm) / np.maximum(mm, 1e-12)
-        rows.append((s["name"], variant, ours, mm, rel, s["seconds"], secs))
+        rows.append((s["name"], variant, ours, mm, rel, s["seconds"], secs, s.get("cpu_seconds", float("nan")), cpu))
 
-print(f"{'scene':16} {'variant':12} {'woven mean (R,G,B)':>30} {'mitsuba mean':>30} {'rel diff %':>22} {'woven s':>8} {'mitsuba s':>9} {'speed-up':>8}")
-for name, variant, ours, mm, rel, ts, tm in rows:
+# Wall seconds, and CPU seconds (all threads of the process during the render): on a shared
+# machine the CPU ratio is the steadier one.
+print(f"{'scene':16} {'variant':12} {'woven mean (R,G,B)':>30} {'mitsuba mean':>30} {'rel diff %':>22} {'woven s':>8} {'mitsuba s':>9} {'speed-up':>8} {'woven cpu':>9} {'mitsuba cpu':>11} {'cpu speed-up':>12}")
+for name, variant, ours, mm, rel, ts, tm, cs, cm in rows:
     f3 = lambda v: ",".join(f"{x:.4f}" for x in v)
-    print(f"{name:16} {variant:12} {f3(ours):>30} {f3(mm):>30} {','.join(f'{100*x:+.2f}' for x in rel):>22} {ts:8.2f} {tm:9.2f} {tm/ts:8.2f}x")
+    print(f"{name:16} {variant:12} {f3(ours):>30} {f3(mm):>30} {','.join(f'{100*x:+.2f}' for x in rel):>22} {ts:8.2f} {tm:9.2f} {tm/ts:8.2f}x {cs:9.2f} {cm:11.2f} {cm/cs:11.2f}x")

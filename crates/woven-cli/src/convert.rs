@@ -10,7 +10,8 @@ use std::time::Duration;
 use glam::{Affine3A, Mat3, Quat, Vec2, Vec3};
 use toml::Spanned;
 use woven_core::bysdf::CombineMode;
-use woven_core::fibre::xsection::Generator;
+use woven_core::fibre::detail::TexturePrecision;
+use woven_core::fibre::xsection::{AoModel, Generator};
 use woven_core::weave::parallax::{ParallaxMode, TwoStepReading, YarnTop};
 use woven_core::weave::pattern::{Face, WeavePattern};
 use woven_core::woven::{FamilyParams, Preset, WovenMaterial, WovenParams};
@@ -1155,6 +1156,24 @@ fn family(
         20.0,
         fp.fibre_twist_r,
     );
+    if d.ao_model.is_some() {
+        fp.ao = match cx.choice(&d.ao_model, &k("ao_model"), &["code", "geometric"], "code") {
+            "geometric" => AoModel::Geometric,
+            _ => AoModel::Code,
+        };
+    }
+    if d.texture_precision.is_some() {
+        let options = ["quantised", "f32"];
+        fp.precision = match cx.choice(
+            &d.texture_precision,
+            &k("texture_precision"),
+            &options,
+            "quantised",
+        ) {
+            "f32" => TexturePrecision::F32,
+            _ => TexturePrecision::default(),
+        };
+    }
     f
 }
 

@@ -258,6 +258,10 @@ pub struct FamilyDesc {
     pub ply_twist_r: Opt<f32>,
     /// `k_f R`.
     pub fibre_twist_r: Opt<f32>,
+    /// Cross-section AO: `code` (KZP*24, default) or `geometric`.
+    pub ao_model: Opt<String>,
+    /// Fibre texture storage: `quantised` (default) or `f32`.
+    pub texture_precision: Opt<String>,
 }
 
 /// `[material.<name>]`.

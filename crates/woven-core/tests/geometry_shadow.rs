@@ -247,12 +247,12 @@ fn shadow_query_reproduces_visible_for_many_lights() {
 
 /// The shadow decision against a dense march of the model's own gap function `g(d)` along the
 /// light ray from `P'` (both families, 1500 depths down to `r − ε_sh`): occluded iff the ray is
-/// inside a yarn top somewhere above the threshold. The bracketed walk samples each piece at
-/// its ends and middle, so rays that graze a top within one piece can differ; measured
-/// agreement 99.3 % (plain, touching), 98.6 % (plain, thin), 99.6 % / 98.2 % (twill 2/2) on
-/// 6000 rays, the same as the HEAD-of-session code that refined the light-side root (the
-/// threshold decision by one evaluation of `g` is exact for the model's first crossing). A
-/// wrong decision rule falls far below the bound.
+/// inside a yarn top somewhere above the threshold. The walk samples `g` at piece ends and
+/// middles and at the threshold itself, so only rays that graze a top between samples can
+/// differ. Measured on 6000 rays (default solver): 99.6 % agreement (plain, touching), 99.8 %
+/// (plain, R = 0.35 Δ), 99.8 % (twill 2/2, touching), 99.2 % (twill 2/2, thin); the previous
+/// test (refine the light-side root, compare) agreed 99.3 / 98.6 / 99.6 / 98.2 %. A wrong
+/// decision rule falls far below the bounds.
 #[test]
 fn shadow_decision_agrees_with_a_dense_march_of_the_gap_function() {
     for (pattern, r, min_agree) in [

@@ -255,20 +255,14 @@ impl BoxRay {
     fn new(o: Vec3A, d: Vec3A) -> BoxRay {
         // A finite huge reciprocal for zero components: (lo − o) · inv stays ±huge or 0, never
         // NaN (boxes are padded, so a ray in a box face plane cannot reach its triangle).
-        let inv = |x: f32| {
-            if x.abs() > 1e-30 {
-                1.0 / x
-            } else {
-                1e30f32.copysign(x)
-            }
-        };
+        let inv = Vec3A::select(
+            d.abs().cmpgt(Vec3A::splat(1e-30)),
+            Vec3A::ONE / d,
+            Vec3A::splat(1e30).copysign(d),
+        );
         BoxRay {
             o: [Vec4::splat(o.x), Vec4::splat(o.y), Vec4::splat(o.z)],
-            inv: [
-                Vec4::splat(inv(d.x)),
-                Vec4::splat(inv(d.y)),
-                Vec4::splat(inv(d.z)),
-            ],
+            inv: [Vec4::splat(inv.x), Vec4::splat(inv.y), Vec4::splat(inv.z)],
         }
     }
 

@@ -1,5 +1,7 @@
-//! A deterministic per-sample random number stream: PCG32 (O'Neill 2014) seeded by a hash of
-//! `(seed, pixel, sample index)`, so every sample is reproducible regardless of scheduling.
+//! A deterministic per-sample random number stream: PCG32 (O'Neill 2014) whose state is a hash
+//! of `(seed, pixel, sample index)`, so every sample is reproducible regardless of scheduling.
+//! All streams share one PCG increment and start at hashed points of its 2^64-long cycle (two
+//! SplitMix64 finalisers per sample instead of a per-stream increment and warm-up steps).
 
 use glam::Vec2;
 
@@ -15,24 +17,21 @@ fn mix64(mut z: u64) -> u64 {
 #[derive(Clone, Copy, Debug)]
 pub struct Sampler {
     state: u64,
-    inc: u64,
 }
+
+/// The PCG32 increment shared by all streams (O'Neill's default stream).
+const INC: u64 = 1_442_695_040_888_963_407;
 
 impl Sampler {
     /// The stream of sample `index` of pixel `(x, y)` for `seed`.
     #[inline]
     pub fn new(seed: u64, x: u32, y: u32, index: u32) -> Sampler {
+        // mix64 is a bijection: within a pixel, distinct indices give distinct states.
         let pixel = ((y as u64) << 32) | x as u64;
-        let h1 = mix64(seed ^ mix64(pixel.wrapping_add(0x9e37_79b9_7f4a_7c15)));
-        let h2 = mix64(h1 ^ mix64(index as u64 ^ 0xd1b5_4a32_d192_ed03));
-        let mut s = Sampler {
-            state: 0,
-            inc: (mix64(h2 ^ 0x632b_e59b_d9b4_e019) << 1) | 1,
-        };
-        s.next_u32();
-        s.state = s.state.wrapping_add(h2);
-        s.next_u32();
-        s
+        let h = mix64(seed ^ pixel.wrapping_mul(0x9e37_79b9_7f4a_7c15));
+        Sampler {
+            state: mix64(h ^ (index as u64).wrapping_mul(0xd1b5_4a32_d192_ed03)),
+        }
     }
 
     /// Next 32 random bits.
@@ -41,7 +40,7 @@ impl Sampler {
         let old = self.state;
         self.state = old
             .wrapping_mul(6_364_136_223_846_793_005)
-            .wrapping_add(self.inc);
+            .wrapping_add(INC);
         let xorshifted = (((old >> 18) ^ old) >> 27) as u32;
         let rot = (old >> 59) as u32;
         xorshifted.rotate_right(rot)
@@ -96,5 +95,37 @@ mod tests {
             Sampler::new(1, 5, 6, 7).next_u32(),
             Sampler::new(1, 5, 6, 7).next_u32()
         );
+    }
+
+    #[test]
+    fn first_points_of_neighbouring_streams_are_uniform_in_2d() {
+        // The camera uses each stream's first two numbers (filter offset): over the streams of
+        // a 64 × 64 pixel block × 16 indices, (dim 0, dim 1) and (dim 1, dim 2) must fill
+        // 16 × 16 cells uniformly (chi-square, 255 degrees of freedom: mean 255, sd 22.6;
+        // the bound is about 4.3 sd, so only a seeding defect fails it).
+        for seed in [0u64, 1, 0xdead_beef] {
+            let (mut c01, mut c12) = (vec![0u32; 256], vec![0u32; 256]);
+            let mut n = 0.0f64;
+            for y in 0..64 {
+                for x in 0..64 {
+                    for i in 0..16 {
+                        let mut s = Sampler::new(seed, x, y, i);
+                        let (a, b, c) = (s.next_1d(), s.next_1d(), s.next_1d());
+                        let cell = |u: f32, v: f32| (u * 16.0) as usize * 16 + (v * 16.0) as usize;
+                        c01[cell(a, b)] += 1;
+                        c12[cell(b, c)] += 1;
+                        n += 1.0;
+                    }
+                }
+            }
+            for counts in [&c01, &c12] {
+                let e = n / 256.0;
+                let chi2: f64 = counts
+                    .iter()
+                    .map(|&k| (k as f64 - e) * (k as f64 - e) / e)
+                    .sum();
+                assert!(chi2 < 352.0, "seed {seed}: chi2 {chi2}");
+            }
+        }
     }
 }

@@ -459,6 +459,7 @@ impl Scene {
     }
 
     /// Rebuilds the hit context from a slot and barycentrics.
+    #[inline(always)]
     pub(crate) fn reconstruct(
         &self,
         slot: u32,

@@ -183,6 +183,8 @@ pub(crate) struct FamPoint {
     /// Physical centreline height and physical world slope along the yarn.
     pub h: f64,
     pub slope: f64,
+    /// The centreline value `Y`, `Y'` they were computed from.
+    pub pv: ProfileValue,
 }
 
 /// The direction-free part of a per-hit context (see [`WeaveGeometry::context_base`]).
@@ -261,6 +263,7 @@ impl Fam {
             s,
             h: self.amp * pv.y,
             slope: self.amp * pv.dy / self.delta_along,
+            pv,
         }
     }
 
@@ -461,13 +464,13 @@ impl WeaveGeometry {
         match self.context(p, w) {
             None => PatternResult::Gap,
             Some(ctx) => {
-                let a = self.top_depth(&ctx, &ctx.warp, 0.0);
-                let b = self.top_depth(&ctx, &ctx.weft, 0.0);
+                let a = self.top_depth_pv(&ctx, &ctx.warp, 0.0);
+                let b = self.top_depth_pv(&ctx, &ctx.weft, 0.0);
                 self.finish(
                     &ctx,
                     p,
-                    a.map(|d| (0.0, d, None)),
-                    b.map(|d| (0.0, d, None)),
+                    a.map(|(d, hint)| (0.0, d, hint)),
+                    b.map(|(d, hint)| (0.0, d, hint)),
                 )
             }
         }
@@ -477,12 +480,18 @@ impl WeaveGeometry {
     /// the family is absent there (`|s| > 1`).
     #[inline]
     pub(crate) fn top_depth(&self, ctx: &Ctx, fam: &Fam, d: f64) -> Option<f64> {
+        self.top_depth_pv(ctx, fam, d).map(|(t, _)| t)
+    }
+
+    /// [`Self::top_depth`] and the centreline value it used (for [`Self::build_hit`]).
+    #[inline]
+    pub(crate) fn top_depth_pv(&self, ctx: &Ctx, fam: &Fam, d: f64) -> Option<(f64, ProfileHint)> {
         let (band, s) = fam.band_s(fam.lat0 + d * fam.g_lat);
         if s.abs() > 1.0 {
             return None;
         }
         let fp = fam.at_depth(&self.params.pattern, d, Some(band));
-        Some(ctx.h0m - self.top(fam, &fp))
+        Some((ctx.h0m - self.top(fam, &fp), Some((band, fp.pv))))
     }
 
     /// Interlacing and output (§3.7, §7.4): each family's `(ray depth at which its UV is taken,

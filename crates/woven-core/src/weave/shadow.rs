@@ -10,6 +10,13 @@
 //! 4. parallax + mapping at `P'` with `w = wi` gives the depth `r'` of the first yarn on the light
 //!    path: occluded iff `r' < r − ε_sh`; a gap means lit. Lights behind the cloth (on the other
 //!    side from `wo`) are skipped (reported visible): transmission is governed by `τ`.
+//!
+//! Step 4 is answered as a threshold query without solving for `r'`: each family's bracketed
+//! walk ([`super::parallax`]) runs only down to `t = r − ε_sh` and samples the gap function
+//! `g` at the piece ends, middles and at `t` itself; `r' < t` iff some sample has `g ≤ 0`
+//! (against a dense march of `g`: 99.2–99.8 % agreement, `tests/geometry_shadow.rs`). Several
+//! lights at one vertex: [`WeaveGeometry::shadow_query`] once, then
+//! [`WeaveGeometry::visible_at`] per light (what [`WeaveGeometry::visible`] does for one).
 
 use super::hit::YarnHit;
 use super::mapping::{CtxBase, MeshPoint, WeaveGeometry};
