@@ -28,10 +28,10 @@ fn load(path: &PathBuf) -> Result<WovenParams, String> {
 }
 
 #[test]
-fn defaults_are_the_code_ao_and_quantised_textures() {
+fn defaults_are_the_geometric_ao_and_quantised_textures() {
     let p = load(&scene("defaults", "")).unwrap();
     for f in [&p.warp.fibre, &p.weft.fibre] {
-        assert_eq!(f.ao, AoModel::Code);
+        assert_eq!(f.ao, AoModel::Geometric);
         assert_eq!(f.precision, TexturePrecision::default());
     }
 }
@@ -40,12 +40,12 @@ fn defaults_are_the_code_ao_and_quantised_textures() {
 fn the_keys_set_one_family_only() {
     let p = load(&scene(
         "set",
-        "ao_model = \"geometric\"\ntexture_precision = \"f32\"",
+        "ao_model = \"code\"\ntexture_precision = \"f32\"",
     ))
     .unwrap();
-    assert_eq!(p.warp.fibre.ao, AoModel::Geometric);
+    assert_eq!(p.warp.fibre.ao, AoModel::Code);
     assert_eq!(p.warp.fibre.precision, TexturePrecision::F32);
-    assert_eq!(p.weft.fibre.ao, AoModel::Code);
+    assert_eq!(p.weft.fibre.ao, AoModel::Geometric);
     assert_eq!(p.weft.fibre.precision, TexturePrecision::default());
     // The material builds with them.
     woven_core::woven::WovenMaterial::new(p).unwrap();
@@ -53,9 +53,9 @@ fn the_keys_set_one_family_only() {
 
 #[test]
 fn bad_values_name_the_key_and_suggest() {
-    let err = load(&scene("bad", "ao_model = \"geometrik\"")).unwrap_err();
+    let err = load(&scene("bad", "ao_model = \"kode\"")).unwrap_err();
     assert!(err.contains("material.cloth.warp.ao_model"), "{err}");
-    assert!(err.contains("geometric"), "{err}");
+    assert!(err.contains("`code`"), "{err}");
     assert!(
         err.contains("scene.toml:8:12:"),
         "line 8, column 12 expected in: {err}"

@@ -1157,9 +1157,14 @@ fn family(
         fp.fibre_twist_r,
     );
     if d.ao_model.is_some() {
-        fp.ao = match cx.choice(&d.ao_model, &k("ao_model"), &["code", "geometric"], "code") {
-            "geometric" => AoModel::Geometric,
-            _ => AoModel::Code,
+        fp.ao = match cx.choice(
+            &d.ao_model,
+            &k("ao_model"),
+            &["geometric", "code"],
+            "geometric",
+        ) {
+            "code" => AoModel::Code,
+            _ => AoModel::Geometric,
         };
     }
     if d.texture_precision.is_some() {

@@ -279,9 +279,10 @@ fn precision_setting_selects_the_textures_lookup_reads() {
         };
         assert!(FibreDetail::new(&bad).is_err(), "{bits:?}");
     }
-    // The AO model is part of the parameters too (geometric AO is tested in fibre_ao.rs).
+    // The AO model is part of the parameters too (geometric AO, the default, is tested in
+    // fibre_ao.rs): the code's AO bakes differently.
     let g = FibreDetail::new(&FibreParams {
-        ao: AoModel::Geometric,
+        ao: AoModel::Code,
         ..base
     })
     .unwrap();

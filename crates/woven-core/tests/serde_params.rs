@@ -81,9 +81,9 @@ fn non_default() -> WovenParams {
         jitter: 0.5,
         seed: 9,
     };
-    p.warp.fibre.ao = AoModel::Geometric;
+    p.warp.fibre.ao = AoModel::Code;
     p.warp.fibre.precision = TexturePrecision::F32;
-    p.weft.fibre.ao = AoModel::Geometric;
+    p.weft.fibre.ao = AoModel::Code;
     p.weft.fibre.precision = TexturePrecision::Quantised {
         delta_bits: 12,
         ao_bits: 6,

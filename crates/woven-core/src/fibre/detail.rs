@@ -84,9 +84,10 @@ pub struct FibreParams {
     pub ao_rays: u32,
     /// Seed of the AO jitter.
     pub seed: u64,
-    /// How the AO is baked (model.md §4.3); default [`AoModel::Code`] (the code's min–max
-    /// rescaled AO). [`AoModel::Geometric`] is the exact cosine-weighted open fraction of each
-    /// texel's outward half-plane (no rays, no rescale); measured on a white plain weave it
+    /// How the AO is baked (model.md §4.3); default [`AoModel::Geometric`], the exact
+    /// cosine-weighted open fraction of each texel's outward half-plane (no rays, no
+    /// rescale). [`AoModel::Code`] is the KZP*24 code's min–max rescaled AO; measured on a
+    /// white plain weave the geometric AO
     /// raises the mean AO factor from 0.77 to 0.85 (default floors) and the directional albedo
     /// from 0.857 to 0.897 at normal view (`tests/fibre_ao.rs`). The floors
     /// `ao_floor_ply`/`ao_floor_fibre` apply to either.
@@ -115,7 +116,7 @@ impl Default for FibreParams {
             resolution: 1000,
             ao_rays: 1000,
             seed: 3,
-            ao: AoModel::Code,
+            ao: AoModel::Geometric,
             precision: TexturePrecision::default(),
         }
     }

@@ -480,12 +480,16 @@ impl CrossSection {
 #[non_exhaustive]
 pub enum AoModel {
     /// The KZP*24 code's AO [C]: `ao_rays` segments of length 1 over the full circle, the hit
-    /// count min–max rescaled over all texels, `ao = 1 − rescaled` (the default; darkens the
-    /// least occluded texel's neighbours even on an open ring).
-    #[default]
+    /// count min–max rescaled over all texels, `ao = 1 − rescaled` (darkens the least
+    /// occluded texel's neighbours even on an open ring; the rescale makes the value depend on
+    /// the other texels, not on the geometry alone).
     Code,
-    /// Geometric AO [PROP]: the exact cosine-weighted unblocked fraction of the outward
-    /// half-plane ([`CrossSection::geometric_ao`]), no rescale.
+    /// Geometric AO [PROP], the default: the exact cosine-weighted unblocked fraction of the
+    /// outward half-plane ([`CrossSection::geometric_ao`]), no rescale. Chosen as the default
+    /// because it is the physical quantity the AO factor stands for (the fraction of the
+    /// cross-section's exterior a boundary point sees), deterministic and exact; the code's
+    /// variant is kept for comparison with KZP*24.
+    #[default]
     Geometric,
 }
 

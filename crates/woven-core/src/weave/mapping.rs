@@ -164,6 +164,8 @@ pub(crate) struct Fam {
     pub g_lat: f64,
     /// World size of one cell along the yarn.
     pub delta_along: f64,
+    /// `1 / delta_along` (a multiply instead of a division per yarn-top evaluation).
+    pub inv_delta: f64,
     /// `s = (lat − band − ½) · lat_k`.
     pub lat_k: f64,
     /// Radius (world).
@@ -197,6 +199,9 @@ pub(crate) struct CtxBase {
     /// Cell sizes `Δ_U`, `Δ_V` (world).
     pub du_cell: f64,
     pub dv_cell: f64,
+    /// `1 / Δ_U`, `1 / Δ_V`.
+    pub inv_du: f64,
+    pub inv_dv: f64,
     /// Tangent-plane UV axes (unit, local frame, z = 0).
     pub e_u: Vec3,
     pub e_v: Vec3,
@@ -262,7 +267,7 @@ impl Fam {
             along,
             s,
             h: self.amp * pv.y,
-            slope: self.amp * pv.dy / self.delta_along,
+            slope: self.amp * pv.dy * self.inv_delta,
             pv,
         }
     }
@@ -397,6 +402,8 @@ impl WeaveGeometry {
             det,
             du_cell,
             dv_cell,
+            inv_du: 1.0 / du_cell,
+            inv_dv: 1.0 / dv_cell,
             e_u,
             e_v,
             r_w,
@@ -428,6 +435,7 @@ impl WeaveGeometry {
             lat0: c0.1,
             g_lat: g.1,
             delta_along: b.du_cell,
+            inv_delta: b.inv_du,
             lat_k: b.k_w,
             r: b.r_w,
             amp: b.amp,
@@ -440,6 +448,7 @@ impl WeaveGeometry {
             lat0: c0.0,
             g_lat: g.0,
             delta_along: b.dv_cell,
+            inv_delta: b.inv_dv,
             lat_k: b.k_f,
             r: b.r_f,
             amp: b.amp,

@@ -144,9 +144,9 @@ impl WeaveGeometry {
             YarnTop::Corrected => hm + rho / math::f64::sqrt(1.0 + slope_m * slope_m),
             YarnTop::Envelope1 if slope_m == 0.0 => hm + rho,
             YarnTop::Envelope1 => {
-                let q = math::f64::sqrt(1.0 + slope_m * slope_m);
-                let (sin_a, cos_a) = (slope_m / q, 1.0 / q);
-                let x = fp.along + rho * sin_a / fam.delta_along;
+                let cos_a = 1.0 / math::f64::sqrt(1.0 + slope_m * slope_m);
+                let sin_a = slope_m * cos_a;
+                let x = fp.along + rho * sin_a * fam.inv_delta;
                 fam.height_m(pat, fp.band, x) + rho * cos_a
             }
             YarnTop::Exact => {
@@ -821,14 +821,14 @@ impl Window {
         let s = (lat - band as f64 - 0.5) * fam.lat_k;
         let pv = self.value(pat, fam, band, along);
         let hm = fam.side * (fam.amp * pv.y);
-        let slope_m = fam.side * (fam.amp * pv.dy / fam.delta_along);
+        let slope_m = fam.side * (fam.amp * pv.dy * fam.inv_delta);
         let rho = fam.r * cap(s);
         if slope_m == 0.0 {
             return (hm + rho, pv);
         }
-        let q = math::f64::sqrt(1.0 + slope_m * slope_m);
-        let (sin_a, cos_a) = (slope_m / q, 1.0 / q);
-        let x = along + rho * sin_a / fam.delta_along;
+        let cos_a = 1.0 / math::f64::sqrt(1.0 + slope_m * slope_m);
+        let sin_a = slope_m * cos_a;
+        let x = along + rho * sin_a * fam.inv_delta;
         (
             fam.side * fam.amp * self.y(pat, fam, band, x) + rho * cos_a,
             pv,
