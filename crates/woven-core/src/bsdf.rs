@@ -1,5 +1,5 @@
 //! The BSDF interface shared by the woven BYSDF, the Lambertian reference, the renderer's
-//! materials and the test harness ([`crate::testing`]).
+//! materials and the test harness (`woven_core::testing`, feature `testing`).
 //!
 //! Directions are unit vectors in the implementor's local frame — for every BSDF in woven the
 //! local shading frame of the surface hit (`z` = shading normal, see [`crate::frame`]) — and

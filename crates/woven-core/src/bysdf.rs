@@ -6,7 +6,7 @@
 //! * The lobes ([`lobe`]) live in the **fibre frame** (x across the fibre, y along it, z the fibre
 //!   normal, model.md §4.4); [`YarnBsdf`] takes directions in the **mesh's local shading frame**
 //!   and holds the fibre frame expressed there, plus the geometric normal `n_g`.
-//! * Which lobes apply where (model.md §5.7, refined here [PROP]): the **body** pair is split by
+//! * Which lobes apply where (model.md §5.7, refined here \[PROP\]): the **body** pair is split by
 //!   the geometric normal `n_g` — `(wo·n_g)(wi·n_g) > 0` → `f_x^B`, else `f_y^B` — and both are
 //!   functions of `|cos|` against the fibre normal over the whole geometric hemisphere, sampled
 //!   cosine-weighted about the fibre normal and point-mirrored (`wi → −wi`) onto the wanted side
@@ -27,7 +27,7 @@
 //!   tables built with the material ([`EnergyTable`]) and `k̂` the largest colour channel. Then
 //!   `∫ f_x^S + c f_y^S ≤ k̂_x Ê_x(wo) + q(wo) k̂_y Ê_y(wo) ≤ 1`, the body pair is ≤ 1 on its own,
 //!   and `β`, `m_r` only mix: the total albedo is ≤ 1 (the furnace tests check it).
-//! * Specular compensation (`Normalized` only) [PROP]: single-scattering GGX loses energy
+//! * Specular compensation (`Normalized` only) \[PROP\]: single-scattering GGX loses energy
 //!   (`f_y^S` at the code's `α_y = 0.9` returns 0.33 of 1 at the lead's furnace points: its
 //!   VNDF reflections that leave below the microsurface). A fifth, body-like lobe on the far
 //!   side of `n_g`, `β τ_S k_Sy g(wo) g(wi) / π` with `g(w) = (1 − ê_p(|w_z|)) / sqrt(1 − ê_avg)`,

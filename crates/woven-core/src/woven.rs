@@ -237,7 +237,7 @@ impl WovenParams {
     }
 }
 
-/// Named starting points. Provenance ([C] = KZP*24 code values, model.md §2/§4.1; [N] = SM24
+/// Named starting points. Provenance (\[C\] = KZP*24 code values, model.md §2/§4.1; \[N\] = SM24
 /// presets, model.md §4.1; ours = chosen by us, tuned only by the albedo budget in
 /// `tests/woven_energy.rs`, not against photographs):
 ///
@@ -246,18 +246,18 @@ impl WovenParams {
 /// additive mode), `k_Sy = ρ` (light crossing the fibres takes the dye's colour; the code's 0.1
 /// made the specular share of the energy mostly absorbed), and `β`, `m_r` per fabric so that a
 /// light-coloured cloth keeps most of its body colour (measured white-light albedo at 53°
-/// elevation, in `woven_energy.rs`). The AO floors (0.6 / 0.5 [C]) and `σ_B R = 0.6` [C] stay.
+/// elevation, in `woven_energy.rs`). The AO floors (0.6 / 0.5 \[C\]) and `σ_B R = 0.6` \[C\] stay.
 ///
 /// * `CottonPlain`: plain weave; `f_x^S` roughness 0.5/0.5 [C, basket scene]; matte: `β = 0.2`,
 ///   `m_r = 0.7` (ours); body albedo (0.8, 0.78, 0.72) ours; fibres by dart throwing at packing
-///   0.35 [N, cotton], 120 fibres (ours; [N] has 600, above our 255 cap), fibre twist
-///   `k_f R = 0.42` from [N]'s `α = 0.06` (`k_f R_p = πα`, `R_p = 0.45 R`); AO with 256 rays
+///   0.35 [N, cotton], 120 fibres (ours; \[N\] has 600, above our 255 cap), fibre twist
+///   `k_f R = 0.42` from \[N\]'s `α = 0.06` (`k_f R_p = πα`, `R_p = 0.45 R`); AO with 256 rays
 ///   (ours, bake cost).
 /// * `SilkSatin`: 5-harness warp-faced satin; `f_x^S` roughness 0.2/0.3 [C, satin]; glossy:
 ///   `β = 0.5`, `m_r = 0.6` (ours); `σ_B R = 0.6` [C, satin 0.3 per code unit]; body albedo
-///   (0.8, 0.05, 0.1) ours (the code's satin uses (1, 0, 0)); no fibre twist ([N] silk `α = 0`).
+///   (0.8, 0.05, 0.1) ours (the code's satin uses (1, 0, 0)); no fibre twist (\[N\] silk `α = 0`).
 /// * `PolyesterTwill`: 2/2 twill; roughness 0.4/0.4 [C, knit]; body albedo 0.7 grey [N, polyester
-///   R colour]; `β = 0.35`, `m_r = 0.6` (ours); fibre twist `k_f R = 1.4` from [N]'s `α = 0.2`.
+///   R colour]; `β = 0.35`, `m_r = 0.6` (ours); fibre twist `k_f R = 1.4` from \[N\]'s `α = 0.2`.
 /// * `DenimTwill`: 3/1 warp-faced twill; indigo warp (0.05, 0.09, 0.28) and ecru weft
 ///   (0.8, 0.78, 0.7), both ours; specular and splits as `CottonPlain`.
 ///

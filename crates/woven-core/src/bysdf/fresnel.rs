@@ -25,7 +25,7 @@ pub fn diffuse_fresnel(eta: f32) -> f32 {
     (-1.440 / (eta * eta) + 0.710 / eta + 0.668 + 0.0636 * eta).clamp(0.0, 1.0)
 }
 
-/// Total diffuse reflectance of the classical dipole, `R_d(α')` (model.md §5.4, [C]).
+/// Total diffuse reflectance of the classical dipole, `R_d(α')` (model.md §5.4, \[C\]).
 #[inline]
 pub fn dipole_albedo(alpha_prime: f32, eta: f32) -> f32 {
     let fdr = diffuse_fresnel(eta).min(0.999_999);

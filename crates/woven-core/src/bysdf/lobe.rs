@@ -67,7 +67,7 @@ macro_rules! two_sided_bsdf {
     };
 }
 
-/// `f_x^S`: rough dielectric specular reflection at the entry point (model.md §5.3, [C]).
+/// `f_x^S`: rough dielectric specular reflection at the entry point (model.md §5.3, \[C\]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SpecularReflection {
     /// Colour `k_Sx` (RGB, each in `[0, 1]`).
@@ -121,7 +121,7 @@ impl SpecularReflection {
 two_sided_bsdf!(SpecularReflection);
 
 /// `f_y^S`, surface version: mirrored rough reflection through a thin rough slab
-/// (model.md §5.5 [PROP]): `wi` is on the far side, `w̃i = (wi_x, wi_y, −wi_z)`.
+/// (model.md §5.5 \[PROP\]): `wi` is on the far side, `w̃i = (wi_x, wi_y, −wi_z)`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SpecularTransmission {
     /// Colour `k_Sy` (RGB, each in `[0, 1]`).
@@ -176,7 +176,7 @@ impl SpecularTransmission {
 two_sided_bsdf!(SpecularTransmission);
 
 /// `f_x^B`: body reflection, single scattering plus the dipole's multiple scattering
-/// (model.md §5.4, [C] with the [PROP] blend weight `w = (wo_z + wi_z)/2`), made
+/// (model.md §5.4, \[C\] with the \[PROP\] blend weight `w = (wo_z + wi_z)/2`), made
 /// energy-complete [PROP, this crate]:
 ///
 /// `f = s/π + m · [ (1 − w)/π + (1 − E(μo)) (1 − E(μi)) / (π (1 − E_avg)) ]`
@@ -252,7 +252,7 @@ impl BodyReflection {
 }
 two_sided_bsdf!(BodyReflection);
 
-/// `f_y^B`: body transmission `ρ_y / π` to the far side (model.md §5.6, [C]).
+/// `f_y^B`: body transmission `ρ_y / π` to the far side (model.md §5.6, \[C\]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BodyTransmission {
     /// Albedo `ρ_y` per channel, in `[0, 1]`.

@@ -95,7 +95,7 @@ pub enum CombineMode {
     /// single-scattering GGX loss (see [`crate::bysdf`]). The default.
     #[default]
     Normalized,
-    /// The KZP*24 code's form [C]: `m_r (f_x^S + S f_x^B) + (1 − m_r)(τ_S f_y^S + S τ_B f_y^B)`;
+    /// The KZP*24 code's form \[C\]: `m_r (f_x^S + S f_x^B) + (1 − m_r)(τ_S f_y^S + S τ_B f_y^B)`;
     /// not energy-safe (kept to match the code's parameter values).
     Additive,
 }
@@ -108,23 +108,23 @@ pub enum CombineMode {
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct YarnAppearance {
-    /// Fibre refractive index `η`, `[1, 3]`; default 1.5 [C].
+    /// Fibre refractive index `η`, `[1, 3]`; default 1.5 \[C\].
     pub eta: f32,
     /// `k_Sx`, colour of the specular reflection `f_x^S`; default 1.0 [C, satin].
     pub spec_colour: Vec3,
     /// `(α_xu, α_xv)`: roughness of `f_x^S` across / along the fibre; default (0.2, 0.3) [C, satin].
     pub spec_roughness: Vec2,
-    /// `k_Sy`, colour of the specular transmission `f_y^S`; default 0.1 [C].
+    /// `k_Sy`, colour of the specular transmission `f_y^S`; default 0.1 \[C\].
     pub trans_colour: Vec3,
-    /// `α_y`: isotropic roughness of `f_y^S`; default 0.9 [C].
+    /// `α_y`: isotropic roughness of `f_y^S`; default 0.9 \[C\].
     pub trans_roughness: f32,
-    /// `ρ_x`, body-reflection albedo; default (0.045, 0.015, 0.0) [C].
+    /// `ρ_x`, body-reflection albedo; default (0.045, 0.015, 0.0) \[C\].
     pub body_reflection: Vec3,
-    /// `ρ_y`, body-transmission albedo; default `= ρ_x` [C].
+    /// `ρ_y`, body-transmission albedo; default `= ρ_x` \[C\].
     pub body_transmission: Vec3,
-    /// `m_r`, body reflection : transmission split, `[0, 1]`; default 0.5 [C].
+    /// `m_r`, body reflection : transmission split, `[0, 1]`; default 0.5 \[C\].
     pub m_r: f32,
-    /// `β`, specular : body split (energy and sampling, paper §6.1), `[0, 1]`; default 0.5 [PROP].
+    /// `β`, specular : body split (energy and sampling, paper §6.1), `[0, 1]`; default 0.5 \[PROP\].
     pub beta: f32,
     /// `σ_S R`: extinction of the specular forward lobe times the yarn radius, `[0, 1e4]`;
     /// default 11 [C-derived].

@@ -4,7 +4,7 @@
 //! tangent (helix of the hit ply) and ply normal; ply level: `θ_F = ω_p − k_f l_p − φ_ply` indexes
 //! the ply texture (fibre circles) → fibre tangent and normal. `φ_yarn = 2π·hash(family, global
 //! id)` (SplitMix64, model.md §12 item 22) breaks repetition across tiles; `φ_ply` adds a hash of
-//! the ply index [PROP]. Twist phases are reduced modulo one turn in `f64` (model.md §1, §3.6).
+//! the ply index \[PROP\]. Twist phases are reduced modulo one turn in `f64` (model.md §1, §3.6).
 //!
 //! ## How the lookup is evaluated
 //!
@@ -67,20 +67,20 @@ impl Default for TexturePrecision {
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct FibreParams {
-    /// Yarn cross-section (ply circles); default 3 plies of radius 0.45 R on a touching ring [C].
+    /// Yarn cross-section (ply circles); default 3 plies of radius 0.45 R on a touching ring \[C\].
     pub plies: Generator,
     /// Ply cross-section (fibre circles); default a ring of 40 touching fibres inscribed in the ply
-    /// (the code's count and touching ring [C], rescaled to fit the ply boundary [PROP]).
+    /// (the code's count and touching ring \[C\], rescaled to fit the ply boundary \[PROP\]).
     pub fibres: Generator,
     /// `k_p R`: ply twist rate times the yarn radius (radians per yarn radius of length;
-    /// `> 0` = S twist), `[-20, 20]`; default 2/3 [C].
+    /// `> 0` = S twist), `[-20, 20]`; default 2/3 \[C\].
     pub ply_twist_r: f32,
     /// `k_f R`: fibre twist rate about the ply axis times the yarn radius, `[-20, 20]`; default
     /// −0.6 [C, ellipse notebook; the sweater script's −3 is also in range].
     pub fibre_twist_r: f32,
-    /// Texels per texture, `16..=65536`; default 1000 [C].
+    /// Texels per texture, `16..=65536`; default 1000 \[C\].
     pub resolution: u32,
-    /// AO segments per texel (code AO), `0..=100000`; default 1000 [C].
+    /// AO segments per texel (code AO), `0..=100000`; default 1000 \[C\].
     pub ao_rays: u32,
     /// Seed of the AO jitter.
     pub seed: u64,

@@ -1,8 +1,8 @@
 //! Yarn and ply cross-sections and their 1D textures (paper §4.2; model.md §4.1–§4.3).
 //!
 //! A [`CrossSection`] is a list of circles in the unit disk (parent strand radius 1; scale only
-//! enters through the twist products `r·k`, model.md §4.4). Generators: the KZP*24 ring [C],
-//! the ZLB16 fibre density [Z] and dart throwing with a packing density [N]; all deterministic
+//! enters through the twist products `r·k`, model.md §4.4). Generators: the KZP*24 ring \[C\],
+//! the ZLB16 fibre density \[Z\] and dart throwing with a packing density \[N\]; all deterministic
 //! from a seed ([`SplitMix64`], no `rand`). [`CrossSection::bake_with`] casts one inward radial
 //! ray per texel from the outer boundary (radius 1) and records the hit circle and the normal
 //! perturbation, plus an AO ([`AoModel`]: the code's rescaled AO, or the exact geometric one),
@@ -79,12 +79,12 @@ pub fn wrap_pi(a: f32) -> f32 {
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub enum Generator {
-    /// `count` circles on a ring, neighbours touching (KZP*24 code [C]).
+    /// `count` circles on a ring, neighbours touching (KZP*24 code \[C\]).
     Ring {
         /// Number of circles, `1..=255` (1: one centred circle of radius 1, no detail).
         count: u32,
         /// Circle radius (fraction of the parent radius); `None`: inscribed,
-        /// `sin(π/n) / (1 + sin(π/n))` [PROP]. Must satisfy `r0 + ρ ≤ 1`, `r0 = ρ / sin(π/n)`.
+        /// `sin(π/n) / (1 + sin(π/n))` \[PROP\]. Must satisfy `r0 + ρ ≤ 1`, `r0 = ρ / sin(π/n)`.
         radius: Option<f32>,
         /// Radial jitter `c_i = (r0 − U_i · jitter · 2ρ)(sin φ_i, cos φ_i)`, `[0, 1]` (the code's
         /// fibre ring uses 1; 0 = exact ring).
@@ -92,7 +92,7 @@ pub enum Generator {
         /// Seed of the jitter.
         seed: u64,
     },
-    /// ZLB16 density `p(R) = (1 − 2ε)((e − e^R)/(e − 1))^β + ε` by rejection, no overlaps [Z].
+    /// ZLB16 density `p(R) = (1 − 2ε)((e − e^R)/(e − 1))^β + ε` by rejection, no overlaps \[Z\].
     Density {
         /// Fibres wanted, `1..=255` (fewer if they do not fit in `1000 × count` attempts).
         count: u32,
@@ -106,7 +106,7 @@ pub enum Generator {
         seed: u64,
     },
     /// Dart throwing with a packing density: `ρ_f = sqrt(packing / count)`, `10 × count`
-    /// candidates [N].
+    /// candidates \[N\].
     DartThrowing {
         /// Fibres wanted, `1..=255`.
         count: u32,
@@ -479,12 +479,12 @@ impl CrossSection {
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[non_exhaustive]
 pub enum AoModel {
-    /// The KZP*24 code's AO [C]: `ao_rays` segments of length 1 over the full circle, the hit
+    /// The KZP*24 code's AO \[C\]: `ao_rays` segments of length 1 over the full circle, the hit
     /// count min–max rescaled over all texels, `ao = 1 − rescaled` (darkens the least
     /// occluded texel's neighbours even on an open ring; the rescale makes the value depend on
     /// the other texels, not on the geometry alone).
     Code,
-    /// Geometric AO [PROP], the default: the exact cosine-weighted unblocked fraction of the
+    /// Geometric AO \[PROP\], the default: the exact cosine-weighted unblocked fraction of the
     /// outward half-plane ([`CrossSection::geometric_ao`]), no rescale. Chosen as the default
     /// because it is the physical quantity the AO factor stands for (the fraction of the
     /// cross-section's exterior a boundary point sees), deterministic and exact; the code's
