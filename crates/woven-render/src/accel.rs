@@ -1,6 +1,14 @@
-//! The ray–scene acceleration structure: one obvhs BVH (CWBVH or BVH2) over all instance
-//! triangles flattened into world space, with a watertight ray–triangle test (Woop, Benthin
-//! and Wald 2013) in the traversal closure.
+//! The ray–scene acceleration structure: one BVH over all instance triangles flattened into
+//! world space, with a watertight ray–triangle test (Woop, Benthin and Wald 2013) on triangles
+//! stored in SIMD layout. By default woven's own 4-wide BVH ([`BvhKind::Bvh4`]: obvhs builds a
+//! binary BVH, collapsed here into SoA nodes tested four boxes at a time by a hand-written
+//! traversal); obvhs' CWBVH and BVH2 with their generic closure traversals remain selectable
+//! (reference and benchmarks). Scenes of at most [`FLAT_MAX`] triangles use no hierarchy.
+//!
+//! Measured (callgrind, 1 thread, the Mitsuba cross-check scenes at 128² × 16 spp, same binary,
+//! only the layout switched): 200k-triangle sphere 3951 → 2357 instructions per sample, rough
+//! gold sphere 3750 → 2478 (CWBVH → BVH4); images agree in distribution (ties between
+//! triangles at exactly equal `t` may resolve differently).
 //!
 //! obvhs pitfalls handled here (dependencies.md §1): closure ids are slots in
 //! `primitive_indices` (triangles are stored in slot order); `−0.0` direction components are

@@ -106,7 +106,7 @@ impl SceneBuilder {
         self
     }
 
-    /// Chooses the BVH layout (default [`BvhKind::CwBvh`]).
+    /// Chooses the BVH layout (default [`BvhKind::Bvh4`]).
     pub fn set_bvh(&mut self, kind: BvhKind) -> &mut Self {
         self.bvh = kind;
         self

@@ -26,8 +26,8 @@
 //! 0.023–0.039 / 3.1–8.7 %. The paper's two-step procedure on the centreline is no better than no
 //! parallax; the default beats no parallax in normal error, UV error and class at every oblique
 //! elevation for plain, twill 2/1, twill 2/2, basket and satin 5, and equals it at 90°. Cost
-//! (valgrind callgrind, the `benches/geometry.rs` stream of 1024 rays): 4320 instructions per
-//! `resolve` on a 2×2 pattern, 4880 on 16384² (4886 / 5523 before the session-2 work: run
+//! (valgrind callgrind, the `benches/geometry.rs` stream of 1024 rays): 4305 instructions per
+//! `resolve` on a 2×2 pattern, 4869 on 16384² (4886 / 5523 before the session-2 work: run
 //! reads of the over/under window, shorter sine/cosine polynomials, unrolled cut search, the
 //! solver's profile value reused for the hit, the deeper family's refinement cut short).
 
