@@ -90,11 +90,21 @@ fn resolve_and_shadow_allocate_nothing() {
             if let PatternResult::Yarn(h) = g.resolve(&p, wo) {
                 yarns += 1;
                 lit += g.visible(&p, wo, &h, wi) as usize;
+                if let Some(q) = g.shadow_query(&p, wo, &h) {
+                    lit += g.visible_at(&q, wi) as usize;
+                    let mut out = [false; 2];
+                    g.visible_all(&q, &[wi, -wi], &mut out);
+                    lit += out[0] as usize;
+                }
             }
         }
     }
     TRACK.with(|t| t.set(false));
     let after = ALLOCS.load(Ordering::SeqCst);
-    assert_eq!(after - before, 0, "allocations in resolve/visible");
+    assert_eq!(
+        after - before,
+        0,
+        "allocations in resolve/visible/visible_at"
+    );
     assert!(yarns > 1000 && lit > 0);
 }

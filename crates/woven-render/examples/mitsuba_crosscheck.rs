@@ -160,7 +160,40 @@ fn scenes() -> Vec<CrossScene> {
             target: Vec3::new(0.0, 0.0, 0.6),
             fov_y: 40.0,
         },
+        // The woven close-up of `benches/render.rs::woven_render` (plain 2×2, default look):
+        // rendered only when named (`SCENE` = `woven_closeup`), for callgrind profiles; Mitsuba
+        // has no such material, so the script never asks for it.
+        CrossScene {
+            name: WOVEN_CLOSEUP,
+            meshes: vec![(
+                "cloth".into(),
+                Mesh::rectangle(1.0, 1.0, 1, 1).expect("cloth"),
+                woven_plain(),
+            )],
+            lights: vec![Light::Point {
+                position: Vec3::new(0.6, -0.4, 0.8),
+                intensity: Vec3::splat(1.0),
+            }],
+            env: Some(Vec3::splat(0.1)),
+            eye: Vec3::new(0.0, -0.35, 0.35),
+            target: Vec3::ZERO,
+            fov_y: 30.0,
+        },
     ]
+}
+
+/// Name of the profiling-only woven scene.
+const WOVEN_CLOSEUP: &str = "woven_closeup";
+
+/// The woven material of the close-up: plain weave, 8 × 8 tiles on the unit cloth.
+fn woven_plain() -> Material {
+    use woven_core::weave::pattern::WeavePattern;
+    use woven_core::woven::{WovenMaterial, WovenParams};
+    let pattern = WeavePattern::plain();
+    let tiles = 16.0 / pattern.width() as f32;
+    Material::Woven(std::sync::Arc::new(
+        WovenMaterial::new(WovenParams::new(pattern, tiles, tiles)).expect("woven material"),
+    ))
 }
 
 fn main() {
@@ -177,7 +210,9 @@ fn main() {
     };
     std::fs::create_dir_all(&out).expect("create output dir");
     for s in scenes() {
-        if only.as_deref().is_some_and(|n| n != s.name) {
+        if only.as_deref().is_some_and(|n| n != s.name)
+            || (only.is_none() && s.name == WOVEN_CLOSEUP)
+        {
             continue;
         }
         let mut b = SceneBuilder::new();

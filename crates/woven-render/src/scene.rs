@@ -268,6 +268,7 @@ impl SceneBuilder {
             .map(|(i, _)| i as u32)
             .collect();
         let accel = Accel::build(&world_tris, self.bvh);
+        let mut flat = Vec::new();
         let slots = accel
             .slot_to_tri
             .iter()
@@ -275,16 +276,27 @@ impl SceneBuilder {
             .map(|(&gid, w)| {
                 let (ii, prim) = tri_ref[gid as usize];
                 let inst = &instances[ii as usize];
+                let mesh = &self.meshes[inst.mesh as usize];
                 let (p0, p1, p2) = (Vec3::from(w[0]), Vec3::from(w[1]), Vec3::from(w[2]));
                 // The front face is the mesh's winding side in object space: a mirroring
                 // transform (negative determinant) reverses the world-space winding.
                 let ng = (p1 - p0).cross(p2 - p0).normalize_or(Vec3::Z);
+                let ng = if inst.flip { -ng } else { ng };
+                let idx = mesh.indices[prim as usize];
+                let flat_index = match FlatShading::of_triangle(mesh, inst, idx, ng) {
+                    Some(f) if flat.len() < u32::MAX as usize => {
+                        flat.push(f);
+                        flat.len() as u32 - 1
+                    }
+                    _ => NOT_FLAT,
+                };
                 SlotInfo {
-                    ng: if inst.flip { -ng } else { ng },
+                    ng,
                     instance: ii,
                     prim,
                     material: inst.material,
-                    idx: self.meshes[inst.mesh as usize].indices[prim as usize],
+                    idx,
+                    flat: flat_index,
                 }
             })
             .collect();
@@ -300,6 +312,7 @@ impl SceneBuilder {
             tri_ref,
             accel,
             slots,
+            flat,
             lights,
             env_light,
             distant_cones,
@@ -367,6 +380,70 @@ pub(crate) struct SlotInfo {
     pub material: u32,
     /// The triangle's vertex indices in its mesh.
     pub idx: [u32; 3],
+    /// Index in [`Scene::flat`] when the triangle's shading is constant, else [`NOT_FLAT`].
+    pub flat: u32,
+}
+
+/// [`SlotInfo::flat`] of a triangle whose shading varies over it.
+pub(crate) const NOT_FLAT: u32 = u32::MAX;
+
+/// The world-space shading of a triangle whose three vertices carry the same `dP/dU`, `dP/dV`
+/// and shading normal (every triangle of a flat quad or a box face): the barycentric
+/// interpolation of [`Scene::reconstruct`] gives the same vectors (to rounding) at every point,
+/// so they and the shading frame are computed once at build time instead of per hit.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct FlatShading {
+    pub frame: Frame,
+    pub dpdu: Vec3,
+    pub dpdv: Vec3,
+}
+
+impl FlatShading {
+    /// The constant shading of triangle `idx` of `mesh` placed by `inst` (unit geometric
+    /// normal `ng`), or `None` when its vertices differ. Same operations as the per-hit path.
+    fn of_triangle(
+        mesh: &Mesh,
+        inst: &InstanceData,
+        idx: [u32; 3],
+        ng: Vec3,
+    ) -> Option<FlatShading> {
+        let [i0, i1, i2] = idx.map(|i| i as usize);
+        let same = |a: &[Vec3]| a[i0] == a[i1] && a[i0] == a[i2];
+        if !same(&mesh.dpdu)
+            || !same(&mesh.dpdv)
+            || mesh.normals.as_deref().is_some_and(|n| !same(n))
+        {
+            return None;
+        }
+        let (mut dpdu, mut dpdv) = (mesh.dpdu[i0], mesh.dpdv[i0]);
+        if !inst.identity {
+            dpdu = inst.to_world.transform_vector3(dpdu);
+            dpdv = inst.to_world.transform_vector3(dpdv);
+        }
+        let frame = Frame::from_normal_tangent(
+            shading_normal(mesh.normals.as_deref().map(|n| n[i0]), inst, ng),
+            dpdu,
+        );
+        Some(FlatShading { frame, dpdu, dpdv })
+    }
+}
+
+/// The world shading normal from an interpolated object-space one (`None`: the mesh has no
+/// normals), kept on the geometric normal's side.
+#[inline(always)]
+fn shading_normal(n: Option<Vec3>, inst: &InstanceData, ng: Vec3) -> Vec3 {
+    let ns = match n {
+        Some(n) => {
+            let n = if inst.identity {
+                n
+            } else {
+                inst.normal_matrix * n
+            };
+            n.try_normalize().unwrap_or(ng)
+        }
+        None => ng,
+    };
+    if ns.dot(ng) < 0.0 { -ns } else { ns }
 }
 
 /// A built, valid scene ready to render (immutable, shared by all render threads).
@@ -379,6 +456,8 @@ pub struct Scene {
     pub(crate) accel: Accel,
     /// Per BVH slot (see [`SlotInfo`]).
     pub(crate) slots: Vec<SlotInfo>,
+    /// The constant shading of flat triangles ([`SlotInfo::flat`]).
+    pub(crate) flat: Vec<FlatShading>,
     pub(crate) lights: Vec<SceneLight>,
     pub(crate) env_light: Option<u32>,
     pub(crate) distant_cones: Vec<u32>,
@@ -486,32 +565,24 @@ impl Scene {
             None => mesh.triangle_uvs(prim as usize),
         };
         let uv = uv0 * b0 + uv1 * b1 + uv2 * b2;
-        // Vec3A: the same per-component arithmetic as Vec3 (no fused operations), in SIMD.
-        let lerp = |a: &[Vec3]| {
-            Vec3::from(Vec3A::from(a[i0]) * b0 + Vec3A::from(a[i1]) * b1 + Vec3A::from(a[i2]) * b2)
-        };
-        let (mut dpdu, mut dpdv) = (lerp(&mesh.dpdu), lerp(&mesh.dpdv));
-        if !inst.identity {
-            dpdu = inst.to_world.transform_vector3(dpdu);
-            dpdv = inst.to_world.transform_vector3(dpdv);
-        }
-        let mut ns = match &mesh.normals {
-            Some(n) => {
-                let n = lerp(n);
-                let n = if inst.identity {
-                    n
-                } else {
-                    inst.normal_matrix * n
+        let (frame, dpdu, dpdv) = match self.flat.get(info.flat as usize) {
+            Some(f) => (f.frame, f.dpdu, f.dpdv),
+            None => {
+                // Vec3A: the same per-component arithmetic as Vec3 (no fused operations), in SIMD.
+                let lerp = |a: &[Vec3]| {
+                    Vec3::from(
+                        Vec3A::from(a[i0]) * b0 + Vec3A::from(a[i1]) * b1 + Vec3A::from(a[i2]) * b2,
+                    )
                 };
-                n.try_normalize().unwrap_or(ng)
+                let (mut dpdu, mut dpdv) = (lerp(&mesh.dpdu), lerp(&mesh.dpdv));
+                if !inst.identity {
+                    dpdu = inst.to_world.transform_vector3(dpdu);
+                    dpdv = inst.to_world.transform_vector3(dpdv);
+                }
+                let ns = shading_normal(mesh.normals.as_deref().map(lerp), inst, ng);
+                (Frame::from_normal_tangent(ns, dpdu), dpdu, dpdv)
             }
-            None => ng,
         };
-        // Keep the shading normal on the geometric normal's side.
-        if ns.dot(ng) < 0.0 {
-            ns = -ns;
-        }
-        let frame = Frame::from_normal_tangent(ns, dpdu);
         SurfaceHit {
             slot,
             material: info.material,
