@@ -1,5 +1,7 @@
-//! Every asset scene renders at a tiny size (32 x 24, 4 spp) without NaN, and its mean matches
-//! the committed value in `tests/cli_assets_expected.txt` within 5 %.
+//! Every asset scene renders at a tiny size (32 x 24, 16 spp) without NaN, and its mean matches
+//! the committed value in `tests/cli_assets_expected.txt` within 5 %. At 16 spp the spread of
+//! the noisiest scene's mean (the back-lit curtain) over seeds stays well inside that, so a new
+//! random stream alone does not trip the test; a model or renderer change of a few percent does.
 //!
 //! The expected means were generated once with `WOVEN_REGENERATE=1 cargo test --release --test
 //! cli_assets` (which also rewrites `assets/patterns/picture.png` from [`picture`]); rerun it
@@ -89,7 +91,7 @@ fn every_asset_scene_renders_and_matches_its_mean() {
     let expected = read_expected();
     let mut measured = BTreeMap::new();
     let ov = Overrides {
-        spp: Some(4),
+        spp: Some(16),
         resolution: Some((32, 24)),
         threads: Some(2),
         ..Overrides::default()
@@ -126,7 +128,7 @@ fn every_asset_scene_renders_and_matches_its_mean() {
     }
     if regenerate() {
         let mut s = String::from(
-            "# Mean RGB of each asset scene at 32x24, 4 spp (tests/cli_assets.rs). Generated once.\n",
+            "# Mean RGB of each asset scene at 32x24, 16 spp (tests/cli_assets.rs). Generated once.\n",
         );
         for (k, v) in &measured {
             s.push_str(&format!("{k} {:.6} {:.6} {:.6}\n", v[0], v[1], v[2]));
