@@ -66,6 +66,13 @@ fn bench(c: &mut Criterion) {
         let off = geometry(pat.clone(), ParallaxMode::Off);
         let def = geometry(pat.clone(), ParallaxMode::DEFAULT);
         let fp2 = geometry(pat.clone(), ParallaxMode::FixedPoint { n: 2 });
+        let ill = geometry(
+            pat.clone(),
+            ParallaxMode::Bracketed {
+                iters: 4,
+                midpoint: true,
+            },
+        );
         // Scale the UV stream so each call lands on a random cell of the big tile as well.
         group.bench_with_input(BenchmarkId::new("map", n), &off, |b, g| {
             b.iter(|| {
@@ -74,7 +81,15 @@ fn bench(c: &mut Criterion) {
                 }
             })
         });
-        group.bench_with_input(BenchmarkId::new("resolve_bracketed4", n), &def, |b, g| {
+        // The default (BracketedNewton{5}) and the Illinois refinement of the same walk.
+        group.bench_with_input(BenchmarkId::new("resolve_default", n), &def, |b, g| {
+            b.iter(|| {
+                for s in &samples {
+                    black_box(g.resolve(black_box(&s.p), s.wo));
+                }
+            })
+        });
+        group.bench_with_input(BenchmarkId::new("resolve_bracketed4", n), &ill, |b, g| {
             b.iter(|| {
                 for s in &samples {
                     black_box(g.resolve(black_box(&s.p), s.wo));

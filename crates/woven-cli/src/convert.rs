@@ -1252,6 +1252,7 @@ fn woven_material(
     w.radius_weft = cx.range(&d.radius_weft, &k("radius_weft"), 0.01, 1.0, w.radius_weft);
     w.h0 = cx.range(&d.h0, &k("h0"), -1.0, 1.0, w.h0);
     w.shadow_eps = cx.range(&d.shadow_eps, &k("shadow_eps"), 0.0, 1.0, w.shadow_eps);
+    // `None`: the mode's own default (5 for `bracketed_newton`, 4 otherwise).
     let iters = match &d.parallax_iters {
         Some(n) if !(1..=64).contains(n.get_ref()) => {
             cx.err(
@@ -1259,33 +1260,40 @@ fn woven_material(
                 &k("parallax_iters"),
                 format!("{} is outside 1..=64", n.get_ref()),
             );
-            4
+            None
         }
-        Some(n) => *n.get_ref(),
-        None => 4,
+        Some(n) => Some(*n.get_ref()),
+        None => None,
     };
     w.parallax = match cx.choice(
         &d.parallax,
         &k("parallax"),
         &[
+            "bracketed_newton",
             "bracketed",
             "fixed_point",
             "paper_two_step",
             "paper_two_step_a",
             "off",
         ],
-        "bracketed",
+        "bracketed_newton",
     ) {
         "off" => ParallaxMode::Off,
-        "fixed_point" => ParallaxMode::FixedPoint { n: iters },
+        "fixed_point" => ParallaxMode::FixedPoint {
+            n: iters.unwrap_or(4),
+        },
         "paper_two_step" => ParallaxMode::PaperTwoStep {
             reading: TwoStepReading::B,
         },
         "paper_two_step_a" => ParallaxMode::PaperTwoStep {
             reading: TwoStepReading::A,
         },
-        _ => ParallaxMode::Bracketed {
-            iters,
+        "bracketed" => ParallaxMode::Bracketed {
+            iters: iters.unwrap_or(4),
+            midpoint: true,
+        },
+        _ => ParallaxMode::BracketedNewton {
+            iters: iters.unwrap_or(5),
             midpoint: true,
         },
     };

@@ -42,35 +42,50 @@ pub struct ConductorBsdf {
     pub alpha: f32,
 }
 
+impl ConductorBsdf {
+    /// `(f · |cos θi|, pdf)` of the rough lobe for `wo`, `wi` on the `+z` side (the caller
+    /// mirrors them there): the half vector, `D` and `Λ(wo)` computed once for both. The same
+    /// operations, in the same order, as [`Bsdf::eval`] and [`Bsdf::pdf`] apart (so the results
+    /// are the same to the bit).
+    #[inline]
+    fn eval_pdf_upper(&self, wo: Vec3, wi: Vec3) -> (Vec3, f32) {
+        let wm = (wo + wi).normalize_or_zero();
+        if wm == Vec3::ZERO {
+            return (Vec3::ZERO, 0.0);
+        }
+        let g = Ggx { alpha: self.alpha };
+        let d = g.d(wm);
+        let lambda_o = g.lambda(wo);
+        let cos_om = wo.dot(wm);
+        // D G F / (4 cos θo), G the height-correlated Smith term.
+        let f = fresnel_conductor(cos_om.abs(), self.eta, self.k)
+            * (d * (1.0 / (1.0 + lambda_o + g.lambda(wi))) / (4.0 * wo.z));
+        // The visible-normal density G1(wo) max(0, wo·wm) D / cos θo, times the reflection
+        // Jacobian 1 / (4 |wo·wm|).
+        let pdf = (1.0 / (1.0 + lambda_o)) * cos_om.max(0.0) * d / wo.z / (4.0 * cos_om.abs());
+        (f, pdf)
+    }
+
+    /// [`Bsdf::eval`] and [`Bsdf::pdf`] in one call (next-event estimation with MIS needs
+    /// both; the shared half vector, `D` and `Λ(wo)` are computed once).
+    #[inline]
+    pub fn eval_pdf(&self, wo: Vec3, wi: Vec3) -> (Vec3, f32) {
+        if self.alpha < SMOOTH_ALPHA || wo.z * wi.z <= 0.0 {
+            return (Vec3::ZERO, 0.0);
+        }
+        let s = wo.z.signum();
+        self.eval_pdf_upper(wo * s, wi * s)
+    }
+}
+
 impl Bsdf for ConductorBsdf {
     /// `D G F / (4 |cos θo|)` (that is `f · |cos θi|`), 0 for a smooth conductor.
     fn eval(&self, wo: Vec3, wi: Vec3) -> Vec3 {
-        if self.alpha < SMOOTH_ALPHA || wo.z * wi.z <= 0.0 {
-            return Vec3::ZERO;
-        }
-        let s = wo.z.signum();
-        let (wo, wi) = (wo * s, wi * s);
-        let wm = (wo + wi).normalize_or_zero();
-        if wm == Vec3::ZERO {
-            return Vec3::ZERO;
-        }
-        let g = Ggx { alpha: self.alpha };
-        let f = fresnel_conductor(wo.dot(wm).abs(), self.eta, self.k);
-        f * (g.d(wm) * g.g(wo, wi) / (4.0 * wo.z))
+        self.eval_pdf(wo, wi).0
     }
 
     fn pdf(&self, wo: Vec3, wi: Vec3) -> f32 {
-        if self.alpha < SMOOTH_ALPHA || wo.z * wi.z <= 0.0 {
-            return 0.0;
-        }
-        let s = wo.z.signum();
-        let (wo, wi) = (wo * s, wi * s);
-        let wm = (wo + wi).normalize_or_zero();
-        if wm == Vec3::ZERO {
-            return 0.0;
-        }
-        let g = Ggx { alpha: self.alpha };
-        g.pdf_visible(wo, wm) / (4.0 * wo.dot(wm).abs())
+        self.eval_pdf(wo, wi).1
     }
 
     fn sample(&self, wo: Vec3, _uc: f32, u: Vec2) -> Option<BsdfSample> {
@@ -95,13 +110,17 @@ impl Bsdf for ConductorBsdf {
             return None;
         }
         let wi = wi_u * s;
-        let pdf = self.pdf(wo, wi);
+        if wo.z * wi.z <= 0.0 {
+            return None;
+        }
+        // `wi * s` is `wi_u` exactly (sign flips), so this is eval(wo, wi) and pdf(wo, wi).
+        let (f, pdf) = self.eval_pdf_upper(wo_u, wi_u);
         if !(pdf > 0.0) {
             return None;
         }
         Some(BsdfSample {
             wi,
-            weight: self.eval(wo, wi) / pdf,
+            weight: f / pdf,
             pdf,
             delta: false,
         })

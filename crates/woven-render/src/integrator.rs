@@ -198,6 +198,11 @@ fn woven_shadow_factor(
 }
 
 /// Radiance along the camera ray `(o, d)`; also fills the primary-hit record.
+///
+/// Inlined into the render loop: as a call per sample, its entry re-loaded and spilled the
+/// scene's loop-invariant fields every time (about 100 instructions per sample on the
+/// diffuse Mitsuba quad, 6 % of the sample's cost).
+#[inline(always)]
 pub(crate) fn li(
     scene: &Scene,
     mut o: Vec3,
@@ -360,10 +365,15 @@ pub(crate) fn li(
                     let u = sampler.next_2d();
                     if let Some(ls) = scene.lights[k].sample(p, u) {
                         let wi_l = bh.frame.to_local(ls.wi);
-                        // A woven yarn point gives eval and pdf in one call (MIS needs both).
+                        // A woven yarn point and a rough conductor give eval and pdf in one call (MIS needs
+                        // both).
                         let (f, pdf_b) = match &bh.bsdf {
                             HitBsdf::Woven(y) if !ls.delta => {
                                 let (f, pdf) = y.eval_pdf(wo_l, wi_l);
+                                (f, Some(pdf))
+                            }
+                            HitBsdf::Conductor(c) if !ls.delta => {
+                                let (f, pdf) = c.eval_pdf(wo_l, wi_l);
                                 (f, Some(pdf))
                             }
                             _ => (bh.bsdf.eval(wo_l, wi_l), None),

@@ -605,3 +605,106 @@ impl Scene {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::camera::LookAt;
+    use crate::material::Material;
+    use glam::Quat;
+
+    /// A box (flat faces), a mirrored, rotated, scaled rectangle and a sphere (curved: never
+    /// flat), looked at from a few directions.
+    fn scene() -> Scene {
+        let mut b = SceneBuilder::new();
+        let m = b.add_material(Material::Diffuse {
+            reflectance: Vec3::splat(0.5),
+            texture: None,
+        });
+        let cube = b.add_mesh(Mesh::cuboid(Vec3::new(1.0, 0.6, 0.4)).unwrap());
+        let quad = b.add_mesh(Mesh::rectangle(2.0, 1.5, 3, 2).unwrap());
+        let ball = b.add_mesh(Mesh::sphere(0.5, 24, 12).unwrap());
+        b.add_instance(
+            cube,
+            m,
+            Affine3A::from_rotation_translation(
+                Quat::from_rotation_z(0.4),
+                Vec3::new(0.0, 0.0, 0.5),
+            ),
+        );
+        b.add_instance(
+            quad,
+            m,
+            Affine3A::from_scale_rotation_translation(
+                Vec3::new(-1.5, 0.7, 1.0),
+                Quat::from_rotation_x(0.3),
+                Vec3::new(0.2, -0.1, -0.4),
+            ),
+        );
+        b.add_instance(
+            ball,
+            m,
+            Affine3A::from_translation(Vec3::new(1.2, 0.8, 0.3)),
+        );
+        b.set_camera(Camera::Perspective {
+            look_at: LookAt {
+                eye: Vec3::new(0.0, -4.0, 2.0),
+                target: Vec3::ZERO,
+                up: Vec3::Z,
+            },
+            fov_y_degrees: 40.0,
+        });
+        b.build().unwrap()
+    }
+
+    /// The build-time constant shading of flat triangles equals the per-hit interpolation
+    /// (the general path, forced by removing the table) to rounding, on every hit of a grid
+    /// of rays from several sides; and the table covers exactly the flat meshes.
+    #[test]
+    fn flat_shading_matches_per_hit_interpolation() {
+        let with = scene();
+        let mut without = scene();
+        without.flat.clear();
+        // The cube's and the quad's triangles are flat, the sphere's are not.
+        let n_flat = with.slots.iter().filter(|s| s.flat != NOT_FLAT).count();
+        let curved = with.slots.iter().filter(|s| s.instance == 2).count();
+        assert_eq!(n_flat, with.slots.len() - curved);
+        assert!(
+            with.slots
+                .iter()
+                .all(|s| (s.flat == NOT_FLAT) == (s.instance == 2))
+        );
+        let mut hits = [0usize; 3];
+        let close = |a: Vec3, b: Vec3| (a - b).abs().max_element() <= 2e-6 * (1.0 + b.length());
+        for eye in [
+            Vec3::new(0.0, -4.0, 2.0),
+            Vec3::new(3.0, 2.0, -2.5),
+            Vec3::new(-2.0, 3.0, 3.0),
+        ] {
+            for i in 0..40 {
+                for j in 0..40 {
+                    let target = Vec3::new(
+                        -1.5 + 3.0 * i as f32 / 39.0,
+                        0.0,
+                        -1.0 + 2.0 * j as f32 / 39.0,
+                    );
+                    let d = (target - eye).normalize();
+                    let (Some(a), Some(b)) = (
+                        with.intersect(eye, d, 0.0, f32::INFINITY, u32::MAX),
+                        without.intersect(eye, d, 0.0, f32::INFINITY, u32::MAX),
+                    ) else {
+                        continue;
+                    };
+                    assert_eq!(a.slot, b.slot);
+                    hits[a.ctx.instance as usize] += 1;
+                    let (fa, fb) = (&a.ctx.frame, &b.ctx.frame);
+                    assert!(close(fa.t, fb.t) && close(fa.b, fb.b) && close(fa.n, fb.n));
+                    assert!(close(a.ctx.dpdu, b.ctx.dpdu) && close(a.ctx.dpdv, b.ctx.dpdv));
+                    assert_eq!(a.ctx.position, b.ctx.position);
+                    assert_eq!(a.ctx.uv, b.ctx.uv);
+                }
+            }
+        }
+        assert!(hits.iter().all(|&h| h > 20), "{hits:?}");
+    }
+}

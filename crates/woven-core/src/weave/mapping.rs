@@ -71,7 +71,8 @@ pub struct WeaveParams {
     /// Mesh height above the yarn mid-plane as a fraction of the layer half-thickness
     /// `A + max(R_w, R_f)`: 0 = mesh on the mid-surface (default), 1 = on the crests (§7.2).
     pub h0: f32,
-    /// Parallax solver (§7.3); default `Bracketed { iters: 4, midpoint: true }`.
+    /// Parallax solver (§7.3); default `BracketedNewton { iters: 5, midpoint: true }`
+    /// ([`ParallaxMode::DEFAULT`]).
     pub parallax: ParallaxMode,
     /// Yarn-top model for interlacing, parallax and shadows (§7.2); default `Envelope1`.
     pub yarn_top: YarnTop,
@@ -331,7 +332,9 @@ impl WeaveGeometry {
         let iters = match params.parallax {
             ParallaxMode::Off | ParallaxMode::PaperTwoStep { .. } => 1,
             ParallaxMode::FixedPoint { n } => n,
-            ParallaxMode::Bracketed { iters, .. } => iters,
+            ParallaxMode::Bracketed { iters, .. } | ParallaxMode::BracketedNewton { iters, .. } => {
+                iters
+            }
         };
         if !(1..=64).contains(&iters) {
             return Err(ParamError::BadIterations { iters });

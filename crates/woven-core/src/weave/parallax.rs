@@ -7,7 +7,14 @@
 //! chosen [`ParallaxMode`]; the family hit first along the ray wins (§7.4). Every solve is bounded
 //! (at most [`MAX_PIECES`] pieces and a fixed iteration count) and allocates nothing.
 //!
-//! ## Why the default is `Bracketed { iters: 4, midpoint: true }` on [`YarnTop::Envelope1`]
+//! ## Why the default is the bracketed first crossing on [`YarnTop::Envelope1`]
+//!
+//! The default, `BracketedNewton { iters: 5, midpoint: true }`, walks exactly as
+//! `Bracketed { iters: 4, midpoint: true }` (model.md §7.3 steps 1–3) and refines the bracket by
+//! safeguarded Newton (step 4′, [`ParallaxMode::BracketedNewton`]) instead of four Illinois
+//! steps; the table below is `tests/fig4.rs` with it (the Illinois default of session 2 gave
+//! the same table except 11 of its ~230 numbers, each by at most 0.0007 in normal error,
+//! 0.001 cells or 0.1 points — 3 of 3000 rays, e.g. twill 2/2 at 45°: 2.7 → 2.6 %).
 //!
 //! Measured against swept tubes along the same centrelines (`tests/fig4.rs`, 3000 orthographic
 //! rays per case, mesh at the mid-plane; full tables in `docs/validation.md`). Mean UV error in
@@ -18,7 +25,7 @@
 //! | plain, 60° | 0.477 / 42.0 | 0.565 / 37.4 | 0.488 / 38.6 | **0.038 / 2.8** | 0.001 / 1.1 |
 //! | plain, 45° | 0.832 / 56.5 | 0.875 / 46.2 | 0.789 / 51.9 | **0.067 / 5.2** | 0.002 / 1.4 |
 //! | plain, 30° | 1.459 / 46.1 | 1.636 / 39.9 | 1.401 / 44.0 | **0.117 / 10.4** | 0.011 / 2.6 |
-//! | twill 2/2, 45° | 0.865 / 36.4 | 1.034 / 33.4 | 0.853 / 34.1 | **0.032 / 2.7** | 0.003 / 1.1 |
+//! | twill 2/2, 45° | 0.865 / 36.4 | 1.034 / 33.4 | 0.853 / 34.1 | **0.032 / 2.6** | 0.003 / 1.1 |
 //! | basket 2×2, 45° | 0.862 / 36.7 | 1.034 / 33.9 | 0.861 / 33.1 | **0.029 / 2.3** | 0.002 / 0.7 |
 //! | satin 5, 45° | 0.871 / 28.9 | 1.124 / 24.2 | 0.850 / 24.9 | **0.028 / 1.8** | 0.003 / 0.9 |
 //!
@@ -26,10 +33,13 @@
 //! 0.023–0.039 / 3.1–8.7 %. The paper's two-step procedure on the centreline is no better than no
 //! parallax; the default beats no parallax in normal error, UV error and class at every oblique
 //! elevation for plain, twill 2/1, twill 2/2, basket and satin 5, and equals it at 90°. Cost
-//! (valgrind callgrind, the `benches/geometry.rs` stream of 1024 rays): 4305 instructions per
-//! `resolve` on a 2×2 pattern, 4869 on 16384² (4886 / 5523 before the session-2 work: run
-//! reads of the over/under window, shorter sine/cosine polynomials, unrolled cut search, the
-//! solver's profile value reused for the hit, the deeper family's refinement cut short).
+//! (valgrind callgrind, the `benches/geometry.rs` stream of 1024 rays): with the Illinois
+//! refinement 4303 instructions per `resolve` on a 2×2 pattern, 4867 on 16384² (4886 / 5523
+//! before the session-2 work: run reads of the over/under window, shorter sine/cosine
+//! polynomials, unrolled cut search, the solver's profile value reused for the hit, the deeper
+//! family's refinement cut short); with the Newton refinement (2.2 instead of 5 yarn-top
+//! evaluations per refined family on that stream, the walk's 3.0 unchanged) see
+//! [`ParallaxMode::BracketedNewton`].
 
 use super::hit::{PatternResult, YarnFamily};
 use super::mapping::{Ctx, Fam, FamPoint, MeshPoint, ProfileHint, WeaveGeometry};
@@ -50,7 +60,11 @@ pub enum TwoStepReading {
     B,
 }
 
-/// Parallax solver (model.md §7.3).
+/// Parallax solver (model.md §7.3): [`Off`](Self::Off), the paper's
+/// [`PaperTwoStep`](Self::PaperTwoStep), [`FixedPoint`](Self::FixedPoint), the bracketed
+/// first-crossing search with Illinois refinement [`Bracketed`](Self::Bracketed) and the same
+/// search with safeguarded Newton refinement [`BracketedNewton`](Self::BracketedNewton) (the
+/// default, [`Self::DEFAULT`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
@@ -68,21 +82,67 @@ pub enum ParallaxMode {
         n: u32,
     },
     /// First downward crossing of the yarn top along the ray: piecewise bracketing plus Illinois
-    /// regula falsi (the default, `iters = 4`, `midpoint = true`; measured in model.md A.3).
+    /// regula falsi (model.md §7.3; `iters = 4`, `midpoint = true` was the default measured in
+    /// model.md A.3, now refined by [`ParallaxMode::BracketedNewton`]).
     Bracketed {
         /// Illinois steps in the bracket (1..=64).
         iters: u32,
         /// Also test the middle of each piece (catches rays that dip into a rounded top).
         midpoint: bool,
     },
+    /// The same first-crossing bracket as [`ParallaxMode::Bracketed`] (model.md §7.3 steps
+    /// 1–3), refined by a safeguarded Newton iteration on the gap function `g` instead of
+    /// Illinois steps (§7.3 step 4′; the default, `iters = 5`, `midpoint = true`): one
+    /// false-position start in the bracket, then Newton steps with the analytic slope of the
+    /// Envelope1 top (profile `Y'`, `Y''` and the lateral `dρ/dd`). The bracket is kept up to
+    /// date with every evaluation; a Newton step that would leave it, or that follows a step
+    /// which failed to halve `|g|` (a yarn edge's square-root slope, a kink of the shifted
+    /// profile), is replaced by an Illinois false-position step. It stops as soon as a Newton
+    /// step moves the solution by at most [`NEWTON_TOL`] cells (along, across and in depth)
+    /// and takes that step without evaluating the top again (its linear model gives the
+    /// top's depth, `= d*`, and the centreline there by its Taylor polynomial). Envelope1
+    /// only: on the other yarn tops this mode refines exactly as `Bracketed` with `iters`
+    /// Illinois steps.
+    BracketedNewton {
+        /// Upper bound on the yarn-top evaluations in the bracket (1..=64); a ray that has not
+        /// converged by then gets one more evaluation at its last estimate (as `Bracketed`).
+        iters: u32,
+        /// As in [`ParallaxMode::Bracketed`].
+        midpoint: bool,
+    },
+}
+
+/// Convergence tolerance of [`ParallaxMode::BracketedNewton`], in cells: a Newton step `δ` of
+/// the ray depth is accepted as the solution when `|δ| (|g_along| + |g_lat| + 1/Δ) ≤ NEWTON_TOL`
+/// (its UV and depth change, in cells) — the 1e-3-cell agreement criterion of model.md A.3.5.
+/// The returned point's own error is of order `δ²` (`tests/geometry_newton.rs`: within 1e-3
+/// cells of the fully converged root for 99.86–100 % of solves, against 99.3–99.8 % for
+/// `Bracketed { 4, midpoint }`; 5.8–6.4 instead of 8.4–9.2 yarn-top evaluations per solved
+/// family).
+pub const NEWTON_TOL: f64 = 1e-3;
+
+impl ParallaxMode {
+    /// `BracketedNewton { iters: 5, midpoint: true }`: the walk of `Bracketed { 4, midpoint }`
+    /// with the safeguarded Newton refinement (model.md §7.3 step 4′); the same Fig. 4 table
+    /// within sampling noise, at least its agreement with a dense march, fewer yarn-top
+    /// evaluations: 4098 instead of 4303 callgrind instructions per `resolve` (2×2 pattern,
+    /// the `benches/geometry.rs` stream), 4657 instead of 4867 on 16384².
+    pub const DEFAULT: ParallaxMode = ParallaxMode::BracketedNewton {
+        iters: 5,
+        midpoint: true,
+    };
 }
 
 impl ParallaxMode {
-    /// `Bracketed { iters: 4, midpoint: true }`.
-    pub const DEFAULT: ParallaxMode = ParallaxMode::Bracketed {
-        iters: 4,
-        midpoint: true,
-    };
+    /// `(iters, midpoint, newton)` of the two bracketed modes, `None` for the others.
+    #[inline(always)]
+    pub(crate) fn bracketed(self) -> Option<(u32, bool, bool)> {
+        match self {
+            ParallaxMode::Bracketed { iters, midpoint } => Some((iters, midpoint, false)),
+            ParallaxMode::BracketedNewton { iters, midpoint } => Some((iters, midpoint, true)),
+            _ => None,
+        }
+    }
 }
 
 impl Default for ParallaxMode {
@@ -123,6 +183,9 @@ pub struct FamilySolution {
     pub top_depth: f64,
     /// The corrected UV.
     pub uv: Vec2,
+    /// Yarn-top evaluations this solve used (model.md A.1's count: bracketed walk samples,
+    /// refinement evaluations and the final one; the other modes their fixed counts).
+    pub evals: u32,
 }
 
 /// `sqrt(1 − s²)` with `s` clamped to `[−1, 1]`.
@@ -259,7 +322,7 @@ impl WeaveGeometry {
             YarnFamily::Warp => ctx.warp,
             YarnFamily::Weft => ctx.weft,
         };
-        let (d_uv, top_depth) = self.solve(&ctx, &fam)?;
+        let (d_uv, top_depth, evals) = self.solve_until(&ctx, &fam, f64::INFINITY)?;
         let uv = Vec2::new(
             ((ctx.c0.0 + d_uv * ctx.g.0) / self.cells_u) as f32,
             ((ctx.c0.1 + d_uv * ctx.g.1) / self.cells_v) as f32,
@@ -268,6 +331,7 @@ impl WeaveGeometry {
             ray_depth: d_uv,
             top_depth,
             uv,
+            evals,
         })
     }
 
@@ -321,7 +385,7 @@ impl WeaveGeometry {
     /// refining and comparing the root was within the solver residual of it. Other modes compare
     /// [`Self::first_depth`].
     pub(crate) fn first_yarn_above_ctx(&self, ctx: &Ctx, thr: f32) -> bool {
-        let ParallaxMode::Bracketed { midpoint, .. } = self.params.parallax else {
+        let Some((_, midpoint, _)) = self.params.parallax.bracketed() else {
             return self.first_depth_ctx(ctx).is_some_and(|d| d < thr);
         };
         let t = thr as f64;
@@ -336,28 +400,169 @@ impl WeaveGeometry {
     /// both.
     #[inline]
     fn solve_both(&self, ctx: &Ctx) -> (Option<Solved>, Option<Solved>) {
-        let ParallaxMode::Bracketed { iters, midpoint } = self.params.parallax else {
+        let Some((iters, midpoint, newton)) = self.params.parallax.bracketed() else {
             let plain = |fam: &Fam| self.solve(ctx, fam).map(|(d, t)| (d, t, None));
             return (plain(&ctx.warp), plain(&ctx.weft));
         };
+        let newton = newton && self.params.yarn_top == YarnTop::Envelope1;
         let a = self.find_bracket(ctx, &ctx.warp, midpoint, f64::INFINITY);
         let stop = a.as_ref().map_or(f64::INFINITY, |br| br.xb);
         let b = self.find_bracket(ctx, &ctx.weft, midpoint, stop);
         match (a, b) {
             (Some(x), Some(y)) => {
                 if y.xa > x.xb {
-                    (Some(self.refine(ctx, &ctx.warp, &x, iters)), None)
+                    (
+                        Some(self.refine_any(ctx, &ctx.warp, &x, iters, newton)),
+                        None,
+                    )
                 } else if x.xa > y.xb {
-                    (None, Some(self.refine(ctx, &ctx.weft, &y, iters)))
+                    (
+                        None,
+                        Some(self.refine_any(ctx, &ctx.weft, &y, iters, newton)),
+                    )
+                } else if newton {
+                    self.refine_pair_newton(ctx, &x, &y, iters)
                 } else {
                     self.refine_pair(ctx, &x, &y, iters)
                 }
             }
             (a, b) => (
-                a.map(|br| self.refine(ctx, &ctx.warp, &br, iters)),
-                b.map(|br| self.refine(ctx, &ctx.weft, &br, iters)),
+                a.map(|br| self.refine_any(ctx, &ctx.warp, &br, iters, newton)),
+                b.map(|br| self.refine_any(ctx, &ctx.weft, &br, iters, newton)),
             ),
         }
+    }
+
+    /// [`Self::refine`] or, for [`ParallaxMode::BracketedNewton`] on Envelope1,
+    /// [`Self::refine_newton`].
+    #[inline(always)]
+    fn refine_any(&self, ctx: &Ctx, fam: &Fam, br: &Bracket, iters: u32, newton: bool) -> Solved {
+        if newton {
+            self.refine_newton(ctx, fam, br, iters)
+        } else {
+            self.refine(ctx, fam, br, iters)
+        }
+    }
+
+    /// Safeguarded Newton refinement of a bracket (model.md §7.3 step 4′,
+    /// [`ParallaxMode::BracketedNewton`]): at most `iters` evaluations of the Envelope1 top and
+    /// its slope, then (if not converged) one more at the last estimate.
+    fn refine_newton(&self, ctx: &Ctx, fam: &Fam, br: &Bracket, iters: u32) -> Solved {
+        let mut st = Newton::new(br, fam);
+        self.newton_finish(ctx, fam, br, &mut st, iters)
+    }
+
+    /// One safeguarded Newton evaluation of `st` (`g`, `g'` of the Envelope1 gap function).
+    #[inline(always)]
+    fn newton_step(&self, ctx: &Ctx, fam: &Fam, br: &Bracket, st: &mut Newton) {
+        let pat = &self.params.pattern;
+        let x = st.x;
+        let (top, dtop, pv, ddy) = br.win.envelope1_top_slope(pat, fam, br.band, x);
+        st.n += 1;
+        let g = ctx.h0m - x - top;
+        // The bracket, with the Illinois halving of an end retained twice in a row.
+        if g > 0.0 {
+            st.xa = x;
+            st.fa = g;
+            if st.last == 1 {
+                st.fb *= 0.5;
+            }
+            st.last = 1;
+        } else {
+            st.xb = x;
+            st.fb = g;
+            if st.last == -1 {
+                st.fa *= 0.5;
+            }
+            st.last = -1;
+            if g == 0.0 {
+                st.done = Some((x, ctx.h0m - top, pv));
+                return;
+            }
+        }
+        // Newton's step is taken only while it at least halves |g| (else the slope model is
+        // poor here: a yarn edge's square root, a kink of the shifted profile).
+        let slow = g.abs() > 0.5 * st.g_prev;
+        st.g_prev = g.abs();
+        // g' = −1 − top'.
+        let dx = g / (1.0 + dtop);
+        let xn = x + dx;
+        if !slow && xn.is_finite() && xn >= st.xa && xn <= st.xb {
+            if dx.abs() * st.rate <= NEWTON_TOL {
+                // The Newton point of the linear model: its top depth is `xn` itself
+                // (`g_lin(xn) = 0`); the centreline by its Taylor polynomial in `along`.
+                let da = dx * fam.g_along;
+                let pv_n = ProfileValue {
+                    y: pv.y + da * (pv.dy + 0.5 * da * ddy),
+                    dy: pv.dy + da * ddy,
+                };
+                st.done = Some((xn, xn, pv_n));
+                return;
+            }
+            st.x = xn;
+        } else {
+            // Safeguard: an Illinois step (robust at the yarn edge's square-root slope).
+            st.x = false_position(st.xa, st.fa, st.xb, st.fb);
+        }
+    }
+
+    /// Runs `st` until it converges or has used `iters` evaluations; then, if not converged,
+    /// evaluates the top once more at its last estimate.
+    #[inline(always)]
+    fn newton_finish(
+        &self,
+        ctx: &Ctx,
+        fam: &Fam,
+        br: &Bracket,
+        st: &mut Newton,
+        iters: u32,
+    ) -> Solved {
+        while st.done.is_none() && st.n < iters {
+            self.newton_step(ctx, fam, br, st);
+        }
+        match st.done {
+            Some((d, depth, pv)) => (d, depth, Some((br.band, pv))),
+            None => {
+                let (top, pv) = self.top_in_pv(fam, br.band, &br.win, st.x);
+                (st.x, ctx.h0m - top, pv.map(|pv| (br.band, pv)))
+            }
+        }
+    }
+
+    /// [`Self::refine_pair`] for [`ParallaxMode::BracketedNewton`]: Newton evaluations on both
+    /// families in lockstep; a family whose bracket (its solution, once converged) lies
+    /// entirely below the other's is dropped (§7.4).
+    fn refine_pair_newton(
+        &self,
+        ctx: &Ctx,
+        x: &Bracket,
+        y: &Bracket,
+        iters: u32,
+    ) -> (Option<Solved>, Option<Solved>) {
+        let (fw, ff) = (&ctx.warp, &ctx.weft);
+        let (mut sw, mut sf) = (Newton::new(x, fw), Newton::new(y, ff));
+        for _ in 0..iters {
+            if sw.done.is_none() {
+                self.newton_step(ctx, fw, x, &mut sw);
+            }
+            if sf.done.is_none() {
+                self.newton_step(ctx, ff, y, &mut sf);
+            }
+            let ((wa, wb), (fa, fb)) = (sw.range(), sf.range());
+            if fa > wb {
+                return (Some(self.newton_finish(ctx, fw, x, &mut sw, iters)), None);
+            }
+            if wa > fb {
+                return (None, Some(self.newton_finish(ctx, ff, y, &mut sf, iters)));
+            }
+            if sw.done.is_some() && sf.done.is_some() {
+                break;
+            }
+        }
+        (
+            Some(self.newton_finish(ctx, fw, x, &mut sw, iters)),
+            Some(self.newton_finish(ctx, ff, y, &mut sf, iters)),
+        )
     }
 
     /// Both families' brackets overlap (either could be the first yarn): Illinois steps on both
@@ -401,28 +606,31 @@ impl WeaveGeometry {
     #[inline]
     pub(crate) fn solve(&self, ctx: &Ctx, fam: &Fam) -> Option<(f64, f64)> {
         self.solve_until(ctx, fam, f64::INFINITY)
+            .map(|(d, t, _)| (d, t))
     }
 
     /// [`Self::solve`], where the bracketed solver may stop walking at pieces starting below
     /// ray depth `d_stop` (a crossing found there could not be above a top at `d_stop`; the
-    /// other modes ignore it).
-    pub(crate) fn solve_until(&self, ctx: &Ctx, fam: &Fam, d_stop: f64) -> Option<(f64, f64)> {
+    /// other modes ignore it). Also returns the yarn-top evaluations used (model.md A.1's
+    /// count: walk samples, refinement steps and the final evaluation).
+    pub(crate) fn solve_until(&self, ctx: &Ctx, fam: &Fam, d_stop: f64) -> Option<(f64, f64, u32)> {
         let pat = &self.params.pattern;
         // Depth of the (clamped-s) top at ray depth d: defined everywhere in the band.
         let clamped = |d: f64| -> f64 {
             let fp = fam.at_depth(pat, d, None);
             ctx.h0m - self.top(fam, &fp)
         };
-        let finish_at =
-            |d: f64| -> Option<(f64, f64)> { self.top_depth(ctx, fam, d).map(|t| (d, t)) };
+        let finish_at = |d: f64, n: u32| -> Option<(f64, f64, u32)> {
+            self.top_depth(ctx, fam, d).map(|t| (d, t, n + 1))
+        };
         match self.params.parallax {
-            ParallaxMode::Off => finish_at(0.0),
+            ParallaxMode::Off => finish_at(0.0, 0),
             ParallaxMode::FixedPoint { n } => {
                 let mut d = 0.0;
                 for _ in 0..n {
                     d = clamped(d);
                 }
-                finish_at(d)
+                finish_at(d, n)
             }
             ParallaxMode::PaperTwoStep { reading } => {
                 let fp0 = fam.at_depth(pat, 0.0, None);
@@ -435,12 +643,25 @@ impl WeaveGeometry {
                     TwoStepReading::A => r2,
                     TwoStepReading::B => r1 + r2,
                 };
-                finish_at(d)
+                finish_at(d, 2)
             }
             ParallaxMode::Bracketed { iters, midpoint } => {
                 self.find_bracket(ctx, fam, midpoint, d_stop).map(|br| {
                     let (d, depth, _) = self.refine(ctx, fam, &br, iters);
-                    (d, depth)
+                    (d, depth, br.evals + iters + 1)
+                })
+            }
+            ParallaxMode::BracketedNewton { iters, midpoint } => {
+                self.find_bracket(ctx, fam, midpoint, d_stop).map(|br| {
+                    if self.params.yarn_top == YarnTop::Envelope1 {
+                        let mut st = Newton::new(&br, fam);
+                        let (d, depth, _) = self.newton_finish(ctx, fam, &br, &mut st, iters);
+                        let n = st.n + st.done.is_none() as u32;
+                        (d, depth, br.evals + n)
+                    } else {
+                        let (d, depth, _) = self.refine(ctx, fam, &br, iters);
+                        (d, depth, br.evals + iters + 1)
+                    }
                 })
             }
         }
@@ -545,7 +766,10 @@ impl WeaveGeometry {
         let d0 = ctx.h0m - ext;
         let d1 = ctx.h0m + ext;
         let eps = 1e-9 * (d1 - d0);
+        // Yarn-top evaluations so far (reported in the bracket; dead in the hot path).
+        let evals = core::cell::Cell::new(0u32);
         let gfun = |d: f64, band: i64, win: &Window| -> f64 {
+            evals.set(evals.get() + 1);
             ctx.h0m - d - self.top_in(fam, band, win, d)
         };
         let mut along_cuts = Cuts::new(fam.along0, fam.g_along, [0.5], d0);
@@ -607,6 +831,7 @@ impl WeaveGeometry {
                                 fb: gm,
                                 band,
                                 win,
+                                evals: evals.get(),
                             });
                         }
                         (xa, fa) = (m, gm);
@@ -619,6 +844,7 @@ impl WeaveGeometry {
                         fb: gt,
                         band,
                         win,
+                        evals: evals.get(),
                     });
                 }
                 let ga = match carry {
@@ -655,6 +881,7 @@ impl WeaveGeometry {
                             fb,
                             band,
                             win,
+                            evals: evals.get(),
                         });
                     }
                 }
@@ -702,6 +929,8 @@ struct Bracket {
     fb: f64,
     band: i64,
     win: Window,
+    /// Yarn-top evaluations the walk used to find it.
+    evals: u32,
 }
 
 /// Over/under signs `q_{k−1} … q_{k+2}` of one yarn around the piece `k` a solver piece lies
@@ -803,6 +1032,65 @@ impl Window {
             Some((q0, q1, tau)) => profile::piece_y(q0, q1, tau),
             None => profile::centreline_y(pat, fam.family, band, x),
         }
+    }
+
+    /// `Y`, `Y'` and `Y''` at `x` (cell units along the yarn): on a transition piece
+    /// `Y = q_k cos πτ`, so `Y'' = −π² Y`; a float is constant.
+    #[inline(always)]
+    fn value_d2(&self, pat: &WeavePattern, fam: &Fam, band: i64, x: f64) -> (ProfileValue, f64) {
+        let (pv, transition) = match self.lookup(x) {
+            Some((q0, q1, tau)) => (profile::piece(q0, q1, tau), q0 != q1),
+            None => profile::centreline_transition(pat, fam.family, band, x),
+        };
+        let pi2 = core::f64::consts::PI * core::f64::consts::PI;
+        (pv, if transition { -pi2 * pv.y } else { 0.0 })
+    }
+
+    /// The Envelope1 top of [`Self::envelope1_top_pv`] (same value, same operations) with its
+    /// derivative along the ray, `d top / d d` (model.md §7.3 step 4′): with `m` the mirrored
+    /// world slope, `cos α = 1/sqrt(1 + m²)`, `ρ = R sqrt(1 − s²)` and the shifted point
+    /// `x = along + ρ sin α / Δ`,
+    /// `top' = σA Y'(x) x' + ρ' cos α − ρ sin α cos²α m'`, `x' = g_along + (ρ' sin α +
+    /// ρ cos³α m')/Δ`, `m' = σA Y''(along) g_along / Δ`, `ρ' = −R s s'/sqrt(1 − s²)`.
+    /// Also returns the centreline `Y`, `Y'` at the ray's along coordinate and `Y''` there.
+    /// `top'` is NaN on a yarn edge (`|s| ≥ 1`, where `ρ'` is unbounded).
+    #[inline(always)]
+    fn envelope1_top_slope(
+        &self,
+        pat: &WeavePattern,
+        fam: &Fam,
+        band: i64,
+        d: f64,
+    ) -> (f64, f64, ProfileValue, f64) {
+        let along = fam.along0 + d * fam.g_along;
+        let lat = fam.lat0 + d * fam.g_lat;
+        let s = (lat - band as f64 - 0.5) * fam.lat_k;
+        let (pv, ddy) = self.value_d2(pat, fam, band, along);
+        let hm = fam.side * (fam.amp * pv.y);
+        let slope_m = fam.side * (fam.amp * pv.dy * fam.inv_delta);
+        let sc = s.clamp(-1.0, 1.0);
+        let c = math::f64::sqrt((1.0 - sc * sc).max(0.0));
+        let rho = fam.r * c;
+        let drho = if c > 0.0 {
+            -fam.r * sc * (fam.g_lat * fam.lat_k) / c
+        } else {
+            f64::NAN
+        };
+        if slope_m == 0.0 {
+            // x = along, Y'(x) = 0: only ρ moves the top to first order.
+            return (hm + rho, drho, pv, ddy);
+        }
+        let dm = fam.side * (fam.amp * ddy * fam.g_along * fam.inv_delta);
+        let cos_a = 1.0 / math::f64::sqrt(1.0 + slope_m * slope_m);
+        let sin_a = slope_m * cos_a;
+        let x = along + rho * sin_a * fam.inv_delta;
+        let pv2 = self.value(pat, fam, band, x);
+        let c2 = cos_a * cos_a;
+        let dx = fam.g_along + fam.inv_delta * (drho * sin_a + rho * c2 * cos_a * dm);
+        let sa = fam.side * fam.amp;
+        let top = sa * pv2.y + rho * cos_a;
+        let dtop = sa * pv2.dy * dx + drho * cos_a - rho * sin_a * c2 * dm;
+        (top, dtop, pv, ddy)
     }
 
     /// The Envelope1 top (model.md §7.2) of `fam` in `band` at ray depth `d`: the same formula
@@ -989,5 +1277,114 @@ fn false_position(a: f64, fa: f64, b: f64, fb: f64) -> f64 {
         (a * fb - b * fa) / (fb - fa)
     } else {
         b
+    }
+}
+
+/// Safeguarded Newton state in a bracket (model.md §7.3 step 4′): `g(xa) > 0 ≥ g(xb)`, the
+/// next point `x` to evaluate, the evaluations used and, once converged, the solution
+/// `(ray depth, top depth, centreline there)`.
+#[derive(Clone, Copy)]
+struct Newton {
+    xa: f64,
+    fa: f64,
+    xb: f64,
+    fb: f64,
+    /// Side replaced by the previous evaluation (+1: `a`, −1: `b`, 0: none yet).
+    last: i32,
+    x: f64,
+    /// `|g|` at the previous evaluation (`+∞` before the first).
+    g_prev: f64,
+    /// `|g_along| + |g_lat| + 1/Δ`: cells moved per unit ray depth (the tolerance's scale).
+    rate: f64,
+    n: u32,
+    done: Option<(f64, f64, ProfileValue)>,
+}
+
+impl Newton {
+    /// Starts at the bracket's false-position point.
+    #[inline(always)]
+    fn new(br: &Bracket, fam: &Fam) -> Self {
+        Newton {
+            xa: br.xa,
+            fa: br.fa,
+            xb: br.xb,
+            fb: br.fb,
+            last: 0,
+            x: false_position(br.xa, br.fa, br.xb, br.fb),
+            g_prev: f64::INFINITY,
+            rate: fam.g_along.abs() + fam.g_lat.abs() + fam.inv_delta,
+            n: 0,
+            done: None,
+        }
+    }
+
+    /// The depth range that may still hold the root (the solution itself once converged).
+    #[inline(always)]
+    fn range(&self) -> (f64, f64) {
+        match self.done {
+            Some((d, ..)) => (d, d),
+            None => (self.xa, self.xb),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::weave::mapping::WeaveParams;
+
+    /// The analytic slope of [`Window::envelope1_top_slope`] against central differences of
+    /// its own top, away from piece cuts (where `Y''` jumps).
+    #[test]
+    fn envelope1_slope_matches_central_differences() {
+        let mut prm = WeaveParams::new(WeavePattern::plain(), 1.0, 1.0);
+        prm.radius_warp = 0.45;
+        prm.radius_weft = 0.45;
+        let g = WeaveGeometry::new(prm).unwrap();
+        let pat = &g.params.pattern;
+        let mut seed = 3u64;
+        let mut f = move || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut n, mut worst) = (0, 0f64);
+        for _ in 0..2000 {
+            let (e, a) = (0.3 + 1.2 * f(), core::f64::consts::TAU * f());
+            let w = Vec3::new(
+                (e.cos() * a.cos()) as f32,
+                (e.cos() * a.sin()) as f32,
+                e.sin() as f32,
+            );
+            let p = MeshPoint::flat(Vec2::new(f() as f32, f() as f32), 1.0, 1.0);
+            let ctx = g.context(&p, w).unwrap();
+            for fam in [&ctx.warp, &ctx.weft] {
+                let d = (2.0 * f() - 1.0) * (fam.amp + fam.r);
+                let (band, s) = fam.band_s(fam.lat0 + d * fam.g_lat);
+                if s.abs() > 0.95 {
+                    continue;
+                }
+                let along = fam.along0 + d * fam.g_along;
+                let win = Window::new(pat, fam, band, along);
+                let (top, dtop, _, _) = win.envelope1_top_slope(pat, fam, band, d);
+                let (t2, _) = win.envelope1_top_pv(pat, fam, band, d);
+                assert_eq!(top, t2);
+                let h = 1e-6;
+                let tau = |d: f64| (fam.along0 + d * fam.g_along - 0.5).rem_euclid(1.0);
+                if tau(d - h) > tau(d + h) || tau(d).min(1.0 - tau(d)) < 1e-3 {
+                    continue;
+                }
+                let (tp, _) = win.envelope1_top_pv(pat, fam, band, d + h);
+                let (tm, _) = win.envelope1_top_pv(pat, fam, band, d - h);
+                let num = (tp - tm) / (2.0 * h);
+                let err = (num - dtop).abs() / (1.0 + dtop.abs());
+                worst = worst.max(err);
+                n += 1;
+                assert!(err < 1e-4, "d {d} s {s}: analytic {dtop}, numeric {num}");
+            }
+        }
+        assert!(n > 1000, "{n}");
+        assert!(worst < 1e-4, "{worst}");
     }
 }

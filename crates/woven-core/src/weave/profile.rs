@@ -186,6 +186,23 @@ pub fn centreline(pattern: &WeavePattern, family: YarnFamily, yarn: i64, x: f64)
     piece(q(b0), q(b1), tau)
 }
 
+/// [`centreline`] and whether `x` lies on a transition piece (`q_k ≠ q_{k+1}`, where
+/// `Y'' = −π² Y`; a float has `Y'' = 0`): the Newton refinement's curvature (model.md §7.3).
+#[inline]
+pub fn centreline_transition(
+    pattern: &WeavePattern,
+    family: YarnFamily,
+    yarn: i64,
+    x: f64,
+) -> (ProfileValue, bool) {
+    let xk = x - 0.5;
+    let k = floor_i64(xk);
+    let tau = xk - k as f64;
+    let q = |b: bool| if b { 1.0 } else { -1.0 };
+    let [b0, b1] = over_run(pattern, family, yarn, k);
+    (piece(q(b0), q(b1), tau), b0 != b1)
+}
+
 /// 8-point Gauss–Legendre nodes on `[−1, 1]` (positive half; symmetric).
 const GL8_X: [f64; 4] = [
     0.183_434_642_495_649_8,
