@@ -1,7 +1,7 @@
 //! The per-family fibre texture keys `ao_model` and `texture_precision` reach `FibreParams`,
 //! and a bad value is refused with its key, line and column.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use woven_core::fibre::detail::TexturePrecision;
 use woven_core::fibre::xsection::AoModel;
 use woven_core::woven::WovenParams;
@@ -20,7 +20,7 @@ fn scene(dir: &str, family: &str) -> PathBuf {
     p
 }
 
-fn load(path: &PathBuf) -> Result<WovenParams, String> {
+fn load(path: &Path) -> Result<WovenParams, String> {
     match woven_cli::convert::load(path, &woven_cli::convert::Overrides::default()) {
         Ok(l) => Ok(l.woven[0].params.clone()),
         Err(d) => Err(d.to_string()),
