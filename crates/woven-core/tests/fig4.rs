@@ -60,7 +60,8 @@ struct Method {
 fn methods() -> Vec<Method> {
     use ParallaxMode::*;
     use YarnTop::*;
-    // The shipped default, whatever it is (model.md §7.3: Bracketed{4, midpoint} on Envelope1).
+    // The shipped default, whatever it is (BracketedNewton{5, midpoint} on Envelope1 since
+    // 15 Dec; model.md §7.3 names Bracketed{4, midpoint}).
     let shipped = WeaveParams::new(WeavePattern::plain(), 1.0, 1.0);
     let m = |label, parallax, yarn_top, h0| Method {
         label,
@@ -330,7 +331,8 @@ fn fig4_mapping_and_parallax_against_swept_tubes() {
     println!(
         "methods: Off = no parallax (Envelope1 interlace); /C = Corrected top, /E = Envelope1; \
          A, B = PaperTwoStep on the centreline; FP2 = FixedPoint{{2}}; RF2 = Bracketed{{2}} \
-         (spec); default = Bracketed{{4, midpoint}} on Envelope1; exact = the same on Exact; \
+         (spec); default = ParallaxMode::DEFAULT (BracketedNewton{{5, midpoint}}) on Envelope1; \
+         exact = the same on Exact; \
          ᵗ = mesh on the crests (H0 = A + R), else H0 = 0. gap% = see-through of the tubes."
     );
     print_table(

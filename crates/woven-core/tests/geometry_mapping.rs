@@ -7,19 +7,8 @@ use woven_core::weave::parallax::ParallaxMode;
 use woven_core::weave::pattern::{Face, WeavePattern};
 use woven_core::{PatternResult, YarnFamily, YarnHit};
 
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    fn f(&mut self) -> f32 {
-        (self.next() >> 40) as f32 / (1u64 << 24) as f32
-    }
-}
+mod common;
+use common::Rng;
 
 fn geometry(pattern: WeavePattern, rw: f32, rf: f32, mode: ParallaxMode) -> WeaveGeometry {
     let mut prm = WeaveParams::new(pattern, 1.0, 1.0);

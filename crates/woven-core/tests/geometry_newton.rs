@@ -12,19 +12,8 @@ use woven_core::weave::mapping::{MeshPoint, WeaveGeometry, WeaveParams};
 use woven_core::weave::parallax::{ParallaxMode, YarnTop};
 use woven_core::weave::pattern::{Face, WeavePattern};
 
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    fn f(&mut self) -> f32 {
-        (self.next() >> 40) as f32 / (1u64 << 24) as f32
-    }
-}
+mod common;
+use common::{Rng, dense_root, dir};
 
 /// The default's bound on Newton evaluations (one more than the Illinois steps).
 const NEWTON_ITERS: u32 = 5;
@@ -50,40 +39,6 @@ fn geometry(pattern: WeavePattern, r: f32, mode: ParallaxMode) -> WeaveGeometry 
 fn point(g: &WeaveGeometry, cu: f32, cv: f32) -> MeshPoint {
     let (w, h) = (g.pattern().width() as f32, g.pattern().height() as f32);
     MeshPoint::flat(Vec2::new(cu / w, cv / h), w, h)
-}
-
-fn dir(elev_deg: f32, az_deg: f32) -> Vec3 {
-    let (e, a) = (elev_deg.to_radians(), az_deg.to_radians());
-    Vec3::new(e.cos() * a.cos(), e.cos() * a.sin(), e.sin())
-}
-
-/// First downward crossing of the same yarn-top model by dense marching (model.md A.3.5).
-fn dense_root(g: &WeaveGeometry, p: &MeshPoint, w: Vec3, fam: YarnFamily) -> Option<f64> {
-    let (d0, d1) = g.layer_range(p, w, fam).unwrap();
-    let steps = 4000;
-    let h = (d1 - d0) / steps as f64;
-    let mut prev = g.ray_gap(p, w, fam, d0);
-    for k in 1..=steps {
-        let d = d0 + k as f64 * h;
-        let cur = g.ray_gap(p, w, fam, d);
-        if let (Some((ga, ba)), Some((gb, bb))) = (prev, cur)
-            && ba == bb
-            && ga > 0.0
-            && gb <= 0.0
-        {
-            let (mut lo, mut hi) = (d - h, d);
-            for _ in 0..50 {
-                let m = 0.5 * (lo + hi);
-                match g.ray_gap(p, w, fam, m) {
-                    Some((gm, bm)) if bm == ba && gm > 0.0 => lo = m,
-                    _ => hi = m,
-                }
-            }
-            return Some(0.5 * (lo + hi));
-        }
-        prev = cur;
-    }
-    None
 }
 
 /// World lateral offset per unit depth of a direction (the cells-per-depth rate of the UV).

@@ -4,19 +4,8 @@ use woven_core::YarnFamily;
 use woven_core::weave::pattern::WeavePattern;
 use woven_core::weave::profile::{ArcLength, centreline};
 
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    fn f(&mut self) -> f64 {
-        (self.next() >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
+mod common;
+use common::Rng;
 
 fn random_pattern(w: usize, h: usize, seed: u64) -> WeavePattern {
     let mut r = Rng(seed);
@@ -168,7 +157,7 @@ fn arc_length_counts_equal_brute_force_on_large_patterns() {
                 YarnFamily::Weft => (1900, 2500),
             };
             let yarn = (r.next() % (3 * lines as u64)) as i64 - lines;
-            let x = (r.f() * 3.0 - 1.0) * n as f64;
+            let x = (r.f64() * 3.0 - 1.0) * n as f64;
             // Brute force: sum over every piece from piece 0 (x = 0.5) of the tile of yarn.
             let over = |k: i64| match fam {
                 YarnFamily::Warp => p.get(yarn, k),

@@ -461,24 +461,10 @@ impl WeaveGeometry {
         st.n += 1;
         let g = ctx.h0m - x - top;
         // The bracket, with the Illinois halving of an end retained twice in a row.
-        if g > 0.0 {
-            st.xa = x;
-            st.fa = g;
-            if st.last == 1 {
-                st.fb *= 0.5;
-            }
-            st.last = 1;
-        } else {
-            st.xb = x;
-            st.fb = g;
-            if st.last == -1 {
-                st.fa *= 0.5;
-            }
-            st.last = -1;
-            if g == 0.0 {
-                st.done = Some((x, ctx.h0m - top, pv));
-                return;
-            }
+        st.b.replace(x, g);
+        if g == 0.0 {
+            st.done = Some((x, ctx.h0m - top, pv));
+            return;
         }
         // Newton's step is taken only while it at least halves |g| (else the slope model is
         // poor here: a yarn edge's square root, a kink of the shifted profile).
@@ -487,7 +473,7 @@ impl WeaveGeometry {
         // g' = −1 − top'.
         let dx = g / (1.0 + dtop);
         let xn = x + dx;
-        if !slow && xn.is_finite() && xn >= st.xa && xn <= st.xb {
+        if !slow && xn.is_finite() && xn >= st.b.xa && xn <= st.b.xb {
             if dx.abs() * st.rate <= NEWTON_TOL {
                 // The Newton point of the linear model: its top depth is `xn` itself
                 // (`g_lin(xn) = 0`); the centreline by its Taylor polynomial in `along`.
@@ -502,7 +488,7 @@ impl WeaveGeometry {
             st.x = xn;
         } else {
             // Safeguard: an Illinois step (robust at the yarn edge's square-root slope).
-            st.x = false_position(st.xa, st.fa, st.xb, st.fb);
+            st.x = st.b.false_position();
         }
     }
 
@@ -701,7 +687,7 @@ impl WeaveGeometry {
     /// The final false-position estimate `d` of a refined bracket and the top depth there.
     #[inline(always)]
     fn finish_refine(&self, ctx: &Ctx, fam: &Fam, br: &Bracket, st: &Illinois) -> Solved {
-        let d = false_position(st.xa, st.fa, st.xb, st.fb);
+        let d = st.false_position();
         let (top, pv) = self.top_in_pv(fam, br.band, &br.win, d);
         (d, ctx.h0m - top, pv.map(|pv| (br.band, pv)))
     }
@@ -1249,18 +1235,30 @@ impl Illinois {
     /// an end retained twice in a row has its value halved.
     #[inline(always)]
     fn step(&mut self, g: impl Fn(f64) -> f64) {
-        let c = false_position(self.xa, self.fa, self.xb, self.fb);
-        let fc = g(c);
-        if fc > 0.0 {
-            self.xa = c;
-            self.fa = fc;
+        let c = self.false_position();
+        self.replace(c, g(c));
+    }
+
+    /// The false-position estimate of the bracket.
+    #[inline(always)]
+    fn false_position(&self) -> f64 {
+        false_position(self.xa, self.fa, self.xb, self.fb)
+    }
+
+    /// Replace the end on `g`'s side of zero by `(x, g)`; the end retained twice in a row has
+    /// its value halved (Illinois).
+    #[inline(always)]
+    fn replace(&mut self, x: f64, g: f64) {
+        if g > 0.0 {
+            self.xa = x;
+            self.fa = g;
             if self.last == 1 {
                 self.fb *= 0.5;
             }
             self.last = 1;
         } else {
-            self.xb = c;
-            self.fb = fc;
+            self.xb = x;
+            self.fb = g;
             if self.last == -1 {
                 self.fa *= 0.5;
             }
@@ -1285,12 +1283,8 @@ fn false_position(a: f64, fa: f64, b: f64, fb: f64) -> f64 {
 /// `(ray depth, top depth, centreline there)`.
 #[derive(Clone, Copy)]
 struct Newton {
-    xa: f64,
-    fa: f64,
-    xb: f64,
-    fb: f64,
-    /// Side replaced by the previous evaluation (+1: `a`, −1: `b`, 0: none yet).
-    last: i32,
+    /// The bracket, updated by every evaluation.
+    b: Illinois,
     x: f64,
     /// `|g|` at the previous evaluation (`+∞` before the first).
     g_prev: f64,
@@ -1305,11 +1299,7 @@ impl Newton {
     #[inline(always)]
     fn new(br: &Bracket, fam: &Fam) -> Self {
         Newton {
-            xa: br.xa,
-            fa: br.fa,
-            xb: br.xb,
-            fb: br.fb,
-            last: 0,
+            b: Illinois::new(br),
             x: false_position(br.xa, br.fa, br.xb, br.fb),
             g_prev: f64::INFINITY,
             rate: fam.g_along.abs() + fam.g_lat.abs() + fam.inv_delta,
@@ -1323,7 +1313,7 @@ impl Newton {
     fn range(&self) -> (f64, f64) {
         match self.done {
             Some((d, ..)) => (d, d),
-            None => (self.xa, self.xb),
+            None => (self.b.xa, self.b.xb),
         }
     }
 }
