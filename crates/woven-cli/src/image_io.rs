@@ -196,13 +196,24 @@ pub fn write_png(path: &Path, img: &OutputImage, exposure: f32, curve: ToneCurve
 
 /// Write an 8-bit RGB PNG atomically.
 pub fn write_png_rgb8(path: &Path, width: usize, height: usize, rgb: &[u8]) -> Result<()> {
+    write_png8(path, width, height, rgb, image::ExtendedColorType::Rgb8)
+}
+
+/// Write 8-bit pixels of `colour` as a PNG, atomically.
+fn write_png8(
+    path: &Path,
+    width: usize,
+    height: usize,
+    data: &[u8],
+    colour: image::ExtendedColorType,
+) -> Result<()> {
     write_atomically(path, |tmp| {
         image::save_buffer_with_format(
             tmp,
-            rgb,
+            data,
             width as u32,
             height as u32,
-            image::ExtendedColorType::Rgb8,
+            colour,
             image::ImageFormat::Png,
         )
         .with_context(|| format!("cannot write {}", path.display()))
@@ -313,17 +324,7 @@ pub fn write_hdr(path: &Path, img: &RgbImage) -> Result<()> {
 
 /// Write an 8-bit grey PNG atomically (generated pattern pictures).
 pub fn write_grey_png(path: &Path, width: usize, height: usize, grey: &[u8]) -> Result<()> {
-    write_atomically(path, |tmp| {
-        image::save_buffer_with_format(
-            tmp,
-            grey,
-            width as u32,
-            height as u32,
-            image::ExtendedColorType::L8,
-            image::ImageFormat::Png,
-        )
-        .with_context(|| format!("cannot write {}", path.display()))
-    })
+    write_png8(path, width, height, grey, image::ExtendedColorType::L8)
 }
 
 /// Read any picture as 8-bit grey: `(width, height, pixels)`.

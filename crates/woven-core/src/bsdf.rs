@@ -21,6 +21,24 @@ pub struct BsdfSample {
     pub delta: bool,
 }
 
+impl BsdfSample {
+    /// The sample of a non-delta lobe at `wi` from its `eval` value `f` (`f · |cos θ_i|`) and
+    /// solid-angle density `pdf`: weight `f / pdf`. `None` unless `pdf` is positive and finite,
+    /// so no caller divides by zero or carries a NaN.
+    #[inline(always)]
+    pub fn from_eval(wi: Vec3, f: Vec3, pdf: f32) -> Option<BsdfSample> {
+        if !(pdf > 0.0 && pdf.is_finite()) {
+            return None;
+        }
+        Some(BsdfSample {
+            wi,
+            weight: f / pdf,
+            pdf,
+            delta: false,
+        })
+    }
+}
+
 /// A bidirectional scattering distribution function in a local frame.
 pub trait Bsdf {
     /// `f(wo, wi) · |cos θ_i|` (the cosine is folded in), RGB.

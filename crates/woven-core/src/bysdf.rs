@@ -597,15 +597,7 @@ impl<'a> YarnBsdf<'a> {
         // the returned pdf equals `pdf(wo, wi)` bit for bit (no rounding flips at the horizon).
         let (wi_f, reflect) = self.split(v, wi)?;
         let (f, pdf) = self.local::<true, true>(v, wi_f, reflect);
-        if pdf.is_nan() || pdf <= 0.0 || !pdf.is_finite() {
-            return None;
-        }
-        Some(BsdfSample {
-            wi,
-            weight: f / pdf,
-            pdf,
-            delta: false,
-        })
+        BsdfSample::from_eval(wi, f, pdf)
     }
 
     /// `eval` and `pdf` together (what a path tracer needs for MIS), local shading frame.

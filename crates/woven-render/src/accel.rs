@@ -701,15 +701,20 @@ mod tests {
         t
     }
 
-    #[test]
-    fn negative_zero_directions_hit_in_both_layouts() {
-        let tris = grid(4);
-        for (kind, flat_max) in [
+    /// Every BVH layout, and the flat list forced for up to `flat_max` triangles.
+    fn every_layout(flat_max: usize) -> [(BvhKind, usize); 4] {
+        [
             (BvhKind::CwBvh, 0),
             (BvhKind::Bvh2, 0),
             (BvhKind::Bvh4, 0),
-            (BvhKind::CwBvh, 64),
-        ] {
+            (BvhKind::CwBvh, flat_max),
+        ]
+    }
+
+    #[test]
+    fn negative_zero_directions_hit_in_both_layouts() {
+        let tris = grid(4);
+        for (kind, flat_max) in every_layout(64) {
             let a = Accel::build_with(&tris, kind, flat_max);
             // -Vec3::Z is (-0.0, -0.0, -1.0).
             let d = -Vec3::Z;
@@ -782,12 +787,7 @@ mod tests {
             tris.push([c + r(&mut rng), c + r(&mut rng), c + r(&mut rng)]);
         }
         // The two layouts, and the flat list (forced on the same triangles).
-        for (kind, flat_max) in [
-            (BvhKind::CwBvh, 0),
-            (BvhKind::Bvh2, 0),
-            (BvhKind::Bvh4, 0),
-            (BvhKind::CwBvh, 300),
-        ] {
+        for (kind, flat_max) in every_layout(300) {
             let a = Accel::build_with(&tris, kind, flat_max);
             assert_eq!(matches!(a.bvh, Bvh::Flat), flat_max > 0);
             for _ in 0..2000 {

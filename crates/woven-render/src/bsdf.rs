@@ -115,15 +115,7 @@ impl Bsdf for ConductorBsdf {
         }
         // `wi * s` is `wi_u` exactly (sign flips), so this is eval(wo, wi) and pdf(wo, wi).
         let (f, pdf) = self.eval_pdf_upper(wo_u, wi_u);
-        if !(pdf > 0.0) {
-            return None;
-        }
-        Some(BsdfSample {
-            wi,
-            weight: f / pdf,
-            pdf,
-            delta: false,
-        })
+        BsdfSample::from_eval(wi, f, pdf)
     }
 }
 
@@ -263,12 +255,7 @@ impl Bsdf for DielectricBsdf {
         if !(pdf > 0.0) {
             return None;
         }
-        Some(BsdfSample {
-            wi,
-            weight: self.eval(wo, wi) / pdf,
-            pdf,
-            delta: false,
-        })
+        BsdfSample::from_eval(wi, self.eval(wo, wi), pdf)
     }
 }
 

@@ -6,6 +6,9 @@ use std::sync::atomic::AtomicBool;
 use glam::{Affine3A, Mat3, Vec3};
 use woven_render::*;
 
+mod common;
+use common::mean_and_se;
+
 fn diffuse(r: f32) -> Material {
     Material::Diffuse {
         reflectance: Vec3::splat(r),
@@ -36,14 +39,6 @@ fn settings(w: u32, h: u32, spp: u32) -> RenderSettings {
 
 fn run(scene: &Scene, s: &RenderSettings) -> RenderOutput {
     render(scene, s, &RenderControl::default()).unwrap()
-}
-
-/// Mean and standard error of the mean of `v`.
-fn mean_se(v: &[f32]) -> (f64, f64) {
-    let n = v.len() as f64;
-    let m = v.iter().map(|&x| x as f64).sum::<f64>() / n;
-    let var = v.iter().map(|&x| (x as f64 - m).powi(2)).sum::<f64>() / (n - 1.0);
-    (m, (var / n).sqrt())
 }
 
 fn furnace_scene(material: Material) -> Scene {
@@ -81,7 +76,7 @@ fn white_furnace_diffuse_sphere_returns_the_albedo() {
     let out = run(&scene, &s);
     let px = sphere_pixels(&out, 0);
     assert!(px.len() > 100);
-    let (m, se) = mean_se(&px);
+    let (m, se) = mean_and_se(&px);
     // A convex object in a uniform environment: L = ρ L_env (all bounces escape at once).
     assert!((m - 0.8).abs() < 4.0 * se + 2e-3, "{m} ± {se}");
     // Background pixels see the environment exactly.
@@ -101,7 +96,7 @@ fn white_furnace_rough_white_conductor_matches_its_directional_albedo() {
     });
     let out = run(&scene, &settings(32, 32, 64));
     let px = sphere_pixels(&out, 1);
-    let (m, se) = mean_se(&px);
+    let (m, se) = mean_and_se(&px);
     // A convex mirror-ish sphere: every bounce escapes, so the image mean is the directional
     // albedo averaged over the projected disk (cos θo uniform in its square), computed here with
     // the BSDF harness; single-scattering GGX loses energy (rays reflected below the horizon)
@@ -247,7 +242,7 @@ fn spot_and_sun_match_their_closed_forms() {
     s2.max_depth = 2;
     let cone = run(&plane(sun(2.0)), &s2);
     let v: Vec<f32> = cone.film.beauty.iter().map(|p| p[0]).collect();
-    let (m, se) = mean_se(&v);
+    let (m, se) = mean_and_se(&v);
     let expect = (rho / PI * e[0] * cos) as f64;
     assert!(
         (m - expect).abs() < 4.0 * se + 2e-3 * expect,
@@ -366,8 +361,8 @@ fn mis_and_bsdf_only_sampling_agree_in_the_mean() {
     s.strategy = Strategy::BsdfOnly;
     let bsdf = run(&scene, &s);
     let v = |o: &RenderOutput| -> Vec<f32> { o.film.beauty.iter().map(|p| p[0]).collect() };
-    let (m1, e1) = mean_se(&v(&mis));
-    let (m2, e2) = mean_se(&v(&bsdf));
+    let (m1, e1) = mean_and_se(&v(&mis));
+    let (m2, e2) = mean_and_se(&v(&bsdf));
     // Per-pixel means are themselves noisy: compare image means with the per-image noise of
     // the pixel estimates (a conservative bound: pixel variance includes image variation).
     let diff = (m1 - m2).abs();
@@ -413,7 +408,7 @@ fn environment_importance_sampling_matches_the_irradiance_integral() {
     s.max_depth = 1;
     let out = run(&scene, &s);
     let px: Vec<f32> = out.film.beauty.iter().map(|p| p[1]).collect();
-    let (m_img, se) = mean_se(&px);
+    let (m_img, se) = mean_and_se(&px);
     // Quadrature: E = Σ L cos θ_world dω over texels.
     let (w, h) = (map.width as usize, map.height as usize);
     let mut e = 0.0f64;
@@ -636,7 +631,7 @@ fn cancel_and_time_budget_keep_the_image() {
         .filter(|p| p[3] == 1.0)
         .map(|p| p[0])
         .collect();
-    let (m, se) = mean_se(&px);
+    let (m, se) = mean_and_se(&px);
     assert!((m - 0.5).abs() < 4.0 * se + 0.01, "{m}");
 }
 

@@ -10,6 +10,9 @@ use woven_core::weave::pattern::WeavePattern;
 use woven_core::woven::{WovenMaterial, WovenParams};
 use woven_render::*;
 
+mod common;
+use common::{mean_and_se, ortho_down, settings};
+
 const SIZE: f32 = 2.0;
 const TILES: f32 = 8.0;
 
@@ -19,17 +22,6 @@ fn woven(radius: f32, edit: impl FnOnce(&mut WovenParams)) -> Arc<WovenMaterial>
     p.weave.radius_weft = radius;
     edit(&mut p);
     Arc::new(WovenMaterial::new(p).expect("woven params"))
-}
-
-fn ortho_down(height: f32) -> Camera {
-    Camera::Orthographic {
-        look_at: LookAt {
-            eye: Vec3::new(0.0, 0.0, 3.0),
-            target: Vec3::ZERO,
-            up: Vec3::Y,
-        },
-        height,
-    }
 }
 
 /// A woven quad (2 × 2 world units, UV [0,1]², normal +z) and optionally a backdrop below it.
@@ -55,16 +47,6 @@ fn cloth_scene(
     b.set_environment(Environment::Constant(env));
     b.set_camera(camera);
     b.build().unwrap()
-}
-
-fn settings(w: u32, h: u32, spp: u32) -> RenderSettings {
-    RenderSettings {
-        width: w,
-        height: h,
-        spp,
-        threads: Some(2),
-        ..RenderSettings::default()
-    }
 }
 
 #[test]
@@ -159,13 +141,6 @@ fn an_object_behind_the_cloth_shows_exactly_through_the_gaps() {
         agree as f32 >= 0.995 * total as f32,
         "{agree}/{total} agree ({gaps} gaps)"
     );
-}
-
-fn mean_and_se(v: &[f32]) -> (f64, f64) {
-    let n = v.len() as f64;
-    let m = v.iter().map(|&x| x as f64).sum::<f64>() / n;
-    let var = v.iter().map(|&x| (x as f64 - m).powi(2)).sum::<f64>() / (n - 1.0);
-    (m, (var / n).sqrt())
 }
 
 #[test]

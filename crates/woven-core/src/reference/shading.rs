@@ -504,14 +504,6 @@ impl Bsdf for ExplicitYarnBsdf<'_> {
             smp.wi
         };
         let (f, pdf) = self.eval_pdf(wo, wi);
-        if pdf.is_nan() || pdf <= 0.0 || !pdf.is_finite() {
-            return None;
-        }
-        Some(BsdfSample {
-            wi,
-            weight: f / pdf,
-            pdf,
-            delta: false,
-        })
+        BsdfSample::from_eval(wi, f, pdf)
     }
 }
