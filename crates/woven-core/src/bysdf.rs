@@ -59,16 +59,6 @@ use fresnel::fresnel_dielectric;
 use ggx::{Ggx, reflect};
 use glam::{Vec2, Vec3};
 
-#[inline(always)]
-fn up(w: Vec3) -> Vec3 {
-    Vec3::new(w.x, w.y, w.z.abs())
-}
-
-#[inline(always)]
-fn down(w: Vec3) -> Vec3 {
-    Vec3::new(w.x, w.y, -w.z.abs())
-}
-
 /// Luminance weights (model.md §1).
 #[inline(always)]
 pub fn lum(c: Vec3) -> f32 {
@@ -94,6 +84,8 @@ pub struct EnergyTable {
     ep: [f32; MU_N],
     /// `∫ ê_p(μ) 2μ dμ` over `[0, 1]`, exact for the piecewise-linear `ê_p`.
     ep_avg: f32,
+    /// `sqrt(1 − ê_avg)`, the compensation's normalisation (built once, not per sample).
+    sqrt_rest: f32,
 }
 
 #[inline]
@@ -104,6 +96,14 @@ fn table_dir(mu: f32, c2: f32) -> Vec3 {
         s * crate::math::safe_sqrt(1.0 - c2),
         mu,
     )
+}
+
+/// `⌊p⌋` (truncation) as a table index, at most `max`, for `p ≥ 0` (the callers clamp `p` to
+/// `[0, max + 1]`). One truncating `i32` conversion: the same index as `(p as usize).min(max)`
+/// for every `p` in that range, without the saturating `u64` conversion's extra branches.
+#[inline(always)]
+fn node_index(p: f32, max: usize) -> usize {
+    (p as i32).clamp(0, max as i32) as usize
 }
 
 #[inline]
@@ -147,11 +147,13 @@ impl EnergyTable {
             avg += ea * (b * b - a * a)
                 + (eb - ea) / (b - a) * (2.0 * (b * b * b - a * a * a) / 3.0 - a * (b * b - a * a));
         }
+        let ep_avg = avg.clamp(0.0, 1.0) as f32;
         EnergyTable {
             ex,
             ey,
             ep: node,
-            ep_avg: avg.clamp(0.0, 1.0) as f32,
+            ep_avg,
+            sqrt_rest: crate::math::sqrt(1.0 - ep_avg),
         }
     }
 
@@ -165,10 +167,10 @@ impl EnergyTable {
         }
         let mu = w.z.abs().clamp(MU_MIN, 1.0);
         let p = (mu - MU_MIN) / (1.0 - MU_MIN) * (MU_N - 1) as f32;
-        let k = (p as usize).min(MU_N - 2);
+        let k = node_index(p, MU_N - 2);
         let t = (p - k as f32).clamp(0.0, 1.0);
         let e = self.ep[k] + (self.ep[k + 1] - self.ep[k]) * t;
-        (1.0 - e).max(0.0) / crate::math::sqrt(rest)
+        (1.0 - e).max(0.0) / self.sqrt_rest
     }
 
     /// Stratified estimate of `E[F G1(wi)]` (reflection) or `E[(1 − F)² G1(w̃i)]` (mirrored
@@ -202,14 +204,28 @@ impl EnergyTable {
     /// Conservative `Ê_x(w)` and `Ê_y(w)` for a direction in the fibre frame (either side).
     #[inline]
     pub fn bounds(&self, w: Vec3) -> (f32, f32) {
+        self.cell_bounds(Self::cell(w))
+    }
+
+    /// The table cell `k0 · C2_N + j0` of a direction: `k0` its `cos θ` node, `j0` its `cos² φ`
+    /// node (the bounds are constant on a cell: the maximum of its four corners).
+    #[inline(always)]
+    fn cell(w: Vec3) -> usize {
         let mu = w.z.abs().clamp(MU_MIN, 1.0);
         let p = (mu - MU_MIN) / (1.0 - MU_MIN) * (MU_N - 1) as f32;
-        let k0 = (p as usize).min(MU_N - 1);
-        let k1 = (k0 + 1).min(MU_N - 1);
+        let k0 = node_index(p, MU_N - 1);
         let r2 = w.x * w.x + w.y * w.y;
         let c2 = if r2 > 0.0 { w.x * w.x / r2 } else { 0.5 };
         let pc = c2.clamp(0.0, 1.0) * (C2_N - 1) as f32;
-        let j0 = (pc as usize).min(C2_N - 1);
+        let j0 = node_index(pc, C2_N - 1);
+        k0 * C2_N + j0
+    }
+
+    /// [`Self::bounds`] on one cell ([`Self::cell`]).
+    #[inline]
+    fn cell_bounds(&self, cell: usize) -> (f32, f32) {
+        let (k0, j0) = (cell / C2_N, cell % C2_N);
+        let k1 = (k0 + 1).min(MU_N - 1);
         let j1 = (j0 + 1).min(C2_N - 1);
         let ex = self.ex[k0 * C2_N + j0]
             .max(self.ex[k0 * C2_N + j1])
@@ -239,12 +255,16 @@ pub struct FamilyLobes {
     /// Combination mode.
     pub mode: CombineMode,
     table: EnergyTable,
-    kx_max: f32,
-    ky_max: f32,
+    /// `q` per energy-table cell (see [`FamilyLobes::energy_q`]).
+    q_cells: [f32; MU_N * C2_N],
     lum_kx: f32,
     lum_ky: f32,
     lum_rx: f32,
     lum_ry: f32,
+    /// `f_x^B`'s [`BodyReflection::parts`] and `f_y^B`'s value `ρ_y/π`, per material (refreshed
+    /// by [`FamilyLobes::tinted`]).
+    bx_parts: (Vec3, Vec3),
+    by_f: Vec3,
 }
 
 impl FamilyLobes {
@@ -258,6 +278,12 @@ impl FamilyLobes {
             alpha: Vec2::splat(p.trans_roughness),
         };
         let body_x = BodyReflection::from_albedo(p.body_reflection, p.eta);
+        let table = EnergyTable::build(gx, gy, p.eta);
+        let (kx_max, ky_max) = (p.spec_colour.max_element(), p.trans_colour.max_element());
+        let mut q_cells = [0.0f32; MU_N * C2_N];
+        for (cell, q) in q_cells.iter_mut().enumerate() {
+            *q = Self::q_of_bounds(kx_max, ky_max, table.cell_bounds(cell));
+        }
         Ok(FamilyLobes {
             spec_x: SpecularReflection {
                 k: p.spec_colour,
@@ -276,25 +302,45 @@ impl FamilyLobes {
             beta: p.beta,
             m_r: p.m_r,
             mode,
-            table: EnergyTable::build(gx, gy, p.eta),
-            kx_max: p.spec_colour.max_element(),
-            ky_max: p.trans_colour.max_element(),
+            table,
+            q_cells,
             lum_kx: lum(p.spec_colour),
             lum_ky: lum(p.trans_colour),
             lum_rx: lum(body_x.albedo()),
             lum_ry: lum(p.body_transmission),
+            bx_parts: body_x.parts(),
+            by_f: p.body_transmission * crate::math::INV_PI,
         })
     }
 
-    /// `q(w)` of the energy-normalised mode (module docs), in `[0, 1]`.
+    /// A copy with the body lobes scaled by the tint `t` (each channel in `[0, 1]`): `α'` and
+    /// `R_d` of `f_x^B` and `ρ_y` of `f_y^B` (per-yarn tints, `woven`); selection weights and
+    /// the specular lobes unchanged.
+    pub fn tinted(&self, t: Vec3) -> FamilyLobes {
+        let mut l = self.clone();
+        l.body_x.alpha_prime *= t;
+        l.body_x.rd *= t;
+        l.body_y.rho *= t;
+        l.bx_parts = l.body_x.parts();
+        l.by_f = l.body_y.rho * crate::math::INV_PI;
+        l
+    }
+
+    /// `q(w)` of the energy-normalised mode (module docs), in `[0, 1]`: piecewise constant on
+    /// the energy table's cells, so read from [`FamilyLobes::q_cells`] (built once by
+    /// [`Self::q_of_bounds`], the same operations bit for bit).
     #[inline]
     pub fn energy_q(&self, w: Vec3) -> f32 {
-        let (ex, ey) = self.table.bounds(w);
-        let den = self.ky_max * ey;
+        self.q_cells[EnergyTable::cell(w)]
+    }
+
+    /// `q` from the bounds `(Ê_x, Ê_y)` of a cell.
+    fn q_of_bounds(kx_max: f32, ky_max: f32, (ex, ey): (f32, f32)) -> f32 {
+        let den = ky_max * ey;
         if den <= 0.0 {
             return 1.0;
         }
-        ((1.0 - self.kx_max * ex) / den).clamp(0.0, 1.0)
+        ((1.0 - kx_max * ex) / den).clamp(0.0, 1.0)
     }
 }
 
@@ -425,7 +471,7 @@ impl<'a> YarnBsdf<'a> {
             w.bx * l.lum_rx,
             w.by * l.lum_ry,
             // Albedo of the compensation lobe: k_y τ_S g(wo) ∫ g(wi)|cos|/π = k_y τ_S (1 − ê_p).
-            w.cy * l.lum_ky * gc * crate::math::sqrt(1.0 - l.table.ep_avg),
+            w.cy * l.lum_ky * gc * l.table.sqrt_rest,
         ];
         let sum = p[0] + p[1] + p[2] + p[3] + p[4];
         if sum > 0.0 && sum.is_finite() {
@@ -522,14 +568,18 @@ impl<'a> YarnBsdf<'a> {
         }
         let f = if EVAL {
             let body = if reflect {
-                l.body_x.f_up(wo_f, up(wi_f)) * w.bx
+                // `f_x^B.f_up(wo_f, up(wi_f))` with its parts read from the material: both
+                // z components are > 0 here (`split` and `view_terms` exclude 0).
+                let (m, s) = l.bx_parts;
+                BodyReflection::f_up_parts(m, s, wo_f.z, wi_f.z.abs()) * w.bx
             } else {
                 let comp = if v.cg_o > 0.0 {
                     l.spec_y.k * (v.cg_o * l.table.compensation(wi_f) * crate::math::INV_PI)
                 } else {
                     Vec3::ZERO
                 };
-                l.body_y.f_up(wo_f, down(wi_f)) * w.by + comp
+                // `f_y^B.f_up(wo_f, down(wi_f))` = ρ_y/π (`down(wi_f)` is below the plane).
+                l.by_f * w.by + comp
             };
             (spec + body) * wi_f.z.abs()
         } else {

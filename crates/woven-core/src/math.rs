@@ -177,6 +177,24 @@ pub fn atan2_turns(y: f32, x: f32) -> f32 {
     if y < 0.0 { -a } else { a }
 }
 
+// ---- Appended by helper B3 (session 3): short polynomials for per-sample shading code.
+
+/// `ln x` for `x ∈ [1, 2]` (the double-layer path factor `ln(2 − |s|)`, model.md §6), without a
+/// libm call: `ln x = 2 atanh z`, `z = (x − 1)/(x + 1) ∈ [0, 1/3]`, odd series to `z¹³`
+/// (truncation error < 1e-8). Absolute error ≲ 1.5e-7 over `[1, 2]` (tested in
+/// `tests/woven_material.rs`); arguments outside `[1, 2]` are clamped into it.
+#[inline(always)]
+pub fn ln_1_2(x: f32) -> f32 {
+    let x = x.clamp(1.0, 2.0);
+    let z = (x - 1.0) / (x + 1.0);
+    let z2 = z * z;
+    let p = 1.0
+        + z2 * (1.0 / 3.0
+            + z2 * (1.0 / 5.0
+                + z2 * (1.0 / 7.0 + z2 * (1.0 / 9.0 + z2 * (1.0 / 11.0 + z2 * (1.0 / 13.0))))));
+    2.0 * z * p
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

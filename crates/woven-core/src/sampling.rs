@@ -1,6 +1,6 @@
 //! Warps from the unit square to directions, each sampler directly above its pdf.
 
-use crate::math::{PI, TAU, cos, safe_sqrt, sin, sqrt};
+use crate::math::{PI, TAU, safe_sqrt, sin_cos_turns, sqrt};
 use glam::{Vec2, Vec3};
 
 /// Concentric map of the unit square onto the unit disk (Shirley–Chiu).
@@ -10,12 +10,15 @@ pub fn sample_disk_concentric(u: Vec2) -> Vec2 {
     if o.x == 0.0 && o.y == 0.0 {
         return Vec2::ZERO;
     }
-    let (r, theta) = if o.x.abs() > o.y.abs() {
-        (o.x, (PI / 4.0) * (o.y / o.x))
+    // θ in turns (θ/2π: 1/8 of the ratio, or 1/4 minus it), through the branch-free
+    // polynomial `sin_cos_turns` (abs. error ≲ 2e-7, no libm call).
+    let (r, turns) = if o.x.abs() > o.y.abs() {
+        (o.x, 0.125 * (o.y / o.x))
     } else {
-        (o.y, PI / 2.0 - (PI / 4.0) * (o.x / o.y))
+        (o.y, 0.25 - 0.125 * (o.x / o.y))
     };
-    Vec2::new(r * cos(theta), r * sin(theta))
+    let (s, c) = crate::math::sin_cos_turns(turns);
+    Vec2::new(r * c, r * s)
 }
 
 /// Cosine-weighted direction on the `+z` hemisphere (Malley's method).
@@ -40,8 +43,9 @@ pub fn cosine_hemisphere_pdf(cos_theta: f32) -> f32 {
 pub fn sample_uniform_sphere(u: Vec2) -> Vec3 {
     let z = 1.0 - 2.0 * u.x;
     let r = safe_sqrt(1.0 - z * z);
-    let phi = TAU * u.y;
-    Vec3::new(r * cos(phi), r * sin(phi), z)
+    // φ = 2π u_y in turns (branch-free polynomial, abs. error ≲ 2e-7).
+    let (s, c) = sin_cos_turns(u.y);
+    Vec3::new(r * c, r * s, z)
 }
 /// Density of [`sample_uniform_sphere`]: `1 / 4π`.
 pub const UNIFORM_SPHERE_PDF: f32 = 1.0 / (4.0 * PI);
@@ -51,8 +55,9 @@ pub const UNIFORM_SPHERE_PDF: f32 = 1.0 / (4.0 * PI);
 pub fn sample_uniform_cone(u: Vec2, cos_max: f32) -> Vec3 {
     let z = (1.0 - u.x) + u.x * cos_max;
     let r = safe_sqrt(1.0 - z * z);
-    let phi = TAU * u.y;
-    Vec3::new(r * cos(phi), r * sin(phi), z)
+    // φ = 2π u_y in turns (branch-free polynomial, abs. error ≲ 2e-7).
+    let (s, c) = sin_cos_turns(u.y);
+    Vec3::new(r * c, r * s, z)
 }
 /// Density of [`sample_uniform_cone`]: `1 / (2π (1 − cos_max))`.
 #[inline]

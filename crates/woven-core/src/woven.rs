@@ -22,7 +22,6 @@ use crate::fibre::detail::{FibreDetail, FibreParams, yarn_frame};
 use crate::fibre::xsection::Generator;
 use crate::frame::Frame;
 use crate::weave::hit::{PatternResult, YarnFamily, YarnHit};
-use crate::weave::layer::path_factor;
 use crate::weave::mapping::{MeshPoint, WeaveGeometry, WeaveParams};
 use crate::weave::pattern::{Face, WeavePattern};
 use crate::weave::shadow::ShadowQuery;
@@ -372,12 +371,7 @@ fn build_tints(
     for &(x, y, z, i) in &order {
         if last != Some((x, y, z)) {
             last = Some((x, y, z));
-            let t = tints[i as usize];
-            let mut l = lobes.clone();
-            l.body_x.alpha_prime *= t;
-            l.body_x.rd *= t;
-            l.body_y.rho *= t;
-            tinted.push(l);
+            tinted.push(lobes.tinted(tints[i as usize]));
         }
         index[i as usize] = (tinted.len() - 1) as u32;
     }
@@ -570,33 +564,45 @@ impl WovenMaterial {
     /// The BYSDF at a yarn hit already mapped (e.g. by [`WeaveGeometry::map`]).
     #[inline]
     pub fn yarn_point(&self, p: &MeshPoint, hit: YarnHit) -> YarnPoint<'_> {
+        YarnPoint {
+            bsdf: self.yarn_bsdf(p, &hit),
+            view: None,
+            uv_offset: hit.uv - p.uv,
+            hit,
+        }
+    }
+
+    /// The BYSDF part of [`Self::yarn_point`]: fibre frame and AO (model.md §4.4), double-layer
+    /// attenuations (§6), geometric normal and the family's (tinted) lobes.
+    #[inline(always)]
+    fn yarn_bsdf(&self, p: &MeshPoint, hit: &YarnHit) -> YarnBsdf<'_> {
         let fd = match hit.family {
             YarnFamily::Warp => &self.warp,
             YarnFamily::Weft => &self.weft,
         };
         let (frame, ao) = if self.fibre_detail {
-            let d = fd.detail.lookup(&hit);
+            let d = fd.detail.lookup(hit);
             let sp = d.ao_ply * (1.0 - fd.thr_p) + fd.thr_p;
             let sf = d.ao_fibre * (1.0 - fd.thr_f) + fd.thr_f;
             (d.frame, sp * sf)
         } else {
-            (yarn_frame(&hit), 1.0)
+            (yarn_frame(hit), 1.0)
         };
         let r = hit.radius.max(1e-30);
-        // τ = exp(−σ R G(s)) per layer (model.md §6, `weave::layer::transmittance`), with the
-        // path factors G(s) shared by τ_S and τ_B.
+        // τ = exp(−σ R G(s)) per layer (model.md §6, `weave::layer::transmittance`), σ = σR / R
+        // the family's; the two layers' factors multiply, so each τ is one exponential of the
+        // summed optical depth, `exp(−σR · (R G(s) + R_o G(s_o)) / R)`, with the depth shared
+        // by τ_S and τ_B. `G(s) = ln(2 − |s|)` through `math::ln_1_2` (no libm call; the test
+        // `attenuation_matches_eq4` in `tests/woven_material.rs` bounds the difference to the
+        // layer module's `exp`/`ln` form).
         let both = self.double_layer && hit.other_present;
-        let g_top = path_factor(hit.s);
-        let g_other = if both { path_factor(hit.s_other) } else { 0.0 };
-        let tau = |sigma_r: f32| {
-            let sigma = sigma_r / r;
-            let top = crate::math::exp(-sigma * hit.radius * g_top);
-            if both {
-                top * crate::math::exp(-sigma * hit.radius_other * g_other)
-            } else {
-                top
-            }
+        let g = |s: f32| crate::math::ln_1_2(2.0 - s.abs().min(1.0));
+        let depth_r = if both {
+            (hit.radius * g(hit.s) + hit.radius_other * g(hit.s_other)) / r
+        } else {
+            hit.radius * g(hit.s) / r
         };
+        let tau = |sigma_r: f32| crate::math::exp(-sigma_r * depth_r);
         let ng = p.ng.normalize_or(Vec3::Z);
         let lobes = if fd.tint_index.is_empty() {
             &fd.lobes
@@ -604,18 +610,13 @@ impl WovenMaterial {
             let k = hit.yarn_id.rem_euclid(fd.tint_index.len() as i64) as usize;
             &fd.tinted[fd.tint_index[k] as usize]
         };
-        YarnPoint {
-            bsdf: YarnBsdf {
-                lobes,
-                frame,
-                ng,
-                tau_s: tau(fd.sigma_spec_r),
-                tau_b: tau(fd.sigma_body_r),
-                ao,
-            },
-            view: None,
-            hit,
-            uv_offset: hit.uv - p.uv,
+        YarnBsdf {
+            lobes,
+            frame,
+            ng,
+            tau_s: tau(fd.sigma_spec_r),
+            tau_b: tau(fd.sigma_body_r),
+            ao,
         }
     }
 

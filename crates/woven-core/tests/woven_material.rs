@@ -209,3 +209,60 @@ fn presets_build_small_and_render_finite_values() {
     // vertex (`bysdf::ViewTerms`); it must stay well inside the renderer's per-hit event.
     assert!(std::mem::size_of::<YarnPoint<'static>>() <= 288);
 }
+
+/// `math::ln_1_2` (the path factor's `ln` without libm) against `f64` `ln` over `[1, 2]`.
+#[test]
+fn ln_1_2_matches_f64_ln() {
+    let mut worst = 0.0f64;
+    for k in 0..=100_000 {
+        let x = 1.0 + k as f32 / 100_000.0;
+        let e = (woven_core::math::ln_1_2(x) as f64 - (x as f64).ln()).abs();
+        worst = worst.max(e);
+    }
+    assert!(worst < 1.5e-7, "worst |ln_1_2 − ln| = {worst:e}");
+}
+
+/// Both attenuations against Eq. 4 evaluated in `f64`, layer by layer
+/// (`τ = exp(−σ R ln(2 − |s|))` times the other family's with its own radius), with unequal radii:
+/// the one-exponential form of `yarn_point` stays within 4e-6 (relative) of it.
+#[test]
+fn attenuation_matches_eq4() {
+    let wo = Vec3::new(0.3, -0.2, 0.93).normalize();
+    let mut p = base();
+    p.weave.radius_warp = 0.45;
+    p.weave.radius_weft = 0.3;
+    p.warp.appearance.sigma_spec_r = 11.0;
+    p.warp.appearance.sigma_body_r = 0.6;
+    p.weft.appearance.sigma_spec_r = 7.0;
+    p.weft.appearance.sigma_body_r = 2.5;
+    let m = WovenMaterial::new(p.clone()).unwrap();
+    let (mut worst, mut both) = (0.0f64, 0);
+    for (y, _) in points(&m, 2000, wo, 5) {
+        let h = y.hit();
+        let app = match h.family {
+            YarnFamily::Warp => &p.warp.appearance,
+            YarnFamily::Weft => &p.weft.appearance,
+        };
+        let g = |s: f32| (2.0 - (s.abs() as f64).min(1.0)).ln();
+        let tau = |sigma_r: f32| {
+            let sigma = sigma_r as f64 / h.radius as f64;
+            let mut t = (-sigma * h.radius as f64 * g(h.s)).exp();
+            if h.other_present {
+                t *= (-sigma * h.radius_other as f64 * g(h.s_other)).exp();
+            }
+            t
+        };
+        if h.other_present {
+            both += 1;
+        }
+        for (got, sr) in [
+            (y.attenuation(), app.sigma_spec_r),
+            (y.body_attenuation(), app.sigma_body_r),
+        ] {
+            let want = tau(sr);
+            worst = worst.max((got as f64 - want).abs() / want.max(1e-30));
+        }
+    }
+    assert!(both > 100, "{both} double-layer points");
+    assert!(worst < 4e-6, "worst relative |τ − τ_Eq4| = {worst:e}");
+}

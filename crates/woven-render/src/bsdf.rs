@@ -332,7 +332,7 @@ const _: () = assert!(std::mem::size_of::<HitBsdf>() <= 320);
 
 impl HitBsdf<'_> {
     /// True when the BSDF has only delta lobes (next-event estimation is pointless).
-    #[inline]
+    #[inline(always)]
     pub fn is_delta(&self) -> bool {
         match self {
             HitBsdf::Lambert(_) => false,
@@ -346,7 +346,7 @@ impl HitBsdf<'_> {
     /// A reflectance estimate for the albedo AOV; `None` for BSDFs without a closed form (the
     /// woven BYSDF), whose AOV takes the first BSDF sample's weight instead (an unbiased
     /// one-sample estimate of the directional albedo, averaged over the pixel's samples).
-    #[inline]
+    #[inline(always)]
     pub fn albedo(&self) -> Option<Vec3> {
         match self {
             HitBsdf::Lambert(l) => Some(l.albedo),
@@ -358,7 +358,7 @@ impl HitBsdf<'_> {
 }
 
 impl Bsdf for HitBsdf<'_> {
-    #[inline]
+    #[inline(always)]
     fn eval(&self, wo: Vec3, wi: Vec3) -> Vec3 {
         match self {
             HitBsdf::Lambert(b) => b.eval(wo, wi),
@@ -370,7 +370,7 @@ impl Bsdf for HitBsdf<'_> {
         }
     }
 
-    #[inline]
+    #[inline(always)]
     fn pdf(&self, wo: Vec3, wi: Vec3) -> f32 {
         match self {
             HitBsdf::Lambert(b) => b.pdf(wo, wi),
@@ -382,7 +382,7 @@ impl Bsdf for HitBsdf<'_> {
         }
     }
 
-    #[inline]
+    #[inline(always)]
     fn sample(&self, wo: Vec3, uc: f32, u: Vec2) -> Option<BsdfSample> {
         match self {
             HitBsdf::Lambert(b) => b.sample(wo, uc, u),

@@ -182,8 +182,14 @@ pub(crate) struct RayGenerator {
 }
 
 impl RayGenerator {
-    /// See [`Camera::generate_ray`].
+    /// True when [`RayGenerator::generate_ray`] reads its lens sample (thin lens only).
     #[inline]
+    pub(crate) fn uses_lens(&self) -> bool {
+        matches!(self.kind, GenKind::Lens { .. })
+    }
+
+    /// See [`Camera::generate_ray`].
+    #[inline(always)]
     pub(crate) fn generate_ray(&self, film: Vec2, u_lens: Vec2) -> (Vec3, Vec3) {
         let (basis, aspect, th) = (&self.basis, self.aspect, self.th);
         let sx = 2.0 * film.x - 1.0;

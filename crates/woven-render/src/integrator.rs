@@ -2,17 +2,20 @@
 //! (power heuristic), Russian roulette, null events (capped) and shadow rays that pass null
 //! surfaces.
 
-use glam::Vec3;
+use glam::{Vec2, Vec3};
 use woven_core::Bsdf;
 use woven_core::sampling::power_heuristic;
 
 use crate::bsdf::HitBsdf;
+use crate::bsdf::{ConductorBsdf, DielectricBsdf, ThinDielectricBsdf};
 use crate::light::SceneLight;
-use crate::material::{BsdfAtHit, Material, SurfaceEvent};
+use crate::material::{BsdfAtHit, Material, mesh_point};
 use crate::sampler::Sampler;
 use crate::scene::Scene;
 use crate::scene::SurfaceHit;
+use woven_core::lambert::Lambert;
 use woven_core::weave::mapping::MeshPoint;
+use woven_core::woven::Resolved;
 
 /// Per-path options (copied from the render settings).
 #[derive(Clone, Copy, Debug)]
@@ -68,7 +71,7 @@ fn offset(p: Vec3, ng: Vec3, dir: Vec3, eps: f32) -> Vec3 {
 }
 
 /// Transmittance from `p` along `dir` over `dist` (0 when blocked by an opaque surface).
-#[inline]
+#[inline(always)]
 fn transmittance(
     scene: &Scene,
     p: Vec3,
@@ -113,6 +116,10 @@ fn transmittance(
     Vec3::ZERO
 }
 
+/// Per-vertex cache of the woven flat shadow test's light-independent part
+/// ([`woven_core::woven::WovenMaterial::shadow_query`]): `None` until first used.
+type ShadowCache = Option<Option<woven_core::weave::shadow::ShadowQuery>>;
+
 /// The vertex's reflection shadow factor for the world direction `wi` (model.md §8). On a
 /// planar cloth mesh the woven test uses its flat approximation; on a curved one its second
 /// lookup is traced: from the yarn point `P_Y` below (or above) the mesh along `±wi` to the
@@ -120,28 +127,7 @@ fn transmittance(
 /// `ctx.wo` in the local shading frame (computed once per vertex by the caller); `cache` holds
 /// the flat test's light-independent part, built on first use and shared by the light sample
 /// and the BSDF-sampled direction of the vertex.
-#[inline(always)]
-fn shadow_factor(
-    scene: &Scene,
-    bh: &BsdfAtHit<'_>,
-    hit: &SurfaceHit,
-    wo_l: Vec3,
-    wi: Vec3,
-    cache: &mut ShadowCache,
-) -> f32 {
-    // Only the woven material shadows; keep the common case free of the call.
-    if matches!(bh.bsdf, HitBsdf::Woven(_)) {
-        woven_shadow_factor(scene, bh, hit, wo_l, wi, cache)
-    } else {
-        1.0
-    }
-}
-
-/// Per-vertex cache of the woven flat shadow test's light-independent part
-/// ([`woven_core::woven::WovenMaterial::shadow_query`]): `None` until first used.
-type ShadowCache = Option<Option<woven_core::weave::shadow::ShadowQuery>>;
-
-/// [`shadow_factor`] of a woven vertex.
+/// Called only at woven vertices ([`VertexBsdf::WOVEN`]).
 #[inline(never)]
 fn woven_shadow_factor(
     scene: &Scene,
@@ -197,16 +183,18 @@ fn woven_shadow_factor(
     }
 }
 
-/// Radiance along the camera ray `(o, d)`; also fills the primary-hit record.
+/// Radiance along the camera ray `(o, d)`; also fills the primary-hit record: with `AOV`
+/// false only [`Primary::hit`] (the alpha channel), everything else stays untouched, so a
+/// render without AOVs carries none of the record's state through the path loop.
 ///
 /// Inlined into the render loop: as a call per sample, its entry re-loaded and spilled the
 /// scene's loop-invariant fields every time (about 100 instructions per sample on the
 /// diffuse Mitsuba quad, 6 % of the sample's cost).
 #[inline(always)]
-pub(crate) fn li(
+pub(crate) fn li<const AOV: bool>(
     scene: &Scene,
-    mut o: Vec3,
-    mut d: Vec3,
+    o: Vec3,
+    d: Vec3,
     sampler: &mut Sampler,
     opts: &PathOptions,
     counters: &mut Counters,
@@ -219,31 +207,38 @@ pub(crate) fn li(
     } else {
         0.0
     };
-    let mut l = Vec3::ZERO;
-    let mut beta = Vec3::ONE;
-    let mut bounces = 0u32;
+    let mut st = PathState {
+        l: Vec3::ZERO,
+        beta: Vec3::ONE,
+        o,
+        d,
+        skip: NO_SLOT,
+        prev_pdf: 0.0,
+        prev_delta: true,
+        prev_p: o,
+        bounces: 0,
+    };
     let mut nulls = 0u32;
-    let mut skip = NO_SLOT;
-    let mut prev_pdf = 0.0f32;
-    let mut prev_delta = true;
     // BSDF-only: every emitter hit gets full weight.
     let full_weight = opts.bsdf_only;
-    let mut prev_p = o;
     let mut travelled = 0.0f32;
     loop {
         counters.rays += 1;
-        let Some(hit) = scene.intersect(o, d, 0.0, f32::INFINITY, skip) else {
+        // Borrowed where `intersect` wrote it: moving the hit out of the `Option` copied it
+        // once per ray.
+        let found = scene.intersect(st.o, st.d, 0.0, f32::INFINITY, st.skip);
+        let Some(hit) = &found else {
             // Escaped: environment and cone-shaped distant lights.
             if let Some(ei) = scene.env_light
                 && let SceneLight::Environment(env) = &scene.lights[ei as usize]
             {
-                let le = env.radiance(d);
-                let w = if prev_delta || full_weight {
+                let le = env.radiance(st.d);
+                let w = if st.prev_delta || full_weight {
                     1.0
                 } else {
-                    power_heuristic(prev_pdf, sel_pdf * env.pdf(d))
+                    power_heuristic(st.prev_pdf, sel_pdf * env.pdf(st.d))
                 };
-                l += beta * le * w;
+                st.l += st.beta * le * w;
             }
             for &ci in &scene.distant_cones {
                 if let SceneLight::Directional {
@@ -252,15 +247,15 @@ pub(crate) fn li(
                     cos_max,
                     ..
                 } = &scene.lights[ci as usize]
-                    && d.dot(*to_light) >= *cos_max
+                    && st.d.dot(*to_light) >= *cos_max
                 {
                     let pdf = woven_core::sampling::uniform_cone_pdf(*cos_max);
-                    let w = if prev_delta || full_weight {
+                    let w = if st.prev_delta || full_weight {
                         1.0
                     } else {
-                        power_heuristic(prev_pdf, sel_pdf * pdf)
+                        power_heuristic(st.prev_pdf, sel_pdf * pdf)
                     };
-                    l += beta * *radiance * w;
+                    st.l += st.beta * *radiance * w;
                 }
             }
             break;
@@ -271,33 +266,119 @@ pub(crate) fn li(
 
         let le = material.emitted(ctx);
         if le.max_element() > 0.0 {
-            let w = if prev_delta || full_weight {
+            let w = if st.prev_delta || full_weight {
                 1.0
             } else {
                 let inst = &scene.instances[ctx.instance as usize];
                 match inst.light.map(|li| &scene.lights[li as usize]) {
                     Some(SceneLight::Area(a)) => {
-                        let d2 = (ctx.position - prev_p).length_squared();
-                        let cos_l = ctx.geometric_normal.dot(d).abs();
+                        let d2 = (ctx.position - st.prev_p).length_squared();
+                        let cos_l = ctx.geometric_normal.dot(st.d).abs();
                         let pdf_l = if cos_l > 0.0 {
                             sel_pdf * d2 / (cos_l * a.area)
                         } else {
                             0.0
                         };
-                        power_heuristic(prev_pdf, pdf_l)
+                        power_heuristic(st.prev_pdf, pdf_l)
                     }
                     _ => 1.0,
                 }
             };
-            l += beta * le * w;
+            st.l += st.beta * le * w;
         }
 
-        // Matched by reference: the event is large (a woven yarn point), and moving the BSDF
-        // out of it costs a copy per vertex.
-        let event = material.at_hit(ctx);
-        match &event {
-            SurfaceEvent::Absorb => {
-                if !primary.hit && bounces == 0 {
+        // The surface event, as `Material::at_hit` makes it, but dispatched here on the
+        // material: each arm builds its BSDF with the variant known, so the vertex code
+        // (compiled per BSDF type) gets it without a `SurfaceEvent` built in memory and
+        // matched twice.
+        let frame = ctx.frame;
+        let v = Vertex {
+            scene,
+            hit,
+            eps,
+            sel_pdf,
+            travelled,
+        };
+        /// The ray passes the surface unchanged (not a bounce); `$gap`: a woven yarn gap.
+        macro_rules! null_event {
+            ($gap:expr) => {{
+                if AOV && $gap && st.bounces == 0 && !primary.hit {
+                    primary.gap = 1.0;
+                }
+                nulls += 1;
+                if nulls > opts.max_null_events {
+                    break;
+                }
+                st.o = ctx.position;
+                st.skip = hit.slot;
+                continue;
+            }};
+        }
+        /// A scattering vertex with the BSDF variant `$variant` built from `$bsdf`.
+        macro_rules! scatter {
+            ($variant:ident, $bsdf:expr, $frame:expr, $woven:expr) => {{
+                let bh = BsdfAtHit {
+                    frame: $frame,
+                    bsdf: HitBsdf::$variant($bsdf),
+                    woven: $woven,
+                };
+                let HitBsdf::$variant(b) = &bh.bsdf else {
+                    unreachable!()
+                };
+                v.vertex::<_, AOV>(b, &bh, &mut st, sampler, opts, counters, primary)
+            }};
+        }
+        let go = match material {
+            Material::Diffuse {
+                reflectance,
+                texture,
+            } => {
+                let albedo = match texture {
+                    Some(t) => *reflectance * t.lookup(ctx.uv),
+                    None => *reflectance,
+                };
+                scatter!(Lambert, Lambert { albedo }, frame, None)
+            }
+            Material::Conductor { eta, k, roughness } => scatter!(
+                Conductor,
+                ConductorBsdf {
+                    eta: *eta,
+                    k: *k,
+                    alpha: *roughness,
+                },
+                frame,
+                None
+            ),
+            Material::Dielectric { ior, roughness } => {
+                // Dielectrics need the outside on +z: orient the shading frame with the
+                // geometric normal (front face = outside).
+                let frame = if frame.n.dot(ctx.geometric_normal) < 0.0 {
+                    frame.flipped()
+                } else {
+                    frame
+                };
+                scatter!(
+                    Dielectric,
+                    DielectricBsdf {
+                        eta: *ior,
+                        alpha: *roughness,
+                    },
+                    frame,
+                    None
+                )
+            }
+            Material::ThinDielectric { ior } => {
+                scatter!(
+                    ThinDielectric,
+                    ThinDielectricBsdf { eta: *ior },
+                    frame,
+                    None
+                )
+            }
+            Material::Emission { .. } => {
+                if !AOV {
+                    primary.hit |= st.bounces == 0;
+                } else if !primary.hit && st.bounces == 0 {
                     *primary = Primary {
                         hit: true,
                         albedo: Vec3::ZERO,
@@ -309,137 +390,354 @@ pub(crate) fn li(
                 }
                 break;
             }
-            SurfaceEvent::Null => {
-                if bounces == 0 && !primary.hit && matches!(material, Material::Woven(_)) {
-                    primary.gap = 1.0;
-                }
-                nulls += 1;
-                if nulls > opts.max_null_events {
-                    break;
-                }
-                o = ctx.position;
-                skip = hit.slot;
-                continue;
-            }
-            SurfaceEvent::Scatter(bh) => {
-                if bounces == 0 && !primary.hit {
-                    let (n, woven) = match &bh.bsdf {
-                        HitBsdf::Woven(y) => {
-                            let h = y.hit();
-                            let debug = WovenDebug {
-                                yarn_normal: bh.frame.to_world(h.normal),
-                                family: match h.family {
-                                    woven_core::YarnFamily::Warp => 1.0,
-                                    woven_core::YarnFamily::Weft => 2.0,
-                                },
-                                yarn_id: h.yarn_id as f32,
-                                s: h.s,
-                                tau: y.attenuation(),
-                                uv_offset: y.uv_offset(),
-                            };
-                            (bh.frame.to_world(y.frame().n), debug)
-                        }
-                        _ => (bh.frame.n, WovenDebug::default()),
-                    };
-                    *primary = Primary {
-                        hit: true,
-                        albedo: bh.bsdf.albedo().unwrap_or(Vec3::ZERO),
-                        normal: if n.dot(ctx.wo) < 0.0 { -n } else { n },
-                        depth: travelled,
-                        uv: ctx.uv,
-                        woven,
-                        gap: primary.gap,
-                    };
-                }
-                if bounces >= opts.max_depth {
-                    break;
-                }
-                let p = ctx.position;
-                let ng = ctx.geometric_normal;
-                let wo_l = bh.frame.to_local(ctx.wo);
-                let mut shadow_cache: ShadowCache = None;
-
-                // Next-event estimation.
-                if n_lights > 0 && !bh.bsdf.is_delta() && !opts.bsdf_only {
-                    let k = ((sampler.next_1d() * n_lights as f32) as usize).min(n_lights - 1);
-                    let u = sampler.next_2d();
-                    if let Some(ls) = scene.lights[k].sample(p, u) {
-                        let wi_l = bh.frame.to_local(ls.wi);
-                        // A woven yarn point and a rough conductor give eval and pdf in one call (MIS needs
-                        // both).
-                        let (f, pdf_b) = match &bh.bsdf {
-                            HitBsdf::Woven(y) if !ls.delta => {
-                                let (f, pdf) = y.eval_pdf(wo_l, wi_l);
-                                (f, Some(pdf))
-                            }
-                            HitBsdf::Conductor(c) if !ls.delta => {
-                                let (f, pdf) = c.eval_pdf(wo_l, wi_l);
-                                (f, Some(pdf))
-                            }
-                            _ => (bh.bsdf.eval(wo_l, wi_l), None),
-                        };
-                        // The woven shadow test only where the light sample can contribute.
-                        let f = if f.max_element() > 0.0 && ls.pdf > 0.0 {
-                            f * shadow_factor(scene, bh, &hit, wo_l, ls.wi, &mut shadow_cache)
-                        } else {
-                            f
-                        };
-                        if f.max_element() > 0.0 && ls.pdf > 0.0 {
-                            let origin = offset(p, ng, ls.wi, eps);
-                            let tr = transmittance(
-                                scene, origin, ls.wi, ls.dist, hit.slot, opts, counters,
-                            );
-                            if tr.max_element() > 0.0 {
-                                let pl = ls.pdf * sel_pdf;
-                                let w = if ls.delta {
-                                    1.0
-                                } else {
-                                    let pdf_b = pdf_b.unwrap_or_else(|| bh.bsdf.pdf(wo_l, wi_l));
-                                    power_heuristic(pl, pdf_b)
-                                };
-                                l += beta * f * ls.li * tr * (w / pl);
-                            }
-                        }
-                    }
-                } else {
-                    // Keep the random stream aligned between delta and non-delta vertices.
-                    sampler.next_1d();
-                    sampler.next_2d();
-                }
-
-                // BSDF sampling.
-                let uc = sampler.next_1d();
-                let u = sampler.next_2d();
-                let Some(bs) = bh.bsdf.sample(wo_l, uc, u) else {
-                    break;
-                };
-                let wi = bh.frame.to_world(bs.wi).normalize();
-                if bounces == 0 && bh.bsdf.albedo().is_none() {
-                    primary.albedo = bs.weight;
-                }
-                beta *= bs.weight * shadow_factor(scene, bh, &hit, wo_l, wi, &mut shadow_cache);
-                if !(beta.max_element() > 0.0) {
-                    break;
-                }
-                prev_pdf = bs.pdf;
-                prev_delta = bs.delta;
-                prev_p = p;
-                bounces += 1;
-                o = offset(p, ng, wi, eps);
-                d = wi;
-                skip = hit.slot;
-
-                // Russian roulette.
-                if bounces >= opts.rr_depth {
-                    let q = beta.max_element().min(0.95);
-                    let ur = sampler.next_1d();
-                    if ur >= q {
-                        break;
-                    }
-                    beta /= q;
+            Material::Null => null_event!(false),
+            Material::Woven(m) => {
+                let p = mesh_point(ctx);
+                match m.resolve(&p, frame.to_local(ctx.wo)) {
+                    Resolved::Gap => null_event!(true),
+                    Resolved::Yarn(y) => scatter!(Woven, y, frame, Some((&**m, p))),
                 }
             }
+            Material::ExplicitYarn(m) => {
+                let (frame, bsdf) = m.at_hit(ctx);
+                scatter!(ExplicitYarn, bsdf, frame, None)
+            }
+        };
+        if !go {
+            break;
         }
     }
-    l
+    st.l
+}
+
+/// The path state carried from vertex to vertex.
+struct PathState {
+    /// Radiance gathered so far.
+    l: Vec3,
+    /// Path throughput.
+    beta: Vec3,
+    /// Next ray origin and direction.
+    o: Vec3,
+    d: Vec3,
+    /// Slot the next ray skips (the surface it leaves).
+    skip: u32,
+    /// Solid-angle pdf and delta flag of the last BSDF sample (MIS of emitters it hits).
+    prev_pdf: f32,
+    prev_delta: bool,
+    /// Position of the last scattering vertex.
+    prev_p: Vec3,
+    /// Scattering vertices so far.
+    bounces: u32,
+}
+
+/// The BSDF-specific part of a scattering vertex: [`Vertex::scatter`] is compiled once per
+/// BSDF type, so the per-call `match` of [`HitBsdf`] (delta test, eval, pdf, sample, the woven
+/// shadow test) happens once per vertex instead of once per call.
+trait VertexBsdf: Bsdf {
+    /// A woven yarn point: the inter-yarn shadow factor applies (model.md §8).
+    const WOVEN: bool = false;
+    /// [`Bsdf::sample`] reads its `uc` (lobe choice); when false the vertex skips that number
+    /// of the stream instead of converting it (`tests::uc_free_bsdfs_ignore_uc`).
+    const USES_UC: bool = true;
+    /// Only delta lobes (no next-event estimation).
+    fn delta_only(&self) -> bool;
+    /// `(f · |cos θi|, pdf)` for a light sample; the pdf only where it comes with the value
+    /// (otherwise [`Bsdf::pdf`] is called when MIS needs it).
+    #[inline(always)]
+    fn eval_for_light(&self, wo: Vec3, wi: Vec3, _delta_light: bool) -> (Vec3, Option<f32>) {
+        (self.eval(wo, wi), None)
+    }
+}
+
+impl VertexBsdf for Lambert {
+    const USES_UC: bool = false;
+    #[inline(always)]
+    fn delta_only(&self) -> bool {
+        false
+    }
+}
+
+impl VertexBsdf for ConductorBsdf {
+    const USES_UC: bool = false;
+    #[inline(always)]
+    fn delta_only(&self) -> bool {
+        self.alpha < crate::bsdf::microfacet::SMOOTH_ALPHA
+    }
+    /// Eval and pdf share the half vector, `D` and `Λ(wo)`.
+    #[inline(always)]
+    fn eval_for_light(&self, wo: Vec3, wi: Vec3, delta_light: bool) -> (Vec3, Option<f32>) {
+        if delta_light {
+            (self.eval(wo, wi), None)
+        } else {
+            let (f, pdf) = self.eval_pdf(wo, wi);
+            (f, Some(pdf))
+        }
+    }
+}
+
+impl VertexBsdf for DielectricBsdf {
+    #[inline(always)]
+    fn delta_only(&self) -> bool {
+        self.alpha < crate::bsdf::microfacet::SMOOTH_ALPHA || self.eta == 1.0
+    }
+}
+
+impl VertexBsdf for ThinDielectricBsdf {
+    #[inline(always)]
+    fn delta_only(&self) -> bool {
+        true
+    }
+}
+
+impl VertexBsdf for woven_core::woven::YarnPoint<'_> {
+    const WOVEN: bool = true;
+    #[inline(always)]
+    fn delta_only(&self) -> bool {
+        false
+    }
+    /// The BYSDF gives eval and pdf in one call.
+    #[inline(always)]
+    fn eval_for_light(&self, wo: Vec3, wi: Vec3, delta_light: bool) -> (Vec3, Option<f32>) {
+        if delta_light {
+            (self.eval(wo, wi), None)
+        } else {
+            let (f, pdf) = self.eval_pdf(wo, wi);
+            (f, Some(pdf))
+        }
+    }
+}
+
+impl VertexBsdf for crate::explicit_yarn::ExplicitYarnHit<'_> {
+    #[inline(always)]
+    fn delta_only(&self) -> bool {
+        false
+    }
+}
+
+/// A surface hit of the path: what [`Vertex::vertex`] reads besides the path state.
+struct Vertex<'s, 'h> {
+    scene: &'s Scene,
+    hit: &'h SurfaceHit,
+    eps: f32,
+    sel_pdf: f32,
+    /// Distance along the path from the camera to the hit (the depth AOV).
+    travelled: f32,
+}
+
+impl<'s> Vertex<'s, '_> {
+    /// A scattering vertex with BSDF `b` (the variant inside `bh.bsdf`): the primary-hit
+    /// record, the depth cap, then [`Vertex::scatter`]. False when the path ends here.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn vertex<B: VertexBsdf, const AOV: bool>(
+        &self,
+        b: &B,
+        bh: &BsdfAtHit<'s>,
+        st: &mut PathState,
+        sampler: &mut Sampler,
+        opts: &PathOptions,
+        counters: &mut Counters,
+        primary: &mut Primary,
+    ) -> bool {
+        let ctx = &self.hit.ctx;
+        if !AOV {
+            primary.hit |= st.bounces == 0;
+        } else if st.bounces == 0 && !primary.hit {
+            let (n, woven) = match &bh.bsdf {
+                HitBsdf::Woven(y) => {
+                    let h = y.hit();
+                    let debug = WovenDebug {
+                        yarn_normal: bh.frame.to_world(h.normal),
+                        family: match h.family {
+                            woven_core::YarnFamily::Warp => 1.0,
+                            woven_core::YarnFamily::Weft => 2.0,
+                        },
+                        yarn_id: h.yarn_id as f32,
+                        s: h.s,
+                        tau: y.attenuation(),
+                        uv_offset: y.uv_offset(),
+                    };
+                    (bh.frame.to_world(y.frame().n), debug)
+                }
+                _ => (bh.frame.n, WovenDebug::default()),
+            };
+            *primary = Primary {
+                hit: true,
+                albedo: bh.bsdf.albedo().unwrap_or(Vec3::ZERO),
+                normal: if n.dot(ctx.wo) < 0.0 { -n } else { n },
+                depth: self.travelled,
+                uv: ctx.uv,
+                woven,
+                gap: primary.gap,
+            };
+        }
+        if st.bounces >= opts.max_depth {
+            return false;
+        }
+        self.scatter::<B, AOV>(b, bh, st, sampler, opts, counters, primary)
+    }
+
+    /// Next-event estimation and BSDF sampling at the vertex with BSDF `b` (the vertex's
+    /// `bh.bsdf`, unwrapped); updates `st` for the next ray. False when the path ends here.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn scatter<B: VertexBsdf, const AOV: bool>(
+        &self,
+        b: &B,
+        bh: &BsdfAtHit<'s>,
+        st: &mut PathState,
+        sampler: &mut Sampler,
+        opts: &PathOptions,
+        counters: &mut Counters,
+        primary: &mut Primary,
+    ) -> bool {
+        let (scene, hit) = (self.scene, self.hit);
+        let frame = &bh.frame;
+        let ctx = &hit.ctx;
+        let n_lights = scene.lights.len();
+        let p = ctx.position;
+        let ng = ctx.geometric_normal;
+        let wo_l = frame.to_local(ctx.wo);
+        let mut shadow_cache: ShadowCache = None;
+        let shadow = |wi: Vec3, cache: &mut ShadowCache| {
+            if B::WOVEN {
+                woven_shadow_factor(scene, bh, hit, wo_l, wi, cache)
+            } else {
+                1.0
+            }
+        };
+
+        // Next-event estimation.
+        if n_lights > 0 && !b.delta_only() && !opts.bsdf_only {
+            // One light: the choice is 0 whatever the number (it is below 1); skip it.
+            let k = if n_lights == 1 {
+                sampler.skip::<1>();
+                0
+            } else {
+                ((sampler.next_1d() * n_lights as f32) as usize).min(n_lights - 1)
+            };
+            let light = &scene.lights[k];
+            // Point, spot and parallel lights ignore the sample: skip its two numbers.
+            let u = if light.uses_sample() {
+                sampler.next_2d()
+            } else {
+                sampler.skip::<2>();
+                Vec2::ZERO
+            };
+            if let Some(ls) = light.sample(p, u) {
+                let wi_l = frame.to_local(ls.wi);
+                let (f, pdf_b) = b.eval_for_light(wo_l, wi_l, ls.delta);
+                // The woven shadow test only where the light sample can contribute.
+                let f = if f.max_element() > 0.0 && ls.pdf > 0.0 {
+                    f * shadow(ls.wi, &mut shadow_cache)
+                } else {
+                    f
+                };
+                if f.max_element() > 0.0 && ls.pdf > 0.0 {
+                    let origin = offset(p, ng, ls.wi, self.eps);
+                    let tr = transmittance(scene, origin, ls.wi, ls.dist, hit.slot, opts, counters);
+                    if tr.max_element() > 0.0 {
+                        let pl = ls.pdf * self.sel_pdf;
+                        let w = if ls.delta {
+                            1.0
+                        } else {
+                            let pdf_b = pdf_b.unwrap_or_else(|| b.pdf(wo_l, wi_l));
+                            power_heuristic(pl, pdf_b)
+                        };
+                        st.l += st.beta * f * ls.li * tr * (w / pl);
+                    }
+                }
+            }
+        } else {
+            // Keep the random stream aligned between delta and non-delta vertices.
+            sampler.skip::<3>();
+        }
+
+        // BSDF sampling.
+        let uc = if B::USES_UC {
+            sampler.next_1d()
+        } else {
+            sampler.skip::<1>();
+            0.0
+        };
+        let u = sampler.next_2d();
+        let Some(bs) = b.sample(wo_l, uc, u) else {
+            return false;
+        };
+        let wi = frame.to_world(bs.wi).normalize();
+        if AOV && st.bounces == 0 && bh.bsdf.albedo().is_none() {
+            primary.albedo = bs.weight;
+        }
+        st.beta *= bs.weight * shadow(wi, &mut shadow_cache);
+        if !(st.beta.max_element() > 0.0) {
+            return false;
+        }
+        st.prev_pdf = bs.pdf;
+        st.prev_delta = bs.delta;
+        st.prev_p = p;
+        st.bounces += 1;
+        st.o = offset(p, ng, wi, self.eps);
+        st.d = wi;
+        st.skip = hit.slot;
+
+        // Russian roulette.
+        if st.bounces >= opts.rr_depth {
+            let q = st.beta.max_element().min(0.95);
+            let ur = sampler.next_1d();
+            if ur >= q {
+                return false;
+            }
+            st.beta /= q;
+        }
+        true
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The BSDFs marked `USES_UC = false` give the same sample for any `uc` (so skipping the
+    /// number does not change an image), over directions on both sides and many `u`.
+    #[test]
+    fn uc_free_bsdfs_ignore_uc() {
+        fn check<B: VertexBsdf>(b: &B) {
+            assert!(!B::USES_UC);
+            let mut n = 0;
+            for i in 0..16 {
+                let t = 0.05 + 0.1 * i as f32;
+                for side in [1.0f32, -1.0] {
+                    let wo = Vec3::new(t.cos() * 0.6, t.sin() * 0.6, side * 0.8).normalize();
+                    for j in 0..16 {
+                        let u =
+                            Vec2::new((j as f32 + 0.5) / 16.0, ((j * 7 % 16) as f32 + 0.5) / 16.0);
+                        let a = b.sample(wo, 0.01, u);
+                        let c = b.sample(wo, 0.99, u);
+                        match (a, c) {
+                            (None, None) => {}
+                            (Some(a), Some(c)) => {
+                                assert_eq!(
+                                    (a.wi, a.weight, a.pdf, a.delta),
+                                    (c.wi, c.weight, c.pdf, c.delta)
+                                );
+                                n += 1;
+                            }
+                            _ => panic!("uc changed whether a sample exists"),
+                        }
+                    }
+                }
+            }
+            assert!(n > 100, "only {n} samples compared");
+        }
+        check(&Lambert {
+            albedo: Vec3::new(0.8, 0.5, 0.2),
+        });
+        for alpha in [0.0, 0.3] {
+            check(&ConductorBsdf {
+                eta: Vec3::new(0.143, 0.374, 1.442),
+                k: Vec3::new(3.983, 2.385, 1.603),
+                alpha,
+            });
+        }
+    }
 }

@@ -384,8 +384,19 @@ impl SceneLight {
         }
     }
 
+    /// True when [`SceneLight::sample`] reads its `u` (all but point, spot and parallel
+    /// lights, which have one direction per shading point).
+    #[inline(always)]
+    pub fn uses_sample(&self) -> bool {
+        match self {
+            SceneLight::Point { .. } | SceneLight::Spot { .. } => false,
+            SceneLight::Directional { delta, .. } => !*delta,
+            SceneLight::Area(_) | SceneLight::Environment(_) => true,
+        }
+    }
+
     /// Sample incident light at `p`.
-    #[inline]
+    #[inline(always)]
     pub fn sample(&self, p: Vec3, u: Vec2) -> Option<LightSample> {
         match self {
             SceneLight::Point {
@@ -516,6 +527,46 @@ impl Distribution1D {
 mod tests {
     use super::*;
     use woven_core::testing::Pcg32;
+
+    /// Lights with `uses_sample() == false` return the same sample for any `u` (the path
+    /// skips those numbers), and the others do read it.
+    #[test]
+    fn lights_that_ignore_the_sample_say_so() {
+        let lights = [
+            Light::Point {
+                position: Vec3::new(0.5, 0.3, 1.5),
+                intensity: Vec3::splat(4.0),
+            },
+            Light::Spot {
+                position: Vec3::new(0.0, 0.0, 2.0),
+                direction: Vec3::NEG_Z,
+                intensity: Vec3::ONE,
+                cone_angle_degrees: 60.0,
+                falloff_start_degrees: 20.0,
+            },
+            Light::Directional {
+                to_light: Vec3::new(0.2, 0.1, 1.0),
+                irradiance: Vec3::ONE,
+                angular_radius_degrees: 0.0,
+            },
+            Light::Directional {
+                to_light: Vec3::new(0.2, 0.1, 1.0),
+                irradiance: Vec3::ONE,
+                angular_radius_degrees: 5.0,
+            },
+        ];
+        let p = Vec3::new(0.1, -0.2, 0.0);
+        let key = |s: Option<LightSample>| s.map(|s| (s.wi, s.dist, s.li, s.pdf, s.delta));
+        for l in &lights {
+            let sl = SceneLight::from_light(l);
+            let a = key(sl.sample(p, Vec2::new(0.1, 0.2)));
+            let b = key(sl.sample(p, Vec2::new(0.8, 0.9)));
+            assert!(a.is_some());
+            assert_eq!(a == b, !sl.uses_sample(), "{l:?}");
+        }
+        let env = SceneLight::Environment(EnvLight::new(&Environment::Constant(Vec3::ONE)));
+        assert!(env.uses_sample());
+    }
 
     fn map() -> Environment {
         let (w, h) = (32u32, 16u32);

@@ -177,7 +177,7 @@ impl BsdfAtHit<'_> {
 /// The woven material's view of a mesh hit: UV, `dP/dU`, `dP/dV` and the geometric normal in
 /// the local shading frame.
 #[inline]
-fn mesh_point(ctx: &HitContext) -> MeshPoint {
+pub(crate) fn mesh_point(ctx: &HitContext) -> MeshPoint {
     let f = &ctx.frame;
     MeshPoint {
         uv: ctx.uv,
@@ -262,7 +262,7 @@ impl Material {
     }
 
     /// The surface event at a hit.
-    #[inline]
+    #[inline(always)]
     pub fn at_hit(&self, ctx: &HitContext) -> SurfaceEvent<'_> {
         let frame = ctx.frame;
         let bsdf = match self {

@@ -269,7 +269,11 @@ fn render_inner(scene: &Scene, s: &RenderSettings, control: &RenderControl<'_>) 
                     stop.store(true, Ordering::Relaxed);
                     return None;
                 }
-                let r = render_tile(scene, s, &opts, *tile, done, end, aov_ch);
+                let r = if s.aovs.is_empty() {
+                    render_tile::<false>(scene, s, &opts, *tile, done, end, aov_ch)
+                } else {
+                    render_tile::<true>(scene, s, &opts, *tile, done, end, aov_ch)
+                };
                 let n = tiles_done.fetch_add(1, Ordering::Relaxed) + 1;
                 if let Some(p) = control.progress {
                     p(Progress {
@@ -369,7 +373,9 @@ fn render_inner(scene: &Scene, s: &RenderSettings, control: &RenderControl<'_>) 
     }
 }
 
-fn render_tile(
+/// Renders the samples `from..to` of every pixel of `t`. `AOV`: whether any AOV is recorded
+/// (without, the path loop keeps only the alpha of its primary-hit record).
+fn render_tile<const AOV: bool>(
     scene: &Scene,
     s: &RenderSettings,
     opts: &PathOptions,
@@ -389,6 +395,9 @@ fn render_tile(
         for i in 0..t.w {
             let (x, y) = (t.x0 + i, t.y0 + j);
             let lk = (j * t.w + i) as usize;
+            // The pixel's sums, kept in registers over its samples and stored once (the same
+            // additions in the same order as accumulating in place).
+            let mut acc = beauty[lk];
             for si in from..to {
                 let mut sampler = Sampler::new(s.seed, x, y, si);
                 let off = s.filter.sample(sampler.next_2d());
@@ -396,19 +405,27 @@ fn render_tile(
                     (x as f32 + 0.5 + off.x) / s.width as f32,
                     (y as f32 + 0.5 + off.y) / s.height as f32,
                 );
-                let u_lens = sampler.next_2d();
+                // A pinhole or orthographic camera ignores the lens sample: skip its two numbers.
+                let u_lens = if camera.uses_lens() {
+                    sampler.next_2d()
+                } else {
+                    sampler.skip::<2>();
+                    Vec2::ZERO
+                };
                 let (o, d) = camera.generate_ray(film, u_lens);
                 let mut primary = Primary::default();
-                let mut l = li(scene, o, d, &mut sampler, opts, &mut counters, &mut primary);
+                let mut l = li::<AOV>(scene, o, d, &mut sampler, opts, &mut counters, &mut primary);
                 if !l.is_finite() {
                     non_finite += 1;
                     l = Vec3::ZERO;
                 }
-                let b = &mut beauty[lk];
-                b[0] += l.x as f64;
-                b[1] += l.y as f64;
-                b[2] += l.z as f64;
-                b[3] += if primary.hit { 1.0 } else { 0.0 };
+                acc[0] += l.x as f64;
+                acc[1] += l.y as f64;
+                acc[2] += l.z as f64;
+                acc[3] += if primary.hit { 1.0 } else { 0.0 };
+                if !AOV {
+                    continue;
+                }
                 let mut c = lk * aov_ch;
                 for a in &s.aovs {
                     let v: [f32; 3] = match a {
@@ -432,6 +449,7 @@ fn render_tile(
                     }
                 }
             }
+            beauty[lk] = acc;
         }
     }
     TileResult {

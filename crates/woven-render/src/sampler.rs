@@ -22,6 +22,9 @@ pub struct Sampler {
 /// The PCG32 increment shared by all streams (O'Neill's default stream).
 const INC: u64 = 1_442_695_040_888_963_407;
 
+/// The PCG32 (64-bit LCG) multiplier.
+const MUL: u64 = 6_364_136_223_846_793_005;
+
 impl Sampler {
     /// The stream of sample `index` of pixel `(x, y)` for `seed`.
     #[inline]
@@ -34,13 +37,33 @@ impl Sampler {
         }
     }
 
+    /// Skips `N` numbers of the stream (as `N` calls of [`Sampler::next_u32`] would, to the
+    /// bit) with one multiply-add: the PCG state is a linear congruential generator, and `N`
+    /// of its steps compose into one step with multiplier `M^N` and increment
+    /// `INC (M^(N-1) + … + M + 1)` (both folded at compile time). For numbers a path draws
+    /// and does not use (a pinhole camera's lens sample, the light choice of a one-light
+    /// scene), so later numbers keep their place in the stream.
+    #[inline]
+    pub fn skip<const N: u32>(&mut self) {
+        const fn jump(n: u32) -> (u64, u64) {
+            let (mut a, mut c) = (1u64, 0u64);
+            let mut i = 0;
+            while i < n {
+                a = a.wrapping_mul(MUL);
+                c = c.wrapping_mul(MUL).wrapping_add(INC);
+                i += 1;
+            }
+            (a, c)
+        }
+        let (a, c) = const { jump(N) };
+        self.state = self.state.wrapping_mul(a).wrapping_add(c);
+    }
+
     /// Next 32 random bits.
     #[inline]
     pub fn next_u32(&mut self) -> u32 {
         let old = self.state;
-        self.state = old
-            .wrapping_mul(6_364_136_223_846_793_005)
-            .wrapping_add(INC);
+        self.state = old.wrapping_mul(MUL).wrapping_add(INC);
         let xorshifted = (((old >> 18) ^ old) >> 27) as u32;
         let rot = (old >> 59) as u32;
         xorshifted.rotate_right(rot)
@@ -95,6 +118,39 @@ mod tests {
             Sampler::new(1, 5, 6, 7).next_u32(),
             Sampler::new(1, 5, 6, 7).next_u32()
         );
+    }
+
+    #[test]
+    fn skip_equals_drawing_and_discarding() {
+        // Against the generator itself: N draws and skip::<N> leave the same state, so the
+        // next numbers agree, for several streams and jump lengths.
+        for (seed, x, y, i) in [
+            (0u64, 0u32, 0u32, 0u32),
+            (7, 3, 4, 5),
+            (u64::MAX, 511, 77, 63),
+        ] {
+            let check = |mut a: Sampler, mut b: Sampler, n: u32| {
+                for _ in 0..n {
+                    a.next_u32();
+                }
+                let (x, y): (Vec<u32>, Vec<u32>) =
+                    (0..4).map(|_| (a.next_u32(), b.next_u32())).unzip();
+                assert_eq!(x, y, "jump of {n}");
+            };
+            let s = Sampler::new(seed, x, y, i);
+            let mut t = s;
+            t.skip::<1>();
+            check(s, t, 1);
+            let mut t = s;
+            t.skip::<2>();
+            check(s, t, 2);
+            let mut t = s;
+            t.skip::<3>();
+            check(s, t, 3);
+            let mut t = s;
+            t.skip::<0>();
+            check(s, t, 0);
+        }
     }
 
     #[test]

@@ -5,7 +5,7 @@
 //! Instances are flattened (one BVH over all world-space triangles) rather than a two-level
 //! TLAS/BLAS: simplest and correct; memory grows with instance count.
 
-use glam::{Affine3A, Mat3, Vec3, Vec3A};
+use glam::{Affine3A, Mat3, Vec2, Vec3, Vec3A};
 use woven_core::Frame;
 
 use crate::accel::{Accel, BvhKind};
@@ -106,7 +106,7 @@ impl SceneBuilder {
         self
     }
 
-    /// Chooses the BVH layout (default [`BvhKind::Bvh4`]).
+    /// Chooses the BVH layout (default [`BvhKind::Bvh8`]: 8-wide on AVX2 CPUs, else 4-wide).
     pub fn set_bvh(&mut self, kind: BvhKind) -> &mut Self {
         self.bvh = kind;
         self
@@ -283,7 +283,7 @@ impl SceneBuilder {
                 let ng = (p1 - p0).cross(p2 - p0).normalize_or(Vec3::Z);
                 let ng = if inst.flip { -ng } else { ng };
                 let idx = mesh.indices[prim as usize];
-                let flat_index = match FlatShading::of_triangle(mesh, inst, idx, ng) {
+                let flat_index = match FlatShading::of_triangle(mesh, inst, prim, idx, ng) {
                     Some(f) if flat.len() < u32::MAX as usize => {
                         flat.push(f);
                         flat.len() as u32 - 1
@@ -396,6 +396,9 @@ pub(crate) struct FlatShading {
     pub frame: Frame,
     pub dpdu: Vec3,
     pub dpdv: Vec3,
+    /// The triangle's three texture coordinates (copied here so that a flat hit needs neither
+    /// its instance nor its mesh).
+    pub uv: [Vec2; 3],
 }
 
 impl FlatShading {
@@ -404,6 +407,7 @@ impl FlatShading {
     fn of_triangle(
         mesh: &Mesh,
         inst: &InstanceData,
+        prim: u32,
         idx: [u32; 3],
         ng: Vec3,
     ) -> Option<FlatShading> {
@@ -424,7 +428,21 @@ impl FlatShading {
             shading_normal(mesh.normals.as_deref().map(|n| n[i0]), inst, ng),
             dpdu,
         );
-        Some(FlatShading { frame, dpdu, dpdv })
+        Some(FlatShading {
+            frame,
+            dpdu,
+            dpdv,
+            uv: triangle_uvs(mesh, prim, idx),
+        })
+    }
+}
+
+/// The texture coordinates of triangle `prim` (vertex indices `idx`) of `mesh`.
+#[inline(always)]
+fn triangle_uvs(mesh: &Mesh, prim: u32, idx: [u32; 3]) -> [Vec2; 3] {
+    match &mesh.uvs {
+        Some(uv) => idx.map(|i| uv[i as usize]),
+        None => mesh.triangle_uvs(prim as usize),
     }
 }
 
@@ -537,6 +555,34 @@ impl Scene {
         Some(self.reconstruct(slot, t, b1, b2, o, d))
     }
 
+    /// The shading frame, `dP/dU`, `dP/dV` and texture coordinates of a hit on a triangle
+    /// whose shading varies (barycentric interpolation of its vertices' attributes).
+    #[inline(never)]
+    fn interpolated_shading(
+        &self,
+        info: &SlotInfo,
+        b0: f32,
+        b1: f32,
+        b2: f32,
+    ) -> (Frame, Vec3, Vec3, Vec2) {
+        let inst = &self.instances[info.instance as usize];
+        let mesh = &self.meshes[inst.mesh as usize];
+        let [uv0, uv1, uv2] = triangle_uvs(mesh, info.prim, info.idx);
+        let uv = uv0 * b0 + uv1 * b1 + uv2 * b2;
+        let [i0, i1, i2] = info.idx.map(|i| i as usize);
+        // Vec3A: the same per-component arithmetic as Vec3 (no fused operations), in SIMD.
+        let lerp = |a: &[Vec3]| {
+            Vec3::from(Vec3A::from(a[i0]) * b0 + Vec3A::from(a[i1]) * b1 + Vec3A::from(a[i2]) * b2)
+        };
+        let (mut dpdu, mut dpdv) = (lerp(&mesh.dpdu), lerp(&mesh.dpdv));
+        if !inst.identity {
+            dpdu = inst.to_world.transform_vector3(dpdu);
+            dpdv = inst.to_world.transform_vector3(dpdv);
+        }
+        let ns = shading_normal(mesh.normals.as_deref().map(lerp), inst, info.ng);
+        (Frame::from_normal_tangent(ns, dpdu), dpdu, dpdv, uv)
+    }
+
     /// Rebuilds the hit context from a slot and barycentrics.
     #[inline(always)]
     pub(crate) fn reconstruct(
@@ -550,38 +596,18 @@ impl Scene {
     ) -> SurfaceHit {
         let info = &self.slots[slot as usize];
         let (ii, prim, ng) = (info.instance, info.prim, info.ng);
-        let inst = &self.instances[ii as usize];
-        let mesh = &self.meshes[inst.mesh as usize];
         let b0 = 1.0 - b1 - b2;
         let w = &self.accel.tris[slot as usize];
         let position = Vec3::from(w[0] * b0 + w[1] * b1 + w[2] * b2);
-        let (i0, i1, i2) = (
-            info.idx[0] as usize,
-            info.idx[1] as usize,
-            info.idx[2] as usize,
-        );
-        let [uv0, uv1, uv2] = match &mesh.uvs {
-            Some(uv) => [uv[i0], uv[i1], uv[i2]],
-            None => mesh.triangle_uvs(prim as usize),
-        };
-        let uv = uv0 * b0 + uv1 * b1 + uv2 * b2;
-        let (frame, dpdu, dpdv) = match self.flat.get(info.flat as usize) {
-            Some(f) => (f.frame, f.dpdu, f.dpdv),
-            None => {
-                // Vec3A: the same per-component arithmetic as Vec3 (no fused operations), in SIMD.
-                let lerp = |a: &[Vec3]| {
-                    Vec3::from(
-                        Vec3A::from(a[i0]) * b0 + Vec3A::from(a[i1]) * b1 + Vec3A::from(a[i2]) * b2,
-                    )
-                };
-                let (mut dpdu, mut dpdv) = (lerp(&mesh.dpdu), lerp(&mesh.dpdv));
-                if !inst.identity {
-                    dpdu = inst.to_world.transform_vector3(dpdu);
-                    dpdv = inst.to_world.transform_vector3(dpdv);
-                }
-                let ns = shading_normal(mesh.normals.as_deref().map(lerp), inst, ng);
-                (Frame::from_normal_tangent(ns, dpdu), dpdu, dpdv)
-            }
+        let (frame, dpdu, dpdv, uv) = match self.flat.get(info.flat as usize) {
+            // Flat triangles (build-time shading): no instance or mesh lookup.
+            Some(f) => (
+                f.frame,
+                f.dpdu,
+                f.dpdv,
+                f.uv[0] * b0 + f.uv[1] * b1 + f.uv[2] * b2,
+            ),
+            None => self.interpolated_shading(info, b0, b1, b2),
         };
         SurfaceHit {
             slot,

@@ -4,7 +4,7 @@
 //! Everything is in the lobe's own frame (`z` = macro normal, `x` across the fibre, `y` along
 //! it); the view direction `w` is assumed on the `+z` side.
 
-use crate::math::{PI, TAU, cos, safe_sqrt, sin, sqrt};
+use crate::math::{PI, safe_sqrt, sin_cos_turns, sqrt};
 use glam::{Vec2, Vec3};
 
 /// GGX distribution with roughness `alpha = (α_u, α_v)` along local `x` and `y`.
@@ -68,9 +68,10 @@ impl Ggx {
         };
         let t2 = wh.cross(t1);
         let r = sqrt(u.x);
-        let phi = TAU * u.y;
-        let p1 = r * cos(phi);
-        let mut p2 = r * sin(phi);
+        // φ = 2π u_y: the branch-free polynomial in turns (abs. error ≲ 2e-7, no libm call).
+        let (sin_phi, cos_phi) = sin_cos_turns(u.y);
+        let p1 = r * cos_phi;
+        let mut p2 = r * sin_phi;
         let s = 0.5 * (1.0 + wh.z);
         p2 = (1.0 - s) * safe_sqrt(1.0 - p1 * p1) + s * p2;
         let nh = t1 * p1 + t2 * p2 + wh * safe_sqrt(1.0 - p1 * p1 - p2 * p2);
@@ -87,6 +88,7 @@ pub fn reflect(w: Vec3, m: Vec3) -> Vec3 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::math::{TAU, cos, sin};
 
     /// ∫ D(m) m_z dm = 1 (projected-area normalisation), by quadrature in (cos θ, φ).
     #[test]

@@ -223,11 +223,25 @@ impl BodyReflection {
         if wi.z <= 0.0 || wo.z <= 0.0 {
             return Vec3::ZERO;
         }
-        let w = 0.5 * (wo.z + wi.z);
-        // (1 − E(μo))(1 − E(μi)) / (1 − E_avg), E(μ) = 2/3 − μ/2, E_avg = 1/3.
-        let comp = (1.0 / 3.0 + 0.5 * wo.z) * (1.0 / 3.0 + 0.5 * wi.z) * 1.5;
+        let (m, s) = self.parts();
+        Self::f_up_parts(m, s, wo.z, wi.z)
+    }
+
+    /// The direction-independent parts `(m, s)` of [`Self::f_up`]: `s = α'/8`,
+    /// `m = max(R_d − s, 0)` (a caller that evaluates many directions computes them once).
+    #[inline]
+    pub fn parts(&self) -> (Vec3, Vec3) {
         let s = self.alpha_prime * 0.125;
-        let m = (self.rd - s).max(Vec3::ZERO);
+        (((self.rd - s).max(Vec3::ZERO)), s)
+    }
+
+    /// [`Self::f_up`] from its [`Self::parts`] for `wo_z, wi_z > 0` (the same operations, so
+    /// the same value bit for bit).
+    #[inline(always)]
+    pub fn f_up_parts(m: Vec3, s: Vec3, wo_z: f32, wi_z: f32) -> Vec3 {
+        let w = 0.5 * (wo_z + wi_z);
+        // (1 − E(μo))(1 − E(μi)) / (1 − E_avg), E(μ) = 2/3 − μ/2, E_avg = 1/3.
+        let comp = (1.0 / 3.0 + 0.5 * wo_z) * (1.0 / 3.0 + 0.5 * wi_z) * 1.5;
         (m * ((1.0 - w) + comp) + s) * INV_PI
     }
 

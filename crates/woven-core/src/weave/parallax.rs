@@ -709,9 +709,9 @@ impl WeaveGeometry {
             f64::INFINITY
         };
         if hw < 0.5 {
-            self.find_bracket_in::<3, false>(ctx, fam, midpoint, d_stop, [0.5 - hw, 0.5, 0.5 + hw])
+            self.find_bracket_in::<3>(ctx, fam, midpoint, d_stop, [0.5 - hw, 0.5, 0.5 + hw])
         } else {
-            self.find_bracket_in::<2, false>(ctx, fam, midpoint, d_stop, [0.0, 0.5])
+            self.find_bracket_in::<2>(ctx, fam, midpoint, d_stop, [0.0, 0.5])
         }
     }
 
@@ -726,20 +726,17 @@ impl WeaveGeometry {
         } else {
             f64::INFINITY
         };
-        let br = if hw < 0.5 {
-            self.find_bracket_in::<3, true>(ctx, fam, midpoint, t, [0.5 - hw, 0.5, 0.5 + hw])
+        if hw < 0.5 {
+            self.crossed_in::<3>(ctx, fam, midpoint, t, [0.5 - hw, 0.5, 0.5 + hw])
         } else {
-            self.find_bracket_in::<2, true>(ctx, fam, midpoint, t, [0.0, 0.5])
-        };
-        br.is_some()
+            self.crossed_in::<2>(ctx, fam, midpoint, t, [0.0, 0.5])
+        }
     }
 
     /// [`Self::find_bracket`] with the lateral cut offsets of the family (a fixed-size array:
     /// the cut search unrolls).
     #[inline(always)]
-    /// `CLIP`: the walk of [`Self::crossed_above`] (the piece containing `d_stop` is sampled at
-    /// `d_stop` and any bracket returned ends at or above `d_stop`).
-    fn find_bracket_in<const L: usize, const CLIP: bool>(
+    fn find_bracket_in<const L: usize>(
         &self,
         ctx: &Ctx,
         fam: &Fam,
@@ -793,46 +790,6 @@ impl WeaveGeometry {
                     a = b;
                     continue;
                 }
-                if CLIP && b >= d_stop {
-                    // The last piece: samples a, m (if above d_stop), d_stop.
-                    let t = d_stop;
-                    if self.piece_above(fam, &win, band, a, t, ctx.h0m) {
-                        return None;
-                    }
-                    let ga = match carry {
-                        Some((cb, g)) if cb == band => g,
-                        _ => gfun(a, band, &win),
-                    };
-                    if ga <= 0.0 {
-                        return None;
-                    }
-                    let (mut xa, mut fa) = (a, ga);
-                    if midpoint && m < t {
-                        let gm = gfun(m, band, &win);
-                        if gm <= 0.0 {
-                            return Some(Bracket {
-                                xa,
-                                fa,
-                                xb: m,
-                                fb: gm,
-                                band,
-                                win,
-                                evals: evals.get(),
-                            });
-                        }
-                        (xa, fa) = (m, gm);
-                    }
-                    let gt = gfun(t, band, &win);
-                    return (gt <= 0.0).then_some(Bracket {
-                        xa,
-                        fa,
-                        xb: t,
-                        fb: gt,
-                        band,
-                        win,
-                        evals: evals.get(),
-                    });
-                }
                 let ga = match carry {
                     Some((cb, g)) if cb == band => g,
                     _ => gfun(a, band, &win),
@@ -877,9 +834,115 @@ impl WeaveGeometry {
         }
         None
     }
+
+    /// The walk of [`Self::crossed_above`] with the lateral cut offsets of the family: the pieces
+    /// of [`Self::find_bracket_in`] down to `t`, the piece containing `t` sampled at its start,
+    /// its middle if above `t`, and at `t`. Only signs are needed, so a sample whose sign the
+    /// point bound [`Self::point_above`] proves positive is not evaluated (the same answer as
+    /// evaluating it: the bound is conservative, `tests/geometry_shadow.rs`).
+    #[inline(always)]
+    fn crossed_in<const L: usize>(
+        &self,
+        ctx: &Ctx,
+        fam: &Fam,
+        midpoint: bool,
+        t: f64,
+        lat_offsets: [f64; L],
+    ) -> bool {
+        let pat = &self.params.pattern;
+        let ext = (fam.amp + fam.r) * (1.0 + 1e-5);
+        let d0 = ctx.h0m - ext;
+        let d1 = ctx.h0m + ext;
+        let eps = 1e-9 * (d1 - d0);
+        if d0 > t {
+            return false;
+        }
+        // `g ≤ 0` at depth `d` (the ray inside the top), unless the bound proves `g > 0`.
+        let inside = |d: f64, band: i64, win: &Window| -> bool {
+            !self.point_above(fam, win, band, d, ctx.h0m)
+                && ctx.h0m - d - self.top_in(fam, band, win, d) <= 0.0
+        };
+        let mut along_cuts = Cuts::new(fam.along0, fam.g_along, [0.5], d0);
+        let mut lat_cuts = Cuts::new(fam.lat0, fam.g_lat, lat_offsets, d0);
+        let mut a = d0;
+        // Band of the previous piece when that piece sampled its end `g > 0` (the next piece
+        // starts there).
+        let mut carry: Option<i64> = None;
+        let mut cur: Option<(i64, Window)> = None;
+        for _ in 0..MAX_PIECES {
+            if a >= d1 - eps || a > t {
+                break;
+            }
+            let b = (along_cuts.next.min(lat_cuts.next).max(a + eps)).min(d1);
+            along_cuts.pass(b);
+            lat_cuts.pass(b);
+            let m = 0.5 * (a + b);
+            let lat_m = fam.lat0 + m * fam.g_lat;
+            let band = profile::floor_i64(lat_m);
+            let present = ((lat_m - band as f64 - 0.5) * fam.lat_k).abs() <= 1.0;
+            let a_known = carry == Some(band);
+            carry = None;
+            if present {
+                let along_m = fam.along0 + m * fam.g_along;
+                let win = match &cur {
+                    Some((cb, w)) if *cb == band => w.moved(pat, fam, band, along_m),
+                    _ => Window::new(pat, fam, band, along_m),
+                };
+                cur = Some((band, win));
+                let last = b >= t;
+                let end = if last { t } else { b };
+                if self.piece_above(fam, &win, band, a, end, ctx.h0m) {
+                    if last {
+                        return false;
+                    }
+                    a = b;
+                    continue;
+                }
+                // A piece entered inside the top (a new band) is passed over, as in the bracket
+                // search; on the last piece that ends the walk.
+                if !a_known && inside(a, band, &win) {
+                    if last {
+                        return false;
+                    }
+                    a = b;
+                    continue;
+                }
+                if midpoint && (!last || m < t) && inside(m, band, &win) {
+                    return true;
+                }
+                if inside(end, band, &win) {
+                    return true;
+                }
+                if last {
+                    return false;
+                }
+                carry = Some(band);
+            }
+            a = b;
+        }
+        false
+    }
 }
 
 impl WeaveGeometry {
+    /// [`Self::piece_above`] at the single depth `d`: whether `g(d) > 0` is proven by the bound
+    /// `top ≤ max(σ Y)·A + ρ(s(d))` (one square root instead of a yarn-top evaluation).
+    #[inline(always)]
+    fn point_above(&self, fam: &Fam, win: &Window, band: i64, d: f64, h0m: f64) -> bool {
+        let window_ok = match self.params.yarn_top {
+            YarnTop::Centreline | YarnTop::Corrected => true,
+            YarnTop::Envelope1 | YarnTop::Exact => fam.r <= fam.delta_along,
+        };
+        let up = !window_ok || win.q.iter().any(|&q| fam.side * q > 0.0);
+        let h_max = if up { fam.amp } else { -fam.amp };
+        let gap = h0m - d - h_max;
+        if gap <= 0.0 {
+            return false;
+        }
+        let s = (fam.lat0 + d * fam.g_lat - band as f64 - 0.5) * fam.lat_k;
+        gap - fam.r * cap(s) > 0.0
+    }
+
     /// Whether the ray stays above every possible yarn top of `fam` in `band` on the depth
     /// interval `[a, b]` (model.md §7.2 tops are at most `max(side·Y)·A + ρ`, and with
     /// `R ≤ Δ` Envelope1's shifted evaluation stays inside the window).

@@ -86,6 +86,9 @@ impl WeaveGeometry {
         if side * wi.dot(q.ng) <= 0.0 || !wi.is_finite() {
             return true;
         }
+        if self.above_every_top(&q.base, side, q.thr) {
+            return true;
+        }
         let g = self.params.grazing_min;
         let wi_n = (side * wi.z).max(g);
         let r = q.r;
@@ -101,6 +104,19 @@ impl WeaveGeometry {
         }
         let ctx = self.context_dir(&q.base, uv, wi, side);
         !self.first_yarn_above_ctx(&ctx, q.thr)
+    }
+
+    /// Whether depth `thr` lies above the top of every possible yarn (model.md §7.2: a yarn top
+    /// is at most `A + R` above the mid-plane), i.e. above the start `H0' − (A + R)(1 + 10⁻⁵)`
+    /// of both families' walks: then no yarn can occlude, whatever the light direction, and the
+    /// threshold query would walk no piece (the same answer without building the per-direction
+    /// context). The walk's own start, to the bit.
+    #[inline(always)]
+    fn above_every_top(&self, base: &CtxBase, side: f32, thr: f32) -> bool {
+        let h0m = side as f64 * base.h0;
+        let t = thr as f64;
+        let start = |r: f64| h0m - (base.amp + r) * (1.0 + 1e-5);
+        start(base.r_w) > t && start(base.r_f) > t
     }
 
     /// [`Self::visible_at`] for every direction of `wi`, results into `lit` (pairs up to the
