@@ -682,3 +682,47 @@ impl Bsdf for YarnBsdf<'_> {
         self.sample_with(&self.view_terms(wo)?, uc, u)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The per-material caches read by the per-sample code equal what they replace, bit for
+    /// bit: `q(w)` per energy-table cell against `q` from [`EnergyTable::bounds`], and the body
+    /// parts after [`FamilyLobes::tinted`] against the tinted lobes' own.
+    #[test]
+    fn cached_terms_equal_the_direct_formulas() {
+        let p = YarnAppearance {
+            spec_colour: Vec3::new(0.9, 0.7, 0.5),
+            trans_colour: Vec3::new(0.3, 0.6, 0.8),
+            ..YarnAppearance::default()
+        };
+        let l = FamilyLobes::new(&p, CombineMode::Normalized).unwrap();
+        let (kx, ky) = (p.spec_colour.max_element(), p.trans_colour.max_element());
+        for i in 0..200 {
+            for j in 0..64 {
+                let z = (i as f32 + 0.5) / 200.0;
+                let phi = core::f32::consts::TAU * (j as f32 + 0.25) / 64.0;
+                let r = crate::math::safe_sqrt(1.0 - z * z);
+                let (s, c) = crate::math::sin_cos_turns(phi / core::f32::consts::TAU);
+                for w in [Vec3::new(r * c, r * s, z), Vec3::new(r * c, r * s, -z)] {
+                    let want = FamilyLobes::q_of_bounds(kx, ky, l.table.bounds(w));
+                    assert_eq!(l.energy_q(w).to_bits(), want.to_bits(), "{w:?}");
+                }
+            }
+        }
+        let t = l.tinted(Vec3::new(0.25, 0.5, 1.0));
+        let (m, s) = t.body_x.parts();
+        assert_eq!(t.bx_parts.0.to_array(), m.to_array());
+        assert_eq!(t.bx_parts.1.to_array(), s.to_array());
+        assert_eq!(
+            t.by_f.to_array(),
+            (t.body_y.rho * crate::math::INV_PI).to_array()
+        );
+        let (wo, wi) = (Vec3::new(0.3, 0.1, 0.9), Vec3::new(-0.2, 0.5, 0.4));
+        assert_eq!(
+            BodyReflection::f_up_parts(m, s, wo.z, wi.z).to_array(),
+            t.body_x.f_up(wo, wi).to_array()
+        );
+    }
+}

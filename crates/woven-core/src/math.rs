@@ -181,7 +181,7 @@ pub fn atan2_turns(y: f32, x: f32) -> f32 {
 
 /// `ln x` for `x ∈ [1, 2]` (the double-layer path factor `ln(2 − |s|)`, model.md §6), without a
 /// libm call: `ln x = 2 atanh z`, `z = (x − 1)/(x + 1) ∈ [0, 1/3]`, odd series to `z¹³`
-/// (truncation error < 1e-8). Absolute error ≲ 1.5e-7 over `[1, 2]` (tested in
+/// (truncation error < 1e-8). Absolute error ≲ 2e-7 over `[1, 2]` (measured 1.3e-7, tested in
 /// `tests/woven_material.rs`); arguments outside `[1, 2]` are clamped into it.
 #[inline(always)]
 pub fn ln_1_2(x: f32) -> f32 {

@@ -104,6 +104,34 @@ pub fn try_normalize(v: Vec3) -> Option<Vec3> {
 mod tests {
     use super::*;
 
+    /// The polynomial-trig warps (`sin_cos_turns`) against the libm formulas they replace:
+    /// within 6e-7 per component over a 128² grid (measured 3.9e-7: the size of the change in
+    /// sampled directions).
+    #[test]
+    fn polynomial_warps_match_libm_trig() {
+        use crate::math::{cos, sin};
+        let mut worst = 0.0f32;
+        for i in 0..128 {
+            for j in 0..128 {
+                let u = Vec2::new((i as f32 + 0.5) / 128.0, (j as f32 + 0.5) / 128.0);
+                let o = 2.0 * u - Vec2::ONE;
+                let (r, theta) = if o.x.abs() > o.y.abs() {
+                    (o.x, (PI / 4.0) * (o.y / o.x))
+                } else {
+                    (o.y, PI / 2.0 - (PI / 4.0) * (o.x / o.y))
+                };
+                let d = Vec2::new(r * cos(theta), r * sin(theta));
+                worst = worst.max((sample_disk_concentric(u) - d).abs().max_element());
+                let z = 1.0 - 2.0 * u.x;
+                let rr = safe_sqrt(1.0 - z * z);
+                let phi = TAU * u.y;
+                let w = Vec3::new(rr * cos(phi), rr * sin(phi), z);
+                worst = worst.max((sample_uniform_sphere(u) - w).abs().max_element());
+            }
+        }
+        assert!(worst < 6e-7, "worst component difference {worst:e}");
+    }
+
     #[test]
     fn samples_are_unit_and_in_domain() {
         for i in 0..64 {

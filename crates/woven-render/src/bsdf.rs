@@ -80,6 +80,7 @@ impl ConductorBsdf {
 
 impl Bsdf for ConductorBsdf {
     /// `D G F / (4 |cos θo|)` (that is `f · |cos θi|`), 0 for a smooth conductor.
+    #[inline(always)]
     fn eval(&self, wo: Vec3, wi: Vec3) -> Vec3 {
         self.eval_pdf(wo, wi).0
     }
@@ -88,6 +89,7 @@ impl Bsdf for ConductorBsdf {
         self.eval_pdf(wo, wi).1
     }
 
+    #[inline(always)]
     fn sample(&self, wo: Vec3, _uc: f32, u: Vec2) -> Option<BsdfSample> {
         if wo.z == 0.0 {
             return None;

@@ -2,7 +2,7 @@
 //! (power heuristic), Russian roulette, null events (capped) and shadow rays that pass null
 //! surfaces.
 
-use glam::{Vec2, Vec3};
+use glam::{Vec2, Vec3, Vec3A};
 use woven_core::Bsdf;
 use woven_core::sampling::power_heuristic;
 
@@ -63,11 +63,10 @@ const NO_SLOT: u32 = u32::MAX;
 /// Offset a point off the surface along the geometric normal, to the side of `dir`.
 #[inline]
 fn offset(p: Vec3, ng: Vec3, dir: Vec3, eps: f32) -> Vec3 {
-    if ng.dot(dir) >= 0.0 {
-        p + ng * eps
-    } else {
-        p - ng * eps
-    }
+    // `p − ng ε` is `p + ng (−ε)` exactly (IEEE negation is exact): one expression, no
+    // second copy of the arithmetic.
+    let e = if ng.dot(dir) >= 0.0 { eps } else { -eps };
+    p + ng * e
 }
 
 /// Transmittance from `p` along `dir` over `dist` (0 when blocked by an opaque surface).
@@ -208,8 +207,8 @@ pub(crate) fn li<const AOV: bool>(
         0.0
     };
     let mut st = PathState {
-        l: Vec3::ZERO,
-        beta: Vec3::ONE,
+        l: Vec3A::ZERO,
+        beta: Vec3A::ONE,
         o,
         d,
         skip: NO_SLOT,
@@ -238,7 +237,7 @@ pub(crate) fn li<const AOV: bool>(
                 } else {
                     power_heuristic(st.prev_pdf, sel_pdf * env.pdf(st.d))
                 };
-                st.l += st.beta * le * w;
+                st.l += st.beta * Vec3A::from(le) * w;
             }
             for &ci in &scene.distant_cones {
                 if let SceneLight::Directional {
@@ -255,7 +254,7 @@ pub(crate) fn li<const AOV: bool>(
                     } else {
                         power_heuristic(st.prev_pdf, sel_pdf * pdf)
                     };
-                    st.l += st.beta * *radiance * w;
+                    st.l += st.beta * Vec3A::from(*radiance) * w;
                 }
             }
             break;
@@ -263,29 +262,6 @@ pub(crate) fn li<const AOV: bool>(
         let ctx = &hit.ctx;
         travelled += ctx.t;
         let material = &scene.materials[hit.material as usize];
-
-        let le = material.emitted(ctx);
-        if le.max_element() > 0.0 {
-            let w = if st.prev_delta || full_weight {
-                1.0
-            } else {
-                let inst = &scene.instances[ctx.instance as usize];
-                match inst.light.map(|li| &scene.lights[li as usize]) {
-                    Some(SceneLight::Area(a)) => {
-                        let d2 = (ctx.position - st.prev_p).length_squared();
-                        let cos_l = ctx.geometric_normal.dot(st.d).abs();
-                        let pdf_l = if cos_l > 0.0 {
-                            sel_pdf * d2 / (cos_l * a.area)
-                        } else {
-                            0.0
-                        };
-                        power_heuristic(st.prev_pdf, pdf_l)
-                    }
-                    _ => 1.0,
-                }
-            };
-            st.l += st.beta * le * w;
-        }
 
         // The surface event, as `Material::at_hit` makes it, but dispatched here on the
         // material: each arm builds its BSDF with the variant known, so the vertex code
@@ -376,6 +352,30 @@ pub(crate) fn li<const AOV: bool>(
                 )
             }
             Material::Emission { .. } => {
+                // Only emitters emit (`Material::emitted` is zero elsewhere): the emitted
+                // radiance, MIS-weighted against the BSDF sample that found it.
+                let le = material.emitted(ctx);
+                if le.max_element() > 0.0 {
+                    let w = if st.prev_delta || full_weight {
+                        1.0
+                    } else {
+                        let inst = &scene.instances[ctx.instance as usize];
+                        match inst.light.map(|li| &scene.lights[li as usize]) {
+                            Some(SceneLight::Area(a)) => {
+                                let d2 = (ctx.position - st.prev_p).length_squared();
+                                let cos_l = ctx.geometric_normal.dot(st.d).abs();
+                                let pdf_l = if cos_l > 0.0 {
+                                    sel_pdf * d2 / (cos_l * a.area)
+                                } else {
+                                    0.0
+                                };
+                                power_heuristic(st.prev_pdf, pdf_l)
+                            }
+                            _ => 1.0,
+                        }
+                    };
+                    st.l += st.beta * Vec3A::from(le) * w;
+                }
                 if !AOV {
                     primary.hit |= st.bounces == 0;
                 } else if !primary.hit && st.bounces == 0 {
@@ -407,15 +407,16 @@ pub(crate) fn li<const AOV: bool>(
             break;
         }
     }
-    st.l
+    Vec3::from(st.l)
 }
 
 /// The path state carried from vertex to vertex.
 struct PathState {
-    /// Radiance gathered so far.
-    l: Vec3,
+    /// Radiance gathered so far (`Vec3A`: one SIMD operation per product, the same
+    /// per-channel arithmetic as `Vec3`).
+    l: Vec3A,
     /// Path throughput.
-    beta: Vec3,
+    beta: Vec3A,
     /// Next ray origin and direction.
     o: Vec3,
     d: Vec3,
@@ -644,7 +645,11 @@ impl<'s> Vertex<'s, '_> {
                             let pdf_b = pdf_b.unwrap_or_else(|| b.pdf(wo_l, wi_l));
                             power_heuristic(pl, pdf_b)
                         };
-                        st.l += st.beta * f * ls.li * tr * (w / pl);
+                        st.l += st.beta
+                            * Vec3A::from(f)
+                            * Vec3A::from(ls.li)
+                            * Vec3A::from(tr)
+                            * (w / pl);
                     }
                 }
             }
@@ -668,7 +673,7 @@ impl<'s> Vertex<'s, '_> {
         if AOV && st.bounces == 0 && bh.bsdf.albedo().is_none() {
             primary.albedo = bs.weight;
         }
-        st.beta *= bs.weight * shadow(wi, &mut shadow_cache);
+        st.beta *= Vec3A::from(bs.weight) * shadow(wi, &mut shadow_cache);
         if !(st.beta.max_element() > 0.0) {
             return false;
         }

@@ -293,7 +293,7 @@ impl EnvLight {
     }
 
     /// Sample a direction: `(wi, radiance, solid-angle pdf)`.
-    #[inline]
+    #[inline(always)]
     pub fn sample(&self, u: Vec2) -> Option<(Vec3, Vec3, f32)> {
         match &self.kind {
             EnvKind::Constant(c) => Some((sample_uniform_sphere(u), *c, UNIFORM_SPHERE_PDF)),

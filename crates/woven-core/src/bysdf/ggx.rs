@@ -90,6 +90,50 @@ mod tests {
     use super::*;
     use crate::math::{TAU, cos, sin};
 
+    /// The sampler with the polynomial `sin_cos_turns` against the same steps with libm
+    /// `cos`/`sin` of `2π u_y`: the sampled normals agree within 3e-6 per component (measured
+    /// 1.9e-6, at the grazing `w`: the size of the change in sampled directions).
+    #[test]
+    fn polynomial_trig_sampler_matches_libm() {
+        let g = Ggx {
+            alpha: Vec2::new(0.5, 0.2),
+        };
+        let reference = |w: Vec3, u: Vec2| {
+            let (ax, ay) = (g.alpha.x, g.alpha.y);
+            let wh = Vec3::new(ax * w.x, ay * w.y, w.z).normalize();
+            let len2 = wh.x * wh.x + wh.y * wh.y;
+            let t1 = if len2 > 1e-14 {
+                Vec3::new(-wh.y, wh.x, 0.0) * (1.0 / sqrt(len2))
+            } else {
+                Vec3::X
+            };
+            let t2 = wh.cross(t1);
+            let r = sqrt(u.x);
+            let phi = TAU * u.y;
+            let p1 = r * cos(phi);
+            let mut p2 = r * sin(phi);
+            let s = 0.5 * (1.0 + wh.z);
+            p2 = (1.0 - s) * safe_sqrt(1.0 - p1 * p1) + s * p2;
+            let nh = t1 * p1 + t2 * p2 + wh * safe_sqrt(1.0 - p1 * p1 - p2 * p2);
+            Vec3::new(ax * nh.x, ay * nh.y, nh.z.max(1e-7)).normalize()
+        };
+        let mut worst = 0.0f32;
+        for w in [
+            Vec3::new(0.6, -0.3, 0.2).normalize(),
+            Vec3::new(0.0, 0.1, 0.99).normalize(),
+            Vec3::new(-0.9, 0.4, 0.05).normalize(),
+        ] {
+            for i in 0..64 {
+                for j in 0..64 {
+                    let u = Vec2::new((i as f32 + 0.5) / 64.0, (j as f32 + 0.5) / 64.0);
+                    let d = g.sample_visible(w, u) - reference(w, u);
+                    worst = worst.max(d.abs().max_element());
+                }
+            }
+        }
+        assert!(worst < 3e-6, "worst component difference {worst:e}");
+    }
+
     /// ∫ D(m) m_z dm = 1 (projected-area normalisation), by quadrature in (cos θ, φ).
     #[test]
     fn ndf_projected_area_is_one() {

@@ -14,7 +14,7 @@
 use super::hit::{PatternResult, YarnFamily, YarnHit};
 use super::parallax::{ParallaxMode, YarnTop};
 use super::pattern::{WeavePattern, reduce};
-use super::profile::{self, ArcLength, ProfileValue};
+use super::profile::{self, ArcLength, ArcTable, ProfileValue};
 use crate::math;
 use core::fmt;
 use glam::{Vec2, Vec3};
@@ -150,6 +150,10 @@ pub struct WeaveGeometry {
     /// `nU · W` (cells per unit U), `nV · H`.
     pub(crate) cells_u: f64,
     pub(crate) cells_v: f64,
+    /// Arc-length tables of the warp and the weft for the ratio `A/Δ` of a mesh point with
+    /// `|dP/dU| = |dP/dV|` (or both scaled by a power of two); other points compute their
+    /// [`ArcLength`] per hit (model.md §3.6).
+    pub(crate) arc: [ArcTable; 2],
 }
 
 /// Per-hit, per-family context (stack only): the family's along/lateral cell coordinates as
@@ -341,10 +345,16 @@ impl WeaveGeometry {
         }
         let cells_u = params.tiles_u as f64 * params.pattern.width() as f64;
         let cells_v = params.tiles_v as f64 * params.pattern.height() as f64;
+        // A/Δ of each family at a point with |dP/dU| = |dP/dV| = 1, by the operations of
+        // `context_base` and `build_hit` (so such hits find their table by exact comparison).
+        let (du_cell, dv_cell) = (1.0 / cells_u, 1.0 / cells_v);
+        let amp = 0.5 * (params.radius_warp as f64 * dv_cell + params.radius_weft as f64 * du_cell);
+        let arc = [ArcTable::new(amp / du_cell), ArcTable::new(amp / dv_cell)];
         Ok(WeaveGeometry {
             params,
             cells_u,
             cells_v,
+            arc,
         })
     }
 
@@ -572,8 +582,16 @@ impl WeaveGeometry {
             (math::PI - math::asin(s), lateral * s - ref_normal * c)
         };
         let (_, s_other) = other.band_s(olat);
-        let arc = ArcLength::new(me.amp / me.delta_along);
-        let l = arc.length(pat, family, fp.band, along) * me.delta_along;
+        let a_over_delta = me.amp / me.delta_along;
+        let table = match family {
+            YarnFamily::Warp => &self.arc[0],
+            YarnFamily::Weft => &self.arc[1],
+        };
+        let l = if a_over_delta == table.a_over_delta {
+            table.length(pat, family, fp.band, along)
+        } else {
+            ArcLength::new(a_over_delta).length(pat, family, fp.band, along)
+        } * me.delta_along;
         let i = profile::floor_i64(cv);
         let j = profile::floor_i64(cu);
         let cell = (

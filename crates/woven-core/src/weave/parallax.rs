@@ -405,9 +405,18 @@ impl WeaveGeometry {
             return (plain(&ctx.warp), plain(&ctx.weft));
         };
         let newton = newton && self.params.yarn_top == YarnTop::Envelope1;
-        let a = self.find_bracket(ctx, &ctx.warp, midpoint, f64::INFINITY);
-        let stop = a.as_ref().map_or(f64::INFINITY, |br| br.xb);
-        let b = self.find_bracket(ctx, &ctx.weft, midpoint, stop);
+        // The family likely to be met first is walked first, so that the other one's walk
+        // stops at its bracket. Either order gives the same result: a bracket the shortened
+        // walk misses starts below the first family's bracket, so it would be dropped below.
+        let (a, b) = if self.warp_likely_first(ctx) {
+            let a = self.find_bracket(ctx, &ctx.warp, midpoint, f64::INFINITY);
+            let stop = a.as_ref().map_or(f64::INFINITY, |br| br.xb);
+            (a, self.find_bracket(ctx, &ctx.weft, midpoint, stop))
+        } else {
+            let b = self.find_bracket(ctx, &ctx.weft, midpoint, f64::INFINITY);
+            let stop = b.as_ref().map_or(f64::INFINITY, |br| br.xb);
+            (self.find_bracket(ctx, &ctx.warp, midpoint, stop), b)
+        };
         match (a, b) {
             (Some(x), Some(y)) => {
                 if y.xa > x.xb {
@@ -431,6 +440,18 @@ impl WeaveGeometry {
                 b.map(|br| self.refine_any(ctx, &ctx.weft, &br, iters, newton)),
             ),
         }
+    }
+
+    /// A guess of the family met first along the ray (only the walk order of
+    /// [`Self::solve_both`] depends on it): the one on top in the cell where the ray passes the
+    /// crest level `H0' − A` (model.md §3.3: warp over where `P[i][j] = 1`).
+    #[inline(always)]
+    fn warp_likely_first(&self, ctx: &Ctx) -> bool {
+        let d = ctx.h0m - (ctx.warp.amp + ctx.warp.r) * 0.8;
+        let cu = ctx.c0.0 + d * ctx.g.0;
+        let cv = ctx.c0.1 + d * ctx.g.1;
+        let over = self.params.pattern.get(profile::floor_i64(cv), profile::floor_i64(cu));
+        over == (ctx.side > 0.0)
     }
 
     /// [`Self::refine`] or, for [`ParallaxMode::BracketedNewton`] on Envelope1,
@@ -721,15 +742,28 @@ impl WeaveGeometry {
     /// end, which may lie below `t`). Every crossing the bracket search would report above `t`
     /// is found, plus rays already inside a yarn at `t` whose crossing fell between samples.
     fn crossed_above(&self, ctx: &Ctx, fam: &Fam, midpoint: bool, t: f64) -> bool {
+        self.crossed_above_with::<true>(ctx, fam, midpoint, t)
+    }
+
+    /// [`Self::crossed_above`]; `BOUND = false`: without the point bound (every sample
+    /// evaluated, for the tests).
+    #[inline(always)]
+    fn crossed_above_with<const BOUND: bool>(
+        &self,
+        ctx: &Ctx,
+        fam: &Fam,
+        midpoint: bool,
+        t: f64,
+    ) -> bool {
         let hw = if fam.lat_k.abs() > 0.0 {
             1.0 / fam.lat_k.abs()
         } else {
             f64::INFINITY
         };
         if hw < 0.5 {
-            self.crossed_in::<3>(ctx, fam, midpoint, t, [0.5 - hw, 0.5, 0.5 + hw])
+            self.crossed_in::<3, BOUND>(ctx, fam, midpoint, t, [0.5 - hw, 0.5, 0.5 + hw])
         } else {
-            self.crossed_in::<2>(ctx, fam, midpoint, t, [0.0, 0.5])
+            self.crossed_in::<2, BOUND>(ctx, fam, midpoint, t, [0.0, 0.5])
         }
     }
 
@@ -840,8 +874,9 @@ impl WeaveGeometry {
     /// its middle if above `t`, and at `t`. Only signs are needed, so a sample whose sign the
     /// point bound [`Self::point_above`] proves positive is not evaluated (the same answer as
     /// evaluating it: the bound is conservative, `tests/geometry_shadow.rs`).
+    /// `BOUND = false` evaluates every sample (the reference the tests compare with).
     #[inline(always)]
-    fn crossed_in<const L: usize>(
+    fn crossed_in<const L: usize, const BOUND: bool>(
         &self,
         ctx: &Ctx,
         fam: &Fam,
@@ -859,7 +894,7 @@ impl WeaveGeometry {
         }
         // `g ≤ 0` at depth `d` (the ray inside the top), unless the bound proves `g > 0`.
         let inside = |d: f64, band: i64, win: &Window| -> bool {
-            !self.point_above(fam, win, band, d, ctx.h0m)
+            !(BOUND && self.point_above(fam, win, band, d, ctx.h0m))
                 && ctx.h0m - d - self.top_in(fam, band, win, d) <= 0.0
         };
         let mut along_cuts = Cuts::new(fam.along0, fam.g_along, [0.5], d0);
@@ -1385,6 +1420,98 @@ impl Newton {
 mod tests {
     use super::*;
     use crate::weave::mapping::WeaveParams;
+
+    /// Random rays through random points of a few patterns and radii (`R` up to the cell
+    /// size, where the window test of the bounds still holds, and beyond it).
+    fn random_cases(mut f: impl FnMut(&WeaveGeometry, &Ctx, &mut dyn FnMut() -> f64)) {
+        let pats = [
+            WeavePattern::plain(),
+            WeavePattern::from_fn(4, 4, |i, j| (i + j) % 4 < 2).unwrap(),
+            WeavePattern::from_fn(5, 5, |i, j| (2 * i + j) % 5 == 0).unwrap(),
+        ];
+        let mut seed = 11u64;
+        let mut rnd = move || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for pat in pats {
+            for (r, h0) in [(0.5, 0.0), (0.35, 0.0), (0.45, 0.5), (1.0, -0.3)] {
+                let mut prm = WeaveParams::new(pat.clone(), 2.0, 2.0);
+                prm.radius_warp = r;
+                prm.radius_weft = r;
+                prm.h0 = h0;
+                let g = WeaveGeometry::new(prm).unwrap();
+                for _ in 0..400 {
+                    let (e, a) = (0.1 + 1.45 * rnd(), core::f64::consts::TAU * rnd());
+                    let w = Vec3::new(
+                        (e.cos() * a.cos()) as f32,
+                        (e.cos() * a.sin()) as f32,
+                        e.sin() as f32,
+                    );
+                    let p = MeshPoint::flat(Vec2::new(rnd() as f32, rnd() as f32), 1.0, 1.3);
+                    let ctx = g.context(&p, w).unwrap();
+                    f(&g, &ctx, &mut rnd);
+                }
+            }
+        }
+    }
+
+    /// The point bound of the shadow walk is conservative: wherever it claims `g > 0`, the
+    /// evaluated gap is positive (zero exceptions), and it decides a fair share of samples.
+    #[test]
+    fn point_bound_never_claims_a_crossing_away() {
+        let (mut claimed, mut n) = (0u32, 0u32);
+        random_cases(|g, ctx, rnd| {
+            let pat = &g.params.pattern;
+            for fam in [&ctx.warp, &ctx.weft] {
+                let ext = fam.amp + fam.r;
+                for _ in 0..8 {
+                    let d = ctx.h0m + (2.0 * rnd() - 1.0) * 1.1 * ext;
+                    let (band, s) = fam.band_s(fam.lat0 + d * fam.g_lat);
+                    if s.abs() > 1.0 {
+                        continue;
+                    }
+                    let win = Window::new(pat, fam, band, fam.along0 + d * fam.g_along);
+                    n += 1;
+                    if g.point_above(fam, &win, band, d, ctx.h0m) {
+                        claimed += 1;
+                        let gap = ctx.h0m - d - g.top_in(fam, band, &win, d);
+                        assert!(gap > 0.0, "bound claims g > 0, gap {gap} at d {d}");
+                    }
+                }
+            }
+        });
+        assert!(claimed > n / 20 && claimed < n, "{claimed} of {n}");
+    }
+
+    /// The shadow walk with the point bound gives exactly the answers of the walk that evaluates
+    /// every sample (thresholds over the whole layer), and the threshold shortcut of
+    /// `visible_at` only fires where that walk is empty.
+    #[test]
+    fn bounded_shadow_walk_equals_full_walk() {
+        let (mut n, mut crossed, mut short) = (0u32, 0u32, 0u32);
+        random_cases(|g, ctx, rnd| {
+            for fam in [&ctx.warp, &ctx.weft] {
+                let ext = fam.amp + fam.r;
+                let t = ctx.h0m + (2.0 * rnd() - 1.0) * 1.05 * ext;
+                let full = g.crossed_above_with::<false>(ctx, fam, true, t);
+                let fast = g.crossed_above_with::<true>(ctx, fam, true, t);
+                assert_eq!(full, fast, "t {t}");
+                let nomid = g.crossed_above_with::<false>(ctx, fam, false, t);
+                assert_eq!(nomid, g.crossed_above_with::<true>(ctx, fam, false, t));
+                n += 1;
+                crossed += full as u32;
+                if t < ctx.h0m - ext * (1.0 + 1e-5) {
+                    short += 1;
+                    assert!(!full);
+                }
+            }
+        });
+        assert!(crossed > n / 5 && crossed < n - n / 5, "{crossed} of {n}");
+        assert!(short > n / 50, "{short} of {n}");
+    }
 
     /// The analytic slope of [`Window::envelope1_top_slope`] against central differences of
     /// its own top, away from piece cuts (where `Y''` jumps).

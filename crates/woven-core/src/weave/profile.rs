@@ -310,6 +310,19 @@ impl ArcLength {
     /// model.md §3.6. O(1) in the pattern size; continuous and increasing in `x`, also across
     /// tile seams.
     pub fn length(&self, pattern: &WeavePattern, family: YarnFamily, yarn: i64, x: f64) -> f64 {
+        self.length_with(pattern, family, yarn, x, |tau| self.transition_partial(tau))
+    }
+
+    /// [`Self::length`] with the partial transition length `ℓ_T(τ)/Δ` given by `partial`.
+    #[inline(always)]
+    fn length_with(
+        &self,
+        pattern: &WeavePattern,
+        family: YarnFamily,
+        yarn: i64,
+        x: f64,
+        partial: impl Fn(f64) -> f64,
+    ) -> f64 {
         let xk = x - 0.5;
         let k = floor_i64(xk);
         let tau = xk - k as f64;
@@ -337,11 +350,90 @@ impl ArcLength {
         let [b0, b1] = over_run(pattern, family, yarn, m);
         let is_transition = b0 != b1;
         let part = if is_transition {
-            self.transition_partial(tau)
+            partial(tau)
         } else {
             tau
         };
         tiles as f64 * tile_len + before + part
+    }
+}
+
+/// Intervals of [`ArcTable`] on `τ ∈ [0, ½]`.
+pub const ARC_TABLE_N: usize = 64;
+
+/// [`ArcLength`] for one amplitude/cell ratio with the partial transition length tabulated
+/// (model.md §3.6): `ℓ_T(τ)/Δ` at the `ARC_TABLE_N + 1` nodes `τ_i = i/(2N)` of `[0, ½]` (each by
+/// [`ArcLength::transition_partial`]) with its exact slope `dℓ_T/dτ = sqrt(1 + κ² sin² πτ)`,
+/// read by cubic Hermite interpolation (the other half by the symmetry about `τ = ½`). The
+/// interpolation error is at most `h⁴/384 · max|ℓ_T⁽⁴⁾|` with `h = 1/128`: below 1e-9 cells for
+/// `A/Δ ≤ 1` (`tests/geometry_profile.rs`), against the Gauss–Legendre evaluation's eight
+/// square roots and sines per call. Built once per material ([`super::mapping::WeaveGeometry`]),
+/// no allocation.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ArcTable {
+    /// The ratio `A/Δ` it was built for.
+    pub a_over_delta: f64,
+    /// The arc-length data of that ratio.
+    pub arc: ArcLength,
+    /// `ℓ_T(τ_i)/Δ`.
+    l: [f64; ARC_TABLE_N + 1],
+    /// `h · dℓ_T/dτ (τ_i)` (Hermite tangents, already scaled by the node spacing `h`).
+    dl: [f64; ARC_TABLE_N + 1],
+}
+
+impl ArcTable {
+    /// The table for amplitude/cell ratio `a_over_delta = A/Δ`.
+    pub fn new(a_over_delta: f64) -> Self {
+        let arc = ArcLength::new(a_over_delta);
+        let k2 = arc.kappa * arc.kappa;
+        let h = 0.5 / ARC_TABLE_N as f64;
+        let mut l = [0.0; ARC_TABLE_N + 1];
+        let mut dl = [0.0; ARC_TABLE_N + 1];
+        for i in 0..=ARC_TABLE_N {
+            let tau = i as f64 * h;
+            l[i] = arc.transition_partial(tau);
+            let s = sin_cos_half_range(core::f64::consts::PI * tau).0;
+            dl[i] = h * math::f64::sqrt(1.0 + k2 * s * s);
+        }
+        ArcTable {
+            a_over_delta,
+            arc,
+            l,
+            dl,
+        }
+    }
+
+    /// `ℓ_T(τ)/Δ` for `τ ∈ [0, 1]` from the table (within 1e-9 cells of
+    /// [`ArcLength::transition_partial`] for `A/Δ ≤ 1`).
+    #[inline]
+    pub fn transition_partial(&self, tau: f64) -> f64 {
+        let (t, mirrored) = if tau <= 0.5 {
+            (tau, false)
+        } else {
+            (1.0 - tau, true)
+        };
+        let u = (t * (2 * ARC_TABLE_N) as f64).max(0.0);
+        let i = (floor_i64(u).max(0) as usize).min(ARC_TABLE_N - 1);
+        let x = u - i as f64;
+        let x2 = x * x;
+        let y = 1.0 - x;
+        let y2 = y * y;
+        let v = (1.0 + 2.0 * x) * y2 * self.l[i]
+            + x * y2 * self.dl[i]
+            + x2 * (3.0 - 2.0 * x) * self.l[i + 1]
+            - x2 * y * self.dl[i + 1];
+        if mirrored {
+            self.arc.transition() - v
+        } else {
+            v
+        }
+    }
+
+    /// [`ArcLength::length`] with the tabulated partial length (within 1e-9 cells of it).
+    #[inline]
+    pub fn length(&self, pattern: &WeavePattern, family: YarnFamily, yarn: i64, x: f64) -> f64 {
+        self.arc
+            .length_with(pattern, family, yarn, x, |tau| self.transition_partial(tau))
     }
 }
 

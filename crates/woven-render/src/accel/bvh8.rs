@@ -9,10 +9,13 @@
 #[cfg(target_arch = "x86_64")]
 use core::arch::x86_64::*;
 
+#[cfg(target_arch = "x86_64")]
 use glam::Vec3A;
 use obvhs::bvh2::Bvh2;
 
-use super::{LEAF, LEAF_COUNT_BITS, LEAF_MAX_COUNT, LEAF_MAX_FIRST, SoaTri, Stack, WoopRay};
+use super::{LEAF, LEAF_COUNT_BITS, LEAF_MAX_COUNT, LEAF_MAX_FIRST};
+#[cfg(target_arch = "x86_64")]
+use super::{SoaTri, Stack, WoopRay};
 
 /// A node: the boxes of up to eight children in SoA form (`bounds[axis]` holds the children's
 /// minima along `axis`, `bounds[3 + axis]` their maxima; unused lanes hold empty boxes), and per
