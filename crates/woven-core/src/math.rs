@@ -195,6 +195,136 @@ pub fn ln_1_2(x: f32) -> f32 {
     2.0 * z * p
 }
 
+// ---- Appended by helper B4 (session 3): two `sin_cos_turns` in one set of SSE lanes.
+
+/// [`sin_cos_turns`] of two arguments at once: the quadrant reduction per argument as there,
+/// the four polynomials (`sin`, `cos` of each) evaluated in the four lanes of one `Vec4`
+/// (Horner, the same IEEE operations in the same order per lane as the scalar form), so each
+/// pair is bit-identical to [`sin_cos_turns`] (tested in `tests/fibre_lookup.rs`). Used by the
+/// fibre lookup for its two length phases (model.md §4.4).
+#[inline(always)]
+pub fn sin_cos_turns2(t0: f32, t1: f32) -> ((f32, f32), (f32, f32)) {
+    use glam::Vec4;
+    const MAGIC: f32 = 12_582_912.0; // 1.5 · 2^23: adding it rounds to an integer
+    let (k0, k1) = (4.0 * t0 + MAGIC, 4.0 * t1 + MAGIC);
+    let (q0, q1) = (k0.to_bits(), k1.to_bits());
+    let r0 = (4.0 * t0 - (k0 - MAGIC)) * core::f32::consts::FRAC_PI_2;
+    let r1 = (4.0 * t1 - (k1 - MAGIC)) * core::f32::consts::FRAC_PI_2;
+    // Lanes: (sin x0, cos x0, sin x1, cos x1).
+    let x = Vec4::new(r0, r0, r1, r1);
+    let x2 = x * x;
+    let c4 = Vec4::new(
+        1.0 / 362_880.0,
+        1.0 / 40_320.0,
+        1.0 / 362_880.0,
+        1.0 / 40_320.0,
+    );
+    let c3 = Vec4::new(-1.0 / 5040.0, -1.0 / 720.0, -1.0 / 5040.0, -1.0 / 720.0);
+    let c2 = Vec4::new(1.0 / 120.0, 1.0 / 24.0, 1.0 / 120.0, 1.0 / 24.0);
+    let c1 = Vec4::new(-1.0 / 6.0, -0.5, -1.0 / 6.0, -0.5);
+    let h = c1 + x2 * (c2 + x2 * (c3 + x2 * c4));
+    let h = (Vec4::ONE + x2 * h) * Vec4::new(r0, 1.0, r1, 1.0);
+    let fix = |q: u32, s: f32, c: f32| {
+        let (s1, c1) = if q & 1 == 0 { (s, c) } else { (c, s) };
+        let sin_sign = (q & 2) << 30;
+        let cos_sign = (q.wrapping_add(1) & 2) << 30;
+        (
+            f32::from_bits(s1.to_bits() ^ sin_sign),
+            f32::from_bits(c1.to_bits() ^ cos_sign),
+        )
+    };
+    (fix(q0, h.x, h.y), fix(q1, h.z, h.w))
+}
+
+/// [`atan2_turns`] with plain comparisons in place of the NaN-aware `f32::min`/`max` (one
+/// `minss`/`maxss` each instead of a NaN fix-up sequence): the same value bit for bit whenever
+/// neither argument is NaN (tested in `tests/fibre_lookup.rs`); a NaN argument gives an
+/// unspecified value (no panic). Used by the fibre lookup (model.md §4.4).
+#[inline(always)]
+pub fn atan2_turns_finite(y: f32, x: f32) -> f32 {
+    const TAN_PI_8: f32 = 0.414_213_57;
+    let (ax, ay) = (x.abs(), y.abs());
+    let (mn, mx) = if ax < ay { (ax, ay) } else { (ay, ax) };
+    let big = mn > TAN_PI_8 * mx;
+    let num = if big { mn - mx } else { mn };
+    let den = if big { mn + mx } else { mx };
+    let den = if den > f32::MIN_POSITIVE {
+        den
+    } else {
+        f32::MIN_POSITIVE
+    };
+    let z = num / den;
+    let z2 = z * z;
+    let p = z
+        * (1.0
+            + z2 * (-1.0 / 3.0
+                + z2 * (1.0 / 5.0
+                    + z2 * (-1.0 / 7.0
+                        + z2 * (1.0 / 9.0
+                            + z2 * (-1.0 / 11.0 + z2 * (1.0 / 13.0 + z2 * (-1.0 / 15.0))))))));
+    let mut a = p * (0.5 * core::f32::consts::FRAC_1_PI) + if big { 0.125 } else { 0.0 };
+    if ay > ax {
+        a = 0.25 - a;
+    }
+    if x < 0.0 {
+        a = 0.5 - a;
+    }
+    if y < 0.0 { -a } else { a }
+}
+
+/// `(e^{x0}, e^{x1})` for `x ∈ [−87, 88]` (arguments outside are clamped into it), without a
+/// libm call: Cody–Waite reduction `x = k ln 2 + r`, `|r| ≤ ln 2 / 2`, degree-7 Taylor series of
+/// `e^r` (truncation error < 1e-8) in two SSE lanes, `2^k` built from the exponent bits.
+/// Relative error ≲ 3e-7 (measured and tested in `tests/woven_fibre.rs`). Used for the two
+/// attenuations `τ_S`, `τ_B` of a yarn point (model.md §6).
+#[inline(always)]
+pub fn exp_pair(x0: f32, x1: f32) -> (f32, f32) {
+    use glam::Vec4;
+    const MAGIC: f32 = 12_582_912.0; // 1.5 · 2^23: adding it rounds to an integer
+    const LN2_HI: f32 = 0.693_145_75; // 0x3F31_7200: k · LN2_HI is exact for |k| < 2^8
+    const LN2_LO: f32 = 1.428_606_8e-6;
+    let cl = |x: f32| {
+        let x = if x > -87.0 { x } else { -87.0 };
+        if x < 88.0 { x } else { 88.0 }
+    };
+    let x = Vec4::new(cl(x0), cl(x1), 0.0, 0.0);
+    let t = x * core::f32::consts::LOG2_E + Vec4::splat(MAGIC);
+    let k = t - Vec4::splat(MAGIC);
+    let r = (x - k * LN2_HI) - k * LN2_LO;
+    let p = Vec4::splat(1.0 / 5040.0);
+    let p = p * r + Vec4::splat(1.0 / 720.0);
+    let p = p * r + Vec4::splat(1.0 / 120.0);
+    let p = p * r + Vec4::splat(1.0 / 24.0);
+    let p = p * r + Vec4::splat(1.0 / 6.0);
+    let p = p * r + Vec4::splat(0.5);
+    let p = p * r + Vec4::ONE;
+    let p = p * r + Vec4::ONE;
+    // `t`'s low mantissa bits hold k in two's complement; (k + 127) << 23 is the float 2^k.
+    let scale = |t: f32| f32::from_bits(t.to_bits().wrapping_add(127) << 23);
+    (p.x * scale(t.x), p.y * scale(t.y))
+}
+
+/// [`ln_1_2`] of two arguments in two SSE lanes: the same IEEE operations in the same order per
+/// lane, so each value is bit-identical to [`ln_1_2`] for every non-NaN argument (tested in
+/// `tests/woven_fibre.rs`). The two layers' path factors of a yarn point (model.md §6).
+#[inline(always)]
+pub fn ln_1_2_pair(x0: f32, x1: f32) -> (f32, f32) {
+    use glam::Vec4;
+    let x = Vec4::new(x0, x1, 1.0, 1.0)
+        .max(Vec4::ONE)
+        .min(Vec4::splat(2.0));
+    let z = (x - Vec4::ONE) / (x + Vec4::ONE);
+    let z2 = z * z;
+    let p = Vec4::splat(1.0 / 11.0) + z2 * (1.0 / 13.0);
+    let p = Vec4::splat(1.0 / 9.0) + z2 * p;
+    let p = Vec4::splat(1.0 / 7.0) + z2 * p;
+    let p = Vec4::splat(1.0 / 5.0) + z2 * p;
+    let p = Vec4::splat(1.0 / 3.0) + z2 * p;
+    let p = Vec4::ONE + z2 * p;
+    let v = 2.0 * z * p;
+    (v.x, v.y)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

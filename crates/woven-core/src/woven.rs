@@ -596,13 +596,19 @@ impl WovenMaterial {
         // `attenuation_matches_eq4` in `tests/woven_material.rs` bounds the difference to the
         // layer module's `exp`/`ln` form).
         let both = self.double_layer && hit.other_present;
-        let g = |s: f32| crate::math::ln_1_2(2.0 - s.abs().min(1.0));
+        // Both layers' `G` in one `math::ln_1_2_pair` (two SSE lanes, bit-identical to two
+        // `ln_1_2`).
+        let x = |s: f32| 2.0 - s.abs().min(1.0);
+        let (g, g_other) = crate::math::ln_1_2_pair(x(hit.s), x(hit.s_other));
         let depth_r = if both {
-            (hit.radius * g(hit.s) + hit.radius_other * g(hit.s_other)) / r
+            (hit.radius * g + hit.radius_other * g_other) / r
         } else {
-            hit.radius * g(hit.s) / r
+            hit.radius * g / r
         };
-        let tau = |sigma_r: f32| crate::math::exp(-sigma_r * depth_r);
+        // Both exponentials in one call of `math::exp_pair` (two SSE lanes, no libm call;
+        // relative error ≲ 3e-7, bounded in `tests/woven_fibre.rs`).
+        let (tau_s, tau_b) =
+            crate::math::exp_pair(-fd.sigma_spec_r * depth_r, -fd.sigma_body_r * depth_r);
         let ng = p.ng.normalize_or(Vec3::Z);
         let lobes = if fd.tint_index.is_empty() {
             &fd.lobes
@@ -614,8 +620,8 @@ impl WovenMaterial {
             lobes,
             frame,
             ng,
-            tau_s: tau(fd.sigma_spec_r),
-            tau_b: tau(fd.sigma_body_r),
+            tau_s,
+            tau_b,
             ao,
         }
     }

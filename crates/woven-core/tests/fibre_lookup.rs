@@ -12,11 +12,16 @@
 //! must stay below 1 %.
 
 use glam::{Vec2, Vec3};
+use woven_core::PatternResult;
 use woven_core::fibre::detail::{FibreDetail, FibreParams, TexturePrecision};
 use woven_core::fibre::xsection::{AoModel, Generator};
-use woven_core::math::{atan2_turns, rem_turn_f64, sin_cos_turns};
+use woven_core::math::{
+    atan2_turns, atan2_turns_finite, rem_turn_f64, sin_cos_turns, sin_cos_turns2,
+};
 use woven_core::testing::Pcg32;
 use woven_core::weave::hit::{YarnFamily, YarnHit};
+use woven_core::weave::mapping::{MeshPoint, WeaveGeometry, WeaveParams};
+use woven_core::weave::pattern::{Face, WeavePattern};
 
 #[test]
 fn polynomial_sin_cos_and_atan2_match_libm() {
@@ -319,4 +324,72 @@ fn malformed_bakes_are_rejected_not_panicked_on() {
             "texel {j}: {d}"
         );
     }
+}
+
+/// The lane-parallel `sin_cos_turns2` and the comparison-based `atan2_turns_finite` the lookup
+/// uses are the scalar functions bit for bit (same IEEE operations in the same order), so the
+/// lookup's speed-up from them changes no output.
+#[test]
+fn paired_sin_cos_and_finite_atan2_are_bit_identical_to_the_scalar_forms() {
+    let mut rng = Pcg32::new(21, 4);
+    let mut ts: Vec<f32> = (0..20_000).map(|_| rng.range(-1.0, 1.0)).collect();
+    ts.extend([
+        0.0, -0.0, 0.125, -0.125, 0.25, 0.375, 0.5, -0.5, 1.0, -1.0, 1e-7, -3e-9,
+    ]);
+    for w in ts.windows(2) {
+        let (a, b) = sin_cos_turns2(w[0], w[1]);
+        let (x, y) = (sin_cos_turns(w[0]), sin_cos_turns(w[1]));
+        let bits = |p: (f32, f32)| (p.0.to_bits(), p.1.to_bits());
+        assert_eq!((bits(a), bits(b)), (bits(x), bits(y)), "{} {}", w[0], w[1]);
+    }
+    let specials = [0.0f32, -0.0, 1.0, -1.0, 0.414_213_57, 1e-30, -1e-38, 3e7];
+    let mut pairs: Vec<(f32, f32)> = (0..20_000)
+        .map(|_| {
+            let (y, x) = (rng.range(-2.0, 2.0), rng.range(-2.0, 2.0));
+            (y * 10f32.powi((rng.next_u32() % 5) as i32 - 2), x)
+        })
+        .collect();
+    for &a in &specials {
+        for &b in &specials {
+            pairs.push((a, b));
+        }
+    }
+    for (y, x) in pairs {
+        assert_eq!(
+            atan2_turns_finite(y, x).to_bits(),
+            atan2_turns(y, x).to_bits(),
+            "atan2({y}, {x})"
+        );
+    }
+}
+
+/// The lookup takes the cylinder normal in the yarn basis as `(sin ψ, cos ψ, 0)` instead of
+/// projecting `hit.normal` (model.md §1: ψ is the normal's angle in the cross-section). This
+/// holds for the hits of the real pattern mapping to a few ulps; the test fails if the mapping's
+/// `normal` and `psi` ever drift apart. Its effect on the frame is bounded by
+/// `fast_lookup_agrees_with_the_literal_transcription` (the reference projects `hit.normal`).
+#[test]
+fn mapped_normals_lie_at_psi_in_the_yarn_basis() {
+    let mut rng = Pcg32::new(8, 1);
+    let mut worst = 0.0f32;
+    let mut n = 0;
+    for pattern in [
+        WeavePattern::plain(),
+        WeavePattern::satin(5, 2, Face::Warp).unwrap(),
+    ] {
+        let geo = WeaveGeometry::new(WeaveParams::new(pattern, 16.0, 16.0)).unwrap();
+        while n < 4000 {
+            let p = MeshPoint::flat(rng.vec2(), 1.0, 1.0);
+            let (e, a) = (rng.range(0.3, 1.5), rng.range(0.0, std::f32::consts::TAU));
+            let wo = Vec3::new(e.cos() * a.cos(), e.cos() * a.sin(), e.sin());
+            if let PatternResult::Yarn(h) = geo.map(&p, wo) {
+                let (s, c) = h.psi.sin_cos();
+                let at_psi = h.lateral * s + h.ref_normal * c;
+                worst = worst.max((at_psi - h.normal).length());
+                n += 1;
+            }
+        }
+        n = 0;
+    }
+    assert!(worst < 2e-6, "|normal − n(ψ)| up to {worst:e}");
 }

@@ -2,7 +2,7 @@
 
 use woven_core::YarnFamily;
 use woven_core::weave::pattern::WeavePattern;
-use woven_core::weave::profile::{ArcLength, centreline};
+use woven_core::weave::profile::{ArcLength, ArcTable, centreline};
 
 mod common;
 use common::Rng;
@@ -186,4 +186,74 @@ fn arc_length_counts_equal_brute_force_on_large_patterns() {
             );
         }
     }
+}
+
+/// The tabulated partial transition length (`ArcTable`, used by the hits) agrees with the
+/// Gauss–Legendre evaluation within 1e-9 cells over the whole piece for amplitude/cell ratios
+/// up to 0.7 (measured 1e-10 at the default 0.5), 1e-8 up to 1 (measured 2.7e-9), and so does
+/// the whole arc length along a yarn.
+#[test]
+fn arc_table_matches_gauss_legendre() {
+    let p = random_pattern(6, 4, 9);
+    for a_over_delta in [0.0, 0.05, 0.25, 0.5, 0.7, 1.0] {
+        let (arc, table) = (ArcLength::new(a_over_delta), ArcTable::new(a_over_delta));
+        let mut worst = 0f64;
+        for k in 0..=4000 {
+            let tau = k as f64 / 4000.0;
+            worst = worst.max((table.transition_partial(tau) - arc.transition_partial(tau)).abs());
+        }
+        eprintln!("A/Δ={a_over_delta}: {worst:e}");
+        let tol = if a_over_delta <= 0.7 { 1e-9 } else { 1e-8 };
+        assert!(worst < tol, "A/Δ={a_over_delta}: {worst:e}");
+        let mut rng = Rng(17);
+        for _ in 0..2000 {
+            let fam = if rng.f64() < 0.5 {
+                YarnFamily::Warp
+            } else {
+                YarnFamily::Weft
+            };
+            let yarn = (rng.f64() * 20.0) as i64 - 10;
+            let x = (rng.f64() - 0.5) * 60.0;
+            let (a, b) = (arc.length(&p, fam, yarn, x), table.length(&p, fam, yarn, x));
+            assert!((a - b).abs() < tol, "A/Δ={a_over_delta} x={x}: {a} vs {b}");
+        }
+    }
+}
+
+/// Hits on a mesh with `|dP/dU| = |dP/dV| = 1` take the material's table, hits on a mesh scaled
+/// by 3 compute their arc length per hit: the same yarn length within the table's tolerance.
+#[test]
+fn hit_length_from_the_table_matches_the_per_hit_arc_length() {
+    use glam::{Vec2, Vec3};
+    use woven_core::PatternResult;
+    use woven_core::weave::mapping::{MeshPoint, WeaveGeometry, WeaveParams};
+    let mut prm = WeaveParams::new(random_pattern(6, 4, 3), 2.0, 3.0);
+    prm.radius_warp = 0.45;
+    prm.radius_weft = 0.3;
+    let g = WeaveGeometry::new(prm).unwrap();
+    let mut rng = Rng(23);
+    let mut n = 0;
+    for _ in 0..2000 {
+        let uv = Vec2::new(rng.f(), rng.f());
+        let (e, a) = (0.3 + 1.2 * rng.f64(), std::f64::consts::TAU * rng.f64());
+        let w = Vec3::new(
+            (e.cos() * a.cos()) as f32,
+            (e.cos() * a.sin()) as f32,
+            e.sin() as f32,
+        );
+        let (PatternResult::Yarn(h1), PatternResult::Yarn(h3)) = (
+            g.map(&MeshPoint::flat(uv, 1.0, 1.0), w),
+            g.map(&MeshPoint::flat(uv, 3.0, 3.0), w),
+        ) else {
+            continue;
+        };
+        assert_eq!((h1.family, h1.yarn_id), (h3.family, h3.yarn_id));
+        // The table's 1e-9 cells (A/Δ = 0.375 here; cells of 1/12 on the unit mesh) plus the
+        // rounding of the scaled mesh's cell coordinates.
+        let (l1, l3) = (h1.l, h3.l / 3.0);
+        let tol = 1e-9 / 12.0 + 1e-12 * l1.abs();
+        assert!((l1 - l3).abs() <= tol, "{l1} vs {l3}");
+        n += 1;
+    }
+    assert!(n > 1000, "{n}");
 }

@@ -276,3 +276,48 @@ fn quantised_textures_are_small_and_change_nothing_that_matters() {
         assert!(d <= 0.5 * ff.sigma[1], "Δ albedo {d} vs σ {}", ff.sigma[1]);
     }
 }
+
+/// The two-lane `exp_pair` behind `τ_S`, `τ_B` (model.md §6) against `f64` `exp` over its whole
+/// range, and `ln_1_2_pair` behind the path factors against the scalar `ln_1_2` bit for bit.
+#[test]
+fn paired_exp_and_ln_match_their_references() {
+    use woven_core::math::{exp_pair, ln_1_2, ln_1_2_pair};
+    let mut rng = Pcg32::new(5, 77);
+    let mut worst = 0.0f64;
+    let mut xs: Vec<f32> = (0..40_000).map(|_| rng.range(-87.0, 88.0)).collect();
+    xs.extend((0..20_000).map(|_| -10.0 * rng.f32()));
+    xs.extend([
+        0.0,
+        -0.0,
+        -87.0,
+        88.0,
+        -1e-8,
+        1e-8,
+        -0.346_573_6,
+        0.346_573_6,
+    ]);
+    for w in xs.windows(2) {
+        let (a, b) = exp_pair(w[0], w[1]);
+        for (x, v) in [(w[0], a), (w[1], b)] {
+            let e = (x as f64).exp();
+            worst = worst.max((v as f64 - e).abs() / e);
+        }
+    }
+    assert!(worst < 3e-7, "exp_pair worst relative error {worst:e}");
+    assert_eq!(exp_pair(0.0, 0.0), (1.0, 1.0));
+    // Clamped outside [−87, 88]: finite, positive, no panic.
+    let (lo, hi) = exp_pair(-1e30, 1e30);
+    assert!(lo > 0.0 && lo < 1e-37 && hi.is_finite() && hi > 1e38);
+    let mut ys: Vec<f32> = (0..20_000).map(|_| rng.range(0.5, 2.5)).collect();
+    ys.extend([1.0, 2.0, 1.5, 0.0, 3.0, -1.0]);
+    for w in ys.windows(2) {
+        let (a, b) = ln_1_2_pair(w[0], w[1]);
+        assert_eq!(
+            (a.to_bits(), b.to_bits()),
+            (ln_1_2(w[0]).to_bits(), ln_1_2(w[1]).to_bits()),
+            "{} {}",
+            w[0],
+            w[1]
+        );
+    }
+}

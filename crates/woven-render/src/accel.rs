@@ -8,8 +8,8 @@
 //! of at most [`FLAT_MAX`] triangles use no hierarchy.
 //!
 //! Measured (callgrind, 1 thread, the Mitsuba cross-check scenes at 128² × 16 spp, same binary,
-//! only the layout switched, BVH4 → BVH8): 200k-triangle sphere 2134 → 1916 instructions per
-//! sample (node visits per closest-hit query 4.0 → 2.9), rough gold sphere 2058 → 1914;
+//! only the layout switched, BVH4 → BVH8): 200k-triangle sphere 2147 → 1931 instructions per
+//! sample (≈ 4.0 → 2.9 node visits per closest-hit query), rough gold sphere 2071 → 1929;
 //! images bit-identical. Node memory per triangle on the 200k sphere: 36 → 48 bytes (nodes
 //! are half full on average).
 //!
@@ -186,9 +186,6 @@ pub(crate) struct Accel {
     soa: Vec<SoaTri>,
     /// Slot → global triangle id (index into the scene's flattened triangle list).
     pub slot_to_tri: Vec<u32>,
-    /// A flat list on a CPU with AVX2: its queries run [`flat_closest_avx2`] and
-    /// [`flat_occluded_avx2`] (decided once, at build).
-    flat_avx2: bool,
 }
 
 /// Scenes with at most this many triangles skip the BVH: testing every triangle costs less
@@ -198,8 +195,12 @@ const FLAT_MAX: usize = 8;
 
 enum Bvh {
     Empty,
-    /// No hierarchy: every ray tests every triangle (tiny scenes).
-    Flat,
+    /// No hierarchy: every ray tests every triangle (tiny scenes); with `avx2` (the CPU
+    /// supports it, decided at build) the queries run [`flat_closest_avx2`] and
+    /// [`flat_occluded_avx2`].
+    Flat {
+        avx2: bool,
+    },
     Cw(CwBvh),
     B2(Bvh2),
     B4(Bvh4),
@@ -606,16 +607,14 @@ impl Accel {
                 tris: Vec::new(),
                 soa: Vec::new(),
                 slot_to_tri: Vec::new(),
-                flat_avx2: false,
             };
         }
         if tris.len() <= flat_max {
             return Accel {
-                bvh: Bvh::Flat,
+                bvh: Bvh::Flat { avx2: has_avx2() },
                 tris: tris.to_vec(),
                 soa: tris.iter().map(SoaTri::new).collect(),
                 slot_to_tri: (0..tris.len() as u32).collect(),
-                flat_avx2: has_avx2(),
             };
         }
         // obvhs' slab test is not conservative: a ray crossing a flat (zero-thickness) box
@@ -669,7 +668,6 @@ impl Accel {
             soa: slot_tris.iter().map(SoaTri::new).collect(),
             tris: slot_tris,
             slot_to_tri: idx,
-            flat_avx2: false,
         }
     }
 
@@ -695,15 +693,15 @@ impl Accel {
             return (best.3 != u32::MAX).then_some((best.3, best.0, best.1, best.2));
         }
         #[cfg(target_arch = "x86_64")]
-        if self.flat_avx2 {
-            // SAFETY: `flat_avx2` is only set when the CPU supports AVX2.
+        if let Bvh::Flat { avx2: true } = self.bvh {
+            // SAFETY: `avx2` is only set when the CPU supports AVX2.
             unsafe { flat_closest_avx2(tris, org, dir, tmin, &mut best, skip) };
             return (best.3 != u32::MAX).then_some((best.3, best.0, best.1, best.2));
         }
         let woop = WoopRay::new(org, dir);
         match &self.bvh {
             Bvh::Empty => {}
-            Bvh::Flat => {
+            Bvh::Flat { .. } => {
                 for (slot, tri) in tris.iter().enumerate() {
                     if slot as u32 == skip {
                         continue;
@@ -738,7 +736,7 @@ impl Accel {
                     Bvh::B2(b) => {
                         b.ray_traverse(ray, &mut hit, f);
                     }
-                    Bvh::Empty | Bvh::Flat | Bvh::B4(_) | Bvh::B8(_) => {}
+                    Bvh::Empty | Bvh::Flat { .. } | Bvh::B4(_) | Bvh::B8(_) => {}
                 }
             }
             Bvh::B4(b) => {
@@ -763,8 +761,8 @@ impl Accel {
             return unsafe { b.occluded(tris, org, dir, tmin, tmax, skip) };
         }
         #[cfg(target_arch = "x86_64")]
-        if self.flat_avx2 {
-            // SAFETY: `flat_avx2` is only set when the CPU supports AVX2.
+        if let Bvh::Flat { avx2: true } = self.bvh {
+            // SAFETY: `avx2` is only set when the CPU supports AVX2.
             return unsafe { flat_occluded_avx2(tris, org, dir, tmin, tmax, skip) };
         }
         let woop = WoopRay::new(org, dir);
@@ -780,7 +778,7 @@ impl Accel {
         // Any hit ends the traversal (`ray_traverse_miss` stops at the first `t < tmax`).
         match &self.bvh {
             Bvh::Empty => false,
-            Bvh::Flat => tris.iter().enumerate().any(|(slot, tri)| {
+            Bvh::Flat { .. } => tris.iter().enumerate().any(|(slot, tri)| {
                 slot as u32 != skip && woop.intersect_soa(tri, tmin, tmax).is_some()
             }),
             Bvh::Cw(b) => !b.ray_traverse_miss(Ray::new(org, dir, tmin, tmax), f),
@@ -852,7 +850,7 @@ mod tests {
             (1, BvhKind::CwBvh, 8),
         ] {
             let a = Accel::build_with(&grid(n), kind, flat_max);
-            assert_eq!(matches!(a.bvh, Bvh::Flat), flat_max > 0);
+            assert_eq!(matches!(a.bvh, Bvh::Flat { .. }), flat_max > 0);
             for j in 0..=2 * n {
                 for i in 0..=2 * n {
                     let x = -1.0 + i as f32 / n as f32;
@@ -906,7 +904,7 @@ mod tests {
         // The two layouts, and the flat list (forced on the same triangles).
         for (kind, flat_max) in every_layout(300) {
             let a = Accel::build_with(&tris, kind, flat_max);
-            assert_eq!(matches!(a.bvh, Bvh::Flat), flat_max > 0);
+            assert_eq!(matches!(a.bvh, Bvh::Flat { .. }), flat_max > 0);
             for _ in 0..2000 {
                 let o = rng.sphere() * 4.0;
                 let d = (rng.sphere() - o * 0.2).normalize();
@@ -1019,9 +1017,8 @@ mod tests {
         let tris = grid(2);
         let fast = Accel::build(&tris, BvhKind::default());
         let mut base = Accel::build(&tris, BvhKind::default());
-        assert!(matches!(fast.bvh, Bvh::Flat) && matches!(base.bvh, Bvh::Flat));
-        assert_eq!(fast.flat_avx2, has_avx2());
-        base.flat_avx2 = false;
+        assert!(matches!(fast.bvh, Bvh::Flat { avx2 } if avx2 == has_avx2()));
+        base.bvh = Bvh::Flat { avx2: false };
         let mut rng = Pcg32::new(21, 8);
         let mut hits = 0;
         for k in 0..20000 {

@@ -1,7 +1,8 @@
 //! Materials (a closed enum) and the per-hit material evaluation: the hook through which the
 //! woven material (model.md §9) plugs into the integrator.
 //!
-//! Per path vertex the integrator calls [`Material::at_hit`] and gets a [`SurfaceEvent`]:
+//! Per path vertex a material gives a [`SurfaceEvent`] ([`Material::at_hit`]; the path
+//! integrator builds the same events inline, see there):
 //! - [`SurfaceEvent::Scatter`]: a BSDF in the local shading frame plus a per-vertex
 //!   multiplicative reflection shadow factor ([`BsdfAtHit::shadow_factor`]) applied to both the
 //!   light sample and the BSDF-sampled direction (so MIS combines estimators of one integrand;
@@ -262,6 +263,10 @@ impl Material {
     }
 
     /// The surface event at a hit.
+    ///
+    /// The path integrator (`integrator::li`) builds the same events itself, one `match` arm
+    /// per material, so that each BSDF reaches the vertex code with its variant known: a
+    /// change here must be made there too.
     #[inline(always)]
     pub fn at_hit(&self, ctx: &HitContext) -> SurfaceEvent<'_> {
         let frame = ctx.frame;

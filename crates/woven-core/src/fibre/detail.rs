@@ -22,7 +22,13 @@
 //! * the fibre level is solved in the ply basis the same way and mapped to the mesh frame once;
 //!   the fibre normal is a rotation of a unit vector about the unit fibre tangent, so neither it
 //!   nor the final tangent needs renormalising;
-//! * `atan2` and `sin/cos` are the branch-free polynomials of [`crate::math`] in turns.
+//! * `atan2` and `sin/cos` are the branch-free polynomials of [`crate::math`] in turns; the two
+//!   length phases share one lane-parallel `sin_cos_turns2`, the vector algebra runs in `Vec3A`
+//!   lanes (both bit-identical to the scalar forms);
+//! * the cylinder normal rotated by `δ_Y` is `(sin, cos)(ψ + δ_Y)` in the yarn basis (ψ is the
+//!   normal's angle, model.md §1), one `sin_cos_turns` instead of projecting `hit.normal`
+//!   (differs from the projection by float rounding only; `tests/fibre_lookup.rs` checks the
+//!   identity on mapped hits).
 
 use super::xsection::{
     AoModel, BakedTexture, CrossSection, Generator, TexelFetch, Texture1D, TextureF32, hash_unit,
@@ -30,10 +36,13 @@ use super::xsection::{
 };
 use crate::bysdf::params::{ParamError, check};
 use crate::frame::Frame;
-use crate::math::{TAU, atan2, atan2_turns, cos, rem_euclid_f64, rem_turn_f64, sin, sin_cos_turns};
+use crate::math::{
+    TAU, atan2, atan2_turns_finite, cos, rem_euclid_f64, rem_turn_f64, sin, sin_cos_turns,
+    sin_cos_turns2,
+};
 use crate::weave::hit::{YarnFamily, YarnHit};
 use alloc::vec::Vec;
-use glam::Vec3;
+use glam::Vec3A;
 
 /// Precision of the render-time textures (model.md §4.3 storage).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -327,61 +336,71 @@ impl FibreDetail {
     #[inline]
     fn lookup_with<T: TexelFetch>(&self, ytex: &T, ptex: &T, hit: &YarnHit) -> DetailFrame {
         const INV_TAU: f32 = 1.0 / TAU;
-        let (lat, nref, tan) = (hit.lateral, hit.ref_normal, hit.tangent);
-        let lr = hit.l / (hit.radius as f64).max(1e-30);
+        // The vector algebra runs in SSE lanes (`Vec3A`): the same IEEE operations in the same
+        // order per component as the scalar form, so the results are bit-identical to it.
+        let (lat, nref, tan) = (
+            Vec3A::from(hit.lateral),
+            Vec3A::from(hit.ref_normal),
+            Vec3A::from(hit.tangent),
+        );
+        // `if` rather than `f64::max`: the same value for every input, NaN included, without
+        // the NaN fix-up sequence.
+        let r = hit.radius as f64;
+        let lr = hit.l / if r > 1e-30 { r } else { 1e-30 };
         // Yarn level: θ_Y = ψ − k_p l − φ_yarn, in turns.
         let kpl = self.kp_turns * lr;
         let hy = yarn_offset_turns(hit.family, hit.yarn_id);
-        let ty = wrap_turn(rem_turn_f64((hit.psi * INV_TAU) as f64 - kpl - hy) as f32);
+        let psi_t = hit.psi * INV_TAU;
+        let ty = wrap_turn(rem_turn_f64(psi_t as f64 - kpl - hy) as f32);
         let fy = ytex.fetch(ty);
         let pe = self.plies[fy.index as usize];
         // Ply tangent (a, b, 1)/D: (a, b) = r k (cos γ, −sin γ), γ = φ_p + k_p l.
-        let (s1, c1) = sin_cos_turns(rem_turn_f64(kpl) as f32);
+        let kfl = self.kf_turns * lr;
+        let ((s1, c1), (s2, c2)) =
+            sin_cos_turns2(rem_turn_f64(kpl) as f32, rem_turn_f64(kfl) as f32);
         let a = pe.kc * c1 - pe.ks * s1;
         let b = -(pe.ks * c1 + pe.kc * s1);
-        // Cylinder normal in the yarn basis, rotated by δ_Y about T.
-        let n = hit.normal;
-        let (nx, ny, nz) = (n.dot(lat), n.dot(nref), n.dot(tan));
-        let (sd, cd) = sin_cos_turns(fy.delta * INV_TAU);
-        let (n1x, n1y, n1z) = (nx * cd + ny * sd, ny * cd - nx * sd, nz * cd);
+        // Cylinder normal rotated by δ_Y about T, in the yarn basis: the normal is
+        // `(sin ψ, cos ψ, 0)` there (ψ is its angle in the cross-section, model.md §1), so the
+        // rotated one is `(sin, cos)(ψ + δ_Y)`, one `sin_cos_turns` of the summed angle.
+        let (n1x, n1y) = sin_cos_turns(psi_t + fy.delta * INV_TAU);
         // ω_p (common factor 1/(E D) dropped) and the ply normal in the ply basis, unnormalised.
         let one_a2 = 1.0 + a * a;
-        let qx = pe.d * (n1x - a * n1z);
-        let qy = -a * b * n1x + one_a2 * n1y - b * n1z;
-        let omega = atan2_turns(qx, qy);
+        let qx = pe.d * n1x;
+        let qy = -a * b * n1x + one_a2 * n1y;
+        let omega = atan2_turns_finite(qx, qy);
         // Ply level: θ_F = ω_p − k_f l_p − φ_ply.
-        let kfl = self.kf_turns * lr;
         let g = rem_turn_f64(kfl + ply_offset_turns(hit.yarn_id, fy.index)) as f32;
         let fp = ptex.fetch(wrap_turn(omega - g));
         let fe = self.fibres[fp.index as usize];
-        let (s2, c2) = sin_cos_turns(rem_turn_f64(kfl) as f32);
         let c = pe.kf * (fe.rc * c2 - fe.rs * s2);
         let dv = -pe.kf * (fe.rs * c2 + fe.rc * s2);
         let f2 = 1.0 + c * c + dv * dv;
         let inv_f = 1.0 / crate::math::sqrt(f2);
         // N̂ ∝ q − T_f (q·T_f), T_f = (c, dv, 1)/F, in the ply basis.
         let m = qx * c + qy * dv;
-        let nh = Vec3::new(qx * f2 - c * m, qy * f2 - dv * m, -m);
-        let nh = nh * (1.0 / crate::math::sqrt(nh.length_squared().max(1e-30)));
-        let tf = Vec3::new(c, dv, 1.0) * inv_f;
+        let nh = Vec3A::new(qx * f2 - c * m, qy * f2 - dv * m, -m);
+        let nn = nh.length_squared();
+        let nh = nh * (1.0 / crate::math::sqrt(if nn > 1e-30 { nn } else { 1e-30 }));
+        let tf = Vec3A::new(c, dv, 1.0) * inv_f;
         let (sf, cf) = sin_cos_turns(fp.delta * INV_TAU);
         let nf = nh * cf + nh.cross(tf) * sf;
         // Ply basis → yarn basis → mesh frame.
         let inv_e = 1.0 / crate::math::sqrt(one_a2);
         let inv_ed = inv_e * pe.inv_d;
-        let xp = Vec3::new(inv_e, 0.0, -a * inv_e);
-        let yp = Vec3::new(-a * b * inv_ed, one_a2 * inv_ed, -b * inv_ed);
-        let tp = Vec3::new(a * pe.inv_d, b * pe.inv_d, pe.inv_d);
-        let to_mesh = |v: Vec3| {
+        let xp = Vec3A::new(inv_e, 0.0, -a * inv_e);
+        let yp = Vec3A::new(-a * b * inv_ed, one_a2 * inv_ed, -b * inv_ed);
+        let tp = Vec3A::new(a * pe.inv_d, b * pe.inv_d, pe.inv_d);
+        let to_mesh = |v: Vec3A| {
             let y = xp * v.x + yp * v.y + tp * v.z;
             lat * y.x + nref * y.y + tan * y.z
         };
         let (ts, ns) = (to_mesh(tf), to_mesh(nf));
         DetailFrame {
             frame: Frame {
-                t: ts.cross(ns),
-                b: ts,
-                n: ns,
+                t: ts.cross(ns).into(),
+                b: ts.into(),
+                n: ns.into(),
             },
             ao_ply: fy.ao,
             ao_fibre: fp.ao,

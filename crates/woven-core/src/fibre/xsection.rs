@@ -736,7 +736,9 @@ impl TexelFetch for Texture1D {
         dd += if dd < -self.delta_half { full } else { 0 };
         Fetched {
             delta: (a.delta as f32 + w * dd as f32) * self.delta_step,
-            ao: (a.ao as f32 + w * (b.ao as f32 - a.ao as f32)) * self.ao_step,
+            // `b − a` in integers, then one conversion: the same `f32` as `b as f32 − a as f32`
+            // (both exact for 8-bit values).
+            ao: (a.ao as f32 + w * (b.ao as i32 - a.ao as i32) as f32) * self.ao_step,
             index: if w < 0.5 { a.index } else { b.index },
         }
     }

@@ -370,7 +370,7 @@ impl WeaveGeometry {
 
     /// Builds the per-hit context for direction `w` (from the surface towards the ray origin).
     /// `None` for degenerate input (non-finite values, zero-length or parallel UV axes).
-    #[inline]
+    #[inline(always)]
     pub(crate) fn context(&self, p: &MeshPoint, w: Vec3) -> Option<Ctx> {
         let base = self.context_base(p)?;
         if !(p.uv.is_finite() && w.is_finite()) {

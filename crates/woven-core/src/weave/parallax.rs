@@ -39,7 +39,11 @@
 //! polynomials, unrolled cut search, the solver's profile value reused for the hit, the deeper
 //! family's refinement cut short); with the Newton refinement (2.2 instead of 5 yarn-top
 //! evaluations per refined family on that stream, the walk's 3.0 unchanged) see
-//! [`ParallaxMode::BracketedNewton`].
+//! [`ParallaxMode::BracketedNewton`]. Session 3 (same results except the yarn length's last
+//! bits, see [`super::profile::ArcTable`]): the family likely met first (the one on top in the
+//! cell where the ray passes the crest level) is walked first, so the other walk stops at its
+//! bracket; the arc length of the hit comes from a per-material table; with parallax `Off` the
+//! centreline value is kept for the hit.
 
 use super::hit::{PatternResult, YarnFamily};
 use super::mapping::{Ctx, Fam, FamPoint, MeshPoint, ProfileHint, WeaveGeometry};
@@ -401,6 +405,13 @@ impl WeaveGeometry {
     #[inline]
     fn solve_both(&self, ctx: &Ctx) -> (Option<Solved>, Option<Solved>) {
         let Some((iters, midpoint, newton)) = self.params.parallax.bracketed() else {
+            if self.params.parallax == ParallaxMode::Off {
+                // As `solve` (the top at the mesh UV) and keeping the centreline value for the
+                // hit, which `finish` would otherwise evaluate again: the same numbers.
+                let at_mesh =
+                    |fam: &Fam| self.top_depth_pv(ctx, fam, 0.0).map(|(t, h)| (0.0, t, h));
+                return (at_mesh(&ctx.warp), at_mesh(&ctx.weft));
+            }
             let plain = |fam: &Fam| self.solve(ctx, fam).map(|(d, t)| (d, t, None));
             return (plain(&ctx.warp), plain(&ctx.weft));
         };
@@ -408,7 +419,20 @@ impl WeaveGeometry {
         // The family likely to be met first is walked first, so that the other one's walk
         // stops at its bracket. Either order gives the same result: a bracket the shortened
         // walk misses starts below the first family's bracket, so it would be dropped below.
-        let (a, b) = if self.warp_likely_first(ctx) {
+        self.solve_both_ordered(ctx, iters, midpoint, newton, self.warp_likely_first(ctx))
+    }
+
+    /// [`Self::solve_both`] for bracketed modes with the walk order given (`warp_first`).
+    #[inline(always)]
+    fn solve_both_ordered(
+        &self,
+        ctx: &Ctx,
+        iters: u32,
+        midpoint: bool,
+        newton: bool,
+        warp_first: bool,
+    ) -> (Option<Solved>, Option<Solved>) {
+        let (a, b) = if warp_first {
             let a = self.find_bracket(ctx, &ctx.warp, midpoint, f64::INFINITY);
             let stop = a.as_ref().map_or(f64::INFINITY, |br| br.xb);
             (a, self.find_bracket(ctx, &ctx.weft, midpoint, stop))
@@ -447,10 +471,13 @@ impl WeaveGeometry {
     /// crest level `H0' − A` (model.md §3.3: warp over where `P[i][j] = 1`).
     #[inline(always)]
     fn warp_likely_first(&self, ctx: &Ctx) -> bool {
-        let d = ctx.h0m - (ctx.warp.amp + ctx.warp.r) * 0.8;
+        let d = ctx.h0m - ctx.warp.amp;
         let cu = ctx.c0.0 + d * ctx.g.0;
         let cv = ctx.c0.1 + d * ctx.g.1;
-        let over = self.params.pattern.get(profile::floor_i64(cv), profile::floor_i64(cu));
+        let over = self
+            .params
+            .pattern
+            .get(profile::floor_i64(cv), profile::floor_i64(cu));
         over == (ctx.side > 0.0)
     }
 
@@ -892,11 +919,7 @@ impl WeaveGeometry {
         if d0 > t {
             return false;
         }
-        // `g ≤ 0` at depth `d` (the ray inside the top), unless the bound proves `g > 0`.
-        let inside = |d: f64, band: i64, win: &Window| -> bool {
-            !(BOUND && self.point_above(fam, win, band, d, ctx.h0m))
-                && ctx.h0m - d - self.top_in(fam, band, win, d) <= 0.0
-        };
+        let inside = |d: f64, band: i64, win: &Window| self.inside::<BOUND>(ctx, fam, band, win, d);
         let mut along_cuts = Cuts::new(fam.along0, fam.g_along, [0.5], d0);
         let mut lat_cuts = Cuts::new(fam.lat0, fam.g_lat, lat_offsets, d0);
         let mut a = d0;
@@ -960,6 +983,21 @@ impl WeaveGeometry {
 }
 
 impl WeaveGeometry {
+    /// `g ≤ 0` at depth `d` (the ray inside the top of `fam` in `band`), unless the point bound
+    /// proves `g > 0` (`BOUND`).
+    #[inline(always)]
+    fn inside<const BOUND: bool>(
+        &self,
+        ctx: &Ctx,
+        fam: &Fam,
+        band: i64,
+        win: &Window,
+        d: f64,
+    ) -> bool {
+        !(BOUND && self.point_above(fam, win, band, d, ctx.h0m))
+            && ctx.h0m - d - self.top_in(fam, band, win, d) <= 0.0
+    }
+
     /// [`Self::piece_above`] at the single depth `d`: whether `g(d) > 0` is proven by the bound
     /// `top ≤ max(σ Y)·A + ρ(s(d))` (one square root instead of a yarn-top evaluation).
     #[inline(always)]
@@ -1511,6 +1549,28 @@ mod tests {
         });
         assert!(crossed > n / 5 && crossed < n - n / 5, "{crossed} of {n}");
         assert!(short > n / 50, "{short} of {n}");
+    }
+
+    /// The walk order of `solve_both` does not change its result (bit for bit), and the guess
+    /// of the family met first is right for most rays.
+    #[test]
+    fn walk_order_does_not_change_the_solution() {
+        let (mut n, mut right) = (0u32, 0u32);
+        random_cases(|g, ctx, _| {
+            for newton in [false, true] {
+                let x = g.solve_both_ordered(ctx, 5, true, newton, true);
+                let y = g.solve_both_ordered(ctx, 5, true, newton, false);
+                assert_eq!(x, y);
+                if let (Some(a), Some(b)) = (x.0, x.1) {
+                    n += 1;
+                    right += ((a.1 <= b.1) == g.warp_likely_first(ctx)) as u32;
+                } else if x.0.is_some() != x.1.is_some() {
+                    n += 1;
+                    right += (x.0.is_some() == g.warp_likely_first(ctx)) as u32;
+                }
+            }
+        });
+        assert!(n > 1000 && right > n / 2 + n / 10, "{right} of {n}");
     }
 
     /// The analytic slope of [`Window::envelope1_top_slope`] against central differences of

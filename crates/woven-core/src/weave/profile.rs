@@ -349,26 +349,22 @@ impl ArcLength {
         let before = t_before * lt + (m as f64 - t_before);
         let [b0, b1] = over_run(pattern, family, yarn, m);
         let is_transition = b0 != b1;
-        let part = if is_transition {
-            partial(tau)
-        } else {
-            tau
-        };
+        let part = if is_transition { partial(tau) } else { tau };
         tiles as f64 * tile_len + before + part
     }
 }
 
 /// Intervals of [`ArcTable`] on `τ ∈ [0, ½]`.
-pub const ARC_TABLE_N: usize = 64;
+pub const ARC_TABLE_N: usize = 128;
 
 /// [`ArcLength`] for one amplitude/cell ratio with the partial transition length tabulated
 /// (model.md §3.6): `ℓ_T(τ)/Δ` at the `ARC_TABLE_N + 1` nodes `τ_i = i/(2N)` of `[0, ½]` (each by
 /// [`ArcLength::transition_partial`]) with its exact slope `dℓ_T/dτ = sqrt(1 + κ² sin² πτ)`,
 /// read by cubic Hermite interpolation (the other half by the symmetry about `τ = ½`). The
-/// interpolation error is at most `h⁴/384 · max|ℓ_T⁽⁴⁾|` with `h = 1/128`: below 1e-9 cells for
-/// `A/Δ ≤ 1` (`tests/geometry_profile.rs`), against the Gauss–Legendre evaluation's eight
-/// square roots and sines per call. Built once per material ([`super::mapping::WeaveGeometry`]),
-/// no allocation.
+/// interpolation error is at most `h⁴/384 · max|ℓ_T⁽⁴⁾|` with `h = 1/256`: against the
+/// Gauss–Legendre evaluation (eight square roots and sines per call) 1e-10 cells at the default
+/// `A/Δ = 0.5`, below 1e-9 for `A/Δ ≤ 0.7`, 2.7e-9 at `A/Δ = 1` (`tests/geometry_profile.rs`).
+/// Built once per material ([`super::mapping::WeaveGeometry`]), no allocation.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ArcTable {
     /// The ratio `A/Δ` it was built for.
@@ -404,7 +400,7 @@ impl ArcTable {
     }
 
     /// `ℓ_T(τ)/Δ` for `τ ∈ [0, 1]` from the table (within 1e-9 cells of
-    /// [`ArcLength::transition_partial`] for `A/Δ ≤ 1`).
+    /// [`ArcLength::transition_partial`] for `A/Δ ≤ 0.7`, 3e-9 for `A/Δ ≤ 1`).
     #[inline]
     pub fn transition_partial(&self, tau: f64) -> f64 {
         let (t, mirrored) = if tau <= 0.5 {
@@ -429,7 +425,7 @@ impl ArcTable {
         }
     }
 
-    /// [`ArcLength::length`] with the tabulated partial length (within 1e-9 cells of it).
+    /// [`ArcLength::length`] with the tabulated partial length (the same tolerance).
     #[inline]
     pub fn length(&self, pattern: &WeavePattern, family: YarnFamily, yarn: i64, x: f64) -> f64 {
         self.arc
