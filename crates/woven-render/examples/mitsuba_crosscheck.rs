@@ -4,7 +4,7 @@
 //! Driven by `scripts/mitsuba_crosscheck.py` (not part of CI):
 //! `cargo run --release --example mitsuba_crosscheck -- OUT_DIR [WIDTH SPP THREADS [SCENE [BVH]]]`
 //! (`SCENE`: render only the scene of that name, e.g. for a callgrind profile, `all` for every
-//! scene; `BVH`: `bvh4` (default), `cwbvh` or `bvh2`).
+//! scene; `BVH`: `bvh8` (the default: 8-wide with AVX2, else `bvh4`), `bvh4`, `cwbvh` or `bvh2`).
 //! Depth: `max_depth` here counts scattering bounces; Mitsuba's `max_depth` also counts the
 //! camera ray, so the script passes `max_depth + 1` to Mitsuba.
 
@@ -206,7 +206,8 @@ fn main() {
     let bvh = match args.get(6).map(String::as_str) {
         Some("cwbvh") => BvhKind::CwBvh,
         Some("bvh2") => BvhKind::Bvh2,
-        _ => BvhKind::Bvh4,
+        Some("bvh4") => BvhKind::Bvh4,
+        _ => BvhKind::default(),
     };
     std::fs::create_dir_all(&out).expect("create output dir");
     for s in scenes() {

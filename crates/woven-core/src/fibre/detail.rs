@@ -37,8 +37,7 @@ use super::xsection::{
 use crate::bysdf::params::{ParamError, check};
 use crate::frame::Frame;
 use crate::math::{
-    TAU, atan2, atan2_turns_finite, cos, rem_euclid_f64, rem_turn_f64, sin, sin_cos_turns,
-    sin_cos_turns2,
+    TAU, atan2, atan2_turns_finite, cos, rem_euclid_f64, rem_turn_f64, sin, sin_cos_turns2,
 };
 use crate::weave::hit::{YarnFamily, YarnHit};
 use alloc::vec::Vec;
@@ -363,7 +362,7 @@ impl FibreDetail {
         // Cylinder normal rotated by δ_Y about T, in the yarn basis: the normal is
         // `(sin ψ, cos ψ, 0)` there (ψ is its angle in the cross-section, model.md §1), so the
         // rotated one is `(sin, cos)(ψ + δ_Y)`, one `sin_cos_turns` of the summed angle.
-        let (n1x, n1y) = sin_cos_turns(psi_t + fy.delta * INV_TAU);
+        let (n1x, n1y) = sin_cos_turns2(psi_t + fy.delta * INV_TAU, 0.0).0;
         // ω_p (common factor 1/(E D) dropped) and the ply normal in the ply basis, unnormalised.
         let one_a2 = 1.0 + a * a;
         let qx = pe.d * n1x;
@@ -383,7 +382,7 @@ impl FibreDetail {
         let nn = nh.length_squared();
         let nh = nh * (1.0 / crate::math::sqrt(if nn > 1e-30 { nn } else { 1e-30 }));
         let tf = Vec3A::new(c, dv, 1.0) * inv_f;
-        let (sf, cf) = sin_cos_turns(fp.delta * INV_TAU);
+        let (sf, cf) = sin_cos_turns2(fp.delta * INV_TAU, 0.0).0;
         let nf = nh * cf + nh.cross(tf) * sf;
         // Ply basis → yarn basis → mesh frame.
         let inv_e = 1.0 / crate::math::sqrt(one_a2);
