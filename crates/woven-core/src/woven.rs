@@ -588,7 +588,13 @@ impl WovenMaterial {
         } else {
             (yarn_frame(hit), 1.0)
         };
-        let r = hit.radius.max(1e-30);
+        // `if` rather than `f32::max`/`min` here and below: the same value for every input, NaN
+        // included, without the NaN fix-up sequence.
+        let r = if hit.radius > 1e-30 {
+            hit.radius
+        } else {
+            1e-30
+        };
         // τ = exp(−σ R G(s)) per layer (model.md §6, `weave::layer::transmittance`), σ = σR / R
         // the family's; the two layers' factors multiply, so each τ is one exponential of the
         // summed optical depth, `exp(−σR · (R G(s) + R_o G(s_o)) / R)`, with the depth shared
@@ -598,7 +604,7 @@ impl WovenMaterial {
         let both = self.double_layer && hit.other_present;
         // Both layers' `G` in one `math::ln_1_2_pair` (two SSE lanes, bit-identical to two
         // `ln_1_2`).
-        let x = |s: f32| 2.0 - s.abs().min(1.0);
+        let x = |s: f32| 2.0 - if s.abs() < 1.0 { s.abs() } else { 1.0 };
         let (g, g_other) = crate::math::ln_1_2_pair(x(hit.s), x(hit.s_other));
         let depth_r = if both {
             (hit.radius * g + hit.radius_other * g_other) / r

@@ -391,5 +391,6 @@ fn mapped_normals_lie_at_psi_in_the_yarn_basis() {
         }
         n = 0;
     }
+    eprintln!("mapped hits: |normal − n(ψ)| up to {worst:e}");
     assert!(worst < 2e-6, "|normal − n(ψ)| up to {worst:e}");
 }
