@@ -9,7 +9,7 @@ use woven_core::sampling::power_heuristic;
 use crate::bsdf::HitBsdf;
 use crate::bsdf::{ConductorBsdf, DielectricBsdf, ThinDielectricBsdf};
 use crate::light::SceneLight;
-use crate::material::{BsdfAtHit, Material, mesh_point};
+use crate::material::{BsdfAtHit, Material, diffuse_albedo, mesh_point};
 use crate::sampler::Sampler;
 use crate::scene::Scene;
 use crate::scene::SurfaceHit;
@@ -309,10 +309,7 @@ pub(crate) fn li<const AOV: bool>(
                 reflectance,
                 texture,
             } => {
-                let albedo = match texture {
-                    Some(t) => *reflectance * t.lookup(ctx.uv),
-                    None => *reflectance,
-                };
+                let albedo = diffuse_albedo(*reflectance, texture, ctx.uv);
                 scatter!(Lambert, Lambert { albedo }, frame, None)
             }
             Material::Conductor { eta, k, roughness } => scatter!(

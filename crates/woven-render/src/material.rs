@@ -274,13 +274,9 @@ impl Material {
             Material::Diffuse {
                 reflectance,
                 texture,
-            } => {
-                let albedo = match texture {
-                    Some(t) => *reflectance * t.lookup(ctx.uv),
-                    None => *reflectance,
-                };
-                HitBsdf::Lambert(Lambert { albedo })
-            }
+            } => HitBsdf::Lambert(Lambert {
+                albedo: diffuse_albedo(*reflectance, texture, ctx.uv),
+            }),
             Material::Conductor { eta, k, roughness } => HitBsdf::Conductor(ConductorBsdf {
                 eta: *eta,
                 k: *k,
@@ -387,4 +383,14 @@ impl Material {
 /// Whether a roughness is treated as smooth (delta lobes).
 pub fn is_smooth(roughness: f32) -> bool {
     roughness < SMOOTH_ALPHA
+}
+
+/// The albedo of [`Material::Diffuse`] at `uv`: the reflectance, times the texture if any
+/// (shared by [`Material::at_hit`] and the path integrator's per-material vertex).
+#[inline(always)]
+pub(crate) fn diffuse_albedo(reflectance: Vec3, texture: &Option<Arc<Texture>>, uv: Vec2) -> Vec3 {
+    match texture {
+        Some(t) => reflectance * t.lookup(uv),
+        None => reflectance,
+    }
 }
