@@ -59,20 +59,27 @@ pub enum BvhKind {
 }
 
 /// A triangle laid out for the watertight test: `c[axis]` holds the three vertices'
-/// coordinates along `axis` in lanes 0, 1, 2 (lane 3 and `c[3]` are padding), so that the
-/// per-ray axis permutation is an index and the shear of all three vertices is four-wide SIMD.
+/// coordinates along `axis` in lanes 0, 1, 2 (lane 3 is padding), so that the per-ray axis
+/// permutation is an index and the shear of all three vertices is four-wide SIMD. 48 bytes
+/// (four triangles in three cache lines; the former fourth, padding row made it 64 bytes:
+/// 12.8 MB instead of 9.6 MB of triangles for the 200k-triangle sphere). Results are
+/// bit-identical; the wall-time effect on that mesh was within the machine's noise, the
+/// memory saving is the point.
 #[derive(Clone, Copy, Debug)]
-#[repr(C, align(64))]
+#[repr(C, align(16))]
 pub(crate) struct SoaTri {
-    c: [Vec4; 4],
+    c: [Vec4; 3],
 }
+
+// The layout the traversal's memory traffic was measured with (48 bytes, 16-aligned).
+const _: () = assert!(size_of::<SoaTri>() == 48 && align_of::<SoaTri>() == 16);
 
 impl SoaTri {
     #[inline]
     pub fn new(v: &[Vec3A; 3]) -> SoaTri {
         let axis = |a: usize| Vec4::new(v[0][a], v[1][a], v[2][a], 0.0);
         SoaTri {
-            c: [axis(0), axis(1), axis(2), Vec4::ZERO],
+            c: [axis(0), axis(1), axis(2)],
         }
     }
 }
@@ -128,9 +135,12 @@ impl WoopRay {
     /// once, then the three edge functions at once.
     #[inline(always)]
     pub fn intersect_soa(&self, tri: &SoaTri, tmin: f32, tmax: f32) -> Option<(f32, f32, f32)> {
-        let dz = tri.c[self.k[2] & 3] - self.o[2];
-        let px = (tri.c[self.k[0] & 3] - self.o[0]) - self.s[0] * dz;
-        let py = (tri.c[self.k[1] & 3] - self.o[1]) - self.s[1] * dz;
+        // SAFETY: `k` is one of the constant permutations of `WoopRay::new`, so each entry is
+        // below 3 (indexing without the bounds checks).
+        let row = |a: usize| unsafe { *tri.c.get_unchecked(a) };
+        let dz = row(self.k[2]) - self.o[2];
+        let px = (row(self.k[0]) - self.o[0]) - self.s[0] * dz;
+        let py = (row(self.k[1]) - self.o[1]) - self.s[1] * dz;
         let pz = self.s[2] * dz;
         // Lanes 0, 1, 2 of `e`: the edge functions u = c.x b.y − c.y b.x (weight of v0),
         // v = a.x c.y − a.y c.x (of v1), w = b.x a.y − b.y a.x (of v2), with a, b, c the
@@ -326,6 +336,29 @@ impl<T: Copy, const N: usize> Stack<T, N> {
         self.len -= 1;
         // SAFETY: every entry below `len` was written by `push`, and `len` only grows there.
         Some(unsafe { self.items[self.len].assume_init() })
+    }
+}
+
+impl<const N: usize> Stack<(u32, f32), N> {
+    /// Pushes `v` and keeps the nearer (smaller `t`) of it and the old top entry on top: the
+    /// order of popping the top, comparing and pushing both back, without the pop.
+    #[inline(always)]
+    fn push_nearer_on_top(&mut self, v: (u32, f32)) {
+        let len = self.len;
+        let slot = &mut self.items[len];
+        if len > 0 {
+            // SAFETY: entry `len − 1` was written by `push` (or here).
+            let top = unsafe { self.items[len - 1].assume_init() };
+            if v.1 > top.1 {
+                self.items[len - 1].write(v);
+                self.items[len].write(top);
+            } else {
+                self.items[len].write(v);
+            }
+        } else {
+            slot.write(v);
+        }
+        self.len = len + 1;
     }
 }
 

@@ -837,16 +837,23 @@ impl WeaveGeometry {
             let band = profile::floor_i64(lat_m);
             let mut next_carry = None;
             if ((lat_m - band as f64 - 0.5) * fam.lat_k).abs() <= 1.0 {
+                // Cheap bounds first: every top in this piece is at most `A` (then the window's
+                // highest centreline) plus the largest ρ on [a, b]; if the ray is still above
+                // that at b, `g > 0` on the whole piece and nothing needs evaluating (same
+                // result). The first needs no window read.
+                let rho_max = Self::rho_max(fam, band, a, b);
+                if Self::above_by(fam.amp, rho_max, b, ctx.h0m) {
+                    carry = None;
+                    a = b;
+                    continue;
+                }
                 let along_m = fam.along0 + m * fam.g_along;
                 let win = match &cur {
                     Some((cb, w)) if *cb == band => w.moved(pat, fam, band, along_m),
                     _ => Window::new(pat, fam, band, along_m),
                 };
                 cur = Some((band, win));
-                // Cheap bound first: every top in this piece is at most the window's highest
-                // centreline plus the largest ρ on [a, b]; if the ray is still above that at b,
-                // `g > 0` on the whole piece and nothing needs evaluating (same result).
-                if self.piece_above(fam, &win, band, a, b, ctx.h0m) {
+                if Self::above_by(self.h_max(fam, &win), rho_max, b, ctx.h0m) {
                     carry = None;
                     a = b;
                     continue;
@@ -899,7 +906,7 @@ impl WeaveGeometry {
     /// The walk of [`Self::crossed_above`] with the lateral cut offsets of the family: the pieces
     /// of [`Self::find_bracket_in`] down to `t`, the piece containing `t` sampled at its start,
     /// its middle if above `t`, and at `t`. Only signs are needed, so a sample whose sign the
-    /// point bound [`Self::point_above`] proves positive is not evaluated (the same answer as
+    /// point bound [`Self::point_above_h`] proves positive is not evaluated (the same answer as
     /// evaluating it: the bound is conservative, `tests/geometry_shadow.rs`).
     /// `BOUND = false` evaluates every sample (the reference the tests compare with).
     #[inline(always)]
@@ -919,7 +926,14 @@ impl WeaveGeometry {
         if d0 > t {
             return false;
         }
-        let inside = |d: f64, band: i64, win: &Window| self.inside::<BOUND>(ctx, fam, band, win, d);
+        // The whole walk in one band and the ray above `A + ρ_max` there at `t`: `g > 0` at
+        // every sample (the piece bound on `[d0, t]`), so the walk would find nothing.
+        let band0 = profile::floor_i64(fam.lat0 + d0 * fam.g_lat);
+        if band0 == profile::floor_i64(fam.lat0 + t * fam.g_lat)
+            && Self::above_by(fam.amp, Self::rho_max(fam, band0, d0, t), t, ctx.h0m)
+        {
+            return false;
+        }
         let mut along_cuts = Cuts::new(fam.along0, fam.g_along, [0.5], d0);
         let mut lat_cuts = Cuts::new(fam.lat0, fam.g_lat, lat_offsets, d0);
         let mut a = d0;
@@ -941,34 +955,46 @@ impl WeaveGeometry {
             let a_known = carry == Some(band);
             carry = None;
             if present {
+                let last = b >= t;
+                let end = if last { t } else { b };
+                // The piece bound in two steps: with `A`, before reading the window, then with
+                // the window's bound (the same decisions as the window's bound alone).
+                let rho_max = Self::rho_max(fam, band, a, end);
+                if Self::above_by(fam.amp, rho_max, end, ctx.h0m) {
+                    if last {
+                        return false;
+                    }
+                    a = b;
+                    continue;
+                }
                 let along_m = fam.along0 + m * fam.g_along;
                 let win = match &cur {
                     Some((cb, w)) if *cb == band => w.moved(pat, fam, band, along_m),
                     _ => Window::new(pat, fam, band, along_m),
                 };
                 cur = Some((band, win));
-                let last = b >= t;
-                let end = if last { t } else { b };
-                if self.piece_above(fam, &win, band, a, end, ctx.h0m) {
+                let h_max = self.h_max(fam, &win);
+                if Self::above_by(h_max, rho_max, end, ctx.h0m) {
                     if last {
                         return false;
                     }
                     a = b;
                     continue;
                 }
+                let inside = |d: f64| self.inside::<BOUND>(ctx, fam, band, &win, h_max, d);
                 // A piece entered inside the top (a new band) is passed over, as in the bracket
                 // search; on the last piece that ends the walk.
-                if !a_known && inside(a, band, &win) {
+                if !a_known && inside(a) {
                     if last {
                         return false;
                     }
                     a = b;
                     continue;
                 }
-                if midpoint && (!last || m < t) && inside(m, band, &win) {
+                if midpoint && (!last || m < t) && inside(m) {
                     return true;
                 }
-                if inside(end, band, &win) {
+                if inside(end) {
                     return true;
                 }
                 if last {
@@ -992,22 +1018,26 @@ impl WeaveGeometry {
         fam: &Fam,
         band: i64,
         win: &Window,
+        h_max: f64,
         d: f64,
     ) -> bool {
-        !(BOUND && self.point_above(fam, win, band, d, ctx.h0m))
+        !(BOUND && Self::point_above_h(fam, band, d, ctx.h0m, h_max))
             && ctx.h0m - d - self.top_in(fam, band, win, d) <= 0.0
     }
 
-    /// [`Self::piece_above`] at the single depth `d`: whether `g(d) > 0` is proven by the bound
+    /// [`Self::above_by`] at the single depth `d`: whether `g(d) > 0` is proven by the bound
     /// `top ≤ max(σ Y)·A + ρ(s(d))` (one square root instead of a yarn-top evaluation).
     #[inline(always)]
+    #[cfg(test)]
     fn point_above(&self, fam: &Fam, win: &Window, band: i64, d: f64, h0m: f64) -> bool {
-        let window_ok = match self.params.yarn_top {
-            YarnTop::Centreline | YarnTop::Corrected => true,
-            YarnTop::Envelope1 | YarnTop::Exact => fam.r <= fam.delta_along,
-        };
-        let up = !window_ok || win.q.iter().any(|&q| fam.side * q > 0.0);
-        let h_max = if up { fam.amp } else { -fam.amp };
+        Self::point_above_h(fam, band, d, h0m, self.h_max(fam, win))
+    }
+
+    /// The point bound: whether `g(d) > 0` is proven by `top ≤ h_max + ρ(s(d))`, with the
+    /// window's bound `h_max` ([`Self::h_max`]) given (one square root instead of a yarn-top
+    /// evaluation).
+    #[inline(always)]
+    fn point_above_h(fam: &Fam, band: i64, d: f64, h0m: f64, h_max: f64) -> bool {
         let gap = h0m - d - h_max;
         if gap <= 0.0 {
             return false;
@@ -1016,26 +1046,42 @@ impl WeaveGeometry {
         gap - fam.r * cap(s) > 0.0
     }
 
-    /// Whether the ray stays above every possible yarn top of `fam` in `band` on the depth
-    /// interval `[a, b]` (model.md §7.2 tops are at most `max(side·Y)·A + ρ`, and with
-    /// `R ≤ Δ` Envelope1's shifted evaluation stays inside the window).
+    /// The bound `max(σ Y)·A` on the centreline part of every yarn top evaluated with window
+    /// `win` (model.md §7.2): `+A` unless the window proves every sign under (which needs
+    /// `R ≤ Δ` for Envelope1's and Exact's shifted evaluations).
     #[inline(always)]
-    fn piece_above(&self, fam: &Fam, win: &Window, band: i64, a: f64, b: f64, h0m: f64) -> bool {
+    fn h_max(&self, fam: &Fam, win: &Window) -> f64 {
         let window_ok = match self.params.yarn_top {
             YarnTop::Centreline | YarnTop::Corrected => true,
             YarnTop::Envelope1 | YarnTop::Exact => fam.r <= fam.delta_along,
         };
         let up = !window_ok || win.q.iter().any(|&q| fam.side * q > 0.0);
-        let h_max = if up { fam.amp } else { -fam.amp };
+        if up { fam.amp } else { -fam.amp }
+    }
+
+    /// The largest `ρ = R sqrt(1 − s²)` of `fam` in `band` on the ray depths `[a, b]` (`R` if
+    /// `s` changes sign there).
+    #[inline(always)]
+    fn rho_max(fam: &Fam, band: i64, a: f64, b: f64) -> f64 {
         let lat_s = |d: f64| (fam.lat0 + d * fam.g_lat - band as f64 - 0.5) * fam.lat_k;
         let (sa, sb) = (lat_s(a), lat_s(b));
-        let rho_max = if sa * sb <= 0.0 {
+        if sa * sb <= 0.0 {
             fam.r
         } else {
             fam.r * cap(sa.abs().min(sb.abs()))
-        };
+        }
+    }
+
+    /// Whether the ray stays above every possible yarn top of a piece `[a, b]` whose
+    /// centreline part is at most `h_max` ([`Self::h_max`], or `A` for any window) and whose
+    /// `ρ` is at most `rho_max` ([`Self::rho_max`]): model.md §7.2 tops are at most
+    /// `max(σY)·A + ρ`, and with `R ≤ Δ` Envelope1's shifted evaluation stays inside the
+    /// window. Then `g > 0` on the whole piece.
+    #[inline(always)]
+    fn above_by(h_max: f64, rho_max: f64, b: f64, h0m: f64) -> bool {
         h0m - b - (h_max + rho_max) > 0.0
     }
+
 }
 
 /// A family's solution: `(ray depth whose UV is used, depth of the top there, the centreline

@@ -74,14 +74,16 @@ impl WeaveGeometry {
         let side = Self::side_of(p, wo);
         let wo_n = (side * wo.z).max(self.params.grazing_min);
         let r = hit.depth;
+        let thr = hit.depth - self.shadow_tolerance(hit);
         Some(ShadowQuery {
+            all_lit: self.above_every_top(&base, side, thr),
             base,
             uv: p.uv,
             ng: p.ng,
             side,
             cam: Vec2::new(-wo.x * r / wo_n, -wo.y * r / wo_n),
             r,
-            thr: hit.depth - self.shadow_tolerance(hit),
+            thr,
         })
     }
 
@@ -89,10 +91,7 @@ impl WeaveGeometry {
     /// [`ShadowQuery`]: exactly [`Self::visible`] for the query's point, view and hit.
     pub fn visible_at(&self, q: &ShadowQuery, wi: Vec3) -> bool {
         let side = q.side;
-        if side * wi.dot(q.ng) <= 0.0 || !wi.is_finite() {
-            return true;
-        }
-        if self.above_every_top(&q.base, side, q.thr) {
+        if q.all_lit || side * wi.dot(q.ng) <= 0.0 || !wi.is_finite() {
             return true;
         }
         let g = self.params.grazing_min;
@@ -116,7 +115,8 @@ impl WeaveGeometry {
     /// is at most `A + R` above the mid-plane), i.e. above the start `H0' − (A + R)(1 + 10⁻⁵)`
     /// of both families' walks: then no yarn can occlude, whatever the light direction, and the
     /// threshold query would walk no piece (the same answer without building the per-direction
-    /// context). The walk's own start, to the bit.
+    /// context). The walk's own start, to the bit. It does not depend on the light, so
+    /// [`Self::shadow_query`] decides it once per point.
     #[inline(always)]
     fn above_every_top(&self, base: &CtxBase, side: f32, thr: f32) -> bool {
         let h0m = side as f64 * base.h0;
@@ -158,6 +158,9 @@ pub struct ShadowQuery {
     r: f32,
     /// `r − ε_sh`.
     thr: f32,
+    /// The threshold lies above every possible yarn top (`WeaveGeometry::above_every_top`):
+    /// every light direction is lit, decided once per point.
+    all_lit: bool,
 }
 
 impl ShadowQuery {

@@ -232,17 +232,7 @@ impl Bvh8 {
                             c
                         };
                         // Keep the stack top the nearer of the pushed ones.
-                        match stack.pop() {
-                            Some(top) if pushed.1 > top.1 => {
-                                stack.push(pushed);
-                                stack.push(top);
-                            }
-                            Some(top) => {
-                                stack.push(top);
-                                stack.push(pushed);
-                            }
-                            None => stack.push(pushed),
-                        }
+                        stack.push_nearer_on_top(pushed);
                     }
                     cur = nearest.0;
                     continue;
