@@ -927,12 +927,23 @@ impl WeaveGeometry {
             return false;
         }
         // The whole walk in one band and the ray above `A + ρ_max` there at `t`: `g > 0` at
-        // every sample (the piece bound on `[d0, t]`), so the walk would find nothing.
-        let band0 = profile::floor_i64(fam.lat0 + d0 * fam.g_lat);
-        if band0 == profile::floor_i64(fam.lat0 + t * fam.g_lat)
-            && Self::above_by(fam.amp, Self::rho_max(fam, band0, d0, t), t, ctx.h0m)
-        {
-            return false;
+        // every sample (the piece bound on `[d0, t]`), so the walk would find nothing (with
+        // `BOUND`: the reference walk of the tests evaluates every piece).
+        if BOUND {
+            let band0 = profile::floor_i64(fam.lat0 + d0 * fam.g_lat);
+            let band_t = profile::floor_i64(fam.lat0 + t * fam.g_lat);
+            let rho_max = if band0 == band_t {
+                Self::rho_max(fam, band0, d0, t)
+            } else if band_t.wrapping_sub(band0).unsigned_abs() == 1 {
+                // One band border on the way: the larger of the two bands' bounds.
+                let d_b = (band0.max(band_t) as f64 - fam.lat0) / fam.g_lat;
+                Self::rho_max(fam, band0, d0, d_b).max(Self::rho_max(fam, band_t, d_b, t))
+            } else {
+                fam.r
+            };
+            if Self::above_by(fam.amp, rho_max, t, ctx.h0m) {
+                return false;
+            }
         }
         let mut along_cuts = Cuts::new(fam.along0, fam.g_along, [0.5], d0);
         let mut lat_cuts = Cuts::new(fam.lat0, fam.g_lat, lat_offsets, d0);
@@ -1081,7 +1092,6 @@ impl WeaveGeometry {
     fn above_by(h_max: f64, rho_max: f64, b: f64, h0m: f64) -> bool {
         h0m - b - (h_max + rho_max) > 0.0
     }
-
 }
 
 /// A family's solution: `(ray depth whose UV is used, depth of the top there, the centreline

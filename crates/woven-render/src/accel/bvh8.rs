@@ -20,6 +20,12 @@ use super::{SoaTri, Stack, WoopRay};
 /// A node: the boxes of up to eight children in SoA form (`bounds[axis]` holds the children's
 /// minima along `axis`, `bounds[3 + axis]` their maxima; unused lanes hold empty boxes), and per
 /// child a reference as in [`super::Node4`].
+///
+/// 8-bit child boxes relative to the node (128-byte nodes, two cache lines instead of four)
+/// were measured and dropped: on the 200k-triangle sphere they cost +278 instructions per
+/// sample for the decoding (callgrind, 128² × 16 spp) and about 10 % more CPU time, with the
+/// images unchanged; the nodes and triangles of that mesh (≈ 20 MB) stay in the last-level
+/// cache here, so the smaller nodes saved no measurable time.
 #[derive(Clone, Copy)]
 #[repr(C, align(64))]
 pub(super) struct Node8 {
