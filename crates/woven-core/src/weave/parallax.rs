@@ -926,9 +926,10 @@ impl WeaveGeometry {
         if d0 > t {
             return false;
         }
-        // The whole walk in one band and the ray above `A + ρ_max` there at `t`: `g > 0` at
-        // every sample (the piece bound on `[d0, t]`), so the walk would find nothing (with
-        // `BOUND`: the reference walk of the tests evaluates every piece).
+        // The whole walk in one band (or two, across one border) and the ray above
+        // `A + ρ_max` at `t`: `g > 0` at every sample (the piece bound on `[d0, t]`), so the
+        // walk would find nothing. Only with `BOUND` (the tests' reference walk evaluates
+        // every sample; `bounded_shadow_walk_equals_full_walk` compares the two).
         if BOUND {
             let band0 = profile::floor_i64(fam.lat0 + d0 * fam.g_lat);
             let band_t = profile::floor_i64(fam.lat0 + t * fam.g_lat);

@@ -14,12 +14,15 @@
 //! Step 4 is answered as a threshold query without solving for `r'`: each family's bracketed
 //! walk ([`super::parallax`]) runs only down to `t = r − ε_sh` and samples the gap function
 //! `g` at the piece ends, middles and at `t` itself; `r' < t` iff some sample has `g ≤ 0`
-//! (against a dense march of `g`: 99.2–99.8 % agreement, `tests/geometry_shadow.rs`). Two
-//! conservative bounds skip work without changing an answer: a threshold above every possible
+//! (against a dense march of `g`: 99.2–99.8 % agreement, `tests/geometry_shadow.rs`).
+//! Conservative bounds skip work without changing an answer: a threshold above every possible
 //! yarn top (`t < H0' − (A + R)`, where both walks would be empty) is lit at once, before the
-//! per-direction context is built; inside the walk a sample where the ray is above
+//! per-direction context is built (decided once per point in [`WeaveGeometry::shadow_query`]);
+//! a family whose walk stays in one or two bands with the ray above `A + ρ_max` at `t` is not
+//! walked; inside the walk a piece where the ray is above `A + ρ_max` is passed before its
+//! over/under window is read, and a sample where the ray is above
 //! `max(σY)·A + ρ(s)` is known to have `g > 0` and is not evaluated (unit tests in
-//! [`super::parallax`] check both against the walk that evaluates every sample: no
+//! [`super::parallax`] check them against the walk that evaluates every sample: no
 //! disagreement). Several
 //! lights at one vertex: [`WeaveGeometry::shadow_query`] once, then
 //! [`WeaveGeometry::visible_at`] per light (what [`WeaveGeometry::visible`] does for one).
