@@ -23,6 +23,7 @@
 //! cleared (`d + 0`); `tmin > 0` plus skipping the triangle the ray leaves.
 
 mod bvh8;
+mod traverse;
 
 use std::mem::MaybeUninit;
 use std::time::Duration;
@@ -492,8 +493,7 @@ impl Bvh4 {
         Some((idx as u32, n - 1 + child_need))
     }
 
-    /// Closest hit: stack traversal descending into the nearest child box first (the others
-    /// pushed, the nearer of them on top), entries farther than the closest hit so far skipped.
+    /// Closest hit ([`traverse::closest`] with the two-child fast path).
     #[inline(always)]
     fn closest(
         &self,
@@ -504,85 +504,14 @@ impl Bvh4 {
         best: &mut (f32, f32, f32, u32),
         skip: u32,
     ) {
-        let mut stack = Stack::<(u32, f32), STACK>::new();
-        let mut cur = 0u32;
-        loop {
-            if cur & LEAF != 0 {
-                let first = ((cur & !LEAF) >> LEAF_COUNT_BITS) as usize;
-                let count = (cur & (LEAF_MAX_COUNT - 1)) as usize + 1;
-                for (k, tri) in tris[first..first + count].iter().enumerate() {
-                    let slot = (first + k) as u32;
-                    if slot == skip {
-                        continue;
-                    }
-                    if let Some((t, b1, b2)) = woop.intersect_soa(tri, tmin, best.0) {
-                        *best = (t, b1, b2, slot);
-                    }
-                }
-            } else {
-                let node = &self.nodes[cur as usize];
-                let (near, mut mask) = ray.test(node, tmin, best.0);
-                if mask != 0 {
-                    // The nearest child next, the others pushed far-to-near.
-                    let i0 = mask.trailing_zeros() as usize;
-                    mask &= mask - 1;
-                    if mask == 0 {
-                        cur = node.child[i0];
-                        continue;
-                    }
-                    let i1 = mask.trailing_zeros() as usize;
-                    mask &= mask - 1;
-                    let (a, b) = ((node.child[i0], near[i0]), (node.child[i1], near[i1]));
-                    let (mut nearest, far) = if a.1 <= b.1 { (a, b) } else { (b, a) };
-                    if mask == 0 {
-                        // Two children (the common case): no sort.
-                        stack.push(far);
-                        cur = nearest.0;
-                        continue;
-                    }
-                    // Three or four: push all but the nearest (the pop order among them only
-                    // matters for culling), keep the nearest.
-                    stack.push(far);
-                    while mask != 0 {
-                        let i = mask.trailing_zeros() as usize;
-                        mask &= mask - 1;
-                        let c = (node.child[i], near[i]);
-                        let pushed = if c.1 < nearest.1 {
-                            std::mem::replace(&mut nearest, c)
-                        } else {
-                            c
-                        };
-                        // Keep the stack top the nearer of the pushed ones.
-                        match stack.pop() {
-                            Some(top) if pushed.1 > top.1 => {
-                                stack.push(pushed);
-                                stack.push(top);
-                            }
-                            Some(top) => {
-                                stack.push(top);
-                                stack.push(pushed);
-                            }
-                            None => stack.push(pushed),
-                        }
-                    }
-                    cur = nearest.0;
-                    continue;
-                }
-            }
-            // Pop the next entry still nearer than the closest hit.
-            loop {
-                let Some((r, t)) = stack.pop() else {
-                    return;
-                };
-                if t <= best.0 {
-                    cur = r;
-                    break;
-                }
-            }
-        }
+        traverse::closest::<_, STACK, 4, true>(tris, woop, tmin, best, skip, |r, t0, t1| {
+            let n = &self.nodes[r as usize];
+            let (near, mask) = ray.test(n, t0, t1);
+            (near, mask, &n.child)
+        });
     }
 
-    /// Any hit in `(tmin, tmax)` other than slot `skip`: unordered, stops at the first one.
+    /// Any hit in `(tmin, tmax)` other than slot `skip` ([`traverse::occluded`]).
     #[inline(always)]
     fn occluded(
         &self,
@@ -593,37 +522,11 @@ impl Bvh4 {
         tmax: f32,
         skip: u32,
     ) -> bool {
-        let mut stack = Stack::<u32, STACK>::new();
-        let mut cur = 0u32;
-        loop {
-            if cur & LEAF != 0 {
-                let first = ((cur & !LEAF) >> LEAF_COUNT_BITS) as usize;
-                let count = (cur & (LEAF_MAX_COUNT - 1)) as usize + 1;
-                for (k, tri) in tris[first..first + count].iter().enumerate() {
-                    if (first + k) as u32 != skip && woop.intersect_soa(tri, tmin, tmax).is_some() {
-                        return true;
-                    }
-                }
-            } else {
-                let node = &self.nodes[cur as usize];
-                let (_, mut mask) = ray.test(node, tmin, tmax);
-                if mask != 0 {
-                    let i0 = mask.trailing_zeros() as usize;
-                    mask &= mask - 1;
-                    while mask != 0 {
-                        let i = mask.trailing_zeros() as usize;
-                        mask &= mask - 1;
-                        stack.push(node.child[i]);
-                    }
-                    cur = node.child[i0];
-                    continue;
-                }
-            }
-            match stack.pop() {
-                Some(c) => cur = c,
-                None => return false,
-            }
-        }
+        traverse::occluded::<_, STACK, 4>(tris, woop, tmin, tmax, skip, |r, t0, t1| {
+            let n = &self.nodes[r as usize];
+            let (near, mask) = ray.test(n, t0, t1);
+            (near, mask, &n.child)
+        })
     }
 }
 

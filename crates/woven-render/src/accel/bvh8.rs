@@ -15,7 +15,7 @@ use obvhs::bvh2::Bvh2;
 
 use super::{LEAF, LEAF_COUNT_BITS, LEAF_MAX_COUNT, LEAF_MAX_FIRST};
 #[cfg(target_arch = "x86_64")]
-use super::{SoaTri, Stack, WoopRay};
+use super::{SoaTri, WoopRay, traverse};
 
 /// A node: the boxes of up to eight children in SoA form (`bounds[axis]` holds the children's
 /// minima along `axis`, `bounds[3 + axis]` their maxima; unused lanes hold empty boxes), and per
@@ -206,54 +206,11 @@ impl Bvh8 {
     ) {
         let woop = WoopRay::new(org, dir);
         let ray = BoxRay8::new(org, dir);
-        let mut stack = Stack::<(u32, f32), STACK8>::new();
-        let mut cur = 0u32;
-        loop {
-            if cur & LEAF != 0 {
-                let first = ((cur & !LEAF) >> LEAF_COUNT_BITS) as usize;
-                let count = (cur & (LEAF_MAX_COUNT - 1)) as usize + 1;
-                for (k, tri) in tris[first..first + count].iter().enumerate() {
-                    let slot = (first + k) as u32;
-                    if slot == skip {
-                        continue;
-                    }
-                    if let Some((t, b1, b2)) = woop.intersect_soa(tri, tmin, best.0) {
-                        *best = (t, b1, b2, slot);
-                    }
-                }
-            } else {
-                let node = &self.nodes[cur as usize];
-                let (near, mut mask) = ray.test(node, tmin, best.0);
-                if mask != 0 {
-                    let i0 = mask.trailing_zeros() as usize;
-                    mask &= mask - 1;
-                    let mut nearest = (node.child[i0], near[i0]);
-                    while mask != 0 {
-                        let i = mask.trailing_zeros() as usize;
-                        mask &= mask - 1;
-                        let c = (node.child[i], near[i]);
-                        let pushed = if c.1 < nearest.1 {
-                            core::mem::replace(&mut nearest, c)
-                        } else {
-                            c
-                        };
-                        // Keep the stack top the nearer of the pushed ones.
-                        stack.push_nearer_on_top(pushed);
-                    }
-                    cur = nearest.0;
-                    continue;
-                }
-            }
-            loop {
-                let Some((r, t)) = stack.pop() else {
-                    return;
-                };
-                if t <= best.0 {
-                    cur = r;
-                    break;
-                }
-            }
-        }
+        traverse::closest::<_, STACK8, 8, false>(tris, &woop, tmin, best, skip, |r, t0, t1| {
+            let n = &self.nodes[r as usize];
+            let (near, mask) = ray.test(n, t0, t1);
+            (near, mask, &n.child)
+        });
     }
 
     /// Any hit in `(tmin, tmax)` other than slot `skip`, as [`super::Bvh4::occluded`].
@@ -272,36 +229,10 @@ impl Bvh8 {
     ) -> bool {
         let woop = WoopRay::new(org, dir);
         let ray = BoxRay8::new(org, dir);
-        let mut stack = Stack::<u32, STACK8>::new();
-        let mut cur = 0u32;
-        loop {
-            if cur & LEAF != 0 {
-                let first = ((cur & !LEAF) >> LEAF_COUNT_BITS) as usize;
-                let count = (cur & (LEAF_MAX_COUNT - 1)) as usize + 1;
-                for (k, tri) in tris[first..first + count].iter().enumerate() {
-                    if (first + k) as u32 != skip && woop.intersect_soa(tri, tmin, tmax).is_some() {
-                        return true;
-                    }
-                }
-            } else {
-                let node = &self.nodes[cur as usize];
-                let (_, mut mask) = ray.test(node, tmin, tmax);
-                if mask != 0 {
-                    let i0 = mask.trailing_zeros() as usize;
-                    mask &= mask - 1;
-                    while mask != 0 {
-                        let i = mask.trailing_zeros() as usize;
-                        mask &= mask - 1;
-                        stack.push(node.child[i]);
-                    }
-                    cur = node.child[i0];
-                    continue;
-                }
-            }
-            match stack.pop() {
-                Some(c) => cur = c,
-                None => return false,
-            }
-        }
+        traverse::occluded::<_, STACK8, 8>(tris, &woop, tmin, tmax, skip, |r, t0, t1| {
+            let n = &self.nodes[r as usize];
+            let (near, mask) = ray.test(n, t0, t1);
+            (near, mask, &n.child)
+        })
     }
 }
