@@ -58,6 +58,14 @@ impl Ggx {
     /// projected hemisphere, unstretch). `w_z > 0`.
     #[inline]
     pub fn sample_visible(&self, w: Vec3, u: Vec2) -> Vec3 {
+        // φ = 2π u_y: the branch-free polynomial in turns (abs. error ≲ 2e-7, no libm call).
+        let (sin_phi, cos_phi) = sin_cos_turns(u.y);
+        self.sample_visible_at(w, u.x, sin_phi, cos_phi)
+    }
+
+    /// [`Self::sample_visible`] with the disk angle given by its sine and cosine.
+    #[inline(always)]
+    fn sample_visible_at(&self, w: Vec3, ux: f32, sin_phi: f32, cos_phi: f32) -> Vec3 {
         let (ax, ay) = (self.alpha.x, self.alpha.y);
         let wh = Vec3::new(ax * w.x, ay * w.y, w.z).normalize();
         let len2 = wh.x * wh.x + wh.y * wh.y;
@@ -67,9 +75,7 @@ impl Ggx {
             Vec3::X
         };
         let t2 = wh.cross(t1);
-        let r = sqrt(u.x);
-        // φ = 2π u_y: the branch-free polynomial in turns (abs. error ≲ 2e-7, no libm call).
-        let (sin_phi, cos_phi) = sin_cos_turns(u.y);
+        let r = sqrt(ux);
         let p1 = r * cos_phi;
         let mut p2 = r * sin_phi;
         let s = 0.5 * (1.0 + wh.z);
@@ -99,23 +105,8 @@ mod tests {
             alpha: Vec2::new(0.5, 0.2),
         };
         let reference = |w: Vec3, u: Vec2| {
-            let (ax, ay) = (g.alpha.x, g.alpha.y);
-            let wh = Vec3::new(ax * w.x, ay * w.y, w.z).normalize();
-            let len2 = wh.x * wh.x + wh.y * wh.y;
-            let t1 = if len2 > 1e-14 {
-                Vec3::new(-wh.y, wh.x, 0.0) * (1.0 / sqrt(len2))
-            } else {
-                Vec3::X
-            };
-            let t2 = wh.cross(t1);
-            let r = sqrt(u.x);
             let phi = TAU * u.y;
-            let p1 = r * cos(phi);
-            let mut p2 = r * sin(phi);
-            let s = 0.5 * (1.0 + wh.z);
-            p2 = (1.0 - s) * safe_sqrt(1.0 - p1 * p1) + s * p2;
-            let nh = t1 * p1 + t2 * p2 + wh * safe_sqrt(1.0 - p1 * p1 - p2 * p2);
-            Vec3::new(ax * nh.x, ay * nh.y, nh.z.max(1e-7)).normalize()
+            g.sample_visible_at(w, u.x, sin(phi), cos(phi))
         };
         let mut worst = 0.0f32;
         for w in [
