@@ -199,233 +199,272 @@ pub(crate) fn li<const AOV: bool>(
     counters: &mut Counters,
     primary: &mut Primary,
 ) -> Vec3 {
-    let eps = scene.eps();
-    let n_lights = scene.lights.len();
-    let sel_pdf = if n_lights > 0 {
-        1.0 / n_lights as f32
-    } else {
-        0.0
-    };
-    let mut st = PathState {
-        l: Vec3A::ZERO,
-        beta: Vec3A::ONE,
-        o,
-        d,
-        skip: NO_SLOT,
-        prev_pdf: 0.0,
-        prev_delta: true,
-        prev_p: o,
-        bounces: 0,
-    };
-    let mut nulls = 0u32;
-    // BSDF-only: every emitter hit gets full weight.
-    let full_weight = opts.bsdf_only;
-    let mut travelled = 0.0f32;
+    let (eps, sel_pdf) = path_constants(scene);
+    let mut st = PathState::new(o, d);
     loop {
         counters.rays += 1;
         // Borrowed where `intersect` wrote it: moving the hit out of the `Option` copied it
         // once per ray.
         let found = scene.intersect(st.o, st.d, 0.0, f32::INFINITY, st.skip);
-        let Some(hit) = &found else {
-            // Escaped: environment and cone-shaped distant lights.
-            if let Some(ei) = scene.env_light
-                && let SceneLight::Environment(env) = &scene.lights[ei as usize]
-            {
-                let le = env.radiance(st.d);
-                let w = if st.prev_delta || full_weight {
-                    1.0
-                } else {
-                    power_heuristic(st.prev_pdf, sel_pdf * env.pdf(st.d))
-                };
-                st.l += st.beta * Vec3A::from(le) * w;
-            }
-            for &ci in &scene.distant_cones {
-                if let SceneLight::Directional {
-                    to_light,
-                    radiance,
-                    cos_max,
-                    ..
-                } = &scene.lights[ci as usize]
-                    && st.d.dot(*to_light) >= *cos_max
-                {
-                    let pdf = woven_core::sampling::uniform_cone_pdf(*cos_max);
-                    let w = if st.prev_delta || full_weight {
-                        1.0
-                    } else {
-                        power_heuristic(st.prev_pdf, sel_pdf * pdf)
-                    };
-                    st.l += st.beta * Vec3A::from(*radiance) * w;
-                }
-            }
-            break;
-        };
-        let ctx = &hit.ctx;
-        travelled += ctx.t;
-        let material = &scene.materials[hit.material as usize];
-
-        // The surface event, as `Material::at_hit` makes it, but dispatched here on the
-        // material: each arm builds its BSDF with the variant known, so the vertex code
-        // (compiled per BSDF type) gets it without a `SurfaceEvent` built in memory and
-        // matched twice.
-        let frame = ctx.frame;
-        let v = Vertex {
-            scene,
-            hit,
-            eps,
-            sel_pdf,
-            travelled,
-        };
-        /// The ray passes the surface unchanged (not a bounce); `$gap`: a woven yarn gap.
-        macro_rules! null_event {
-            ($gap:expr) => {{
-                if AOV && $gap && st.bounces == 0 && !primary.hit {
-                    primary.gap = 1.0;
-                }
-                nulls += 1;
-                if nulls > opts.max_null_events {
-                    break;
-                }
-                st.o = ctx.position;
-                st.skip = hit.slot;
-                continue;
-            }};
-        }
-        /// A scattering vertex with the BSDF variant `$variant` built from `$bsdf`.
-        macro_rules! scatter {
-            ($variant:ident, $bsdf:expr, $frame:expr, $woven:expr) => {{
-                let bh = BsdfAtHit {
-                    frame: $frame,
-                    bsdf: HitBsdf::$variant($bsdf),
-                    woven: $woven,
-                };
-                let HitBsdf::$variant(b) = &bh.bsdf else {
-                    unreachable!()
-                };
-                v.vertex::<_, AOV>(b, &bh, &mut st, sampler, opts, counters, primary)
-            }};
-        }
-        let go = match material {
-            Material::Diffuse {
-                reflectance,
-                texture,
-            } => {
-                let albedo = diffuse_albedo(*reflectance, texture, ctx.uv);
-                scatter!(Lambert, Lambert { albedo }, frame, None)
-            }
-            Material::Conductor { eta, k, roughness } => scatter!(
-                Conductor,
-                ConductorBsdf {
-                    eta: *eta,
-                    k: *k,
-                    alpha: *roughness,
-                },
-                frame,
-                None
-            ),
-            Material::Dielectric { ior, roughness } => {
-                // Dielectrics need the outside on +z: orient the shading frame with the
-                // geometric normal (front face = outside).
-                let frame = if frame.n.dot(ctx.geometric_normal) < 0.0 {
-                    frame.flipped()
-                } else {
-                    frame
-                };
-                scatter!(
-                    Dielectric,
-                    DielectricBsdf {
-                        eta: *ior,
-                        alpha: *roughness,
-                    },
-                    frame,
-                    None
-                )
-            }
-            Material::ThinDielectric { ior } => {
-                scatter!(
-                    ThinDielectric,
-                    ThinDielectricBsdf { eta: *ior },
-                    frame,
-                    None
-                )
-            }
-            Material::Emission { .. } => {
-                // Only emitters emit (`Material::emitted` is zero elsewhere): the emitted
-                // radiance, MIS-weighted against the BSDF sample that found it.
-                let le = material.emitted(ctx);
-                if le.max_element() > 0.0 {
-                    let w = if st.prev_delta || full_weight {
-                        1.0
-                    } else {
-                        let inst = &scene.instances[ctx.instance as usize];
-                        match inst.light.map(|li| &scene.lights[li as usize]) {
-                            Some(SceneLight::Area(a)) => {
-                                let d2 = (ctx.position - st.prev_p).length_squared();
-                                let cos_l = ctx.geometric_normal.dot(st.d).abs();
-                                let pdf_l = if cos_l > 0.0 {
-                                    sel_pdf * d2 / (cos_l * a.area)
-                                } else {
-                                    0.0
-                                };
-                                power_heuristic(st.prev_pdf, pdf_l)
-                            }
-                            _ => 1.0,
-                        }
-                    };
-                    st.l += st.beta * Vec3A::from(le) * w;
-                }
-                if !AOV {
-                    primary.hit |= st.bounces == 0;
-                } else if !primary.hit && st.bounces == 0 {
-                    *primary = Primary {
-                        hit: true,
-                        albedo: Vec3::ZERO,
-                        normal: ctx.geometric_normal * ctx.geometric_normal.dot(ctx.wo).signum(),
-                        depth: travelled,
-                        uv: ctx.uv,
-                        ..*primary
-                    };
-                }
-                break;
-            }
-            Material::Null => null_event!(false),
-            Material::Woven(m) => {
-                let p = mesh_point(ctx);
-                match m.resolve(&p, frame.to_local(ctx.wo)) {
-                    Resolved::Gap => null_event!(true),
-                    Resolved::Yarn(y) => scatter!(Woven, y, frame, Some((&**m, p))),
-                }
-            }
-            Material::ExplicitYarn(m) => {
-                let (frame, bsdf) = m.at_hit(ctx);
-                scatter!(ExplicitYarn, bsdf, frame, None)
-            }
-        };
-        if !go {
+        if !step::<AOV>(
+            scene, &found, eps, sel_pdf, &mut st, sampler, opts, counters, primary,
+        ) {
             break;
         }
     }
     Vec3::from(st.l)
 }
 
+/// The scene's ray offset and light-selection probability (uniform over its lights).
+#[inline(always)]
+pub(crate) fn path_constants(scene: &Scene) -> (f32, f32) {
+    let n_lights = scene.lights.len();
+    let sel_pdf = if n_lights > 0 {
+        1.0 / n_lights as f32
+    } else {
+        0.0
+    };
+    (scene.eps(), sel_pdf)
+}
+
+/// One segment of a path: what the ray `(st.o, st.d)` found (`found`, the closest hit, or
+/// `None` when it escaped) is scored and scattered, and `st` is updated for the next ray. False
+/// when the path ends. The scalar path ([`li`]) and the wide path's lanes at surfaces it does not
+/// shade in SIMD (`crate::wide::path`) both run this, so they compute the same bits.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub(crate) fn step<const AOV: bool>(
+    scene: &Scene,
+    found: &Option<SurfaceHit>,
+    eps: f32,
+    sel_pdf: f32,
+    st: &mut PathState,
+    sampler: &mut Sampler,
+    opts: &PathOptions,
+    counters: &mut Counters,
+    primary: &mut Primary,
+) -> bool {
+    let Some(hit) = &found else {
+        // Escaped: environment and cone-shaped distant lights.
+        if let Some(ei) = scene.env_light
+            && let SceneLight::Environment(env) = &scene.lights[ei as usize]
+        {
+            let le = env.radiance(st.d);
+            let w = if st.prev_delta || opts.bsdf_only {
+                1.0
+            } else {
+                power_heuristic(st.prev_pdf, sel_pdf * env.pdf(st.d))
+            };
+            st.l += st.beta * Vec3A::from(le) * w;
+        }
+        for &ci in &scene.distant_cones {
+            if let SceneLight::Directional {
+                to_light,
+                radiance,
+                cos_max,
+                ..
+            } = &scene.lights[ci as usize]
+                && st.d.dot(*to_light) >= *cos_max
+            {
+                let pdf = woven_core::sampling::uniform_cone_pdf(*cos_max);
+                let w = if st.prev_delta || opts.bsdf_only {
+                    1.0
+                } else {
+                    power_heuristic(st.prev_pdf, sel_pdf * pdf)
+                };
+                st.l += st.beta * Vec3A::from(*radiance) * w;
+            }
+        }
+        return false;
+    };
+    let ctx = &hit.ctx;
+    st.travelled += ctx.t;
+    let material = &scene.materials[hit.material as usize];
+
+    // The surface event, as `Material::at_hit` makes it, but dispatched here on the
+    // material: each arm builds its BSDF with the variant known, so the vertex code
+    // (compiled per BSDF type) gets it without a `SurfaceEvent` built in memory and
+    // matched twice.
+    let frame = ctx.frame;
+    let v = Vertex {
+        scene,
+        hit,
+        eps,
+        sel_pdf,
+        travelled: st.travelled,
+    };
+    /// The ray passes the surface unchanged (not a bounce); `$gap`: a woven yarn gap.
+    macro_rules! null_event {
+        ($gap:expr) => {{
+            if AOV && $gap && st.bounces == 0 && !primary.hit {
+                primary.gap = 1.0;
+            }
+            st.nulls += 1;
+            if st.nulls > opts.max_null_events {
+                return false;
+            }
+            st.o = ctx.position;
+            st.skip = hit.slot;
+            return true;
+        }};
+    }
+    /// A scattering vertex with the BSDF variant `$variant` built from `$bsdf`.
+    macro_rules! scatter {
+        ($variant:ident, $bsdf:expr, $frame:expr, $woven:expr) => {{
+            let bh = BsdfAtHit {
+                frame: $frame,
+                bsdf: HitBsdf::$variant($bsdf),
+                woven: $woven,
+            };
+            let HitBsdf::$variant(b) = &bh.bsdf else {
+                unreachable!()
+            };
+            v.vertex::<_, AOV>(b, &bh, st, sampler, opts, counters, primary)
+        }};
+    }
+    let go = match material {
+        Material::Diffuse {
+            reflectance,
+            texture,
+        } => {
+            let albedo = diffuse_albedo(*reflectance, texture, ctx.uv);
+            scatter!(Lambert, Lambert { albedo }, frame, None)
+        }
+        Material::Conductor { eta, k, roughness } => scatter!(
+            Conductor,
+            ConductorBsdf {
+                eta: *eta,
+                k: *k,
+                alpha: *roughness,
+            },
+            frame,
+            None
+        ),
+        Material::Dielectric { ior, roughness } => {
+            // Dielectrics need the outside on +z: orient the shading frame with the
+            // geometric normal (front face = outside).
+            let frame = if frame.n.dot(ctx.geometric_normal) < 0.0 {
+                frame.flipped()
+            } else {
+                frame
+            };
+            scatter!(
+                Dielectric,
+                DielectricBsdf {
+                    eta: *ior,
+                    alpha: *roughness,
+                },
+                frame,
+                None
+            )
+        }
+        Material::ThinDielectric { ior } => {
+            scatter!(
+                ThinDielectric,
+                ThinDielectricBsdf { eta: *ior },
+                frame,
+                None
+            )
+        }
+        Material::Emission { .. } => {
+            // Only emitters emit (`Material::emitted` is zero elsewhere): the emitted
+            // radiance, MIS-weighted against the BSDF sample that found it.
+            let le = material.emitted(ctx);
+            if le.max_element() > 0.0 {
+                let w = if st.prev_delta || opts.bsdf_only {
+                    1.0
+                } else {
+                    let inst = &scene.instances[ctx.instance as usize];
+                    match inst.light.map(|li| &scene.lights[li as usize]) {
+                        Some(SceneLight::Area(a)) => {
+                            let d2 = (ctx.position - st.prev_p).length_squared();
+                            let cos_l = ctx.geometric_normal.dot(st.d).abs();
+                            let pdf_l = if cos_l > 0.0 {
+                                sel_pdf * d2 / (cos_l * a.area)
+                            } else {
+                                0.0
+                            };
+                            power_heuristic(st.prev_pdf, pdf_l)
+                        }
+                        _ => 1.0,
+                    }
+                };
+                st.l += st.beta * Vec3A::from(le) * w;
+            }
+            if !AOV {
+                primary.hit |= st.bounces == 0;
+            } else if !primary.hit && st.bounces == 0 {
+                *primary = Primary {
+                    hit: true,
+                    albedo: Vec3::ZERO,
+                    normal: ctx.geometric_normal * ctx.geometric_normal.dot(ctx.wo).signum(),
+                    depth: st.travelled,
+                    uv: ctx.uv,
+                    ..*primary
+                };
+            }
+            return false;
+        }
+        Material::Null => null_event!(false),
+        Material::Woven(m) => {
+            let p = mesh_point(ctx);
+            match m.resolve(&p, frame.to_local(ctx.wo)) {
+                Resolved::Gap => null_event!(true),
+                Resolved::Yarn(y) => scatter!(Woven, y, frame, Some((&**m, p))),
+            }
+        }
+        Material::ExplicitYarn(m) => {
+            let (frame, bsdf) = m.at_hit(ctx);
+            scatter!(ExplicitYarn, bsdf, frame, None)
+        }
+    };
+    go
+}
+
 /// The path state carried from vertex to vertex.
-struct PathState {
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct PathState {
     /// Radiance gathered so far (`Vec3A`: one SIMD operation per product, the same
     /// per-channel arithmetic as `Vec3`).
-    l: Vec3A,
+    pub(crate) l: Vec3A,
     /// Path throughput.
-    beta: Vec3A,
+    pub(crate) beta: Vec3A,
     /// Next ray origin and direction.
-    o: Vec3,
-    d: Vec3,
+    pub(crate) o: Vec3,
+    pub(crate) d: Vec3,
     /// Slot the next ray skips (the surface it leaves).
-    skip: u32,
+    pub(crate) skip: u32,
     /// Solid-angle pdf and delta flag of the last BSDF sample (MIS of emitters it hits).
-    prev_pdf: f32,
-    prev_delta: bool,
+    pub(crate) prev_pdf: f32,
+    pub(crate) prev_delta: bool,
     /// Position of the last scattering vertex.
-    prev_p: Vec3,
+    pub(crate) prev_p: Vec3,
     /// Scattering vertices so far.
-    bounces: u32,
+    pub(crate) bounces: u32,
+    /// Null events so far.
+    pub(crate) nulls: u32,
+    /// Distance along the path from the camera (the depth AOV).
+    pub(crate) travelled: f32,
+}
+
+impl PathState {
+    /// The state of a path starting with the camera ray `(o, d)`.
+    #[inline(always)]
+    pub(crate) fn new(o: Vec3, d: Vec3) -> PathState {
+        PathState {
+            l: Vec3A::ZERO,
+            beta: Vec3A::ONE,
+            o,
+            d,
+            skip: NO_SLOT,
+            prev_pdf: 0.0,
+            prev_delta: true,
+            prev_p: o,
+            bounces: 0,
+            nulls: 0,
+            travelled: 0.0,
+        }
+    }
 }
 
 /// The BSDF-specific part of a scattering vertex: [`Vertex::scatter`] is compiled once per

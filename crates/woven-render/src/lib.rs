@@ -44,6 +44,7 @@ pub mod render;
 pub mod sampler;
 pub mod scene;
 pub mod texture;
+pub(crate) mod wide;
 
 pub use accel::BvhKind;
 pub use bsdf::HitBsdf;

@@ -187,20 +187,22 @@ impl RenderSettings {
     }
 }
 
+/// A rectangle of pixels rendered by one task.
 #[derive(Clone, Copy)]
-struct Tile {
-    x0: u32,
-    y0: u32,
-    w: u32,
-    h: u32,
+pub(crate) struct Tile {
+    pub x0: u32,
+    pub y0: u32,
+    pub w: u32,
+    pub h: u32,
 }
 
-struct TileResult {
-    tile: Tile,
-    beauty: Vec<[f64; 4]>,
-    aov: Vec<f64>,
-    counters: Counters,
-    non_finite: u64,
+/// What a task returns: the tile's sums per pixel (beauty RGBA, then the AOV channels).
+pub(crate) struct TileResult {
+    pub tile: Tile,
+    pub beauty: Vec<[f64; 4]>,
+    pub aov: Vec<f64>,
+    pub counters: Counters,
+    pub non_finite: u64,
 }
 
 /// Renders `scene`. Errors only on invalid settings or a failed thread pool; cancellation and
@@ -269,7 +271,9 @@ fn render_inner(scene: &Scene, s: &RenderSettings, control: &RenderControl<'_>) 
                     stop.store(true, Ordering::Relaxed);
                     return None;
                 }
-                let r = if s.aovs.is_empty() {
+                let r = if s.aovs.is_empty() && wide_path() {
+                    crate::wide::path::render_tile(scene, s, &opts, *tile, done, end)
+                } else if s.aovs.is_empty() {
                     render_tile::<false>(scene, s, &opts, *tile, done, end, aov_ch)
                 } else {
                     render_tile::<true>(scene, s, &opts, *tile, done, end, aov_ch)
@@ -371,6 +375,14 @@ fn render_inner(scene: &Scene, s: &RenderSettings, control: &RenderControl<'_>) 
         },
         stats,
     }
+}
+
+/// Whether renders without AOVs take the wide path ([`crate::wide::path`], the default) or the
+/// scalar one (environment variable `WOVEN_SCALAR=1`, for comparisons); both give the same
+/// image, bit for bit.
+fn wide_path() -> bool {
+    static WIDE: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *WIDE.get_or_init(|| std::env::var_os("WOVEN_SCALAR").is_none_or(|v| v != "1"))
 }
 
 /// Renders the samples `from..to` of every pixel of `t`. `AOV`: whether any AOV is recorded
