@@ -501,13 +501,14 @@ impl Bvh4 {
     fn closest(
         &self,
         tris: &[SoaTri],
-        woop: &WoopRay,
-        ray: &BoxRay,
+        org: Vec3A,
+        dir: Vec3A,
         tmin: f32,
         best: &mut (f32, f32, f32, u32),
         skip: u32,
     ) {
-        traverse::closest::<_, STACK, 4, true>(tris, woop, tmin, best, skip, |r, t0, t1| {
+        let ray = BoxRay::new(org, dir);
+        traverse::closest::<_, STACK, 4, true>(tris, org, dir, tmin, best, skip, |r, t0, t1| {
             let n = &self.nodes[r as usize];
             let (near, mask) = ray.test(n, t0, t1);
             (near, mask, &n.child)
@@ -519,13 +520,14 @@ impl Bvh4 {
     fn occluded(
         &self,
         tris: &[SoaTri],
-        woop: &WoopRay,
-        ray: &BoxRay,
+        org: Vec3A,
+        dir: Vec3A,
         tmin: f32,
         tmax: f32,
         skip: u32,
     ) -> bool {
-        traverse::occluded::<_, STACK, 4>(tris, woop, tmin, tmax, skip, |r, t0, t1| {
+        let ray = BoxRay::new(org, dir);
+        traverse::occluded::<_, STACK, 4>(tris, org, dir, tmin, tmax, skip, |r, t0, t1| {
             let n = &self.nodes[r as usize];
             let (near, mask) = ray.test(n, t0, t1);
             (near, mask, &n.child)
@@ -678,10 +680,8 @@ impl Accel {
                     Bvh::Empty | Bvh::Flat { .. } | Bvh::B4(_) | Bvh::B8(_) => {}
                 }
             }
-            Bvh::B4(b) => {
-                let ray = BoxRay::new(org, dir);
-                b.closest(tris, &woop, &ray, tmin, &mut best, skip);
-            }
+            // The traversal sets up its triangle test at the first leaf.
+            Bvh::B4(b) => b.closest(tris, org, dir, tmin, &mut best, skip),
             // Answered above (and never built without AVX2).
             Bvh::B8(_) => {}
         }
@@ -722,7 +722,7 @@ impl Accel {
             }),
             Bvh::Cw(b) => !b.ray_traverse_miss(Ray::new(org, dir, tmin, tmax), f),
             Bvh::B2(b) => !b.ray_traverse_miss(Ray::new(org, dir, tmin, tmax), f),
-            Bvh::B4(b) => b.occluded(tris, &woop, &BoxRay::new(org, dir), tmin, tmax, skip),
+            Bvh::B4(b) => b.occluded(tris, org, dir, tmin, tmax, skip),
             // Answered above (and never built without AVX2).
             Bvh::B8(_) => false,
         }

@@ -62,7 +62,7 @@ const NO_SLOT: u32 = u32::MAX;
 
 /// Offset a point off the surface along the geometric normal, to the side of `dir`.
 #[inline]
-fn offset(p: Vec3, ng: Vec3, dir: Vec3, eps: f32) -> Vec3 {
+pub(crate) fn offset(p: Vec3, ng: Vec3, dir: Vec3, eps: f32) -> Vec3 {
     // `p − ng ε` is `p + ng (−ε)` exactly (IEEE negation is exact): one expression, no
     // second copy of the arithmetic.
     let e = if ng.dot(dir) >= 0.0 { eps } else { -eps };
@@ -71,7 +71,7 @@ fn offset(p: Vec3, ng: Vec3, dir: Vec3, eps: f32) -> Vec3 {
 
 /// Transmittance from `p` along `dir` over `dist` (0 when blocked by an opaque surface).
 #[inline(always)]
-fn transmittance(
+pub(crate) fn transmittance(
     scene: &Scene,
     p: Vec3,
     dir: Vec3,

@@ -37,6 +37,19 @@ impl Sampler {
         }
     }
 
+    /// The generator state (for the eight-lane stream `wide::sampler8`, which keeps eight
+    /// states side by side).
+    #[inline(always)]
+    pub(crate) fn state(&self) -> u64 {
+        self.state
+    }
+
+    /// The stream whose state is `state` (the inverse of [`Sampler::state`]).
+    #[inline(always)]
+    pub(crate) fn from_state(state: u64) -> Sampler {
+        Sampler { state }
+    }
+
     /// Skips `N` numbers of the stream (as `N` calls of [`Sampler::next_u32`] would, to the
     /// bit) with one multiply-add: the PCG state is a linear congruential generator, and `N`
     /// of its steps compose into one step with multiplier `M^N` and increment

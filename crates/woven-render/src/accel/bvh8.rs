@@ -15,7 +15,7 @@ use obvhs::bvh2::Bvh2;
 
 use super::{LEAF, LEAF_COUNT_BITS, LEAF_MAX_COUNT, LEAF_MAX_FIRST};
 #[cfg(target_arch = "x86_64")]
-use super::{SoaTri, WoopRay, traverse};
+use super::{SoaTri, traverse};
 
 /// A node: the boxes of up to eight children in SoA form (`bounds[axis]` holds the children's
 /// minima along `axis`, `bounds[3 + axis]` their maxima; unused lanes hold empty boxes), and per
@@ -29,19 +29,19 @@ use super::{SoaTri, WoopRay, traverse};
 #[derive(Clone, Copy)]
 #[repr(C, align(64))]
 pub(super) struct Node8 {
-    bounds: [[f32; 8]; 6],
-    child: [u32; 8],
+    pub(super) bounds: [[f32; 8]; 6],
+    pub(super) child: [u32; 8],
     /// Lanes `0..n` are children.
-    mask: u32,
+    pub(super) mask: u32,
 }
 
 /// Traversal stack size (a node pushes at most seven entries; the build bounds the worst case
 /// by this, or keeps the 4-wide BVH). Left uninitialised, so its size costs nothing per ray.
-const STACK8: usize = 160;
+pub(super) const STACK8: usize = 160;
 
 /// The 8-wide BVH; node 0 is the root.
 pub(super) struct Bvh8 {
-    nodes: Vec<Node8>,
+    pub(super) nodes: Vec<Node8>,
 }
 
 impl Bvh8 {
@@ -52,13 +52,19 @@ impl Bvh8 {
         if b.nodes.is_empty() || b.primitive_indices.len() > LEAF_MAX_FIRST {
             return None;
         }
+        let plan = Plan::new(b);
         let mut nodes = Vec::with_capacity(b.nodes.len() / 4 + 1);
-        let (_, need) = Bvh8::collapse(b, 0, &mut nodes)?;
+        let (_, need) = Bvh8::collapse(b, &plan, 0, &mut nodes)?;
         (need <= STACK8).then_some(Bvh8 { nodes })
     }
 
     /// Builds the subtree of binary node `n2`: its index and its worst-case stack need.
-    fn collapse(b: &Bvh2, n2: usize, out: &mut Vec<Node8>) -> Option<(u32, usize)> {
+    fn collapse(
+        b: &Bvh2,
+        plan: &Plan,
+        n2: usize,
+        out: &mut Vec<Node8>,
+    ) -> Option<(u32, usize)> {
         let idx = out.len();
         let mut node = Node8 {
             bounds: [
@@ -80,22 +86,7 @@ impl Bvh8 {
             ch[0] = n2;
             n = 1;
         } else {
-            ch[0] = root.first_index as usize;
-            ch[1] = ch[0] + 1;
-            n = n.max(2);
-            while n < 8 {
-                let best = (0..n)
-                    .filter(|&i| !b.nodes[ch[i]].is_leaf())
-                    .max_by(|&i, &j| {
-                        let (ai, aj) = (b.nodes[ch[i]].aabb(), b.nodes[ch[j]].aabb());
-                        ai.half_area().total_cmp(&aj.half_area())
-                    });
-                let Some(i) = best else { break };
-                let first = b.nodes[ch[i]].first_index as usize;
-                ch[i] = first;
-                ch[n] = first + 1;
-                n += 1;
-            }
+            plan.children(b, n2, &mut ch, &mut n);
         }
         node.mask = (1u32 << n) - 1;
         let mut child_need = 0;
@@ -113,7 +104,7 @@ impl Bvh8 {
                 }
                 LEAF | (first as u32) << LEAF_COUNT_BITS | (count - 1)
             } else {
-                let (i, need) = Bvh8::collapse(b, c2, out)?;
+                let (i, need) = Bvh8::collapse(b, plan, c2, out)?;
                 if need > STACK8 {
                     return None;
                 }
@@ -123,6 +114,89 @@ impl Bvh8 {
         }
         out[idx] = node;
         Some((idx as u32, n - 1 + child_need))
+    }
+}
+
+/// The collapse of the binary BVH into 8-wide nodes chosen by dynamic programming (the
+/// surface-area heuristic; Ylitie, Karras and Laine 2017 do the same for their compressed wide
+/// BVH): the leaves stay the binary leaves, and which inner binary nodes become wide nodes is
+/// chosen to minimise the summed surface area of the wide nodes (the expected number of node
+/// visits of a random ray), each wide node taking a cut of at most eight subtrees of its binary
+/// subtree.
+struct Plan {
+    /// Per binary node `n` and lane budget `k` (1 to 8, at `8 n + k − 1`): 0 when the subtree
+    /// of `n` is one child lane, else the budget given to `n`'s first child (the second gets
+    /// the rest).
+    split: Vec<u8>,
+    /// Per binary inner node: the first child's budget in the node's own cut into eight lanes.
+    inner: Vec<u8>,
+}
+
+impl Plan {
+    fn new(b: &Bvh2) -> Plan {
+        let len = b.nodes.len();
+        // cost[8 n + k − 1]: the least summed area of the wide nodes needed to represent the
+        // subtree of `n` in at most `k` lanes.
+        let mut cost = vec![0.0f64; 8 * len];
+        let mut split = vec![0u8; 8 * len];
+        let mut inner = vec![0u8; len];
+        // Post-order (children before parents) from a pre-order walk.
+        let mut order = Vec::with_capacity(len);
+        let mut todo = vec![0usize];
+        while let Some(n) = todo.pop() {
+            order.push(n);
+            let node = &b.nodes[n];
+            if !node.is_leaf() {
+                let l = node.first_index as usize;
+                todo.push(l);
+                todo.push(l + 1);
+            }
+        }
+        for &n in order.iter().rev() {
+            let node = &b.nodes[n];
+            if node.is_leaf() {
+                continue;
+            }
+            let (l, r) = (node.first_index as usize, node.first_index as usize + 1);
+            // Best cut of the two children into at most `k` lanes in total.
+            let pair = |cost: &[f64], k: usize| {
+                (1..k)
+                    .map(|i| (cost[8 * l + i - 1] + cost[8 * r + k - i - 1], i))
+                    .min_by(|a, b| a.0.total_cmp(&b.0))
+                    .unwrap_or((f64::INFINITY, 0))
+            };
+            // As one lane: a wide node of its own with a cut of at most eight lanes.
+            let (own, own_i) = pair(&cost, 8);
+            inner[n] = own_i as u8;
+            let whole = node.aabb().half_area() as f64 + own;
+            for k in 1..=8 {
+                let (c, i) = pair(&cost, k);
+                let (c, i) = if c < whole { (c, i) } else { (whole, 0) };
+                cost[8 * n + k - 1] = c;
+                split[8 * n + k - 1] = i as u8;
+            }
+        }
+        Plan { split, inner }
+    }
+
+    /// The children lanes of binary inner node `n` as a wide node (its best cut in eight).
+    fn children(&self, b: &Bvh2, n: usize, ch: &mut [usize; 8], len: &mut usize) {
+        let i = self.inner[n] as usize;
+        let l = b.nodes[n].first_index as usize;
+        self.expand(b, l, i, ch, len);
+        self.expand(b, l + 1, 8 - i, ch, len);
+    }
+
+    fn expand(&self, b: &Bvh2, n: usize, k: usize, ch: &mut [usize; 8], len: &mut usize) {
+        let i = if b.nodes[n].is_leaf() { 0 } else { self.split[8 * n + k - 1] as usize };
+        if i == 0 {
+            ch[*len] = n;
+            *len += 1;
+        } else {
+            let l = b.nodes[n].first_index as usize;
+            self.expand(b, l, i, ch, len);
+            self.expand(b, l + 1, k - i, ch, len);
+        }
     }
 }
 
@@ -204,9 +278,8 @@ impl Bvh8 {
         best: &mut (f32, f32, f32, u32),
         skip: u32,
     ) {
-        let woop = WoopRay::new(org, dir);
         let ray = BoxRay8::new(org, dir);
-        traverse::closest::<_, STACK8, 8, false>(tris, &woop, tmin, best, skip, |r, t0, t1| {
+        traverse::closest::<_, STACK8, 8, false>(tris, org, dir, tmin, best, skip, |r, t0, t1| {
             let n = &self.nodes[r as usize];
             let (near, mask) = ray.test(n, t0, t1);
             (near, mask, &n.child)
@@ -227,9 +300,8 @@ impl Bvh8 {
         tmax: f32,
         skip: u32,
     ) -> bool {
-        let woop = WoopRay::new(org, dir);
         let ray = BoxRay8::new(org, dir);
-        traverse::occluded::<_, STACK8, 8>(tris, &woop, tmin, tmax, skip, |r, t0, t1| {
+        traverse::occluded::<_, STACK8, 8>(tris, org, dir, tmin, tmax, skip, |r, t0, t1| {
             let n = &self.nodes[r as usize];
             let (near, mask) = ray.test(n, t0, t1);
             (near, mask, &n.child)

@@ -6,6 +6,8 @@
 
 use core::ops::Index;
 
+use glam::Vec3A;
+
 use super::{LEAF, LEAF_COUNT_BITS, LEAF_MAX_COUNT, SoaTri, Stack, WoopRay};
 
 /// First slot and length of the leaf behind reference `r` (`r & LEAF != 0`).
@@ -24,7 +26,8 @@ fn leaf_slots(r: u32) -> (usize, usize) {
 #[inline(always)]
 pub(super) fn closest<'n, D, const S: usize, const W: usize, const PAIR_FAST: bool>(
     tris: &[SoaTri],
-    woop: &WoopRay,
+    org: Vec3A,
+    dir: Vec3A,
     tmin: f32,
     best: &mut (f32, f32, f32, u32),
     skip: u32,
@@ -34,8 +37,10 @@ pub(super) fn closest<'n, D, const S: usize, const W: usize, const PAIR_FAST: bo
 {
     let mut stack = Stack::<(u32, f32), S>::new();
     let mut cur = 0u32;
+    let mut woop = None;
     loop {
         if cur & LEAF != 0 {
+            let woop = woop.get_or_insert_with(|| WoopRay::new(org, dir));
             let (first, count) = leaf_slots(cur);
             for (k, tri) in tris[first..first + count].iter().enumerate() {
                 let slot = (first + k) as u32;
@@ -100,7 +105,8 @@ pub(super) fn closest<'n, D, const S: usize, const W: usize, const PAIR_FAST: bo
 #[inline(always)]
 pub(super) fn occluded<'n, D, const S: usize, const W: usize>(
     tris: &[SoaTri],
-    woop: &WoopRay,
+    org: Vec3A,
+    dir: Vec3A,
     tmin: f32,
     tmax: f32,
     skip: u32,
@@ -108,8 +114,10 @@ pub(super) fn occluded<'n, D, const S: usize, const W: usize>(
 ) -> bool {
     let mut stack = Stack::<u32, S>::new();
     let mut cur = 0u32;
+    let mut woop = None;
     loop {
         if cur & LEAF != 0 {
+            let woop = woop.get_or_insert_with(|| WoopRay::new(org, dir));
             let (first, count) = leaf_slots(cur);
             for (k, tri) in tris[first..first + count].iter().enumerate() {
                 if (first + k) as u32 != skip && woop.intersect_soa(tri, tmin, tmax).is_some() {

@@ -30,16 +30,18 @@ fn clamp8(x: F8, lo: f32, hi: f32) -> F8 {
     x.gt(F8::splat(hi)).select(F8::splat(hi), x)
 }
 
-/// `f32::is_finite` lane by lane.
+/// `f32::is_finite` lane by lane, as `x · 0 = 0` (`±∞ · 0` and `NaN · 0` are NaN): LLVM turns
+/// `f32::is_finite` and `|x| < ∞` into a floating-point class test which it does not vectorise
+/// for eight lanes (eight extract-and-compare sequences), but leaves this one alone.
 #[inline(always)]
 fn is_finite8(x: F8) -> M8 {
-    M8::from_fn(|i| x.0[i].is_finite())
+    (x * 0.0).eq(F8::ZERO)
 }
 
-/// `f32::is_nan` lane by lane.
+/// `f32::is_nan` lane by lane, as `x ≠ x`.
 #[inline(always)]
 fn is_nan8(x: F8) -> M8 {
-    M8::from_fn(|i| x.0[i].is_nan())
+    !x.eq(x)
 }
 
 /// One conductor material prepared for eight lanes: the scalar [`ConductorBsdf`] and the
@@ -111,27 +113,32 @@ impl Conductor8 {
         let (c2, s2) = (c * c, 1.0 - c * c);
         let t2c = 2.0 * c;
         let s2s2 = s2 * s2;
-        let channel = |j: usize| -> F8 {
-            let t0 = self.e2mk2[j] - s2;
-            let a2b2 = (t0 * t0 + self.four_e2k2[j]).sqrt();
-            let a = (0.5 * (a2b2 + t0)).max_ps(F8::ZERO).sqrt();
-            let t1 = a2b2 + c2;
-            let t2 = t2c * a;
-            let rs = (t1 - t2) / (t1 + t2);
-            let t3 = c2 * a2b2 + s2s2;
-            let t4 = t2 * s2;
-            let rp = rs * (t3 - t4) / (t3 + t4);
-            let r = 0.5 * (rp + rs);
-            is_nan8(r)
-                .select(F8::ONE, r)
-                .max_ps(F8::ZERO)
-                .min_ps(F8::ONE)
-        };
+        // A function, not a closure: a closure would be compiled outside the caller's
+        // `target_feature` (as SSE) and not inlined.
         V3x8 {
-            x: channel(0),
-            y: channel(1),
-            z: channel(2),
+            x: self.fresnel_channel8(0, c2, s2, t2c, s2s2),
+            y: self.fresnel_channel8(1, c2, s2, t2c, s2s2),
+            z: self.fresnel_channel8(2, c2, s2, t2c, s2s2),
         }
+    }
+
+    /// One channel of [`Conductor8::fresnel8`].
+    #[inline(always)]
+    fn fresnel_channel8(&self, j: usize, c2: F8, s2: F8, t2c: F8, s2s2: F8) -> F8 {
+        let t0 = self.e2mk2[j] - s2;
+        let a2b2 = (t0 * t0 + self.four_e2k2[j]).sqrt();
+        let a = (0.5 * (a2b2 + t0)).max_ps(F8::ZERO).sqrt();
+        let t1 = a2b2 + c2;
+        let t2 = t2c * a;
+        let rs = (t1 - t2) / (t1 + t2);
+        let t3 = c2 * a2b2 + s2s2;
+        let t4 = t2 * s2;
+        let rp = rs * (t3 - t4) / (t3 + t4);
+        let r = 0.5 * (rp + rs);
+        is_nan8(r)
+            .select(F8::ONE, r)
+            .max_ps(F8::ZERO)
+            .min_ps(F8::ONE)
     }
 
     /// `Ggx::d` of a unit half vector with cosine `cz`.
@@ -159,7 +166,7 @@ impl Conductor8 {
         // `normalize_or_zero`: times `1 / length` where that is finite and positive.
         let v = wo + wi;
         let rcp = 1.0 / v.length();
-        let ok = is_finite8(rcp) & rcp.gt(F8::ZERO);
+        let ok = rcp.gt(F8::ZERO) & is_finite8(rcp);
         let wm = ok.select3(v * rcp, V3x8::ZERO);
         let zero = wm.x.eq(F8::ZERO) & wm.y.eq(F8::ZERO) & wm.z.eq(F8::ZERO);
         let d = self.d8(wm.z);

@@ -98,7 +98,7 @@ impl Frame8 {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::super::math8::tests::{Rng, same};
     use super::*;
     use glam::Vec3;

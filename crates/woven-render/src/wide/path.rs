@@ -1,32 +1,135 @@
 //! The wide path tracer: the pixel samples of a tile run eight at a time, one per lane, each
 //! lane refilled with the tile's next sample as soon as its path ends (so the lanes stay busy
 //! whatever the path lengths). Every lane computes what [`crate::integrator::li`] computes for
-//! its sample, to the bit: rays are traced eight at a time, surfaces whose shading has an
-//! eight-lane form are shaded together, and every other surface runs the scalar path's
-//! [`step`] on its lane. The samples' radiance is summed per pixel in sample order, as the
-//! scalar tile loop does, so the image is bit-identical to the scalar path's.
+//! its sample, to the bit: rays are traced eight at a time, diffuse surfaces are shaded eight
+//! at a time, and every other event (escapes, other materials, emitters, null surfaces) runs
+//! the scalar path's [`step`] on its lane. The samples' radiance is summed per pixel in sample
+//! order, as the scalar tile loop does, so the image is bit-identical to the scalar path's.
 
-use glam::{Vec2, Vec3};
+use glam::{Vec2, Vec3, Vec3A};
+use woven_core::sampling::power_heuristic;
 
-use crate::integrator::{Counters, PathOptions, PathState, Primary, path_constants, step};
+use crate::integrator::{
+    Counters, PathOptions, PathState, Primary, path_constants, step, transmittance,
+};
+use crate::material::{Material, diffuse_albedo};
+use crate::accel::RayPacket8;
 use crate::render::{RenderSettings, Tile, TileResult};
 use crate::sampler::Sampler;
-use crate::scene::{Scene, SurfaceHit};
-use crate::wide::lanes::LANES;
+use crate::scene::Scene;
+use crate::wide::frame8::Frame8;
+use crate::wide::lambert8;
+use crate::wide::ray8::offset8;
+use crate::wide::lanes::{F8, LANES, M8, V3x8};
 
-/// One lane: the path in flight and where its result goes.
-#[derive(Clone, Copy)]
-struct Lane {
-    st: PathState,
-    sampler: Sampler,
-    primary: Primary,
-    /// Index of the lane's sample in the tile's work list.
-    item: u32,
+/// The eight paths in flight, in structure-of-arrays form (the fields of
+/// [`PathState`], lane by lane), with their random streams and work items.
+struct Lanes {
+    o: V3x8,
+    d: V3x8,
+    beta: V3x8,
+    l: V3x8,
+    prev_p: V3x8,
+    prev_pdf: F8,
+    travelled: F8,
+    skip: [u32; LANES],
+    bounces: [u32; LANES],
+    nulls: [u32; LANES],
+    /// Bit `i`: lane `i`'s last BSDF sample was a delta one.
+    prev_delta: u8,
+    /// Bit `i`: lane `i`'s camera ray reached a surface (the alpha channel).
+    primary_hit: u8,
+    /// Bit `i`: lane `i` holds a path.
+    alive: u8,
+    sampler: [Sampler; LANES],
+    /// Index of each lane's sample in the tile's work list.
+    item: [u32; LANES],
+}
+
+impl Lanes {
+    /// Lane `i`'s path as the scalar path's state.
+    #[inline(always)]
+    fn get(&self, i: usize) -> PathState {
+        PathState {
+            l: self.l.get_a(i),
+            beta: self.beta.get_a(i),
+            o: self.o.get(i),
+            d: self.d.get(i),
+            skip: self.skip[i],
+            prev_pdf: self.prev_pdf.0[i],
+            prev_delta: self.prev_delta >> i & 1 != 0,
+            prev_p: self.prev_p.get(i),
+            bounces: self.bounces[i],
+            nulls: self.nulls[i],
+            travelled: self.travelled.0[i],
+        }
+    }
+
+    /// Stores the scalar state `st` in lane `i`.
+    #[inline(always)]
+    fn put(&mut self, i: usize, st: &PathState) {
+        self.l.set(i, Vec3::from(st.l));
+        self.beta.set(i, Vec3::from(st.beta));
+        self.o.set(i, st.o);
+        self.d.set(i, st.d);
+        self.skip[i] = st.skip;
+        self.prev_pdf.0[i] = st.prev_pdf;
+        set_bit(&mut self.prev_delta, i, st.prev_delta);
+        self.prev_p.set(i, st.prev_p);
+        self.bounces[i] = st.bounces;
+        self.nulls[i] = st.nulls;
+        self.travelled.0[i] = st.travelled;
+    }
+}
+
+#[inline(always)]
+fn set_bit(bits: &mut u8, i: usize, on: bool) {
+    *bits = (*bits & !(1 << i)) | (u8::from(on) << i);
+}
+
+/// [`power_heuristic`] per lane.
+#[inline(always)]
+fn power_heuristic8(a: F8, b: F8) -> F8 {
+    a.zip(b, power_heuristic)
 }
 
 /// Renders the samples `from..to` of every pixel of `t` (no AOVs) with the wide path; the
 /// result is bit-identical to [`crate::render`]'s scalar tile loop.
 pub(crate) fn render_tile(
+    scene: &Scene,
+    s: &RenderSettings,
+    opts: &PathOptions,
+    t: Tile,
+    from: u32,
+    to: u32,
+) -> TileResult {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU supports AVX2.
+        return unsafe { render_tile_avx2(scene, s, opts, t, from, to) };
+    }
+    render_tile_impl(scene, s, opts, t, from, to)
+}
+
+/// [`render_tile_impl`] compiled for AVX2 (the lane loops become 256-bit instructions).
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn render_tile_avx2(
+    scene: &Scene,
+    s: &RenderSettings,
+    opts: &PathOptions,
+    t: Tile,
+    from: u32,
+    to: u32,
+) -> TileResult {
+    render_tile_impl(scene, s, opts, t, from, to)
+}
+
+#[inline(always)]
+fn render_tile_impl(
     scene: &Scene,
     s: &RenderSettings,
     opts: &PathOptions,
@@ -44,72 +147,160 @@ pub(crate) fn render_tile(
     let camera = scene.camera.prepare(&scene.basis, aspect);
     let (eps, sel_pdf) = path_constants(scene);
 
-    // Starts work item `k` in a lane: the camera ray of sample `from + k % per_pixel` of the
-    // tile's pixel `k / per_pixel`, as the scalar tile loop makes it.
-    let start = |k: usize| -> Lane {
-        let (p, si) = (k / per_pixel, from + (k % per_pixel) as u32);
-        let (x, y) = (t.x0 + p as u32 % t.w, t.y0 + p as u32 / t.w);
-        let mut sampler = Sampler::new(s.seed, x, y, si);
-        let off = s.filter.sample(sampler.next_2d());
-        let film = Vec2::new(
-            (x as f32 + 0.5 + off.x) / s.width as f32,
-            (y as f32 + 0.5 + off.y) / s.height as f32,
-        );
-        let u_lens = if camera.uses_lens() {
-            sampler.next_2d()
+    let mut lanes = Lanes {
+        o: V3x8::ZERO,
+        d: V3x8::ZERO,
+        beta: V3x8::ZERO,
+        l: V3x8::ZERO,
+        prev_p: V3x8::ZERO,
+        prev_pdf: F8::ZERO,
+        travelled: F8::ZERO,
+        skip: [0; LANES],
+        bounces: [0; LANES],
+        nulls: [0; LANES],
+        prev_delta: 0,
+        primary_hit: 0,
+        alive: 0,
+        sampler: [Sampler::new(0, 0, 0, 0); LANES],
+        item: [0; LANES],
+    };
+    // Ends lane `i`'s path: its radiance and alpha go to its work item.
+    let finish = |lanes: &mut Lanes, out: &mut [[f32; 4]], i: usize| {
+        let v = lanes.l.get(i);
+        let a = if lanes.primary_hit >> i & 1 != 0 {
+            1.0
         } else {
-            sampler.skip::<2>();
-            Vec2::ZERO
+            0.0
         };
-        let (o, d) = camera.generate_ray(film, u_lens);
-        Lane {
-            st: PathState::new(o, d),
-            sampler,
-            primary: Primary::default(),
-            item: k as u32,
-        }
+        out[lanes.item[i] as usize] = [v.x, v.y, v.z, a];
+        lanes.alive &= !(1 << i);
     };
 
-    let mut lanes: [Option<Lane>; LANES] = [None; LANES];
+    // Reused from iteration to iteration: only the lanes in its mask are read.
+    let mut at = Surfaces::default();
     let mut next = 0usize;
     loop {
-        // Refill the idle lanes.
-        for lane in lanes.iter_mut() {
-            if lane.is_none() && next < n_items {
-                *lane = Some(start(next));
-                next += 1;
-            }
+        // Refill the idle lanes: the camera ray of sample `from + k % per_pixel` of the tile's
+        // pixel `k / per_pixel`, as the scalar tile loop makes it.
+        let mut idle = !lanes.alive;
+        while idle != 0 && next < n_items {
+            let i = idle.trailing_zeros() as usize;
+            idle &= idle - 1;
+            let k = next;
+            next += 1;
+            let (p, si) = (k / per_pixel, from + (k % per_pixel) as u32);
+            let (x, y) = (t.x0 + p as u32 % t.w, t.y0 + p as u32 / t.w);
+            let mut sampler = Sampler::new(s.seed, x, y, si);
+            let off = s.filter.sample(sampler.next_2d());
+            let film = Vec2::new(
+                (x as f32 + 0.5 + off.x) / s.width as f32,
+                (y as f32 + 0.5 + off.y) / s.height as f32,
+            );
+            let u_lens = if camera.uses_lens() {
+                sampler.next_2d()
+            } else {
+                sampler.skip::<2>();
+                Vec2::ZERO
+            };
+            let (o, d) = camera.generate_ray(film, u_lens);
+            lanes.put(i, &PathState::new(o, d));
+            lanes.sampler[i] = sampler;
+            lanes.item[i] = k as u32;
+            lanes.alive |= 1 << i;
+            lanes.primary_hit &= !(1 << i);
         }
-        if lanes.iter().all(Option::is_none) {
+        if lanes.alive == 0 {
             break;
         }
         // Trace every live lane's ray.
-        let mut hits: [Option<SurfaceHit>; LANES] = [None; LANES];
-        for (lane, hit) in lanes.iter().zip(hits.iter_mut()) {
-            if let Some(l) = lane {
-                counters.rays += 1;
-                *hit = scene.intersect(l.st.o, l.st.d, 0.0, f32::INFINITY, l.st.skip);
-            }
-        }
-        // Score and scatter.
-        for (slot, hit) in lanes.iter_mut().zip(&hits) {
-            let Some(l) = slot else { continue };
+        let rays = RayPacket8 {
+            o: [lanes.o.x.0, lanes.o.y.0, lanes.o.z.0],
+            d: [lanes.d.x.0, lanes.d.y.0, lanes.d.z.0],
+            tmin: [0.0; LANES],
+            tmax: [f32::INFINITY; LANES],
+            skip: lanes.skip,
+        };
+        counters.rays += u64::from(lanes.alive.count_ones());
+        let hp = scene.accel.closest8(&rays, lanes.alive);
+        let hit = (hp.slot, F8(hp.t), F8(hp.b1), F8(hp.b2));
+        // Diffuse hits are shaded together; every other event on its lane, by the scalar path.
+        at.mask = 0;
+        let mut live = lanes.alive;
+        while live != 0 {
+            let i = live.trailing_zeros() as usize;
+            live &= live - 1;
+            let slot = hit.0[i];
+            let found = if slot == u32::MAX {
+                None
+            } else {
+                let info = &scene.slots[slot as usize];
+                if let Material::Diffuse {
+                    reflectance,
+                    texture,
+                } = &scene.materials[info.material as usize]
+                {
+                    let (t, b1, b2) = (hit.1.0[i], hit.2.0[i], hit.3.0[i]);
+                    let (o, d) = (lanes.o.get(i), lanes.d.get(i));
+                    let (position, frame, uv) = match scene.flat.get(info.flat as usize) {
+                        // `Scene::reconstruct`'s arithmetic, without the record.
+                        Some(f) => {
+                            let b0 = 1.0 - b1 - b2;
+                            let w = &scene.accel.tris[slot as usize];
+                            let p = Vec3::from(w[0] * b0 + w[1] * b1 + w[2] * b2);
+                            let p = if p.is_finite() { p } else { o + d * t };
+                            let uv = if texture.is_some() {
+                                f.uv[0] * b0 + f.uv[1] * b1 + f.uv[2] * b2
+                            } else {
+                                Vec2::ZERO
+                            };
+                            (p, f.frame, uv)
+                        }
+                        None => {
+                            let h = scene.reconstruct(slot, t, b1, b2, o, d);
+                            (h.ctx.position, h.ctx.frame, h.ctx.uv)
+                        }
+                    };
+                    at.p.set(i, position);
+                    at.ng.set(i, info.ng);
+                    at.wo.set(i, -d);
+                    at.frame.t.set(i, frame.t);
+                    at.frame.b.set(i, frame.b);
+                    at.frame.n.set(i, frame.n);
+                    at.albedo.set(i, diffuse_albedo(*reflectance, texture, uv));
+                    at.t.0[i] = t;
+                    at.slot[i] = slot;
+                    at.mask |= 1 << i;
+                    continue;
+                }
+                let (o, d) = (lanes.o.get(i), lanes.d.get(i));
+                Some(scene.reconstruct(slot, hit.1.0[i], hit.2.0[i], hit.3.0[i], o, d))
+            };
+            let mut st = lanes.get(i);
+            let mut primary = Primary {
+                hit: lanes.primary_hit >> i & 1 != 0,
+                ..Primary::default()
+            };
             let go = step::<false>(
                 scene,
-                hit,
+                &found,
                 eps,
                 sel_pdf,
-                &mut l.st,
-                &mut l.sampler,
+                &mut st,
+                &mut lanes.sampler[i],
                 opts,
                 &mut counters,
-                &mut l.primary,
+                &mut primary,
             );
+            lanes.put(i, &st);
+            set_bit(&mut lanes.primary_hit, i, primary.hit);
             if !go {
-                let v = Vec3::from(l.st.l);
-                out[l.item as usize] = [v.x, v.y, v.z, if l.primary.hit { 1.0 } else { 0.0 }];
-                *slot = None;
+                finish(&mut lanes, &mut out, i);
             }
+        }
+        if at.mask != 0 {
+            diffuse_vertex(
+                scene, &at, &mut lanes, &mut out, &finish, eps, sel_pdf, opts, &mut counters,
+            );
         }
     }
 
@@ -135,5 +326,240 @@ pub(crate) fn render_tile(
         aov: Vec::new(),
         counters,
         non_finite,
+    }
+}
+
+/// The scattering vertices of the lanes in `mask`, all at diffuse surfaces: what
+/// [`step`] does for a `Material::Diffuse` hit (the depth cap, next-event estimation with MIS,
+/// cosine-weighted BSDF sampling, Russian roulette), with the arithmetic in eight-lane form
+/// and the random numbers drawn per lane in the scalar path's order.
+/// The diffuse surfaces the lanes in `mask` reached (the parts of the hit record the diffuse
+/// vertex reads), lane by lane.
+#[derive(Default)]
+struct Surfaces {
+    p: V3x8,
+    ng: V3x8,
+    wo: V3x8,
+    frame: Frame8,
+    albedo: V3x8,
+    t: F8,
+    slot: [u32; LANES],
+    mask: u8,
+}
+
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn diffuse_vertex(
+    scene: &Scene,
+    at: &Surfaces,
+    lanes: &mut Lanes,
+    out: &mut [[f32; 4]],
+    finish: &impl Fn(&mut Lanes, &mut [[f32; 4]], usize),
+    eps: f32,
+    sel_pdf: f32,
+    opts: &PathOptions,
+    counters: &mut Counters,
+) {
+    let n_lights = scene.lights.len();
+    let nee = n_lights > 0 && !opts.bsdf_only;
+    let (p, ng, wo, albedo, frame, slot) = (at.p, at.ng, at.wo, at.albedo, &at.frame, &at.slot);
+    let mut mask = at.mask;
+    // The light sample: direction, distance, radiance, pdf; bits: exists, delta.
+    let (mut lwi, mut lli, mut ldist, mut lpdf) = (V3x8::ZERO, V3x8::ZERO, F8::ZERO, F8::ZERO);
+    let (mut lok, mut ldelta) = (M8::NONE, M8::NONE);
+    let (mut u0, mut u1) = (F8::ZERO, F8::ZERO);
+    lanes.travelled = M8::from_bits(mask).select(lanes.travelled + at.t, lanes.travelled);
+    let mut m = mask;
+    while m != 0 {
+        let i = m.trailing_zeros() as usize;
+        m &= m - 1;
+        if lanes.bounces[i] == 0 {
+            lanes.primary_hit |= 1 << i;
+        }
+        if lanes.bounces[i] >= opts.max_depth {
+            finish(lanes, out, i);
+            mask &= !(1 << i);
+            continue;
+        }
+        let sampler = &mut lanes.sampler[i];
+        if nee {
+            let k = if n_lights == 1 {
+                sampler.skip::<1>();
+                0
+            } else {
+                ((sampler.next_1d() * n_lights as f32) as usize).min(n_lights - 1)
+            };
+            let light = &scene.lights[k];
+            let u = if light.uses_sample() {
+                sampler.next_2d()
+            } else {
+                sampler.skip::<2>();
+                Vec2::ZERO
+            };
+            if let Some(ls) = light.sample(p.get(i), u) {
+                lwi.set(i, ls.wi);
+                lli.set(i, ls.li);
+                ldist.0[i] = ls.dist;
+                lpdf.0[i] = ls.pdf;
+                lok.0[i] = u32::MAX;
+                ldelta.0[i] = if ls.delta { u32::MAX } else { 0 };
+            }
+        } else {
+            sampler.skip::<3>();
+        }
+        // Lambert reads no `uc`.
+        sampler.skip::<1>();
+        let u = sampler.next_2d();
+        u0.0[i] = u.x;
+        u1.0[i] = u.y;
+    }
+    if mask == 0 {
+        return;
+    }
+    let active = M8::from_bits(mask);
+    let wo_l = frame.to_local(wo);
+
+    // Next-event estimation.
+    if nee {
+        let wi_l = frame.to_local(lwi);
+        let f = lambert8::eval8(albedo, wo_l, wi_l);
+        let need = active & lok & f.max_element().gt(F8::ZERO) & lpdf.gt(F8::ZERO);
+        let origin = offset8(p, ng, lwi, eps);
+        let tr = if scene.shadow_walk {
+            let mut tr = V3x8::ZERO;
+            let mut m = need.bits();
+            while m != 0 {
+                let i = m.trailing_zeros() as usize;
+                m &= m - 1;
+                tr.set(
+                    i,
+                    transmittance(
+                        scene,
+                        origin.get(i),
+                        lwi.get(i),
+                        ldist.0[i],
+                        slot[i],
+                        opts,
+                        counters,
+                    ),
+                );
+            }
+            tr
+        } else {
+            // `transmittance` without null surfaces: one any-hit query per lane, eight at once.
+            let need_bits = need.bits();
+            counters.shadow_rays += u64::from(need_bits.count_ones());
+            let tmax = ldist.map(|d| {
+                if d.is_finite() {
+                    d * (1.0 - 1e-4)
+                } else {
+                    f32::INFINITY
+                }
+            });
+            let rays = RayPacket8 {
+                o: [origin.x.0, origin.y.0, origin.z.0],
+                d: [lwi.x.0, lwi.y.0, lwi.z.0],
+                tmin: [0.0; LANES],
+                tmax: tmax.0,
+                skip: *slot,
+            };
+            let blocked = M8::from_bits(scene.accel.occluded8(&rays, need_bits));
+            let one = blocked.select(F8::ZERO, F8::ONE);
+            V3x8 {
+                x: one,
+                y: one,
+                z: one,
+            }
+        };
+        let lit = need & tr.max_element().gt(F8::ZERO);
+        if lit.any() {
+            let pl = lpdf * sel_pdf;
+            let pdf_b = lambert8::pdf8(wo_l, wi_l);
+            let w = ldelta.select(F8::ONE, power_heuristic8(pl, pdf_b));
+            let c = lanes.beta * f * lli * tr * (w / pl);
+            lanes.l = lit.select3(lanes.l + c, lanes.l);
+        }
+    }
+
+    // BSDF sampling.
+    let bs = lambert8::sample8(albedo, wo_l, (u0, u1));
+    let (wi_s, weight, pdf, ok) = (bs.wi, bs.weight, bs.pdf, bs.valid);
+    let wi = frame.to_world(wi_s).normalize_vec3();
+    let beta = lanes.beta * weight;
+    let o = offset8(p, ng, wi, eps);
+    let go = active & ok & beta.max_element().gt(F8::ZERO);
+    let ended = mask & !go.bits();
+    let mut m = ended;
+    while m != 0 {
+        let i = m.trailing_zeros() as usize;
+        m &= m - 1;
+        finish(lanes, out, i);
+    }
+    lanes.beta = go.select3(beta, lanes.beta);
+    lanes.prev_pdf = go.select(pdf, lanes.prev_pdf);
+    lanes.prev_p = go.select3(p, lanes.prev_p);
+    lanes.o = go.select3(o, lanes.o);
+    lanes.d = go.select3(wi, lanes.d);
+    let mut m = go.bits();
+    lanes.prev_delta &= !m;
+    while m != 0 {
+        let i = m.trailing_zeros() as usize;
+        m &= m - 1;
+        lanes.skip[i] = slot[i];
+        lanes.bounces[i] += 1;
+        // Russian roulette.
+        if lanes.bounces[i] >= opts.rr_depth {
+            let b = lanes.beta.get_a(i);
+            let q = b.max_element().min(0.95);
+            let ur = lanes.sampler[i].next_1d();
+            if ur >= q {
+                finish(lanes, out, i);
+                continue;
+            }
+            lanes.beta.set(i, Vec3::from(b / q));
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The lane view of the path state gives back what was stored, to the bit.
+    #[test]
+    fn lane_state_round_trips() {
+        let mut lanes = Lanes {
+            o: V3x8::ZERO,
+            d: V3x8::ZERO,
+            beta: V3x8::ZERO,
+            l: V3x8::ZERO,
+            prev_p: V3x8::ZERO,
+            prev_pdf: F8::ZERO,
+            travelled: F8::ZERO,
+            skip: [0; LANES],
+            bounces: [0; LANES],
+            nulls: [0; LANES],
+            prev_delta: 0,
+            primary_hit: 0,
+            alive: 0,
+            sampler: [Sampler::new(0, 0, 0, 0); LANES],
+            item: [0; LANES],
+        };
+        for i in 0..LANES {
+            let f = i as f32;
+            let mut st = PathState::new(Vec3::new(f, -f, 0.5), Vec3::new(0.0, 1.0, -f));
+            st.l = Vec3A::new(f * 0.1, -0.0, 3.0);
+            st.beta = Vec3A::new(0.25, f, 1e-20);
+            st.skip = 7 * i as u32;
+            st.prev_pdf = f * 0.3;
+            st.prev_delta = i % 3 == 0;
+            st.prev_p = Vec3::splat(-f);
+            st.bounces = i as u32 + 1;
+            st.nulls = 2 * i as u32;
+            st.travelled = f * 9.0;
+            lanes.put(i, &st);
+            let back = lanes.get(i);
+            assert_eq!(format!("{back:?}"), format!("{st:?}"));
+        }
     }
 }
