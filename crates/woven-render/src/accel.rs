@@ -639,6 +639,11 @@ impl Accel {
             unsafe { flat_closest_avx2(tris, org, dir, tmin, &mut best, skip) };
             return (best.3 != u32::MAX).then_some((best.3, best.0, best.1, best.2));
         }
+        if let Bvh::B4(b) = &self.bvh {
+            // The traversal sets up its triangle test at the first leaf.
+            b.closest(tris, org, dir, tmin, &mut best, skip);
+            return (best.3 != u32::MAX).then_some((best.3, best.0, best.1, best.2));
+        }
         let woop = WoopRay::new(org, dir);
         match &self.bvh {
             Bvh::Empty => {}
@@ -680,10 +685,8 @@ impl Accel {
                     Bvh::Empty | Bvh::Flat { .. } | Bvh::B4(_) | Bvh::B8(_) => {}
                 }
             }
-            // The traversal sets up its triangle test at the first leaf.
-            Bvh::B4(b) => b.closest(tris, org, dir, tmin, &mut best, skip),
-            // Answered above (and never built without AVX2).
-            Bvh::B8(_) => {}
+            // Answered above (`B8` is never built without AVX2).
+            Bvh::B4(_) | Bvh::B8(_) => {}
         }
         (best.3 != u32::MAX).then_some((best.3, best.0, best.1, best.2))
     }
@@ -704,6 +707,9 @@ impl Accel {
             // SAFETY: `avx2` is only set when the CPU supports AVX2.
             return unsafe { flat_occluded_avx2(tris, org, dir, tmin, tmax, skip) };
         }
+        if let Bvh::B4(b) = &self.bvh {
+            return b.occluded(tris, org, dir, tmin, tmax, skip);
+        }
         let woop = WoopRay::new(org, dir);
         let f = |r: &Ray, slot: usize| -> f32 {
             if slot as u32 == skip {
@@ -722,9 +728,8 @@ impl Accel {
             }),
             Bvh::Cw(b) => !b.ray_traverse_miss(Ray::new(org, dir, tmin, tmax), f),
             Bvh::B2(b) => !b.ray_traverse_miss(Ray::new(org, dir, tmin, tmax), f),
-            Bvh::B4(b) => b.occluded(tris, org, dir, tmin, tmax, skip),
-            // Answered above (and never built without AVX2).
-            Bvh::B8(_) => false,
+            // Answered above (`B8` is never built without AVX2).
+            Bvh::B4(_) | Bvh::B8(_) => false,
         }
     }
 }

@@ -215,6 +215,53 @@ pub(crate) fn li<const AOV: bool>(
     Vec3::from(st.l)
 }
 
+/// `l` plus what a ray escaping the scene along `d` brings back with throughput `beta`: the
+/// environment's radiance and the cone-shaped distant lights it points into, each
+/// MIS-weighted against the BSDF sample (`prev_pdf`, `prev_delta`) that chose `d`.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub(crate) fn add_escaped(
+    scene: &Scene,
+    mut l: Vec3A,
+    d: Vec3,
+    beta: Vec3A,
+    prev_pdf: f32,
+    prev_delta: bool,
+    sel_pdf: f32,
+    opts: &PathOptions,
+) -> Vec3A {
+    if let Some(ei) = scene.env_light
+        && let SceneLight::Environment(env) = &scene.lights[ei as usize]
+    {
+        let le = env.radiance(d);
+        let w = if prev_delta || opts.bsdf_only {
+            1.0
+        } else {
+            power_heuristic(prev_pdf, sel_pdf * env.pdf(d))
+        };
+        l += beta * Vec3A::from(le) * w;
+    }
+    for &ci in &scene.distant_cones {
+        if let SceneLight::Directional {
+            to_light,
+            radiance,
+            cos_max,
+            ..
+        } = &scene.lights[ci as usize]
+            && d.dot(*to_light) >= *cos_max
+        {
+            let pdf = woven_core::sampling::uniform_cone_pdf(*cos_max);
+            let w = if prev_delta || opts.bsdf_only {
+                1.0
+            } else {
+                power_heuristic(prev_pdf, sel_pdf * pdf)
+            };
+            l += beta * Vec3A::from(*radiance) * w;
+        }
+    }
+    l
+}
+
 /// The scene's ray offset and light-selection probability (uniform over its lights).
 #[inline(always)]
 pub(crate) fn path_constants(scene: &Scene) -> (f32, f32) {
@@ -246,35 +293,7 @@ pub(crate) fn step<const AOV: bool>(
 ) -> bool {
     let Some(hit) = &found else {
         // Escaped: environment and cone-shaped distant lights.
-        if let Some(ei) = scene.env_light
-            && let SceneLight::Environment(env) = &scene.lights[ei as usize]
-        {
-            let le = env.radiance(st.d);
-            let w = if st.prev_delta || opts.bsdf_only {
-                1.0
-            } else {
-                power_heuristic(st.prev_pdf, sel_pdf * env.pdf(st.d))
-            };
-            st.l += st.beta * Vec3A::from(le) * w;
-        }
-        for &ci in &scene.distant_cones {
-            if let SceneLight::Directional {
-                to_light,
-                radiance,
-                cos_max,
-                ..
-            } = &scene.lights[ci as usize]
-                && st.d.dot(*to_light) >= *cos_max
-            {
-                let pdf = woven_core::sampling::uniform_cone_pdf(*cos_max);
-                let w = if st.prev_delta || opts.bsdf_only {
-                    1.0
-                } else {
-                    power_heuristic(st.prev_pdf, sel_pdf * pdf)
-                };
-                st.l += st.beta * Vec3A::from(*radiance) * w;
-            }
-        }
+        st.l = add_escaped(scene, st.l, st.d, st.beta, st.prev_pdf, st.prev_delta, sel_pdf, opts);
         return false;
     };
     let ctx = &hit.ctx;

@@ -56,7 +56,7 @@ pub use light::{Environment, Light};
 pub use material::{BsdfAtHit, HitContext, Material, Metal, SurfaceEvent};
 pub use mesh::Mesh;
 pub use render::{
-    Progress, RenderControl, RenderOutput, RenderSettings, RenderStats, Strategy, render,
+    Engine, Progress, RenderControl, RenderOutput, RenderSettings, RenderStats, Strategy, render,
 };
 pub use sampler::Sampler;
 pub use scene::{Instance, InstanceId, MaterialId, MeshId, Scene, SceneBuilder, Transform};

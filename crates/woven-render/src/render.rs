@@ -53,6 +53,22 @@ pub struct RenderSettings {
     pub russian_roulette_depth: u32,
     /// Direct-lighting strategy (MIS by default; BSDF-only is a reference for tests).
     pub strategy: Strategy,
+    /// How samples are traced and shaded; does not change the image.
+    pub engine: Engine,
+}
+
+/// How the path tracer runs its samples. Both engines give the same image, bit for bit (the
+/// wide one computes, lane by lane, the scalar one's operations); the choice is speed only.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Engine {
+    /// Eight samples at a time in lockstep (the `wide` module): rays traced as 8-ray packets,
+    /// diffuse and rough-conductor vertices shaded by 8-lane kernels (AVX2 where the CPU has
+    /// it), every other event per lane by the scalar code. Renders with AOVs use
+    /// [`Engine::Scalar`].
+    #[default]
+    Wide,
+    /// One sample at a time: the reference implementation.
+    Scalar,
 }
 
 /// How direct light is estimated.
@@ -82,6 +98,7 @@ impl Default for RenderSettings {
             max_null_events: 64,
             russian_roulette_depth: 3,
             strategy: Strategy::Mis,
+            engine: Engine::Wide,
         }
     }
 }
@@ -271,7 +288,7 @@ fn render_inner(scene: &Scene, s: &RenderSettings, control: &RenderControl<'_>) 
                     stop.store(true, Ordering::Relaxed);
                     return None;
                 }
-                let r = if s.aovs.is_empty() && wide_path() {
+                let r = if s.aovs.is_empty() && s.engine == Engine::Wide {
                     crate::wide::path::render_tile(scene, s, &opts, *tile, done, end)
                 } else if s.aovs.is_empty() {
                     render_tile::<false>(scene, s, &opts, *tile, done, end, aov_ch)
@@ -375,14 +392,6 @@ fn render_inner(scene: &Scene, s: &RenderSettings, control: &RenderControl<'_>) 
         },
         stats,
     }
-}
-
-/// Whether renders without AOVs take the wide path ([`crate::wide::path`], the default) or the
-/// scalar one (environment variable `WOVEN_SCALAR=1`, for comparisons); both give the same
-/// image, bit for bit.
-fn wide_path() -> bool {
-    static WIDE: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
-    *WIDE.get_or_init(|| std::env::var_os("WOVEN_SCALAR").is_none_or(|v| v != "1"))
 }
 
 /// Renders the samples `from..to` of every pixel of `t`. `AOV`: whether any AOV is recorded

@@ -25,7 +25,7 @@ use glam::Vec3A;
 use core::mem::MaybeUninit;
 
 use super::bvh8::{Bvh8, Node8, STACK8};
-use super::{Accel, LEAF, LEAF_COUNT_BITS, LEAF_MAX_COUNT};
+use super::{Accel, LEAF, LEAF_COUNT_BITS, LEAF_MAX_COUNT, WoopRay};
 #[cfg(target_arch = "x86_64")]
 use super::Bvh;
 
@@ -127,6 +127,18 @@ impl Accel {
             _ => {}
         }
         self.closest8_lanes(r, active)
+    }
+
+    /// [`Accel::closest8`] and the mask of lanes whose packet traversal met a triangle at
+    /// exactly the `t` of its closest hit so far and was therefore answered again by the
+    /// single-ray query (always 0 but for the 8-wide BVH's packet traversal); diagnostics.
+    pub(crate) fn closest8_ties(&self, r: &RayPacket8, active: u8) -> (HitPacket8, u8) {
+        #[cfg(target_arch = "x86_64")]
+        if let Bvh::B8(b) = &self.bvh {
+            // SAFETY: `B8` is only built when the CPU supports AVX2.
+            return unsafe { b8_closest8_avx2(self, b, r, active) };
+        }
+        (self.closest8(r, active), 0)
     }
 
     /// Bit `i` set iff lane `i` is active and `self.occluded(o_i, d_i, tmin_i, tmax_i, skip_i)`.
@@ -441,6 +453,109 @@ fn leaf_slots(r: u32) -> (usize, usize) {
     (first, (r & (LEAF_MAX_COUNT - 1)) as usize + 1)
 }
 
+/// Lanes at or below this count in a node's lane mask leave the packet traversal there: each
+/// finishes that subtree by a single-ray traversal ([`lane_subtree`]), which is cheaper than
+/// testing the node's boxes for all eight lanes on behalf of one or two.
+const SOLO_LANES: u32 = 2;
+
+/// One lane's closest hit in the subtree behind reference `root` (the single-ray traversal of
+/// `traverse::closest` from there: the same box test, nearest child first, the same leaf
+/// test), updating `best = (t, b1, b2, slot)`; true when a triangle met the lane at exactly
+/// its closest `t` so far (a tie whose winner may depend on the visiting order).
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn lane_subtree(
+    a: &Accel,
+    b: &Bvh8,
+    r: &RayPacket8,
+    i: usize,
+    root: u32,
+    best: &mut (f32, f32, f32, u32),
+) -> bool {
+    let org = Vec3A::from(r.origin(i));
+    let dir = Vec3A::from(r.dir(i)) + Vec3A::ZERO;
+    let (tmin, skip) = (r.tmin[i], r.skip[i]);
+    let woop = WoopRay::new(org, dir);
+    // The single-ray box test's constants (`bvh8::BoxRay8::new`).
+    let inv = Vec3A::select(
+        dir.abs().cmpgt(Vec3A::splat(1e-30)),
+        Vec3A::ONE / dir,
+        Vec3A::splat(1e30).copysign(dir),
+    );
+    let o = [org.x, org.y, org.z].map(|v| _mm256_set1_ps(v));
+    let iv = [inv.x, inv.y, inv.z].map(|v| _mm256_set1_ps(v));
+    let mut tie = false;
+    let mut stack = FixedStack::<(u32, f32)>::new();
+    let mut cur = root;
+    loop {
+        if cur & LEAF != 0 {
+            let (first, count) = leaf_slots(cur);
+            for (k, tri) in a.soa[first..first + count].iter().enumerate() {
+                let slot = (first + k) as u32;
+                if slot == skip {
+                    continue;
+                }
+                // `t < best` after the test with an open end is the test with `tmax = best`.
+                if let Some((t, b1, b2)) = woop.intersect_soa(tri, tmin, f32::INFINITY) {
+                    if t < best.0 {
+                        *best = (t, b1, b2, slot);
+                    } else if t == best.0 {
+                        tie = true;
+                    }
+                }
+            }
+        } else {
+            let n = &b.nodes[cur as usize];
+            let mut near = _mm256_set1_ps(tmin);
+            let mut far = _mm256_set1_ps(best.0);
+            for ax in 0..3 {
+                // SAFETY: each row holds eight floats.
+                let lo = unsafe { _mm256_loadu_ps(n.bounds[ax].as_ptr()) };
+                let hi = unsafe { _mm256_loadu_ps(n.bounds[3 + ax].as_ptr()) };
+                let t0 = _mm256_mul_ps(_mm256_sub_ps(lo, o[ax]), iv[ax]);
+                let t1 = _mm256_mul_ps(_mm256_sub_ps(hi, o[ax]), iv[ax]);
+                near = _mm256_max_ps(near, _mm256_min_ps(t0, t1));
+                far = _mm256_min_ps(far, _mm256_max_ps(t0, t1));
+            }
+            let far = _mm256_mul_ps(far, _mm256_set1_ps(1.0 + 4.0 * f32::EPSILON));
+            let mut mask = _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LE_OQ>(near, far)) as u32 & n.mask;
+            let mut nd = [0.0f32; LANES];
+            // SAFETY: `nd` holds eight floats.
+            unsafe { _mm256_storeu_ps(nd.as_mut_ptr(), near) };
+            if mask != 0 {
+                let i0 = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                let mut nearest = (n.child[i0], nd[i0]);
+                while mask != 0 {
+                    let c = mask.trailing_zeros() as usize;
+                    mask &= mask - 1;
+                    let e = (n.child[c], nd[c]);
+                    let pushed = if e.1 < nearest.1 {
+                        core::mem::replace(&mut nearest, e)
+                    } else {
+                        e
+                    };
+                    stack.push_nearer_on_top(pushed);
+                }
+                cur = nearest.0;
+                continue;
+            }
+        }
+        loop {
+            let Some((c, t)) = stack.pop() else {
+                return tie;
+            };
+            if t <= best.0 {
+                cur = c;
+                break;
+            }
+        }
+    }
+}
+
 /// Closest hits of eight rays by one traversal of the 8-wide BVH: each node's children are
 /// tested against all lanes still in the node's lane mask (with each lane's closest hit so far
 /// as its `tmax`), children entered by some lane are visited nearest first for the packet's
@@ -478,7 +593,34 @@ unsafe fn b8_closest8_avx2(
     let mut stack = PacketStack::new();
     let (mut cur, mut cur_mask) = (0u32, active as u32);
     'walk: loop {
-        if cur & LEAF != 0 {
+        if cur_mask.count_ones() <= SOLO_LANES {
+            let mut st = HitPacket8::miss(r);
+            // SAFETY: aligned rows of eight lanes.
+            unsafe {
+                _mm256_store_ps(st.t.as_mut_ptr(), best);
+                _mm256_store_ps(st.b1.as_mut_ptr(), b1);
+                _mm256_store_ps(st.b2.as_mut_ptr(), b2);
+                _mm256_store_ps(st.slot.as_mut_ptr().cast(), slot);
+            }
+            let mut m = cur_mask;
+            while m != 0 {
+                let i = m.trailing_zeros() as usize;
+                m &= m - 1;
+                let mut lane = (st.t[i], st.b1[i], st.b2[i], st.slot[i]);
+                // SAFETY: AVX2 (this function's requirement).
+                if unsafe { lane_subtree(a, b, r, i, cur, &mut lane) } {
+                    ties |= 1 << i;
+                }
+                (st.t[i], st.b1[i], st.b2[i], st.slot[i]) = lane;
+            }
+            // SAFETY: as above.
+            unsafe {
+                best = _mm256_load_ps(st.t.as_ptr());
+                b1 = _mm256_load_ps(st.b1.as_ptr());
+                b2 = _mm256_load_ps(st.b2.as_ptr());
+                slot = _mm256_load_ps(st.slot.as_ptr().cast());
+            }
+        } else if cur & LEAF != 0 {
             let (first, count) = leaf_slots(cur);
             let lanes = lane_mask(cur_mask as u8);
             for (k, v) in tris[first..first + count].iter().enumerate() {
@@ -675,6 +817,26 @@ impl<T: Copy> FixedStack<T> {
 #[cfg(target_arch = "x86_64")]
 type PacketStack = FixedStack<Entry>;
 type MaskStack = FixedStack<(u32, u32)>;
+
+impl FixedStack<(u32, f32)> {
+    /// Pushes `v`, keeping the entry with the smaller distance on top (as the single-ray
+    /// traversal's stack).
+    #[inline(always)]
+    fn push_nearer_on_top(&mut self, v: (u32, f32)) {
+        let len = self.len;
+        if len > 0 {
+            // SAFETY: entry `len − 1` was written.
+            let top = unsafe { self.items[len - 1].assume_init() };
+            if v.1 > top.1 {
+                self.items[len - 1].write(v);
+                self.items[len].write(top);
+                self.len = len + 1;
+                return;
+            }
+        }
+        self.push(v);
+    }
+}
 
 #[cfg(target_arch = "x86_64")]
 impl FixedStack<Entry> {

@@ -2,6 +2,10 @@
 //! `RayGenerator::generate_ray` ([`Pinhole8`]) and [`Filter::sample`] ([`filter_sample8`]);
 //! lane `i` has the bits of the scalar call for lane `i`'s numbers.
 
+// Kernels the wide path may not use (yet): not dead code to the lint until `path.rs` wires
+// them in (remove this once it uses them all).
+#![allow(dead_code)]
+
 use glam::{Vec2, Vec3};
 
 use crate::camera::{Camera, CameraBasis};
@@ -74,6 +78,7 @@ pub(crate) fn filter_sample8(filter: &Filter, u: (F8, F8)) -> (F8, F8) {
 }
 
 #[cfg(test)]
+#[allow(clippy::needless_range_loop)] // lanes compared index by index
 mod tests {
     use super::super::lanes::LANES;
     use super::super::math8::tests::{Rng, same};
@@ -93,9 +98,17 @@ mod tests {
         for i in 0..LANES {
             // The lens sample is ignored by a pinhole: any value.
             let (so, sd) = g.generate_ray(film[i], Vec2::new(0.3, 0.7));
-            assert!(same3(o.get(i), so) && same3(d.get(i), sd), "ray {}", film[i]);
+            assert!(
+                same3(o.get(i), so) && same3(d.get(i), sd),
+                "ray {}",
+                film[i]
+            );
             let off = f.sample(film[i]);
-            assert!(same(fx.0[i], off.x) && same(fy.0[i], off.y), "{f:?} {}", film[i]);
+            assert!(
+                same(fx.0[i], off.x) && same(fy.0[i], off.y),
+                "{f:?} {}",
+                film[i]
+            );
         }
     }
 
@@ -115,7 +128,11 @@ mod tests {
         let mut n = 0;
         while n < 2048 {
             let look_at = LookAt {
-                eye: Vec3::new(rng.range(-5.0, 5.0), rng.range(-5.0, 5.0), rng.range(-5.0, 5.0)),
+                eye: Vec3::new(
+                    rng.range(-5.0, 5.0),
+                    rng.range(-5.0, 5.0),
+                    rng.range(-5.0, 5.0),
+                ),
                 target: Vec3::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), 0.0),
                 up: [Vec3::Y, Vec3::Z, Vec3::new(0.1, 1.0, 0.3)][(rng.bits() % 3) as usize],
             };
@@ -127,7 +144,8 @@ mod tests {
             let Some(basis) = look_at.basis() else {
                 continue;
             };
-            let aspect = [1.0, 0.25, 4.0, 16.0 / 9.0, rng.range(0.25, 4.0)][(rng.bits() % 5) as usize];
+            let aspect =
+                [1.0, 0.25, 4.0, 16.0 / 9.0, rng.range(0.25, 4.0)][(rng.bits() % 5) as usize];
             let film: [Vec2; LANES] = core::array::from_fn(|_| match rng.bits() % 6 {
                 0 => Vec2::new(rng.range(-0.01, 1.01), rng.range(-0.01, 1.01)),
                 _ => Vec2::new(rng.unit(), rng.unit()),

@@ -17,10 +17,12 @@ use super::lanes::{F8, LANES, M8, V3x8};
 use crate::bsdf::ConductorBsdf;
 use crate::bsdf::microfacet::SMOOTH_ALPHA;
 
-/// `f32::signum` lane by lane (`±1` by the sign bit, NaN for NaN).
+/// `f32::signum` lane by lane: `1` with `x`'s sign bit, `f32::NAN` for NaN (as a bit
+/// operation and a select, which vectorise where the library's branch does not).
 #[inline(always)]
 fn signum8(x: F8) -> F8 {
-    x.map(f32::signum)
+    let one = F8::from_fn(|i| f32::from_bits(0x3f80_0000 | (x.0[i].to_bits() & 0x8000_0000)));
+    is_nan8(x).select(F8::splat(f32::NAN), one)
 }
 
 /// `f32::clamp(x, lo, hi)` lane by lane (`x < lo → lo`, then `x > hi → hi`; NaN passes).
@@ -42,6 +44,21 @@ fn is_finite8(x: F8) -> M8 {
 #[inline(always)]
 fn is_nan8(x: F8) -> M8 {
     !x.eq(x)
+}
+
+/// `(cos φ, sin φ)` of `φ = 2π u` as `Ggx::sample_visible` computes them: the platform's libm
+/// `cosf`, `sinf` (through `f32::cos`, `f32::sin`), so lane by lane, eight scalar calls each
+/// (LLVM merges each pair into one `sincosf`, which returns the same bits). Called before any
+/// other lane value is live, so that the calls spill nothing.
+#[inline(always)]
+fn cos_sin_phi8(u: F8) -> (F8, F8) {
+    let phi = core::f32::consts::TAU * u;
+    let (mut c, mut s) = (F8::ZERO, F8::ZERO);
+    for i in 0..LANES {
+        c.0[i] = phi.0[i].cos();
+        s.0[i] = phi.0[i].sin();
+    }
+    (c, s)
 }
 
 /// One conductor material prepared for eight lanes: the scalar [`ConductorBsdf`] and the
@@ -175,10 +192,7 @@ impl Conductor8 {
         let s = (d * (1.0 / (1.0 + lambda_o + self.lambda8(wi.z)))) / (4.0 * wo.z);
         let f = self.fresnel8(cos_om.abs()) * s;
         let pdf = (1.0 / (1.0 + lambda_o)) * cos_om.max(F8::ZERO) * d / wo.z / (4.0 * cos_om.abs());
-        (
-            zero.select3(V3x8::ZERO, f),
-            zero.select(F8::ZERO, pdf),
-        )
+        (zero.select3(V3x8::ZERO, f), zero.select(F8::ZERO, pdf))
     }
 
     /// `ConductorBsdf::eval_pdf` lane by lane: `(f · |cos θi|, pdf)`, zero where `wo` and `wi`
@@ -206,10 +220,10 @@ impl Conductor8 {
         self.eval_pdf8(wo, wi).1
     }
 
-    /// `Ggx::sample_visible(wo, u)` lane by lane; `cos φ`, `sin φ` by per-lane libm calls (the
-    /// scalar code's `f32::cos`, `f32::sin`).
+    /// `Ggx::sample_visible(wo, u)` lane by lane, given `cos φ`, `sin φ` of `φ = 2π u.1`
+    /// ([`cos_sin_phi8`]).
     #[inline(always)]
-    fn sample_visible8(&self, wo: V3x8, u0: F8, u1: F8) -> V3x8 {
+    fn sample_visible8(&self, wo: V3x8, u0: F8, (cos_phi, sin_phi): (F8, F8)) -> V3x8 {
         let alpha = self.bsdf.alpha;
         let wo = wo.z.lt(F8::ZERO).select3(-wo, wo);
         let wh = V3x8 {
@@ -224,13 +238,6 @@ impl Conductor8 {
         );
         let t2 = wh.cross(t1);
         let r = u0.sqrt();
-        let phi = core::f32::consts::TAU * u1;
-        let mut cos_phi = F8::ZERO;
-        let mut sin_phi = F8::ZERO;
-        for i in 0..LANES {
-            cos_phi.0[i] = phi.0[i].cos();
-            sin_phi.0[i] = phi.0[i].sin();
-        }
         let p1 = r * cos_phi;
         let p2 = r * sin_phi;
         let h = (1.0 - p1 * p1).max(F8::ZERO).sqrt();
@@ -250,6 +257,12 @@ impl Conductor8 {
     /// of the result is the scalar `Option<BsdfSample>` for lane `i` (`valid` = `Some`).
     #[inline(always)]
     pub(crate) fn sample8(&self, wo: V3x8, u: (F8, F8)) -> ConductorSample8 {
+        // The libm calls first, while nothing else is live across them.
+        let cs_phi = if self.is_smooth() {
+            (F8::ZERO, F8::ZERO)
+        } else {
+            cos_sin_phi8(u.1)
+        };
         let valid = !wo.z.eq(F8::ZERO);
         let s = signum8(wo.z);
         let wo_u = wo * s;
@@ -268,7 +281,7 @@ impl Conductor8 {
                 valid,
             };
         }
-        let wm = self.sample_visible8(wo_u, u.0, u.1);
+        let wm = self.sample_visible8(wo_u, u.0, cs_phi);
         // `reflect(wo_u, wm)`: −w + n (2 w·n).
         let wi_u = -wo_u + wm * (2.0 * wo_u.dot(wm));
         let wi = wi_u * s;
@@ -318,9 +331,15 @@ mod tests {
     /// channel mix, at several roughnesses (including the smooth threshold on both sides).
     fn materials() -> Vec<ConductorBsdf> {
         let metals = [
-            (Vec3::new(0.143, 0.374, 1.442), Vec3::new(3.983, 2.385, 1.603)),
+            (
+                Vec3::new(0.143, 0.374, 1.442),
+                Vec3::new(3.983, 2.385, 1.603),
+            ),
             (Vec3::new(0.2, 0.924, 1.102), Vec3::new(3.912, 2.452, 2.142)),
-            (Vec3::new(1.657, 0.880, 0.521), Vec3::new(9.224, 6.270, 4.837)),
+            (
+                Vec3::new(1.657, 0.880, 0.521),
+                Vec3::new(9.224, 6.270, 4.837),
+            ),
             (Vec3::new(1.0, 1.5, 0.67), Vec3::new(0.0, 0.0, 0.0)),
         ];
         let mut v = Vec::new();
@@ -400,7 +419,11 @@ mod tests {
             let ctx = || format!("{b:?} wo {wo:?} wi {wi:?} u {u:?}");
             assert!(same3(eval.get(i), b.eval(wo, wi)), "eval {}", ctx());
             let (sf, spdf) = b.eval_pdf(wo, wi);
-            assert!(same3(f.get(i), sf) && same(pdf.0[i], spdf), "eval_pdf {}", ctx());
+            assert!(
+                same3(f.get(i), sf) && same(pdf.0[i], spdf),
+                "eval_pdf {}",
+                ctx()
+            );
             assert!(same(pdf_only.0[i], b.pdf(wo, wi)), "pdf {}", ctx());
             let s = b.sample(wo, 0.5, u);
             assert_eq!(smp.valid.get(i), s.is_some(), "sample validity {}", ctx());
@@ -408,7 +431,11 @@ mod tests {
                 n_valid += 1;
                 n_delta += s.delta as usize;
                 assert!(same3(smp.wi.get(i), s.wi), "sample wi {}", ctx());
-                assert!(same3(smp.weight.get(i), s.weight), "sample weight {}", ctx());
+                assert!(
+                    same3(smp.weight.get(i), s.weight),
+                    "sample weight {}",
+                    ctx()
+                );
                 assert!(same(smp.pdf.0[i], s.pdf), "sample pdf {}", ctx());
                 assert_eq!(smp.delta.get(i), s.delta, "sample delta {}", ctx());
             } else {
@@ -425,7 +452,8 @@ mod tests {
     fn lanes_match_scalar_bits() {
         let mut rng = Rng(0x2545_f491);
         let mats = materials();
-        let avx2 = cfg!(target_arch = "x86_64") && std::arch::is_x86_feature_detected!("avx2");
+        #[cfg(target_arch = "x86_64")]
+        let avx2 = std::arch::is_x86_feature_detected!("avx2");
         let (mut total, mut valid, mut delta) = (0usize, 0usize, 0usize);
         for b in &mats {
             let c = Conductor8::new(b);
@@ -433,10 +461,7 @@ mod tests {
             for batch in args.chunks(LANES) {
                 let wo = V3x8::from_fn(|i| batch[i].0);
                 let wi = V3x8::from_fn(|i| batch[i].1);
-                let u = (
-                    F8::from_fn(|i| batch[i].2.x),
-                    F8::from_fn(|i| batch[i].2.y),
-                );
+                let u = (F8::from_fn(|i| batch[i].2.x), F8::from_fn(|i| batch[i].2.y));
                 let (v, d) = check(b, batch, kernels(&c, wo, wi, u));
                 #[cfg(target_arch = "x86_64")]
                 if avx2 {
@@ -449,8 +474,12 @@ mod tests {
             }
         }
         assert!(total >= 10_000);
-        // The edge cases must not crowd out real samples: most lanes sample, both kinds occur.
-        assert!(valid > total / 3 && delta > 0 && delta < valid, "{valid} {delta}");
+        // The edge cases must not crowd out real samples: a good share of lanes sample, and both
+        // kinds (mirror and microfacet) occur.
+        assert!(
+            valid > total / 3 && delta > 0 && delta < valid,
+            "{valid} {delta}"
+        );
     }
 
     /// Non-finite and unnormalised inputs (which the path never passes) give the scalar bits
@@ -477,6 +506,11 @@ mod tests {
                     let wi = V3x8::splat(wi0);
                     let u8 = (F8::splat(u.x), F8::splat(u.y));
                     check(&b, &batch, kernels(&c, wo, wi, u8));
+                    #[cfg(target_arch = "x86_64")]
+                    if std::arch::is_x86_feature_detected!("avx2") {
+                        // SAFETY: AVX2 is available (checked).
+                        check(&b, &batch, unsafe { kernels_avx2(&c, wo, wi, u8) });
+                    }
                 }
             }
         }

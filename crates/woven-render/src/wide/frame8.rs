@@ -5,6 +5,10 @@
 //! API (append only; helper W3's `conductor8.rs` may use it): [`Frame8`] with `from_lanes`,
 //! `splat`, `lane`, `to_local`, `to_world`, `flipped`, `from_normal`.
 
+// Kernels the wide path may not use (yet): not dead code to the lint until `path.rs` wires
+// them in (remove this once it uses them all).
+#![allow(dead_code)]
+
 use woven_core::Frame;
 
 use super::lanes::{F8, LANES, V3x8};
@@ -52,6 +56,7 @@ impl Frame8 {
     }
 
     /// [`Frame::to_local`]: `(w·t, w·b, w·n)` with glam's `dot` order.
+    #[allow(clippy::wrong_self_convention)] // by reference, as `Frame::to_local`
     #[inline(always)]
     pub fn to_local(&self, w: V3x8) -> V3x8 {
         V3x8 {
@@ -62,6 +67,7 @@ impl Frame8 {
     }
 
     /// [`Frame::to_world`]: `(t x + b y) + n z`, component by component.
+    #[allow(clippy::wrong_self_convention)] // by reference, as `Frame::to_world`
     #[inline(always)]
     pub fn to_world(&self, w: V3x8) -> V3x8 {
         self.t * w.x + self.b * w.y + self.n * w.z
@@ -98,6 +104,7 @@ impl Frame8 {
 }
 
 #[cfg(test)]
+#[allow(clippy::needless_range_loop)] // lanes compared index by index
 pub(crate) mod tests {
     use super::super::math8::tests::{Rng, same};
     use super::*;

@@ -2,6 +2,10 @@
 //! albedo), in the local shading frame: lane `i` of [`eval8`], [`pdf8`] and [`sample8`] has the
 //! bits of the scalar `eval`, `pdf` and `sample` for lane `i`'s inputs. Lambert is never delta.
 
+// Kernels the wide path may not use (yet): not dead code to the lint until `path.rs` wires
+// them in (remove this once it uses them all).
+#![allow(dead_code)]
+
 use woven_core::math::INV_PI;
 
 use super::lanes::{F8, M8, V3x8};
@@ -52,6 +56,7 @@ pub(crate) fn sample8(albedo: V3x8, wo: V3x8, u: (F8, F8)) -> BsdfSample8 {
 }
 
 #[cfg(test)]
+#[allow(clippy::needless_range_loop)] // lanes compared index by index
 mod tests {
     use super::super::frame8::tests::direction;
     use super::super::lanes::LANES;
@@ -72,7 +77,12 @@ mod tests {
         let (e, p, s) = (eval8(a8, wo8, wi8), pdf8(wo8, wi8), sample8(a8, wo8, u8));
         for i in 0..LANES {
             let b = Lambert { albedo: albedo[i] };
-            assert!(same3(e.get(i), b.eval(wo[i], wi[i])), "eval {} {}", wo[i], wi[i]);
+            assert!(
+                same3(e.get(i), b.eval(wo[i], wi[i])),
+                "eval {} {}",
+                wo[i],
+                wi[i]
+            );
             assert!(same(p.0[i], b.pdf(wo[i], wi[i])), "pdf {} {}", wo[i], wi[i]);
             match b.sample(wo[i], 0.5, u[i]) {
                 None => assert!(!s.valid.get(i), "sample {} {}: scalar None", wo[i], u[i]),
@@ -97,7 +107,7 @@ mod tests {
         let mut rng = Rng(0x1a3b_e127_0000_0042);
         let avx2 = is_x86_feature_detected!("avx2");
         for _ in 0..2048 {
-            let mut dir = |rng: &mut Rng| match rng.bits() % 8 {
+            let dir = |rng: &mut Rng| match rng.bits() % 8 {
                 0 => {
                     let mut d = direction(rng);
                     d.z = [0.0, -0.0][(rng.bits() % 2) as usize];

@@ -3,6 +3,10 @@
 //! (`crate::light::EnvLight`). Lane `i` of every result has the bits of the scalar call for
 //! lane `i`'s inputs; a scalar `None` is a cleared lane of [`LightSample8::valid`].
 
+// Kernels the wide path may not use (yet): not dead code to the lint until `path.rs` wires
+// them in (remove this once it uses them all).
+#![allow(dead_code)]
+
 use glam::Vec3;
 
 use crate::light::{EnvKind, SceneLight};
@@ -126,6 +130,7 @@ pub(crate) fn constant_env_sample8(c: Vec3, u: (F8, F8)) -> LightSample8 {
 }
 
 #[cfg(test)]
+#[allow(clippy::needless_range_loop)] // lanes compared index by index
 mod tests {
     use super::super::frame8::tests::direction;
     use super::super::lanes::LANES;

@@ -5,6 +5,10 @@
 //! API (append only; helper W3's `conductor8.rs` may use it): [`safe_sqrt8`],
 //! [`sin_cos_turns8`].
 
+// Kernels the wide path may not use (yet): not dead code to the lint until `path.rs` wires
+// them in (remove this once it uses them all).
+#![allow(dead_code)]
+
 use super::lanes::{F8, LANES, M8};
 
 /// Lane `i` is `f(i)` for `u32` lanes (bit manipulation local to this file).
@@ -51,7 +55,11 @@ pub(crate) fn sin_cos_turns8(t: F8) -> (F8, F8) {
     let x2 = x * x;
     let s = x * (1.0 + x2 * (S1 + x2 * (S2 + x2 * (S3 + x2 * S4))));
     let c = 1.0 + x2 * (C1 + x2 * (C2 + x2 * (C3 + x2 * C4)));
-    let even = M8(lanes_u32!(|i: usize| if q[i] & 1 == 0 { u32::MAX } else { 0 }));
+    let even = M8(lanes_u32!(|i: usize| if q[i] & 1 == 0 {
+        u32::MAX
+    } else {
+        0
+    }));
     let s1 = even.select(s, c);
     let c1 = even.select(c, s);
     let sin_sign = lanes_u32!(|i: usize| (q[i] & 2) << 30);
@@ -63,6 +71,7 @@ pub(crate) fn sin_cos_turns8(t: F8) -> (F8, F8) {
 }
 
 #[cfg(test)]
+#[allow(clippy::needless_range_loop)] // lanes compared index by index
 pub(crate) mod tests {
     use super::*;
     use woven_core::math::{safe_sqrt, sin_cos_turns};
@@ -129,7 +138,11 @@ pub(crate) mod tests {
         let r = safe_sqrt8(x);
         for i in 0..LANES {
             let (ss, cs) = sin_cos_turns(a[i]);
-            assert!(same(s.0[i], ss) && same(c.0[i], cs), "sin_cos_turns({})", a[i]);
+            assert!(
+                same(s.0[i], ss) && same(c.0[i], cs),
+                "sin_cos_turns({})",
+                a[i]
+            );
             assert!(same(r.0[i], safe_sqrt(a[i])), "safe_sqrt({})", a[i]);
         }
     }

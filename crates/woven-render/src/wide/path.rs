@@ -10,7 +10,7 @@ use glam::{Vec2, Vec3, Vec3A};
 use woven_core::sampling::power_heuristic;
 
 use crate::integrator::{
-    Counters, PathOptions, PathState, Primary, path_constants, step, transmittance,
+    Counters, PathOptions, PathState, Primary, add_escaped, path_constants, step, transmittance,
 };
 use crate::material::{Material, diffuse_albedo};
 use crate::accel::RayPacket8;
@@ -230,9 +230,23 @@ fn render_tile_impl(
             let i = live.trailing_zeros() as usize;
             live &= live - 1;
             let slot = hit.0[i];
-            let found = if slot == u32::MAX {
-                None
-            } else {
+            if slot == u32::MAX {
+                // Escaped: the scalar step's environment and distant-cone terms, on the lane.
+                let l = add_escaped(
+                    scene,
+                    lanes.l.get_a(i),
+                    lanes.d.get(i),
+                    lanes.beta.get_a(i),
+                    lanes.prev_pdf.0[i],
+                    lanes.prev_delta >> i & 1 != 0,
+                    sel_pdf,
+                    opts,
+                );
+                lanes.l.set(i, Vec3::from(l));
+                finish(&mut lanes, &mut out, i);
+                continue;
+            }
+            let found = {
                 let info = &scene.slots[slot as usize];
                 if let Material::Diffuse {
                     reflectance,

@@ -2,17 +2,25 @@
 //! surface along the geometric normal, to the side of the ray direction); lane `i` has the
 //! bits of the scalar call for lane `i`'s inputs.
 
+// Kernels the wide path may not use (yet): not dead code to the lint until `path.rs` wires
+// them in (remove this once it uses them all).
+#![allow(dead_code)]
+
 use super::lanes::{F8, V3x8};
 
 /// `crate::integrator::offset`: `p + ng · e` with `e = eps` where `ng · dir >= 0`, else
 /// `−eps` (glam's `dot` order; a NaN dot product gives `−eps`, as there).
 #[inline(always)]
 pub(crate) fn offset8(p: V3x8, ng: V3x8, dir: V3x8, eps: f32) -> V3x8 {
-    let e = ng.dot(dir).ge(F8::ZERO).select(F8::splat(eps), F8::splat(-eps));
+    let e = ng
+        .dot(dir)
+        .ge(F8::ZERO)
+        .select(F8::splat(eps), F8::splat(-eps));
     p + ng * e
 }
 
 #[cfg(test)]
+#[allow(clippy::needless_range_loop)] // lanes compared index by index
 mod tests {
     use super::super::frame8::tests::direction;
     use super::super::lanes::LANES;
@@ -51,7 +59,11 @@ mod tests {
         for _ in 0..2048 {
             let eps = [1e-4, 1e-6, rng.range(0.0, 1e-2)][(rng.bits() % 3) as usize];
             let p: [Vec3; LANES] = core::array::from_fn(|_| {
-                Vec3::new(rng.awkward(100.0), rng.range(-100.0, 100.0), rng.range(-1.0, 1.0))
+                Vec3::new(
+                    rng.awkward(100.0),
+                    rng.range(-100.0, 100.0),
+                    rng.range(-1.0, 1.0),
+                )
             });
             let ng: [Vec3; LANES] = core::array::from_fn(|_| direction(&mut rng));
             let d: [Vec3; LANES] = core::array::from_fn(|i| match rng.bits() % 6 {

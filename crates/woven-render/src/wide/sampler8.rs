@@ -4,6 +4,10 @@
 //! for; LLVM emulates it from 32-bit multiplies), so the lanes cannot drift from the scalar
 //! streams.
 
+// Kernels the wide path may not use (yet): not dead code to the lint until `path.rs` wires
+// them in (remove this once it uses them all).
+#![allow(dead_code)]
+
 use crate::sampler::Sampler;
 
 use super::lanes::{F8, LANES, M8, U8};
@@ -108,14 +112,15 @@ impl Sampler8 {
     /// Restores `old` in the lanes outside `m`.
     #[inline(always)]
     fn keep_where_not(&mut self, m: M8, old: &[u64; LANES]) {
-        for i in 0..LANES {
-            let keep = (m.0[i] as i32 >> 31) as i64 as u64; // all ones where m is set
-            self.state[i] = (self.state[i] & keep) | (old[i] & !keep);
+        for ((st, &old), &m) in self.state.iter_mut().zip(old).zip(&m.0) {
+            let keep = (m as i32 >> 31) as i64 as u64; // all ones where m is set
+            *st = (*st & keep) | (old & !keep);
         }
     }
 }
 
 #[cfg(test)]
+#[allow(clippy::needless_range_loop)] // lanes compared index by index
 mod tests {
     use super::super::math8::tests::{Rng, same};
     use super::*;

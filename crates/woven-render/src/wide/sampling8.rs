@@ -2,6 +2,10 @@
 //! lane `i` returns the bits of the scalar function for lane `i`'s input; the scalar forms'
 //! branches are computed on both sides and selected.
 
+// Kernels the wide path may not use (yet): not dead code to the lint until `path.rs` wires
+// them in (remove this once it uses them all).
+#![allow(dead_code)]
+
 use woven_core::math::INV_PI;
 use woven_core::sampling::UNIFORM_SPHERE_PDF;
 
@@ -36,9 +40,7 @@ pub(crate) fn sample_cosine_hemisphere8(u: (F8, F8)) -> V3x8 {
 /// `woven_core::sampling::cosine_hemisphere_pdf`: `cos θ / π` above, 0 otherwise (NaN → 0).
 #[inline(always)]
 pub(crate) fn cosine_hemisphere_pdf8(cos_theta: F8) -> F8 {
-    cos_theta
-        .gt(F8::ZERO)
-        .select(cos_theta * INV_PI, F8::ZERO)
+    cos_theta.gt(F8::ZERO).select(cos_theta * INV_PI, F8::ZERO)
 }
 
 /// `woven_core::sampling::sample_uniform_sphere`.
@@ -78,6 +80,7 @@ pub(crate) fn is_nan8(x: F8) -> M8 {
 }
 
 #[cfg(test)]
+#[allow(clippy::needless_range_loop)] // lanes compared index by index
 mod tests {
     use super::super::lanes::LANES;
     use super::super::math8::tests::{Rng, same};
@@ -115,7 +118,12 @@ mod tests {
             );
             assert_eq!(nan.get(i), f[i].is_nan());
         }
-        assert!(uniform_sphere_pdf8().0.iter().all(|&p| p == UNIFORM_SPHERE_PDF));
+        assert!(
+            uniform_sphere_pdf8()
+                .0
+                .iter()
+                .all(|&p| p == UNIFORM_SPHERE_PDF)
+        );
     }
 
     #[target_feature(enable = "avx2")]
