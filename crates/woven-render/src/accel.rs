@@ -308,20 +308,29 @@ const STACK: usize = 64;
 /// Largest leaf of [`Bvh4`] (the binary BVH's SAH leaf collapse stops there).
 const BVH4_LEAF_MAX: u32 = 2;
 
-/// A fixed-capacity traversal stack left uninitialised: zeroing a 64-entry array per ray
-/// costs about as much as traversing a small scene.
-struct Stack<T: Copy, const N: usize> {
-    items: [MaybeUninit<T>; N],
+/// A fixed-capacity traversal stack over storage left uninitialised (zeroing a 64-entry array
+/// per ray costs about as much as traversing a small scene). The storage is a separate local
+/// array borrowed by the stack, so that the length stays in a register: with the array inside
+/// the same struct, the compiler reloaded and stored the length in memory around every push
+/// (measured).
+struct Stack<'a, T: Copy, const N: usize> {
+    items: &'a mut [MaybeUninit<T>; N],
     len: usize,
 }
 
-impl<T: Copy, const N: usize> Stack<T, N> {
+/// Storage for a [`Stack`].
+type StackItems<T, const N: usize> = [MaybeUninit<T>; N];
+
+/// Uninitialised [`Stack`] storage.
+#[inline(always)]
+const fn stack_items<T: Copy, const N: usize>() -> StackItems<T, N> {
+    [const { MaybeUninit::uninit() }; N]
+}
+
+impl<'a, T: Copy, const N: usize> Stack<'a, T, N> {
     #[inline(always)]
-    fn new() -> Self {
-        Stack {
-            items: [const { MaybeUninit::uninit() }; N],
-            len: 0,
-        }
+    fn new(items: &'a mut StackItems<T, N>) -> Self {
+        Stack { items, len: 0 }
     }
 
     /// Pushes `v` (the build bounds the need by `STACK`; beyond it this panics, it cannot
@@ -343,7 +352,7 @@ impl<T: Copy, const N: usize> Stack<T, N> {
     }
 }
 
-impl<const N: usize> Stack<(u32, f32), N> {
+impl<const N: usize> Stack<'_, (u32, f32), N> {
     /// Pushes `v` and keeps the nearer (smaller `t`) of it and the old top entry on top: the
     /// order of popping the top, comparing and pushing both back, without the pop.
     #[inline(always)]

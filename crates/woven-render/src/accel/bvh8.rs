@@ -280,7 +280,10 @@ impl Bvh8 {
     ) {
         let ray = BoxRay8::new(org, dir);
         traverse::closest::<_, STACK8, 8, false>(tris, org, dir, tmin, best, skip, |r, t0, t1| {
-            let n = &self.nodes[r as usize];
+            // SAFETY: inner-node references are indices into `nodes`, written by `collapse`
+            // (which pushes the node before it returns its index); `nodes` is never changed
+            // after the build.
+            let n = unsafe { self.nodes.get_unchecked(r as usize) };
             let (near, mask) = ray.test(n, t0, t1);
             (near, mask, &n.child)
         });
@@ -302,7 +305,10 @@ impl Bvh8 {
     ) -> bool {
         let ray = BoxRay8::new(org, dir);
         traverse::occluded::<_, STACK8, 8>(tris, org, dir, tmin, tmax, skip, |r, t0, t1| {
-            let n = &self.nodes[r as usize];
+            // SAFETY: inner-node references are indices into `nodes`, written by `collapse`
+            // (which pushes the node before it returns its index); `nodes` is never changed
+            // after the build.
+            let n = unsafe { self.nodes.get_unchecked(r as usize) };
             let (near, mask) = ray.test(n, t0, t1);
             (near, mask, &n.child)
         })

@@ -8,7 +8,7 @@ use core::ops::Index;
 
 use glam::Vec3A;
 
-use super::{LEAF, LEAF_COUNT_BITS, LEAF_MAX_COUNT, SoaTri, Stack, WoopRay};
+use super::{LEAF, LEAF_COUNT_BITS, LEAF_MAX_COUNT, SoaTri, Stack, WoopRay, stack_items};
 
 /// First slot and length of the leaf behind reference `r` (`r & LEAF != 0`).
 #[inline(always)]
@@ -24,7 +24,7 @@ fn leaf_slots(r: u32) -> (usize, usize) {
 /// farther one pushed as is.
 #[inline(always)]
 fn descend<D, const S: usize, const W: usize, const PAIR_FAST: bool>(
-    stack: &mut Stack<(u32, f32), S>,
+    stack: &mut Stack<'_, (u32, f32), S>,
     near: D,
     mut mask: u32,
     child: &[u32; W],
@@ -68,7 +68,7 @@ where
 
 /// Pops the next entry not farther than `tmax` (`None` when the stack runs out).
 #[inline(always)]
-fn pop_within<const S: usize>(stack: &mut Stack<(u32, f32), S>, tmax: f32) -> Option<u32> {
+fn pop_within<const S: usize>(stack: &mut Stack<'_, (u32, f32), S>, tmax: f32) -> Option<u32> {
     loop {
         let (r, t) = stack.pop()?;
         if t <= tmax {
@@ -100,7 +100,8 @@ pub(super) fn closest<'n, D, const S: usize, const W: usize, const PAIR_FAST: bo
 ) where
     D: Index<usize, Output = f32>,
 {
-    let mut stack = Stack::<(u32, f32), S>::new();
+    let mut items = stack_items::<(u32, f32), S>();
+    let mut stack = Stack::new(&mut items);
     let mut cur = 0u32;
     // Boxes only, until the first leaf (`best.0` cannot change before it).
     while cur & LEAF == 0 {
@@ -145,7 +146,7 @@ pub(super) fn closest<'n, D, const S: usize, const W: usize, const PAIR_FAST: bo
 /// when no child box is hit).
 #[inline(always)]
 fn descend_any<const S: usize, const W: usize>(
-    stack: &mut Stack<u32, S>,
+    stack: &mut Stack<'_, u32, S>,
     mut mask: u32,
     child: &[u32; W],
 ) -> Option<u32> {
@@ -175,7 +176,8 @@ pub(super) fn occluded<'n, D, const S: usize, const W: usize>(
     skip: u32,
     mut node: impl FnMut(u32, f32, f32) -> (D, u32, &'n [u32; W]),
 ) -> bool {
-    let mut stack = Stack::<u32, S>::new();
+    let mut items = stack_items::<u32, S>();
+    let mut stack = Stack::new(&mut items);
     let mut cur = 0u32;
     while cur & LEAF == 0 {
         let (_, mask, child) = node(cur, tmin, tmax);

@@ -6,7 +6,8 @@
 //! The one scalar step that is not vectorised: the visible-normal sampler's `cos φ` and `sin φ`
 //! are the platform's libm `cosf`/`sinf` in the scalar code
 //! ([`crate::bsdf::microfacet::Ggx::sample_visible`]), so [`Conductor8::sample8`] calls them
-//! lane by lane (sixteen scalar libm calls per eight samples). Everything else runs in lanes.
+//! lane by lane (eight scalar calls per eight samples: LLVM merges each `cos`/`sin` pair into
+//! one `sincosf`). Everything else runs in lanes.
 
 // Until the wide path (`path.rs`) shades conductors with it.
 #![cfg_attr(not(test), allow(dead_code))]
@@ -33,8 +34,9 @@ fn clamp8(x: F8, lo: f32, hi: f32) -> F8 {
 }
 
 /// `f32::is_finite` lane by lane, as `x · 0 = 0` (`±∞ · 0` and `NaN · 0` are NaN): LLVM turns
-/// `f32::is_finite` and `|x| < ∞` into a floating-point class test which it does not vectorise
-/// for eight lanes (eight extract-and-compare sequences), but leaves this one alone.
+/// `f32::is_finite`, and compare pairs such as `x > 0 && x < ∞`, into a floating-point class
+/// test which it does not vectorise for eight lanes (eight extract-and-compare sequences), but
+/// leaves this form alone (one multiply, one compare).
 #[inline(always)]
 fn is_finite8(x: F8) -> M8 {
     (x * 0.0).eq(F8::ZERO)
@@ -263,6 +265,16 @@ impl Conductor8 {
         } else {
             cos_sin_phi8(u.1)
         };
+        self.sample8_trig(wo, u.0, cs_phi)
+    }
+
+    /// [`Conductor8::sample8`] with the visible-normal sampler's disk angle `φ = 2π u.1` given
+    /// by `(cos φ, sin φ)`: bit-identical to the scalar `sample` when these are the scalar
+    /// sampler's values ([`cos_sin_phi8`]); unused for a smooth conductor. (Were the scalar
+    /// sampler to take them from `woven_core::math::sin_cos_turns`, as woven-core's own GGX
+    /// does, `math8::sin_cos_turns8` would supply them here without libm calls.)
+    #[inline(always)]
+    pub(crate) fn sample8_trig(&self, wo: V3x8, u0: F8, cs_phi: (F8, F8)) -> ConductorSample8 {
         let valid = !wo.z.eq(F8::ZERO);
         let s = signum8(wo.z);
         let wo_u = wo * s;
@@ -281,7 +293,7 @@ impl Conductor8 {
                 valid,
             };
         }
-        let wm = self.sample_visible8(wo_u, u.0, cs_phi);
+        let wm = self.sample_visible8(wo_u, u0, cs_phi);
         // `reflect(wo_u, wm)`: −w + n (2 w·n).
         let wi_u = -wo_u + wm * (2.0 * wo_u.dot(wm));
         let wi = wi_u * s;

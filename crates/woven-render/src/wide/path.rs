@@ -14,9 +14,11 @@ use crate::integrator::{
 };
 use crate::material::{Material, diffuse_albedo};
 use crate::accel::RayPacket8;
+use crate::bsdf::ConductorBsdf;
 use crate::render::{RenderSettings, Tile, TileResult};
 use crate::sampler::Sampler;
 use crate::scene::Scene;
+use crate::wide::conductor8::Conductor8;
 use crate::wide::frame8::Frame8;
 use crate::wide::lambert8;
 use crate::wide::ray8::offset8;
@@ -224,7 +226,9 @@ fn render_tile_impl(
         let hp = scene.accel.closest8(&rays, lanes.alive);
         let hit = (hp.slot, F8(hp.t), F8(hp.b1), F8(hp.b2));
         // Diffuse hits are shaded together; every other event on its lane, by the scalar path.
-        at.mask = 0;
+        (at.diffuse, at.conductor) = (0, 0);
+        // The conductor material of this round's conductor lanes (the first one met).
+        let mut conductor: Option<(u32, Conductor8)> = None;
         let mut live = lanes.alive;
         while live != 0 {
             let i = live.trailing_zeros() as usize;
@@ -248,11 +252,20 @@ fn render_tile_impl(
             }
             let found = {
                 let info = &scene.slots[slot as usize];
-                if let Material::Diffuse {
-                    reflectance,
-                    texture,
-                } = &scene.materials[info.material as usize]
-                {
+                let material = &scene.materials[info.material as usize];
+                // Which eight-lane vertex shades this hit, if any: diffuse lanes (each with
+                // its albedo) and the lanes of one rough conductor material.
+                let (wide, texture) = match material {
+                    Material::Diffuse { texture, .. } => (Some(&mut at.diffuse), texture.as_ref()),
+                    Material::Conductor { .. }
+                        if conductor.as_ref().is_none_or(|(m, _)| *m == info.material) =>
+                    {
+                        (Some(&mut at.conductor), None)
+                    }
+                    _ => (None, None),
+                };
+                if let Some(bits) = wide {
+                    *bits |= 1 << i;
                     let (t, b1, b2) = (hit.1.0[i], hit.2.0[i], hit.3.0[i]);
                     let (o, d) = (lanes.o.get(i), lanes.d.get(i));
                     let (position, frame, uv) = match scene.flat.get(info.flat as usize) {
@@ -280,10 +293,23 @@ fn render_tile_impl(
                     at.frame.t.set(i, frame.t);
                     at.frame.b.set(i, frame.b);
                     at.frame.n.set(i, frame.n);
-                    at.albedo.set(i, diffuse_albedo(*reflectance, texture, uv));
+                    match material {
+                        Material::Diffuse {
+                            reflectance,
+                            texture,
+                        } => at.albedo.set(i, diffuse_albedo(*reflectance, texture, uv)),
+                        Material::Conductor { eta, k, roughness } if conductor.is_none() => {
+                            let b = ConductorBsdf {
+                                eta: *eta,
+                                k: *k,
+                                alpha: *roughness,
+                            };
+                            conductor = Some((info.material, Conductor8::new(&b)));
+                        }
+                        _ => {}
+                    }
                     at.t.0[i] = t;
                     at.slot[i] = slot;
-                    at.mask |= 1 << i;
                     continue;
                 }
                 let (o, d) = (lanes.o.get(i), lanes.d.get(i));
@@ -311,9 +337,17 @@ fn render_tile_impl(
                 finish(&mut lanes, &mut out, i);
             }
         }
-        if at.mask != 0 {
-            diffuse_vertex(
-                scene, &at, &mut lanes, &mut out, &finish, eps, sel_pdf, opts, &mut counters,
+        if at.diffuse != 0 {
+            let b = Lambert8 { albedo: at.albedo };
+            vertex8(
+                scene, &b, &at, at.diffuse, &mut lanes, &mut out, &finish, eps, sel_pdf, opts,
+                &mut counters,
+            );
+        }
+        if let Some((_, b)) = &conductor {
+            vertex8(
+                scene, b, &at, at.conductor, &mut lanes, &mut out, &finish, eps, sel_pdf, opts,
+                &mut counters,
             );
         }
     }
@@ -343,29 +377,87 @@ fn render_tile_impl(
     }
 }
 
-/// The scattering vertices of the lanes in `mask`, all at diffuse surfaces: what
-/// [`step`] does for a `Material::Diffuse` hit (the depth cap, next-event estimation with MIS,
-/// cosine-weighted BSDF sampling, Russian roulette), with the arithmetic in eight-lane form
-/// and the random numbers drawn per lane in the scalar path's order.
-/// The diffuse surfaces the lanes in `mask` reached (the parts of the hit record the diffuse
-/// vertex reads), lane by lane.
+/// The scattering vertices of the lanes in `mask`, all with BSDF `b`: what [`step`] does for
+/// such a hit (the depth cap, next-event estimation with MIS, BSDF sampling, Russian
+/// roulette), with the arithmetic in eight-lane form and the random numbers drawn per lane in
+/// the scalar path's order.
+/// The surfaces the lanes shaded by an eight-lane vertex reached (the parts of the hit record
+/// [`vertex8`] reads), lane by lane.
 #[derive(Default)]
 struct Surfaces {
     p: V3x8,
     ng: V3x8,
     wo: V3x8,
     frame: Frame8,
+    /// The albedo of diffuse lanes.
     albedo: V3x8,
     t: F8,
     slot: [u32; LANES],
-    mask: u8,
+    /// Lanes at diffuse surfaces.
+    diffuse: u8,
+    /// Lanes at surfaces of the round's conductor material.
+    conductor: u8,
+}
+
+/// A BSDF with an eight-lane form: what [`vertex8`] calls, lane `i` returning the bits of
+/// the scalar BSDF's call (through the scalar path's `VertexBsdf` choices: `uc` is not read,
+/// `eval` and `pdf` come together).
+trait Bsdf8 {
+    /// Only delta lobes (no next-event estimation), for every lane.
+    fn delta_only(&self) -> bool;
+    /// `(f · |cos θi|, pdf)` per lane.
+    fn eval_pdf8(&self, wo: V3x8, wi: V3x8) -> (V3x8, F8);
+    /// `sample` per lane: `(wi, weight, pdf, delta, valid)`, `valid` where it is `Some`.
+    fn sample8(&self, wo: V3x8, u: (F8, F8)) -> (V3x8, V3x8, F8, M8, M8);
+}
+
+/// Lambertian lanes, each with its albedo.
+struct Lambert8 {
+    albedo: V3x8,
+}
+
+impl Bsdf8 for Lambert8 {
+    #[inline(always)]
+    fn delta_only(&self) -> bool {
+        false
+    }
+    #[inline(always)]
+    fn eval_pdf8(&self, wo: V3x8, wi: V3x8) -> (V3x8, F8) {
+        (
+            lambert8::eval8(self.albedo, wo, wi),
+            lambert8::pdf8(wo, wi),
+        )
+    }
+    #[inline(always)]
+    fn sample8(&self, wo: V3x8, u: (F8, F8)) -> (V3x8, V3x8, F8, M8, M8) {
+        let b = lambert8::sample8(self.albedo, wo, u);
+        (b.wi, b.weight, b.pdf, M8::NONE, b.valid)
+    }
+}
+
+impl Bsdf8 for Conductor8 {
+    #[inline(always)]
+    fn delta_only(&self) -> bool {
+        self.is_smooth()
+    }
+    #[inline(always)]
+    fn eval_pdf8(&self, wo: V3x8, wi: V3x8) -> (V3x8, F8) {
+        Conductor8::eval_pdf8(self, wo, wi)
+    }
+    #[inline(always)]
+    fn sample8(&self, wo: V3x8, u: (F8, F8)) -> (V3x8, V3x8, F8, M8, M8) {
+        let b = Conductor8::sample8(self, wo, u);
+        (b.wi, b.weight, b.pdf, b.delta, b.valid)
+    }
 }
 
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn diffuse_vertex(
+fn vertex8<B: Bsdf8>(
     scene: &Scene,
+    b: &B,
     at: &Surfaces,
+    mut mask: u8,
     lanes: &mut Lanes,
     out: &mut [[f32; 4]],
     finish: &impl Fn(&mut Lanes, &mut [[f32; 4]], usize),
@@ -375,9 +467,8 @@ fn diffuse_vertex(
     counters: &mut Counters,
 ) {
     let n_lights = scene.lights.len();
-    let nee = n_lights > 0 && !opts.bsdf_only;
-    let (p, ng, wo, albedo, frame, slot) = (at.p, at.ng, at.wo, at.albedo, &at.frame, &at.slot);
-    let mut mask = at.mask;
+    let nee = n_lights > 0 && !b.delta_only() && !opts.bsdf_only;
+    let (p, ng, wo, frame, slot) = (at.p, at.ng, at.wo, &at.frame, &at.slot);
     // The light sample: direction, distance, radiance, pdf; bits: exists, delta.
     let (mut lwi, mut lli, mut ldist, mut lpdf) = (V3x8::ZERO, V3x8::ZERO, F8::ZERO, F8::ZERO);
     let (mut lok, mut ldelta) = (M8::NONE, M8::NONE);
@@ -421,7 +512,7 @@ fn diffuse_vertex(
         } else {
             sampler.skip::<3>();
         }
-        // Lambert reads no `uc`.
+        // Neither BSDF reads `uc`.
         sampler.skip::<1>();
         let u = sampler.next_2d();
         u0.0[i] = u.x;
@@ -436,7 +527,7 @@ fn diffuse_vertex(
     // Next-event estimation.
     if nee {
         let wi_l = frame.to_local(lwi);
-        let f = lambert8::eval8(albedo, wo_l, wi_l);
+        let (f, pdf_b) = b.eval_pdf8(wo_l, wi_l);
         let need = active & lok & f.max_element().gt(F8::ZERO) & lpdf.gt(F8::ZERO);
         let origin = offset8(p, ng, lwi, eps);
         let tr = if scene.shadow_walk {
@@ -488,7 +579,6 @@ fn diffuse_vertex(
         let lit = need & tr.max_element().gt(F8::ZERO);
         if lit.any() {
             let pl = lpdf * sel_pdf;
-            let pdf_b = lambert8::pdf8(wo_l, wi_l);
             let w = ldelta.select(F8::ONE, power_heuristic8(pl, pdf_b));
             let c = lanes.beta * f * lli * tr * (w / pl);
             lanes.l = lit.select3(lanes.l + c, lanes.l);
@@ -496,8 +586,7 @@ fn diffuse_vertex(
     }
 
     // BSDF sampling.
-    let bs = lambert8::sample8(albedo, wo_l, (u0, u1));
-    let (wi_s, weight, pdf, ok) = (bs.wi, bs.weight, bs.pdf, bs.valid);
+    let (wi_s, weight, pdf, delta, ok) = b.sample8(wo_l, (u0, u1));
     let wi = frame.to_world(wi_s).normalize_vec3();
     let beta = lanes.beta * weight;
     let o = offset8(p, ng, wi, eps);
@@ -515,7 +604,7 @@ fn diffuse_vertex(
     lanes.o = go.select3(o, lanes.o);
     lanes.d = go.select3(wi, lanes.d);
     let mut m = go.bits();
-    lanes.prev_delta &= !m;
+    lanes.prev_delta = (lanes.prev_delta & !m) | (delta & go).bits();
     while m != 0 {
         let i = m.trailing_zeros() as usize;
         m &= m - 1;

@@ -35,6 +35,12 @@ impl Sampler8 {
         Sampler::from_state(self.state[i])
     }
 
+    /// The eight streams, where they are now (the inverse of [`Sampler8::from_lanes`]).
+    #[inline(always)]
+    pub fn to_lanes(&self) -> [Sampler; LANES] {
+        core::array::from_fn(|i| Sampler::from_state(self.state[i]))
+    }
+
     /// Replaces lane `i`'s stream (a lane starting a new sample).
     #[inline(always)]
     pub fn set_lane(&mut self, i: usize, s: Sampler) {
@@ -180,6 +186,9 @@ mod tests {
         let mut w2 = w;
         w2.set_lane(3, s[0]);
         assert_eq!(w2.lane(3).state(), s[0].state());
+        let back = w2.to_lanes();
+        assert_eq!(Sampler8::from_lanes(back), w2);
+        assert!((0..LANES).all(|i| back[i].state() == w2.state[i]));
     }
 
     #[target_feature(enable = "avx2")]
