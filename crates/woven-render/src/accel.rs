@@ -151,7 +151,16 @@ impl WoopRay {
         // sheared vertices (lanes 0, 1, 2 of px, py, pz).
         let e = px.zxyw() * py.yzxw() - py.zxyw() * px.yzxw();
         let (mut u, mut vv, mut w) = (e.x, e.y, e.z);
-        if e.cmpeq(Vec4::ZERO).bitmask() & 7 != 0 {
+        if e.cmpeq(Vec4::ZERO).bitmask() & 7 == 0 {
+            // No edge function is zero: the point is inside (or the triangle seen from behind)
+            // iff all three have one sign, one mask test instead of six compare-and-branches.
+            // (A NaN lane counts as positive here and as neither sign in the general test
+            // below; either way `det` is NaN and the test returns `None`.)
+            let neg = e.cmplt(Vec4::ZERO).bitmask() & 7;
+            if neg != 0 && neg != 7 {
+                return None;
+            }
+        } else {
             // On an edge in single precision: decide in double precision (watertight).
             let (ax, ay, bx, by, cx, cy) = (
                 px.x as f64,
@@ -164,9 +173,9 @@ impl WoopRay {
             u = (cx * by - cy * bx) as f32;
             vv = (ax * cy - ay * cx) as f32;
             w = (bx * ay - by * ax) as f32;
-        }
-        if (u < 0.0 || vv < 0.0 || w < 0.0) && (u > 0.0 || vv > 0.0 || w > 0.0) {
-            return None;
+            if (u < 0.0 || vv < 0.0 || w < 0.0) && (u > 0.0 || vv > 0.0 || w > 0.0) {
+                return None;
+            }
         }
         let det = u + vv + w;
         if det == 0.0 {
@@ -633,21 +642,37 @@ impl Accel {
     ) -> Option<(u32, f32, f32, f32)> {
         let org = Vec3A::from(o);
         let dir = Vec3A::from(d) + Vec3A::ZERO;
-        let tris = &self.soa;
+        #[cfg_attr(not(target_arch = "x86_64"), allow(unused_mut))]
         let mut best = (tmax, 0.0f32, 0.0f32, u32::MAX);
         #[cfg(target_arch = "x86_64")]
         if let Bvh::B8(b) = &self.bvh {
             // The whole query (ray set-up included) in the AVX2 code.
             // SAFETY: `B8` is only built when the CPU supports AVX2.
-            unsafe { b.closest(tris, org, dir, tmin, &mut best, skip) };
+            unsafe { b.closest(&self.soa, org, dir, tmin, &mut best, skip) };
             return (best.3 != u32::MAX).then_some((best.3, best.0, best.1, best.2));
         }
         #[cfg(target_arch = "x86_64")]
         if let Bvh::Flat { avx2: true } = self.bvh {
             // SAFETY: `avx2` is only set when the CPU supports AVX2.
-            unsafe { flat_closest_avx2(tris, org, dir, tmin, &mut best, skip) };
+            unsafe { flat_closest_avx2(&self.soa, org, dir, tmin, &mut best, skip) };
             return (best.3 != u32::MAX).then_some((best.3, best.0, best.1, best.2));
         }
+        self.closest_other(org, dir, tmin, best, skip)
+    }
+
+    /// [`Accel::closest`] for the layouts other than the AVX2 ones, out of line (the obvhs
+    /// traversals would otherwise be inlined into every caller of the fast paths).
+    #[inline(never)]
+    fn closest_other(
+        &self,
+        org: Vec3A,
+        dir: Vec3A,
+        tmin: f32,
+        mut best: (f32, f32, f32, u32),
+        skip: u32,
+    ) -> Option<(u32, f32, f32, f32)> {
+        let tris = &self.soa;
+        let tmax = best.0;
         if let Bvh::B4(b) = &self.bvh {
             // The traversal sets up its triangle test at the first leaf.
             b.closest(tris, org, dir, tmin, &mut best, skip);
@@ -701,21 +726,27 @@ impl Accel {
     }
 
     /// True when anything (other than slot `skip`) lies in `(tmin, tmax)`.
-    #[inline]
+    #[inline(always)]
     pub fn occluded(&self, o: Vec3, d: Vec3, tmin: f32, tmax: f32, skip: u32) -> bool {
         let org = Vec3A::from(o);
         let dir = Vec3A::from(d) + Vec3A::ZERO;
-        let tris = &self.soa;
         #[cfg(target_arch = "x86_64")]
         if let Bvh::B8(b) = &self.bvh {
             // SAFETY: `B8` is only built when the CPU supports AVX2.
-            return unsafe { b.occluded(tris, org, dir, tmin, tmax, skip) };
+            return unsafe { b.occluded(&self.soa, org, dir, tmin, tmax, skip) };
         }
         #[cfg(target_arch = "x86_64")]
         if let Bvh::Flat { avx2: true } = self.bvh {
             // SAFETY: `avx2` is only set when the CPU supports AVX2.
-            return unsafe { flat_occluded_avx2(tris, org, dir, tmin, tmax, skip) };
+            return unsafe { flat_occluded_avx2(&self.soa, org, dir, tmin, tmax, skip) };
         }
+        self.occluded_other(org, dir, tmin, tmax, skip)
+    }
+
+    /// [`Accel::occluded`] for the layouts other than the AVX2 ones, out of line.
+    #[inline(never)]
+    fn occluded_other(&self, org: Vec3A, dir: Vec3A, tmin: f32, tmax: f32, skip: u32) -> bool {
+        let tris = &self.soa;
         if let Bvh::B4(b) = &self.bvh {
             return b.occluded(tris, org, dir, tmin, tmax, skip);
         }

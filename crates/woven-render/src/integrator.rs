@@ -341,7 +341,7 @@ pub(crate) fn step<const AOV: bool>(
             v.vertex::<_, AOV>(b, &bh, st, sampler, opts, counters, primary)
         }};
     }
-    let go = match material {
+    match material {
         Material::Diffuse {
             reflectance,
             texture,
@@ -436,8 +436,7 @@ pub(crate) fn step<const AOV: bool>(
             let (frame, bsdf) = m.at_hit(ctx);
             scatter!(ExplicitYarn, bsdf, frame, None)
         }
-    };
-    go
+    }
 }
 
 /// The path state carried from vertex to vertex.

@@ -123,7 +123,9 @@ impl Accel {
         match &self.bvh {
             // SAFETY: `avx2` is only set, and `B8` only built, when the CPU supports AVX2.
             Bvh::Flat { avx2: true } => return unsafe { flat_closest8_avx2(&self.tris, r, active) },
-            Bvh::B8(b) => return unsafe { b8_closest8_avx2(self, b, r, active).0 },
+            Bvh::B8(b) if unsafe { coherent(r, active) } => {
+                return unsafe { b8_closest8_avx2(self, b, r, active).0 };
+            }
             _ => {}
         }
         self.closest8_lanes(r, active)
@@ -136,7 +138,9 @@ impl Accel {
         #[cfg(target_arch = "x86_64")]
         if let Bvh::B8(b) = &self.bvh {
             // SAFETY: `B8` is only built when the CPU supports AVX2.
-            return unsafe { b8_closest8_avx2(self, b, r, active) };
+            if unsafe { coherent(r, active) } {
+                return unsafe { b8_closest8_avx2(self, b, r, active) };
+            }
         }
         (self.closest8(r, active), 0)
     }
@@ -150,7 +154,9 @@ impl Accel {
             Bvh::Flat { avx2: true } => {
                 return unsafe { flat_occluded8_avx2(&self.tris, r, active) };
             }
-            Bvh::B8(b) => return unsafe { b8_occluded8_avx2(&self.tris, b, r, active) },
+            Bvh::B8(b) if unsafe { coherent(r, active) } => {
+                return unsafe { b8_occluded8_avx2(self, b, r, active) };
+            }
             _ => {}
         }
         self.occluded8_lanes(r, active)
@@ -456,7 +462,26 @@ fn leaf_slots(r: u32) -> (usize, usize) {
 /// Lanes at or below this count in a node's lane mask leave the packet traversal there: each
 /// finishes that subtree by a single-ray traversal ([`lane_subtree`]), which is cheaper than
 /// testing the node's boxes for all eight lanes on behalf of one or two.
-const SOLO_LANES: u32 = 2;
+const SOLO_LANES: u32 = 4;
+
+/// Whether the active lanes' directions lie in one octant (camera rays, shadow rays to one
+/// light from nearby points: the lanes visit mostly the same nodes, and the packet traversal
+/// pays); else (bounce rays) the packet queries run one single-ray query per lane.
+#[cfg(target_arch = "x86_64")]
+#[inline]
+#[target_feature(enable = "avx2")]
+fn coherent(r: &RayPacket8, active: u8) -> bool {
+    let zero = _mm256_setzero_ps();
+    let act = active as i32;
+    let mut same = true;
+    for a in 0..3 {
+        // SAFETY: aligned rows of eight floats. `d + 0`: −0.0 counts as +0.0.
+        let d = _mm256_add_ps(unsafe { _mm256_load_ps(r.d[a].as_ptr()) }, zero);
+        let neg = _mm256_movemask_ps(d) & act;
+        same &= neg == 0 || neg == act;
+    }
+    same
+}
 
 /// One lane's closest hit in the subtree behind reference `root` (the single-ray traversal of
 /// `traverse::closest` from there: the same box test, nearest child first, the same leaf
@@ -552,6 +577,69 @@ unsafe fn lane_subtree(
                 cur = c;
                 break;
             }
+        }
+    }
+}
+
+/// Whether anything other than lane `i`'s `skip` slot lies in its `(tmin, tmax)` within the
+/// subtree behind reference `root` (the single-ray any-hit traversal from there).
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn lane_subtree_occluded(a: &Accel, b: &Bvh8, r: &RayPacket8, i: usize, root: u32) -> bool {
+    let org = Vec3A::from(r.origin(i));
+    let dir = Vec3A::from(r.dir(i)) + Vec3A::ZERO;
+    let (tmin, tmax, skip) = (r.tmin[i], r.tmax[i], r.skip[i]);
+    let woop = WoopRay::new(org, dir);
+    let inv = Vec3A::select(
+        dir.abs().cmpgt(Vec3A::splat(1e-30)),
+        Vec3A::ONE / dir,
+        Vec3A::splat(1e30).copysign(dir),
+    );
+    let o = [org.x, org.y, org.z].map(|v| _mm256_set1_ps(v));
+    let iv = [inv.x, inv.y, inv.z].map(|v| _mm256_set1_ps(v));
+    let mut stack = FixedStack::<u32>::new();
+    let mut cur = root;
+    loop {
+        if cur & LEAF != 0 {
+            let (first, count) = leaf_slots(cur);
+            for (k, tri) in a.soa[first..first + count].iter().enumerate() {
+                if (first + k) as u32 != skip && woop.intersect_soa(tri, tmin, tmax).is_some() {
+                    return true;
+                }
+            }
+        } else {
+            let n = &b.nodes[cur as usize];
+            let mut near = _mm256_set1_ps(tmin);
+            let mut far = _mm256_set1_ps(tmax);
+            for ax in 0..3 {
+                // SAFETY: each row holds eight floats.
+                let lo = unsafe { _mm256_loadu_ps(n.bounds[ax].as_ptr()) };
+                let hi = unsafe { _mm256_loadu_ps(n.bounds[3 + ax].as_ptr()) };
+                let t0 = _mm256_mul_ps(_mm256_sub_ps(lo, o[ax]), iv[ax]);
+                let t1 = _mm256_mul_ps(_mm256_sub_ps(hi, o[ax]), iv[ax]);
+                near = _mm256_max_ps(near, _mm256_min_ps(t0, t1));
+                far = _mm256_min_ps(far, _mm256_max_ps(t0, t1));
+            }
+            let far = _mm256_mul_ps(far, _mm256_set1_ps(1.0 + 4.0 * f32::EPSILON));
+            let mut mask = _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LE_OQ>(near, far)) as u32 & n.mask;
+            if mask != 0 {
+                let i0 = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                while mask != 0 {
+                    let c = mask.trailing_zeros() as usize;
+                    mask &= mask - 1;
+                    stack.push(n.child[c]);
+                }
+                cur = n.child[i0];
+                continue;
+            }
+        }
+        match stack.pop() {
+            Some(c) => cur = c,
+            None => return false,
         }
     }
 }
@@ -720,7 +808,8 @@ unsafe fn b8_closest8_avx2(
 /// The CPU must support AVX2.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn b8_occluded8_avx2(tris: &[[Vec3A; 3]], b: &Bvh8, r: &RayPacket8, active: u8) -> u8 {
+unsafe fn b8_occluded8_avx2(a: &Accel, b: &Bvh8, r: &RayPacket8, active: u8) -> u8 {
+    let tris = &a.tris[..];
     let w = Woop8::new(r);
     let br = BoxRays8::new(r);
     // SAFETY: aligned rows of eight lanes.
@@ -735,7 +824,20 @@ unsafe fn b8_occluded8_avx2(tris: &[[Vec3A; 3]], b: &Bvh8, r: &RayPacket8, activ
     let mut stack = MaskStack::new();
     let (mut cur, mut cur_mask) = (0u32, open);
     loop {
-        if cur & LEAF != 0 {
+        if cur_mask.count_ones() <= SOLO_LANES {
+            let mut m = cur_mask;
+            while m != 0 {
+                let i = m.trailing_zeros() as usize;
+                m &= m - 1;
+                // SAFETY: AVX2 (this function's requirement).
+                if unsafe { lane_subtree_occluded(a, b, r, i, cur) } {
+                    open &= !(1 << i);
+                }
+            }
+            if open == 0 {
+                return active;
+            }
+        } else if cur & LEAF != 0 {
             let (first, count) = leaf_slots(cur);
             for (k, v) in tris[first..first + count].iter().enumerate() {
                 let sv = _mm256_set1_epi32((first + k) as i32);
@@ -994,8 +1096,15 @@ mod tests {
 
     /// Checks both packet queries against the single-ray ones lane by lane (bits of slot, `t`,
     /// barycentrics; the miss convention of [`HitPacket8`]); returns the number of lanes hit.
-    fn check(a: &Accel, r: &RayPacket8, active: u8, what: &str) -> usize {
+    fn check(a: &Accel, r: &RayPacket8, active: u8, what: &str, st: &mut Stats) -> usize {
         let h = a.closest8(r, active);
+        let (h2, ties) = a.closest8_ties(r, active);
+        assert_eq!(h, h2);
+        st.ties += ties.count_ones() as usize;
+        #[cfg(target_arch = "x86_64")]
+        if matches!(a.bvh, Bvh::B8(_)) && active != 0 && unsafe { coherent(r, active) } {
+            st.packet_walks += 1;
+        }
         let occ = a.occluded8(r, active);
         let mut hits = 0;
         for i in 0..LANES {
@@ -1025,10 +1134,22 @@ mod tests {
         hits
     }
 
-    /// Rays of every kind the renderer casts, plus edge cases, eight at a time; returns
-    /// (lanes tested, lanes hit).
-    fn exercise(a: &Accel, rng: &mut Pcg32, packets: usize, eye: Vec3, light: Vec3) -> (usize, usize) {
-        let (mut lanes, mut hits) = (0, 0);
+    /// Counts over the packets of [`exercise`].
+    #[derive(Default, Debug)]
+    struct Stats {
+        /// Active lanes.
+        lanes: usize,
+        /// Active lanes with a hit.
+        hits: usize,
+        /// Packets the 8-wide BVH answered by its packet traversal.
+        packet_walks: usize,
+        /// Lanes re-answered by the single-ray query after a tie.
+        ties: usize,
+    }
+
+    /// Rays of every kind the renderer casts, plus edge cases, eight at a time.
+    fn exercise(a: &Accel, rng: &mut Pcg32, packets: usize, eye: Vec3, light: Vec3) -> Stats {
+        let mut st = Stats::default();
         let n = a.tris.len() as u32;
         let target = Vec3::new(0.0, 0.0, 0.8);
         for p in 0..packets {
@@ -1038,6 +1159,11 @@ mod tests {
             let centre = target
                 + Vec3::new(rng.range(-2.5, 2.5), rng.range(-2.5, 2.5), rng.range(-1.5, 1.5));
             let pixel = 0.004 * (centre - eye).length();
+            let base = (rng.next_u32() % n) as usize;
+            let shared = Vec3::from(a.tris[base][0]) + rng.sphere() * 3.0;
+            let axis = (rng.next_u32() % 3) as usize;
+            let mut axis_dir = Vec3::ZERO * -1.0;
+            axis_dir[axis] = if rng.f32() < 0.5 { -1.0 } else { 1.0 };
             for i in 0..LANES {
                 let tmax = if rng.f32() < 0.3 {
                     rng.range(0.5, 8.0)
@@ -1071,33 +1197,30 @@ mod tests {
                             None => (eye, d0, 0.0, tmax, u32::MAX),
                         }
                     }
-                    // Through a vertex or an edge midpoint of a random triangle, exactly.
+                    // Through vertices and edge midpoints of triangles near a random one
+                    // (nearby slots), exactly, from one origin per packet.
                     5 => {
-                        let tri = a.tris[(rng.next_u32() % n) as usize];
-                        let k = (rng.next_u32() % 3) as usize;
+                        let k = (base + (rng.next_u32() % 64) as usize).min(n as usize - 1);
+                        let tri = a.tris[k];
+                        let j = (rng.next_u32() % 3) as usize;
                         let v = if rng.f32() < 0.5 {
-                            tri[k]
+                            tri[j]
                         } else {
-                            (tri[k] + tri[(k + 1) % 3]) * 0.5
+                            (tri[j] + tri[(j + 1) % 3]) * 0.5
                         };
-                        let o = Vec3::from(v) + rng.sphere() * 3.0;
-                        (o, Vec3::from(v) - o, 0.0, tmax, u32::MAX)
+                        (shared, Vec3::from(v) - shared, 0.0, tmax, u32::MAX)
                     }
-                    // Axis-aligned directions (zero and −0.0 components) aimed at a
-                    // vertex coordinate.
+                    // One axis-aligned direction per packet (zero and −0.0 components)
+                    // through vertex coordinates of nearby triangles.
                     6 => {
-                        let tri = a.tris[(rng.next_u32() % n) as usize];
-                        let v = Vec3::from(tri[(rng.next_u32() % 3) as usize]);
-                        let axis = (rng.next_u32() % 3) as usize;
-                        let sign = if rng.f32() < 0.5 { -1.0 } else { 1.0 };
-                        let mut d = Vec3::ZERO * -1.0;
-                        d[axis] = sign;
-                        let mut o = v - d * 5.0;
+                        let k = (base + (rng.next_u32() % 64) as usize).min(n as usize - 1);
+                        let v = Vec3::from(a.tris[k][(rng.next_u32() % 3) as usize]);
+                        let mut o = v - axis_dir * 5.0;
                         if rng.f32() < 0.5 {
-                            // Off the vertex along the other axes.
+                            // Off the vertex across the direction.
                             o[(axis + 1) % 3] += rng.range(-0.1, 0.1);
                         }
-                        (o, d, 0.0, tmax, u32::MAX)
+                        (o, axis_dir, 0.0, tmax, u32::MAX)
                     }
                     // One zero direction component, unnormalised, random skip.
                     _ => {
@@ -1119,10 +1242,10 @@ mod tests {
                     r.set(i, Vec3::NAN, Vec3::NAN, f32::NAN, f32::NAN, 0);
                 }
             }
-            lanes += active.count_ones() as usize;
-            hits += check(a, &r, active, &format!("packet {p} mode {mode}"));
+            st.lanes += active.count_ones() as usize;
+            st.hits += check(a, &r, active, &format!("packet {p} mode {mode}"), &mut st);
         }
-        (lanes, hits)
+        st
     }
 
     const KINDS: [BvhKind; 4] = [BvhKind::Bvh8, BvhKind::Bvh4, BvhKind::CwBvh, BvhKind::Bvh2];
@@ -1140,14 +1263,14 @@ mod tests {
             let a = Accel::build_with(tris, BvhKind::default(), flat_max);
             assert!(matches!(a.bvh, Bvh::Flat { avx2 } if avx2 == has_avx2()));
             let edges = EDGE_LANES.load(core::sync::atomic::Ordering::Relaxed);
-            let (lanes, hits) = exercise(
+            let st = exercise(
                 &a,
                 &mut rng,
                 packets,
                 Vec3::new(0.0, -4.0, 3.0),
                 Vec3::new(2.0, -2.0, 4.0),
             );
-            assert!(hits > lanes / 5, "{hits} of {lanes} lanes hit");
+            assert!(st.hits > st.lanes / 5, "{st:?}");
             if has_avx2() && tris.len() <= 8 {
                 let e = EDGE_LANES.load(core::sync::atomic::Ordering::Relaxed) - edges;
                 assert!(e > 10, "double-precision edge decision reached {e} times");
@@ -1232,17 +1355,21 @@ mod tests {
         let eye = Vec3::new(0.0, -5.0, 2.5);
         let light = Vec3::new(2.0, -2.0, 4.0);
         let small = sphere_on_floor(64, 32);
-        for kind in KINDS {
-            let a = Accel::build(&small, kind);
-            let (lanes, hits) = exercise(&a, &mut rng, 3000, eye, light);
-            assert!(hits > lanes / 3, "{kind:?}: {hits} of {lanes} lanes hit");
-        }
         let dense = sphere_on_floor(317, 317);
         assert!(dense.len() > 200_000);
-        for kind in [BvhKind::Bvh8, BvhKind::Bvh4] {
-            let a = Accel::build(&dense, kind);
-            let (lanes, hits) = exercise(&a, &mut rng, 3000, eye, light);
-            assert!(hits > lanes / 3, "{kind:?}: {hits} of {lanes} lanes hit");
+        let cases = KINDS
+            .iter()
+            .map(|&k| (&small, k, 4000))
+            .chain([(&dense, BvhKind::Bvh8, 4000), (&dense, BvhKind::Bvh4, 1000)]);
+        for (tris, kind, packets) in cases {
+            let a = Accel::build(tris, kind);
+            let st = exercise(&a, &mut rng, packets, eye, light);
+            assert!(st.hits > st.lanes / 3, "{kind:?}: {st:?}");
+            if matches!(a.bvh, Bvh::B8(_)) {
+                // Most of the ray kinds are coherent packets (camera, shadow, edge, axis).
+                assert!(st.packet_walks > packets / 3, "{kind:?}: {st:?}");
+            }
+            eprintln!("{} triangles, {kind:?}: {st:?}", tris.len());
         }
     }
 }

@@ -73,8 +73,10 @@ impl Ggx {
         };
         let t2 = wh.cross(t1);
         let r = u.x.sqrt();
-        let phi = std::f32::consts::TAU * u.y;
-        let (p1, mut p2) = (r * phi.cos(), r * phi.sin());
+        // The azimuth 2π u.y by woven-core's polynomial (≤ 4e-7 from libm's, and in the
+        // eight-lane sampler the same bits lane by lane).
+        let (sin_phi, cos_phi) = woven_core::math::sin_cos_turns(u.y);
+        let (p1, mut p2) = (r * cos_phi, r * sin_phi);
         let h = (1.0 - p1 * p1).max(0.0).sqrt();
         let s = 0.5 * (1.0 + wh.z);
         p2 = (1.0 - s) * h + s * p2;

@@ -1,20 +1,16 @@
 //! The conductor BSDF ([`ConductorBsdf`]: GGX with visible-normal sampling, closed-form
 //! conductor Fresnel) for eight lanes sharing one material: lane `i` of every function returns
 //! exactly the bits the scalar function returns for lane `i`'s arguments (the same IEEE
-//! operations in the same order; the scalar code's branches become masks and selects).
-//!
-//! The one scalar step that is not vectorised: the visible-normal sampler's `cos φ` and `sin φ`
-//! are the platform's libm `cosf`/`sinf` in the scalar code
-//! ([`crate::bsdf::microfacet::Ggx::sample_visible`]), so [`Conductor8::sample8`] calls them
-//! lane by lane (eight scalar calls per eight samples: LLVM merges each `cos`/`sin` pair into
-//! one `sincosf`). Everything else runs in lanes.
+//! operations in the same order; the scalar code's branches become masks and selects; the
+//! visible-normal sampler's azimuth is woven-core's polynomial `sin_cos_turns`, lane by lane).
 
-// Until the wide path (`path.rs`) shades conductors with it.
+// `eval8` and `pdf8` complete the BSDF's interface; the wide vertex calls `eval_pdf8`.
 #![cfg_attr(not(test), allow(dead_code))]
 
 use glam::Vec3;
 
-use super::lanes::{F8, LANES, M8, V3x8};
+use super::lanes::{F8, M8, V3x8};
+use super::math8::sin_cos_turns8;
 use crate::bsdf::ConductorBsdf;
 use crate::bsdf::microfacet::SMOOTH_ALPHA;
 
@@ -48,18 +44,11 @@ fn is_nan8(x: F8) -> M8 {
     !x.eq(x)
 }
 
-/// `(cos φ, sin φ)` of `φ = 2π u` as `Ggx::sample_visible` computes them: the platform's libm
-/// `cosf`, `sinf` (through `f32::cos`, `f32::sin`), so lane by lane, eight scalar calls each
-/// (LLVM merges each pair into one `sincosf`, which returns the same bits). Called before any
-/// other lane value is live, so that the calls spill nothing.
+/// `(cos φ, sin φ)` of `φ = 2π u` as `Ggx::sample_visible` computes them
+/// (`woven_core::math::sin_cos_turns`).
 #[inline(always)]
 fn cos_sin_phi8(u: F8) -> (F8, F8) {
-    let phi = core::f32::consts::TAU * u;
-    let (mut c, mut s) = (F8::ZERO, F8::ZERO);
-    for i in 0..LANES {
-        c.0[i] = phi.0[i].cos();
-        s.0[i] = phi.0[i].sin();
-    }
+    let (s, c) = sin_cos_turns8(u);
     (c, s)
 }
 
@@ -259,7 +248,6 @@ impl Conductor8 {
     /// of the result is the scalar `Option<BsdfSample>` for lane `i` (`valid` = `Some`).
     #[inline(always)]
     pub(crate) fn sample8(&self, wo: V3x8, u: (F8, F8)) -> ConductorSample8 {
-        // The libm calls first, while nothing else is live across them.
         let cs_phi = if self.is_smooth() {
             (F8::ZERO, F8::ZERO)
         } else {
@@ -317,6 +305,7 @@ impl Conductor8 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::wide::lanes::LANES;
     use glam::Vec2;
     use woven_core::Bsdf;
 

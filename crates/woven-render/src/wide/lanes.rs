@@ -389,12 +389,6 @@ impl V3x8 {
     pub fn max_element(self) -> F8 {
         self.x.max_ps(self.y).max_ps(self.z)
     }
-
-    /// Component-wise product with a per-lane scalar.
-    #[inline(always)]
-    pub fn scale(self, s: F8) -> V3x8 {
-        self * s
-    }
 }
 
 impl Add for V3x8 {

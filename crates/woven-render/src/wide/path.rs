@@ -6,7 +6,7 @@
 //! the scalar path's [`step`] on its lane. The samples' radiance is summed per pixel in sample
 //! order, as the scalar tile loop does, so the image is bit-identical to the scalar path's.
 
-use glam::{Vec2, Vec3, Vec3A};
+use glam::{Vec2, Vec3};
 use woven_core::sampling::power_heuristic;
 
 use crate::integrator::{
@@ -627,6 +627,7 @@ fn vertex8<B: Bsdf8>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use glam::Vec3A;
 
     /// The lane view of the path state gives back what was stored, to the bit.
     #[test]
