@@ -439,7 +439,7 @@ impl FlatShading {
 
 /// The texture coordinates of triangle `prim` (vertex indices `idx`) of `mesh`.
 #[inline(always)]
-fn triangle_uvs(mesh: &Mesh, prim: u32, idx: [u32; 3]) -> [Vec2; 3] {
+pub(crate) fn triangle_uvs(mesh: &Mesh, prim: u32, idx: [u32; 3]) -> [Vec2; 3] {
     match &mesh.uvs {
         Some(uv) => idx.map(|i| uv[i as usize]),
         None => mesh.triangle_uvs(prim as usize),

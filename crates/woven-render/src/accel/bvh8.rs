@@ -314,3 +314,138 @@ impl Bvh8 {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::accel::{BVH4_LEAF_MAX, PaddedTri};
+    use glam::Vec3A;
+    use obvhs::BvhBuildParams;
+    use obvhs::aabb::Aabb;
+    use woven_core::testing::Pcg32;
+
+    /// obvhs' binary BVH of `n` random small triangles in a box, built as [`super::super::Accel`]
+    /// builds it (leaves of at most two triangles).
+    fn binary(rng: &mut Pcg32, n: usize) -> Bvh2 {
+        let t: Vec<PaddedTri> = (0..n)
+            .map(|_| {
+                let c = Vec3A::new(
+                    rng.range(-2.0, 2.0),
+                    rng.range(-2.0, 2.0),
+                    rng.range(-2.0, 2.0),
+                );
+                let r = Vec3A::new(rng.range(0.01, 0.4), rng.range(0.01, 0.4), rng.range(0.0, 0.3));
+                PaddedTri(Aabb::new(c - r, c + r))
+            })
+            .collect();
+        let params = BvhBuildParams {
+            max_prims_per_leaf: BVH4_LEAF_MAX,
+            ..BvhBuildParams::medium_build()
+        };
+        obvhs::bvh2::builder::build_bvh2(&t, params, &mut std::time::Duration::default())
+    }
+
+    /// Summed half area of the wide nodes (each node's box: the union of its lanes).
+    fn wide_area(b: &Bvh8) -> f64 {
+        b.nodes
+            .iter()
+            .map(|n| {
+                let lanes = n.mask.count_ones() as usize;
+                let mut bx = Aabb::empty();
+                for l in 0..lanes {
+                    let lo = Vec3A::new(n.bounds[0][l], n.bounds[1][l], n.bounds[2][l]);
+                    let hi = Vec3A::new(n.bounds[3][l], n.bounds[4][l], n.bounds[5][l]);
+                    bx = bx.union(&Aabb::new(lo, hi));
+                }
+                bx.half_area() as f64
+            })
+            .sum()
+    }
+
+    /// The least summed half area of wide nodes over every choice of inner binary nodes made
+    /// wide nodes (the root always), among the choices where no wide node has more than eight
+    /// lanes: exhaustive search over the subsets.
+    fn exhaustive_best(b: &Bvh2) -> f64 {
+        let inner: Vec<usize> = (1..b.nodes.len()).filter(|&i| !b.nodes[i].is_leaf()).collect();
+        assert!(inner.len() <= 16, "too many inner nodes for the search");
+        // Lanes of wide node `w`: the nodes below it reached without crossing another wide node.
+        fn lanes(b: &Bvh2, n: usize, wide: &dyn Fn(usize) -> bool) -> usize {
+            let node = &b.nodes[n];
+            let l = node.first_index as usize;
+            [l, l + 1]
+                .iter()
+                .map(|&c| {
+                    if b.nodes[c].is_leaf() || wide(c) {
+                        1
+                    } else {
+                        lanes(b, c, wide)
+                    }
+                })
+                .sum()
+        }
+        let mut best = f64::INFINITY;
+        for set in 0u32..(1 << inner.len()) {
+            let wide = |n: usize| {
+                n == 0
+                    || inner
+                        .iter()
+                        .position(|&i| i == n)
+                        .is_some_and(|k| set & (1 << k) != 0)
+            };
+            let nodes: Vec<usize> = std::iter::once(0)
+                .chain(inner.iter().copied().filter(|&n| wide(n)))
+                .collect();
+            if nodes.iter().all(|&w| lanes(b, w, &wide) <= 8) {
+                let area: f64 = nodes
+                    .iter()
+                    .map(|&w| b.nodes[w].aabb().half_area() as f64)
+                    .sum();
+                best = best.min(area);
+            }
+        }
+        best
+    }
+
+    /// The dynamic-programming collapse reaches the least summed wide-node area that any
+    /// choice of wide nodes can (exhaustive search on small trees), and every binary leaf ends up
+    /// in exactly one lane of a node of one to eight lanes.
+    #[test]
+    fn collapse_is_optimal_and_keeps_every_leaf_once() {
+        let mut rng = Pcg32::new(17, 3);
+        let mut checked = 0;
+        for round in 0..200 {
+            let b = binary(&mut rng, 12 + round % 26);
+            let inner = b.nodes.iter().filter(|n| !n.is_leaf()).count();
+            let w = Bvh8::from_bvh2(&b).expect("collapse");
+            // Leaves: the binary ones, each once.
+            let mut refs: Vec<u32> = w
+                .nodes
+                .iter()
+                .flat_map(|n| {
+                    let lanes = n.mask.count_ones() as usize;
+                    assert!((1..=8).contains(&lanes) && n.mask == (1 << lanes) - 1);
+                    n.child[..lanes].iter().copied().filter(|&c| c & LEAF != 0)
+                })
+                .collect();
+            refs.sort_unstable();
+            let mut leaves: Vec<u32> = b
+                .nodes
+                .iter()
+                .filter(|n| n.is_leaf())
+                .map(|n| LEAF | n.first_index << LEAF_COUNT_BITS | (n.prim_count - 1))
+                .collect();
+            leaves.sort_unstable();
+            assert_eq!(refs, leaves);
+            if inner <= 16 {
+                let best = exhaustive_best(&b);
+                let got = wide_area(&w);
+                assert!(
+                    (got - best).abs() <= 1e-6 * best,
+                    "round {round}: collapse {got}, best {best}"
+                );
+                checked += 1;
+            }
+        }
+        assert!(checked > 50, "{checked} trees small enough for the search");
+    }
+}

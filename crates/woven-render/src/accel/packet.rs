@@ -1099,7 +1099,8 @@ mod tests {
     fn check(a: &Accel, r: &RayPacket8, active: u8, what: &str, st: &mut Stats) -> usize {
         let h = a.closest8(r, active);
         let (h2, ties) = a.closest8_ties(r, active);
-        assert_eq!(h, h2);
+        let raw = |h: &HitPacket8| (h.slot, [h.t, h.b1, h.b2].map(|row| row.map(f32::to_bits)));
+        assert_eq!(raw(&h), raw(&h2));
         st.ties += ties.count_ones() as usize;
         #[cfg(target_arch = "x86_64")]
         if matches!(a.bvh, Bvh::B8(_)) && active != 0 && unsafe { coherent(r, active) } {

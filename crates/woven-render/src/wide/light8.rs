@@ -9,10 +9,12 @@
 
 use glam::Vec3;
 
+use crate::integrator::PathOptions;
 use crate::light::{EnvKind, SceneLight};
+use crate::scene::Scene;
 
 use super::lanes::{F8, M8, V3x8};
-use super::sampling8::{sample_uniform_sphere8, uniform_sphere_pdf8};
+use super::sampling8::{power_heuristic8, sample_uniform_sphere8, uniform_sphere_pdf8};
 
 /// Eight light samples (`crate::light::LightSample` per lane): lane `i` is `Some` exactly
 /// where `valid` is set; the other lanes' values are unspecified.
@@ -129,6 +131,60 @@ pub(crate) fn constant_env_sample8(c: Vec3, u: (F8, F8)) -> LightSample8 {
     }
 }
 
+/// What rays escaping the scene bring back (`crate::integrator::add_escaped`), for scenes
+/// whose distant light is at most a constant environment (no map, no cone-shaped distant
+/// lights).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Escape8 {
+    /// The constant environment's radiance, if there is an environment.
+    env: Option<Vec3>,
+    /// MIS off (`PathOptions::bsdf_only`): every escape has weight 1.
+    bsdf_only: bool,
+}
+
+impl Escape8 {
+    /// The escape term of `scene` under `opts`; `None` when the scene has an environment map
+    /// or a cone-shaped distant light (those stay on the scalar path).
+    #[inline]
+    pub fn new(scene: &Scene, opts: &PathOptions) -> Option<Escape8> {
+        if !scene.distant_cones.is_empty() {
+            return None;
+        }
+        let env = match scene.env_light {
+            None => None,
+            Some(ei) => match scene.lights.get(ei as usize)? {
+                SceneLight::Environment(e) => match e.kind {
+                    EnvKind::Constant(c) => Some(c),
+                    EnvKind::Map { .. } => return None,
+                },
+                _ => return None,
+            },
+        };
+        Some(Escape8 {
+            env,
+            bsdf_only: opts.bsdf_only,
+        })
+    }
+
+    /// `add_escaped` on every lane: `l + (β · L_e) · w` with `w = 1` where `prev_delta` is set
+    /// (or MIS is off), else the power heuristic of `prev_pdf` against `sel_pdf ·` the
+    /// environment's pdf; `l` unchanged without an environment. The ray directions do not
+    /// matter for a constant environment. Apply it to the escaped lanes only (a select).
+    #[inline(always)]
+    pub fn add8(&self, l: V3x8, beta: V3x8, prev_pdf: F8, prev_delta: M8, sel_pdf: f32) -> V3x8 {
+        let Some(c) = self.env else {
+            return l;
+        };
+        let w = if self.bsdf_only {
+            F8::ONE
+        } else {
+            let mis = power_heuristic8(prev_pdf, sel_pdf * constant_env_pdf8());
+            prev_delta.select(F8::ONE, mis)
+        };
+        l + beta * constant_env_radiance8(c) * w
+    }
+}
+
 #[cfg(test)]
 #[allow(clippy::needless_range_loop)] // lanes compared index by index
 mod tests {
@@ -169,6 +225,134 @@ mod tests {
                     assert!(same(pdf.0[i], e.pdf(d[i])));
                 }
             }
+        }
+    }
+
+    fn scene(lights: &[Light], env: Option<Environment>) -> Scene {
+        use crate::{Camera, LookAt, Material, Mesh, SceneBuilder};
+        let mut b = SceneBuilder::new();
+        let quad = b.add_mesh(Mesh::rectangle(2.0, 2.0, 1, 1).unwrap());
+        let white = b.add_material(Material::Diffuse {
+            reflectance: Vec3::splat(0.5),
+            texture: None,
+        });
+        b.add_instance(quad, white, glam::Affine3A::IDENTITY);
+        for l in lights {
+            b.add_light(*l);
+        }
+        if let Some(e) = env {
+            b.set_environment(e);
+        }
+        b.set_camera(Camera::Perspective {
+            look_at: LookAt {
+                eye: Vec3::new(0.0, -2.0, 2.0),
+                target: Vec3::ZERO,
+                up: Vec3::Z,
+            },
+            fov_y_degrees: 40.0,
+        });
+        b.build().unwrap()
+    }
+
+    fn check_escape(scene: &Scene, opts: &PathOptions, rng: &mut Rng, avx2: bool) {
+        let e = Escape8::new(scene, opts).expect("an eight-lane escape");
+        let (_, sel_pdf) = crate::integrator::path_constants(scene);
+        for _ in 0..512 {
+            let v = |rng: &mut Rng| Vec3::new(rng.unit(), rng.range(0.0, 4.0), rng.awkward(2.0));
+            let l: [Vec3; LANES] = core::array::from_fn(|_| v(rng));
+            let beta: [Vec3; LANES] = core::array::from_fn(|_| v(rng));
+            let d: [Vec3; LANES] = core::array::from_fn(|_| direction(rng));
+            let pdf: [f32; LANES] = core::array::from_fn(|_| match rng.bits() % 4 {
+                0 => rng.awkward(1e3),
+                1 => 2e19,
+                _ => rng.range(0.0, 3.0),
+            });
+            let delta = M8::from_bits(rng.bits() as u8);
+            let run = || {
+                e.add8(
+                    V3x8::from_fn(|i| l[i]),
+                    V3x8::from_fn(|i| beta[i]),
+                    F8(pdf),
+                    delta,
+                    sel_pdf,
+                )
+            };
+            #[target_feature(enable = "avx2")]
+            fn run_avx2(f: impl Fn() -> V3x8) -> V3x8 {
+                f()
+            }
+            let mut outs = vec![run()];
+            if avx2 {
+                // SAFETY: the CPU has AVX2 (checked by the caller).
+                outs.push(unsafe { run_avx2(run) });
+            }
+            for out in outs {
+                for i in 0..LANES {
+                    let s = crate::integrator::add_escaped(
+                        scene,
+                        l[i].into(),
+                        d[i],
+                        beta[i].into(),
+                        pdf[i],
+                        delta.get(i),
+                        sel_pdf,
+                        opts,
+                    );
+                    assert!(
+                        same3(out.get(i), s.into()),
+                        "escape {} {} {}",
+                        beta[i],
+                        pdf[i],
+                        delta.get(i)
+                    );
+                }
+            }
+        }
+    }
+
+    /// `Escape8::add8` against the scalar `add_escaped` (8,192 lanes per scene and option,
+    /// plain and AVX2): constant environment with and without a point light (two selection
+    /// probabilities), no environment, MIS on and off; pdfs 0, huge, infinite, NaN; delta and
+    /// non-delta previous samples. Map environments and sun cones have no eight-lane form.
+    #[test]
+    fn escape8_matches_scalar_bits() {
+        let mut rng = Rng(0xe5ca_9e00_0000_0009);
+        let avx2 = is_x86_feature_detected!("avx2");
+        let point = Light::Point {
+            position: Vec3::new(0.2, 0.1, 1.5),
+            intensity: Vec3::splat(3.0),
+        };
+        let env = || Some(Environment::Constant(Vec3::new(1.0, 0.9, 0.8)));
+        for bsdf_only in [false, true] {
+            let opts = PathOptions {
+                max_depth: 5,
+                max_null_events: 4,
+                rr_depth: 3,
+                bsdf_only,
+            };
+            for sc in [
+                scene(&[point], env()),
+                scene(&[], env()),
+                scene(&[point], None),
+            ] {
+                check_escape(&sc, &opts, &mut rng, avx2);
+            }
+            let sun = Light::Directional {
+                to_light: Vec3::Z,
+                irradiance: Vec3::ONE,
+                angular_radius_degrees: 2.0,
+            };
+            assert!(Escape8::new(&scene(&[sun], env()), &opts).is_none());
+            let map = Environment::Map {
+                map: crate::EnvMap {
+                    width: 2,
+                    height: 1,
+                    texels: vec![Vec3::ONE, Vec3::splat(2.0)],
+                },
+                scale: 1.0,
+                rotation: glam::Mat3::IDENTITY,
+            };
+            assert!(Escape8::new(&scene(&[point], Some(map)), &opts).is_none());
         }
     }
 

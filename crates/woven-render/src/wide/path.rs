@@ -18,11 +18,13 @@ use crate::bsdf::ConductorBsdf;
 use crate::render::{RenderSettings, Tile, TileResult};
 use crate::sampler::Sampler;
 use crate::scene::Scene;
+use crate::wide::camera8::{Pinhole8, filter_sample8};
 use crate::wide::conductor8::Conductor8;
 use crate::wide::frame8::Frame8;
 use crate::wide::lambert8;
 use crate::wide::ray8::offset8;
 use crate::wide::lanes::{F8, LANES, M8, V3x8};
+use crate::wide::sampler8::Sampler8;
 
 /// The eight paths in flight, in structure-of-arrays form (the fields of
 /// [`PathState`], lane by lane), with their random streams and work items.
@@ -180,36 +182,84 @@ fn render_tile_impl(
 
     // Reused from iteration to iteration: only the lanes in its mask are read.
     let mut at = Surfaces::default();
+    let pinhole = Pinhole8::new(&scene.camera, &scene.basis, aspect);
     let mut next = 0usize;
+    // The next work item's pixel (in the tile) and sample (from `from`).
+    let mut cursor = (0u32, 0u32);
     loop {
         // Refill the idle lanes: the camera ray of sample `from + k % per_pixel` of the tile's
         // pixel `k / per_pixel`, as the scalar tile loop makes it.
         let mut idle = !lanes.alive;
+        let mut fresh = 0u8;
+        let (mut fx, mut fy) = (F8::ZERO, F8::ZERO);
         while idle != 0 && next < n_items {
             let i = idle.trailing_zeros() as usize;
             idle &= idle - 1;
-            let k = next;
+            let (x, y) = (t.x0 + cursor.0 % t.w, t.y0 + cursor.0 / t.w);
+            lanes.sampler[i] = Sampler::new(s.seed, x, y, from + cursor.1);
+            (fx.0[i], fy.0[i]) = (x as f32, y as f32);
+            lanes.item[i] = next as u32;
+            fresh |= 1 << i;
             next += 1;
-            let (p, si) = (k / per_pixel, from + (k % per_pixel) as u32);
-            let (x, y) = (t.x0 + p as u32 % t.w, t.y0 + p as u32 / t.w);
-            let mut sampler = Sampler::new(s.seed, x, y, si);
-            let off = s.filter.sample(sampler.next_2d());
-            let film = Vec2::new(
-                (x as f32 + 0.5 + off.x) / s.width as f32,
-                (y as f32 + 0.5 + off.y) / s.height as f32,
+            cursor.1 += 1;
+            if cursor.1 == per_pixel as u32 {
+                cursor = (cursor.0 + 1, 0);
+            }
+        }
+        if fresh != 0 {
+            let m = M8::from_bits(fresh);
+            let mut sampler = Sampler8::from_lanes(lanes.sampler);
+            let off = filter_sample8(&s.filter, sampler.next_2d_where(m));
+            let film = (
+                (fx + 0.5 + off.0) / s.width as f32,
+                (fy + 0.5 + off.1) / s.height as f32,
             );
-            let u_lens = if camera.uses_lens() {
-                sampler.next_2d()
-            } else {
-                sampler.skip::<2>();
-                Vec2::ZERO
+            let (o, d) = match &pinhole {
+                // The pinhole reads no lens sample: skip its two numbers.
+                Some(cam) => {
+                    sampler.skip_where::<2>(m);
+                    cam.generate_ray8(film)
+                }
+                None => {
+                    let (mut o, mut d) = (V3x8::ZERO, V3x8::ZERO);
+                    let mut f = fresh;
+                    while f != 0 {
+                        let i = f.trailing_zeros() as usize;
+                        f &= f - 1;
+                        let mut sm = sampler.lane(i);
+                        let u_lens = if camera.uses_lens() {
+                            sm.next_2d()
+                        } else {
+                            sm.skip::<2>();
+                            Vec2::ZERO
+                        };
+                        sampler.set_lane(i, sm);
+                        let (oi, di) =
+                            camera.generate_ray(Vec2::new(film.0.0[i], film.1.0[i]), u_lens);
+                        o.set(i, oi);
+                        d.set(i, di);
+                    }
+                    (o, d)
+                }
             };
-            let (o, d) = camera.generate_ray(film, u_lens);
-            lanes.put(i, &PathState::new(o, d));
-            lanes.sampler[i] = sampler;
-            lanes.item[i] = k as u32;
-            lanes.alive |= 1 << i;
-            lanes.primary_hit &= !(1 << i);
+            lanes.sampler = sampler.to_lanes();
+            // `PathState::new(o, d)` in the fresh lanes.
+            lanes.o = m.select3(o, lanes.o);
+            lanes.d = m.select3(d, lanes.d);
+            lanes.prev_p = m.select3(o, lanes.prev_p);
+            lanes.l = m.select3(V3x8::ZERO, lanes.l);
+            lanes.beta = m.select3(V3x8::ONE, lanes.beta);
+            lanes.prev_pdf = m.select(F8::ZERO, lanes.prev_pdf);
+            lanes.travelled = m.select(F8::ZERO, lanes.travelled);
+            let mut f = fresh;
+            while f != 0 {
+                let i = f.trailing_zeros() as usize;
+                f &= f - 1;
+                (lanes.skip[i], lanes.bounces[i], lanes.nulls[i]) = (u32::MAX, 0, 0);
+            }
+            lanes.prev_delta |= fresh;
+            lanes.primary_hit &= !fresh;
+            lanes.alive |= fresh;
         }
         if lanes.alive == 0 {
             break;
