@@ -13,3 +13,4 @@ pub(crate) mod sampling8;
 pub(crate) mod camera8;
 pub(crate) mod light8;
 pub(crate) mod ray8;
+pub(crate) mod hit8;

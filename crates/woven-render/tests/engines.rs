@@ -157,6 +157,10 @@ fn diffuse_and_conductors_under_point_and_environment_light() {
     // Lights only, no environment: escaped paths bring nothing.
     let sc = scene(DIFFUSE, DIFFUSE, conductor(0.2), &[POINT], None, cam, BvhKind::Bvh8);
     same_both_ways("point only", &sc, &settings(33, 21, 3));
+    // The environment as the only light (sampled by next-event estimation, eight at a time).
+    let env = Some(Environment::Constant(Vec3::new(0.9, 0.8, 0.7)));
+    let sc = scene(DIFFUSE, conductor(0.3), DIFFUSE, &[], env, cam, BvhKind::Bvh8);
+    same_both_ways("environment only", &sc, &settings(33, 21, 3));
 }
 
 #[test]

@@ -5,6 +5,14 @@
 //! the 4-wide test's operations lane for lane and the leaves are the same binary-BVH leaves
 //! tested by the same watertight test, so hits are the 4-wide BVH's (only triangles at exactly
 //! equal `t` may resolve differently, as between any two layouts).
+//!
+//! Which binary nodes become 8-wide nodes is chosen by dynamic programming (`Plan`: the least
+//! summed surface area of wide nodes). Against the former greedy rule (open the largest inner
+//! child until eight lanes), measured on the Mitsuba cross-check scenes (callgrind, 1 thread,
+//! 128² × 16 spp): node visits per closest-hit query on the 200k-triangle sphere 2.90 → 2.82,
+//! per shadow query 3.62 → 3.68 (the surface-area model counts rays from outside, shadow rays
+//! start on the surface), instructions per sample 1704.9 → 1702.0 (sphere) and 1705.3 →
+//! 1698.1 (rough gold sphere); images bit-identical.
 
 #[cfg(target_arch = "x86_64")]
 use core::arch::x86_64::*;
@@ -45,9 +53,9 @@ pub(super) struct Bvh8 {
 }
 
 impl Bvh8 {
-    /// Collapses obvhs' binary BVH as [`super::Bvh4::from_bvh2`], up to eight children per
-    /// node. `None` when a leaf does not fit a reference or the traversal could need more than
-    /// the stack holds.
+    /// Collapses obvhs' binary BVH into nodes of up to eight children chosen by [`Plan`] (the
+    /// binary leaves stay the leaves). `None` when a leaf does not fit a reference or the
+    /// traversal could need more than the stack holds.
     pub fn from_bvh2(b: &Bvh2) -> Option<Bvh8> {
         if b.nodes.is_empty() || b.primitive_indices.len() > LEAF_MAX_FIRST {
             return None;
@@ -59,12 +67,7 @@ impl Bvh8 {
     }
 
     /// Builds the subtree of binary node `n2`: its index and its worst-case stack need.
-    fn collapse(
-        b: &Bvh2,
-        plan: &Plan,
-        n2: usize,
-        out: &mut Vec<Node8>,
-    ) -> Option<(u32, usize)> {
+    fn collapse(b: &Bvh2, plan: &Plan, n2: usize, out: &mut Vec<Node8>) -> Option<(u32, usize)> {
         let idx = out.len();
         let mut node = Node8 {
             bounds: [
@@ -188,7 +191,11 @@ impl Plan {
     }
 
     fn expand(&self, b: &Bvh2, n: usize, k: usize, ch: &mut [usize; 8], len: &mut usize) {
-        let i = if b.nodes[n].is_leaf() { 0 } else { self.split[8 * n + k - 1] as usize };
+        let i = if b.nodes[n].is_leaf() {
+            0
+        } else {
+            self.split[8 * n + k - 1] as usize
+        };
         if i == 0 {
             ch[*len] = n;
             *len += 1;
@@ -334,7 +341,11 @@ mod tests {
                     rng.range(-2.0, 2.0),
                     rng.range(-2.0, 2.0),
                 );
-                let r = Vec3A::new(rng.range(0.01, 0.4), rng.range(0.01, 0.4), rng.range(0.0, 0.3));
+                let r = Vec3A::new(
+                    rng.range(0.01, 0.4),
+                    rng.range(0.01, 0.4),
+                    rng.range(0.0, 0.3),
+                );
                 PaddedTri(Aabb::new(c - r, c + r))
             })
             .collect();
@@ -366,7 +377,9 @@ mod tests {
     /// wide nodes (the root always), among the choices where no wide node has more than eight
     /// lanes: exhaustive search over the subsets.
     fn exhaustive_best(b: &Bvh2) -> f64 {
-        let inner: Vec<usize> = (1..b.nodes.len()).filter(|&i| !b.nodes[i].is_leaf()).collect();
+        let inner: Vec<usize> = (1..b.nodes.len())
+            .filter(|&i| !b.nodes[i].is_leaf())
+            .collect();
         assert!(inner.len() <= 16, "too many inner nodes for the search");
         // Lanes of wide node `w`: the nodes below it reached without crossing another wide node.
         fn lanes(b: &Bvh2, n: usize, wide: &dyn Fn(usize) -> bool) -> usize {

@@ -24,10 +24,10 @@ use glam::Vec3A;
 
 use core::mem::MaybeUninit;
 
-use super::bvh8::{Bvh8, Node8, STACK8};
-use super::{Accel, LEAF, LEAF_COUNT_BITS, LEAF_MAX_COUNT, WoopRay};
 #[cfg(target_arch = "x86_64")]
 use super::Bvh;
+use super::bvh8::{Bvh8, Node8, STACK8};
+use super::{Accel, LEAF, LEAF_COUNT_BITS, LEAF_MAX_COUNT, WoopRay};
 
 /// Lanes of a packet.
 pub(crate) const LANES: usize = 8;
@@ -122,7 +122,9 @@ impl Accel {
         #[cfg(target_arch = "x86_64")]
         match &self.bvh {
             // SAFETY: `avx2` is only set, and `B8` only built, when the CPU supports AVX2.
-            Bvh::Flat { avx2: true } => return unsafe { flat_closest8_avx2(&self.tris, r, active) },
+            Bvh::Flat { avx2: true } => {
+                return unsafe { flat_closest8_avx2(&self.tris, r, active) };
+            }
             Bvh::B8(b) if unsafe { coherent(r, active) } => {
                 return unsafe { b8_closest8_avx2(self, b, r, active).0 };
             }
@@ -255,9 +257,8 @@ impl Woop8 {
             cx,
             _mm256_andnot_ps(x_gt_y, _mm256_cmp_ps::<_CMP_GT_OQ>(a[1], a[2])),
         );
-        let sel = |x: __m256, y: __m256, z: __m256| {
-            _mm256_blendv_ps(_mm256_blendv_ps(z, y, cy), x, cx)
-        };
+        let sel =
+            |x: __m256, y: __m256, z: __m256| _mm256_blendv_ps(_mm256_blendv_ps(z, y, cy), x, cx);
         let seli = |x: i32, y: i32, z: i32| {
             _mm256_castps_si256(sel(
                 _mm256_castsi256_ps(_mm256_set1_epi32(x)),
@@ -265,12 +266,21 @@ impl Woop8 {
                 _mm256_castsi256_ps(_mm256_set1_epi32(z)),
             ))
         };
-        let (dx, dy, dz) = (sel(d[1], d[2], d[0]), sel(d[2], d[0], d[1]), sel(d[0], d[1], d[2]));
-        let (ox, oy, oz) = (sel(o[1], o[2], o[0]), sel(o[2], o[0], o[1]), sel(o[0], o[1], o[2]));
+        let (dx, dy, dz) = (
+            sel(d[1], d[2], d[0]),
+            sel(d[2], d[0], d[1]),
+            sel(d[0], d[1], d[2]),
+        );
+        let (ox, oy, oz) = (
+            sel(o[1], o[2], o[0]),
+            sel(o[2], o[0], o[1]),
+            sel(o[0], o[1], o[2]),
+        );
         let (kx, ky, kz) = (seli(1, 2, 0), seli(2, 0, 1), seli(0, 1, 2));
         // `d.z < 0`: swap x and y (keeps the winding).
         let neg = _mm256_cmp_ps::<_CMP_LT_OQ>(dz, zero);
-        let swap = |x: __m256, y: __m256| (_mm256_blendv_ps(x, y, neg), _mm256_blendv_ps(y, x, neg));
+        let swap =
+            |x: __m256, y: __m256| (_mm256_blendv_ps(x, y, neg), _mm256_blendv_ps(y, x, neg));
         let (dx, dy) = swap(dx, dy);
         let (ox, oy) = swap(ox, oy);
         let (kx, ky) = swap(_mm256_castsi256_ps(kx), _mm256_castsi256_ps(ky));
@@ -318,7 +328,13 @@ impl Woop8 {
         let on_edge = _mm256_and_ps(live, _mm256_or_ps(_mm256_or_ps(eq0(u), eq0(vv)), eq0(w)));
         let edge_lanes = _mm256_movemask_ps(on_edge) as u32;
         if edge_lanes != 0 {
-            edge_f64(edge_lanes, [ax, ay, bx, by, cx, cy], &mut u, &mut vv, &mut w);
+            edge_f64(
+                edge_lanes,
+                [ax, ay, bx, by, cx, cy],
+                &mut u,
+                &mut vv,
+                &mut w,
+            );
         }
         let lt0 = |e| _mm256_cmp_ps::<_CMP_LT_OQ>(e, zero);
         let gt0 = |e| _mm256_cmp_ps::<_CMP_GT_OQ>(e, zero);
@@ -368,7 +384,10 @@ fn edge_f64(lanes: u32, p: [__m256; 6], u: &mut __m256, v: &mut __m256, w: &mut 
         _mm256_store_ps(r.0[8].as_mut_ptr(), *w);
     }
     #[cfg(test)]
-    EDGE_LANES.fetch_add(lanes.count_ones() as usize, core::sync::atomic::Ordering::Relaxed);
+    EDGE_LANES.fetch_add(
+        lanes.count_ones() as usize,
+        core::sync::atomic::Ordering::Relaxed,
+    );
     let mut m = lanes;
     while m != 0 {
         let i = m.trailing_zeros() as usize;
@@ -546,7 +565,8 @@ unsafe fn lane_subtree(
                 far = _mm256_min_ps(far, _mm256_max_ps(t0, t1));
             }
             let far = _mm256_mul_ps(far, _mm256_set1_ps(1.0 + 4.0 * f32::EPSILON));
-            let mut mask = _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LE_OQ>(near, far)) as u32 & n.mask;
+            let mut mask =
+                _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LE_OQ>(near, far)) as u32 & n.mask;
             let mut nd = [0.0f32; LANES];
             // SAFETY: `nd` holds eight floats.
             unsafe { _mm256_storeu_ps(nd.as_mut_ptr(), near) };
@@ -624,7 +644,8 @@ unsafe fn lane_subtree_occluded(a: &Accel, b: &Bvh8, r: &RayPacket8, i: usize, r
                 far = _mm256_min_ps(far, _mm256_max_ps(t0, t1));
             }
             let far = _mm256_mul_ps(far, _mm256_set1_ps(1.0 + 4.0 * f32::EPSILON));
-            let mut mask = _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LE_OQ>(near, far)) as u32 & n.mask;
+            let mut mask =
+                _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LE_OQ>(near, far)) as u32 & n.mask;
             if mask != 0 {
                 let i0 = mask.trailing_zeros() as usize;
                 mask &= mask - 1;
@@ -658,12 +679,7 @@ unsafe fn lane_subtree_occluded(a: &Accel, b: &Bvh8, r: &RayPacket8, i: usize, r
 /// The CPU must support AVX2.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn b8_closest8_avx2(
-    a: &Accel,
-    b: &Bvh8,
-    r: &RayPacket8,
-    active: u8,
-) -> (HitPacket8, u8) {
+unsafe fn b8_closest8_avx2(a: &Accel, b: &Bvh8, r: &RayPacket8, active: u8) -> (HitPacket8, u8) {
     let tris = &a.tris[..];
     let w = Woop8::new(r);
     let br = BoxRays8::new(r);
@@ -713,7 +729,8 @@ unsafe fn b8_closest8_avx2(
             let lanes = lane_mask(cur_mask as u8);
             for (k, v) in tris[first..first + count].iter().enumerate() {
                 let sv = _mm256_set1_epi32((first + k) as i32);
-                let live = _mm256_andnot_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(skip, sv)), lanes);
+                let live =
+                    _mm256_andnot_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(skip, sv)), lanes);
                 let h = w.intersect(v, tmin, best, live);
                 best = _mm256_blendv_ps(best, h.t, h.ok);
                 b1 = _mm256_blendv_ps(b1, h.b1, h.ok);
@@ -842,7 +859,8 @@ unsafe fn b8_occluded8_avx2(a: &Accel, b: &Bvh8, r: &RayPacket8, active: u8) -> 
             for (k, v) in tris[first..first + count].iter().enumerate() {
                 let sv = _mm256_set1_epi32((first + k) as i32);
                 let lanes = lane_mask((cur_mask & open) as u8);
-                let live = _mm256_andnot_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(skip, sv)), lanes);
+                let live =
+                    _mm256_andnot_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(skip, sv)), lanes);
                 open &= !(_mm256_movemask_ps(w.intersect(v, tmin, tmax, live).ok) as u32);
                 if open == 0 {
                     return active;
@@ -1064,8 +1082,14 @@ mod tests {
     /// A sphere of `nu × nv` segments above an 8 × 8 floor quad (the Mitsuba cross-check's
     /// conductor and 200k-triangle scenes).
     fn sphere_on_floor(nu: u32, nv: u32) -> Vec<[Vec3A; 3]> {
-        let mut t = mesh_tris(&Mesh::sphere(1.0, nu, nv).unwrap(), Vec3::new(0.0, 0.0, 1.0));
-        t.extend(mesh_tris(&Mesh::rectangle(8.0, 8.0, 1, 1).unwrap(), Vec3::ZERO));
+        let mut t = mesh_tris(
+            &Mesh::sphere(1.0, nu, nv).unwrap(),
+            Vec3::new(0.0, 0.0, 1.0),
+        );
+        t.extend(mesh_tris(
+            &Mesh::rectangle(8.0, 8.0, 1, 1).unwrap(),
+            Vec3::ZERO,
+        ));
         t
     }
 
@@ -1158,7 +1182,11 @@ mod tests {
             let mode = p % 8;
             // A camera packet: eight neighbouring pixels around a random image point.
             let centre = target
-                + Vec3::new(rng.range(-2.5, 2.5), rng.range(-2.5, 2.5), rng.range(-1.5, 1.5));
+                + Vec3::new(
+                    rng.range(-2.5, 2.5),
+                    rng.range(-2.5, 2.5),
+                    rng.range(-1.5, 1.5),
+                );
             let pixel = 0.004 * (centre - eye).length();
             let base = (rng.next_u32() % n) as usize;
             let shared = Vec3::from(a.tris[base][0]) + rng.sphere() * 3.0;
@@ -1290,7 +1318,7 @@ mod tests {
         let mut rng = Pcg32::new(17, 2);
         let (mut hits, mut n) = (0, 0);
         for k in 0..20000 {
-            let tri = if k % 2 == 0 {
+            let mut tri = if k % 2 == 0 {
                 random_tris(&mut rng, 1)[0]
             } else {
                 // Grid-aligned (exactly representable) vertices.
@@ -1302,6 +1330,15 @@ mod tests {
                     )
                 })
             };
+            // Degenerate triangles (collinear or repeated vertices), infinite and NaN
+            // coordinates.
+            match k % 16 {
+                3 => tri[2] = tri[0] + (tri[1] - tri[0]) * 0.5,
+                5 => tri[1] = tri[0],
+                7 => tri[k / 16 % 3].x = f32::INFINITY,
+                9 => tri[k / 16 % 3].z = f32::NAN,
+                _ => {}
+            }
             let mut r = RayPacket8::default();
             for i in 0..LANES {
                 let aim = match i % 4 {

@@ -24,6 +24,7 @@ use crate::wide::frame8::Frame8;
 use crate::wide::lambert8;
 use crate::wide::ray8::offset8;
 use crate::wide::lanes::{F8, LANES, M8, V3x8};
+use crate::wide::light8::{Escape8, Light8};
 use crate::wide::sampler8::Sampler8;
 
 /// The eight paths in flight, in structure-of-arrays form (the fields of
@@ -183,6 +184,13 @@ fn render_tile_impl(
     // Reused from iteration to iteration: only the lanes in its mask are read.
     let mut at = Surfaces::default();
     let pinhole = Pinhole8::new(&scene.camera, &scene.basis, aspect);
+    // The scene's light when it is the only one and has an eight-lane form.
+    let light8 = match scene.lights.as_slice() {
+        [l] => Light8::new(l),
+        _ => None,
+    };
+    // The escape terms in eight-lane form, where the scene's environment allows.
+    let escape8 = Escape8::new(scene, opts);
     let mut next = 0usize;
     // The next work item's pixel (in the tile) and sample (from `from`).
     let mut cursor = (0u32, 0u32);
@@ -277,6 +285,8 @@ fn render_tile_impl(
         let hit = (hp.slot, F8(hp.t), F8(hp.b1), F8(hp.b2));
         // Diffuse hits are shaded together; every other event on its lane, by the scalar path.
         (at.diffuse, at.conductor) = (0, 0);
+        // Lanes whose ray left the scene.
+        let mut escaped = 0u8;
         // The conductor material of this round's conductor lanes (the first one met).
         let mut conductor: Option<(u32, Conductor8)> = None;
         let mut live = lanes.alive;
@@ -285,19 +295,7 @@ fn render_tile_impl(
             live &= live - 1;
             let slot = hit.0[i];
             if slot == u32::MAX {
-                // Escaped: the scalar step's environment and distant-cone terms, on the lane.
-                let l = add_escaped(
-                    scene,
-                    lanes.l.get_a(i),
-                    lanes.d.get(i),
-                    lanes.beta.get_a(i),
-                    lanes.prev_pdf.0[i],
-                    lanes.prev_delta >> i & 1 != 0,
-                    sel_pdf,
-                    opts,
-                );
-                lanes.l.set(i, Vec3::from(l));
-                finish(&mut lanes, &mut out, i);
+                escaped |= 1 << i;
                 continue;
             }
             let found = {
@@ -387,16 +385,51 @@ fn render_tile_impl(
                 finish(&mut lanes, &mut out, i);
             }
         }
+        // Escaped: the scalar step's environment and distant-cone terms.
+        if escaped != 0 {
+            match &escape8 {
+                Some(e) => {
+                    let m = M8::from_bits(escaped);
+                    let prev_delta = M8::from_bits(lanes.prev_delta);
+                    let l = e.add8(lanes.l, lanes.beta, lanes.prev_pdf, prev_delta, sel_pdf);
+                    lanes.l = m.select3(l, lanes.l);
+                }
+                None => {
+                    let mut m = escaped;
+                    while m != 0 {
+                        let i = m.trailing_zeros() as usize;
+                        m &= m - 1;
+                        let l = add_escaped(
+                            scene,
+                            lanes.l.get_a(i),
+                            lanes.d.get(i),
+                            lanes.beta.get_a(i),
+                            lanes.prev_pdf.0[i],
+                            lanes.prev_delta >> i & 1 != 0,
+                            sel_pdf,
+                            opts,
+                        );
+                        lanes.l.set(i, Vec3::from(l));
+                    }
+                }
+            }
+            let mut m = escaped;
+            while m != 0 {
+                let i = m.trailing_zeros() as usize;
+                m &= m - 1;
+                finish(&mut lanes, &mut out, i);
+            }
+        }
         if at.diffuse != 0 {
             let b = Lambert8 { albedo: at.albedo };
             vertex8(
-                scene, &b, &at, at.diffuse, &mut lanes, &mut out, &finish, eps, sel_pdf, opts,
+                scene, light8, &b, &at, at.diffuse, &mut lanes, &mut out, &finish, eps, sel_pdf, opts,
                 &mut counters,
             );
         }
         if let Some((_, b)) = &conductor {
             vertex8(
-                scene, b, &at, at.conductor, &mut lanes, &mut out, &finish, eps, sel_pdf, opts,
+                scene, light8, b, &at, at.conductor, &mut lanes, &mut out, &finish, eps, sel_pdf, opts,
                 &mut counters,
             );
         }
@@ -505,6 +538,7 @@ impl Bsdf8 for Conductor8 {
 #[inline(always)]
 fn vertex8<B: Bsdf8>(
     scene: &Scene,
+    light8: Option<Light8>,
     b: &B,
     at: &Surfaces,
     mut mask: u8,
@@ -534,42 +568,69 @@ fn vertex8<B: Bsdf8>(
         if lanes.bounces[i] >= opts.max_depth {
             finish(lanes, out, i);
             mask &= !(1 << i);
-            continue;
         }
-        let sampler = &mut lanes.sampler[i];
-        if nee {
-            let k = if n_lights == 1 {
-                sampler.skip::<1>();
-                0
-            } else {
-                ((sampler.next_1d() * n_lights as f32) as usize).min(n_lights - 1)
-            };
-            let light = &scene.lights[k];
-            let u = if light.uses_sample() {
-                sampler.next_2d()
-            } else {
-                sampler.skip::<2>();
-                Vec2::ZERO
-            };
-            if let Some(ls) = light.sample(p.get(i), u) {
-                lwi.set(i, ls.wi);
-                lli.set(i, ls.li);
-                ldist.0[i] = ls.dist;
-                lpdf.0[i] = ls.pdf;
-                lok.0[i] = u32::MAX;
-                ldelta.0[i] = if ls.delta { u32::MAX } else { 0 };
-            }
-        } else {
-            sampler.skip::<3>();
-        }
-        // Neither BSDF reads `uc`.
-        sampler.skip::<1>();
-        let u = sampler.next_2d();
-        u0.0[i] = u.x;
-        u1.0[i] = u.y;
     }
     if mask == 0 {
         return;
+    }
+    match light8.filter(|_| nee) {
+        // One light with an eight-lane form: the lanes draw their numbers together (each
+        // lane's stream in the scalar order: light choice, light sample, `uc`, BSDF sample).
+        Some(light) => {
+            let m = M8::from_bits(mask);
+            let mut sampler = Sampler8::from_lanes(lanes.sampler);
+            sampler.skip_where::<1>(m);
+            let u = if light.uses_sample() {
+                sampler.next_2d_where(m)
+            } else {
+                sampler.skip_where::<2>(m);
+                (F8::ZERO, F8::ZERO)
+            };
+            let ls = light.sample8(p, u);
+            (lwi, lli, ldist, lpdf, lok, ldelta) =
+                (ls.wi, ls.li, ls.dist, ls.pdf, ls.valid, ls.delta);
+            sampler.skip_where::<1>(m);
+            (u0, u1) = sampler.next_2d_where(m);
+            lanes.sampler = sampler.to_lanes();
+        }
+        None => {
+            let mut m = mask;
+            while m != 0 {
+                let i = m.trailing_zeros() as usize;
+                m &= m - 1;
+                let sampler = &mut lanes.sampler[i];
+                if nee {
+                    let k = if n_lights == 1 {
+                        sampler.skip::<1>();
+                        0
+                    } else {
+                        ((sampler.next_1d() * n_lights as f32) as usize).min(n_lights - 1)
+                    };
+                    let light = &scene.lights[k];
+                    let u = if light.uses_sample() {
+                        sampler.next_2d()
+                    } else {
+                        sampler.skip::<2>();
+                        Vec2::ZERO
+                    };
+                    if let Some(ls) = light.sample(p.get(i), u) {
+                        lwi.set(i, ls.wi);
+                        lli.set(i, ls.li);
+                        ldist.0[i] = ls.dist;
+                        lpdf.0[i] = ls.pdf;
+                        lok.0[i] = u32::MAX;
+                        ldelta.0[i] = if ls.delta { u32::MAX } else { 0 };
+                    }
+                } else {
+                    sampler.skip::<3>();
+                }
+                // Neither BSDF reads `uc`.
+                sampler.skip::<1>();
+                let u = sampler.next_2d();
+                u0.0[i] = u.x;
+                u1.0[i] = u.y;
+            }
+        }
     }
     let active = M8::from_bits(mask);
     let wo_l = frame.to_local(wo);

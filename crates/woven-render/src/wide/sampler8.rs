@@ -29,6 +29,25 @@ impl Sampler8 {
         }
     }
 
+    /// Lane `i` is `Sampler::new(seed, x[i], y[i], index[i])` (the hashes of the eight
+    /// streams side by side).
+    #[inline(always)]
+    pub fn new8(seed: u64, x: &[u32; LANES], y: &[u32; LANES], index: &[u32; LANES]) -> Sampler8 {
+        let mut state = [0u64; LANES];
+        for (i, st) in state.iter_mut().enumerate() {
+            *st = Sampler::new(seed, x[i], y[i], index[i]).state();
+        }
+        Sampler8 { state }
+    }
+
+    /// Takes `other`'s streams in the lanes of `m` (lanes starting new samples).
+    #[inline(always)]
+    pub fn set_where(&mut self, m: M8, other: &Sampler8) {
+        let mine = self.state;
+        *self = *other;
+        self.keep_where_not(m, &mine);
+    }
+
     /// Lane `i`'s stream, where it is now.
     #[inline(always)]
     pub fn lane(&self, i: usize) -> Sampler {
@@ -37,7 +56,7 @@ impl Sampler8 {
 
     /// The eight streams, where they are now (the inverse of [`Sampler8::from_lanes`]).
     #[inline(always)]
-    pub fn to_lanes(&self) -> [Sampler; LANES] {
+    pub fn to_lanes(self) -> [Sampler; LANES] {
         core::array::from_fn(|i| Sampler::from_state(self.state[i]))
     }
 
@@ -186,6 +205,28 @@ mod tests {
         let mut w2 = w;
         w2.set_lane(3, s[0]);
         assert_eq!(w2.lane(3).state(), s[0].state());
+        // Fresh streams in the lanes of `m`: the scalar hashes, the other lanes untouched.
+        let (x, y, idx) = (
+            core::array::from_fn(|i| (w.state[i] >> 7) as u32 % 4096),
+            core::array::from_fn(|i| (w.state[i] >> 21) as u32),
+            core::array::from_fn(|i| (w.state[i] >> 40) as u32 % 512),
+        );
+        let seed = w.state[5] ^ 0x5555;
+        let fresh = Sampler8::new8(seed, &x, &y, &idx);
+        let mut w3 = w2;
+        w3.set_where(m, &fresh);
+        for i in 0..LANES {
+            assert_eq!(
+                fresh.state[i],
+                Sampler::new(seed, x[i], y[i], idx[i]).state()
+            );
+            let want = if m.get(i) {
+                fresh.state[i]
+            } else {
+                w2.state[i]
+            };
+            assert_eq!(w3.state[i], want, "set_where lane {i}");
+        }
         let back = w2.to_lanes();
         assert_eq!(Sampler8::from_lanes(back), w2);
         assert!((0..LANES).all(|i| back[i].state() == w2.state[i]));
