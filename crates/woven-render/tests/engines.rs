@@ -306,4 +306,16 @@ fn tiny_scenes_flat_lists_and_many_samples_per_pass() {
     let sc = b.build().unwrap();
     same_both_ways("quad", &sc, &settings(3, 2, 40));
     same_both_ways("quad, one sample", &sc, &settings(40, 30, 1));
+    // Passes larger than the wide engine's sample block (4096): 24² pixels × 16 samples in one
+    // tile, and one pixel with a pass of 4096 samples.
+    let big_tile = RenderSettings {
+        tile_size: 24,
+        ..settings(24, 24, 40)
+    };
+    same_both_ways("blocks of pixels", &sc, &big_tile);
+    let one_pixel = RenderSettings {
+        tile_size: 1,
+        ..settings(1, 1, 5000)
+    };
+    same_both_ways("one pixel, 5000 samples", &sc, &one_pixel);
 }

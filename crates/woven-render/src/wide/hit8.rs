@@ -9,7 +9,7 @@
 // Not dead code to the lint once `path.rs` calls `reconstruct8` (remove this then).
 #![allow(dead_code)]
 
-use glam::Vec3;
+use glam::{Vec2, Vec3};
 
 use crate::accel::HitPacket8;
 use crate::scene::{Scene, triangle_uvs};
@@ -63,6 +63,15 @@ pub(crate) fn from_normal_tangent8(n: V3x8, t: V3x8) -> Frame8 {
     }
 }
 
+/// Stores a triangle's three texture coordinates in lane `i`.
+#[inline(always)]
+fn put_uv(uv: &mut [(F8, F8); 3], i: usize, uvs: [Vec2; 3]) {
+    for k in 0..3 {
+        uv[k].0.0[i] = uvs[k].x;
+        uv[k].1.0[i] = uvs[k].y;
+    }
+}
+
 /// Whether every lane of `m` is set (an AND reduction: cheaper than [`M8::bits`]).
 #[inline(always)]
 fn all(m: M8) -> bool {
@@ -93,11 +102,18 @@ fn lerp8(a: &[V3x8; 3], b0: F8, b1: F8, b2: F8) -> V3x8 {
 /// `scene.reconstruct(h.slot[i], h.t[i], h.b1[i], h.b2[i], o_i, d_i)`, to the bit. Flat
 /// triangles (build-time shading, [`Scene::flat`]) and triangles with interpolated shading
 /// (with or without normals, UVs, instance transforms) may be mixed in one call. Lanes
-/// outside `mask` are unspecified.
+/// outside `mask` are unspecified. With `UV = false` the texture coordinates are neither
+/// gathered nor interpolated and `uv` is zero in every lane (for untextured materials).
 ///
 /// `#[inline(always)]`: compiled with the caller's target features (AVX2 in the wide path).
 #[inline(always)]
-pub(crate) fn reconstruct8(scene: &Scene, h: &HitPacket8, o: &V3x8, d: &V3x8, mask: u8) -> Hit8 {
+pub(crate) fn reconstruct8<const UV: bool>(
+    scene: &Scene,
+    h: &HitPacket8,
+    o: &V3x8,
+    d: &V3x8,
+    mask: u8,
+) -> Hit8 {
     let (t, b1, b2) = (F8(h.t), F8(h.b1), F8(h.b2));
     let b0 = (F8::ONE - b1) - b2;
 
@@ -124,14 +140,16 @@ pub(crate) fn reconstruct8(scene: &Scene, h: &HitPacket8, o: &V3x8, d: &V3x8, ma
             w[k].set(i, Vec3::from(tri[k]));
         }
         ng.set(i, info.ng);
-        let uvs = match scene.flat.get(info.flat as usize) {
+        match scene.flat.get(info.flat as usize) {
             Some(f) => {
                 flat.0[i] = u32::MAX;
                 flat_bits |= 1 << i;
                 flat_frame.t.set(i, f.frame.t);
                 flat_frame.b.set(i, f.frame.b);
                 flat_frame.n.set(i, f.frame.n);
-                f.uv
+                if UV {
+                    put_uv(&mut uv, i, f.uv);
+                }
             }
             None => {
                 let inst = &scene.instances[info.instance as usize];
@@ -154,18 +172,17 @@ pub(crate) fn reconstruct8(scene: &Scene, h: &HitPacket8, o: &V3x8, d: &V3x8, ma
                     transformed.0[i] = u32::MAX;
                     instance[i] = info.instance;
                 }
-                match &mesh.uvs {
-                    Some(uv) => {
-                        let uv = &uv[..=top];
-                        idx.map(|k| uv[k])
-                    }
-                    None => triangle_uvs(mesh, info.prim, info.idx),
+                if UV {
+                    let uvs = match &mesh.uvs {
+                        Some(uvs) => {
+                            let uvs = &uvs[..=top];
+                            idx.map(|k| uvs[k])
+                        }
+                        None => triangle_uvs(mesh, info.prim, info.idx),
+                    };
+                    put_uv(&mut uv, i, uvs);
                 }
             }
-        };
-        for k in 0..3 {
-            uv[k].0.0[i] = uvs[k].x;
-            uv[k].1.0[i] = uvs[k].y;
         }
     }
 
@@ -173,15 +190,15 @@ pub(crate) fn reconstruct8(scene: &Scene, h: &HitPacket8, o: &V3x8, d: &V3x8, ma
     // finite `x`: one multiply and compare per lane instead of a classification).
     let p = lerp8(&w, b0, b1, b2);
     let finite = (p.x * 0.0 + p.y * 0.0 + p.z * 0.0).eq(F8::ZERO);
-    let p = if all(finite | !M8::from_bits(mask)) {
-        p
+    let p = finite.select3(p, *o + *d * t);
+    let uv = if UV {
+        (
+            uv[0].0 * b0 + uv[1].0 * b1 + uv[2].0 * b2,
+            uv[0].1 * b0 + uv[1].1 * b1 + uv[2].1 * b2,
+        )
     } else {
-        finite.select3(p, *o + *d * t)
+        (F8::ZERO, F8::ZERO)
     };
-    let uv = (
-        uv[0].0 * b0 + uv[1].0 * b1 + uv[2].0 * b2,
-        uv[0].1 * b0 + uv[1].1 * b1 + uv[2].1 * b2,
-    );
 
     let frame = if flat_bits == 0xff {
         flat_frame
@@ -251,7 +268,7 @@ mod tests {
     use crate::material::Material;
     use crate::mesh::Mesh;
     use crate::scene::{NOT_FLAT, SceneBuilder};
-    use glam::{Affine3A, Quat, Vec2};
+    use glam::{Affine3A, Quat};
     use woven_core::Frame;
 
     fn same3(a: Vec3, b: Vec3) -> bool {
@@ -386,14 +403,27 @@ mod tests {
     }
 
     fn check_plain(scene: &Scene, hp: &HitPacket8, o: &V3x8, d: &V3x8, mask: u8) {
-        let w = reconstruct8(scene, hp, o, d, mask);
+        let w = reconstruct8::<true>(scene, hp, o, d, mask);
         check(scene, hp, o, d, mask, &w);
+        check_no_uv(scene, hp, o, d, mask, &w, &reconstruct8::<false>(scene, hp, o, d, mask));
     }
 
     #[target_feature(enable = "avx2")]
     fn check_avx2(scene: &Scene, hp: &HitPacket8, o: &V3x8, d: &V3x8, mask: u8) {
-        let w = reconstruct8(scene, hp, o, d, mask);
+        let w = reconstruct8::<true>(scene, hp, o, d, mask);
         check(scene, hp, o, d, mask, &w);
+        check_no_uv(scene, hp, o, d, mask, &w, &reconstruct8::<false>(scene, hp, o, d, mask));
+    }
+
+    /// `reconstruct8::<false>` gives `reconstruct8::<true>`'s fields, `uv` zero.
+    fn check_no_uv(_: &Scene, _: &HitPacket8, _: &V3x8, _: &V3x8, mask: u8, w: &Hit8, n: &Hit8) {
+        for i in (0..LANES).filter(|i| mask >> i & 1 != 0) {
+            let (a, b) = (w.frame.lane(i), n.frame.lane(i));
+            assert!(same3(w.p.get(i), n.p.get(i)) && same3(w.ng.get(i), n.ng.get(i)));
+            assert!(same3(w.wo.get(i), n.wo.get(i)) && same(w.t.0[i], n.t.0[i]));
+            assert!(same3(a.t, b.t) && same3(a.b, b.b) && same3(a.n, b.n));
+            assert!(n.uv.0.0[i] == 0.0 && n.uv.1.0[i] == 0.0);
+        }
     }
 
     fn check_both(scene: &Scene, hp: &HitPacket8, o: &V3x8, d: &V3x8, mask: u8) {
@@ -630,7 +660,16 @@ mod tests {
     #[target_feature(enable = "avx2")]
     fn wide_batch(scene: &Scene, batch: &[Batch], out: &mut [Hit8]) {
         for ((hp, o, d, m), r) in batch.iter().zip(out) {
-            *r = reconstruct8(scene, hp, o, d, *m);
+            *r = reconstruct8::<true>(scene, hp, o, d, *m);
+        }
+    }
+
+    /// [`wide_batch`] without texture coordinates (`--toggle-collect='*nouv_batch*'`).
+    #[inline(never)]
+    #[target_feature(enable = "avx2")]
+    fn nouv_batch(scene: &Scene, batch: &[Batch], out: &mut [Hit8]) {
+        for ((hp, o, d, m), r) in batch.iter().zip(out) {
+            *r = reconstruct8::<false>(scene, hp, o, d, *m);
         }
     }
 
@@ -722,6 +761,14 @@ mod tests {
         // SAFETY: the CPU has AVX2 (checked above).
         unsafe {
             wide_batch(&scene, &batch, &mut wide);
+            if std::env::var("W4_NOUV").is_ok() {
+                // The cost without texture coordinates (callgrind comparison only).
+                let mut no_uv = vec![Hit8::default(); batch.len()];
+                nouv_batch(&scene, &batch, &mut no_uv);
+                for (w, n) in wide.iter().zip(&no_uv) {
+                    assert!(same3(w.frame.n.get(0), n.frame.n.get(0)));
+                }
+            }
             scalar_batch(&scene, &batch, &mut scalar);
         }
         for ((hp, o, d, m), w) in batch.iter().zip(&wide) {

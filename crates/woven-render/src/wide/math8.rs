@@ -3,7 +3,7 @@
 //! operations in the same order, branches turned into selects).
 //!
 //! API (append only; helper W3's `conductor8.rs` may use it): [`safe_sqrt8`],
-//! [`sin_cos_turns8`].
+//! [`sin_cos_turns8`], [`is_finite8`].
 
 // Kernels the wide path may not use (yet): not dead code to the lint until `path.rs` wires
 // them in (remove this once it uses them all).
@@ -68,6 +68,15 @@ pub(crate) fn sin_cos_turns8(t: F8) -> (F8, F8) {
         F8::from_fn(|i| f32::from_bits(s1.0[i].to_bits() ^ sin_sign[i])),
         F8::from_fn(|i| f32::from_bits(c1.0[i].to_bits() ^ cos_sign[i])),
     )
+}
+
+/// `f32::is_finite` lane by lane, as `x − x == 0` (NaN for ±∞ and NaN, `+0` otherwise):
+/// one subtraction and one compare per eight lanes, where LLVM turns `is_finite` itself into a
+/// per-lane class test.
+#[inline(always)]
+#[allow(clippy::eq_op)] // `x − x` is the test
+pub(crate) fn is_finite8(x: F8) -> M8 {
+    (x - x).eq(F8::ZERO)
 }
 
 #[cfg(test)]
@@ -136,7 +145,9 @@ pub(crate) mod tests {
         let x = F8(a);
         let (s, c) = sin_cos_turns8(x);
         let r = safe_sqrt8(x);
+        let fin = is_finite8(x);
         for i in 0..LANES {
+            assert_eq!(fin.get(i), a[i].is_finite(), "is_finite({})", a[i]);
             let (ss, cs) = sin_cos_turns(a[i]);
             assert!(
                 same(s.0[i], ss) && same(c.0[i], cs),

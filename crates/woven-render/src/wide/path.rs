@@ -9,12 +9,12 @@
 use glam::{Vec2, Vec3};
 use woven_core::sampling::power_heuristic;
 
+use crate::accel::RayPacket8;
+use crate::bsdf::ConductorBsdf;
 use crate::integrator::{
     Counters, PathOptions, PathState, Primary, add_escaped, path_constants, step, transmittance,
 };
 use crate::material::{Material, diffuse_albedo};
-use crate::accel::RayPacket8;
-use crate::bsdf::ConductorBsdf;
 use crate::render::{RenderSettings, Tile, TileResult};
 use crate::sampler::Sampler;
 use crate::scene::Scene;
@@ -22,9 +22,9 @@ use crate::wide::camera8::{Pinhole8, filter_sample8};
 use crate::wide::conductor8::Conductor8;
 use crate::wide::frame8::Frame8;
 use crate::wide::lambert8;
-use crate::wide::ray8::offset8;
 use crate::wide::lanes::{F8, LANES, M8, V3x8};
 use crate::wide::light8::{Escape8, Light8};
+use crate::wide::ray8::offset8;
 use crate::wide::sampler8::Sampler8;
 
 /// The eight paths in flight, in structure-of-arrays form (the fields of
@@ -92,6 +92,10 @@ fn set_bit(bits: &mut u8, i: usize, on: bool) {
     *bits = (*bits & !(1 << i)) | (u8::from(on) << i);
 }
 
+/// Most samples a tile keeps before summing them into its pixels (the buffer is 16 bytes
+/// per sample).
+const BLOCK_ITEMS: usize = 4096;
+
 /// [`power_heuristic`] per lane.
 #[inline(always)]
 fn power_heuristic8(a: F8, b: F8) -> F8 {
@@ -144,9 +148,13 @@ fn render_tile_impl(
 ) -> TileResult {
     let n = (t.w * t.h) as usize;
     let per_pixel = (to - from) as usize;
-    let n_items = n * per_pixel;
-    // Each sample's radiance and alpha, summed per pixel in sample order at the end.
-    let mut out = vec![[0.0f32; 4]; n_items];
+    // The tile's pixels in blocks of at most `BLOCK_ITEMS` samples (whole pixels): each
+    // sample's radiance and alpha is kept until its block is done, then summed per pixel in
+    // sample order.
+    let block_px = (BLOCK_ITEMS / per_pixel.max(1)).clamp(1, n.max(1));
+    let mut out = vec![[0.0f32; 4]; block_px * per_pixel];
+    let mut beauty = vec![[0.0f64; 4]; n];
+    let mut non_finite = 0u64;
     let mut counters = Counters::default();
     let aspect = s.width as f32 / s.height as f32;
     let camera = scene.camera.prepare(&scene.basis, aspect);
@@ -191,264 +199,291 @@ fn render_tile_impl(
     };
     // The escape terms in eight-lane form, where the scene's environment allows.
     let escape8 = Escape8::new(scene, opts);
-    let mut next = 0usize;
-    // The next work item's pixel (in the tile) and sample (from `from`).
-    let mut cursor = (0u32, 0u32);
-    loop {
-        // Refill the idle lanes: the camera ray of sample `from + k % per_pixel` of the tile's
-        // pixel `k / per_pixel`, as the scalar tile loop makes it.
-        let mut idle = !lanes.alive;
-        let mut fresh = 0u8;
-        let (mut fx, mut fy) = (F8::ZERO, F8::ZERO);
-        while idle != 0 && next < n_items {
-            let i = idle.trailing_zeros() as usize;
-            idle &= idle - 1;
-            let (x, y) = (t.x0 + cursor.0 % t.w, t.y0 + cursor.0 / t.w);
-            lanes.sampler[i] = Sampler::new(s.seed, x, y, from + cursor.1);
-            (fx.0[i], fy.0[i]) = (x as f32, y as f32);
-            lanes.item[i] = next as u32;
-            fresh |= 1 << i;
-            next += 1;
-            cursor.1 += 1;
-            if cursor.1 == per_pixel as u32 {
-                cursor = (cursor.0 + 1, 0);
-            }
-        }
-        if fresh != 0 {
-            let m = M8::from_bits(fresh);
-            let mut sampler = Sampler8::from_lanes(lanes.sampler);
-            let off = filter_sample8(&s.filter, sampler.next_2d_where(m));
-            let film = (
-                (fx + 0.5 + off.0) / s.width as f32,
-                (fy + 0.5 + off.1) / s.height as f32,
-            );
-            let (o, d) = match &pinhole {
-                // The pinhole reads no lens sample: skip its two numbers.
-                Some(cam) => {
-                    sampler.skip_where::<2>(m);
-                    cam.generate_ray8(film)
+    for p0 in (0..n).step_by(block_px) {
+        let p1 = (p0 + block_px).min(n);
+        let (first, n_items) = (p0 * per_pixel, p1 * per_pixel);
+        let mut next = first;
+        // The next work item's pixel (in the tile) and sample (from `from`).
+        let mut cursor = (p0 as u32, 0u32);
+        loop {
+            // Refill the idle lanes: the camera ray of sample `from + k % per_pixel` of the tile's
+            // pixel `k / per_pixel`, as the scalar tile loop makes it.
+            let mut idle = !lanes.alive;
+            let mut fresh = 0u8;
+            let (mut fx, mut fy) = (F8::ZERO, F8::ZERO);
+            while idle != 0 && next < n_items {
+                let i = idle.trailing_zeros() as usize;
+                idle &= idle - 1;
+                let (x, y) = (t.x0 + cursor.0 % t.w, t.y0 + cursor.0 / t.w);
+                lanes.sampler[i] = Sampler::new(s.seed, x, y, from + cursor.1);
+                (fx.0[i], fy.0[i]) = (x as f32, y as f32);
+                lanes.item[i] = (next - first) as u32;
+                fresh |= 1 << i;
+                next += 1;
+                cursor.1 += 1;
+                if cursor.1 == per_pixel as u32 {
+                    cursor = (cursor.0 + 1, 0);
                 }
-                None => {
-                    let (mut o, mut d) = (V3x8::ZERO, V3x8::ZERO);
-                    let mut f = fresh;
-                    while f != 0 {
-                        let i = f.trailing_zeros() as usize;
-                        f &= f - 1;
-                        let mut sm = sampler.lane(i);
-                        let u_lens = if camera.uses_lens() {
-                            sm.next_2d()
-                        } else {
-                            sm.skip::<2>();
-                            Vec2::ZERO
-                        };
-                        sampler.set_lane(i, sm);
-                        let (oi, di) =
-                            camera.generate_ray(Vec2::new(film.0.0[i], film.1.0[i]), u_lens);
-                        o.set(i, oi);
-                        d.set(i, di);
-                    }
-                    (o, d)
-                }
-            };
-            lanes.sampler = sampler.to_lanes();
-            // `PathState::new(o, d)` in the fresh lanes.
-            lanes.o = m.select3(o, lanes.o);
-            lanes.d = m.select3(d, lanes.d);
-            lanes.prev_p = m.select3(o, lanes.prev_p);
-            lanes.l = m.select3(V3x8::ZERO, lanes.l);
-            lanes.beta = m.select3(V3x8::ONE, lanes.beta);
-            lanes.prev_pdf = m.select(F8::ZERO, lanes.prev_pdf);
-            lanes.travelled = m.select(F8::ZERO, lanes.travelled);
-            let mut f = fresh;
-            while f != 0 {
-                let i = f.trailing_zeros() as usize;
-                f &= f - 1;
-                (lanes.skip[i], lanes.bounces[i], lanes.nulls[i]) = (u32::MAX, 0, 0);
             }
-            lanes.prev_delta |= fresh;
-            lanes.primary_hit &= !fresh;
-            lanes.alive |= fresh;
-        }
-        if lanes.alive == 0 {
-            break;
-        }
-        // Trace every live lane's ray.
-        let rays = RayPacket8 {
-            o: [lanes.o.x.0, lanes.o.y.0, lanes.o.z.0],
-            d: [lanes.d.x.0, lanes.d.y.0, lanes.d.z.0],
-            tmin: [0.0; LANES],
-            tmax: [f32::INFINITY; LANES],
-            skip: lanes.skip,
-        };
-        counters.rays += u64::from(lanes.alive.count_ones());
-        let hp = scene.accel.closest8(&rays, lanes.alive);
-        let hit = (hp.slot, F8(hp.t), F8(hp.b1), F8(hp.b2));
-        // Diffuse hits are shaded together; every other event on its lane, by the scalar path.
-        (at.diffuse, at.conductor) = (0, 0);
-        // Lanes whose ray left the scene.
-        let mut escaped = 0u8;
-        // The conductor material of this round's conductor lanes (the first one met).
-        let mut conductor: Option<(u32, Conductor8)> = None;
-        let mut live = lanes.alive;
-        while live != 0 {
-            let i = live.trailing_zeros() as usize;
-            live &= live - 1;
-            let slot = hit.0[i];
-            if slot == u32::MAX {
-                escaped |= 1 << i;
-                continue;
-            }
-            let found = {
-                let info = &scene.slots[slot as usize];
-                let material = &scene.materials[info.material as usize];
-                // Which eight-lane vertex shades this hit, if any: diffuse lanes (each with
-                // its albedo) and the lanes of one rough conductor material.
-                let (wide, texture) = match material {
-                    Material::Diffuse { texture, .. } => (Some(&mut at.diffuse), texture.as_ref()),
-                    Material::Conductor { .. }
-                        if conductor.as_ref().is_none_or(|(m, _)| *m == info.material) =>
-                    {
-                        (Some(&mut at.conductor), None)
+            if fresh != 0 {
+                let m = M8::from_bits(fresh);
+                let mut sampler = Sampler8::from_lanes(lanes.sampler);
+                let off = filter_sample8(&s.filter, sampler.next_2d_where(m));
+                let film = (
+                    (fx + 0.5 + off.0) / s.width as f32,
+                    (fy + 0.5 + off.1) / s.height as f32,
+                );
+                let (o, d) = match &pinhole {
+                    // The pinhole reads no lens sample: skip its two numbers.
+                    Some(cam) => {
+                        sampler.skip_where::<2>(m);
+                        cam.generate_ray8(film)
                     }
-                    _ => (None, None),
-                };
-                if let Some(bits) = wide {
-                    *bits |= 1 << i;
-                    let (t, b1, b2) = (hit.1.0[i], hit.2.0[i], hit.3.0[i]);
-                    let (o, d) = (lanes.o.get(i), lanes.d.get(i));
-                    let (position, frame, uv) = match scene.flat.get(info.flat as usize) {
-                        // `Scene::reconstruct`'s arithmetic, without the record.
-                        Some(f) => {
-                            let b0 = 1.0 - b1 - b2;
-                            let w = &scene.accel.tris[slot as usize];
-                            let p = Vec3::from(w[0] * b0 + w[1] * b1 + w[2] * b2);
-                            let p = if p.is_finite() { p } else { o + d * t };
-                            let uv = if texture.is_some() {
-                                f.uv[0] * b0 + f.uv[1] * b1 + f.uv[2] * b2
+                    None => {
+                        let (mut o, mut d) = (V3x8::ZERO, V3x8::ZERO);
+                        let mut f = fresh;
+                        while f != 0 {
+                            let i = f.trailing_zeros() as usize;
+                            f &= f - 1;
+                            let mut sm = sampler.lane(i);
+                            let u_lens = if camera.uses_lens() {
+                                sm.next_2d()
                             } else {
+                                sm.skip::<2>();
                                 Vec2::ZERO
                             };
-                            (p, f.frame, uv)
+                            sampler.set_lane(i, sm);
+                            let (oi, di) =
+                                camera.generate_ray(Vec2::new(film.0.0[i], film.1.0[i]), u_lens);
+                            o.set(i, oi);
+                            d.set(i, di);
                         }
-                        None => {
-                            let h = scene.reconstruct(slot, t, b1, b2, o, d);
-                            (h.ctx.position, h.ctx.frame, h.ctx.uv)
-                        }
-                    };
-                    at.p.set(i, position);
-                    at.ng.set(i, info.ng);
-                    at.wo.set(i, -d);
-                    at.frame.t.set(i, frame.t);
-                    at.frame.b.set(i, frame.b);
-                    at.frame.n.set(i, frame.n);
-                    match material {
-                        Material::Diffuse {
-                            reflectance,
-                            texture,
-                        } => at.albedo.set(i, diffuse_albedo(*reflectance, texture, uv)),
-                        Material::Conductor { eta, k, roughness } if conductor.is_none() => {
-                            let b = ConductorBsdf {
-                                eta: *eta,
-                                k: *k,
-                                alpha: *roughness,
-                            };
-                            conductor = Some((info.material, Conductor8::new(&b)));
-                        }
-                        _ => {}
+                        (o, d)
                     }
-                    at.t.0[i] = t;
-                    at.slot[i] = slot;
+                };
+                lanes.sampler = sampler.to_lanes();
+                // `PathState::new(o, d)` in the fresh lanes.
+                lanes.o = m.select3(o, lanes.o);
+                lanes.d = m.select3(d, lanes.d);
+                lanes.prev_p = m.select3(o, lanes.prev_p);
+                lanes.l = m.select3(V3x8::ZERO, lanes.l);
+                lanes.beta = m.select3(V3x8::ONE, lanes.beta);
+                lanes.prev_pdf = m.select(F8::ZERO, lanes.prev_pdf);
+                lanes.travelled = m.select(F8::ZERO, lanes.travelled);
+                let mut f = fresh;
+                while f != 0 {
+                    let i = f.trailing_zeros() as usize;
+                    f &= f - 1;
+                    (lanes.skip[i], lanes.bounces[i], lanes.nulls[i]) = (u32::MAX, 0, 0);
+                }
+                lanes.prev_delta |= fresh;
+                lanes.primary_hit &= !fresh;
+                lanes.alive |= fresh;
+            }
+            if lanes.alive == 0 {
+                break;
+            }
+            // Trace every live lane's ray.
+            let rays = RayPacket8 {
+                o: [lanes.o.x.0, lanes.o.y.0, lanes.o.z.0],
+                d: [lanes.d.x.0, lanes.d.y.0, lanes.d.z.0],
+                tmin: [0.0; LANES],
+                tmax: [f32::INFINITY; LANES],
+                skip: lanes.skip,
+            };
+            counters.rays += u64::from(lanes.alive.count_ones());
+            let hp = scene.accel.closest8(&rays, lanes.alive);
+            let hit = (hp.slot, F8(hp.t), F8(hp.b1), F8(hp.b2));
+            // Diffuse hits are shaded together; every other event on its lane, by the scalar path.
+            (at.diffuse, at.conductor) = (0, 0);
+            // Lanes whose ray left the scene.
+            let mut escaped = 0u8;
+            // The conductor material of this round's conductor lanes (the first one met).
+            let mut conductor: Option<(u32, Conductor8)> = None;
+            let mut live = lanes.alive;
+            while live != 0 {
+                let i = live.trailing_zeros() as usize;
+                live &= live - 1;
+                let slot = hit.0[i];
+                if slot == u32::MAX {
+                    escaped |= 1 << i;
                     continue;
                 }
-                let (o, d) = (lanes.o.get(i), lanes.d.get(i));
-                Some(scene.reconstruct(slot, hit.1.0[i], hit.2.0[i], hit.3.0[i], o, d))
-            };
-            let mut st = lanes.get(i);
-            let mut primary = Primary {
-                hit: lanes.primary_hit >> i & 1 != 0,
-                ..Primary::default()
-            };
-            let go = step::<false>(
-                scene,
-                &found,
-                eps,
-                sel_pdf,
-                &mut st,
-                &mut lanes.sampler[i],
-                opts,
-                &mut counters,
-                &mut primary,
-            );
-            lanes.put(i, &st);
-            set_bit(&mut lanes.primary_hit, i, primary.hit);
-            if !go {
-                finish(&mut lanes, &mut out, i);
-            }
-        }
-        // Escaped: the scalar step's environment and distant-cone terms.
-        if escaped != 0 {
-            match &escape8 {
-                Some(e) => {
-                    let m = M8::from_bits(escaped);
-                    let prev_delta = M8::from_bits(lanes.prev_delta);
-                    let l = e.add8(lanes.l, lanes.beta, lanes.prev_pdf, prev_delta, sel_pdf);
-                    lanes.l = m.select3(l, lanes.l);
+                let found = {
+                    let info = &scene.slots[slot as usize];
+                    let material = &scene.materials[info.material as usize];
+                    // Which eight-lane vertex shades this hit, if any: diffuse lanes (each with
+                    // its albedo) and the lanes of one rough conductor material.
+                    let (wide, texture) = match material {
+                        Material::Diffuse { texture, .. } => {
+                            (Some(&mut at.diffuse), texture.as_ref())
+                        }
+                        Material::Conductor { .. }
+                            if conductor.as_ref().is_none_or(|(m, _)| *m == info.material) =>
+                        {
+                            (Some(&mut at.conductor), None)
+                        }
+                        _ => (None, None),
+                    };
+                    if let Some(bits) = wide {
+                        *bits |= 1 << i;
+                        let (t, b1, b2) = (hit.1.0[i], hit.2.0[i], hit.3.0[i]);
+                        let (o, d) = (lanes.o.get(i), lanes.d.get(i));
+                        let (position, frame, uv) = match scene.flat.get(info.flat as usize) {
+                            // `Scene::reconstruct`'s arithmetic, without the record.
+                            Some(f) => {
+                                let b0 = 1.0 - b1 - b2;
+                                let w = &scene.accel.tris[slot as usize];
+                                let p = Vec3::from(w[0] * b0 + w[1] * b1 + w[2] * b2);
+                                let p = if p.is_finite() { p } else { o + d * t };
+                                let uv = if texture.is_some() {
+                                    f.uv[0] * b0 + f.uv[1] * b1 + f.uv[2] * b2
+                                } else {
+                                    Vec2::ZERO
+                                };
+                                (p, f.frame, uv)
+                            }
+                            None => {
+                                let h = scene.reconstruct(slot, t, b1, b2, o, d);
+                                (h.ctx.position, h.ctx.frame, h.ctx.uv)
+                            }
+                        };
+                        at.p.set(i, position);
+                        at.ng.set(i, info.ng);
+                        at.wo.set(i, -d);
+                        at.frame.t.set(i, frame.t);
+                        at.frame.b.set(i, frame.b);
+                        at.frame.n.set(i, frame.n);
+                        match material {
+                            Material::Diffuse {
+                                reflectance,
+                                texture,
+                            } => at.albedo.set(i, diffuse_albedo(*reflectance, texture, uv)),
+                            Material::Conductor { eta, k, roughness } if conductor.is_none() => {
+                                let b = ConductorBsdf {
+                                    eta: *eta,
+                                    k: *k,
+                                    alpha: *roughness,
+                                };
+                                conductor = Some((info.material, Conductor8::new(&b)));
+                            }
+                            _ => {}
+                        }
+                        at.t.0[i] = t;
+                        at.slot[i] = slot;
+                        continue;
+                    }
+                    let (o, d) = (lanes.o.get(i), lanes.d.get(i));
+                    Some(scene.reconstruct(slot, hit.1.0[i], hit.2.0[i], hit.3.0[i], o, d))
+                };
+                let mut st = lanes.get(i);
+                let mut primary = Primary {
+                    hit: lanes.primary_hit >> i & 1 != 0,
+                    ..Primary::default()
+                };
+                let go = step::<false>(
+                    scene,
+                    &found,
+                    eps,
+                    sel_pdf,
+                    &mut st,
+                    &mut lanes.sampler[i],
+                    opts,
+                    &mut counters,
+                    &mut primary,
+                );
+                lanes.put(i, &st);
+                set_bit(&mut lanes.primary_hit, i, primary.hit);
+                if !go {
+                    finish(&mut lanes, &mut out, i);
                 }
-                None => {
-                    let mut m = escaped;
-                    while m != 0 {
-                        let i = m.trailing_zeros() as usize;
-                        m &= m - 1;
-                        let l = add_escaped(
-                            scene,
-                            lanes.l.get_a(i),
-                            lanes.d.get(i),
-                            lanes.beta.get_a(i),
-                            lanes.prev_pdf.0[i],
-                            lanes.prev_delta >> i & 1 != 0,
-                            sel_pdf,
-                            opts,
-                        );
-                        lanes.l.set(i, Vec3::from(l));
+            }
+            // Escaped: the scalar step's environment and distant-cone terms.
+            if escaped != 0 {
+                match &escape8 {
+                    Some(e) => {
+                        let m = M8::from_bits(escaped);
+                        let prev_delta = M8::from_bits(lanes.prev_delta);
+                        let l = e.add8(lanes.l, lanes.beta, lanes.prev_pdf, prev_delta, sel_pdf);
+                        lanes.l = m.select3(l, lanes.l);
+                    }
+                    None => {
+                        let mut m = escaped;
+                        while m != 0 {
+                            let i = m.trailing_zeros() as usize;
+                            m &= m - 1;
+                            let l = add_escaped(
+                                scene,
+                                lanes.l.get_a(i),
+                                lanes.d.get(i),
+                                lanes.beta.get_a(i),
+                                lanes.prev_pdf.0[i],
+                                lanes.prev_delta >> i & 1 != 0,
+                                sel_pdf,
+                                opts,
+                            );
+                            lanes.l.set(i, Vec3::from(l));
+                        }
                     }
                 }
+                let mut m = escaped;
+                while m != 0 {
+                    let i = m.trailing_zeros() as usize;
+                    m &= m - 1;
+                    finish(&mut lanes, &mut out, i);
+                }
             }
-            let mut m = escaped;
-            while m != 0 {
-                let i = m.trailing_zeros() as usize;
-                m &= m - 1;
-                finish(&mut lanes, &mut out, i);
+            if at.diffuse != 0 {
+                let b = Lambert8 { albedo: at.albedo };
+                vertex8(
+                    scene,
+                    light8,
+                    &b,
+                    &at,
+                    at.diffuse,
+                    &mut lanes,
+                    &mut out,
+                    &finish,
+                    eps,
+                    sel_pdf,
+                    opts,
+                    &mut counters,
+                );
+            }
+            if let Some((_, b)) = &conductor {
+                vertex8(
+                    scene,
+                    light8,
+                    b,
+                    &at,
+                    at.conductor,
+                    &mut lanes,
+                    &mut out,
+                    &finish,
+                    eps,
+                    sel_pdf,
+                    opts,
+                    &mut counters,
+                );
             }
         }
-        if at.diffuse != 0 {
-            let b = Lambert8 { albedo: at.albedo };
-            vertex8(
-                scene, light8, &b, &at, at.diffuse, &mut lanes, &mut out, &finish, eps, sel_pdf, opts,
-                &mut counters,
-            );
-        }
-        if let Some((_, b)) = &conductor {
-            vertex8(
-                scene, light8, b, &at, at.conductor, &mut lanes, &mut out, &finish, eps, sel_pdf, opts,
-                &mut counters,
-            );
-        }
-    }
 
-    // Per pixel, in sample order: the scalar loop's additions.
-    let mut beauty = vec![[0.0f64; 4]; n];
-    let mut non_finite = 0u64;
-    for (acc, samples) in beauty.iter_mut().zip(out.chunks_exact(per_pixel.max(1))) {
-        for v in samples {
-            let mut l = Vec3::new(v[0], v[1], v[2]);
-            if !l.is_finite() {
-                non_finite += 1;
-                l = Vec3::ZERO;
+        // Per pixel, in sample order: the scalar loop's additions.
+        for (acc, samples) in beauty[p0..p1]
+            .iter_mut()
+            .zip(out[..n_items - first].chunks_exact(per_pixel.max(1)))
+        {
+            for v in samples {
+                let mut l = Vec3::new(v[0], v[1], v[2]);
+                if !l.is_finite() {
+                    non_finite += 1;
+                    l = Vec3::ZERO;
+                }
+                acc[0] += l.x as f64;
+                acc[1] += l.y as f64;
+                acc[2] += l.z as f64;
+                acc[3] += v[3] as f64;
             }
-            acc[0] += l.x as f64;
-            acc[1] += l.y as f64;
-            acc[2] += l.z as f64;
-            acc[3] += v[3] as f64;
         }
     }
     TileResult {
@@ -506,10 +541,7 @@ impl Bsdf8 for Lambert8 {
     }
     #[inline(always)]
     fn eval_pdf8(&self, wo: V3x8, wi: V3x8) -> (V3x8, F8) {
-        (
-            lambert8::eval8(self.albedo, wo, wi),
-            lambert8::pdf8(wo, wi),
-        )
+        (lambert8::eval8(self.albedo, wo, wi), lambert8::pdf8(wo, wi))
     }
     #[inline(always)]
     fn sample8(&self, wo: V3x8, u: (F8, F8)) -> (V3x8, V3x8, F8, M8, M8) {

@@ -7,6 +7,7 @@
 #![allow(dead_code)]
 
 use super::lanes::{F8, V3x8};
+use super::math8::is_finite8;
 
 /// `crate::integrator::offset`: `p + ng · e` with `e = eps` where `ng · dir >= 0`, else
 /// `−eps` (glam's `dot` order; a NaN dot product gives `−eps`, as there).
@@ -17,6 +18,14 @@ pub(crate) fn offset8(p: V3x8, ng: V3x8, dir: V3x8, eps: f32) -> V3x8 {
         .ge(F8::ZERO)
         .select(F8::splat(eps), F8::splat(-eps));
     p + ng * e
+}
+
+/// The far end of the shadow rays towards lights at distances `dist`
+/// (`crate::integrator::transmittance`): `dist · (1 − 10⁻⁴)` where finite, `∞` for distant
+/// lights (and NaN distances).
+#[inline(always)]
+pub(crate) fn shadow_tmax8(dist: F8) -> F8 {
+    is_finite8(dist).select(dist * (1.0 - 1e-4), F8::splat(f32::INFINITY))
 }
 
 #[cfg(test)]
@@ -32,7 +41,17 @@ mod tests {
     fn check(p: [Vec3; LANES], ng: [Vec3; LANES], d: [Vec3; LANES], eps: f32) {
         let v = |a: &[Vec3; LANES]| V3x8::from_fn(|i| a[i]);
         let o = offset8(v(&p), v(&ng), v(&d), eps);
+        // Light distances: the points' x (finite, ±∞, NaN among them).
+        let tmax = shadow_tmax8(F8::from_fn(|i| p[i].x));
         for i in 0..LANES {
+            // `transmittance`'s expression.
+            let dist = p[i].x;
+            let want = if dist.is_finite() {
+                dist * (1.0 - 1e-4)
+            } else {
+                f32::INFINITY
+            };
+            assert!(same(tmax.0[i], want), "shadow_tmax({dist})");
             let s = offset(p[i], ng[i], d[i], eps);
             let w = o.get(i);
             assert!(
