@@ -20,7 +20,7 @@ use core::arch::x86_64::*;
 
 use glam::Vec3;
 #[cfg(target_arch = "x86_64")]
-use glam::Vec3A;
+use glam::{Vec3A, Vec4};
 
 use core::mem::MaybeUninit;
 
@@ -502,6 +502,53 @@ fn coherent(r: &RayPacket8, active: u8) -> bool {
     same
 }
 
+/// The packet's per-lane ray constants stored as rows, for the single-ray traversals of
+/// lanes leaving the packet: the watertight test's permutation, permuted origin and shear
+/// ([`Woop8`]) and the box test's reciprocal directions ([`BoxRays8`]), each lane's values
+/// those of [`WoopRay::new`] and `bvh8::BoxRay8::new` for its ray.
+#[cfg(target_arch = "x86_64")]
+#[repr(C, align(32))]
+struct LaneConsts {
+    k: [[i32; LANES]; 3],
+    o: [[f32; LANES]; 3],
+    s: [[f32; LANES]; 3],
+    inv: [[f32; LANES]; 3],
+}
+
+#[cfg(target_arch = "x86_64")]
+impl LaneConsts {
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn new(w: &Woop8, br: &BoxRays8) -> LaneConsts {
+        let mut c = LaneConsts {
+            k: [[0; LANES]; 3],
+            o: [[0.0; LANES]; 3],
+            s: [[0.0; LANES]; 3],
+            inv: [[0.0; LANES]; 3],
+        };
+        for a in 0..3 {
+            // SAFETY: aligned rows of eight lanes.
+            unsafe {
+                _mm256_store_si256(c.k[a].as_mut_ptr().cast(), w.k[a]);
+                _mm256_store_ps(c.o[a].as_mut_ptr(), w.o[a]);
+                _mm256_store_ps(c.s[a].as_mut_ptr(), w.s[a]);
+                _mm256_store_ps(c.inv[a].as_mut_ptr(), br.inv[a]);
+            }
+        }
+        c
+    }
+
+    /// Lane `i`'s [`WoopRay`].
+    #[inline(always)]
+    fn woop(&self, i: usize) -> WoopRay {
+        WoopRay {
+            k: [0, 1, 2].map(|a| self.k[a][i] as usize),
+            o: [0, 1, 2].map(|a| Vec4::splat(self.o[a][i])),
+            s: [0, 1, 2].map(|a| Vec4::splat(self.s[a][i])),
+        }
+    }
+}
+
 /// One lane's closest hit in the subtree behind reference `root` (the single-ray traversal of
 /// `traverse::closest` from there: the same box test, nearest child first, the same leaf
 /// test), updating `best = (t, b1, b2, slot)`; true when a triangle met the lane at exactly
@@ -515,28 +562,23 @@ unsafe fn lane_subtree(
     a: &Accel,
     b: &Bvh8,
     r: &RayPacket8,
+    lc: &LaneConsts,
     i: usize,
     root: u32,
     best: &mut (f32, f32, f32, u32),
 ) -> bool {
-    let org = Vec3A::from(r.origin(i));
-    let dir = Vec3A::from(r.dir(i)) + Vec3A::ZERO;
     let (tmin, skip) = (r.tmin[i], r.skip[i]);
-    let woop = WoopRay::new(org, dir);
-    // The single-ray box test's constants (`bvh8::BoxRay8::new`).
-    let inv = Vec3A::select(
-        dir.abs().cmpgt(Vec3A::splat(1e-30)),
-        Vec3A::ONE / dir,
-        Vec3A::splat(1e30).copysign(dir),
-    );
-    let o = [org.x, org.y, org.z].map(|v| _mm256_set1_ps(v));
-    let iv = [inv.x, inv.y, inv.z].map(|v| _mm256_set1_ps(v));
+    let o = [0, 1, 2].map(|ax| _mm256_set1_ps(r.o[ax][i]));
+    let iv = [0, 1, 2].map(|ax| _mm256_set1_ps(lc.inv[ax][i]));
+    // Built at the first leaf (many subtrees are left without reaching one).
+    let mut woop: Option<WoopRay> = None;
     let mut tie = false;
     let mut stack = FixedStack::<(u32, f32)>::new();
     let mut cur = root;
     loop {
         if cur & LEAF != 0 {
             let (first, count) = leaf_slots(cur);
+            let woop = woop.get_or_insert_with(|| lc.woop(i));
             for (k, tri) in a.soa[first..first + count].iter().enumerate() {
                 let slot = (first + k) as u32;
                 if slot == skip {
@@ -608,23 +650,24 @@ unsafe fn lane_subtree(
 /// The CPU must support AVX2.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn lane_subtree_occluded(a: &Accel, b: &Bvh8, r: &RayPacket8, i: usize, root: u32) -> bool {
-    let org = Vec3A::from(r.origin(i));
-    let dir = Vec3A::from(r.dir(i)) + Vec3A::ZERO;
+unsafe fn lane_subtree_occluded(
+    a: &Accel,
+    b: &Bvh8,
+    r: &RayPacket8,
+    lc: &LaneConsts,
+    i: usize,
+    root: u32,
+) -> bool {
     let (tmin, tmax, skip) = (r.tmin[i], r.tmax[i], r.skip[i]);
-    let woop = WoopRay::new(org, dir);
-    let inv = Vec3A::select(
-        dir.abs().cmpgt(Vec3A::splat(1e-30)),
-        Vec3A::ONE / dir,
-        Vec3A::splat(1e30).copysign(dir),
-    );
-    let o = [org.x, org.y, org.z].map(|v| _mm256_set1_ps(v));
-    let iv = [inv.x, inv.y, inv.z].map(|v| _mm256_set1_ps(v));
+    let o = [0, 1, 2].map(|ax| _mm256_set1_ps(r.o[ax][i]));
+    let iv = [0, 1, 2].map(|ax| _mm256_set1_ps(lc.inv[ax][i]));
+    let mut woop: Option<WoopRay> = None;
     let mut stack = FixedStack::<u32>::new();
     let mut cur = root;
     loop {
         if cur & LEAF != 0 {
             let (first, count) = leaf_slots(cur);
+            let woop = woop.get_or_insert_with(|| lc.woop(i));
             for (k, tri) in a.soa[first..first + count].iter().enumerate() {
                 if (first + k) as u32 != skip && woop.intersect_soa(tri, tmin, tmax).is_some() {
                     return true;
@@ -694,10 +737,12 @@ unsafe fn b8_closest8_avx2(a: &Accel, b: &Bvh8, r: &RayPacket8, active: u8) -> (
     let (mut b1, mut b2) = (_mm256_setzero_ps(), _mm256_setzero_ps());
     let mut slot = _mm256_castsi256_ps(_mm256_set1_epi32(-1));
     let mut ties = 0u32;
+    let mut lanes_consts: Option<LaneConsts> = None;
     let mut stack = PacketStack::new();
     let (mut cur, mut cur_mask) = (0u32, active as u32);
     'walk: loop {
         if cur_mask.count_ones() <= SOLO_LANES {
+            let lc = &*lanes_consts.get_or_insert_with(|| LaneConsts::new(&w, &br));
             let mut st = HitPacket8::miss(r);
             // SAFETY: aligned rows of eight lanes.
             unsafe {
@@ -712,7 +757,7 @@ unsafe fn b8_closest8_avx2(a: &Accel, b: &Bvh8, r: &RayPacket8, active: u8) -> (
                 m &= m - 1;
                 let mut lane = (st.t[i], st.b1[i], st.b2[i], st.slot[i]);
                 // SAFETY: AVX2 (this function's requirement).
-                if unsafe { lane_subtree(a, b, r, i, cur, &mut lane) } {
+                if unsafe { lane_subtree(a, b, r, lc, i, cur, &mut lane) } {
                     ties |= 1 << i;
                 }
                 (st.t[i], st.b1[i], st.b2[i], st.slot[i]) = lane;
@@ -838,16 +883,18 @@ unsafe fn b8_occluded8_avx2(a: &Accel, b: &Bvh8, r: &RayPacket8, active: u8) -> 
         )
     };
     let mut open = active as u32;
+    let mut lanes_consts: Option<LaneConsts> = None;
     let mut stack = MaskStack::new();
     let (mut cur, mut cur_mask) = (0u32, open);
     loop {
         if cur_mask.count_ones() <= SOLO_LANES {
+            let lc = &*lanes_consts.get_or_insert_with(|| LaneConsts::new(&w, &br));
             let mut m = cur_mask;
             while m != 0 {
                 let i = m.trailing_zeros() as usize;
                 m &= m - 1;
                 // SAFETY: AVX2 (this function's requirement).
-                if unsafe { lane_subtree_occluded(a, b, r, i, cur) } {
+                if unsafe { lane_subtree_occluded(a, b, r, lc, i, cur) } {
                     open &= !(1 << i);
                 }
             }
@@ -1370,9 +1417,22 @@ mod tests {
                 (_mm256_movemask_ps(ok), st(t), st(b1), st(b2))
             };
             let soa = super::super::SoaTri::new(&tri);
+            // SAFETY: AVX2 checked above.
+            let lc = unsafe { LaneConsts::new(&Woop8::new(&r), &BoxRays8::new(&r)) };
             for i in 0..LANES {
                 let dir = Vec3A::from(r.dir(i)) + Vec3A::ZERO;
                 let w = WoopRay::new(Vec3A::from(r.origin(i)), dir);
+                // The lane's constants are the single-ray ones, bit for bit.
+                let lw = lc.woop(i);
+                let vb = |v: &[Vec4; 3]| v.map(|x| x.to_array().map(f32::to_bits));
+                assert_eq!((lw.k, vb(&lw.o), vb(&lw.s)), (w.k, vb(&w.o), vb(&w.s)));
+                let inv = Vec3A::select(
+                    dir.abs().cmpgt(Vec3A::splat(1e-30)),
+                    Vec3A::ONE / dir,
+                    Vec3A::splat(1e30).copysign(dir),
+                );
+                let li = Vec3A::new(lc.inv[0][i], lc.inv[1][i], lc.inv[2][i]);
+                assert_eq!(li.to_array().map(f32::to_bits), inv.to_array().map(f32::to_bits));
                 let s = w.intersect_soa(&soa, r.tmin[i], r.tmax[i]);
                 let p = (ok >> i & 1 == 1).then_some((t[i], b1[i], b2[i]));
                 let b = |h: Option<(f32, f32, f32)>| h.map(|(t, u, v)| [t, u, v].map(f32::to_bits));

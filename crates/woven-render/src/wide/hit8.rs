@@ -114,21 +114,30 @@ pub(crate) fn reconstruct8<const UV: bool>(
     d: &V3x8,
     mask: u8,
 ) -> Hit8 {
+    let mut out = Hit8::default();
+    reconstruct8_into::<UV>(scene, h, o, d, mask, &mut out);
+    out
+}
+
+/// [`reconstruct8`] written into `out` (every field; lanes outside `mask` unspecified): no
+/// copy of the result when `out` lives in the caller's lane state.
+#[inline(always)]
+pub(crate) fn reconstruct8_into<const UV: bool>(
+    scene: &Scene,
+    h: &HitPacket8,
+    o: &V3x8,
+    d: &V3x8,
+    mask: u8,
+    out: &mut Hit8,
+) {
     let (t, b1, b2) = (F8(h.t), F8(h.b1), F8(h.b2));
     let b0 = (F8::ONE - b1) - b2;
 
-    // Per lane gathers: the triangle, its normal and UVs; the flat frame or the vertex data.
+    // Per lane gathers, first what every hit needs (the triangle, its normal, the flat
+    // shading), then the vertex data of the lanes with interpolated shading.
     let mut w = [V3x8::ZERO; 3];
-    let mut ng = V3x8::ZERO;
     let mut uv = [(F8::ZERO, F8::ZERO); 3];
-    let mut flat_frame = Frame8::default();
-    let mut dpdu = [V3x8::ZERO; 3];
-    let mut nrm = [V3x8::ZERO; 3];
-    // Lanes: flat; interpolated with normals; interpolated and transformed.
-    let (mut flat, mut normals, mut transformed) = (M8::NONE, M8::NONE, M8::NONE);
-    // Lanes outside the mask count as flat (their frame is not built).
-    let mut flat_bits = !mask;
-    let mut instance = [0u32; LANES];
+    let mut interpolated = 0u8;
     let mut live = mask;
     while live != 0 {
         let i = live.trailing_zeros() as usize;
@@ -139,59 +148,34 @@ pub(crate) fn reconstruct8<const UV: bool>(
         for k in 0..3 {
             w[k].set(i, Vec3::from(tri[k]));
         }
-        ng.set(i, info.ng);
+        out.ng.set(i, info.ng);
         match scene.flat.get(info.flat as usize) {
             Some(f) => {
-                flat.0[i] = u32::MAX;
-                flat_bits |= 1 << i;
-                flat_frame.t.set(i, f.frame.t);
-                flat_frame.b.set(i, f.frame.b);
-                flat_frame.n.set(i, f.frame.n);
+                out.frame.t.set(i, f.frame.t);
+                out.frame.b.set(i, f.frame.b);
+                out.frame.n.set(i, f.frame.n);
                 if UV {
                     put_uv(&mut uv, i, f.uv);
                 }
             }
-            None => {
-                let inst = &scene.instances[info.instance as usize];
-                let mesh = &scene.meshes[inst.mesh as usize];
-                let idx = info.idx.map(|k| k as usize);
-                // One bounds check per array: every index is at most the largest.
-                let top = idx[0].max(idx[1]).max(idx[2]);
-                let dp = &mesh.dpdu[..=top];
-                for k in 0..3 {
-                    dpdu[k].set(i, dp[idx[k]]);
-                }
-                if let Some(ns) = mesh.normals.as_deref() {
-                    normals.0[i] = u32::MAX;
-                    let ns = &ns[..=top];
-                    for k in 0..3 {
-                        nrm[k].set(i, ns[idx[k]]);
-                    }
-                }
-                if !inst.identity {
-                    transformed.0[i] = u32::MAX;
-                    instance[i] = info.instance;
-                }
-                if UV {
-                    let uvs = match &mesh.uvs {
-                        Some(uvs) => {
-                            let uvs = &uvs[..=top];
-                            idx.map(|k| uvs[k])
-                        }
-                        None => triangle_uvs(mesh, info.prim, info.idx),
-                    };
-                    put_uv(&mut uv, i, uvs);
-                }
-            }
+            None => interpolated |= 1 << i,
         }
+    }
+    if interpolated != 0 {
+        interpolated_frames::<UV>(scene, h, interpolated, b0, b1, b2, &mut uv, out);
     }
 
     // The position, or `o + d t` where it is not finite (`x · 0 == 0` holds exactly for
-    // finite `x`: one multiply and compare per lane instead of a classification).
+    // finite `x`: one multiply and compare per lane instead of a classification). Lanes
+    // outside the mask are finite unless the packet holds non-finite barycentrics there.
     let p = lerp8(&w, b0, b1, b2);
     let finite = (p.x * 0.0 + p.y * 0.0 + p.z * 0.0).eq(F8::ZERO);
-    let p = finite.select3(p, *o + *d * t);
-    let uv = if UV {
+    out.p = if all(finite) {
+        p
+    } else {
+        finite.select3(p, *o + *d * t)
+    };
+    out.uv = if UV {
         (
             uv[0].0 * b0 + uv[1].0 * b1 + uv[2].0 * b2,
             uv[0].1 * b0 + uv[1].1 * b1 + uv[2].1 * b2,
@@ -199,58 +183,102 @@ pub(crate) fn reconstruct8<const UV: bool>(
     } else {
         (F8::ZERO, F8::ZERO)
     };
+    out.wo = -*d;
+    out.t = t;
+}
 
-    let frame = if flat_bits == 0xff {
-        flat_frame
-    } else {
-        // `Scene::interpolated_shading` (`dP/dV` is not needed here).
-        let mut tangent = lerp8(&dpdu, b0, b1, b2);
-        let mut n = lerp8(&nrm, b0, b1, b2);
-        if !none(transformed) {
-            // The transforms, gathered only when some lane has one.
-            let mut to_world = [V3x8::ZERO; 3];
-            let mut normal_matrix = [V3x8::ZERO; 3];
-            for i in 0..LANES {
-                if transformed.get(i) {
-                    let inst = &scene.instances[instance[i] as usize];
-                    let m = &inst.to_world.matrix3;
-                    to_world[0].set(i, Vec3::from(m.x_axis));
-                    to_world[1].set(i, Vec3::from(m.y_axis));
-                    to_world[2].set(i, Vec3::from(m.z_axis));
-                    let n = &inst.normal_matrix;
-                    normal_matrix[0].set(i, n.x_axis);
-                    normal_matrix[1].set(i, n.y_axis);
-                    normal_matrix[2].set(i, n.z_axis);
+/// `Scene::interpolated_shading` (without `dP/dV`) and `shading_normal` for the lanes in
+/// `lanes`: their frames go to `out.frame`, their vertex UVs to `uv` (when `UV`).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn interpolated_frames<const UV: bool>(
+    scene: &Scene,
+    h: &HitPacket8,
+    lanes: u8,
+    b0: F8,
+    b1: F8,
+    b2: F8,
+    uv: &mut [(F8, F8); 3],
+    out: &mut Hit8,
+) {
+    let mut dpdu = [V3x8::ZERO; 3];
+    let mut nrm = [V3x8::ZERO; 3];
+    // Lanes with normals; lanes with a transform.
+    let (mut normals, mut transformed) = (M8::NONE, M8::NONE);
+    let mut instance = [0u32; LANES];
+    let mut live = lanes;
+    while live != 0 {
+        let i = live.trailing_zeros() as usize;
+        live &= live - 1;
+        let info = &scene.slots[h.slot[i] as usize];
+        let inst = &scene.instances[info.instance as usize];
+        let mesh = &scene.meshes[inst.mesh as usize];
+        let idx = info.idx.map(|k| k as usize);
+        // One bounds check per array: every index is at most the largest.
+        let top = idx[0].max(idx[1]).max(idx[2]);
+        let dp = &mesh.dpdu[..=top];
+        for k in 0..3 {
+            dpdu[k].set(i, dp[idx[k]]);
+        }
+        if let Some(ns) = mesh.normals.as_deref() {
+            normals.0[i] = u32::MAX;
+            let ns = &ns[..=top];
+            for k in 0..3 {
+                nrm[k].set(i, ns[idx[k]]);
+            }
+        }
+        if !inst.identity {
+            transformed.0[i] = u32::MAX;
+            instance[i] = info.instance;
+        }
+        if UV {
+            let uvs = match &mesh.uvs {
+                Some(uvs) => {
+                    let uvs = &uvs[..=top];
+                    idx.map(|k| uvs[k])
                 }
-            }
-            tangent = transformed.select3(mat_vec8(&to_world, tangent), tangent);
-            n = transformed.select3(mat_vec8(&normal_matrix, n), n);
+                None => triangle_uvs(mesh, info.prim, info.idx),
+            };
+            put_uv(uv, i, uvs);
         }
-        // `shading_normal`: `try_normalize` (times the reciprocal length where that is finite
-        // and positive) else `ng`; `ng` without normals; then kept on `ng`'s side.
-        let rcp = 1.0 / n.length();
-        let ok = rcp.gt(F8::ZERO) & rcp.lt(F8::splat(f32::INFINITY)) & normals;
-        let ns = ok.select3(n * rcp, ng);
-        let ns = ns.dot(ng).lt(F8::ZERO).select3(-ns, ns);
-        let built = from_normal_tangent8(ns, tangent);
-        if none(flat) {
-            built
-        } else {
-            let f = flat;
-            Frame8 {
-                t: f.select3(flat_frame.t, built.t),
-                b: f.select3(flat_frame.b, built.b),
-                n: f.select3(flat_frame.n, built.n),
+    }
+    let mut tangent = lerp8(&dpdu, b0, b1, b2);
+    let mut n = lerp8(&nrm, b0, b1, b2);
+    if !none(transformed) {
+        // The transforms, gathered only when some lane has one.
+        let mut to_world = [V3x8::ZERO; 3];
+        let mut normal_matrix = [V3x8::ZERO; 3];
+        for i in 0..LANES {
+            if transformed.get(i) {
+                let inst = &scene.instances[instance[i] as usize];
+                let m = &inst.to_world.matrix3;
+                to_world[0].set(i, Vec3::from(m.x_axis));
+                to_world[1].set(i, Vec3::from(m.y_axis));
+                to_world[2].set(i, Vec3::from(m.z_axis));
+                let nm = &inst.normal_matrix;
+                normal_matrix[0].set(i, nm.x_axis);
+                normal_matrix[1].set(i, nm.y_axis);
+                normal_matrix[2].set(i, nm.z_axis);
             }
         }
-    };
-    Hit8 {
-        p,
-        ng,
-        wo: -*d,
-        frame,
-        uv,
-        t,
+        tangent = transformed.select3(mat_vec8(&to_world, tangent), tangent);
+        n = transformed.select3(mat_vec8(&normal_matrix, n), n);
+    }
+    // `shading_normal`: `try_normalize` (times the reciprocal length where that is finite
+    // and positive) else `ng`; `ng` without normals; then kept on `ng`'s side.
+    let ng = out.ng;
+    let rcp = 1.0 / n.length();
+    let ok = rcp.gt(F8::ZERO) & rcp.lt(F8::splat(f32::INFINITY)) & normals;
+    let ns = ok.select3(n * rcp, ng);
+    let ns = ns.dot(ng).lt(F8::ZERO).select3(-ns, ns);
+    let built = from_normal_tangent8(ns, tangent);
+    if lanes == 0xff {
+        out.frame = built;
+    } else {
+        let m = M8::from_bits(lanes);
+        out.frame.t = m.select3(built.t, out.frame.t);
+        out.frame.b = m.select3(built.b, out.frame.b);
+        out.frame.n = m.select3(built.n, out.frame.n);
     }
 }
 
@@ -660,7 +688,7 @@ mod tests {
     #[target_feature(enable = "avx2")]
     fn wide_batch(scene: &Scene, batch: &[Batch], out: &mut [Hit8]) {
         for ((hp, o, d, m), r) in batch.iter().zip(out) {
-            *r = reconstruct8::<true>(scene, hp, o, d, *m);
+            reconstruct8_into::<true>(scene, hp, o, d, *m, r);
         }
     }
 
@@ -669,7 +697,7 @@ mod tests {
     #[target_feature(enable = "avx2")]
     fn nouv_batch(scene: &Scene, batch: &[Batch], out: &mut [Hit8]) {
         for ((hp, o, d, m), r) in batch.iter().zip(out) {
-            *r = reconstruct8::<false>(scene, hp, o, d, *m);
+            reconstruct8_into::<false>(scene, hp, o, d, *m, r);
         }
     }
 

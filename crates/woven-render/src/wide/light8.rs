@@ -1,6 +1,7 @@
 //! The lights of the diffuse cross-check scenes for eight shading points: the point light's
 //! [`SceneLight::sample`] and the constant environment's `radiance`, `pdf` and `sample`
-//! (`crate::light::EnvLight`). Lane `i` of every result has the bits of the scalar call for
+//! (`crate::light::EnvLight`), and the escaped-ray term `crate::integrator::add_escaped` of
+//! such scenes ([`Escape8`]). Lane `i` of every result has the bits of the scalar call for
 //! lane `i`'s inputs; a scalar `None` is a cleared lane of [`LightSample8::valid`].
 
 // Kernels the wide path may not use (yet): not dead code to the lint until `path.rs` wires

@@ -7,7 +7,6 @@
 //! order, as the scalar tile loop does, so the image is bit-identical to the scalar path's.
 
 use glam::{Vec2, Vec3};
-use woven_core::sampling::power_heuristic;
 
 use crate::accel::RayPacket8;
 use crate::bsdf::ConductorBsdf;
@@ -26,6 +25,7 @@ use crate::wide::lanes::{F8, LANES, M8, V3x8};
 use crate::wide::light8::{Escape8, Light8};
 use crate::wide::ray8::offset8;
 use crate::wide::sampler8::Sampler8;
+use crate::wide::sampling8::power_heuristic8;
 
 /// The eight paths in flight, in structure-of-arrays form (the fields of
 /// [`PathState`], lane by lane), with their random streams and work items.
@@ -95,12 +95,6 @@ fn set_bit(bits: &mut u8, i: usize, on: bool) {
 /// Most samples a tile keeps before summing them into its pixels (the buffer is 16 bytes
 /// per sample).
 const BLOCK_ITEMS: usize = 4096;
-
-/// [`power_heuristic`] per lane.
-#[inline(always)]
-fn power_heuristic8(a: F8, b: F8) -> F8 {
-    a.zip(b, power_heuristic)
-}
 
 /// Renders the samples `from..to` of every pixel of `t` (no AOVs) with the wide path; the
 /// result is bit-identical to [`crate::render`]'s scalar tile loop.
@@ -697,13 +691,7 @@ fn vertex8<B: Bsdf8>(
             // `transmittance` without null surfaces: one any-hit query per lane, eight at once.
             let need_bits = need.bits();
             counters.shadow_rays += u64::from(need_bits.count_ones());
-            let tmax = ldist.map(|d| {
-                if d.is_finite() {
-                    d * (1.0 - 1e-4)
-                } else {
-                    f32::INFINITY
-                }
-            });
+            let tmax = crate::wide::ray8::shadow_tmax8(ldist);
             let rays = RayPacket8 {
                 o: [origin.x.0, origin.y.0, origin.z.0],
                 d: [lwi.x.0, lwi.y.0, lwi.z.0],
@@ -753,16 +741,22 @@ fn vertex8<B: Bsdf8>(
         m &= m - 1;
         lanes.skip[i] = slot[i];
         lanes.bounces[i] += 1;
-        // Russian roulette.
-        if lanes.bounces[i] >= opts.rr_depth {
-            let b = lanes.beta.get_a(i);
-            let q = b.max_element().min(0.95);
-            let ur = lanes.sampler[i].next_1d();
-            if ur >= q {
-                finish(lanes, out, i);
-                continue;
-            }
-            lanes.beta.set(i, Vec3::from(b / q));
+    }
+    // Russian roulette, on the continuing lanes past `rr_depth`: `q = min(max β, 0.95)`, the
+    // path ends where `u >= q`, else `β /= q` (the scalar step's arithmetic, lane by lane).
+    let rr = go & M8::from_fn(|i| lanes.bounces[i] >= opts.rr_depth);
+    if rr.any() {
+        let q = lanes.beta.max_element().min(F8::splat(0.95));
+        let mut s8 = Sampler8::from_lanes(lanes.sampler);
+        let ur = s8.next_1d_where(rr);
+        lanes.sampler = s8.to_lanes();
+        let end = rr & ur.ge(q);
+        lanes.beta = (rr & !end).select3(lanes.beta / q, lanes.beta);
+        let mut m = end.bits();
+        while m != 0 {
+            let i = m.trailing_zeros() as usize;
+            m &= m - 1;
+            finish(lanes, out, i);
         }
     }
 }
