@@ -20,16 +20,16 @@
 //!
 //! Single-ray cost (callgrind, 1 thread, 128² × 16 spp, instructions per sample, the scalar
 //! path; images bit-identical): 200k-triangle sphere 1704.9 → 1566.8, rough gold sphere
-//! 1705.3 → 1572.8, point-lit quad 1188.1 → 1158.0 (flat list), the sphere on the `Bvh4`
-//! fallback 1933.9 → 1869.1. What did it, in order (on the sphere): the SAH collapse of
-//! `bvh8` (−3; −7 on the gold sphere), the triangle test set up at the first leaf
-//! (`traverse`: half the closest-hit and 72 % of the shadow queries reach no leaf; −57), the
-//! stack length in a register (−4), unchecked node indices (−21), one sign-mask test per
-//! triangle (−7; callgrind's branch model: 15 % fewer mispredictions), the non-AVX2 layouts out
-//! of line (−38) and a one-byte enum tag (−8). Shadow queries cost more than closest-hit ones
-//! because three quarters start on the floor (1.8 node visits) and the rest on the sphere,
-//! inside every box on their leaf's path (9.2 node visits, 3.7 triangle tests), and 94 % are
-//! unoccluded, so no visiting order can help.
+//! 1705.3 → 1572.8, the quads (flat list) 1188.1 → 1149.6 (point light) and 1213.9 → 1176.2
+//! (environment), the sphere on the `Bvh4` fallback 1933.9 → 1869.1. What did it, in order
+//! (on the sphere): the SAH collapse of `bvh8` (−3; −7 on the gold sphere), the triangle test
+//! set up at the first leaf (`traverse`: half the closest-hit and 72 % of the shadow queries
+//! reach no leaf; −57), the stack length in a register (−4), unchecked node indices (−21),
+//! one sign-mask test per triangle (−7; callgrind's branch model: 15 % fewer mispredictions),
+//! the non-AVX2 layouts out of line (−38) and a one-byte enum tag (−8). Shadow queries cost
+//! more than closest-hit ones because three quarters start on the floor (1.8 node visits) and
+//! the rest on the sphere, inside every box on their leaf's path (9.2 node visits, 3.7
+//! triangle tests), and 94 % are unoccluded, so no visiting order can help.
 //!
 //! obvhs pitfalls handled here (dependencies.md §1): closure ids are slots in
 //! `primitive_indices` (triangles are stored in slot order); `−0.0` direction components are

@@ -62,9 +62,9 @@ pub struct RenderSettings {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Engine {
     /// Eight samples at a time in lockstep (the `wide` module): rays traced as 8-ray packets,
-    /// diffuse and rough-conductor vertices shaded by 8-lane kernels (AVX2 where the CPU has
-    /// it), every other event per lane by the scalar code. Renders with AOVs use
-    /// [`Engine::Scalar`].
+    /// diffuse and conductor vertices shaded by 8-lane kernels (AVX2 where the CPU has it),
+    /// every other event (woven cloth, glass, emitters, null surfaces) per lane by the scalar
+    /// code.
     #[default]
     Wide,
     /// One sample at a time: the reference implementation.
@@ -288,12 +288,16 @@ fn render_inner(scene: &Scene, s: &RenderSettings, control: &RenderControl<'_>) 
                     stop.store(true, Ordering::Relaxed);
                     return None;
                 }
-                let r = if s.aovs.is_empty() && s.engine == Engine::Wide {
-                    crate::wide::path::render_tile(scene, s, &opts, *tile, done, end)
-                } else if s.aovs.is_empty() {
-                    render_tile::<false>(scene, s, &opts, *tile, done, end, aov_ch)
-                } else {
-                    render_tile::<true>(scene, s, &opts, *tile, done, end, aov_ch)
+                use crate::wide::path::render_tile as wide;
+                let r = match (s.engine, s.aovs.is_empty()) {
+                    (Engine::Wide, true) => wide::<false>(scene, s, &opts, *tile, done, end),
+                    (Engine::Wide, false) => wide::<true>(scene, s, &opts, *tile, done, end),
+                    (Engine::Scalar, true) => {
+                        render_tile::<false>(scene, s, &opts, *tile, done, end, aov_ch)
+                    }
+                    (Engine::Scalar, false) => {
+                        render_tile::<true>(scene, s, &opts, *tile, done, end, aov_ch)
+                    }
                 };
                 let n = tiles_done.fetch_add(1, Ordering::Relaxed) + 1;
                 if let Some(p) = control.progress {
@@ -394,6 +398,25 @@ fn render_inner(scene: &Scene, s: &RenderSettings, control: &RenderControl<'_>) 
     }
 }
 
+/// The value of AOV `a` for a sample whose camera path recorded `primary` (the first
+/// `a.channels()` entries are used).
+#[inline]
+pub(crate) fn aov_value(a: Aov, primary: &Primary) -> [f32; 3] {
+    match a {
+        Aov::Albedo => primary.albedo.to_array(),
+        Aov::Normal => primary.normal.to_array(),
+        Aov::Depth => [primary.depth, 0.0, 0.0],
+        Aov::Uv => [primary.uv.x, primary.uv.y, 0.0],
+        Aov::YarnNormal => primary.woven.yarn_normal.to_array(),
+        Aov::YarnFamily => [primary.woven.family, 0.0, 0.0],
+        Aov::YarnId => [primary.woven.yarn_id, 0.0, 0.0],
+        Aov::LateralPhase => [primary.woven.s, 0.0, 0.0],
+        Aov::Attenuation => [primary.woven.tau, 0.0, 0.0],
+        Aov::GapMask => [primary.gap, 0.0, 0.0],
+        Aov::UvOffset => [primary.woven.uv_offset.x, primary.woven.uv_offset.y, 0.0],
+    }
+}
+
 /// Renders the samples `from..to` of every pixel of `t`. `AOV`: whether any AOV is recorded
 /// (without, the path loop keeps only the alpha of its primary-hit record).
 fn render_tile<const AOV: bool>(
@@ -449,21 +472,7 @@ fn render_tile<const AOV: bool>(
                 }
                 let mut c = lk * aov_ch;
                 for a in &s.aovs {
-                    let v: [f32; 3] = match a {
-                        Aov::Albedo => primary.albedo.to_array(),
-                        Aov::Normal => primary.normal.to_array(),
-                        Aov::Depth => [primary.depth, 0.0, 0.0],
-                        Aov::Uv => [primary.uv.x, primary.uv.y, 0.0],
-                        Aov::YarnNormal => primary.woven.yarn_normal.to_array(),
-                        Aov::YarnFamily => [primary.woven.family, 0.0, 0.0],
-                        Aov::YarnId => [primary.woven.yarn_id, 0.0, 0.0],
-                        Aov::LateralPhase => [primary.woven.s, 0.0, 0.0],
-                        Aov::Attenuation => [primary.woven.tau, 0.0, 0.0],
-                        Aov::GapMask => [primary.gap, 0.0, 0.0],
-                        Aov::UvOffset => {
-                            [primary.woven.uv_offset.x, primary.woven.uv_offset.y, 0.0]
-                        }
-                    };
+                    let v = aov_value(*a, &primary);
                     for &vv in v.iter().take(a.channels()) {
                         aov[c] += if vv.is_finite() { vv as f64 } else { 0.0 };
                         c += 1;

@@ -11,7 +11,7 @@ use glam::{Affine3A, Mat3, Quat, Vec3};
 use woven_core::weave::pattern::WeavePattern;
 use woven_core::woven::{WovenMaterial, WovenParams};
 use woven_render::{
-    BvhKind, Camera, Engine, EnvMap, Environment, Filter, Light, LookAt, Material, Mesh,
+    Aov, BvhKind, Camera, Engine, EnvMap, Environment, Filter, Light, LookAt, Material, Mesh,
     RenderControl, RenderSettings, Scene, SceneBuilder, Strategy, Texture, Wrap, render,
 };
 
@@ -109,6 +109,11 @@ fn same_both_ways(name: &str, scene: &Scene, s: &RenderSettings) {
         .count();
     assert_eq!(differ, 0, "{name}: {differ} of {} pixels differ", a.len());
     assert_eq!(wide.film.samples, scalar.film.samples, "{name}");
+    assert_eq!(wide.film.aovs.len(), scalar.film.aovs.len());
+    for (a, b) in wide.film.aovs.iter().zip(&scalar.film.aovs) {
+        let same = a.data.iter().zip(&b.data).all(|(x, y)| x.to_bits() == y.to_bits());
+        assert!(same && a.aov == b.aov, "{name}: AOV {:?} differs", a.aov);
+    }
     assert_eq!(
         (
             wide.stats.rays,
@@ -157,6 +162,11 @@ fn diffuse_and_conductors_under_point_and_environment_light() {
     // Lights only, no environment: escaped paths bring nothing.
     let sc = scene(DIFFUSE, DIFFUSE, conductor(0.2), &[POINT], None, cam, BvhKind::Bvh8);
     same_both_ways("point only", &sc, &settings(33, 21, 3));
+    let with_aovs = RenderSettings {
+        aovs: Aov::ALL.to_vec(),
+        ..settings(33, 21, 5)
+    };
+    same_both_ways("point only, AOVs", &sc, &with_aovs);
     // The environment as the only light (sampled by next-event estimation, eight at a time).
     let env = Some(Environment::Constant(Vec3::new(0.9, 0.8, 0.7)));
     let sc = scene(DIFFUSE, conductor(0.3), DIFFUSE, &[], env, cam, BvhKind::Bvh8);
@@ -287,6 +297,12 @@ fn textures_emitters_glass_null_surfaces_and_cloth() {
     for (name, floor, sphere, cube) in cases {
         let sc = scene(floor, sphere, cube, &[POINT], env.clone(), cam, BvhKind::Bvh8);
         same_both_ways(name, &sc, &settings(29, 23, 4));
+        // Every AOV (the first scattering vertex's record, per lane).
+        let with_aovs = RenderSettings {
+            aovs: Aov::ALL.to_vec(),
+            ..settings(29, 23, 3)
+        };
+        same_both_ways(&format!("{name}, AOVs"), &sc, &with_aovs);
     }
 }
 

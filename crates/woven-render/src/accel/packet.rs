@@ -8,9 +8,26 @@
 //!   its own axis permutation, so each vertex is broadcast to both 128-bit halves and its
 //!   coordinates picked per lane by `vpermilps`; then the same IEEE operations in the same
 //!   order as the scalar test. Lanes whose single-precision edge function is exactly zero take
-//!   the scalar double-precision decision (as the scalar test does).
+//!   the scalar double-precision decision (as the scalar test does). Triangles are tested in
+//!   slot order, as by the single-ray loop, so ties resolve the same way.
+//! - The 8-wide BVH (`Bvh::B8`), packets whose active directions lie in one octant (camera
+//!   rays, shadow rays to one light): one traversal for the packet while more than
+//!   [`SOLO_LANES`] lanes enter a node (each child box tested against all of them, the box
+//!   test's operations lane by lane; leaves by the eight-lane triangle test), then a
+//!   single-ray traversal per lane for the subtree where the lanes have parted. Each lane
+//!   tests every box and triangle its single-ray query would need, so its nearest `t` is the
+//!   same; lanes that met a triangle at exactly their closest `t` so far (a tie, whose winner
+//!   depends on the visiting order) are answered again by the single-ray query. Other packets
+//!   (bounce rays) run the single-ray query per lane.
 //! - Every other layout: a loop over the single-ray queries (lane order; identical by
 //!   construction).
+//!
+//! Measured (callgrind, instructions per ray inside the query loop, scratch driver with the
+//! cross-check scenes' geometry, camera and light, 128² camera rays as 8 jittered samples per
+//! pixel, shadow rays from their hits to the point light; single-ray loop → packet): quad
+//! camera 189 → 49, shadow (any hit) 124 → 44; 64 × 32 sphere on a floor camera 343 → 251,
+//! shadow 365 → 278; 317 × 317 sphere (200k triangles) camera 364 → 279, shadow 445 → 368;
+//! bounce rays (random hemisphere directions) unchanged but for the octant test (+1 to +2 %).
 
 // Until the wide path (`crate::wide`) calls the queries.
 #![allow(dead_code)]
@@ -24,10 +41,13 @@ use glam::{Vec3A, Vec4};
 
 use core::mem::MaybeUninit;
 
+use super::bvh8::STACK8;
+use super::{Accel, LEAF, LEAF_COUNT_BITS, LEAF_MAX_COUNT};
 #[cfg(target_arch = "x86_64")]
-use super::Bvh;
-use super::bvh8::{Bvh8, Node8, STACK8};
-use super::{Accel, LEAF, LEAF_COUNT_BITS, LEAF_MAX_COUNT, WoopRay};
+use super::{
+    Bvh, WoopRay,
+    bvh8::{Bvh8, Node8},
+};
 
 /// Lanes of a packet.
 pub(crate) const LANES: usize = 8;
@@ -480,8 +500,11 @@ fn leaf_slots(r: u32) -> (usize, usize) {
 
 /// Lanes at or below this count in a node's lane mask leave the packet traversal there: each
 /// finishes that subtree by a single-ray traversal ([`lane_subtree`]), which is cheaper than
-/// testing the node's boxes for all eight lanes on behalf of one or two.
-const SOLO_LANES: u32 = 4;
+/// testing each child box for all eight lanes on behalf of a few. Measured (instructions per
+/// camera / shadow ray, 64 × 32 sphere and 200k-triangle sphere): 2 → 237 / 268 and 321 /
+/// 428; 4 → 248 / 273 and 290 / 384; 6 → 251 / 278 and 279 / 368; 7 → 249 / 279 and 275 /
+/// 365 (the dense mesh's lanes part a few levels above its leaves).
+const SOLO_LANES: u32 = 6;
 
 /// Whether the active lanes' directions lie in one octant (camera rays, shadow rays to one
 /// light from nearby points: the lanes visit mostly the same nodes, and the packet traversal
@@ -1432,7 +1455,10 @@ mod tests {
                     Vec3A::splat(1e30).copysign(dir),
                 );
                 let li = Vec3A::new(lc.inv[0][i], lc.inv[1][i], lc.inv[2][i]);
-                assert_eq!(li.to_array().map(f32::to_bits), inv.to_array().map(f32::to_bits));
+                assert_eq!(
+                    li.to_array().map(f32::to_bits),
+                    inv.to_array().map(f32::to_bits)
+                );
                 let s = w.intersect_soa(&soa, r.tmin[i], r.tmax[i]);
                 let p = (ok >> i & 1 == 1).then_some((t[i], b1[i], b2[i]));
                 let b = |h: Option<(f32, f32, f32)>| h.map(|(t, u, v)| [t, u, v].map(f32::to_bits));

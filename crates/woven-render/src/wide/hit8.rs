@@ -248,9 +248,9 @@ fn interpolated_frames<const UV: bool>(
         // The transforms, gathered only when some lane has one.
         let mut to_world = [V3x8::ZERO; 3];
         let mut normal_matrix = [V3x8::ZERO; 3];
-        for i in 0..LANES {
+        for (i, &ii) in instance.iter().enumerate() {
             if transformed.get(i) {
-                let inst = &scene.instances[instance[i] as usize];
+                let inst = &scene.instances[ii as usize];
                 let m = &inst.to_world.matrix3;
                 to_world[0].set(i, Vec3::from(m.x_axis));
                 to_world[1].set(i, Vec3::from(m.y_axis));
@@ -330,7 +330,7 @@ mod tests {
         let sphere = Mesh::sphere(0.45, 20, 10).unwrap();
         let n0 = sphere.normals.clone().unwrap();
         let inward: Vec<Vec3> = n0.iter().map(|n| -*n).collect();
-        let mut rng = Rng(0x5eed_0f_4a11_b0b5);
+        let mut rng = Rng(0x005e_ed0f_4a11_b0b5);
         // Latitude rows 3 and 4 (21 vertices each) zero or tiny: `try_normalize` fails on
         // the band between them.
         let scrambled: Vec<Vec3> = n0
@@ -413,7 +413,10 @@ mod tests {
             let s = scene.reconstruct(hp.slot[i], hp.t[i], hp.b1[i], hp.b2[i], o.get(i), d.get(i));
             let c = &s.ctx;
             let f = w.frame.lane(i);
-            let lane = format!("lane {i}: slot {} b1 {} b2 {}", hp.slot[i], hp.b1[i], hp.b2[i]);
+            let lane = format!(
+                "lane {i}: slot {} b1 {} b2 {}",
+                hp.slot[i], hp.b1[i], hp.b2[i]
+            );
             assert!(same3(w.p.get(i), c.position), "position {lane}");
             assert!(same3(w.ng.get(i), c.geometric_normal), "ng {lane}");
             assert!(same3(w.wo.get(i), c.wo), "wo {lane}");
@@ -433,14 +436,30 @@ mod tests {
     fn check_plain(scene: &Scene, hp: &HitPacket8, o: &V3x8, d: &V3x8, mask: u8) {
         let w = reconstruct8::<true>(scene, hp, o, d, mask);
         check(scene, hp, o, d, mask, &w);
-        check_no_uv(scene, hp, o, d, mask, &w, &reconstruct8::<false>(scene, hp, o, d, mask));
+        check_no_uv(
+            scene,
+            hp,
+            o,
+            d,
+            mask,
+            &w,
+            &reconstruct8::<false>(scene, hp, o, d, mask),
+        );
     }
 
     #[target_feature(enable = "avx2")]
     fn check_avx2(scene: &Scene, hp: &HitPacket8, o: &V3x8, d: &V3x8, mask: u8) {
         let w = reconstruct8::<true>(scene, hp, o, d, mask);
         check(scene, hp, o, d, mask, &w);
-        check_no_uv(scene, hp, o, d, mask, &w, &reconstruct8::<false>(scene, hp, o, d, mask));
+        check_no_uv(
+            scene,
+            hp,
+            o,
+            d,
+            mask,
+            &w,
+            &reconstruct8::<false>(scene, hp, o, d, mask),
+        );
     }
 
     /// `reconstruct8::<false>` gives `reconstruct8::<true>`'s fields, `uv` zero.
@@ -469,7 +488,7 @@ mod tests {
             rng.range(-2.0, 2.0),
             rng.range(-1.2, 1.8),
         );
-        let o = if rng.bits() % 4 == 0 {
+        let o = if rng.bits().is_multiple_of(4) {
             Vec3::new(
                 rng.range(-1.5, 1.5),
                 rng.range(-1.5, 1.5),
@@ -516,7 +535,9 @@ mod tests {
                 for i in 0..LANES {
                     if active >> i & 1 != 0
                         && let Some((slot, t, b1, b2)) =
-                            scene.accel.closest(r.origin(i), r.dir(i), 0.0, f32::INFINITY, u32::MAX)
+                            scene
+                                .accel
+                                .closest(r.origin(i), r.dir(i), 0.0, f32::INFINITY, u32::MAX)
                     {
                         (hp.slot[i], hp.t[i], hp.b1[i], hp.b2[i]) = (slot, t, b1, b2);
                     }
@@ -533,7 +554,14 @@ mod tests {
                     mask |= 1 << i;
                     let info = &scene.slots[hp.slot[i] as usize];
                     per_instance[info.instance as usize] += 1;
-                    let s = scene.reconstruct(hp.slot[i], hp.t[i], hp.b1[i], hp.b2[i], o.get(i), d.get(i));
+                    let s = scene.reconstruct(
+                        hp.slot[i],
+                        hp.t[i],
+                        hp.b1[i],
+                        hp.b2[i],
+                        o.get(i),
+                        d.get(i),
+                    );
                     if info.instance == 7 {
                         flipped += 1;
                     }
@@ -574,7 +602,11 @@ mod tests {
                     (rng.awkward(1e30), rng.awkward(2.0))
                 } else {
                     let (x, y) = (rng.unit(), rng.unit());
-                    if k == 1 { (x, y) } else { (x * (1.0 - y), y * x) }
+                    if k == 1 {
+                        (x, y)
+                    } else {
+                        (x * (1.0 - y), y * x)
+                    }
                 };
                 (hp.t[i], hp.b1[i], hp.b2[i]) = (rng.awkward(10.0).abs(), b1, b2);
             }
@@ -646,8 +678,7 @@ mod tests {
     /// What `path.rs` does per lane today (the flat shortcut, `Scene::reconstruct` otherwise,
     /// stores into the lanes): the scalar side of the cost comparison.
     #[inline(always)]
-    fn scalar8(scene: &Scene, h: &HitPacket8, o: &V3x8, d: &V3x8, mask: u8) -> Hit8 {
-        let mut at = Hit8::default();
+    fn scalar8(scene: &Scene, h: &HitPacket8, o: &V3x8, d: &V3x8, mask: u8, at: &mut Hit8) {
         let mut m = mask;
         while m != 0 {
             let i = m.trailing_zeros() as usize;
@@ -678,7 +709,6 @@ mod tests {
             at.uv.1.0[i] = uv.y;
             at.t.0[i] = t;
         }
-        at
     }
 
     type Batch = (HitPacket8, V3x8, V3x8, u8);
@@ -706,7 +736,7 @@ mod tests {
     #[target_feature(enable = "avx2")]
     fn scalar_batch(scene: &Scene, batch: &[Batch], out: &mut [Hit8]) {
         for ((hp, o, d, m), r) in batch.iter().zip(out) {
-            *r = scalar8(scene, hp, o, d, *m);
+            scalar8(scene, hp, o, d, *m, r);
         }
     }
 
@@ -727,7 +757,11 @@ mod tests {
         let ball = b.add_mesh(Mesh::sphere(1.0, 64, 32).unwrap());
         let floor = b.add_mesh(Mesh::rectangle(8.0, 8.0, 1, 1).unwrap());
         b.add_instance(ball, m, Affine3A::IDENTITY);
-        b.add_instance(floor, m, Affine3A::from_translation(Vec3::new(0.0, 0.0, -1.0)));
+        b.add_instance(
+            floor,
+            m,
+            Affine3A::from_translation(Vec3::new(0.0, 0.0, -1.0)),
+        );
         b.set_camera(Camera::Perspective {
             look_at: LookAt {
                 eye: Vec3::new(0.0, -5.0, 2.5),
@@ -757,7 +791,14 @@ mod tests {
                     0.0,
                     0.6 + c.y + 0.02 * (i / 4) as f32,
                 );
-                r.set(i, eye, (target - eye).normalize(), 0.0, f32::INFINITY, u32::MAX);
+                r.set(
+                    i,
+                    eye,
+                    (target - eye).normalize(),
+                    0.0,
+                    f32::INFINITY,
+                    u32::MAX,
+                );
             }
             let hp = scene.accel.closest8(&r, 0xff);
             let mut mask = 0u8;
@@ -812,6 +853,9 @@ mod tests {
         if mode.is_empty() {
             assert!(flat > 1000 && curved > 1000, "{flat} {curved}");
         }
-        println!("W4 batch: {} packets, {flat} flat and {curved} curved lanes", batch.len());
+        println!(
+            "W4 batch: {} packets, {flat} flat and {curved} curved lanes",
+            batch.len()
+        );
     }
 }

@@ -14,7 +14,8 @@ use crate::integrator::{
     Counters, PathOptions, PathState, Primary, add_escaped, path_constants, step, transmittance,
 };
 use crate::material::{Material, diffuse_albedo};
-use crate::render::{RenderSettings, Tile, TileResult};
+use crate::film::Aov;
+use crate::render::{RenderSettings, Tile, TileResult, aov_value};
 use crate::sampler::Sampler;
 use crate::scene::Scene;
 use crate::wide::camera8::{Pinhole8, filter_sample8};
@@ -42,8 +43,10 @@ struct Lanes {
     nulls: [u32; LANES],
     /// Bit `i`: lane `i`'s last BSDF sample was a delta one.
     prev_delta: u8,
-    /// Bit `i`: lane `i`'s camera ray reached a surface (the alpha channel).
+    /// Bit `i`: lane `i`'s camera ray reached a surface (the alpha channel), without AOVs.
     primary_hit: u8,
+    /// With AOVs: each lane's primary-hit record (the scalar path's, filled the same way).
+    primary: [Primary; LANES],
     /// Bit `i`: lane `i` holds a path.
     alive: u8,
     sampler: [Sampler; LANES],
@@ -92,13 +95,50 @@ fn set_bit(bits: &mut u8, i: usize, on: bool) {
     *bits = (*bits & !(1 << i)) | (u8::from(on) << i);
 }
 
+/// Where finished samples go until their block is summed: radiance and alpha, and the AOV
+/// channels, per work item of the block.
+struct Out<'a> {
+    rgba: Vec<[f32; 4]>,
+    aov: Vec<f32>,
+    aovs: &'a [Aov],
+    /// AOV channels per sample.
+    ch: usize,
+}
+
+impl Out<'_> {
+    /// Ends lane `i`'s path: its radiance, alpha and (with `AOV`) AOV values go to its work
+    /// item.
+    #[inline(always)]
+    fn finish<const AOV: bool>(&mut self, lanes: &mut Lanes, i: usize) {
+        let v = lanes.l.get(i);
+        let hit = if AOV {
+            lanes.primary[i].hit
+        } else {
+            lanes.primary_hit >> i & 1 != 0
+        };
+        let k = lanes.item[i] as usize;
+        self.rgba[k] = [v.x, v.y, v.z, if hit { 1.0 } else { 0.0 }];
+        if AOV {
+            let mut c = k * self.ch;
+            for a in self.aovs {
+                let v = aov_value(*a, &lanes.primary[i]);
+                for &vv in v.iter().take(a.channels()) {
+                    self.aov[c] = vv;
+                    c += 1;
+                }
+            }
+        }
+        lanes.alive &= !(1 << i);
+    }
+}
+
 /// Most samples a tile keeps before summing them into its pixels (the buffer is 16 bytes
 /// per sample).
 const BLOCK_ITEMS: usize = 4096;
 
-/// Renders the samples `from..to` of every pixel of `t` (no AOVs) with the wide path; the
-/// result is bit-identical to [`crate::render`]'s scalar tile loop.
-pub(crate) fn render_tile(
+/// Renders the samples `from..to` of every pixel of `t` with the wide path (`AOV`: whether
+/// any AOV is recorded); the result is bit-identical to [`crate::render`]'s scalar tile loop.
+pub(crate) fn render_tile<const AOV: bool>(
     scene: &Scene,
     s: &RenderSettings,
     opts: &PathOptions,
@@ -109,9 +149,9 @@ pub(crate) fn render_tile(
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU supports AVX2.
-        return unsafe { render_tile_avx2(scene, s, opts, t, from, to) };
+        return unsafe { render_tile_avx2::<AOV>(scene, s, opts, t, from, to) };
     }
-    render_tile_impl(scene, s, opts, t, from, to)
+    render_tile_impl::<AOV>(scene, s, opts, t, from, to)
 }
 
 /// [`render_tile_impl`] compiled for AVX2 (the lane loops become 256-bit instructions).
@@ -120,7 +160,7 @@ pub(crate) fn render_tile(
 /// The CPU must support AVX2.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn render_tile_avx2(
+unsafe fn render_tile_avx2<const AOV: bool>(
     scene: &Scene,
     s: &RenderSettings,
     opts: &PathOptions,
@@ -128,11 +168,11 @@ unsafe fn render_tile_avx2(
     from: u32,
     to: u32,
 ) -> TileResult {
-    render_tile_impl(scene, s, opts, t, from, to)
+    render_tile_impl::<AOV>(scene, s, opts, t, from, to)
 }
 
 #[inline(always)]
-fn render_tile_impl(
+fn render_tile_impl<const AOV: bool>(
     scene: &Scene,
     s: &RenderSettings,
     opts: &PathOptions,
@@ -146,8 +186,15 @@ fn render_tile_impl(
     // sample's radiance and alpha is kept until its block is done, then summed per pixel in
     // sample order.
     let block_px = (BLOCK_ITEMS / per_pixel.max(1)).clamp(1, n.max(1));
-    let mut out = vec![[0.0f32; 4]; block_px * per_pixel];
+    let aov_ch: usize = s.aovs.iter().map(|a| a.channels()).sum();
+    let mut out = Out {
+        rgba: vec![[0.0f32; 4]; block_px * per_pixel],
+        aov: vec![0.0f32; if AOV { block_px * per_pixel * aov_ch } else { 0 }],
+        aovs: &s.aovs,
+        ch: aov_ch,
+    };
     let mut beauty = vec![[0.0f64; 4]; n];
+    let mut aov = vec![0.0f64; if AOV { n * aov_ch } else { 0 }];
     let mut non_finite = 0u64;
     let mut counters = Counters::default();
     let aspect = s.width as f32 / s.height as f32;
@@ -167,22 +214,11 @@ fn render_tile_impl(
         nulls: [0; LANES],
         prev_delta: 0,
         primary_hit: 0,
+        primary: [Primary::default(); LANES],
         alive: 0,
         sampler: [Sampler::new(0, 0, 0, 0); LANES],
         item: [0; LANES],
     };
-    // Ends lane `i`'s path: its radiance and alpha go to its work item.
-    let finish = |lanes: &mut Lanes, out: &mut [[f32; 4]], i: usize| {
-        let v = lanes.l.get(i);
-        let a = if lanes.primary_hit >> i & 1 != 0 {
-            1.0
-        } else {
-            0.0
-        };
-        out[lanes.item[i] as usize] = [v.x, v.y, v.z, a];
-        lanes.alive &= !(1 << i);
-    };
-
     // Reused from iteration to iteration: only the lanes in its mask are read.
     let mut at = Surfaces::default();
     let pinhole = Pinhole8::new(&scene.camera, &scene.basis, aspect);
@@ -272,6 +308,14 @@ fn render_tile_impl(
                 }
                 lanes.prev_delta |= fresh;
                 lanes.primary_hit &= !fresh;
+            if AOV {
+                let mut f = fresh;
+                while f != 0 {
+                    let i = f.trailing_zeros() as usize;
+                    f &= f - 1;
+                    lanes.primary[i] = Primary::default();
+                }
+            }
                 lanes.alive |= fresh;
             }
             if lanes.alive == 0 {
@@ -330,7 +374,7 @@ fn render_tile_impl(
                                 let w = &scene.accel.tris[slot as usize];
                                 let p = Vec3::from(w[0] * b0 + w[1] * b1 + w[2] * b2);
                                 let p = if p.is_finite() { p } else { o + d * t };
-                                let uv = if texture.is_some() {
+                                let uv = if AOV || texture.is_some() {
                                     f.uv[0] * b0 + f.uv[1] * b1 + f.uv[2] * b2
                                 } else {
                                     Vec2::ZERO
@@ -363,6 +407,7 @@ fn render_tile_impl(
                             }
                             _ => {}
                         }
+                        (at.uv.0.0[i], at.uv.1.0[i]) = (uv.x, uv.y);
                         at.t.0[i] = t;
                         at.slot[i] = slot;
                         continue;
@@ -371,11 +416,15 @@ fn render_tile_impl(
                     Some(scene.reconstruct(slot, hit.1.0[i], hit.2.0[i], hit.3.0[i], o, d))
                 };
                 let mut st = lanes.get(i);
-                let mut primary = Primary {
-                    hit: lanes.primary_hit >> i & 1 != 0,
-                    ..Primary::default()
+                let mut primary = if AOV {
+                    lanes.primary[i]
+                } else {
+                    Primary {
+                        hit: lanes.primary_hit >> i & 1 != 0,
+                        ..Primary::default()
+                    }
                 };
-                let go = step::<false>(
+                let go = step::<AOV>(
                     scene,
                     &found,
                     eps,
@@ -387,9 +436,13 @@ fn render_tile_impl(
                     &mut primary,
                 );
                 lanes.put(i, &st);
-                set_bit(&mut lanes.primary_hit, i, primary.hit);
+                if AOV {
+                    lanes.primary[i] = primary;
+                } else {
+                    set_bit(&mut lanes.primary_hit, i, primary.hit);
+                }
                 if !go {
-                    finish(&mut lanes, &mut out, i);
+                    out.finish::<AOV>(&mut lanes, i);
                 }
             }
             // Escaped: the scalar step's environment and distant-cone terms.
@@ -424,12 +477,12 @@ fn render_tile_impl(
                 while m != 0 {
                     let i = m.trailing_zeros() as usize;
                     m &= m - 1;
-                    finish(&mut lanes, &mut out, i);
+                    out.finish::<AOV>(&mut lanes, i);
                 }
             }
             if at.diffuse != 0 {
                 let b = Lambert8 { albedo: at.albedo };
-                vertex8(
+                vertex8::<_, AOV>(
                     scene,
                     light8,
                     &b,
@@ -437,7 +490,6 @@ fn render_tile_impl(
                     at.diffuse,
                     &mut lanes,
                     &mut out,
-                    &finish,
                     eps,
                     sel_pdf,
                     opts,
@@ -445,7 +497,7 @@ fn render_tile_impl(
                 );
             }
             if let Some((_, b)) = &conductor {
-                vertex8(
+                vertex8::<_, AOV>(
                     scene,
                     light8,
                     b,
@@ -453,7 +505,6 @@ fn render_tile_impl(
                     at.conductor,
                     &mut lanes,
                     &mut out,
-                    &finish,
                     eps,
                     sel_pdf,
                     opts,
@@ -463,9 +514,22 @@ fn render_tile_impl(
         }
 
         // Per pixel, in sample order: the scalar loop's additions.
+        if AOV {
+            for (px, samples) in out.aov[..(n_items - first) * aov_ch]
+                .chunks_exact(per_pixel.max(1) * aov_ch)
+                .enumerate()
+            {
+                let acc = &mut aov[(p0 + px) * aov_ch..(p0 + px + 1) * aov_ch];
+                for v in samples.chunks_exact(aov_ch) {
+                    for (a, &vv) in acc.iter_mut().zip(v) {
+                        *a += if vv.is_finite() { vv as f64 } else { 0.0 };
+                    }
+                }
+            }
+        }
         for (acc, samples) in beauty[p0..p1]
             .iter_mut()
-            .zip(out[..n_items - first].chunks_exact(per_pixel.max(1)))
+            .zip(out.rgba[..n_items - first].chunks_exact(per_pixel.max(1)))
         {
             for v in samples {
                 let mut l = Vec3::new(v[0], v[1], v[2]);
@@ -483,7 +547,7 @@ fn render_tile_impl(
     TileResult {
         tile: t,
         beauty,
-        aov: Vec::new(),
+        aov,
         counters,
         non_finite,
     }
@@ -503,6 +567,8 @@ struct Surfaces {
     frame: Frame8,
     /// The albedo of diffuse lanes.
     albedo: V3x8,
+    /// Texture coordinates (of textured diffuse lanes, and of every lane with AOVs).
+    uv: (F8, F8),
     t: F8,
     slot: [u32; LANES],
     /// Lanes at diffuse surfaces.
@@ -521,6 +587,8 @@ trait Bsdf8 {
     fn eval_pdf8(&self, wo: V3x8, wi: V3x8) -> (V3x8, F8);
     /// `sample` per lane: `(wi, weight, pdf, delta, valid)`, `valid` where it is `Some`.
     fn sample8(&self, wo: V3x8, u: (F8, F8)) -> (V3x8, V3x8, F8, M8, M8);
+    /// Lane `i`'s `HitBsdf::albedo` (the albedo AOV; both BSDFs have one).
+    fn albedo(&self, i: usize) -> Vec3;
 }
 
 /// Lambertian lanes, each with its albedo.
@@ -542,6 +610,10 @@ impl Bsdf8 for Lambert8 {
         let b = lambert8::sample8(self.albedo, wo, u);
         (b.wi, b.weight, b.pdf, M8::NONE, b.valid)
     }
+    #[inline(always)]
+    fn albedo(&self, i: usize) -> Vec3 {
+        self.albedo.get(i)
+    }
 }
 
 impl Bsdf8 for Conductor8 {
@@ -558,19 +630,22 @@ impl Bsdf8 for Conductor8 {
         let b = Conductor8::sample8(self, wo, u);
         (b.wi, b.weight, b.pdf, b.delta, b.valid)
     }
+    #[inline(always)]
+    fn albedo(&self, _: usize) -> Vec3 {
+        crate::bsdf::HitBsdf::Conductor(self.bsdf).albedo().unwrap_or(Vec3::ZERO)
+    }
 }
 
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn vertex8<B: Bsdf8>(
+fn vertex8<B: Bsdf8, const AOV: bool>(
     scene: &Scene,
     light8: Option<Light8>,
     b: &B,
     at: &Surfaces,
     mut mask: u8,
     lanes: &mut Lanes,
-    out: &mut [[f32; 4]],
-    finish: &impl Fn(&mut Lanes, &mut [[f32; 4]], usize),
+    out: &mut Out<'_>,
     eps: f32,
     sel_pdf: f32,
     opts: &PathOptions,
@@ -588,11 +663,26 @@ fn vertex8<B: Bsdf8>(
     while m != 0 {
         let i = m.trailing_zeros() as usize;
         m &= m - 1;
-        if lanes.bounces[i] == 0 {
-            lanes.primary_hit |= 1 << i;
+        if !AOV {
+            if lanes.bounces[i] == 0 {
+                lanes.primary_hit |= 1 << i;
+            }
+        } else if lanes.bounces[i] == 0 && !lanes.primary[i].hit {
+            // `Vertex::vertex`'s record of the first scattering vertex.
+            let (n, wo_i) = (frame.n.get(i), wo.get(i));
+            let pr = &mut lanes.primary[i];
+            *pr = Primary {
+                hit: true,
+                albedo: b.albedo(i),
+                normal: if n.dot(wo_i) < 0.0 { -n } else { n },
+                depth: lanes.travelled.0[i],
+                uv: glam::Vec2::new(at.uv.0.0[i], at.uv.1.0[i]),
+                woven: Default::default(),
+                gap: pr.gap,
+            };
         }
         if lanes.bounces[i] >= opts.max_depth {
-            finish(lanes, out, i);
+            out.finish::<AOV>(lanes, i);
             mask &= !(1 << i);
         }
     }
@@ -727,7 +817,7 @@ fn vertex8<B: Bsdf8>(
     while m != 0 {
         let i = m.trailing_zeros() as usize;
         m &= m - 1;
-        finish(lanes, out, i);
+        out.finish::<AOV>(lanes, i);
     }
     lanes.beta = go.select3(beta, lanes.beta);
     lanes.prev_pdf = go.select(pdf, lanes.prev_pdf);
@@ -756,7 +846,7 @@ fn vertex8<B: Bsdf8>(
         while m != 0 {
             let i = m.trailing_zeros() as usize;
             m &= m - 1;
-            finish(lanes, out, i);
+            out.finish::<AOV>(lanes, i);
         }
     }
 }
