@@ -55,6 +55,28 @@ struct Lanes {
 }
 
 impl Lanes {
+    /// No path in any lane.
+    fn new() -> Lanes {
+        Lanes {
+            o: V3x8::ZERO,
+            d: V3x8::ZERO,
+            beta: V3x8::ZERO,
+            l: V3x8::ZERO,
+            prev_p: V3x8::ZERO,
+            prev_pdf: F8::ZERO,
+            travelled: F8::ZERO,
+            skip: [0; LANES],
+            bounces: [0; LANES],
+            nulls: [0; LANES],
+            prev_delta: 0,
+            primary_hit: 0,
+            primary: [Primary::default(); LANES],
+            alive: 0,
+            sampler: [Sampler::new(0, 0, 0, 0); LANES],
+            item: [0; LANES],
+        }
+    }
+
     /// Lane `i`'s path as the scalar path's state.
     #[inline(always)]
     fn get(&self, i: usize) -> PathState {
@@ -201,24 +223,7 @@ fn render_tile_impl<const AOV: bool>(
     let camera = scene.camera.prepare(&scene.basis, aspect);
     let (eps, sel_pdf) = path_constants(scene);
 
-    let mut lanes = Lanes {
-        o: V3x8::ZERO,
-        d: V3x8::ZERO,
-        beta: V3x8::ZERO,
-        l: V3x8::ZERO,
-        prev_p: V3x8::ZERO,
-        prev_pdf: F8::ZERO,
-        travelled: F8::ZERO,
-        skip: [0; LANES],
-        bounces: [0; LANES],
-        nulls: [0; LANES],
-        prev_delta: 0,
-        primary_hit: 0,
-        primary: [Primary::default(); LANES],
-        alive: 0,
-        sampler: [Sampler::new(0, 0, 0, 0); LANES],
-        item: [0; LANES],
-    };
+    let mut lanes = Lanes::new();
     // Reused from iteration to iteration: only the lanes in its mask are read.
     let mut at = Surfaces::default();
     let pinhole = Pinhole8::new(&scene.camera, &scene.basis, aspect);
@@ -859,23 +864,7 @@ mod tests {
     /// The lane view of the path state gives back what was stored, to the bit.
     #[test]
     fn lane_state_round_trips() {
-        let mut lanes = Lanes {
-            o: V3x8::ZERO,
-            d: V3x8::ZERO,
-            beta: V3x8::ZERO,
-            l: V3x8::ZERO,
-            prev_p: V3x8::ZERO,
-            prev_pdf: F8::ZERO,
-            travelled: F8::ZERO,
-            skip: [0; LANES],
-            bounces: [0; LANES],
-            nulls: [0; LANES],
-            prev_delta: 0,
-            primary_hit: 0,
-            alive: 0,
-            sampler: [Sampler::new(0, 0, 0, 0); LANES],
-            item: [0; LANES],
-        };
+        let mut lanes = Lanes::new();
         for i in 0..LANES {
             let f = i as f32;
             let mut st = PathState::new(Vec3::new(f, -f, 0.5), Vec3::new(0.0, 1.0, -f));
