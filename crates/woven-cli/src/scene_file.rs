@@ -67,6 +67,8 @@ pub struct RenderDesc {
     pub tonemap: Opt<String>,
     /// Default EXR output path (relative to the scene file).
     pub output: Opt<String>,
+    /// Render engine: `wide` (default) or `scalar`.
+    pub engine: Opt<String>,
 }
 
 /// `[camera]`.

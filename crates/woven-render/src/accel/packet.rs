@@ -340,22 +340,19 @@ impl Woop8 {
         let [cx, cy, cz] = self.shear(v[2]);
         let mul = |p, q| _mm256_mul_ps(p, q);
         // u = c.x b.y − c.y b.x, v = a.x c.y − a.y c.x, w = b.x a.y − b.y a.x.
-        let mut u = _mm256_sub_ps(mul(cx, by), mul(cy, bx));
-        let mut vv = _mm256_sub_ps(mul(ax, cy), mul(ay, cx));
-        let mut w = _mm256_sub_ps(mul(bx, ay), mul(by, ax));
+        let u = _mm256_sub_ps(mul(cx, by), mul(cy, bx));
+        let vv = _mm256_sub_ps(mul(ax, cy), mul(ay, cx));
+        let w = _mm256_sub_ps(mul(bx, ay), mul(by, ax));
         let zero = _mm256_setzero_ps();
         let eq0 = |e| _mm256_cmp_ps::<_CMP_EQ_OQ>(e, zero);
         let on_edge = _mm256_and_ps(live, _mm256_or_ps(_mm256_or_ps(eq0(u), eq0(vv)), eq0(w)));
         let edge_lanes = _mm256_movemask_ps(on_edge) as u32;
-        if edge_lanes != 0 {
-            edge_f64(
-                edge_lanes,
-                [ax, ay, bx, by, cx, cy],
-                &mut u,
-                &mut vv,
-                &mut w,
-            );
-        }
+        // By value (not through references, which would keep u, v, w in memory).
+        let [u, vv, w] = if edge_lanes != 0 {
+            edge_f64(edge_lanes, [ax, ay, bx, by, cx, cy], [u, vv, w])
+        } else {
+            [u, vv, w]
+        };
         let lt0 = |e| _mm256_cmp_ps::<_CMP_LT_OQ>(e, zero);
         let gt0 = |e| _mm256_cmp_ps::<_CMP_GT_OQ>(e, zero);
         let some_neg = _mm256_or_ps(_mm256_or_ps(lt0(u), lt0(vv)), lt0(w));
@@ -390,7 +387,7 @@ impl Woop8 {
 #[cold]
 #[inline(never)]
 #[target_feature(enable = "avx2")]
-fn edge_f64(lanes: u32, p: [__m256; 6], u: &mut __m256, v: &mut __m256, w: &mut __m256) {
+fn edge_f64(lanes: u32, p: [__m256; 6], uvw: [__m256; 3]) -> [__m256; 3] {
     #[repr(C, align(32))]
     struct Rows([[f32; LANES]; 9]);
     let mut r = Rows([[0.0; LANES]; 9]);
@@ -399,9 +396,9 @@ fn edge_f64(lanes: u32, p: [__m256; 6], u: &mut __m256, v: &mut __m256, w: &mut 
         for (row, &x) in r.0.iter_mut().zip(&p) {
             _mm256_store_ps(row.as_mut_ptr(), x);
         }
-        _mm256_store_ps(r.0[6].as_mut_ptr(), *u);
-        _mm256_store_ps(r.0[7].as_mut_ptr(), *v);
-        _mm256_store_ps(r.0[8].as_mut_ptr(), *w);
+        _mm256_store_ps(r.0[6].as_mut_ptr(), uvw[0]);
+        _mm256_store_ps(r.0[7].as_mut_ptr(), uvw[1]);
+        _mm256_store_ps(r.0[8].as_mut_ptr(), uvw[2]);
     }
     #[cfg(test)]
     EDGE_LANES.fetch_add(
@@ -420,9 +417,11 @@ fn edge_f64(lanes: u32, p: [__m256; 6], u: &mut __m256, v: &mut __m256, w: &mut 
     }
     // SAFETY: as above.
     unsafe {
-        *u = _mm256_load_ps(r.0[6].as_ptr());
-        *v = _mm256_load_ps(r.0[7].as_ptr());
-        *w = _mm256_load_ps(r.0[8].as_ptr());
+        [
+            _mm256_load_ps(r.0[6].as_ptr()),
+            _mm256_load_ps(r.0[7].as_ptr()),
+            _mm256_load_ps(r.0[8].as_ptr()),
+        ]
     }
 }
 

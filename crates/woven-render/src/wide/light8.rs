@@ -14,7 +14,8 @@ use crate::integrator::PathOptions;
 use crate::light::{EnvKind, SceneLight};
 use crate::scene::Scene;
 
-use super::lanes::{F8, M8, V3x8};
+use super::lanes::{F8, LANES, M8, V3x8};
+use super::sampler8::Sampler8;
 use super::sampling8::{power_heuristic8, sample_uniform_sphere8, uniform_sphere_pdf8};
 
 /// Eight light samples (`crate::light::LightSample` per lane): lane `i` is `Some` exactly
@@ -183,6 +184,76 @@ impl Escape8 {
             prev_delta.select(F8::ONE, mis)
         };
         l + beta * constant_env_radiance8(c) * w
+    }
+}
+
+/// Next-event estimation's light choice and sample for eight shading points, when every light
+/// of the scene (at most [`Lights8::MAX`]) has an eight-lane form: lane `i` draws from its
+/// stream exactly what the scalar vertex draws (the choice — skipped for one light —, then two
+/// numbers for the light sample, read only by lights that use them) and gets the scalar
+/// `SceneLight::sample` of its chosen light.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Lights8 {
+    lights: [Light8; Lights8::MAX],
+    n: usize,
+}
+
+impl Lights8 {
+    /// Most lights handled.
+    pub const MAX: usize = 4;
+
+    /// The scene's lights, if there are 1 to [`Lights8::MAX`] and all have eight-lane forms.
+    pub fn new(lights: &[SceneLight]) -> Option<Lights8> {
+        if lights.is_empty() || lights.len() > Self::MAX {
+            return None;
+        }
+        let mut l = [Light8::ConstantEnv(Vec3::ZERO); Self::MAX];
+        for (dst, src) in l.iter_mut().zip(lights) {
+            *dst = Light8::new(src)?;
+        }
+        Some(Lights8 {
+            lights: l,
+            n: lights.len(),
+        })
+    }
+
+    /// Draws the lanes `m`'s numbers from `sampler` and samples their chosen lights at `p`.
+    #[inline(always)]
+    pub fn sample8(&self, p: V3x8, sampler: &mut Sampler8, m: M8) -> LightSample8 {
+        let n = self.n;
+        if n == 1 {
+            // One light: the choice is 0 whatever the number; skip it.
+            sampler.skip_where::<1>(m);
+            let light = &self.lights[0];
+            let u = if light.uses_sample() {
+                sampler.next_2d_where(m)
+            } else {
+                sampler.skip_where::<2>(m);
+                (F8::ZERO, F8::ZERO)
+            };
+            return light.sample8(p, u);
+        }
+        let uc = sampler.next_1d_where(m);
+        let k: [usize; LANES] =
+            core::array::from_fn(|i| ((uc.0[i] * n as f32) as usize).min(n - 1));
+        // A light that reads no sample skips the same two numbers.
+        let u = sampler.next_2d_where(m);
+        let mut ls = self.lights[0].sample8(p, u);
+        for (j, light) in self.lights.iter().enumerate().take(n).skip(1) {
+            let pick = M8::from_fn(|i| k[i] == j);
+            if pick.any() {
+                let s = light.sample8(p, u);
+                ls = LightSample8 {
+                    wi: pick.select3(s.wi, ls.wi),
+                    dist: pick.select(s.dist, ls.dist),
+                    li: pick.select3(s.li, ls.li),
+                    pdf: pick.select(s.pdf, ls.pdf),
+                    delta: (pick & s.delta) | (!pick & ls.delta),
+                    valid: (pick & s.valid) | (!pick & ls.valid),
+                };
+            }
+        }
+        ls
     }
 }
 

@@ -23,7 +23,7 @@ use crate::wide::conductor8::Conductor8;
 use crate::wide::frame8::Frame8;
 use crate::wide::lambert8;
 use crate::wide::lanes::{F8, LANES, M8, V3x8};
-use crate::wide::light8::{Escape8, Light8};
+use crate::wide::light8::{Escape8, Lights8};
 use crate::wide::ray8::offset8;
 use crate::wide::sampler8::Sampler8;
 use crate::wide::sampling8::power_heuristic8;
@@ -227,11 +227,8 @@ fn render_tile_impl<const AOV: bool>(
     // Reused from iteration to iteration: only the lanes in its mask are read.
     let mut at = Surfaces::default();
     let pinhole = Pinhole8::new(&scene.camera, &scene.basis, aspect);
-    // The scene's light when it is the only one and has an eight-lane form.
-    let light8 = match scene.lights.as_slice() {
-        [l] => Light8::new(l),
-        _ => None,
-    };
+    // The scene's lights when all have eight-lane forms.
+    let light8 = Lights8::new(&scene.lights);
     // The escape terms in eight-lane form, where the scene's environment allows.
     let escape8 = Escape8::new(scene, opts);
     for p0 in (0..n).step_by(block_px) {
@@ -645,7 +642,7 @@ impl Bsdf8 for Conductor8 {
 #[inline(always)]
 fn vertex8<B: Bsdf8, const AOV: bool>(
     scene: &Scene,
-    light8: Option<Light8>,
+    light8: Option<Lights8>,
     b: &B,
     at: &Surfaces,
     mut mask: u8,
@@ -694,20 +691,14 @@ fn vertex8<B: Bsdf8, const AOV: bool>(
     if mask == 0 {
         return;
     }
-    match light8.filter(|_| nee) {
-        // One light with an eight-lane form: the lanes draw their numbers together (each
-        // lane's stream in the scalar order: light choice, light sample, `uc`, BSDF sample).
-        Some(light) => {
+    // Eight-lane light sampling costs about what three lanes' scalar sampling does.
+    match light8.filter(|_| nee && mask.count_ones() >= 3) {
+        // Lights with eight-lane forms: the lanes draw their numbers together (each lane's
+        // stream in the scalar order: light choice, light sample, `uc`, BSDF sample).
+        Some(lights) => {
             let m = M8::from_bits(mask);
             let mut sampler = Sampler8::from_lanes(lanes.sampler);
-            sampler.skip_where::<1>(m);
-            let u = if light.uses_sample() {
-                sampler.next_2d_where(m)
-            } else {
-                sampler.skip_where::<2>(m);
-                (F8::ZERO, F8::ZERO)
-            };
-            let ls = light.sample8(p, u);
+            let ls = lights.sample8(p, &mut sampler, m);
             (lwi, lli, ldist, lpdf, lok, ldelta) =
                 (ls.wi, ls.li, ls.dist, ls.pdf, ls.valid, ls.delta);
             sampler.skip_where::<1>(m);
