@@ -211,13 +211,13 @@ fn mitsuba_scenes(c: &mut Criterion) {
             BvhKind::default(),
         ),
     )];
-    for (name, kind) in [("cwbvh", BvhKind::CwBvh), ("bvh4", BvhKind::Bvh4)] {
+    for (name, kind) in [("", BvhKind::default()), ("_bvh4", BvhKind::Bvh4)] {
         scenes.push((
-            format!("rough_conductor_{name}"),
+            format!("rough_conductor{name}"),
             sphere_scene(Mesh::sphere(1.0, 64, 32).unwrap(), gold.clone(), kind),
         ));
         scenes.push((
-            format!("mesh_200k_{name}"),
+            format!("mesh_200k{name}"),
             sphere_scene(Mesh::sphere(1.0, 317, 317).unwrap(), white.clone(), kind),
         ));
     }
@@ -230,13 +230,21 @@ fn mitsuba_scenes(c: &mut Criterion) {
         filter: Filter::Box { radius: 0.5 },
         ..RenderSettings::default()
     };
+    // Each scene with both engines side by side (same image, bit for bit): the wide engine's
+    // speed-up is the ratio of each pair.
     let mut g = c.benchmark_group("render_mitsuba_scenes");
     g.throughput(Throughput::Elements(96 * 96 * 4));
     g.sample_size(10);
     for (name, s) in &scenes {
-        g.bench_function(name.as_str(), |b| {
-            b.iter(|| black_box(render(s, &settings, &RenderControl::default()).unwrap()))
-        });
+        for (engine, e) in [("wide", Engine::Wide), ("scalar", Engine::Scalar)] {
+            let settings = RenderSettings {
+                engine: e,
+                ..settings.clone()
+            };
+            g.bench_function(format!("{name}_{engine}"), |b| {
+                b.iter(|| black_box(render(s, &settings, &RenderControl::default()).unwrap()))
+            });
+        }
     }
     g.finish();
 }

@@ -25,7 +25,7 @@
 //! Measured (callgrind, instructions per ray inside the query loop, scratch driver with the
 //! cross-check scenes' geometry, camera and light, 128² camera rays as 8 jittered samples per
 //! pixel, shadow rays from their hits to the point light; single-ray loop → packet): quad
-//! camera 189 → 49, shadow (any hit) 124 → 44; 64 × 32 sphere on a floor camera 343 → 251,
+//! camera 189 → 48, shadow (any hit) 124 → 43; 64 × 32 sphere on a floor camera 343 → 250,
 //! shadow 365 → 278; 317 × 317 sphere (200k triangles) camera 364 → 279, shadow 445 → 368;
 //! bounce rays (random hemisphere directions) unchanged but for the octant test (+1 to +2 %).
 
