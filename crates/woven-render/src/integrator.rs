@@ -293,7 +293,16 @@ pub(crate) fn step<const AOV: bool>(
 ) -> bool {
     let Some(hit) = &found else {
         // Escaped: environment and cone-shaped distant lights.
-        st.l = add_escaped(scene, st.l, st.d, st.beta, st.prev_pdf, st.prev_delta, sel_pdf, opts);
+        st.l = add_escaped(
+            scene,
+            st.l,
+            st.d,
+            st.beta,
+            st.prev_pdf,
+            st.prev_delta,
+            sel_pdf,
+            opts,
+        );
         return false;
     };
     let ctx = &hit.ctx;
@@ -422,7 +431,7 @@ pub(crate) fn step<const AOV: bool>(
                     ..*primary
                 };
             }
-            return false;
+            false
         }
         Material::Null => null_event!(false),
         Material::Woven(m) => {

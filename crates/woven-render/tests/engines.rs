@@ -68,7 +68,10 @@ fn scene(
     b.add_instance(
         c,
         mc,
-        Affine3A::from_rotation_translation(Quat::from_rotation_z(0.5), Vec3::new(-0.9, -0.2, 0.45)),
+        Affine3A::from_rotation_translation(
+            Quat::from_rotation_z(0.5),
+            Vec3::new(-0.9, -0.2, 0.45),
+        ),
     );
     for l in lights {
         b.add_light(*l);
@@ -111,7 +114,11 @@ fn same_both_ways(name: &str, scene: &Scene, s: &RenderSettings) {
     assert_eq!(wide.film.samples, scalar.film.samples, "{name}");
     assert_eq!(wide.film.aovs.len(), scalar.film.aovs.len());
     for (a, b) in wide.film.aovs.iter().zip(&scalar.film.aovs) {
-        let same = a.data.iter().zip(&b.data).all(|(x, y)| x.to_bits() == y.to_bits());
+        let same = a
+            .data
+            .iter()
+            .zip(&b.data)
+            .all(|(x, y)| x.to_bits() == y.to_bits());
         assert!(same && a.aov == b.aov, "{name}: AOV {:?} differs", a.aov);
     }
     assert_eq!(
@@ -160,7 +167,15 @@ fn diffuse_and_conductors_under_point_and_environment_light() {
         same_both_ways(&format!("{bvh:?}"), &sc, &settings(37, 29, 5));
     }
     // Lights only, no environment: escaped paths bring nothing.
-    let sc = scene(DIFFUSE, DIFFUSE, conductor(0.2), &[POINT], None, cam, BvhKind::Bvh8);
+    let sc = scene(
+        DIFFUSE,
+        DIFFUSE,
+        conductor(0.2),
+        &[POINT],
+        None,
+        cam,
+        BvhKind::Bvh8,
+    );
     same_both_ways("point only", &sc, &settings(33, 21, 3));
     let with_aovs = RenderSettings {
         aovs: Aov::ALL.to_vec(),
@@ -169,7 +184,15 @@ fn diffuse_and_conductors_under_point_and_environment_light() {
     same_both_ways("point only, AOVs", &sc, &with_aovs);
     // The environment as the only light (sampled by next-event estimation, eight at a time).
     let env = Some(Environment::Constant(Vec3::new(0.9, 0.8, 0.7)));
-    let sc = scene(DIFFUSE, conductor(0.3), DIFFUSE, &[], env, cam, BvhKind::Bvh8);
+    let sc = scene(
+        DIFFUSE,
+        conductor(0.3),
+        DIFFUSE,
+        &[],
+        env,
+        cam,
+        BvhKind::Bvh8,
+    );
     same_both_ways("environment only", &sc, &settings(33, 21, 3));
 }
 
@@ -238,7 +261,11 @@ fn every_light_kind_and_an_environment_map() {
         thin,
         BvhKind::Bvh8,
     );
-    for (strategy, depth) in [(Strategy::BsdfOnly, 8), (Strategy::Mis, 1), (Strategy::Mis, 0)] {
+    for (strategy, depth) in [
+        (Strategy::BsdfOnly, 8),
+        (Strategy::Mis, 1),
+        (Strategy::Mis, 0),
+    ] {
         let s = RenderSettings {
             strategy,
             max_depth: depth,
@@ -295,7 +322,15 @@ fn textures_emitters_glass_null_surfaces_and_cloth() {
         ("woven floor", woven(), DIFFUSE, conductor(0.3)),
     ];
     for (name, floor, sphere, cube) in cases {
-        let sc = scene(floor, sphere, cube, &[POINT], env.clone(), cam, BvhKind::Bvh8);
+        let sc = scene(
+            floor,
+            sphere,
+            cube,
+            &[POINT],
+            env.clone(),
+            cam,
+            BvhKind::Bvh8,
+        );
         same_both_ways(name, &sc, &settings(29, 23, 4));
         // Every AOV (the first scattering vertex's record, per lane).
         let with_aovs = RenderSettings {

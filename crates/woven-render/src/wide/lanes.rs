@@ -4,8 +4,9 @@
 //! SSE ones otherwise), so lane `i` of a result has exactly the bits the scalar code computes for
 //! lane `i`'s inputs: Rust never fuses a multiply and an add, and `sqrt` and `/` are exactly
 //! rounded in both forms. Where scalar code has two conventions (`f32::min` against glam's
-//! `a < b ? a : b`, `Vec3::normalize` against `Vec3A::normalize`), both are here, named after
-//! the scalar code they reproduce.
+//! `a < b ? a : b`), both are here, named after the scalar code they reproduce; glam's
+//! `Vec3A::normalize` divides by the length where `Vec3::normalize` multiplies by its
+//! reciprocal, and only the latter ([`V3x8::normalize_vec3`]) is used by the wide path.
 
 use core::ops::{Add, AddAssign, BitAnd, BitOr, Div, Mul, MulAssign, Neg, Not, Sub};
 
@@ -147,14 +148,6 @@ impl F8 {
     #[inline(always)]
     pub fn eq(self, o: F8) -> M8 {
         M8::from_fn(|i| self.0[i] == o.0[i])
-    }
-}
-
-impl U8 {
-    /// All lanes `v`.
-    #[inline(always)]
-    pub fn splat(v: u32) -> U8 {
-        U8([v; LANES])
     }
 }
 
@@ -363,17 +356,6 @@ impl V3x8 {
         self * (1.0 / self.length())
     }
 
-    /// glam's `Vec3A::normalize`: divided by the length.
-    #[inline(always)]
-    pub fn normalize_vec3a(self) -> V3x8 {
-        let l = self.length();
-        V3x8 {
-            x: self.x / l,
-            y: self.y / l,
-            z: self.z / l,
-        }
-    }
-
     /// glam's `cross`.
     #[inline(always)]
     pub fn cross(self, o: V3x8) -> V3x8 {
@@ -526,10 +508,17 @@ mod tests {
         for w in v.windows(16).step_by(3) {
             let a = F8::from_fn(|i| w[i]);
             let b = F8::from_fn(|i| w[8 + i]);
-            let va = V3x8 { x: a, y: b, z: a * b };
-            let vb = V3x8 { x: b, y: a - b, z: a };
+            let va = V3x8 {
+                x: a,
+                y: b,
+                z: a * b,
+            };
+            let vb = V3x8 {
+                x: b,
+                y: a - b,
+                z: a,
+            };
             let n3 = va.normalize_vec3();
-            let n3a = va.normalize_vec3a();
             let cr = va.cross(vb);
             for i in 0..LANES {
                 let (x, y) = (w[i], w[8 + i]);
@@ -542,14 +531,14 @@ mod tests {
                 assert!(same(a.max(b).0[i], x.max(y)));
                 assert_eq!(a.lt(b).get(i), x < y);
                 assert_eq!(a.le(b).get(i), x <= y);
-                assert_eq!(a.lt(b).select(a, b).0[i].to_bits(), if x < y { x } else { y }.to_bits());
+                assert_eq!(
+                    a.lt(b).select(a, b).0[i].to_bits(),
+                    if x < y { x } else { y }.to_bits()
+                );
                 let (sa, sb) = (va.get(i), vb.get(i));
                 assert!(same(va.dot(vb).0[i], sa.dot(sb)));
-                let (n, na) = (sa.normalize(), Vec3A::from(sa).normalize());
+                let n = sa.normalize();
                 assert!(same(n3.x.0[i], n.x) && same(n3.y.0[i], n.y) && same(n3.z.0[i], n.z));
-                assert!(
-                    same(n3a.x.0[i], na.x) && same(n3a.y.0[i], na.y) && same(n3a.z.0[i], na.z)
-                );
                 let c = sa.cross(sb);
                 assert!(same(cr.x.0[i], c.x) && same(cr.y.0[i], c.y) && same(cr.z.0[i], c.z));
                 let (ma, mb) = (Vec3A::from(sa).min(Vec3A::from(sb)), va.x.min_ps(vb.x));

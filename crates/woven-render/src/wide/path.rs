@@ -10,11 +10,11 @@ use glam::{Vec2, Vec3};
 
 use crate::accel::RayPacket8;
 use crate::bsdf::ConductorBsdf;
+use crate::film::Aov;
 use crate::integrator::{
     Counters, PathOptions, PathState, Primary, add_escaped, path_constants, step, transmittance,
 };
 use crate::material::{Material, diffuse_albedo};
-use crate::film::Aov;
 use crate::render::{RenderSettings, Tile, TileResult, aov_value};
 use crate::sampler::Sampler;
 use crate::scene::Scene;
@@ -211,7 +211,14 @@ fn render_tile_impl<const AOV: bool>(
     let aov_ch: usize = s.aovs.iter().map(|a| a.channels()).sum();
     let mut out = Out {
         rgba: vec![[0.0f32; 4]; block_px * per_pixel],
-        aov: vec![0.0f32; if AOV { block_px * per_pixel * aov_ch } else { 0 }],
+        aov: vec![
+            0.0f32;
+            if AOV {
+                block_px * per_pixel * aov_ch
+            } else {
+                0
+            }
+        ],
         aovs: &s.aovs,
         ch: aov_ch,
     };
@@ -310,14 +317,14 @@ fn render_tile_impl<const AOV: bool>(
                 }
                 lanes.prev_delta |= fresh;
                 lanes.primary_hit &= !fresh;
-            if AOV {
-                let mut f = fresh;
-                while f != 0 {
-                    let i = f.trailing_zeros() as usize;
-                    f &= f - 1;
-                    lanes.primary[i] = Primary::default();
+                if AOV {
+                    let mut f = fresh;
+                    while f != 0 {
+                        let i = f.trailing_zeros() as usize;
+                        f &= f - 1;
+                        lanes.primary[i] = Primary::default();
+                    }
                 }
-            }
                 lanes.alive |= fresh;
             }
             if lanes.alive == 0 {
@@ -634,7 +641,9 @@ impl Bsdf8 for Conductor8 {
     }
     #[inline(always)]
     fn albedo(&self, _: usize) -> Vec3 {
-        crate::bsdf::HitBsdf::Conductor(self.bsdf).albedo().unwrap_or(Vec3::ZERO)
+        crate::bsdf::HitBsdf::Conductor(self.bsdf)
+            .albedo()
+            .unwrap_or(Vec3::ZERO)
     }
 }
 
