@@ -20,7 +20,7 @@ use crate::sampler::Sampler;
 use crate::scene::Scene;
 use crate::wide::camera8::{Pinhole8, filter_sample8};
 use crate::wide::conductor8::Conductor8;
-use crate::wide::frame8::Frame8;
+use crate::wide::hit8::{Hit8, reconstruct8_into};
 use crate::wide::lambert8;
 use crate::wide::lanes::{F8, LANES, M8, V3x8};
 use crate::wide::light8::{Escape8, Lights8};
@@ -345,6 +345,8 @@ fn render_tile_impl<const AOV: bool>(
             (at.diffuse, at.conductor) = (0, 0);
             // Lanes whose ray left the scene.
             let mut escaped = 0u8;
+            // Wide lanes at textured diffuse surfaces (their albedo needs the hit's uv).
+            let mut textured = 0u8;
             // The conductor material of this round's conductor lanes (the first one met).
             let mut conductor: Option<(u32, Conductor8)> = None;
             let mut live = lanes.alive;
@@ -374,38 +376,15 @@ fn render_tile_impl<const AOV: bool>(
                     };
                     if let Some(bits) = wide {
                         *bits |= 1 << i;
-                        let (t, b1, b2) = (hit.1.0[i], hit.2.0[i], hit.3.0[i]);
-                        let (o, d) = (lanes.o.get(i), lanes.d.get(i));
-                        let (position, frame, uv) = match scene.flat.get(info.flat as usize) {
-                            // `Scene::reconstruct`'s arithmetic, without the record.
-                            Some(f) => {
-                                let b0 = 1.0 - b1 - b2;
-                                let w = &scene.accel.tris[slot as usize];
-                                let p = Vec3::from(w[0] * b0 + w[1] * b1 + w[2] * b2);
-                                let p = if p.is_finite() { p } else { o + d * t };
-                                let uv = if AOV || texture.is_some() {
-                                    f.uv[0] * b0 + f.uv[1] * b1 + f.uv[2] * b2
-                                } else {
-                                    Vec2::ZERO
-                                };
-                                (p, f.frame, uv)
-                            }
-                            None => {
-                                let h = scene.reconstruct(slot, t, b1, b2, o, d);
-                                (h.ctx.position, h.ctx.frame, h.ctx.uv)
-                            }
-                        };
-                        at.p.set(i, position);
-                        at.ng.set(i, info.ng);
-                        at.wo.set(i, -d);
-                        at.frame.t.set(i, frame.t);
-                        at.frame.b.set(i, frame.b);
-                        at.frame.n.set(i, frame.n);
+                        // The hit itself is reconstructed for all wide lanes at once below.
+                        if texture.is_some() {
+                            textured |= 1 << i;
+                        }
                         match material {
                             Material::Diffuse {
                                 reflectance,
-                                texture,
-                            } => at.albedo.set(i, diffuse_albedo(*reflectance, texture, uv)),
+                                texture: None,
+                            } => at.albedo.set(i, *reflectance),
                             Material::Conductor { eta, k, roughness } if conductor.is_none() => {
                                 let b = ConductorBsdf {
                                     eta: *eta,
@@ -416,8 +395,6 @@ fn render_tile_impl<const AOV: bool>(
                             }
                             _ => {}
                         }
-                        (at.uv.0.0[i], at.uv.1.0[i]) = (uv.x, uv.y);
-                        at.t.0[i] = t;
                         at.slot[i] = slot;
                         continue;
                     }
@@ -452,6 +429,31 @@ fn render_tile_impl<const AOV: bool>(
                 }
                 if !go {
                     out.finish::<AOV>(&mut lanes, i);
+                }
+            }
+            // The wide lanes' hits, eight at once (uv only when some lane or an AOV reads it).
+            let wide = at.diffuse | at.conductor;
+            if wide != 0 {
+                let (o, d) = (&lanes.o, &lanes.d);
+                if AOV || textured != 0 {
+                    reconstruct8_into::<true>(scene, &hp, o, d, wide, &mut at.h);
+                } else {
+                    reconstruct8_into::<false>(scene, &hp, o, d, wide, &mut at.h);
+                }
+                let mut m = textured;
+                while m != 0 {
+                    let i = m.trailing_zeros() as usize;
+                    m &= m - 1;
+                    let info = &scene.slots[at.slot[i] as usize];
+                    if let Material::Diffuse {
+                        reflectance,
+                        texture,
+                    } = &scene.materials[info.material as usize]
+                    {
+                        let uv = Vec2::new(at.h.uv.0.0[i], at.h.uv.1.0[i]);
+                        let a = diffuse_albedo(*reflectance, texture, uv);
+                        at.albedo.set(i, a);
+                    }
                 }
             }
             // Escaped: the scalar step's environment and distant-cone terms.
@@ -570,15 +572,11 @@ fn render_tile_impl<const AOV: bool>(
 /// [`vertex8`] reads), lane by lane.
 #[derive(Default)]
 struct Surfaces {
-    p: V3x8,
-    ng: V3x8,
-    wo: V3x8,
-    frame: Frame8,
+    /// Position, normals, `wo`, frame, uv (of textured diffuse lanes, and of every lane with
+    /// AOVs; zero otherwise) and distance.
+    h: Hit8,
     /// The albedo of diffuse lanes.
     albedo: V3x8,
-    /// Texture coordinates (of textured diffuse lanes, and of every lane with AOVs).
-    uv: (F8, F8),
-    t: F8,
     slot: [u32; LANES],
     /// Lanes at diffuse surfaces.
     diffuse: u8,
@@ -664,12 +662,12 @@ fn vertex8<B: Bsdf8, const AOV: bool>(
 ) {
     let n_lights = scene.lights.len();
     let nee = n_lights > 0 && !b.delta_only() && !opts.bsdf_only;
-    let (p, ng, wo, frame, slot) = (at.p, at.ng, at.wo, &at.frame, &at.slot);
+    let (p, ng, wo, frame, slot) = (at.h.p, at.h.ng, at.h.wo, &at.h.frame, &at.slot);
     // The light sample: direction, distance, radiance, pdf; bits: exists, delta.
     let (mut lwi, mut lli, mut ldist, mut lpdf) = (V3x8::ZERO, V3x8::ZERO, F8::ZERO, F8::ZERO);
     let (mut lok, mut ldelta) = (M8::NONE, M8::NONE);
     let (mut u0, mut u1) = (F8::ZERO, F8::ZERO);
-    lanes.travelled = M8::from_bits(mask).select(lanes.travelled + at.t, lanes.travelled);
+    lanes.travelled = M8::from_bits(mask).select(lanes.travelled + at.h.t, lanes.travelled);
     let mut m = mask;
     while m != 0 {
         let i = m.trailing_zeros() as usize;
@@ -687,7 +685,7 @@ fn vertex8<B: Bsdf8, const AOV: bool>(
                 albedo: b.albedo(i),
                 normal: if n.dot(wo_i) < 0.0 { -n } else { n },
                 depth: lanes.travelled.0[i],
-                uv: glam::Vec2::new(at.uv.0.0[i], at.uv.1.0[i]),
+                uv: glam::Vec2::new(at.h.uv.0.0[i], at.h.uv.1.0[i]),
                 woven: Default::default(),
                 gap: pr.gap,
             };
