@@ -419,7 +419,7 @@ pub(crate) fn aov_value(a: Aov, primary: &Primary) -> [f32; 3] {
 
 /// Renders the samples `from..to` of every pixel of `t`. `AOV`: whether any AOV is recorded
 /// (without, the path loop keeps only the alpha of its primary-hit record).
-fn render_tile<const AOV: bool>(
+pub(crate) fn render_tile<const AOV: bool>(
     scene: &Scene,
     s: &RenderSettings,
     opts: &PathOptions,

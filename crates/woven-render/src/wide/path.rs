@@ -859,6 +859,88 @@ mod tests {
     use super::*;
     use glam::Vec3A;
 
+    /// The wide tile loop compiled without AVX2 (what CPUs without it run: the lane loops as
+    /// SSE2) gives the scalar tile loop's sums, to the bit, with and without AOVs.
+    #[test]
+    fn the_baseline_build_matches_the_scalar_tile_loop() {
+        use crate::{Camera, Environment, Light, LookAt, Material, Mesh, SceneBuilder, film::Aov};
+        use glam::Affine3A;
+        let mut b = SceneBuilder::new();
+        let floor = b.add_mesh(Mesh::rectangle(6.0, 6.0, 1, 1).unwrap());
+        let ball = b.add_mesh(Mesh::sphere(0.7, 24, 12).unwrap());
+        let diffuse = b.add_material(Material::Diffuse {
+            reflectance: Vec3::new(0.8, 0.5, 0.2),
+            texture: None,
+        });
+        let gold = b.add_material(Material::Conductor {
+            eta: Vec3::new(0.143, 0.374, 1.442),
+            k: Vec3::new(3.983, 2.385, 1.603),
+            roughness: 0.3,
+        });
+        b.add_instance(floor, diffuse, Affine3A::IDENTITY);
+        b.add_instance(
+            ball,
+            gold,
+            Affine3A::from_translation(Vec3::new(0.0, 0.0, 0.7)),
+        );
+        b.add_light(Light::Point {
+            position: Vec3::new(1.5, -1.5, 3.0),
+            intensity: Vec3::splat(12.0),
+        });
+        b.set_environment(Environment::Constant(Vec3::splat(0.3)));
+        b.set_camera(Camera::Perspective {
+            look_at: LookAt {
+                eye: Vec3::new(0.0, -4.0, 2.0),
+                target: Vec3::new(0.0, 0.0, 0.5),
+                up: Vec3::Z,
+            },
+            fov_y_degrees: 40.0,
+        });
+        let scene = b.build().unwrap();
+        for aovs in [vec![], vec![Aov::Albedo, Aov::Normal, Aov::Depth]] {
+            let s = RenderSettings {
+                width: 24,
+                height: 18,
+                aovs,
+                ..RenderSettings::default()
+            };
+            let opts = PathOptions {
+                max_depth: s.max_depth,
+                max_null_events: s.max_null_events,
+                rr_depth: s.russian_roulette_depth,
+                bsdf_only: false,
+            };
+            let t = Tile {
+                x0: 0,
+                y0: 0,
+                w: 24,
+                h: 18,
+            };
+            let ch: usize = s.aovs.iter().map(|a| a.channels()).sum();
+            let (wide, scalar) = if s.aovs.is_empty() {
+                (
+                    render_tile_impl::<false>(&scene, &s, &opts, t, 0, 6),
+                    crate::render::render_tile::<false>(&scene, &s, &opts, t, 0, 6, ch),
+                )
+            } else {
+                (
+                    render_tile_impl::<true>(&scene, &s, &opts, t, 0, 6),
+                    crate::render::render_tile::<true>(&scene, &s, &opts, t, 0, 6, ch),
+                )
+            };
+            let bits = |v: &[[f64; 4]]| v.iter().flatten().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&wide.beauty), bits(&scalar.beauty));
+            let abits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(abits(&wide.aov), abits(&scalar.aov));
+            assert_eq!(
+                (wide.counters.rays, wide.counters.shadow_rays),
+                (scalar.counters.rays, scalar.counters.shadow_rays)
+            );
+            let lit = wide.beauty.iter().filter(|p| p[0] > 0.0).count();
+            assert!(lit > wide.beauty.len() / 2, "{lit} lit pixels");
+        }
+    }
+
     /// The lane view of the path state gives back what was stored, to the bit.
     #[test]
     fn lane_state_round_trips() {
