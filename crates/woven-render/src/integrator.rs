@@ -262,6 +262,34 @@ pub(crate) fn add_escaped(
     l
 }
 
+/// Next-event estimation's light sample at `p`: a light chosen uniformly (its number skipped
+/// when there is one light), then its sample (two numbers, skipped by lights that read none).
+/// Draws three numbers from `sampler` in every case; `None` where the light gives no sample.
+#[inline(always)]
+pub(crate) fn sample_light(
+    scene: &Scene,
+    sampler: &mut Sampler,
+    p: Vec3,
+) -> Option<crate::light::LightSample> {
+    let n_lights = scene.lights.len();
+    // One light: the choice is 0 whatever the number (it is below 1); skip it.
+    let k = if n_lights == 1 {
+        sampler.skip::<1>();
+        0
+    } else {
+        ((sampler.next_1d() * n_lights as f32) as usize).min(n_lights - 1)
+    };
+    let light = &scene.lights[k];
+    // Point, spot and parallel lights ignore the sample: skip its two numbers.
+    let u = if light.uses_sample() {
+        sampler.next_2d()
+    } else {
+        sampler.skip::<2>();
+        Vec2::ZERO
+    };
+    light.sample(p, u)
+}
+
 /// The scene's ray offset and light-selection probability (uniform over its lights).
 #[inline(always)]
 pub(crate) fn path_constants(scene: &Scene) -> (f32, f32) {
@@ -673,22 +701,7 @@ impl<'s> Vertex<'s, '_> {
 
         // Next-event estimation.
         if n_lights > 0 && !b.delta_only() && !opts.bsdf_only {
-            // One light: the choice is 0 whatever the number (it is below 1); skip it.
-            let k = if n_lights == 1 {
-                sampler.skip::<1>();
-                0
-            } else {
-                ((sampler.next_1d() * n_lights as f32) as usize).min(n_lights - 1)
-            };
-            let light = &scene.lights[k];
-            // Point, spot and parallel lights ignore the sample: skip its two numbers.
-            let u = if light.uses_sample() {
-                sampler.next_2d()
-            } else {
-                sampler.skip::<2>();
-                Vec2::ZERO
-            };
-            if let Some(ls) = light.sample(p, u) {
+            if let Some(ls) = sample_light(scene, sampler, p) {
                 let wi_l = frame.to_local(ls.wi);
                 let (f, pdf_b) = b.eval_for_light(wo_l, wi_l, ls.delta);
                 // The woven shadow test only where the light sample can contribute.

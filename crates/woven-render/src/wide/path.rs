@@ -12,7 +12,8 @@ use crate::accel::RayPacket8;
 use crate::bsdf::ConductorBsdf;
 use crate::film::Aov;
 use crate::integrator::{
-    Counters, PathOptions, PathState, Primary, add_escaped, path_constants, step, transmittance,
+    Counters, PathOptions, PathState, Primary, add_escaped, path_constants, sample_light, step,
+    transmittance,
 };
 use crate::material::{Material, diffuse_albedo};
 use crate::render::{RenderSettings, Tile, TileResult, aov_value};
@@ -719,20 +720,7 @@ fn vertex8<B: Bsdf8, const AOV: bool>(
                 m &= m - 1;
                 let sampler = &mut lanes.sampler[i];
                 if nee {
-                    let k = if n_lights == 1 {
-                        sampler.skip::<1>();
-                        0
-                    } else {
-                        ((sampler.next_1d() * n_lights as f32) as usize).min(n_lights - 1)
-                    };
-                    let light = &scene.lights[k];
-                    let u = if light.uses_sample() {
-                        sampler.next_2d()
-                    } else {
-                        sampler.skip::<2>();
-                        Vec2::ZERO
-                    };
-                    if let Some(ls) = light.sample(p.get(i), u) {
+                    if let Some(ls) = sample_light(scene, sampler, p.get(i)) {
                         lwi.set(i, ls.wi);
                         lli.set(i, ls.li);
                         ldist.0[i] = ls.dist;
