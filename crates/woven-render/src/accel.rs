@@ -378,17 +378,17 @@ impl<'a, T: Copy, const N: usize> Stack<'a, T, N> {
     }
 }
 
-impl<const N: usize> Stack<'_, (u32, f32), N> {
-    /// Pushes `v` and keeps the nearer (smaller `t`) of it and the old top entry on top: the
+impl<T: Copy, const N: usize> Stack<'_, T, N> {
+    /// Pushes `v` and keeps the nearer (smaller `key`) of it and the old top entry on top: the
     /// order of popping the top, comparing and pushing both back, without the pop.
     #[inline(always)]
-    fn push_nearer_on_top(&mut self, v: (u32, f32)) {
+    fn push_nearer_on_top_by(&mut self, v: T, key: impl Fn(&T) -> f32) {
         let len = self.len;
         let slot = &mut self.items[len];
         if len > 0 {
             // SAFETY: entry `len − 1` was written by `push` (or here).
             let top = unsafe { self.items[len - 1].assume_init() };
-            if v.1 > top.1 {
+            if key(&v) > key(&top) {
                 self.items[len - 1].write(v);
                 self.items[len].write(top);
             } else {
@@ -398,6 +398,14 @@ impl<const N: usize> Stack<'_, (u32, f32), N> {
             slot.write(v);
         }
         self.len = len + 1;
+    }
+}
+
+impl<const N: usize> Stack<'_, (u32, f32), N> {
+    /// [`Stack::push_nearer_on_top_by`] for `(reference, entry distance)` pairs.
+    #[inline(always)]
+    fn push_nearer_on_top(&mut self, v: (u32, f32)) {
+        self.push_nearer_on_top_by(v, |e| e.1);
     }
 }
 

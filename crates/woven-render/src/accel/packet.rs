@@ -39,10 +39,8 @@ use glam::Vec3;
 #[cfg(target_arch = "x86_64")]
 use glam::{Vec3A, Vec4};
 
-use core::mem::MaybeUninit;
-
 use super::bvh8::STACK8;
-use super::{Accel, LEAF, LEAF_COUNT_BITS, LEAF_MAX_COUNT};
+use super::{Accel, LEAF, LEAF_COUNT_BITS, LEAF_MAX_COUNT, Stack, stack_items};
 #[cfg(target_arch = "x86_64")]
 use super::{
     Bvh, WoopRay,
@@ -595,7 +593,8 @@ unsafe fn lane_subtree(
     // Built at the first leaf (many subtrees are left without reaching one).
     let mut woop: Option<WoopRay> = None;
     let mut tie = false;
-    let mut stack = FixedStack::<(u32, f32)>::new();
+    let mut items = stack_items::<(u32, f32), STACK8>();
+    let mut stack = Stack::new(&mut items);
     let mut cur = root;
     loop {
         if cur & LEAF != 0 {
@@ -684,7 +683,8 @@ unsafe fn lane_subtree_occluded(
     let o = [0, 1, 2].map(|ax| _mm256_set1_ps(r.o[ax][i]));
     let iv = [0, 1, 2].map(|ax| _mm256_set1_ps(lc.inv[ax][i]));
     let mut woop: Option<WoopRay> = None;
-    let mut stack = FixedStack::<u32>::new();
+    let mut items = stack_items::<u32, STACK8>();
+    let mut stack = Stack::new(&mut items);
     let mut cur = root;
     loop {
         if cur & LEAF != 0 {
@@ -760,7 +760,8 @@ unsafe fn b8_closest8_avx2(a: &Accel, b: &Bvh8, r: &RayPacket8, active: u8) -> (
     let mut slot = _mm256_castsi256_ps(_mm256_set1_epi32(-1));
     let mut ties = 0u32;
     let mut lanes_consts: Option<LaneConsts> = None;
-    let mut stack = PacketStack::new();
+    let mut items = stack_items::<Entry, STACK8>();
+    let mut stack = Stack::new(&mut items);
     let (mut cur, mut cur_mask) = (0u32, active as u32);
     'walk: loop {
         if cur_mask.count_ones() <= SOLO_LANES {
@@ -840,7 +841,7 @@ unsafe fn b8_closest8_avx2(a: &Accel, b: &Bvh8, r: &RayPacket8, active: u8) -> (
                         } else {
                             e
                         };
-                        stack.push_nearer_on_top(pushed);
+                        stack.push_nearer_on_top_by(pushed, |e| e.key);
                     }
                 }
             }
@@ -906,7 +907,8 @@ unsafe fn b8_occluded8_avx2(a: &Accel, b: &Bvh8, r: &RayPacket8, active: u8) -> 
     };
     let mut open = active as u32;
     let mut lanes_consts: Option<LaneConsts> = None;
-    let mut stack = MaskStack::new();
+    let mut items = stack_items::<(u32, u32), STACK8>();
+    let mut stack = Stack::new(&mut items);
     let (mut cur, mut cur_mask) = (0u32, open);
     loop {
         if cur_mask.count_ones() <= SOLO_LANES {
@@ -966,84 +968,6 @@ unsafe fn b8_occluded8_avx2(a: &Accel, b: &Bvh8, r: &RayPacket8, active: u8) -> 
                 break;
             }
         }
-    }
-}
-
-/// A fixed-capacity stack left uninitialised (as the single-ray traversals' stack; the build
-/// bounds the depth-first pushes by [`STACK8`], which the packet traversals share).
-struct FixedStack<T: Copy> {
-    items: [MaybeUninit<T>; STACK8],
-    len: usize,
-}
-
-impl<T: Copy> FixedStack<T> {
-    #[inline(always)]
-    fn new() -> Self {
-        FixedStack {
-            items: [const { MaybeUninit::uninit() }; STACK8],
-            len: 0,
-        }
-    }
-
-    /// Pushes `v` (beyond the capacity this panics; it cannot write out of bounds).
-    #[inline(always)]
-    fn push(&mut self, v: T) {
-        self.items[self.len].write(v);
-        self.len += 1;
-    }
-
-    #[inline(always)]
-    fn pop(&mut self) -> Option<T> {
-        if self.len == 0 {
-            return None;
-        }
-        self.len -= 1;
-        // SAFETY: every entry below `len` was written by `push`.
-        Some(unsafe { self.items[self.len].assume_init() })
-    }
-}
-
-#[cfg(target_arch = "x86_64")]
-type PacketStack = FixedStack<Entry>;
-type MaskStack = FixedStack<(u32, u32)>;
-
-impl FixedStack<(u32, f32)> {
-    /// Pushes `v`, keeping the entry with the smaller distance on top (as the single-ray
-    /// traversal's stack).
-    #[inline(always)]
-    fn push_nearer_on_top(&mut self, v: (u32, f32)) {
-        let len = self.len;
-        if len > 0 {
-            // SAFETY: entry `len − 1` was written.
-            let top = unsafe { self.items[len - 1].assume_init() };
-            if v.1 > top.1 {
-                self.items[len - 1].write(v);
-                self.items[len].write(top);
-                self.len = len + 1;
-                return;
-            }
-        }
-        self.push(v);
-    }
-}
-
-#[cfg(target_arch = "x86_64")]
-impl FixedStack<Entry> {
-    /// Pushes `v`, keeping the entry with the smaller key on top.
-    #[inline(always)]
-    fn push_nearer_on_top(&mut self, v: Entry) {
-        let len = self.len;
-        if len > 0 {
-            // SAFETY: entry `len − 1` was written.
-            let top = unsafe { self.items[len - 1].assume_init() };
-            if v.key > top.key {
-                self.items[len - 1].write(v);
-                self.items[len].write(top);
-                self.len = len + 1;
-                return;
-            }
-        }
-        self.push(v);
     }
 }
 
