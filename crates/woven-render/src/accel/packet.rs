@@ -30,7 +30,6 @@
 //! bounce rays (random hemisphere directions) unchanged but for the octant test (+1 to +2 %).
 
 // Until the wide path (`crate::wide`) calls the queries.
-#![allow(dead_code)]
 
 #[cfg(target_arch = "x86_64")]
 use core::arch::x86_64::*;
@@ -71,6 +70,7 @@ pub(crate) struct RayPacket8 {
 }
 
 impl RayPacket8 {
+    #[cfg(test)]
     /// Sets lane `i` to the ray `o + t d`, `t ∈ (tmin, tmax)`, skipping slot `skip`.
     #[inline(always)]
     pub fn set(&mut self, i: usize, o: Vec3, d: Vec3, tmin: f32, tmax: f32, skip: u32) {
@@ -124,6 +124,7 @@ impl HitPacket8 {
         }
     }
 
+    #[cfg(test)]
     /// Lane `i` as the single-ray query's answer.
     #[inline(always)]
     pub fn lane(&self, i: usize) -> Option<(u32, f32, f32, f32)> {
@@ -151,6 +152,7 @@ impl Accel {
         self.closest8_lanes(r, active)
     }
 
+    #[cfg(test)]
     /// [`Accel::closest8`] and the mask of lanes whose packet traversal met a triangle at
     /// exactly the `t` of its closest hit so far and was therefore answered again by the
     /// single-ray query (always 0 but for the 8-wide BVH's packet traversal); diagnostics.

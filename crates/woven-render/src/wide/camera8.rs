@@ -2,10 +2,6 @@
 //! `RayGenerator::generate_ray` ([`Pinhole8`]) and [`Filter::sample`] ([`filter_sample8`]);
 //! lane `i` has the bits of the scalar call for lane `i`'s numbers.
 
-// Kernels the wide path may not use (yet): not dead code to the lint until `path.rs` wires
-// them in (remove this once it uses them all).
-#![allow(dead_code)]
-
 use glam::{Vec2, Vec3};
 
 use crate::camera::{Camera, CameraBasis};

@@ -4,9 +4,6 @@
 //! operations in the same order; the scalar code's branches become masks and selects; the
 //! visible-normal sampler's azimuth is woven-core's polynomial `sin_cos_turns`, lane by lane).
 
-// `eval8` and `pdf8` complete the BSDF's interface; the wide vertex calls `eval_pdf8`.
-#![cfg_attr(not(test), allow(dead_code))]
-
 use glam::Vec3;
 
 use super::lanes::{F8, M8, V3x8};
@@ -199,12 +196,14 @@ impl Conductor8 {
         (none.select3(V3x8::ZERO, f), none.select(F8::ZERO, pdf))
     }
 
+    #[cfg(test)]
     /// `Bsdf::eval` of [`ConductorBsdf`] lane by lane.
     #[inline(always)]
     pub(crate) fn eval8(&self, wo: V3x8, wi: V3x8) -> V3x8 {
         self.eval_pdf8(wo, wi).0
     }
 
+    #[cfg(test)]
     /// `Bsdf::pdf` of [`ConductorBsdf`] lane by lane.
     #[inline(always)]
     pub(crate) fn pdf8(&self, wo: V3x8, wi: V3x8) -> F8 {

@@ -1,17 +1,15 @@
 //! Eight shading frames ([`woven_core::Frame`], `(t, b, n)` right-handed, `n` = local `z`) in
 //! structure-of-arrays form: lane `i` of every operation returns the bits the scalar
-//! [`Frame`] method returns for lane `i`'s frame and vector.
+//! [`woven_core::Frame`] method returns for lane `i`'s frame and vector.
 //!
-//! API (append only; helper W3's `conductor8.rs` may use it): [`Frame8`] with `from_lanes`,
-//! `splat`, `lane`, `to_local`, `to_world`, `flipped`, `from_normal`.
+//! API (append only; helper W3's `conductor8.rs` may use it): [`Frame8`] with `to_local`,
+//! `to_world`, `from_normal` (and, for tests, `from_lanes`, `lane`, `flipped`).
 
-// Kernels the wide path may not use (yet): not dead code to the lint until `path.rs` wires
-// them in (remove this once it uses them all).
-#![allow(dead_code)]
-
+#[cfg(test)]
+use super::lanes::LANES;
+use super::lanes::{F8, V3x8};
+#[cfg(test)]
 use woven_core::Frame;
-
-use super::lanes::{F8, LANES, V3x8};
 
 /// Eight frames: lane `i` of `t`, `b`, `n` is frame `i`.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -25,6 +23,7 @@ pub(crate) struct Frame8 {
 }
 
 impl Frame8 {
+    #[cfg(test)]
     /// Lane `i` is `frames[i]`.
     #[inline(always)]
     pub fn from_lanes(frames: &[Frame; LANES]) -> Frame8 {
@@ -35,16 +34,7 @@ impl Frame8 {
         }
     }
 
-    /// Every lane `f`.
-    #[inline(always)]
-    pub fn splat(f: &Frame) -> Frame8 {
-        Frame8 {
-            t: V3x8::splat(f.t),
-            b: V3x8::splat(f.b),
-            n: V3x8::splat(f.n),
-        }
-    }
-
+    #[cfg(test)]
     /// Lane `i`.
     #[inline(always)]
     pub fn lane(&self, i: usize) -> Frame {
@@ -55,7 +45,7 @@ impl Frame8 {
         }
     }
 
-    /// [`Frame::to_local`]: `(w·t, w·b, w·n)` with glam's `dot` order.
+    /// [`woven_core::Frame::to_local`]: `(w·t, w·b, w·n)` with glam's `dot` order.
     #[allow(clippy::wrong_self_convention)] // by reference, as `Frame::to_local`
     #[inline(always)]
     pub fn to_local(&self, w: V3x8) -> V3x8 {
@@ -66,13 +56,14 @@ impl Frame8 {
         }
     }
 
-    /// [`Frame::to_world`]: `(t x + b y) + n z`, component by component.
+    /// [`woven_core::Frame::to_world`]: `(t x + b y) + n z`, component by component.
     #[allow(clippy::wrong_self_convention)] // by reference, as `Frame::to_world`
     #[inline(always)]
     pub fn to_world(&self, w: V3x8) -> V3x8 {
         self.t * w.x + self.b * w.y + self.n * w.z
     }
 
+    #[cfg(test)]
     /// [`Frame::flipped`]: `n → −n`, `t` kept, `b → −b`.
     #[inline(always)]
     pub fn flipped(&self) -> Frame8 {
@@ -83,7 +74,7 @@ impl Frame8 {
         }
     }
 
-    /// [`Frame::from_normal`] (Duff et al. 2017), the sign choice `n.z >= 0` as a select.
+    /// [`woven_core::Frame::from_normal`] (Duff et al. 2017), the sign choice `n.z >= 0` as a select.
     #[inline(always)]
     pub fn from_normal(n: V3x8) -> Frame8 {
         let sign = n.z.ge(F8::ZERO).select(F8::ONE, F8::splat(-1.0));

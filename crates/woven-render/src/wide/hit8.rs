@@ -1,13 +1,10 @@
-//! Eight hits reconstructed at once: lane `i` of [`reconstruct8`] is the shading-relevant part
+//! Eight hits reconstructed at once: lane `i` of [`reconstruct8_into`] is the shading-relevant part
 //! of [`Scene::reconstruct`] for lane `i`'s hit, to the bit. The per-slot and per-vertex data
 //! are gathered lane by lane; the barycentric interpolation, the instance transforms, the
 //! normalisations, the shading-normal flip and the frame construction run in eight-lane form
 //! with the scalar code's operations in the scalar code's order.
 //!
-//! API (for `path.rs`): [`Hit8`], [`reconstruct8`], [`from_normal_tangent8`].
-
-// Not dead code to the lint once `path.rs` calls `reconstruct8` (remove this then).
-#![allow(dead_code)]
+//! API (for `path.rs`): [`Hit8`], [`reconstruct8_into`], [`from_normal_tangent8`].
 
 use glam::{Vec2, Vec3};
 
@@ -19,7 +16,7 @@ use crate::wide::lanes::{F8, LANES, M8, V3x8};
 /// The shading-relevant part of eight hits, lane by lane: lane `i` holds the
 /// [`HitContext`](crate::material::HitContext) fields `position`, `geometric_normal`, `wo`,
 /// `frame`, `uv` and `t` of lane `i`'s hit. Lanes outside the mask passed to
-/// [`reconstruct8`] hold unspecified values.
+/// [`reconstruct8_into`] hold unspecified values.
 #[derive(Clone, Copy, Debug, Default)]
 pub(crate) struct Hit8 {
     /// Hit positions (the barycentric point; `o + d t` where that is not finite).
@@ -97,15 +94,8 @@ fn lerp8(a: &[V3x8; 3], b0: F8, b1: F8, b2: F8) -> V3x8 {
     a[0] * b0 + a[1] * b1 + a[2] * b2
 }
 
-/// Lane `i` (bit `i` of `mask`; every such lane must have `h.slot[i] != u32::MAX`) is the
-/// `position`, `geometric_normal`, `wo`, `frame`, `uv` and `t` of
-/// `scene.reconstruct(h.slot[i], h.t[i], h.b1[i], h.b2[i], o_i, d_i)`, to the bit. Flat
-/// triangles (build-time shading, [`Scene::flat`]) and triangles with interpolated shading
-/// (with or without normals, UVs, instance transforms) may be mixed in one call. Lanes
-/// outside `mask` are unspecified. With `UV = false` the texture coordinates are neither
-/// gathered nor interpolated and `uv` is zero in every lane (for untextured materials).
-///
-/// `#[inline(always)]`: compiled with the caller's target features (AVX2 in the wide path).
+/// [`reconstruct8_into`] returning the result (tests).
+#[cfg(test)]
 #[inline(always)]
 pub(crate) fn reconstruct8<const UV: bool>(
     scene: &Scene,
@@ -119,8 +109,17 @@ pub(crate) fn reconstruct8<const UV: bool>(
     out
 }
 
-/// [`reconstruct8`] written into `out` (every field; lanes outside `mask` unspecified): no
-/// copy of the result when `out` lives in the caller's lane state.
+/// Lane `i` (bit `i` of `mask`; every such lane must have `h.slot[i] != u32::MAX`) is the
+/// `position`, `geometric_normal`, `wo`, `frame`, `uv` and `t` of
+/// `scene.reconstruct(h.slot[i], h.t[i], h.b1[i], h.b2[i], o_i, d_i)`, to the bit. Flat
+/// triangles (build-time shading, [`Scene::flat`]) and triangles with interpolated shading
+/// (with or without normals, UVs, instance transforms) may be mixed in one call. Lanes
+/// outside `mask` are unspecified. With `UV = false` the texture coordinates are neither
+/// gathered nor interpolated and `uv` is zero in every lane (for untextured materials).
+///
+/// `#[inline(always)]`: compiled with the caller's target features (AVX2 in the wide path).
+/// Written into `out` (every field): no copy of the result when `out` lives in the caller's
+/// lane state.
 #[inline(always)]
 pub(crate) fn reconstruct8_into<const UV: bool>(
     scene: &Scene,

@@ -2,10 +2,6 @@
 //! albedo), in the local shading frame: lane `i` of [`eval8`], [`pdf8`] and [`sample8`] has the
 //! bits of the scalar `eval`, `pdf` and `sample` for lane `i`'s inputs. Lambert is never delta.
 
-// Kernels the wide path may not use (yet): not dead code to the lint until `path.rs` wires
-// them in (remove this once it uses them all).
-#![allow(dead_code)]
-
 use woven_core::math::INV_PI;
 
 use super::lanes::{F8, M8, V3x8};

@@ -20,6 +20,7 @@ pub(crate) const LANES: usize = 8;
 #[repr(C, align(32))]
 pub(crate) struct F8(pub [f32; LANES]);
 
+#[cfg(test)]
 /// Eight `u32`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 #[repr(C, align(32))]
@@ -308,6 +309,7 @@ impl V3x8 {
         }
     }
 
+    #[cfg(test)]
     /// Lane `i` is `f(i)`.
     #[inline(always)]
     pub fn from_fn(f: impl Fn(usize) -> Vec3) -> V3x8 {

@@ -4,10 +4,6 @@
 //! such scenes ([`Escape8`]). Lane `i` of every result has the bits of the scalar call for
 //! lane `i`'s inputs; a scalar `None` is a cleared lane of [`LightSample8::valid`].
 
-// Kernels the wide path may not use (yet): not dead code to the lint until `path.rs` wires
-// them in (remove this once it uses them all).
-#![allow(dead_code)]
-
 use glam::Vec3;
 
 use crate::integrator::PathOptions;

@@ -5,10 +5,6 @@
 //! API (append only; helper W3's `conductor8.rs` may use it): [`safe_sqrt8`],
 //! [`sin_cos_turns8`], [`is_finite8`].
 
-// Kernels the wide path may not use (yet): not dead code to the lint until `path.rs` wires
-// them in (remove this once it uses them all).
-#![allow(dead_code)]
-
 use super::lanes::{F8, LANES, M8};
 
 /// Lane `i` is `f(i)` for `u32` lanes (bit manipulation local to this file).

@@ -160,7 +160,7 @@ impl Out<'_> {
 const BLOCK_ITEMS: usize = 4096;
 
 /// Renders the samples `from..to` of every pixel of `t` with the wide path (`AOV`: whether
-/// any AOV is recorded); the result is bit-identical to [`crate::render`]'s scalar tile loop.
+/// any AOV is recorded); the result is bit-identical to the scalar tile loop ([`crate::render::render_tile`]).
 pub(crate) fn render_tile<const AOV: bool>(
     scene: &Scene,
     s: &RenderSettings,

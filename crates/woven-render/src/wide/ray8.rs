@@ -2,10 +2,6 @@
 //! surface along the geometric normal, to the side of the ray direction); lane `i` has the
 //! bits of the scalar call for lane `i`'s inputs.
 
-// Kernels the wide path may not use (yet): not dead code to the lint until `path.rs` wires
-// them in (remove this once it uses them all).
-#![allow(dead_code)]
-
 use super::lanes::{F8, V3x8};
 use super::math8::is_finite8;
 

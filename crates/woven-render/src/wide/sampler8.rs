@@ -4,13 +4,11 @@
 //! for; LLVM emulates it from 32-bit multiplies), so the lanes cannot drift from the scalar
 //! streams.
 
-// Kernels the wide path may not use (yet): not dead code to the lint until `path.rs` wires
-// them in (remove this once it uses them all).
-#![allow(dead_code)]
-
 use crate::sampler::Sampler;
 
-use super::lanes::{F8, LANES, M8, U8};
+#[cfg(test)]
+use super::lanes::U8;
+use super::lanes::{F8, LANES, M8};
 
 /// Eight sample streams; lane `i` is `Sampler::from_state(state[i])`.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -29,6 +27,7 @@ impl Sampler8 {
         }
     }
 
+    #[cfg(test)]
     /// Lane `i` is `Sampler::new(seed, x[i], y[i], index[i])` (the hashes of the eight
     /// streams side by side).
     #[inline(always)]
@@ -40,6 +39,7 @@ impl Sampler8 {
         Sampler8 { state }
     }
 
+    #[cfg(test)]
     /// Takes `other`'s streams in the lanes of `m` (lanes starting new samples).
     #[inline(always)]
     pub fn set_where(&mut self, m: M8, other: &Sampler8) {
@@ -66,6 +66,7 @@ impl Sampler8 {
         self.state[i] = s.state();
     }
 
+    #[cfg(test)]
     /// [`Sampler::next_u32`] on every lane.
     #[inline(always)]
     pub fn next_u32(&mut self) -> U8 {

@@ -2,14 +2,12 @@
 //! lane `i` returns the bits of the scalar function for lane `i`'s input; the scalar forms'
 //! branches are computed on both sides and selected.
 
-// Kernels the wide path may not use (yet): not dead code to the lint until `path.rs` wires
-// them in (remove this once it uses them all).
-#![allow(dead_code)]
-
 use woven_core::math::INV_PI;
 use woven_core::sampling::UNIFORM_SPHERE_PDF;
 
-use super::lanes::{F8, M8, V3x8};
+#[cfg(test)]
+use super::lanes::M8;
+use super::lanes::{F8, V3x8};
 use super::math8::{safe_sqrt8, sin_cos_turns8};
 
 /// `woven_core::sampling::sample_disk_concentric` (Shirley–Chiu): `(x, y)` on the unit disk.
@@ -73,6 +71,7 @@ pub(crate) fn power_heuristic8(f: F8, g: F8) -> F8 {
     inf.select(F8::ONE, w)
 }
 
+#[cfg(test)]
 /// Lanes where `x` is NaN (`x != x`).
 #[inline(always)]
 pub(crate) fn is_nan8(x: F8) -> M8 {
