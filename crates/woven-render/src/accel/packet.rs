@@ -152,6 +152,18 @@ impl Accel {
         self.closest8_lanes(r, active)
     }
 
+    /// Whether packets of coherent rays (camera rays) cost less traced together than traced
+    /// with other rays: the 8-wide BVH's packet traversal (coherent packets only). The flat
+    /// list tests all eight lanes in one pass whatever their directions.
+    #[inline]
+    pub(crate) fn packets_pay(&self) -> bool {
+        #[cfg(target_arch = "x86_64")]
+        if let Bvh::B8(_) = &self.bvh {
+            return true;
+        }
+        false
+    }
+
     #[cfg(test)]
     /// [`Accel::closest8`] and the mask of lanes whose packet traversal met a triangle at
     /// exactly the `t` of its closest hit so far and was therefore answered again by the

@@ -8,8 +8,9 @@
 
 use glam::{Vec2, Vec3};
 
-use crate::accel::RayPacket8;
+use crate::accel::{HitPacket8, RayPacket8};
 use crate::bsdf::ConductorBsdf;
+use crate::camera::RayGenerator;
 use crate::film::Aov;
 use crate::integrator::{
     Counters, PathOptions, PathState, Primary, add_escaped, path_constants, sample_light, step,
@@ -50,6 +51,8 @@ struct Lanes {
     primary: [Primary; LANES],
     /// Bit `i`: lane `i` holds a path.
     alive: u8,
+    /// Bit `i`: lane `i`'s path ended this round; [`Out::finish`] stores it at the round's end.
+    done: u8,
     sampler: [Sampler; LANES],
     /// Index of each lane's sample in the tile's work list.
     item: [u32; LANES],
@@ -73,6 +76,7 @@ impl Lanes {
             primary_hit: 0,
             primary: [Primary::default(); LANES],
             alive: 0,
+            done: 0,
             sampler: [Sampler::new(0, 0, 0, 0); LANES],
             item: [0; LANES],
         }
@@ -113,6 +117,15 @@ impl Lanes {
     }
 }
 
+impl Lanes {
+    /// Ends the paths of the lanes in `bits` (stored at the round's end).
+    #[inline(always)]
+    fn end(&mut self, bits: u8) {
+        self.alive &= !bits;
+        self.done |= bits;
+    }
+}
+
 #[inline(always)]
 fn set_bit(bits: &mut u8, i: usize, on: bool) {
     *bits = (*bits & !(1 << i)) | (u8::from(on) << i);
@@ -129,10 +142,10 @@ struct Out<'a> {
 }
 
 impl Out<'_> {
-    /// Ends lane `i`'s path: its radiance, alpha and (with `AOV`) AOV values go to its work
-    /// item.
+    /// Stores lane `i`'s ended path: its radiance, alpha and (with `AOV`) AOV values go to
+    /// its work item.
     #[inline(always)]
-    fn finish<const AOV: bool>(&mut self, lanes: &mut Lanes, i: usize) {
+    fn finish<const AOV: bool>(&mut self, lanes: &Lanes, i: usize) {
         let v = lanes.l.get(i);
         let hit = if AOV {
             lanes.primary[i].hit
@@ -151,7 +164,181 @@ impl Out<'_> {
                 }
             }
         }
-        lanes.alive &= !(1 << i);
+    }
+}
+
+/// The next (up to) eight work items of a tile, ready to start: their random streams past the
+/// camera's numbers, their camera rays and, where packets pay ([`crate::accel::Accel::packets_pay`]),
+/// those rays' closest hits, traced as one packet (the items are consecutive samples of one
+/// or two pixels, so their rays stay together through the hierarchy). Lanes take them in order.
+struct CameraBatch {
+    sampler: [Sampler; LANES],
+    item: [u32; LANES],
+    o: V3x8,
+    d: V3x8,
+    hit: HitPacket8,
+    /// Items prepared.
+    len: usize,
+    /// Items handed out.
+    pos: usize,
+    /// Whether [`CameraBatch::prepare`] traces the rays.
+    traced: bool,
+}
+
+impl CameraBatch {
+    fn new(traced: bool) -> CameraBatch {
+        CameraBatch {
+            sampler: [Sampler::new(0, 0, 0, 0); LANES],
+            item: [0; LANES],
+            o: V3x8::ZERO,
+            d: V3x8::ZERO,
+            hit: HitPacket8 {
+                slot: [u32::MAX; LANES],
+                t: [0.0; LANES],
+                b1: [0.0; LANES],
+                b2: [0.0; LANES],
+            },
+            len: 0,
+            pos: 0,
+            traced,
+        }
+    }
+
+    /// Prepares the next (at most eight) work items of `items` and traces their camera rays.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn prepare(
+        &mut self,
+        scene: &Scene,
+        s: &RenderSettings,
+        camera_rays: &CameraRays<'_>,
+        t: Tile,
+        from: u32,
+        items: &mut Items,
+        counters: &mut Counters,
+    ) {
+        let (mut fx, mut fy) = (F8::ZERO, F8::ZERO);
+        let mut k = 0;
+        while k < LANES {
+            let Some((sampler, x, y, item)) = items.pop(s, t, from) else {
+                break;
+            };
+            self.sampler[k] = sampler;
+            (fx.0[k], fy.0[k], self.item[k]) = (x, y, item);
+            k += 1;
+        }
+        let bits = ((1u32 << k) - 1) as u8;
+        (self.o, self.d) = camera_rays.rays(s, M8::from_bits(bits), fx, fy, &mut self.sampler);
+        if self.traced {
+            let rays = RayPacket8 {
+                o: [self.o.x.0, self.o.y.0, self.o.z.0],
+                d: [self.d.x.0, self.d.y.0, self.d.z.0],
+                tmin: [0.0; LANES],
+                tmax: [f32::INFINITY; LANES],
+                skip: [u32::MAX; LANES],
+            };
+            counters.rays += k as u64;
+            self.hit = scene.accel.closest8(&rays, bits);
+        }
+        (self.len, self.pos) = (k, 0);
+    }
+}
+
+/// The work items of a tile block in order: sample `from + k % per_pixel` of the tile's pixel
+/// `k / per_pixel`, for `k` from `first`.
+struct Items {
+    /// The next item.
+    next: usize,
+    /// The block's first item.
+    first: usize,
+    /// One past the block's last item.
+    end: usize,
+    /// The next item's pixel (in the tile) and sample (from `from`).
+    cursor: (u32, u32),
+    per_pixel: u32,
+}
+
+impl Items {
+    /// The next item's random stream, pixel coordinates and index in the block (`None` when
+    /// the block is done).
+    #[inline(always)]
+    fn pop(&mut self, s: &RenderSettings, t: Tile, from: u32) -> Option<(Sampler, f32, f32, u32)> {
+        if self.next >= self.end {
+            return None;
+        }
+        let c = self.cursor;
+        let (x, y) = (t.x0 + c.0 % t.w, t.y0 + c.0 / t.w);
+        let item = (self.next - self.first) as u32;
+        self.next += 1;
+        self.cursor = if c.1 + 1 == self.per_pixel {
+            (c.0 + 1, 0)
+        } else {
+            (c.0, c.1 + 1)
+        };
+        Some((
+            Sampler::new(s.seed, x, y, from + c.1),
+            x as f32,
+            y as f32,
+            item,
+        ))
+    }
+}
+
+/// The camera rays of fresh samples, eight at a time for the pinhole camera.
+struct CameraRays<'a> {
+    camera: &'a RayGenerator,
+    pinhole: Option<Pinhole8>,
+}
+
+impl CameraRays<'_> {
+    /// The camera rays of the lanes in `m` (pixel `(fx, fy)`), their numbers drawn from the
+    /// lanes' streams as the scalar tile loop draws them (the filter offset, then the lens).
+    #[inline(always)]
+    fn rays(
+        &self,
+        s: &RenderSettings,
+        m: M8,
+        fx: F8,
+        fy: F8,
+        samplers: &mut [Sampler; LANES],
+    ) -> (V3x8, V3x8) {
+        let mut sampler = Sampler8::from_lanes(*samplers);
+        let off = filter_sample8(&s.filter, sampler.next_2d_where(m));
+        let film = (
+            (fx + 0.5 + off.0) / s.width as f32,
+            (fy + 0.5 + off.1) / s.height as f32,
+        );
+        let od = match &self.pinhole {
+            // The pinhole reads no lens sample: skip its two numbers.
+            Some(cam) => {
+                sampler.skip_where::<2>(m);
+                cam.generate_ray8(film)
+            }
+            None => {
+                let (mut o, mut d) = (V3x8::ZERO, V3x8::ZERO);
+                let mut f = m.bits();
+                while f != 0 {
+                    let i = f.trailing_zeros() as usize;
+                    f &= f - 1;
+                    let mut sm = sampler.lane(i);
+                    let u_lens = if self.camera.uses_lens() {
+                        sm.next_2d()
+                    } else {
+                        sm.skip::<2>();
+                        Vec2::ZERO
+                    };
+                    sampler.set_lane(i, sm);
+                    let (oi, di) = self
+                        .camera
+                        .generate_ray(Vec2::new(film.0.0[i], film.1.0[i]), u_lens);
+                    o.set(i, oi);
+                    d.set(i, di);
+                }
+                (o, d)
+            }
+        };
+        *samplers = sampler.to_lanes();
+        od
     }
 }
 
@@ -232,9 +419,20 @@ fn render_tile_impl<const AOV: bool>(
     let (eps, sel_pdf) = path_constants(scene);
 
     let mut lanes = Lanes::new();
+    let mut cam = CameraBatch::new(scene.accel.packets_pay());
+    // The batch's hits of the fresh lanes, lane by lane.
+    let mut pre = HitPacket8 {
+        slot: [u32::MAX; LANES],
+        t: [0.0; LANES],
+        b1: [0.0; LANES],
+        b2: [0.0; LANES],
+    };
     // Reused from iteration to iteration: only the lanes in its mask are read.
     let mut at = Surfaces::default();
-    let pinhole = Pinhole8::new(&scene.camera, &scene.basis, aspect);
+    let camera_rays = CameraRays {
+        camera: &camera,
+        pinhole: Pinhole8::new(&scene.camera, &scene.basis, aspect),
+    };
     // The scene's lights when all have eight-lane forms.
     let light8 = Lights8::new(&scene.lights);
     // The escape terms in eight-lane form, where the scene's environment allows.
@@ -242,66 +440,63 @@ fn render_tile_impl<const AOV: bool>(
     for p0 in (0..n).step_by(block_px) {
         let p1 = (p0 + block_px).min(n);
         let (first, n_items) = (p0 * per_pixel, p1 * per_pixel);
-        let mut next = first;
-        // The next work item's pixel (in the tile) and sample (from `from`).
-        let mut cursor = (p0 as u32, 0u32);
+        let mut items = Items {
+            next: first,
+            first,
+            end: n_items,
+            cursor: (p0 as u32, 0),
+            per_pixel: per_pixel as u32,
+        };
         loop {
-            // Refill the idle lanes: the camera ray of sample `from + k % per_pixel` of the tile's
-            // pixel `k / per_pixel`, as the scalar tile loop makes it.
+            // Refill the idle lanes with the tile's next work items.
             let mut idle = !lanes.alive;
             let mut fresh = 0u8;
-            let (mut fx, mut fy) = (F8::ZERO, F8::ZERO);
-            while idle != 0 && next < n_items {
-                let i = idle.trailing_zeros() as usize;
-                idle &= idle - 1;
-                let (x, y) = (t.x0 + cursor.0 % t.w, t.y0 + cursor.0 / t.w);
-                lanes.sampler[i] = Sampler::new(s.seed, x, y, from + cursor.1);
-                (fx.0[i], fy.0[i]) = (x as f32, y as f32);
-                lanes.item[i] = (next - first) as u32;
-                fresh |= 1 << i;
-                next += 1;
-                cursor.1 += 1;
-                if cursor.1 == per_pixel as u32 {
-                    cursor = (cursor.0 + 1, 0);
+            // Fresh lanes whose camera ray the batch traced.
+            let mut traced = 0u8;
+            let (mut o, mut d) = (V3x8::ZERO, V3x8::ZERO);
+            if cam.traced {
+                // From the camera batch: rays made and traced eight at a time.
+                while idle != 0 {
+                    if cam.pos == cam.len {
+                        if items.next >= items.end {
+                            break;
+                        }
+                        cam.prepare(scene, s, &camera_rays, t, from, &mut items, &mut counters);
+                    }
+                    let i = idle.trailing_zeros() as usize;
+                    idle &= idle - 1;
+                    let j = cam.pos;
+                    cam.pos += 1;
+                    lanes.sampler[i] = cam.sampler[j];
+                    lanes.item[i] = cam.item[j];
+                    o.set(i, cam.o.get(j));
+                    d.set(i, cam.d.get(j));
+                    pre.slot[i] = cam.hit.slot[j];
+                    pre.t[i] = cam.hit.t[j];
+                    pre.b1[i] = cam.hit.b1[j];
+                    pre.b2[i] = cam.hit.b2[j];
+                    fresh |= 1 << i;
+                }
+                traced = fresh;
+            } else {
+                // In place: the rays are traced with the other lanes'.
+                let (mut fx, mut fy) = (F8::ZERO, F8::ZERO);
+                while idle != 0 {
+                    let Some((sampler, x, y, item)) = items.pop(s, t, from) else {
+                        break;
+                    };
+                    let i = idle.trailing_zeros() as usize;
+                    idle &= idle - 1;
+                    lanes.sampler[i] = sampler;
+                    (fx.0[i], fy.0[i], lanes.item[i]) = (x, y, item);
+                    fresh |= 1 << i;
+                }
+                if fresh != 0 {
+                    (o, d) = camera_rays.rays(s, M8::from_bits(fresh), fx, fy, &mut lanes.sampler);
                 }
             }
             if fresh != 0 {
                 let m = M8::from_bits(fresh);
-                let mut sampler = Sampler8::from_lanes(lanes.sampler);
-                let off = filter_sample8(&s.filter, sampler.next_2d_where(m));
-                let film = (
-                    (fx + 0.5 + off.0) / s.width as f32,
-                    (fy + 0.5 + off.1) / s.height as f32,
-                );
-                let (o, d) = match &pinhole {
-                    // The pinhole reads no lens sample: skip its two numbers.
-                    Some(cam) => {
-                        sampler.skip_where::<2>(m);
-                        cam.generate_ray8(film)
-                    }
-                    None => {
-                        let (mut o, mut d) = (V3x8::ZERO, V3x8::ZERO);
-                        let mut f = fresh;
-                        while f != 0 {
-                            let i = f.trailing_zeros() as usize;
-                            f &= f - 1;
-                            let mut sm = sampler.lane(i);
-                            let u_lens = if camera.uses_lens() {
-                                sm.next_2d()
-                            } else {
-                                sm.skip::<2>();
-                                Vec2::ZERO
-                            };
-                            sampler.set_lane(i, sm);
-                            let (oi, di) =
-                                camera.generate_ray(Vec2::new(film.0.0[i], film.1.0[i]), u_lens);
-                            o.set(i, oi);
-                            d.set(i, di);
-                        }
-                        (o, d)
-                    }
-                };
-                lanes.sampler = sampler.to_lanes();
                 // `PathState::new(o, d)` in the fresh lanes.
                 lanes.o = m.select3(o, lanes.o);
                 lanes.d = m.select3(d, lanes.d);
@@ -339,8 +534,18 @@ fn render_tile_impl<const AOV: bool>(
                 tmax: [f32::INFINITY; LANES],
                 skip: lanes.skip,
             };
-            counters.rays += u64::from(lanes.alive.count_ones());
-            let hp = scene.accel.closest8(&rays, lanes.alive);
+            let trace = lanes.alive & !traced;
+            counters.rays += u64::from(trace.count_ones());
+            let mut hp = scene.accel.closest8(&rays, trace);
+            let mut m = traced;
+            while m != 0 {
+                let i = m.trailing_zeros() as usize;
+                m &= m - 1;
+                hp.slot[i] = pre.slot[i];
+                hp.t[i] = pre.t[i];
+                hp.b1[i] = pre.b1[i];
+                hp.b2[i] = pre.b2[i];
+            }
             let hit = (hp.slot, F8(hp.t), F8(hp.b1), F8(hp.b2));
             // Diffuse hits are shaded together; every other event on its lane, by the scalar path.
             (at.diffuse, at.conductor) = (0, 0);
@@ -429,7 +634,7 @@ fn render_tile_impl<const AOV: bool>(
                     set_bit(&mut lanes.primary_hit, i, primary.hit);
                 }
                 if !go {
-                    out.finish::<AOV>(&mut lanes, i);
+                    lanes.end(1 << i);
                 }
             }
             // The wide lanes' hits, eight at once (uv only when some lane or an AOV reads it).
@@ -485,44 +690,71 @@ fn render_tile_impl<const AOV: bool>(
                         }
                     }
                 }
-                let mut m = escaped;
-                while m != 0 {
-                    let i = m.trailing_zeros() as usize;
-                    m &= m - 1;
-                    out.finish::<AOV>(&mut lanes, i);
+                lanes.end(escaped);
+            }
+            // Diffuse and rough conductor lanes share one vertex (the light samples, shadow
+            // rays and roulette of all of them at once; each BSDF evaluated on every lane and
+            // selected per lane); a smooth conductor has no light samples, so it keeps its own.
+            let lambert = Lambert8 { albedo: at.albedo };
+            match &conductor {
+                Some((_, c)) if at.diffuse != 0 && !c.is_smooth() => {
+                    let b = Mixed8 {
+                        lambert,
+                        conductor: c,
+                        is_conductor: M8::from_bits(at.conductor),
+                    };
+                    vertex8::<_, AOV>(
+                        scene,
+                        light8,
+                        &b,
+                        &at,
+                        at.diffuse | at.conductor,
+                        &mut lanes,
+                        eps,
+                        sel_pdf,
+                        opts,
+                        &mut counters,
+                    );
+                }
+                _ => {
+                    if at.diffuse != 0 {
+                        vertex8::<_, AOV>(
+                            scene,
+                            light8,
+                            &lambert,
+                            &at,
+                            at.diffuse,
+                            &mut lanes,
+                            eps,
+                            sel_pdf,
+                            opts,
+                            &mut counters,
+                        );
+                    }
+                    if let Some((_, b)) = &conductor {
+                        vertex8::<_, AOV>(
+                            scene,
+                            light8,
+                            b,
+                            &at,
+                            at.conductor,
+                            &mut lanes,
+                            eps,
+                            sel_pdf,
+                            opts,
+                            &mut counters,
+                        );
+                    }
                 }
             }
-            if at.diffuse != 0 {
-                let b = Lambert8 { albedo: at.albedo };
-                vertex8::<_, AOV>(
-                    scene,
-                    light8,
-                    &b,
-                    &at,
-                    at.diffuse,
-                    &mut lanes,
-                    &mut out,
-                    eps,
-                    sel_pdf,
-                    opts,
-                    &mut counters,
-                );
+            // The paths that ended this round go to their work items.
+            let mut m = lanes.done;
+            while m != 0 {
+                let i = m.trailing_zeros() as usize;
+                m &= m - 1;
+                out.finish::<AOV>(&lanes, i);
             }
-            if let Some((_, b)) = &conductor {
-                vertex8::<_, AOV>(
-                    scene,
-                    light8,
-                    b,
-                    &at,
-                    at.conductor,
-                    &mut lanes,
-                    &mut out,
-                    eps,
-                    sel_pdf,
-                    opts,
-                    &mut counters,
-                );
-            }
+            lanes.done = 0;
         }
 
         // Per pixel, in sample order: the scalar loop's additions.
@@ -646,6 +878,51 @@ impl Bsdf8 for Conductor8 {
     }
 }
 
+/// Diffuse lanes and the lanes of one rough conductor in one vertex: both BSDFs run on every
+/// lane and each lane keeps its own BSDF's values (selected bit for bit, so each lane gets
+/// what its own BSDF's vertex would give it).
+struct Mixed8<'a> {
+    lambert: Lambert8,
+    conductor: &'a Conductor8,
+    /// The conductor lanes.
+    is_conductor: M8,
+}
+
+impl Bsdf8 for Mixed8<'_> {
+    #[inline(always)]
+    fn delta_only(&self) -> bool {
+        false
+    }
+    #[inline(always)]
+    fn eval_pdf8(&self, wo: V3x8, wi: V3x8) -> (V3x8, F8) {
+        let (fl, pl) = self.lambert.eval_pdf8(wo, wi);
+        let (fc, pc) = self.conductor.eval_pdf8(wo, wi);
+        let c = self.is_conductor;
+        (c.select3(fc, fl), c.select(pc, pl))
+    }
+    #[inline(always)]
+    fn sample8(&self, wo: V3x8, u: (F8, F8)) -> (V3x8, V3x8, F8, M8, M8) {
+        let l = Bsdf8::sample8(&self.lambert, wo, u);
+        let k = Bsdf8::sample8(self.conductor, wo, u);
+        let c = self.is_conductor;
+        (
+            c.select3(k.0, l.0),
+            c.select3(k.1, l.1),
+            c.select(k.2, l.2),
+            (c & k.3) | (!c & l.3),
+            (c & k.4) | (!c & l.4),
+        )
+    }
+    #[inline(always)]
+    fn albedo(&self, i: usize) -> Vec3 {
+        if self.is_conductor.get(i) {
+            self.conductor.albedo(i)
+        } else {
+            self.lambert.albedo(i)
+        }
+    }
+}
+
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn vertex8<B: Bsdf8, const AOV: bool>(
@@ -655,7 +932,6 @@ fn vertex8<B: Bsdf8, const AOV: bool>(
     at: &Surfaces,
     mut mask: u8,
     lanes: &mut Lanes,
-    out: &mut Out<'_>,
     eps: f32,
     sel_pdf: f32,
     opts: &PathOptions,
@@ -692,7 +968,7 @@ fn vertex8<B: Bsdf8, const AOV: bool>(
             };
         }
         if lanes.bounces[i] >= opts.max_depth {
-            out.finish::<AOV>(lanes, i);
+            lanes.end(1 << i);
             mask &= !(1 << i);
         }
     }
@@ -803,13 +1079,7 @@ fn vertex8<B: Bsdf8, const AOV: bool>(
     let beta = lanes.beta * weight;
     let o = offset8(p, ng, wi, eps);
     let go = active & ok & beta.max_element().gt(F8::ZERO);
-    let ended = mask & !go.bits();
-    let mut m = ended;
-    while m != 0 {
-        let i = m.trailing_zeros() as usize;
-        m &= m - 1;
-        out.finish::<AOV>(lanes, i);
-    }
+    lanes.end(mask & !go.bits());
     lanes.beta = go.select3(beta, lanes.beta);
     lanes.prev_pdf = go.select(pdf, lanes.prev_pdf);
     lanes.prev_p = go.select3(p, lanes.prev_p);
@@ -833,12 +1103,7 @@ fn vertex8<B: Bsdf8, const AOV: bool>(
         lanes.sampler = s8.to_lanes();
         let end = rr & ur.ge(q);
         lanes.beta = (rr & !end).select3(lanes.beta / q, lanes.beta);
-        let mut m = end.bits();
-        while m != 0 {
-            let i = m.trailing_zeros() as usize;
-            m &= m - 1;
-            out.finish::<AOV>(lanes, i);
-        }
+        lanes.end(end.bits());
     }
 }
 
