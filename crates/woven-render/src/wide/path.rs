@@ -5,6 +5,16 @@
 //! at a time, and every other event (escapes, other materials, emitters, null surfaces) runs
 //! the scalar path's [`step`] on its lane. The samples' radiance is summed per pixel in sample
 //! order, as the scalar tile loop does, so the image is bit-identical to the scalar path's.
+//!
+//! Two choices keep the lanes full where scenes would split them:
+//! - Diffuse lanes and the lanes of one rough conductor share one eight-lane vertex
+//!   ([`Mixed8`]: both BSDFs run on every lane, each lane keeps its own), so a scene of a
+//!   diffuse floor and a metal sphere runs one light sampling, one shadow packet and one
+//!   roulette per round instead of two half-empty ones.
+//! - On the 8-wide BVH, camera rays are made and traced eight at a time ([`CameraBatch`]:
+//!   consecutive samples of one or two pixels, a coherent packet) and idle lanes take them with
+//!   their hits; a camera ray traced with the other lanes' bounce rays would make the packet
+//!   incoherent, and it would run as eight single-ray queries.
 
 use glam::{Vec2, Vec3};
 
@@ -797,10 +807,6 @@ fn render_tile_impl<const AOV: bool>(
     }
 }
 
-/// The scattering vertices of the lanes in `mask`, all with BSDF `b`: what [`step`] does for
-/// such a hit (the depth cap, next-event estimation with MIS, BSDF sampling, Russian
-/// roulette), with the arithmetic in eight-lane form and the random numbers drawn per lane in
-/// the scalar path's order.
 /// The surfaces the lanes shaded by an eight-lane vertex reached (the parts of the hit record
 /// [`vertex8`] reads), lane by lane.
 #[derive(Default)]
@@ -923,6 +929,10 @@ impl Bsdf8 for Mixed8<'_> {
     }
 }
 
+/// The scattering vertices of the lanes in `mask`, all with BSDF `b`: what [`step`] does for
+/// such a hit (the depth cap, next-event estimation with MIS, BSDF sampling, Russian
+/// roulette), with the arithmetic in eight-lane form and the random numbers drawn per lane in
+/// the scalar path's order. Lanes whose path ends are marked in `lanes.done`.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn vertex8<B: Bsdf8, const AOV: bool>(
