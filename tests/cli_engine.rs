@@ -2,8 +2,11 @@
 //! error naming file, line and key (and listing the accepted values), the flag overrides the key,
 //! and the two engines write the same EXR pixels, bit for bit.
 
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::Command;
+
+use common::{asset_scene, attr, temp_dir, woven};
 
 use woven_cli::convert::{ENGINE_NAMES, Overrides, convert, engine_name};
 use woven_cli::diag::SourceFile;
@@ -14,17 +17,7 @@ use woven_render::Engine;
 const BASE: &str = "[camera]\nposition = [0, -3, 2]\n\n[material.m]\nkind = 'diffuse'\n\n[[shape]]\nkind = 'sphere'\nmaterial = 'm'\n";
 
 fn dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("woven-cli-engine-{name}-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn asset_scene(name: &str) -> String {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("assets/scenes")
-        .join(name)
-        .to_string_lossy()
-        .to_string()
+    temp_dir("engine", name)
 }
 
 /// The engine a scene text converts to, or the diagnostics as text.
@@ -34,29 +27,6 @@ fn engine_of(text: &str, ov: &Overrides) -> Result<Engine, String> {
     convert(&src, &desc, ov)
         .map(|l| l.settings.engine)
         .map_err(|d| d.to_string())
-}
-
-/// Run `woven args...`; returns (exit code, stdout, stderr).
-fn woven(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_woven"))
-        .args(args)
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr).to_string();
-    assert!(!stderr.contains("panicked"), "panic: {stderr}");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).to_string(),
-        stderr,
-    )
-}
-
-fn attr<'a>(attrs: &'a [(String, String)], k: &str) -> &'a str {
-    attrs
-        .iter()
-        .find(|(n, _)| n == k)
-        .map(|(_, v)| v.as_str())
-        .unwrap_or_else(|| panic!("no {k}"))
 }
 
 #[test]

@@ -1,27 +1,13 @@
 //! Bad input: every case exits with code 2, names file, line, column and key, and never panics.
 
+mod common;
+
 use std::path::PathBuf;
-use std::process::Command;
+
+use common::{temp_dir, woven};
 
 fn dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("woven-cli-errors-{name}-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-/// Run `woven args...`; returns (exit code, stdout, stderr).
-fn woven(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_woven"))
-        .args(args)
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr).to_string();
-    assert!(!stderr.contains("panicked"), "panic: {stderr}");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).to_string(),
-        stderr,
-    )
+    temp_dir("errors", name)
 }
 
 const BASE: &str = "[camera]\nposition = [0, -3, 2]\n\n[material.m]\nkind = 'diffuse'\n\n[[shape]]\nkind = 'sphere'\nmaterial = 'm'\n";

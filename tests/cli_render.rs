@@ -1,32 +1,17 @@
 //! End to end: `woven render` writes an EXR (beauty + AOV channels + metadata) and a PNG;
 //! Ctrl-C and the time budget stop the render early and the image is still written.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::{Duration, Instant};
 
+use common::{asset_scene, attr, temp_dir};
 use woven_cli::image_io::read_exr;
 
-fn scene(name: &str) -> String {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("assets/scenes")
-        .join(name)
-        .to_string_lossy()
-        .to_string()
-}
-
 fn out_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("woven-cli-render-{name}-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn attr<'a>(attrs: &'a [(String, String)], k: &str) -> &'a str {
-    attrs
-        .iter()
-        .find(|(n, _)| n == k)
-        .map(|(_, v)| v.as_str())
-        .unwrap_or_else(|| panic!("no {k}"))
+    temp_dir("render", name)
 }
 
 #[test]
@@ -37,7 +22,7 @@ fn render_writes_exr_with_aovs_and_metadata_and_a_png() {
     let out = Command::new(env!("CARGO_BIN_EXE_woven"))
         .args([
             "render",
-            &scene("materials.toml"),
+            &asset_scene("materials.toml"),
             "-o",
             exr.to_str().unwrap(),
             "--png",
@@ -97,7 +82,7 @@ fn ctrl_c_stops_the_render_and_the_image_is_written() {
     let mut child = Command::new(env!("CARGO_BIN_EXE_woven"))
         .args([
             "render",
-            &scene("materials.toml"),
+            &asset_scene("materials.toml"),
             "-o",
             exr.to_str().unwrap(),
             "--no-png",
@@ -137,7 +122,7 @@ fn the_time_budget_stops_the_render() {
     let out = Command::new(env!("CARGO_BIN_EXE_woven"))
         .args([
             "render",
-            &scene("materials.toml"),
+            &asset_scene("materials.toml"),
             "-o",
             exr.to_str().unwrap(),
             "--no-png",

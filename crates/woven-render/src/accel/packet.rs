@@ -113,14 +113,20 @@ pub(crate) struct HitPacket8 {
 }
 
 impl HitPacket8 {
+    /// No lane hit, distances zero (a packet to be filled lane by lane).
+    pub(crate) const NONE: HitPacket8 = HitPacket8 {
+        slot: [u32::MAX; LANES],
+        t: [0.0; LANES],
+        b1: [0.0; LANES],
+        b2: [0.0; LANES],
+    };
+
     /// No lane hit (distances at the rays' `tmax`).
     #[inline(always)]
     fn miss(r: &RayPacket8) -> HitPacket8 {
         HitPacket8 {
-            slot: [u32::MAX; LANES],
             t: r.tmax,
-            b1: [0.0; LANES],
-            b2: [0.0; LANES],
+            ..HitPacket8::NONE
         }
     }
 

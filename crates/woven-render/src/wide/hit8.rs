@@ -432,6 +432,7 @@ mod tests {
         }
     }
 
+    #[inline(always)]
     fn check_plain(scene: &Scene, hp: &HitPacket8, o: &V3x8, d: &V3x8, mask: u8) {
         let w = reconstruct8::<true>(scene, hp, o, d, mask);
         check(scene, hp, o, d, mask, &w);
@@ -446,19 +447,10 @@ mod tests {
         );
     }
 
+    /// [`check_plain`] with the kernels compiled for AVX2 (inlined here).
     #[target_feature(enable = "avx2")]
     fn check_avx2(scene: &Scene, hp: &HitPacket8, o: &V3x8, d: &V3x8, mask: u8) {
-        let w = reconstruct8::<true>(scene, hp, o, d, mask);
-        check(scene, hp, o, d, mask, &w);
-        check_no_uv(
-            scene,
-            hp,
-            o,
-            d,
-            mask,
-            &w,
-            &reconstruct8::<false>(scene, hp, o, d, mask),
-        );
+        check_plain(scene, hp, o, d, mask);
     }
 
     /// `reconstruct8::<false>` gives `reconstruct8::<true>`'s fields, `uv` zero.
@@ -585,12 +577,7 @@ mod tests {
         let mut rng = Rng(0x0123_4567_89ab_cdef);
         let mut fallback = 0usize;
         for _ in 0..4096 {
-            let mut hp = HitPacket8 {
-                slot: [u32::MAX; LANES],
-                t: [0.0; LANES],
-                b1: [0.0; LANES],
-                b2: [0.0; LANES],
-            };
+            let mut hp = HitPacket8::NONE;
             let mask = rng.bits() as u8;
             for i in 0..LANES {
                 if mask >> i & 1 != 0 {

@@ -125,9 +125,7 @@ impl Lanes {
         self.nulls[i] = st.nulls;
         self.travelled.0[i] = st.travelled;
     }
-}
 
-impl Lanes {
     /// Ends the paths of the lanes in `bits` (stored at the round's end).
     #[inline(always)]
     fn end(&mut self, bits: u8) {
@@ -191,26 +189,18 @@ struct CameraBatch {
     len: usize,
     /// Items handed out.
     pos: usize,
-    /// Whether [`CameraBatch::prepare`] traces the rays.
-    traced: bool,
 }
 
 impl CameraBatch {
-    fn new(traced: bool) -> CameraBatch {
+    fn new() -> CameraBatch {
         CameraBatch {
             sampler: [Sampler::new(0, 0, 0, 0); LANES],
             item: [0; LANES],
             o: V3x8::ZERO,
             d: V3x8::ZERO,
-            hit: HitPacket8 {
-                slot: [u32::MAX; LANES],
-                t: [0.0; LANES],
-                b1: [0.0; LANES],
-                b2: [0.0; LANES],
-            },
+            hit: HitPacket8::NONE,
             len: 0,
             pos: 0,
-            traced,
         }
     }
 
@@ -239,17 +229,15 @@ impl CameraBatch {
         }
         let bits = ((1u32 << k) - 1) as u8;
         (self.o, self.d) = camera_rays.rays(s, M8::from_bits(bits), fx, fy, &mut self.sampler);
-        if self.traced {
-            let rays = RayPacket8 {
-                o: [self.o.x.0, self.o.y.0, self.o.z.0],
-                d: [self.d.x.0, self.d.y.0, self.d.z.0],
-                tmin: [0.0; LANES],
-                tmax: [f32::INFINITY; LANES],
-                skip: [u32::MAX; LANES],
-            };
-            counters.rays += k as u64;
-            self.hit = scene.accel.closest8(&rays, bits);
-        }
+        let rays = RayPacket8 {
+            o: [self.o.x.0, self.o.y.0, self.o.z.0],
+            d: [self.d.x.0, self.d.y.0, self.d.z.0],
+            tmin: [0.0; LANES],
+            tmax: [f32::INFINITY; LANES],
+            skip: [u32::MAX; LANES],
+        };
+        counters.rays += k as u64;
+        self.hit = scene.accel.closest8(&rays, bits);
         (self.len, self.pos) = (k, 0);
     }
 }
@@ -429,14 +417,11 @@ fn render_tile_impl<const AOV: bool>(
     let (eps, sel_pdf) = path_constants(scene);
 
     let mut lanes = Lanes::new();
-    let mut cam = CameraBatch::new(scene.accel.packets_pay());
+    // Camera rays traced eight at a time where packets pay, else with the other lanes' rays.
+    let batched = scene.accel.packets_pay();
+    let mut cam = CameraBatch::new();
     // The batch's hits of the fresh lanes, lane by lane.
-    let mut pre = HitPacket8 {
-        slot: [u32::MAX; LANES],
-        t: [0.0; LANES],
-        b1: [0.0; LANES],
-        b2: [0.0; LANES],
-    };
+    let mut pre = HitPacket8::NONE;
     // Reused from iteration to iteration: only the lanes in its mask are read.
     let mut at = Surfaces::default();
     let camera_rays = CameraRays {
@@ -464,7 +449,7 @@ fn render_tile_impl<const AOV: bool>(
             // Fresh lanes whose camera ray the batch traced.
             let mut traced = 0u8;
             let (mut o, mut d) = (V3x8::ZERO, V3x8::ZERO);
-            if cam.traced {
+            if batched {
                 // From the camera batch: rays made and traced eight at a time.
                 while idle != 0 {
                     if cam.pos == cam.len {
