@@ -1,7 +1,15 @@
-//! A deterministic per-sample random number stream: PCG32 (O'Neill 2014) whose state is a hash
-//! of `(seed, pixel, sample index)`, so every sample is reproducible regardless of scheduling.
-//! All streams share one PCG increment and start at hashed points of its 2^64-long cycle (two
-//! SplitMix64 finalisers per sample instead of a per-stream increment and warm-up steps).
+//! A deterministic per-sample random number stream, counter-based: number `n` of the stream is
+//! a hash of `(key, n)`, where the 64-bit key is a hash of `(seed, pixel, sample index)`, so every
+//! sample is reproducible regardless of scheduling.
+//!
+//! The generator is 32-bit throughout, so that the eight-lane stream (`wide::sampler8`) runs on
+//! native AVX2 integer instructions; skipping numbers is a counter increment. Number `n` is
+//! `H(H(n + k1) ^ k0)` with `H` Wellons' `lowbias32` integer hash (a bijection of `u32`, two
+//! xor-shift-multiply rounds, found by his hash-prospector search), so for one key the numbers
+//! are distinct for 2^32 draws, and streams of different keys differ in both hash inputs. The
+//! key is two SplitMix64 finalisers of the sample's coordinates, as the PCG32 streams it
+//! replaced were seeded; the tests below check uniformity, independence of neighbouring
+//! dimensions and of neighbouring streams by chi-square and correlation.
 
 use glam::Vec2;
 
@@ -13,79 +21,86 @@ fn mix64(mut z: u64) -> u64 {
     z ^ (z >> 31)
 }
 
-/// The random stream of one pixel sample.
-#[derive(Clone, Copy, Debug)]
-pub struct Sampler {
-    state: u64,
+/// Wellons' `lowbias32`: a bijective 32-bit integer hash.
+#[inline(always)]
+pub(crate) fn hash32(mut x: u32) -> u32 {
+    x ^= x >> 16;
+    x = x.wrapping_mul(0x7feb_352d);
+    x ^= x >> 15;
+    x = x.wrapping_mul(0x846c_a68b);
+    x ^ (x >> 16)
 }
 
-/// The PCG32 increment shared by all streams (O'Neill's default stream).
-const INC: u64 = 1_442_695_040_888_963_407;
+/// Number `ctr` of the stream with key `(k0, k1)`.
+#[inline(always)]
+pub(crate) fn draw(k0: u32, k1: u32, ctr: u32) -> u32 {
+    hash32(hash32(ctr.wrapping_add(k1)) ^ k0)
+}
 
-/// The PCG32 (64-bit LCG) multiplier.
-const MUL: u64 = 6_364_136_223_846_793_005;
+/// A 32-bit number as a uniform in `[0, 1)` (its top 24 bits).
+#[inline(always)]
+pub(crate) fn unit(bits: u32) -> f32 {
+    (bits >> 8) as f32 * (1.0 / 16_777_216.0)
+}
+
+/// The random stream of one pixel sample.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Sampler {
+    /// The stream's key (two halves of the hashed sample coordinates).
+    pub(crate) k0: u32,
+    /// See `k0`.
+    pub(crate) k1: u32,
+    /// How many numbers the stream has drawn (or skipped).
+    pub(crate) ctr: u32,
+}
 
 impl Sampler {
     /// The stream of sample `index` of pixel `(x, y)` for `seed`.
     #[inline]
     pub fn new(seed: u64, x: u32, y: u32, index: u32) -> Sampler {
-        // mix64 is a bijection: within a pixel, distinct indices give distinct states.
+        Sampler::of_pixel(Sampler::pixel_hash(seed, x, y), index)
+    }
+
+    /// The hash of pixel `(x, y)` for `seed` that [`Sampler::of_pixel`] takes (for callers
+    /// that start many samples of one pixel: one hash per pixel instead of one per sample).
+    #[inline]
+    pub(crate) fn pixel_hash(seed: u64, x: u32, y: u32) -> u64 {
         let pixel = ((y as u64) << 32) | x as u64;
-        let h = mix64(seed ^ pixel.wrapping_mul(0x9e37_79b9_7f4a_7c15));
+        mix64(seed ^ pixel.wrapping_mul(0x9e37_79b9_7f4a_7c15))
+    }
+
+    /// The stream of sample `index` of the pixel whose [`Sampler::pixel_hash`] is `h`.
+    #[inline]
+    pub(crate) fn of_pixel(h: u64, index: u32) -> Sampler {
+        // mix64 is a bijection: within a pixel, distinct indices give distinct keys.
+        let k = mix64(h ^ (index as u64).wrapping_mul(0xd1b5_4a32_d192_ed03));
         Sampler {
-            state: mix64(h ^ (index as u64).wrapping_mul(0xd1b5_4a32_d192_ed03)),
+            k0: k as u32,
+            k1: (k >> 32) as u32,
+            ctr: 0,
         }
-    }
-
-    /// The generator state (for the eight-lane stream `wide::sampler8`, which keeps eight
-    /// states side by side).
-    #[inline(always)]
-    pub(crate) fn state(&self) -> u64 {
-        self.state
-    }
-
-    /// The stream whose state is `state` (the inverse of [`Sampler::state`]).
-    #[inline(always)]
-    pub(crate) fn from_state(state: u64) -> Sampler {
-        Sampler { state }
     }
 
     /// Skips `N` numbers of the stream (as `N` calls of [`Sampler::next_u32`] would, to the
-    /// bit) with one multiply-add: the PCG state is a linear congruential generator, and `N`
-    /// of its steps compose into one step with multiplier `M^N` and increment
-    /// `INC (M^(N-1) + … + M + 1)` (both folded at compile time). For numbers a path draws
-    /// and does not use (a pinhole camera's lens sample, the light choice of a one-light
-    /// scene), so later numbers keep their place in the stream.
+    /// bit): for numbers a path draws and does not use (a pinhole camera's lens sample, the
+    /// light choice of a one-light scene), so later numbers keep their place in the stream.
     #[inline]
     pub fn skip<const N: u32>(&mut self) {
-        const fn jump(n: u32) -> (u64, u64) {
-            let (mut a, mut c) = (1u64, 0u64);
-            let mut i = 0;
-            while i < n {
-                a = a.wrapping_mul(MUL);
-                c = c.wrapping_mul(MUL).wrapping_add(INC);
-                i += 1;
-            }
-            (a, c)
-        }
-        let (a, c) = const { jump(N) };
-        self.state = self.state.wrapping_mul(a).wrapping_add(c);
+        self.ctr = self.ctr.wrapping_add(N);
     }
 
     /// Next 32 random bits.
     #[inline]
     pub fn next_u32(&mut self) -> u32 {
-        let old = self.state;
-        self.state = old.wrapping_mul(MUL).wrapping_add(INC);
-        let xorshifted = (((old >> 18) ^ old) >> 27) as u32;
-        let rot = (old >> 59) as u32;
-        xorshifted.rotate_right(rot)
+        let c = self.ctr;
+        self.ctr = c.wrapping_add(1);
+        draw(self.k0, self.k1, c)
     }
 
     /// Uniform in `[0, 1)`.
     #[inline]
     pub fn next_1d(&mut self) -> f32 {
-        (self.next_u32() >> 8) as f32 * (1.0 / 16_777_216.0)
+        unit(self.next_u32())
     }
 
     /// Two uniforms in `[0, 1)`.
@@ -196,5 +211,132 @@ mod tests {
                 assert!(chi2 < 352.0, "seed {seed}: chi2 {chi2}");
             }
         }
+    }
+
+    /// Chi-square statistic of `counts` against a uniform expectation.
+    fn chi2(counts: &[u32]) -> f64 {
+        let n: f64 = counts.iter().map(|&k| k as f64).sum();
+        let e = n / counts.len() as f64;
+        counts
+            .iter()
+            .map(|&k| (k as f64 - e) * (k as f64 - e) / e)
+            .sum()
+    }
+
+    #[test]
+    fn consecutive_dimensions_are_uniform_in_2d_and_3d() {
+        // A path reads its numbers in order: (n, n + 1) is a 2D sample (filter, lens, light,
+        // BSDF) and three in a row pick a light and a point on it. Over the streams of a 64 × 64
+        // pixel block × 4 indices, every pair of the first 33 numbers fills 16 × 16 cells and
+        // every triple 8 × 8 × 8 cells uniformly (chi-square with 255 and 511 degrees of
+        // freedom: bounds 352 and 650, about 4.3 and 4.3 sd above the means).
+        const DIMS: usize = 33;
+        let mut c2 = vec![[0u32; 256]; DIMS - 1];
+        let mut c3 = vec![[0u32; 512]; DIMS - 2];
+        for y in 0..64 {
+            for x in 0..64 {
+                for i in 0..4 {
+                    let mut s = Sampler::new(0x5eed, x, y, i);
+                    let u: [f32; DIMS] = core::array::from_fn(|_| s.next_1d());
+                    let cell = |u: f32, k: f32| (u * k) as usize;
+                    for d in 0..DIMS - 1 {
+                        c2[d][cell(u[d], 16.0) * 16 + cell(u[d + 1], 16.0)] += 1;
+                    }
+                    for d in 0..DIMS - 2 {
+                        let k =
+                            (cell(u[d], 8.0) * 8 + cell(u[d + 1], 8.0)) * 8 + cell(u[d + 2], 8.0);
+                        c3[d][k] += 1;
+                    }
+                }
+            }
+        }
+        for (d, c) in c2.iter().enumerate() {
+            assert!(chi2(c) < 352.0, "dims {d}, {}: chi2 {}", d + 1, chi2(c));
+        }
+        for (d, c) in c3.iter().enumerate() {
+            assert!(chi2(c) < 650.0, "dims {d}..{}: chi2 {}", d + 2, chi2(c));
+        }
+    }
+
+    #[test]
+    fn neighbouring_streams_are_uncorrelated_at_every_offset() {
+        // A counter-based stream whose keys were related could repeat another stream shifted
+        // by a few numbers. For the streams of neighbouring pixels and consecutive indices,
+        // number d of one and number d + k of the other (k = 0..3, d < 16) have correlation
+        // within 4.5 standard errors of zero (n = 16,384 pairs each: |r| < 0.035).
+        let n = 16_384usize;
+        // (x, y, index) of the two streams, before the offsets below.
+        type Coords = (u32, u32, u32);
+        let pairs: [(Coords, Coords); 3] = [
+            ((5, 9, 0), (6, 9, 0)),
+            ((5, 9, 0), (5, 10, 0)),
+            ((5, 9, 0), (5, 9, 1)),
+        ];
+        for ((ax, ay, ai), (bx, by, bi)) in pairs {
+            // Sums of x, y, x², y², xy for each (k, d).
+            let mut m = [[[0.0f64; 5]; 16]; 4];
+            for j in 0..n as u32 {
+                // Step the pixels with `j`, so that every pair is a different pair of streams in
+                // the same relation.
+                let (ox, oy) = (j % 128 * 4, j / 128 * 4);
+                let mut a = Sampler::new(3, ax + ox, ay + oy, ai);
+                let mut b = Sampler::new(3, bx + ox, by + oy, bi);
+                let ua: [f64; 16] = core::array::from_fn(|_| a.next_1d() as f64);
+                let ub: [f64; 19] = core::array::from_fn(|_| b.next_1d() as f64);
+                for (k, mk) in m.iter_mut().enumerate() {
+                    for (d, acc) in mk.iter_mut().enumerate() {
+                        let (x, y) = (ua[d], ub[d + k]);
+                        for (s, v) in acc.iter_mut().zip([x, y, x * x, y * y, x * y]) {
+                            *s += v;
+                        }
+                    }
+                }
+            }
+            let nf = n as f64;
+            for (k, mk) in m.iter().enumerate() {
+                for (d, &[sa, sb, saa, sbb, sab]) in mk.iter().enumerate() {
+                    let (ma, mb) = (sa / nf, sb / nf);
+                    let r =
+                        (sab / nf - ma * mb) / ((saa / nf - ma * ma) * (sbb / nf - mb * mb)).sqrt();
+                    assert!(
+                        r.abs() < 0.035,
+                        "{ax},{ay},{ai} vs {bx},{by},{bi}: dim {d} vs {}: r {r}",
+                        d + k
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn every_byte_of_the_32_bits_is_uniform() {
+        // `next_u32` is public: each of its four bytes, over 4,096 streams × 16 numbers, fills
+        // 256 cells uniformly (chi-square, bound 352 as above), the low byte included (the
+        // unit floats use only the top 24 bits).
+        let mut c = [[0u32; 256]; 4];
+        for i in 0..4096 {
+            let mut s = Sampler::new(11, i % 64, i / 64, 7);
+            for _ in 0..16 {
+                let v = s.next_u32();
+                for (b, c) in c.iter_mut().enumerate() {
+                    c[(v >> (8 * b)) as usize & 255] += 1;
+                }
+            }
+        }
+        for (b, c) in c.iter().enumerate() {
+            assert!(chi2(c) < 352.0, "byte {b}: chi2 {}", chi2(c));
+        }
+    }
+
+    #[test]
+    fn hash32_is_a_bijection_on_a_sample() {
+        // lowbias32 is invertible (xor-shifts and odd multipliers): no two of 2^20 consecutive
+        // inputs collide, so one key's numbers do not repeat within that many draws.
+        let mut seen: Vec<u32> = (0..1u32 << 20)
+            .map(|c| draw(0x1234_5678, 0x9abc_def0, c))
+            .collect();
+        seen.sort_unstable();
+        seen.dedup();
+        assert_eq!(seen.len(), 1 << 20);
     }
 }

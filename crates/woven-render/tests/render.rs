@@ -762,17 +762,19 @@ fn a_mirrored_one_sided_emitter_lights_like_a_rotated_one() {
         None,
         Affine3A::from_scale(Vec3::new(1.0, 1.0, -1.0)),
     );
-    let mut s = settings(16, 16, 64);
-    s.max_depth = 1;
-    let mean = |sc: &Scene, st: Strategy| {
-        let mut s = s.clone();
+    let mean = |sc: &Scene, st: Strategy, spp: u32| {
+        let mut s = settings(16, 16, spp);
+        s.max_depth = 1;
         s.strategy = st;
         let o = run(sc, &s);
         o.film.beauty.iter().map(|p| p[0] as f64).sum::<f64>() / o.film.beauty.len() as f64
     };
-    let a = mean(&rotated, Strategy::Mis);
-    let b = mean(&mirrored, Strategy::Mis);
-    let c = mean(&mirrored, Strategy::BsdfOnly);
+    let a = mean(&rotated, Strategy::Mis, 64);
+    let b = mean(&mirrored, Strategy::Mis, 64);
+    // BSDF sampling finds the small disk with a few percent of its rays. Over seeds 0..8 the
+    // BSDF-only mean spread by 4.6 % (sd) at 64 spp, 0.9 % at 1,024 spp, so the 5 % bound
+    // is about 5 sd here (at 64 spp it was about 1 sd).
+    let c = mean(&mirrored, Strategy::BsdfOnly, 1024);
     assert!(a > 0.01);
     assert!((a - b).abs() < 0.01 * a, "{a} vs {b}");
     assert!((b - c).abs() < 0.05 * b, "MIS {b} vs BSDF-only {c}");

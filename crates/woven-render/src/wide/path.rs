@@ -63,7 +63,7 @@ struct Lanes {
     alive: u8,
     /// Bit `i`: lane `i`'s path ended this round; [`Out::finish`] stores it at the round's end.
     done: u8,
-    sampler: [Sampler; LANES],
+    sampler: Sampler8,
     /// Index of each lane's sample in the tile's work list.
     item: [u32; LANES],
 }
@@ -87,7 +87,7 @@ impl Lanes {
             primary: [Primary::default(); LANES],
             alive: 0,
             done: 0,
-            sampler: [Sampler::new(0, 0, 0, 0); LANES],
+            sampler: Sampler8::default(),
             item: [0; LANES],
         }
     }
@@ -180,7 +180,7 @@ impl Out<'_> {
 /// those rays' closest hits, traced as one packet (the items are consecutive samples of one
 /// or two pixels, so their rays stay together through the hierarchy). Lanes take them in order.
 struct CameraBatch {
-    sampler: [Sampler; LANES],
+    sampler: Sampler8,
     item: [u32; LANES],
     o: V3x8,
     d: V3x8,
@@ -194,7 +194,7 @@ struct CameraBatch {
 impl CameraBatch {
     fn new() -> CameraBatch {
         CameraBatch {
-            sampler: [Sampler::new(0, 0, 0, 0); LANES],
+            sampler: Sampler8::default(),
             item: [0; LANES],
             o: V3x8::ZERO,
             d: V3x8::ZERO,
@@ -223,7 +223,7 @@ impl CameraBatch {
             let Some((sampler, x, y, item)) = items.pop(s, t, from) else {
                 break;
             };
-            self.sampler[k] = sampler;
+            self.sampler.set_lane(k, sampler);
             (fx.0[k], fy.0[k], self.item[k]) = (x, y, item);
             k += 1;
         }
@@ -254,9 +254,29 @@ struct Items {
     /// The next item's pixel (in the tile) and sample (from `from`).
     cursor: (u32, u32),
     per_pixel: u32,
+    /// The pixel (in the tile) that `xy` and `hash` are of (`u32::MAX`: none yet).
+    at: u32,
+    /// That pixel's image coordinates.
+    xy: (u32, u32),
+    /// That pixel's [`Sampler::pixel_hash`].
+    hash: u64,
 }
 
 impl Items {
+    /// The items from `first` (sample 0 of the tile's pixel `first / per_pixel`) to `end`.
+    fn new(first: usize, end: usize, per_pixel: usize) -> Items {
+        Items {
+            next: first,
+            first,
+            end,
+            cursor: ((first / per_pixel.max(1)) as u32, 0),
+            per_pixel: per_pixel as u32,
+            at: u32::MAX,
+            xy: (0, 0),
+            hash: 0,
+        }
+    }
+
     /// The next item's random stream, pixel coordinates and index in the block (`None` when
     /// the block is done).
     #[inline(always)]
@@ -265,7 +285,12 @@ impl Items {
             return None;
         }
         let c = self.cursor;
-        let (x, y) = (t.x0 + c.0 % t.w, t.y0 + c.0 / t.w);
+        if c.0 != self.at {
+            // A new pixel: its coordinates and hash, once for all its samples.
+            let (x, y) = (t.x0 + c.0 % t.w, t.y0 + c.0 / t.w);
+            (self.at, self.xy, self.hash) = (c.0, (x, y), Sampler::pixel_hash(s.seed, x, y));
+        }
+        let (x, y) = self.xy;
         let item = (self.next - self.first) as u32;
         self.next += 1;
         self.cursor = if c.1 + 1 == self.per_pixel {
@@ -274,7 +299,7 @@ impl Items {
             (c.0, c.1 + 1)
         };
         Some((
-            Sampler::new(s.seed, x, y, from + c.1),
+            Sampler::of_pixel(self.hash, from + c.1),
             x as f32,
             y as f32,
             item,
@@ -298,15 +323,14 @@ impl CameraRays<'_> {
         m: M8,
         fx: F8,
         fy: F8,
-        samplers: &mut [Sampler; LANES],
+        sampler: &mut Sampler8,
     ) -> (V3x8, V3x8) {
-        let mut sampler = Sampler8::from_lanes(*samplers);
         let off = filter_sample8(&s.filter, sampler.next_2d_where(m));
         let film = (
             (fx + 0.5 + off.0) / s.width as f32,
             (fy + 0.5 + off.1) / s.height as f32,
         );
-        let od = match &self.pinhole {
+        match &self.pinhole {
             // The pinhole reads no lens sample: skip its two numbers.
             Some(cam) => {
                 sampler.skip_where::<2>(m);
@@ -334,9 +358,7 @@ impl CameraRays<'_> {
                 }
                 (o, d)
             }
-        };
-        *samplers = sampler.to_lanes();
-        od
+        }
     }
 }
 
@@ -435,13 +457,7 @@ fn render_tile_impl<const AOV: bool>(
     for p0 in (0..n).step_by(block_px) {
         let p1 = (p0 + block_px).min(n);
         let (first, n_items) = (p0 * per_pixel, p1 * per_pixel);
-        let mut items = Items {
-            next: first,
-            first,
-            end: n_items,
-            cursor: (p0 as u32, 0),
-            per_pixel: per_pixel as u32,
-        };
+        let mut items = Items::new(first, n_items, per_pixel);
         loop {
             // Refill the idle lanes with the tile's next work items.
             let mut idle = !lanes.alive;
@@ -462,7 +478,7 @@ fn render_tile_impl<const AOV: bool>(
                     idle &= idle - 1;
                     let j = cam.pos;
                     cam.pos += 1;
-                    lanes.sampler[i] = cam.sampler[j];
+                    lanes.sampler.set_lane(i, cam.sampler.lane(j));
                     lanes.item[i] = cam.item[j];
                     o.set(i, cam.o.get(j));
                     d.set(i, cam.d.get(j));
@@ -482,7 +498,7 @@ fn render_tile_impl<const AOV: bool>(
                     };
                     let i = idle.trailing_zeros() as usize;
                     idle &= idle - 1;
-                    lanes.sampler[i] = sampler;
+                    lanes.sampler.set_lane(i, sampler);
                     (fx.0[i], fy.0[i], lanes.item[i]) = (x, y, item);
                     fresh |= 1 << i;
                 }
@@ -611,17 +627,19 @@ fn render_tile_impl<const AOV: bool>(
                         ..Primary::default()
                     }
                 };
+                let mut sampler = lanes.sampler.lane(i);
                 let go = step::<AOV>(
                     scene,
                     &found,
                     eps,
                     sel_pdf,
                     &mut st,
-                    &mut lanes.sampler[i],
+                    &mut sampler,
                     opts,
                     &mut counters,
                     &mut primary,
                 );
+                lanes.sampler.set_lane(i, sampler);
                 lanes.put(i, &st);
                 if AOV {
                     lanes.primary[i] = primary;
@@ -976,22 +994,21 @@ fn vertex8<B: Bsdf8, const AOV: bool>(
         // stream in the scalar order: light choice, light sample, `uc`, BSDF sample).
         Some(lights) => {
             let m = M8::from_bits(mask);
-            let mut sampler = Sampler8::from_lanes(lanes.sampler);
-            let ls = lights.sample8(p, &mut sampler, m);
+            let sampler = &mut lanes.sampler;
+            let ls = lights.sample8(p, sampler, m);
             (lwi, lli, ldist, lpdf, lok, ldelta) =
                 (ls.wi, ls.li, ls.dist, ls.pdf, ls.valid, ls.delta);
             sampler.skip_where::<1>(m);
             (u0, u1) = sampler.next_2d_where(m);
-            lanes.sampler = sampler.to_lanes();
         }
         None => {
             let mut m = mask;
             while m != 0 {
                 let i = m.trailing_zeros() as usize;
                 m &= m - 1;
-                let sampler = &mut lanes.sampler[i];
+                let mut sampler = lanes.sampler.lane(i);
                 if nee {
-                    if let Some(ls) = sample_light(scene, sampler, p.get(i)) {
+                    if let Some(ls) = sample_light(scene, &mut sampler, p.get(i)) {
                         lwi.set(i, ls.wi);
                         lli.set(i, ls.li);
                         ldist.0[i] = ls.dist;
@@ -1005,6 +1022,7 @@ fn vertex8<B: Bsdf8, const AOV: bool>(
                 // Neither BSDF reads `uc`.
                 sampler.skip::<1>();
                 let u = sampler.next_2d();
+                lanes.sampler.set_lane(i, sampler);
                 u0.0[i] = u.x;
                 u1.0[i] = u.y;
             }
@@ -1093,9 +1111,7 @@ fn vertex8<B: Bsdf8, const AOV: bool>(
     let rr = go & M8::from_fn(|i| lanes.bounces[i] >= opts.rr_depth);
     if rr.any() {
         let q = lanes.beta.max_element().min(F8::splat(0.95));
-        let mut s8 = Sampler8::from_lanes(lanes.sampler);
-        let ur = s8.next_1d_where(rr);
-        lanes.sampler = s8.to_lanes();
+        let ur = lanes.sampler.next_1d_where(rr);
         let end = rr & ur.ge(q);
         lanes.beta = (rr & !end).select3(lanes.beta / q, lanes.beta);
         lanes.end(end.bits());

@@ -1,96 +1,109 @@
 //! Eight [`Sampler`] streams side by side: lane `i` draws exactly the numbers the scalar
-//! stream `i` would draw, in the same order. Each operation is the scalar operation on every
-//! lane's state (the PCG32 step is a 64-bit multiply-add, which AVX2 has no single instruction
-//! for; LLVM emulates it from 32-bit multiplies), so the lanes cannot drift from the scalar
-//! streams.
+//! stream `i` would draw, in the same order. The streams are counter-based and 32-bit
+//! (`sampler.rs`), so each operation is the scalar one on every lane's key and counter as
+//! native 256-bit integer instructions, and a masked draw or skip is a masked counter
+//! increment.
 
-use crate::sampler::Sampler;
+use crate::sampler::{Sampler, draw, unit};
 
 #[cfg(test)]
 use super::lanes::U8;
 use super::lanes::{F8, LANES, M8};
 
-/// Eight sample streams; lane `i` is `Sampler::from_state(state[i])`.
+/// Eight sample streams in structure-of-arrays form; lane `i` is the scalar stream with key
+/// `(k0[i], k1[i])` at counter `ctr[i]`.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 #[repr(C, align(32))]
 pub(crate) struct Sampler8 {
-    /// The eight PCG32 states.
-    pub state: [u64; LANES],
+    /// First key halves.
+    pub k0: [u32; LANES],
+    /// Second key halves.
+    pub k1: [u32; LANES],
+    /// Counters.
+    pub ctr: [u32; LANES],
 }
 
 impl Sampler8 {
+    #[cfg(test)]
     /// Lane `i` is stream `s[i]`.
     #[inline(always)]
     pub fn from_lanes(s: [Sampler; LANES]) -> Sampler8 {
         Sampler8 {
-            state: core::array::from_fn(|i| s[i].state()),
+            k0: core::array::from_fn(|i| s[i].k0),
+            k1: core::array::from_fn(|i| s[i].k1),
+            ctr: core::array::from_fn(|i| s[i].ctr),
         }
     }
 
     #[cfg(test)]
-    /// Lane `i` is `Sampler::new(seed, x[i], y[i], index[i])` (the hashes of the eight
-    /// streams side by side).
+    /// Lane `i` is `Sampler::new(seed, x[i], y[i], index[i])`.
     #[inline(always)]
     pub fn new8(seed: u64, x: &[u32; LANES], y: &[u32; LANES], index: &[u32; LANES]) -> Sampler8 {
-        let mut state = [0u64; LANES];
-        for (i, st) in state.iter_mut().enumerate() {
-            *st = Sampler::new(seed, x[i], y[i], index[i]).state();
-        }
-        Sampler8 { state }
+        Sampler8::from_lanes(core::array::from_fn(|i| {
+            Sampler::new(seed, x[i], y[i], index[i])
+        }))
     }
 
     #[cfg(test)]
     /// Takes `other`'s streams in the lanes of `m` (lanes starting new samples).
     #[inline(always)]
     pub fn set_where(&mut self, m: M8, other: &Sampler8) {
-        let mine = self.state;
-        *self = *other;
-        self.keep_where_not(m, &mine);
+        for i in 0..LANES {
+            if m.get(i) {
+                self.set_lane(i, other.lane(i));
+            }
+        }
     }
 
     /// Lane `i`'s stream, where it is now.
     #[inline(always)]
     pub fn lane(&self, i: usize) -> Sampler {
-        Sampler::from_state(self.state[i])
+        Sampler {
+            k0: self.k0[i],
+            k1: self.k1[i],
+            ctr: self.ctr[i],
+        }
     }
 
+    #[cfg(test)]
     /// The eight streams, where they are now (the inverse of [`Sampler8::from_lanes`]).
     #[inline(always)]
     pub fn to_lanes(self) -> [Sampler; LANES] {
-        core::array::from_fn(|i| Sampler::from_state(self.state[i]))
+        core::array::from_fn(|i| self.lane(i))
     }
 
-    /// Replaces lane `i`'s stream (a lane starting a new sample).
+    /// Replaces lane `i`'s stream (a lane starting a new sample, or one that drew numbers on
+    /// its own).
     #[inline(always)]
     pub fn set_lane(&mut self, i: usize, s: Sampler) {
-        self.state[i] = s.state();
+        (self.k0[i], self.k1[i], self.ctr[i]) = (s.k0, s.k1, s.ctr);
+    }
+
+    /// The next numbers of every lane, the counters not moved.
+    #[inline(always)]
+    fn peek_u32(&self) -> [u32; LANES] {
+        core::array::from_fn(|i| draw(self.k0[i], self.k1[i], self.ctr[i]))
     }
 
     #[cfg(test)]
     /// [`Sampler::next_u32`] on every lane.
     #[inline(always)]
     pub fn next_u32(&mut self) -> U8 {
-        let mut r = [0u32; LANES];
-        for (st, r) in self.state.iter_mut().zip(r.iter_mut()) {
-            let mut s = Sampler::from_state(*st);
-            *r = s.next_u32();
-            *st = s.state();
-        }
+        let r = self.peek_u32();
+        self.skip::<1>();
         U8(r)
     }
 
+    #[cfg(test)]
     /// [`Sampler::next_1d`] on every lane.
     #[inline(always)]
     pub fn next_1d(&mut self) -> F8 {
-        let mut r = [0f32; LANES];
-        for (st, r) in self.state.iter_mut().zip(r.iter_mut()) {
-            let mut s = Sampler::from_state(*st);
-            *r = s.next_1d();
-            *st = s.state();
-        }
-        F8(r)
+        let r = self.peek_u32();
+        self.skip::<1>();
+        F8(r.map(unit))
     }
 
+    #[cfg(test)]
     /// [`Sampler::next_2d`] on every lane, as `(x, y)`.
     #[inline(always)]
     pub fn next_2d(&mut self) -> (F8, F8) {
@@ -98,13 +111,12 @@ impl Sampler8 {
         (a, self.next_1d())
     }
 
+    #[cfg(test)]
     /// [`Sampler::skip`] on every lane.
     #[inline(always)]
     pub fn skip<const N: u32>(&mut self) {
-        for st in self.state.iter_mut() {
-            let mut s = Sampler::from_state(*st);
-            s.skip::<N>();
-            *st = s.state();
+        for c in &mut self.ctr {
+            *c = c.wrapping_add(N);
         }
     }
 
@@ -112,35 +124,23 @@ impl Sampler8 {
     /// they are (their results are unspecified).
     #[inline(always)]
     pub fn next_1d_where(&mut self, m: M8) -> F8 {
-        let old = self.state;
-        let r = self.next_1d();
-        self.keep_where_not(m, &old);
-        r
+        let r = self.peek_u32();
+        self.skip_where::<1>(m);
+        F8(r.map(unit))
     }
 
     /// [`Sampler8::next_2d`] on the lanes of `m` only (see [`Sampler8::next_1d_where`]).
     #[inline(always)]
     pub fn next_2d_where(&mut self, m: M8) -> (F8, F8) {
-        let old = self.state;
-        let r = self.next_2d();
-        self.keep_where_not(m, &old);
-        r
+        let a = self.next_1d_where(m);
+        (a, self.next_1d_where(m))
     }
 
     /// [`Sampler8::skip`] on the lanes of `m` only.
     #[inline(always)]
     pub fn skip_where<const N: u32>(&mut self, m: M8) {
-        let old = self.state;
-        self.skip::<N>();
-        self.keep_where_not(m, &old);
-    }
-
-    /// Restores `old` in the lanes outside `m`.
-    #[inline(always)]
-    fn keep_where_not(&mut self, m: M8, old: &[u64; LANES]) {
-        for ((st, &old), &m) in self.state.iter_mut().zip(old).zip(&m.0) {
-            let keep = (m as i32 >> 31) as i64 as u64; // all ones where m is set
-            *st = (*st & keep) | (old & !keep);
+        for (c, &m) in self.ctr.iter_mut().zip(&m.0) {
+            *c = c.wrapping_add(N & m);
         }
     }
 }
@@ -153,8 +153,20 @@ mod tests {
 
     fn streams(rng: &mut Rng) -> [Sampler; LANES] {
         core::array::from_fn(|i| match rng.bits() % 4 {
-            0 => Sampler::from_state(rng.bits()),
-            1 => Sampler::from_state([0, u64::MAX, 1 << 63, 1][i % 4]),
+            0 => {
+                let b = rng.bits();
+                Sampler {
+                    k0: b as u32,
+                    k1: (b >> 32) as u32,
+                    ctr: rng.bits() as u32,
+                }
+            }
+            // Extreme keys, and counters about to wrap.
+            1 => Sampler {
+                k0: [0, u32::MAX, 1 << 31, 1][i % 4],
+                k1: [u32::MAX, 0, 1, 1 << 31][i % 4],
+                ctr: [u32::MAX - 2, u32::MAX, 0, 1 << 31][i % 4],
+            },
             _ => Sampler::new(
                 rng.bits(),
                 (rng.bits() % 4096) as u32,
@@ -200,37 +212,30 @@ mod tests {
                 }
             }
             for i in 0..LANES {
-                assert_eq!(w.lane(i).state(), sc[i].state(), "lane {i} state");
+                assert_eq!(w.lane(i), sc[i], "lane {i} state");
             }
         }
         let mut w2 = w;
         w2.set_lane(3, s[0]);
-        assert_eq!(w2.lane(3).state(), s[0].state());
+        assert_eq!(w2.lane(3), s[0]);
         // Fresh streams in the lanes of `m`: the scalar hashes, the other lanes untouched.
         let (x, y, idx) = (
-            core::array::from_fn(|i| (w.state[i] >> 7) as u32 % 4096),
-            core::array::from_fn(|i| (w.state[i] >> 21) as u32),
-            core::array::from_fn(|i| (w.state[i] >> 40) as u32 % 512),
+            core::array::from_fn(|i| (w.k0[i] >> 7) % 4096),
+            core::array::from_fn(|i| w.k1[i] >> 3),
+            core::array::from_fn(|i| (w.ctr[i] ^ w.k0[i]) % 512),
         );
-        let seed = w.state[5] ^ 0x5555;
+        let seed = ((w.k0[5] as u64) << 32 | w.k1[2] as u64) ^ 0x5555;
         let fresh = Sampler8::new8(seed, &x, &y, &idx);
         let mut w3 = w2;
         w3.set_where(m, &fresh);
         for i in 0..LANES {
-            assert_eq!(
-                fresh.state[i],
-                Sampler::new(seed, x[i], y[i], idx[i]).state()
-            );
-            let want = if m.get(i) {
-                fresh.state[i]
-            } else {
-                w2.state[i]
-            };
-            assert_eq!(w3.state[i], want, "set_where lane {i}");
+            assert_eq!(fresh.lane(i), Sampler::new(seed, x[i], y[i], idx[i]));
+            let want = if m.get(i) { fresh.lane(i) } else { w2.lane(i) };
+            assert_eq!(w3.lane(i), want, "set_where lane {i}");
         }
         let back = w2.to_lanes();
         assert_eq!(Sampler8::from_lanes(back), w2);
-        assert!((0..LANES).all(|i| back[i].state() == w2.state[i]));
+        assert!((0..LANES).all(|i| back[i] == w2.lane(i)));
     }
 
     #[target_feature(enable = "avx2")]
@@ -238,8 +243,8 @@ mod tests {
         check(s, m)
     }
 
-    /// 2,048 sets of eight streams (random states, the extreme states 0 and 2^64 − 1, and
-    /// hashed pixel streams), 32 numbers each plus skips and masked draws, plain and AVX2.
+    /// 2,048 sets of eight streams (random keys and counters, extreme keys with counters
+    /// about to wrap, and hashed pixel streams), 32 numbers each plus skips and masked draws, plain and AVX2.
     #[test]
     fn sampler8_matches_scalar_streams() {
         let mut rng = Rng(0x5eed_0123_4567_89ab);
