@@ -261,9 +261,10 @@ mod tests {
     #[test]
     fn neighbouring_streams_are_uncorrelated_at_every_offset() {
         // A counter-based stream whose keys were related could repeat another stream shifted
-        // by a few numbers. For the streams of neighbouring pixels and consecutive indices,
-        // number d of one and number d + k of the other (k = 0..3, d < 16) have correlation
-        // within 4.5 standard errors of zero (n = 16,384 pairs each: |r| < 0.035).
+        // by a few numbers. For the streams a and b of neighbouring pixels and of consecutive
+        // indices, number d of one and number d + k of the other (k = 0..3 either way round,
+        // d < 16) have correlation within 4.5 standard errors of zero (n = 16,384 pairs
+        // each: |r| < 0.035).
         let n = 16_384usize;
         // (x, y, index) of the two streams, before the offsets below.
         type Coords = (u32, u32, u32);
@@ -273,36 +274,42 @@ mod tests {
             ((5, 9, 0), (5, 9, 1)),
         ];
         for ((ax, ay, ai), (bx, by, bi)) in pairs {
-            // Sums of x, y, x², y², xy for each (k, d).
-            let mut m = [[[0.0f64; 5]; 16]; 4];
+            // Sums of x, y, x², y², xy for each (which stream leads, k, d).
+            let mut m = [[[[0.0f64; 5]; 16]; 4]; 2];
             for j in 0..n as u32 {
                 // Step the pixels with `j`, so that every pair is a different pair of streams in
                 // the same relation.
                 let (ox, oy) = (j % 128 * 4, j / 128 * 4);
                 let mut a = Sampler::new(3, ax + ox, ay + oy, ai);
                 let mut b = Sampler::new(3, bx + ox, by + oy, bi);
-                let ua: [f64; 16] = core::array::from_fn(|_| a.next_1d() as f64);
+                let ua: [f64; 19] = core::array::from_fn(|_| a.next_1d() as f64);
                 let ub: [f64; 19] = core::array::from_fn(|_| b.next_1d() as f64);
-                for (k, mk) in m.iter_mut().enumerate() {
-                    for (d, acc) in mk.iter_mut().enumerate() {
-                        let (x, y) = (ua[d], ub[d + k]);
-                        for (s, v) in acc.iter_mut().zip([x, y, x * x, y * y, x * y]) {
-                            *s += v;
+                for (lead, ml) in m.iter_mut().enumerate() {
+                    let (u, v) = if lead == 0 { (&ua, &ub) } else { (&ub, &ua) };
+                    for (k, mk) in ml.iter_mut().enumerate() {
+                        for (d, acc) in mk.iter_mut().enumerate() {
+                            let (x, y) = (u[d], v[d + k]);
+                            for (s, v) in acc.iter_mut().zip([x, y, x * x, y * y, x * y]) {
+                                *s += v;
+                            }
                         }
                     }
                 }
             }
             let nf = n as f64;
-            for (k, mk) in m.iter().enumerate() {
-                for (d, &[sa, sb, saa, sbb, sab]) in mk.iter().enumerate() {
-                    let (ma, mb) = (sa / nf, sb / nf);
-                    let r =
-                        (sab / nf - ma * mb) / ((saa / nf - ma * ma) * (sbb / nf - mb * mb)).sqrt();
-                    assert!(
-                        r.abs() < 0.035,
-                        "{ax},{ay},{ai} vs {bx},{by},{bi}: dim {d} vs {}: r {r}",
-                        d + k
-                    );
+            for (lead, ml) in m.iter().enumerate() {
+                for (k, mk) in ml.iter().enumerate() {
+                    for (d, &[sa, sb, saa, sbb, sab]) in mk.iter().enumerate() {
+                        let (ma, mb) = (sa / nf, sb / nf);
+                        let r = (sab / nf - ma * mb)
+                            / ((saa / nf - ma * ma) * (sbb / nf - mb * mb)).sqrt();
+                        let (p, q) = if lead == 0 { ("a", "b") } else { ("b", "a") };
+                        assert!(
+                            r.abs() < 0.035,
+                            "{ax},{ay},{ai} vs {bx},{by},{bi}: {p}[{d}] vs {q}[{}]: r {r}",
+                            d + k
+                        );
+                    }
                 }
             }
         }
