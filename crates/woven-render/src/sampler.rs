@@ -203,11 +203,7 @@ mod tests {
                 }
             }
             for counts in [&c01, &c12] {
-                let e = n / 256.0;
-                let chi2: f64 = counts
-                    .iter()
-                    .map(|&k| (k as f64 - e) * (k as f64 - e) / e)
-                    .sum();
+                let chi2 = chi2(counts);
                 assert!(chi2 < 352.0, "seed {seed}: chi2 {chi2}");
             }
         }
@@ -336,9 +332,9 @@ mod tests {
     }
 
     #[test]
-    fn hash32_is_a_bijection_on_a_sample() {
-        // lowbias32 is invertible (xor-shifts and odd multipliers): no two of 2^20 consecutive
-        // inputs collide, so one key's numbers do not repeat within that many draws.
+    fn one_key_does_not_repeat_within_2_20_draws() {
+        // lowbias32 is invertible (xor-shifts and odd multipliers), so `draw` is too for one
+        // key: no two of its first 2^20 numbers are equal.
         let mut seen: Vec<u32> = (0..1u32 << 20)
             .map(|c| draw(0x1234_5678, 0x9abc_def0, c))
             .collect();

@@ -254,11 +254,9 @@ struct Items {
     /// The next item's pixel (in the tile) and sample (from `from`).
     cursor: (u32, u32),
     per_pixel: u32,
-    /// The pixel (in the tile) that `xy` and `hash` are of (`u32::MAX`: none yet).
-    at: u32,
-    /// That pixel's image coordinates.
+    /// The cursor pixel's image coordinates and [`Sampler::pixel_hash`] (set at its sample 0,
+    /// where every pixel's items start).
     xy: (u32, u32),
-    /// That pixel's [`Sampler::pixel_hash`].
     hash: u64,
 }
 
@@ -271,7 +269,6 @@ impl Items {
             end,
             cursor: ((first / per_pixel.max(1)) as u32, 0),
             per_pixel: per_pixel as u32,
-            at: u32::MAX,
             xy: (0, 0),
             hash: 0,
         }
@@ -285,10 +282,10 @@ impl Items {
             return None;
         }
         let c = self.cursor;
-        if c.0 != self.at {
+        if c.1 == 0 {
             // A new pixel: its coordinates and hash, once for all its samples.
             let (x, y) = (t.x0 + c.0 % t.w, t.y0 + c.0 / t.w);
-            (self.at, self.xy, self.hash) = (c.0, (x, y), Sampler::pixel_hash(s.seed, x, y));
+            (self.xy, self.hash) = ((x, y), Sampler::pixel_hash(s.seed, x, y));
         }
         let (x, y) = self.xy;
         let item = (self.next - self.first) as u32;
