@@ -189,7 +189,6 @@ mod tests {
         // the bound is about 4.3 sd, so only a seeding defect fails it).
         for seed in [0u64, 1, 0xdead_beef] {
             let (mut c01, mut c12) = (vec![0u32; 256], vec![0u32; 256]);
-            let mut n = 0.0f64;
             for y in 0..64 {
                 for x in 0..64 {
                     for i in 0..16 {
@@ -198,7 +197,6 @@ mod tests {
                         let cell = |u: f32, v: f32| (u * 16.0) as usize * 16 + (v * 16.0) as usize;
                         c01[cell(a, b)] += 1;
                         c12[cell(b, c)] += 1;
-                        n += 1.0;
                     }
                 }
             }
