@@ -230,21 +230,13 @@ fn mitsuba_scenes(c: &mut Criterion) {
         filter: Filter::Box { radius: 0.5 },
         ..RenderSettings::default()
     };
-    // Each scene with both engines side by side (same image, bit for bit): the wide engine's
-    // speed-up is the ratio of each pair.
     let mut g = c.benchmark_group("render_mitsuba_scenes");
     g.throughput(Throughput::Elements(96 * 96 * 4));
     g.sample_size(10);
     for (name, s) in &scenes {
-        for (engine, e) in [("wide", Engine::Wide), ("scalar", Engine::Scalar)] {
-            let settings = RenderSettings {
-                engine: e,
-                ..settings.clone()
-            };
-            g.bench_function(format!("{name}_{engine}"), |b| {
-                b.iter(|| black_box(render(s, &settings, &RenderControl::default()).unwrap()))
-            });
-        }
+        g.bench_function(name.as_str(), |b| {
+            b.iter(|| black_box(render(s, &settings, &RenderControl::default()).unwrap()))
+        });
     }
     g.finish();
 }

@@ -60,7 +60,6 @@ fn every_key_is_documented() {
         "exposure",
         "tonemap",
         "output",
-        "engine",
     ];
     for section in ["camera", "environment", "shape", "light", "material"] {
         for k in kinds(section) {

@@ -211,3 +211,13 @@ fn bad_command_lines_exit_with_2() {
     assert_eq!(code, 0);
     assert!(out.contains("Example"), "{out}");
 }
+
+#[test]
+fn the_removed_engine_key_is_refused_by_name() {
+    let err = bad("engine", &format!("[render]\nengine = 'scalar'\n{BASE}"));
+    has_location(&err, 2, 10, "render.engine");
+    assert!(err.contains("one path tracer"), "{err}");
+    let (code, _, err) = woven(&["render", "scene.toml", "--engine", "scalar"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--engine"), "{err}");
+}

@@ -73,31 +73,9 @@ pub struct RenderArgs {
     /// AOVs, comma separated: albedo, normal, depth (overrides `[render] aov`; empty for none).
     #[arg(long, value_delimiter = ',')]
     pub aov: Option<Vec<String>>,
-    /// Render engine (overrides `[render] engine`). Both give the same image bit for bit;
-    /// `scalar` is the reference for comparisons.
-    #[arg(long, value_enum)]
-    pub engine: Option<EngineArg>,
     /// No progress bar.
     #[arg(short, long)]
     pub quiet: bool,
-}
-
-/// `--engine`: how the path tracer runs its samples (woven-render's `Engine`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum EngineArg {
-    /// Eight samples in lockstep with 8-lane kernels (the default).
-    Wide,
-    /// One sample at a time: the reference.
-    Scalar,
-}
-
-impl From<EngineArg> for woven_render::Engine {
-    fn from(e: EngineArg) -> Self {
-        match e {
-            EngineArg::Wide => woven_render::Engine::Wide,
-            EngineArg::Scalar => woven_render::Engine::Scalar,
-        }
-    }
 }
 
 /// `woven pattern`.
@@ -194,32 +172,5 @@ mod tests {
             }
             _ => panic!("not render"),
         }
-    }
-
-    #[test]
-    fn engine_values_match_the_scene_keys() {
-        use clap::ValueEnum;
-        // The flag accepts exactly the names `[render] engine` accepts, meaning the same engine.
-        let names: Vec<String> = EngineArg::value_variants()
-            .iter()
-            .map(|v| v.to_possible_value().unwrap().get_name().to_string())
-            .collect();
-        assert_eq!(names, crate::convert::ENGINE_NAMES);
-        for v in EngineArg::value_variants() {
-            let name = v.to_possible_value().unwrap().get_name().to_string();
-            assert_eq!(
-                crate::convert::parse_engine(&name),
-                Some(woven_render::Engine::from(*v))
-            );
-        }
-        let c = Cli::try_parse_from(["woven", "render", "s.toml", "--engine", "scalar"]).unwrap();
-        match c.command {
-            Command::Render(r) => assert_eq!(r.engine, Some(EngineArg::Scalar)),
-            _ => panic!("not render"),
-        }
-        let e = Cli::try_parse_from(["woven", "render", "s.toml", "--engine", "simd"])
-            .unwrap_err()
-            .to_string();
-        assert!(e.contains("wide") && e.contains("scalar"), "{e}");
     }
 }

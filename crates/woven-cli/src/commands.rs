@@ -8,7 +8,7 @@ use std::time::Instant;
 use anyhow::{Context, Result, anyhow};
 use woven_core::reference::{TubeParams, TubeSet};
 use woven_core::weave::pattern::WeavePattern;
-use woven_render::{Engine, RenderControl, RenderOutput, render};
+use woven_render::{RenderControl, RenderOutput, render};
 
 use crate::args::{PatternArgs, RenderArgs, YarnsArgs};
 use crate::convert::{self, Overrides};
@@ -51,7 +51,6 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
             .aov
             .clone()
             .map(|v| v.into_iter().filter(|s| !s.is_empty()).collect()),
-        engine: a.engine.map(Into::into),
     };
     let t_load = Instant::now();
     let loaded = convert::load(&a.scene, &ov).map_err(UserError::from)?;
@@ -99,12 +98,11 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
     };
     if !quiet {
         eprintln!(
-            "{}: {}x{}, {} spp, {} engine{}, scene loaded in {:.2} s",
+            "{}: {}x{}, {} spp{}, scene loaded in {:.2} s",
             a.scene.display(),
             s.width,
             s.height,
             s.spp,
-            convert::engine_name(s.engine),
             s.time_budget
                 .map(|t| format!(", budget {:.0} s", t.as_secs_f64()))
                 .unwrap_or_default(),
@@ -127,7 +125,7 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
     let out = render(&loaded.scene, s, &control)
         .map_err(|e| UserError(format!("{}: {e}", a.scene.display())))?;
     bar.finish_and_clear();
-    let img = output_image(&out, s.seed, s.spp, s.engine);
+    let img = output_image(&out, s.seed, s.spp);
     write_exr(&exr_path, &img)?;
     if let Some(p) = &png_path {
         write_png(p, &img, loaded.output.exposure, loaded.output.tone)?;
@@ -159,7 +157,7 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
 }
 
 /// The EXR contents of a render: beauty RGBA, AOVs as `albedo.RGB`, `N.XYZ`, `Z`, metadata.
-pub fn output_image(out: &RenderOutput, seed: u64, spp: u32, engine: Engine) -> OutputImage {
+pub fn output_image(out: &RenderOutput, seed: u64, spp: u32) -> OutputImage {
     let f = &out.film;
     let mut layers = vec![Layer::new(
         "",
@@ -189,7 +187,6 @@ pub fn output_image(out: &RenderOutput, seed: u64, spp: u32, engine: Engine) -> 
                 format!("{:.3}", out.stats.time.as_secs_f64()),
             ),
             ("woven.seed".into(), seed.to_string()),
-            ("woven.engine".into(), convert::engine_name(engine).into()),
             (
                 "woven.stopped_early".into(),
                 out.stats.stopped_early.to_string(),

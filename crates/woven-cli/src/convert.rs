@@ -16,11 +16,11 @@ use woven_core::weave::parallax::{ParallaxMode, TwoStepReading, YarnTop};
 use woven_core::weave::pattern::{Face, WeavePattern};
 use woven_core::woven::{FamilyParams, Preset, WovenMaterial, WovenParams};
 use woven_render::{
-    Aov, Camera, Engine, EnvMap, Environment, Filter, Light, LookAt, Material, Mesh, Metal,
-    RenderSettings, Scene, SceneBuilder,
+    Aov, Camera, EnvMap, Environment, Filter, Light, LookAt, Material, Mesh, Metal, RenderSettings,
+    Scene, SceneBuilder,
 };
 
-use crate::diag::{Diagnostic, Diagnostics, SourceFile, nearest, quote_list, suggest};
+use crate::diag::{Diagnostic, Diagnostics, SourceFile, suggest};
 use crate::image_io::{ToneCurve, read_rgb};
 use crate::image_pattern::{GreyImage, ImagePatternOptions, pattern_from_image};
 use crate::scene_file::{FamilyDesc, MaterialDesc, Opt, PatternDesc, SceneDesc, ShapeDesc};
@@ -49,8 +49,6 @@ pub struct Overrides {
     pub resolution: Option<(u32, u32)>,
     /// `--aov` list.
     pub aovs: Option<Vec<String>>,
-    /// `--engine`.
-    pub engine: Option<Engine>,
 }
 
 /// What the scene asks for besides the render itself.
@@ -457,48 +455,14 @@ fn render_settings(cx: &mut Cx<'_>, desc: &SceneDesc, ov: &Overrides) -> RenderS
         s.aovs = aovs;
     }
     if let Some(v) = &r.engine {
-        match parse_engine(v.get_ref()) {
-            Some(e) => s.engine = e,
-            None => {
-                let accepted = format!("accepted values: {}", quote_list(&ENGINE_NAMES));
-                let help = match nearest(v.get_ref(), ENGINE_NAMES) {
-                    Some(n) => format!("did you mean `{n}`? ({accepted})"),
-                    None => accepted,
-                };
-                cx.err_help(
-                    v,
-                    "render.engine",
-                    format!("unknown engine `{}`", v.get_ref()),
-                    help,
-                );
-            }
-        }
-    }
-    if let Some(e) = ov.engine {
-        s.engine = e;
+        cx.err_help(
+            v,
+            "render.engine",
+            "`engine` is no longer a scene key: woven has one path tracer",
+            "delete this line",
+        );
     }
     s
-}
-
-/// Engine names accepted by `[render] engine` and `--engine`, in the order of [`parse_engine`].
-pub const ENGINE_NAMES: [&str; 2] = ["wide", "scalar"];
-
-/// The engine a `[render] engine` / `--engine` value names (`wide`: eight samples in lockstep,
-/// the default; `scalar`: one sample at a time, the reference). Both give the same image.
-pub fn parse_engine(s: &str) -> Option<Engine> {
-    match s {
-        "wide" => Some(Engine::Wide),
-        "scalar" => Some(Engine::Scalar),
-        _ => None,
-    }
-}
-
-/// The name of an engine, as [`parse_engine`] reads it.
-pub fn engine_name(e: Engine) -> &'static str {
-    match e {
-        Engine::Wide => ENGINE_NAMES[0],
-        Engine::Scalar => ENGINE_NAMES[1],
-    }
 }
 
 /// AOV names accepted by `[render] aov` and `--aov` (woven-render's [`Aov::key`]s).

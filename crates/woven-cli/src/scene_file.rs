@@ -67,7 +67,7 @@ pub struct RenderDesc {
     pub tonemap: Opt<String>,
     /// Default EXR output path (relative to the scene file).
     pub output: Opt<String>,
-    /// Render engine: `wide` (default) or `scalar`.
+    /// Removed key (woven has one path tracer): read only to refuse it with a clear error.
     pub engine: Opt<String>,
 }
 

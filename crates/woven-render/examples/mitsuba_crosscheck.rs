@@ -2,10 +2,9 @@
 //! meshes as OBJ, the image as PFM and one JSON line (mean per channel, render seconds).
 //!
 //! Driven by `scripts/mitsuba_crosscheck.py` (not part of CI):
-//! `cargo run --release --example mitsuba_crosscheck -- OUT_DIR [WIDTH SPP THREADS [SCENE [BVH [ENGINE]]]]`
+//! `cargo run --release --example mitsuba_crosscheck -- OUT_DIR [WIDTH SPP THREADS [SCENE [BVH]]]`
 //! (`SCENE`: render only the scene of that name, e.g. for a callgrind profile, `all` for every
-//! scene; `BVH`: `bvh8` (the default: 8-wide with AVX2, else `bvh4`), `bvh4`, `cwbvh` or `bvh2`;
-//! `ENGINE`: `wide` (the default) or `scalar`).
+//! scene; `BVH`: `bvh8` (the default: 8-wide with AVX2, else `bvh4`), `bvh4`, `cwbvh` or `bvh2`).
 //! Depth: `max_depth` here counts scattering bounces; Mitsuba's `max_depth` also counts the
 //! camera ray, so the script passes `max_depth + 1` to Mitsuba.
 
@@ -210,10 +209,6 @@ fn main() {
         Some("bvh4") => BvhKind::Bvh4,
         _ => BvhKind::default(),
     };
-    let engine = match args.get(7).map(String::as_str) {
-        Some("scalar") => Engine::Scalar,
-        _ => Engine::Wide,
-    };
     std::fs::create_dir_all(&out).expect("create output dir");
     for s in scenes() {
         if only.as_deref().is_some_and(|n| n != s.name)
@@ -251,7 +246,6 @@ fn main() {
             max_depth: MAX_DEPTH,
             threads: Some(threads),
             filter: Filter::Box { radius: 0.5 },
-            engine,
             ..RenderSettings::default()
         };
         let (t0, c0) = (Instant::now(), cpu_seconds());

@@ -36,7 +36,6 @@
 //! cleared (`d + 0`); `tmin > 0` plus skipping the triangle the ray leaves.
 
 mod bvh8;
-mod packet;
 mod traverse;
 
 use std::mem::MaybeUninit;
@@ -51,8 +50,6 @@ use obvhs::cwbvh::CwBvh;
 use obvhs::ray::{Ray, RayHit};
 
 use bvh8::Bvh8;
-#[allow(unused_imports)]
-pub(crate) use packet::{HitPacket8, LANES, RayPacket8};
 
 /// Which BVH layout to build.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]

@@ -304,8 +304,7 @@ pub(crate) fn path_constants(scene: &Scene) -> (f32, f32) {
 
 /// One segment of a path: what the ray `(st.o, st.d)` found (`found`, the closest hit, or
 /// `None` when it escaped) is scored and scattered, and `st` is updated for the next ray. False
-/// when the path ends. The scalar path ([`li`]) and the wide path's lanes at surfaces it does not
-/// shade in SIMD (`crate::wide::path`) both run this, so they compute the same bits.
+/// when the path ends.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 pub(crate) fn step<const AOV: bool>(

@@ -44,7 +44,6 @@ pub mod render;
 pub mod sampler;
 pub mod scene;
 pub mod texture;
-pub(crate) mod wide;
 
 pub use accel::BvhKind;
 pub use bsdf::HitBsdf;
@@ -56,7 +55,7 @@ pub use light::{Environment, Light};
 pub use material::{BsdfAtHit, HitContext, Material, Metal, SurfaceEvent};
 pub use mesh::Mesh;
 pub use render::{
-    Engine, Progress, RenderControl, RenderOutput, RenderSettings, RenderStats, Strategy, render,
+    Progress, RenderControl, RenderOutput, RenderSettings, RenderStats, Strategy, render,
 };
 pub use sampler::Sampler;
 pub use scene::{Instance, InstanceId, MaterialId, MeshId, Scene, SceneBuilder, Transform};

@@ -53,22 +53,6 @@ pub struct RenderSettings {
     pub russian_roulette_depth: u32,
     /// Direct-lighting strategy (MIS by default; BSDF-only is a reference for tests).
     pub strategy: Strategy,
-    /// How samples are traced and shaded; does not change the image.
-    pub engine: Engine,
-}
-
-/// How the path tracer runs its samples. Both engines give the same image, bit for bit (the
-/// wide one computes, lane by lane, the scalar one's operations); the choice is speed only.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-pub enum Engine {
-    /// Eight samples at a time in lockstep (the `wide` module): rays traced as 8-ray packets,
-    /// diffuse and conductor vertices shaded by 8-lane kernels (AVX2 where the CPU has it),
-    /// every other event (woven cloth, glass, emitters, null surfaces) per lane by the scalar
-    /// code.
-    #[default]
-    Wide,
-    /// One sample at a time: the reference implementation.
-    Scalar,
 }
 
 /// How direct light is estimated.
@@ -98,7 +82,6 @@ impl Default for RenderSettings {
             max_null_events: 64,
             russian_roulette_depth: 3,
             strategy: Strategy::Mis,
-            engine: Engine::Wide,
         }
     }
 }
@@ -288,16 +271,10 @@ fn render_inner(scene: &Scene, s: &RenderSettings, control: &RenderControl<'_>) 
                     stop.store(true, Ordering::Relaxed);
                     return None;
                 }
-                use crate::wide::path::render_tile as wide;
-                let r = match (s.engine, s.aovs.is_empty()) {
-                    (Engine::Wide, true) => wide::<false>(scene, s, &opts, *tile, done, end),
-                    (Engine::Wide, false) => wide::<true>(scene, s, &opts, *tile, done, end),
-                    (Engine::Scalar, true) => {
-                        render_tile::<false>(scene, s, &opts, *tile, done, end, aov_ch)
-                    }
-                    (Engine::Scalar, false) => {
-                        render_tile::<true>(scene, s, &opts, *tile, done, end, aov_ch)
-                    }
+                let r = if s.aovs.is_empty() {
+                    render_tile::<false>(scene, s, &opts, *tile, done, end, aov_ch)
+                } else {
+                    render_tile::<true>(scene, s, &opts, *tile, done, end, aov_ch)
                 };
                 let n = tiles_done.fetch_add(1, Ordering::Relaxed) + 1;
                 if let Some(p) = control.progress {
