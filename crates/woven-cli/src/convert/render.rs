@@ -1,0 +1,199 @@
+//! `[render]`: render settings (with the command-line overrides) and output options.
+
+use std::path::PathBuf;
+use std::time::Duration;
+
+use toml::Spanned;
+use woven_render::{Aov, Filter, RenderSettings};
+
+use super::{Cx, Overrides, resolve};
+use crate::diag::{Diagnostic, suggest};
+use crate::image_io::ToneCurve;
+use crate::scene_file::SceneDesc;
+
+/// Largest accepted image side (pixels).
+pub const MAX_RESOLUTION: u32 = 16384;
+/// Largest accepted samples per pixel.
+pub const MAX_SPP: u32 = 1 << 20;
+/// Largest accepted bounce count.
+pub const MAX_DEPTH: u32 = 1024;
+
+/// What the scene asks for besides the render itself.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OutputOptions {
+    /// The EXR path from `[render] output` (resolved), if given.
+    pub exr: Option<PathBuf>,
+    /// PNG exposure in stops.
+    pub exposure: f32,
+    /// PNG tone curve.
+    pub tone: ToneCurve,
+}
+
+pub(super) fn render_settings(cx: &mut Cx<'_>, desc: &SceneDesc, ov: &Overrides) -> RenderSettings {
+    let r = &desc.render;
+    let mut s = RenderSettings {
+        width: 640,
+        height: 480,
+        spp: 64,
+        max_depth: 16,
+        aovs: vec![Aov::Albedo, Aov::Normal, Aov::Depth],
+        ..RenderSettings::default()
+    };
+    if let Some(res) = &r.resolution {
+        let [w, h] = *res.get_ref();
+        if w == 0 || h == 0 || w > MAX_RESOLUTION || h > MAX_RESOLUTION {
+            cx.err(
+                res,
+                "render.resolution",
+                format!("{w}x{h}: each side must be in 1..={MAX_RESOLUTION}"),
+            );
+        } else {
+            (s.width, s.height) = (w, h);
+        }
+    }
+    if let Some((w, h)) = ov.resolution {
+        (s.width, s.height) = (w, h);
+    }
+    if let Some(v) = &r.spp {
+        let n = *v.get_ref();
+        if n == 0 || n > MAX_SPP {
+            cx.err(v, "render.spp", format!("{n} is outside 1..={MAX_SPP}"));
+        } else {
+            s.spp = n;
+        }
+    }
+    if let Some(n) = ov.spp {
+        s.spp = n;
+    }
+    if let Some(v) = &r.time {
+        let t = *v.get_ref();
+        if !(t.is_finite() && t > 0.0 && t <= 1e7) {
+            cx.err(
+                v,
+                "render.time",
+                format!("{t} seconds: must be in (0, 1e7]"),
+            );
+        } else {
+            s.time_budget = Some(Duration::from_secs_f64(t));
+        }
+    }
+    if let Some(t) = ov.time {
+        s.time_budget = Some(Duration::from_secs_f64(t));
+    }
+    if let Some(v) = &r.max_depth {
+        let n = *v.get_ref();
+        if n > MAX_DEPTH {
+            cx.err(v, "render.max_depth", format!("{n} is over {MAX_DEPTH}"));
+        } else {
+            s.max_depth = n;
+        }
+    }
+    if let Some(v) = &r.seed {
+        s.seed = *v.get_ref();
+    }
+    if let Some(seed) = ov.seed {
+        s.seed = seed;
+    }
+    let kind = cx.choice(
+        &r.filter,
+        "render.filter",
+        &["box", "tent", "gaussian"],
+        "box",
+    );
+    let default_radius = match kind {
+        "box" => 0.5,
+        "tent" => 1.0,
+        _ => 0.5,
+    };
+    let radius = cx.range(
+        &r.filter_radius,
+        "render.filter_radius",
+        0.01,
+        64.0,
+        default_radius,
+    );
+    s.filter = match kind {
+        "tent" => Filter::Tent { radius },
+        "gaussian" => Filter::Gaussian { sigma: radius },
+        _ => Filter::Box { radius },
+    };
+    let threads = match (&r.threads, ov.threads) {
+        (_, Some(t)) => t,
+        (Some(v), None) => {
+            if *v.get_ref() > 1024 {
+                cx.err(v, "render.threads", "at most 1024 threads");
+                0
+            } else {
+                *v.get_ref()
+            }
+        }
+        (None, None) => 0,
+    };
+    s.threads = (threads > 0).then_some(threads as usize);
+    type AovList<'a> = Option<(Vec<String>, Option<&'a Spanned<Vec<String>>>)>;
+    let aov_names: AovList<'_> = match (&ov.aovs, &r.aov) {
+        (Some(list), _) => Some((list.clone(), None)),
+        (None, Some(v)) => Some((v.get_ref().clone(), Some(v))),
+        (None, None) => None,
+    };
+    if let Some((list, span)) = aov_names {
+        let mut aovs = Vec::new();
+        for a in &list {
+            match parse_aov(a) {
+                Some(x) if !aovs.contains(&x) => aovs.push(x),
+                Some(_) => {}
+                None => {
+                    let msg = format!("unknown AOV `{a}`");
+                    let help = suggest(a, &AOV_NAMES);
+                    match span {
+                        Some(sp) => cx.err_help(sp, "render.aov", msg, help),
+                        None => cx
+                            .diags
+                            .push(Diagnostic::file("--aov", "", msg).with_help(help)),
+                    }
+                }
+            }
+        }
+        s.aovs = aovs;
+    }
+    if let Some(v) = &r.engine {
+        cx.err_help(
+            v,
+            "render.engine",
+            "`engine` is no longer a scene key: woven has one path tracer",
+            "delete this line",
+        );
+    }
+    s
+}
+
+/// AOV names accepted by `[render] aov` and `--aov` (woven-render's [`Aov::key`]s).
+pub const AOV_NAMES: [&str; Aov::ALL.len()] = {
+    let mut names = [""; Aov::ALL.len()];
+    let mut i = 0;
+    while i < names.len() {
+        names[i] = Aov::ALL[i].key();
+        i += 1;
+    }
+    names
+};
+
+fn parse_aov(s: &str) -> Option<Aov> {
+    Aov::from_key(s)
+}
+
+pub(super) fn output_options(cx: &mut Cx<'_>, desc: &SceneDesc) -> OutputOptions {
+    let r = &desc.render;
+    let tone = match cx.choice(&r.tonemap, "render.tonemap", &["filmic", "srgb"], "filmic") {
+        "srgb" => ToneCurve::Srgb,
+        _ => ToneCurve::Filmic,
+    };
+    OutputOptions {
+        exr: r
+            .output
+            .as_ref()
+            .map(|o| resolve(&cx.src.path, o.get_ref())),
+        exposure: cx.range(&r.exposure, "render.exposure", -64.0, 64.0, 0.0),
+        tone,
+    }
+}

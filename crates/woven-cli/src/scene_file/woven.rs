@@ -1,0 +1,51 @@
+//! The yarn families of a woven material (`warp = { ... }`, `weft = { ... }`), as written.
+
+use serde::Deserialize;
+
+use super::Opt;
+
+/// One yarn family of a woven material (`warp = { ... }`, `weft = { ... }`).
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FamilyDesc {
+    /// Shorthand: body reflection and transmission albedo.
+    pub colour: Opt<[f32; 3]>,
+    /// `η`.
+    pub eta: Opt<f32>,
+    /// `k_Sx`.
+    pub spec_colour: Opt<[f32; 3]>,
+    /// `(α_xu, α_xv)`.
+    pub spec_roughness: Opt<[f32; 2]>,
+    /// `k_Sy`.
+    pub trans_colour: Opt<[f32; 3]>,
+    /// `α_y`.
+    pub trans_roughness: Opt<f32>,
+    /// `ρ_x`.
+    pub body_reflection: Opt<[f32; 3]>,
+    /// `ρ_y`.
+    pub body_transmission: Opt<[f32; 3]>,
+    /// `m_r`.
+    pub m_r: Opt<f32>,
+    /// `β`.
+    pub beta: Opt<f32>,
+    /// `σ_S R`.
+    pub sigma_spec_r: Opt<f32>,
+    /// `σ_B R`.
+    pub sigma_body_r: Opt<f32>,
+    /// `thr_p`.
+    pub ao_floor_ply: Opt<f32>,
+    /// `thr_f`.
+    pub ao_floor_fibre: Opt<f32>,
+    /// Plies per yarn.
+    pub plies: Opt<u32>,
+    /// Fibres per ply.
+    pub fibres: Opt<u32>,
+    /// `k_p R`.
+    pub ply_twist_r: Opt<f32>,
+    /// `k_f R`.
+    pub fibre_twist_r: Opt<f32>,
+    /// Cross-section AO: `code` (KZP*24, default) or `geometric`.
+    pub ao_model: Opt<String>,
+    /// Fibre texture storage: `quantised` (default) or `f32`.
+    pub texture_precision: Opt<String>,
+}
