@@ -5,7 +5,9 @@ use std::path::PathBuf;
 
 use woven_cli::convert::{Overrides, convert};
 use woven_cli::diag::SourceFile;
-use woven_cli::scene_file::{kind_keys, kinds, parse_scene_text};
+use woven_cli::scene_file::{
+    FamilyDesc, PatternDesc, RenderDesc, keys, kind_keys, kinds, parse_scene_text,
+};
 
 fn doc() -> String {
     std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("docs/scene-format.md"))
@@ -44,71 +46,26 @@ fn every_toml_example_parses_and_converts() {
     }
 }
 
+/// Every key of every Desc type is in a table of the reference: the keys of `[render]`, of each
+/// kind of the sections with kinds, and of the nested tables (`pattern`, `warp`, `weft`), all
+/// read from the types themselves.
 #[test]
 fn every_key_is_documented() {
     let d = doc();
-    let mut keys: Vec<&str> = vec![
-        "resolution",
-        "spp",
-        "time",
-        "max_depth",
-        "seed",
-        "filter",
-        "filter_radius",
-        "threads",
-        "aov",
-        "exposure",
-        "tonemap",
-        "output",
-    ];
+    let mut all: Vec<&str> = keys::<RenderDesc>().to_vec();
     for section in ["camera", "environment", "shape", "light", "material"] {
+        assert!(!kinds(section).is_empty(), "{section} has no kinds");
         for k in kinds(section) {
             assert!(
                 d.contains(&format!("`{k}`")),
                 "kind `{k}` of {section} is not documented"
             );
-            keys.extend(kind_keys(section, k).unwrap());
+            all.extend(kind_keys(section, k).unwrap());
         }
     }
-    keys.extend([
-        "name",
-        "preset",
-        "n",
-        "up",
-        "down",
-        "move",
-        "face",
-        "rows",
-        "file",
-        "wif",
-        "image",
-        "fill",
-        "max_float",
-        "size",
-        "upright",
-        "transpose",
-        "invert",
-        "wif_colours",
-        "colour",
-        "eta",
-        "spec_colour",
-        "spec_roughness",
-        "trans_colour",
-        "trans_roughness",
-        "body_reflection",
-        "body_transmission",
-        "m_r",
-        "beta",
-        "sigma_spec_r",
-        "sigma_body_r",
-        "ao_floor_ply",
-        "ao_floor_fibre",
-        "plies",
-        "fibres",
-        "ply_twist_r",
-        "fibre_twist_r",
-    ]);
-    for k in keys {
+    all.extend(keys::<PatternDesc>());
+    all.extend(keys::<FamilyDesc>());
+    for k in all {
         assert!(
             d.contains(&format!("| `{k}`")) || d.contains(&format!(", `{k}`")),
             "key `{k}` is not in a table of docs/scene-format.md"

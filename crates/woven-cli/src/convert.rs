@@ -19,10 +19,11 @@ use std::path::{Path, PathBuf};
 
 use glam::Vec3;
 use toml::Spanned;
-use woven_core::woven::{WovenMaterial, WovenParams};
+use woven_core::woven::WovenParams;
 use woven_render::{RenderSettings, Scene, SceneBuilder};
 
 use crate::diag::{Diagnostic, Diagnostics, SourceFile, suggest};
+use crate::scene_file::material::MaterialKind;
 use crate::scene_file::{Opt, SceneDesc};
 
 pub use environment::sky_map;
@@ -33,10 +34,9 @@ pub use woven::{WOVEN_PRESETS, woven_to_render_material};
 use camera::camera;
 use environment::environment;
 use light::light;
-use material::plain_material;
+use material::material;
 use render::{output_options, render_settings};
 use shape::{shape_mesh, transform};
-use woven::woven_material;
 
 /// Command-line values that override the scene's `[render]` section.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -221,48 +221,22 @@ pub fn convert(src: &SourceFile, desc: &SceneDesc, ov: &Overrides) -> Result<Loa
         b.set_environment(env);
     }
     for (i, l) in desc.lights.iter().enumerate() {
-        if let Some(light) = light(&mut cx, l.get_ref(), &format!("light[{i}]")) {
-            b.add_light(light);
-        }
+        b.add_light(light(&mut cx, l.get_ref(), &format!("light[{i}]")));
     }
     // Materials by name.
     let mut ids = HashMap::new();
     let mut woven = Vec::new();
-    let mut woven_names = Vec::new();
     for (name, m) in &desc.materials {
-        let key = format!("material.{}", name.get_ref());
-        let kind = m
-            .get_ref()
-            .kind
-            .as_ref()
-            .map_or("diffuse", |k| k.get_ref().as_str());
-        let mat = if kind == "woven" {
-            woven_names.push(name.get_ref().clone());
-            match woven_material(&mut cx, m, &key) {
-                Some((params, report)) => match WovenMaterial::new(params.clone()) {
-                    Ok(built) => {
-                        let mat = woven_to_render_material(built, &params);
-                        woven.push(WovenEntry {
-                            name: name.get_ref().clone(),
-                            params,
-                            report,
-                        });
-                        Some(mat)
-                    }
-                    Err(e) => {
-                        cx.err(m, &key, format!("invalid woven material: {e}"));
-                        None
-                    }
-                },
-                None => None,
-            }
-        } else {
-            plain_material(&mut cx, m.get_ref(), kind, &key)
-        };
-        if let Some(mat) = mat {
+        if let Some(mat) = material(&mut cx, name, m, &mut woven) {
             ids.insert(name.get_ref().clone(), b.add_material(mat));
         }
     }
+    let woven_names: Vec<&str> = desc
+        .materials
+        .iter()
+        .filter(|(_, m)| matches!(m.get_ref().kind, MaterialKind::Woven(..)))
+        .map(|(n, _)| n.get_ref().as_str())
+        .collect();
     let names: Vec<&str> = desc
         .materials
         .iter()
@@ -271,15 +245,15 @@ pub fn convert(src: &SourceFile, desc: &SceneDesc, ov: &Overrides) -> Result<Loa
     for (i, s) in desc.shapes.iter().enumerate() {
         let key = format!("shape[{i}]");
         let sd = s.get_ref();
-        let Some(mname) = &sd.material else {
+        let Some(mname) = &sd.common.material else {
             cx.err(s, &key, "the shape has no `material`");
             continue;
         };
-        let is_woven = woven_names.contains(mname.get_ref());
+        let is_woven = woven_names.contains(&mname.get_ref().as_str());
         let Some(mesh) = shape_mesh(&mut cx, s, &key, is_woven) else {
             continue;
         };
-        let Some(xf) = transform(&mut cx, sd, &key) else {
+        let Some(xf) = transform(&mut cx, &sd.common, &key) else {
             continue;
         };
         match ids.get(mname.get_ref()) {

@@ -11,15 +11,16 @@
 //! `*Desc` types have their own file below `scene_file/`, named like the converter of that
 //! section below `convert/`.
 
-mod camera;
-mod environment;
-mod light;
-mod material;
-mod pattern;
-mod render;
+pub mod camera;
+pub mod environment;
+mod keys;
+pub mod light;
+pub mod material;
+pub mod pattern;
+pub mod render;
 mod section;
-mod shape;
-mod woven;
+pub mod shape;
+pub mod woven;
 
 use std::path::Path;
 
@@ -30,15 +31,16 @@ use crate::diag::{Diagnostic, Diagnostics, SourceFile, suggest};
 
 pub use camera::CameraDesc;
 pub use environment::EnvironmentDesc;
+pub use keys::keys;
 pub use light::LightDesc;
 pub use material::MaterialDesc;
 pub use pattern::PatternDesc;
 pub use render::RenderDesc;
-pub use section::{kind_keys, kinds};
-pub use shape::{ScalarOrVec3, ShapeDesc};
-pub use woven::FamilyDesc;
+pub use section::{Kinds, NoKeys, RemovedKey, Section};
+pub use shape::ShapeDesc;
+pub use woven::{FamilyDesc, WovenDesc};
 
-use section::section;
+use section::{declare_kinds, read_plain, read_section};
 
 /// A value the user may leave out, with its span when given.
 pub type Opt<T> = Option<Spanned<T>>;
@@ -73,6 +75,54 @@ pub const SECTIONS: &[&str] = &[
     "light",
 ];
 
+/// A section with kinds: its name, its kinds, and the keys of one kind.
+type KindTable = (
+    &'static str,
+    &'static [&'static str],
+    fn(&str) -> Option<Vec<&'static str>>,
+);
+
+/// Every section with kinds.
+const KINDED: [KindTable; 5] = [
+    (
+        camera::CameraKind::SECTION,
+        camera::CameraKind::NAMES,
+        CameraDesc::keys,
+    ),
+    (
+        environment::EnvironmentKind::SECTION,
+        environment::EnvironmentKind::NAMES,
+        EnvironmentDesc::keys,
+    ),
+    (
+        shape::ShapeKind::SECTION,
+        shape::ShapeKind::NAMES,
+        ShapeDesc::keys,
+    ),
+    (
+        light::LightKind::SECTION,
+        light::LightKind::NAMES,
+        LightDesc::keys,
+    ),
+    (
+        material::MaterialKind::SECTION,
+        material::MaterialKind::NAMES,
+        MaterialDesc::keys,
+    ),
+];
+
+/// The kinds of a section (none for `render` or an unknown section), in the order the
+/// reference lists them.
+pub fn kinds(section: &str) -> &'static [&'static str] {
+    KINDED.iter().find(|t| t.0 == section).map_or(&[], |t| t.1)
+}
+
+/// The keys a kind of a section accepts besides `kind`, from its Desc types; `None` for an
+/// unknown section or kind.
+pub fn kind_keys(section: &str, kind: &str) -> Option<Vec<&'static str>> {
+    (KINDED.iter().find(|t| t.0 == section)?.2)(kind)
+}
+
 /// Parse a scene file. All problems found are returned together.
 pub fn parse_scene_text(src: &SourceFile) -> Result<SceneDesc, Diagnostics> {
     let (desc, diags) = parse_scene_partial(src);
@@ -100,19 +150,19 @@ pub fn parse_scene_partial(src: &SourceFile) -> (SceneDesc, Diagnostics) {
         let name = k.get_ref().as_ref();
         match name {
             "render" => {
-                if let Some(r) = section::<RenderDesc>(src, v, "render", "render", &mut diags) {
+                if let Some(r) =
+                    read_plain::<RenderDesc>(src, v, "render", render::REMOVED_KEYS, &mut diags)
+                {
                     desc.render = r.into_inner();
                 }
             }
-            "camera" => desc.camera = section(src, v, "camera", "camera", &mut diags),
-            "environment" => {
-                desc.environment = section(src, v, "environment", "environment", &mut diags)
-            }
+            "camera" => desc.camera = read_section(src, v, "camera", &mut diags),
+            "environment" => desc.environment = read_section(src, v, "environment", &mut diags),
             "material" => match v.get_ref().as_table() {
                 Some(t) => {
                     for (mk, mv) in t.iter() {
                         let prefix = format!("material.{}", mk.get_ref());
-                        match section(src, mv, "material", &prefix, &mut diags) {
+                        match read_section(src, mv, &prefix, &mut diags) {
                             Some(m) => desc
                                 .materials
                                 .push((Spanned::new(mk.span(), mk.get_ref().to_string()), m)),
@@ -131,10 +181,10 @@ pub fn parse_scene_partial(src: &SourceFile) -> (SceneDesc, Diagnostics) {
                     for (i, item) in a.iter().enumerate() {
                         let prefix = format!("{name}[{i}]");
                         if name == "shape" {
-                            if let Some(s) = section(src, item, "shape", &prefix, &mut diags) {
+                            if let Some(s) = read_section(src, item, &prefix, &mut diags) {
                                 desc.shapes.push(s);
                             }
-                        } else if let Some(l) = section(src, item, "light", &prefix, &mut diags) {
+                        } else if let Some(l) = read_section(src, item, &prefix, &mut diags) {
                             desc.lights.push(l);
                         }
                     }
@@ -187,19 +237,92 @@ mod tests {
         assert_eq!(*spp.get_ref(), 8);
         assert_eq!(&text[spp.span()], "8");
         assert_eq!(d.materials[0].0.get_ref(), "cloth");
-        let m = d.materials[0].1.get_ref();
-        assert_eq!(
-            m.pattern
-                .as_ref()
-                .unwrap()
-                .get_ref()
-                .name
-                .as_ref()
-                .unwrap()
-                .get_ref(),
-            "twill2/2"
+        let material::MaterialKind::Woven(w) = &d.materials[0].1.get_ref().kind else {
+            panic!("not woven: {:?}", d.materials[0].1);
+        };
+        let name = w.pattern.as_ref().unwrap().get_ref().name.as_ref().unwrap();
+        assert_eq!(name.get_ref(), "twill2/2");
+        assert_eq!(&text[name.span()], "'twill2/2'");
+        let shape = d.shapes[0].get_ref();
+        assert!(matches!(shape.kind, shape::ShapeKind::Rectangle(_)));
+        assert_eq!(shape.common.material.as_ref().unwrap().get_ref(), "cloth");
+    }
+
+    /// Within a kind, every key belongs to one Desc type (the common part or one of the
+    /// kind's), and none is called `kind`.
+    #[test]
+    fn the_parts_of_every_kind_hold_disjoint_keys() {
+        for (section, names, keys_of) in KINDED {
+            assert_eq!(kinds(section), names);
+            for kind in names {
+                let keys = keys_of(kind).unwrap();
+                for (i, k) in keys.iter().enumerate() {
+                    assert!(!keys[..i].contains(k), "{section} {kind}: `{k}` twice");
+                    assert_ne!(*k, "kind", "{section} {kind}");
+                }
+            }
+            assert_eq!(keys_of("no such kind"), None);
+        }
+        assert!(kinds("render").is_empty());
+        assert!(keys::<RenderDesc>().contains(&"spp"));
+    }
+
+    #[test]
+    fn a_key_of_another_kind_does_not_apply_and_an_unknown_one_is_refused() {
+        let d = parse(
+            "[camera]
+kind = 'orthographic'
+fov = 30
+",
+        )
+        .unwrap_err();
+        assert_eq!((d.0[0].key.as_str(), d.0[0].line), ("camera.fov", 3));
+        assert!(
+            d.0[0]
+                .message
+                .contains("does not apply to a camera of kind `orthographic`")
         );
-        assert_eq!(d.shapes.len(), 1);
+        let help = d.0[0].help.as_deref().unwrap();
+        assert!(
+            help.contains("`height`") && help.contains("`position`"),
+            "{help}"
+        );
+        let d = parse(
+            "[camera]
+kind = 'orthographic'
+hieght = 3
+foo = 1
+",
+        )
+        .unwrap_err();
+        let got: Vec<(&str, Option<&str>)> =
+            d.0.iter()
+                .map(|d| (d.key.as_str(), d.help.as_deref()))
+                .collect();
+        assert_eq!(got[0], ("camera.hieght", Some("did you mean `height`?")));
+        assert_eq!(
+            got[1],
+            (
+                "camera.foo",
+                Some("valid keys: `height`, `position`, `look_at`, `up`, `kind`")
+            )
+        );
+    }
+
+    #[test]
+    fn a_removed_key_is_refused_by_name_and_the_rest_is_read() {
+        let src = SourceFile::new(
+            "s.toml",
+            "[render]
+engine = 'scalar'
+spp = 3
+",
+        );
+        let (desc, d) = parse_scene_partial(&src);
+        assert_eq!(d.0.len(), 1, "{d}");
+        assert_eq!((d.0[0].key.as_str(), d.0[0].column), ("render.engine", 10));
+        assert!(d.0[0].message.contains("no longer a scene key"), "{d}");
+        assert_eq!(*desc.render.spp.unwrap().get_ref(), 3);
     }
 
     #[test]

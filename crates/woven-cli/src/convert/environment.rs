@@ -8,6 +8,7 @@ use woven_render::{EnvMap, Environment};
 use super::Cx;
 use crate::image_io::read_rgb;
 use crate::scene_file::SceneDesc;
+use crate::scene_file::environment::{EnvironmentKind, MapPlacementDesc};
 
 /// The procedural sky: a lat-long map (zenith row first, `+y` up in map space) blending
 /// `ground` below the horizon, `horizon` at it and `zenith` above, plus a sun disc.
@@ -53,25 +54,19 @@ pub fn sky_map(
     }
 }
 
+/// The environment of `[environment]`, if there is one.
 pub(super) fn environment(cx: &mut Cx<'_>, desc: &SceneDesc) -> Option<Environment> {
     let e = desc.environment.as_ref()?;
-    let d = e.get_ref();
-    let up = cx.direction(&d.up, "environment.up", Vec3::Z).normalize();
-    let rot_deg = cx.range(&d.rotation, "environment.rotation", -3600.0, 3600.0, 0.0);
-    // Map space has +y up: put it on the world's up axis, then turn about that axis.
-    let rotation = Mat3::from_quat(
-        Quat::from_axis_angle(up, rot_deg.to_radians()) * Quat::from_rotation_arc(Vec3::Y, up),
-    );
-    let scale = cx.range(&d.scale, "environment.scale", 0.0, 1e6, 1.0);
-    match d.kind.as_ref().map(|k| k.get_ref().as_str()) {
-        Some("constant") => Some(Environment::Constant(cx.vec3(
+    match &e.get_ref().kind {
+        EnvironmentKind::Constant(d) => Some(Environment::Constant(cx.vec3(
             &d.radiance,
             "environment.radiance",
             0.0,
             1e6,
             Vec3::ONE,
         ))),
-        Some("map") => {
+        EnvironmentKind::Map(d, placement) => {
+            let (rotation, scale) = map_placement(cx, placement);
             let Some(p) = &d.path else {
                 cx.err(e, "environment", "a `map` environment needs a `path`");
                 return None;
@@ -97,7 +92,8 @@ pub(super) fn environment(cx: &mut Cx<'_>, desc: &SceneDesc) -> Option<Environme
                 }
             }
         }
-        Some("sky") => {
+        EnvironmentKind::Sky(d, placement) => {
+            let (rotation, scale) = map_placement(cx, placement);
             let res = match &d.resolution {
                 Some(r) if !(8..=4096).contains(r.get_ref()) => {
                     cx.err(
@@ -150,6 +146,17 @@ pub(super) fn environment(cx: &mut Cx<'_>, desc: &SceneDesc) -> Option<Environme
                 rotation,
             })
         }
-        _ => None, // kind errors were reported while parsing
     }
+}
+
+/// The rotation (map space to world) and radiance scale of a lat-long map.
+fn map_placement(cx: &mut Cx<'_>, d: &MapPlacementDesc) -> (Mat3, f32) {
+    let up = cx.direction(&d.up, "environment.up", Vec3::Z).normalize();
+    let rot_deg = cx.range(&d.rotation, "environment.rotation", -3600.0, 3600.0, 0.0);
+    // Map space has +y up: put it on the world's up axis, then turn about that axis.
+    let rotation = Mat3::from_quat(
+        Quat::from_axis_angle(up, rot_deg.to_radians()) * Quat::from_rotation_arc(Vec3::Y, up),
+    );
+    let scale = cx.range(&d.scale, "environment.scale", 0.0, 1e6, 1.0);
+    (rotation, scale)
 }

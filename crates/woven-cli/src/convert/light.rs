@@ -4,15 +4,18 @@ use glam::Vec3;
 use woven_render::Light;
 
 use super::Cx;
+use crate::scene_file::LightDesc;
+use crate::scene_file::light::LightKind;
 
-pub(super) fn light(cx: &mut Cx<'_>, d: &crate::scene_file::LightDesc, key: &str) -> Option<Light> {
+/// The light of one `[[light]]`.
+pub(super) fn light(cx: &mut Cx<'_>, desc: &LightDesc, key: &str) -> Light {
     let k = |s: &str| format!("{key}.{s}");
-    match d.kind.as_ref().map(|k| k.get_ref().as_str()) {
-        Some("point") => Some(Light::Point {
+    match &desc.kind {
+        LightKind::Point(d) => Light::Point {
             position: cx.point(&d.position, &k("position"), Vec3::new(0.0, 0.0, 5.0)),
             intensity: cx.vec3(&d.intensity, &k("intensity"), 0.0, 1e9, Vec3::splat(10.0)),
-        }),
-        Some("spot") => {
+        },
+        LightKind::Spot(d) => {
             let position = cx.point(&d.position, &k("position"), Vec3::new(0.0, 0.0, 5.0));
             let direction = match (&d.direction, &d.target) {
                 (Some(_), _) | (None, None) => {
@@ -27,7 +30,7 @@ pub(super) fn light(cx: &mut Cx<'_>, d: &crate::scene_file::LightDesc, key: &str
                 }
             };
             let cone = cx.range(&d.cone_angle, &k("cone_angle"), 0.01, 180.0, 30.0);
-            Some(Light::Spot {
+            Light::Spot {
                 position,
                 direction,
                 intensity: cx.vec3(&d.intensity, &k("intensity"), 0.0, 1e9, Vec3::splat(10.0)),
@@ -39,9 +42,9 @@ pub(super) fn light(cx: &mut Cx<'_>, d: &crate::scene_file::LightDesc, key: &str
                     cone,
                     cone * 0.8,
                 ),
-            })
+            }
         }
-        Some("directional") => Some(Light::Directional {
+        LightKind::Directional(d) => Light::Directional {
             to_light: cx.direction(&d.direction, &k("direction"), Vec3::Z),
             irradiance: cx.vec3(&d.irradiance, &k("irradiance"), 0.0, 1e9, Vec3::splat(3.0)),
             angular_radius_degrees: cx.range(
@@ -51,7 +54,6 @@ pub(super) fn light(cx: &mut Cx<'_>, d: &crate::scene_file::LightDesc, key: &str
                 89.0,
                 0.27,
             ),
-        }),
-        _ => None,
+        },
     }
 }

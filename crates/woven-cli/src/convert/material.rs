@@ -1,26 +1,31 @@
-//! `[material.<name>]` of every kind but `woven` (see `woven.rs`).
+//! `[material.<name>]`: the renderer material of each kind (the woven kind's in `woven.rs`).
 
 use glam::Vec3;
+use toml::Spanned;
 use woven_render::{Material, Metal};
 
-use super::Cx;
+use super::{Cx, WovenEntry, woven};
 use crate::scene_file::MaterialDesc;
+use crate::scene_file::material::MaterialKind;
 
-pub(super) fn plain_material(
+/// The renderer material of one `[material.<name>]`; a woven material's parameters and
+/// pattern report also go to `woven`.
+pub(super) fn material(
     cx: &mut Cx<'_>,
-    d: &MaterialDesc,
-    kind: &str,
-    key: &str,
+    name: &Spanned<String>,
+    m: &Spanned<MaterialDesc>,
+    woven: &mut Vec<WovenEntry>,
 ) -> Option<Material> {
+    let key = format!("material.{}", name.get_ref());
     let k = |s: &str| format!("{key}.{s}");
-    Some(match kind {
-        "diffuse" => Material::Diffuse {
+    Some(match &m.get_ref().kind {
+        MaterialKind::Diffuse(d) => Material::Diffuse {
             reflectance: cx.vec3(&d.albedo, &k("albedo"), 0.0, 1.0, Vec3::splat(0.5)),
             texture: None,
         },
-        "conductor" => {
+        MaterialKind::Conductor(d) => {
             let (mut eta, mut kk) = Metal::Aluminium.eta_k();
-            if let Some(m) = &d.metal {
+            if d.metal.is_some() {
                 let metal = match cx.choice(
                     &d.metal,
                     &k("metal"),
@@ -32,7 +37,6 @@ pub(super) fn plain_material(
                     "copper" => Metal::Copper,
                     _ => Metal::Aluminium,
                 };
-                let _ = m;
                 (eta, kk) = metal.eta_k();
             }
             eta = cx.vec3(&d.eta, &k("eta"), 1e-3, 100.0, eta);
@@ -43,18 +47,22 @@ pub(super) fn plain_material(
                 roughness: cx.range(&d.roughness, &k("roughness"), 0.0, 1.0, 0.1),
             }
         }
-        "dielectric" => Material::Dielectric {
+        MaterialKind::Dielectric(d) => Material::Dielectric {
             ior: cx.range(&d.ior, &k("ior"), 1.0, 4.0, 1.5),
             roughness: cx.range(&d.roughness, &k("roughness"), 0.0, 1.0, 0.0),
         },
-        "thin_dielectric" => Material::ThinDielectric {
+        MaterialKind::ThinDielectric(d) => Material::ThinDielectric {
             ior: cx.range(&d.ior, &k("ior"), 1.0, 4.0, 1.5),
         },
-        "emission" => Material::Emission {
+        MaterialKind::Emission(d) => Material::Emission {
             radiance: cx.vec3(&d.radiance, &k("radiance"), 0.0, 1e9, Vec3::ONE),
             two_sided: d.two_sided.as_ref().is_some_and(|b| *b.get_ref()),
         },
-        "null" => Material::Null,
-        _ => return None,
+        MaterialKind::Null(_) => Material::Null,
+        MaterialKind::Woven(d) => {
+            let (material, entry) = woven::woven(cx, name, m, d, &key)?;
+            woven.push(entry);
+            material
+        }
     })
 }

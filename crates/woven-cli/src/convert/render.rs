@@ -156,14 +156,6 @@ pub(super) fn render_settings(cx: &mut Cx<'_>, desc: &SceneDesc, ov: &Overrides)
         }
         s.aovs = aovs;
     }
-    if let Some(v) = &r.engine {
-        cx.err_help(
-            v,
-            "render.engine",
-            "`engine` is no longer a scene key: woven has one path tracer",
-            "delete this line",
-        );
-    }
     s
 }
 

@@ -11,11 +11,36 @@ use woven_core::weave::pattern::WeavePattern;
 use woven_core::woven::{FamilyParams, Preset, WovenMaterial, WovenParams};
 use woven_render::Material;
 
-use super::Cx;
 use super::pattern::pattern;
+use super::{Cx, WovenEntry};
 use crate::diag::suggest;
-use crate::scene_file::{FamilyDesc, MaterialDesc};
+use crate::scene_file::{FamilyDesc, MaterialDesc, WovenDesc};
 use crate::weaves;
+
+/// The renderer material of a woven `[material.<name>]` and its entry for reports.
+pub(super) fn woven(
+    cx: &mut Cx<'_>,
+    name: &Spanned<String>,
+    m: &Spanned<MaterialDesc>,
+    d: &WovenDesc,
+    key: &str,
+) -> Option<(Material, WovenEntry)> {
+    let (params, report) = woven_material(cx, m, d, key)?;
+    match WovenMaterial::new(params.clone()) {
+        Ok(built) => Some((
+            woven_to_render_material(built, &params),
+            WovenEntry {
+                name: name.get_ref().clone(),
+                params,
+                report,
+            },
+        )),
+        Err(e) => {
+            cx.err(m, key, format!("invalid woven material: {e}"));
+            None
+        }
+    }
+}
 
 /// **The integration point**: the one place where a woven material is handed to the renderer.
 pub fn woven_to_render_material(material: WovenMaterial, _params: &WovenParams) -> Material {
@@ -209,12 +234,12 @@ fn family(
 }
 
 /// Woven material keys → `WovenParams` (A's type) plus the pattern's weavability report.
-pub(super) fn woven_material(
+fn woven_material(
     cx: &mut Cx<'_>,
     m: &Spanned<MaterialDesc>,
+    d: &WovenDesc,
     key: &str,
 ) -> Option<(WovenParams, String)> {
-    let d = m.get_ref();
     let k = |s: &str| format!("{key}.{s}");
     let (tu, tv) = match &d.repeat {
         None => (1.0, 1.0),

@@ -1,27 +1,59 @@
-//! `[camera]` as written.
+//! `[camera]` as written: the keys every camera has ([`ViewDesc`]) and one Desc type per kind.
 
 use serde::Deserialize;
 
-use super::Opt;
+use super::{Opt, Section, declare_kinds};
 
 /// `[camera]`.
+pub type CameraDesc = Section<ViewDesc, CameraKind>;
+
+/// Where a camera is and where it looks (every kind).
 #[derive(Clone, Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct CameraDesc {
-    /// `perspective`, `thin_lens`, `orthographic`.
-    pub kind: Opt<String>,
+pub struct ViewDesc {
     /// Eye position.
     pub position: Opt<[f32; 3]>,
     /// Point looked at.
     pub look_at: Opt<[f32; 3]>,
     /// Up direction.
     pub up: Opt<[f32; 3]>,
+}
+
+/// `kind = "perspective"`.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PerspectiveDesc {
     /// Vertical field of view, degrees.
     pub fov: Opt<f32>,
-    /// Lens radius (thin lens).
+}
+
+/// `kind = "thin_lens"`.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ThinLensDesc {
+    /// Vertical field of view, degrees.
+    pub fov: Opt<f32>,
+    /// Lens radius.
     pub aperture_radius: Opt<f32>,
-    /// Focus distance (thin lens).
+    /// Focus distance.
     pub focus_distance: Opt<f32>,
-    /// View height (orthographic).
+}
+
+/// `kind = "orthographic"`.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OrthographicDesc {
+    /// View height.
     pub height: Opt<f32>,
+}
+
+declare_kinds! {
+    /// The kinds of `[camera]`; `perspective` when `kind` is left out.
+    pub enum CameraKind in "camera", default Some("perspective");
+    /// A pinhole camera.
+    Perspective(PerspectiveDesc) = "perspective",
+    /// A camera with a thin lens (depth of field).
+    ThinLens(ThinLensDesc) = "thin_lens",
+    /// A parallel projection.
+    Orthographic(OrthographicDesc) = "orthographic",
 }

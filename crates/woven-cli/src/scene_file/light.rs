@@ -1,29 +1,59 @@
-//! `[[light]]` as written.
+//! `[[light]]` as written: one Desc type per kind.
 
 use serde::Deserialize;
 
-use super::Opt;
+use super::{NoKeys, Opt, Section, declare_kinds};
 
 /// `[[light]]`.
+pub type LightDesc = Section<NoKeys, LightKind>;
+
+/// `kind = "point"`.
 #[derive(Clone, Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct LightDesc {
-    /// `point`, `spot`, `directional`.
-    pub kind: Opt<String>,
-    /// Position (point, spot).
+pub struct PointDesc {
+    /// Position.
     pub position: Opt<[f32; 3]>,
-    /// Intensity W/sr (point, spot).
+    /// Intensity, W/sr.
     pub intensity: Opt<[f32; 3]>,
-    /// Spot axis or direction towards a directional light.
+}
+
+/// `kind = "spot"`.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SpotDesc {
+    /// Position.
+    pub position: Opt<[f32; 3]>,
+    /// Intensity on the axis, W/sr.
+    pub intensity: Opt<[f32; 3]>,
+    /// Axis direction.
     pub direction: Opt<[f32; 3]>,
-    /// Spot target point (instead of `direction`).
+    /// Point on the axis (instead of `direction`).
     pub target: Opt<[f32; 3]>,
-    /// Spot cone half-angle, degrees.
+    /// Cone half-angle, degrees.
     pub cone_angle: Opt<f32>,
-    /// Spot falloff start, degrees.
+    /// Falloff start, degrees.
     pub falloff_start: Opt<f32>,
-    /// Directional irradiance.
+}
+
+/// `kind = "directional"`.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DirectionalDesc {
+    /// Direction towards the light.
+    pub direction: Opt<[f32; 3]>,
+    /// Irradiance.
     pub irradiance: Opt<[f32; 3]>,
-    /// Directional angular radius, degrees.
+    /// Angular radius, degrees.
     pub angular_radius: Opt<f32>,
+}
+
+declare_kinds! {
+    /// The kinds of `[[light]]` (`kind` is required).
+    pub enum LightKind in "light", default None;
+    /// A point light.
+    Point(PointDesc) = "point",
+    /// A spot light.
+    Spot(SpotDesc) = "spot",
+    /// A distant light (a sun).
+    Directional(DirectionalDesc) = "directional",
 }

@@ -1,8 +1,8 @@
-//! `[render]` as written.
+//! `[render]` as written: one table of settings, no kinds.
 
 use serde::Deserialize;
 
-use super::Opt;
+use super::{Opt, RemovedKey};
 
 /// `[render]`.
 #[derive(Clone, Debug, Default, Deserialize)]
@@ -32,6 +32,10 @@ pub struct RenderDesc {
     pub tonemap: Opt<String>,
     /// Default EXR output path (relative to the scene file).
     pub output: Opt<String>,
-    /// Removed key (woven has one path tracer): read only to refuse it with a clear error.
-    pub engine: Opt<String>,
 }
+
+/// Keys `[render]` had once, refused by name.
+pub const REMOVED_KEYS: &[RemovedKey] = &[RemovedKey {
+    key: "engine",
+    why: "woven has one path tracer",
+}];

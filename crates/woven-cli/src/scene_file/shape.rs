@@ -1,8 +1,8 @@
-//! `[[shape]]` as written.
+//! `[[shape]]` as written: the keys every shape has ([`InstanceDesc`]) and one Desc type per kind.
 
 use serde::Deserialize;
 
-use super::Opt;
+use super::{Opt, Section, declare_kinds};
 
 /// A number or a 3-vector (`scale = 2` or `scale = [1, 2, 1]`).
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
@@ -25,23 +25,14 @@ impl ScalarOrVec3 {
 }
 
 /// `[[shape]]`.
+pub type ShapeDesc = Section<InstanceDesc, ShapeKind>;
+
+/// What every shape has: its material, its placement in the world, and the UV override.
 #[derive(Clone, Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct ShapeDesc {
-    /// `obj`, `rectangle`, `cuboid`, `sphere`, `cylinder`, `disk`.
-    pub kind: Opt<String>,
+pub struct InstanceDesc {
     /// Material name.
     pub material: Opt<String>,
-    /// OBJ path.
-    pub path: Opt<String>,
-    /// Rectangle `[w, h]` or cuboid `[x, y, z]`.
-    pub size: Opt<Vec<f32>>,
-    /// Sphere, cylinder, disk radius.
-    pub radius: Opt<f32>,
-    /// Cylinder height.
-    pub height: Opt<f32>,
-    /// Tessellation: one number or `[u, v]`.
-    pub segments: Opt<Vec<u32>>,
     /// Translation.
     pub translate: Opt<[f32; 3]>,
     /// Rotation, degrees about x, then y, then z.
@@ -50,4 +41,79 @@ pub struct ShapeDesc {
     pub scale: Opt<ScalarOrVec3>,
     /// Replace the mesh's UVs by a planar projection (`xy`, `xz`, `yz`) scaled to `[0, 1]`.
     pub planar_uv: Opt<String>,
+}
+
+/// `kind = "obj"`.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObjDesc {
+    /// OBJ path.
+    pub path: Opt<String>,
+}
+
+/// `kind = "rectangle"`.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RectangleDesc {
+    /// `[w, h]`.
+    pub size: Opt<Vec<f32>>,
+    /// Tessellation: one number or `[u, v]`.
+    pub segments: Opt<Vec<u32>>,
+}
+
+/// `kind = "cuboid"`.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CuboidDesc {
+    /// `[x, y, z]`.
+    pub size: Opt<Vec<f32>>,
+}
+
+/// `kind = "sphere"`.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SphereDesc {
+    /// Radius.
+    pub radius: Opt<f32>,
+    /// Tessellation: one number or `[u, v]`.
+    pub segments: Opt<Vec<u32>>,
+}
+
+/// `kind = "cylinder"`.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CylinderDesc {
+    /// Radius.
+    pub radius: Opt<f32>,
+    /// Height.
+    pub height: Opt<f32>,
+    /// Tessellation: one number or `[u, v]` (`u` is used).
+    pub segments: Opt<Vec<u32>>,
+}
+
+/// `kind = "disk"`.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DiskDesc {
+    /// Radius.
+    pub radius: Opt<f32>,
+    /// Tessellation: one number or `[u, v]` (`u` is used).
+    pub segments: Opt<Vec<u32>>,
+}
+
+declare_kinds! {
+    /// The kinds of `[[shape]]` (`kind` is required).
+    pub enum ShapeKind in "shape", default None;
+    /// A mesh read from an OBJ file.
+    Obj(ObjDesc) = "obj",
+    /// A rectangle in the xy plane.
+    Rectangle(RectangleDesc) = "rectangle",
+    /// An axis-aligned box.
+    Cuboid(CuboidDesc) = "cuboid",
+    /// A UV sphere.
+    Sphere(SphereDesc) = "sphere",
+    /// An open cylinder along z.
+    Cylinder(CylinderDesc) = "cylinder",
+    /// A disk in the xy plane.
+    Disk(DiskDesc) = "disk",
 }

@@ -1,8 +1,48 @@
-//! The yarn families of a woven material (`warp = { ... }`, `weft = { ... }`), as written.
+//! `[material.<name>]` of kind `woven` as written, with its yarn families
+//! (`warp = { ... }`, `weft = { ... }`).
 
 use serde::Deserialize;
+use toml::Spanned;
 
-use super::Opt;
+use super::{Opt, PatternDesc};
+
+/// `kind = "woven"`.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WovenDesc {
+    /// Start from a preset.
+    pub preset: Opt<String>,
+    /// The pattern.
+    pub pattern: Option<Spanned<PatternDesc>>,
+    /// Pattern tiles per UV unit `[u, v]`.
+    pub repeat: Opt<[f32; 2]>,
+    /// Warp radius (fraction of the spacing).
+    pub radius_warp: Opt<f32>,
+    /// Weft radius.
+    pub radius_weft: Opt<f32>,
+    /// Mesh height above the mid-plane (fraction).
+    pub h0: Opt<f32>,
+    /// `bracketed`, `fixed_point`, `paper_two_step`, `off`.
+    pub parallax: Opt<String>,
+    /// Parallax iterations.
+    pub parallax_iters: Opt<u32>,
+    /// Yarn-top model.
+    pub yarn_top: Opt<String>,
+    /// Inter-yarn shadowing.
+    pub shadowing: Opt<bool>,
+    /// Double-layer attenuation.
+    pub double_layer: Opt<bool>,
+    /// Ply and fibre detail.
+    pub fibre_detail: Opt<bool>,
+    /// `normalized`, `additive`.
+    pub combine: Opt<String>,
+    /// Shadow tolerance.
+    pub shadow_eps: Opt<f32>,
+    /// Warp family.
+    pub warp: Option<Spanned<FamilyDesc>>,
+    /// Weft family.
+    pub weft: Option<Spanned<FamilyDesc>>,
+}
 
 /// One yarn family of a woven material (`warp = { ... }`, `weft = { ... }`).
 #[derive(Clone, Debug, Default, Deserialize)]
