@@ -40,7 +40,7 @@ pub use section::{Kinds, NoKeys, RemovedKey, Section};
 pub use shape::ShapeDesc;
 pub use woven::{FamilyDesc, WovenDesc};
 
-use section::{declare_kinds, read_plain, read_section};
+use section::{declare_kinds, descs, read_plain, read_section};
 
 /// A value the user may leave out, with its span when given.
 pub type Opt<T> = Option<Spanned<T>>;

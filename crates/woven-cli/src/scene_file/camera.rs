@@ -1,50 +1,42 @@
 //! `[camera]` as written: the keys every camera has ([`ViewDesc`]) and one Desc type per kind.
 
-use serde::Deserialize;
-
-use super::{Opt, Section, declare_kinds};
+use super::{Opt, Section, declare_kinds, descs};
 
 /// `[camera]`.
 pub type CameraDesc = Section<ViewDesc, CameraKind>;
 
-/// Where a camera is and where it looks (every kind).
-#[derive(Clone, Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ViewDesc {
-    /// Eye position.
-    pub position: Opt<[f32; 3]>,
-    /// Point looked at.
-    pub look_at: Opt<[f32; 3]>,
-    /// Up direction.
-    pub up: Opt<[f32; 3]>,
-}
+descs! {
+    /// Where a camera is and where it looks (every kind).
+    pub struct ViewDesc {
+        /// Eye position.
+        pub position: Opt<[f32; 3]>,
+        /// Point looked at.
+        pub look_at: Opt<[f32; 3]>,
+        /// Up direction.
+        pub up: Opt<[f32; 3]>,
+    }
 
-/// `kind = "perspective"`.
-#[derive(Clone, Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct PerspectiveDesc {
-    /// Vertical field of view, degrees.
-    pub fov: Opt<f32>,
-}
+    /// `kind = "perspective"`.
+    pub struct PerspectiveDesc {
+        /// Vertical field of view, degrees.
+        pub fov: Opt<f32>,
+    }
 
-/// `kind = "thin_lens"`.
-#[derive(Clone, Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ThinLensDesc {
-    /// Vertical field of view, degrees.
-    pub fov: Opt<f32>,
-    /// Lens radius.
-    pub aperture_radius: Opt<f32>,
-    /// Focus distance.
-    pub focus_distance: Opt<f32>,
-}
+    /// `kind = "thin_lens"`.
+    pub struct ThinLensDesc {
+        /// Vertical field of view, degrees.
+        pub fov: Opt<f32>,
+        /// Lens radius.
+        pub aperture_radius: Opt<f32>,
+        /// Focus distance.
+        pub focus_distance: Opt<f32>,
+    }
 
-/// `kind = "orthographic"`.
-#[derive(Clone, Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct OrthographicDesc {
-    /// View height.
-    pub height: Opt<f32>,
+    /// `kind = "orthographic"`.
+    pub struct OrthographicDesc {
+        /// View height.
+        pub height: Opt<f32>,
+    }
 }
 
 declare_kinds! {

@@ -1,60 +1,50 @@
 //! `[material.<name>]` as written: one Desc type per kind (the woven kind's are in `woven.rs`).
 
-use serde::Deserialize;
-
-use super::{NoKeys, Opt, Section, WovenDesc, declare_kinds};
+use super::{NoKeys, Opt, Section, WovenDesc, declare_kinds, descs};
 
 /// `[material.<name>]`.
 pub type MaterialDesc = Section<NoKeys, MaterialKind>;
 
-/// `kind = "diffuse"`.
-#[derive(Clone, Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct DiffuseDesc {
-    /// Reflectance.
-    pub albedo: Opt<[f32; 3]>,
-}
+descs! {
+    /// `kind = "diffuse"`.
+    pub struct DiffuseDesc {
+        /// Reflectance.
+        pub albedo: Opt<[f32; 3]>,
+    }
 
-/// `kind = "conductor"`.
-#[derive(Clone, Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ConductorDesc {
-    /// A named metal.
-    pub metal: Opt<String>,
-    /// IOR, real part.
-    pub eta: Opt<[f32; 3]>,
-    /// Extinction.
-    pub k: Opt<[f32; 3]>,
-    /// GGX roughness.
-    pub roughness: Opt<f32>,
-}
+    /// `kind = "conductor"`.
+    pub struct ConductorDesc {
+        /// A named metal.
+        pub metal: Opt<String>,
+        /// IOR, real part.
+        pub eta: Opt<[f32; 3]>,
+        /// Extinction.
+        pub k: Opt<[f32; 3]>,
+        /// GGX roughness.
+        pub roughness: Opt<f32>,
+    }
 
-/// `kind = "dielectric"`.
-#[derive(Clone, Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct DielectricDesc {
-    /// IOR.
-    pub ior: Opt<f32>,
-    /// GGX roughness.
-    pub roughness: Opt<f32>,
-}
+    /// `kind = "dielectric"`.
+    pub struct DielectricDesc {
+        /// IOR.
+        pub ior: Opt<f32>,
+        /// GGX roughness.
+        pub roughness: Opt<f32>,
+    }
 
-/// `kind = "thin_dielectric"`.
-#[derive(Clone, Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ThinDielectricDesc {
-    /// IOR.
-    pub ior: Opt<f32>,
-}
+    /// `kind = "thin_dielectric"`.
+    pub struct ThinDielectricDesc {
+        /// IOR.
+        pub ior: Opt<f32>,
+    }
 
-/// `kind = "emission"`.
-#[derive(Clone, Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct EmissionDesc {
-    /// Emitted radiance.
-    pub radiance: Opt<[f32; 3]>,
-    /// Emit from both faces.
-    pub two_sided: Opt<bool>,
+    /// `kind = "emission"`.
+    pub struct EmissionDesc {
+        /// Emitted radiance.
+        pub radiance: Opt<[f32; 3]>,
+        /// Emit from both faces.
+        pub two_sided: Opt<bool>,
+    }
 }
 
 declare_kinds! {

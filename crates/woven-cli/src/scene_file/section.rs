@@ -11,7 +11,6 @@
 
 use std::ops::Range;
 
-use serde::Deserialize;
 use serde::de::DeserializeOwned;
 use toml::Spanned;
 use toml::de::{DeTable, DeValue, ValueDeserializer};
@@ -38,10 +37,24 @@ impl<C: DeserializeOwned, K: Kinds> Section<C, K> {
     }
 }
 
-/// The common part of a section whose kinds share no key.
-#[derive(Clone, Copy, Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct NoKeys {}
+/// Declares `*Desc` structs: each derives `Deserialize` (and `Clone`, `Debug`, `Default`) and
+/// denies unknown fields, so every table of the scene file refuses a key its type lacks.
+macro_rules! descs {
+    ($($(#[$doc:meta])* pub struct $name:ident { $($body:tt)* })+) => {
+        $(
+            $(#[$doc])*
+            #[derive(Clone, Debug, Default, serde::Deserialize)]
+            #[serde(deny_unknown_fields)]
+            pub struct $name { $($body)* }
+        )+
+    };
+}
+pub(crate) use descs;
+
+descs! {
+    /// The common part of a section whose kinds share no key.
+    pub struct NoKeys {}
+}
 
 /// A key the scene format no longer has: refused by name, with the reason.
 #[derive(Clone, Copy, Debug)]

@@ -2,7 +2,7 @@
 
 use serde::Deserialize;
 
-use super::{Opt, Section, declare_kinds};
+use super::{Opt, Section, declare_kinds, descs};
 
 /// A number or a 3-vector (`scale = 2` or `scale = [1, 2, 1]`).
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
@@ -27,78 +27,66 @@ impl ScalarOrVec3 {
 /// `[[shape]]`.
 pub type ShapeDesc = Section<InstanceDesc, ShapeKind>;
 
-/// What every shape has: its material, its placement in the world, and the UV override.
-#[derive(Clone, Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct InstanceDesc {
-    /// Material name.
-    pub material: Opt<String>,
-    /// Translation.
-    pub translate: Opt<[f32; 3]>,
-    /// Rotation, degrees about x, then y, then z.
-    pub rotate: Opt<[f32; 3]>,
-    /// Scale.
-    pub scale: Opt<ScalarOrVec3>,
-    /// Replace the mesh's UVs by a planar projection (`xy`, `xz`, `yz`) scaled to `[0, 1]`.
-    pub planar_uv: Opt<String>,
-}
+descs! {
+    /// What every shape has: its material, its placement in the world, and the UV override.
+    pub struct InstanceDesc {
+        /// Material name.
+        pub material: Opt<String>,
+        /// Translation.
+        pub translate: Opt<[f32; 3]>,
+        /// Rotation, degrees about x, then y, then z.
+        pub rotate: Opt<[f32; 3]>,
+        /// Scale.
+        pub scale: Opt<ScalarOrVec3>,
+        /// Replace the mesh's UVs by a planar projection (`xy`, `xz`, `yz`) scaled to `[0, 1]`.
+        pub planar_uv: Opt<String>,
+    }
 
-/// `kind = "obj"`.
-#[derive(Clone, Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ObjDesc {
-    /// OBJ path.
-    pub path: Opt<String>,
-}
+    /// `kind = "obj"`.
+    pub struct ObjDesc {
+        /// OBJ path.
+        pub path: Opt<String>,
+    }
 
-/// `kind = "rectangle"`.
-#[derive(Clone, Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RectangleDesc {
-    /// `[w, h]`.
-    pub size: Opt<Vec<f32>>,
-    /// Tessellation: one number or `[u, v]`.
-    pub segments: Opt<Vec<u32>>,
-}
+    /// `kind = "rectangle"`.
+    pub struct RectangleDesc {
+        /// `[w, h]`.
+        pub size: Opt<Vec<f32>>,
+        /// Tessellation: one number or `[u, v]`.
+        pub segments: Opt<Vec<u32>>,
+    }
 
-/// `kind = "cuboid"`.
-#[derive(Clone, Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct CuboidDesc {
-    /// `[x, y, z]`.
-    pub size: Opt<Vec<f32>>,
-}
+    /// `kind = "cuboid"`.
+    pub struct CuboidDesc {
+        /// `[x, y, z]`.
+        pub size: Opt<Vec<f32>>,
+    }
 
-/// `kind = "sphere"`.
-#[derive(Clone, Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SphereDesc {
-    /// Radius.
-    pub radius: Opt<f32>,
-    /// Tessellation: one number or `[u, v]`.
-    pub segments: Opt<Vec<u32>>,
-}
+    /// `kind = "sphere"`.
+    pub struct SphereDesc {
+        /// Radius.
+        pub radius: Opt<f32>,
+        /// Tessellation: one number or `[u, v]`.
+        pub segments: Opt<Vec<u32>>,
+    }
 
-/// `kind = "cylinder"`.
-#[derive(Clone, Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct CylinderDesc {
-    /// Radius.
-    pub radius: Opt<f32>,
-    /// Height.
-    pub height: Opt<f32>,
-    /// Tessellation: one number or `[u, v]` (`u` is used).
-    pub segments: Opt<Vec<u32>>,
-}
+    /// `kind = "cylinder"`.
+    pub struct CylinderDesc {
+        /// Radius.
+        pub radius: Opt<f32>,
+        /// Height.
+        pub height: Opt<f32>,
+        /// Tessellation: one number or `[u, v]` (`u` is used).
+        pub segments: Opt<Vec<u32>>,
+    }
 
-/// `kind = "disk"`.
-#[derive(Clone, Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct DiskDesc {
-    /// Radius.
-    pub radius: Opt<f32>,
-    /// Tessellation: one number or `[u, v]` (`u` is used).
-    pub segments: Opt<Vec<u32>>,
+    /// `kind = "disk"`.
+    pub struct DiskDesc {
+        /// Radius.
+        pub radius: Opt<f32>,
+        /// Tessellation: one number or `[u, v]` (`u` is used).
+        pub segments: Opt<Vec<u32>>,
+    }
 }
 
 declare_kinds! {
