@@ -13,8 +13,10 @@ mod pattern;
 mod render;
 mod shape;
 mod woven;
+mod woven_params;
 
 use std::collections::HashMap;
+use std::fmt;
 use std::path::{Path, PathBuf};
 
 use glam::Vec3;
@@ -164,28 +166,39 @@ impl Cx<'_> {
         self.vec3(v, key, -1e7, 1e7, default)
     }
 
-    fn choice<'c>(
+    /// The value `v` names among `options`, or `default` when it is left out; an unknown
+    /// name is reported with the nearest one.
+    fn pick<T: Copy>(
         &mut self,
         v: &Opt<String>,
         key: &str,
-        options: &[&'c str],
-        default: &'c str,
-    ) -> &'c str {
-        match v {
-            None => default,
-            Some(s) => match options.iter().find(|o| **o == s.get_ref().as_str()) {
-                Some(o) => o,
-                None => {
-                    self.err_help(
-                        s,
-                        key,
-                        format!("unknown value `{}`", s.get_ref()),
-                        suggest(s.get_ref(), options),
-                    );
-                    default
-                }
-            },
+        options: &[(&str, T)],
+        default: T,
+    ) -> T {
+        let Some(s) = v else {
+            return default;
+        };
+        if let Some((_, x)) = options.iter().find(|(n, _)| n == s.get_ref()) {
+            return *x;
         }
+        let names: Vec<&str> = options.iter().map(|(n, _)| *n).collect();
+        self.err_help(
+            s,
+            key,
+            format!("unknown value `{}`", s.get_ref()),
+            suggest(s.get_ref(), &names),
+        );
+        default
+    }
+
+    /// The value of `r`, or `None` with its error reported at `at` under `key`.
+    fn ok<T, E: fmt::Display, S>(
+        &mut self,
+        r: Result<T, E>,
+        at: &Spanned<S>,
+        key: &str,
+    ) -> Option<T> {
+        r.map_err(|e| self.err(at, key, e.to_string())).ok()
     }
 
     /// A file path resolved relative to the scene; an error naming the tried path if missing.

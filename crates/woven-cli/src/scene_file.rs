@@ -21,6 +21,7 @@ pub mod render;
 mod section;
 pub mod shape;
 pub mod woven;
+pub mod woven_params;
 
 use std::path::Path;
 
@@ -38,9 +39,10 @@ pub use pattern::PatternDesc;
 pub use render::RenderDesc;
 pub use section::{Kinds, NoKeys, RemovedKey, Section};
 pub use shape::ShapeDesc;
-pub use woven::{FamilyDesc, WovenDesc};
+pub use woven::WovenDesc;
+pub use woven_params::{FamilyDesc, WovenParamsDesc};
 
-use section::{declare_kinds, descs, read_plain, read_section};
+use section::{KindTable, declare_kinds, descs, read_plain, read_section};
 
 /// A value the user may leave out, with its span when given.
 pub type Opt<T> = Option<Spanned<T>>;
@@ -75,52 +77,28 @@ pub const SECTIONS: &[&str] = &[
     "light",
 ];
 
-/// A section with kinds: its name, its kinds, and the keys of one kind.
-type KindTable = (
-    &'static str,
-    &'static [&'static str],
-    fn(&str) -> Option<Vec<&'static str>>,
-);
-
 /// Every section with kinds.
 const KINDED: [KindTable; 5] = [
-    (
-        camera::CameraKind::SECTION,
-        camera::CameraKind::NAMES,
-        CameraDesc::keys,
-    ),
-    (
-        environment::EnvironmentKind::SECTION,
-        environment::EnvironmentKind::NAMES,
-        EnvironmentDesc::keys,
-    ),
-    (
-        shape::ShapeKind::SECTION,
-        shape::ShapeKind::NAMES,
-        ShapeDesc::keys,
-    ),
-    (
-        light::LightKind::SECTION,
-        light::LightKind::NAMES,
-        LightDesc::keys,
-    ),
-    (
-        material::MaterialKind::SECTION,
-        material::MaterialKind::NAMES,
-        MaterialDesc::keys,
-    ),
+    CameraDesc::TABLE,
+    EnvironmentDesc::TABLE,
+    ShapeDesc::TABLE,
+    LightDesc::TABLE,
+    MaterialDesc::TABLE,
 ];
 
 /// The kinds of a section (none for `render` or an unknown section), in the order the
 /// reference lists them.
 pub fn kinds(section: &str) -> &'static [&'static str] {
-    KINDED.iter().find(|t| t.0 == section).map_or(&[], |t| t.1)
+    KINDED
+        .iter()
+        .find(|t| t.section == section)
+        .map_or(&[], |t| t.kinds)
 }
 
 /// The keys a kind of a section accepts besides `kind`, from its Desc types; `None` for an
 /// unknown section or kind.
 pub fn kind_keys(section: &str, kind: &str) -> Option<Vec<&'static str>> {
-    (KINDED.iter().find(|t| t.0 == section)?.2)(kind)
+    (KINDED.iter().find(|t| t.section == section)?.keys)(kind)
 }
 
 /// Parse a scene file. All problems found are returned together.
@@ -237,7 +215,7 @@ mod tests {
         assert_eq!(*spp.get_ref(), 8);
         assert_eq!(&text[spp.span()], "8");
         assert_eq!(d.materials[0].0.get_ref(), "cloth");
-        let material::MaterialKind::Woven(w) = &d.materials[0].1.get_ref().kind else {
+        let material::MaterialKind::Woven(w, _) = &d.materials[0].1.get_ref().kind else {
             panic!("not woven: {:?}", d.materials[0].1);
         };
         let name = w.pattern.as_ref().unwrap().get_ref().name.as_ref().unwrap();
@@ -252,16 +230,17 @@ mod tests {
     /// kind's), and none is called `kind`.
     #[test]
     fn the_parts_of_every_kind_hold_disjoint_keys() {
-        for (section, names, keys_of) in KINDED {
-            assert_eq!(kinds(section), names);
-            for kind in names {
-                let keys = keys_of(kind).unwrap();
+        for t in KINDED {
+            let section = t.section;
+            assert_eq!(kinds(section), t.kinds);
+            for kind in t.kinds {
+                let keys = (t.keys)(kind).unwrap();
                 for (i, k) in keys.iter().enumerate() {
                     assert!(!keys[..i].contains(k), "{section} {kind}: `{k}` twice");
                     assert_ne!(*k, "kind", "{section} {kind}");
                 }
             }
-            assert_eq!(keys_of("no such kind"), None);
+            assert_eq!((t.keys)("no such kind"), None);
         }
         assert!(kinds("render").is_empty());
         assert!(keys::<RenderDesc>().contains(&"spp"));

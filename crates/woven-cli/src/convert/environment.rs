@@ -72,25 +72,24 @@ pub(super) fn environment(cx: &mut Cx<'_>, desc: &SceneDesc) -> Option<Environme
                 return None;
             };
             let file = cx.file(p, "environment.path")?;
-            match read_rgb(&file) {
-                Ok(img) => Some(Environment::Map {
-                    map: EnvMap {
-                        width: img.width as u32,
-                        height: img.height as u32,
-                        texels: img
-                            .pixels
-                            .iter()
-                            .map(|p| Vec3::from_array(*p).max(Vec3::ZERO))
-                            .collect(),
-                    },
-                    scale,
-                    rotation,
-                }),
-                Err(err) => {
-                    cx.err(p, "environment.path", format!("{err:#}"));
-                    None
-                }
-            }
+            let img = cx.ok(
+                read_rgb(&file).map_err(|e| format!("{e:#}")),
+                p,
+                "environment.path",
+            )?;
+            Some(Environment::Map {
+                map: EnvMap {
+                    width: img.width as u32,
+                    height: img.height as u32,
+                    texels: img
+                        .pixels
+                        .iter()
+                        .map(|p| Vec3::from_array(*p).max(Vec3::ZERO))
+                        .collect(),
+                },
+                scale,
+                rotation,
+            })
         }
         EnvironmentKind::Sky(d, placement) => {
             let (rotation, scale) = map_placement(cx, placement);

@@ -24,21 +24,14 @@ pub(super) fn material(
             texture: None,
         },
         MaterialKind::Conductor(d) => {
-            let (mut eta, mut kk) = Metal::Aluminium.eta_k();
-            if d.metal.is_some() {
-                let metal = match cx.choice(
-                    &d.metal,
-                    &k("metal"),
-                    &["gold", "silver", "copper", "aluminium"],
-                    "aluminium",
-                ) {
-                    "gold" => Metal::Gold,
-                    "silver" => Metal::Silver,
-                    "copper" => Metal::Copper,
-                    _ => Metal::Aluminium,
-                };
-                (eta, kk) = metal.eta_k();
-            }
+            let metals = [
+                ("gold", Metal::Gold),
+                ("silver", Metal::Silver),
+                ("copper", Metal::Copper),
+                ("aluminium", Metal::Aluminium),
+            ];
+            let metal = cx.pick(&d.metal, &k("metal"), &metals, Metal::Aluminium);
+            let (mut eta, mut kk) = metal.eta_k();
             eta = cx.vec3(&d.eta, &k("eta"), 1e-3, 100.0, eta);
             kk = cx.vec3(&d.k, &k("k"), 0.0, 100.0, kk);
             Material::Conductor {
@@ -59,8 +52,8 @@ pub(super) fn material(
             two_sided: d.two_sided.as_ref().is_some_and(|b| *b.get_ref()),
         },
         MaterialKind::Null(_) => Material::Null,
-        MaterialKind::Woven(d) => {
-            let (material, entry) = woven::woven(cx, name, m, d, &key)?;
+        MaterialKind::Woven(d, model) => {
+            let (material, entry) = woven::woven(cx, name, m, d, model, &key)?;
             woven.push(entry);
             material
         }

@@ -60,20 +60,12 @@ pub(super) fn pattern(
     }
     let mut warp_colours = Vec::new();
     let mut weft_colours = Vec::new();
-    let face = match cx.choice(&p.face, &k("face"), &["warp", "weft"], "warp") {
-        "weft" => Face::Weft,
-        _ => Face::Warp,
-    };
+    let faces = [("warp", Face::Warp), ("weft", Face::Weft)];
+    let face = cx.pick(&p.face, &k("face"), &faces, Face::Warp);
     let mut pat = match sources[0] {
         "name" => {
             let n = p.name.as_ref()?;
-            match weaves::named(n.get_ref()) {
-                Ok(w) => w,
-                Err(e) => {
-                    cx.err(n, &k("name"), e.to_string());
-                    return None;
-                }
-            }
+            cx.ok(weaves::named(n.get_ref()), n, &k("name"))?
         }
         "preset" => {
             let pr = p.preset.as_ref()?;
@@ -102,67 +94,34 @@ pub(super) fn pattern(
                     return None;
                 }
             };
-            match r {
-                Ok(w) => w,
-                Err(e) => {
-                    cx.err(pr, &k("preset"), e.to_string());
-                    return None;
-                }
-            }
+            cx.ok(r, pr, &k("preset"))?
         }
         "rows" => {
             let rows = p.rows.as_ref()?;
-            match WeavePattern::parse(&rows.get_ref().join("\n")) {
-                Ok(w) => w,
-                Err(e) => {
-                    cx.err(rows, &k("rows"), e.to_string());
-                    return None;
-                }
-            }
+            cx.ok(
+                WeavePattern::parse(&rows.get_ref().join("\n")),
+                rows,
+                &k("rows"),
+            )?
         }
         "file" => {
             let f = p.file.as_ref()?;
             let path = cx.file(f, &k("file"))?;
-            let text = match std::fs::read_to_string(&path) {
-                Ok(t) => t,
-                Err(e) => {
-                    cx.err(
-                        f,
-                        &k("file"),
-                        format!("cannot read {}: {e}", path.display()),
-                    );
-                    return None;
-                }
-            };
-            match WeavePattern::parse(&text) {
-                Ok(w) => w,
-                Err(e) => {
-                    cx.err(f, &k("file"), format!("{}: {e}", path.display()));
-                    return None;
-                }
-            }
+            let text = std::fs::read_to_string(&path)
+                .map_err(|e| format!("cannot read {}: {e}", path.display()));
+            let text = cx.ok(text, f, &k("file"))?;
+            let parsed = WeavePattern::parse(&text).map_err(|e| format!("{}: {e}", path.display()));
+            cx.ok(parsed, f, &k("file"))?
         }
         "wif" => {
             let f = p.wif.as_ref()?;
             let path = cx.file(f, &k("wif"))?;
-            let w = match Wif::read(&path) {
-                Ok(w) => w,
-                Err(e) => {
-                    cx.err(f, &k("wif"), e.to_string());
-                    return None;
-                }
-            };
+            let w = cx.ok(Wif::read(&path), f, &k("wif"))?;
             if p.wif_colours.as_ref().is_none_or(|b| *b.get_ref()) {
                 warp_colours = w.warp_colours.iter().flatten().copied().collect();
                 weft_colours = w.weft_colours.iter().flatten().copied().collect();
             }
-            match w.pattern() {
-                Ok(pat) => pat,
-                Err(e) => {
-                    cx.err(f, &k("wif"), e.to_string());
-                    return None;
-                }
-            }
+            cx.ok(w.pattern(), f, &k("wif"))?
         }
         _ => {
             let f = p.image.as_ref()?;
@@ -171,10 +130,7 @@ pub(super) fn pattern(
             if let Some(fill) = &p.fill {
                 let mut v = Vec::new();
                 for n in fill.get_ref() {
-                    match weaves::named(n) {
-                        Ok(w) => v.push(w),
-                        Err(e) => cx.err(fill, &k("fill"), e.to_string()),
-                    }
+                    v.extend(cx.ok(weaves::named(n), fill, &k("fill")));
                 }
                 opts.fill = v;
             }
@@ -197,20 +153,8 @@ pub(super) fn pattern(
             if let Some(u) = &p.upright {
                 opts.upright = *u.get_ref();
             }
-            let img = match GreyImage::read(&path) {
-                Ok(i) => i,
-                Err(e) => {
-                    cx.err(f, &k("image"), e.to_string());
-                    return None;
-                }
-            };
-            match pattern_from_image(&img, &opts) {
-                Ok((pat, _)) => pat,
-                Err(e) => {
-                    cx.err(f, &k("image"), e.to_string());
-                    return None;
-                }
-            }
+            let img = cx.ok(GreyImage::read(&path), f, &k("image"))?;
+            cx.ok(pattern_from_image(&img, &opts), f, &k("image"))?.0
         }
     };
     if p.transpose.as_ref().is_some_and(|b| *b.get_ref()) {

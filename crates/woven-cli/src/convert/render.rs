@@ -94,17 +94,14 @@ pub(super) fn render_settings(cx: &mut Cx<'_>, desc: &SceneDesc, ov: &Overrides)
     if let Some(seed) = ov.seed {
         s.seed = seed;
     }
-    let kind = cx.choice(
-        &r.filter,
-        "render.filter",
-        &["box", "tent", "gaussian"],
-        "box",
-    );
-    let default_radius = match kind {
-        "box" => 0.5,
-        "tent" => 1.0,
-        _ => 0.5,
-    };
+    // Each filter with its default radius (box, tent) or sigma (gaussian), in pixels.
+    type MakeFilter = fn(f32) -> Filter;
+    let filters: [(&str, (f32, MakeFilter)); 3] = [
+        ("box", (0.5, |radius| Filter::Box { radius })),
+        ("tent", (1.0, |radius| Filter::Tent { radius })),
+        ("gaussian", (0.5, |sigma| Filter::Gaussian { sigma })),
+    ];
+    let (default_radius, make) = cx.pick(&r.filter, "render.filter", &filters, filters[0].1);
     let radius = cx.range(
         &r.filter_radius,
         "render.filter_radius",
@@ -112,11 +109,7 @@ pub(super) fn render_settings(cx: &mut Cx<'_>, desc: &SceneDesc, ov: &Overrides)
         64.0,
         default_radius,
     );
-    s.filter = match kind {
-        "tent" => Filter::Tent { radius },
-        "gaussian" => Filter::Gaussian { sigma: radius },
-        _ => Filter::Box { radius },
-    };
+    s.filter = make(radius);
     let threads = match (&r.threads, ov.threads) {
         (_, Some(t)) => t,
         (Some(v), None) => {
@@ -176,10 +169,8 @@ fn parse_aov(s: &str) -> Option<Aov> {
 
 pub(super) fn output_options(cx: &mut Cx<'_>, desc: &SceneDesc) -> OutputOptions {
     let r = &desc.render;
-    let tone = match cx.choice(&r.tonemap, "render.tonemap", &["filmic", "srgb"], "filmic") {
-        "srgb" => ToneCurve::Srgb,
-        _ => ToneCurve::Filmic,
-    };
+    let tones = [("filmic", ToneCurve::Filmic), ("srgb", ToneCurve::Srgb)];
+    let tone = cx.pick(&r.tonemap, "render.tonemap", &tones, ToneCurve::Filmic);
     OutputOptions {
         exr: r
             .output

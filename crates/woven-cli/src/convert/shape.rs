@@ -53,27 +53,18 @@ pub(super) fn shape_mesh(
             Mesh::disk(r, a.max(3)).map_err(|e| e.to_string())
         }
     };
-    let mut mesh = match result {
-        Ok(m) => m,
-        Err(e) => {
-            cx.err(s, key, e);
-            return None;
-        }
-    };
+    let mut mesh = cx.ok(result, s, key)?;
     if let Some(pu) = &d.common.planar_uv {
         match crate::mesh_io::planar_uvs(&mesh, pu.get_ref()) {
-            Some(uv) => match Mesh::new(
-                mesh.positions.clone(),
-                mesh.normals.clone(),
-                Some(uv),
-                mesh.indices.clone(),
-            ) {
-                Ok(m) => mesh = m,
-                Err(e) => {
-                    cx.err(pu, &k("planar_uv"), e.to_string());
-                    return None;
-                }
-            },
+            Some(uv) => {
+                let with_uvs = Mesh::new(
+                    mesh.positions.clone(),
+                    mesh.normals.clone(),
+                    Some(uv),
+                    mesh.indices.clone(),
+                );
+                mesh = cx.ok(with_uvs, pu, &k("planar_uv"))?;
+            }
             None => {
                 cx.err_help(
                     pu,

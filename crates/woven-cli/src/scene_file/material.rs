@@ -1,6 +1,7 @@
-//! `[material.<name>]` as written: one Desc type per kind (the woven kind's are in `woven.rs`).
+//! `[material.<name>]` as written: one Desc type per kind (the woven kind's two are in
+//! `woven.rs` and `woven_params.rs`).
 
-use super::{NoKeys, Opt, Section, WovenDesc, declare_kinds, descs};
+use super::{NoKeys, Opt, Section, WovenDesc, WovenParamsDesc, declare_kinds, descs};
 
 /// `[material.<name>]`.
 pub type MaterialDesc = Section<NoKeys, MaterialKind>;
@@ -62,6 +63,6 @@ declare_kinds! {
     Emission(EmissionDesc) = "emission",
     /// Invisible: rays pass through.
     Null(NoKeys) = "null",
-    /// The woven-fabric material.
-    Woven(WovenDesc) = "woven",
+    /// The woven-fabric material: where its weave comes from, and the model's parameters.
+    Woven(WovenDesc, WovenParamsDesc) = "woven",
 }

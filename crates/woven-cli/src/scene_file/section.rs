@@ -28,6 +28,13 @@ pub struct Section<C, K> {
 }
 
 impl<C: DeserializeOwned, K: Kinds> Section<C, K> {
+    /// The section's entry in the key reference.
+    pub(super) const TABLE: KindTable = KindTable {
+        section: K::SECTION,
+        kinds: K::NAMES,
+        keys: Self::keys,
+    };
+
     /// The keys a section of kind `kind` accepts besides `kind` (the kind's, then the common
     /// ones); `None` for an unknown kind.
     pub fn keys(kind: &str) -> Option<Vec<&'static str>> {
@@ -54,6 +61,17 @@ pub(crate) use descs;
 descs! {
     /// The common part of a section whose kinds share no key.
     pub struct NoKeys {}
+}
+
+/// A section with kinds, as the key reference lists it.
+#[derive(Clone, Copy)]
+pub(super) struct KindTable {
+    /// The section's name.
+    pub section: &'static str,
+    /// Its kinds.
+    pub kinds: &'static [&'static str],
+    /// The keys of one kind ([`Section::keys`]).
+    pub keys: fn(&str) -> Option<Vec<&'static str>>,
 }
 
 /// A key the scene format no longer has: refused by name, with the reason.
