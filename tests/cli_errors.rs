@@ -153,6 +153,16 @@ fn missing_files_are_named_with_the_path_tried() {
 }
 
 #[test]
+fn a_shape_after_one_that_fails_is_named_by_its_own_index() {
+    let text = format!(
+        "{BASE}[[shape]]\nkind = 'spere'\n[[shape]]\nkind = 'sphere'\nmaterial = 'm'\nradius = -1\n"
+    );
+    let err = bad("index", &text);
+    has_location(&err, 11, 8, "shape[1].kind");
+    has_location(&err, 15, 10, "shape[2].radius");
+}
+
+#[test]
 fn unknown_material_names_suggest_the_nearest() {
     let err = bad("mat", &BASE.replace("material = 'm'", "material = 'n'"));
     has_location(&err, 9, 12, "shape[0].material");

@@ -233,7 +233,7 @@ pub fn convert(src: &SourceFile, desc: &SceneDesc, ov: &Overrides) -> Result<Loa
     if let Some(env) = environment(&mut cx, desc) {
         b.set_environment(env);
     }
-    for (i, l) in desc.lights.iter().enumerate() {
+    for (i, l) in &desc.lights {
         b.add_light(light(&mut cx, l.get_ref(), &format!("light[{i}]")));
     }
     // Materials by name.
@@ -255,7 +255,7 @@ pub fn convert(src: &SourceFile, desc: &SceneDesc, ov: &Overrides) -> Result<Loa
         .iter()
         .map(|(n, _)| n.get_ref().as_str())
         .collect();
-    for (i, s) in desc.shapes.iter().enumerate() {
+    for (i, s) in &desc.shapes {
         let key = format!("shape[{i}]");
         let sd = s.get_ref();
         let Some(mname) = &sd.common.material else {

@@ -58,10 +58,11 @@ pub struct SceneDesc {
     pub environment: Option<Spanned<EnvironmentDesc>>,
     /// `[material.<name>]`, in file order.
     pub materials: Vec<(Spanned<String>, Spanned<MaterialDesc>)>,
-    /// `[[shape]]`, in file order.
-    pub shapes: Vec<Spanned<ShapeDesc>>,
-    /// `[[light]]`, in file order.
-    pub lights: Vec<Spanned<LightDesc>>,
+    /// `[[shape]]` that parsed, in file order, each with its index in the file's array (the
+    /// `i` of the key `shape[i]`).
+    pub shapes: Vec<(usize, Spanned<ShapeDesc>)>,
+    /// `[[light]]` that parsed, in file order, each with its index in the file's array.
+    pub lights: Vec<(usize, Spanned<LightDesc>)>,
     /// Names of `[material.<name>]` sections that failed to parse (their errors are reported;
     /// shapes using them are not reported again).
     pub failed_materials: Vec<String>,
@@ -160,10 +161,10 @@ pub fn parse_scene_partial(src: &SourceFile) -> (SceneDesc, Diagnostics) {
                         let prefix = format!("{name}[{i}]");
                         if name == "shape" {
                             if let Some(s) = read_section(src, item, &prefix, &mut diags) {
-                                desc.shapes.push(s);
+                                desc.shapes.push((i, s));
                             }
                         } else if let Some(l) = read_section(src, item, &prefix, &mut diags) {
-                            desc.lights.push(l);
+                            desc.lights.push((i, l));
                         }
                     }
                 }
@@ -221,7 +222,7 @@ mod tests {
         let name = w.pattern.as_ref().unwrap().get_ref().name.as_ref().unwrap();
         assert_eq!(name.get_ref(), "twill2/2");
         assert_eq!(&text[name.span()], "'twill2/2'");
-        let shape = d.shapes[0].get_ref();
+        let shape = d.shapes[0].1.get_ref();
         assert!(matches!(shape.kind, shape::ShapeKind::Rectangle(_)));
         assert_eq!(shape.common.material.as_ref().unwrap().get_ref(), "cloth");
     }
@@ -329,6 +330,20 @@ spp = 3
             s.contains("`size` does not apply to a shape of kind `sphere`"),
             "{s}"
         );
+    }
+
+    /// A shape or light that fails to parse does not renumber the ones after it.
+    #[test]
+    fn shapes_and_lights_keep_their_index_in_the_file() {
+        let src = SourceFile::new(
+            "s.toml",
+            "[[shape]]\nkind = 'spere'\n[[shape]]\nkind = 'sphere'\n\
+             [[light]]\n[[light]]\nkind = 'point'\n",
+        );
+        let (desc, d) = parse_scene_partial(&src);
+        assert_eq!(d.len(), 2, "{d}");
+        assert_eq!(desc.shapes.iter().map(|s| s.0).collect::<Vec<_>>(), [1]);
+        assert_eq!(desc.lights.iter().map(|l| l.0).collect::<Vec<_>>(), [1]);
     }
 
     #[test]
