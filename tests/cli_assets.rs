@@ -7,16 +7,15 @@
 //! cli_assets` (which also rewrites `assets/patterns/picture.png` from [`picture`]); rerun it
 //! only when a change of the model or the renderer is meant to change the images.
 
+mod common;
+
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
+use common::repo;
 use woven_cli::convert::{Overrides, load};
 use woven_cli::image_io::{read_grey_png, write_grey_png};
 use woven_render::{RenderControl, render};
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
 
 fn regenerate() -> bool {
     std::env::var_os("WOVEN_REGENERATE").is_some()
@@ -49,7 +48,7 @@ pub fn picture() -> Vec<u8> {
 
 #[test]
 fn the_committed_picture_is_the_generated_one() {
-    let path = root().join("assets/patterns/picture.png");
+    let path = repo("assets/patterns/picture.png");
     let want = picture();
     if regenerate() {
         write_grey_png(&path, 256, 256, &want).unwrap();
@@ -63,7 +62,7 @@ fn the_committed_picture_is_the_generated_one() {
 }
 
 fn expected_path() -> PathBuf {
-    root().join("tests/cli_assets_expected.txt")
+    repo("tests/cli_assets_expected.txt")
 }
 
 fn read_expected() -> BTreeMap<String, [f64; 3]> {
@@ -80,7 +79,7 @@ fn read_expected() -> BTreeMap<String, [f64; 3]> {
 
 #[test]
 fn every_asset_scene_renders_and_matches_its_mean() {
-    let dir = root().join("assets/scenes");
+    let dir = repo("assets/scenes");
     let mut scenes: Vec<PathBuf> = std::fs::read_dir(&dir)
         .unwrap()
         .map(|e| e.unwrap().path())

@@ -1,8 +1,9 @@
 //! Every ```toml block of docs/scene-format.md parses and converts without a problem, and every
 //! key the scene format accepts is documented there.
 
-use std::path::PathBuf;
+mod common;
 
+use common::repo;
 use woven_cli::convert::{Overrides, convert};
 use woven_cli::diag::SourceFile;
 use woven_cli::scene_file::{
@@ -10,8 +11,7 @@ use woven_cli::scene_file::{
 };
 
 fn doc() -> String {
-    std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("docs/scene-format.md"))
-        .unwrap()
+    std::fs::read_to_string(repo("docs/scene-format.md")).unwrap()
 }
 
 fn toml_blocks(text: &str) -> Vec<(usize, String)> {
@@ -36,7 +36,7 @@ fn every_toml_example_parses_and_converts() {
     let blocks = toml_blocks(&doc());
     assert!(blocks.len() >= 8, "only {} toml blocks", blocks.len());
     // Paths in the examples are relative to assets/scenes.
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/scenes/doc-example.toml");
+    let path = repo("assets/scenes/doc-example.toml");
     for (line, text) in blocks {
         let src = SourceFile::new(&path, text);
         let desc = parse_scene_text(&src).unwrap_or_else(|e| panic!("docs line {line}: {e}"));

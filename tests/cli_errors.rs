@@ -4,7 +4,7 @@ mod common;
 
 use std::path::PathBuf;
 
-use common::{temp_dir, woven};
+use common::{repo, temp_dir, woven};
 
 fn dir(name: &str) -> PathBuf {
     temp_dir("errors", name)
@@ -90,7 +90,7 @@ fn absurd_sizes_are_refused_before_allocation() {
     has_location(&err, 2, 7, "render.spp");
     assert!(err.contains("1048576"), "{err}");
     // The size is refused before the picture is read or anything is allocated.
-    let picture = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/patterns/picture.png");
+    let picture = repo("assets/patterns/picture.png");
     let m = format!(
         "kind = 'woven'\npattern = {{ image = '{}', size = [40000, 8] }}",
         picture.display()
@@ -216,7 +216,11 @@ fn bad_woven_parameters_name_their_key() {
 fn bad_command_lines_exit_with_2() {
     assert_eq!(woven(&["render"]).0, 2);
     assert_eq!(woven(&["frobnicate"]).0, 2);
-    assert_eq!(woven(&["pattern", "houndstooth", "-o", "/tmp/x.png"]).0, 2);
+    let png = dir("cmd").join("x.png");
+    assert_eq!(
+        woven(&["pattern", "houndstooth", "-o", png.to_str().unwrap()]).0,
+        2
+    );
     let (code, out, _) = woven(&["render", "--help"]);
     assert_eq!(code, 0);
     assert!(out.contains("Example"), "{out}");

@@ -1,14 +1,17 @@
 //! The per-family fibre texture keys `ao_model` and `texture_precision` reach `FibreParams`,
 //! and a bad value is refused with its key, line and column.
 
-use std::path::{Path, PathBuf};
+mod common;
+
+use std::path::PathBuf;
+
+use common::{first_woven_params as load, temp_dir};
 use woven_core::fibre::detail::TexturePrecision;
 use woven_core::fibre::xsection::AoModel;
-use woven_core::woven::WovenParams;
 
-fn scene(dir: &str, family: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("woven-cli-fibre-{dir}-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
+/// A scene with one woven material whose warp family has the keys `family`.
+fn scene(name: &str, family: &str) -> PathBuf {
+    let d = temp_dir("fibre", name);
     let text = format!(
         "[camera]\nposition = [0.0, -1.0, 1.0]\nlook_at = [0.0, 0.0, 0.0]\n\
          [material.cloth]\nkind = \"woven\"\npattern = {{ name = \"twill2/1\" }}\n\
@@ -18,13 +21,6 @@ fn scene(dir: &str, family: &str) -> PathBuf {
     let p = d.join("scene.toml");
     std::fs::write(&p, text).unwrap();
     p
-}
-
-fn load(path: &Path) -> Result<WovenParams, String> {
-    match woven_cli::convert::load(path, &woven_cli::convert::Overrides::default()) {
-        Ok(l) => Ok(l.woven[0].params.clone()),
-        Err(d) => Err(d.to_string()),
-    }
 }
 
 #[test]

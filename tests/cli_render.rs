@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::{Duration, Instant};
 
-use common::{asset_scene, attr, temp_dir};
+use common::{asset_scene, attr, temp_dir, woven};
 use woven_cli::image_io::read_exr;
 
 fn out_dir(name: &str) -> PathBuf {
@@ -19,33 +19,24 @@ fn render_writes_exr_with_aovs_and_metadata_and_a_png() {
     let d = out_dir("exr");
     let exr = d.join("m.exr");
     let png = d.join("m.png");
-    let out = Command::new(env!("CARGO_BIN_EXE_woven"))
-        .args([
-            "render",
-            &asset_scene("materials.toml"),
-            "-o",
-            exr.to_str().unwrap(),
-            "--png",
-            png.to_str().unwrap(),
-        ])
-        .args([
-            "--spp",
-            "4",
-            "--resolution",
-            "40x30",
-            "--aov",
-            "albedo,normal,depth",
-            "--seed",
-            "3",
-        ])
-        .output()
-        .unwrap();
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let scene = asset_scene("materials.toml");
+    let (code, stdout, stderr) = woven(&[
+        "render",
+        &scene,
+        "-o",
+        exr.to_str().unwrap(),
+        "--png",
+        png.to_str().unwrap(),
+        "--spp",
+        "4",
+        "--resolution",
+        "40x30",
+        "--aov",
+        "albedo,normal,depth",
+        "--seed",
+        "3",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
     assert!(
         stdout.contains("Msamples/s")
             && stdout.contains("Mrays/s")
@@ -119,24 +110,23 @@ fn the_time_budget_stops_the_render() {
     let d = out_dir("time");
     let exr = d.join("t.exr");
     let t = Instant::now();
-    let out = Command::new(env!("CARGO_BIN_EXE_woven"))
-        .args([
-            "render",
-            &asset_scene("materials.toml"),
-            "-o",
-            exr.to_str().unwrap(),
-            "--no-png",
-        ])
-        .args(["--spp", "1048576", "--resolution", "32x24", "--time", "1"])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let scene = asset_scene("materials.toml");
+    let (code, stdout, stderr) = woven(&[
+        "render",
+        &scene,
+        "-o",
+        exr.to_str().unwrap(),
+        "--no-png",
+        "--spp",
+        "1048576",
+        "--resolution",
+        "32x24",
+        "--time",
+        "1",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
     assert!(t.elapsed() < Duration::from_secs(30));
     let (_, _, _, attrs) = read_exr(&exr).unwrap();
     assert_eq!(attr(&attrs, "woven.stopped_early"), "true");
-    assert!(String::from_utf8_lossy(&out.stdout).contains("(time budget)"));
+    assert!(stdout.contains("(time budget)"), "{stdout}");
 }

@@ -1,19 +1,15 @@
 //! WIF drafts written by hand (assets/patterns/*.wif); every drawdown cell was worked out by
-//! hand from the draft (see the comments) and is checked here. Orientation (model.md §3.1):
-//! row i = warp end i + 1, column j = pick j + 1, 1 = warp up.
+//! hand from the draft (see the comments) and is checked here. Orientation (docs/model.md
+//! §3.1; paper §4.1): row i = warp end i + 1, column j = pick j + 1, 1 = warp up.
 
-use std::path::Path;
+mod common;
 
+use common::{first_woven_params, repo, temp_dir};
 use woven_cli::weaves::rows;
 use woven_cli::wif::{Wif, srgb_to_linear};
 
 fn read(name: &str) -> Wif {
-    Wif::read(
-        &Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("assets/patterns")
-            .join(name),
-    )
-    .unwrap()
+    Wif::read(&repo("assets/patterns").join(name)).unwrap()
 }
 
 #[test]
@@ -80,9 +76,8 @@ fn sinking_shed_inverts_the_drawdown() {
 /// maximum, tint × family colour = the thread's colour); a family `colour` overrides them.
 #[test]
 fn wif_thread_colours_become_per_yarn_tints() {
-    let wif = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/patterns/liftplan.wif");
-    let dir = std::env::temp_dir().join(format!("woven_wif_tints_{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let wif = repo("assets/patterns/liftplan.wif");
+    let dir = temp_dir("wif", "tints");
     let scene = |extra: &str| {
         format!(
             "[render]\nresolution = [8, 8]\nspp = 1\n[camera]\nposition = [0.0, -1.0, 1.0]\n\
@@ -95,9 +90,7 @@ fn wif_thread_colours_become_per_yarn_tints() {
     let load = |text: String| {
         let path = dir.join("scene.toml");
         std::fs::write(&path, text).unwrap();
-        let l = woven_cli::convert::load(&path, &woven_cli::convert::Overrides::default())
-            .unwrap_or_else(|_| panic!("scene did not load"));
-        l.woven[0].params.clone()
+        first_woven_params(&path).unwrap()
     };
     let w = read("liftplan.wif");
     let p = load(scene(""));

@@ -1,24 +1,31 @@
-//! Helpers shared by the CLI's integration tests (each test file includes this module and uses
-//! part of it).
+//! Helpers shared by the CLI's integration tests: paths in the repository, a fresh directory
+//! per test case, running the `woven` binary, and loading a scene's woven parameters. Each test
+//! file includes this module and uses part of it.
 #![allow(dead_code)]
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::Command;
+
+use woven_core::woven::WovenParams;
+
+/// The path of `rel` in the repository (`assets/scenes/plain.toml`, `docs/scene-format.md`).
+pub fn repo(rel: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(rel)
+}
+
+/// The path of `assets/scenes/<name>`, as a string for a command line.
+pub fn asset_scene(name: &str) -> String {
+    repo("assets/scenes")
+        .join(name)
+        .to_string_lossy()
+        .to_string()
+}
 
 /// A fresh directory for test file `test`'s case `name` (per process, under the temp dir).
 pub fn temp_dir(test: &str, name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("woven-cli-{test}-{name}-{}", std::process::id()));
     std::fs::create_dir_all(&d).unwrap();
     d
-}
-
-/// The path of `assets/scenes/<name>`.
-pub fn asset_scene(name: &str) -> String {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("assets/scenes")
-        .join(name)
-        .to_string_lossy()
-        .to_string()
 }
 
 /// Run `woven args...`; returns (exit code, stdout, stderr), and fails the test if it
@@ -35,6 +42,15 @@ pub fn woven(args: &[&str]) -> (i32, String, String) {
         String::from_utf8_lossy(&out.stdout).to_string(),
         stderr,
     )
+}
+
+/// Load the scene file `path` as `woven render` does; the parameters of its first woven
+/// material, or the problems found.
+pub fn first_woven_params(path: &Path) -> Result<WovenParams, String> {
+    match woven_cli::convert::load(path, &woven_cli::convert::Overrides::default()) {
+        Ok(l) => Ok(l.woven[0].params.clone()),
+        Err(d) => Err(d.to_string()),
+    }
 }
 
 /// The value of EXR attribute `k` (the test fails without it).

@@ -4,7 +4,8 @@
 //! that falls apart. Instead the grey value of each cell is quantised into `K` classes (dark to
 //! light), and each class is filled with its own weave, aligned to the global cell grid: by default
 //! `sateen8, twill1/3, twill3/1, satin8` — from weft-faced (the weft colour shows) to warp-faced
-//! (the warp colour shows). Floats are then capped (model.md §11.3) where two classes meet.
+//! (the warp colour shows). Floats are then capped where two classes meet
+//! (docs/model.md §11.3; paper Figs. 14–15).
 //!
 //! Orientation: pattern row `i` = warp `i` (runs along U, V-band `i`), column `j` = weft `j`.
 //! Image column `x` becomes weft `x`. With `upright` (the default) image row 0 (the top) becomes
@@ -24,7 +25,7 @@ pub const MAX_IMAGE_SIDE: usize = 8192;
 /// The default class weaves, dark to light.
 pub const DEFAULT_FILL: [&str; 4] = ["sateen8", "twill1/3", "twill3/1", "satin8"];
 
-/// Default float cap (cells), model.md §11.3.
+/// Default float cap (cells), docs/model.md §11.3.
 pub const DEFAULT_MAX_FLOAT: usize = 8;
 
 /// How a picture becomes a pattern.

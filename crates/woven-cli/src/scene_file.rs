@@ -4,12 +4,14 @@
 //! Parsing is per section: the document is first read into toml's spanned tree, then each
 //! section (`[render]`, `[camera]`, `[environment]`, every `[material.<name>]`, every `[[shape]]`
 //! and `[[light]]`) is deserialised on its own, so `woven validate` reports a problem in every
-//! section, not just the first. Kinds (`kind = "sphere"`) pick which keys apply; a key that does
-//! not apply to the kind is an error too. The key reference is `docs/scene-format.md`.
+//! section, not just the first. A section's `kind` (`kind = "sphere"`) picks the Desc types its
+//! table is read into; the keys a kind accepts are those types' field names ([`kind_keys`], read
+//! from serde by [`keys`]), and a key of another kind is refused as not applying. The key
+//! reference is `docs/scene-format.md`.
 //!
-//! This file is the facade (the whole file, [`parse_scene_text`], [`read_scene`]); each section's
-//! `*Desc` types have their own file below `scene_file/`, named like the converter of that
-//! section below `convert/`.
+//! This file holds the whole file ([`SceneDesc`], [`parse_scene_text`], [`read_scene`]) and the
+//! key tables; `section.rs` reads one section; every section's Desc types have a file named
+//! after the section, as its converter has below `convert/`.
 
 pub mod camera;
 pub mod environment;

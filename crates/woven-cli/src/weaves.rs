@@ -1,8 +1,8 @@
 //! Weave names for the command line and scene files, and the printed weavability report.
 //!
 //! The matrices themselves come from `woven_core::weave::pattern::WeavePattern`'s generators
-//! (model.md §11.2); this module only reads short names such as `twill2/2` or `sateen8`.
-//! Orientation (model.md §3.1): row `i` = warp `i` (runs along U), column `j` = weft `j`,
+//! (docs/model.md §11.2); this module only reads short names such as `twill2/2` or `sateen8`.
+//! Orientation (docs/model.md §3.1; paper §4.1): row `i` = warp `i` (runs along U), column `j` = weft `j`,
 //! 1 = warp over weft.
 
 use std::fmt;
@@ -39,7 +39,7 @@ fn gcd(a: u32, b: u32) -> u32 {
 }
 
 /// The smallest legal satin move for `n` harnesses (`1 < m < n − 1`, coprime to `n`;
-/// model.md §11.2: 5→2, 7→2, 8→3, 9→2, 10→3, 12→5; 6 has none).
+/// docs/model.md §11.2: 5→2, 7→2, 8→3, 9→2, 10→3, 12→5; 6 has none).
 pub fn default_satin_move(n: u32) -> Option<u32> {
     (2..n.saturating_sub(1)).find(|&m| gcd(m, n) == 1)
 }

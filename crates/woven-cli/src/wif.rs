@@ -13,7 +13,7 @@
 //! (`Rising Shed=no`) lists the shafts that sink, so the drawdown is inverted (an unthreaded end
 //! is then always up).
 //!
-//! Orientation (model.md §3.1): a WIF drawdown has warp ends as columns; [`Wif::pattern`]
+//! Orientation (docs/model.md §3.1; paper §4.1): a WIF drawdown has warp ends as columns; [`Wif::pattern`]
 //! transposes it, so pattern row `i` = warp end `i + 1`, column `j` = pick `j + 1`, 1 = warp up
 //! (over).
 

@@ -1,35 +1,17 @@
 //! `woven pattern` (drawdown picture + weavability report) and `woven yarns` (explicit tubes as
 //! OBJ), checked against the pattern they were given.
 
-use std::path::PathBuf;
-use std::process::Command;
+mod common;
 
+use common::{temp_dir, woven};
 use woven_cli::image_io::read_grey_png;
 use woven_cli::mesh_io::load_obj;
 
-fn out_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("woven-cli-cmd-{name}-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn woven(args: &[&str]) -> (bool, String, String) {
-    let o = Command::new(env!("CARGO_BIN_EXE_woven"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        o.status.success(),
-        String::from_utf8_lossy(&o.stdout).to_string(),
-        String::from_utf8_lossy(&o.stderr).to_string(),
-    )
-}
-
 #[test]
 fn pattern_draws_each_cell_in_the_colour_of_the_yarn_on_top() {
-    let d = out_dir("pattern");
+    let d = temp_dir("pattern", "drawdown");
     let png = d.join("t.png");
-    let (ok, out, err) = woven(&[
+    let (code, out, err) = woven(&[
         "pattern",
         "twill3/1",
         "-o",
@@ -39,7 +21,7 @@ fn pattern_draws_each_cell_in_the_colour_of_the_yarn_on_top() {
         "--repeat",
         "2",
     ]);
-    assert!(ok, "{err}");
+    assert_eq!(code, 0, "{err}");
     assert!(
         out.contains("weavable: every warp")
             && out.contains("longest float along a warp (row): 3 cells"),
@@ -58,15 +40,15 @@ fn pattern_draws_each_cell_in_the_colour_of_the_yarn_on_top() {
             assert_eq!(light, c == '1', "cell ({i}, {j})");
         }
     }
-    let (ok, out, _) = woven(&["pattern", "1111", "-o", png.to_str().unwrap()]);
-    assert!(!ok, "{out}");
+    let (code, out, _) = woven(&["pattern", "1111", "-o", png.to_str().unwrap()]);
+    assert_eq!(code, 2, "{out}");
 }
 
 #[test]
 fn yarns_writes_tubes_that_stay_within_the_layer() {
-    let d = out_dir("yarns");
+    let d = temp_dir("yarns", "tubes");
     let obj = d.join("y.obj");
-    let (ok, out, err) = woven(&[
+    let (code, out, err) = woven(&[
         "yarns",
         "plain",
         "-o",
@@ -76,7 +58,7 @@ fn yarns_writes_tubes_that_stay_within_the_layer() {
         "--repeat",
         "3",
     ]);
-    assert!(ok, "{err}");
+    assert_eq!(code, 0, "{err}");
     assert!(out.contains("triangles"), "{out}");
     let m = load_obj(&obj).unwrap();
     assert!(m.uvs.is_some() && m.normals.is_some());
@@ -92,7 +74,7 @@ fn yarns_writes_tubes_that_stay_within_the_layer() {
         (hi.x - lo.x - 6.0).abs() < 1.0 && (hi.y - lo.y - 6.0).abs() < 1.0,
         "{lo} {hi}"
     );
-    let (ok, _, err) = woven(&[
+    let (code, _, err) = woven(&[
         "yarns",
         "plain",
         "-o",
@@ -100,5 +82,5 @@ fn yarns_writes_tubes_that_stay_within_the_layer() {
         "--radius",
         "0.9",
     ]);
-    assert!(!ok && err.contains("--radius"), "{err}");
+    assert!(code == 2 && err.contains("--radius"), "{err}");
 }
