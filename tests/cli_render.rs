@@ -14,17 +14,20 @@ fn out_dir(name: &str) -> PathBuf {
     temp_dir("render", name)
 }
 
+/// `woven render assets/scenes/materials.toml -o <exr> <args>`: (exit code, stdout, stderr).
+fn render_materials(exr: &Path, args: &[&str]) -> (i32, String, String) {
+    let scene = asset_scene("materials.toml");
+    let mut all = vec!["render", &scene, "-o", exr.to_str().unwrap()];
+    all.extend_from_slice(args);
+    woven(&all)
+}
+
 #[test]
 fn render_writes_exr_with_aovs_and_metadata_and_a_png() {
     let d = out_dir("exr");
     let exr = d.join("m.exr");
     let png = d.join("m.png");
-    let scene = asset_scene("materials.toml");
-    let (code, stdout, stderr) = woven(&[
-        "render",
-        &scene,
-        "-o",
-        exr.to_str().unwrap(),
+    let args = [
         "--png",
         png.to_str().unwrap(),
         "--spp",
@@ -35,7 +38,8 @@ fn render_writes_exr_with_aovs_and_metadata_and_a_png() {
         "albedo,normal,depth",
         "--seed",
         "3",
-    ]);
+    ];
+    let (code, stdout, stderr) = render_materials(&exr, &args);
     assert_eq!(code, 0, "{stderr}");
     assert!(
         stdout.contains("Msamples/s")
@@ -110,12 +114,7 @@ fn the_time_budget_stops_the_render() {
     let d = out_dir("time");
     let exr = d.join("t.exr");
     let t = Instant::now();
-    let scene = asset_scene("materials.toml");
-    let (code, stdout, stderr) = woven(&[
-        "render",
-        &scene,
-        "-o",
-        exr.to_str().unwrap(),
+    let args = [
         "--no-png",
         "--spp",
         "1048576",
@@ -123,7 +122,8 @@ fn the_time_budget_stops_the_render() {
         "32x24",
         "--time",
         "1",
-    ]);
+    ];
+    let (code, stdout, stderr) = render_materials(&exr, &args);
     assert_eq!(code, 0, "{stderr}");
     assert!(t.elapsed() < Duration::from_secs(30));
     let (_, _, _, attrs) = read_exr(&exr).unwrap();
