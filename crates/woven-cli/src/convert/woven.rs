@@ -1,0 +1,170 @@
+//! `[material.<name>]` of kind `woven`: the preset, the pattern with its tiling and the WIF
+//! thread colours give the `WovenParams` the material starts from; the model parameters given
+//! override them (`woven_params.rs`); woven-core then builds and validates the material.
+
+use glam::Vec3;
+use toml::Spanned;
+use woven_core::weave::pattern::WeavePattern;
+use woven_core::woven::{FamilyParams, Preset, WovenMaterial, WovenParams};
+use woven_render::Material;
+
+use super::pattern::pattern;
+use super::{Cx, WovenEntry, woven_params};
+use crate::diag::suggest;
+use crate::scene_file::{FamilyDesc, MaterialDesc, WovenDesc, WovenParamsDesc};
+use crate::weaves;
+
+/// The renderer material of a woven `[material.<name>]` and its entry for reports.
+pub(super) fn woven(
+    cx: &mut Cx<'_>,
+    name: &Spanned<String>,
+    m: &Spanned<MaterialDesc>,
+    d: &WovenDesc,
+    model: &WovenParamsDesc,
+    key: &str,
+) -> Option<(Material, WovenEntry)> {
+    let (params, report) = params(cx, m, d, model, key)?;
+    match WovenMaterial::new(params.clone()) {
+        Ok(built) => Some((
+            woven_to_render_material(built, &params),
+            WovenEntry {
+                name: name.get_ref().clone(),
+                params,
+                report,
+            },
+        )),
+        Err(e) => {
+            cx.err(m, key, format!("invalid woven material: {e}"));
+            None
+        }
+    }
+}
+
+/// **The integration point**: the one place where a woven material is handed to the renderer.
+pub fn woven_to_render_material(material: WovenMaterial, _params: &WovenParams) -> Material {
+    Material::Woven(std::sync::Arc::new(material))
+}
+
+/// The material's `WovenParams` and its pattern's weavability report.
+fn params(
+    cx: &mut Cx<'_>,
+    m: &Spanned<MaterialDesc>,
+    d: &WovenDesc,
+    model: &WovenParamsDesc,
+    key: &str,
+) -> Option<(WovenParams, String)> {
+    let k = |s: &str| format!("{key}.{s}");
+    let (tu, tv) = match &d.repeat {
+        None => (1.0, 1.0),
+        Some(r) => {
+            let [u, v] = *r.get_ref();
+            if u.is_finite() && v.is_finite() && u > 0.0 && v > 0.0 && u <= 1e6 && v <= 1e6 {
+                (u, v)
+            } else {
+                cx.err(
+                    r,
+                    &k("repeat"),
+                    format!("{:?}: both must be in (0, 1e6]", r.get_ref()),
+                );
+                (1.0, 1.0)
+            }
+        }
+    };
+    let mut params = match &d.preset {
+        None => WovenParams::new(WeavePattern::plain(), tu, tv),
+        Some(p) => {
+            let preset = match p.get_ref().as_str() {
+                "cotton_plain" => Some(Preset::CottonPlain),
+                "silk_satin" => Some(Preset::SilkSatin),
+                "polyester_twill" => Some(Preset::PolyesterTwill),
+                "denim_twill" => Some(Preset::DenimTwill),
+                other => {
+                    cx.err_help(
+                        p,
+                        &k("preset"),
+                        format!("unknown woven preset `{other}`"),
+                        suggest(other, &WOVEN_PRESETS),
+                    );
+                    None
+                }
+            };
+            WovenParams::preset(preset.unwrap_or(Preset::CottonPlain), tu, tv)
+        }
+    };
+    match &d.pattern {
+        Some(ps) => {
+            let lp = pattern(cx, ps, &k("pattern"))?;
+            params.weave.pattern = lp.pattern;
+            let p = &mut params;
+            wif_colours(
+                &mut p.warp,
+                &mut p.warp_tints,
+                &lp.warp_colours,
+                &model.warp,
+            );
+            wif_colours(
+                &mut p.weft,
+                &mut p.weft_tints,
+                &lp.weft_colours,
+                &model.weft,
+            );
+        }
+        None if d.preset.is_none() => {
+            cx.err_help(
+                m,
+                key,
+                "a woven material needs a `pattern` or a `preset`",
+                "e.g. pattern = { name = \"twill2/2\" }",
+            );
+            return None;
+        }
+        None => {}
+    }
+    woven_params::apply(cx, model, &mut params, key);
+    let report = weaves::report(&params.weave.pattern, &params.weave.pattern.weavability());
+    Some((params, report))
+}
+
+/// WIF thread colours (if the pattern has them) become the family colour and per-yarn tints,
+/// unless the family gives its own `colour`, which then wins.
+fn wif_colours(
+    family: &mut FamilyParams,
+    tints: &mut Vec<Vec3>,
+    colours: &[[f32; 3]],
+    desc: &Option<Spanned<FamilyDesc>>,
+) {
+    if desc.as_ref().is_some_and(|f| f.get_ref().colour.is_some()) {
+        return;
+    }
+    if let Some((colour, t)) = wif_tints(colours) {
+        family.appearance.body_reflection = colour;
+        family.appearance.body_transmission = colour;
+        *tints = t;
+    }
+}
+
+/// Family colour and per-thread tints from WIF per-thread colours: the family colour is the
+/// per-channel maximum over the threads (1 where that is 0), each thread's tint its colour
+/// divided by it, so thread `i` renders in its own colour.
+fn wif_tints(c: &[[f32; 3]]) -> Option<(Vec3, Vec<Vec3>)> {
+    if c.is_empty() {
+        return None;
+    }
+    let max = c
+        .iter()
+        .fold(Vec3::ZERO, |m, x| m.max(Vec3::from_array(*x)));
+    let fam = Vec3::select(max.cmpgt(Vec3::ZERO), max, Vec3::ONE);
+    let tints = c
+        .iter()
+        .map(|x| (Vec3::from_array(*x) / fam).clamp(Vec3::ZERO, Vec3::ONE))
+        .collect();
+    Some((fam, tints))
+}
+
+/// Woven presets accepted by `preset`.
+pub const WOVEN_PRESETS: [&str; 4] = [
+    "cotton_plain",
+    "silk_satin",
+    "polyester_twill",
+    "denim_twill",
+];
