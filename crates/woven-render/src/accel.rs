@@ -35,13 +35,17 @@
 //! `primitive_indices` (triangles are stored in slot order); `−0.0` direction components are
 //! cleared (`d + 0`); `tmin > 0` plus skipping the triangle the ray leaves.
 
+mod bvh4;
 mod bvh8;
+mod child;
+mod flat;
+mod stack;
 mod traverse;
+mod triangle;
 
-use std::mem::MaybeUninit;
 use std::time::Duration;
 
-use glam::{Vec3, Vec3A, Vec3Swizzles, Vec4, Vec4Swizzles};
+use glam::{Vec3, Vec3A};
 use obvhs::Boundable;
 use obvhs::BvhBuildParams;
 use obvhs::aabb::Aabb;
@@ -49,7 +53,11 @@ use obvhs::bvh2::Bvh2;
 use obvhs::cwbvh::CwBvh;
 use obvhs::ray::{Ray, RayHit};
 
+use bvh4::{BVH4_LEAF_MAX, Bvh4};
 use bvh8::Bvh8;
+#[cfg(target_arch = "x86_64")]
+use flat::{flat_closest_avx2, flat_occluded_avx2};
+use triangle::{SoaTri, WoopRay};
 
 /// Which BVH layout to build.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -72,137 +80,8 @@ pub enum BvhKind {
     Bvh2,
 }
 
-/// A triangle laid out for the watertight test: `c[axis]` holds the three vertices'
-/// coordinates along `axis` in lanes 0, 1, 2 (lane 3 is padding), so that the per-ray axis
-/// permutation is an index and the shear of all three vertices is four-wide SIMD. 48 bytes
-/// (four triangles in three cache lines; the former fourth, padding row made it 64 bytes:
-/// 12.8 MB instead of 9.6 MB of triangles for the 200k-triangle sphere). Results are
-/// bit-identical; the wall-time effect on that mesh was within the machine's noise, the
-/// memory saving is the point.
-#[derive(Clone, Copy, Debug)]
-#[repr(C, align(16))]
-pub(crate) struct SoaTri {
-    c: [Vec4; 3],
-}
-
-// The layout the traversal's memory traffic was measured with (48 bytes, 16-aligned).
-const _: () = assert!(size_of::<SoaTri>() == 48 && align_of::<SoaTri>() == 16);
-
-impl SoaTri {
-    #[inline]
-    pub fn new(v: &[Vec3A; 3]) -> SoaTri {
-        let axis = |a: usize| Vec4::new(v[0][a], v[1][a], v[2][a], 0.0);
-        SoaTri {
-            c: [axis(0), axis(1), axis(2)],
-        }
-    }
-}
-
-/// Per-ray constants of the watertight test (Woop, Benthin and Wald 2013): the axis
-/// permutation that makes the largest direction component `z`, the permuted origin and the
-/// shear `(sx, sy, sz)` that maps the ray to `+z`, each splatted over four lanes.
-#[derive(Clone, Copy)]
-pub(crate) struct WoopRay {
-    /// `kx, ky, kz` (each < 3).
-    k: [usize; 3],
-    /// Origin components along `kx, ky, kz`.
-    o: [Vec4; 3],
-    /// `sx, sy, sz`.
-    s: [Vec4; 3],
-}
-
-impl WoopRay {
-    #[inline]
-    pub fn new(org: Vec3A, dir: Vec3A) -> WoopRay {
-        let a = dir.abs();
-        // The permutation as constant swizzles (no indexing through memory).
-        let (k, d, o) = if a.x > a.y && a.x > a.z {
-            ([1, 2, 0], dir.yzx(), org.yzx())
-        } else if a.y > a.z && !(a.x > a.y) {
-            ([2, 0, 1], dir.zxy(), org.zxy())
-        } else {
-            ([0, 1, 2], dir, org)
-        };
-        // Swap to keep the winding (and so the sign convention of the edge functions).
-        let (k, d, o) = if d.z < 0.0 {
-            ([k[1], k[0], k[2]], d.yxz(), o.yxz())
-        } else {
-            (k, d, o)
-        };
-        let sz = 1.0 / d.z;
-        let (sx, sy) = (d.x * sz, d.y * sz);
-        WoopRay {
-            k,
-            o: [Vec4::splat(o.x), Vec4::splat(o.y), Vec4::splat(o.z)],
-            s: [Vec4::splat(sx), Vec4::splat(sy), Vec4::splat(sz)],
-        }
-    }
-
-    /// `(t, b1, b2)` of the hit with `p = (1−b1−b2) v0 + b1 v1 + b2 v2`, if `tmin < t < tmax`.
-    #[cfg(test)]
-    pub fn intersect(&self, v: &[Vec3A; 3], tmin: f32, tmax: f32) -> Option<(f32, f32, f32)> {
-        self.intersect_soa(&SoaTri::new(v), tmin, tmax)
-    }
-
-    /// [`WoopRay::intersect`] on the SIMD layout: the sheared vertices `x' = v[kx] − sx v[kz]`,
-    /// `y' = v[ky] − sy v[kz]`, `z' = sz v[kz]` (relative to the origin) of all three vertices at
-    /// once, then the three edge functions at once.
-    #[inline(always)]
-    pub fn intersect_soa(&self, tri: &SoaTri, tmin: f32, tmax: f32) -> Option<(f32, f32, f32)> {
-        // SAFETY: `k` is one of the constant permutations of `WoopRay::new`, so each entry is
-        // below 3 (indexing without the bounds checks).
-        let row = |a: usize| unsafe { *tri.c.get_unchecked(a) };
-        let dz = row(self.k[2]) - self.o[2];
-        let px = (row(self.k[0]) - self.o[0]) - self.s[0] * dz;
-        let py = (row(self.k[1]) - self.o[1]) - self.s[1] * dz;
-        let pz = self.s[2] * dz;
-        // Lanes 0, 1, 2 of `e`: the edge functions u = c.x b.y − c.y b.x (weight of v0),
-        // v = a.x c.y − a.y c.x (of v1), w = b.x a.y − b.y a.x (of v2), with a, b, c the
-        // sheared vertices (lanes 0, 1, 2 of px, py, pz).
-        let e = px.zxyw() * py.yzxw() - py.zxyw() * px.yzxw();
-        let (mut u, mut vv, mut w) = (e.x, e.y, e.z);
-        if e.cmpeq(Vec4::ZERO).bitmask() & 7 == 0 {
-            // No edge function is zero: the point is inside (or the triangle seen from behind)
-            // iff all three have one sign, one mask test instead of six compare-and-branches.
-            // (A NaN lane counts as positive here and as neither sign in the general test
-            // below; either way `det` is NaN and the test returns `None`.)
-            let neg = e.cmplt(Vec4::ZERO).bitmask() & 7;
-            if neg != 0 && neg != 7 {
-                return None;
-            }
-        } else {
-            // On an edge in single precision: decide in double precision (watertight).
-            let (ax, ay, bx, by, cx, cy) = (
-                px.x as f64,
-                py.x as f64,
-                px.y as f64,
-                py.y as f64,
-                px.z as f64,
-                py.z as f64,
-            );
-            u = (cx * by - cy * bx) as f32;
-            vv = (ax * cy - ay * cx) as f32;
-            w = (bx * ay - by * ax) as f32;
-            if (u < 0.0 || vv < 0.0 || w < 0.0) && (u > 0.0 || vv > 0.0 || w > 0.0) {
-                return None;
-            }
-        }
-        let det = u + vv + w;
-        if det == 0.0 {
-            return None;
-        }
-        let inv = 1.0 / det;
-        let t = (u * pz.x + vv * pz.y + w * pz.z) * inv;
-        if !(t > tmin && t < tmax) {
-            return None;
-        }
-        // u weights v0, vv weights v1, w weights v2.
-        Some((t, vv * inv, w * inv))
-    }
-}
-
 /// A triangle's bounding box, padded.
-struct PaddedTri(Aabb);
+pub(super) struct PaddedTri(pub(super) Aabb);
 
 impl Boundable for PaddedTri {
     fn aabb(&self) -> Aabb {
@@ -245,53 +124,6 @@ enum Bvh {
     B8(Bvh8),
 }
 
-/// The flat list's closest hit (every triangle tested, in slot order) compiled for AVX2: the
-/// same operations as the baseline code (so the same bits), with VEX encoding (no register
-/// copies) and the ray set-up inside.
-///
-/// # Safety
-/// The CPU must support AVX2.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn flat_closest_avx2(
-    tris: &[SoaTri],
-    org: Vec3A,
-    dir: Vec3A,
-    tmin: f32,
-    best: &mut (f32, f32, f32, u32),
-    skip: u32,
-) {
-    let woop = WoopRay::new(org, dir);
-    for (slot, tri) in tris.iter().enumerate() {
-        if slot as u32 == skip {
-            continue;
-        }
-        if let Some((t, b1, b2)) = woop.intersect_soa(tri, tmin, best.0) {
-            *best = (t, b1, b2, slot as u32);
-        }
-    }
-}
-
-/// The flat list's any-hit query compiled for AVX2 (as [`flat_closest_avx2`]).
-///
-/// # Safety
-/// The CPU must support AVX2.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn flat_occluded_avx2(
-    tris: &[SoaTri],
-    org: Vec3A,
-    dir: Vec3A,
-    tmin: f32,
-    tmax: f32,
-    skip: u32,
-) -> bool {
-    let woop = WoopRay::new(org, dir);
-    tris.iter()
-        .enumerate()
-        .any(|(slot, tri)| slot as u32 != skip && woop.intersect_soa(tri, tmin, tmax).is_some())
-}
-
 /// Whether the CPU runs [`Bvh8`]'s AVX2 traversal.
 fn has_avx2() -> bool {
     #[cfg(target_arch = "x86_64")]
@@ -301,277 +133,6 @@ fn has_avx2() -> bool {
     #[cfg(not(target_arch = "x86_64"))]
     {
         false
-    }
-}
-
-/// A node of [`Bvh4`]: the boxes of up to four children in SoA form (`lo[axis]` holds the
-/// four children's minima along `axis`), and per child a reference: a node index, or
-/// [`LEAF`] `| first_slot << LEAF_COUNT_BITS | (count − 1)` for a leaf.
-#[derive(Clone, Copy)]
-#[repr(C, align(64))]
-struct Node4 {
-    lo: [Vec4; 3],
-    hi: [Vec4; 3],
-    child: [u32; 4],
-    /// Lanes `0..n` are children (`(1 << n) − 1` masks the rest off).
-    mask: u32,
-}
-
-const LEAF: u32 = 1 << 31;
-const LEAF_COUNT_BITS: u32 = 5;
-/// Largest slot index a leaf reference can hold.
-const LEAF_MAX_FIRST: usize = (1 << (31 - LEAF_COUNT_BITS)) - 1;
-/// Largest leaf size a reference can hold.
-const LEAF_MAX_COUNT: u32 = 1 << LEAF_COUNT_BITS;
-/// Traversal stack size. A node with `n` children pushes at most `n − 1` entries, so a
-/// subtree needs at most `n − 1` plus its deepest child's need; trees needing more are not
-/// collapsed (the binary BVH is kept instead). Small, since the array is initialised per ray.
-const STACK: usize = 64;
-
-/// Largest leaf of [`Bvh4`] (the binary BVH's SAH leaf collapse stops there).
-const BVH4_LEAF_MAX: u32 = 2;
-
-/// A fixed-capacity traversal stack over storage left uninitialised (zeroing a 64-entry array
-/// per ray costs about as much as traversing a small scene). The storage is a separate local
-/// array borrowed by the stack, so that the length stays in a register: with the array inside
-/// the same struct, the compiler reloaded and stored the length in memory around every push
-/// (measured).
-struct Stack<'a, T: Copy, const N: usize> {
-    items: &'a mut [MaybeUninit<T>; N],
-    len: usize,
-}
-
-/// Storage for a [`Stack`].
-type StackItems<T, const N: usize> = [MaybeUninit<T>; N];
-
-/// Uninitialised [`Stack`] storage.
-#[inline(always)]
-const fn stack_items<T: Copy, const N: usize>() -> StackItems<T, N> {
-    [const { MaybeUninit::uninit() }; N]
-}
-
-impl<'a, T: Copy, const N: usize> Stack<'a, T, N> {
-    #[inline(always)]
-    fn new(items: &'a mut StackItems<T, N>) -> Self {
-        Stack { items, len: 0 }
-    }
-
-    /// Pushes `v` (the build bounds the need by `STACK`; beyond it this panics, it cannot
-    /// read uninitialised memory).
-    #[inline(always)]
-    fn push(&mut self, v: T) {
-        self.items[self.len].write(v);
-        self.len += 1;
-    }
-
-    #[inline(always)]
-    fn pop(&mut self) -> Option<T> {
-        if self.len == 0 {
-            return None;
-        }
-        self.len -= 1;
-        // SAFETY: every entry below `len` was written by `push`, and `len` only grows there.
-        Some(unsafe { self.items[self.len].assume_init() })
-    }
-}
-
-impl<T: Copy, const N: usize> Stack<'_, T, N> {
-    /// Pushes `v` and keeps the nearer (smaller `key`) of it and the old top entry on top: the
-    /// order of popping the top, comparing and pushing both back, without the pop.
-    #[inline(always)]
-    fn push_nearer_on_top_by(&mut self, v: T, key: impl Fn(&T) -> f32) {
-        let len = self.len;
-        let slot = &mut self.items[len];
-        if len > 0 {
-            // SAFETY: entry `len − 1` was written by `push` (or here).
-            let top = unsafe { self.items[len - 1].assume_init() };
-            if key(&v) > key(&top) {
-                self.items[len - 1].write(v);
-                self.items[len].write(top);
-            } else {
-                self.items[len].write(v);
-            }
-        } else {
-            slot.write(v);
-        }
-        self.len = len + 1;
-    }
-}
-
-impl<const N: usize> Stack<'_, (u32, f32), N> {
-    /// [`Stack::push_nearer_on_top_by`] for `(reference, entry distance)` pairs.
-    #[inline(always)]
-    fn push_nearer_on_top(&mut self, v: (u32, f32)) {
-        self.push_nearer_on_top_by(v, |e| e.1);
-    }
-}
-
-/// woven's 4-wide BVH (see [`BvhKind::Bvh4`]); node 0 is the root.
-struct Bvh4 {
-    nodes: Vec<Node4>,
-}
-
-/// Per-ray constants of the box test: origin and (safe) reciprocal direction per axis,
-/// splatted over the four lanes.
-struct BoxRay {
-    o: [Vec4; 3],
-    inv: [Vec4; 3],
-}
-
-impl BoxRay {
-    #[inline(always)]
-    fn new(o: Vec3A, d: Vec3A) -> BoxRay {
-        // A finite huge reciprocal for zero components: (lo − o) · inv stays ±huge or 0, never
-        // NaN (boxes are padded, so a ray in a box face plane cannot reach its triangle).
-        let inv = Vec3A::select(
-            d.abs().cmpgt(Vec3A::splat(1e-30)),
-            Vec3A::ONE / d,
-            Vec3A::splat(1e30).copysign(d),
-        );
-        BoxRay {
-            o: [Vec4::splat(o.x), Vec4::splat(o.y), Vec4::splat(o.z)],
-            inv: [Vec4::splat(inv.x), Vec4::splat(inv.y), Vec4::splat(inv.z)],
-        }
-    }
-
-    /// Entry distances of the four child boxes and the mask of those overlapping
-    /// `(tmin, tmax)` (slab test; the exit distance is widened by a few ulps so that
-    /// rounding cannot reject a box the ray touches, Ize 2013).
-    #[inline(always)]
-    fn test(&self, n: &Node4, tmin: f32, tmax: f32) -> (Vec4, u32) {
-        let mut near = Vec4::splat(tmin);
-        let mut far = Vec4::splat(tmax);
-        for a in 0..3 {
-            let t0 = (n.lo[a] - self.o[a]) * self.inv[a];
-            let t1 = (n.hi[a] - self.o[a]) * self.inv[a];
-            near = near.max(t0.min(t1));
-            far = far.min(t0.max(t1));
-        }
-        let far = far * Vec4::splat(1.0 + 4.0 * f32::EPSILON);
-        (near, near.cmple(far).bitmask() & n.mask)
-    }
-}
-
-impl Bvh4 {
-    /// Collapses obvhs' binary BVH: each node takes its two children and keeps opening the
-    /// inner child with the largest surface area until it has four. `None` when a leaf does
-    /// not fit a reference (more than 32 triangles, or slots beyond 2^26) or the traversal
-    /// could need more than `STACK` stack entries.
-    fn from_bvh2(b: &Bvh2) -> Option<Bvh4> {
-        if b.nodes.is_empty() || b.primitive_indices.len() > LEAF_MAX_FIRST {
-            return None;
-        }
-        let mut nodes = Vec::with_capacity(b.nodes.len() / 2 + 1);
-        let (_, need) = Bvh4::collapse(b, 0, &mut nodes)?;
-        (need <= STACK).then_some(Bvh4 { nodes })
-    }
-
-    /// Builds the subtree of binary node `n2`: its index and its worst-case stack need.
-    fn collapse(b: &Bvh2, n2: usize, out: &mut Vec<Node4>) -> Option<(u32, usize)> {
-        let idx = out.len();
-        out.push(Node4 {
-            lo: [Vec4::ZERO; 3],
-            hi: [Vec4::ZERO; 3],
-            child: [0; 4],
-            mask: 0,
-        });
-        let root = &b.nodes[n2];
-        let mut ch = [0usize; 4];
-        let mut n = 0;
-        if root.is_leaf() {
-            ch[0] = n2;
-            n = 1;
-        } else {
-            ch[0] = root.first_index as usize;
-            ch[1] = ch[0] + 1;
-            n = n.max(2);
-            while n < 4 {
-                let best = (0..n)
-                    .filter(|&i| !b.nodes[ch[i]].is_leaf())
-                    .max_by(|&i, &j| {
-                        let (ai, aj) = (b.nodes[ch[i]].aabb(), b.nodes[ch[j]].aabb());
-                        ai.half_area().total_cmp(&aj.half_area())
-                    });
-                let Some(i) = best else { break };
-                let first = b.nodes[ch[i]].first_index as usize;
-                ch[i] = first;
-                ch[n] = first + 1;
-                n += 1;
-            }
-        }
-        let mut node = out[idx];
-        node.mask = (1u32 << n) - 1;
-        for (lane, &c2) in ch.iter().enumerate() {
-            // Unused lanes: an empty box (masked off anyway).
-            let (mn, mx) = if lane < n {
-                let c = &b.nodes[c2];
-                (c.aabb().min, c.aabb().max)
-            } else {
-                (Vec3A::splat(f32::INFINITY), Vec3A::splat(f32::NEG_INFINITY))
-            };
-            for a in 0..3 {
-                node.lo[a][lane] = mn[a];
-                node.hi[a][lane] = mx[a];
-            }
-        }
-        let mut child_need = 0;
-        for (lane, &c2) in ch.iter().enumerate().take(n) {
-            let c = &b.nodes[c2];
-            node.child[lane] = if c.is_leaf() {
-                let (first, count) = (c.first_index as usize, c.prim_count);
-                if count == 0 || count > LEAF_MAX_COUNT || first > LEAF_MAX_FIRST {
-                    return None;
-                }
-                LEAF | (first as u32) << LEAF_COUNT_BITS | (count - 1)
-            } else {
-                let (i, need) = Bvh4::collapse(b, c2, out)?;
-                if need > STACK {
-                    return None;
-                }
-                child_need = child_need.max(need);
-                i
-            };
-        }
-        out[idx] = node;
-        Some((idx as u32, n - 1 + child_need))
-    }
-
-    /// Closest hit ([`traverse::closest`] with the two-child fast path).
-    #[inline(always)]
-    fn closest(
-        &self,
-        tris: &[SoaTri],
-        org: Vec3A,
-        dir: Vec3A,
-        tmin: f32,
-        best: &mut (f32, f32, f32, u32),
-        skip: u32,
-    ) {
-        let ray = BoxRay::new(org, dir);
-        traverse::closest::<_, STACK, 4, true>(tris, org, dir, tmin, best, skip, |r, t0, t1| {
-            let n = &self.nodes[r as usize];
-            let (near, mask) = ray.test(n, t0, t1);
-            (near, mask, &n.child)
-        });
-    }
-
-    /// Any hit in `(tmin, tmax)` other than slot `skip` ([`traverse::occluded`]).
-    #[inline(always)]
-    fn occluded(
-        &self,
-        tris: &[SoaTri],
-        org: Vec3A,
-        dir: Vec3A,
-        tmin: f32,
-        tmax: f32,
-        skip: u32,
-    ) -> bool {
-        let ray = BoxRay::new(org, dir);
-        traverse::occluded::<_, STACK, 4>(tris, org, dir, tmin, tmax, skip, |r, t0, t1| {
-            let n = &self.nodes[r as usize];
-            let (near, mask) = ray.test(n, t0, t1);
-            (near, mask, &n.child)
-        })
     }
 }
 
@@ -798,27 +359,9 @@ impl Accel {
 
 #[cfg(test)]
 mod tests {
+    use super::triangle::tests::grid;
     use super::*;
     use woven_core::testing::Pcg32;
-
-    fn grid(n: usize) -> Vec<[Vec3A; 3]> {
-        // A z = 0 grid of 2n² triangles over [−1, 1]² sharing edges and vertices.
-        let mut t = Vec::new();
-        let p = |i: usize, j: usize| {
-            Vec3A::new(
-                -1.0 + 2.0 * i as f32 / n as f32,
-                -1.0 + 2.0 * j as f32 / n as f32,
-                0.0,
-            )
-        };
-        for j in 0..n {
-            for i in 0..n {
-                t.push([p(i, j), p(i + 1, j), p(i + 1, j + 1)]);
-                t.push([p(i, j), p(i + 1, j + 1), p(i, j + 1)]);
-            }
-        }
-        t
-    }
 
     /// Every BVH layout, and the flat list forced for up to `flat_max` triangles.
     fn every_layout(flat_max: usize) -> [(BvhKind, usize); 5] {
@@ -1015,107 +558,6 @@ mod tests {
         }
         assert!(hits > 8000 && misses > 1000, "{hits} hits, {misses} misses");
     }
-    /// The watertight test as it was before its sign test became one mask test (the edge
-    /// functions' signs compared one by one, for both the single- and double-precision edges).
-    fn intersect_reference(w: &WoopRay, tri: &SoaTri, tmin: f32, tmax: f32) -> Option<[u32; 3]> {
-        let row = |a: usize| tri.c[a];
-        let dz = row(w.k[2]) - w.o[2];
-        let px = (row(w.k[0]) - w.o[0]) - w.s[0] * dz;
-        let py = (row(w.k[1]) - w.o[1]) - w.s[1] * dz;
-        let pz = w.s[2] * dz;
-        let e = px.zxyw() * py.yzxw() - py.zxyw() * px.yzxw();
-        let (mut u, mut vv, mut ww) = (e.x, e.y, e.z);
-        if e.cmpeq(Vec4::ZERO).bitmask() & 7 != 0 {
-            let (ax, ay, bx, by, cx, cy) = (
-                px.x as f64,
-                py.x as f64,
-                px.y as f64,
-                py.y as f64,
-                px.z as f64,
-                py.z as f64,
-            );
-            u = (cx * by - cy * bx) as f32;
-            vv = (ax * cy - ay * cx) as f32;
-            ww = (bx * ay - by * ax) as f32;
-        }
-        if (u < 0.0 || vv < 0.0 || ww < 0.0) && (u > 0.0 || vv > 0.0 || ww > 0.0) {
-            return None;
-        }
-        let det = u + vv + ww;
-        if det == 0.0 {
-            return None;
-        }
-        let inv = 1.0 / det;
-        let t = (u * pz.x + vv * pz.y + ww * pz.z) * inv;
-        if !(t > tmin && t < tmax) {
-            return None;
-        }
-        Some([t.to_bits(), (vv * inv).to_bits(), (ww * inv).to_bits()])
-    }
-
-    /// The one-mask sign test returns the reference test's answers bit for bit: random
-    /// triangles and rays, rays through the shared vertices and edges of a grid (edge functions
-    /// exactly zero: the double-precision path), triangles seen from both sides, degenerate
-    /// triangles (collinear or repeated vertices) and vertices with infinite or NaN coordinates.
-    #[test]
-    fn sign_mask_test_matches_the_componentwise_test_bit_for_bit() {
-        let mut rng = Pcg32::new(3, 11);
-        let bits = |h: Option<(f32, f32, f32)>| h.map(|(t, b1, b2)| [t, b1, b2].map(f32::to_bits));
-        let mut cases = Vec::new();
-        for _ in 0..20000 {
-            let c = Vec3A::from(rng.sphere());
-            let mut v = [0; 3].map(|_| c + Vec3A::from(rng.sphere()) * rng.range(0.0, 0.5));
-            match rng.next_u32() % 8 {
-                0 => v[2] = v[0] + (v[1] - v[0]) * rng.range(-1.0, 2.0),
-                1 => v[1] = v[0],
-                2 => v[rng.next_u32() as usize % 3].x = f32::INFINITY,
-                3 => v[rng.next_u32() as usize % 3].y = f32::NAN,
-                _ => {}
-            }
-            let o = Vec3A::from(rng.sphere() * 3.0);
-            // A point of the triangle's plane near it (inside about half the time).
-            let (b1, b2) = (rng.range(-0.2, 1.0), rng.range(-0.2, 1.0));
-            let target = v[0] + (v[1] - v[0]) * b1 + (v[2] - v[0]) * (b2 * (1.0 - b1));
-            cases.push((v, o, (target - o).normalize()));
-        }
-        // Through grid vertices and edge midpoints.
-        for t in grid(4) {
-            for k in 0..6 {
-                let p = if k < 3 {
-                    t[k]
-                } else {
-                    (t[k - 3] + t[(k - 2) % 3]) * 0.5
-                };
-                let o = Vec3A::new(0.3, -0.7, 2.0);
-                cases.push((t, o, (p - o).normalize()));
-                cases.push((t, p + Vec3A::Z, Vec3A::NEG_Z));
-            }
-        }
-        let (mut hits, mut exact_edges) = (0, 0);
-        for (v, o, d) in cases {
-            let w = WoopRay::new(o, d);
-            let tri = SoaTri::new(&v);
-            for (tmin, tmax) in [(0.0, f32::INFINITY), (0.5, 2.5)] {
-                let got = bits(w.intersect_soa(&tri, tmin, tmax));
-                assert_eq!(
-                    got,
-                    intersect_reference(&w, &tri, tmin, tmax),
-                    "{v:?} {o} {d}"
-                );
-                hits += got.is_some() as u32;
-            }
-            let dz = tri.c[w.k[2]] - w.o[2];
-            let px = (tri.c[w.k[0]] - w.o[0]) - w.s[0] * dz;
-            let py = (tri.c[w.k[1]] - w.o[1]) - w.s[1] * dz;
-            let e = px.zxyw() * py.yzxw() - py.zxyw() * px.yzxw();
-            exact_edges += (e.cmpeq(Vec4::ZERO).bitmask() & 7 != 0) as u32;
-        }
-        assert!(
-            hits > 5000 && exact_edges > 100,
-            "{hits} hits, {exact_edges} exact edges"
-        );
-    }
-
     /// The flat list's AVX2 queries (used on AVX2 CPUs) and its baseline ones agree bit for bit
     /// (slot, `t`, barycentrics, shadow answers) on random rays, skipped slots and finite
     /// `tmax` included, with rays through shared edges and vertices of a grid.

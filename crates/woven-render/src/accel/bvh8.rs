@@ -1,7 +1,7 @@
 //! woven's 8-wide BVH for AVX2 CPUs: obvhs' binary BVH collapsed into nodes of up to eight
 //! children whose boxes are tested at once in one 256-bit register per plane, by a traversal
 //! compiled with `#[target_feature(enable = "avx2")]` and chosen once, when the scene is built
-//! (x86-64 CPUs reporting AVX2; everything else keeps [`super::Bvh4`]). The box test performs
+//! (x86-64 CPUs reporting AVX2; everything else keeps [`super::bvh4::Bvh4`]). The box test performs
 //! the 4-wide test's operations lane for lane and the leaves are the same binary-BVH leaves
 //! tested by the same watertight test, so hits are the 4-wide BVH's (only triangles at exactly
 //! equal `t` may resolve differently, as between any two layouts).
@@ -21,13 +21,13 @@ use core::arch::x86_64::*;
 use glam::Vec3A;
 use obvhs::bvh2::Bvh2;
 
-use super::{LEAF, LEAF_COUNT_BITS, LEAF_MAX_COUNT, LEAF_MAX_FIRST};
+use super::child::{LEAF, LEAF_COUNT_BITS, LEAF_MAX_COUNT, LEAF_MAX_FIRST};
 #[cfg(target_arch = "x86_64")]
-use super::{SoaTri, traverse};
+use super::{traverse, triangle::SoaTri};
 
 /// A node: the boxes of up to eight children in SoA form (`bounds[axis]` holds the children's
 /// minima along `axis`, `bounds[3 + axis]` their maxima; unused lanes hold empty boxes), and per
-/// child a reference as in [`super::Node4`].
+/// child a reference as in [`super::bvh4::Node4`].
 ///
 /// 8-bit child boxes relative to the node (128-byte nodes, two cache lines instead of four)
 /// were measured and dropped: on the 200k-triangle sphere they cost +278 instructions per
@@ -207,7 +207,7 @@ impl Plan {
     }
 }
 
-/// Per-ray constants of the 8-wide box test, as [`super::BoxRay`].
+/// Per-ray constants of the 8-wide box test, as [`super::bvh4::BoxRay`].
 #[cfg(target_arch = "x86_64")]
 #[derive(Clone, Copy)]
 struct BoxRay8 {
@@ -241,7 +241,7 @@ impl BoxRay8 {
     }
 
     /// Entry distances of the eight child boxes and the mask of those overlapping
-    /// `(tmin, tmax)`: the operations of [`super::BoxRay::test`] lane for lane (so the same
+    /// `(tmin, tmax)`: the operations of [`super::bvh4::BoxRay::test`] lane for lane (so the same
     /// bits). Choosing the entry and exit planes once per ray by the direction's octant, instead
     /// of the per-slab min/max here, cost more instructions than it saved (measured).
     #[inline]
@@ -270,7 +270,7 @@ impl BoxRay8 {
 
 #[cfg(target_arch = "x86_64")]
 impl Bvh8 {
-    /// Closest hit, as [`super::Bvh4::closest`]: nearest child first, the others pushed with
+    /// Closest hit, as [`super::bvh4::Bvh4::closest`]: nearest child first, the others pushed with
     /// the nearest of them on top, entries farther than the closest hit so far skipped.
     ///
     /// # Safety
@@ -296,7 +296,7 @@ impl Bvh8 {
         });
     }
 
-    /// Any hit in `(tmin, tmax)` other than slot `skip`, as [`super::Bvh4::occluded`].
+    /// Any hit in `(tmin, tmax)` other than slot `skip`, as [`super::bvh4::Bvh4::occluded`].
     ///
     /// # Safety
     /// The CPU must support AVX2.
@@ -325,7 +325,8 @@ impl Bvh8 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::accel::{BVH4_LEAF_MAX, PaddedTri};
+    use crate::accel::PaddedTri;
+    use crate::accel::bvh4::BVH4_LEAF_MAX;
     use glam::Vec3A;
     use obvhs::BvhBuildParams;
     use obvhs::aabb::Aabb;

@@ -1,4 +1,4 @@
-//! The stack traversals shared by woven's wide BVHs ([`super::Bvh4`] and the 8-wide
+//! The stack traversals shared by woven's wide BVHs ([`super::bvh4::Bvh4`] and the 8-wide
 //! [`super::bvh8::Bvh8`]): leaf tests, descent order and culling written once. Each layout
 //! passes its box test as a closure `node(reference, tmin, tmax) -> (entry distances, hit
 //! mask, child references)`, so the 8-wide test stays inside its AVX2 function (a closure
@@ -8,14 +8,9 @@ use core::ops::Index;
 
 use glam::Vec3A;
 
-use super::{LEAF, LEAF_COUNT_BITS, LEAF_MAX_COUNT, SoaTri, Stack, WoopRay, stack_items};
-
-/// First slot and length of the leaf behind reference `r` (`r & LEAF != 0`).
-#[inline(always)]
-fn leaf_slots(r: u32) -> (usize, usize) {
-    let first = ((r & !LEAF) >> LEAF_COUNT_BITS) as usize;
-    (first, (r & (LEAF_MAX_COUNT - 1)) as usize + 1)
-}
+use super::child::{LEAF, leaf_slots};
+use super::stack::{Stack, stack_items};
+use super::triangle::{SoaTri, WoopRay};
 
 /// Pushes the children of a closest-hit node visit (entry distances `near`, hit `mask`, child
 /// references `child`) and returns the nearest one to descend into, or `None` when no child
