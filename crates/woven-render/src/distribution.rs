@@ -54,6 +54,12 @@ impl Distribution1D {
         &self.cdf
     }
 
+    /// The CDF value at the start of cell `i`.
+    #[inline]
+    pub(crate) fn cdf_at(&self, i: usize) -> f32 {
+        self.cdf_slice()[i]
+    }
+
     /// Number of cells.
     #[allow(dead_code)]
     pub fn len(&self) -> usize {

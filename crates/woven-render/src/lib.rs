@@ -33,9 +33,9 @@ pub(crate) mod accel;
 pub mod bsdf;
 pub mod camera;
 pub(crate) mod distribution;
-pub mod error;
-pub mod explicit_yarn;
+pub mod explicit_yarn_cloth;
 pub mod film;
+pub mod hit;
 pub(crate) mod integrator;
 pub mod light;
 pub mod material;
@@ -43,20 +43,23 @@ pub mod mesh;
 pub mod render;
 pub mod sampler;
 pub mod scene;
+pub mod scene_builder;
 pub mod texture;
 
 pub use accel::BvhKind;
 pub use bsdf::HitBsdf;
 pub use camera::{Camera, LookAt};
-pub use error::{MeshError, RenderError, SceneError};
-pub use explicit_yarn::{ClothLayout, ExplicitYarn, ExplicitYarnCloth, ExplicitYarnError};
+pub use explicit_yarn_cloth::{ClothLayout, ExplicitYarnCloth, ExplicitYarnError};
 pub use film::{Aov, AovImage, Film, Filter};
+pub use hit::HitContext;
 pub use light::{Environment, Light};
-pub use material::{BsdfAtHit, HitContext, Material, Metal, SurfaceEvent};
-pub use mesh::Mesh;
+pub use material::{BsdfAtHit, ExplicitYarn, Material, Metal, SurfaceEvent};
+pub use mesh::{Mesh, MeshError};
 pub use render::{
-    Progress, RenderControl, RenderOutput, RenderSettings, RenderStats, Strategy, render,
+    Progress, RenderControl, RenderError, RenderOutput, RenderSettings, RenderStats, Strategy,
+    render,
 };
 pub use sampler::Sampler;
-pub use scene::{Instance, InstanceId, MaterialId, MeshId, Scene, SceneBuilder, Transform};
+pub use scene::{InstanceId, MaterialId, MeshId, Scene};
+pub use scene_builder::{Instance, SceneBuilder, SceneError, Transform};
 pub use texture::{EnvMap, Texture, Wrap};

@@ -25,48 +25,16 @@ use woven_core::lambert::Lambert;
 use woven_core::weave::mapping::MeshPoint;
 use woven_core::woven::{Resolved, WovenMaterial};
 
+mod explicit_yarn;
+mod metal;
+
+pub use explicit_yarn::ExplicitYarn;
+pub use metal::Metal;
+
 use crate::bsdf::microfacet::SMOOTH_ALPHA;
 use crate::bsdf::{ConductorBsdf, DielectricBsdf, HitBsdf, ThinDielectricBsdf};
-use crate::explicit_yarn::ExplicitYarn;
+use crate::hit::HitContext;
 use crate::texture::Texture;
-
-/// Named metals with RGB complex indices of refraction (approximate optical constants of the
-/// pure metals sampled near 650, 550 and 450 nm).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Metal {
-    /// Au.
-    Gold,
-    /// Ag.
-    Silver,
-    /// Cu.
-    Copper,
-    /// Al.
-    Aluminium,
-}
-
-impl Metal {
-    /// `(eta, k)` per RGB channel.
-    pub fn eta_k(self) -> (Vec3, Vec3) {
-        match self {
-            Metal::Gold => (
-                Vec3::new(0.143, 0.374, 1.442),
-                Vec3::new(3.983, 2.385, 1.603),
-            ),
-            Metal::Silver => (
-                Vec3::new(0.155, 0.117, 0.138),
-                Vec3::new(4.828, 3.122, 2.147),
-            ),
-            Metal::Copper => (
-                Vec3::new(0.200, 0.924, 1.102),
-                Vec3::new(3.912, 2.452, 2.142),
-            ),
-            Metal::Aluminium => (
-                Vec3::new(1.657, 0.880, 0.521),
-                Vec3::new(9.224, 6.270, 4.837),
-            ),
-        }
-    }
-}
 
 /// A surface material (closed enum, dispatched by `match`).
 #[derive(Clone, Debug, PartialEq)]
@@ -119,31 +87,6 @@ pub enum Material {
     /// rays. Needs the meshes of [`crate::explicit_yarn::ExplicitYarnCloth`] (their `dP/dU` is
     /// the tube direction).
     ExplicitYarn(Arc<ExplicitYarn>),
-}
-
-/// Everything a material may use at a surface hit (world space unless stated).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct HitContext {
-    /// Hit position.
-    pub position: Vec3,
-    /// Unit geometric normal (the triangle winding's front side).
-    pub geometric_normal: Vec3,
-    /// Shading frame (`n` = interpolated shading normal, `t` along `dP/dU`).
-    pub frame: Frame,
-    /// Texture coordinates.
-    pub uv: Vec2,
-    /// `dP/dU` (interpolated per-vertex tangent).
-    pub dpdu: Vec3,
-    /// `dP/dV` (interpolated per-vertex tangent).
-    pub dpdv: Vec3,
-    /// Unit direction towards the previous path vertex (camera side).
-    pub wo: Vec3,
-    /// Ray distance of the hit.
-    pub t: f32,
-    /// Instance id (index in the order of [`crate::SceneBuilder::add_instance`]).
-    pub instance: u32,
-    /// Triangle index within the instance's mesh.
-    pub primitive: u32,
 }
 
 /// The per-hit BSDF, in the local shading frame `frame`, plus the vertex's shadow factor.

@@ -6,7 +6,7 @@
 
 use glam::{Vec2, Vec3};
 
-use crate::error::MeshError;
+use std::fmt;
 
 /// Largest segment count accepted by the built-in shapes (per axis).
 pub const MAX_SEGMENTS: u32 = 4096;
@@ -396,6 +396,98 @@ fn check_segments(what: &'static str, v: u32, min: u32) -> Result<(), MeshError>
         })
     }
 }
+
+/// A mesh could not be built.
+#[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum MeshError {
+    /// The mesh has no triangle.
+    Empty,
+    /// More vertices than a `u32` index can address.
+    TooLarge,
+    /// A vertex attribute is NaN or infinite.
+    NonFinite {
+        /// Which attribute (`position`, `normal`, `uv`).
+        attribute: &'static str,
+        /// The vertex index.
+        index: usize,
+    },
+    /// An attribute array does not have one entry per position.
+    LengthMismatch {
+        /// Which array.
+        attribute: &'static str,
+        /// Its length.
+        len: usize,
+        /// The number of positions.
+        expected: usize,
+    },
+    /// A triangle refers to a vertex that does not exist.
+    IndexOutOfRange {
+        /// The triangle.
+        triangle: usize,
+        /// The offending index.
+        index: u32,
+        /// The number of vertices.
+        vertex_count: usize,
+    },
+    /// A size parameter of a built-in shape is not finite and positive.
+    BadParameter {
+        /// Which parameter.
+        what: &'static str,
+        /// Its value.
+        value: f32,
+    },
+    /// A segment count of a built-in shape is out of range.
+    BadSegments {
+        /// Which parameter.
+        what: &'static str,
+        /// Its value.
+        value: u32,
+        /// Smallest accepted value.
+        min: u32,
+        /// Largest accepted value.
+        max: u32,
+    },
+}
+
+impl fmt::Display for MeshError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            MeshError::Empty => write!(f, "mesh has no triangles"),
+            MeshError::TooLarge => write!(f, "mesh has more vertices than u32 indices can address"),
+            MeshError::NonFinite { attribute, index } => {
+                write!(f, "{attribute} of vertex {index} is not finite")
+            }
+            MeshError::LengthMismatch {
+                attribute,
+                len,
+                expected,
+            } => write!(
+                f,
+                "{attribute} has {len} entries, expected {expected} (one per position)"
+            ),
+            MeshError::IndexOutOfRange {
+                triangle,
+                index,
+                vertex_count,
+            } => write!(
+                f,
+                "triangle {triangle} uses vertex {index}, but the mesh has {vertex_count} vertices"
+            ),
+            MeshError::BadParameter { what, value } => {
+                write!(f, "{what} = {value} must be finite and > 0")
+            }
+            MeshError::BadSegments {
+                what,
+                value,
+                min,
+                max,
+            } => write!(f, "{what} = {value} must be in [{min}, {max}]"),
+        }
+    }
+}
+
+impl std::error::Error for MeshError {}
 
 #[cfg(test)]
 mod tests {
