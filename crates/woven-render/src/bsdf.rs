@@ -19,7 +19,7 @@ pub use dielectric::DielectricBsdf;
 pub use explicit_yarn::ExplicitYarnHit;
 pub use thin_dielectric::ThinDielectricBsdf;
 
-use microfacet::{SMOOTH_ALPHA, fresnel_conductor};
+use microfacet::fresnel_conductor;
 
 /// The BSDF of one surface hit: a closed enum, dispatched by `match`. It borrows the material
 /// it came from (the woven BYSDF reads its lobe tables there).
@@ -37,7 +37,7 @@ pub enum HitBsdf<'a> {
     ThinDielectric(ThinDielectricBsdf),
     /// A point on an implicit woven yarn: the four-lobe BYSDF (woven-core).
     Woven(YarnPoint<'a>),
-    /// A tube hit of the explicit-yarn reference (entry or exit vertex, model.md §5.11).
+    /// A tube hit of the explicit-yarn reference (entry or exit vertex, docs/model.md §5.11).
     ExplicitYarn(ExplicitYarnHit<'a>),
 }
 
@@ -51,8 +51,8 @@ impl HitBsdf<'_> {
     pub fn is_delta(&self) -> bool {
         match self {
             HitBsdf::Lambert(_) => false,
-            HitBsdf::Conductor(c) => c.alpha < SMOOTH_ALPHA,
-            HitBsdf::Dielectric(d) => d.alpha < SMOOTH_ALPHA || d.eta == 1.0,
+            HitBsdf::Conductor(c) => c.is_delta(),
+            HitBsdf::Dielectric(d) => d.is_delta(),
             HitBsdf::ThinDielectric(_) => true,
             HitBsdf::Woven(_) | HitBsdf::ExplicitYarn(_) => false,
         }

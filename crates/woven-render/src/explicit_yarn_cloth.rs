@@ -1,5 +1,12 @@
 //! One cloth as explicit yarn tubes: the swept tubes of [`woven_core::reference`] tessellated
 //! into one mesh and one [`Material::ExplicitYarn`] per yarn family.
+//!
+//! [`ExplicitYarnCloth::new`] builds them from the same [`WovenParams`] as a
+//! [`Material::Woven`] cloth and a flat layout ([`ClothLayout`]: the world size of the UV
+//! square), so that one cloth can be rendered both ways: the surface model on a
+//! `Mesh::rectangle(size_u, size_v, ..)` quad, or the explicit tubes on the same footprint
+//! ([`ExplicitYarnCloth::add_to`] with the same transform). How a tube hit is shaded is told in
+//! the docs of [`ExplicitYarn`].
 
 use std::sync::Arc;
 
@@ -91,7 +98,7 @@ pub struct ExplicitYarnCloth {
     pub weft: Material,
     /// Tube coordinates → the cloth's local frame: the UV origin to the footprint's corner
     /// `(−size_u/2, −size_v/2)`, and the yarn mid-plane to `z = −h0 · (A + max R)`, so that the
-    /// surface model's mesh plane (at height `h0`, model.md §3.1) is `z = 0`.
+    /// surface model's mesh plane (at height `h0`, docs/model.md §3.1, paper §4.1) is `z = 0`.
     pub placement: Affine3A,
 }
 
@@ -107,7 +114,7 @@ fn whole_tiles(name: &'static str, value: f32) -> Result<u32, ExplicitYarnError>
 
 impl ExplicitYarnCloth {
     /// The tubes of `params`' pattern, tiling, radii and mesh height over `layout`'s footprint,
-    /// with the two families' appearances (model.md §3.1, §3.3 geometry; §5.11 shading).
+    /// with the two families' appearances (docs/model.md §3.1, §3.3 geometry, paper §4.1; §5.11 shading).
     pub fn new(
         params: &WovenParams,
         layout: &ClothLayout,

@@ -28,7 +28,7 @@ pub struct Film {
     /// Linear RGB radiance and alpha (fraction of samples whose camera ray hit a non-null
     /// surface), row-major, top row first.
     pub beauty: Vec<[f32; 4]>,
-    /// The requested AOVs, in the order of [`crate::RenderSettings::aovs`].
+    /// The requested AOVs, in the order they were requested.
     pub aovs: Vec<AovImage>,
     /// Samples accumulated per pixel (equal everywhere unless the render stopped mid-pass).
     pub samples: Vec<u32>,

@@ -2,6 +2,7 @@
 
 use glam::{Vec2, Vec3};
 use woven_core::Frame;
+use woven_core::weave::mapping::MeshPoint;
 
 /// Everything a material may use at a surface hit (world space unless stated).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -22,10 +23,25 @@ pub struct HitContext {
     pub wo: Vec3,
     /// Ray distance of the hit.
     pub t: f32,
-    /// Instance id (index in the order of [`crate::SceneBuilder::add_instance`]).
+    /// Instance id (the index of the instance in the order the scene's instances were added).
     pub instance: u32,
     /// Triangle index within the instance's mesh.
     pub primitive: u32,
+}
+
+impl HitContext {
+    /// The woven material's view of the hit: UV, `dP/dU`, `dP/dV` and the geometric normal in
+    /// the local shading frame.
+    #[inline]
+    pub(crate) fn mesh_point(&self) -> MeshPoint {
+        let f = &self.frame;
+        MeshPoint {
+            uv: self.uv,
+            dpdu: f.to_local(self.dpdu),
+            dpdv: f.to_local(self.dpdv),
+            ng: f.to_local(self.geometric_normal),
+        }
+    }
 }
 
 /// A closest hit: its BVH slot and the reconstructed context.

@@ -12,8 +12,7 @@ use woven_core::sampling::{sample_uniform_cone, sample_uniform_triangle, uniform
 
 use crate::distribution::Distribution1D;
 
-/// A light that is not geometry (area lights come from [`crate::Material::Emission`] on mesh
-/// instances).
+/// A light that is not geometry (area lights are mesh instances with an emitting material).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Light {
     /// An isotropic point light.

@@ -1,15 +1,13 @@
 //! Materials (a closed enum) and the per-hit material evaluation: the hook through which the
-//! woven material (model.md §9) plugs into the integrator.
+//! woven material plugs into a path tracer (docs/model.md §9).
 //!
-//! Per path vertex a material gives a [`SurfaceEvent`] ([`Material::at_hit`]; the path
-//! integrator builds the same events inline, see there):
+//! Per path vertex a material gives a [`SurfaceEvent`] ([`Material::at_hit`]):
 //! - [`SurfaceEvent::Scatter`]: a BSDF in the local shading frame plus a per-vertex
 //!   multiplicative reflection shadow factor ([`BsdfAtHit::shadow_factor`]) applied to both the
 //!   light sample and the BSDF-sampled direction (so MIS combines estimators of one integrand;
-//!   the woven inter-yarn shadow of model.md §8 plugs in there);
+//!   the woven inter-yarn shadow plugs in there: docs/model.md §8, paper §5.3, §6.3);
 //! - [`SurfaceEvent::Null`]: the ray continues unchanged; not a bounce (woven yarn gaps, delta
-//!   transmission, model.md §9 step 2); capped per path by
-//!   [`crate::RenderSettings::max_null_events`];
+//!   transmission: docs/model.md §9 step 2); a renderer caps how many a path may cross;
 //! - [`SurfaceEvent::Absorb`]: the path ends here (after adding [`Material::emitted`]).
 //!
 //! Shadow rays call [`Material::shadow_transmission`] at every surface they cross: 0 for opaque
@@ -19,11 +17,10 @@
 
 use std::sync::Arc;
 
-use glam::{Vec2, Vec3};
+use glam::Vec3;
 use woven_core::Frame;
-use woven_core::lambert::Lambert;
 use woven_core::weave::mapping::MeshPoint;
-use woven_core::woven::{Resolved, WovenMaterial};
+use woven_core::woven::WovenMaterial;
 
 mod explicit_yarn;
 mod metal;
@@ -31,8 +28,7 @@ mod metal;
 pub use explicit_yarn::ExplicitYarn;
 pub use metal::Metal;
 
-use crate::bsdf::microfacet::SMOOTH_ALPHA;
-use crate::bsdf::{ConductorBsdf, DielectricBsdf, HitBsdf, ThinDielectricBsdf};
+use crate::bsdf::HitBsdf;
 use crate::hit::HitContext;
 use crate::texture::Texture;
 
@@ -82,10 +78,10 @@ pub enum Material {
     /// four-lobe BYSDF and inter-yarn shadowing. Needs a UV layout on the mesh.
     Woven(Arc<WovenMaterial>),
     /// One yarn family of the explicit-yarn reference (tessellated tubes as real geometry,
-    /// [`crate::explicit_yarn`]): entry and exit vertices on the tube, the BYSDF lobes at each,
-    /// Beer–Lambert attenuation over the segment inside (model.md §5.11). Opaque to shadow
-    /// rays. Needs the meshes of [`crate::explicit_yarn::ExplicitYarnCloth`] (their `dP/dU` is
-    /// the tube direction).
+    /// [`ExplicitYarn`]): entry and exit vertices on the tube, the BYSDF lobes at each,
+    /// Beer–Lambert attenuation over the segment inside (docs/model.md §5.11). Opaque to shadow
+    /// rays. Needs the tube meshes of an `ExplicitYarnCloth` (their `dP/dU` is the tube
+    /// direction).
     ExplicitYarn(Arc<ExplicitYarn>),
 }
 
@@ -105,7 +101,7 @@ impl BsdfAtHit<'_> {
     /// Multiplicative reflection shadow factor in `[0, 1]` for the world directions `wo`
     /// (towards the camera) and `wi` (towards the light); applied to both the light sample and
     /// the BSDF-sampled direction, so MIS combines estimators of one integrand. 1 for every
-    /// material but the woven one, whose inter-yarn shadow test (model.md §8, paper §6.3) runs
+    /// material but the woven one, whose inter-yarn shadow test (docs/model.md §8, paper §6.3) runs
     /// here (itself 1 for light behind the cloth and with shadowing off).
     #[inline]
     pub fn shadow_factor(&self, wo: Vec3, wi: Vec3) -> f32 {
@@ -115,19 +111,6 @@ impl BsdfAtHit<'_> {
             }
             _ => 1.0,
         }
-    }
-}
-
-/// The woven material's view of a mesh hit: UV, `dP/dU`, `dP/dV` and the geometric normal in
-/// the local shading frame.
-#[inline]
-pub(crate) fn mesh_point(ctx: &HitContext) -> MeshPoint {
-    let f = &ctx.frame;
-    MeshPoint {
-        uv: ctx.uv,
-        dpdu: f.to_local(ctx.dpdu),
-        dpdv: f.to_local(ctx.dpdv),
-        ng: f.to_local(ctx.geometric_normal),
     }
 }
 
@@ -145,6 +128,91 @@ pub enum SurfaceEvent<'a> {
 }
 
 const _: () = assert!(std::mem::size_of::<SurfaceEvent>() <= 400);
+
+/// The surface event of material `$material` at hit context `$ctx`, written once for
+/// [`Material::at_hit`] and the path integrator: it evaluates `$scatter!(Variant, bsdf, frame,
+/// woven)` for a scattering vertex (`HitBsdf::Variant(bsdf)` in the local shading `frame`,
+/// `woven` as in [`BsdfAtHit::woven`]), `$null!(gap)` for a null event (`gap`: a woven yarn
+/// gap) and `$absorb!()` for an emitter. A macro rather than a function returning a
+/// [`SurfaceEvent`], so that each arm hands its BSDF to the caller with its type known (the
+/// integrator compiles its vertex code per BSDF type) and no event is built in memory and matched
+/// a second time.
+macro_rules! surface_event {
+    ($material:expr, $ctx:expr, $scatter:ident, $null:ident, $absorb:ident) => {{
+        use woven_core::woven::Resolved;
+        use $crate::bsdf::{ConductorBsdf, DielectricBsdf, ThinDielectricBsdf};
+        use $crate::material::Material;
+        let ctx: &$crate::hit::HitContext = $ctx;
+        let frame = ctx.frame;
+        match $material {
+            Material::Diffuse {
+                reflectance,
+                texture,
+            } => {
+                let albedo = match texture {
+                    Some(t) => *reflectance * t.lookup(ctx.uv),
+                    None => *reflectance,
+                };
+                $scatter!(
+                    Lambert,
+                    woven_core::lambert::Lambert { albedo },
+                    frame,
+                    None
+                )
+            }
+            Material::Conductor { eta, k, roughness } => $scatter!(
+                Conductor,
+                ConductorBsdf {
+                    eta: *eta,
+                    k: *k,
+                    alpha: *roughness,
+                },
+                frame,
+                None
+            ),
+            Material::Dielectric { ior, roughness } => {
+                // Dielectrics need the outside on +z: the shading frame is oriented with the
+                // geometric normal (front face = outside).
+                let frame = if frame.n.dot(ctx.geometric_normal) < 0.0 {
+                    frame.flipped()
+                } else {
+                    frame
+                };
+                $scatter!(
+                    Dielectric,
+                    DielectricBsdf {
+                        eta: *ior,
+                        alpha: *roughness,
+                    },
+                    frame,
+                    None
+                )
+            }
+            Material::ThinDielectric { ior } => {
+                $scatter!(
+                    ThinDielectric,
+                    ThinDielectricBsdf { eta: *ior },
+                    frame,
+                    None
+                )
+            }
+            Material::Emission { .. } => $absorb!(),
+            Material::Null => $null!(false),
+            Material::Woven(m) => {
+                let p = ctx.mesh_point();
+                match m.resolve(&p, frame.to_local(ctx.wo)) {
+                    Resolved::Gap => $null!(true),
+                    Resolved::Yarn(y) => $scatter!(Woven, y, frame, Some((&**m, p))),
+                }
+            }
+            Material::ExplicitYarn(m) => {
+                let (frame, bsdf) = m.at_hit(ctx);
+                $scatter!(ExplicitYarn, bsdf, frame, None)
+            }
+        }
+    }};
+}
+pub(crate) use surface_event;
 
 impl Material {
     /// A rough conductor made of a named metal.
@@ -206,67 +274,28 @@ impl Material {
     }
 
     /// The surface event at a hit.
-    ///
-    /// The path integrator (`integrator::li`) builds the same events itself, one `match` arm
-    /// per material, so that each BSDF reaches the vertex code with its variant known: a
-    /// change here must be made there too.
     #[inline(always)]
     pub fn at_hit(&self, ctx: &HitContext) -> SurfaceEvent<'_> {
-        let frame = ctx.frame;
-        let bsdf = match self {
-            Material::Diffuse {
-                reflectance,
-                texture,
-            } => HitBsdf::Lambert(Lambert {
-                albedo: diffuse_albedo(*reflectance, texture, ctx.uv),
-            }),
-            Material::Conductor { eta, k, roughness } => HitBsdf::Conductor(ConductorBsdf {
-                eta: *eta,
-                k: *k,
-                alpha: *roughness,
-            }),
-            Material::Dielectric { ior, roughness } => HitBsdf::Dielectric(DielectricBsdf {
-                eta: *ior,
-                alpha: *roughness,
-            }),
-            Material::ThinDielectric { ior } => {
-                HitBsdf::ThinDielectric(ThinDielectricBsdf { eta: *ior })
-            }
-            Material::Emission { .. } => return SurfaceEvent::Absorb,
-            Material::Null => return SurfaceEvent::Null,
-            Material::Woven(m) => {
-                let p = mesh_point(ctx);
-                return match m.resolve(&p, frame.to_local(ctx.wo)) {
-                    Resolved::Gap => SurfaceEvent::Null,
-                    Resolved::Yarn(y) => SurfaceEvent::Scatter(BsdfAtHit {
-                        frame,
-                        bsdf: HitBsdf::Woven(y),
-                        woven: Some((m, p)),
-                    }),
-                };
-            }
-            Material::ExplicitYarn(m) => {
-                let (frame, bsdf) = m.at_hit(ctx);
-                return SurfaceEvent::Scatter(BsdfAtHit {
-                    frame,
-                    bsdf: HitBsdf::ExplicitYarn(bsdf),
-                    woven: None,
-                });
-            }
-        };
-        // Dielectrics need the outside on +z: orient the shading frame with the geometric
-        // normal (front face = outside).
-        let frame =
-            if matches!(bsdf, HitBsdf::Dielectric(_)) && frame.n.dot(ctx.geometric_normal) < 0.0 {
-                frame.flipped()
-            } else {
-                frame
+        macro_rules! scatter {
+            ($variant:ident, $bsdf:expr, $frame:expr, $woven:expr) => {
+                SurfaceEvent::Scatter(BsdfAtHit {
+                    frame: $frame,
+                    bsdf: HitBsdf::$variant($bsdf),
+                    woven: $woven,
+                })
             };
-        SurfaceEvent::Scatter(BsdfAtHit {
-            frame,
-            bsdf,
-            woven: None,
-        })
+        }
+        macro_rules! null {
+            ($gap:expr) => {
+                SurfaceEvent::Null
+            };
+        }
+        macro_rules! absorb {
+            () => {
+                SurfaceEvent::Absorb
+            };
+        }
+        surface_event!(self, ctx, scatter, null, absorb)
     }
 
     /// Transmittance of this surface for a shadow ray crossing it along the world direction
@@ -277,7 +306,7 @@ impl Material {
         match self {
             Material::Null => Vec3::ONE,
             Material::Woven(m) => {
-                let p = mesh_point(ctx);
+                let p = ctx.mesh_point();
                 // Only whether a yarn lies on the ray: the depth search without building a hit.
                 match m.geometry().first_depth(&p, ctx.frame.to_local(-dir)) {
                     None => Vec3::ONE,
@@ -320,20 +349,5 @@ impl Material {
     /// True when the material is an emitter.
     pub(crate) fn is_emissive(&self) -> bool {
         matches!(self, Material::Emission { radiance, .. } if radiance.max_element() > 0.0)
-    }
-}
-
-/// Whether a roughness is treated as smooth (delta lobes).
-pub fn is_smooth(roughness: f32) -> bool {
-    roughness < SMOOTH_ALPHA
-}
-
-/// The albedo of [`Material::Diffuse`] at `uv`: the reflectance, times the texture if any
-/// (shared by [`Material::at_hit`] and the path integrator's per-material vertex).
-#[inline(always)]
-pub(crate) fn diffuse_albedo(reflectance: Vec3, texture: &Option<Arc<Texture>>, uv: Vec2) -> Vec3 {
-    match texture {
-        Some(t) => reflectance * t.lookup(uv),
-        None => reflectance,
     }
 }

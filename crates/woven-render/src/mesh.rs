@@ -1,6 +1,6 @@
 //! Triangle meshes with UVs and per-vertex tangents `dP/dU`, `dP/dV`, plus built-in shapes.
 //!
-//! The woven material (model.md §9) maps warp/weft along `u`/`v`, so every mesh carries the
+//! The woven material (docs/model.md §9) maps warp/weft along `u`/`v`, so every mesh carries the
 //! surface derivatives `dP/dU` and `dP/dV`: per triangle from its UVs, and per vertex as the
 //! average of the triangles sharing the vertex (interpolated at a hit).
 

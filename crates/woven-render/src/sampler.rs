@@ -2,14 +2,13 @@
 //! a hash of `(key, n)`, where the 64-bit key is a hash of `(seed, pixel, sample index)`, so every
 //! sample is reproducible regardless of scheduling.
 //!
-//! The generator is 32-bit throughout, so that the eight-lane stream (`wide::sampler8`) runs on
-//! native AVX2 integer instructions; skipping numbers is a counter increment. Number `n` is
-//! `H(H(n + k1) ^ k0)` with `H` Wellons' `lowbias32` integer hash (a bijection of `u32`, two
-//! xor-shift-multiply rounds, found by his hash-prospector search), so for one key the numbers
-//! are distinct for 2^32 draws, and streams of different keys differ in both hash inputs. The
-//! key is two SplitMix64 finalisers of the sample's coordinates, as the PCG32 streams it
-//! replaced were seeded; the tests below check uniformity, independence of neighbouring
-//! dimensions and of neighbouring streams by chi-square and correlation.
+//! The generator is 32-bit: number `n` is `H(H(n + k1) ^ k0)` with `H` Wellons' `lowbias32`
+//! integer hash (a bijection of `u32`, two xor-shift-multiply rounds, found by his
+//! hash-prospector search), so for one key the numbers are distinct for 2^32 draws, streams of
+//! different keys differ in both hash inputs, and skipping numbers is a counter increment. The
+//! key `(k0, k1)` is two SplitMix64 finalisers of the sample's coordinates. The tests below check
+//! uniformity, independence of neighbouring dimensions and of neighbouring streams by
+//! chi-square and correlation.
 
 use glam::Vec2;
 
@@ -23,7 +22,7 @@ fn mix64(mut z: u64) -> u64 {
 
 /// Wellons' `lowbias32`: a bijective 32-bit integer hash.
 #[inline(always)]
-pub(crate) fn hash32(mut x: u32) -> u32 {
+fn hash32(mut x: u32) -> u32 {
     x ^= x >> 16;
     x = x.wrapping_mul(0x7feb_352d);
     x ^= x >> 15;
@@ -33,13 +32,13 @@ pub(crate) fn hash32(mut x: u32) -> u32 {
 
 /// Number `ctr` of the stream with key `(k0, k1)`.
 #[inline(always)]
-pub(crate) fn draw(k0: u32, k1: u32, ctr: u32) -> u32 {
+fn draw(k0: u32, k1: u32, ctr: u32) -> u32 {
     hash32(hash32(ctr.wrapping_add(k1)) ^ k0)
 }
 
 /// A 32-bit number as a uniform in `[0, 1)` (its top 24 bits).
 #[inline(always)]
-pub(crate) fn unit(bits: u32) -> f32 {
+fn unit(bits: u32) -> f32 {
     (bits >> 8) as f32 * (1.0 / 16_777_216.0)
 }
 
@@ -47,33 +46,21 @@ pub(crate) fn unit(bits: u32) -> f32 {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Sampler {
     /// The stream's key (two halves of the hashed sample coordinates).
-    pub(crate) k0: u32,
+    k0: u32,
     /// See `k0`.
-    pub(crate) k1: u32,
+    k1: u32,
     /// How many numbers the stream has drawn (or skipped).
-    pub(crate) ctr: u32,
+    ctr: u32,
 }
 
 impl Sampler {
     /// The stream of sample `index` of pixel `(x, y)` for `seed`.
     #[inline]
     pub fn new(seed: u64, x: u32, y: u32, index: u32) -> Sampler {
-        Sampler::of_pixel(Sampler::pixel_hash(seed, x, y), index)
-    }
-
-    /// The hash of pixel `(x, y)` for `seed` that [`Sampler::of_pixel`] takes (for callers
-    /// that start many samples of one pixel: one hash per pixel instead of one per sample).
-    #[inline]
-    pub(crate) fn pixel_hash(seed: u64, x: u32, y: u32) -> u64 {
         let pixel = ((y as u64) << 32) | x as u64;
-        mix64(seed ^ pixel.wrapping_mul(0x9e37_79b9_7f4a_7c15))
-    }
-
-    /// The stream of sample `index` of the pixel whose [`Sampler::pixel_hash`] is `h`.
-    #[inline]
-    pub(crate) fn of_pixel(h: u64, index: u32) -> Sampler {
+        let pixel_hash = mix64(seed ^ pixel.wrapping_mul(0x9e37_79b9_7f4a_7c15));
         // mix64 is a bijection: within a pixel, distinct indices give distinct keys.
-        let k = mix64(h ^ (index as u64).wrapping_mul(0xd1b5_4a32_d192_ed03));
+        let k = mix64(pixel_hash ^ (index as u64).wrapping_mul(0xd1b5_4a32_d192_ed03));
         Sampler {
             k0: k as u32,
             k1: (k >> 32) as u32,

@@ -32,7 +32,7 @@ pub(crate) struct InstanceData {
     pub flip: bool,
     pub light: Option<u32>,
     /// The mesh is planar (one plane, one shading normal): the woven shadow test's flat
-    /// approximation is exact there; curved meshes trace its second lookup (model.md §8).
+    /// approximation is exact there; curved meshes trace its second lookup (docs/model.md §8, paper §6.3).
     pub planar: bool,
     /// The transform is the identity: hit reconstruction skips the vector transforms.
     pub identity: bool,

@@ -363,13 +363,6 @@ pub enum SceneError {
         /// The material id.
         material: u32,
     },
-    /// A material refers to a texture id that was not added.
-    UnknownTexture {
-        /// The material.
-        material: usize,
-        /// The texture id.
-        texture: u32,
-    },
     /// An instance transform is not finite or not invertible.
     BadTransform {
         /// The instance.
@@ -408,9 +401,6 @@ impl fmt::Display for SceneError {
                     f,
                     "instance {instance} refers to unknown material {material}"
                 )
-            }
-            SceneError::UnknownTexture { material, texture } => {
-                write!(f, "material {material} refers to unknown texture {texture}")
             }
             SceneError::BadTransform { instance } => {
                 write!(

@@ -18,6 +18,12 @@ pub struct ConductorBsdf {
 }
 
 impl ConductorBsdf {
+    /// True for a perfect mirror (`α` below [`SMOOTH_ALPHA`]): one delta lobe.
+    #[inline(always)]
+    pub fn is_delta(&self) -> bool {
+        self.alpha < SMOOTH_ALPHA
+    }
+
     /// `(f · |cos θi|, pdf)` of the rough lobe for `wo`, `wi` on the `+z` side (the caller
     /// mirrors them there): the half vector, `D` and `Λ(wo)` computed once for both. The same
     /// operations, in the same order, as [`Bsdf::eval`] and [`Bsdf::pdf`] apart (so the results
@@ -45,7 +51,7 @@ impl ConductorBsdf {
     /// both; the shared half vector, `D` and `Λ(wo)` are computed once).
     #[inline]
     pub fn eval_pdf(&self, wo: Vec3, wi: Vec3) -> (Vec3, f32) {
-        if self.alpha < SMOOTH_ALPHA || wo.z * wi.z <= 0.0 {
+        if self.is_delta() || wo.z * wi.z <= 0.0 {
             return (Vec3::ZERO, 0.0);
         }
         let s = wo.z.signum();
@@ -71,7 +77,7 @@ impl Bsdf for ConductorBsdf {
         }
         let s = wo.z.signum();
         let wo_u = wo * s;
-        if self.alpha < SMOOTH_ALPHA {
+        if self.is_delta() {
             let wi = Vec3::new(-wo.x, -wo.y, wo.z);
             return Some(BsdfSample {
                 wi,

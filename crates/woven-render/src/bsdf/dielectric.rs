@@ -18,6 +18,13 @@ pub struct DielectricBsdf {
 }
 
 impl DielectricBsdf {
+    /// True for a smooth interface (`α` below [`SMOOTH_ALPHA`]) or no interface at all
+    /// (`η = 1`): delta lobes only.
+    #[inline(always)]
+    pub fn is_delta(&self) -> bool {
+        self.alpha < SMOOTH_ALPHA || self.eta == 1.0
+    }
+
     /// Generalised half vector on the `+z` side, and the relative IOR `η'` of the pair.
     #[inline]
     fn half(&self, wo: Vec3, wi: Vec3) -> Option<(Vec3, f32, bool)> {
@@ -48,7 +55,7 @@ impl DielectricBsdf {
 impl Bsdf for DielectricBsdf {
     /// Microfacet reflection + refraction `f · |cos θi|`; 0 for a smooth interface.
     fn eval(&self, wo: Vec3, wi: Vec3) -> Vec3 {
-        if self.alpha < SMOOTH_ALPHA || self.eta == 1.0 {
+        if self.is_delta() {
             return Vec3::ZERO;
         }
         let Some((wm, etap, refl)) = self.half(wo, wi) else {
@@ -70,7 +77,7 @@ impl Bsdf for DielectricBsdf {
     }
 
     fn pdf(&self, wo: Vec3, wi: Vec3) -> f32 {
-        if self.alpha < SMOOTH_ALPHA || self.eta == 1.0 {
+        if self.is_delta() {
             return 0.0;
         }
         let Some((wm, etap, refl)) = self.half(wo, wi) else {
@@ -94,7 +101,7 @@ impl Bsdf for DielectricBsdf {
         }
         let n = Vec3::new(0.0, 0.0, wo.z.signum());
         let etap_o = if wo.z > 0.0 { self.eta } else { 1.0 / self.eta };
-        if self.alpha < SMOOTH_ALPHA || self.eta == 1.0 {
+        if self.is_delta() {
             let r = fresnel_dielectric(wo.z, self.eta);
             let t = 1.0 - r;
             if uc < r / (r + t) {

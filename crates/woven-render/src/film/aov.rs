@@ -4,8 +4,8 @@
 /// An arbitrary output variable recorded at the first non-null surface a camera ray meets
 /// (the mean over the pixel's samples). The woven debug views are 0 on other materials.
 ///
-/// To add one: a variant with its [`Aov::channel_names`] and [`Aov::name`], the value recorded
-/// in `integrator::Primary`, and written in `render::render_tile`'s AOV `match`.
+/// To add one: a variant with its [`Aov::channel_names`], [`Aov::name`] and [`Aov::key`], and
+/// its value in the integrator's first-hit record (`integrator/primary.rs`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Aov {
     /// BSDF reflectance estimate (RGB); 0 where the ray escapes. For the woven BYSDF, which has

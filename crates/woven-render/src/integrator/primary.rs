@@ -2,6 +2,8 @@
 
 use glam::Vec3;
 
+use crate::film::Aov;
+
 /// What the camera ray saw at its first non-null surface (for the AOVs).
 #[derive(Clone, Copy, Debug, Default)]
 pub(crate) struct Primary {
@@ -14,6 +16,26 @@ pub(crate) struct Primary {
     pub woven: WovenDebug,
     /// 1 when the camera ray crossed a woven yarn gap before its first scattering vertex.
     pub gap: f32,
+}
+
+impl Primary {
+    /// The value of AOV `a` for this record (the first `a.channels()` entries are used).
+    #[inline]
+    pub(crate) fn aov(&self, a: Aov) -> [f32; 3] {
+        match a {
+            Aov::Albedo => self.albedo.to_array(),
+            Aov::Normal => self.normal.to_array(),
+            Aov::Depth => [self.depth, 0.0, 0.0],
+            Aov::Uv => [self.uv.x, self.uv.y, 0.0],
+            Aov::YarnNormal => self.woven.yarn_normal.to_array(),
+            Aov::YarnFamily => [self.woven.family, 0.0, 0.0],
+            Aov::YarnId => [self.woven.yarn_id, 0.0, 0.0],
+            Aov::LateralPhase => [self.woven.s, 0.0, 0.0],
+            Aov::Attenuation => [self.woven.tau, 0.0, 0.0],
+            Aov::GapMask => [self.gap, 0.0, 0.0],
+            Aov::UvOffset => [self.woven.uv_offset.x, self.woven.uv_offset.y, 0.0],
+        }
+    }
 }
 
 /// The woven material's debug views at the first scattering vertex.

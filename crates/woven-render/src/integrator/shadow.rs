@@ -1,7 +1,6 @@
 //! Shadow rays: transmittance towards a light and the woven inter-yarn shadow factor.
 
 use glam::Vec3;
-use woven_core::weave::mapping::MeshPoint;
 
 use super::state::{Counters, PathOptions};
 use crate::bsdf::HitBsdf;
@@ -68,7 +67,8 @@ pub(crate) fn transmittance(
 /// ([`woven_core::woven::WovenMaterial::shadow_query`]): `None` until first used.
 pub(super) type ShadowCache = Option<Option<woven_core::weave::shadow::ShadowQuery>>;
 
-/// The vertex's reflection shadow factor for the world direction `wi` (model.md §8). On a
+/// The vertex's reflection shadow factor for the world direction `wi` (docs/model.md §8, paper
+/// §6.3). On a
 /// planar cloth mesh the woven test uses its flat approximation; on a curved one its second
 /// lookup is traced: from the yarn point `P_Y` below (or above) the mesh along `±wi` to the
 /// fabric mesh itself, then the light-side parallax at that mesh point. `wo_l` is the vertex's
@@ -113,14 +113,7 @@ pub(super) fn woven_shadow_factor(
     match scene.intersect(p_y, dir, 0.0, reach, u32::MAX) {
         Some(h2) if h2.ctx.instance == ctx.instance => {
             let c2 = &h2.ctx;
-            let f2 = &c2.frame;
-            let p2 = MeshPoint {
-                uv: c2.uv,
-                dpdu: f2.to_local(c2.dpdu),
-                dpdv: f2.to_local(c2.dpdv),
-                ng: f2.to_local(c2.geometric_normal),
-            };
-            if geometry.visible_from(&p2, f2.to_local(wi), h) {
+            if geometry.visible_from(&c2.mesh_point(), c2.frame.to_local(wi), h) {
                 1.0
             } else {
                 0.0

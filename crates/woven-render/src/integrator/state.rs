@@ -1,6 +1,9 @@
-//! What a path carries from vertex to vertex, the options it runs with and its ray counters.
+//! What a path carries from vertex to vertex, what it reads at every vertex, the options it runs
+//! with and its ray counters.
 
 use glam::{Vec3, Vec3A};
+
+use crate::scene::Scene;
 
 /// Per-path options (copied from the render settings).
 #[derive(Clone, Copy, Debug)]
@@ -9,6 +12,35 @@ pub(crate) struct PathOptions {
     pub max_null_events: u32,
     pub rr_depth: u32,
     pub bsdf_only: bool,
+}
+
+/// What every vertex of a path reads: the scene, the options and two constants of the scene.
+#[derive(Clone, Copy)]
+pub(super) struct PathContext<'s> {
+    pub scene: &'s Scene,
+    pub opts: &'s PathOptions,
+    /// The ray offset off surfaces ([`Scene::eps`]).
+    pub eps: f32,
+    /// The probability of choosing a given light for next-event estimation (uniform over the
+    /// scene's lights; 0 without lights).
+    pub light_pdf: f32,
+}
+
+impl<'s> PathContext<'s> {
+    #[inline(always)]
+    pub fn new(scene: &'s Scene, opts: &'s PathOptions) -> PathContext<'s> {
+        let n_lights = scene.lights.len();
+        PathContext {
+            scene,
+            opts,
+            eps: scene.eps(),
+            light_pdf: if n_lights > 0 {
+                1.0 / n_lights as f32
+            } else {
+                0.0
+            },
+        }
+    }
 }
 
 /// Ray counters of one thread / tile.

@@ -7,7 +7,7 @@ use woven_core::sampling::power_heuristic;
 
 use super::primary::{Primary, WovenDebug};
 use super::shadow::{ShadowCache, offset, transmittance, woven_shadow_factor};
-use super::state::{Counters, PathOptions, PathState};
+use super::state::{Counters, PathContext, PathState};
 use crate::bsdf::{ConductorBsdf, DielectricBsdf, HitBsdf, ThinDielectricBsdf};
 use crate::hit::SurfaceHit;
 use crate::material::BsdfAtHit;
@@ -46,7 +46,8 @@ fn sample_light(
 /// BSDF type, so the per-call `match` of [`HitBsdf`] (delta test, eval, pdf, sample, the woven
 /// shadow test) happens once per vertex instead of once per call.
 pub(super) trait VertexBsdf: Bsdf {
-    /// A woven yarn point: the inter-yarn shadow factor applies (model.md §8).
+    /// A woven yarn point: the inter-yarn shadow factor applies (docs/model.md §8, paper §5.3,
+    /// §6.3).
     const WOVEN: bool = false;
     /// [`Bsdf::sample`] reads its `uc` (lobe choice); when false the vertex skips that number
     /// of the stream instead of converting it (`tests::uc_free_bsdfs_ignore_uc`).
@@ -73,7 +74,7 @@ impl VertexBsdf for ConductorBsdf {
     const USES_UC: bool = false;
     #[inline(always)]
     fn delta_only(&self) -> bool {
-        self.alpha < crate::bsdf::microfacet::SMOOTH_ALPHA
+        self.is_delta()
     }
     /// Eval and pdf share the half vector, `D` and `Λ(wo)`.
     #[inline(always)]
@@ -90,7 +91,7 @@ impl VertexBsdf for ConductorBsdf {
 impl VertexBsdf for DielectricBsdf {
     #[inline(always)]
     fn delta_only(&self) -> bool {
-        self.alpha < crate::bsdf::microfacet::SMOOTH_ALPHA || self.eta == 1.0
+        self.is_delta()
     }
 }
 
@@ -126,28 +127,22 @@ impl VertexBsdf for crate::bsdf::ExplicitYarnHit<'_> {
     }
 }
 
-/// A surface hit of the path: what [`Vertex::vertex`] reads besides the path state.
-pub(super) struct Vertex<'s, 'h> {
-    pub(super) scene: &'s Scene,
-    pub(super) hit: &'h SurfaceHit,
-    pub(super) eps: f32,
-    pub(super) sel_pdf: f32,
-    /// Distance along the path from the camera to the hit (the depth AOV).
-    pub(super) travelled: f32,
+/// A scattering vertex of the path: what [`Vertex::vertex`] reads besides the path state.
+pub(super) struct Vertex<'a, 's> {
+    pub(super) cx: &'a PathContext<'s>,
+    pub(super) hit: &'a SurfaceHit,
 }
 
-impl<'s> Vertex<'s, '_> {
+impl<'s> Vertex<'_, 's> {
     /// A scattering vertex with BSDF `b` (the variant inside `bh.bsdf`): the primary-hit
     /// record, the depth cap, then [`Vertex::scatter`]. False when the path ends here.
-    #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     pub(super) fn vertex<B: VertexBsdf, const AOV: bool>(
         &self,
         b: &B,
-        bh: &BsdfAtHit<'s>,
+        bh: &BsdfAtHit<'_>,
         st: &mut PathState,
         sampler: &mut Sampler,
-        opts: &PathOptions,
         counters: &mut Counters,
         primary: &mut Primary,
     ) -> bool {
@@ -177,33 +172,31 @@ impl<'s> Vertex<'s, '_> {
                 hit: true,
                 albedo: bh.bsdf.albedo().unwrap_or(Vec3::ZERO),
                 normal: if n.dot(ctx.wo) < 0.0 { -n } else { n },
-                depth: self.travelled,
+                depth: st.travelled,
                 uv: ctx.uv,
                 woven,
                 gap: primary.gap,
             };
         }
-        if st.bounces >= opts.max_depth {
+        if st.bounces >= self.cx.opts.max_depth {
             return false;
         }
-        self.scatter::<B, AOV>(b, bh, st, sampler, opts, counters, primary)
+        self.scatter::<B, AOV>(b, bh, st, sampler, counters, primary)
     }
 
     /// Next-event estimation and BSDF sampling at the vertex with BSDF `b` (the vertex's
     /// `bh.bsdf`, unwrapped); updates `st` for the next ray. False when the path ends here.
-    #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     fn scatter<B: VertexBsdf, const AOV: bool>(
         &self,
         b: &B,
-        bh: &BsdfAtHit<'s>,
+        bh: &BsdfAtHit<'_>,
         st: &mut PathState,
         sampler: &mut Sampler,
-        opts: &PathOptions,
         counters: &mut Counters,
         primary: &mut Primary,
     ) -> bool {
-        let (scene, hit) = (self.scene, self.hit);
+        let (scene, hit, opts) = (self.cx.scene, self.hit, self.cx.opts);
         let frame = &bh.frame;
         let ctx = &hit.ctx;
         let n_lights = scene.lights.len();
@@ -231,10 +224,10 @@ impl<'s> Vertex<'s, '_> {
                     f
                 };
                 if f.max_element() > 0.0 && ls.pdf > 0.0 {
-                    let origin = offset(p, ng, ls.wi, self.eps);
+                    let origin = offset(p, ng, ls.wi, self.cx.eps);
                     let tr = transmittance(scene, origin, ls.wi, ls.dist, hit.slot, opts, counters);
                     if tr.max_element() > 0.0 {
-                        let pl = ls.pdf * self.sel_pdf;
+                        let pl = ls.pdf * self.cx.light_pdf;
                         let w = if ls.delta {
                             1.0
                         } else {
@@ -277,7 +270,7 @@ impl<'s> Vertex<'s, '_> {
         st.prev_delta = bs.delta;
         st.prev_p = p;
         st.bounces += 1;
-        st.o = offset(p, ng, wi, self.eps);
+        st.o = offset(p, ng, wi, self.cx.eps);
         st.d = wi;
         st.skip = hit.slot;
 

@@ -1,18 +1,13 @@
-//! The explicit-yarn reference material (issue "woven model inside the renderer" §3; model.md
-//! §5.11, §10.2): the swept tubes of [`woven_core::reference`] tessellated into real triangles
-//! in the scene's BVH, shaded by [`ExplicitYarnShading`] (an entry and an exit vertex per yarn
-//! crossing, the BYSDF lobes at each, Beer–Lambert attenuation inside).
-//!
-//! [`ExplicitYarnCloth::new`] builds, from the same [`WovenParams`] as a
-//! [`Material::Woven`] cloth and a flat layout ([`ClothLayout`]: the world size of the UV
-//! square), one mesh and one [`Material::ExplicitYarn`] per yarn family, so that one cloth can be
-//! rendered both ways: the surface model on a `Mesh::rectangle(size_u, size_v, ..)` quad, or the
-//! explicit tubes on the same footprint ([`ExplicitYarnCloth::add_to`] with the same transform).
+//! The explicit-yarn reference material (docs/model.md §5.11, §10.2): the swept tubes of
+//! [`woven_core::reference`] tessellated into real triangles in the scene's BVH, shaded by
+//! [`ExplicitYarnShading`] (an entry and an exit vertex per yarn crossing, the BYSDF lobes at
+//! each, Beer–Lambert attenuation inside). The tube meshes and their materials are built by
+//! `explicit_yarn_cloth`.
 //!
 //! ## How a tube hit is shaded
 //!
 //! * **Frame.** `z` = the interpolated (outward) mesh normal, `y` along the tube
-//!   ([`tube_frame`]). The tube direction reaches the hit as `dP/dU`: the meshes built here carry
+//!   ([`tube_frame`]). The tube direction reaches the hit as `dP/dU`: the tube meshes carry
 //!   per-corner UVs chosen so that each triangle's `dP/dU` is the unit tube tangent projected on
 //!   the triangle (the UVs mean nothing else), so the tangent follows any instance transform
 //!   without a mesh channel of its own.
@@ -42,7 +37,7 @@ use woven_core::woven::ParamError;
 use crate::bsdf::ExplicitYarnHit;
 use crate::hit::HitContext;
 
-/// The per-family payload of [`Material::ExplicitYarn`]: the family's explicit-yarn shading.
+/// The per-family payload of the explicit-yarn material: the family's explicit-yarn shading.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ExplicitYarn {
     /// Which family the tubes carrying this material belong to.

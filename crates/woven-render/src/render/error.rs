@@ -2,7 +2,7 @@
 
 use std::fmt;
 
-/// A render could not start ([`crate::render()`]).
+/// A render could not start.
 #[derive(Clone, Debug, PartialEq)]
 #[non_exhaustive]
 pub enum RenderError {

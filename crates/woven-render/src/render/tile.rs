@@ -3,7 +3,6 @@
 use glam::{Vec2, Vec3};
 
 use super::settings::RenderSettings;
-use crate::film::Aov;
 use crate::integrator::{Counters, PathOptions, Primary, li};
 use crate::sampler::Sampler;
 use crate::scene::Scene;
@@ -24,25 +23,6 @@ pub(crate) struct TileResult {
     pub aov: Vec<f64>,
     pub counters: Counters,
     pub non_finite: u64,
-}
-
-/// The value of AOV `a` for a sample whose camera path recorded `primary` (the first
-/// `a.channels()` entries are used).
-#[inline]
-pub(crate) fn aov_value(a: Aov, primary: &Primary) -> [f32; 3] {
-    match a {
-        Aov::Albedo => primary.albedo.to_array(),
-        Aov::Normal => primary.normal.to_array(),
-        Aov::Depth => [primary.depth, 0.0, 0.0],
-        Aov::Uv => [primary.uv.x, primary.uv.y, 0.0],
-        Aov::YarnNormal => primary.woven.yarn_normal.to_array(),
-        Aov::YarnFamily => [primary.woven.family, 0.0, 0.0],
-        Aov::YarnId => [primary.woven.yarn_id, 0.0, 0.0],
-        Aov::LateralPhase => [primary.woven.s, 0.0, 0.0],
-        Aov::Attenuation => [primary.woven.tau, 0.0, 0.0],
-        Aov::GapMask => [primary.gap, 0.0, 0.0],
-        Aov::UvOffset => [primary.woven.uv_offset.x, primary.woven.uv_offset.y, 0.0],
-    }
 }
 
 /// Renders the samples `from..to` of every pixel of `t`. `AOV`: whether any AOV is recorded
@@ -100,7 +80,7 @@ pub(crate) fn render_tile<const AOV: bool>(
                 }
                 let mut c = lk * aov_ch;
                 for a in &s.aovs {
-                    let v = aov_value(*a, &primary);
+                    let v = primary.aov(*a);
                     for &vv in v.iter().take(a.channels()) {
                         aov[c] += if vv.is_finite() { vv as f64 } else { 0.0 };
                         c += 1;
