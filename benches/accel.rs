@@ -1,14 +1,13 @@
-//! Ray-query benchmark of woven-render's acceleration structure, per BVH layout: closest hits
+//! Ray-query benchmark of woven-render's acceleration structure: closest hits
 //! (`Scene::hit_distance`: traversal and triangle test only, no hit reconstruction) and shadow
 //! rays (`Scene::occluded`, any hit), in rays/s, on
 //!
 //! - `sphere200k`: a 200,000-triangle UV sphere on a ground quad (the Mitsuba cross-check's
 //!   mesh scene): camera rays, then diffuse-like bounce rays from the hits (random hemisphere
 //!   directions, many escaping) and shadow rays from the hits to a point light;
-//! - `quad`: one 2-triangle quad (no hierarchy: the flat list), the same three ray kinds.
+//! - `quad`: one 2-triangle quad, the same three ray kinds.
 //!
-//! Layouts: `bvh8` (the default; the 8-wide AVX2 BVH, or the 4-wide one without AVX2), `bvh4`,
-//! `cwbvh`. The scene build time of each layout is printed to stderr.
+//! The scene build time is printed to stderr.
 //!
 //! `cargo bench --bench accel -- --warm-up-time 1 --measurement-time 3`
 
@@ -22,7 +21,7 @@ const EYE: Vec3 = Vec3::new(0.0, -4.0, 2.0);
 const TARGET: Vec3 = Vec3::new(0.0, 0.0, 0.8);
 const LIGHT: Vec3 = Vec3::new(2.0, -3.0, 4.0);
 
-fn scene(sphere: bool, kind: BvhKind) -> Scene {
+fn scene(sphere: bool) -> Scene {
     let mut b = SceneBuilder::new();
     let white = b.add_material(Material::Diffuse {
         reflectance: Vec3::splat(0.7),
@@ -49,27 +48,15 @@ fn scene(sphere: bool, kind: BvhKind) -> Scene {
         },
         fov_y_degrees: 60.0,
     });
-    b.set_bvh(kind);
     b.build().unwrap()
 }
 
-/// A small xorshift generator (fixed seed: every layout sees the same rays).
-struct Rng(u64);
-
-impl Rng {
-    fn f32(&mut self) -> f32 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        (self.0 >> 40) as f32 / (1u64 << 24) as f32
-    }
-
-    fn sphere(&mut self) -> Vec3 {
-        let z = 1.0 - 2.0 * self.f32();
-        let phi = std::f32::consts::TAU * self.f32();
-        let r = (1.0 - z * z).max(0.0).sqrt();
-        Vec3::new(r * phi.cos(), r * phi.sin(), z)
-    }
+/// A uniform direction from `s` (fixed seed: every run sees the same rays).
+fn sphere_dir(s: &mut Sampler) -> Vec3 {
+    let z = 1.0 - 2.0 * s.next_1d();
+    let phi = std::f32::consts::TAU * s.next_1d();
+    let r = (1.0 - z * z).max(0.0).sqrt();
+    Vec3::new(r * phi.cos(), r * phi.sin(), z)
 }
 
 /// Camera rays of an `n × n` 60° pinhole camera, bounce rays (`(origin, direction)`) and
@@ -88,7 +75,7 @@ fn rays(s: &Scene, n: u32) -> (Vec<(Vec3, Vec3)>, Vec<(Vec3, Vec3)>, Vec<(Vec3, 
             camera.push((EYE, (fwd + right * sx + up * sy).normalize()));
         }
     }
-    let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
+    let mut rng = Sampler::new(0x9e37_79b9_7f4a_7c15, 0, 0, 0);
     let (mut bounce, mut shadow) = (Vec::new(), Vec::new());
     for &(o, d) in &camera {
         let Some(h) = s.closest_hit(o, d) else {
@@ -97,7 +84,7 @@ fn rays(s: &Scene, n: u32) -> (Vec<(Vec3, Vec3)>, Vec<(Vec3, Vec3)>, Vec<(Vec3, 
         let n = h.geometric_normal;
         let n = if n.dot(d) > 0.0 { -n } else { n };
         let p = h.position + n * 1e-4;
-        let w = rng.sphere();
+        let w = sphere_dir(&mut rng);
         bounce.push((p, if w.dot(n) < 0.0 { -w } else { w }));
         let l = LIGHT - p;
         let dist = l.length();
@@ -108,44 +95,38 @@ fn rays(s: &Scene, n: u32) -> (Vec<(Vec3, Vec3)>, Vec<(Vec3, Vec3)>, Vec<(Vec3, 
 
 fn accel(c: &mut Criterion) {
     for (scene_name, sphere) in [("sphere200k", true), ("quad", false)] {
-        for (name, kind) in [
-            ("bvh8", BvhKind::Bvh8),
-            ("bvh4", BvhKind::Bvh4),
-            ("cwbvh", BvhKind::CwBvh),
-        ] {
-            let t0 = std::time::Instant::now();
-            let s = scene(sphere, kind);
-            eprintln!(
-                "{scene_name} {name}: {} triangles, build {:?}",
-                s.triangle_count(),
-                t0.elapsed()
-            );
-            let (camera, bounce, shadow) = rays(&s, 128);
-            let mut g = c.benchmark_group(format!("accel_{scene_name}_{name}"));
-            for (kind_name, set) in [("camera", &camera), ("bounce", &bounce)] {
-                g.throughput(Throughput::Elements(set.len() as u64));
-                g.bench_function(kind_name, |b| {
-                    b.iter(|| {
-                        let mut hits = 0u32;
-                        for &(o, d) in set.iter() {
-                            hits += s.hit_distance(o, d, f32::INFINITY).is_some() as u32;
-                        }
-                        black_box(hits)
-                    })
-                });
-            }
-            g.throughput(Throughput::Elements(shadow.len() as u64));
-            g.bench_function("shadow", |b| {
+        let t0 = std::time::Instant::now();
+        let s = scene(sphere);
+        eprintln!(
+            "{scene_name}: {} triangles, build {:?}",
+            s.triangle_count(),
+            t0.elapsed()
+        );
+        let (camera, bounce, shadow) = rays(&s, 128);
+        let mut g = c.benchmark_group(format!("accel_{scene_name}"));
+        for (kind_name, set) in [("camera", &camera), ("bounce", &bounce)] {
+            g.throughput(Throughput::Elements(set.len() as u64));
+            g.bench_function(kind_name, |b| {
                 b.iter(|| {
-                    let mut occluded = 0u32;
-                    for &(o, d, t) in &shadow {
-                        occluded += s.occluded(o, d, t) as u32;
+                    let mut hits = 0u32;
+                    for &(o, d) in set.iter() {
+                        hits += s.hit_distance(o, d, f32::INFINITY).is_some() as u32;
                     }
-                    black_box(occluded)
+                    black_box(hits)
                 })
             });
-            g.finish();
         }
+        g.throughput(Throughput::Elements(shadow.len() as u64));
+        g.bench_function("shadow", |b| {
+            b.iter(|| {
+                let mut occluded = 0u32;
+                for &(o, d, t) in &shadow {
+                    occluded += s.occluded(o, d, t) as u32;
+                }
+                black_box(occluded)
+            })
+        });
+        g.finish();
     }
 }
 

@@ -1,7 +1,6 @@
 //! Criterion benchmarks of woven-render: closest-hit and shadow rays on a 200k-triangle mesh
-//! (UV sphere 317×317 + ground, as dependencies.md §1) for each BVH layout, in rays/s, a
-//! whole single-threaded render of a diffuse scene, and the Mitsuba cross-check scenes, in
-//! samples/s.
+//! (UV sphere 317×317 + ground), in rays/s, a whole single-threaded render of a diffuse scene,
+//! and the Mitsuba cross-check scenes, in samples/s.
 //!
 //! `cargo bench --bench render -- --warm-up-time 1 --measurement-time 3`
 
@@ -11,7 +10,7 @@ use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use glam::{Affine3A, Vec3};
 use woven_render::*;
 
-fn scene(kind: BvhKind) -> Scene {
+fn scene() -> Scene {
     let mut b = SceneBuilder::new();
     let sphere = b.add_mesh(Mesh::sphere(1.0, 317, 317).unwrap());
     let ground = b.add_mesh(Mesh::rectangle(20.0, 20.0, 1, 1).unwrap());
@@ -38,7 +37,6 @@ fn scene(kind: BvhKind) -> Scene {
         },
         fov_y_degrees: 60.0,
     });
-    b.set_bvh(kind);
     b.build().unwrap()
 }
 
@@ -62,57 +60,50 @@ fn primary_rays(n: u32) -> Vec<(Vec3, Vec3)> {
 
 fn rays(c: &mut Criterion) {
     let rays = primary_rays(256);
-    for (name, kind) in [
-        ("cwbvh", BvhKind::CwBvh),
-        ("bvh2", BvhKind::Bvh2),
-        ("bvh4", BvhKind::Bvh4),
-    ] {
-        let t0 = std::time::Instant::now();
-        let s = scene(kind);
-        eprintln!(
-            "{name}: {} triangles, scene build (BVH included) {:?}",
-            s.triangle_count(),
-            t0.elapsed()
-        );
-        let light = Vec3::new(2.0, -3.0, 4.0);
-        let shadow: Vec<(Vec3, Vec3, f32)> = rays
-            .iter()
-            .filter_map(|&(o, d)| {
-                let t = s.hit_distance(o, d, f32::INFINITY)?;
-                let p = o + d * t * (1.0 - 1e-4);
-                let l = light - p;
-                let dist = l.length();
-                Some((p, l / dist, dist * 0.9999))
-            })
-            .collect();
-        let mut g = c.benchmark_group(format!("rays_{name}"));
-        g.throughput(Throughput::Elements(rays.len() as u64));
-        g.bench_function("closest_hit", |b| {
-            b.iter(|| {
-                let mut hits = 0u32;
-                for &(o, d) in &rays {
-                    hits += s.hit_distance(o, d, f32::INFINITY).is_some() as u32;
-                }
-                black_box(hits)
-            })
-        });
-        g.throughput(Throughput::Elements(shadow.len() as u64));
-        g.bench_function("shadow", |b| {
-            b.iter(|| {
-                let mut occluded = 0u32;
-                for &(o, d, t) in &shadow {
-                    occluded += s.occluded(o, d, t) as u32;
-                }
-                black_box(occluded)
-            })
-        });
-        g.finish();
-    }
+    let t0 = std::time::Instant::now();
+    let s = scene();
+    eprintln!(
+        "{} triangles, scene build (BVH included) {:?}",
+        s.triangle_count(),
+        t0.elapsed()
+    );
+    let light = Vec3::new(2.0, -3.0, 4.0);
+    let shadow: Vec<(Vec3, Vec3, f32)> = rays
+        .iter()
+        .filter_map(|&(o, d)| {
+            let t = s.hit_distance(o, d, f32::INFINITY)?;
+            let p = o + d * t * (1.0 - 1e-4);
+            let l = light - p;
+            let dist = l.length();
+            Some((p, l / dist, dist * 0.9999))
+        })
+        .collect();
+    let mut g = c.benchmark_group("rays");
+    g.throughput(Throughput::Elements(rays.len() as u64));
+    g.bench_function("closest_hit", |b| {
+        b.iter(|| {
+            let mut hits = 0u32;
+            for &(o, d) in &rays {
+                hits += s.hit_distance(o, d, f32::INFINITY).is_some() as u32;
+            }
+            black_box(hits)
+        })
+    });
+    g.throughput(Throughput::Elements(shadow.len() as u64));
+    g.bench_function("shadow", |b| {
+        b.iter(|| {
+            let mut occluded = 0u32;
+            for &(o, d, t) in &shadow {
+                occluded += s.occluded(o, d, t) as u32;
+            }
+            black_box(occluded)
+        })
+    });
+    g.finish();
 }
 
 fn whole_render(c: &mut Criterion) {
-    let s = scene(BvhKind::CwBvh);
-    let s4 = scene(BvhKind::Bvh4);
+    let s = scene();
     let settings = RenderSettings {
         width: 64,
         height: 64,
@@ -127,16 +118,13 @@ fn whole_render(c: &mut Criterion) {
     g.bench_function("64x64x4spp_1thread", |b| {
         b.iter(|| black_box(render(&s, &settings, &RenderControl::default()).unwrap()))
     });
-    g.bench_function("64x64x4spp_1thread_bvh4", |b| {
-        b.iter(|| black_box(render(&s4, &settings, &RenderControl::default()).unwrap()))
-    });
     g.finish();
 }
 
 /// The Mitsuba cross-check scenes (`examples/mitsuba_crosscheck.rs`: diffuse quad with a
 /// point light, and the rough gold sphere and the 200k-triangle sphere on a floor under a
 /// point light and a constant environment; path depth 7, box filter), 96 × 96 × 4 spp on one
-/// thread, with obvhs' CWBVH and woven's BVH4 side by side in one process.
+/// thread.
 fn mitsuba_scenes(c: &mut Criterion) {
     let diffuse = Material::Diffuse {
         reflectance: Vec3::new(0.8, 0.5, 0.2),
@@ -147,8 +135,7 @@ fn mitsuba_scenes(c: &mut Criterion) {
                  light: Light,
                  eye: Vec3,
                  target: Vec3,
-                 fov: f32,
-                 kind: BvhKind| {
+                 fov: f32| {
         let mut b = SceneBuilder::new();
         for (mesh, material) in meshes {
             let m = b.add_mesh(mesh);
@@ -167,10 +154,9 @@ fn mitsuba_scenes(c: &mut Criterion) {
             },
             fov_y_degrees: fov,
         });
-        b.set_bvh(kind);
         b.build().unwrap()
     };
-    let sphere_scene = |sphere: Mesh, material: Material, kind| {
+    let sphere_scene = |sphere: Mesh, material: Material| {
         build(
             vec![
                 (sphere, material),
@@ -184,7 +170,6 @@ fn mitsuba_scenes(c: &mut Criterion) {
             Vec3::new(0.0, -5.0, 2.5),
             Vec3::new(0.0, 0.0, 0.6),
             40.0,
-            kind,
         )
     };
     let gold = Material::Conductor {
@@ -208,19 +193,16 @@ fn mitsuba_scenes(c: &mut Criterion) {
             Vec3::new(0.0, -2.5, 3.5),
             Vec3::ZERO,
             45.0,
-            BvhKind::default(),
         ),
     )];
-    for (name, kind) in [("", BvhKind::default()), ("_bvh4", BvhKind::Bvh4)] {
-        scenes.push((
-            format!("rough_conductor{name}"),
-            sphere_scene(Mesh::sphere(1.0, 64, 32).unwrap(), gold.clone(), kind),
-        ));
-        scenes.push((
-            format!("mesh_200k{name}"),
-            sphere_scene(Mesh::sphere(1.0, 317, 317).unwrap(), white.clone(), kind),
-        ));
-    }
+    scenes.push((
+        "rough_conductor".to_string(),
+        sphere_scene(Mesh::sphere(1.0, 64, 32).unwrap(), gold),
+    ));
+    scenes.push((
+        "mesh_200k".to_string(),
+        sphere_scene(Mesh::sphere(1.0, 317, 317).unwrap(), white),
+    ));
     let settings = RenderSettings {
         width: 96,
         height: 96,

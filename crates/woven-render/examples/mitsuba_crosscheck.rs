@@ -2,9 +2,9 @@
 //! meshes as OBJ, the image as PFM and one JSON line (mean per channel, render seconds).
 //!
 //! Driven by `scripts/mitsuba_crosscheck.py` (not part of CI):
-//! `cargo run --release --example mitsuba_crosscheck -- OUT_DIR [WIDTH SPP THREADS [SCENE [BVH]]]`
+//! `cargo run --release --example mitsuba_crosscheck -- OUT_DIR [WIDTH SPP THREADS [SCENE]]`
 //! (`SCENE`: render only the scene of that name, e.g. for a callgrind profile, `all` for every
-//! scene; `BVH`: `bvh8` (the default: 8-wide with AVX2, else `bvh4`), `bvh4`, `cwbvh` or `bvh2`).
+//! scene).
 //! Depth: `max_depth` here counts scattering bounces; Mitsuba's `max_depth` also counts the
 //! camera ray, so the script passes `max_depth + 1` to Mitsuba.
 
@@ -203,12 +203,6 @@ fn main() {
     let spp: u32 = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(64);
     let threads: usize = args.get(4).and_then(|s| s.parse().ok()).unwrap_or(2);
     let only = args.get(5).cloned().filter(|n| n != "all");
-    let bvh = match args.get(6).map(String::as_str) {
-        Some("cwbvh") => BvhKind::CwBvh,
-        Some("bvh2") => BvhKind::Bvh2,
-        Some("bvh4") => BvhKind::Bvh4,
-        _ => BvhKind::default(),
-    };
     std::fs::create_dir_all(&out).expect("create output dir");
     for s in scenes() {
         if only.as_deref().is_some_and(|n| n != s.name)
@@ -237,7 +231,6 @@ fn main() {
             },
             fov_y_degrees: s.fov_y,
         });
-        b.set_bvh(bvh);
         let scene = b.build().expect("scene");
         let settings = RenderSettings {
             width,

@@ -46,7 +46,6 @@ pub mod scene;
 pub mod scene_builder;
 pub mod texture;
 
-pub use accel::BvhKind;
 pub use bsdf::HitBsdf;
 pub use camera::{Camera, LookAt};
 pub use explicit_yarn_cloth::{ClothLayout, ExplicitYarnCloth, ExplicitYarnError};

@@ -357,7 +357,7 @@ impl SceneLight {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use woven_core::testing::Pcg32;
+    use crate::sampler::Sampler;
 
     /// Lights with `uses_sample() == false` return the same sample for any `u` (the path
     /// skips those numbers), and the others do read it.
@@ -408,11 +408,11 @@ mod tests {
         });
         // ∫ L cos dω over the cone (on a surface facing the sun), estimated from light samples,
         // equals the irradiance.
-        let mut rng = Pcg32::new(9, 9);
+        let mut rng = Sampler::new(9, 9, 0, 0);
         let mut e = 0.0f64;
         let n = 10_000;
         for _ in 0..n {
-            let s = l.sample(Vec3::ZERO, rng.vec2()).unwrap();
+            let s = l.sample(Vec3::ZERO, rng.next_2d()).unwrap();
             assert!(!s.delta);
             let axis = Vec3::new(0.3, 0.2, 1.0).normalize();
             e += (s.li.x * s.wi.dot(axis) / s.pdf) as f64 / n as f64;

@@ -99,6 +99,19 @@ impl Sampler {
 }
 
 #[cfg(test)]
+impl Sampler {
+    /// Uniform in `[lo, hi)` (the crate's tests draw their random numbers from samplers).
+    pub(crate) fn range(&mut self, lo: f32, hi: f32) -> f32 {
+        lo + (hi - lo) * self.next_1d()
+    }
+
+    /// A uniform direction.
+    pub(crate) fn sphere(&mut self) -> glam::Vec3 {
+        woven_core::sampling::sample_uniform_sphere(self.next_2d())
+    }
+}
+
+#[cfg(test)]
 mod tests {
     use super::*;
 

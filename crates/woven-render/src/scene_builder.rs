@@ -9,7 +9,7 @@ use std::fmt;
 
 use glam::{Affine3A, Mat3, Vec3, Vec3A};
 
-use crate::accel::{Accel, BvhKind};
+use crate::accel::Accel;
 use crate::camera::Camera;
 use crate::distribution::Distribution1D;
 use crate::light::{AreaLight, EnvLight, Environment, Light, SceneLight};
@@ -42,7 +42,6 @@ pub struct SceneBuilder {
     lights: Vec<Light>,
     environment: Option<Environment>,
     camera: Option<Camera>,
-    bvh: BvhKind,
 }
 
 impl SceneBuilder {
@@ -94,12 +93,6 @@ impl SceneBuilder {
     /// Sets the camera (required).
     pub fn set_camera(&mut self, camera: Camera) -> &mut Self {
         self.camera = Some(camera);
-        self
-    }
-
-    /// Chooses the BVH layout (default [`BvhKind::Bvh8`]: 8-wide on AVX2 CPUs, else 4-wide).
-    pub fn set_bvh(&mut self, kind: BvhKind) -> &mut Self {
-        self.bvh = kind;
         self
     }
 
@@ -199,7 +192,7 @@ impl SceneBuilder {
                 return Err(SceneError::BadTransform { instance: i });
             }
             let normal_matrix = m3.inverse().transpose();
-            if tri_ref.len() + mesh.triangle_count() > u32::MAX as usize - 1 {
+            if tri_ref.len() + mesh.triangle_count() > Accel::MAX_TRIANGLES {
                 return Err(SceneError::TooLarge);
             }
             any_transmit |= material.may_transmit_shadow();
@@ -258,7 +251,7 @@ impl SceneBuilder {
             .filter(|(_, l)| matches!(l, SceneLight::Directional { delta: false, .. }))
             .map(|(i, _)| i as u32)
             .collect();
-        let accel = Accel::build(&world_tris, self.bvh);
+        let accel = Accel::build(&world_tris);
         let mut flat = Vec::new();
         let slots = accel
             .slot_to_tri
@@ -386,7 +379,7 @@ pub enum SceneError {
     },
     /// No camera was set.
     NoCamera,
-    /// More triangles than 32-bit ids can address.
+    /// More triangles than the BVH addresses (2^29).
     TooLarge,
 }
 
@@ -418,7 +411,13 @@ impl fmt::Display for SceneError {
                 "{what}: expected {expected} texels (width × height), got {got}"
             ),
             SceneError::NoCamera => write!(f, "the scene has no camera"),
-            SceneError::TooLarge => write!(f, "the scene has more triangles than u32 ids address"),
+            SceneError::TooLarge => {
+                write!(
+                    f,
+                    "the scene has more than {} triangles",
+                    Accel::MAX_TRIANGLES
+                )
+            }
         }
     }
 }

@@ -1,34 +1,29 @@
-//! The fixed-capacity traversal stack of the wide BVHs.
+//! The traversal stack: a fixed-capacity stack over storage left uninitialised.
 
 use std::mem::MaybeUninit;
 
-/// A fixed-capacity traversal stack over storage left uninitialised (zeroing a 64-entry array
-/// per ray costs about as much as traversing a small scene). The storage is a separate local
-/// array borrowed by the stack, so that the length stays in a register: with the array inside
-/// the same struct, the compiler reloaded and stored the length in memory around every push
-/// (measured).
-pub(super) struct Stack<'a, T: Copy, const N: usize> {
-    items: &'a mut [MaybeUninit<T>; N],
+/// Capacity of the traversal stack kept on the call stack; a tree that could need more gets its
+/// stack from the heap.
+pub(super) const STACK: usize = 160;
+
+/// A stack over storage left uninitialised (zeroing it per ray would cost about as much as
+/// traversing a small scene). The storage is borrowed from a separate local, so that the length
+/// stays in a register: with the storage inside the same struct, the compiler reloads and
+/// stores the length around every push.
+pub(super) struct Stack<'a, T: Copy> {
+    items: &'a mut [MaybeUninit<T>],
     len: usize,
 }
 
-/// Storage for a [`Stack`].
-pub(super) type StackItems<T, const N: usize> = [MaybeUninit<T>; N];
-
-/// Uninitialised [`Stack`] storage.
-#[inline(always)]
-pub(super) const fn stack_items<T: Copy, const N: usize>() -> StackItems<T, N> {
-    [const { MaybeUninit::uninit() }; N]
-}
-
-impl<'a, T: Copy, const N: usize> Stack<'a, T, N> {
+impl<'a, T: Copy> Stack<'a, T> {
+    /// An empty stack over `items`.
     #[inline(always)]
-    pub(super) fn new(items: &'a mut StackItems<T, N>) -> Self {
+    pub(super) fn new(items: &'a mut [MaybeUninit<T>]) -> Self {
         Stack { items, len: 0 }
     }
 
-    /// Pushes `v` (the build bounds the need by `STACK`; beyond it this panics, it cannot
-    /// read uninitialised memory).
+    /// Pushes `v` (the build sizes the storage for the worst case; beyond it this panics, it
+    /// cannot read uninitialised memory).
     #[inline(always)]
     pub(super) fn push(&mut self, v: T) {
         self.items[self.len].write(v);
@@ -46,17 +41,18 @@ impl<'a, T: Copy, const N: usize> Stack<'a, T, N> {
     }
 }
 
-impl<T: Copy, const N: usize> Stack<'_, T, N> {
-    /// Pushes `v` and keeps the nearer (smaller `key`) of it and the old top entry on top: the
-    /// order of popping the top, comparing and pushing both back, without the pop.
+impl Stack<'_, (u32, f32)> {
+    /// Pushes a `(reference, entry distance)` pair and keeps the nearer of it and the old top
+    /// entry on top: the order of popping the top, comparing and pushing both back, without the
+    /// pop.
     #[inline(always)]
-    fn push_nearer_on_top_by(&mut self, v: T, key: impl Fn(&T) -> f32) {
+    pub(super) fn push_nearer_on_top(&mut self, v: (u32, f32)) {
         let len = self.len;
         let slot = &mut self.items[len];
         if len > 0 {
             // SAFETY: entry `len − 1` was written by `push` (or here).
             let top = unsafe { self.items[len - 1].assume_init() };
-            if key(&v) > key(&top) {
+            if v.1 > top.1 {
                 self.items[len - 1].write(v);
                 self.items[len].write(top);
             } else {
@@ -66,13 +62,5 @@ impl<T: Copy, const N: usize> Stack<'_, T, N> {
             slot.write(v);
         }
         self.len = len + 1;
-    }
-}
-
-impl<const N: usize> Stack<'_, (u32, f32), N> {
-    /// [`Stack::push_nearer_on_top_by`] for `(reference, entry distance)` pairs.
-    #[inline(always)]
-    pub(super) fn push_nearer_on_top(&mut self, v: (u32, f32)) {
-        self.push_nearer_on_top_by(v, |e| e.1);
     }
 }

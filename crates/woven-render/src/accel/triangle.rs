@@ -5,18 +5,14 @@ use glam::{Vec3A, Vec3Swizzles, Vec4, Vec4Swizzles};
 
 /// A triangle laid out for the watertight test: `c[axis]` holds the three vertices'
 /// coordinates along `axis` in lanes 0, 1, 2 (lane 3 is padding), so that the per-ray axis
-/// permutation is an index and the shear of all three vertices is four-wide SIMD. 48 bytes
-/// (four triangles in three cache lines; the former fourth, padding row made it 64 bytes:
-/// 12.8 MB instead of 9.6 MB of triangles for the 200k-triangle sphere). Results are
-/// bit-identical; the wall-time effect on that mesh was within the machine's noise, the
-/// memory saving is the point.
+/// permutation is an index and the shear of all three vertices is four-wide SIMD. 48 bytes:
+/// four triangles in three cache lines.
 #[derive(Clone, Copy, Debug)]
 #[repr(C, align(16))]
 pub(crate) struct SoaTri {
     pub(super) c: [Vec4; 3],
 }
 
-// The layout the traversal's memory traffic was measured with (48 bytes, 16-aligned).
 const _: () = assert!(size_of::<SoaTri>() == 48 && align_of::<SoaTri>() == 16);
 
 impl SoaTri {
@@ -135,7 +131,7 @@ impl WoopRay {
 #[cfg(test)]
 pub(super) mod tests {
     use super::*;
-    use woven_core::testing::Pcg32;
+    use crate::sampler::Sampler;
 
     /// A z = 0 grid of 2n² triangles over [−1, 1]² sharing edges and vertices.
     pub(in crate::accel) fn grid(n: usize) -> Vec<[Vec3A; 3]> {
@@ -156,8 +152,9 @@ pub(super) mod tests {
         t
     }
 
-    /// The watertight test as it was before its sign test became one mask test (the edge
-    /// functions' signs compared one by one, for both the single- and double-precision edges).
+    /// The watertight test written plainly: the edge functions' signs compared one by one, for
+    /// both the single- and double-precision edges (the test checks the one-mask version
+    /// against it).
     fn intersect_reference(w: &WoopRay, tri: &SoaTri, tmin: f32, tmax: f32) -> Option<[u32; 3]> {
         let row = |a: usize| tri.c[a];
         let dz = row(w.k[2]) - w.o[2];
@@ -200,7 +197,7 @@ pub(super) mod tests {
     /// triangles (collinear or repeated vertices) and vertices with infinite or NaN coordinates.
     #[test]
     fn sign_mask_test_matches_the_componentwise_test_bit_for_bit() {
-        let mut rng = Pcg32::new(3, 11);
+        let mut rng = Sampler::new(3, 11, 0, 0);
         let bits = |h: Option<(f32, f32, f32)>| h.map(|(t, b1, b2)| [t, b1, b2].map(f32::to_bits));
         let mut cases = Vec::new();
         for _ in 0..20000 {

@@ -165,7 +165,7 @@ impl EnvLight {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use woven_core::testing::Pcg32;
+    use crate::sampler::Sampler;
 
     fn map() -> Environment {
         let (w, h) = (32u32, 16u32);
@@ -196,12 +196,12 @@ mod tests {
     fn env_importance_and_uniform_sampling_agree_in_the_mean() {
         let env = EnvLight::new(&map());
         let n = Vec3::new(0.2, 0.9, 0.3).normalize();
-        let mut rng = Pcg32::new(3, 4);
+        let mut rng = Sampler::new(3, 4, 0, 0);
         let count = 400_000;
         let (mut is, mut is2, mut un, mut un2) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
         for _ in 0..count {
             // Importance sampled: L cos / pdf, and pdf() agrees with the sample's pdf.
-            let (wi, li, pdf) = env.sample(rng.vec2()).unwrap();
+            let (wi, li, pdf) = env.sample(rng.next_2d()).unwrap();
             assert!(
                 (env.pdf(wi) - pdf).abs() <= 1e-3 * pdf,
                 "{} vs {pdf}",
@@ -212,7 +212,7 @@ mod tests {
             is += v;
             is2 += v * v;
             // Uniform sphere.
-            let w = sample_uniform_sphere(rng.vec2());
+            let w = sample_uniform_sphere(rng.next_2d());
             let v = (env.radiance(w).x * w.dot(n).max(0.0) / UNIFORM_SPHERE_PDF) as f64;
             un += v;
             un2 += v * v;
