@@ -1,4 +1,4 @@
-//! Far views (issue "Measure it" §5; paper §7.2, Fig. 11, Table 2; model.md §4.6, §10.1).
+//! Far views (paper §7.2, Fig. 11, Table 2; docs/model.md §4.6, §10.1).
 //!
 //! One cloth seen from far away through a narrow lens, at pattern densities from a close-up
 //! (1/32 of a pattern tile per pixel: a yarn spans 8 pixels) to a far view (64 tiles, 256 yarns
@@ -21,7 +21,7 @@
 //!    the pixel (the 1-spp variance minus the close-up's), against the close-up's spatial
 //!    variance of the converged image (the variance of the pattern's mean radiance over
 //!    positions, which a jittered pixel sample draws from); this is the part a footprint-
-//!    prefiltered model (model.md §4.6, proposal in docs/performance.md §7) would remove;
+//!    prefiltered model (docs/model.md §4.6) would remove;
 //! 5. storage of an explicit-yarn reference at each density (measured bytes per crossing of
 //!    `ExplicitYarnCloth` × crossings), to say why there is no explicit far-view reference;
 //! 6. pictures `docs/images/far_*.png` (the quick run writes them to the temp dir).

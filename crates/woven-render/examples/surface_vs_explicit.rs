@@ -1,4 +1,4 @@
-//! Surface model vs explicit yarns (issue "Measure it" §2 and the Fig. 12 part of §3).
+//! Surface model vs explicit yarns (paper §7.1, Table 1, Fig. 12).
 //!
 //! For plain, twill 2/2 and basket 2×2 close-ups under the same lights (a point light near the
 //! camera, a sharp directional light, a dim constant environment) and the same camera, renders
@@ -10,8 +10,8 @@
 //! 2. spp and seconds to reach 10 %, 5 % and 2 % relative RMSE against each model's *own*
 //!    converged image, and the speed-up (explicit seconds / surface seconds at equal noise),
 //!    both at the same depth (8 / 8) and with the paper's Table 1 protocol (paper §7.1, text
-//!    after Table 1; model.md §10.1): the surface model with a single cloth bounce (max depth 1)
-//!    against the explicit yarns at depth 8, which need 2–4 bounces to leave the cloth;
+//!    after Table 1; docs/model.md §10.1): the surface model with a single cloth bounce (max
+//!    depth 1) against the explicit yarns at depth 8, which need 2–4 bounces to leave the cloth;
 //! 3. the bias between the two converged images (relative mean difference, relative RMSE) for
 //!    both protocols, plus, for plain, the surface model with the fibre detail off (the tubes
 //!    are smooth) and both with direct lighting only;
@@ -22,8 +22,7 @@
 //! 6. pictures `docs/images/sve_{plain,twill,basket}.png` (surface | explicit | error map of the
 //!    converged images; the quick run writes them to the temp dir instead).
 //!
-//! Image size 96×72 (quick: 48×36); the full run took 15 minutes at load 7–8 on 2 cores, the
-//! quick one under 30 s.
+//! Image size 96×72 (quick: 48×36).
 //!
 //! `cargo run --release -p woven-render --example surface_vs_explicit -- [quick]`
 //!
@@ -453,7 +452,7 @@ fn main() {
     );
     println!("|---|---:|---:|---:|---:|---:|---:|");
     // The plain cloth once more with the fibre detail off (smooth cylinder frame, AO 1: the
-    // explicit tubes are smooth and carry no ply/fibre AO, model.md §10.2).
+    // explicit tubes are smooth and carry no ply/fibre AO, docs/model.md §10.2).
     let mut smooth = cases[0].params.clone();
     smooth.fibre_detail = false;
     let smooth_ref = converged(&surface_scene(&smooth, &view), &cfg, cfg.ref_spp, 1);

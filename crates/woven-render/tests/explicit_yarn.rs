@@ -1,5 +1,4 @@
-//! The explicit-yarn reference mode inside the path tracer (issue "woven model inside the
-//! renderer" §3, model.md §5.11, §10.2): tessellated tubes in the BVH, shaded with entry and
+//! The explicit-yarn reference mode inside the path tracer (docs/model.md §5.11, §10.2): tessellated tubes in the BVH, shaded with entry and
 //! exit vertices; coverage, tangents, rays inside a tube, energy, MIS, and the side-by-side
 //! comparison with the surface model.
 
@@ -11,7 +10,7 @@ use woven_core::woven::{WovenMaterial, WovenParams};
 use woven_render::*;
 
 mod common;
-use common::{mean_and_se, ortho_down, settings};
+use common::{mean_and_se, ortho_down, settings, uniform_stream};
 
 const SIZE: f32 = 2.0;
 const TILES: f32 = 8.0;
@@ -75,7 +74,7 @@ fn lum(o: &RenderOutput) -> Vec<f32> {
 #[test]
 fn coverage_at_normal_incidence_matches_the_gap_formula() {
     // As for the surface model: yarns of radius 0.35 spacing leave gaps (1 − 2R)² = 0.09 seen
-    // straight down (model.md §3.7); 16 vertices per ring keep the projected width exactly 2R.
+    // straight down (docs/model.md §3.7, paper §4.1); 16 vertices per ring keep the projected width exactly 2R.
     let scene = tube_scene(&params(0.35, |_| {}), Vec3::ZERO, None, ortho_down(1.5));
     let out = render(&scene, &settings(48, 48, 16), &RenderControl::default()).unwrap();
     let n = out.film.beauty.len() as f64;
@@ -210,13 +209,7 @@ fn furnace_walk(
     walks: u32,
 ) -> (f64, f64) {
     let eps = 1e-5 * (1.0 + 2.0 * SIZE);
-    let mut rng = 0x9E3779B97F4A7C15u64;
-    let mut next = || {
-        rng ^= rng << 13;
-        rng ^= rng >> 7;
-        rng ^= rng << 17;
-        (rng >> 40) as f32 / (1u64 << 24) as f32
-    };
+    let mut next = uniform_stream(0x9E37_79B9_7F4A_7C15);
     let mut v = Vec::with_capacity(rays.len() * walks as usize);
     for &(o0, d0) in rays {
         for _ in 0..walks {
@@ -256,7 +249,7 @@ fn white_tubes_in_a_white_furnace_return_at_most_one_and_match_a_plain_walk() {
     // the image is the cloth's albedo, ≤ 1. It is well below 1 here, and not by a renderer
     // fault: light is guided along the tubes by internal reflection (dozens of vertices), and
     // every rough-dielectric vertex loses its multiple scattering (α = 0.9 exit: ~35%), the
-    // entry's reflection keeps only β of F (model.md §5.11). So the render is also compared
+    // entry's reflection keeps only β of F (docs/model.md §5.11). So the render is also compared
     // with a plain random walk through the same tubes (no NEE, MIS or roulette): the two agree
     // only if the integrator continues rays inside tubes, blocks shadow rays there and
     // attenuates over the right segments.
@@ -333,7 +326,7 @@ fn mis_and_bsdf_only_agree_on_the_tubes() {
 fn surface_model_and_explicit_tubes_agree_roughly_on_a_plain_close_up() {
     // The same plain cloth (default appearance, touching yarns) both ways under a point light
     // and a dim sky. The explicit reference is not the surface model's ground truth in every
-    // respect (model.md §10.2: ply/fibre AO, implicit vs explicit interior), so only a loose
+    // respect (docs/model.md §10.2: ply/fibre AO, implicit vs explicit interior), so only a loose
     // sanity bound is asserted; the bias is printed for the report.
     let p = params(0.5, |_| {});
     let camera = Camera::Perspective {

@@ -1,6 +1,6 @@
-//! Render-level check of the texture quantisation (model.md §4.3 storage; issue 3: "if you
-//! quantise, show that the difference between the f32 and the quantised render is below a
-//! quarter of the Monte Carlo noise").
+//! Render-level check of the texture quantisation (docs/model.md §4.3 storage, paper §4.2): the
+//! difference between the `f32` and the quantised render must stay below a quarter of the Monte
+//! Carlo noise.
 //!
 //! Scene: a close-up of a plain weave (two yarns across the frame, 48 × 48 pixels, fibre detail
 //! on, ply/fibre AO on) under a low directional light (34° elevation), so that the fibre

@@ -1,4 +1,4 @@
-//! The woven material inside the path tracer (issue "woven model inside the renderer"):
+//! The woven material inside the path tracer:
 //! gaps as null events, shadow rays through gaps, energy, MIS with inter-yarn shadowing.
 
 use glam::{Affine3A, Vec2, Vec3};
@@ -11,7 +11,7 @@ use woven_core::woven::{WovenMaterial, WovenParams};
 use woven_render::*;
 
 mod common;
-use common::{mean_and_se, ortho_down, settings};
+use common::{mean_and_se, ortho_down, settings, uniform_stream};
 
 const SIZE: f32 = 2.0;
 const TILES: f32 = 8.0;
@@ -52,7 +52,7 @@ fn cloth_scene(
 #[test]
 fn gap_fraction_at_normal_incidence_matches_the_geometric_formula() {
     // Thin yarns (R = 0.35 spacing): gaps cover (1 − 2R)² = 0.09 of the cloth at normal
-    // incidence (model.md §3.7). The film's alpha is the fraction of camera samples that hit a
+    // incidence (docs/model.md §3.7, paper §4.1). The film's alpha is the fraction of camera samples that hit a
     // non-null surface; nothing lies behind the cloth.
     let scene = cloth_scene(woven(0.35, |_| {}), None, Vec3::ZERO, ortho_down(1.5));
     let out = render(&scene, &settings(48, 48, 16), &RenderControl::default()).unwrap();
@@ -183,13 +183,7 @@ fn a_white_cloth_in_a_white_furnace_returns_at_most_one() {
     assert!(m <= 1.0 + 4.0 * se + 1e-3, "furnace mean {m} ± {se}");
     // The directional albedo at each pixel-centre ray, by 1024 BSDF samples per pixel.
     let mut expect = 0.0f64;
-    let mut rng = 0x9E3779B97F4A7C15u64;
-    let mut next = || {
-        rng ^= rng << 13;
-        rng ^= rng >> 7;
-        rng ^= rng << 17;
-        (rng >> 40) as f32 / (1u64 << 24) as f32
-    };
+    let mut next = uniform_stream(0x9E37_79B9_7F4A_7C15);
     for y in 0..h {
         for x in 0..w {
             let (p, fwd) = pixel_centre_point(eye, w, h, x, y);
@@ -380,7 +374,7 @@ fn woven_debug_aovs_hold_their_invariants() {
             assert!(fam[i] == 1.0 || fam[i] == 2.0, "family {}", fam[i]);
             assert!(sv[i].abs() <= 1.0);
             assert!(tau[i] > 0.0 && tau[i] <= 1.0, "tau {}", tau[i]);
-            // Normal incidence: parallax moves nothing (model.md §10.3).
+            // Normal incidence: parallax moves nothing (docs/model.md §10.3).
             assert!(off[2 * i].abs() < 1e-5 && off[2 * i + 1].abs() < 1e-5);
             let nrm = Vec3::new(yn[3 * i], yn[3 * i + 1], yn[3 * i + 2]);
             assert!((nrm.length() - 1.0).abs() < 1e-3 && nrm.z > 0.0, "{nrm}");

@@ -1,62 +1,17 @@
-//! Analytic end-to-end scenes with closed-form answers, determinism and robustness.
+//! Analytic end-to-end scenes with closed-form answers: white furnaces, point, spot, sun and
+//! area lights, the environment, MIS against BSDF sampling alone, null surfaces and mirrored
+//! emitters.
 
 use std::f32::consts::PI;
-use std::sync::atomic::AtomicBool;
 
 use glam::{Affine3A, Mat3, Vec3};
 use woven_render::*;
 
 mod common;
-use common::mean_and_se;
-
-fn diffuse(r: f32) -> Material {
-    Material::Diffuse {
-        reflectance: Vec3::splat(r),
-        texture: None,
-    }
-}
-
-fn top_ortho(height: f32) -> Camera {
-    Camera::Orthographic {
-        look_at: LookAt {
-            eye: Vec3::new(0.0, 0.0, 10.0),
-            target: Vec3::ZERO,
-            up: Vec3::Y,
-        },
-        height,
-    }
-}
-
-fn settings(w: u32, h: u32, spp: u32) -> RenderSettings {
-    RenderSettings {
-        width: w,
-        height: h,
-        spp,
-        seed: 11,
-        ..RenderSettings::default()
-    }
-}
-
-fn run(scene: &Scene, s: &RenderSettings) -> RenderOutput {
-    render(scene, s, &RenderControl::default()).unwrap()
-}
-
-fn furnace_scene(material: Material) -> Scene {
-    let mut b = SceneBuilder::new();
-    let m = b.add_mesh(Mesh::sphere(1.0, 96, 48).unwrap());
-    let mat = b.add_material(material);
-    b.add_instance(m, mat, Affine3A::IDENTITY);
-    b.set_environment(Environment::Constant(Vec3::ONE));
-    b.set_camera(Camera::Perspective {
-        look_at: LookAt {
-            eye: Vec3::new(0.0, -5.0, 0.5),
-            target: Vec3::ZERO,
-            up: Vec3::Z,
-        },
-        fov_y_degrees: 20.0,
-    });
-    b.build().unwrap()
-}
+use common::{
+    diffuse, disk_light_scene, disk_light_scene_with, furnace_scene, mean_and_se, run,
+    seeded_settings, top_ortho,
+};
 
 fn sphere_pixels(out: &RenderOutput, channel: usize) -> Vec<f32> {
     out.film
@@ -70,7 +25,7 @@ fn sphere_pixels(out: &RenderOutput, channel: usize) -> Vec<f32> {
 #[test]
 fn white_furnace_diffuse_sphere_returns_the_albedo() {
     let scene = furnace_scene(diffuse(0.8));
-    let mut s = settings(32, 32, 64);
+    let mut s = seeded_settings(32, 32, 64);
     s.max_depth = 64;
     s.russian_roulette_depth = 64;
     let out = run(&scene, &s);
@@ -94,7 +49,7 @@ fn white_furnace_rough_white_conductor_matches_its_directional_albedo() {
         k,
         roughness: alpha,
     });
-    let out = run(&scene, &settings(32, 32, 64));
+    let out = run(&scene, &seeded_settings(32, 32, 64));
     let px = sphere_pixels(&out, 1);
     let (m, se) = mean_and_se(&px);
     // A convex mirror-ish sphere: every bounce escapes, so the image mean is the directional
@@ -136,7 +91,7 @@ fn diffuse_plane_under_a_point_light_matches_the_closed_form_per_pixel() {
     b.set_camera(top_ortho(4.0));
     let scene = b.build().unwrap();
     let (w, hh) = (24u32, 24u32);
-    let mut s = settings(w, hh, 1);
+    let mut s = seeded_settings(w, hh, 1);
     s.filter = Filter::Box { radius: 1e-4 };
     let out = run(&scene, &s);
     for y in 0..hh {
@@ -173,7 +128,7 @@ fn spot_and_sun_match_their_closed_forms() {
         b.build().unwrap()
     };
     let (w, h) = (20u32, 20u32);
-    let mut s = settings(w, h, 1);
+    let mut s = seeded_settings(w, h, 1);
     s.filter = Filter::Box { radius: 1e-4 };
     let centre = |x: u32, y: u32| {
         Vec3::new(
@@ -238,7 +193,7 @@ fn spot_and_sun_match_their_closed_forms() {
             );
         }
     }
-    let mut s2 = settings(w, h, 16);
+    let mut s2 = seeded_settings(w, h, 16);
     s2.max_depth = 2;
     let cone = run(&plane(sun(2.0)), &s2);
     let v: Vec<f32> = cone.film.beauty.iter().map(|p| p[0]).collect();
@@ -250,46 +205,12 @@ fn spot_and_sun_match_their_closed_forms() {
     );
 }
 
-/// A downward-facing disk light of radius `r` at height `h` over a diffuse plane.
-fn disk_light_scene(r: f32, h: f32, le: f32, env: Option<Environment>) -> Scene {
-    disk_light_scene_with(r, h, le, env, Affine3A::from_rotation_x(PI))
-}
-
-/// The same, with the disk (normal +z in object space) oriented by `orient`.
-fn disk_light_scene_with(
-    r: f32,
-    h: f32,
-    le: f32,
-    env: Option<Environment>,
-    orient: Affine3A,
-) -> Scene {
-    let mut b = SceneBuilder::new();
-    let plane = b.add_mesh(Mesh::rectangle(8.0, 8.0, 1, 1).unwrap());
-    let disk = b.add_mesh(Mesh::disk(r, 256).unwrap());
-    let white = b.add_material(diffuse(0.5));
-    let light = b.add_material(Material::Emission {
-        radiance: Vec3::splat(le),
-        two_sided: false,
-    });
-    b.add_instance(plane, white, Affine3A::IDENTITY);
-    b.add_instance(
-        disk,
-        light,
-        Affine3A::from_translation(Vec3::new(0.0, 0.0, h)) * orient,
-    );
-    if let Some(e) = env {
-        b.set_environment(e);
-    }
-    b.set_camera(top_ortho(4.0));
-    b.build().unwrap()
-}
-
 #[test]
 fn area_light_irradiance_on_a_plane_matches_the_disk_formula() {
     let (r, h, le) = (0.5f32, 1.0f32, 2.0f32);
     let scene = disk_light_scene(r, h, le, None);
     let (w, hh) = (32u32, 32u32);
-    let mut s = settings(w, hh, 64);
+    let mut s = seeded_settings(w, hh, 64);
     s.max_depth = 1;
     let out = run(&scene, &s);
     let (mut sum_got, mut sum_exp, mut n) = (0.0f64, 0.0f64, 0);
@@ -355,7 +276,7 @@ fn mis_and_bsdf_only_sampling_agree_in_the_mean() {
         rotation: Mat3::from_cols(Vec3::X, Vec3::Z, Vec3::NEG_Y),
     };
     let scene = disk_light_scene(0.5, 1.0, 2.0, Some(env));
-    let mut s = settings(16, 16, 256);
+    let mut s = seeded_settings(16, 16, 256);
     s.max_depth = 3;
     let mis = run(&scene, &s);
     s.strategy = Strategy::BsdfOnly;
@@ -404,7 +325,7 @@ fn environment_importance_sampling_matches_the_irradiance_integral() {
     });
     b.set_camera(top_ortho(1.0));
     let scene = b.build().unwrap();
-    let mut s = settings(8, 8, 512);
+    let mut s = seeded_settings(8, 8, 512);
     s.max_depth = 1;
     let out = run(&scene, &s);
     let px: Vec<f32> = out.film.beauty.iter().map(|p| p[1]).collect();
@@ -445,105 +366,6 @@ fn environment_importance_sampling_matches_the_irradiance_integral() {
 }
 
 #[test]
-fn images_are_identical_at_any_thread_count_and_tile_size() {
-    let scene = disk_light_scene(0.5, 1.0, 2.0, Some(Environment::Constant(Vec3::splat(0.1))));
-    let mut s = settings(40, 24, 8);
-    s.tile_size = 8;
-    s.threads = Some(1);
-    s.aovs = vec![Aov::Albedo, Aov::Normal, Aov::Depth];
-    s.filter = Filter::Gaussian { sigma: 0.6 };
-    let a = run(&scene, &s);
-    s.threads = Some(2);
-    let b = run(&scene, &s);
-    s.tile_size = 13;
-    let c = run(&scene, &s);
-    assert_eq!(a.film, b.film);
-    assert_eq!(a.film, c.film);
-    assert_eq!(a.samples_per_pixel_reached, 8);
-    // A different seed changes the image (the comparison can fail).
-    s.seed += 1;
-    let d = run(&scene, &s);
-    assert_ne!(a.film.beauty, d.film.beauty);
-}
-
-#[test]
-fn all_materials_render_finite_images() {
-    let mut b = SceneBuilder::new();
-    let sphere = b.add_mesh(Mesh::sphere(0.4, 32, 16).unwrap());
-    let cube = b.add_mesh(Mesh::cuboid(Vec3::splat(0.6)).unwrap());
-    let plane = b.add_mesh(Mesh::rectangle(6.0, 6.0, 2, 2).unwrap());
-    let cyl = b.add_mesh(Mesh::cylinder(0.2, 0.8, 24).unwrap());
-    let tex = std::sync::Arc::new(Texture {
-        width: 2,
-        height: 2,
-        texels: vec![Vec3::ONE, Vec3::splat(0.1), Vec3::splat(0.1), Vec3::ONE],
-        wrap: Wrap::Repeat,
-    });
-    let mats = [
-        Material::Diffuse {
-            reflectance: Vec3::splat(0.7),
-            texture: Some(tex),
-        },
-        Material::metal(Metal::Gold, 0.2),
-        Material::metal(Metal::Aluminium, 0.0),
-        Material::Dielectric {
-            ior: 1.5,
-            roughness: 0.0,
-        },
-        Material::Dielectric {
-            ior: 1.5,
-            roughness: 0.3,
-        },
-        Material::ThinDielectric { ior: 1.5 },
-    ];
-    let ground = b.add_material(diffuse(0.5));
-    b.add_instance(plane, ground, Affine3A::IDENTITY);
-    for (i, m) in mats.into_iter().enumerate() {
-        let id = b.add_material(m);
-        let x = i as f32 - 2.5;
-        let mesh = [sphere, cube, cyl][i % 3];
-        b.add_instance(mesh, id, Affine3A::from_translation(Vec3::new(x, 0.0, 0.4)));
-    }
-    b.add_light(Light::Spot {
-        position: Vec3::new(0.0, -2.0, 4.0),
-        direction: Vec3::new(0.0, 0.5, -1.0),
-        intensity: Vec3::splat(20.0),
-        cone_angle_degrees: 40.0,
-        falloff_start_degrees: 30.0,
-    });
-    b.add_light(Light::Directional {
-        to_light: Vec3::new(1.0, -1.0, 2.0),
-        irradiance: Vec3::splat(2.0),
-        angular_radius_degrees: 0.5,
-    });
-    b.set_environment(Environment::Constant(Vec3::splat(0.2)));
-    b.set_camera(Camera::ThinLens {
-        look_at: LookAt {
-            eye: Vec3::new(0.0, -6.0, 3.0),
-            target: Vec3::ZERO,
-            up: Vec3::Z,
-        },
-        fov_y_degrees: 45.0,
-        aperture_radius: 0.05,
-        focus_distance: 6.5,
-    });
-    let scene = b.build().unwrap();
-    let mut s = settings(48, 32, 8);
-    s.filter = Filter::Tent { radius: 1.0 };
-    let out = run(&scene, &s);
-    assert_eq!(out.stats.non_finite_dropped, 0);
-    assert!(
-        out.film
-            .beauty
-            .iter()
-            .all(|p| p.iter().all(|c| c.is_finite()))
-    );
-    let mean: f32 =
-        out.film.beauty.iter().map(|p| p[0]).sum::<f32>() / out.film.beauty.len() as f32;
-    assert!(mean > 0.05);
-}
-
-#[test]
 fn a_null_plane_between_camera_light_and_surface_changes_nothing() {
     let build = |with_null: bool| {
         let mut b = SceneBuilder::new();
@@ -566,7 +388,7 @@ fn a_null_plane_between_camera_light_and_surface_changes_nothing() {
         b.set_camera(top_ortho(3.0));
         b.build().unwrap()
     };
-    let s = settings(16, 16, 16);
+    let s = seeded_settings(16, 16, 16);
     let a = run(&build(false), &s);
     let b = run(&build(true), &s);
     let mut worst = 0.0f32;
@@ -591,166 +413,6 @@ fn a_null_plane_between_camera_light_and_surface_changes_nothing() {
 }
 
 #[test]
-fn cancel_and_time_budget_keep_the_image() {
-    let scene = furnace_scene(diffuse(0.5));
-    let cancel = AtomicBool::new(true);
-    let out = render(
-        &scene,
-        &settings(16, 16, 64),
-        &RenderControl {
-            cancel: Some(&cancel),
-            progress: None,
-        },
-    )
-    .unwrap();
-    assert!(out.stats.stopped_early);
-    assert_eq!(out.samples_per_pixel_reached, 0);
-    let mut s = settings(16, 16, 1 << 20);
-    s.time_budget = Some(std::time::Duration::from_millis(200));
-    let calls = std::sync::atomic::AtomicUsize::new(0);
-    let progress = |_p: Progress| {
-        calls.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    };
-    let out = render(
-        &scene,
-        &s,
-        &RenderControl {
-            cancel: None,
-            progress: Some(&progress),
-        },
-    )
-    .unwrap();
-    assert!(out.stats.stopped_early && out.samples_per_pixel_reached >= 1);
-    assert!(out.stats.time.as_secs_f32() < 5.0);
-    assert!(calls.load(std::sync::atomic::Ordering::Relaxed) > 0);
-    // Every pixel that has samples holds a valid mean (furnace: 0.5 on the sphere).
-    let px: Vec<f32> = out
-        .film
-        .beauty
-        .iter()
-        .filter(|p| p[3] == 1.0)
-        .map(|p| p[0])
-        .collect();
-    let (m, se) = mean_and_se(&px);
-    assert!((m - 0.5).abs() < 4.0 * se + 0.01, "{m}");
-}
-
-#[test]
-fn invalid_input_is_an_error_not_a_panic() {
-    let mut b = SceneBuilder::new();
-    let m = b.add_mesh(Mesh::rectangle(1.0, 1.0, 1, 1).unwrap());
-    b.add_instance(m, MaterialId(3), Affine3A::IDENTITY);
-    b.set_camera(top_ortho(1.0));
-    assert!(matches!(b.build(), Err(SceneError::UnknownMaterial { .. })));
-    assert!(matches!(
-        SceneBuilder::new().build(),
-        Err(SceneError::NoCamera)
-    ));
-    let mut b = SceneBuilder::new();
-    b.add_material(Material::Dielectric {
-        ior: -1.0,
-        roughness: 0.0,
-    });
-    b.set_camera(top_ortho(1.0));
-    assert!(matches!(b.build(), Err(SceneError::BadParameter { .. })));
-    let scene = furnace_scene(diffuse(0.5));
-    for s in [
-        settings(0, 4, 1),
-        settings(4, 4, 0),
-        RenderSettings {
-            threads: Some(0),
-            ..settings(4, 4, 1)
-        },
-    ] {
-        assert!(render(&scene, &s, &RenderControl::default()).is_err());
-    }
-}
-
-#[test]
-fn empty_and_single_triangle_scenes_render() {
-    // No geometry: every pixel sees the environment, alpha 0.
-    let mut b = SceneBuilder::new();
-    b.set_environment(Environment::Constant(Vec3::new(0.25, 0.5, 1.0)));
-    b.set_camera(top_ortho(1.0));
-    let out = run(&b.build().unwrap(), &settings(5, 3, 2));
-    for p in &out.film.beauty {
-        assert_eq!(*p, [0.25, 0.5, 1.0, 0.0]);
-    }
-    // One triangle without normals or UVs, wound clockwise as seen from the camera and light.
-    let mut b = SceneBuilder::new();
-    let m = b.add_mesh(
-        Mesh::new(
-            vec![
-                Vec3::new(-5.0, -5.0, 0.0),
-                Vec3::new(5.0, -5.0, 0.0),
-                Vec3::new(0.0, 5.0, 0.0),
-            ],
-            None,
-            None,
-            vec![[0, 2, 1]],
-        )
-        .unwrap(),
-    );
-    let mat = b.add_material(diffuse(0.5));
-    b.add_instance(m, mat, Affine3A::IDENTITY);
-    b.add_light(Light::Point {
-        position: Vec3::new(0.0, 0.0, 1.0),
-        intensity: Vec3::ONE,
-    });
-    b.set_camera(top_ortho(0.5));
-    let out = run(&b.build().unwrap(), &settings(4, 4, 2));
-    for p in &out.film.beauty {
-        // Two-sided Lambert: lit from the camera's side regardless of winding.
-        assert!(p[3] == 1.0 && p[0] > 0.0, "{p:?}");
-    }
-}
-
-#[test]
-fn hit_contexts_agree_with_explicit_geometry_and_mirroring_keeps_the_front_face() {
-    for (name, t) in [
-        (
-            "plain",
-            Affine3A::from_translation(Vec3::new(0.5, 0.0, 0.0)),
-        ),
-        (
-            "mirrored",
-            Affine3A::from_translation(Vec3::new(0.5, 0.0, 0.0))
-                * Affine3A::from_scale(Vec3::new(-1.0, 1.0, 1.0)),
-        ),
-    ] {
-        let mut b = SceneBuilder::new();
-        let m = b.add_mesh(Mesh::sphere(1.0, 64, 32).unwrap());
-        let mat = b.add_material(diffuse(0.5));
-        b.add_instance(m, mat, t);
-        b.set_camera(top_ortho(1.0));
-        let scene = b.build().unwrap();
-        let centre = Vec3::new(0.5, 0.0, 0.0);
-        for k in 0..50 {
-            let a = k as f32 * 0.37;
-            let dir = Vec3::new(a.cos() * 0.1, a.sin() * 0.1, -1.0).normalize();
-            let o = centre + Vec3::new(0.2 * a.sin(), 0.1, 3.0);
-            let h = scene.closest_hit(o, dir).unwrap();
-            let radial = (h.position - centre).normalize();
-            // On the sphere (tessellation error), outward geometric and shading normals.
-            assert!(
-                ((h.position - centre).length() - 1.0).abs() < 2e-3,
-                "{name}"
-            );
-            assert!(
-                h.geometric_normal.dot(radial) > 0.99,
-                "{name}: {}",
-                h.geometric_normal
-            );
-            assert!(h.frame.n.dot(radial) > 0.999, "{name}");
-            // dP/dU points along ±φ around the z axis, perpendicular to the normal.
-            assert!(h.dpdu.normalize().dot(h.frame.n).abs() < 0.05, "{name}");
-            assert!((h.wo + dir).length() < 1e-6);
-            assert!(h.uv.x >= 0.0 && h.uv.x <= 1.0 && h.uv.y >= 0.5);
-        }
-    }
-}
-
-#[test]
 fn a_mirrored_one_sided_emitter_lights_like_a_rotated_one() {
     // Mirroring z turns the disk's front face down, as the rotation by π does; both NEE (light
     // triangles) and emitter hits (front face) must agree on the emitting side.
@@ -763,7 +425,7 @@ fn a_mirrored_one_sided_emitter_lights_like_a_rotated_one() {
         Affine3A::from_scale(Vec3::new(1.0, 1.0, -1.0)),
     );
     let mean = |sc: &Scene, st: Strategy, spp: u32| {
-        let mut s = settings(16, 16, spp);
+        let mut s = seeded_settings(16, 16, spp);
         s.max_depth = 1;
         s.strategy = st;
         let o = run(sc, &s);
