@@ -5,7 +5,7 @@
 //! shading frame), call [`mapping::WeaveGeometry::resolve`] with `wo` → a yarn point or a gap;
 //! for each light sample [`mapping::WeaveGeometry::visible`] (flat mesh) or
 //! [`mapping::WeaveGeometry::visible_from`] (curved meshes, the renderer supplies the second
-//! mesh point); forward lobes multiply [`layer::double_layer`].
+//! mesh point); forward lobes multiply [`attenuation::double_layer`].
 //!
 //! ```
 //! use glam::{Vec2, Vec3};
@@ -25,12 +25,19 @@
 //! }
 //! ```
 
+pub mod arc_length;
+pub mod attenuation;
+mod context;
 pub mod hit;
-pub mod layer;
 pub mod mapping;
 pub mod parallax;
+pub mod params;
 pub mod pattern;
-#[cfg(feature = "serde")]
-pub(crate) mod pattern_serde;
 pub mod profile;
+mod refine;
 pub mod shadow;
+#[cfg(test)]
+mod tests;
+mod walk;
+mod window;
+mod yarn_top;

@@ -31,7 +31,7 @@ use glam::Vec3;
 use std::time::Instant;
 use woven_core::PatternResult;
 use woven_core::reference::{TubeParams, TubeSet};
-use woven_core::weave::layer::{double_layer, path_factor};
+use woven_core::weave::attenuation::{double_layer, path_factor};
 use woven_core::weave::mapping::{MeshPoint, WeaveGeometry, WeaveParams};
 use woven_core::weave::pattern::WeavePattern;
 

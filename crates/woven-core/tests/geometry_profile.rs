@@ -1,8 +1,9 @@
 //! Centreline profile and arc length (model.md §3.2, §3.6, §10.3).
 
 use woven_core::YarnFamily;
+use woven_core::weave::arc_length::{ArcLength, ArcTable};
 use woven_core::weave::pattern::WeavePattern;
-use woven_core::weave::profile::{ArcLength, ArcTable, centreline};
+use woven_core::weave::profile::centreline;
 
 mod common;
 use common::Rng;

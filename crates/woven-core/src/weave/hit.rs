@@ -1,4 +1,5 @@
-//! What pattern mapping and parallax return for one hit: a yarn point or a gap.
+//! What goes into the pattern mapping for one hit ([`MeshPoint`]) and what comes out: a yarn point
+//! or a gap.
 //!
 //! All vectors are in the **local shading frame of the mesh hit** (`x = t`, `y = b`, `z = n`,
 //! see [`crate::frame`]); all lengths are world units.
@@ -63,4 +64,32 @@ pub enum PatternResult {
     Yarn(YarnHit),
     /// No yarn covers the point: delta transmission, weight 1.
     Gap,
+}
+
+/// The mesh hit handed to the pattern mapping. All vectors are in the local shading frame
+/// (`z` = shading normal); `dpdu`/`dpdv` may be interpolated per-vertex derivatives, need not be
+/// unit, orthogonal or tangent (their tangent-plane projections are used).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MeshPoint {
+    /// Texture coordinates of the hit.
+    pub uv: Vec2,
+    /// `dP/dU` (world length per unit U), local frame.
+    pub dpdu: Vec3,
+    /// `dP/dV`, local frame.
+    pub dpdv: Vec3,
+    /// Geometric normal, local frame (decides front/back side, model.md §7.5).
+    pub ng: Vec3,
+}
+
+impl MeshPoint {
+    /// A hit on a flat, axis-aligned UV layout: `dP/dU = size_u·x`, `dP/dV = size_v·y`,
+    /// `n_g = z`.
+    pub fn flat(uv: Vec2, size_u: f32, size_v: f32) -> Self {
+        MeshPoint {
+            uv,
+            dpdu: Vec3::X * size_u,
+            dpdv: Vec3::Y * size_v,
+            ng: Vec3::Z,
+        }
+    }
 }

@@ -14,13 +14,20 @@ use alloc::vec;
 use alloc::vec::Vec;
 use core::fmt;
 
+#[cfg(feature = "serde")]
+pub(crate) mod serialize;
+mod transitions;
+mod weavability;
+
+pub use weavability::WeavabilityReport;
+
 /// Largest accepted width or height (wefts or warps per tile).
 pub const MAX_SIDE: usize = 32768;
 
 /// Rows: one `u16` transition prefix per group of this many 64-bit words.
-const ROW_GROUP_WORDS: usize = 4;
+pub(crate) const ROW_GROUP_WORDS: usize = 4;
 /// Columns: one `u16` transition prefix per block of this many rows.
-const COL_BLOCK_ROWS: usize = 128;
+pub(crate) const COL_BLOCK_ROWS: usize = 128;
 
 /// Why a weave pattern could not be built or changed.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -159,27 +166,6 @@ pub enum Face {
     Weft,
 }
 
-/// Weavability of a pattern (model.md §11.3): rows/columns that never interlace fall apart, long
-/// floats snag. Callers decide whether this is an error or a warning.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct WeavabilityReport {
-    /// Rows (warps) whose cells are all equal: the warp never interlaces.
-    pub rows_without_interlacing: Vec<usize>,
-    /// Columns (wefts) whose cells are all equal.
-    pub cols_without_interlacing: Vec<usize>,
-    /// Longest cyclic run of equal cells in any row (a float of the warp or the wefts).
-    pub longest_float_row: usize,
-    /// Longest cyclic run of equal cells in any column.
-    pub longest_float_col: usize,
-}
-
-impl WeavabilityReport {
-    /// Every row and every column contains both a 0 and a 1.
-    pub fn is_weavable(&self) -> bool {
-        self.rows_without_interlacing.is_empty() && self.cols_without_interlacing.is_empty()
-    }
-}
-
 /// A bit-packed binary weave matrix (`height` rows = warps, `width` columns = wefts, 1 = warp
 /// over weft), model.md §3.1.
 #[derive(Clone, PartialEq, Eq)]
@@ -229,7 +215,7 @@ impl fmt::Display for WeavePattern {
 }
 
 #[inline(always)]
-fn low_mask(n: usize) -> u64 {
+pub(crate) fn low_mask(n: usize) -> u64 {
     if n >= 64 { !0 } else { (1u64 << n) - 1 }
 }
 
@@ -622,354 +608,6 @@ impl WeavePattern {
     pub fn bit_bytes(&self) -> usize {
         self.bits.len() * 8
     }
-
-    // ----- transition counts (model.md §3.6 storage note) -----
-
-    /// Transition word `w` of row `i`: bit `b` set iff `P[i][k] ≠ P[i][(k+1) mod W]` for
-    /// `k = 64w + b < W`.
-    #[inline(always)]
-    fn row_diff_word(&self, i: usize, w: usize) -> u64 {
-        let base = i * self.words_per_row;
-        let word = self.bits[base + w];
-        let last = self.words_per_row - 1;
-        if w < last {
-            let next = self.bits[base + w + 1] & 1;
-            word ^ ((word >> 1) | (next << 63))
-        } else {
-            let n = self.width - 64 * last; // valid bits in this word, 1..=64
-            let first = self.bits[base] & 1;
-            let shifted = (word >> 1) | (first << (n - 1));
-            (word ^ shifted) & low_mask(n)
-        }
-    }
-
-    fn rebuild_row(&mut self, i: usize) {
-        let mut acc = 0u32;
-        let stride = self.row_groups + 1;
-        for g in 0..self.row_groups {
-            self.row_prefix[i * stride + g] = acc as u16;
-            let w0 = g * ROW_GROUP_WORDS;
-            let w1 = (w0 + ROW_GROUP_WORDS).min(self.words_per_row);
-            for w in w0..w1 {
-                acc += self.row_diff_word(i, w).count_ones();
-            }
-        }
-        self.row_prefix[i * stride + self.row_groups] = acc as u16;
-    }
-
-    fn rebuild_col(&mut self, j: usize) {
-        let mut acc = 0u32;
-        for b in 0..=self.col_blocks {
-            let r0 = (b * COL_BLOCK_ROWS).min(self.height);
-            self.col_prefix[b * self.width + j] = acc as u16;
-            let r1 = ((b + 1) * COL_BLOCK_ROWS).min(self.height);
-            for r in r0..r1 {
-                let nr = if r + 1 == self.height { 0 } else { r + 1 };
-                acc += (self.bit(r, j) != self.bit(nr, j)) as u32;
-            }
-        }
-    }
-
-    fn rebuild_counts(&mut self) {
-        for i in 0..self.height {
-            self.rebuild_row(i);
-        }
-        // Columns, word-parallel: XOR of consecutive rows gives all columns' transitions.
-        let wpr = self.words_per_row;
-        let mut acc = vec![0u32; self.width];
-        for b in 0..=self.col_blocks {
-            for (j, a) in acc.iter().enumerate() {
-                self.col_prefix[b * self.width + j] = *a as u16;
-            }
-            let r0 = (b * COL_BLOCK_ROWS).min(self.height);
-            let r1 = ((b + 1) * COL_BLOCK_ROWS).min(self.height);
-            for r in r0..r1 {
-                let nr = if r + 1 == self.height { 0 } else { r + 1 };
-                for w in 0..wpr {
-                    let mut d = self.bits[r * wpr + w] ^ self.bits[nr * wpr + w];
-                    while d != 0 {
-                        let t = d.trailing_zeros() as usize;
-                        acc[64 * w + t] += 1;
-                        d &= d - 1;
-                    }
-                }
-            }
-        }
-    }
-
-    /// Number of transition pieces of warp `row` before piece `m` (`0 ≤ m ≤ width`): pieces
-    /// `k < m` with `P[row][k] ≠ P[row][(k+1) mod W]`. O(1): one prefix count plus at most four
-    /// popcounts. Out-of-range arguments are clamped.
-    #[inline]
-    pub fn row_transitions_before(&self, row: usize, m: usize) -> u32 {
-        let row = row.min(self.height - 1);
-        let m = m.min(self.width);
-        let w_end = m >> 6;
-        let g = (w_end / ROW_GROUP_WORDS).min(self.row_groups - 1);
-        let mut acc = self.row_prefix[row * (self.row_groups + 1) + g] as u32;
-        for w in g * ROW_GROUP_WORDS..w_end {
-            acc += self.row_diff_word(row, w).count_ones();
-        }
-        let rem = m & 63;
-        if rem != 0 {
-            acc += (self.row_diff_word(row, w_end) & low_mask(rem)).count_ones();
-        }
-        acc
-    }
-
-    /// Number of transition pieces of weft `col` before piece `m` (`0 ≤ m ≤ height`), the same
-    /// for the column and its complement. At most 64 bit reads from the nearer block boundary.
-    /// Out-of-range arguments are clamped.
-    #[inline]
-    pub fn col_transitions_before(&self, col: usize, m: usize) -> u32 {
-        let j = col.min(self.width - 1);
-        let m = m.min(self.height);
-        let b = m / COL_BLOCK_ROWS;
-        let lo = b * COL_BLOCK_ROWS;
-        if b < self.col_blocks {
-            let hi = ((b + 1) * COL_BLOCK_ROWS).min(self.height);
-            if hi - m < m - lo {
-                return self.col_prefix[(b + 1) * self.width + j] as u32
-                    - self.col_diff_sum(j, m, hi);
-            }
-        }
-        self.col_prefix[b * self.width + j] as u32 + self.col_diff_sum(j, lo, m)
-    }
-
-    /// Transitions of column `j` at pieces `r0 ≤ r < r1` (`r1 ≤ height`, cyclic at the last
-    /// row): each bit read once, striding down the column.
-    #[inline]
-    fn col_diff_sum(&self, j: usize, r0: usize, r1: usize) -> u32 {
-        if r0 >= r1 {
-            return 0;
-        }
-        let wpr = self.words_per_row;
-        let (wi, sh) = (j >> 6, j & 63);
-        let mut rows = self.bits[r0 * wpr + wi..]
-            .iter()
-            .step_by(wpr)
-            .take(r1 - r0)
-            .map(|&w| (w >> sh) as u32 & 1);
-        let mut prev = rows.next().unwrap_or(0);
-        let mut acc = 0;
-        for bit in rows {
-            acc += prev ^ bit;
-            prev = bit;
-        }
-        let nr = if r1 == self.height { 0 } else { r1 };
-        acc + (prev ^ ((self.bits[nr * wpr + wi] >> sh) as u32 & 1))
-    }
-
-    /// Transition pieces per tile of warp `row` (stored: O(1)). Out-of-range rows are clamped.
-    #[inline]
-    pub fn row_transitions(&self, row: usize) -> u32 {
-        let row = row.min(self.height - 1);
-        let stride = self.row_groups + 1;
-        self.row_prefix[row * stride + self.row_groups] as u32
-    }
-
-    /// Transition pieces per tile of weft `col`.
-    #[inline]
-    pub fn col_transitions(&self, col: usize) -> u32 {
-        self.col_transitions_before(col, self.height)
-    }
-
-    // ----- weavability (model.md §11.3) -----
-
-    /// Longest cyclic run of equal cells in row `i` (`width` if the row is constant).
-    fn row_longest_run(&self, i: usize) -> usize {
-        let mut first: Option<usize> = None;
-        let mut prev = 0usize;
-        let mut best = 0usize;
-        for w in 0..self.words_per_row {
-            let mut d = self.row_diff_word(i, w);
-            while d != 0 {
-                let k = 64 * w + d.trailing_zeros() as usize;
-                match first {
-                    None => first = Some(k),
-                    Some(_) => best = best.max(k - prev),
-                }
-                prev = k;
-                d &= d - 1;
-            }
-        }
-        match first {
-            None => self.width,
-            Some(f) => best.max(f + self.width - prev),
-        }
-    }
-
-    /// Longest cyclic run of equal cells in column `j` (`height` if constant).
-    fn col_longest_run(&self, j: usize) -> usize {
-        let mut first: Option<usize> = None;
-        let mut prev = 0usize;
-        let mut best = 0usize;
-        for r in 0..self.height {
-            let nr = if r + 1 == self.height { 0 } else { r + 1 };
-            if self.bit(r, j) != self.bit(nr, j) {
-                match first {
-                    None => first = Some(r),
-                    Some(_) => best = best.max(r - prev),
-                }
-                prev = r;
-            }
-        }
-        match first {
-            None => self.height,
-            Some(f) => best.max(f + self.height - prev),
-        }
-    }
-
-    /// Rows and columns that never interlace and the longest cyclic floats (model.md §11.3).
-    pub fn weavability(&self) -> WeavabilityReport {
-        let rows_without_interlacing = (0..self.height)
-            .filter(|&i| self.row_transitions(i) == 0)
-            .collect();
-        let cols_without_interlacing = (0..self.width)
-            .filter(|&j| self.col_transitions(j) == 0)
-            .collect();
-        let longest_float_row = (0..self.height)
-            .map(|i| self.row_longest_run(i))
-            .max()
-            .unwrap_or(0);
-        let longest_float_col = (0..self.width)
-            .map(|j| self.col_longest_run(j))
-            .max()
-            .unwrap_or(0);
-        WeavabilityReport {
-            rows_without_interlacing,
-            cols_without_interlacing,
-            longest_float_row,
-            longest_float_col,
-        }
-    }
-
-    /// Caps floats at `max` cells: repeatedly flips the middle cell of every cyclic run longer
-    /// than `max` in rows, then columns, until no run is longer (model.md §11.3); when the middle
-    /// cell's flip would create a float longer than `max` across the line, the nearest cell that
-    /// does not is flipped instead. Returns the number of flipped cells. Bounded: at most 64
-    /// passes; a greedy repair, so very tight caps (2) may fail with
-    /// [`PatternError::FloatCapNotReached`]. A constant row or column is split too, so the
-    /// result interlaces everywhere on success.
-    pub fn cap_floats(&mut self, max: usize) -> Result<usize, PatternError> {
-        if max < 2 {
-            return Err(PatternError::BadFloatCap { max });
-        }
-        let mut flips = 0usize;
-        for _ in 0..64 {
-            let mut changed = false;
-            for i in 0..self.height {
-                changed |= self.cap_line(max, true, i, &mut flips);
-            }
-            for j in 0..self.width {
-                changed |= self.cap_line(max, false, j, &mut flips);
-            }
-            if !changed {
-                break;
-            }
-        }
-        self.rebuild_counts();
-        let report = self.weavability();
-        if report.longest_float_row > max || report.longest_float_col > max {
-            return Err(PatternError::FloatCapNotReached {
-                max,
-                longest_row: report.longest_float_row,
-                longest_col: report.longest_float_col,
-            });
-        }
-        Ok(flips)
-    }
-
-    /// Length of the run through cell `(i, j)` across a row (`is_row`: along its column) if the
-    /// cell were flipped.
-    fn cross_run_if_flipped(&self, is_row: bool, (i, j): (usize, usize)) -> usize {
-        let v = !self.bit(i, j);
-        let n = if is_row { self.height } else { self.width };
-        let cell = |k: usize| {
-            if is_row {
-                self.bit(k % n, j)
-            } else {
-                self.bit(i, k % n)
-            }
-        };
-        let pos = if is_row { i } else { j };
-        let mut len = 1;
-        while len < n && cell(pos + len) == v {
-            len += 1;
-        }
-        let mut back = 1;
-        while len < n && cell(pos + n - back) == v {
-            len += 1;
-            back += 1;
-        }
-        len
-    }
-
-    /// Splits the runs longer than `max` of one cyclic line (row `idx` if `is_row`, else column
-    /// `idx`); returns whether anything changed.
-    fn cap_line(&mut self, max: usize, is_row: bool, idx: usize, flips: &mut usize) -> bool {
-        let n = if is_row { self.width } else { self.height };
-        let at = |k: usize| if is_row { (idx, k % n) } else { (k % n, idx) };
-        let mut changed = false;
-        // Each flip splits a run (the picked cell has equal neighbours), so at most n flips.
-        for _ in 0..=n {
-            let cell = |p: &Self, k: usize| {
-                let (i, j) = at(k);
-                p.bit(i, j)
-            };
-            // Start of some run: a cell whose predecessor differs; none: a constant line.
-            let found = match (0..n).find(|&k| cell(self, k) != cell(self, k + n - 1)) {
-                None => (n > max).then_some((0, n)),
-                Some(start) => {
-                    let mut found = None;
-                    let end = start + n;
-                    let mut k = start;
-                    while k < end {
-                        let v = cell(self, k);
-                        let mut e = k + 1;
-                        while e < end && cell(self, e) == v {
-                            e += 1;
-                        }
-                        if e - k > max {
-                            found = Some((k, e - k));
-                            break;
-                        }
-                        k = e;
-                    }
-                    found
-                }
-            };
-            match found {
-                None => return changed,
-                Some((k, len)) => {
-                    // The middle cell, unless flipping it would make a float longer than `max`
-                    // across this line; then the nearest cell that does not (if any).
-                    let mid = len / 2;
-                    let mut pick = mid;
-                    for off in 0..len {
-                        let cand = [mid + off, mid.wrapping_sub(off)];
-                        if let Some(&c) = cand.iter().find(|&&c| {
-                            c >= 1
-                                && c < len - 1
-                                && self.cross_run_if_flipped(is_row, at(k + c)) <= max
-                        }) {
-                            pick = c;
-                            break;
-                        }
-                        if off > mid {
-                            break;
-                        }
-                    }
-                    let (i, j) = at(k + pick);
-                    let v = self.bit(i, j);
-                    self.set_raw(i, j, !v);
-                    *flips += 1;
-                    changed = true;
-                }
-            }
-        }
-        changed
-    }
 }
 
 #[cfg(test)]
@@ -1019,5 +657,3 @@ mod tests {
         );
     }
 }
-
-// serde (feature `serde`): the `Serialize` / `Deserialize` impls are in `pattern_serde.rs`.

@@ -21,8 +21,8 @@
 //! [`WovenMaterial::new`](crate::woven::WovenMaterial::new), which returns a typed
 //! [`ParamError`](crate::woven::ParamError) naming the family, field and accepted range.
 
-use super::mapping::WeaveParams;
-use super::pattern::{MAX_SIDE, PatternError, WeavePattern};
+use super::{MAX_SIDE, PatternError, WeavePattern};
+use crate::weave::params::WeaveParams;
 use crate::woven::WovenParams;
 use alloc::string::String;
 use alloc::vec::Vec;

@@ -1,0 +1,307 @@
+//! The bracketed first-crossing walk of the parallax solver (model.md §7.3 steps 1–3): the ray's
+//! depth range through a family's layer cut into pieces at the yarn's piece boundaries and the
+//! lateral yarn edges, with conservative bounds that pass over pieces the ray cannot cross.
+
+use super::context::{Ctx, Fam};
+use super::mapping::WeaveGeometry;
+use super::profile;
+use super::window::Window;
+use super::yarn_top::cap;
+
+/// Upper bound on the pieces walked by the bracketed solver per family (a ray within the
+/// grazing guard crosses far fewer; the bound only guarantees termination).
+pub const MAX_PIECES: usize = 4096;
+
+impl WeaveGeometry {
+    /// The bracketed first-crossing search (model.md §7.3 steps 1–3): the first piece where
+    /// `g` changes sign, walking only pieces that start at ray depth `a ≤ d_stop` (`+∞`: the
+    /// whole layer). A family whose first crossing lies deeper than the other family's
+    /// bracket cannot win the interlacing (§7.4), so [`Self::resolve`] stops the second
+    /// family's walk there.
+    /// The walk covers the whole layer `[H0' − (A + R), H0' + A + R]`, widened a little so
+    /// that a crest exactly at `A + R` starts the bracket with `g > 0`.
+    pub(crate) fn find_bracket(
+        &self,
+        ctx: &Ctx,
+        fam: &Fam,
+        midpoint: bool,
+        d_stop: f64,
+    ) -> Option<Bracket> {
+        // Lateral cut offsets within a band: axis ½ and edges ½ ± hw when the yarn is narrower
+        // than its band (the border then lies inside a gap and needs no cut), else border 0
+        // and axis ½.
+        let hw = if fam.lat_k.abs() > 0.0 {
+            1.0 / fam.lat_k.abs()
+        } else {
+            f64::INFINITY
+        };
+        if hw < 0.5 {
+            self.find_bracket_in::<3>(ctx, fam, midpoint, d_stop, [0.5 - hw, 0.5, 0.5 + hw])
+        } else {
+            self.find_bracket_in::<2>(ctx, fam, midpoint, d_stop, [0.0, 0.5])
+        }
+    }
+
+    /// [`Self::find_bracket`] with the lateral cut offsets of the family (a fixed-size array:
+    /// the cut search unrolls).
+    #[inline(always)]
+    pub(crate) fn find_bracket_in<const L: usize>(
+        &self,
+        ctx: &Ctx,
+        fam: &Fam,
+        midpoint: bool,
+        d_stop: f64,
+        lat_offsets: [f64; L],
+    ) -> Option<Bracket> {
+        let pat = &self.params.pattern;
+        let ext = (fam.amp + fam.r) * (1.0 + 1e-5);
+        let d0 = ctx.h0m - ext;
+        let d1 = ctx.h0m + ext;
+        let eps = 1e-9 * (d1 - d0);
+        // Yarn-top evaluations so far (reported in the bracket; dead in the hot path).
+        let evals = core::cell::Cell::new(0u32);
+        let gfun = |d: f64, band: i64, win: &Window| -> f64 {
+            evals.set(evals.get() + 1);
+            ctx.h0m - d - self.top_in(fam, band, win, d)
+        };
+        let mut along_cuts = Cuts::new(fam.along0, fam.g_along, [0.5], d0);
+        let mut lat_cuts = Cuts::new(fam.lat0, fam.g_lat, lat_offsets, d0);
+        let mut a = d0;
+        // `g(a)` of the band of the previous piece when that piece evaluated its end point (the
+        // next piece starts there): saves one evaluation per piece.
+        let mut carry: Option<(i64, f64)> = None;
+        // The last window read and its band (consecutive pieces mostly share it).
+        let mut cur: Option<(i64, Window)> = None;
+        for _ in 0..MAX_PIECES {
+            if a >= d1 - eps || a > d_stop {
+                break;
+            }
+            let b = (along_cuts.next.min(lat_cuts.next).max(a + eps)).min(d1);
+            along_cuts.pass(b);
+            lat_cuts.pass(b);
+            let m = 0.5 * (a + b);
+            // Presence and band depend on the lateral coordinate only (no profile needed).
+            let lat_m = fam.lat0 + m * fam.g_lat;
+            let band = profile::floor_i64(lat_m);
+            let mut next_carry = None;
+            if ((lat_m - band as f64 - 0.5) * fam.lat_k).abs() <= 1.0 {
+                // Cheap bounds first: every top in this piece is at most `A` (then the window's
+                // highest centreline) plus the largest ρ on [a, b]; if the ray is still above
+                // that at b, `g > 0` on the whole piece and nothing needs evaluating (same
+                // result). The first needs no window read.
+                let rho_max = Self::rho_max(fam, band, a, b);
+                if Self::above_by(fam.amp, rho_max, b, ctx.h0m) {
+                    carry = None;
+                    a = b;
+                    continue;
+                }
+                let along_m = fam.along0 + m * fam.g_along;
+                let win = match &cur {
+                    Some((cb, w)) if *cb == band => w.moved(pat, fam, band, along_m),
+                    _ => Window::new(pat, fam, band, along_m),
+                };
+                cur = Some((band, win));
+                if Self::above_by(self.h_max(fam, &win), rho_max, b, ctx.h0m) {
+                    carry = None;
+                    a = b;
+                    continue;
+                }
+                let ga = match carry {
+                    Some((cb, g)) if cb == band => g,
+                    _ => gfun(a, band, &win),
+                };
+                if ga > 0.0 {
+                    let mut bracket = None;
+                    if midpoint {
+                        let gm = gfun(m, band, &win);
+                        if gm <= 0.0 {
+                            bracket = Some((a, ga, m, gm));
+                        } else {
+                            let gb = gfun(b, band, &win);
+                            if gb <= 0.0 {
+                                bracket = Some((m, gm, b, gb));
+                            } else {
+                                next_carry = Some((band, gb));
+                            }
+                        }
+                    } else {
+                        let gb = gfun(b, band, &win);
+                        if gb <= 0.0 {
+                            bracket = Some((a, ga, b, gb));
+                        } else {
+                            next_carry = Some((band, gb));
+                        }
+                    }
+                    if let Some((xa, fa, xb, fb)) = bracket {
+                        return Some(Bracket {
+                            xa,
+                            fa,
+                            xb,
+                            fb,
+                            band,
+                            win,
+                            evals: evals.get(),
+                        });
+                    }
+                }
+            }
+            carry = next_carry;
+            a = b;
+        }
+        None
+    }
+
+    /// [`Self::above_by`] at the single depth `d`: whether `g(d) > 0` is proven by the bound
+    /// `top ≤ max(σ Y)·A + ρ(s(d))` (one square root instead of a yarn-top evaluation).
+    #[inline(always)]
+    #[cfg(test)]
+    pub(crate) fn point_above(&self, fam: &Fam, win: &Window, band: i64, d: f64, h0m: f64) -> bool {
+        Self::point_above_h(fam, band, d, h0m, self.h_max(fam, win))
+    }
+
+    /// The point bound: whether `g(d) > 0` is proven by `top ≤ h_max + ρ(s(d))`, with the
+    /// window's bound `h_max` ([`Self::h_max`]) given (one square root instead of a yarn-top
+    /// evaluation).
+    #[inline(always)]
+    pub(crate) fn point_above_h(fam: &Fam, band: i64, d: f64, h0m: f64, h_max: f64) -> bool {
+        let gap = h0m - d - h_max;
+        if gap <= 0.0 {
+            return false;
+        }
+        let s = (fam.lat0 + d * fam.g_lat - band as f64 - 0.5) * fam.lat_k;
+        gap - fam.r * cap(s) > 0.0
+    }
+
+    /// The largest `ρ = R sqrt(1 − s²)` of `fam` in `band` on the ray depths `[a, b]` (`R` if
+    /// `s` changes sign there).
+    #[inline(always)]
+    pub(crate) fn rho_max(fam: &Fam, band: i64, a: f64, b: f64) -> f64 {
+        let lat_s = |d: f64| (fam.lat0 + d * fam.g_lat - band as f64 - 0.5) * fam.lat_k;
+        let (sa, sb) = (lat_s(a), lat_s(b));
+        if sa * sb <= 0.0 {
+            fam.r
+        } else {
+            fam.r * cap(sa.abs().min(sb.abs()))
+        }
+    }
+
+    /// Whether the ray stays above every possible yarn top of a piece `[a, b]` whose
+    /// centreline part is at most `h_max` ([`Self::h_max`], or `A` for any window) and whose
+    /// `ρ` is at most `rho_max` ([`Self::rho_max`]): model.md §7.2 tops are at most
+    /// `max(σY)·A + ρ`, and with `R ≤ Δ` Envelope1's shifted evaluation stays inside the
+    /// window. Then `g > 0` on the whole piece.
+    #[inline(always)]
+    pub(crate) fn above_by(h_max: f64, rho_max: f64, b: f64, h0m: f64) -> bool {
+        h0m - b - (h_max + rho_max) > 0.0
+    }
+}
+
+/// A sign change of `g` found by [`WeaveGeometry::find_bracket`]: `g(xa) = fa > 0 ≥ fb =
+/// g(xb)` in `band`, with the piece's over/under window.
+pub(crate) struct Bracket {
+    pub(crate) xa: f64,
+    pub(crate) fa: f64,
+    pub(crate) xb: f64,
+    pub(crate) fb: f64,
+    pub(crate) band: i64,
+    pub(crate) win: Window,
+    /// Yarn-top evaluations the walk used to find it.
+    pub(crate) evals: u32,
+}
+
+/// The depths at which a coordinate `x(d) = x0 + d·g` crosses values with fractional parts in
+/// `offsets` (ascending, in `[0, 1)`), walked in order of increasing depth: one multiply per
+/// cut instead of a search per piece.
+pub(crate) struct Cuts<const N: usize> {
+    pub(crate) x0: f64,
+    pub(crate) inv_g: f64,
+    pub(crate) offsets: [f64; N],
+    /// Integer part and offset index of the next cut value.
+    pub(crate) n: i64,
+    pub(crate) idx: usize,
+    pub(crate) up: bool,
+    /// Depth of the next cut (`+∞` if `x` does not move).
+    pub(crate) next: f64,
+}
+
+impl<const N: usize> Cuts<N> {
+    /// The first cut strictly beyond depth `d` (by a relative 1e-12 in `x`).
+    #[inline]
+    pub(crate) fn new(x0: f64, g: f64, offsets: [f64; N], d: f64) -> Self {
+        let mut c = Cuts {
+            x0,
+            inv_g: 1.0 / g,
+            offsets,
+            n: 0,
+            idx: 0,
+            up: g > 0.0,
+            next: f64::INFINITY,
+        };
+        if g == 0.0 || !g.is_finite() {
+            return c;
+        }
+        let x = x0 + d * g;
+        let tiny = 1e-12 * (1.0 + x.abs());
+        let base = profile::floor_i64(x);
+        let last = N - 1;
+        if c.up {
+            // Smallest base + j + o > x + tiny, j ∈ {0, 1}.
+            c.n = base;
+            match offsets.iter().position(|&o| base as f64 + o > x + tiny) {
+                Some(i) => c.idx = i,
+                None => {
+                    c.n = base + 1;
+                    c.idx = 0;
+                }
+            }
+        } else {
+            // Largest base + j + o < x − tiny, j ∈ {0, −1}.
+            c.n = base;
+            match offsets.iter().rposition(|&o| (base as f64 + o) < x - tiny) {
+                Some(i) => c.idx = i,
+                None => {
+                    c.n = base - 1;
+                    c.idx = last;
+                }
+            }
+        }
+        c.next = c.depth();
+        c
+    }
+
+    #[inline(always)]
+    pub(crate) fn depth(&self) -> f64 {
+        (self.n as f64 + self.offsets[self.idx] - self.x0) * self.inv_g
+    }
+
+    /// Moves past every cut at depth `≤ b`: one step in the common case, a fresh start beyond
+    /// `b` when several cuts fall at or before `b` (coinciding offsets, forced tiny pieces).
+    #[inline(always)]
+    pub(crate) fn pass(&mut self, b: f64) {
+        // Nothing to pass unless `next ≤ b` (a NaN depth is never passed).
+        if !matches!(
+            self.next.partial_cmp(&b),
+            Some(core::cmp::Ordering::Less | core::cmp::Ordering::Equal)
+        ) {
+            return;
+        }
+        let last = N - 1;
+        if self.up {
+            if self.idx == last {
+                self.idx = 0;
+                self.n += 1;
+            } else {
+                self.idx += 1;
+            }
+        } else if self.idx == 0 {
+            self.idx = last;
+            self.n -= 1;
+        } else {
+            self.idx -= 1;
+        }
+        self.next = self.depth();
+        if self.next <= b {
+            *self = Cuts::new(self.x0, 1.0 / self.inv_g, self.offsets, b);
+        }
+    }
+}

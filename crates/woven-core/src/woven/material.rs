@@ -1,0 +1,230 @@
+//! [`WovenMaterial`]: the model built once from [`WovenParams`], and per hit the pattern
+//! resolved into a [`YarnPoint`] or a gap, and the inter-yarn shadowing factor.
+
+use super::params::{FamilyParams, WovenParams};
+use super::tints::build_tints;
+use super::yarn_point::{Resolved, YarnPoint};
+use crate::bysdf::{CombineMode, FamilyLobes, ParamError, YarnBsdf};
+use crate::fibre::detail::{FibreDetail, yarn_frame};
+use crate::weave::hit::{PatternResult, YarnFamily, YarnHit};
+use crate::weave::mapping::{MeshPoint, WeaveGeometry};
+use crate::weave::shadow::ShadowQuery;
+use alloc::vec::Vec;
+use glam::Vec3;
+
+#[derive(Clone, Debug, PartialEq)]
+struct FamilyData {
+    lobes: FamilyLobes,
+    /// One copy of `lobes` per distinct tint, body lobes scaled (built once).
+    tinted: Vec<FamilyLobes>,
+    /// Per table entry: index into `tinted` (empty = no tints).
+    tint_index: Vec<u32>,
+    detail: FibreDetail,
+    sigma_spec_r: f32,
+    sigma_body_r: f32,
+    thr_p: f32,
+    thr_f: f32,
+}
+
+impl FamilyData {
+    fn new(
+        p: &FamilyParams,
+        tints: &[Vec3],
+        mode: CombineMode,
+        fam: YarnFamily,
+    ) -> Result<Self, ParamError> {
+        let tag = |e: ParamError| match e {
+            ParamError::OutOfRange {
+                field,
+                value,
+                min,
+                max,
+                ..
+            } => ParamError::OutOfRange {
+                family: Some(fam),
+                field,
+                value,
+                min,
+                max,
+            },
+            other => other,
+        };
+        p.appearance.validate(Some(fam))?;
+        let lobes = FamilyLobes::new(&p.appearance, mode).map_err(tag)?;
+        let (tinted, tint_index) = build_tints(&lobes, tints, fam)?;
+        Ok(FamilyData {
+            lobes,
+            tinted,
+            tint_index,
+            detail: FibreDetail::new(&p.fibre).map_err(tag)?,
+            sigma_spec_r: p.appearance.sigma_spec_r,
+            sigma_body_r: p.appearance.sigma_body_r,
+            thr_p: p.appearance.ao_floor_ply,
+            thr_f: p.appearance.ao_floor_fibre,
+        })
+    }
+}
+
+/// A woven material, built once (textures baked, tables built); shared read-only by all threads.
+#[derive(Clone, Debug, PartialEq)]
+pub struct WovenMaterial {
+    geometry: WeaveGeometry,
+    warp: FamilyData,
+    weft: FamilyData,
+    shadowing: bool,
+    double_layer: bool,
+    fibre_detail: bool,
+}
+
+impl WovenMaterial {
+    /// Validate and build (bakes four 1D textures and two energy tables; milliseconds).
+    pub fn new(p: WovenParams) -> Result<WovenMaterial, ParamError> {
+        let warp = FamilyData::new(&p.warp, &p.warp_tints, p.combine, YarnFamily::Warp)?;
+        let weft = FamilyData::new(&p.weft, &p.weft_tints, p.combine, YarnFamily::Weft)?;
+        let geometry = WeaveGeometry::new(p.weave).map_err(ParamError::Geometry)?;
+        Ok(WovenMaterial {
+            geometry,
+            warp,
+            weft,
+            shadowing: p.shadowing,
+            double_layer: p.double_layer,
+            fibre_detail: p.fibre_detail,
+        })
+    }
+
+    /// The implicit yarn geometry.
+    pub fn geometry(&self) -> &WeaveGeometry {
+        &self.geometry
+    }
+
+    /// Whether inter-yarn shadowing is on (renderers that trace the shadow test's second
+    /// lookup on curved meshes skip the trace when it is off).
+    pub fn shadowing(&self) -> bool {
+        self.shadowing
+    }
+
+    /// Bytes of the render-time textures of both families (excluding the pattern's bits).
+    pub fn texture_bytes(&self) -> usize {
+        self.warp.detail.storage_bytes() + self.weft.detail.storage_bytes()
+    }
+
+    /// Parallax + pattern mapping + fibre lookup + attenuation at a mesh hit seen from `wo`
+    /// (local shading frame), with the BYSDF's `wo`-dependent terms ready
+    /// ([`YarnPoint::prepare`]). O(1), no allocation.
+    #[inline]
+    pub fn resolve(&self, p: &MeshPoint, wo: Vec3) -> Resolved<'_> {
+        match self.geometry.resolve(p, wo) {
+            PatternResult::Gap => Resolved::Gap,
+            PatternResult::Yarn(hit) => {
+                let mut y = self.yarn_point(p, hit);
+                y.prepare(wo);
+                Resolved::Yarn(y)
+            }
+        }
+    }
+
+    /// The BYSDF at a yarn hit already mapped (e.g. by [`WeaveGeometry::map`]).
+    #[inline]
+    pub fn yarn_point(&self, p: &MeshPoint, hit: YarnHit) -> YarnPoint<'_> {
+        YarnPoint {
+            bsdf: self.yarn_bsdf(p, &hit),
+            view: None,
+            uv_offset: hit.uv - p.uv,
+            hit,
+        }
+    }
+
+    /// The BYSDF part of [`Self::yarn_point`]: fibre frame and AO (model.md §4.4), double-layer
+    /// attenuations (§6), geometric normal and the family's (tinted) lobes.
+    #[inline(always)]
+    fn yarn_bsdf(&self, p: &MeshPoint, hit: &YarnHit) -> YarnBsdf<'_> {
+        let fd = match hit.family {
+            YarnFamily::Warp => &self.warp,
+            YarnFamily::Weft => &self.weft,
+        };
+        let (frame, ao) = if self.fibre_detail {
+            let d = fd.detail.lookup(hit);
+            let sp = d.ao_ply * (1.0 - fd.thr_p) + fd.thr_p;
+            let sf = d.ao_fibre * (1.0 - fd.thr_f) + fd.thr_f;
+            (d.frame, sp * sf)
+        } else {
+            (yarn_frame(hit), 1.0)
+        };
+        // `if` rather than `f32::max`/`min` here and below: the same value for every input, NaN
+        // included, without the NaN fix-up sequence.
+        let r = if hit.radius > 1e-30 {
+            hit.radius
+        } else {
+            1e-30
+        };
+        // τ = exp(−σ R G(s)) per layer (model.md §6, `weave::layer::transmittance`), σ = σR / R
+        // the family's; the two layers' factors multiply, so each τ is one exponential of the
+        // summed optical depth, `exp(−σR · (R G(s) + R_o G(s_o)) / R)`, with the depth shared
+        // by τ_S and τ_B. `G(s) = ln(2 − |s|)` through `math::ln_1_2` (no libm call; the test
+        // `attenuation_matches_eq4` in `tests/woven_material.rs` bounds the difference to the
+        // layer module's `exp`/`ln` form).
+        let both = self.double_layer && hit.other_present;
+        // Both layers' `G` in one `math::ln_1_2_pair` (two SSE lanes, bit-identical to two
+        // `ln_1_2`).
+        let x = |s: f32| 2.0 - if s.abs() < 1.0 { s.abs() } else { 1.0 };
+        let (g, g_other) = crate::math::ln_1_2_pair(x(hit.s), x(hit.s_other));
+        let depth_r = if both {
+            (hit.radius * g + hit.radius_other * g_other) / r
+        } else {
+            hit.radius * g / r
+        };
+        // Both exponentials in one call of `math::exp_pair` (two SSE lanes, no libm call;
+        // relative error ≲ 3e-7, bounded in `tests/woven_fibre.rs`).
+        let (tau_s, tau_b) =
+            crate::math::exp_pair(-fd.sigma_spec_r * depth_r, -fd.sigma_body_r * depth_r);
+        let ng = p.ng.normalize_or(Vec3::Z);
+        let lobes = if fd.tint_index.is_empty() {
+            &fd.lobes
+        } else {
+            let k = hit.yarn_id.rem_euclid(fd.tint_index.len() as i64) as usize;
+            &fd.tinted[fd.tint_index[k] as usize]
+        };
+        YarnBsdf {
+            lobes,
+            frame,
+            ng,
+            tau_s,
+            tau_b,
+            ao,
+        }
+    }
+
+    /// Inter-yarn shadowing factor for light from `wi` at a yarn point resolved at `p` from `wo`
+    /// (model.md §8, G1's four-step test on a locally flat mesh): 1 lit, 0 occluded; 1 when
+    /// shadowing is off or the light is behind the cloth.
+    #[inline]
+    pub fn shadow(&self, y: &YarnPoint<'_>, p: &MeshPoint, wo: Vec3, wi: Vec3) -> f32 {
+        if !self.shadowing || self.geometry.visible(p, wo, &y.hit, wi) {
+            1.0
+        } else {
+            0.0
+        }
+    }
+
+    /// The light-independent part of [`Self::shadow`] at a yarn point resolved at `p` from `wo`
+    /// (model.md §8 steps 1–2 and the per-point part of 3–4: [`ShadowQuery`]), built once per
+    /// vertex and shared by every light direction there ([`Self::shadow_with`]). `None` when
+    /// shadowing is off or the input is degenerate: then every direction is lit.
+    #[inline]
+    pub fn shadow_query(&self, y: &YarnPoint<'_>, p: &MeshPoint, wo: Vec3) -> Option<ShadowQuery> {
+        if !self.shadowing {
+            return None;
+        }
+        self.geometry.shadow_query(p, wo, &y.hit)
+    }
+
+    /// [`Self::shadow`] for the light direction `wi` from a prepared [`Self::shadow_query`]:
+    /// the same value (1 lit, 0 occluded).
+    #[inline]
+    pub fn shadow_with(&self, q: &Option<ShadowQuery>, wi: Vec3) -> f32 {
+        match q {
+            Some(q) if !self.geometry.visible_at(q, wi) => 0.0,
+            _ => 1.0,
+        }
+    }
+}
