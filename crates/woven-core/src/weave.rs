@@ -33,6 +33,7 @@ pub mod mapping;
 pub mod parallax;
 pub mod params;
 pub mod pattern;
+mod probes;
 pub mod profile;
 mod refine;
 pub mod shadow;
@@ -41,3 +42,5 @@ mod tests;
 mod walk;
 mod window;
 mod yarn_top;
+
+pub use probes::FamilySolution;

@@ -86,9 +86,7 @@ fn newton_agrees_with_a_dense_march_at_least_as_often_as_illinois() {
                     for fam in [YarnFamily::Warp, YarnFamily::Weft] {
                         n += 1;
                         let dense = dense_root(&old, &p, w, fam);
-                        let ok = |s: Option<woven_core::weave::parallax::FamilySolution>| match (
-                            s, dense,
-                        ) {
+                        let ok = |s: Option<woven_core::weave::FamilySolution>| match (s, dense) {
                             (None, None) => true,
                             (Some(s), Some(d)) => (s.ray_depth - d).abs() * lat < 1e-3,
                             _ => false,

@@ -169,7 +169,7 @@ pub const ARC_TABLE_N: usize = 128;
 /// interpolation error is at most `h⁴/384 · max|ℓ_T⁽⁴⁾|` with `h = 1/256`: against the
 /// Gauss–Legendre evaluation (eight square roots and sines per call) 1e-10 cells at the default
 /// `A/Δ = 0.5`, below 1e-9 for `A/Δ ≤ 0.7`, 2.7e-9 at `A/Δ = 1` (`tests/geometry_profile.rs`).
-/// Built once per material ([`super::mapping::WeaveGeometry`]), no allocation.
+/// Built once per material, no allocation.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ArcTable {
     /// The ratio `A/Δ` it was built for.

@@ -2,9 +2,10 @@
 //! family's cell coordinates as linear functions of the depth along the ray (model.md §3, §7.1).
 
 use super::hit::{MeshPoint, YarnFamily};
-use super::mapping::WeaveGeometry;
+use super::params::WeaveParams;
 use super::pattern::WeavePattern;
 use super::profile::{self, ProfileValue};
+use crate::math;
 use glam::{Vec2, Vec3};
 
 /// Per-hit, per-family context (stack only): the family's along/lateral cell coordinates as
@@ -70,6 +71,11 @@ pub(crate) struct CtxBase {
     pub k_f: f64,
     /// Physical mesh height `H0` above the mid-plane (world).
     pub h0: f64,
+    /// Cells per unit U and V (`nU · W`, `nV · H`).
+    pub cells_u: f64,
+    pub cells_v: f64,
+    /// The grazing guard of the parameters.
+    pub grazing_min: f32,
 }
 
 /// A solver's centreline value `Y`, `Y'` at its solution, with the yarn (band) it belongs to.
@@ -142,29 +148,29 @@ impl Fam {
     }
 }
 
-impl WeaveGeometry {
-    /// Builds the per-hit context for direction `w` (from the surface towards the ray origin).
-    /// `None` for degenerate input (non-finite values, zero-length or parallel UV axes).
-    #[inline(always)]
-    pub(crate) fn context(&self, p: &MeshPoint, w: Vec3) -> Option<Ctx> {
-        let base = self.context_base(p)?;
-        if !(p.uv.is_finite() && w.is_finite()) {
-            return None;
-        }
-        let side: f32 = if w.dot(p.ng) < 0.0 { -1.0 } else { 1.0 };
-        Some(self.context_dir(&base, p.uv, w, side))
-    }
+/// `sqrt(1 − s²)` with `s` clamped to `[−1, 1]`.
+#[inline(always)]
+pub(crate) fn cap(s: f64) -> f64 {
+    let s = s.clamp(-1.0, 1.0);
+    math::f64::sqrt((1.0 - s * s).max(0.0))
+}
 
-    /// The direction-free half of [`Self::context`] (cell sizes, UV axes, radii, lateral
-    /// scales): one per mesh point, shared by every direction evaluated there (the shadow
-    /// test's light directions, [`super::shadow::ShadowQuery`]). `None` for degenerate UV axes.
+impl CtxBase {
+    /// The direction-free half of a context: cell sizes, UV axes, radii and lateral scales at
+    /// mesh point `p` for the parameters `prm` on `cells_u × cells_v` cells per UV unit; one per
+    /// mesh point, shared by every direction evaluated there (the shadow test's light
+    /// directions). `None` for degenerate UV axes.
     #[inline(always)]
-    pub(crate) fn context_base(&self, p: &MeshPoint) -> Option<CtxBase> {
-        let prm = &self.params;
+    pub(crate) fn new(
+        prm: &WeaveParams,
+        cells_u: f64,
+        cells_v: f64,
+        p: &MeshPoint,
+    ) -> Option<Self> {
         let len_u = p.dpdu.length() as f64;
         let len_v = p.dpdv.length() as f64;
-        let du_cell = len_u / self.cells_u; // Δ_U
-        let dv_cell = len_v / self.cells_v; // Δ_V
+        let du_cell = len_u / cells_u; // Δ_U
+        let dv_cell = len_v / cells_v; // Δ_V
         let pu = Vec2::new(p.dpdu.x, p.dpdu.y);
         let pv = Vec2::new(p.dpdv.x, p.dpdv.y);
         let det = pu.perp_dot(pv);
@@ -200,21 +206,44 @@ impl WeaveGeometry {
             k_w,
             k_f,
             h0,
+            cells_u,
+            cells_v,
+            grazing_min: prm.grazing_min,
         })
     }
+}
 
-    /// The per-direction half of [`Self::context`]: `w` (finite, from the surface towards the
-    /// ray origin) seen from side `side` (±1, from `w · n_g`) at UV `uv` (finite).
+impl Ctx {
+    /// The context for direction `w` (from the surface towards the ray origin) at mesh point `p`:
+    /// `None` for degenerate input (non-finite values, zero-length or parallel UV axes).
     #[inline(always)]
-    pub(crate) fn context_dir(&self, b: &CtxBase, uv: Vec2, w: Vec3, side: f32) -> Ctx {
-        let w_n = (side * w.z).max(self.params.grazing_min);
+    pub(crate) fn new(
+        prm: &WeaveParams,
+        cells_u: f64,
+        cells_v: f64,
+        p: &MeshPoint,
+        w: Vec3,
+    ) -> Option<Ctx> {
+        let base = CtxBase::new(prm, cells_u, cells_v, p)?;
+        if !(p.uv.is_finite() && w.is_finite()) {
+            return None;
+        }
+        let side: f32 = if w.dot(p.ng) < 0.0 { -1.0 } else { 1.0 };
+        Some(Ctx::with_base(&base, p.uv, w, side))
+    }
+
+    /// The per-direction half: `w` (finite, from the surface towards the ray origin) seen from
+    /// side `side` (±1, from `w · n_g`) at UV `uv` (finite), on the mesh point's `b`.
+    #[inline(always)]
+    pub(crate) fn with_base(b: &CtxBase, uv: Vec2, w: Vec3, side: f32) -> Ctx {
+        let w_n = (side * w.z).max(b.grazing_min);
         // World offset per unit depth (§7.1): −(w_t, w_b)/w_n; UV through the inverse Jacobian.
         let off = Vec2::new(-w.x / w_n, -w.y / w_n);
         let (pu, pv) = (b.pu, b.pv);
         let du = (off.x * pv.y - off.y * pv.x) / b.det;
         let dv = (pu.x * off.y - pu.y * off.x) / b.det;
-        let g = (du as f64 * self.cells_u, dv as f64 * self.cells_v);
-        let c0 = (uv.x as f64 * self.cells_u, uv.y as f64 * self.cells_v);
+        let g = (du as f64 * b.cells_u, dv as f64 * b.cells_v);
+        let c0 = (uv.x as f64 * b.cells_u, uv.y as f64 * b.cells_v);
         let sd = side as f64;
         let warp = Fam {
             family: YarnFamily::Warp,

@@ -12,11 +12,12 @@
 //! weft spacing `Δ_U`); everything in a [`YarnHit`] is in world units.
 
 use super::arc_length::{ArcLength, ArcTable};
-use super::context::{Ctx, ProfileHint};
+use super::context::{Ctx, CtxBase, ProfileHint};
 use super::hit::{PatternResult, YarnFamily, YarnHit};
-use super::params::ParallaxMode;
+use super::parallax::Parallax;
 use super::pattern::{WeavePattern, reduce};
 use super::profile;
+use super::yarn_top::Tops;
 use crate::math;
 use glam::{Vec2, Vec3};
 
@@ -39,55 +40,7 @@ pub struct WeaveGeometry {
 impl WeaveGeometry {
     /// Validates the parameters (model.md §2).
     pub fn new(params: WeaveParams) -> Result<Self, ParamError> {
-        let check = |name: &'static str, v: f32, ok: bool, expected: &'static str| {
-            if ok && v.is_finite() {
-                Ok(())
-            } else {
-                Err(ParamError::OutOfRange {
-                    name,
-                    value: v,
-                    expected,
-                })
-            }
-        };
-        check("tiles_u", params.tiles_u, params.tiles_u > 0.0, "> 0")?;
-        check("tiles_v", params.tiles_v, params.tiles_v > 0.0, "> 0")?;
-        let r_ok = |r: f32| r > 0.0 && r <= 1.0;
-        check(
-            "radius_warp",
-            params.radius_warp,
-            r_ok(params.radius_warp),
-            "in (0, 1]",
-        )?;
-        check(
-            "radius_weft",
-            params.radius_weft,
-            r_ok(params.radius_weft),
-            "in (0, 1]",
-        )?;
-        check("h0", params.h0, params.h0.abs() <= 4.0, "in [-4, 4]")?;
-        check(
-            "grazing_min",
-            params.grazing_min,
-            params.grazing_min > 0.0 && params.grazing_min <= 1.0,
-            "in (0, 1]",
-        )?;
-        check(
-            "shadow_eps",
-            params.shadow_eps,
-            params.shadow_eps >= 0.0 && params.shadow_eps <= 1.0,
-            "in [0, 1]",
-        )?;
-        let iters = match params.parallax {
-            ParallaxMode::Off | ParallaxMode::PaperTwoStep { .. } => 1,
-            ParallaxMode::FixedPoint { n } => n,
-            ParallaxMode::Bracketed { iters, .. } | ParallaxMode::BracketedNewton { iters, .. } => {
-                iters
-            }
-        };
-        if !(1..=64).contains(&iters) {
-            return Err(ParamError::BadIterations { iters });
-        }
+        params.validate()?;
         let cells_u = params.tiles_u as f64 * params.pattern.width() as f64;
         let cells_v = params.tiles_v as f64 * params.pattern.height() as f64;
         // A/Δ of each family at a point with |dP/dU| = |dP/dV| = 1, by the operations of
@@ -101,6 +54,57 @@ impl WeaveGeometry {
             cells_v,
             arc,
         })
+    }
+
+    /// The configured yarn-top model on the pattern.
+    #[inline(always)]
+    pub(crate) fn tops(&self) -> Tops<'_> {
+        Tops {
+            pattern: &self.params.pattern,
+            model: self.params.yarn_top,
+        }
+    }
+
+    /// The configured parallax solver.
+    #[inline(always)]
+    pub(crate) fn parallax(&self) -> Parallax<'_> {
+        Parallax {
+            tops: self.tops(),
+            mode: self.params.parallax,
+        }
+    }
+
+    /// The per-hit context for direction `w` (from the surface towards the ray origin); `None`
+    /// for degenerate input.
+    #[inline(always)]
+    pub(crate) fn context(&self, p: &MeshPoint, w: Vec3) -> Option<Ctx> {
+        Ctx::new(&self.params, self.cells_u, self.cells_v, p, w)
+    }
+
+    /// The direction-free half of [`Self::context`], shared by every direction at one point.
+    #[inline(always)]
+    pub(crate) fn context_base(&self, p: &MeshPoint) -> Option<CtxBase> {
+        CtxBase::new(&self.params, self.cells_u, self.cells_v, p)
+    }
+
+    /// Parallax + pattern mapping (docs/model.md §7.6; paper §5.3, §6.2): `w` points from the
+    /// surface towards the ray's origin (`wo` for camera rays, `wi` for the light ray of the
+    /// shadow test), local frame. O(1) per call (bounded iterations), no allocation. Degenerate
+    /// input gives a gap.
+    pub fn resolve(&self, p: &MeshPoint, w: Vec3) -> PatternResult {
+        let Some(ctx) = self.context(p, w) else {
+            return PatternResult::Gap;
+        };
+        let (a, b) = self.parallax().solve_both(&ctx);
+        self.finish(&ctx, p, a, b)
+    }
+
+    /// Only the depth below the mesh (`H0' − top`, world units, mirrored on the back side) of the
+    /// first yarn along the ray: the [`YarnHit::depth`] that [`Self::resolve`] would return,
+    /// without building the hit (no frames, no arc length). `None` for a gap.
+    pub fn first_depth(&self, p: &MeshPoint, w: Vec3) -> Option<f32> {
+        let ctx = self.context(p, w)?;
+        self.parallax().first_depth(&ctx)
     }
 
     /// The parameters.
@@ -119,8 +123,8 @@ impl WeaveGeometry {
         match self.context(p, w) {
             None => PatternResult::Gap,
             Some(ctx) => {
-                let a = self.top_depth_pv(&ctx, &ctx.warp, 0.0);
-                let b = self.top_depth_pv(&ctx, &ctx.weft, 0.0);
+                let a = self.tops().depth_pv(&ctx, &ctx.warp, 0.0);
+                let b = self.tops().depth_pv(&ctx, &ctx.weft, 0.0);
                 self.finish(
                     &ctx,
                     p,

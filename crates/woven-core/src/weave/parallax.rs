@@ -46,159 +46,43 @@
 //! centreline value is kept for the hit.
 
 use super::context::{Ctx, Fam};
-use super::hit::{MeshPoint, PatternResult, YarnFamily};
-use super::mapping::WeaveGeometry;
-use super::profile;
-use super::refine::{Newton, Solved};
-use glam::{Vec2, Vec3};
-
 pub use super::params::{ParallaxMode, TwoStepReading, YarnTop};
+use super::profile;
 pub use super::refine::NEWTON_TOL;
+use super::refine::{
+    Newton, Solved, newton_finish, refine, refine_any, refine_pair, refine_pair_newton,
+};
 pub use super::walk::MAX_PIECES;
+use super::walk::find_bracket;
+use super::yarn_top::Tops;
 
-/// A family's parallax solution along one ray.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct FamilySolution {
-    /// Ray depth `d*` below the mesh (mirrored on the back side) at which this family is met.
-    pub ray_depth: f64,
-    /// Depth of this family's top below the mesh at the corrected UV (`H0' − top`); equals
-    /// `ray_depth` at a bracketed root up to the solver residual.
-    pub top_depth: f64,
-    /// The corrected UV.
-    pub uv: Vec2,
-    /// Yarn-top evaluations this solve used (model.md A.1's count: bracketed walk samples,
-    /// refinement evaluations and the final one; the other modes their fixed counts).
-    pub evals: u32,
+/// The parallax solver of one material: the configured mode on the configured yarn tops.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Parallax<'a> {
+    pub(crate) tops: Tops<'a>,
+    pub(crate) mode: ParallaxMode,
 }
 
-impl WeaveGeometry {
-    /// The configured yarn top of `family` at UV `uv` as seen from side `w` (mirrored height,
-    /// world units), or `None` where the family is absent (`|s| > 1`). For tests and the
-    /// explicit-geometry comparison.
-    pub fn yarn_top_at(&self, p: &MeshPoint, w: Vec3, family: YarnFamily, uv: Vec2) -> Option<f64> {
-        let ctx = self.context(p, w)?;
-        let fam = match family {
-            YarnFamily::Warp => ctx.warp,
-            YarnFamily::Weft => ctx.weft,
-        };
-        let cu = uv.x as f64 * self.cells_u;
-        let cv = uv.y as f64 * self.cells_v;
-        let (along, lat) = match family {
-            YarnFamily::Warp => (cu, cv),
-            YarnFamily::Weft => (cv, cu),
-        };
-        let fp = fam.at(&self.params.pattern, along, lat, None);
-        (fp.s.abs() <= 1.0).then(|| self.top(&fam, &fp))
-    }
-
-    /// `g(d) = (H0' − d) − top(UV(d))` of `family` along the ray of `w` through `p`
-    /// (band from the position), `None` where absent; and the mirrored mesh height `H0'`.
-    /// For dense-march tests of the solver.
-    pub fn ray_gap(
-        &self,
-        p: &MeshPoint,
-        w: Vec3,
-        family: YarnFamily,
-        d: f64,
-    ) -> Option<(f64, i64)> {
-        let ctx = self.context(p, w)?;
-        let fam = match family {
-            YarnFamily::Warp => ctx.warp,
-            YarnFamily::Weft => ctx.weft,
-        };
-        let fp = fam.at_depth(&self.params.pattern, d, None);
-        (fp.s.abs() <= 1.0).then(|| (ctx.h0m - d - self.top(&fam, &fp), fp.band))
-    }
-
-    /// The depth range `[H0' − (A + R), H0' + (A + R)]` of `family`'s layer along `w`.
-    pub fn layer_range(&self, p: &MeshPoint, w: Vec3, family: YarnFamily) -> Option<(f64, f64)> {
-        let ctx = self.context(p, w)?;
-        let fam = match family {
-            YarnFamily::Warp => ctx.warp,
-            YarnFamily::Weft => ctx.weft,
-        };
-        let ext = fam.amp + fam.r;
-        Some((ctx.h0m - ext, ctx.h0m + ext))
-    }
-
-    /// Solves one family along the ray (model.md §7.3) with the configured mode and yarn top;
-    /// `None` when that family is not hit.
-    pub fn solve_family(
-        &self,
-        p: &MeshPoint,
-        w: Vec3,
-        family: YarnFamily,
-    ) -> Option<FamilySolution> {
-        let ctx = self.context(p, w)?;
-        let fam = match family {
-            YarnFamily::Warp => ctx.warp,
-            YarnFamily::Weft => ctx.weft,
-        };
-        let (d_uv, top_depth, evals) = self.solve_until(&ctx, &fam, f64::INFINITY)?;
-        let uv = Vec2::new(
-            ((ctx.c0.0 + d_uv * ctx.g.0) / self.cells_u) as f32,
-            ((ctx.c0.1 + d_uv * ctx.g.1) / self.cells_v) as f32,
-        );
-        Some(FamilySolution {
-            ray_depth: d_uv,
-            top_depth,
-            uv,
-            evals,
-        })
-    }
-
-    /// Parallax + pattern mapping (model.md §7.6): `w` points from the surface towards the ray's
-    /// origin (`wo` for camera rays, `wi` for the light ray of the shadow test), local frame.
-    /// O(1) per call (bounded iterations), no allocation. Degenerate input gives a gap.
-    pub fn resolve(&self, p: &MeshPoint, w: Vec3) -> PatternResult {
-        let Some(ctx) = self.context(p, w) else {
-            return PatternResult::Gap;
-        };
-        let (a, b) = self.solve_both(&ctx);
-        self.finish(&ctx, p, a, b)
-    }
-
-    /// Only the depth below the mesh (`H0' − top`, world units, mirrored on the back side) of
-    /// the first yarn along the ray: the [`YarnHit::depth`](super::hit::YarnHit::depth) that
-    /// [`Self::resolve`] would return, without building the hit (no frames, no arc length).
-    /// `None` for a gap. The shadow test's second lookup (model.md §8 step 4).
-    pub fn first_depth(&self, p: &MeshPoint, w: Vec3) -> Option<f32> {
-        let ctx = self.context(p, w)?;
-        self.first_depth_ctx(&ctx)
-    }
-
-    /// [`Self::first_depth`] on a prepared context.
-    pub(crate) fn first_depth_ctx(&self, ctx: &Ctx) -> Option<f32> {
-        let (a, b) = self.solve_both(ctx);
-        let (a, b) = (a.map(|x| x.1), b.map(|x| x.1));
-        let d = match (a, b) {
-            (None, None) => return None,
-            (Some(a), None) => a,
-            (None, Some(b)) => b,
-            (Some(a), Some(b)) => a.min(b),
-        };
-        Some(d as f32)
-    }
-
+impl Parallax<'_> {
     /// Both families for the interlacing (§7.4). Bracketed: the warp's bracket over the whole
     /// layer, the weft's only down to the end of the warp's bracket; a family whose bracket
     /// lies entirely below the other's cannot be the first yarn along the ray and is not
-    /// refined (reported as `None`, which [`Self::finish`] treats the same). Other modes solve
+    /// refined (reported as `None`, which the interlacing treats the same). Other modes solve
     /// both.
     #[inline]
     pub(crate) fn solve_both(&self, ctx: &Ctx) -> (Option<Solved>, Option<Solved>) {
-        let Some((iters, midpoint, newton)) = self.params.parallax.bracketed() else {
-            if self.params.parallax == ParallaxMode::Off {
+        let Some((iters, midpoint, newton)) = self.mode.bracketed() else {
+            if self.mode == ParallaxMode::Off {
                 // As `solve` (the top at the mesh UV) and keeping the centreline value for the
                 // hit, which `finish` would otherwise evaluate again: the same numbers.
                 let at_mesh =
-                    |fam: &Fam| self.top_depth_pv(ctx, fam, 0.0).map(|(t, h)| (0.0, t, h));
+                    |fam: &Fam| self.tops.depth_pv(ctx, fam, 0.0).map(|(t, h)| (0.0, t, h));
                 return (at_mesh(&ctx.warp), at_mesh(&ctx.weft));
             }
             let plain = |fam: &Fam| self.solve(ctx, fam).map(|(d, t)| (d, t, None));
             return (plain(&ctx.warp), plain(&ctx.weft));
         };
-        let newton = newton && self.params.yarn_top == YarnTop::Envelope1;
+        let newton = newton && self.tops.model == YarnTop::Envelope1;
         // The family likely to be met first is walked first, so that the other one's walk
         // stops at its bracket. Either order gives the same result: a bracket the shortened
         // walk misses starts below the first family's bracket, so it would be dropped below.
@@ -216,35 +100,35 @@ impl WeaveGeometry {
         warp_first: bool,
     ) -> (Option<Solved>, Option<Solved>) {
         let (a, b) = if warp_first {
-            let a = self.find_bracket(ctx, &ctx.warp, midpoint, f64::INFINITY);
+            let a = find_bracket(&self.tops, ctx, &ctx.warp, midpoint, f64::INFINITY);
             let stop = a.as_ref().map_or(f64::INFINITY, |br| br.xb);
-            (a, self.find_bracket(ctx, &ctx.weft, midpoint, stop))
+            (a, find_bracket(&self.tops, ctx, &ctx.weft, midpoint, stop))
         } else {
-            let b = self.find_bracket(ctx, &ctx.weft, midpoint, f64::INFINITY);
+            let b = find_bracket(&self.tops, ctx, &ctx.weft, midpoint, f64::INFINITY);
             let stop = b.as_ref().map_or(f64::INFINITY, |br| br.xb);
-            (self.find_bracket(ctx, &ctx.warp, midpoint, stop), b)
+            (find_bracket(&self.tops, ctx, &ctx.warp, midpoint, stop), b)
         };
         match (a, b) {
             (Some(x), Some(y)) => {
                 if y.xa > x.xb {
                     (
-                        Some(self.refine_any(ctx, &ctx.warp, &x, iters, newton)),
+                        Some(refine_any(&self.tops, ctx, &ctx.warp, &x, iters, newton)),
                         None,
                     )
                 } else if x.xa > y.xb {
                     (
                         None,
-                        Some(self.refine_any(ctx, &ctx.weft, &y, iters, newton)),
+                        Some(refine_any(&self.tops, ctx, &ctx.weft, &y, iters, newton)),
                     )
                 } else if newton {
-                    self.refine_pair_newton(ctx, &x, &y, iters)
+                    refine_pair_newton(&self.tops, ctx, &x, &y, iters)
                 } else {
-                    self.refine_pair(ctx, &x, &y, iters)
+                    refine_pair(&self.tops, ctx, &x, &y, iters)
                 }
             }
             (a, b) => (
-                a.map(|br| self.refine_any(ctx, &ctx.warp, &br, iters, newton)),
-                b.map(|br| self.refine_any(ctx, &ctx.weft, &br, iters, newton)),
+                a.map(|br| refine_any(&self.tops, ctx, &ctx.warp, &br, iters, newton)),
+                b.map(|br| refine_any(&self.tops, ctx, &ctx.weft, &br, iters, newton)),
             ),
         }
     }
@@ -258,10 +142,23 @@ impl WeaveGeometry {
         let cu = ctx.c0.0 + d * ctx.g.0;
         let cv = ctx.c0.1 + d * ctx.g.1;
         let over = self
-            .params
+            .tops
             .pattern
             .get(profile::floor_i64(cv), profile::floor_i64(cu));
         over == (ctx.side > 0.0)
+    }
+
+    /// [`Self::first_depth`] on a prepared context.
+    pub(crate) fn first_depth(&self, ctx: &Ctx) -> Option<f32> {
+        let (a, b) = self.solve_both(ctx);
+        let (a, b) = (a.map(|x| x.1), b.map(|x| x.1));
+        let d = match (a, b) {
+            (None, None) => return None,
+            (Some(a), None) => a,
+            (None, Some(b)) => b,
+            (Some(a), Some(b)) => a.min(b),
+        };
+        Some(d as f32)
     }
 
     /// One family: `(ray depth whose UV is used, depth of the top there)` or `None`.
@@ -276,16 +173,16 @@ impl WeaveGeometry {
     /// other modes ignore it). Also returns the yarn-top evaluations used (model.md A.1's
     /// count: walk samples, refinement steps and the final evaluation).
     pub(crate) fn solve_until(&self, ctx: &Ctx, fam: &Fam, d_stop: f64) -> Option<(f64, f64, u32)> {
-        let pat = &self.params.pattern;
+        let pat = self.tops.pattern;
         // Depth of the (clamped-s) top at ray depth d: defined everywhere in the band.
         let clamped = |d: f64| -> f64 {
             let fp = fam.at_depth(pat, d, None);
-            ctx.h0m - self.top(fam, &fp)
+            ctx.h0m - self.tops.at(fam, &fp)
         };
         let finish_at = |d: f64, n: u32| -> Option<(f64, f64, u32)> {
-            self.top_depth(ctx, fam, d).map(|t| (d, t, n + 1))
+            self.tops.depth(ctx, fam, d).map(|t| (d, t, n + 1))
         };
-        match self.params.parallax {
+        match self.mode {
             ParallaxMode::Off => finish_at(0.0, 0),
             ParallaxMode::FixedPoint { n } => {
                 let mut d = 0.0;
@@ -296,10 +193,10 @@ impl WeaveGeometry {
             }
             ParallaxMode::PaperTwoStep { reading } => {
                 let fp0 = fam.at_depth(pat, 0.0, None);
-                let r1 = ctx.h0m - self.top(fam, &fp0);
+                let r1 = ctx.h0m - self.tops.at(fam, &fp0);
                 let fp1 = fam.at_depth(pat, r1, None);
                 // Flip only the centreline term: top − 2h (mirrored).
-                let flipped = self.top(fam, &fp1) - 2.0 * fam.side * fp1.h;
+                let flipped = self.tops.at(fam, &fp1) - 2.0 * fam.side * fp1.h;
                 let r2 = ctx.h0m - flipped;
                 let d = match reading {
                     TwoStepReading::A => r2,
@@ -308,20 +205,21 @@ impl WeaveGeometry {
                 finish_at(d, 2)
             }
             ParallaxMode::Bracketed { iters, midpoint } => {
-                self.find_bracket(ctx, fam, midpoint, d_stop).map(|br| {
-                    let (d, depth, _) = self.refine(ctx, fam, &br, iters);
+                find_bracket(&self.tops, ctx, fam, midpoint, d_stop).map(|br| {
+                    let (d, depth, _) = refine(&self.tops, ctx, fam, &br, iters);
                     (d, depth, br.evals + iters + 1)
                 })
             }
             ParallaxMode::BracketedNewton { iters, midpoint } => {
-                self.find_bracket(ctx, fam, midpoint, d_stop).map(|br| {
-                    if self.params.yarn_top == YarnTop::Envelope1 {
+                find_bracket(&self.tops, ctx, fam, midpoint, d_stop).map(|br| {
+                    if self.tops.model == YarnTop::Envelope1 {
                         let mut st = Newton::new(&br, fam);
-                        let (d, depth, _) = self.newton_finish(ctx, fam, &br, &mut st, iters);
+                        let (d, depth, _) =
+                            newton_finish(&self.tops, ctx, fam, &br, &mut st, iters);
                         let n = st.n + st.done.is_none() as u32;
                         (d, depth, br.evals + n)
                     } else {
-                        let (d, depth, _) = self.refine(ctx, fam, &br, iters);
+                        let (d, depth, _) = refine(&self.tops, ctx, fam, &br, iters);
                         (d, depth, br.evals + iters + 1)
                     }
                 })

@@ -1,6 +1,6 @@
 //! Parameters of the implicit yarn geometry (model.md §2, §7.2, §7.3): pattern, tiling, radii,
 //! mesh height, the parallax solver ([`ParallaxMode`]) and the yarn-top model ([`YarnTop`]),
-//! validated by [`super::mapping::WeaveGeometry::new`].
+//! validated when the geometry is built.
 
 use super::pattern::WeavePattern;
 use core::fmt;
@@ -10,10 +10,7 @@ use core::fmt;
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(
     feature = "serde",
-    serde(
-        default = "crate::weave::pattern::serialize::default_weave_params",
-        deny_unknown_fields
-    )
+    serde(default = "WeaveParams::deserialize_default", deny_unknown_fields)
 )]
 pub struct WeaveParams {
     /// The weave matrix (rows = warps along U, columns = wefts along V, 1 = warp over weft).
@@ -60,6 +57,67 @@ impl WeaveParams {
             grazing_min: 0.05,
             shadow_eps: 0.25,
         }
+    }
+
+    /// What a material file leaves out: the defaults of a plain weave at one pattern tile per UV
+    /// unit (`WeaveParams::new(WeavePattern::plain(), 1, 1)`).
+    #[cfg(feature = "serde")]
+    fn deserialize_default() -> Self {
+        WeaveParams::new(WeavePattern::plain(), 1.0, 1.0)
+    }
+
+    /// Checks every field against its range (docs/model.md §2).
+    pub(crate) fn validate(&self) -> Result<(), ParamError> {
+        let check = |name: &'static str, v: f32, ok: bool, expected: &'static str| {
+            if ok && v.is_finite() {
+                Ok(())
+            } else {
+                Err(ParamError::OutOfRange {
+                    name,
+                    value: v,
+                    expected,
+                })
+            }
+        };
+        check("tiles_u", self.tiles_u, self.tiles_u > 0.0, "> 0")?;
+        check("tiles_v", self.tiles_v, self.tiles_v > 0.0, "> 0")?;
+        let r_ok = |r: f32| r > 0.0 && r <= 1.0;
+        check(
+            "radius_warp",
+            self.radius_warp,
+            r_ok(self.radius_warp),
+            "in (0, 1]",
+        )?;
+        check(
+            "radius_weft",
+            self.radius_weft,
+            r_ok(self.radius_weft),
+            "in (0, 1]",
+        )?;
+        check("h0", self.h0, self.h0.abs() <= 4.0, "in [-4, 4]")?;
+        check(
+            "grazing_min",
+            self.grazing_min,
+            self.grazing_min > 0.0 && self.grazing_min <= 1.0,
+            "in (0, 1]",
+        )?;
+        check(
+            "shadow_eps",
+            self.shadow_eps,
+            self.shadow_eps >= 0.0 && self.shadow_eps <= 1.0,
+            "in [0, 1]",
+        )?;
+        let iters = match self.parallax {
+            ParallaxMode::Off | ParallaxMode::PaperTwoStep { .. } => 1,
+            ParallaxMode::FixedPoint { n } => n,
+            ParallaxMode::Bracketed { iters, .. } | ParallaxMode::BracketedNewton { iters, .. } => {
+                iters
+            }
+        };
+        if !(1..=64).contains(&iters) {
+            return Err(ParamError::BadIterations { iters });
+        }
+        Ok(())
     }
 }
 
@@ -194,7 +252,7 @@ impl Default for ParallaxMode {
     }
 }
 
-/// Yarn-top model: the height of a family's surface above a point (model.md §7.2). With `h`,
+/// Yarn-top model: the height of a family's surface above a point (docs/model.md §7.2). With `h`,
 /// `h'` the centreline height and world slope, `cos α = 1/sqrt(1 + h'²)`, `ρ = R sqrt(1 − s²)`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]

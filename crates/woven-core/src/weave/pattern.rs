@@ -10,10 +10,10 @@
 //! per-yarn float tables. The counts cost 6.25 % (rows, plus one total per row) + 12.5 % (columns) of the bits, at most
 //! 18.75 % together for large patterns (plus rounding for tiny ones).
 
-use alloc::vec;
 use alloc::vec::Vec;
 use core::fmt;
 
+mod bits;
 #[cfg(feature = "serde")]
 pub(crate) mod serialize;
 mod transitions;
@@ -21,13 +21,11 @@ mod weavability;
 
 pub use weavability::WeavabilityReport;
 
+use bits::{BitMatrix, low_mask};
+use transitions::Transitions;
+
 /// Largest accepted width or height (wefts or warps per tile).
 pub const MAX_SIDE: usize = 32768;
-
-/// Rows: one `u16` transition prefix per group of this many 64-bit words.
-pub(crate) const ROW_GROUP_WORDS: usize = 4;
-/// Columns: one `u16` transition prefix per block of this many rows.
-pub(crate) const COL_BLOCK_ROWS: usize = 128;
 
 /// Why a weave pattern could not be built or changed.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -170,29 +168,18 @@ pub enum Face {
 /// over weft), model.md §3.1.
 #[derive(Clone, PartialEq, Eq)]
 pub struct WeavePattern {
-    width: usize,
-    height: usize,
-    words_per_row: usize,
-    bits: Vec<u64>,
-    /// `row_prefix[i * (row_groups + 1) + g]`: transitions of row `i` at pieces `k < 64·4·g`
-    /// for `g < row_groups`; entry `g = row_groups` is the row's total (the arc length of a
-    /// whole tile, model.md §3.6, in O(1)).
-    row_prefix: Vec<u16>,
-    row_groups: usize,
-    /// `col_prefix[b * width + j]`: transitions of column `j` at pieces `k < min(128·b, H)`,
-    /// `b = 0..=col_blocks`.
-    col_prefix: Vec<u16>,
-    col_blocks: usize,
+    bits: BitMatrix,
+    transitions: Transitions,
 }
 
 impl fmt::Debug for WeavePattern {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "WeavePattern({} x {}", self.height, self.width)?;
-        if self.width * self.height <= 256 {
+        write!(f, "WeavePattern({} x {}", self.height(), self.width())?;
+        if self.width() * self.height() <= 256 {
             f.write_str(":")?;
-            for i in 0..self.height {
+            for i in 0..self.height() {
                 f.write_str(" ")?;
-                for j in 0..self.width {
+                for j in 0..self.width() {
                     f.write_str(if self.bit(i, j) { "1" } else { "0" })?;
                 }
             }
@@ -204,19 +191,14 @@ impl fmt::Debug for WeavePattern {
 impl fmt::Display for WeavePattern {
     /// The text format read by [`WeavePattern::parse`]: one line of `0`/`1` per row.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        for i in 0..self.height {
-            for j in 0..self.width {
+        for i in 0..self.height() {
+            for j in 0..self.width() {
                 f.write_str(if self.bit(i, j) { "1" } else { "0" })?;
             }
             f.write_str("\n")?;
         }
         Ok(())
     }
-}
-
-#[inline(always)]
-pub(crate) fn low_mask(n: usize) -> u64 {
-    if n >= 64 { !0 } else { (1u64 << n) - 1 }
 }
 
 /// `k mod n` (Euclidean) for `n ≥ 1` without a division in the common cases: `k` already in
@@ -256,22 +238,10 @@ impl WeavePattern {
         Ok(())
     }
 
-    /// An all-zero pattern of the given size (counts built).
-    fn zeros(width: usize, height: usize) -> Result<Self, PatternError> {
-        Self::check_size(width, height)?;
-        let words_per_row = width.div_ceil(64);
-        let row_groups = words_per_row.div_ceil(ROW_GROUP_WORDS);
-        let col_blocks = height.div_ceil(COL_BLOCK_ROWS);
-        Ok(WeavePattern {
-            width,
-            height,
-            words_per_row,
-            bits: vec![0; words_per_row * height],
-            row_prefix: vec![0; (row_groups + 1) * height],
-            row_groups,
-            col_prefix: vec![0; (col_blocks + 1) * width],
-            col_blocks,
-        })
+    /// The pattern of `bits`, with its transition counts.
+    fn from_bits(bits: BitMatrix) -> Self {
+        let transitions = Transitions::new(&bits);
+        WeavePattern { bits, transitions }
     }
 
     /// A pattern from rows of 0/1 values (row `i` = warp `i`).
@@ -296,14 +266,13 @@ impl WeavePattern {
                 });
             }
         }
-        let mut p = Self::zeros(width, height)?;
+        let mut bits = BitMatrix::zeros(width, height);
         for (i, r) in rows.iter().enumerate() {
             for (j, &v) in r.as_ref().iter().enumerate() {
-                p.set_raw(i, j, v == 1);
+                bits.set(i, j, v == 1);
             }
         }
-        p.rebuild_counts();
-        Ok(p)
+        Ok(Self::from_bits(bits))
     }
 
     /// Parses a text grid: one line of `0`/`1` per row, spaces or tabs allowed between digits,
@@ -366,16 +335,16 @@ impl WeavePattern {
         height: usize,
         f: impl Fn(usize, usize) -> bool,
     ) -> Result<Self, PatternError> {
-        let mut p = Self::zeros(width, height)?;
+        Self::check_size(width, height)?;
+        let mut bits = BitMatrix::zeros(width, height);
         for i in 0..height {
             for j in 0..width {
                 if f(i, j) {
-                    p.set_raw(i, j, true);
+                    bits.set(i, j, true);
                 }
             }
         }
-        p.rebuild_counts();
-        Ok(p)
+        Ok(Self::from_bits(bits))
     }
 
     /// Plain weave 1/1 (2×2, `10 01`), model.md §11.1.
@@ -466,27 +435,27 @@ impl WeavePattern {
     /// Number of columns (= wefts per tile).
     #[inline(always)]
     pub fn width(&self) -> usize {
-        self.width
+        self.bits.width
     }
 
     /// Number of rows (= warps per tile).
     #[inline(always)]
     pub fn height(&self) -> usize {
-        self.height
+        self.bits.height
     }
 
     /// `P[i][j]` for in-range indices (no reduction).
     #[inline(always)]
     fn bit(&self, i: usize, j: usize) -> bool {
-        (self.bits[i * self.words_per_row + (j >> 6)] >> (j & 63)) & 1 == 1
+        self.bits.bit(i, j)
     }
 
     /// `P[row][col]`, both indices reduced with the Euclidean modulo (any `i64` works, the
     /// pattern tiles the plane).
     #[inline(always)]
     pub fn get(&self, row: i64, col: i64) -> bool {
-        let i = reduce(row, self.height);
-        let j = reduce(col, self.width);
+        let i = reduce(row, self.height());
+        let j = reduce(col, self.width());
         self.bit(i, j)
     }
 
@@ -495,17 +464,18 @@ impl WeavePattern {
     /// instead of a reduction per bit.
     #[inline(always)]
     pub fn warp_over_run<const N: usize>(&self, i: i64, k0: i64) -> [bool; N] {
-        let row = reduce(i, self.height) * self.words_per_row;
-        let mut j = reduce(k0, self.width);
-        if N <= 64 && j + N <= self.width && (j & 63) + N <= 64 {
+        let (width, words) = (self.bits.width, &self.bits.words);
+        let row = reduce(i, self.bits.height) * self.bits.words_per_row;
+        let mut j = reduce(k0, width);
+        if N <= 64 && j + N <= width && (j & 63) + N <= 64 {
             // All in one word: one load.
-            let w = self.bits[row + (j >> 6)] >> (j & 63);
+            let w = words[row + (j >> 6)] >> (j & 63);
             return core::array::from_fn(|t| (w >> t) & 1 == 1);
         }
         core::array::from_fn(|_| {
-            let b = (self.bits[row + (j >> 6)] >> (j & 63)) & 1 == 1;
+            let b = (words[row + (j >> 6)] >> (j & 63)) & 1 == 1;
             j += 1;
-            if j == self.width {
+            if j == width {
                 j = 0;
             }
             b
@@ -516,13 +486,14 @@ impl WeavePattern {
     /// ([`Self::weft_over`] of each), as [`Self::warp_over_run`].
     #[inline(always)]
     pub fn weft_over_run<const N: usize>(&self, j: i64, k0: i64) -> [bool; N] {
-        let col = reduce(j, self.width);
+        let (height, wpr, words) = (self.bits.height, self.bits.words_per_row, &self.bits.words);
+        let col = reduce(j, self.bits.width);
         let (w, sh) = (col >> 6, col & 63);
-        let mut i = reduce(k0, self.height);
+        let mut i = reduce(k0, height);
         core::array::from_fn(|_| {
-            let b = (self.bits[i * self.words_per_row + w] >> sh) & 1 == 0;
+            let b = (words[i * wpr + w] >> sh) & 1 == 0;
             i += 1;
-            if i == self.height {
+            if i == height {
                 i = 0;
             }
             b
@@ -546,54 +517,43 @@ impl WeavePattern {
     /// Sets `P[row][col]` (in-range indices) and updates the transition counts of that row and
     /// column (O(width/64 + height)).
     pub fn set(&mut self, row: usize, col: usize, value: bool) -> Result<(), PatternError> {
-        if row >= self.height || col >= self.width {
+        if row >= self.height() || col >= self.width() {
             return Err(PatternError::OutOfRange { row, col });
         }
         if self.bit(row, col) != value {
-            self.set_raw(row, col, value);
-            self.rebuild_row(row);
-            self.rebuild_col(col);
+            self.bits.set(row, col, value);
+            self.transitions.rebuild_row(&self.bits, row);
+            self.transitions.rebuild_col(&self.bits, col);
         }
         Ok(())
-    }
-
-    #[inline(always)]
-    fn set_raw(&mut self, i: usize, j: usize, v: bool) {
-        let w = &mut self.bits[i * self.words_per_row + (j >> 6)];
-        let m = 1u64 << (j & 63);
-        if v {
-            *w |= m;
-        } else {
-            *w &= !m;
-        }
     }
 
     /// The transposed pattern (rows ↔ columns): converts textile drafts with warp ends in
     /// columns (model.md §3.1).
     pub fn transpose(&self) -> Self {
-        let mut p = Self::zeros(self.height, self.width).expect("same sizes");
-        for i in 0..self.height {
-            for j in 0..self.width {
+        let mut bits = BitMatrix::zeros(self.height(), self.width());
+        for i in 0..self.height() {
+            for j in 0..self.width() {
                 if self.bit(i, j) {
-                    p.set_raw(j, i, true);
+                    bits.set(j, i, true);
                 }
             }
         }
-        p.rebuild_counts();
-        p
+        Self::from_bits(bits)
     }
 
     /// The complement (every cell flipped): the same cloth seen from the back, or the other
     /// face of a twill/satin.
     pub fn complement(&self) -> Self {
         let mut p = self.clone();
-        let tail = low_mask(self.width - 64 * (self.words_per_row - 1));
-        for i in 0..self.height {
-            let row = &mut p.bits[i * self.words_per_row..(i + 1) * self.words_per_row];
+        let wpr = self.bits.words_per_row;
+        let tail = low_mask(self.width() - 64 * (wpr - 1));
+        for i in 0..self.height() {
+            let row = &mut p.bits.words[i * wpr..(i + 1) * wpr];
             for w in row.iter_mut() {
                 *w = !*w;
             }
-            row[self.words_per_row - 1] &= tail;
+            row[wpr - 1] &= tail;
         }
         // Transition counts are unchanged by complementing.
         p
@@ -601,12 +561,40 @@ impl WeavePattern {
 
     /// Heap bytes held: bits plus transition counts.
     pub fn memory_bytes(&self) -> usize {
-        self.bits.len() * 8 + self.row_prefix.len() * 2 + self.col_prefix.len() * 2
+        self.bits.words.len() * 8 + self.transitions.bytes()
     }
 
     /// Heap bytes of the bits alone (the baseline for the ≤ 25 % count overhead).
     pub fn bit_bytes(&self) -> usize {
-        self.bits.len() * 8
+        self.bits.words.len() * 8
+    }
+
+    /// Number of transition pieces of warp `row` before piece `m` (`0 ≤ m ≤ width`): pieces
+    /// `k < m` with `P[row][k] ≠ P[row][(k+1) mod W]`. O(1): one prefix count plus at most four
+    /// popcounts. Out-of-range arguments are clamped.
+    #[inline]
+    pub fn row_transitions_before(&self, row: usize, m: usize) -> u32 {
+        self.transitions.row_before(&self.bits, row, m)
+    }
+
+    /// Number of transition pieces of weft `col` before piece `m` (`0 ≤ m ≤ height`), the same
+    /// for the column and its complement. At most 64 bit reads from the nearer block boundary.
+    /// Out-of-range arguments are clamped.
+    #[inline]
+    pub fn col_transitions_before(&self, col: usize, m: usize) -> u32 {
+        self.transitions.col_before(&self.bits, col, m)
+    }
+
+    /// Transition pieces per tile of warp `row` (stored: O(1)). Out-of-range rows are clamped.
+    #[inline]
+    pub fn row_transitions(&self, row: usize) -> u32 {
+        self.transitions.row_total(&self.bits, row)
+    }
+
+    /// Transition pieces per tile of weft `col`.
+    #[inline]
+    pub fn col_transitions(&self, col: usize) -> u32 {
+        self.col_transitions_before(col, self.height())
     }
 }
 

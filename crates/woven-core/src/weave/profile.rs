@@ -12,7 +12,7 @@
 //! ```
 //!
 //! C1 with `Y' = 0` at every centre; floats of any length and the tile wrap-around need no special
-//! case. The length along a centreline is [`super::arc_length`].
+//! case. The length along a centreline is the arc-length module's.
 
 use super::hit::YarnFamily;
 use super::pattern::WeavePattern;

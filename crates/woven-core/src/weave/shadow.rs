@@ -30,9 +30,11 @@
 use super::context::{Ctx, CtxBase, Fam};
 use super::hit::{MeshPoint, YarnHit};
 use super::mapping::WeaveGeometry;
+use super::parallax::Parallax;
 use super::profile;
-use super::walk::{Cuts, MAX_PIECES};
+use super::walk::{Visit, above_by, point_above, rho_max, walk};
 use super::window::Window;
+use super::yarn_top::Tops;
 
 use glam::{Vec2, Vec3};
 
@@ -115,8 +117,8 @@ impl WeaveGeometry {
         if !uv.is_finite() {
             return true;
         }
-        let ctx = self.context_dir(&q.base, uv, wi, side);
-        !self.first_yarn_above_ctx(&ctx, q.thr)
+        let ctx = Ctx::with_base(&q.base, uv, wi, side);
+        !first_yarn_above(&self.parallax(), &ctx, q.thr)
     }
 
     /// Whether depth `thr` lies above the top of every possible yarn (model.md §7.2: a yarn top
@@ -145,7 +147,11 @@ impl WeaveGeometry {
     /// `P_Y` towards the light meets the fabric mesh; `wi` in `p2`'s local frame): lit unless the
     /// first yarn on the light path lies above the camera-side point by more than `ε_sh`.
     pub fn visible_from(&self, p2: &MeshPoint, wi: Vec3, hit: &YarnHit) -> bool {
-        !self.first_yarn_above(p2, wi, hit.depth - self.shadow_tolerance(hit))
+        let thr = hit.depth - self.shadow_tolerance(hit);
+        match self.context(p2, wi) {
+            Some(ctx) => !first_yarn_above(&self.parallax(), &ctx, thr),
+            None => true,
+        }
     }
 }
 
@@ -178,192 +184,101 @@ impl ShadowQuery {
     }
 }
 
-impl WeaveGeometry {
-    /// Whether the first yarn along the ray lies above depth `thr` (its top depth `< thr`):
-    /// the shadow test's second lookup (model.md §8 step 4) as a threshold query.
-    pub(crate) fn first_yarn_above(&self, p: &MeshPoint, w: Vec3, thr: f32) -> bool {
-        match self.context(p, w) {
-            Some(ctx) => self.first_yarn_above_ctx(&ctx, thr),
-            None => false,
-        }
-    }
+/// Whether the first yarn along the ray lies above depth `thr` (its top depth `< thr`): the
+/// shadow test's second lookup (docs/model.md §8 step 4; paper §6.3) as a threshold query.
+/// Bracketed modes: each family is walked only down to `t = thr`; a bracket `[xa, xb]` of the
+/// first crossing decides without refining — `xb < t`: the crossing is above `t`; `xa ≥ t`:
+/// below; `xa < t ≤ xb`: one evaluation of `g(t)` (`g(xa) > 0`, so `g(t) ≤ 0` iff the ray is
+/// already inside the yarn top at `t`, i.e. it crossed above `t`). That is the exact answer for
+/// the model's first crossing, where refining and comparing the root was within the solver
+/// residual of it. Other modes compare the solved depth ([`Parallax::first_depth`]).
+pub(crate) fn first_yarn_above(parallax: &Parallax, ctx: &Ctx, thr: f32) -> bool {
+    let Some((_, midpoint, _)) = parallax.mode.bracketed() else {
+        return parallax.first_depth(ctx).is_some_and(|d| d < thr);
+    };
+    let t = thr as f64;
+    let tops = &parallax.tops;
+    crossed_above::<true>(tops, ctx, &ctx.warp, midpoint, t)
+        || crossed_above::<true>(tops, ctx, &ctx.weft, midpoint, t)
+}
 
-    /// [`Self::first_yarn_above`] on a prepared context. Bracketed: each family is walked only
-    /// down to `t = thr`; a bracket `[xa, xb]` of the first crossing decides without refining —
-    /// `xb < t`: the crossing is above `t`; `xa ≥ t`: below; `xa < t ≤ xb`: one evaluation of
-    /// `g(t)` (`g(xa) > 0`, so `g(t) ≤ 0` iff the ray is already inside the yarn top at `t`,
-    /// i.e. it crossed above `t`). That is the exact answer for the model's first crossing, where
-    /// refining and comparing the root was within the solver residual of it. Other modes compare
-    /// [`Self::first_depth`].
-    pub(crate) fn first_yarn_above_ctx(&self, ctx: &Ctx, thr: f32) -> bool {
-        let Some((_, midpoint, _)) = self.params.parallax.bracketed() else {
-            return self.first_depth_ctx(ctx).is_some_and(|d| d < thr);
-        };
-        let t = thr as f64;
-        self.crossed_above(ctx, &ctx.warp, midpoint, t)
-            || self.crossed_above(ctx, &ctx.weft, midpoint, t)
+/// The shadow test's walk: whether `g ≤ 0` at one of the samples of the bracket search above
+/// depth `t` ([`walk`] clipped at `t`), where the piece containing `t` is sampled at its start,
+/// its middle if that lies above `t`, and at `t` itself (instead of its middle and end, which
+/// may lie below `t`). Every crossing the bracket search would report above `t` is found, plus
+/// rays already inside a yarn at `t` whose crossing fell between samples. Only signs are needed,
+/// so with `BOUND` a sample whose sign the point bound ([`point_above`]) proves positive is not
+/// evaluated (the same answer: the bound is conservative); `BOUND = false` evaluates every
+/// sample (the reference the tests compare with).
+#[inline(always)]
+pub(crate) fn crossed_above<const BOUND: bool>(
+    tops: &Tops,
+    ctx: &Ctx,
+    fam: &Fam,
+    midpoint: bool,
+    t: f64,
+) -> bool {
+    let ext = (fam.amp + fam.r) * (1.0 + 1e-5);
+    let d0 = ctx.h0m - ext;
+    if d0 > t {
+        return false;
     }
-
-    /// The shadow test's walk (model.md §8 step 4): whether `g ≤ 0` at one of the samples of
-    /// [`Self::find_bracket`] above depth `t`, where the piece containing `t` is sampled at its
-    /// start, its middle if that lies above `t`, and at `t` itself (instead of its middle and
-    /// end, which may lie below `t`). Every crossing the bracket search would report above `t`
-    /// is found, plus rays already inside a yarn at `t` whose crossing fell between samples.
-    pub(crate) fn crossed_above(&self, ctx: &Ctx, fam: &Fam, midpoint: bool, t: f64) -> bool {
-        self.crossed_above_with::<true>(ctx, fam, midpoint, t)
-    }
-
-    /// [`Self::crossed_above`]; `BOUND = false`: without the point bound (every sample
-    /// evaluated, for the tests).
-    #[inline(always)]
-    pub(crate) fn crossed_above_with<const BOUND: bool>(
-        &self,
-        ctx: &Ctx,
-        fam: &Fam,
-        midpoint: bool,
-        t: f64,
-    ) -> bool {
-        let hw = if fam.lat_k.abs() > 0.0 {
-            1.0 / fam.lat_k.abs()
+    // The whole walk in one band (or two, across one border) and the ray above `A + ρ_max` at
+    // `t`: `g > 0` at every sample (the piece bound on `[d0, t]`), so the walk would find
+    // nothing. Only with `BOUND` (the reference walk evaluates every sample).
+    if BOUND {
+        let band0 = profile::floor_i64(fam.lat0 + d0 * fam.g_lat);
+        let band_t = profile::floor_i64(fam.lat0 + t * fam.g_lat);
+        let rho = if band0 == band_t {
+            rho_max(fam, band0, d0, t)
+        } else if band_t.wrapping_sub(band0).unsigned_abs() == 1 {
+            // One band border on the way: the larger of the two bands' bounds.
+            let d_b = (band0.max(band_t) as f64 - fam.lat0) / fam.g_lat;
+            rho_max(fam, band0, d0, d_b).max(rho_max(fam, band_t, d_b, t))
         } else {
-            f64::INFINITY
+            fam.r
         };
-        if hw < 0.5 {
-            self.crossed_in::<3, BOUND>(ctx, fam, midpoint, t, [0.5 - hw, 0.5, 0.5 + hw])
-        } else {
-            self.crossed_in::<2, BOUND>(ctx, fam, midpoint, t, [0.0, 0.5])
-        }
-    }
-
-    /// The walk of [`Self::crossed_above`] with the lateral cut offsets of the family: the pieces
-    /// of [`Self::find_bracket_in`] down to `t`, the piece containing `t` sampled at its start,
-    /// its middle if above `t`, and at `t`. Only signs are needed, so a sample whose sign the
-    /// point bound [`Self::point_above_h`] proves positive is not evaluated (the same answer as
-    /// evaluating it: the bound is conservative, `tests/geometry_shadow.rs`).
-    /// `BOUND = false` evaluates every sample (the reference the tests compare with).
-    #[inline(always)]
-    pub(crate) fn crossed_in<const L: usize, const BOUND: bool>(
-        &self,
-        ctx: &Ctx,
-        fam: &Fam,
-        midpoint: bool,
-        t: f64,
-        lat_offsets: [f64; L],
-    ) -> bool {
-        let pat = &self.params.pattern;
-        let ext = (fam.amp + fam.r) * (1.0 + 1e-5);
-        let d0 = ctx.h0m - ext;
-        let d1 = ctx.h0m + ext;
-        let eps = 1e-9 * (d1 - d0);
-        if d0 > t {
+        if above_by(fam.amp, rho, t, ctx.h0m) {
             return false;
         }
-        // The whole walk in one band (or two, across one border) and the ray above
-        // `A + ρ_max` at `t`: `g > 0` at every sample (the piece bound on `[d0, t]`), so the
-        // walk would find nothing. Only with `BOUND` (the tests' reference walk evaluates
-        // every sample; `bounded_shadow_walk_equals_full_walk` compares the two).
-        if BOUND {
-            let band0 = profile::floor_i64(fam.lat0 + d0 * fam.g_lat);
-            let band_t = profile::floor_i64(fam.lat0 + t * fam.g_lat);
-            let rho_max = if band0 == band_t {
-                Self::rho_max(fam, band0, d0, t)
-            } else if band_t.wrapping_sub(band0).unsigned_abs() == 1 {
-                // One band border on the way: the larger of the two bands' bounds.
-                let d_b = (band0.max(band_t) as f64 - fam.lat0) / fam.g_lat;
-                Self::rho_max(fam, band0, d0, d_b).max(Self::rho_max(fam, band_t, d_b, t))
+    }
+    walk(tops, ctx, fam, t, t, |pc, win| {
+        let inside = |d: f64| inside::<BOUND>(tops, ctx, fam, pc.band, win, pc.h_max, d);
+        // A piece entered inside the top (a new band) is passed over, as in the bracket search;
+        // on the last piece that ends the walk.
+        if !pc.a_known && inside(pc.a) {
+            return if pc.last {
+                Visit::Stop(false)
             } else {
-                fam.r
+                Visit::Next { carry: false }
             };
-            if Self::above_by(fam.amp, rho_max, t, ctx.h0m) {
-                return false;
-            }
         }
-        let mut along_cuts = Cuts::new(fam.along0, fam.g_along, [0.5], d0);
-        let mut lat_cuts = Cuts::new(fam.lat0, fam.g_lat, lat_offsets, d0);
-        let mut a = d0;
-        // Band of the previous piece when that piece sampled its end `g > 0` (the next piece
-        // starts there).
-        let mut carry: Option<i64> = None;
-        let mut cur: Option<(i64, Window)> = None;
-        for _ in 0..MAX_PIECES {
-            if a >= d1 - eps || a > t {
-                break;
-            }
-            let b = (along_cuts.next.min(lat_cuts.next).max(a + eps)).min(d1);
-            along_cuts.pass(b);
-            lat_cuts.pass(b);
-            let m = 0.5 * (a + b);
-            let lat_m = fam.lat0 + m * fam.g_lat;
-            let band = profile::floor_i64(lat_m);
-            let present = ((lat_m - band as f64 - 0.5) * fam.lat_k).abs() <= 1.0;
-            let a_known = carry == Some(band);
-            carry = None;
-            if present {
-                let last = b >= t;
-                let end = if last { t } else { b };
-                // The piece bound in two steps: with `A`, before reading the window, then with
-                // the window's bound (the same decisions as the window's bound alone).
-                let rho_max = Self::rho_max(fam, band, a, end);
-                if Self::above_by(fam.amp, rho_max, end, ctx.h0m) {
-                    if last {
-                        return false;
-                    }
-                    a = b;
-                    continue;
-                }
-                let along_m = fam.along0 + m * fam.g_along;
-                let win = match &cur {
-                    Some((cb, w)) if *cb == band => w.moved(pat, fam, band, along_m),
-                    _ => Window::new(pat, fam, band, along_m),
-                };
-                cur = Some((band, win));
-                let h_max = self.h_max(fam, &win);
-                if Self::above_by(h_max, rho_max, end, ctx.h0m) {
-                    if last {
-                        return false;
-                    }
-                    a = b;
-                    continue;
-                }
-                let inside = |d: f64| self.inside::<BOUND>(ctx, fam, band, &win, h_max, d);
-                // A piece entered inside the top (a new band) is passed over, as in the bracket
-                // search; on the last piece that ends the walk.
-                if !a_known && inside(a) {
-                    if last {
-                        return false;
-                    }
-                    a = b;
-                    continue;
-                }
-                if midpoint && (!last || m < t) && inside(m) {
-                    return true;
-                }
-                if inside(end) {
-                    return true;
-                }
-                if last {
-                    return false;
-                }
-                carry = Some(band);
-            }
-            a = b;
+        if midpoint && (!pc.last || pc.m < t) && inside(pc.m) {
+            return Visit::Stop(true);
         }
-        false
-    }
+        if inside(pc.end) {
+            return Visit::Stop(true);
+        }
+        if pc.last {
+            return Visit::Stop(false);
+        }
+        Visit::Next { carry: true }
+    })
+    .unwrap_or(false)
+}
 
-    /// `g ≤ 0` at depth `d` (the ray inside the top of `fam` in `band`), unless the point bound
-    /// proves `g > 0` (`BOUND`).
-    #[inline(always)]
-    pub(crate) fn inside<const BOUND: bool>(
-        &self,
-        ctx: &Ctx,
-        fam: &Fam,
-        band: i64,
-        win: &Window,
-        h_max: f64,
-        d: f64,
-    ) -> bool {
-        !(BOUND && Self::point_above_h(fam, band, d, ctx.h0m, h_max))
-            && ctx.h0m - d - self.top_in(fam, band, win, d) <= 0.0
-    }
+/// `g ≤ 0` at depth `d` (the ray inside the top of `fam` in `band`), unless the point bound
+/// proves `g > 0` (`BOUND`).
+#[inline(always)]
+fn inside<const BOUND: bool>(
+    tops: &Tops,
+    ctx: &Ctx,
+    fam: &Fam,
+    band: i64,
+    win: &Window,
+    h_max: f64,
+    d: f64,
+) -> bool {
+    !(BOUND && point_above(fam, band, d, ctx.h0m, h_max))
+        && ctx.h0m - d - tops.in_window(fam, band, win, d) <= 0.0
 }

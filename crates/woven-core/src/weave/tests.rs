@@ -6,6 +6,8 @@ use super::hit::MeshPoint;
 use super::mapping::WeaveGeometry;
 use super::params::WeaveParams;
 use super::pattern::WeavePattern;
+use super::shadow::crossed_above;
+use super::walk::point_above;
 use super::window::Window;
 use glam::{Vec2, Vec3};
 
@@ -63,9 +65,9 @@ fn point_bound_never_claims_a_crossing_away() {
                 }
                 let win = Window::new(pat, fam, band, fam.along0 + d * fam.g_along);
                 n += 1;
-                if g.point_above(fam, &win, band, d, ctx.h0m) {
+                if point_above(fam, band, d, ctx.h0m, g.tops().centre_bound(fam, &win)) {
                     claimed += 1;
-                    let gap = ctx.h0m - d - g.top_in(fam, band, &win, d);
+                    let gap = ctx.h0m - d - g.tops().in_window(fam, band, &win, d);
                     assert!(gap > 0.0, "bound claims g > 0, gap {gap} at d {d}");
                 }
             }
@@ -84,11 +86,11 @@ fn bounded_shadow_walk_equals_full_walk() {
         for fam in [&ctx.warp, &ctx.weft] {
             let ext = fam.amp + fam.r;
             let t = ctx.h0m + (2.0 * rnd() - 1.0) * 1.05 * ext;
-            let full = g.crossed_above_with::<false>(ctx, fam, true, t);
-            let fast = g.crossed_above_with::<true>(ctx, fam, true, t);
+            let full = crossed_above::<false>(&g.tops(), ctx, fam, true, t);
+            let fast = crossed_above::<true>(&g.tops(), ctx, fam, true, t);
             assert_eq!(full, fast, "t {t}");
-            let nomid = g.crossed_above_with::<false>(ctx, fam, false, t);
-            assert_eq!(nomid, g.crossed_above_with::<true>(ctx, fam, false, t));
+            let nomid = crossed_above::<false>(&g.tops(), ctx, fam, false, t);
+            assert_eq!(nomid, crossed_above::<true>(&g.tops(), ctx, fam, false, t));
             n += 1;
             crossed += full as u32;
             if t < ctx.h0m - ext * (1.0 + 1e-5) {
@@ -108,15 +110,15 @@ fn walk_order_does_not_change_the_solution() {
     let (mut n, mut right) = (0u32, 0u32);
     random_cases(|g, ctx, _| {
         for newton in [false, true] {
-            let x = g.solve_both_ordered(ctx, 5, true, newton, true);
-            let y = g.solve_both_ordered(ctx, 5, true, newton, false);
+            let x = g.parallax().solve_both_ordered(ctx, 5, true, newton, true);
+            let y = g.parallax().solve_both_ordered(ctx, 5, true, newton, false);
             assert_eq!(x, y);
             if let (Some(a), Some(b)) = (x.0, x.1) {
                 n += 1;
-                right += ((a.1 <= b.1) == g.warp_likely_first(ctx)) as u32;
+                right += ((a.1 <= b.1) == g.parallax().warp_likely_first(ctx)) as u32;
             } else if x.0.is_some() != x.1.is_some() {
                 n += 1;
-                right += (x.0.is_some() == g.warp_likely_first(ctx)) as u32;
+                right += (x.0.is_some() == g.parallax().warp_likely_first(ctx)) as u32;
             }
         }
     });

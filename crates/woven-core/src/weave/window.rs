@@ -2,9 +2,9 @@
 //! once, so the centreline evaluations inside the piece need no bit reads (model.md §3.2, §7.3).
 
 use super::context::Fam;
+use super::context::cap;
 use super::pattern::WeavePattern;
 use super::profile::{self, ProfileValue};
-use super::yarn_top::cap;
 use crate::math;
 
 /// Over/under signs `q_{k−1} … q_{k+2}` of one yarn around the piece `k` a solver piece lies

@@ -24,10 +24,7 @@ pub struct FamilyParams {
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(
     feature = "serde",
-    serde(
-        default = "crate::weave::pattern::serialize::default_woven_params",
-        deny_unknown_fields
-    )
+    serde(default = "WovenParams::deserialize_default", deny_unknown_fields)
 )]
 pub struct WovenParams {
     /// Pattern, tiling, radii, mesh height, parallax mode, yarn-top model, shadow tolerance
@@ -73,5 +70,12 @@ impl WovenParams {
             warp_tints: Vec::new(),
             weft_tints: Vec::new(),
         }
+    }
+
+    /// What a material file leaves out: the defaults of a plain weave at one pattern tile per UV
+    /// unit (`WovenParams::new(WeavePattern::plain(), 1, 1)`).
+    #[cfg(feature = "serde")]
+    fn deserialize_default() -> Self {
+        WovenParams::new(WeavePattern::plain(), 1.0, 1.0)
     }
 }

@@ -1,7 +1,6 @@
-//! serde support for material descriptions (feature `serde`): the hand-written
-//! [`WeavePattern`] impls and the defaults that let a file give only what differs.
+//! serde (feature `serde`) for [`WeavePattern`], by hand: the pattern is written as its rows.
 //!
-//! **Pattern format.** A [`WeavePattern`] is (de)serialised as a map with one key, `rows`: a list
+//! A [`WeavePattern`] is (de)serialised as a map with one key, `rows`: a list
 //! of strings of `0`/`1`, one per warp (row `i` = warp `i`, character `j` = weft `j`, `1` = warp
 //! over weft; model.md §3.1, paper §4.1). In TOML: `pattern = { rows = ["10", "01"] }`.
 //! Deserialisation validates while it reads, so a bad pattern is a deserialiser error that names
@@ -11,38 +10,14 @@
 //! per-cell byte buffer) and the pattern is built by [`WeavePattern::from_fn`], which checks
 //! the size again and builds the transition counts.
 //!
-//! **Defaults.** [`WovenParams`] and [`WeaveParams`] deserialise with `#[serde(default)]`
-//! filled from [`default_woven_params`] / [`default_weave_params`]: `WovenParams::new` /
-//! `WeaveParams::new` of a plain weave at one tile per UV unit (the CLI's default `repeat`).
-//! Every struct denies unknown keys.
-//!
-//! **Numeric ranges are not checked here.** Deserialising only checks the types (and the
-//! pattern); the values are validated when the parameters go through
-//! [`WovenMaterial::new`](crate::woven::WovenMaterial::new), which returns a typed
-//! [`ParamError`](crate::woven::ParamError) naming the family, field and accepted range.
 
 use super::{MAX_SIDE, PatternError, WeavePattern};
-use crate::weave::params::WeaveParams;
-use crate::woven::WovenParams;
 use alloc::string::String;
 use alloc::vec::Vec;
 use core::fmt;
 use serde::de::{self, DeserializeSeed, MapAccess, SeqAccess, Visitor};
 use serde::ser::{SerializeSeq, SerializeStruct};
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
-
-/// Tiles per UV unit of the defaults (the CLI's default `repeat = [1, 1]`).
-const DEFAULT_TILES: f32 = 1.0;
-
-/// Defaults of a deserialised [`WeaveParams`]: `WeaveParams::new(WeavePattern::plain(), 1, 1)`.
-pub(crate) fn default_weave_params() -> WeaveParams {
-    WeaveParams::new(WeavePattern::plain(), DEFAULT_TILES, DEFAULT_TILES)
-}
-
-/// Defaults of a deserialised [`WovenParams`]: `WovenParams::new(WeavePattern::plain(), 1, 1)`.
-pub(crate) fn default_woven_params() -> WovenParams {
-    WovenParams::new(WeavePattern::plain(), DEFAULT_TILES, DEFAULT_TILES)
-}
 
 /// The only key of a serialised pattern.
 const FIELDS: &[&str] = &["rows"];
@@ -82,11 +57,6 @@ impl Serialize for RowsOut<'_> {
 /// list or row, or more than [`MAX_SIDE`] rows or columns (refused
 /// before the bits are stored) is an error naming the 0-based row (and column). The bits are
 /// packed as they arrive and the pattern is built by [`WeavePattern::from_fn`].
-///
-/// The numeric parameters around a pattern ([`WeaveParams`], [`WovenParams`]) are only
-/// type-checked by serde; their ranges are validated when they go through
-/// [`WovenMaterial::new`](crate::woven::WovenMaterial::new), which returns a typed
-/// [`ParamError`](crate::woven::ParamError).
 impl<'de> Deserialize<'de> for WeavePattern {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         d.deserialize_struct("WeavePattern", FIELDS, PatternVisitor)

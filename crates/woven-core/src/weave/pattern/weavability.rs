@@ -31,8 +31,8 @@ impl WeavePattern {
         let mut first: Option<usize> = None;
         let mut prev = 0usize;
         let mut best = 0usize;
-        for w in 0..self.words_per_row {
-            let mut d = self.row_diff_word(i, w);
+        for w in 0..self.bits.words_per_row {
+            let mut d = self.bits.row_diff_word(i, w);
             while d != 0 {
                 let k = 64 * w + d.trailing_zeros() as usize;
                 match first {
@@ -44,8 +44,8 @@ impl WeavePattern {
             }
         }
         match first {
-            None => self.width,
-            Some(f) => best.max(f + self.width - prev),
+            None => self.width(),
+            Some(f) => best.max(f + self.width() - prev),
         }
     }
 
@@ -54,8 +54,8 @@ impl WeavePattern {
         let mut first: Option<usize> = None;
         let mut prev = 0usize;
         let mut best = 0usize;
-        for r in 0..self.height {
-            let nr = if r + 1 == self.height { 0 } else { r + 1 };
+        for r in 0..self.height() {
+            let nr = if r + 1 == self.height() { 0 } else { r + 1 };
             if self.bit(r, j) != self.bit(nr, j) {
                 match first {
                     None => first = Some(r),
@@ -65,24 +65,24 @@ impl WeavePattern {
             }
         }
         match first {
-            None => self.height,
-            Some(f) => best.max(f + self.height - prev),
+            None => self.height(),
+            Some(f) => best.max(f + self.height() - prev),
         }
     }
 
     /// Rows and columns that never interlace and the longest cyclic floats (model.md §11.3).
     pub fn weavability(&self) -> WeavabilityReport {
-        let rows_without_interlacing = (0..self.height)
+        let rows_without_interlacing = (0..self.height())
             .filter(|&i| self.row_transitions(i) == 0)
             .collect();
-        let cols_without_interlacing = (0..self.width)
+        let cols_without_interlacing = (0..self.width())
             .filter(|&j| self.col_transitions(j) == 0)
             .collect();
-        let longest_float_row = (0..self.height)
+        let longest_float_row = (0..self.height())
             .map(|i| self.row_longest_run(i))
             .max()
             .unwrap_or(0);
-        let longest_float_col = (0..self.width)
+        let longest_float_col = (0..self.width())
             .map(|j| self.col_longest_run(j))
             .max()
             .unwrap_or(0);
@@ -108,17 +108,17 @@ impl WeavePattern {
         let mut flips = 0usize;
         for _ in 0..64 {
             let mut changed = false;
-            for i in 0..self.height {
+            for i in 0..self.height() {
                 changed |= self.cap_line(max, true, i, &mut flips);
             }
-            for j in 0..self.width {
+            for j in 0..self.width() {
                 changed |= self.cap_line(max, false, j, &mut flips);
             }
             if !changed {
                 break;
             }
         }
-        self.rebuild_counts();
+        self.transitions.rebuild(&self.bits);
         let report = self.weavability();
         if report.longest_float_row > max || report.longest_float_col > max {
             return Err(PatternError::FloatCapNotReached {
@@ -134,7 +134,7 @@ impl WeavePattern {
     /// cell were flipped.
     fn cross_run_if_flipped(&self, is_row: bool, (i, j): (usize, usize)) -> usize {
         let v = !self.bit(i, j);
-        let n = if is_row { self.height } else { self.width };
+        let n = if is_row { self.height() } else { self.width() };
         let cell = |k: usize| {
             if is_row {
                 self.bit(k % n, j)
@@ -158,7 +158,7 @@ impl WeavePattern {
     /// Splits the runs longer than `max` of one cyclic line (row `idx` if `is_row`, else column
     /// `idx`); returns whether anything changed.
     fn cap_line(&mut self, max: usize, is_row: bool, idx: usize, flips: &mut usize) -> bool {
-        let n = if is_row { self.width } else { self.height };
+        let n = if is_row { self.width() } else { self.height() };
         let at = |k: usize| if is_row { (idx, k % n) } else { (k % n, idx) };
         let mut changed = false;
         // Each flip splits a run (the picked cell has equal neighbours), so at most n flips.
@@ -212,7 +212,7 @@ impl WeavePattern {
                     }
                     let (i, j) = at(k + pick);
                     let v = self.bit(i, j);
-                    self.set_raw(i, j, !v);
+                    self.bits.set(i, j, !v);
                     *flips += 1;
                     changed = true;
                 }
