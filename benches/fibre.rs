@@ -17,7 +17,7 @@ use glam::{Vec2, Vec3};
 use std::hint::black_box;
 use woven_core::PatternResult;
 use woven_core::fibre::detail::{FibreDetail, FibreParams, yarn_frame};
-use woven_core::fibre::xsection::{Texture1D, TextureF32};
+use woven_core::fibre::texture::{Texture1D, TextureF32};
 use woven_core::weave::mapping::{MeshPoint, WeaveGeometry, WeaveParams};
 use woven_core::weave::pattern::WeavePattern;
 

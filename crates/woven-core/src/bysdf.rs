@@ -53,8 +53,9 @@ pub mod lobe;
 pub mod params;
 pub mod yarn;
 
+pub use crate::error::ParamError;
 pub use energy::EnergyTable;
 pub use family::{FamilyLobes, lum};
 pub use lobe::{BodyReflection, BodyTransmission, SpecularReflection, SpecularTransmission};
-pub use params::{CombineMode, MIN_ROUGHNESS, ParamError, YarnAppearance};
+pub use params::{CombineMode, MIN_ROUGHNESS, YarnAppearance};
 pub use yarn::{ViewTerms, YarnBsdf};

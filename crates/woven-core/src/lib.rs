@@ -125,6 +125,7 @@ extern crate std;
 
 pub mod bsdf;
 pub mod bysdf;
+pub mod error;
 pub mod fibre;
 pub mod frame;
 pub mod lambert;

@@ -22,7 +22,7 @@ mod preset;
 mod tints;
 mod yarn_point;
 
-pub use crate::bysdf::ParamError;
+pub use crate::error::ParamError;
 pub use material::WovenMaterial;
 pub use params::{FamilyParams, MAX_TINTS, WovenParams};
 pub use preset::Preset;

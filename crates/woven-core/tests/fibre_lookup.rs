@@ -296,7 +296,8 @@ fn precision_setting_selects_the_textures_lookup_reads() {
 
 #[test]
 fn malformed_bakes_are_rejected_not_panicked_on() {
-    use woven_core::fibre::xsection::{CrossSection, Texture1D, TextureF32};
+    use woven_core::fibre::texture::{Texture1D, TextureF32};
+    use woven_core::fibre::xsection::CrossSection;
     let cs = CrossSection::generate(&Generator::Ring {
         count: 3,
         radius: None,

@@ -441,7 +441,10 @@ fn ranges_are_checked_by_the_material_not_by_serde() {
     let p: WovenParams = toml::from_str("[weave]\ntiles_u = -1.0").expect("types are fine");
     assert!(matches!(
         WovenMaterial::new(p),
-        Err(ParamError::Geometry(_))
+        Err(ParamError::Weave {
+            field: "tiles_u",
+            ..
+        })
     ));
 }
 

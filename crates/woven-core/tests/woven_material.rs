@@ -67,7 +67,17 @@ fn out_of_range_parameters_name_field_family_and_bound() {
     let mut p = base();
     p.weave.radius_warp = 3.0;
     let e = WovenMaterial::new(p).unwrap_err();
-    assert!(matches!(e, ParamError::Geometry(_)), "{e:?}");
+    assert!(
+        matches!(
+            e,
+            ParamError::Weave {
+                field: "radius_warp",
+                value: 3.0,
+                ..
+            }
+        ),
+        "{e:?}"
+    );
     assert!(std::error::Error::source(&e).is_none() && !e.to_string().is_empty());
 }
 

@@ -4,7 +4,8 @@
 use super::energy::{C2_N, EnergyTable, MU_N};
 use super::ggx::Ggx;
 use super::lobe::{BodyReflection, BodyTransmission, SpecularReflection, SpecularTransmission};
-use super::params::{CombineMode, ParamError, YarnAppearance};
+use super::params::{CombineMode, YarnAppearance};
+use crate::error::ParamError;
 use glam::{Vec2, Vec3};
 
 /// Luminance weights (model.md §1).

@@ -1,74 +1,9 @@
-//! Appearance parameters of one yarn family and the typed parameter error (model.md §2, §5).
+//! Appearance parameters of one yarn family (docs/model.md §2, §5): the four lobes' colours,
+//! roughnesses, splits and extinctions, and how the lobes combine.
 
+use crate::error::{ParamError, check};
 use crate::weave::hit::YarnFamily;
 use glam::{Vec2, Vec3};
-
-/// A parameter outside its documented range (or not finite).
-#[derive(Clone, Debug, PartialEq)]
-#[non_exhaustive]
-pub enum ParamError {
-    /// `field` (of the `family`'s parameters when given) is `value`, outside `[min, max]`
-    /// (a NaN is reported this way too).
-    OutOfRange {
-        /// Yarn family whose parameters hold the field; `None` for material-wide fields.
-        family: Option<YarnFamily>,
-        /// Field name, e.g. `"spec_roughness.x"`.
-        field: &'static str,
-        /// The offending value.
-        value: f64,
-        /// Inclusive lower bound.
-        min: f64,
-        /// Inclusive upper bound.
-        max: f64,
-    },
-    /// The weave geometry (pattern, tiling, radii, parallax settings) was rejected by
-    /// [`crate::weave::mapping::WeaveGeometry::new`].
-    Geometry(crate::weave::mapping::ParamError),
-}
-
-impl core::fmt::Display for ParamError {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        match self {
-            ParamError::OutOfRange {
-                family,
-                field,
-                value,
-                min,
-                max,
-            } => {
-                if let Some(fam) = family {
-                    write!(f, "{fam:?}.")?;
-                }
-                write!(f, "{field} = {value} is outside [{min}, {max}]")
-            }
-            ParamError::Geometry(e) => write!(f, "invalid weave geometry: {e}"),
-        }
-    }
-}
-
-#[cfg(feature = "std")]
-impl std::error::Error for ParamError {}
-
-/// Check `min ≤ value ≤ max` (false for NaN).
-pub(crate) fn check(
-    family: Option<YarnFamily>,
-    field: &'static str,
-    value: f32,
-    min: f32,
-    max: f32,
-) -> Result<(), ParamError> {
-    if value >= min && value <= max {
-        Ok(())
-    } else {
-        Err(ParamError::OutOfRange {
-            family,
-            field,
-            value: value as f64,
-            min: min as f64,
-            max: max as f64,
-        })
-    }
-}
 
 fn check3(
     family: Option<YarnFamily>,
@@ -92,7 +27,7 @@ pub enum CombineMode {
     /// Energy-safe: `β [f_x^S + c τ_S f_y^S] + (1 − β) S [m_r f_x^B + (1 − m_r) τ_B f_y^B]`,
     /// with the reciprocal factor `c(wo, wi) = min(1, q(wo), q(wi))` that keeps the specular pair's
     /// albedo ≤ 1 for any roughnesses, plus a reciprocal compensation lobe that returns the
-    /// single-scattering GGX loss (see [`crate::bysdf`]). The default.
+    /// single-scattering GGX loss (docs/model.md §5.8). The default.
     #[default]
     Normalized,
     /// The KZP*24 code's form \[C\]: `m_r (f_x^S + S f_x^B) + (1 − m_r)(τ_S f_y^S + S τ_B f_y^B)`;

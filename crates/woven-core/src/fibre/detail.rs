@@ -30,11 +30,10 @@
 //!   (differs from the projection by float rounding only; `tests/fibre_lookup.rs` checks the
 //!   identity on mapped hits).
 
-use super::xsection::{
-    AoModel, BakedTexture, CrossSection, Generator, TexelFetch, Texture1D, TextureF32, hash_unit,
-    mix64,
-};
-use crate::bysdf::params::{ParamError, check};
+use super::hash::{hash_unit, mix64};
+use super::texture::{TexelFetch, Texture1D, TextureF32};
+use super::xsection::{AoModel, BakedTexture, CrossSection, Generator};
+use crate::error::{ParamError, check};
 use crate::frame::Frame;
 use crate::math::{
     TAU, atan2, atan2_turns_finite, cos, rem_euclid_f64, rem_turn_f64, sin, sin_cos_turns2,

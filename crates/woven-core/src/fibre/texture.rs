@@ -1,84 +1,10 @@
-//! The 1D cross-section textures (model.md §4.3, §4.4): the full-precision [`BakedTexture`] and the
-//! render-time copies behind [`TexelFetch`], quantised ([`Texture1D`]) and `f32` ([`TextureF32`]).
+//! The render-time 1D cross-section textures (docs/model.md §4.3, §4.4; paper §4.2): copies of a
+//! [`BakedTexture`] behind [`TexelFetch`], quantised ([`Texture1D`]) and `f32` ([`TextureF32`]).
 
-use super::xsection::{Circle, bad, wrap_pi};
-use crate::bysdf::params::ParamError;
+use super::xsection::{BakedTexture, Circle, Texel, bad, wrap_pi};
+use crate::error::ParamError;
 use crate::math::{PI, TAU, rem_euclid};
 use alloc::vec::Vec;
-
-/// One texture lookup (model.md §4.4).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Texel {
-    /// Normal perturbation `δ` (signed angle from the radial to the hit circle's normal).
-    pub delta: f32,
-    /// Phase `φ_i` of the hit circle.
-    pub phase: f32,
-    /// Centre distance `|c_i|` of the hit circle (normalised).
-    pub rad: f32,
-    /// Radius of the hit circle (normalised).
-    pub radius: f32,
-    /// AO in `[0, 1]` (1 = open).
-    pub ao: f32,
-    /// Index of the hit circle.
-    pub index: u8,
-}
-
-/// The full-precision bake (kept for tests; the renderer uses [`Texture1D`]).
-#[derive(Clone, Debug, PartialEq)]
-pub struct BakedTexture {
-    /// `δ` per texel, `(−π, π]`.
-    pub delta: Vec<f32>,
-    /// Hit circle per texel.
-    pub index: Vec<u8>,
-    /// AO per texel, `[0, 1]`.
-    pub ao: Vec<f32>,
-    /// Texels that used the nearest-circle fallback.
-    pub fallback_texels: usize,
-    /// The circles.
-    pub circles: Vec<Circle>,
-}
-
-#[inline]
-fn lookup_with(
-    n: usize,
-    theta: f32,
-    delta: impl Fn(usize) -> f32,
-    ao: impl Fn(usize) -> f32,
-    index: impl Fn(usize) -> u8,
-    circles: &[Circle],
-) -> Texel {
-    let u = rem_euclid(theta, TAU) * (n as f32 / TAU);
-    let j = (u as usize).min(n - 1);
-    let w = (u - j as f32).clamp(0.0, 1.0);
-    let j1 = if j + 1 == n { 0 } else { j + 1 };
-    let (d0, d1) = (delta(j), delta(j1));
-    let d = d0 + w * wrap_pi(d1 - d0);
-    let a = ao(j) + w * (ao(j1) - ao(j));
-    let idx = if w < 0.5 { index(j) } else { index(j1) };
-    let c = &circles[idx as usize];
-    Texel {
-        delta: d,
-        phase: c.phase,
-        rad: c.centre.length(),
-        radius: c.radius,
-        ao: a,
-        index: idx,
-    }
-}
-
-impl BakedTexture {
-    /// Interpolated lookup at angle `theta` (any real; wrapped).
-    pub fn lookup(&self, theta: f32) -> Texel {
-        lookup_with(
-            self.delta.len(),
-            theta,
-            |j| self.delta[j],
-            |j| self.ao[j],
-            |j| self.index[j],
-            &self.circles,
-        )
-    }
-}
 
 /// What one render-time texture fetch returns (model.md §4.4): interpolated `δ` and AO, and the
 /// nearer texel's circle.

@@ -11,13 +11,12 @@
 //! circle index `u8`, AO `u8`; the circle phase and centre distance come from a per-circle
 //! table), ≈ 4 kB per 1000 texels; and [`TextureF32`], the unquantised reference.
 
-use crate::bysdf::params::ParamError;
+use crate::error::ParamError;
 use crate::math::{PI, TAU, atan2, cos, rem_euclid, safe_sqrt, sin, sqrt};
 use alloc::vec::Vec;
 use glam::Vec2;
 
 pub use super::hash::{SplitMix64, hash_unit, mix64};
-pub use super::texture::{BakedTexture, Fetched, Texel, TexelFetch, Texture1D, TextureF32};
 
 /// One strand of a cross-section: centre (normalised), radius, phase = `ψ`-angle of the centre
 /// (model.md §1: from `+Y` towards `+X`), in `[0, 2π)`.
@@ -476,4 +475,78 @@ fn segment_hits(q: Vec2, dir: Vec2, len: f32, c: &Circle) -> bool {
     let sq = safe_sqrt(disc);
     let (t1, t2) = (-b - sq, -b + sq);
     (t1 > 1e-3 && t1 <= len) || (t2 > 1e-3 && t2 <= len)
+}
+
+/// One texture lookup (model.md §4.4).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Texel {
+    /// Normal perturbation `δ` (signed angle from the radial to the hit circle's normal).
+    pub delta: f32,
+    /// Phase `φ_i` of the hit circle.
+    pub phase: f32,
+    /// Centre distance `|c_i|` of the hit circle (normalised).
+    pub rad: f32,
+    /// Radius of the hit circle (normalised).
+    pub radius: f32,
+    /// AO in `[0, 1]` (1 = open).
+    pub ao: f32,
+    /// Index of the hit circle.
+    pub index: u8,
+}
+
+/// The full-precision bake (kept for tests; the renderer uses [`Texture1D`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct BakedTexture {
+    /// `δ` per texel, `(−π, π]`.
+    pub delta: Vec<f32>,
+    /// Hit circle per texel.
+    pub index: Vec<u8>,
+    /// AO per texel, `[0, 1]`.
+    pub ao: Vec<f32>,
+    /// Texels that used the nearest-circle fallback.
+    pub fallback_texels: usize,
+    /// The circles.
+    pub circles: Vec<Circle>,
+}
+
+#[inline]
+fn lookup_with(
+    n: usize,
+    theta: f32,
+    delta: impl Fn(usize) -> f32,
+    ao: impl Fn(usize) -> f32,
+    index: impl Fn(usize) -> u8,
+    circles: &[Circle],
+) -> Texel {
+    let u = rem_euclid(theta, TAU) * (n as f32 / TAU);
+    let j = (u as usize).min(n - 1);
+    let w = (u - j as f32).clamp(0.0, 1.0);
+    let j1 = if j + 1 == n { 0 } else { j + 1 };
+    let (d0, d1) = (delta(j), delta(j1));
+    let d = d0 + w * wrap_pi(d1 - d0);
+    let a = ao(j) + w * (ao(j1) - ao(j));
+    let idx = if w < 0.5 { index(j) } else { index(j1) };
+    let c = &circles[idx as usize];
+    Texel {
+        delta: d,
+        phase: c.phase,
+        rad: c.centre.length(),
+        radius: c.radius,
+        ao: a,
+        index: idx,
+    }
+}
+
+impl BakedTexture {
+    /// Interpolated lookup at angle `theta` (any real; wrapped).
+    pub fn lookup(&self, theta: f32) -> Texel {
+        lookup_with(
+            self.delta.len(),
+            theta,
+            |j| self.delta[j],
+            |j| self.ao[j],
+            |j| self.index[j],
+            &self.circles,
+        )
+    }
 }

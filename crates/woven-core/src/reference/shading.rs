@@ -75,7 +75,7 @@
 //!
 //! ## Plugging it into a renderer
 //!
-//! Tessellate the tubes ([`super::TubeSet::tessellate`]; vertex normals and tangents are
+//! Tessellate the tubes (`TubeSet::tessellate`; vertex normals and tangents are
 //! stored) and put the triangles in the same BVH as the rest of the scene, with one
 //! [`ExplicitYarnShading`] per family (`TubeMesh::yarn` gives the family per triangle). At a hit
 //! on a tube triangle with outward normal `n` (interpolated, or the triangle's geometric normal),
@@ -96,10 +96,12 @@
 //! yarns) a ray inside one tube can meet another tube's wall from outside and is then treated as
 //! entering it (no nested-medium tracking) — a limitation of the reference.
 
+use super::tubes::TubeSet;
 use crate::bsdf::{Bsdf, BsdfSample};
 use crate::bysdf::fresnel::fresnel_dielectric;
 use crate::bysdf::ggx::{Ggx, reflect};
-use crate::bysdf::{BodyReflection, BodyTransmission, ParamError, YarnAppearance, lum};
+use crate::bysdf::{BodyReflection, BodyTransmission, YarnAppearance, lum};
+use crate::error::ParamError;
 use crate::frame::Frame;
 use crate::math::{exp, safe_sqrt};
 use crate::weave::hit::YarnFamily;
@@ -317,7 +319,7 @@ impl ExplicitYarnShading {
     /// [`ExplicitYarnShading::new`] with the radius of `family` in `tubes`.
     pub fn for_family(
         p: &YarnAppearance,
-        tubes: &super::TubeSet,
+        tubes: &TubeSet,
         family: YarnFamily,
     ) -> Result<ExplicitYarnShading, ParamError> {
         Self::new(p, tubes.radius(family))

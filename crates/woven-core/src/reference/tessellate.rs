@@ -2,7 +2,7 @@
 //! for the renderer's explicit-yarn reference mode and the CLI's OBJ export.
 
 use super::dvec::DVec3;
-use super::{ReferenceError, TubeSet};
+use super::tubes::{ReferenceError, TubeSet};
 use crate::math::f64::{cos, sin};
 use crate::weave::hit::YarnFamily;
 use alloc::vec::Vec;

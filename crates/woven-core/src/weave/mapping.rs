@@ -22,7 +22,8 @@ use crate::math;
 use glam::{Vec2, Vec3};
 
 pub use super::hit::MeshPoint;
-pub use super::params::{ParamError, WeaveParams};
+pub use super::params::WeaveParams;
+pub use crate::error::ParamError;
 
 /// Validated implicit-yarn geometry for one woven material.
 #[derive(Clone, Debug, PartialEq)]

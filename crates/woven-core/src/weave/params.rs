@@ -3,7 +3,7 @@
 //! validated when the geometry is built.
 
 use super::pattern::WeavePattern;
-use core::fmt;
+use crate::error::ParamError;
 
 /// Parameters of the implicit yarn geometry (model.md §2).
 #[derive(Clone, Debug, PartialEq)]
@@ -72,8 +72,8 @@ impl WeaveParams {
             if ok && v.is_finite() {
                 Ok(())
             } else {
-                Err(ParamError::OutOfRange {
-                    name,
+                Err(ParamError::Weave {
+                    field: name,
                     value: v,
                     expected,
                 })
@@ -120,44 +120,6 @@ impl WeaveParams {
         Ok(())
     }
 }
-
-/// Why [`WeaveParams`] were refused.
-#[derive(Clone, Debug, PartialEq)]
-#[non_exhaustive]
-pub enum ParamError {
-    /// A parameter is outside its range (or not finite).
-    OutOfRange {
-        /// Field name in [`WeaveParams`].
-        name: &'static str,
-        /// The value given.
-        value: f32,
-        /// The accepted range, in words.
-        expected: &'static str,
-    },
-    /// An iteration count of a parallax mode is outside `1..=64`.
-    BadIterations {
-        /// The count given.
-        iters: u32,
-    },
-}
-
-impl fmt::Display for ParamError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match *self {
-            ParamError::OutOfRange {
-                name,
-                value,
-                expected,
-            } => write!(f, "weave parameter `{name}` = {value}: expected {expected}"),
-            ParamError::BadIterations { iters } => {
-                write!(f, "parallax iteration count {iters}: expected 1..=64")
-            }
-        }
-    }
-}
-
-#[cfg(feature = "std")]
-impl std::error::Error for ParamError {}
 
 /// Which reading of the paper's two-step procedure (model.md §7.3): the second offset starts
 /// from `UV0` (A) or from `UV1` (B).

@@ -151,8 +151,7 @@ impl fmt::Display for PatternError {
     }
 }
 
-#[cfg(feature = "std")]
-impl std::error::Error for PatternError {}
+impl core::error::Error for PatternError {}
 
 /// Which yarn family shows on the face of a twill or satin (model.md §11.2).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

@@ -4,7 +4,8 @@
 use super::params::{FamilyParams, WovenParams};
 use super::tints::build_tints;
 use super::yarn_point::{Resolved, YarnPoint};
-use crate::bysdf::{CombineMode, FamilyLobes, ParamError, YarnBsdf};
+use crate::bysdf::{CombineMode, FamilyLobes, YarnBsdf};
+use crate::error::ParamError;
 use crate::fibre::detail::{FibreDetail, yarn_frame};
 use crate::weave::hit::{PatternResult, YarnFamily, YarnHit};
 use crate::weave::mapping::{MeshPoint, WeaveGeometry};
@@ -81,7 +82,7 @@ impl WovenMaterial {
     pub fn new(p: WovenParams) -> Result<WovenMaterial, ParamError> {
         let warp = FamilyData::new(&p.warp, &p.warp_tints, p.combine, YarnFamily::Warp)?;
         let weft = FamilyData::new(&p.weft, &p.weft_tints, p.combine, YarnFamily::Weft)?;
-        let geometry = WeaveGeometry::new(p.weave).map_err(ParamError::Geometry)?;
+        let geometry = WeaveGeometry::new(p.weave)?;
         Ok(WovenMaterial {
             geometry,
             warp,

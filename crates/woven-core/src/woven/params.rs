@@ -1,4 +1,4 @@
-//! What a [`super::WovenMaterial`] is built from: the weave geometry and both families'
+//! What a `WovenMaterial` is built from: the weave geometry and both families'
 //! appearance and fibre detail, the lobe combination, the toggles and the per-yarn tints.
 
 use crate::bysdf::{CombineMode, YarnAppearance};
@@ -19,7 +19,7 @@ pub struct FamilyParams {
     pub fibre: FibreParams,
 }
 
-/// Everything a [`WovenMaterial`] is built from.
+/// Everything a `WovenMaterial` is built from.
 #[derive(Clone, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(

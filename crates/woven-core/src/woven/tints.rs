@@ -2,7 +2,8 @@
 //! the family's lobes per distinct tint.
 
 use super::params::MAX_TINTS;
-use crate::bysdf::{FamilyLobes, ParamError};
+use crate::bysdf::FamilyLobes;
+use crate::error::ParamError;
 use crate::weave::hit::YarnFamily;
 use alloc::vec::Vec;
 use glam::Vec3;

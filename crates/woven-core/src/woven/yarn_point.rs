@@ -1,5 +1,5 @@
 //! A resolved yarn point ([`YarnPoint`]): the hit and its BYSDF, the outcome of
-//! [`super::WovenMaterial::resolve`].
+//! `WovenMaterial::resolve`.
 
 use crate::bsdf::{Bsdf, BsdfSample};
 use crate::bysdf::{ViewTerms, YarnBsdf};
@@ -7,7 +7,7 @@ use crate::frame::Frame;
 use crate::weave::hit::{YarnFamily, YarnHit};
 use glam::{Vec2, Vec3};
 
-/// The outcome of [`WovenMaterial::resolve`].
+/// The outcome of `WovenMaterial::resolve`.
 // Returned by value once per hit; boxing the yarn variant would allocate per sample.
 #[allow(clippy::large_enum_variant)]
 #[derive(Clone, Copy, Debug)]
@@ -20,7 +20,7 @@ pub enum Resolved<'a> {
 
 /// A resolved yarn point: the hit and its BYSDF ([`Bsdf`], local shading frame of the mesh).
 ///
-/// A point from [`WovenMaterial::resolve`] also holds the BYSDF's `wo`-dependent terms
+/// A point from `WovenMaterial::resolve` also holds the BYSDF's `wo`-dependent terms
 /// ([`ViewTerms`]: lobe probabilities, Fresnel and masking at `wo`, frame orientation), so that
 /// `eval`, `pdf`, `eval_pdf` and `sample` called with that same `wo` (bitwise) do only the
 /// `wi`-dependent work; any other `wo` computes its terms per call (same values either way).
@@ -81,7 +81,7 @@ impl YarnPoint<'_> {
         self.with_view(wo, (Vec3::ZERO, 0.0), |v| self.bsdf.eval_pdf_with(v, wi))
     }
 
-    /// Compute the `wo`-dependent terms for `wo` now (done by [`WovenMaterial::resolve`]), so
+    /// Compute the `wo`-dependent terms for `wo` now (done by `WovenMaterial::resolve`), so
     /// that later calls with this `wo` skip them.
     #[inline]
     pub fn prepare(&mut self, wo: Vec3) {
