@@ -7,13 +7,13 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use glam::{Vec2, Vec3};
 use std::hint::black_box;
 use std::time::Duration;
-use woven_core::bsdf::Bsdf;
-use woven_core::lambert::Lambert;
+use woven_core::Bsdf;
+use woven_core::Lambert;
+use woven_core::MeshPoint;
+use woven_core::ParallaxMode;
+use woven_core::WeavePattern;
 use woven_core::testing::Pcg32;
-use woven_core::weave::mapping::MeshPoint;
-use woven_core::weave::parallax::ParallaxMode;
-use woven_core::weave::pattern::WeavePattern;
-use woven_core::woven::{Resolved, WovenMaterial, WovenParams, YarnPoint};
+use woven_core::{Resolved, WovenMaterial, WovenParams, YarnPoint};
 
 const N: usize = 1024;
 
@@ -46,7 +46,7 @@ fn case(seed: u64) -> Case {
 
 fn material(parallax: bool, detail: bool) -> WovenMaterial {
     let mut p = WovenParams::new(
-        WeavePattern::twill(2, 2, 1, woven_core::weave::pattern::Face::Warp).unwrap(),
+        WeavePattern::twill(2, 2, 1, woven_core::Face::Warp).unwrap(),
         16.0,
         16.0,
     );
@@ -139,10 +139,10 @@ fn bench(cr: &mut Criterion) {
                 black_box(matches!(m.resolve(&c.mesh[k], c.wo[k]), Resolved::Yarn(_)))
             })
         });
-        g.bench_function(format!("{tag}/geometry.resolve (G1 only)"), |b| {
+        g.bench_function(format!("{tag}/occludes (geometry only)"), |b| {
             b.iter(|| {
                 k = (k + 1) % N;
-                black_box(m.geometry().resolve(&c.mesh[k], c.wo[k]))
+                black_box(m.occludes(&c.mesh[k], c.wo[k]))
             })
         });
         g.bench_function(format!("{tag}/resolve+eval+sample"), |b| {

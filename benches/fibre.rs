@@ -1,12 +1,11 @@
-//! Criterion benchmarks of the ply/fibre texture lookup (model.md §4.4), per call, over one
-//! fixed stream of random yarn hits from the real pattern mapping (plain weave, 16 × 16 tiles,
-//! random UVs and viewing directions, default fibre parameters):
-//! * `lookup_quantised` — [`FibreDetail::lookup`] with the default 16-bit/8-bit textures;
-//! * `lookup_f32` — the same algorithm on the `f32` textures;
-//! * `lookup_reference` — the literal transcription of §4.4 (`f64` phases, libm trig, every
-//!   vector renormalised; the session-1 algorithm), for the before/after ratio in one process;
-//! * `detail_off` — the smooth yarn frame used when fibre detail is off;
-//! * `fetch_quantised` / `fetch_f32` — one 1D texture fetch alone at a random angle.
+//! Criterion benchmarks of the ply/fibre detail (docs/model.md §4.4) through the public entry
+//! point: `WovenMaterial::resolve` per call over one fixed stream of random mesh points and
+//! viewing directions (plain weave, 16 × 16 tiles, default fibre parameters), with the detail
+//! looked up in the default 16-bit/8-bit textures (`resolve_quantised`), in the `f32` textures
+//! (`resolve_f32`) and off (`resolve_detail_off`, the smooth yarn frame): the differences are
+//! the lookup's cost. The lookup alone, its literal transcription and one texture fetch are
+//! timed by the ignored unit test `fibre::tests::lookup::lookup_timing` in woven-core
+//! (`cargo test -p woven-core --release lookup_timing -- --ignored --nocapture`).
 //!
 //! Throughput is per call (1024 calls per iteration).
 //!
@@ -15,11 +14,7 @@
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use glam::{Vec2, Vec3};
 use std::hint::black_box;
-use woven_core::PatternResult;
-use woven_core::fibre::detail::{FibreDetail, FibreParams, yarn_frame};
-use woven_core::fibre::texture::{Texture1D, TextureF32};
-use woven_core::weave::mapping::{MeshPoint, WeaveGeometry, WeaveParams};
-use woven_core::weave::pattern::WeavePattern;
+use woven_core::{MeshPoint, Resolved, TexturePrecision, WeavePattern, WovenMaterial, WovenParams};
 
 const BATCH: usize = 1024;
 
@@ -29,79 +24,53 @@ fn mix(mut z: u64) -> u64 {
     z ^ (z >> 31)
 }
 
-fn stream() -> Vec<woven_core::YarnHit> {
+/// Mesh points and directions that all land on a yarn of `m`.
+fn stream(m: &WovenMaterial) -> Vec<(MeshPoint, Vec3)> {
     let mut s = 17u64;
     let mut f = move || {
         s = s.wrapping_add(0x9E37_79B9_7F4A_7C15);
         (mix(s) >> 40) as f32 / (1u64 << 24) as f32
     };
-    let geo = WeaveGeometry::new(WeaveParams::new(WeavePattern::plain(), 16.0, 16.0)).unwrap();
     let mut hits = Vec::with_capacity(BATCH);
     while hits.len() < BATCH {
         let p = MeshPoint::flat(Vec2::new(f(), f()), 1.0, 1.0);
         let (e, a) = (0.3 + 1.2 * f(), std::f32::consts::TAU * f());
         let wo = Vec3::new(e.cos() * a.cos(), e.cos() * a.sin(), e.sin());
-        if let PatternResult::Yarn(h) = geo.map(&p, wo) {
-            hits.push(h);
+        if let Resolved::Yarn(_) = m.resolve(&p, wo) {
+            hits.push((p, wo));
         }
     }
     hits
 }
 
+fn material(detail: bool, precision: TexturePrecision) -> WovenMaterial {
+    let mut p = WovenParams::new(WeavePattern::plain(), 16.0, 16.0);
+    p.fibre_detail = detail;
+    p.warp.fibre.precision = precision;
+    p.weft.fibre.precision = precision;
+    WovenMaterial::new(p).unwrap()
+}
+
 fn bench(c: &mut Criterion) {
-    let hits = stream();
-    let det = FibreDetail::new(&FibreParams::default()).unwrap();
+    let quantised = material(true, TexturePrecision::default());
+    let f32_tex = material(true, TexturePrecision::F32);
+    let off = material(false, TexturePrecision::default());
+    let hits = stream(&quantised);
     let mut group = c.benchmark_group("fibre");
     group.throughput(Throughput::Elements(BATCH as u64));
-    group.bench_function("lookup_quantised", |b| {
-        b.iter(|| {
-            for h in &hits {
-                black_box(det.lookup(black_box(h)));
-            }
-        })
-    });
-    group.bench_function("lookup_f32", |b| {
-        b.iter(|| {
-            for h in &hits {
-                black_box(det.lookup_f32(black_box(h)));
-            }
-        })
-    });
-    group.bench_function("lookup_reference", |b| {
-        b.iter(|| {
-            for h in &hits {
-                black_box(det.lookup_reference(black_box(h)));
-            }
-        })
-    });
-    group.bench_function("detail_off", |b| {
-        b.iter(|| {
-            for h in &hits {
-                black_box(yarn_frame(black_box(h)));
-            }
-        })
-    });
-    let (tq, tf) = (
-        Texture1D::from_baked(&det.baked.1).unwrap(),
-        TextureF32::from_baked(&det.baked.1).unwrap(),
-    );
-    let angles: Vec<f32> = (0..BATCH as u64)
-        .map(|k| (mix(k) >> 40) as f32 / (1u64 << 24) as f32 * 40.0 - 20.0)
-        .collect();
-    group.bench_function("fetch_quantised", |b| {
-        b.iter(|| {
-            for &a in &angles {
-                black_box(tq.lookup(black_box(a)));
-            }
-        })
-    });
-    group.bench_function("fetch_f32", |b| {
-        b.iter(|| {
-            for &a in &angles {
-                black_box(tf.lookup(black_box(a)));
-            }
-        })
-    });
+    for (name, m) in [
+        ("resolve_quantised", &quantised),
+        ("resolve_f32", &f32_tex),
+        ("resolve_detail_off", &off),
+    ] {
+        group.bench_function(name, |b| {
+            b.iter(|| {
+                for (p, wo) in &hits {
+                    black_box(matches!(m.resolve(black_box(p), *wo), Resolved::Yarn(_)));
+                }
+            })
+        });
+    }
     group.finish();
 }
 

@@ -1,17 +1,16 @@
-//! Criterion benchmarks of the woven-core geometry stage: pattern mapping, parallax + mapping
-//! and the inter-yarn shadow test, per call, over one fixed stream of random UVs and directions,
-//! for 2x2, 1024x1024 and 16384x16384 random patterns (the cost must not grow with the pattern
-//! beyond cache effects). Throughput is reported per call (1024 calls per iteration).
+//! Criterion benchmarks of the woven material's geometry stage through its public entry points:
+//! pattern mapping, parallax + mapping and the inter-yarn shadow test, per call, over one fixed
+//! stream of random UVs and directions, for 2x2, 1024x1024 and 16384x16384 random patterns (the
+//! cost must not grow with the pattern beyond cache effects). Fibre detail is off, so `resolve`
+//! is the geometry stage plus the yarn point's attenuation and view terms; `occludes` is the
+//! parallax depth search alone. Throughput is reported per call (1024 calls per iteration).
 //!
 //! `cargo bench --bench geometry -- --warm-up-time 1 --measurement-time 2`
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use glam::{Vec2, Vec3};
 use std::hint::black_box;
-use woven_core::PatternResult;
-use woven_core::weave::mapping::{MeshPoint, WeaveGeometry, WeaveParams};
-use woven_core::weave::parallax::ParallaxMode;
-use woven_core::weave::pattern::WeavePattern;
+use woven_core::{MeshPoint, ParallaxMode, Resolved, WeavePattern, WovenMaterial, WovenParams};
 
 const BATCH: usize = 1024;
 
@@ -47,13 +46,23 @@ fn stream() -> Vec<Sample> {
         .collect()
 }
 
-fn geometry(pattern: WeavePattern, mode: ParallaxMode) -> WeaveGeometry {
+fn material(pattern: WeavePattern, mode: ParallaxMode) -> WovenMaterial {
     // Square cells of size 1/n in UV on a unit mesh: the same yarn size for every pattern.
-    let mut prm = WeaveParams::new(pattern, 1.0, 1.0);
-    prm.parallax = mode;
-    prm.radius_warp = 0.45;
-    prm.radius_weft = 0.45;
-    WeaveGeometry::new(prm).unwrap()
+    let mut prm = WovenParams::new(pattern, 1.0, 1.0);
+    prm.weave.parallax = mode;
+    prm.weave.radius_warp = 0.45;
+    prm.weave.radius_weft = 0.45;
+    prm.fibre_detail = false;
+    WovenMaterial::new(prm).unwrap()
+}
+
+fn resolve_all(m: &WovenMaterial, samples: &[Sample]) {
+    for s in samples {
+        black_box(matches!(
+            m.resolve(black_box(&s.p), s.wo),
+            Resolved::Yarn(_)
+        ));
+    }
 }
 
 fn bench(c: &mut Criterion) {
@@ -63,70 +72,60 @@ fn bench(c: &mut Criterion) {
     let mut group = c.benchmark_group("geometry");
     group.throughput(Throughput::Elements(BATCH as u64));
     for (n, pat) in sizes.iter().zip(&patterns) {
-        let off = geometry(pat.clone(), ParallaxMode::Off);
-        let def = geometry(pat.clone(), ParallaxMode::DEFAULT);
-        let fp2 = geometry(pat.clone(), ParallaxMode::FixedPoint { n: 2 });
-        let ill = geometry(
+        let off = material(pat.clone(), ParallaxMode::Off);
+        let def = material(pat.clone(), ParallaxMode::DEFAULT);
+        let fp2 = material(pat.clone(), ParallaxMode::FixedPoint { n: 2 });
+        let ill = material(
             pat.clone(),
             ParallaxMode::Bracketed {
                 iters: 4,
                 midpoint: true,
             },
         );
-        // Scale the UV stream so each call lands on a random cell of the big tile as well.
-        group.bench_with_input(BenchmarkId::new("map", n), &off, |b, g| {
-            b.iter(|| {
-                for s in &samples {
-                    black_box(g.map(black_box(&s.p), s.wo));
-                }
-            })
+        // Without parallax: the pattern mapping at the mesh UV.
+        group.bench_with_input(BenchmarkId::new("map", n), &off, |b, m| {
+            b.iter(|| resolve_all(m, &samples))
         });
         // The default (BracketedNewton{5}) and the Illinois refinement of the same walk.
-        group.bench_with_input(BenchmarkId::new("resolve_default", n), &def, |b, g| {
-            b.iter(|| {
-                for s in &samples {
-                    black_box(g.resolve(black_box(&s.p), s.wo));
-                }
-            })
+        group.bench_with_input(BenchmarkId::new("resolve_default", n), &def, |b, m| {
+            b.iter(|| resolve_all(m, &samples))
         });
-        group.bench_with_input(BenchmarkId::new("resolve_bracketed4", n), &ill, |b, g| {
-            b.iter(|| {
-                for s in &samples {
-                    black_box(g.resolve(black_box(&s.p), s.wo));
-                }
-            })
+        group.bench_with_input(BenchmarkId::new("resolve_bracketed4", n), &ill, |b, m| {
+            b.iter(|| resolve_all(m, &samples))
         });
-        group.bench_with_input(BenchmarkId::new("resolve_fixedpoint2", n), &fp2, |b, g| {
+        group.bench_with_input(BenchmarkId::new("resolve_fixedpoint2", n), &fp2, |b, m| {
+            b.iter(|| resolve_all(m, &samples))
+        });
+        group.bench_with_input(BenchmarkId::new("occludes_default", n), &def, |b, m| {
             b.iter(|| {
                 for s in &samples {
-                    black_box(g.resolve(black_box(&s.p), s.wo));
+                    black_box(m.occludes(black_box(&s.p), s.wo));
                 }
             })
         });
         let hits: Vec<_> = samples
             .iter()
             .filter_map(|s| match def.resolve(&s.p, s.wo) {
-                PatternResult::Yarn(h) => Some((s, h)),
-                PatternResult::Gap => None,
+                Resolved::Yarn(y) => Some((s, y)),
+                Resolved::Gap => None,
             })
             .collect();
-        group.bench_with_input(BenchmarkId::new("shadow", n), &def, |b, g| {
+        group.bench_with_input(BenchmarkId::new("shadow", n), &def, |b, m| {
             b.iter(|| {
-                for (s, h) in hits.iter().cycle().take(BATCH) {
-                    black_box(g.visible(black_box(&s.p), s.wo, h, s.wi));
+                for (s, y) in hits.iter().cycle().take(BATCH) {
+                    black_box(m.shadow(y, black_box(&s.p), s.wo, s.wi));
                 }
             })
         });
         // Four lights per vertex through one `shadow_query` (per light: BATCH / 4 vertices).
-        group.bench_with_input(BenchmarkId::new("shadow_query4", n), &def, |b, g| {
+        group.bench_with_input(BenchmarkId::new("shadow_query4", n), &def, |b, m| {
             b.iter(|| {
                 let mut k = 0usize;
-                for (s, h) in hits.iter().cycle().take(BATCH / 4) {
-                    if let Some(q) = g.shadow_query(black_box(&s.p), s.wo, h) {
-                        for _ in 0..4 {
-                            black_box(g.visible_at(&q, samples[k % BATCH].wi));
-                            k += 1;
-                        }
+                for (s, y) in hits.iter().cycle().take(BATCH / 4) {
+                    let q = m.shadow_query(y, black_box(&s.p), s.wo);
+                    for _ in 0..4 {
+                        black_box(m.shadow_with(&q, samples[k % BATCH].wi));
+                        k += 1;
                     }
                 }
             })

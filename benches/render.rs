@@ -273,8 +273,8 @@ fn closeup_finish(mut b: SceneBuilder) -> Scene {
 /// not depend on the pattern size).
 fn woven_render(c: &mut Criterion) {
     use std::sync::Arc;
-    use woven_core::weave::pattern::WeavePattern;
-    use woven_core::woven::{WovenMaterial, WovenParams};
+    use woven_core::WeavePattern;
+    use woven_core::{WovenMaterial, WovenParams};
     let closeup = |cloth: Material| {
         let mut b = SceneBuilder::new();
         let quad = b.add_mesh(Mesh::rectangle(1.0, 1.0, 1, 1).unwrap());
@@ -334,8 +334,8 @@ fn woven_render(c: &mut Criterion) {
 /// speed ratio comes from one process and one machine state. Also prints Mrays/s per mode.
 fn explicit_vs_surface(c: &mut Criterion) {
     use std::sync::Arc;
-    use woven_core::weave::pattern::WeavePattern;
-    use woven_core::woven::{WovenMaterial, WovenParams};
+    use woven_core::WeavePattern;
+    use woven_core::{WovenMaterial, WovenParams};
     let params = WovenParams::new(WeavePattern::plain(), 8.0, 8.0);
     let surface = {
         let mut b = SceneBuilder::new();

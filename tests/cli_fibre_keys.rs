@@ -2,9 +2,9 @@
 //! and a bad value is refused with its key, line and column.
 
 use std::path::{Path, PathBuf};
-use woven_core::fibre::detail::TexturePrecision;
-use woven_core::fibre::xsection::AoModel;
-use woven_core::woven::WovenParams;
+use woven_core::AoModel;
+use woven_core::TexturePrecision;
+use woven_core::WovenParams;
 
 fn scene(dir: &str, family: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("woven-cli-fibre-{dir}-{}", std::process::id()));
@@ -48,7 +48,7 @@ fn the_keys_set_one_family_only() {
     assert_eq!(p.weft.fibre.ao, AoModel::Geometric);
     assert_eq!(p.weft.fibre.precision, TexturePrecision::default());
     // The material builds with them.
-    woven_core::woven::WovenMaterial::new(p).unwrap();
+    woven_core::WovenMaterial::new(p).unwrap();
 }
 
 #[test]

@@ -6,8 +6,9 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use anyhow::{Context, Result, anyhow};
-use woven_core::reference::{TubeParams, TubeSet};
-use woven_core::weave::pattern::WeavePattern;
+use woven_core::WeavePattern;
+use woven_core::reference::TubeParams;
+use woven_core::reference::TubeSet;
 use woven_render::{Engine, RenderControl, RenderOutput, render};
 
 use crate::args::{PatternArgs, RenderArgs, YarnsArgs};

@@ -9,12 +9,12 @@ use std::time::Duration;
 
 use glam::{Affine3A, Mat3, Quat, Vec2, Vec3};
 use toml::Spanned;
-use woven_core::bysdf::CombineMode;
-use woven_core::fibre::detail::TexturePrecision;
-use woven_core::fibre::xsection::{AoModel, Generator};
-use woven_core::weave::parallax::{ParallaxMode, TwoStepReading, YarnTop};
-use woven_core::weave::pattern::{Face, WeavePattern};
-use woven_core::woven::{FamilyParams, Preset, WovenMaterial, WovenParams};
+use woven_core::CombineMode;
+use woven_core::TexturePrecision;
+use woven_core::{AoModel, Generator};
+use woven_core::{Face, WeavePattern};
+use woven_core::{FamilyParams, Preset, WovenMaterial, WovenParams};
+use woven_core::{ParallaxMode, TwoStepReading, YarnTop};
 use woven_render::{
     Aov, Camera, Engine, EnvMap, Environment, Filter, Light, LookAt, Material, Mesh, Metal,
     RenderSettings, Scene, SceneBuilder,
@@ -996,7 +996,7 @@ fn pattern(cx: &mut Cx<'_>, ps: &Spanned<PatternDesc>, key: &str) -> Option<Load
             }
             if let Some(s) = &p.size {
                 let [r, c] = *s.get_ref();
-                let max = woven_core::weave::pattern::MAX_SIDE as u32;
+                let max = woven_core::MAX_SIDE as u32;
                 if r == 0 || c == 0 || r > max || c > max {
                     cx.err(
                         s,
@@ -1085,7 +1085,7 @@ fn family(
     a.spec_colour = cx.vec3(&d.spec_colour, &k("spec_colour"), 0.0, 1.0, a.spec_colour);
     if let Some(r) = &d.spec_roughness {
         let v = Vec2::from_array(*r.get_ref());
-        if v.min_element() >= woven_core::bysdf::params::MIN_ROUGHNESS && v.max_element() <= 1.0 {
+        if v.min_element() >= woven_core::MIN_ROUGHNESS && v.max_element() <= 1.0 {
             a.spec_roughness = v;
         } else {
             cx.err(
@@ -1094,7 +1094,7 @@ fn family(
                 format!(
                     "{:?}: each must be in [{}, 1]",
                     r.get_ref(),
-                    woven_core::bysdf::params::MIN_ROUGHNESS
+                    woven_core::MIN_ROUGHNESS
                 ),
             );
         }
@@ -1109,7 +1109,7 @@ fn family(
     a.trans_roughness = cx.range(
         &d.trans_roughness,
         &k("trans_roughness"),
-        woven_core::bysdf::params::MIN_ROUGHNESS,
+        woven_core::MIN_ROUGHNESS,
         1.0,
         a.trans_roughness,
     );

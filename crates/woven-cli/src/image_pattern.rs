@@ -14,7 +14,7 @@
 
 use std::path::Path;
 
-use woven_core::weave::pattern::{MAX_SIDE, PatternError, WeavePattern};
+use woven_core::{MAX_SIDE, PatternError, WeavePattern};
 
 use crate::weaves;
 

@@ -1,13 +1,13 @@
 //! Weave names for the command line and scene files, and the printed weavability report.
 //!
-//! The matrices themselves come from `woven_core::weave::pattern::WeavePattern`'s generators
+//! The matrices themselves come from `woven_core::WeavePattern`'s generators
 //! (model.md §11.2); this module only reads short names such as `twill2/2` or `sateen8`.
 //! Orientation (model.md §3.1): row `i` = warp `i` (runs along U), column `j` = weft `j`,
 //! 1 = warp over weft.
 
 use std::fmt;
 
-use woven_core::weave::pattern::{Face, PatternError, WeavabilityReport, WeavePattern};
+use woven_core::{Face, PatternError, WeavabilityReport, WeavePattern};
 
 /// The names [`named`] accepts, for help texts.
 pub const NAME_FORMS: &str =

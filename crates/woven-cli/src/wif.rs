@@ -21,7 +21,7 @@ use std::collections::BTreeMap;
 use std::fmt;
 use std::path::{Path, PathBuf};
 
-use woven_core::weave::pattern::{MAX_SIDE as MAX_PATTERN_SIDE, PatternError, WeavePattern};
+use woven_core::{MAX_SIDE as MAX_PATTERN_SIDE, PatternError, WeavePattern};
 
 /// Most shafts or treadles a file may declare.
 pub const MAX_SHAFTS: usize = 4096;

@@ -45,17 +45,12 @@
 //!   methods then do only the `wi`-dependent work, `eval_pdf_with` shares the half vector and
 //!   `D(h)` between value and density, and a lobe of zero weight is skipped.
 
-pub mod energy;
-pub mod family;
-pub mod fresnel;
-pub mod ggx;
-pub mod lobe;
-pub mod params;
-pub mod yarn;
-
-pub use crate::error::ParamError;
-pub use energy::EnergyTable;
-pub use family::{FamilyLobes, lum};
-pub use lobe::{BodyReflection, BodyTransmission, SpecularReflection, SpecularTransmission};
-pub use params::{CombineMode, MIN_ROUGHNESS, YarnAppearance};
-pub use yarn::{ViewTerms, YarnBsdf};
+pub(crate) mod energy;
+pub(crate) mod family;
+pub(crate) mod fresnel;
+pub(crate) mod ggx;
+pub(crate) mod lobe;
+pub(crate) mod params;
+#[cfg(test)]
+mod tests;
+pub(crate) mod yarn;

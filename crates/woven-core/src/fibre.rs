@@ -1,6 +1,8 @@
 //! Ply and fibre detail through two 1D cross-section textures (paper §4.2).
 
-pub mod detail;
+pub(crate) mod detail;
 pub(crate) mod hash;
-pub mod texture;
-pub mod xsection;
+#[cfg(test)]
+mod tests;
+pub(crate) mod texture;
+pub(crate) mod xsection;

@@ -1,34 +1,35 @@
 //! # woven-core
 //!
-//! The maths of the texture-free surface model for woven fabrics of Khattar, Zhu, Yan and
-//! Montazeri: a binary weave pattern becomes implicit warp and weft yarns (curved cylinders) on
-//! any UV-mapped mesh, with ply and fibre detail from two small 1D cross-section textures, the
-//! four-lobe BYSDF, double-layer attenuation, parallax with delta transmission through yarn gaps
-//! and inter-yarn shadowing.
+//! The texture-free surface model for woven fabrics of Khattar, Zhu, Yan and Montazeri: a binary
+//! weave pattern becomes implicit warp and weft yarns (curved cylinders) on any UV-mapped mesh
+//! (paper §4.1), with ply and fibre detail from two small 1D cross-section textures (§4.2), the
+//! four-lobe BYSDF (§5.1, §6.1), double-layer attenuation (§5.2, Eq. 4), parallax with delta
+//! transmission through yarn gaps (§5.3, §6.2) and inter-yarn shadowing (§6.3). The model as
+//! implemented is described in `docs/model.md`, whose section numbers the code cites.
 //!
 //! `#![no_std]` unless the `std` feature is on (it is by default); `alloc` is required (patterns
-//! are bit-packed in a `Vec<u64>`).
+//! are bit-packed in a `Vec<u64>`). glam is re-exported as [`glam`].
 //!
-//! Conventions (frames, direction names, units) are stated once in [`frame`] and [`bsdf`].
+//! Conventions, stated once: a local shading frame has `z` = the shading normal ([`Frame`]);
+//! directions are unit vectors pointing away from the surface, `wo` towards the camera, `wi`
+//! towards the light; [`Bsdf::eval`] returns `f · |cos θ_i|`.
 //!
 //! ## Using it from a renderer
 //!
-//! Build one [`woven::WovenMaterial`] per fabric (this bakes the textures and tables, once);
-//! then, per path vertex on the fabric mesh, with every vector in the hit's local shading frame
-//! (`z` = shading normal; `wo` towards the camera, `wi` towards the light):
+//! Build one [`WovenMaterial`] per fabric from [`WovenParams`] (this bakes the textures and
+//! tables, once); then, per path vertex on the fabric mesh, with every vector in the hit's local
+//! shading frame:
 //!
-//! 1. [`woven::WovenMaterial::resolve`] with a [`weave::mapping::MeshPoint`] (UV, `dP/dU`,
-//!    `dP/dV`, geometric normal) and `wo`: a gap (continue the ray unchanged, weight 1, not a
-//!    bounce) or a [`woven::YarnPoint`];
+//! 1. [`WovenMaterial::resolve`] with a [`MeshPoint`] (UV, `dP/dU`, `dP/dV`, geometric normal)
+//!    and `wo`: a gap (continue the ray unchanged, weight 1, not a bounce) or a [`YarnPoint`];
 //! 2. the yarn point is a [`Bsdf`]: `eval` (f·|cos|), `pdf`, `sample(wo, uc, u)`;
-//! 3. for direct light, multiply by [`woven::WovenMaterial::shadow`] (inter-yarn shadowing).
+//! 3. for direct light, multiply by [`WovenMaterial::shadow`] (inter-yarn shadowing; on a curved
+//!    mesh, [`WovenMaterial::shadow_ray`] and [`WovenMaterial::shadow_from`]);
+//! 4. a shadow ray that crosses the cloth is blocked where [`WovenMaterial::occludes`].
 //!
 //! ```
-//! use glam::{Vec2, Vec3};
-//! use woven_core::Bsdf;
-//! use woven_core::weave::mapping::MeshPoint;
-//! use woven_core::weave::pattern::WeavePattern;
-//! use woven_core::woven::{Resolved, WovenMaterial, WovenParams};
+//! use woven_core::glam::{Vec2, Vec3};
+//! use woven_core::prelude::*;
 //!
 //! // A plain weave, 16 × 16 pattern tiles over the UV square, default appearance.
 //! let material = WovenMaterial::new(WovenParams::new(WeavePattern::plain(), 16.0, 16.0))?;
@@ -49,35 +50,31 @@
 //!         println!("{:?} yarn {} at s = {:.2}, τ = {:.3}", y.family(), y.yarn_id(), y.s(), y.attenuation());
 //!     }
 //! }
-//! # Ok::<(), woven_core::woven::ParamError>(())
+//! # Ok::<(), ParamError>(())
 //! ```
 //!
 //! ## Material files
 //!
-//! With the feature `serde` (it works without `std`; `alloc` is enough),
-//! [`woven::WovenParams`] and everything in it implement `Serialize` and `Deserialize`, so a
-//! material description can be stored in and loaded from TOML, JSON or any other serde format.
-//! The keys are the Rust field names ([`woven::WovenParams`] → `weave`
-//! ([`weave::mapping::WeaveParams`]), `warp` / `weft` ([`woven::FamilyParams`]: `appearance`,
-//! `fibre`), `combine`, the toggles and the tint tables). Every key is optional: what a file
-//! leaves out keeps its default (`WovenParams::new(WeavePattern::plain(), 1.0, 1.0)`, i.e. one
-//! pattern tile per UV unit; [`bysdf::YarnAppearance`] and [`fibre::detail::FibreParams`]
-//! defaults for each family), and an unknown key is an error that names it. Vectors are
-//! arrays (`[r, g, b]`); enums are written by variant name (`yarn_top = "Exact"`,
+//! With the feature `serde` (it works without `std`; `alloc` is enough), [`WovenParams`] and
+//! everything in it implement `Serialize` and `Deserialize`, so a material description can be
+//! stored in and loaded from TOML, JSON or any other serde format. The keys are the Rust field
+//! names ([`WovenParams`] → `weave` ([`WeaveParams`]), `warp` / `weft` ([`FamilyParams`]:
+//! `appearance`, `fibre`), `combine`, the toggles and the tint tables). Every key is optional:
+//! what a file leaves out keeps its default (`WovenParams::new(WeavePattern::plain(), 1.0, 1.0)`,
+//! i.e. one pattern tile per UV unit; [`YarnAppearance`] and [`FibreParams`] defaults for each
+//! family), and an unknown key is an error that names it. Vectors are arrays (`[r, g, b]`);
+//! enums are written by variant name (`yarn_top = "Exact"`,
 //! `parallax = { FixedPoint = { n = 3 } }`); a pattern is its rows, one string of `0`/`1` per
 //! warp (`1` = warp over weft), checked while it is read: a bad character or a ragged row is an
-//! error naming the 0-based row and column, and the size limit
-//! [`weave::pattern::MAX_SIDE`] holds. Numeric ranges are *not* checked by deserialising: they
-//! are checked by [`woven::WovenMaterial::new`], which returns a typed
-//! [`woven::ParamError`] naming the family, field and range.
+//! error naming the 0-based row and column, and the size limit [`MAX_SIDE`] holds. Numeric
+//! ranges are *not* checked by deserialising: they are checked by [`WovenMaterial::new`], which
+//! returns a typed [`ParamError`] naming the family, field and range.
 //!
 //! ```
 //! # #[cfg(feature = "serde")]
 //! # fn main() -> Result<(), Box<dyn std::error::Error>> {
-//! use glam::Vec3;
-//! use woven_core::bysdf::YarnAppearance;
-//! use woven_core::weave::pattern::{Face, WeavePattern};
-//! use woven_core::woven::{WovenMaterial, WovenParams};
+//! use woven_core::glam::Vec3;
+//! use woven_core::{Face, WeavePattern, WovenMaterial, WovenParams, YarnAppearance};
 //!
 //! // A 3/1 twill with an indigo warp; everything not given keeps its default.
 //! let text = r#"
@@ -113,30 +110,54 @@
 //! # fn main() {}
 //! ```
 //!
-//! Test your own BSDFs with the same statistics as this crate's: feature `testing`
-//! (`testing` module: chi-square, white furnace, reciprocity).
+//! ## Building blocks
+//!
+//! Also public, for this crate's renderer and any other: the direction warps of [`sampling`]
+//! (each sampler above its pdf), the GGX microfacet distribution [`Ggx`], the Lambertian
+//! [`Lambert`], and the explicit swept-tube [`reference`] (exact intersection, tessellation and
+//! the explicit-yarn shading) that the surface model is measured against. With the feature
+//! `testing`, the [`testing`] harness checks any [`Bsdf`] with the statistics this crate's own
+//! tests use (chi-square, white furnace, reciprocity).
 
-#![no_std]
+#![cfg_attr(not(test), no_std)]
 #![deny(missing_docs)]
+#![warn(unreachable_pub)]
 
 extern crate alloc;
-#[cfg(feature = "std")]
+#[cfg(all(feature = "std", not(test)))]
 extern crate std;
 
-pub mod bsdf;
-pub mod bysdf;
-pub mod error;
-pub mod fibre;
-pub mod frame;
-pub mod lambert;
-pub mod math;
+mod bsdf;
+mod bysdf;
+mod error;
+mod fibre;
+mod frame;
+mod lambert;
+mod math;
+pub mod prelude;
 pub mod reference;
 pub mod sampling;
 #[cfg(feature = "testing")]
 pub mod testing;
-pub mod weave;
-pub mod woven;
+mod weave;
+mod woven;
+
+pub use glam;
 
 pub use bsdf::{Bsdf, BsdfSample};
+pub use bysdf::ggx::Ggx;
+pub use bysdf::params::{CombineMode, MIN_ROUGHNESS, YarnAppearance};
+pub use error::ParamError;
+pub use fibre::detail::{FibreParams, TexturePrecision};
+pub use fibre::xsection::{AoModel, Generator};
 pub use frame::Frame;
-pub use weave::hit::{PatternResult, YarnFamily, YarnHit};
+pub use lambert::Lambert;
+pub use weave::hit::{MeshPoint, YarnFamily};
+pub use weave::params::{ParallaxMode, TwoStepReading, WeaveParams, YarnTop};
+pub use weave::pattern::weavability::WeavabilityReport;
+pub use weave::pattern::{Face, MAX_SIDE, PatternError, WeavePattern};
+pub use weave::shadow::{ShadowQuery, ShadowRay};
+pub use woven::material::WovenMaterial;
+pub use woven::params::{FamilyParams, MAX_TINTS, WovenParams};
+pub use woven::preset::Preset;
+pub use woven::yarn_point::{Resolved, YarnPoint};

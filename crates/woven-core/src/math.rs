@@ -6,44 +6,54 @@
 
 #![allow(missing_docs)]
 
-macro_rules! unary {
-    ($($name:ident => $std:ident, $libm32:ident, $libm64:ident;)*) => {$(
+/// `f32` functions from the platform (`std`) or libm: `name => std method, libm function`.
+macro_rules! unary32 {
+    ($($(#[$m:meta])* $name:ident => $std:ident, $libm:ident;)*) => {$(
+        $(#[$m])*
         #[inline(always)]
-        pub fn $name(x: f32) -> f32 {
+        pub(crate) fn $name(x: f32) -> f32 {
             #[cfg(feature = "std")] { x.$std() }
-            #[cfg(not(feature = "std"))] { libm::$libm32(x) }
+            #[cfg(not(feature = "std"))] { libm::$libm(x) }
         }
-    )*
-    /// Double-precision versions (used for yarn length and twist phases).
-    pub mod f64 {
-        $(
-        #[inline(always)]
-        pub fn $name(x: f64) -> f64 {
-            #[cfg(feature = "std")] { x.$std() }
-            #[cfg(not(feature = "std"))] { libm::$libm64(x) }
-        }
-        )*
-    }};
+    )*};
 }
 
-unary! {
-    sqrt => sqrt, sqrtf, sqrt;
-    sin => sin, sinf, sin;
-    cos => cos, cosf, cos;
-    tan => tan, tanf, tan;
-    asin => asin, asinf, asin;
-    acos => acos, acosf, acos;
-    atan => atan, atanf, atan;
-    exp => exp, expf, exp;
-    ln => ln, logf, log;
-    floor => floor, floorf, floor;
-    ceil => ceil, ceilf, ceil;
-    round => round, roundf, round;
-    trunc => trunc, truncf, trunc;
+/// The same for `f64`.
+macro_rules! unary64 {
+    ($($(#[$m:meta])* $name:ident => $std:ident, $libm:ident;)*) => {$(
+        $(#[$m])*
+        #[inline(always)]
+        pub(crate) fn $name(x: f64) -> f64 {
+            #[cfg(feature = "std")] { x.$std() }
+            #[cfg(not(feature = "std"))] { libm::$libm(x) }
+        }
+    )*};
+}
+
+unary32! {
+    sqrt => sqrt, sqrtf;
+    sin => sin, sinf;
+    cos => cos, cosf;
+    asin => asin, asinf;
+    exp => exp, expf;
+    #[cfg(test)]
+    ln => ln, logf;
+    floor => floor, floorf;
+    round => round, roundf;
+}
+
+/// Double-precision versions (used for yarn length and twist phases).
+pub(crate) mod f64 {
+    unary64! {
+        sqrt => sqrt, sqrt;
+        sin => sin, sin;
+        cos => cos, cos;
+        floor => floor, floor;
+    }
 }
 
 #[inline(always)]
-pub fn atan2(y: f32, x: f32) -> f32 {
+pub(crate) fn atan2(y: f32, x: f32) -> f32 {
     #[cfg(feature = "std")]
     {
         y.atan2(x)
@@ -55,7 +65,7 @@ pub fn atan2(y: f32, x: f32) -> f32 {
 }
 
 #[inline(always)]
-pub fn powf(x: f32, y: f32) -> f32 {
+pub(crate) fn powf(x: f32, y: f32) -> f32 {
     #[cfg(feature = "std")]
     {
         x.powf(y)
@@ -66,20 +76,16 @@ pub fn powf(x: f32, y: f32) -> f32 {
     }
 }
 
-#[inline(always)]
-pub fn sin_cos(x: f32) -> (f32, f32) {
-    (sin(x), cos(x))
-}
-
 /// `sqrt(max(x, 0))`: never NaN for tiny negative rounding errors.
 #[inline(always)]
-pub fn safe_sqrt(x: f32) -> f32 {
+pub(crate) fn safe_sqrt(x: f32) -> f32 {
     sqrt(x.max(0.0))
 }
 
+#[cfg(test)]
 /// Euclidean remainder for `f64` (result in `[0, m)` for `m > 0`).
 #[inline(always)]
-pub fn rem_euclid_f64(x: f64, m: f64) -> f64 {
+pub(crate) fn rem_euclid_f64(x: f64, m: f64) -> f64 {
     let r = x - m * f64::floor(x / m);
     if r >= m {
         r - m
@@ -92,7 +98,7 @@ pub fn rem_euclid_f64(x: f64, m: f64) -> f64 {
 
 /// Euclidean remainder for `f32` (result in `[0, m)` for `m > 0`).
 #[inline(always)]
-pub fn rem_euclid(x: f32, m: f32) -> f32 {
+pub(crate) fn rem_euclid(x: f32, m: f32) -> f32 {
     let r = x - m * floor(x / m);
     if r >= m {
         r - m
@@ -103,9 +109,9 @@ pub fn rem_euclid(x: f32, m: f32) -> f32 {
     }
 }
 
-pub const PI: f32 = core::f32::consts::PI;
-pub const TAU: f32 = core::f32::consts::TAU;
-pub const INV_PI: f32 = core::f32::consts::FRAC_1_PI;
+pub(crate) const PI: f32 = core::f32::consts::PI;
+pub(crate) const TAU: f32 = core::f32::consts::TAU;
+pub(crate) const INV_PI: f32 = core::f32::consts::FRAC_1_PI;
 
 // ---- Appended by the fibre-detail lookup (helper F, session 2): branch-free polynomial
 // trigonometry in *turns* (1 turn = 2π), for per-sample code whose angles are texture
@@ -115,7 +121,7 @@ pub const INV_PI: f32 = core::f32::consts::FRAC_1_PI;
 /// float-magic rounding (exact for `|x| < 2^51`; beyond, where `x` has no fractional bits left,
 /// the result is still in `[−1/2, 1/2]`).
 #[inline(always)]
-pub fn rem_turn_f64(x: f64) -> f64 {
+pub(crate) fn rem_turn_f64(x: f64) -> f64 {
     const MAGIC: f64 = 6_755_399_441_055_744.0; // 1.5 · 2^52
     let r = x - ((x + MAGIC) - MAGIC);
     if r.abs() <= 0.5 { r } else { 0.0 }
@@ -147,11 +153,12 @@ pub fn sin_cos_turns(t: f32) -> (f32, f32) {
     )
 }
 
+#[cfg(test)]
 /// `atan2(y, x) / 2π` in `[−1/2, 1/2]` turns, branch free: octant reduction, then
 /// `atan z = π/4 + atan((z − 1)/(z + 1))` above `tan(π/8)` so that the odd Taylor series runs on
 /// `|z| ≤ 0.415` (truncation error < 2e-8 rad). `atan2_turns(0, 0) = 0`.
 #[inline(always)]
-pub fn atan2_turns(y: f32, x: f32) -> f32 {
+pub(crate) fn atan2_turns(y: f32, x: f32) -> f32 {
     const TAN_PI_8: f32 = 0.414_213_57;
     let (ax, ay) = (x.abs(), y.abs());
     let (mn, mx) = (ax.min(ay), ax.max(ay));
@@ -179,12 +186,13 @@ pub fn atan2_turns(y: f32, x: f32) -> f32 {
 
 // ---- Appended by helper B3 (session 3): short polynomials for per-sample shading code.
 
+#[cfg(test)]
 /// `ln x` for `x ∈ [1, 2]` (the double-layer path factor `ln(2 − |s|)`, model.md §6), without a
 /// libm call: `ln x = 2 atanh z`, `z = (x − 1)/(x + 1) ∈ [0, 1/3]`, odd series to `z¹³`
 /// (truncation error < 1e-8). Absolute error ≲ 2e-7 over `[1, 2]` (measured 1.3e-7, tested in
 /// `tests/woven_material.rs`); arguments outside `[1, 2]` are clamped into it.
 #[inline(always)]
-pub fn ln_1_2(x: f32) -> f32 {
+pub(crate) fn ln_1_2(x: f32) -> f32 {
     let x = x.clamp(1.0, 2.0);
     let z = (x - 1.0) / (x + 1.0);
     let z2 = z * z;
@@ -203,7 +211,7 @@ pub fn ln_1_2(x: f32) -> f32 {
 /// pair is bit-identical to [`sin_cos_turns`] (tested in `tests/fibre_lookup.rs`). Used by the
 /// fibre lookup for its two length phases (model.md §4.4).
 #[inline(always)]
-pub fn sin_cos_turns2(t0: f32, t1: f32) -> ((f32, f32), (f32, f32)) {
+pub(crate) fn sin_cos_turns2(t0: f32, t1: f32) -> ((f32, f32), (f32, f32)) {
     use glam::Vec4;
     const MAGIC: f32 = 12_582_912.0; // 1.5 · 2^23: adding it rounds to an integer
     let (k0, k1) = (4.0 * t0 + MAGIC, 4.0 * t1 + MAGIC);
@@ -241,7 +249,7 @@ pub fn sin_cos_turns2(t0: f32, t1: f32) -> ((f32, f32), (f32, f32)) {
 /// neither argument is NaN (tested in `tests/fibre_lookup.rs`); a NaN argument gives an
 /// unspecified value (no panic). Used by the fibre lookup (model.md §4.4).
 #[inline(always)]
-pub fn atan2_turns_finite(y: f32, x: f32) -> f32 {
+pub(crate) fn atan2_turns_finite(y: f32, x: f32) -> f32 {
     const TAN_PI_8: f32 = 0.414_213_57;
     let (ax, ay) = (x.abs(), y.abs());
     let (mn, mx) = if ax < ay { (ax, ay) } else { (ay, ax) };
@@ -278,7 +286,7 @@ pub fn atan2_turns_finite(y: f32, x: f32) -> f32 {
 /// Relative error ≲ 3e-7 (measured and tested in `tests/woven_fibre.rs`). Used for the two
 /// attenuations `τ_S`, `τ_B` of a yarn point (model.md §6).
 #[inline(always)]
-pub fn exp_pair(x0: f32, x1: f32) -> (f32, f32) {
+pub(crate) fn exp_pair(x0: f32, x1: f32) -> (f32, f32) {
     use glam::Vec4;
     const MAGIC: f32 = 12_582_912.0; // 1.5 · 2^23: adding it rounds to an integer
     const LN2_HI: f32 = 0.693_145_75; // 0x3F31_7200: k · LN2_HI is exact for |k| < 2^8
@@ -308,7 +316,7 @@ pub fn exp_pair(x0: f32, x1: f32) -> (f32, f32) {
 /// lane, so each value is bit-identical to [`ln_1_2`] for every non-NaN argument (tested in
 /// `tests/woven_fibre.rs`). The two layers' path factors of a yarn point (model.md §6).
 #[inline(always)]
-pub fn ln_1_2_pair(x0: f32, x1: f32) -> (f32, f32) {
+pub(crate) fn ln_1_2_pair(x0: f32, x1: f32) -> (f32, f32) {
     use glam::Vec4;
     let x = Vec4::new(x0, x1, 1.0, 1.0)
         .max(Vec4::ONE)

@@ -33,6 +33,8 @@ mod centreline;
 mod dvec;
 pub mod shading;
 mod tessellate;
+#[cfg(test)]
+mod tests;
 mod tubes;
 
 pub use tessellate::TubeMesh;

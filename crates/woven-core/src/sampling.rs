@@ -1,6 +1,11 @@
 //! Warps from the unit square to directions, each sampler directly above its pdf.
 
-use crate::math::{PI, TAU, safe_sqrt, sin_cos_turns, sqrt};
+use crate::math::{PI, TAU, safe_sqrt, sqrt};
+
+/// `(sin 2πt, cos 2πt)` for `t` in turns: the branch-free polynomial every warp here takes its
+/// angles from (absolute error ≲ 2e-7 for `|t| ≤ 1`, no libm call). A renderer that evaluates
+/// these warps in other forms (several lanes at once) uses it to get the same bits.
+pub use crate::math::sin_cos_turns;
 use glam::{Vec2, Vec3};
 
 /// Concentric map of the unit square onto the unit disk (Shirley–Chiu).

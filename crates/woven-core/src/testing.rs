@@ -25,6 +25,8 @@ mod furnace;
 mod reciprocity;
 mod rng;
 mod special;
+#[cfg(test)]
+mod tests;
 
 pub use cells::integrate_pdf_cells;
 pub use chi_square::{ChiSquareConfig, ChiSquareReport, chi_square};

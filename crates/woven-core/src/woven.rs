@@ -16,14 +16,10 @@
 //! Directions and `MeshPoint` vectors are in the mesh's local shading frame (`z` = shading
 //! normal). Nothing here allocates per call or uses `dyn`.
 
-mod material;
-mod params;
-mod preset;
-mod tints;
-mod yarn_point;
-
-pub use crate::error::ParamError;
-pub use material::WovenMaterial;
-pub use params::{FamilyParams, MAX_TINTS, WovenParams};
-pub use preset::Preset;
-pub use yarn_point::{Resolved, YarnPoint};
+pub(crate) mod material;
+pub(crate) mod params;
+pub(crate) mod preset;
+#[cfg(test)]
+mod tests;
+pub(crate) mod tints;
+pub(crate) mod yarn_point;

@@ -6,7 +6,7 @@ use glam::Vec3;
 use std::collections::HashMap;
 use woven_core::YarnFamily;
 use woven_core::reference::{ReferenceError, TubeMesh, TubeParams, TubeSet};
-use woven_core::weave::pattern::{Face, WeavePattern};
+use woven_core::{Face, WeavePattern};
 
 struct Rng(u64);
 impl Rng {

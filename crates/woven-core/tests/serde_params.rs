@@ -8,14 +8,11 @@
 use glam::{Vec2, Vec3};
 use proptest::prelude::*;
 use serde_json::Value;
-use woven_core::bsdf::Bsdf;
-use woven_core::bysdf::CombineMode;
-use woven_core::fibre::detail::TexturePrecision;
-use woven_core::fibre::xsection::{AoModel, Generator};
-use woven_core::weave::mapping::MeshPoint;
-use woven_core::weave::parallax::{ParallaxMode, TwoStepReading, YarnTop};
-use woven_core::weave::pattern::{Face, MAX_SIDE, WeavePattern};
-use woven_core::woven::{ParamError, Preset, Resolved, WovenMaterial, WovenParams};
+use woven_core::{
+    AoModel, Bsdf, CombineMode, Face, Generator, MAX_SIDE, MeshPoint, ParallaxMode, ParamError,
+    Preset, Resolved, TexturePrecision, TwoStepReading, WeavePattern, WovenMaterial, WovenParams,
+    YarnTop,
+};
 
 /// What an empty file means: `WovenParams::new` of a plain weave, one tile per UV unit.
 fn defaults() -> WovenParams {
@@ -472,7 +469,8 @@ fn compare_evaluation(a: &WovenMaterial, b: &WovenMaterial) -> usize {
                     (Resolved::Gap, Resolved::Gap) => {}
                     (Resolved::Yarn(ya), Resolved::Yarn(yb)) => {
                         hits += 1;
-                        assert_eq!(ya.hit(), yb.hit());
+                        // Everything the point holds (the hit, the lobes, the view terms), exactly.
+                        assert_eq!(format!("{ya:?}"), format!("{yb:?}"));
                         for wi in wis {
                             assert_eq!(bits(ya.eval(wo, wi)), bits(yb.eval(wo, wi)));
                             assert_eq!(ya.pdf(wo, wi).to_bits(), yb.pdf(wo, wi).to_bits());

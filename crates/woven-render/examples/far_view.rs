@@ -46,9 +46,9 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use glam::{Affine3A, Vec2, Vec3};
-use woven_core::weave::mapping::WeaveParams;
-use woven_core::weave::pattern::{Face, WeavePattern};
-use woven_core::woven::{Preset, WovenMaterial, WovenParams};
+use woven_core::WeaveParams;
+use woven_core::{Face, WeavePattern};
+use woven_core::{Preset, WovenMaterial, WovenParams};
 use woven_render::*;
 
 use measure::{Converged, Image, converged, mean, median, mse, rel_rmse_corrected, spp_for};

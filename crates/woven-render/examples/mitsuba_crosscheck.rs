@@ -188,8 +188,8 @@ const WOVEN_CLOSEUP: &str = "woven_closeup";
 
 /// The woven material of the close-up: plain weave, 8 × 8 tiles on the unit cloth.
 fn woven_plain() -> Material {
-    use woven_core::weave::pattern::WeavePattern;
-    use woven_core::woven::{WovenMaterial, WovenParams};
+    use woven_core::WeavePattern;
+    use woven_core::{WovenMaterial, WovenParams};
     let pattern = WeavePattern::plain();
     let tiles = 16.0 / pattern.width() as f32;
     Material::Woven(std::sync::Arc::new(

@@ -41,10 +41,10 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use glam::{Affine3A, Vec3};
-use woven_core::weave::mapping::WeaveParams;
-use woven_core::weave::parallax::ParallaxMode;
-use woven_core::weave::pattern::{Face, WeavePattern};
-use woven_core::woven::{Preset, WovenMaterial, WovenParams};
+use woven_core::ParallaxMode;
+use woven_core::WeaveParams;
+use woven_core::{Face, WeavePattern};
+use woven_core::{Preset, WovenMaterial, WovenParams};
 use woven_render::*;
 
 use measure::{Converged, Image, mean, median, rel_rmse_corrected, spp_for};

@@ -5,8 +5,8 @@
 pub mod microfacet;
 
 use glam::{Vec2, Vec3};
-use woven_core::lambert::Lambert;
-use woven_core::woven::YarnPoint;
+use woven_core::Lambert;
+use woven_core::YarnPoint;
 use woven_core::{Bsdf, BsdfSample};
 
 use crate::explicit_yarn::ExplicitYarnHit;

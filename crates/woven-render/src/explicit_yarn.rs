@@ -37,11 +37,16 @@
 use std::sync::Arc;
 
 use glam::{Affine3A, Vec2, Vec3};
-use woven_core::reference::shading::{ExplicitYarnBsdf, ExplicitYarnShading, tube_frame};
-use woven_core::reference::{ReferenceError, TubeMesh, TubeParams, TubeSet};
-use woven_core::weave::hit::YarnFamily;
-use woven_core::woven::{ParamError, WovenParams};
+use woven_core::YarnFamily;
+use woven_core::reference::ReferenceError;
+use woven_core::reference::TubeMesh;
+use woven_core::reference::TubeParams;
+use woven_core::reference::TubeSet;
+use woven_core::reference::shading::ExplicitYarnBsdf;
+use woven_core::reference::shading::ExplicitYarnShading;
+use woven_core::reference::shading::tube_frame;
 use woven_core::{Bsdf, BsdfSample, Frame};
+use woven_core::{ParamError, WovenParams};
 
 use crate::error::MeshError;
 use crate::material::{HitContext, Material};
@@ -61,7 +66,7 @@ impl ExplicitYarn {
     /// (see [`ExplicitYarnShading::new`] for the parameters used and the checks).
     pub fn new(
         family: YarnFamily,
-        appearance: &woven_core::bysdf::YarnAppearance,
+        appearance: &woven_core::YarnAppearance,
         radius: f32,
     ) -> Result<ExplicitYarn, ParamError> {
         Ok(ExplicitYarn {
@@ -261,7 +266,7 @@ impl ExplicitYarnCloth {
         ));
         let warp_mesh = family_mesh(&tm, YarnFamily::Warp, &placement)?;
         let weft_mesh = family_mesh(&tm, YarnFamily::Weft, &placement)?;
-        let material = |family: YarnFamily, fp: &woven_core::woven::FamilyParams| {
+        let material = |family: YarnFamily, fp: &woven_core::FamilyParams| {
             ExplicitYarn::new(family, &fp.appearance, tubes.radius(family))
                 .map(|m| Material::ExplicitYarn(Arc::new(m)))
                 .map_err(ExplicitYarnError::Appearance)

@@ -13,9 +13,9 @@ use crate::material::{BsdfAtHit, Material, diffuse_albedo, mesh_point};
 use crate::sampler::Sampler;
 use crate::scene::Scene;
 use crate::scene::SurfaceHit;
-use woven_core::lambert::Lambert;
-use woven_core::weave::mapping::MeshPoint;
-use woven_core::woven::Resolved;
+use woven_core::Lambert;
+use woven_core::MeshPoint;
+use woven_core::Resolved;
 
 /// Per-path options (copied from the render settings).
 #[derive(Clone, Copy, Debug)]
@@ -116,8 +116,8 @@ pub(crate) fn transmittance(
 }
 
 /// Per-vertex cache of the woven flat shadow test's light-independent part
-/// ([`woven_core::woven::WovenMaterial::shadow_query`]): `None` until first used.
-type ShadowCache = Option<Option<woven_core::weave::shadow::ShadowQuery>>;
+/// ([`woven_core::WovenMaterial::shadow_query`]): `None` until first used.
+type ShadowCache = Option<Option<woven_core::ShadowQuery>>;
 
 /// The vertex's reflection shadow factor for the world direction `wi` (model.md §8). On a
 /// planar cloth mesh the woven test uses its flat approximation; on a curved one its second
@@ -150,18 +150,13 @@ fn woven_shadow_factor(
     if scene.instances[ctx.instance as usize].planar {
         return flat();
     }
-    let geometry = m.geometry();
     // Shadowing off, or the light behind the cloth: lit, no trace.
-    if !m.shadowing() || wi_l.dot(p.ng) * wo_l.dot(p.ng) <= 0.0 {
+    let Some(ray) = m.shadow_ray(y, p, wo_l, wi_l) else {
         return 1.0;
-    }
-    let h = y.hit();
-    let p_y = ctx.position + bh.frame.to_world(geometry.shadow_origin(p, wo_l, h));
-    // P_Y lies below the mesh for a positive depth (then the light ray crosses it going
-    // towards the light) and above it for a negative one (then the mesh lies behind P_Y).
-    let dir = if h.depth >= 0.0 { wi } else { -wi };
-    let reach = 4.0 * (h.depth.abs() + h.radius + h.radius_other) / wi_l.z.abs().max(0.05);
-    match scene.intersect(p_y, dir, 0.0, reach, u32::MAX) {
+    };
+    let p_y = ctx.position + bh.frame.to_world(ray.offset);
+    let dir = if ray.towards_light { wi } else { -wi };
+    match scene.intersect(p_y, dir, 0.0, ray.reach, u32::MAX) {
         Some(h2) if h2.ctx.instance == ctx.instance => {
             let c2 = &h2.ctx;
             let f2 = &c2.frame;
@@ -171,11 +166,7 @@ fn woven_shadow_factor(
                 dpdv: f2.to_local(c2.dpdv),
                 ng: f2.to_local(c2.geometric_normal),
             };
-            if geometry.visible_from(&p2, f2.to_local(wi), h) {
-                1.0
-            } else {
-                0.0
-            }
+            m.shadow_from(y, &p2, f2.to_local(wi))
         }
         // The fabric mesh is not where the yarn geometry says (a fold, an edge): flat test.
         _ => flat(),
@@ -581,7 +572,7 @@ impl VertexBsdf for ThinDielectricBsdf {
     }
 }
 
-impl VertexBsdf for woven_core::woven::YarnPoint<'_> {
+impl VertexBsdf for woven_core::YarnPoint<'_> {
     const WOVEN: bool = true;
     #[inline(always)]
     fn delta_only(&self) -> bool {
@@ -637,15 +628,14 @@ impl<'s> Vertex<'s, '_> {
         } else if st.bounces == 0 && !primary.hit {
             let (n, woven) = match &bh.bsdf {
                 HitBsdf::Woven(y) => {
-                    let h = y.hit();
                     let debug = WovenDebug {
-                        yarn_normal: bh.frame.to_world(h.normal),
-                        family: match h.family {
+                        yarn_normal: bh.frame.to_world(y.normal()),
+                        family: match y.family() {
                             woven_core::YarnFamily::Warp => 1.0,
                             woven_core::YarnFamily::Weft => 2.0,
                         },
-                        yarn_id: h.yarn_id as f32,
-                        s: h.s,
+                        yarn_id: y.yarn_id() as f32,
+                        s: y.s(),
                         tau: y.attenuation(),
                         uv_offset: y.uv_offset(),
                     };

@@ -3,10 +3,11 @@
 
 use glam::{Mat3, Vec2, Vec3};
 use woven_core::Frame;
-use woven_core::sampling::{
-    UNIFORM_SPHERE_PDF, sample_uniform_cone, sample_uniform_sphere, sample_uniform_triangle,
-    uniform_cone_pdf,
-};
+use woven_core::sampling::UNIFORM_SPHERE_PDF;
+use woven_core::sampling::sample_uniform_cone;
+use woven_core::sampling::sample_uniform_sphere;
+use woven_core::sampling::sample_uniform_triangle;
+use woven_core::sampling::uniform_cone_pdf;
 
 use crate::distribution::{Distribution1D, Distribution2D};
 use crate::texture::EnvMap;

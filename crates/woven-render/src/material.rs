@@ -21,9 +21,9 @@ use std::sync::Arc;
 
 use glam::{Vec2, Vec3};
 use woven_core::Frame;
-use woven_core::lambert::Lambert;
-use woven_core::weave::mapping::MeshPoint;
-use woven_core::woven::{Resolved, WovenMaterial};
+use woven_core::Lambert;
+use woven_core::MeshPoint;
+use woven_core::{Resolved, WovenMaterial};
 
 use crate::bsdf::microfacet::SMOOTH_ALPHA;
 use crate::bsdf::{ConductorBsdf, DielectricBsdf, HitBsdf, ThinDielectricBsdf};
@@ -336,9 +336,10 @@ impl Material {
             Material::Woven(m) => {
                 let p = mesh_point(ctx);
                 // Only whether a yarn lies on the ray: the depth search without building a hit.
-                match m.geometry().first_depth(&p, ctx.frame.to_local(-dir)) {
-                    None => Vec3::ONE,
-                    Some(_) => Vec3::ZERO,
+                if m.occludes(&p, ctx.frame.to_local(-dir)) {
+                    Vec3::ZERO
+                } else {
+                    Vec3::ONE
                 }
             }
             Material::Diffuse { .. }

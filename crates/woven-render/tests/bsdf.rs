@@ -2,7 +2,11 @@
 //! against `pdf`, white furnace, pdf integral, `weight == eval/pdf`, reciprocity.
 
 use glam::Vec3;
-use woven_core::testing::{ChiSquareConfig, FurnaceConfig, chi_square, furnace, reciprocity};
+use woven_core::testing::ChiSquareConfig;
+use woven_core::testing::FurnaceConfig;
+use woven_core::testing::chi_square;
+use woven_core::testing::furnace;
+use woven_core::testing::reciprocity;
 use woven_render::HitBsdf;
 use woven_render::Metal;
 use woven_render::bsdf::{ConductorBsdf, DielectricBsdf, ThinDielectricBsdf};

@@ -8,8 +8,8 @@ mod common;
 use std::sync::Arc;
 
 use glam::{Affine3A, Mat3, Quat, Vec3};
-use woven_core::weave::pattern::WeavePattern;
-use woven_core::woven::{WovenMaterial, WovenParams};
+use woven_core::WeavePattern;
+use woven_core::{WovenMaterial, WovenParams};
 use woven_render::{
     Aov, BvhKind, Camera, Engine, EnvMap, Environment, Filter, Light, LookAt, Material, Mesh,
     RenderControl, RenderSettings, Scene, SceneBuilder, Strategy, Texture, Wrap, render,

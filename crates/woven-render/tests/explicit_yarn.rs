@@ -6,8 +6,8 @@
 use glam::{Affine3A, Vec2, Vec3};
 use std::sync::Arc;
 use woven_core::Bsdf;
-use woven_core::weave::pattern::WeavePattern;
-use woven_core::woven::{WovenMaterial, WovenParams};
+use woven_core::WeavePattern;
+use woven_core::{WovenMaterial, WovenParams};
 use woven_render::*;
 
 mod common;
@@ -135,7 +135,7 @@ fn a_refracted_ray_continues_inside_its_tube_and_meets_the_wall_from_inside() {
     let p = params(0.2, |_| {});
     let cloth = ExplicitYarnCloth::new(&p, &ClothLayout::new(SIZE, SIZE)).unwrap();
     let scene = tube_scene(&p, Vec3::ZERO, None, ortho_down(1.5));
-    let radius = cloth.tubes.radius(woven_core::weave::hit::YarnFamily::Warp);
+    let radius = cloth.tubes.radius(woven_core::YarnFamily::Warp);
     let eps = 1e-5 * (1.0 + 2.0 * SIZE);
     let (mut inside, mut total) = (0, 0);
     for k in 0..200 {

@@ -24,9 +24,9 @@
 
 use glam::{Affine3A, Vec3};
 use std::sync::Arc;
-use woven_core::fibre::detail::TexturePrecision;
-use woven_core::weave::pattern::WeavePattern;
-use woven_core::woven::{WovenMaterial, WovenParams};
+use woven_core::TexturePrecision;
+use woven_core::WeavePattern;
+use woven_core::{WovenMaterial, WovenParams};
 use woven_render::*;
 
 const W: u32 = 48;

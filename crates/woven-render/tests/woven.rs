@@ -3,11 +3,11 @@
 
 use glam::{Affine3A, Vec2, Vec3};
 use std::sync::Arc;
-use woven_core::PatternResult;
-use woven_core::weave::mapping::MeshPoint;
-use woven_core::weave::parallax::{ParallaxMode, TwoStepReading, YarnTop};
-use woven_core::weave::pattern::WeavePattern;
-use woven_core::woven::{WovenMaterial, WovenParams};
+use woven_core::MeshPoint;
+use woven_core::Resolved;
+use woven_core::WeavePattern;
+use woven_core::{ParallaxMode, TwoStepReading, YarnTop};
+use woven_core::{WovenMaterial, WovenParams};
 use woven_render::*;
 
 mod common;
@@ -127,7 +127,7 @@ fn an_object_behind_the_cloth_shows_exactly_through_the_gaps() {
     for y in 0..h {
         for x in 0..w {
             let (p, fwd) = pixel_centre_point(eye, w, h, x, y);
-            let is_gap = matches!(cloth.geometry().resolve(&p, -fwd), PatternResult::Gap);
+            let is_gap = matches!(cloth.resolve(&p, -fwd), Resolved::Gap);
             let px = out.film.beauty[(y * w + x) as usize];
             let sees_backdrop = px[0] > 0.5;
             gaps += is_gap as u32;
@@ -194,8 +194,8 @@ fn a_white_cloth_in_a_white_furnace_returns_at_most_one() {
         for x in 0..w {
             let (p, fwd) = pixel_centre_point(eye, w, h, x, y);
             match cloth.resolve(&p, -fwd) {
-                woven_core::woven::Resolved::Gap => expect += 1.0,
-                woven_core::woven::Resolved::Yarn(yp) => {
+                woven_core::Resolved::Gap => expect += 1.0,
+                woven_core::Resolved::Yarn(yp) => {
                     use woven_core::Bsdf;
                     let n = 1024;
                     let mut acc = 0.0f64;

@@ -15,7 +15,7 @@ const STRATA: usize = 16;
 /// visible-normal quadrature (256 samples per entry) and read conservatively: the maximum of
 /// the surrounding entries, times 1.02, plus 0.005.
 #[derive(Clone, Debug, PartialEq)]
-pub struct EnergyTable {
+pub(crate) struct EnergyTable {
     ex: [f32; MU_N * C2_N],
     ey: [f32; MU_N],
     /// Per `cos θ` node: `min(1, Ê_x + Ê_y)` (maximised over azimuth and the neighbouring nodes);
@@ -53,7 +53,7 @@ fn mu_of(k: usize) -> f32 {
 
 impl EnergyTable {
     /// Tabulate `Ê_x` for the reflection GGX `gx` and `Ê_y` for the transmission GGX `gy`.
-    pub fn build(gx: Ggx, gy: Ggx, eta: f32) -> EnergyTable {
+    pub(crate) fn build(gx: Ggx, gy: Ggx, eta: f32) -> EnergyTable {
         let mut ex = [0.0f32; MU_N * C2_N];
         let mut ey = [0.0f32; MU_N];
         for k in 0..MU_N {
@@ -100,7 +100,7 @@ impl EnergyTable {
     /// The compensation factor `(1 − ê_p(|w_z|)) / sqrt(1 − ê_avg)` (0 when the bound is 1), so
     /// that `g(wo) g(wi) / π` has directional albedo `1 − ê_p(wo_z) ≤ 1 − E_pair(wo)`.
     #[inline]
-    pub fn compensation(&self, w: Vec3) -> f32 {
+    pub(crate) fn compensation(&self, w: Vec3) -> f32 {
         let rest = 1.0 - self.ep_avg;
         if rest <= 1e-6 {
             return 0.0;
@@ -141,9 +141,10 @@ impl EnergyTable {
         (v * 1.02 + 0.005).min(1.0)
     }
 
+    #[cfg(test)]
     /// Conservative `Ê_x(w)` and `Ê_y(w)` for a direction in the fibre frame (either side).
     #[inline]
-    pub fn bounds(&self, w: Vec3) -> (f32, f32) {
+    pub(crate) fn bounds(&self, w: Vec3) -> (f32, f32) {
         self.cell_bounds(Self::cell(w))
     }
 

@@ -10,14 +10,14 @@ use glam::{Vec2, Vec3};
 
 /// Luminance weights (model.md §1).
 #[inline(always)]
-pub fn lum(c: Vec3) -> f32 {
+pub(crate) fn lum(c: Vec3) -> f32 {
     0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z
 }
 
 /// The per-family, per-material part of the BYSDF: lobes, splits and energy tables, built once
 /// from a [`YarnAppearance`].
 #[derive(Clone, Debug, PartialEq)]
-pub struct FamilyLobes {
+pub(crate) struct FamilyLobes {
     /// `f_x^S`.
     pub spec_x: SpecularReflection,
     /// `f_y^S` (surface version).
@@ -47,7 +47,7 @@ pub struct FamilyLobes {
 
 impl FamilyLobes {
     /// Build the lobes from validated parameters.
-    pub fn new(p: &YarnAppearance, mode: CombineMode) -> Result<FamilyLobes, ParamError> {
+    pub(crate) fn new(p: &YarnAppearance, mode: CombineMode) -> Result<FamilyLobes, ParamError> {
         p.validate(None)?;
         let gx = Ggx {
             alpha: p.spec_roughness,
@@ -94,7 +94,7 @@ impl FamilyLobes {
     /// A copy with the body lobes scaled by the tint `t` (each channel in `[0, 1]`): `α'` and
     /// `R_d` of `f_x^B` and `ρ_y` of `f_y^B` (per-yarn tints, `woven`); selection weights and
     /// the specular lobes unchanged.
-    pub fn tinted(&self, t: Vec3) -> FamilyLobes {
+    pub(crate) fn tinted(&self, t: Vec3) -> FamilyLobes {
         let mut l = self.clone();
         l.body_x.alpha_prime *= t;
         l.body_x.rd *= t;
@@ -108,7 +108,7 @@ impl FamilyLobes {
     /// the energy table's cells, so read from [`FamilyLobes::q_cells`] (built once by
     /// [`Self::q_of_bounds`], the same operations bit for bit).
     #[inline]
-    pub fn energy_q(&self, w: Vec3) -> f32 {
+    pub(crate) fn energy_q(&self, w: Vec3) -> f32 {
         self.q_cells[EnergyTable::cell(w)]
     }
 

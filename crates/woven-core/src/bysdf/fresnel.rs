@@ -7,7 +7,7 @@ use crate::math::{exp, safe_sqrt, sqrt};
 /// to the (micro)normal on the outside of an interface with relative index `eta` (inside over
 /// outside). Total internal reflection (only possible for `eta < 1`) gives 1.
 #[inline]
-pub fn fresnel_dielectric(cos_i: f32, eta: f32) -> f32 {
+pub(crate) fn fresnel_dielectric(cos_i: f32, eta: f32) -> f32 {
     let c = cos_i.abs().min(1.0);
     let sin2_t = (1.0 - c * c) / (eta * eta);
     if sin2_t >= 1.0 {
@@ -21,13 +21,13 @@ pub fn fresnel_dielectric(cos_i: f32, eta: f32) -> f32 {
 
 /// Diffuse Fresnel reflectance `F_dr(η)` (polynomial fit, model.md §5.4), clamped to `[0, 1]`.
 #[inline]
-pub fn diffuse_fresnel(eta: f32) -> f32 {
+pub(crate) fn diffuse_fresnel(eta: f32) -> f32 {
     (-1.440 / (eta * eta) + 0.710 / eta + 0.668 + 0.0636 * eta).clamp(0.0, 1.0)
 }
 
 /// Total diffuse reflectance of the classical dipole, `R_d(α')` (model.md §5.4, \[C\]).
 #[inline]
-pub fn dipole_albedo(alpha_prime: f32, eta: f32) -> f32 {
+pub(crate) fn dipole_albedo(alpha_prime: f32, eta: f32) -> f32 {
     let fdr = diffuse_fresnel(eta).min(0.999_999);
     let a = (1.0 + fdr) / (1.0 - fdr);
     let s = sqrt(3.0 * (1.0 - alpha_prime).max(0.0));
@@ -36,7 +36,7 @@ pub fn dipole_albedo(alpha_prime: f32, eta: f32) -> f32 {
 
 /// Inverse of [`dipole_albedo`]: the reduced single-scattering albedo `α' ∈ [0, 1]` whose dipole
 /// albedo is `rho ∈ [0, 1]` (bisection; `R_d` is monotone). Done once per material.
-pub fn invert_dipole_albedo(rho: f32, eta: f32) -> f32 {
+pub(crate) fn invert_dipole_albedo(rho: f32, eta: f32) -> f32 {
     let rho = rho.clamp(0.0, 1.0);
     let (mut lo, mut hi) = (0.0f32, 1.0f32);
     for _ in 0..40 {
@@ -50,9 +50,10 @@ pub fn invert_dipole_albedo(rho: f32, eta: f32) -> f32 {
     0.5 * (lo + hi)
 }
 
+#[cfg(test)]
 /// The KZP*24 code's 17-entry table of `α'` at `ρ = j / 15.99` (model.md §5.4), kept as a
 /// regression reference for [`invert_dipole_albedo`].
-pub const CODE_ALPHA_PRIME_TABLE: [f32; 17] = [
+pub(crate) const CODE_ALPHA_PRIME_TABLE: [f32; 17] = [
     0.000100004,
     0.469488,
     0.690852,

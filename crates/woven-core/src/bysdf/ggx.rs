@@ -87,7 +87,7 @@ impl Ggx {
 
 /// Mirror reflection of `w` about the unit normal `m`: `2 (w·m) m − w`.
 #[inline(always)]
-pub fn reflect(w: Vec3, m: Vec3) -> Vec3 {
+pub(crate) fn reflect(w: Vec3, m: Vec3) -> Vec3 {
     m * (2.0 * w.dot(m)) - w
 }
 

@@ -69,7 +69,7 @@ macro_rules! two_sided_bsdf {
 
 /// `f_x^S`: rough dielectric specular reflection at the entry point (model.md §5.3, \[C\]).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SpecularReflection {
+pub(crate) struct SpecularReflection {
     /// Colour `k_Sx` (RGB, each in `[0, 1]`).
     pub k: Vec3,
     /// GGX roughness (across, along the fibre).
@@ -81,13 +81,13 @@ pub struct SpecularReflection {
 impl SpecularReflection {
     /// `k · F(wo·h) · D(h) · G1(wo) G1(wi) / (4 wo_z wi_z)`, `wo_z > 0`; 0 unless `wi_z > 0`.
     #[inline]
-    pub fn f_up(&self, wo: Vec3, wi: Vec3) -> Vec3 {
+    pub(crate) fn f_up(&self, wo: Vec3, wi: Vec3) -> Vec3 {
         self.k * self.f_scalar(wo, wi)
     }
 
     /// The colourless part of [`Self::f_up`].
     #[inline]
-    pub fn f_scalar(&self, wo: Vec3, wi: Vec3) -> f32 {
+    pub(crate) fn f_scalar(&self, wo: Vec3, wi: Vec3) -> f32 {
         self.scalar_pdf_up(wo, wi, self.ggx.g1(wo)).0
     }
 
@@ -95,7 +95,7 @@ impl SpecularReflection {
     /// `wo` only, so a path vertex computes it once): one half vector, one `D(h)`. The same
     /// values as the separate functions, bit for bit.
     #[inline(always)]
-    pub fn scalar_pdf_up(&self, wo: Vec3, wi: Vec3, g1_wo: f32) -> (f32, f32) {
+    pub(crate) fn scalar_pdf_up(&self, wo: Vec3, wi: Vec3, g1_wo: f32) -> (f32, f32) {
         if wi.z <= 0.0 || wo.z <= 0.0 {
             return (0.0, 0.0);
         }
@@ -108,13 +108,13 @@ impl SpecularReflection {
 
     /// Visible-normal pdf `D_wo(h) / (4 |wi·h|)`, `wo_z > 0`; 0 unless `wi_z > 0`.
     #[inline]
-    pub fn pdf_up(&self, wo: Vec3, wi: Vec3) -> f32 {
+    pub(crate) fn pdf_up(&self, wo: Vec3, wi: Vec3) -> f32 {
         reflection_pdf(&self.ggx, wo, wi)
     }
 
     /// Sample `wi = reflect(wo, m)`, `m ~ D_wo`; `None` below the fibre plane.
     #[inline]
-    pub fn sample_up(&self, wo: Vec3, u: Vec2) -> Option<Vec3> {
+    pub(crate) fn sample_up(&self, wo: Vec3, u: Vec2) -> Option<Vec3> {
         reflection_sample(&self.ggx, wo, u)
     }
 }
@@ -123,7 +123,7 @@ two_sided_bsdf!(SpecularReflection);
 /// `f_y^S`, surface version: mirrored rough reflection through a thin rough slab
 /// (model.md §5.5 \[PROP\]): `wi` is on the far side, `w̃i = (wi_x, wi_y, −wi_z)`.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SpecularTransmission {
+pub(crate) struct SpecularTransmission {
     /// Colour `k_Sy` (RGB, each in `[0, 1]`).
     pub k: Vec3,
     /// GGX roughness (isotropic in the presets: `α_y` twice).
@@ -135,20 +135,20 @@ pub struct SpecularTransmission {
 impl SpecularTransmission {
     /// `k (1 − F(wo·h̃))² D(h̃) G1(wo) G1(w̃i) / (4 wo_z |wi_z|)`; 0 unless `wi_z < 0`.
     #[inline]
-    pub fn f_up(&self, wo: Vec3, wi: Vec3) -> Vec3 {
+    pub(crate) fn f_up(&self, wo: Vec3, wi: Vec3) -> Vec3 {
         self.k * self.f_scalar(wo, wi)
     }
 
     /// The colourless part of [`Self::f_up`].
     #[inline]
-    pub fn f_scalar(&self, wo: Vec3, wi: Vec3) -> f32 {
+    pub(crate) fn f_scalar(&self, wo: Vec3, wi: Vec3) -> f32 {
         self.scalar_pdf_up(wo, wi, self.ggx.g1(wo)).0
     }
 
     /// [`Self::f_scalar`] and [`Self::pdf_up`] together, with `G1(wo)` given (as
     /// [`SpecularReflection::scalar_pdf_up`]); the same values as the separate functions.
     #[inline(always)]
-    pub fn scalar_pdf_up(&self, wo: Vec3, wi: Vec3, g1_wo: f32) -> (f32, f32) {
+    pub(crate) fn scalar_pdf_up(&self, wo: Vec3, wi: Vec3, g1_wo: f32) -> (f32, f32) {
         if wi.z >= 0.0 || wo.z <= 0.0 {
             return (0.0, 0.0);
         }
@@ -162,14 +162,14 @@ impl SpecularTransmission {
 
     /// `D_wo(h̃) / (4 |w̃i·h̃|)`; 0 unless `wi_z < 0`.
     #[inline]
-    pub fn pdf_up(&self, wo: Vec3, wi: Vec3) -> f32 {
+    pub(crate) fn pdf_up(&self, wo: Vec3, wi: Vec3) -> f32 {
         // The mirrored lobe's density is the reflection density of the mirrored direction.
         reflection_pdf(&self.ggx, wo, flip_z(wi))
     }
 
     /// Sample `w_r = reflect(wo, m)`, `m ~ D_wo`, and mirror it to the far side.
     #[inline]
-    pub fn sample_up(&self, wo: Vec3, u: Vec2) -> Option<Vec3> {
+    pub(crate) fn sample_up(&self, wo: Vec3, u: Vec2) -> Option<Vec3> {
         reflection_sample(&self.ggx, wo, u).map(flip_z)
     }
 }
@@ -189,7 +189,7 @@ two_sided_bsdf!(SpecularTransmission);
 /// alone, `(1 − w) R_d/π + α'/(8π)`, keeps only `R_d (2/3 − μo/2) + α'/8`: 0.39 for white at
 /// `μo = 0.8`). Symmetric in `wo`, `wi` (reciprocal).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct BodyReflection {
+pub(crate) struct BodyReflection {
     /// Reduced single-scattering albedo `α'` per channel (from the user albedo by
     /// [`super::fresnel::invert_dipole_albedo`]).
     pub alpha_prime: Vec3,
@@ -199,7 +199,7 @@ pub struct BodyReflection {
 
 impl BodyReflection {
     /// The body reflection for user albedo `rho` (each channel in `[0, 1]`) and index `eta`.
-    pub fn from_albedo(rho: Vec3, eta: f32) -> BodyReflection {
+    pub(crate) fn from_albedo(rho: Vec3, eta: f32) -> BodyReflection {
         use super::fresnel::{dipole_albedo, invert_dipole_albedo};
         let ap = Vec3::new(
             invert_dipole_albedo(rho.x, eta),
@@ -219,7 +219,7 @@ impl BodyReflection {
 
     /// `f` without the cosine; 0 unless both directions are above the fibre plane.
     #[inline]
-    pub fn f_up(&self, wo: Vec3, wi: Vec3) -> Vec3 {
+    pub(crate) fn f_up(&self, wo: Vec3, wi: Vec3) -> Vec3 {
         if wi.z <= 0.0 || wo.z <= 0.0 {
             return Vec3::ZERO;
         }
@@ -230,7 +230,7 @@ impl BodyReflection {
     /// The direction-independent parts `(m, s)` of [`Self::f_up`]: `s = α'/8`,
     /// `m = max(R_d − s, 0)` (a caller that evaluates many directions computes them once).
     #[inline]
-    pub fn parts(&self) -> (Vec3, Vec3) {
+    pub(crate) fn parts(&self) -> (Vec3, Vec3) {
         let s = self.alpha_prime * 0.125;
         (((self.rd - s).max(Vec3::ZERO)), s)
     }
@@ -238,7 +238,7 @@ impl BodyReflection {
     /// [`Self::f_up`] from its [`Self::parts`] for `wo_z, wi_z > 0` (the same operations, so
     /// the same value bit for bit).
     #[inline(always)]
-    pub fn f_up_parts(m: Vec3, s: Vec3, wo_z: f32, wi_z: f32) -> Vec3 {
+    pub(crate) fn f_up_parts(m: Vec3, s: Vec3, wo_z: f32, wi_z: f32) -> Vec3 {
         let w = 0.5 * (wo_z + wi_z);
         // (1 − E(μo))(1 − E(μi)) / (1 − E_avg), E(μ) = 2/3 − μ/2, E_avg = 1/3.
         let comp = (1.0 / 3.0 + 0.5 * wo_z) * (1.0 / 3.0 + 0.5 * wi_z) * 1.5;
@@ -247,19 +247,19 @@ impl BodyReflection {
 
     /// The directional albedo `max(R_d, α'/8)` per channel (the same for every `wo`).
     #[inline]
-    pub fn albedo(&self) -> Vec3 {
+    pub(crate) fn albedo(&self) -> Vec3 {
         self.rd.max(self.alpha_prime * 0.125)
     }
 
     /// Cosine-weighted pdf on the viewer's hemisphere.
     #[inline]
-    pub fn pdf_up(&self, _wo: Vec3, wi: Vec3) -> f32 {
+    pub(crate) fn pdf_up(&self, _wo: Vec3, wi: Vec3) -> f32 {
         cosine_hemisphere_pdf(wi.z)
     }
 
     /// Cosine-weighted sample on the viewer's hemisphere.
     #[inline]
-    pub fn sample_up(&self, _wo: Vec3, u: Vec2) -> Option<Vec3> {
+    pub(crate) fn sample_up(&self, _wo: Vec3, u: Vec2) -> Option<Vec3> {
         let wi = sample_cosine_hemisphere(u);
         if wi.z > 0.0 { Some(wi) } else { None }
     }
@@ -268,7 +268,7 @@ two_sided_bsdf!(BodyReflection);
 
 /// `f_y^B`: body transmission `ρ_y / π` to the far side (model.md §5.6, \[C\]).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct BodyTransmission {
+pub(crate) struct BodyTransmission {
     /// Albedo `ρ_y` per channel, in `[0, 1]`.
     pub rho: Vec3,
 }
@@ -276,7 +276,7 @@ pub struct BodyTransmission {
 impl BodyTransmission {
     /// `ρ/π` when `wi_z < 0`, else 0.
     #[inline]
-    pub fn f_up(&self, wo: Vec3, wi: Vec3) -> Vec3 {
+    pub(crate) fn f_up(&self, wo: Vec3, wi: Vec3) -> Vec3 {
         if wi.z >= 0.0 || wo.z <= 0.0 {
             return Vec3::ZERO;
         }
@@ -285,13 +285,13 @@ impl BodyTransmission {
 
     /// Cosine-weighted pdf on the far hemisphere.
     #[inline]
-    pub fn pdf_up(&self, _wo: Vec3, wi: Vec3) -> f32 {
+    pub(crate) fn pdf_up(&self, _wo: Vec3, wi: Vec3) -> f32 {
         cosine_hemisphere_pdf(-wi.z)
     }
 
     /// Cosine-weighted sample on the far hemisphere.
     #[inline]
-    pub fn sample_up(&self, _wo: Vec3, u: Vec2) -> Option<Vec3> {
+    pub(crate) fn sample_up(&self, _wo: Vec3, u: Vec2) -> Option<Vec3> {
         let wi = sample_cosine_hemisphere(u);
         if wi.z > 0.0 { Some(flip_z(wi)) } else { None }
     }

@@ -12,7 +12,7 @@ use glam::{Vec2, Vec3};
 /// The BYSDF at one yarn point: the family's lobes plus the per-hit fibre frame, geometric
 /// normal, attenuations and AO (model.md §5). Directions in the mesh's local shading frame.
 #[derive(Clone, Copy, Debug)]
-pub struct YarnBsdf<'a> {
+pub(crate) struct YarnBsdf<'a> {
     /// The family's lobes.
     pub lobes: &'a FamilyLobes,
     /// Fibre frame (`t` across the fibre, `b` along it, `n` the fibre normal), in the mesh's
@@ -48,7 +48,7 @@ struct Weights {
 /// [`YarnBsdf`]'s own [`Bsdf`] methods build one per call, so both routes give the same values
 /// bit for bit.
 #[derive(Clone, Copy, Debug)]
-pub struct ViewTerms {
+pub(crate) struct ViewTerms {
     /// The `wo` (mesh local shading frame) these terms were computed for.
     wo: Vec3,
     /// `wo` in the oriented fibre frame (`z > 0`).
@@ -72,7 +72,7 @@ pub struct ViewTerms {
 impl ViewTerms {
     /// Whether these terms were computed for exactly this `wo` (bitwise).
     #[inline(always)]
-    pub fn is_for(&self, wo: Vec3) -> bool {
+    pub(crate) fn is_for(&self, wo: Vec3) -> bool {
         self.wo.x.to_bits() == wo.x.to_bits()
             && self.wo.y.to_bits() == wo.y.to_bits()
             && self.wo.z.to_bits() == wo.z.to_bits()
@@ -153,7 +153,7 @@ impl<'a> YarnBsdf<'a> {
     /// The `wo`-dependent terms ([`ViewTerms`]), or `None` when `wo` lies in the fibre plane or
     /// in the geometric plane (then every value is 0 and sampling fails).
     #[inline]
-    pub fn view_terms(&self, wo: Vec3) -> Option<ViewTerms> {
+    pub(crate) fn view_terms(&self, wo: Vec3) -> Option<ViewTerms> {
         let c = wo.dot(self.frame.n);
         let so = wo.dot(self.ng);
         if c == 0.0 || so == 0.0 {
@@ -263,7 +263,7 @@ impl<'a> YarnBsdf<'a> {
 
     /// `f(wo, wi) · |cos θ_i|` for the `wo` of `v` (local shading frame).
     #[inline]
-    pub fn eval_with(&self, v: &ViewTerms, wi: Vec3) -> Vec3 {
+    pub(crate) fn eval_with(&self, v: &ViewTerms, wi: Vec3) -> Vec3 {
         match self.split(v, wi) {
             Some((wi_f, reflect)) => self.local::<true, false>(v, wi_f, reflect).0,
             None => Vec3::ZERO,
@@ -272,7 +272,7 @@ impl<'a> YarnBsdf<'a> {
 
     /// The mixture pdf for the `wo` of `v`.
     #[inline]
-    pub fn pdf_with(&self, v: &ViewTerms, wi: Vec3) -> f32 {
+    pub(crate) fn pdf_with(&self, v: &ViewTerms, wi: Vec3) -> f32 {
         match self.split(v, wi) {
             Some((wi_f, reflect)) => self.local::<false, true>(v, wi_f, reflect).1,
             None => 0.0,
@@ -281,7 +281,7 @@ impl<'a> YarnBsdf<'a> {
 
     /// `eval` and `pdf` together for the `wo` of `v` (one half vector, one `D(h)`).
     #[inline]
-    pub fn eval_pdf_with(&self, v: &ViewTerms, wi: Vec3) -> (Vec3, f32) {
+    pub(crate) fn eval_pdf_with(&self, v: &ViewTerms, wi: Vec3) -> (Vec3, f32) {
         match self.split(v, wi) {
             Some((wi_f, reflect)) => self.local::<true, true>(v, wi_f, reflect),
             None => (Vec3::ZERO, 0.0),
@@ -291,7 +291,7 @@ impl<'a> YarnBsdf<'a> {
     /// Sample for the `wo` of `v`: one lobe chosen with `uc` and `v`'s probabilities, then its
     /// own sampler with `u` (model.md §5.9).
     #[inline]
-    pub fn sample_with(&self, v: &ViewTerms, uc: f32, u: Vec2) -> Option<BsdfSample> {
+    pub(crate) fn sample_with(&self, v: &ViewTerms, uc: f32, u: Vec2) -> Option<BsdfSample> {
         let p = &v.p;
         let l = self.lobes;
         let fr = self.oriented_frame(v.flip);
@@ -313,15 +313,6 @@ impl<'a> YarnBsdf<'a> {
         let (wi_f, reflect) = self.split(v, wi)?;
         let (f, pdf) = self.local::<true, true>(v, wi_f, reflect);
         BsdfSample::from_eval(wi, f, pdf)
-    }
-
-    /// `eval` and `pdf` together (what a path tracer needs for MIS), local shading frame.
-    #[inline]
-    pub fn eval_pdf(&self, wo: Vec3, wi: Vec3) -> (Vec3, f32) {
-        match self.view_terms(wo) {
-            Some(v) => self.eval_pdf_with(&v, wi),
-            None => (Vec3::ZERO, 0.0),
-        }
     }
 }
 

@@ -30,14 +30,16 @@
 //!   (differs from the projection by float rounding only; `tests/fibre_lookup.rs` checks the
 //!   identity on mapped hits).
 
-use super::hash::{hash_unit, mix64};
+#[cfg(test)]
+use super::hash::hash_unit;
+use super::hash::mix64;
 use super::texture::{TexelFetch, Texture1D, TextureF32};
 use super::xsection::{AoModel, BakedTexture, CrossSection, Generator};
 use crate::error::{ParamError, check};
 use crate::frame::Frame;
-use crate::math::{
-    TAU, atan2, atan2_turns_finite, cos, rem_euclid_f64, rem_turn_f64, sin, sin_cos_turns2,
-};
+use crate::math::{TAU, atan2_turns_finite, rem_turn_f64, sin_cos_turns2};
+#[cfg(test)]
+use crate::math::{atan2, cos, rem_euclid_f64, sin};
 use crate::weave::hit::{YarnFamily, YarnHit};
 use alloc::vec::Vec;
 use glam::Vec3A;
@@ -131,7 +133,7 @@ impl Default for FibreParams {
 
 /// The fibre frame and AO factors at a yarn point.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct DetailFrame {
+pub(crate) struct DetailFrame {
     /// `t` = `s_s` across the fibre, `b` = `t_s` along it, `n` = `n_s` the fibre normal; local
     /// shading frame of the mesh.
     pub frame: Frame,
@@ -165,7 +167,7 @@ struct FibreEntry {
 
 /// Both baked textures of one family plus the twist rates.
 #[derive(Clone, Debug, PartialEq)]
-pub struct FibreDetail {
+pub(crate) struct FibreDetail {
     yarn_q: Texture1D,
     ply_q: Texture1D,
     yarn_f: TextureF32,
@@ -186,7 +188,7 @@ pub struct FibreDetail {
 
 /// The smooth yarn frame when detail is off: `n` = cylinder normal, `b` along the yarn.
 #[inline]
-pub fn yarn_frame(hit: &YarnHit) -> Frame {
+pub(crate) fn yarn_frame(hit: &YarnHit) -> Frame {
     let n = hit.normal;
     let along = (hit.tangent - n * n.dot(hit.tangent)).normalize_or(hit.tangent);
     Frame {
@@ -205,9 +207,10 @@ fn unit_f64(h: u64) -> f64 {
     (h >> 11) as f64 * (1.0 / 9_007_199_254_740_992.0)
 }
 
+#[cfg(test)]
 /// `φ_yarn = 2π·hash(family, id)` in `[0, 2π)`.
 #[inline]
-pub fn yarn_offset(family: YarnFamily, id: i64) -> f64 {
+pub(crate) fn yarn_offset(family: YarnFamily, id: i64) -> f64 {
     core::f64::consts::TAU * yarn_offset_turns(family, id)
 }
 
@@ -238,7 +241,7 @@ fn wrap_turn(x: f32) -> f32 {
 
 impl FibreDetail {
     /// Generate both cross-sections and bake them.
-    pub fn new(p: &FibreParams) -> Result<FibreDetail, ParamError> {
+    pub(crate) fn new(p: &FibreParams) -> Result<FibreDetail, ParamError> {
         check(None, "ply_twist_r", p.ply_twist_r, -20.0, 20.0)?;
         check(None, "fibre_twist_r", p.fibre_twist_r, -20.0, 20.0)?;
         let yarn = CrossSection::generate(&p.plies)?;
@@ -299,7 +302,7 @@ impl FibreDetail {
     }
 
     /// Render-time storage of both textures [`FibreDetail::lookup`] reads (bytes).
-    pub fn storage_bytes(&self) -> usize {
+    pub(crate) fn storage_bytes(&self) -> usize {
         if self.use_f32 {
             self.yarn_f.storage_bytes() + self.ply_f.storage_bytes()
         } else {
@@ -310,7 +313,7 @@ impl FibreDetail {
     /// The fibre frame at a yarn point (model.md §4.4), with the textures of the chosen
     /// [`FibreParams::precision`] (quantised by default).
     #[inline]
-    pub fn lookup(&self, hit: &YarnHit) -> DetailFrame {
+    pub(crate) fn lookup(&self, hit: &YarnHit) -> DetailFrame {
         if self.use_f32 {
             self.lookup_with(&self.yarn_f, &self.ply_f, hit)
         } else {
@@ -318,15 +321,17 @@ impl FibreDetail {
         }
     }
 
+    #[cfg(test)]
     /// [`FibreDetail::lookup`] with the quantised textures whatever the precision setting.
     #[inline]
-    pub fn lookup_quantised(&self, hit: &YarnHit) -> DetailFrame {
+    pub(crate) fn lookup_quantised(&self, hit: &YarnHit) -> DetailFrame {
         self.lookup_with(&self.yarn_q, &self.ply_q, hit)
     }
 
+    #[cfg(test)]
     /// [`FibreDetail::lookup`] with the full-precision textures (quantisation tests).
     #[inline]
-    pub fn lookup_f32(&self, hit: &YarnHit) -> DetailFrame {
+    pub(crate) fn lookup_f32(&self, hit: &YarnHit) -> DetailFrame {
         self.lookup_with(&self.yarn_f, &self.ply_f, hit)
     }
 
@@ -406,10 +411,11 @@ impl FibreDetail {
         }
     }
 
+    #[cfg(test)]
     /// A literal transcription of model.md §4.4 on the full-precision bakes (`f64` phases,
     /// libm trigonometry, every vector renormalised): the reference the fast
     /// [`FibreDetail::lookup`] is tested against.
-    pub fn lookup_reference(&self, hit: &YarnHit) -> DetailFrame {
+    pub(crate) fn lookup_reference(&self, hit: &YarnHit) -> DetailFrame {
         let r = (hit.radius as f64).max(1e-30);
         let (x, y, t) = (hit.lateral, hit.ref_normal, hit.tangent);
         let n = hit.normal;

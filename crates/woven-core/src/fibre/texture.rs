@@ -1,15 +1,19 @@
 //! The render-time 1D cross-section textures (docs/model.md §4.3, §4.4; paper §4.2): copies of a
 //! [`BakedTexture`] behind [`TexelFetch`], quantised ([`Texture1D`]) and `f32` ([`TextureF32`]).
 
-use super::xsection::{BakedTexture, Circle, Texel, bad, wrap_pi};
+#[cfg(test)]
+use super::xsection::Texel;
+use super::xsection::{BakedTexture, Circle, bad, wrap_pi};
 use crate::error::ParamError;
-use crate::math::{PI, TAU, rem_euclid};
+use crate::math::PI;
+#[cfg(test)]
+use crate::math::{TAU, rem_euclid};
 use alloc::vec::Vec;
 
 /// What one render-time texture fetch returns (model.md §4.4): interpolated `δ` and AO, and the
 /// nearer texel's circle.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Fetched {
+pub(crate) struct Fetched {
     /// Normal perturbation `δ` (radians).
     pub delta: f32,
     /// AO in `[0, 1]`.
@@ -21,9 +25,10 @@ pub struct Fetched {
 /// A render-time texture: one fetch per lookup at an angle in *turns* in `[0, 1]` (model.md
 /// §4.4: `u = t · N_tex`, `j = ⌊u⌋`, linear `δ` and AO between `j` and `j + 1 mod N_tex`, circle
 /// of the nearer texel). Implemented by [`Texture1D`] (quantised) and [`TextureF32`].
-pub trait TexelFetch {
+pub(crate) trait TexelFetch {
     /// Fetch at `t ∈ [0, 1]` turns (values outside are clamped to the end texels).
     fn fetch(&self, t: f32) -> Fetched;
+    #[cfg(test)]
     /// The circles the indices refer to.
     fn circles(&self) -> &[Circle];
 }
@@ -41,7 +46,7 @@ struct QTexel {
 /// in `ao_bits` bits (8 by default): 4 bytes per texel, one extra texel (a copy of the first) so
 /// that a fetch never wraps, plus the circle table.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Texture1D {
+pub(crate) struct Texture1D {
     texels: Vec<QTexel>,
     n: usize,
     n_f: f32,
@@ -52,16 +57,17 @@ pub struct Texture1D {
 }
 
 impl Texture1D {
+    #[cfg(test)]
     /// Quantise a bake at the default precision (16-bit `δ`, 8-bit AO); fails like
     /// [`Texture1D::quantised`].
-    pub fn from_baked(b: &BakedTexture) -> Result<Texture1D, ParamError> {
+    pub(crate) fn from_baked(b: &BakedTexture) -> Result<Texture1D, ParamError> {
         Texture1D::quantised(b, 16, 8)
     }
 
     /// Quantise a bake with `delta_bits ∈ 2..=16` bits for `δ` and `ao_bits ∈ 1..=8` for AO;
     /// fails on bits out of range and on a bake whose channels disagree in length or whose
     /// circle indices are out of range.
-    pub fn quantised(
+    pub(crate) fn quantised(
         b: &BakedTexture,
         delta_bits: u8,
         ao_bits: u8,
@@ -96,19 +102,15 @@ impl Texture1D {
         })
     }
 
-    /// Number of texels.
-    pub fn resolution(&self) -> usize {
-        self.n
-    }
-
+    #[cfg(test)]
     /// Interpolated lookup at angle `theta` (radians, any real; wrapped), model.md §4.4.
     #[inline]
-    pub fn lookup(&self, theta: f32) -> Texel {
+    pub(crate) fn lookup(&self, theta: f32) -> Texel {
         texel_of(self, rem_euclid(theta, TAU) * (1.0 / TAU))
     }
 
     /// Heap bytes held (texels plus the circle table).
-    pub fn storage_bytes(&self) -> usize {
+    pub(crate) fn storage_bytes(&self) -> usize {
         self.texels.len() * core::mem::size_of::<QTexel>()
             + self.circles.len() * core::mem::size_of::<Circle>()
     }
@@ -127,6 +129,7 @@ fn check_baked(b: &BakedTexture) -> Result<usize, ParamError> {
     Ok(n)
 }
 
+#[cfg(test)]
 fn texel_of<T: TexelFetch>(tex: &T, t: f32) -> Texel {
     let f = tex.fetch(t);
     let c = &tex.circles()[f.index as usize];
@@ -166,6 +169,7 @@ impl TexelFetch for Texture1D {
             index: if w < 0.5 { a.index } else { b.index },
         }
     }
+    #[cfg(test)]
     #[inline(always)]
     fn circles(&self) -> &[Circle] {
         &self.circles
@@ -186,7 +190,7 @@ struct FTexel {
 /// the wrapped difference to the next texel, AO and its difference, and both circle indices
 /// (20 bytes per texel), so that a fetch reads one texel.
 #[derive(Clone, Debug, PartialEq)]
-pub struct TextureF32 {
+pub(crate) struct TextureF32 {
     texels: Vec<FTexel>,
     n_f: f32,
     circles: Vec<Circle>,
@@ -195,7 +199,7 @@ pub struct TextureF32 {
 impl TextureF32 {
     /// Build from a bake (no quantisation); fails on a bake whose channels disagree in length
     /// or whose circle indices are out of range.
-    pub fn from_baked(b: &BakedTexture) -> Result<TextureF32, ParamError> {
+    pub(crate) fn from_baked(b: &BakedTexture) -> Result<TextureF32, ParamError> {
         let n = check_baked(b)?;
         let texels = (0..n)
             .map(|j| {
@@ -217,14 +221,8 @@ impl TextureF32 {
         })
     }
 
-    /// Interpolated lookup at angle `theta` (radians, any real; wrapped), model.md §4.4.
-    #[inline]
-    pub fn lookup(&self, theta: f32) -> Texel {
-        texel_of(self, rem_euclid(theta, TAU) * (1.0 / TAU))
-    }
-
     /// Heap bytes held (texels plus the circle table).
-    pub fn storage_bytes(&self) -> usize {
+    pub(crate) fn storage_bytes(&self) -> usize {
         self.texels.len() * core::mem::size_of::<FTexel>()
             + self.circles.len() * core::mem::size_of::<Circle>()
     }
@@ -241,6 +239,7 @@ impl TexelFetch for TextureF32 {
             index: if w < 0.5 { a.index } else { a.index_next },
         }
     }
+    #[cfg(test)]
     #[inline(always)]
     fn circles(&self) -> &[Circle] {
         &self.circles

@@ -16,12 +16,12 @@ use crate::math::{PI, TAU, atan2, cos, rem_euclid, safe_sqrt, sin, sqrt};
 use alloc::vec::Vec;
 use glam::Vec2;
 
-pub use super::hash::{SplitMix64, hash_unit, mix64};
+use super::hash::SplitMix64;
 
 /// One strand of a cross-section: centre (normalised), radius, phase = `ψ`-angle of the centre
 /// (model.md §1: from `+Y` towards `+X`), in `[0, 2π)`.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Circle {
+pub(crate) struct Circle {
     /// Centre, `(X, Y)` in units of the parent radius.
     pub centre: Vec2,
     /// Radius, in units of the parent radius.
@@ -32,13 +32,13 @@ pub struct Circle {
 
 /// `ψ`-angle of a 2-D vector (`atan2(x, y)`), in `[0, 2π)`.
 #[inline]
-pub fn psi_angle(v: Vec2) -> f32 {
+pub(crate) fn psi_angle(v: Vec2) -> f32 {
     rem_euclid(atan2(v.x, v.y), TAU)
 }
 
 /// Wrap an angle to `(−π, π]`.
 #[inline]
-pub fn wrap_pi(a: f32) -> f32 {
+pub(crate) fn wrap_pi(a: f32) -> f32 {
     let r = rem_euclid(a + PI, TAU) - PI;
     if r <= -PI { r + TAU } else { r }
 }
@@ -88,7 +88,7 @@ pub enum Generator {
 
 /// A normalised cross-section (model.md §4.1).
 #[derive(Clone, Debug, PartialEq)]
-pub struct CrossSection {
+pub(crate) struct CrossSection {
     circles: Vec<Circle>,
 }
 
@@ -104,7 +104,7 @@ pub(crate) fn bad(field: &'static str, value: f32, min: f32, max: f32) -> ParamE
 
 impl CrossSection {
     /// Build from explicit circles (each must lie in the unit disk; at most 255).
-    pub fn from_circles(mut circles: Vec<Circle>) -> Result<CrossSection, ParamError> {
+    pub(crate) fn from_circles(mut circles: Vec<Circle>) -> Result<CrossSection, ParamError> {
         if circles.is_empty() || circles.len() > 255 {
             return Err(bad("circles", circles.len() as f32, 1.0, 255.0));
         }
@@ -123,7 +123,7 @@ impl CrossSection {
     }
 
     /// Run a generator.
-    pub fn generate(g: &Generator) -> Result<CrossSection, ParamError> {
+    pub(crate) fn generate(g: &Generator) -> Result<CrossSection, ParamError> {
         let mut out = Vec::new();
         match *g {
             Generator::Ring {
@@ -248,12 +248,12 @@ impl CrossSection {
     }
 
     /// The circles.
-    pub fn circles(&self) -> &[Circle] {
+    pub(crate) fn circles(&self) -> &[Circle] {
         &self.circles
     }
 
     /// Mean distance of the circle centres from the axis (the ring radius `r0` for a ring).
-    pub fn mean_centre_distance(&self) -> f32 {
+    pub(crate) fn mean_centre_distance(&self) -> f32 {
         self.circles.iter().map(|c| c.centre.length()).sum::<f32>() / self.circles.len() as f32
     }
 
@@ -261,7 +261,7 @@ impl CrossSection {
     /// hit (`t ≥ 0`) and the outward normal there, or — when the ray slips between circles — the
     /// circle nearest to the ray and its normal towards the ray's closest approach (the
     /// documented fallback, model.md §4.3). Returns `(index, normal, hit point, fallback)`.
-    pub fn radial_hit(&self, psi: f32) -> (usize, Vec2, Vec2, bool) {
+    pub(crate) fn radial_hit(&self, psi: f32) -> (usize, Vec2, Vec2, bool) {
         let o = Vec2::new(sin(psi), cos(psi));
         let d = -o;
         let mut best = (usize::MAX, f32::INFINITY);
@@ -303,10 +303,11 @@ impl CrossSection {
         (near.0, n, c.centre + n * c.radius, true)
     }
 
+    #[cfg(test)]
     /// Bake the 1D texture (model.md §4.3) with the code's AO ([`AoModel::Code`]):
     /// `resolution` texels (16..=65536), `ao_rays` AO segments per texel (the code's full-circle,
     /// min–max rescaled AO; 0 = no AO, all 1).
-    pub fn bake(
+    pub(crate) fn bake(
         &self,
         resolution: usize,
         ao_rays: usize,
@@ -317,7 +318,7 @@ impl CrossSection {
 
     /// Bake with a choice of AO model (model.md §4.3); `ao_rays` and `seed` are used by
     /// [`AoModel::Code`] only.
-    pub fn bake_with(
+    pub(crate) fn bake_with(
         &self,
         resolution: usize,
         ao_model: AoModel,
@@ -391,6 +392,7 @@ impl CrossSection {
         })
     }
 
+    #[cfg(test)]
     /// Geometric AO at a boundary point (model.md §4.3 "physical variant", exact): the
     /// cosine-weighted fraction of the outward half-plane `{d : d·n > 0}` at `q` (on circle
     /// `own`, outward unit normal `n`) whose rays escape every *other* circle of the section.
@@ -400,7 +402,7 @@ impl CrossSection {
     /// `1 − ½ Σ_union (sin b − sin a)` over the union of those intervals clipped to the
     /// half-plane. A point on or inside another circle (touching circles) has that circle block
     /// the whole half-plane facing it. `1` = open, `0` = fully blocked.
-    pub fn geometric_ao(&self, own: usize, q: Vec2, n: Vec2) -> f32 {
+    pub(crate) fn geometric_ao(&self, own: usize, q: Vec2, n: Vec2) -> f32 {
         self.geometric_ao_with(own, q, n, &mut Vec::new())
     }
 
@@ -477,9 +479,10 @@ fn segment_hits(q: Vec2, dir: Vec2, len: f32, c: &Circle) -> bool {
     (t1 > 1e-3 && t1 <= len) || (t2 > 1e-3 && t2 <= len)
 }
 
+#[cfg(test)]
 /// One texture lookup (model.md §4.4).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Texel {
+pub(crate) struct Texel {
     /// Normal perturbation `δ` (signed angle from the radial to the hit circle's normal).
     pub delta: f32,
     /// Phase `φ_i` of the hit circle.
@@ -496,7 +499,7 @@ pub struct Texel {
 
 /// The full-precision bake (kept for tests; the renderer uses [`Texture1D`]).
 #[derive(Clone, Debug, PartialEq)]
-pub struct BakedTexture {
+pub(crate) struct BakedTexture {
     /// `δ` per texel, `(−π, π]`.
     pub delta: Vec<f32>,
     /// Hit circle per texel.
@@ -509,6 +512,7 @@ pub struct BakedTexture {
     pub circles: Vec<Circle>,
 }
 
+#[cfg(test)]
 #[inline]
 fn lookup_with(
     n: usize,
@@ -537,9 +541,10 @@ fn lookup_with(
     }
 }
 
+#[cfg(test)]
 impl BakedTexture {
     /// Interpolated lookup at angle `theta` (any real; wrapped).
-    pub fn lookup(&self, theta: f32) -> Texel {
+    pub(crate) fn lookup(&self, theta: f32) -> Texel {
         lookup_with(
             self.delta.len(),
             theta,

@@ -14,37 +14,37 @@ pub(crate) struct DVec3 {
 }
 
 impl DVec3 {
-    pub const Y: DVec3 = DVec3::new(0.0, 1.0, 0.0);
-    pub const Z: DVec3 = DVec3::new(0.0, 0.0, 1.0);
-    pub const NEG_X: DVec3 = DVec3::new(-1.0, 0.0, 0.0);
+    pub(super) const Y: DVec3 = DVec3::new(0.0, 1.0, 0.0);
+    pub(super) const Z: DVec3 = DVec3::new(0.0, 0.0, 1.0);
+    pub(super) const NEG_X: DVec3 = DVec3::new(-1.0, 0.0, 0.0);
 
     #[inline]
-    pub const fn new(x: f64, y: f64, z: f64) -> DVec3 {
+    pub(super) const fn new(x: f64, y: f64, z: f64) -> DVec3 {
         DVec3 { x, y, z }
     }
 
     #[inline]
-    pub fn from_vec3(v: Vec3) -> DVec3 {
+    pub(super) fn from_vec3(v: Vec3) -> DVec3 {
         DVec3::new(v.x as f64, v.y as f64, v.z as f64)
     }
 
     #[inline]
-    pub fn as_vec3(self) -> Vec3 {
+    pub(super) fn as_vec3(self) -> Vec3 {
         Vec3::new(self.x as f32, self.y as f32, self.z as f32)
     }
 
     #[inline]
-    pub fn dot(self, o: DVec3) -> f64 {
+    pub(super) fn dot(self, o: DVec3) -> f64 {
         self.x * o.x + self.y * o.y + self.z * o.z
     }
 
     #[inline]
-    pub fn length(self) -> f64 {
+    pub(super) fn length(self) -> f64 {
         sqrt(self.dot(self))
     }
 
     #[inline]
-    pub fn normalize(self) -> DVec3 {
+    pub(super) fn normalize(self) -> DVec3 {
         self * (1.0 / self.length())
     }
 }

@@ -98,9 +98,12 @@
 
 use super::tubes::TubeSet;
 use crate::bsdf::{Bsdf, BsdfSample};
+use crate::bysdf::family::lum;
 use crate::bysdf::fresnel::fresnel_dielectric;
 use crate::bysdf::ggx::{Ggx, reflect};
-use crate::bysdf::{BodyReflection, BodyTransmission, YarnAppearance, lum};
+use crate::bysdf::lobe::BodyReflection;
+use crate::bysdf::lobe::BodyTransmission;
+use crate::bysdf::params::YarnAppearance;
 use crate::error::ParamError;
 use crate::frame::Frame;
 use crate::math::{exp, safe_sqrt};

@@ -10,7 +10,7 @@ use core::f64::consts::TAU;
 use glam::{Vec2, Vec3};
 
 /// Vertex budget of one tessellation (refused beyond, before allocating).
-pub const MAX_MESH_VERTICES: u64 = 1 << 26;
+pub(super) const MAX_MESH_VERTICES: u64 = 1 << 26;
 
 /// A triangle mesh of tubes. Winding is counter-clockwise seen from outside (the geometric
 /// normal `(p1 − p0) × (p2 − p0)` points out of the tube).

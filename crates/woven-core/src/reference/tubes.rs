@@ -5,7 +5,7 @@ use super::centreline::{Along, Bits, Piece};
 use super::dvec::DVec3;
 use crate::math::f64::{floor, sqrt};
 use crate::weave::hit::YarnFamily;
-use crate::weave::mapping::WeaveParams;
+use crate::weave::params::WeaveParams;
 use crate::weave::pattern::WeavePattern;
 use glam::{Vec2, Vec3};
 

@@ -42,7 +42,7 @@ fn elliptic_e_gl8(theta: f64, kappa2: f64) -> f64 {
 /// Arc-length data of one family at one hit (model.md §3.6), in **cell units** (multiply by the
 /// cell size `Δ` along the yarn for world units).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ArcLength {
+pub(crate) struct ArcLength {
     /// `κ = Aπ/Δ` (amplitude over cell size along the yarn, times π).
     pub kappa: f64,
     /// Half a transition piece, `(1/π)·∫_0^{π/2} sqrt(1 + κ² sin² φ) dφ`.
@@ -74,7 +74,7 @@ const GL8_SIN2_HALF_PI: [f64; 8] = {
 impl ArcLength {
     /// Arc-length data for amplitude/cell ratio `a_over_delta = A/Δ` (`κ = π A/Δ`).
     #[inline]
-    pub fn new(a_over_delta: f64) -> Self {
+    pub(crate) fn new(a_over_delta: f64) -> Self {
         let kappa = core::f64::consts::PI * a_over_delta;
         let k2 = kappa * kappa;
         let mut acc = 0.0;
@@ -93,13 +93,13 @@ impl ArcLength {
 
     /// Length of a whole transition piece `L_T/Δ = (2/π) E(−κ²) ≥ 1` (cell units).
     #[inline]
-    pub fn transition(&self) -> f64 {
+    pub(crate) fn transition(&self) -> f64 {
         2.0 * self.half_transition
     }
 
     /// `ℓ_T(τ)/Δ`: length of a transition piece from its start to phase `τ ∈ [0, 1]`.
     #[inline]
-    pub fn transition_partial(&self, tau: f64) -> f64 {
+    pub(crate) fn transition_partial(&self, tau: f64) -> f64 {
         let k2 = self.kappa * self.kappa;
         let inv_pi = core::f64::consts::FRAC_1_PI;
         if tau <= 0.5 {
@@ -114,7 +114,13 @@ impl ArcLength {
     /// the tile containing global crossing 0 to position `x` (cell units along the yarn),
     /// model.md §3.6. O(1) in the pattern size; continuous and increasing in `x`, also across
     /// tile seams.
-    pub fn length(&self, pattern: &WeavePattern, family: YarnFamily, yarn: i64, x: f64) -> f64 {
+    pub(crate) fn length(
+        &self,
+        pattern: &WeavePattern,
+        family: YarnFamily,
+        yarn: i64,
+        x: f64,
+    ) -> f64 {
         self.length_with(pattern, family, yarn, x, |tau| self.transition_partial(tau))
     }
 
@@ -160,7 +166,7 @@ impl ArcLength {
 }
 
 /// Intervals of [`ArcTable`] on `τ ∈ [0, ½]`.
-pub const ARC_TABLE_N: usize = 128;
+pub(crate) const ARC_TABLE_N: usize = 128;
 
 /// [`ArcLength`] for one amplitude/cell ratio with the partial transition length tabulated
 /// (model.md §3.6): `ℓ_T(τ)/Δ` at the `ARC_TABLE_N + 1` nodes `τ_i = i/(2N)` of `[0, ½]` (each by
@@ -171,7 +177,7 @@ pub const ARC_TABLE_N: usize = 128;
 /// `A/Δ = 0.5`, below 1e-9 for `A/Δ ≤ 0.7`, 2.7e-9 at `A/Δ = 1` (`tests/geometry_profile.rs`).
 /// Built once per material, no allocation.
 #[derive(Clone, Debug, PartialEq)]
-pub struct ArcTable {
+pub(crate) struct ArcTable {
     /// The ratio `A/Δ` it was built for.
     pub a_over_delta: f64,
     /// The arc-length data of that ratio.
@@ -184,7 +190,7 @@ pub struct ArcTable {
 
 impl ArcTable {
     /// The table for amplitude/cell ratio `a_over_delta = A/Δ`.
-    pub fn new(a_over_delta: f64) -> Self {
+    pub(crate) fn new(a_over_delta: f64) -> Self {
         let arc = ArcLength::new(a_over_delta);
         let k2 = arc.kappa * arc.kappa;
         let h = 0.5 / ARC_TABLE_N as f64;
@@ -207,7 +213,7 @@ impl ArcTable {
     /// `ℓ_T(τ)/Δ` for `τ ∈ [0, 1]` from the table (within 1e-9 cells of
     /// [`ArcLength::transition_partial`] for `A/Δ ≤ 0.7`, 3e-9 for `A/Δ ≤ 1`).
     #[inline]
-    pub fn transition_partial(&self, tau: f64) -> f64 {
+    pub(crate) fn transition_partial(&self, tau: f64) -> f64 {
         let (t, mirrored) = if tau <= 0.5 {
             (tau, false)
         } else {
@@ -232,7 +238,13 @@ impl ArcTable {
 
     /// [`ArcLength::length`] with the tabulated partial length (the same tolerance).
     #[inline]
-    pub fn length(&self, pattern: &WeavePattern, family: YarnFamily, yarn: i64, x: f64) -> f64 {
+    pub(crate) fn length(
+        &self,
+        pattern: &WeavePattern,
+        family: YarnFamily,
+        yarn: i64,
+        x: f64,
+    ) -> f64 {
         self.arc
             .length_with(pattern, family, yarn, x, |tau| self.transition_partial(tau))
     }

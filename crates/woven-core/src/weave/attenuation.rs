@@ -6,25 +6,30 @@
 //! it is present at the same UV (thin-cloth reading, model.md §6). `σ` is the caller's choice
 //! (separate `σ_S` and `σ_B` for the specular and body forward lobes).
 
+#[cfg(test)]
 use super::hit::YarnHit;
+#[cfg(test)]
 use crate::math;
 
 /// `G(s) = ln(2 − |s|)` (Eq. 4), `s` clamped to `[−1, 1]`.
+#[cfg(test)]
 #[inline]
-pub fn path_factor(s: f32) -> f32 {
+pub(crate) fn path_factor(s: f32) -> f32 {
     math::ln(2.0 - s.abs().min(1.0))
 }
 
 /// `τ = exp(−σ R G(s))` for extinction `sigma` (per world unit) and yarn radius `radius`.
+#[cfg(test)]
 #[inline]
-pub fn transmittance(sigma: f32, radius: f32, s: f32) -> f32 {
+pub(crate) fn transmittance(sigma: f32, radius: f32, s: f32) -> f32 {
     math::exp(-sigma * radius * path_factor(s))
 }
 
 /// The double-layer transmittance at a yarn hit: the hit yarn's `τ` times the other family's
 /// where it is present at the same UV (model.md §6).
+#[cfg(test)]
 #[inline]
-pub fn double_layer(hit: &YarnHit, sigma: f32) -> f32 {
+pub(crate) fn double_layer(hit: &YarnHit, sigma: f32) -> f32 {
     let top = transmittance(sigma, hit.radius, hit.s);
     if hit.other_present {
         top * transmittance(sigma, hit.radius_other, hit.s_other)

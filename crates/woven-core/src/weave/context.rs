@@ -106,7 +106,7 @@ impl Fam {
     /// The family's data at depth `d` along the ray, lateral band fixed to `band` (or taken from
     /// the position when `None`).
     #[inline]
-    pub fn at_depth(&self, pattern: &WeavePattern, d: f64, band: Option<i64>) -> FamPoint {
+    pub(crate) fn at_depth(&self, pattern: &WeavePattern, d: f64, band: Option<i64>) -> FamPoint {
         let along = self.along0 + d * self.g_along;
         let lat = self.lat0 + d * self.g_lat;
         self.at(pattern, along, lat, band)
@@ -114,7 +114,13 @@ impl Fam {
 
     /// The family's data at cell coordinates (`along`, `lat`).
     #[inline]
-    pub fn at(&self, pattern: &WeavePattern, along: f64, lat: f64, band: Option<i64>) -> FamPoint {
+    pub(crate) fn at(
+        &self,
+        pattern: &WeavePattern,
+        along: f64,
+        lat: f64,
+        band: Option<i64>,
+    ) -> FamPoint {
         let band = band.unwrap_or_else(|| profile::floor_i64(lat));
         let pv = profile::centreline(pattern, self.family, band, along);
         self.with_profile(band, along, lat, pv)
@@ -122,7 +128,13 @@ impl Fam {
 
     /// [`Self::at`] with the centreline value `pv` at `along` of yarn `band` already known.
     #[inline(always)]
-    pub fn with_profile(&self, band: i64, along: f64, lat: f64, pv: ProfileValue) -> FamPoint {
+    pub(crate) fn with_profile(
+        &self,
+        band: i64,
+        along: f64,
+        lat: f64,
+        pv: ProfileValue,
+    ) -> FamPoint {
         let s = (lat - band as f64 - 0.5) * self.lat_k;
         FamPoint {
             band,
@@ -136,14 +148,14 @@ impl Fam {
 
     /// Band (global yarn index) and lateral phase `s` at lateral coordinate `lat` (no profile).
     #[inline(always)]
-    pub fn band_s(&self, lat: f64) -> (i64, f64) {
+    pub(crate) fn band_s(&self, lat: f64) -> (i64, f64) {
         let band = profile::floor_i64(lat);
         (band, (lat - band as f64 - 0.5) * self.lat_k)
     }
 
     /// Mirrored centreline height at `along` of yarn `band` (used by `Envelope1`/`Exact`).
     #[inline]
-    pub fn height_m(&self, pattern: &WeavePattern, band: i64, along: f64) -> f64 {
+    pub(crate) fn height_m(&self, pattern: &WeavePattern, band: i64, along: f64) -> f64 {
         self.side * self.amp * profile::centreline_y(pattern, self.family, band, along)
     }
 }

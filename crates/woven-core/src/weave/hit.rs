@@ -18,7 +18,7 @@ pub enum YarnFamily {
 
 /// A point on an implicit yarn (model.md §3.8).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct YarnHit {
+pub(crate) struct YarnHit {
     /// Warp or weft.
     pub family: YarnFamily,
     /// Global yarn index (warp: `floor(cv)`, weft: `floor(cu)`), not reduced modulo the tile.
@@ -59,7 +59,7 @@ pub struct YarnHit {
 
 /// The outcome of mapping a point: a yarn, or a gap through which the ray continues unchanged.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub enum PatternResult {
+pub(crate) enum PatternResult {
     /// The point lies on a yarn.
     Yarn(YarnHit),
     /// No yarn covers the point: delta transmission, weight 1.

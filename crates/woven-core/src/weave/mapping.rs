@@ -15,19 +15,21 @@ use super::arc_length::{ArcLength, ArcTable};
 use super::context::{Ctx, CtxBase, ProfileHint};
 use super::hit::{PatternResult, YarnFamily, YarnHit};
 use super::parallax::Parallax;
-use super::pattern::{WeavePattern, reduce};
+#[cfg(test)]
+use super::pattern::WeavePattern;
+use super::pattern::reduce;
 use super::profile;
 use super::yarn_top::Tops;
 use crate::math;
 use glam::{Vec2, Vec3};
 
-pub use super::hit::MeshPoint;
-pub use super::params::WeaveParams;
-pub use crate::error::ParamError;
+use super::hit::MeshPoint;
+use super::params::WeaveParams;
+use crate::error::ParamError;
 
 /// Validated implicit-yarn geometry for one woven material.
 #[derive(Clone, Debug, PartialEq)]
-pub struct WeaveGeometry {
+pub(crate) struct WeaveGeometry {
     pub(crate) params: WeaveParams,
     /// `nU · W` (cells per unit U), `nV · H`.
     pub(crate) cells_u: f64,
@@ -40,7 +42,7 @@ pub struct WeaveGeometry {
 
 impl WeaveGeometry {
     /// Validates the parameters (model.md §2).
-    pub fn new(params: WeaveParams) -> Result<Self, ParamError> {
+    pub(crate) fn new(params: WeaveParams) -> Result<Self, ParamError> {
         params.validate()?;
         let cells_u = params.tiles_u as f64 * params.pattern.width() as f64;
         let cells_v = params.tiles_v as f64 * params.pattern.height() as f64;
@@ -92,7 +94,7 @@ impl WeaveGeometry {
     /// surface towards the ray's origin (`wo` for camera rays, `wi` for the light ray of the
     /// shadow test), local frame. O(1) per call (bounded iterations), no allocation. Degenerate
     /// input gives a gap.
-    pub fn resolve(&self, p: &MeshPoint, w: Vec3) -> PatternResult {
+    pub(crate) fn resolve(&self, p: &MeshPoint, w: Vec3) -> PatternResult {
         let Some(ctx) = self.context(p, w) else {
             return PatternResult::Gap;
         };
@@ -103,24 +105,27 @@ impl WeaveGeometry {
     /// Only the depth below the mesh (`H0' − top`, world units, mirrored on the back side) of the
     /// first yarn along the ray: the [`YarnHit::depth`] that [`Self::resolve`] would return,
     /// without building the hit (no frames, no arc length). `None` for a gap.
-    pub fn first_depth(&self, p: &MeshPoint, w: Vec3) -> Option<f32> {
+    pub(crate) fn first_depth(&self, p: &MeshPoint, w: Vec3) -> Option<f32> {
         let ctx = self.context(p, w)?;
         self.parallax().first_depth(&ctx)
     }
 
+    #[cfg(test)]
     /// The parameters.
-    pub fn params(&self) -> &WeaveParams {
+    pub(crate) fn params(&self) -> &WeaveParams {
         &self.params
     }
 
+    #[cfg(test)]
     /// The pattern.
-    pub fn pattern(&self) -> &WeavePattern {
+    pub(crate) fn pattern(&self) -> &WeavePattern {
         &self.params.pattern
     }
 
+    #[cfg(test)]
     /// Pattern mapping at the mesh point's own UV, no parallax (model.md §3.9): selection by the
     /// configured yarn top (§3.7), side from `w · n_g` (§7.5).
-    pub fn map(&self, p: &MeshPoint, w: Vec3) -> PatternResult {
+    pub(crate) fn map(&self, p: &MeshPoint, w: Vec3) -> PatternResult {
         match self.context(p, w) {
             None => PatternResult::Gap,
             Some(ctx) => {

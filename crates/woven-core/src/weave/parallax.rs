@@ -46,13 +46,11 @@
 //! centreline value is kept for the hit.
 
 use super::context::{Ctx, Fam};
-pub use super::params::{ParallaxMode, TwoStepReading, YarnTop};
+pub(crate) use super::params::{ParallaxMode, TwoStepReading, YarnTop};
 use super::profile;
-pub use super::refine::NEWTON_TOL;
 use super::refine::{
     Newton, Solved, newton_finish, refine, refine_any, refine_pair, refine_pair_newton,
 };
-pub use super::walk::MAX_PIECES;
 use super::walk::find_bracket;
 use super::yarn_top::Tops;
 

@@ -17,9 +17,7 @@ mod bits;
 #[cfg(feature = "serde")]
 pub(crate) mod serialize;
 mod transitions;
-mod weavability;
-
-pub use weavability::WeavabilityReport;
+pub(crate) mod weavability;
 
 use bits::{BitMatrix, low_mask};
 use transitions::Transitions;

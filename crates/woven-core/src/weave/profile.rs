@@ -20,7 +20,7 @@ use crate::math;
 
 /// Centreline value and slope (both in units of the amplitude `A`, slope per cell).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ProfileValue {
+pub(crate) struct ProfileValue {
     /// `Y(x) ∈ [−1, 1]`.
     pub y: f64,
     /// `dY/dx` (per cell unit).
@@ -29,7 +29,7 @@ pub struct ProfileValue {
 
 /// Over/under at crossing `k` of yarn `yarn` of `family` (indices reduced modulo the tile).
 #[inline(always)]
-pub fn over(pattern: &WeavePattern, family: YarnFamily, yarn: i64, k: i64) -> bool {
+pub(crate) fn over(pattern: &WeavePattern, family: YarnFamily, yarn: i64, k: i64) -> bool {
     match family {
         YarnFamily::Warp => pattern.warp_over(yarn, k),
         YarnFamily::Weft => pattern.weft_over(yarn, k),
@@ -39,7 +39,7 @@ pub fn over(pattern: &WeavePattern, family: YarnFamily, yarn: i64, k: i64) -> bo
 /// Over/under at the `N` consecutive crossings `k0, k0 + 1, …` of yarn `yarn` of `family`
 /// (each as [`over`]).
 #[inline(always)]
-pub fn over_run<const N: usize>(
+pub(crate) fn over_run<const N: usize>(
     pattern: &WeavePattern,
     family: YarnFamily,
     yarn: i64,
@@ -55,7 +55,7 @@ pub fn over_run<const N: usize>(
 /// instruction, so `f64::floor` is a software routine). Exact for `|x| < 2^63`; saturates
 /// beyond (callers reject non-finite input earlier).
 #[inline(always)]
-pub fn floor_i64(x: f64) -> i64 {
+pub(crate) fn floor_i64(x: f64) -> i64 {
     let i = x as i64;
     i - ((i as f64) > x) as i64
 }
@@ -64,7 +64,7 @@ pub fn floor_i64(x: f64) -> i64 {
 /// `1.5·2^52`, then step down if that rounded up (exact for `|x| < 2^51`; larger or non-finite
 /// values take `math::f64::floor`).
 #[inline(always)]
-pub fn floor_f64(x: f64) -> f64 {
+pub(crate) fn floor_f64(x: f64) -> f64 {
     const M: f64 = 6_755_399_441_055_744.0;
     if x.abs() < 2.0e15 {
         let r = (x + M) - M;
@@ -141,7 +141,7 @@ fn sin_pi(tau: f64) -> f64 {
 /// The C1 cosine rule for a piece: neighbours `q0 = q_k`, `q1 = q_{k+1}` (±1), phase `τ ∈ [0,1)`.
 /// A piece between equal neighbours (a float) is constant: no trigonometry.
 #[inline(always)]
-pub fn piece(q0: f64, q1: f64, tau: f64) -> ProfileValue {
+pub(crate) fn piece(q0: f64, q1: f64, tau: f64) -> ProfileValue {
     if q0 == q1 {
         return ProfileValue { y: q0, dy: 0.0 };
     }
@@ -153,7 +153,7 @@ pub fn piece(q0: f64, q1: f64, tau: f64) -> ProfileValue {
 
 /// `Y` alone of [`piece`] (same value, no slope: one polynomial instead of two).
 #[inline(always)]
-pub fn piece_y(q0: f64, q1: f64, tau: f64) -> f64 {
+pub(crate) fn piece_y(q0: f64, q1: f64, tau: f64) -> f64 {
     if q0 == q1 {
         return q0;
     }
@@ -163,7 +163,7 @@ pub fn piece_y(q0: f64, q1: f64, tau: f64) -> f64 {
 
 /// Only `Y(x)` of [`centreline`] (no slope): the Envelope1 top's second evaluation.
 #[inline]
-pub fn centreline_y(pattern: &WeavePattern, family: YarnFamily, yarn: i64, x: f64) -> f64 {
+pub(crate) fn centreline_y(pattern: &WeavePattern, family: YarnFamily, yarn: i64, x: f64) -> f64 {
     let xk = x - 0.5;
     let k = floor_i64(xk);
     let tau = xk - k as f64;
@@ -175,7 +175,12 @@ pub fn centreline_y(pattern: &WeavePattern, family: YarnFamily, yarn: i64, x: f6
 /// `Y(x)`, `Y'(x)` of a yarn (model.md §3.2); `x` in cell units along the yarn (`cu` for a
 /// warp, `cv` for a weft), `yarn` the global yarn index (reduced modulo the tile here).
 #[inline]
-pub fn centreline(pattern: &WeavePattern, family: YarnFamily, yarn: i64, x: f64) -> ProfileValue {
+pub(crate) fn centreline(
+    pattern: &WeavePattern,
+    family: YarnFamily,
+    yarn: i64,
+    x: f64,
+) -> ProfileValue {
     let xk = x - 0.5;
     let k = floor_i64(xk);
     let tau = xk - k as f64;
@@ -187,7 +192,7 @@ pub fn centreline(pattern: &WeavePattern, family: YarnFamily, yarn: i64, x: f64)
 /// [`centreline`] and whether `x` lies on a transition piece (`q_k ≠ q_{k+1}`, where
 /// `Y'' = −π² Y`; a float has `Y'' = 0`): the Newton refinement's curvature (model.md §7.3).
 #[inline]
-pub fn centreline_transition(
+pub(crate) fn centreline_transition(
     pattern: &WeavePattern,
     family: YarnFamily,
     yarn: i64,

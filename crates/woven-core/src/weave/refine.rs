@@ -13,7 +13,7 @@ use super::yarn_top::Tops;
 /// cells of the fully converged root for 99.86–100 % of solves, against 99.3–99.8 % for
 /// `Bracketed { 4, midpoint }`; 5.8–6.4 instead of 8.4–9.2 yarn-top evaluations per solved
 /// family).
-pub const NEWTON_TOL: f64 = 1e-3;
+pub(crate) const NEWTON_TOL: f64 = 1e-3;
 
 /// A family's solution: `(ray depth whose UV is used, depth of the top there, the centreline
 /// value there when the solver computed it)`.

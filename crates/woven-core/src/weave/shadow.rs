@@ -1,164 +1,45 @@
-//! Inter-yarn shadowing: the four-step test of model.md §8 (paper §5.3, §6.3), reusing the
+//! Inter-yarn shadowing (docs/model.md §8; paper §5.3, §6.3): the four-step test, reusing the
 //! parallax machinery.
 //!
-//! 1. the camera-side [`YarnHit`] (from [`WeaveGeometry::resolve`] with `w = wo`) gives the depth
-//!    `r` of the visible yarn point below the mesh;
-//! 2. `P_Y = P_mesh − wo·r/wo_n` ([`WeaveGeometry::shadow_origin`]);
+//! 1. the camera-side yarn hit (parallax + mapping with `w = wo`) gives the depth `r` of the
+//!    visible yarn point below the mesh;
+//! 2. `P_Y = P_mesh − wo·r/wo_n` ([`shadow_origin`]);
 //! 3. from `P_Y` towards the light back to the mesh: on a locally flat mesh
-//!    `P' = P_Y + wi·r/wi_n` ([`WeaveGeometry::visible`]); on curved meshes the renderer traces
-//!    that ray to the fabric mesh itself and calls [`WeaveGeometry::visible_from`];
+//!    `P' = P_Y + wi·r/wi_n` ([`ShadowQuery`]); on curved meshes the renderer traces that ray to
+//!    the fabric mesh itself ([`ShadowRay`]) and asks [`visible_from`] at the mesh point it met;
 //! 4. parallax + mapping at `P'` with `w = wi` gives the depth `r'` of the first yarn on the light
 //!    path: occluded iff `r' < r − ε_sh`; a gap means lit. Lights behind the cloth (on the other
 //!    side from `wo`) are skipped (reported visible): transmission is governed by `τ`.
 //!
-//! Step 4 is answered as a threshold query without solving for `r'`: each family's bracketed
-//! walk ([`super::parallax`]) runs only down to `t = r − ε_sh` and samples the gap function
-//! `g` at the piece ends, middles and at `t` itself; `r' < t` iff some sample has `g ≤ 0`
-//! (against a dense march of `g`: 99.2–99.8 % agreement, `tests/geometry_shadow.rs`).
-//! Conservative bounds skip work without changing an answer: a threshold above every possible
-//! yarn top (`t < H0' − (A + R)`, where both walks would be empty) is lit at once, before the
-//! per-direction context is built (decided once per point in [`WeaveGeometry::shadow_query`]);
-//! a family whose walk stays in one or two bands with the ray above `A + ρ_max` at `t` is not
-//! walked; inside the walk a piece where the ray is above `A + ρ_max` is passed before its
-//! over/under window is read, and a sample where the ray is above
-//! `max(σY)·A + ρ(s)` is known to have `g > 0` and is not evaluated (unit tests in
-//! [`super::parallax`] check them against the walk that evaluates every sample: no
-//! disagreement). Several
-//! lights at one vertex: [`WeaveGeometry::shadow_query`] once, then
-//! [`WeaveGeometry::visible_at`] per light (what [`WeaveGeometry::visible`] does for one).
+//! Step 4 is answered as a threshold query without solving for `r'`: each family's walk
+//! (`weave::walk`) runs only down to `t = r − ε_sh` and samples the gap function `g` at the piece
+//! ends, middles and at `t` itself; `r' < t` iff some sample has `g ≤ 0` (against a dense march
+//! of `g`: 99.2–99.8 % agreement, the shadow tests of `weave::tests`). Conservative bounds skip
+//! work without changing an answer: a threshold above every possible yarn top
+//! (`t < H0' − (A + R)`, where both walks would be empty) is lit at once, before the
+//! per-direction context is built (decided once per point by [`ShadowQuery::new`]); a family
+//! whose walk stays in one or two bands with the ray above `A + ρ_max` at `t` is not walked;
+//! inside the walk a piece where the ray is above `A + ρ_max` is passed before its over/under
+//! window is read, and a sample where the ray is above `max(σY)·A + ρ(s)` is known to have
+//! `g > 0` and is not evaluated (unit tests check them against the walk that evaluates every
+//! sample: no disagreement). Several lights at one vertex: one [`ShadowQuery`], then
+//! [`ShadowQuery::visible`] per light.
 
 use super::context::{Ctx, CtxBase, Fam};
 use super::hit::{MeshPoint, YarnHit};
 use super::mapping::WeaveGeometry;
 use super::parallax::Parallax;
+use super::params::WeaveParams;
 use super::profile;
 use super::walk::{Visit, above_by, point_above, rho_max, walk};
 use super::window::Window;
 use super::yarn_top::Tops;
-
 use glam::{Vec2, Vec3};
 
-impl WeaveGeometry {
-    /// Side sign of `wo` (+1 front, −1 back) at `p`.
-    #[inline]
-    pub(crate) fn side_of(p: &MeshPoint, w: Vec3) -> f32 {
-        if w.dot(p.ng) < 0.0 { -1.0 } else { 1.0 }
-    }
-
-    /// Step 2: the offset `P_Y − P_mesh = −wo·(r/wo_n)` in the local frame, `r = hit.depth`
-    /// (mirrored on the back side, so the offset always goes into the cloth).
-    pub fn shadow_origin(&self, p: &MeshPoint, wo: Vec3, hit: &YarnHit) -> Vec3 {
-        let side = Self::side_of(p, wo);
-        let wo_n = (side * wo.z).max(self.params.grazing_min);
-        -wo * (hit.depth / wo_n)
-    }
-
-    /// `ε_sh` in world units for a hit (`shadow_eps · min(R, R_other)`).
-    #[inline]
-    pub fn shadow_tolerance(&self, hit: &YarnHit) -> f32 {
-        self.params.shadow_eps * hit.radius.min(hit.radius_other)
-    }
-
-    /// Steps 3–4 on a locally flat mesh: whether the light in direction `wi` (local frame, unit)
-    /// reaches the camera-side yarn point `hit` found at `p` along `wo`. O(1), no allocation.
-    /// For several lights at one vertex, [`Self::shadow_query`] + [`Self::visible_at`] does the
-    /// camera-side and per-mesh-point work once (same results).
-    pub fn visible(&self, p: &MeshPoint, wo: Vec3, hit: &YarnHit, wi: Vec3) -> bool {
-        match self.shadow_query(p, wo, hit) {
-            Some(q) => self.visible_at(&q, wi),
-            None => true,
-        }
-    }
-
-    /// Steps 1–2 of the shadow test (model.md §8) for the camera-side yarn point `hit` found at
-    /// `p` along `wo`, plus everything of steps 3–4 that does not depend on the light: the
-    /// offset `P_Y − P_mesh`, the tangent-plane Jacobian, cell sizes and radii at `p`, the
-    /// threshold depth `r − ε_sh`. Evaluate any number of light directions with
-    /// [`Self::visible_at`] (or [`Self::visible_all`]). `None` for degenerate input (then every
-    /// light is lit, as in [`Self::visible`]).
-    pub fn shadow_query(&self, p: &MeshPoint, wo: Vec3, hit: &YarnHit) -> Option<ShadowQuery> {
-        if !(p.uv.is_finite() && wo.is_finite()) {
-            return None;
-        }
-        let base = self.context_base(p)?;
-        let side = Self::side_of(p, wo);
-        let wo_n = (side * wo.z).max(self.params.grazing_min);
-        let r = hit.depth;
-        let thr = hit.depth - self.shadow_tolerance(hit);
-        Some(ShadowQuery {
-            all_lit: self.above_every_top(&base, side, thr),
-            base,
-            uv: p.uv,
-            ng: p.ng,
-            side,
-            cam: Vec2::new(-wo.x * r / wo_n, -wo.y * r / wo_n),
-            r,
-            thr,
-        })
-    }
-
-    /// Steps 3–4 for one light direction `wi` (local frame, unit) with a prepared
-    /// [`ShadowQuery`]: exactly [`Self::visible`] for the query's point, view and hit.
-    pub fn visible_at(&self, q: &ShadowQuery, wi: Vec3) -> bool {
-        let side = q.side;
-        if q.all_lit || side * wi.dot(q.ng) <= 0.0 || !wi.is_finite() {
-            return true;
-        }
-        let g = self.params.grazing_min;
-        let wi_n = (side * wi.z).max(g);
-        let r = q.r;
-        // Lateral world offset from the mesh hit to P' on the mesh plane.
-        let dx = q.cam.x + wi.x * r / wi_n;
-        let dy = q.cam.y + wi.y * r / wi_n;
-        let (pu, pv, det) = (q.base.pu, q.base.pv, q.base.det);
-        let du = (dx * pv.y - dy * pv.x) / det;
-        let dv = (pu.x * dy - pu.y * dx) / det;
-        let uv = q.uv + Vec2::new(du, dv);
-        if !uv.is_finite() {
-            return true;
-        }
-        let ctx = Ctx::with_base(&q.base, uv, wi, side);
-        !first_yarn_above(&self.parallax(), &ctx, q.thr)
-    }
-
-    /// Whether depth `thr` lies above the top of every possible yarn (model.md §7.2: a yarn top
-    /// is at most `A + R` above the mid-plane), i.e. above the start `H0' − (A + R)(1 + 10⁻⁵)`
-    /// of both families' walks: then no yarn can occlude, whatever the light direction, and the
-    /// threshold query would walk no piece (the same answer without building the per-direction
-    /// context). The walk's own start, to the bit. It does not depend on the light, so
-    /// [`Self::shadow_query`] decides it once per point.
-    #[inline(always)]
-    pub(crate) fn above_every_top(&self, base: &CtxBase, side: f32, thr: f32) -> bool {
-        let h0m = side as f64 * base.h0;
-        let t = thr as f64;
-        let start = |r: f64| h0m - (base.amp + r) * (1.0 + 1e-5);
-        start(base.r_w) > t && start(base.r_f) > t
-    }
-
-    /// [`Self::visible_at`] for every direction of `wi`, results into `lit` (pairs up to the
-    /// shorter of the two slices).
-    pub fn visible_all(&self, q: &ShadowQuery, wi: &[Vec3], lit: &mut [bool]) {
-        for (w, l) in wi.iter().zip(lit.iter_mut()) {
-            *l = self.visible_at(q, *w);
-        }
-    }
-
-    /// Step 4 at a second mesh point `p2` supplied by the renderer (where the ray from
-    /// `P_Y` towards the light meets the fabric mesh; `wi` in `p2`'s local frame): lit unless the
-    /// first yarn on the light path lies above the camera-side point by more than `ε_sh`.
-    pub fn visible_from(&self, p2: &MeshPoint, wi: Vec3, hit: &YarnHit) -> bool {
-        let thr = hit.depth - self.shadow_tolerance(hit);
-        match self.context(p2, wi) {
-            Some(ctx) => !first_yarn_above(&self.parallax(), &ctx, thr),
-            None => true,
-        }
-    }
-}
-
-/// The light-independent part of the shadow test at one vertex (model.md §8): built by
-/// [`WeaveGeometry::shadow_query`] from the mesh point, `wo` and the camera-side hit, then
-/// evaluated per light direction by [`WeaveGeometry::visible_at`]. Plain data (`Copy`), no
-/// allocation.
+/// The light-independent part of the flat-mesh shadow test at one vertex (docs/model.md §8):
+/// steps 1–2 and everything of steps 3–4 that does not depend on the light, built once from the
+/// mesh point, `wo` and the camera-side yarn point, then evaluated per light direction. Plain
+/// data (`Copy`), no allocation.
 #[derive(Clone, Copy, Debug)]
 pub struct ShadowQuery {
     base: CtxBase,
@@ -172,12 +53,155 @@ pub struct ShadowQuery {
     r: f32,
     /// `r − ε_sh`.
     thr: f32,
-    /// The threshold lies above every possible yarn top (`WeaveGeometry::above_every_top`):
-    /// every light direction is lit, decided once per point.
+    /// The threshold lies above every possible yarn top ([`above_every_top`]): every light
+    /// direction is lit, decided once per point.
     all_lit: bool,
 }
 
+/// Where a renderer traces the shadow test's light ray on a curved mesh (docs/model.md §8 steps
+/// 2–3; paper §6.3): from the yarn point `P_Y` below (or above) the mesh hit to the fabric mesh
+/// itself. At the mesh point the ray meets, the test's step 4 is
+/// `WovenMaterial::shadow_from`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ShadowRay {
+    /// The ray's origin relative to the mesh hit, `P_Y − P_mesh`, in the hit's local shading
+    /// frame.
+    pub offset: Vec3,
+    /// Whether the ray runs towards the light (`+wi`): `P_Y` lies below the mesh, so the ray
+    /// crosses it on the way to the light. Otherwise `P_Y` lies above the mesh and the ray runs
+    /// against the light (`−wi`), towards the mesh behind it.
+    pub towards_light: bool,
+    /// How far to trace (world units): a ray that meets no fabric mesh within this distance
+    /// has left the cloth's layer (a fold, an edge), where the flat test stands in.
+    pub reach: f32,
+}
+
+/// Side sign of `w` (+1 front, −1 back) at `p`.
+#[inline]
+fn side_of(p: &MeshPoint, w: Vec3) -> f32 {
+    if w.dot(p.ng) < 0.0 { -1.0 } else { 1.0 }
+}
+
+/// `ε_sh` in world units for a hit (`shadow_eps · min(R, R_other)`).
+#[inline]
+pub(crate) fn shadow_tolerance(prm: &WeaveParams, hit: &YarnHit) -> f32 {
+    prm.shadow_eps * hit.radius.min(hit.radius_other)
+}
+
+/// Step 2: the offset `P_Y − P_mesh = −wo·(r/wo_n)` in the local frame, `r = hit.depth`
+/// (mirrored on the back side, so the offset always goes into the cloth).
+pub(crate) fn shadow_origin(g: &WeaveGeometry, p: &MeshPoint, wo: Vec3, hit: &YarnHit) -> Vec3 {
+    let side = side_of(p, wo);
+    let wo_n = (side * wo.z).max(g.params.grazing_min);
+    -wo * (hit.depth / wo_n)
+}
+
+/// The curved-mesh shadow ray for the light direction `wi` at the yarn point `hit` found at `p`
+/// along `wo` (local frame, unit), or `None` when the light is behind the cloth (lit without
+/// tracing).
+pub(crate) fn shadow_ray(
+    g: &WeaveGeometry,
+    p: &MeshPoint,
+    wo: Vec3,
+    hit: &YarnHit,
+    wi: Vec3,
+) -> Option<ShadowRay> {
+    if wi.dot(p.ng) * wo.dot(p.ng) <= 0.0 {
+        return None;
+    }
+    Some(ShadowRay {
+        offset: shadow_origin(g, p, wo, hit),
+        towards_light: hit.depth >= 0.0,
+        reach: 4.0 * (hit.depth.abs() + hit.radius + hit.radius_other) / wi.z.abs().max(0.05),
+    })
+}
+
+/// Steps 3–4 on a locally flat mesh: whether the light in direction `wi` (local frame, unit)
+/// reaches the camera-side yarn point `hit` found at `p` along `wo`. O(1), no allocation; for
+/// several lights at one vertex, one [`ShadowQuery`] does the camera-side and per-mesh-point
+/// work once (same results).
+pub(crate) fn visible(g: &WeaveGeometry, p: &MeshPoint, wo: Vec3, hit: &YarnHit, wi: Vec3) -> bool {
+    match ShadowQuery::new(g, p, wo, hit) {
+        Some(q) => q.visible(g, wi),
+        None => true,
+    }
+}
+
+/// Step 4 at a second mesh point `p2` supplied by the renderer (where the ray from `P_Y`
+/// towards the light meets the fabric mesh; `wi` in `p2`'s local frame): lit unless the first
+/// yarn on the light path lies above the camera-side point by more than `ε_sh`.
+pub(crate) fn visible_from(g: &WeaveGeometry, p2: &MeshPoint, wi: Vec3, hit: &YarnHit) -> bool {
+    let thr = hit.depth - shadow_tolerance(&g.params, hit);
+    match g.context(p2, wi) {
+        Some(ctx) => !first_yarn_above(&g.parallax(), &ctx, thr),
+        None => true,
+    }
+}
+
+/// Whether depth `thr` lies above the top of every possible yarn (docs/model.md §7.2: a yarn
+/// top is at most `A + R` above the mid-plane), i.e. above the start `H0' − (A + R)(1 + 10⁻⁵)`
+/// of both families' walks: then no yarn can occlude, whatever the light direction, and the
+/// threshold query would walk no piece (the same answer without building the per-direction
+/// context). The walk's own start, to the bit.
+#[inline(always)]
+fn above_every_top(base: &CtxBase, side: f32, thr: f32) -> bool {
+    let h0m = side as f64 * base.h0;
+    let t = thr as f64;
+    let start = |r: f64| h0m - (base.amp + r) * (1.0 + 1e-5);
+    start(base.r_w) > t && start(base.r_f) > t
+}
+
 impl ShadowQuery {
+    /// Steps 1–2 for the camera-side yarn point `hit` found at `p` along `wo`, plus the
+    /// light-independent part of steps 3–4: the offset `P_Y − P_mesh`, the tangent-plane
+    /// Jacobian, cell sizes and radii at `p`, the threshold depth `r − ε_sh`. `None` for
+    /// degenerate input (then every light is lit).
+    pub(crate) fn new(g: &WeaveGeometry, p: &MeshPoint, wo: Vec3, hit: &YarnHit) -> Option<Self> {
+        if !(p.uv.is_finite() && wo.is_finite()) {
+            return None;
+        }
+        let base = g.context_base(p)?;
+        let side = side_of(p, wo);
+        let wo_n = (side * wo.z).max(g.params.grazing_min);
+        let r = hit.depth;
+        let thr = hit.depth - shadow_tolerance(&g.params, hit);
+        Some(ShadowQuery {
+            all_lit: above_every_top(&base, side, thr),
+            base,
+            uv: p.uv,
+            ng: p.ng,
+            side,
+            cam: Vec2::new(-wo.x * r / wo_n, -wo.y * r / wo_n),
+            r,
+            thr,
+        })
+    }
+
+    /// Steps 3–4 for one light direction `wi` (local frame, unit) on the geometry `g` the query
+    /// was built with.
+    pub(crate) fn visible(&self, g: &WeaveGeometry, wi: Vec3) -> bool {
+        let q = self;
+        let side = q.side;
+        if q.all_lit || side * wi.dot(q.ng) <= 0.0 || !wi.is_finite() {
+            return true;
+        }
+        let gm = g.params.grazing_min;
+        let wi_n = (side * wi.z).max(gm);
+        let r = q.r;
+        // Lateral world offset from the mesh hit to P' on the mesh plane.
+        let dx = q.cam.x + wi.x * r / wi_n;
+        let dy = q.cam.y + wi.y * r / wi_n;
+        let (pu, pv, det) = (q.base.pu, q.base.pv, q.base.det);
+        let du = (dx * pv.y - dy * pv.x) / det;
+        let dv = (pu.x * dy - pu.y * dx) / det;
+        let uv = q.uv + Vec2::new(du, dv);
+        if !uv.is_finite() {
+            return true;
+        }
+        let ctx = Ctx::with_base(&q.base, uv, wi, side);
+        !first_yarn_above(&g.parallax(), &ctx, q.thr)
+    }
+
     /// The depth `r − ε_sh` above which a yarn on the light path occludes.
     pub fn threshold(&self) -> f32 {
         self.thr

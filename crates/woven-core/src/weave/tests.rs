@@ -1,181 +1,188 @@
-//! Unit tests of the geometry stage's solver internals: the walk's bounds, the walk order of the
-//! two families and the analytic slope of the Envelope1 top.
+//! Tests of the geometry stage: the pattern and its centrelines, mapping, parallax, shadowing
+//! and attenuation, against closed forms, dense marches and the explicit swept tubes; and the
+//! probes and helpers they share.
 
-use super::context::Ctx;
-use super::hit::MeshPoint;
+mod attenuation_vs_tubes;
+mod centreline;
+mod mapping;
+mod mapping_properties;
+mod newton_refinement;
+mod parallax;
+mod parallax_vs_tubes;
+mod pattern;
+mod shadow;
+mod shadow_vs_tubes;
+mod solver;
+
+use super::hit::{MeshPoint, YarnFamily};
 use super::mapping::WeaveGeometry;
-use super::params::WeaveParams;
-use super::pattern::WeavePattern;
-use super::shadow::crossed_above;
-use super::walk::point_above;
-use super::window::Window;
 use glam::{Vec2, Vec3};
 
-/// Random rays through random points of a few patterns and radii (`R` up to the cell
-/// size, where the window test of the bounds still holds, and beyond it).
-fn random_cases(mut f: impl FnMut(&WeaveGeometry, &Ctx, &mut dyn FnMut() -> f64)) {
-    let pats = [
-        WeavePattern::plain(),
-        WeavePattern::from_fn(4, 4, |i, j| (i + j) % 4 < 2).unwrap(),
-        WeavePattern::from_fn(5, 5, |i, j| (2 * i + j) % 5 == 0).unwrap(),
-    ];
-    let mut seed = 11u64;
-    let mut rnd = move || {
-        seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (seed >> 11) as f64 / (1u64 << 53) as f64
-    };
-    for pat in pats {
-        for (r, h0) in [(0.5, 0.0), (0.35, 0.0), (0.45, 0.5), (1.0, -0.3)] {
-            let mut prm = WeaveParams::new(pat.clone(), 2.0, 2.0);
-            prm.radius_warp = r;
-            prm.radius_weft = r;
-            prm.h0 = h0;
-            let g = WeaveGeometry::new(prm).unwrap();
-            for _ in 0..400 {
-                let (e, a) = (0.1 + 1.45 * rnd(), core::f64::consts::TAU * rnd());
-                let w = Vec3::new(
-                    (e.cos() * a.cos()) as f32,
-                    (e.cos() * a.sin()) as f32,
-                    e.sin() as f32,
-                );
-                let p = MeshPoint::flat(Vec2::new(rnd() as f32, rnd() as f32), 1.0, 1.3);
-                let ctx = g.context(&p, w).unwrap();
-                f(&g, &ctx, &mut rnd);
-            }
-        }
+/// SplitMix64: a small deterministic generator for test inputs.
+pub(super) struct Rng(pub u64);
+
+impl Rng {
+    /// The next 64 random bits.
+    pub(super) fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    /// Uniform in `[0, 1)` with 24 bits.
+    pub(super) fn f(&mut self) -> f32 {
+        (self.next() >> 40) as f32 / (1u64 << 24) as f32
+    }
+    /// Uniform in `[0, 1)` with 53 bits.
+    pub(super) fn f64(&mut self) -> f64 {
+        (self.next() >> 11) as f64 / (1u64 << 53) as f64
+    }
+    /// Uniform in `0..n` (modulo bias is irrelevant for test inputs).
+    pub(super) fn below(&mut self, n: usize) -> usize {
+        (self.next() % n as u64) as usize
     }
 }
 
-/// The point bound of the shadow walk is conservative: wherever it claims `g > 0`, the
-/// evaluated gap is positive (zero exceptions), and it decides a fair share of samples.
-#[test]
-fn point_bound_never_claims_a_crossing_away() {
-    let (mut claimed, mut n) = (0u32, 0u32);
-    random_cases(|g, ctx, rnd| {
-        let pat = &g.params.pattern;
-        for fam in [&ctx.warp, &ctx.weft] {
-            let ext = fam.amp + fam.r;
-            for _ in 0..8 {
-                let d = ctx.h0m + (2.0 * rnd() - 1.0) * 1.1 * ext;
-                let (band, s) = fam.band_s(fam.lat0 + d * fam.g_lat);
-                if s.abs() > 1.0 {
-                    continue;
+/// The unit direction at elevation `elev_deg` above the mesh plane and azimuth `az_deg`.
+pub(super) fn dir(elev_deg: f32, az_deg: f32) -> Vec3 {
+    let (e, a) = (elev_deg.to_radians(), az_deg.to_radians());
+    Vec3::new(e.cos() * a.cos(), e.cos() * a.sin(), e.sin())
+}
+
+/// First downward crossing of the same yarn-top model by dense marching (model.md A.3.5).
+pub(super) fn dense_root(
+    g: &WeaveGeometry,
+    p: &MeshPoint,
+    w: Vec3,
+    fam: YarnFamily,
+) -> Option<f64> {
+    let (d0, d1) = g.layer_range(p, w, fam).unwrap();
+    let steps = 4000;
+    let h = (d1 - d0) / steps as f64;
+    let mut prev = g.ray_gap(p, w, fam, d0);
+    for k in 1..=steps {
+        let d = d0 + k as f64 * h;
+        let cur = g.ray_gap(p, w, fam, d);
+        if let (Some((ga, ba)), Some((gb, bb))) = (prev, cur)
+            && ba == bb
+            && ga > 0.0
+            && gb <= 0.0
+        {
+            let (mut lo, mut hi) = (d - h, d);
+            for _ in 0..50 {
+                let m = 0.5 * (lo + hi);
+                match g.ray_gap(p, w, fam, m) {
+                    Some((gm, bm)) if bm == ba && gm > 0.0 => lo = m,
+                    _ => hi = m,
                 }
-                let win = Window::new(pat, fam, band, fam.along0 + d * fam.g_along);
-                n += 1;
-                if point_above(fam, band, d, ctx.h0m, g.tops().centre_bound(fam, &win)) {
-                    claimed += 1;
-                    let gap = ctx.h0m - d - g.tops().in_window(fam, band, &win, d);
-                    assert!(gap > 0.0, "bound claims g > 0, gap {gap} at d {d}");
-                }
             }
+            return Some(0.5 * (lo + hi));
         }
-    });
-    assert!(claimed > n / 20 && claimed < n, "{claimed} of {n}");
+        prev = cur;
+    }
+    None
 }
 
-/// The shadow walk with the point bound gives exactly the answers of the walk that evaluates
-/// every sample (thresholds over the whole layer), and the threshold shortcut of
-/// `visible_at` only fires where that walk is empty.
-#[test]
-fn bounded_shadow_walk_equals_full_walk() {
-    let (mut n, mut crossed, mut short) = (0u32, 0u32, 0u32);
-    random_cases(|g, ctx, rnd| {
-        for fam in [&ctx.warp, &ctx.weft] {
-            let ext = fam.amp + fam.r;
-            let t = ctx.h0m + (2.0 * rnd() - 1.0) * 1.05 * ext;
-            let full = crossed_above::<false>(&g.tops(), ctx, fam, true, t);
-            let fast = crossed_above::<true>(&g.tops(), ctx, fam, true, t);
-            assert_eq!(full, fast, "t {t}");
-            let nomid = crossed_above::<false>(&g.tops(), ctx, fam, false, t);
-            assert_eq!(nomid, crossed_above::<true>(&g.tops(), ctx, fam, false, t));
-            n += 1;
-            crossed += full as u32;
-            if t < ctx.h0m - ext * (1.0 + 1e-5) {
-                short += 1;
-                assert!(!full);
-            }
-        }
-    });
-    assert!(crossed > n / 5 && crossed < n - n / 5, "{crossed} of {n}");
-    assert!(short > n / 50, "{short} of {n}");
+/// A family's parallax solution along one ray.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct FamilySolution {
+    /// Ray depth `d*` below the mesh (mirrored on the back side) at which this family is met.
+    pub ray_depth: f64,
+    /// Depth of this family's top below the mesh at the corrected UV (`H0' − top`); equals
+    /// `ray_depth` at a bracketed root up to the solver residual.
+    pub top_depth: f64,
+    /// The corrected UV.
+    pub uv: Vec2,
+    /// Yarn-top evaluations this solve used (model.md A.1's count: bracketed walk samples,
+    /// refinement evaluations and the final one; the other modes their fixed counts).
+    pub evals: u32,
 }
 
-/// The walk order of `solve_both` does not change its result (bit for bit), and the guess
-/// of the family met first is right for most rays.
-#[test]
-fn walk_order_does_not_change_the_solution() {
-    let (mut n, mut right) = (0u32, 0u32);
-    random_cases(|g, ctx, _| {
-        for newton in [false, true] {
-            let x = g.parallax().solve_both_ordered(ctx, 5, true, newton, true);
-            let y = g.parallax().solve_both_ordered(ctx, 5, true, newton, false);
-            assert_eq!(x, y);
-            if let (Some(a), Some(b)) = (x.0, x.1) {
-                n += 1;
-                right += ((a.1 <= b.1) == g.parallax().warp_likely_first(ctx)) as u32;
-            } else if x.0.is_some() != x.1.is_some() {
-                n += 1;
-                right += (x.0.is_some() == g.parallax().warp_likely_first(ctx)) as u32;
-            }
-        }
-    });
-    assert!(n > 1000 && right > n / 2 + n / 10, "{right} of {n}");
-}
+impl WeaveGeometry {
+    /// The configured yarn top of `family` at UV `uv` as seen from side `w` (mirrored height,
+    /// world units), or `None` where the family is absent (`|s| > 1`). For tests and the
+    /// explicit-geometry comparison.
+    pub(crate) fn yarn_top_at(
+        &self,
+        p: &MeshPoint,
+        w: Vec3,
+        family: YarnFamily,
+        uv: Vec2,
+    ) -> Option<f64> {
+        let ctx = self.context(p, w)?;
+        let fam = match family {
+            YarnFamily::Warp => ctx.warp,
+            YarnFamily::Weft => ctx.weft,
+        };
+        let cu = uv.x as f64 * self.cells_u;
+        let cv = uv.y as f64 * self.cells_v;
+        let (along, lat) = match family {
+            YarnFamily::Warp => (cu, cv),
+            YarnFamily::Weft => (cv, cu),
+        };
+        let fp = fam.at(&self.params.pattern, along, lat, None);
+        (fp.s.abs() <= 1.0).then(|| self.tops().at(&fam, &fp))
+    }
 
-/// The analytic slope of [`Window::envelope1_top_slope`] against central differences of
-/// its own top, away from piece cuts (where `Y''` jumps).
-#[test]
-fn envelope1_slope_matches_central_differences() {
-    let mut prm = WeaveParams::new(WeavePattern::plain(), 1.0, 1.0);
-    prm.radius_warp = 0.45;
-    prm.radius_weft = 0.45;
-    let g = WeaveGeometry::new(prm).unwrap();
-    let pat = &g.params.pattern;
-    let mut seed = 3u64;
-    let mut f = move || {
-        seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (seed >> 11) as f64 / (1u64 << 53) as f64
-    };
-    let (mut n, mut worst) = (0, 0f64);
-    for _ in 0..2000 {
-        let (e, a) = (0.3 + 1.2 * f(), core::f64::consts::TAU * f());
-        let w = Vec3::new(
-            (e.cos() * a.cos()) as f32,
-            (e.cos() * a.sin()) as f32,
-            e.sin() as f32,
+    /// `g(d) = (H0' − d) − top(UV(d))` of `family` along the ray of `w` through `p`
+    /// (band from the position), `None` where absent; and the mirrored mesh height `H0'`.
+    /// For dense-march tests of the solver.
+    pub(crate) fn ray_gap(
+        &self,
+        p: &MeshPoint,
+        w: Vec3,
+        family: YarnFamily,
+        d: f64,
+    ) -> Option<(f64, i64)> {
+        let ctx = self.context(p, w)?;
+        let fam = match family {
+            YarnFamily::Warp => ctx.warp,
+            YarnFamily::Weft => ctx.weft,
+        };
+        let fp = fam.at_depth(&self.params.pattern, d, None);
+        (fp.s.abs() <= 1.0).then(|| (ctx.h0m - d - self.tops().at(&fam, &fp), fp.band))
+    }
+
+    /// The depth range `[H0' − (A + R), H0' + (A + R)]` of `family`'s layer along `w`.
+    pub(crate) fn layer_range(
+        &self,
+        p: &MeshPoint,
+        w: Vec3,
+        family: YarnFamily,
+    ) -> Option<(f64, f64)> {
+        let ctx = self.context(p, w)?;
+        let fam = match family {
+            YarnFamily::Warp => ctx.warp,
+            YarnFamily::Weft => ctx.weft,
+        };
+        let ext = fam.amp + fam.r;
+        Some((ctx.h0m - ext, ctx.h0m + ext))
+    }
+
+    /// Solves one family along the ray (model.md §7.3) with the configured mode and yarn top;
+    /// `None` when that family is not hit.
+    pub(crate) fn solve_family(
+        &self,
+        p: &MeshPoint,
+        w: Vec3,
+        family: YarnFamily,
+    ) -> Option<FamilySolution> {
+        let ctx = self.context(p, w)?;
+        let fam = match family {
+            YarnFamily::Warp => ctx.warp,
+            YarnFamily::Weft => ctx.weft,
+        };
+        let (d_uv, top_depth, evals) = self.parallax().solve_until(&ctx, &fam, f64::INFINITY)?;
+        let uv = Vec2::new(
+            ((ctx.c0.0 + d_uv * ctx.g.0) / self.cells_u) as f32,
+            ((ctx.c0.1 + d_uv * ctx.g.1) / self.cells_v) as f32,
         );
-        let p = MeshPoint::flat(Vec2::new(f() as f32, f() as f32), 1.0, 1.0);
-        let ctx = g.context(&p, w).unwrap();
-        for fam in [&ctx.warp, &ctx.weft] {
-            let d = (2.0 * f() - 1.0) * (fam.amp + fam.r);
-            let (band, s) = fam.band_s(fam.lat0 + d * fam.g_lat);
-            if s.abs() > 0.95 {
-                continue;
-            }
-            let along = fam.along0 + d * fam.g_along;
-            let win = Window::new(pat, fam, band, along);
-            let (top, dtop, _, _) = win.envelope1_top_slope(pat, fam, band, d);
-            let (t2, _) = win.envelope1_top_pv(pat, fam, band, d);
-            assert_eq!(top, t2);
-            let h = 1e-6;
-            let tau = |d: f64| (fam.along0 + d * fam.g_along - 0.5).rem_euclid(1.0);
-            if tau(d - h) > tau(d + h) || tau(d).min(1.0 - tau(d)) < 1e-3 {
-                continue;
-            }
-            let (tp, _) = win.envelope1_top_pv(pat, fam, band, d + h);
-            let (tm, _) = win.envelope1_top_pv(pat, fam, band, d - h);
-            let num = (tp - tm) / (2.0 * h);
-            let err = (num - dtop).abs() / (1.0 + dtop.abs());
-            worst = worst.max(err);
-            n += 1;
-            assert!(err < 1e-4, "d {d} s {s}: analytic {dtop}, numeric {num}");
-        }
+        Some(FamilySolution {
+            ray_depth: d_uv,
+            top_depth,
+            uv,
+            evals,
+        })
     }
-    assert!(n > 1000, "{n}");
-    assert!(worst < 1e-4, "{worst}");
 }

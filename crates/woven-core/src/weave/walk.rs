@@ -14,7 +14,7 @@ use super::yarn_top::Tops;
 
 /// Upper bound on the pieces walked per family (a ray within the grazing guard crosses far
 /// fewer; the bound only guarantees termination).
-pub const MAX_PIECES: usize = 4096;
+pub(super) const MAX_PIECES: usize = 4096;
 
 /// A sign change of `g` found by [`find_bracket`]: `g(xa) = fa > 0 ≥ fb = g(xb)` in `band`, with
 /// the piece's over/under window.

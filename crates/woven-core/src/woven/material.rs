@@ -4,12 +4,15 @@
 use super::params::{FamilyParams, WovenParams};
 use super::tints::build_tints;
 use super::yarn_point::{Resolved, YarnPoint};
-use crate::bysdf::{CombineMode, FamilyLobes, YarnBsdf};
+use crate::bysdf::family::FamilyLobes;
+use crate::bysdf::params::CombineMode;
+use crate::bysdf::yarn::YarnBsdf;
 use crate::error::ParamError;
 use crate::fibre::detail::{FibreDetail, yarn_frame};
+use crate::weave::hit::MeshPoint;
 use crate::weave::hit::{PatternResult, YarnFamily, YarnHit};
-use crate::weave::mapping::{MeshPoint, WeaveGeometry};
-use crate::weave::shadow::ShadowQuery;
+use crate::weave::mapping::WeaveGeometry;
+use crate::weave::shadow::{self, ShadowQuery, ShadowRay};
 use alloc::vec::Vec;
 use glam::Vec3;
 
@@ -93,8 +96,9 @@ impl WovenMaterial {
         })
     }
 
+    #[cfg(test)]
     /// The implicit yarn geometry.
-    pub fn geometry(&self) -> &WeaveGeometry {
+    pub(crate) fn geometry(&self) -> &WeaveGeometry {
         &self.geometry
     }
 
@@ -126,7 +130,7 @@ impl WovenMaterial {
 
     /// The BYSDF at a yarn hit already mapped (e.g. by [`WeaveGeometry::map`]).
     #[inline]
-    pub fn yarn_point(&self, p: &MeshPoint, hit: YarnHit) -> YarnPoint<'_> {
+    pub(crate) fn yarn_point(&self, p: &MeshPoint, hit: YarnHit) -> YarnPoint<'_> {
         YarnPoint {
             bsdf: self.yarn_bsdf(p, &hit),
             view: None,
@@ -200,7 +204,7 @@ impl WovenMaterial {
     /// shadowing is off or the light is behind the cloth.
     #[inline]
     pub fn shadow(&self, y: &YarnPoint<'_>, p: &MeshPoint, wo: Vec3, wi: Vec3) -> f32 {
-        if !self.shadowing || self.geometry.visible(p, wo, &y.hit, wi) {
+        if !self.shadowing || shadow::visible(&self.geometry, p, wo, &y.hit, wi) {
             1.0
         } else {
             0.0
@@ -216,7 +220,7 @@ impl WovenMaterial {
         if !self.shadowing {
             return None;
         }
-        self.geometry.shadow_query(p, wo, &y.hit)
+        ShadowQuery::new(&self.geometry, p, wo, &y.hit)
     }
 
     /// [`Self::shadow`] for the light direction `wi` from a prepared [`Self::shadow_query`]:
@@ -224,8 +228,50 @@ impl WovenMaterial {
     #[inline]
     pub fn shadow_with(&self, q: &Option<ShadowQuery>, wi: Vec3) -> f32 {
         match q {
-            Some(q) if !self.geometry.visible_at(q, wi) => 0.0,
+            Some(q) if !q.visible(&self.geometry, wi) => 0.0,
             _ => 1.0,
         }
+    }
+
+    /// The shadow test on a curved mesh, first half (docs/model.md §8 steps 2–3; paper §6.3):
+    /// for a yarn point resolved at `p` from `wo` and a light direction `wi` (local frame, unit),
+    /// the ray the renderer traces from the yarn point to the fabric mesh itself, or `None` when
+    /// no trace is needed (shadowing off, or the light behind the cloth: lit). Where the ray
+    /// meets the fabric mesh, [`Self::shadow_from`] answers; where it does not (within
+    /// [`ShadowRay::reach`]), [`Self::shadow`] is the flat-mesh stand-in.
+    #[inline]
+    pub fn shadow_ray(
+        &self,
+        y: &YarnPoint<'_>,
+        p: &MeshPoint,
+        wo: Vec3,
+        wi: Vec3,
+    ) -> Option<ShadowRay> {
+        if !self.shadowing {
+            return None;
+        }
+        shadow::shadow_ray(&self.geometry, p, wo, &y.hit, wi)
+    }
+
+    /// The shadow test on a curved mesh, second half (docs/model.md §8 step 4): the shadowing
+    /// factor (1 lit, 0 occluded) of the yarn point `y` for light from `wi`, where its
+    /// [`Self::shadow_ray`] met the fabric mesh at `p2` (`wi` in `p2`'s local shading frame).
+    /// 1 when shadowing is off.
+    #[inline]
+    pub fn shadow_from(&self, y: &YarnPoint<'_>, p2: &MeshPoint, wi: Vec3) -> f32 {
+        if !self.shadowing || shadow::visible_from(&self.geometry, p2, wi, &y.hit) {
+            1.0
+        } else {
+            0.0
+        }
+    }
+
+    /// Whether a ray crossing the cloth at `p` meets a yarn (parallax for the direction `w`,
+    /// local frame, from the surface towards the ray's origin): the cloth's transmittance for a
+    /// shadow ray is 0 when it does and 1 through a gap. The depth search of [`Self::resolve`]
+    /// without building the yarn point.
+    #[inline]
+    pub fn occludes(&self, p: &MeshPoint, w: Vec3) -> bool {
+        self.geometry.first_depth(p, w).is_some()
     }
 }

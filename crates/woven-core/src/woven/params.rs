@@ -1,9 +1,11 @@
 //! What a `WovenMaterial` is built from: the weave geometry and both families'
 //! appearance and fibre detail, the lobe combination, the toggles and the per-yarn tints.
 
-use crate::bysdf::{CombineMode, YarnAppearance};
+use crate::bysdf::params::CombineMode;
+
+use crate::bysdf::params::YarnAppearance;
 use crate::fibre::detail::FibreParams;
-use crate::weave::mapping::WeaveParams;
+use crate::weave::params::WeaveParams;
 use crate::weave::pattern::WeavePattern;
 use alloc::vec::Vec;
 use glam::Vec3;

@@ -1,7 +1,7 @@
 //! Named material presets ([`Preset`]) and where each of their numbers comes from.
 
 use super::params::{FamilyParams, WovenParams};
-use crate::bysdf::YarnAppearance;
+use crate::bysdf::params::YarnAppearance;
 use crate::fibre::detail::FibreParams;
 use crate::fibre::xsection::Generator;
 use crate::weave::pattern::{Face, WeavePattern};

@@ -2,7 +2,7 @@
 //! the family's lobes per distinct tint.
 
 use super::params::MAX_TINTS;
-use crate::bysdf::FamilyLobes;
+use crate::bysdf::family::FamilyLobes;
 use crate::error::ParamError;
 use crate::weave::hit::YarnFamily;
 use alloc::vec::Vec;

@@ -2,7 +2,8 @@
 //! `WovenMaterial::resolve`.
 
 use crate::bsdf::{Bsdf, BsdfSample};
-use crate::bysdf::{ViewTerms, YarnBsdf};
+use crate::bysdf::yarn::ViewTerms;
+use crate::bysdf::yarn::YarnBsdf;
 use crate::frame::Frame;
 use crate::weave::hit::{YarnFamily, YarnHit};
 use glam::{Vec2, Vec3};
@@ -71,8 +72,14 @@ impl YarnPoint<'_> {
     pub fn frame(&self) -> Frame {
         self.bsdf.frame
     }
-    /// The underlying yarn hit (for debug AOVs).
-    pub fn hit(&self) -> &YarnHit {
+    /// The cylinder normal of the yarn at this point (mesh local shading frame), before ply and
+    /// fibre detail tilt it into [`Self::frame`] (for debug views).
+    pub fn normal(&self) -> Vec3 {
+        self.hit.normal
+    }
+    #[cfg(test)]
+    /// The underlying yarn hit.
+    pub(crate) fn hit(&self) -> &YarnHit {
         &self.hit
     }
     /// `eval` and `pdf` together (one half vector and one `D(h)` for both).

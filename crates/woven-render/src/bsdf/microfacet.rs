@@ -75,7 +75,7 @@ impl Ggx {
         let r = u.x.sqrt();
         // The azimuth 2π u.y by woven-core's polynomial (≤ 4e-7 from libm's, and in the
         // eight-lane sampler the same bits lane by lane).
-        let (sin_phi, cos_phi) = woven_core::math::sin_cos_turns(u.y);
+        let (sin_phi, cos_phi) = woven_core::sampling::sin_cos_turns(u.y);
         let (p1, mut p2) = (r * cos_phi, r * sin_phi);
         let h = (1.0 - p1 * p1).max(0.0).sqrt();
         let s = 0.5 * (1.0 + wh.z);

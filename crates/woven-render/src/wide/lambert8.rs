@@ -1,8 +1,8 @@
-//! [`woven_core::lambert::Lambert`] for eight lanes (eight shading points, each with its own
+//! [`woven_core::Lambert`] for eight lanes (eight shading points, each with its own
 //! albedo), in the local shading frame: lane `i` of [`eval8`], [`pdf8`] and [`sample8`] has the
 //! bits of the scalar `eval`, `pdf` and `sample` for lane `i`'s inputs. Lambert is never delta.
 
-use woven_core::math::INV_PI;
+use core::f32::consts::FRAC_1_PI as INV_PI;
 
 use super::lanes::{F8, M8, V3x8};
 use super::sampling8::{cosine_hemisphere_pdf8, sample_cosine_hemisphere8};
@@ -60,7 +60,7 @@ mod tests {
     use super::*;
     use glam::{Vec2, Vec3};
     use woven_core::Bsdf;
-    use woven_core::lambert::Lambert;
+    use woven_core::Lambert;
 
     fn same3(a: Vec3, b: Vec3) -> bool {
         same(a.x, b.x) && same(a.y, b.y) && same(a.z, b.z)

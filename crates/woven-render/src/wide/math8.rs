@@ -79,7 +79,12 @@ pub(crate) fn is_finite8(x: F8) -> M8 {
 #[allow(clippy::needless_range_loop)] // lanes compared index by index
 pub(crate) mod tests {
     use super::*;
-    use woven_core::math::{safe_sqrt, sin_cos_turns};
+    use woven_core::sampling::sin_cos_turns;
+
+    /// `sqrt(max(x, 0))`, the scalar form `safe_sqrt8` lane by lane must equal.
+    fn safe_sqrt(x: f32) -> f32 {
+        x.max(0.0).sqrt()
+    }
 
     /// Bit equality, any NaN equal to any NaN.
     pub(crate) fn same(a: f32, b: f32) -> bool {

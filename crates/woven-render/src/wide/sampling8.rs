@@ -2,7 +2,7 @@
 //! lane `i` returns the bits of the scalar function for lane `i`'s input; the scalar forms'
 //! branches are computed on both sides and selected.
 
-use woven_core::math::INV_PI;
+use core::f32::consts::FRAC_1_PI as INV_PI;
 use woven_core::sampling::UNIFORM_SPHERE_PDF;
 
 #[cfg(test)]
@@ -85,10 +85,11 @@ mod tests {
     use super::super::math8::tests::{Rng, same};
     use super::*;
     use glam::Vec2;
-    use woven_core::sampling::{
-        cosine_hemisphere_pdf, power_heuristic, sample_cosine_hemisphere, sample_disk_concentric,
-        sample_uniform_sphere,
-    };
+    use woven_core::sampling::cosine_hemisphere_pdf;
+    use woven_core::sampling::power_heuristic;
+    use woven_core::sampling::sample_cosine_hemisphere;
+    use woven_core::sampling::sample_disk_concentric;
+    use woven_core::sampling::sample_uniform_sphere;
 
     fn check(u: [Vec2; LANES], f: [f32; LANES], g: [f32; LANES]) {
         let u8 = (F8::from_fn(|i| u[i].x), F8::from_fn(|i| u[i].y));
