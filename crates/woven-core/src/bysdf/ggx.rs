@@ -15,6 +15,13 @@ pub struct Ggx {
 }
 
 impl Ggx {
+    /// The isotropic distribution of roughness `alpha` (the width `α`, not its square root).
+    pub const fn isotropic(alpha: f32) -> Ggx {
+        Ggx {
+            alpha: Vec2::new(alpha, alpha),
+        }
+    }
+
     /// Normal distribution `D(m)` (model.md §5.2); 0 for `m_z ≤ 0`.
     #[inline]
     pub fn d(&self, m: Vec3) -> f32 {
@@ -42,6 +49,12 @@ impl Ggx {
     #[inline]
     pub fn g1(&self, w: Vec3) -> f32 {
         1.0 / (1.0 + self.lambda(w))
+    }
+
+    /// Height-correlated Smith masking–shadowing `G(wo, wi) = 1 / (1 + Λ(wo) + Λ(wi))`.
+    #[inline]
+    pub fn g(&self, wo: Vec3, wi: Vec3) -> f32 {
+        1.0 / (1.0 + self.lambda(wo) + self.lambda(wi))
     }
 
     /// Density of visible normals seen from `w` (`w_z > 0`):

@@ -9,6 +9,7 @@ use crate::bysdf::params::CombineMode;
 use crate::bysdf::yarn::YarnBsdf;
 use crate::error::ParamError;
 use crate::fibre::detail::{FibreDetail, yarn_frame};
+use crate::weave::attenuation;
 use crate::weave::hit::MeshPoint;
 use crate::weave::hit::{PatternResult, YarnFamily, YarnHit};
 use crate::weave::mapping::WeaveGeometry;
@@ -155,33 +156,9 @@ impl WovenMaterial {
         } else {
             (yarn_frame(hit), 1.0)
         };
-        // `if` rather than `f32::max`/`min` here and below: the same value for every input, NaN
-        // included, without the NaN fix-up sequence.
-        let r = if hit.radius > 1e-30 {
-            hit.radius
-        } else {
-            1e-30
-        };
-        // τ = exp(−σ R G(s)) per layer (model.md §6, `weave::layer::transmittance`), σ = σR / R
-        // the family's; the two layers' factors multiply, so each τ is one exponential of the
-        // summed optical depth, `exp(−σR · (R G(s) + R_o G(s_o)) / R)`, with the depth shared
-        // by τ_S and τ_B. `G(s) = ln(2 − |s|)` through `math::ln_1_2` (no libm call; the test
-        // `attenuation_matches_eq4` in `tests/woven_material.rs` bounds the difference to the
-        // layer module's `exp`/`ln` form).
-        let both = self.double_layer && hit.other_present;
-        // Both layers' `G` in one `math::ln_1_2_pair` (two SSE lanes, bit-identical to two
-        // `ln_1_2`).
-        let x = |s: f32| 2.0 - if s.abs() < 1.0 { s.abs() } else { 1.0 };
-        let (g, g_other) = crate::math::ln_1_2_pair(x(hit.s), x(hit.s_other));
-        let depth_r = if both {
-            (hit.radius * g + hit.radius_other * g_other) / r
-        } else {
-            hit.radius * g / r
-        };
-        // Both exponentials in one call of `math::exp_pair` (two SSE lanes, no libm call;
-        // relative error ≲ 3e-7, bounded in `tests/woven_fibre.rs`).
+        // τ_S, τ_B (paper Eq. 4) with the family's σ_S R, σ_B R.
         let (tau_s, tau_b) =
-            crate::math::exp_pair(-fd.sigma_spec_r * depth_r, -fd.sigma_body_r * depth_r);
+            attenuation::forward(hit, self.double_layer, fd.sigma_spec_r, fd.sigma_body_r);
         let ng = p.ng.normalize_or(Vec3::Z);
         let lobes = if fd.tint_index.is_empty() {
             &fd.lobes
