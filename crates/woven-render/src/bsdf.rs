@@ -10,12 +10,19 @@ use woven_core::YarnPoint;
 use woven_core::{Bsdf, BsdfSample};
 
 use crate::explicit_yarn::ExplicitYarnHit;
-use microfacet::{Ggx, SMOOTH_ALPHA, fresnel_conductor, fresnel_dielectric};
+use microfacet::{SMOOTH_ALPHA, fresnel_conductor, fresnel_dielectric};
+use woven_core::Ggx;
 
 /// Mirror `w` about the normal `n`: `−w + 2 (w·n) n`.
 #[inline]
 fn reflect(w: Vec3, n: Vec3) -> Vec3 {
     -w + n * (2.0 * w.dot(n))
+}
+
+/// `w` mirrored to the `+z` side (the side woven-core's [`Ggx`] takes its view direction on).
+#[inline]
+fn upper(w: Vec3) -> Vec3 {
+    if w.z < 0.0 { -w } else { w }
 }
 
 /// Refract `w` (pointing away) through a surface with normal `n` (on `w`'s side) and relative
@@ -53,7 +60,7 @@ impl ConductorBsdf {
         if wm == Vec3::ZERO {
             return (Vec3::ZERO, 0.0);
         }
-        let g = Ggx { alpha: self.alpha };
+        let g = Ggx::isotropic(self.alpha);
         let d = g.d(wm);
         let lambda_o = g.lambda(wo);
         let cos_om = wo.dot(wm);
@@ -105,7 +112,7 @@ impl Bsdf for ConductorBsdf {
                 delta: true,
             });
         }
-        let g = Ggx { alpha: self.alpha };
+        let g = Ggx::isotropic(self.alpha);
         let wm = g.sample_visible(wo_u, u);
         let wi_u = reflect(wo_u, wm);
         if wi_u.z <= 0.0 {
@@ -169,7 +176,7 @@ impl Bsdf for DielectricBsdf {
         let Some((wm, etap, refl)) = self.half(wo, wi) else {
             return Vec3::ZERO;
         };
-        let g = Ggx { alpha: self.alpha };
+        let g = Ggx::isotropic(self.alpha);
         let f = fresnel_dielectric(wo.dot(wm), self.eta);
         if refl {
             let v = g.d(wm) * g.g(wo, wi) * f / (4.0 * wo.z.abs());
@@ -191,15 +198,15 @@ impl Bsdf for DielectricBsdf {
         let Some((wm, etap, refl)) = self.half(wo, wi) else {
             return 0.0;
         };
-        let g = Ggx { alpha: self.alpha };
+        let g = Ggx::isotropic(self.alpha);
         let r = fresnel_dielectric(wo.dot(wm), self.eta);
         let t = 1.0 - r;
         if refl {
-            g.pdf_visible(wo, wm) / (4.0 * wo.dot(wm).abs()) * r / (r + t)
+            g.d_visible(upper(wo), wm) / (4.0 * wo.dot(wm).abs()) * r / (r + t)
         } else {
             let denom = wi.dot(wm) + wo.dot(wm) / etap;
             let dwm_dwi = wi.dot(wm).abs() / (denom * denom);
-            g.pdf_visible(wo, wm) * dwm_dwi * t / (r + t)
+            g.d_visible(upper(wo), wm) * dwm_dwi * t / (r + t)
         }
     }
 
@@ -229,9 +236,9 @@ impl Bsdf for DielectricBsdf {
                 delta: true,
             });
         }
-        let g = Ggx { alpha: self.alpha };
+        let g = Ggx::isotropic(self.alpha);
         // Visible normal on the +z side (the formulas below take cosines w.r.t. +z = outside).
-        let wm = g.sample_visible(wo, u);
+        let wm = g.sample_visible(upper(wo), u);
         let c = wo.dot(wm);
         let r = fresnel_dielectric(c, self.eta);
         let t = 1.0 - r;

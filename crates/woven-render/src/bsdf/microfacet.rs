@@ -1,90 +1,11 @@
-//! The GGX (Trowbridge–Reitz) microfacet distribution with visible-normal sampling
-//! (Heitz 2018), and the Fresnel equations (dielectric and conductor, per RGB channel).
+//! The Fresnel equations (dielectric and conductor, per RGB channel) and the roughness below
+//! which a microfacet lobe is a delta lobe; the GGX distribution itself is woven-core's
+//! [`woven_core::Ggx`].
 
-use glam::{Vec2, Vec3, Vec3A};
+use glam::{Vec3, Vec3A};
 
 /// Below this `α` a microfacet lobe is treated as perfectly smooth (a delta lobe).
 pub const SMOOTH_ALPHA: f32 = 1e-3;
-
-/// Isotropic GGX with roughness `α` (the width parameter, not its square root).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Ggx {
-    /// `α` > 0.
-    pub alpha: f32,
-}
-
-impl Ggx {
-    /// Normal distribution `D(wm)` (projected-area normalised: `∫ D cos θm dω = 1`).
-    #[inline]
-    pub fn d(&self, wm: Vec3) -> f32 {
-        let c2 = wm.z * wm.z;
-        if c2 <= 0.0 {
-            return 0.0;
-        }
-        let a2 = self.alpha * self.alpha;
-        let t = c2 * (a2 - 1.0) + 1.0;
-        a2 / (std::f32::consts::PI * t * t)
-    }
-
-    /// Smith `Λ(w)`.
-    #[inline]
-    pub fn lambda(&self, w: Vec3) -> f32 {
-        let c2 = w.z * w.z;
-        if c2 <= 0.0 {
-            return f32::INFINITY;
-        }
-        let t2 = (1.0 - c2).max(0.0) / c2;
-        0.5 * ((1.0 + self.alpha * self.alpha * t2).sqrt() - 1.0)
-    }
-
-    /// Smith masking `G1(w)`.
-    #[inline]
-    pub fn g1(&self, w: Vec3) -> f32 {
-        1.0 / (1.0 + self.lambda(w))
-    }
-
-    /// Height-correlated masking–shadowing `G(wo, wi)`.
-    #[inline]
-    pub fn g(&self, wo: Vec3, wi: Vec3) -> f32 {
-        1.0 / (1.0 + self.lambda(wo) + self.lambda(wi))
-    }
-
-    /// Density of visible normals `D_wo(wm) = G1(wo) max(0, wo·wm) D(wm) / cos θo`, with `wo`
-    /// mirrored to the `+z` side first (as [`Ggx::sample_visible`] does).
-    #[inline]
-    pub fn pdf_visible(&self, wo: Vec3, wm: Vec3) -> f32 {
-        let wo = if wo.z < 0.0 { -wo } else { wo };
-        if wo.z == 0.0 {
-            return 0.0;
-        }
-        self.g1(wo) * wo.dot(wm).max(0.0) * self.d(wm) / wo.z
-    }
-
-    /// Sample a visible normal for `wo` (on either side; the result is in the `+z` hemisphere).
-    #[inline]
-    pub fn sample_visible(&self, wo: Vec3, u: Vec2) -> Vec3 {
-        let wo = if wo.z < 0.0 { -wo } else { wo };
-        // Stretch, sample the projected hemisphere, unstretch (Heitz 2018).
-        let wh = Vec3::new(self.alpha * wo.x, self.alpha * wo.y, wo.z).normalize();
-        let t1 = if wh.z < 0.99999 {
-            Vec3::Z.cross(wh).normalize()
-        } else {
-            Vec3::X
-        };
-        let t2 = wh.cross(t1);
-        let r = u.x.sqrt();
-        // The azimuth 2π u.y by woven-core's polynomial (≤ 4e-7 from libm's, and in the
-        // eight-lane sampler the same bits lane by lane).
-        let (sin_phi, cos_phi) = woven_core::sampling::sin_cos_turns(u.y);
-        let (p1, mut p2) = (r * cos_phi, r * sin_phi);
-        let h = (1.0 - p1 * p1).max(0.0).sqrt();
-        let s = 0.5 * (1.0 + wh.z);
-        p2 = (1.0 - s) * h + s * p2;
-        let pz = (1.0 - p1 * p1 - p2 * p2).max(0.0).sqrt();
-        let nh = t1 * p1 + t2 * p2 + wh * pz;
-        Vec3::new(self.alpha * nh.x, self.alpha * nh.y, nh.z.max(1e-6)).normalize()
-    }
-}
 
 /// Unpolarised Fresnel reflectance of a dielectric interface; `cos_i` signed (negative: from
 /// inside), `eta` = inside IOR / outside IOR.
@@ -231,7 +152,7 @@ mod tests {
     #[test]
     fn ggx_projected_area_and_visible_normal_pdf_integrate_to_one() {
         for alpha in [0.1f32, 0.4, 0.9] {
-            let g = Ggx { alpha };
+            let g = woven_core::Ggx::isotropic(alpha);
             let wo = Vec3::new(0.5, 0.1, 0.86).normalize();
             let (n_t, n_p) = (800, 200);
             let (mut i_d, mut i_v) = (0.0f64, 0.0f64);
@@ -244,7 +165,7 @@ mod tests {
                     let wm = Vec3::new(s * phi.cos(), s * phi.sin(), c);
                     let dw = std::f64::consts::TAU / (n_t * n_p) as f64;
                     i_d += (g.d(wm) * c) as f64 * dw;
-                    i_v += g.pdf_visible(wo, wm) as f64 * dw;
+                    i_v += g.d_visible(wo, wm) as f64 * dw;
                 }
             }
             assert!((i_d - 1.0).abs() < 0.02, "alpha {alpha}: ∫D cos = {i_d}");

@@ -42,7 +42,7 @@ fn is_nan8(x: F8) -> M8 {
 }
 
 /// `(cos φ, sin φ)` of `φ = 2π u` as `Ggx::sample_visible` computes them
-/// (`woven_core::math::sin_cos_turns`).
+/// (`woven_core::sampling::sin_cos_turns`).
 #[inline(always)]
 fn cos_sin_phi8(u: F8) -> (F8, F8) {
     let (s, c) = sin_cos_turns8(u);
@@ -58,8 +58,6 @@ pub(crate) struct Conductor8 {
     pub bsdf: ConductorBsdf,
     /// `α²`.
     a2: f32,
-    /// `α² − 1`.
-    a2m1: f32,
     /// Per channel `η² − k²`.
     e2mk2: [f32; 3],
     /// Per channel `4 η² k²` (as `(4 η²) k²`).
@@ -97,7 +95,6 @@ impl Conductor8 {
         Conductor8 {
             bsdf: *bsdf,
             a2,
-            a2m1: a2 - 1.0,
             e2mk2,
             four_e2k2,
         }
@@ -146,22 +143,25 @@ impl Conductor8 {
             .min_ps(F8::ONE)
     }
 
-    /// `Ggx::d` of a unit half vector with cosine `cz`.
+    /// `Ggx::d` (woven-core's) of a unit half vector `m`: `1 / (π α α e²)` with
+    /// `e = (m_x/α)² + (m_y/α)² + m_z²`, 0 for `m_z ≤ 0`.
     #[inline(always)]
-    fn d8(&self, cz: F8) -> F8 {
-        let c2 = cz * cz;
-        let t = c2 * self.a2m1 + 1.0;
-        let v = self.a2 / (core::f32::consts::PI * t * t);
-        c2.le(F8::ZERO).select(F8::ZERO, v)
+    fn d8(&self, m: V3x8) -> F8 {
+        let a = self.bsdf.alpha;
+        let (mx, my) = (m.x / a, m.y / a);
+        let e = mx * mx + my * my + m.z * m.z;
+        let v = 1.0 / (core::f32::consts::PI * a * a * e * e);
+        m.z.le(F8::ZERO).select(F8::ZERO, v)
     }
 
-    /// `Ggx::lambda` of a direction with cosine `wz`.
+    /// `Ggx::lambda` (woven-core's) of a direction `w`: `(sqrt(1 + α²(w_x² + w_y²)/w_z²) − 1)/2`,
+    /// infinite for `w_z = 0`.
     #[inline(always)]
-    fn lambda8(&self, wz: F8) -> F8 {
-        let c2 = wz * wz;
-        let t2 = (1.0 - c2).max(F8::ZERO) / c2;
-        let v = 0.5 * ((1.0 + self.a2 * t2).sqrt() - 1.0);
-        c2.le(F8::ZERO).select(F8::splat(f32::INFINITY), v)
+    fn lambda8(&self, w: V3x8) -> F8 {
+        let z2 = w.z * w.z;
+        let t = (self.a2 * w.x * w.x + self.a2 * w.y * w.y) / z2;
+        let v = 0.5 * ((1.0 + t).sqrt() - 1.0);
+        z2.eq(F8::ZERO).select(F8::splat(f32::INFINITY), v)
     }
 
     /// `ConductorBsdf::eval_pdf_upper`: `(f · |cos θi|, pdf)` of the rough lobe for `wo`, `wi`
@@ -174,10 +174,10 @@ impl Conductor8 {
         let ok = rcp.gt(F8::ZERO) & is_finite8(rcp);
         let wm = ok.select3(v * rcp, V3x8::ZERO);
         let zero = wm.x.eq(F8::ZERO) & wm.y.eq(F8::ZERO) & wm.z.eq(F8::ZERO);
-        let d = self.d8(wm.z);
-        let lambda_o = self.lambda8(wo.z);
+        let d = self.d8(wm);
+        let lambda_o = self.lambda8(wo);
         let cos_om = wo.dot(wm);
-        let s = (d * (1.0 / (1.0 + lambda_o + self.lambda8(wi.z)))) / (4.0 * wo.z);
+        let s = (d * (1.0 / (1.0 + lambda_o + self.lambda8(wi)))) / (4.0 * wo.z);
         let f = self.fresnel8(cos_om.abs()) * s;
         let pdf = (1.0 / (1.0 + lambda_o)) * cos_om.max(F8::ZERO) * d / wo.z / (4.0 * cos_om.abs());
         (zero.select3(V3x8::ZERO, f), zero.select(F8::ZERO, pdf))
@@ -210,20 +210,25 @@ impl Conductor8 {
         self.eval_pdf8(wo, wi).1
     }
 
-    /// `Ggx::sample_visible(wo, u)` lane by lane, given `cos φ`, `sin φ` of `φ = 2π u.1`
-    /// ([`cos_sin_phi8`]).
+    /// `Ggx::sample_visible(wo, u)` (woven-core's, `wo` on the `+z` side) lane by lane, given
+    /// `cos φ`, `sin φ` of `φ = 2π u.1` ([`cos_sin_phi8`]).
     #[inline(always)]
     fn sample_visible8(&self, wo: V3x8, u0: F8, (cos_phi, sin_phi): (F8, F8)) -> V3x8 {
         let alpha = self.bsdf.alpha;
-        let wo = wo.z.lt(F8::ZERO).select3(-wo, wo);
         let wh = V3x8 {
             x: alpha * wo.x,
             y: alpha * wo.y,
             z: wo.z,
         }
         .normalize_vec3();
-        let t1 = wh.z.lt(F8::splat(0.99999)).select3(
-            V3x8::splat(Vec3::Z).cross(wh).normalize_vec3(),
+        let len2 = wh.x * wh.x + wh.y * wh.y;
+        let inv = 1.0 / len2.sqrt();
+        let t1 = len2.gt(F8::splat(1e-14)).select3(
+            V3x8 {
+                x: -wh.y * inv,
+                y: wh.x * inv,
+                z: F8::ZERO * inv,
+            },
             V3x8::splat(Vec3::X),
         );
         let t2 = wh.cross(t1);
@@ -238,7 +243,7 @@ impl Conductor8 {
         V3x8 {
             x: alpha * nh.x,
             y: alpha * nh.y,
-            z: nh.z.max(F8::splat(1e-6)),
+            z: nh.z.max(F8::splat(1e-7)),
         }
         .normalize_vec3()
     }
@@ -257,9 +262,7 @@ impl Conductor8 {
 
     /// [`Conductor8::sample8`] with the visible-normal sampler's disk angle `φ = 2π u.1` given
     /// by `(cos φ, sin φ)`: bit-identical to the scalar `sample` when these are the scalar
-    /// sampler's values ([`cos_sin_phi8`]); unused for a smooth conductor. (Were the scalar
-    /// sampler to take them from `woven_core::math::sin_cos_turns`, as woven-core's own GGX
-    /// does, `math8::sin_cos_turns8` would supply them here without libm calls.)
+    /// sampler's values ([`cos_sin_phi8`]); unused for a smooth conductor.
     #[inline(always)]
     pub(crate) fn sample8_trig(&self, wo: V3x8, u0: F8, cs_phi: (F8, F8)) -> ConductorSample8 {
         let valid = !wo.z.eq(F8::ZERO);
