@@ -6,8 +6,8 @@ mod common;
 use std::path::PathBuf;
 
 use common::{first_woven_params as load, temp_dir};
-use woven_core::fibre::detail::TexturePrecision;
-use woven_core::fibre::xsection::AoModel;
+use woven_core::AoModel;
+use woven_core::TexturePrecision;
 
 /// A scene with one woven material whose warp family has the keys `family`.
 fn scene(name: &str, family: &str) -> PathBuf {
@@ -44,7 +44,7 @@ fn the_keys_set_one_family_only() {
     assert_eq!(p.weft.fibre.ao, AoModel::Geometric);
     assert_eq!(p.weft.fibre.precision, TexturePrecision::default());
     // The material builds with them.
-    woven_core::woven::WovenMaterial::new(p).unwrap();
+    woven_core::WovenMaterial::new(p).unwrap();
 }
 
 #[test]

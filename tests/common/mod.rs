@@ -6,7 +6,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use woven_core::woven::WovenParams;
+use woven_core::WovenParams;
 
 /// The path of `rel` in the repository (`assets/scenes/plain.toml`, `docs/scene-format.md`).
 pub fn repo(rel: &str) -> PathBuf {

@@ -21,7 +21,7 @@ use std::path::{Path, PathBuf};
 
 use glam::Vec3;
 use toml::Spanned;
-use woven_core::woven::WovenParams;
+use woven_core::WovenParams;
 use woven_render::{RenderSettings, Scene, SceneBuilder};
 
 use crate::diag::{Diagnostic, Diagnostics, SourceFile, suggest};

@@ -10,8 +10,8 @@ mod specular;
 mod thin_dielectric;
 
 use glam::{Vec2, Vec3};
-use woven_core::lambert::Lambert;
-use woven_core::woven::YarnPoint;
+use woven_core::Lambert;
+use woven_core::YarnPoint;
 use woven_core::{Bsdf, BsdfSample};
 
 pub use conductor::ConductorBsdf;

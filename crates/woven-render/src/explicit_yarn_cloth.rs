@@ -11,9 +11,9 @@
 use std::sync::Arc;
 
 use glam::{Affine3A, Vec2, Vec3};
+use woven_core::YarnFamily;
 use woven_core::reference::{ReferenceError, TubeMesh, TubeParams, TubeSet};
-use woven_core::weave::hit::YarnFamily;
-use woven_core::woven::{ParamError, WovenParams};
+use woven_core::{ParamError, WovenParams};
 
 use crate::material::{ExplicitYarn, Material};
 use crate::mesh::{Mesh, MeshError};
@@ -139,7 +139,7 @@ impl ExplicitYarnCloth {
         ));
         let warp_mesh = family_mesh(&tm, YarnFamily::Warp, &placement)?;
         let weft_mesh = family_mesh(&tm, YarnFamily::Weft, &placement)?;
-        let material = |family: YarnFamily, fp: &woven_core::woven::FamilyParams| {
+        let material = |family: YarnFamily, fp: &woven_core::FamilyParams| {
             ExplicitYarn::new(family, &fp.appearance, tubes.radius(family))
                 .map(|m| Material::ExplicitYarn(Arc::new(m)))
                 .map_err(ExplicitYarnError::Appearance)

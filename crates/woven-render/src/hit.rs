@@ -2,7 +2,7 @@
 
 use glam::{Vec2, Vec3};
 use woven_core::Frame;
-use woven_core::weave::mapping::MeshPoint;
+use woven_core::MeshPoint;
 
 /// Everything a material may use at a surface hit (world space unless stated).
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -19,8 +19,8 @@ use std::sync::Arc;
 
 use glam::Vec3;
 use woven_core::Frame;
-use woven_core::weave::mapping::MeshPoint;
-use woven_core::woven::WovenMaterial;
+use woven_core::MeshPoint;
+use woven_core::WovenMaterial;
 
 mod explicit_yarn;
 mod metal;
@@ -139,7 +139,7 @@ const _: () = assert!(std::mem::size_of::<SurfaceEvent>() <= 400);
 /// a second time.
 macro_rules! surface_event {
     ($material:expr, $ctx:expr, $scatter:ident, $null:ident, $absorb:ident) => {{
-        use woven_core::woven::Resolved;
+        use woven_core::Resolved;
         use $crate::bsdf::{ConductorBsdf, DielectricBsdf, ThinDielectricBsdf};
         use $crate::material::Material;
         let ctx: &$crate::hit::HitContext = $ctx;
@@ -153,12 +153,7 @@ macro_rules! surface_event {
                     Some(t) => *reflectance * t.lookup(ctx.uv),
                     None => *reflectance,
                 };
-                $scatter!(
-                    Lambert,
-                    woven_core::lambert::Lambert { albedo },
-                    frame,
-                    None
-                )
+                $scatter!(Lambert, woven_core::Lambert { albedo }, frame, None)
             }
             Material::Conductor { eta, k, roughness } => $scatter!(
                 Conductor,
@@ -308,9 +303,10 @@ impl Material {
             Material::Woven(m) => {
                 let p = ctx.mesh_point();
                 // Only whether a yarn lies on the ray: the depth search without building a hit.
-                match m.geometry().first_depth(&p, ctx.frame.to_local(-dir)) {
-                    None => Vec3::ONE,
-                    Some(_) => Vec3::ZERO,
+                if m.occludes(&p, ctx.frame.to_local(-dir)) {
+                    Vec3::ZERO
+                } else {
+                    Vec3::ONE
                 }
             }
             Material::Diffuse { .. }

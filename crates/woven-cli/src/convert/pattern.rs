@@ -2,7 +2,7 @@
 //! text file, WIF, picture), then the transpose and invert options.
 
 use toml::Spanned;
-use woven_core::weave::pattern::{Face, WeavePattern};
+use woven_core::{Face, WeavePattern};
 
 use super::Cx;
 use crate::diag::suggest;
@@ -139,7 +139,7 @@ pub(super) fn pattern(
             }
             if let Some(s) = &p.size {
                 let [r, c] = *s.get_ref();
-                let max = woven_core::weave::pattern::MAX_SIDE as u32;
+                let max = woven_core::MAX_SIDE as u32;
                 if r == 0 || c == 0 || r > max || c > max {
                     cx.err(
                         s,

@@ -4,8 +4,8 @@
 
 use glam::Vec3;
 use toml::Spanned;
-use woven_core::weave::pattern::WeavePattern;
-use woven_core::woven::{FamilyParams, Preset, WovenMaterial, WovenParams};
+use woven_core::WeavePattern;
+use woven_core::{FamilyParams, Preset, WovenMaterial, WovenParams};
 use woven_render::Material;
 
 use super::pattern::pattern;

@@ -6,12 +6,12 @@
 
 use glam::Vec2;
 use toml::Spanned;
-use woven_core::bysdf::CombineMode;
-use woven_core::bysdf::params::MIN_ROUGHNESS;
-use woven_core::fibre::detail::TexturePrecision;
-use woven_core::fibre::xsection::{AoModel, Generator};
-use woven_core::weave::parallax::{ParallaxMode, TwoStepReading, YarnTop};
-use woven_core::woven::{FamilyParams, WovenParams};
+use woven_core::CombineMode;
+use woven_core::MIN_ROUGHNESS;
+use woven_core::TexturePrecision;
+use woven_core::{AoModel, Generator};
+use woven_core::{FamilyParams, WovenParams};
+use woven_core::{ParallaxMode, TwoStepReading, YarnTop};
 
 use super::Cx;
 use crate::scene_file::{FamilyDesc, Opt, WovenParamsDesc};
@@ -197,11 +197,11 @@ fn ring(cx: &mut Cx<'_>, count: &Opt<u32>, key: &str, max: u32, seed: u64) -> Op
 #[cfg(test)]
 mod tests {
     use glam::{Vec2, Vec3};
-    use woven_core::bysdf::CombineMode;
-    use woven_core::fibre::detail::TexturePrecision;
-    use woven_core::fibre::xsection::{AoModel, Generator};
-    use woven_core::weave::parallax::{ParallaxMode, YarnTop};
-    use woven_core::woven::WovenParams;
+    use woven_core::CombineMode;
+    use woven_core::TexturePrecision;
+    use woven_core::WovenParams;
+    use woven_core::{AoModel, Generator};
+    use woven_core::{ParallaxMode, YarnTop};
 
     use crate::convert::{Overrides, convert};
     use crate::diag::SourceFile;
@@ -266,7 +266,7 @@ mod tests {
 
     #[test]
     fn keys_left_out_keep_the_starting_values() {
-        let start = WovenParams::new(woven_core::weave::pattern::WeavePattern::plain(), 1.0, 1.0);
+        let start = WovenParams::new(woven_core::WeavePattern::plain(), 1.0, 1.0);
         assert_eq!(params(""), start);
         // The iterations alone pick the default solver with that many iterations.
         let p = params("parallax_iters = 3");

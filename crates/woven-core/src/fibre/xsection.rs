@@ -11,48 +11,17 @@
 //! circle index `u8`, AO `u8`; the circle phase and centre distance come from a per-circle
 //! table), ≈ 4 kB per 1000 texels; and [`TextureF32`], the unquantised reference.
 
-use crate::bysdf::params::ParamError;
+use crate::error::ParamError;
 use crate::math::{PI, TAU, atan2, cos, rem_euclid, safe_sqrt, sin, sqrt};
 use alloc::vec::Vec;
 use glam::Vec2;
 
-/// SplitMix64 (Steele, Lea, Flood 2014): a tiny deterministic generator and hash.
-#[derive(Clone, Debug)]
-pub struct SplitMix64(pub u64);
-
-impl SplitMix64 {
-    /// Next 64 random bits.
-    #[inline]
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        mix64(self.0)
-    }
-    /// Uniform in `[0, 1)` (24 bits).
-    #[inline]
-    pub fn next_f32(&mut self) -> f32 {
-        (self.next_u64() >> 40) as f32 * (1.0 / 16_777_216.0)
-    }
-}
-
-/// The SplitMix64 finaliser: a 64-bit integer hash.
-#[inline]
-pub const fn mix64(mut z: u64) -> u64 {
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
-}
-
-/// Hash of `(a, b)` to `[0, 1)` in `f64` (53 bits).
-#[inline]
-pub fn hash_unit(a: u64, b: u64) -> f64 {
-    let h = mix64(mix64(a ^ 0x6A09_E667_F3BC_C909).wrapping_add(b));
-    (h >> 11) as f64 * (1.0 / 9_007_199_254_740_992.0)
-}
+use super::hash::SplitMix64;
 
 /// One strand of a cross-section: centre (normalised), radius, phase = `ψ`-angle of the centre
 /// (model.md §1: from `+Y` towards `+X`), in `[0, 2π)`.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Circle {
+pub(crate) struct Circle {
     /// Centre, `(X, Y)` in units of the parent radius.
     pub centre: Vec2,
     /// Radius, in units of the parent radius.
@@ -63,13 +32,13 @@ pub struct Circle {
 
 /// `ψ`-angle of a 2-D vector (`atan2(x, y)`), in `[0, 2π)`.
 #[inline]
-pub fn psi_angle(v: Vec2) -> f32 {
+pub(crate) fn psi_angle(v: Vec2) -> f32 {
     rem_euclid(atan2(v.x, v.y), TAU)
 }
 
 /// Wrap an angle to `(−π, π]`.
 #[inline]
-pub fn wrap_pi(a: f32) -> f32 {
+pub(crate) fn wrap_pi(a: f32) -> f32 {
     let r = rem_euclid(a + PI, TAU) - PI;
     if r <= -PI { r + TAU } else { r }
 }
@@ -119,11 +88,11 @@ pub enum Generator {
 
 /// A normalised cross-section (model.md §4.1).
 #[derive(Clone, Debug, PartialEq)]
-pub struct CrossSection {
+pub(crate) struct CrossSection {
     circles: Vec<Circle>,
 }
 
-fn bad(field: &'static str, value: f32, min: f32, max: f32) -> ParamError {
+pub(crate) fn bad(field: &'static str, value: f32, min: f32, max: f32) -> ParamError {
     ParamError::OutOfRange {
         family: None,
         field,
@@ -135,7 +104,7 @@ fn bad(field: &'static str, value: f32, min: f32, max: f32) -> ParamError {
 
 impl CrossSection {
     /// Build from explicit circles (each must lie in the unit disk; at most 255).
-    pub fn from_circles(mut circles: Vec<Circle>) -> Result<CrossSection, ParamError> {
+    pub(crate) fn from_circles(mut circles: Vec<Circle>) -> Result<CrossSection, ParamError> {
         if circles.is_empty() || circles.len() > 255 {
             return Err(bad("circles", circles.len() as f32, 1.0, 255.0));
         }
@@ -154,7 +123,7 @@ impl CrossSection {
     }
 
     /// Run a generator.
-    pub fn generate(g: &Generator) -> Result<CrossSection, ParamError> {
+    pub(crate) fn generate(g: &Generator) -> Result<CrossSection, ParamError> {
         let mut out = Vec::new();
         match *g {
             Generator::Ring {
@@ -279,12 +248,12 @@ impl CrossSection {
     }
 
     /// The circles.
-    pub fn circles(&self) -> &[Circle] {
+    pub(crate) fn circles(&self) -> &[Circle] {
         &self.circles
     }
 
     /// Mean distance of the circle centres from the axis (the ring radius `r0` for a ring).
-    pub fn mean_centre_distance(&self) -> f32 {
+    pub(crate) fn mean_centre_distance(&self) -> f32 {
         self.circles.iter().map(|c| c.centre.length()).sum::<f32>() / self.circles.len() as f32
     }
 
@@ -292,7 +261,7 @@ impl CrossSection {
     /// hit (`t ≥ 0`) and the outward normal there, or — when the ray slips between circles — the
     /// circle nearest to the ray and its normal towards the ray's closest approach (the
     /// documented fallback, model.md §4.3). Returns `(index, normal, hit point, fallback)`.
-    pub fn radial_hit(&self, psi: f32) -> (usize, Vec2, Vec2, bool) {
+    pub(crate) fn radial_hit(&self, psi: f32) -> (usize, Vec2, Vec2, bool) {
         let o = Vec2::new(sin(psi), cos(psi));
         let d = -o;
         let mut best = (usize::MAX, f32::INFINITY);
@@ -334,10 +303,11 @@ impl CrossSection {
         (near.0, n, c.centre + n * c.radius, true)
     }
 
+    #[cfg(test)]
     /// Bake the 1D texture (model.md §4.3) with the code's AO ([`AoModel::Code`]):
     /// `resolution` texels (16..=65536), `ao_rays` AO segments per texel (the code's full-circle,
     /// min–max rescaled AO; 0 = no AO, all 1).
-    pub fn bake(
+    pub(crate) fn bake(
         &self,
         resolution: usize,
         ao_rays: usize,
@@ -348,7 +318,7 @@ impl CrossSection {
 
     /// Bake with a choice of AO model (model.md §4.3); `ao_rays` and `seed` are used by
     /// [`AoModel::Code`] only.
-    pub fn bake_with(
+    pub(crate) fn bake_with(
         &self,
         resolution: usize,
         ao_model: AoModel,
@@ -422,6 +392,7 @@ impl CrossSection {
         })
     }
 
+    #[cfg(test)]
     /// Geometric AO at a boundary point (model.md §4.3 "physical variant", exact): the
     /// cosine-weighted fraction of the outward half-plane `{d : d·n > 0}` at `q` (on circle
     /// `own`, outward unit normal `n`) whose rays escape every *other* circle of the section.
@@ -431,7 +402,7 @@ impl CrossSection {
     /// `1 − ½ Σ_union (sin b − sin a)` over the union of those intervals clipped to the
     /// half-plane. A point on or inside another circle (touching circles) has that circle block
     /// the whole half-plane facing it. `1` = open, `0` = fully blocked.
-    pub fn geometric_ao(&self, own: usize, q: Vec2, n: Vec2) -> f32 {
+    pub(crate) fn geometric_ao(&self, own: usize, q: Vec2, n: Vec2) -> f32 {
         self.geometric_ao_with(own, q, n, &mut Vec::new())
     }
 
@@ -508,9 +479,10 @@ fn segment_hits(q: Vec2, dir: Vec2, len: f32, c: &Circle) -> bool {
     (t1 > 1e-3 && t1 <= len) || (t2 > 1e-3 && t2 <= len)
 }
 
+#[cfg(test)]
 /// One texture lookup (model.md §4.4).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Texel {
+pub(crate) struct Texel {
     /// Normal perturbation `δ` (signed angle from the radial to the hit circle's normal).
     pub delta: f32,
     /// Phase `φ_i` of the hit circle.
@@ -527,7 +499,7 @@ pub struct Texel {
 
 /// The full-precision bake (kept for tests; the renderer uses [`Texture1D`]).
 #[derive(Clone, Debug, PartialEq)]
-pub struct BakedTexture {
+pub(crate) struct BakedTexture {
     /// `δ` per texel, `(−π, π]`.
     pub delta: Vec<f32>,
     /// Hit circle per texel.
@@ -540,6 +512,7 @@ pub struct BakedTexture {
     pub circles: Vec<Circle>,
 }
 
+#[cfg(test)]
 #[inline]
 fn lookup_with(
     n: usize,
@@ -568,9 +541,10 @@ fn lookup_with(
     }
 }
 
+#[cfg(test)]
 impl BakedTexture {
     /// Interpolated lookup at angle `theta` (any real; wrapped).
-    pub fn lookup(&self, theta: f32) -> Texel {
+    pub(crate) fn lookup(&self, theta: f32) -> Texel {
         lookup_with(
             self.delta.len(),
             theta,
@@ -579,246 +553,5 @@ impl BakedTexture {
             |j| self.index[j],
             &self.circles,
         )
-    }
-}
-
-/// What one render-time texture fetch returns (model.md §4.4): interpolated `δ` and AO, and the
-/// nearer texel's circle.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Fetched {
-    /// Normal perturbation `δ` (radians).
-    pub delta: f32,
-    /// AO in `[0, 1]`.
-    pub ao: f32,
-    /// Index of the circle of the nearer texel.
-    pub index: u8,
-}
-
-/// A render-time texture: one fetch per lookup at an angle in *turns* in `[0, 1]` (model.md
-/// §4.4: `u = t · N_tex`, `j = ⌊u⌋`, linear `δ` and AO between `j` and `j + 1 mod N_tex`, circle
-/// of the nearer texel). Implemented by [`Texture1D`] (quantised) and [`TextureF32`].
-pub trait TexelFetch {
-    /// Fetch at `t ∈ [0, 1]` turns (values outside are clamped to the end texels).
-    fn fetch(&self, t: f32) -> Fetched;
-    /// The circles the indices refer to.
-    fn circles(&self) -> &[Circle];
-}
-
-#[derive(Clone, Copy, Debug, PartialEq)]
-#[repr(C)]
-struct QTexel {
-    delta: i16,
-    index: u8,
-    ao: u8,
-}
-
-/// Quantised render-time texture (model.md §4.3 storage): `δ` as a signed integer of
-/// `delta_bits` bits (step `π / (2^(bits−1) − 1)`; 16 bits by default), circle index `u8`, AO
-/// in `ao_bits` bits (8 by default): 4 bytes per texel, one extra texel (a copy of the first) so
-/// that a fetch never wraps, plus the circle table.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Texture1D {
-    texels: Vec<QTexel>,
-    n: usize,
-    n_f: f32,
-    delta_step: f32,
-    delta_half: i32,
-    ao_step: f32,
-    circles: Vec<Circle>,
-}
-
-impl Texture1D {
-    /// Quantise a bake at the default precision (16-bit `δ`, 8-bit AO); fails like
-    /// [`Texture1D::quantised`].
-    pub fn from_baked(b: &BakedTexture) -> Result<Texture1D, ParamError> {
-        Texture1D::quantised(b, 16, 8)
-    }
-
-    /// Quantise a bake with `delta_bits ∈ 2..=16` bits for `δ` and `ao_bits ∈ 1..=8` for AO;
-    /// fails on bits out of range and on a bake whose channels disagree in length or whose
-    /// circle indices are out of range.
-    pub fn quantised(
-        b: &BakedTexture,
-        delta_bits: u8,
-        ao_bits: u8,
-    ) -> Result<Texture1D, ParamError> {
-        if !(2..=16).contains(&delta_bits) {
-            return Err(bad("delta_bits", delta_bits as f32, 2.0, 16.0));
-        }
-        if !(1..=8).contains(&ao_bits) {
-            return Err(bad("ao_bits", ao_bits as f32, 1.0, 8.0));
-        }
-        let n = check_baked(b)?;
-        let half = (1i32 << (delta_bits - 1)) - 1;
-        let delta_step = PI / half as f32;
-        let amax = ((1u32 << ao_bits) - 1) as f32;
-        let mut texels: Vec<QTexel> = (0..n)
-            .map(|j| QTexel {
-                delta: crate::math::round(b.delta[j] / delta_step)
-                    .clamp(-(half as f32), half as f32) as i16,
-                index: b.index[j],
-                ao: crate::math::round(b.ao[j].clamp(0.0, 1.0) * amax) as u8,
-            })
-            .collect();
-        texels.push(texels[0]);
-        Ok(Texture1D {
-            texels,
-            n,
-            n_f: n as f32,
-            delta_step,
-            delta_half: half,
-            ao_step: 1.0 / amax,
-            circles: b.circles.clone(),
-        })
-    }
-
-    /// Number of texels.
-    pub fn resolution(&self) -> usize {
-        self.n
-    }
-
-    /// Interpolated lookup at angle `theta` (radians, any real; wrapped), model.md §4.4.
-    #[inline]
-    pub fn lookup(&self, theta: f32) -> Texel {
-        texel_of(self, rem_euclid(theta, TAU) * (1.0 / TAU))
-    }
-
-    /// Heap bytes held (texels plus the circle table).
-    pub fn storage_bytes(&self) -> usize {
-        self.texels.len() * core::mem::size_of::<QTexel>()
-            + self.circles.len() * core::mem::size_of::<Circle>()
-    }
-}
-
-/// A bake's texel count, after checking that its channels agree and its indices are valid.
-fn check_baked(b: &BakedTexture) -> Result<usize, ParamError> {
-    let n = b.delta.len();
-    if !(1..=65536).contains(&n) || b.index.len() != n || b.ao.len() != n {
-        return Err(bad("texels", n as f32, 1.0, 65536.0));
-    }
-    let nc = b.circles.len();
-    if let Some(&i) = b.index.iter().find(|&&i| i as usize >= nc) {
-        return Err(bad("texel circle index", i as f32, 0.0, nc as f32 - 1.0));
-    }
-    Ok(n)
-}
-
-fn texel_of<T: TexelFetch>(tex: &T, t: f32) -> Texel {
-    let f = tex.fetch(t);
-    let c = &tex.circles()[f.index as usize];
-    Texel {
-        delta: f.delta,
-        phase: c.phase,
-        rad: c.centre.length(),
-        radius: c.radius,
-        ao: f.ao,
-        index: f.index,
-    }
-}
-
-/// `(⌊u⌋ clamped to [0, n−1], u − ⌊u⌋ clamped to [0, 1])` for `u = t · n`.
-#[inline(always)]
-fn texel_coord(t: f32, n: usize, n_f: f32) -> (usize, f32) {
-    let u = t * n_f;
-    // `as i32` (one truncating conversion) rather than `as usize`; `u ≥ 0` for `t ≥ 0`.
-    let j = (u as i32).clamp(0, n as i32 - 1) as usize;
-    (j, (u - j as f32).clamp(0.0, 1.0))
-}
-
-impl TexelFetch for Texture1D {
-    #[inline(always)]
-    fn fetch(&self, t: f32) -> Fetched {
-        let (j, w) = texel_coord(t, self.n, self.n_f);
-        let (a, b) = (self.texels[j], self.texels[j + 1]);
-        let mut dd = b.delta as i32 - a.delta as i32;
-        let full = 2 * self.delta_half;
-        dd -= if dd > self.delta_half { full } else { 0 };
-        dd += if dd < -self.delta_half { full } else { 0 };
-        Fetched {
-            delta: (a.delta as f32 + w * dd as f32) * self.delta_step,
-            // `b − a` in integers, then one conversion: the same `f32` as `b as f32 − a as f32`
-            // (both exact for 8-bit values).
-            ao: (a.ao as f32 + w * (b.ao as i32 - a.ao as i32) as f32) * self.ao_step,
-            index: if w < 0.5 { a.index } else { b.index },
-        }
-    }
-    #[inline(always)]
-    fn circles(&self) -> &[Circle] {
-        &self.circles
-    }
-}
-
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct FTexel {
-    delta: f32,
-    ddelta: f32,
-    ao: f32,
-    dao: f32,
-    index: u8,
-    index_next: u8,
-}
-
-/// Full-precision render-time texture (the reference for the quantised one): per texel `δ`,
-/// the wrapped difference to the next texel, AO and its difference, and both circle indices
-/// (20 bytes per texel), so that a fetch reads one texel.
-#[derive(Clone, Debug, PartialEq)]
-pub struct TextureF32 {
-    texels: Vec<FTexel>,
-    n_f: f32,
-    circles: Vec<Circle>,
-}
-
-impl TextureF32 {
-    /// Build from a bake (no quantisation); fails on a bake whose channels disagree in length
-    /// or whose circle indices are out of range.
-    pub fn from_baked(b: &BakedTexture) -> Result<TextureF32, ParamError> {
-        let n = check_baked(b)?;
-        let texels = (0..n)
-            .map(|j| {
-                let k = if j + 1 == n { 0 } else { j + 1 };
-                FTexel {
-                    delta: b.delta[j],
-                    ddelta: wrap_pi(b.delta[k] - b.delta[j]),
-                    ao: b.ao[j],
-                    dao: b.ao[k] - b.ao[j],
-                    index: b.index[j],
-                    index_next: b.index[k],
-                }
-            })
-            .collect();
-        Ok(TextureF32 {
-            texels,
-            n_f: n as f32,
-            circles: b.circles.clone(),
-        })
-    }
-
-    /// Interpolated lookup at angle `theta` (radians, any real; wrapped), model.md §4.4.
-    #[inline]
-    pub fn lookup(&self, theta: f32) -> Texel {
-        texel_of(self, rem_euclid(theta, TAU) * (1.0 / TAU))
-    }
-
-    /// Heap bytes held (texels plus the circle table).
-    pub fn storage_bytes(&self) -> usize {
-        self.texels.len() * core::mem::size_of::<FTexel>()
-            + self.circles.len() * core::mem::size_of::<Circle>()
-    }
-}
-
-impl TexelFetch for TextureF32 {
-    #[inline(always)]
-    fn fetch(&self, t: f32) -> Fetched {
-        let (j, w) = texel_coord(t, self.texels.len(), self.n_f);
-        let a = self.texels[j];
-        Fetched {
-            delta: a.delta + w * a.ddelta,
-            ao: a.ao + w * a.dao,
-            index: if w < 0.5 { a.index } else { a.index_next },
-        }
-    }
-    #[inline(always)]
-    fn circles(&self) -> &[Circle] {
-        &self.circles
     }
 }

@@ -2,7 +2,7 @@
 //! for the renderer's explicit-yarn reference mode and the CLI's OBJ export.
 
 use super::dvec::DVec3;
-use super::{ReferenceError, TubeSet};
+use super::tubes::{ReferenceError, TubeSet};
 use crate::math::f64::{cos, sin};
 use crate::weave::hit::YarnFamily;
 use alloc::vec::Vec;
@@ -10,7 +10,7 @@ use core::f64::consts::TAU;
 use glam::{Vec2, Vec3};
 
 /// Vertex budget of one tessellation (refused beyond, before allocating).
-pub const MAX_MESH_VERTICES: u64 = 1 << 26;
+pub(super) const MAX_MESH_VERTICES: u64 = 1 << 26;
 
 /// A triangle mesh of tubes. Winding is counter-clockwise seen from outside (the geometric
 /// normal `(p1 − p0) × (p2 − p0)` points out of the tube).

@@ -3,7 +3,9 @@
 use glam::{Vec2, Vec3};
 use woven_core::{Bsdf, BsdfSample};
 
-use super::microfacet::{Ggx, SMOOTH_ALPHA, fresnel_conductor};
+use woven_core::Ggx;
+
+use super::microfacet::{SMOOTH_ALPHA, fresnel_conductor};
 use super::specular::reflect;
 
 /// A rough (GGX) or smooth conductor: reflection only, two-sided (mirrors to `wo`'s side).
@@ -34,7 +36,7 @@ impl ConductorBsdf {
         if wm == Vec3::ZERO {
             return (Vec3::ZERO, 0.0);
         }
-        let g = Ggx { alpha: self.alpha };
+        let g = Ggx::isotropic(self.alpha);
         let d = g.d(wm);
         let lambda_o = g.lambda(wo);
         let cos_om = wo.dot(wm);
@@ -86,7 +88,7 @@ impl Bsdf for ConductorBsdf {
                 delta: true,
             });
         }
-        let g = Ggx { alpha: self.alpha };
+        let g = Ggx::isotropic(self.alpha);
         let wm = g.sample_visible(wo_u, u);
         let wi_u = reflect(wo_u, wm);
         if wi_u.z <= 0.0 {

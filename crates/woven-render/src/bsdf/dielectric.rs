@@ -3,8 +3,10 @@
 use glam::{Vec2, Vec3};
 use woven_core::{Bsdf, BsdfSample};
 
-use super::microfacet::{Ggx, SMOOTH_ALPHA, fresnel_dielectric};
-use super::specular::{reflect, refract};
+use woven_core::Ggx;
+
+use super::microfacet::{SMOOTH_ALPHA, fresnel_dielectric};
+use super::specular::{reflect, refract, upper};
 
 /// A dielectric interface (rough GGX or smooth), reflection and refraction with Fresnel
 /// weights; the `+z` side is outside. Radiance transport: refraction scales by `1/η²`
@@ -61,7 +63,7 @@ impl Bsdf for DielectricBsdf {
         let Some((wm, etap, refl)) = self.half(wo, wi) else {
             return Vec3::ZERO;
         };
-        let g = Ggx { alpha: self.alpha };
+        let g = Ggx::isotropic(self.alpha);
         let f = fresnel_dielectric(wo.dot(wm), self.eta);
         if refl {
             let v = g.d(wm) * g.g(wo, wi) * f / (4.0 * wo.z.abs());
@@ -83,15 +85,15 @@ impl Bsdf for DielectricBsdf {
         let Some((wm, etap, refl)) = self.half(wo, wi) else {
             return 0.0;
         };
-        let g = Ggx { alpha: self.alpha };
+        let g = Ggx::isotropic(self.alpha);
         let r = fresnel_dielectric(wo.dot(wm), self.eta);
         let t = 1.0 - r;
         if refl {
-            g.pdf_visible(wo, wm) / (4.0 * wo.dot(wm).abs()) * r / (r + t)
+            g.d_visible(upper(wo), wm) / (4.0 * wo.dot(wm).abs()) * r / (r + t)
         } else {
             let denom = wi.dot(wm) + wo.dot(wm) / etap;
             let dwm_dwi = wi.dot(wm).abs() / (denom * denom);
-            g.pdf_visible(wo, wm) * dwm_dwi * t / (r + t)
+            g.d_visible(upper(wo), wm) * dwm_dwi * t / (r + t)
         }
     }
 
@@ -121,9 +123,9 @@ impl Bsdf for DielectricBsdf {
                 delta: true,
             });
         }
-        let g = Ggx { alpha: self.alpha };
+        let g = Ggx::isotropic(self.alpha);
         // Visible normal on the +z side (the formulas below take cosines w.r.t. +z = outside).
-        let wm = g.sample_visible(wo, u);
+        let wm = g.sample_visible(upper(wo), u);
         let c = wo.dot(wm);
         let r = fresnel_dielectric(c, self.eta);
         let t = 1.0 - r;

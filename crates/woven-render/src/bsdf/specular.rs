@@ -20,3 +20,10 @@ pub(super) fn refract(w: Vec3, n: Vec3, eta: f32) -> Option<Vec3> {
     let cos_t = (1.0 - sin2_t).sqrt();
     Some(-w / eta + n * (cos_i / eta - cos_t))
 }
+
+/// `w` mirrored to the `+z` side (the side woven-core's [`woven_core::Ggx`] takes its view
+/// direction on).
+#[inline]
+pub(super) fn upper(w: Vec3) -> Vec3 {
+    if w.z < 0.0 { -w } else { w }
+}

@@ -64,8 +64,8 @@ pub(crate) fn transmittance(
 }
 
 /// Per-vertex cache of the woven flat shadow test's light-independent part
-/// ([`woven_core::woven::WovenMaterial::shadow_query`]): `None` until first used.
-pub(super) type ShadowCache = Option<Option<woven_core::weave::shadow::ShadowQuery>>;
+/// ([`woven_core::WovenMaterial::shadow_query`]): `None` until first used.
+pub(super) type ShadowCache = Option<Option<woven_core::ShadowQuery>>;
 
 /// The vertex's reflection shadow factor for the world direction `wi` (docs/model.md §8, paper
 /// §6.3). On a
@@ -99,25 +99,16 @@ pub(super) fn woven_shadow_factor(
     if scene.instances[ctx.instance as usize].planar {
         return flat();
     }
-    let geometry = m.geometry();
     // Shadowing off, or the light behind the cloth: lit, no trace.
-    if !m.shadowing() || wi_l.dot(p.ng) * wo_l.dot(p.ng) <= 0.0 {
+    let Some(ray) = m.shadow_ray(y, p, wo_l, wi_l) else {
         return 1.0;
-    }
-    let h = y.hit();
-    let p_y = ctx.position + bh.frame.to_world(geometry.shadow_origin(p, wo_l, h));
-    // P_Y lies below the mesh for a positive depth (then the light ray crosses it going
-    // towards the light) and above it for a negative one (then the mesh lies behind P_Y).
-    let dir = if h.depth >= 0.0 { wi } else { -wi };
-    let reach = 4.0 * (h.depth.abs() + h.radius + h.radius_other) / wi_l.z.abs().max(0.05);
-    match scene.intersect(p_y, dir, 0.0, reach, u32::MAX) {
+    };
+    let p_y = ctx.position + bh.frame.to_world(ray.offset);
+    let dir = if ray.towards_light { wi } else { -wi };
+    match scene.intersect(p_y, dir, 0.0, ray.reach, u32::MAX) {
         Some(h2) if h2.ctx.instance == ctx.instance => {
             let c2 = &h2.ctx;
-            if geometry.visible_from(&c2.mesh_point(), c2.frame.to_local(wi), h) {
-                1.0
-            } else {
-                0.0
-            }
+            m.shadow_from(y, &c2.mesh_point(), c2.frame.to_local(wi))
         }
         // The fabric mesh is not where the yarn geometry says (a fold, an edge): flat test.
         _ => flat(),

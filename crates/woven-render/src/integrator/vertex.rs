@@ -2,7 +2,7 @@
 
 use glam::{Vec2, Vec3, Vec3A};
 use woven_core::Bsdf;
-use woven_core::lambert::Lambert;
+use woven_core::Lambert;
 use woven_core::sampling::power_heuristic;
 
 use super::primary::{Primary, WovenDebug};
@@ -102,7 +102,7 @@ impl VertexBsdf for ThinDielectricBsdf {
     }
 }
 
-impl VertexBsdf for woven_core::woven::YarnPoint<'_> {
+impl VertexBsdf for woven_core::YarnPoint<'_> {
     const WOVEN: bool = true;
     #[inline(always)]
     fn delta_only(&self) -> bool {
@@ -152,15 +152,14 @@ impl<'s> Vertex<'_, 's> {
         } else if st.bounces == 0 && !primary.hit {
             let (n, woven) = match &bh.bsdf {
                 HitBsdf::Woven(y) => {
-                    let h = y.hit();
                     let debug = WovenDebug {
-                        yarn_normal: bh.frame.to_world(h.normal),
-                        family: match h.family {
+                        yarn_normal: bh.frame.to_world(y.normal()),
+                        family: match y.family() {
                             woven_core::YarnFamily::Warp => 1.0,
                             woven_core::YarnFamily::Weft => 2.0,
                         },
-                        yarn_id: h.yarn_id as f32,
-                        s: h.s,
+                        yarn_id: y.yarn_id() as f32,
+                        s: y.s(),
                         tau: y.attenuation(),
                         uv_offset: y.uv_offset(),
                     };

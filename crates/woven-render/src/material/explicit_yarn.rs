@@ -30,9 +30,9 @@
 //! tubes interpenetrate; caps are shaded as tube walls.
 
 use woven_core::Frame;
+use woven_core::ParamError;
+use woven_core::YarnFamily;
 use woven_core::reference::shading::{ExplicitYarnShading, tube_frame};
-use woven_core::weave::hit::YarnFamily;
-use woven_core::woven::ParamError;
 
 use crate::bsdf::ExplicitYarnHit;
 use crate::hit::HitContext;
@@ -50,7 +50,7 @@ impl ExplicitYarn {
     /// (see [`ExplicitYarnShading::new`] for the parameters used and the checks).
     pub fn new(
         family: YarnFamily,
-        appearance: &woven_core::bysdf::YarnAppearance,
+        appearance: &woven_core::YarnAppearance,
         radius: f32,
     ) -> Result<ExplicitYarn, ParamError> {
         Ok(ExplicitYarn {
