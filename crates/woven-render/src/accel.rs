@@ -23,17 +23,14 @@ mod triangle;
 
 use glam::{Vec3, Vec3A};
 
-use bvh::Bvh;
+use bvh::{Bvh, Query};
 use child::LEAF_MAX_FIRST;
-use triangle::SoaTri;
 
 /// The BVH and the triangles in slot order.
 pub(crate) struct Accel {
     bvh: Bvh,
     /// World-space triangles in BVH slot order.
     pub tris: Vec<[Vec3A; 3]>,
-    /// The same triangles laid out for the intersection test.
-    soa: Vec<SoaTri>,
     /// Slot → global triangle id (index into the scene's flattened triangle list).
     pub slot_to_tri: Vec<u32>,
     /// The CPU runs AVX2: the traversals are the ones compiled for it.
@@ -58,16 +55,8 @@ fn has_avx2() -> bool {
 /// The CPU must support AVX2.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn closest_avx2(
-    bvh: &Bvh,
-    tris: &[SoaTri],
-    org: Vec3A,
-    dir: Vec3A,
-    tmin: f32,
-    best: &mut (f32, f32, f32, u32),
-    skip: u32,
-) {
-    bvh.closest::<node::NodeRay8>(tris, org, dir, tmin, best, skip);
+unsafe fn closest_avx2(bvh: &Bvh, q: &Query, best: &mut (f32, f32, f32, u32)) {
+    bvh.closest::<node::NodeRay8>(q, best);
 }
 
 /// [`Bvh::occluded`] compiled for AVX2.
@@ -76,16 +65,8 @@ unsafe fn closest_avx2(
 /// The CPU must support AVX2.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn occluded_avx2(
-    bvh: &Bvh,
-    tris: &[SoaTri],
-    org: Vec3A,
-    dir: Vec3A,
-    tmin: f32,
-    tmax: f32,
-    skip: u32,
-) -> bool {
-    bvh.occluded::<node::NodeRay8>(tris, org, dir, tmin, tmax, skip)
+unsafe fn occluded_avx2(bvh: &Bvh, q: &Query, tmax: f32) -> bool {
+    bvh.occluded::<node::NodeRay8>(q, tmax)
 }
 
 impl Accel {
@@ -95,11 +76,9 @@ impl Accel {
     /// The BVH over `tris` (at most [`Accel::MAX_TRIANGLES`]).
     pub fn build(tris: &[[Vec3A; 3]]) -> Accel {
         let (bvh, slot_to_tri) = build::build(tris);
-        let tris: Vec<[Vec3A; 3]> = slot_to_tri.iter().map(|&i| tris[i as usize]).collect();
         Accel {
             bvh,
-            soa: tris.iter().map(SoaTri::new).collect(),
-            tris,
+            tris: slot_to_tri.iter().map(|&i| tris[i as usize]).collect(),
             slot_to_tri,
             avx2: has_avx2(),
         }
@@ -115,49 +94,52 @@ impl Accel {
         tmax: f32,
         skip: u32,
     ) -> Option<(u32, f32, f32, f32)> {
-        let (org, dir) = (Vec3A::from(o), Vec3A::from(d) + Vec3A::ZERO);
+        let q = query(o, d, tmin, skip);
         let mut best = (tmax, 0.0f32, 0.0f32, u32::MAX);
         #[cfg(target_arch = "x86_64")]
         if self.avx2 {
             // SAFETY: `avx2` is set only when the CPU supports AVX2.
-            unsafe { closest_avx2(&self.bvh, &self.soa, org, dir, tmin, &mut best, skip) };
+            unsafe { closest_avx2(&self.bvh, &q, &mut best) };
             return (best.3 != u32::MAX).then_some((best.3, best.0, best.1, best.2));
         }
-        self.closest_portable(org, dir, tmin, &mut best, skip);
+        self.closest_portable(&q, &mut best);
         (best.3 != u32::MAX).then_some((best.3, best.0, best.1, best.2))
     }
 
     /// True when anything (other than slot `skip`) lies in `(tmin, tmax)`.
     #[inline(always)]
     pub fn occluded(&self, o: Vec3, d: Vec3, tmin: f32, tmax: f32, skip: u32) -> bool {
-        let (org, dir) = (Vec3A::from(o), Vec3A::from(d) + Vec3A::ZERO);
+        let q = query(o, d, tmin, skip);
         #[cfg(target_arch = "x86_64")]
         if self.avx2 {
             // SAFETY: `avx2` is set only when the CPU supports AVX2.
-            return unsafe { occluded_avx2(&self.bvh, &self.soa, org, dir, tmin, tmax, skip) };
+            return unsafe { occluded_avx2(&self.bvh, &q, tmax) };
         }
-        self.occluded_portable(org, dir, tmin, tmax, skip)
+        self.occluded_portable(&q, tmax)
     }
 
     /// [`Accel::closest`] without AVX2, out of line (one copy, however many callers).
     #[inline(never)]
-    fn closest_portable(
-        &self,
-        org: Vec3A,
-        dir: Vec3A,
-        tmin: f32,
-        best: &mut (f32, f32, f32, u32),
-        skip: u32,
-    ) {
-        self.bvh
-            .closest::<node::NodeRay>(&self.soa, org, dir, tmin, best, skip);
+    fn closest_portable(&self, q: &Query, best: &mut (f32, f32, f32, u32)) {
+        self.bvh.closest::<node::NodeRay>(q, best);
     }
 
     /// [`Accel::occluded`] without AVX2, out of line.
     #[inline(never)]
-    fn occluded_portable(&self, org: Vec3A, dir: Vec3A, tmin: f32, tmax: f32, skip: u32) -> bool {
-        self.bvh
-            .occluded::<node::NodeRay>(&self.soa, org, dir, tmin, tmax, skip)
+    fn occluded_portable(&self, q: &Query, tmax: f32) -> bool {
+        self.bvh.occluded::<node::NodeRay>(q, tmax)
+    }
+}
+
+/// The query of a ray `o + t d`, `t > tmin`, that skips slot `skip` (`−0.0` direction
+/// components made `+0.0`).
+#[inline(always)]
+fn query(o: Vec3, d: Vec3, tmin: f32, skip: u32) -> Query {
+    Query {
+        org: Vec3A::from(o),
+        dir: Vec3A::from(d) + Vec3A::ZERO,
+        tmin,
+        skip,
     }
 }
 
@@ -286,7 +268,8 @@ mod tests {
                 };
                 let w = WoopRay::new(Vec3A::from(o), Vec3A::from(d) + Vec3A::ZERO);
                 let brute = a
-                    .soa
+                    .bvh
+                    .tris
                     .iter()
                     .enumerate()
                     .filter(|&(s, _)| s as u32 != skip)
@@ -301,7 +284,9 @@ mod tests {
                     Some((slot, t, b1, b2)) => {
                         assert_ne!(slot, skip);
                         assert_eq!(t.to_bits(), brute.to_bits(), "ray {k}");
-                        let own = w.intersect_soa(&a.soa[slot as usize], 0.0, tmax).unwrap();
+                        let own = w
+                            .intersect_soa(&a.bvh.tris[slot as usize], 0.0, tmax)
+                            .unwrap();
                         assert_eq!(
                             [own.0, own.1, own.2].map(f32::to_bits),
                             [t, b1, b2].map(f32::to_bits)

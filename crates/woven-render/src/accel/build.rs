@@ -13,6 +13,7 @@ use obvhs::bvh2::Bvh2;
 use super::bvh::Bvh;
 use super::child::{LEAF_MAX_COUNT, LEAF_MAX_FIRST, leaf};
 use super::node::Node;
+use super::triangle::SoaTri;
 
 /// Largest leaf of the binary BVH (its SAH leaf collapse stops there).
 const BINARY_LEAF_MAX: u32 = 2;
@@ -20,23 +21,33 @@ const _: () = assert!(BINARY_LEAF_MAX as usize <= LEAF_MAX_COUNT);
 
 /// The BVH over `tris` and its slot order (slot → index in `tris`).
 pub(super) fn build(tris: &[[Vec3A; 3]]) -> (Bvh, Vec<u32>) {
+    let (nodes, stack_need, slot_to_tri) = nodes(tris);
+    let bvh = Bvh {
+        nodes,
+        tris: slot_to_tri
+            .iter()
+            .map(|&i| SoaTri::new(&tris[i as usize]))
+            .collect(),
+        stack_need,
+    };
+    (bvh, slot_to_tri)
+}
+
+/// The nodes over `tris`, their worst-case stack need and the slot order.
+fn nodes(tris: &[[Vec3A; 3]]) -> (Vec<Node>, usize, Vec<u32>) {
     assert!(
         tris.len() <= LEAF_MAX_FIRST + 1,
         "more triangles than leaf references address"
     );
     if tris.is_empty() {
         // A root without children: every query ends at once.
-        let bvh = Bvh {
-            nodes: vec![Node::EMPTY],
-            stack_need: 0,
-        };
-        return (bvh, Vec::new());
+        return (vec![Node::EMPTY], 0, Vec::new());
     }
     let b = binary(&padded_boxes(tris));
     let plan = Plan::new(&b);
     let mut nodes = Vec::with_capacity(b.nodes.len() / 4 + 1);
     let (_, stack_need) = collapse(&b, &plan, 0, &mut nodes);
-    (Bvh { nodes, stack_need }, b.primitive_indices)
+    (nodes, stack_need, b.primitive_indices)
 }
 
 /// The triangles' bounding boxes, padded by a few ulps of the scene's extent: obvhs' slab test

@@ -71,61 +71,89 @@ impl WoopRay {
         self.intersect_soa(&SoaTri::new(v), tmin, tmax)
     }
 
-    /// [`WoopRay::intersect`] on the SIMD layout: the sheared vertices `x' = v[kx] − sx v[kz]`,
-    /// `y' = v[ky] − sy v[kz]`, `z' = sz v[kz]` (relative to the origin) of all three vertices at
-    /// once, then the three edge functions at once.
+    /// [`WoopRay::intersect`] on the SIMD layout: the sheared vertices of all three vertices at
+    /// once ([`WoopRay::shear`]), then the three edge functions at once.
     #[inline(always)]
     pub fn intersect_soa(&self, tri: &SoaTri, tmin: f32, tmax: f32) -> Option<(f32, f32, f32)> {
+        let (px, py, pz) = self.shear(tri);
+        let e = edge_functions(px, py);
+        let (u, v, w) = if e.cmpeq(Vec4::ZERO).bitmask() & 7 == 0 {
+            // No edge function is zero: the point is inside (or the triangle seen from behind)
+            // iff all three have one sign, one mask test instead of six compare-and-branches.
+            // (A NaN lane counts as positive here and as neither sign in the general test
+            // below; either way `det` is NaN and `hit` returns `None`.)
+            let neg = e.cmplt(Vec4::ZERO).bitmask() & 7;
+            if neg != 0 && neg != 7 {
+                return None;
+            }
+            (e.x, e.y, e.z)
+        } else {
+            // On an edge in single precision: decide in double precision (watertight).
+            let (u, v, w) = edge_functions_f64(px, py);
+            if (u < 0.0 || v < 0.0 || w < 0.0) && (u > 0.0 || v > 0.0 || w > 0.0) {
+                return None;
+            }
+            (u, v, w)
+        };
+        hit(u, v, w, pz, tmin, tmax)
+    }
+
+    /// The vertices of `tri` relative to the ray origin, sheared so that the ray runs along
+    /// `+z`: `x' = v[kx] − sx v[kz]`, `y' = v[ky] − sy v[kz]`, `z' = sz v[kz]`, the three
+    /// vertices in lanes 0, 1, 2.
+    #[inline(always)]
+    fn shear(&self, tri: &SoaTri) -> (Vec4, Vec4, Vec4) {
         // SAFETY: `k` is one of the constant permutations of `WoopRay::new`, so each entry is
         // below 3 (indexing without the bounds checks).
         let row = |a: usize| unsafe { *tri.c.get_unchecked(a) };
         let dz = row(self.k[2]) - self.o[2];
         let px = (row(self.k[0]) - self.o[0]) - self.s[0] * dz;
         let py = (row(self.k[1]) - self.o[1]) - self.s[1] * dz;
-        let pz = self.s[2] * dz;
-        // Lanes 0, 1, 2 of `e`: the edge functions u = c.x b.y − c.y b.x (weight of v0),
-        // v = a.x c.y − a.y c.x (of v1), w = b.x a.y − b.y a.x (of v2), with a, b, c the
-        // sheared vertices (lanes 0, 1, 2 of px, py, pz).
-        let e = px.zxyw() * py.yzxw() - py.zxyw() * px.yzxw();
-        let (mut u, mut vv, mut w) = (e.x, e.y, e.z);
-        if e.cmpeq(Vec4::ZERO).bitmask() & 7 == 0 {
-            // No edge function is zero: the point is inside (or the triangle seen from behind)
-            // iff all three have one sign, one mask test instead of six compare-and-branches.
-            // (A NaN lane counts as positive here and as neither sign in the general test
-            // below; either way `det` is NaN and the test returns `None`.)
-            let neg = e.cmplt(Vec4::ZERO).bitmask() & 7;
-            if neg != 0 && neg != 7 {
-                return None;
-            }
-        } else {
-            // On an edge in single precision: decide in double precision (watertight).
-            let (ax, ay, bx, by, cx, cy) = (
-                px.x as f64,
-                py.x as f64,
-                px.y as f64,
-                py.y as f64,
-                px.z as f64,
-                py.z as f64,
-            );
-            u = (cx * by - cy * bx) as f32;
-            vv = (ax * cy - ay * cx) as f32;
-            w = (bx * ay - by * ax) as f32;
-            if (u < 0.0 || vv < 0.0 || w < 0.0) && (u > 0.0 || vv > 0.0 || w > 0.0) {
-                return None;
-            }
-        }
-        let det = u + vv + w;
-        if det == 0.0 {
-            return None;
-        }
-        let inv = 1.0 / det;
-        let t = (u * pz.x + vv * pz.y + w * pz.z) * inv;
-        if !(t > tmin && t < tmax) {
-            return None;
-        }
-        // u weights v0, vv weights v1, w weights v2.
-        Some((t, vv * inv, w * inv))
+        (px, py, self.s[2] * dz)
     }
+}
+
+/// Lanes 0, 1, 2: the edge functions `u = c.x b.y − c.y b.x` (weight of v0), `v = a.x c.y −
+/// a.y c.x` (of v1), `w = b.x a.y − b.y a.x` (of v2), with `a, b, c` the sheared vertices
+/// (lanes 0, 1, 2 of `px`, `py`).
+#[inline(always)]
+fn edge_functions(px: Vec4, py: Vec4) -> Vec4 {
+    px.zxyw() * py.yzxw() - py.zxyw() * px.yzxw()
+}
+
+/// [`edge_functions`] in double precision (exact for single-precision inputs), rounded to
+/// single precision.
+#[inline(always)]
+fn edge_functions_f64(px: Vec4, py: Vec4) -> (f32, f32, f32) {
+    let (ax, ay, bx, by, cx, cy) = (
+        px.x as f64,
+        py.x as f64,
+        px.y as f64,
+        py.y as f64,
+        px.z as f64,
+        py.z as f64,
+    );
+    (
+        (cx * by - cy * bx) as f32,
+        (ax * cy - ay * cx) as f32,
+        (bx * ay - by * ax) as f32,
+    )
+}
+
+/// `(t, b1, b2)` from edge functions `(u, v, w)` of one sign and the sheared depths `pz`, if
+/// `tmin < t < tmax` (`u` weights v0, `v` v1, `w` v2).
+#[inline(always)]
+fn hit(u: f32, v: f32, w: f32, pz: Vec4, tmin: f32, tmax: f32) -> Option<(f32, f32, f32)> {
+    let det = u + v + w;
+    if det == 0.0 {
+        return None;
+    }
+    let inv = 1.0 / det;
+    let t = (u * pz.x + v * pz.y + w * pz.z) * inv;
+    if !(t > tmin && t < tmax) {
+        return None;
+    }
+    Some((t, v * inv, w * inv))
 }
 
 #[cfg(test)]
@@ -156,39 +184,17 @@ pub(super) mod tests {
     /// both the single- and double-precision edges (the test checks the one-mask version
     /// against it).
     fn intersect_reference(w: &WoopRay, tri: &SoaTri, tmin: f32, tmax: f32) -> Option<[u32; 3]> {
-        let row = |a: usize| tri.c[a];
-        let dz = row(w.k[2]) - w.o[2];
-        let px = (row(w.k[0]) - w.o[0]) - w.s[0] * dz;
-        let py = (row(w.k[1]) - w.o[1]) - w.s[1] * dz;
-        let pz = w.s[2] * dz;
-        let e = px.zxyw() * py.yzxw() - py.zxyw() * px.yzxw();
-        let (mut u, mut vv, mut ww) = (e.x, e.y, e.z);
-        if e.cmpeq(Vec4::ZERO).bitmask() & 7 != 0 {
-            let (ax, ay, bx, by, cx, cy) = (
-                px.x as f64,
-                py.x as f64,
-                px.y as f64,
-                py.y as f64,
-                px.z as f64,
-                py.z as f64,
-            );
-            u = (cx * by - cy * bx) as f32;
-            vv = (ax * cy - ay * cx) as f32;
-            ww = (bx * ay - by * ax) as f32;
-        }
-        if (u < 0.0 || vv < 0.0 || ww < 0.0) && (u > 0.0 || vv > 0.0 || ww > 0.0) {
+        let (px, py, pz) = w.shear(tri);
+        let e = edge_functions(px, py);
+        let (u, v, ww) = if e.cmpeq(Vec4::ZERO).bitmask() & 7 != 0 {
+            edge_functions_f64(px, py)
+        } else {
+            (e.x, e.y, e.z)
+        };
+        if (u < 0.0 || v < 0.0 || ww < 0.0) && (u > 0.0 || v > 0.0 || ww > 0.0) {
             return None;
         }
-        let det = u + vv + ww;
-        if det == 0.0 {
-            return None;
-        }
-        let inv = 1.0 / det;
-        let t = (u * pz.x + vv * pz.y + ww * pz.z) * inv;
-        if !(t > tmin && t < tmax) {
-            return None;
-        }
-        Some([t.to_bits(), (vv * inv).to_bits(), (ww * inv).to_bits()])
+        hit(u, v, ww, pz, tmin, tmax).map(|(t, b1, b2)| [t, b1, b2].map(f32::to_bits))
     }
 
     /// The one-mask sign test returns the reference test's answers bit for bit: random
@@ -242,10 +248,8 @@ pub(super) mod tests {
                 );
                 hits += got.is_some() as u32;
             }
-            let dz = tri.c[w.k[2]] - w.o[2];
-            let px = (tri.c[w.k[0]] - w.o[0]) - w.s[0] * dz;
-            let py = (tri.c[w.k[1]] - w.o[1]) - w.s[1] * dz;
-            let e = px.zxyw() * py.yzxw() - py.zxyw() * px.yzxw();
+            let (px, py, _) = w.shear(&tri);
+            let e = edge_functions(px, py);
             exact_edges += (e.cmpeq(Vec4::ZERO).bitmask() & 7 != 0) as u32;
         }
         assert!(

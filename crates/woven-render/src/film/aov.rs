@@ -73,35 +73,28 @@ impl Aov {
     /// Layer name (for EXR: `albedo.R`, `N.X`, `Z`, ...); empty for the depth `Z`, which is a
     /// top-level channel as Blender, Nuke and tev expect.
     pub fn name(self) -> &'static str {
-        match self {
-            Aov::Albedo => "albedo",
-            Aov::Normal => "N",
-            Aov::Depth => "",
-            Aov::Uv => "uv",
-            Aov::YarnNormal => "yarn_N",
-            Aov::YarnFamily => "yarn_family",
-            Aov::YarnId => "yarn_id",
-            Aov::LateralPhase => "s",
-            Aov::Attenuation => "tau",
-            Aov::GapMask => "gap",
-            Aov::UvOffset => "uv_offset",
-        }
+        self.names().1
     }
 
     /// The name users type (`--aov albedo,normal,tau`).
     pub const fn key(self) -> &'static str {
+        self.names().0
+    }
+
+    /// `(key, layer name)`.
+    const fn names(self) -> (&'static str, &'static str) {
         match self {
-            Aov::Albedo => "albedo",
-            Aov::Normal => "normal",
-            Aov::Depth => "depth",
-            Aov::Uv => "uv",
-            Aov::YarnNormal => "yarn_normal",
-            Aov::YarnFamily => "yarn_family",
-            Aov::YarnId => "yarn_id",
-            Aov::LateralPhase => "s",
-            Aov::Attenuation => "tau",
-            Aov::GapMask => "gap",
-            Aov::UvOffset => "uv_offset",
+            Aov::Albedo => ("albedo", "albedo"),
+            Aov::Normal => ("normal", "N"),
+            Aov::Depth => ("depth", ""),
+            Aov::Uv => ("uv", "uv"),
+            Aov::YarnNormal => ("yarn_normal", "yarn_N"),
+            Aov::YarnFamily => ("yarn_family", "yarn_family"),
+            Aov::YarnId => ("yarn_id", "yarn_id"),
+            Aov::LateralPhase => ("s", "s"),
+            Aov::Attenuation => ("tau", "tau"),
+            Aov::GapMask => ("gap", "gap"),
+            Aov::UvOffset => ("uv_offset", "uv_offset"),
         }
     }
 

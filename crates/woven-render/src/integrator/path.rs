@@ -121,7 +121,7 @@ fn surface<const AOV: bool>(
             let HitBsdf::$variant(b) = &bh.bsdf else {
                 unreachable!()
             };
-            v.vertex::<_, AOV>(b, &bh, st, sampler, counters, primary)
+            v.scatter::<_, AOV>(b, &bh, st, sampler, counters, primary)
         }};
     }
     macro_rules! absorb {
@@ -130,14 +130,7 @@ fn surface<const AOV: bool>(
             if !AOV {
                 primary.hit |= st.bounces == 0;
             } else if !primary.hit && st.bounces == 0 {
-                *primary = Primary {
-                    hit: true,
-                    albedo: Vec3::ZERO,
-                    normal: ctx.geometric_normal * ctx.geometric_normal.dot(ctx.wo).signum(),
-                    depth: st.travelled,
-                    uv: ctx.uv,
-                    ..*primary
-                };
+                primary.record_emitter(ctx, st.travelled);
             }
             false
         }};

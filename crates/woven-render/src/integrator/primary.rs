@@ -2,7 +2,10 @@
 
 use glam::Vec3;
 
+use crate::bsdf::HitBsdf;
 use crate::film::Aov;
+use crate::hit::HitContext;
+use crate::material::BsdfAtHit;
 
 /// What the camera ray saw at its first non-null surface (for the AOVs).
 #[derive(Clone, Copy, Debug, Default)]
@@ -19,6 +22,51 @@ pub(crate) struct Primary {
 }
 
 impl Primary {
+    /// Records the first scattering vertex, with BSDF `bh` at `ctx`, `depth` along the path.
+    #[inline(always)]
+    pub(crate) fn record_scatter(&mut self, bh: &BsdfAtHit<'_>, ctx: &HitContext, depth: f32) {
+        let (n, woven) = match &bh.bsdf {
+            HitBsdf::Woven(y) => {
+                let h = y.hit();
+                let debug = WovenDebug {
+                    yarn_normal: bh.frame.to_world(h.normal),
+                    family: match h.family {
+                        woven_core::YarnFamily::Warp => 1.0,
+                        woven_core::YarnFamily::Weft => 2.0,
+                    },
+                    yarn_id: h.yarn_id as f32,
+                    s: h.s,
+                    tau: y.attenuation(),
+                    uv_offset: y.uv_offset(),
+                };
+                (bh.frame.to_world(y.frame().n), debug)
+            }
+            _ => (bh.frame.n, WovenDebug::default()),
+        };
+        *self = Primary {
+            hit: true,
+            albedo: bh.bsdf.albedo().unwrap_or(Vec3::ZERO),
+            normal: if n.dot(ctx.wo) < 0.0 { -n } else { n },
+            depth,
+            uv: ctx.uv,
+            woven,
+            gap: self.gap,
+        };
+    }
+
+    /// Records an emitter met first, at `ctx`, `depth` along the path.
+    #[inline(always)]
+    pub(crate) fn record_emitter(&mut self, ctx: &HitContext, depth: f32) {
+        *self = Primary {
+            hit: true,
+            albedo: Vec3::ZERO,
+            normal: ctx.geometric_normal * ctx.geometric_normal.dot(ctx.wo).signum(),
+            depth,
+            uv: ctx.uv,
+            ..*self
+        };
+    }
+
     /// The value of AOV `a` for this record (the first `a.channels()` entries are used).
     #[inline]
     pub(crate) fn aov(&self, a: Aov) -> [f32; 3] {

@@ -5,10 +5,10 @@ use woven_core::Bsdf;
 use woven_core::lambert::Lambert;
 use woven_core::sampling::power_heuristic;
 
-use super::primary::{Primary, WovenDebug};
+use super::primary::Primary;
 use super::shadow::{ShadowCache, offset, transmittance, woven_shadow_factor};
 use super::state::{Counters, PathContext, PathState};
-use crate::bsdf::{ConductorBsdf, DielectricBsdf, HitBsdf, ThinDielectricBsdf};
+use crate::bsdf::{ConductorBsdf, DielectricBsdf, ThinDielectricBsdf};
 use crate::hit::SurfaceHit;
 use crate::material::BsdfAtHit;
 use crate::sampler::Sampler;
@@ -43,8 +43,8 @@ fn sample_light(
 }
 
 /// The BSDF-specific part of a scattering vertex: [`Vertex::scatter`] is compiled once per
-/// BSDF type, so the per-call `match` of [`HitBsdf`] (delta test, eval, pdf, sample, the woven
-/// shadow test) happens once per vertex instead of once per call.
+/// BSDF type, so the per-call `match` of [`crate::bsdf::HitBsdf`] (delta test, eval, pdf, sample,
+/// the woven shadow test) happens once per vertex instead of once per call.
 pub(super) trait VertexBsdf: Bsdf {
     /// A woven yarn point: the inter-yarn shadow factor applies (docs/model.md §8, paper §5.3,
     /// §6.3).
@@ -52,22 +52,32 @@ pub(super) trait VertexBsdf: Bsdf {
     /// [`Bsdf::sample`] reads its `uc` (lobe choice); when false the vertex skips that number
     /// of the stream instead of converting it (`tests::uc_free_bsdfs_ignore_uc`).
     const USES_UC: bool = true;
+
     /// Only delta lobes (no next-event estimation).
-    fn delta_only(&self) -> bool;
-    /// `(f · |cos θi|, pdf)` for a light sample; the pdf only where it comes with the value
-    /// (otherwise [`Bsdf::pdf`] is called when MIS needs it).
     #[inline(always)]
-    fn eval_for_light(&self, wo: Vec3, wi: Vec3, _delta_light: bool) -> (Vec3, Option<f32>) {
+    fn delta_only(&self) -> bool {
+        false
+    }
+
+    /// `(f · |cos θi|, pdf)` in one call, for BSDFs that compute both from shared terms.
+    #[inline(always)]
+    fn eval_with_pdf(&self, _wo: Vec3, _wi: Vec3) -> Option<(Vec3, f32)> {
+        None
+    }
+
+    /// `(f · |cos θi|, pdf)` for a light sample; the pdf only where it comes with the value
+    /// (otherwise [`Bsdf::pdf`] is called when MIS needs it; a delta light needs none).
+    #[inline(always)]
+    fn eval_for_light(&self, wo: Vec3, wi: Vec3, delta_light: bool) -> (Vec3, Option<f32>) {
+        if !delta_light && let Some((f, pdf)) = self.eval_with_pdf(wo, wi) {
+            return (f, Some(pdf));
+        }
         (self.eval(wo, wi), None)
     }
 }
 
 impl VertexBsdf for Lambert {
     const USES_UC: bool = false;
-    #[inline(always)]
-    fn delta_only(&self) -> bool {
-        false
-    }
 }
 
 impl VertexBsdf for ConductorBsdf {
@@ -78,13 +88,8 @@ impl VertexBsdf for ConductorBsdf {
     }
     /// Eval and pdf share the half vector, `D` and `Λ(wo)`.
     #[inline(always)]
-    fn eval_for_light(&self, wo: Vec3, wi: Vec3, delta_light: bool) -> (Vec3, Option<f32>) {
-        if delta_light {
-            (self.eval(wo, wi), None)
-        } else {
-            let (f, pdf) = self.eval_pdf(wo, wi);
-            (f, Some(pdf))
-        }
+    fn eval_with_pdf(&self, wo: Vec3, wi: Vec3) -> Option<(Vec3, f32)> {
+        Some(self.eval_pdf(wo, wi))
     }
 }
 
@@ -104,40 +109,27 @@ impl VertexBsdf for ThinDielectricBsdf {
 
 impl VertexBsdf for woven_core::woven::YarnPoint<'_> {
     const WOVEN: bool = true;
-    #[inline(always)]
-    fn delta_only(&self) -> bool {
-        false
-    }
     /// The BYSDF gives eval and pdf in one call.
     #[inline(always)]
-    fn eval_for_light(&self, wo: Vec3, wi: Vec3, delta_light: bool) -> (Vec3, Option<f32>) {
-        if delta_light {
-            (self.eval(wo, wi), None)
-        } else {
-            let (f, pdf) = self.eval_pdf(wo, wi);
-            (f, Some(pdf))
-        }
+    fn eval_with_pdf(&self, wo: Vec3, wi: Vec3) -> Option<(Vec3, f32)> {
+        Some(self.eval_pdf(wo, wi))
     }
 }
 
-impl VertexBsdf for crate::bsdf::ExplicitYarnHit<'_> {
-    #[inline(always)]
-    fn delta_only(&self) -> bool {
-        false
-    }
-}
+impl VertexBsdf for crate::bsdf::ExplicitYarnHit<'_> {}
 
-/// A scattering vertex of the path: what [`Vertex::vertex`] reads besides the path state.
+/// A scattering vertex of the path: what [`Vertex::scatter`] reads besides the path state.
 pub(super) struct Vertex<'a, 's> {
     pub(super) cx: &'a PathContext<'s>,
     pub(super) hit: &'a SurfaceHit,
 }
 
 impl<'s> Vertex<'_, 's> {
-    /// A scattering vertex with BSDF `b` (the variant inside `bh.bsdf`): the primary-hit
-    /// record, the depth cap, then [`Vertex::scatter`]. False when the path ends here.
+    /// The scattering vertex with BSDF `b` (the variant inside `bh.bsdf`): the first-hit
+    /// record, the depth cap, next-event estimation, BSDF sampling and Russian roulette; updates
+    /// `st` for the next ray. False when the path ends here.
     #[inline(always)]
-    pub(super) fn vertex<B: VertexBsdf, const AOV: bool>(
+    pub(super) fn scatter<B: VertexBsdf, const AOV: bool>(
         &self,
         b: &B,
         bh: &BsdfAtHit<'_>,
@@ -146,56 +138,14 @@ impl<'s> Vertex<'_, 's> {
         counters: &mut Counters,
         primary: &mut Primary,
     ) -> bool {
-        let ctx = &self.hit.ctx;
         if !AOV {
             primary.hit |= st.bounces == 0;
         } else if st.bounces == 0 && !primary.hit {
-            let (n, woven) = match &bh.bsdf {
-                HitBsdf::Woven(y) => {
-                    let h = y.hit();
-                    let debug = WovenDebug {
-                        yarn_normal: bh.frame.to_world(h.normal),
-                        family: match h.family {
-                            woven_core::YarnFamily::Warp => 1.0,
-                            woven_core::YarnFamily::Weft => 2.0,
-                        },
-                        yarn_id: h.yarn_id as f32,
-                        s: h.s,
-                        tau: y.attenuation(),
-                        uv_offset: y.uv_offset(),
-                    };
-                    (bh.frame.to_world(y.frame().n), debug)
-                }
-                _ => (bh.frame.n, WovenDebug::default()),
-            };
-            *primary = Primary {
-                hit: true,
-                albedo: bh.bsdf.albedo().unwrap_or(Vec3::ZERO),
-                normal: if n.dot(ctx.wo) < 0.0 { -n } else { n },
-                depth: st.travelled,
-                uv: ctx.uv,
-                woven,
-                gap: primary.gap,
-            };
+            primary.record_scatter(bh, &self.hit.ctx, st.travelled);
         }
         if st.bounces >= self.cx.opts.max_depth {
             return false;
         }
-        self.scatter::<B, AOV>(b, bh, st, sampler, counters, primary)
-    }
-
-    /// Next-event estimation and BSDF sampling at the vertex with BSDF `b` (the vertex's
-    /// `bh.bsdf`, unwrapped); updates `st` for the next ray. False when the path ends here.
-    #[inline(always)]
-    fn scatter<B: VertexBsdf, const AOV: bool>(
-        &self,
-        b: &B,
-        bh: &BsdfAtHit<'_>,
-        st: &mut PathState,
-        sampler: &mut Sampler,
-        counters: &mut Counters,
-        primary: &mut Primary,
-    ) -> bool {
         let (scene, hit, opts) = (self.cx.scene, self.hit, self.cx.opts);
         let frame = &bh.frame;
         let ctx = &hit.ctx;
