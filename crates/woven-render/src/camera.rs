@@ -116,8 +116,7 @@ impl Camera {
         Ok(())
     }
 
-    /// A primary ray `(origin, unit direction)` through the image-plane point `film` in
-    /// `[0, 1]²` (`(0, 0)` top-left), with lens sample `u_lens`. Call only on a validated camera.
+    /// [`RayGenerator::generate_ray`] of this camera (tests).
     #[cfg(test)]
     pub(crate) fn generate_ray(
         &self,
@@ -129,8 +128,8 @@ impl Camera {
         self.prepare(basis, aspect).generate_ray(film, u_lens)
     }
 
-    /// The per-render constants of [`Camera::generate_ray`] (the field-of-view tangent is
-    /// computed once here instead of once per sample).
+    /// The camera with its per-render constants (the field-of-view tangent is computed once
+    /// here instead of once per sample).
     #[inline]
     pub(crate) fn prepare(&self, basis: &CameraBasis, aspect: f32) -> RayGenerator {
         let (kind, th) = match *self {
@@ -188,7 +187,8 @@ impl RayGenerator {
         matches!(self.kind, GenKind::Lens { .. })
     }
 
-    /// See [`Camera::generate_ray`].
+    /// A primary ray `(origin, unit direction)` through the image-plane point `film` in
+    /// `[0, 1]²` (`(0, 0)` top-left), with lens sample `u_lens`. Call only on a validated camera.
     #[inline(always)]
     pub(crate) fn generate_ray(&self, film: Vec2, u_lens: Vec2) -> (Vec3, Vec3) {
         let (basis, aspect, th) = (&self.basis, self.aspect, self.th);

@@ -1,7 +1,7 @@
 //! Rendering entry point: progressive passes of tiles over a rayon pool, a time budget, a
 //! cancel flag and a progress callback.
 //!
-//! Determinism: every pixel sample `i` of pixel `(x, y)` uses its own [`Sampler`] seeded by
+//! Determinism: every pixel sample `i` of pixel `(x, y)` uses its own [`crate::sampler::Sampler`] seeded by
 //! `(seed, x, y, i)`, the filter is importance-sampled (each pixel owns its samples), and each
 //! pixel accumulates its samples in index order, so the image is bit-identical for any thread
 //! count and tile size.

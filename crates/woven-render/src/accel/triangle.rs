@@ -65,14 +65,15 @@ impl WoopRay {
         }
     }
 
-    /// `(t, b1, b2)` of the hit with `p = (1−b1−b2) v0 + b1 v1 + b2 v2`, if `tmin < t < tmax`.
+    /// [`WoopRay::intersect_soa`] on a triangle given by its vertices.
     #[cfg(test)]
     pub fn intersect(&self, v: &[Vec3A; 3], tmin: f32, tmax: f32) -> Option<(f32, f32, f32)> {
         self.intersect_soa(&SoaTri::new(v), tmin, tmax)
     }
 
-    /// [`WoopRay::intersect`] on the SIMD layout: the sheared vertices of all three vertices at
-    /// once ([`WoopRay::shear`]), then the three edge functions at once.
+    /// `(t, b1, b2)` of the hit with `p = (1−b1−b2) v0 + b1 v1 + b2 v2`, if `tmin < t < tmax`:
+    /// the sheared vertices of all three vertices at once ([`WoopRay::shear`]), then the three
+    /// edge functions at once.
     #[inline(always)]
     pub fn intersect_soa(&self, tri: &SoaTri, tmin: f32, tmax: f32) -> Option<(f32, f32, f32)> {
         let (px, py, pz) = self.shear(tri);

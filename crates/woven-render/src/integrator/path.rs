@@ -81,7 +81,7 @@ fn add_escaped(cx: &PathContext<'_>, st: &mut PathState) {
     }
 }
 
-/// The path meets the surface of `hit`: its material's [`SurfaceEvent`], then a scattering
+/// The path meets the surface of `hit`: its material's [`crate::material::SurfaceEvent`], then a scattering
 /// vertex, a null event (the ray continues unchanged) or the end of the path at an emitter.
 /// Updates `st` for the next ray; false when the path ends.
 #[inline(always)]
