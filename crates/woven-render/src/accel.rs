@@ -10,9 +10,10 @@
 //! for every other CPU, where the same test runs in two halves of four lanes. Both give the same
 //! bits.
 //!
-//! Every query skips one slot (the triangle a ray leaves) and takes `tmin > 0`, so that a ray
-//! cannot hit the surface it starts on; a `−0.0` direction component is made `+0.0` first, so
-//! that both zeros take the same path through the box and triangle tests.
+//! Every query skips one slot (the triangle a ray leaves) and accepts only hits with `t > tmin`
+//! (strictly), so that a ray cannot hit the surface it starts on; a `−0.0` direction component
+//! is made `+0.0` first, so that both zeros take the same path through the box and triangle
+//! tests.
 
 mod build;
 mod bvh;
@@ -33,7 +34,7 @@ pub(crate) struct Accel {
     pub tris: Vec<[Vec3A; 3]>,
     /// Slot → global triangle id (index into the scene's flattened triangle list).
     pub slot_to_tri: Vec<u32>,
-    /// The CPU runs AVX2: the traversals are the ones compiled for it.
+    /// The CPU runs AVX2 (always false off x86-64): the traversals are the ones compiled for it.
     avx2: bool,
 }
 
@@ -96,13 +97,15 @@ impl Accel {
     ) -> Option<(u32, f32, f32, f32)> {
         let q = query(o, d, tmin, skip);
         let mut best = (tmax, 0.0f32, 0.0f32, u32::MAX);
-        #[cfg(target_arch = "x86_64")]
         if self.avx2 {
             // SAFETY: `avx2` is set only when the CPU supports AVX2.
-            unsafe { closest_avx2(&self.bvh, &q, &mut best) };
-            return (best.3 != u32::MAX).then_some((best.3, best.0, best.1, best.2));
+            #[cfg(target_arch = "x86_64")]
+            unsafe {
+                closest_avx2(&self.bvh, &q, &mut best)
+            };
+        } else {
+            self.closest_portable(&q, &mut best);
         }
-        self.closest_portable(&q, &mut best);
         (best.3 != u32::MAX).then_some((best.3, best.0, best.1, best.2))
     }
 
@@ -110,9 +113,9 @@ impl Accel {
     #[inline(always)]
     pub fn occluded(&self, o: Vec3, d: Vec3, tmin: f32, tmax: f32, skip: u32) -> bool {
         let q = query(o, d, tmin, skip);
-        #[cfg(target_arch = "x86_64")]
         if self.avx2 {
             // SAFETY: `avx2` is set only when the CPU supports AVX2.
+            #[cfg(target_arch = "x86_64")]
             return unsafe { occluded_avx2(&self.bvh, &q, tmax) };
         }
         self.occluded_portable(&q, tmax)
