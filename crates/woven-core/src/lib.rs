@@ -114,7 +114,7 @@
 //!
 //! Also public, for this crate's renderer and any other: the direction warps of [`sampling`]
 //! (each sampler above its pdf), the GGX microfacet distribution [`Ggx`], the Lambertian
-//! [`Lambert`], and the explicit swept-tube [`reference`] (exact intersection, tessellation and
+//! [`Lambert`], and the explicit swept-tube [`reference`](mod@reference) (exact intersection, tessellation and
 //! the explicit-yarn shading) that the surface model is measured against. With the feature
 //! `testing`, the [`testing`] harness checks any [`Bsdf`] with the statistics this crate's own
 //! tests use (chi-square, white furnace, reciprocity).

@@ -1,8 +1,10 @@
 //! The one place where transcendental functions come from.
 //!
-//! With the `std` feature the platform's maths library is used (several times faster than libm
-//! for `sin`/`cos`, see `dependencies.md`); without it, `libm`. Nothing else in the crate calls
-//! `f32::sin` and friends directly, so the crate builds for `no_std` targets.
+//! Two kinds: the platform's maths library with the `std` feature (several times faster than
+//! libm for `sin`/`cos`) and `libm` without it — nothing else in the crate calls `f32::sin` and
+//! friends directly, so the crate builds for `no_std` targets; and short branch-free
+//! polynomials for per-sample code (angles in turns, `ln` on `[1, 2]`, `exp`, two or four
+//! arguments in SSE lanes), each with its accuracy stated and tested beside its user.
 
 #![allow(missing_docs)]
 
@@ -113,9 +115,8 @@ pub(crate) const PI: f32 = core::f32::consts::PI;
 pub(crate) const TAU: f32 = core::f32::consts::TAU;
 pub(crate) const INV_PI: f32 = core::f32::consts::FRAC_1_PI;
 
-// ---- Appended by the fibre-detail lookup (helper F, session 2): branch-free polynomial
-// trigonometry in *turns* (1 turn = 2π), for per-sample code whose angles are texture
-// coordinates or twist phases. Accuracy is tested in `tests/fibre_lookup.rs`.
+// Branch-free polynomial trigonometry in *turns* (1 turn = 2π), for per-sample code whose angles
+// are texture coordinates or twist phases (accuracy tested in `fibre/tests/lookup.rs`).
 
 /// `x − round(x)` for `f64`, in `[−1/2, 1/2]`: a phase in turns reduced to one turn, by the
 /// float-magic rounding (exact for `|x| < 2^51`; beyond, where `x` has no fractional bits left,
@@ -184,13 +185,13 @@ pub(crate) fn atan2_turns(y: f32, x: f32) -> f32 {
     if y < 0.0 { -a } else { a }
 }
 
-// ---- Appended by helper B3 (session 3): short polynomials for per-sample shading code.
+// Short polynomials for per-sample shading code.
 
 #[cfg(test)]
-/// `ln x` for `x ∈ [1, 2]` (the double-layer path factor `ln(2 − |s|)`, model.md §6), without a
+/// `ln x` for `x ∈ [1, 2]` (the double-layer path factor `ln(2 − |s|)`, docs/model.md §6), without a
 /// libm call: `ln x = 2 atanh z`, `z = (x − 1)/(x + 1) ∈ [0, 1/3]`, odd series to `z¹³`
 /// (truncation error < 1e-8). Absolute error ≲ 2e-7 over `[1, 2]` (measured 1.3e-7, tested in
-/// `tests/woven_material.rs`); arguments outside `[1, 2]` are clamped into it.
+/// `woven/tests/material.rs`); arguments outside `[1, 2]` are clamped into it.
 #[inline(always)]
 pub(crate) fn ln_1_2(x: f32) -> f32 {
     let x = x.clamp(1.0, 2.0);
@@ -203,13 +204,11 @@ pub(crate) fn ln_1_2(x: f32) -> f32 {
     2.0 * z * p
 }
 
-// ---- Appended by helper B4 (session 3): two `sin_cos_turns` in one set of SSE lanes.
-
 /// [`sin_cos_turns`] of two arguments at once: the quadrant reduction per argument as there,
 /// the four polynomials (`sin`, `cos` of each) evaluated in the four lanes of one `Vec4`
 /// (Horner, the same IEEE operations in the same order per lane as the scalar form), so each
-/// pair is bit-identical to [`sin_cos_turns`] (tested in `tests/fibre_lookup.rs`). Used by the
-/// fibre lookup for its two length phases (model.md §4.4).
+/// pair is bit-identical to [`sin_cos_turns`] (tested in `fibre/tests/lookup.rs`). Used by the
+/// fibre lookup for its two length phases (docs/model.md §4.4).
 #[inline(always)]
 pub(crate) fn sin_cos_turns2(t0: f32, t1: f32) -> ((f32, f32), (f32, f32)) {
     use glam::Vec4;
@@ -246,8 +245,8 @@ pub(crate) fn sin_cos_turns2(t0: f32, t1: f32) -> ((f32, f32), (f32, f32)) {
 
 /// [`atan2_turns`] with plain comparisons in place of the NaN-aware `f32::min`/`max` (one
 /// `minss`/`maxss` each instead of a NaN fix-up sequence): the same value bit for bit whenever
-/// neither argument is NaN (tested in `tests/fibre_lookup.rs`); a NaN argument gives an
-/// unspecified value (no panic). Used by the fibre lookup (model.md §4.4).
+/// neither argument is NaN (tested in `fibre/tests/lookup.rs`); a NaN argument gives an
+/// unspecified value (no panic). Used by the fibre lookup (docs/model.md §4.4).
 #[inline(always)]
 pub(crate) fn atan2_turns_finite(y: f32, x: f32) -> f32 {
     const TAN_PI_8: f32 = 0.414_213_57;
@@ -283,8 +282,8 @@ pub(crate) fn atan2_turns_finite(y: f32, x: f32) -> f32 {
 /// `(e^{x0}, e^{x1})` for `x ∈ [−87, 88]` (arguments outside are clamped into it), without a
 /// libm call: Cody–Waite reduction `x = k ln 2 + r`, `|r| ≤ ln 2 / 2`, degree-7 Taylor series of
 /// `e^r` (truncation error < 1e-8) in two SSE lanes, `2^k` built from the exponent bits.
-/// Relative error ≲ 3e-7 (measured and tested in `tests/woven_fibre.rs`). Used for the two
-/// attenuations `τ_S`, `τ_B` of a yarn point (model.md §6).
+/// Relative error ≲ 3e-7 (measured and tested in `woven/tests/fibre_detail.rs`). Used for the two
+/// attenuations `τ_S`, `τ_B` of a yarn point (docs/model.md §6).
 #[inline(always)]
 pub(crate) fn exp_pair(x0: f32, x1: f32) -> (f32, f32) {
     use glam::Vec4;
@@ -314,7 +313,7 @@ pub(crate) fn exp_pair(x0: f32, x1: f32) -> (f32, f32) {
 
 /// [`ln_1_2`] of two arguments in two SSE lanes: the same IEEE operations in the same order per
 /// lane, so each value is bit-identical to [`ln_1_2`] for every non-NaN argument (tested in
-/// `tests/woven_fibre.rs`). The two layers' path factors of a yarn point (model.md §6).
+/// `woven/tests/fibre_detail.rs`). The two layers' path factors of a yarn point (docs/model.md §6).
 #[inline(always)]
 pub(crate) fn ln_1_2_pair(x0: f32, x1: f32) -> (f32, f32) {
     use glam::Vec4;

@@ -1,5 +1,5 @@
 //! Explicit swept tubes: an independent geometric reference for pattern mapping and parallax
-//! (model.md §10.2 "Fig. 4", Appendix A.1; paper §4.1, Fig. 4).
+//! (docs/model.md §10.2 "Fig. 4", Appendix A.1; paper §4.1, Fig. 4).
 //!
 //! The reference geometry is the union of tubes of radius `R_w` (warps) and `R_f` (wefts) swept
 //! along the model's own 3-D centrelines, in *cell space scaled to world*, with `z` up along the
@@ -9,7 +9,7 @@
 //! warp i:  (ξ, (i + ½) Δ_V, A · Y_w,i(ξ / Δ_U))        weft j:  ((j + ½) Δ_U, η, A · Y_f,j(η / Δ_V))
 //! ```
 //!
-//! with the C1 cosine rule `Y` of model.md §3.2, the sequences of §3.3 (warp `i` reads row `i`,
+//! with the C1 cosine rule `Y` of docs/model.md §3.2, the sequences of §3.3 (warp `i` reads row `i`,
 //! weft `j` reads column `j` complemented) and `A = (R_w + R_f)/2`. The centrelines are evaluated
 //! by this module's own code straight from the pattern bits (not by `weave::profile`; a test
 //! checks that the two agree). **Shared centrelines are intended: the tubes validate the surface
@@ -27,7 +27,7 @@
 //! [`TubeSet::tessellate`] turns the tubes into a triangle mesh (rings of vertices around the
 //! centreline, capped ends) for the renderer's explicit-yarn mode and the CLI's OBJ export.
 //! [`shading`] is that mode's BSDF: entry and exit vertices on the tubes, the BYSDF lobes at
-//! each and Beer–Lambert attenuation inside (model.md §5.11).
+//! each and Beer–Lambert attenuation inside (docs/model.md §5.11).
 
 mod centreline;
 mod dvec;

@@ -1,4 +1,4 @@
-//! A statistical test harness for any [`Bsdf`] (feature `testing`, needs `std`).
+//! A statistical test harness for any [`Bsdf`](crate::Bsdf) (feature `testing`, needs `std`).
 //!
 //! * [`chi_square`]: goodness of fit of `sample` against `pdf` over the whole sphere, in
 //!   equal-area cells (uniform in `cos θ` × uniform in `φ`), the pdf integrated per cell by

@@ -6,6 +6,7 @@ use glam::{Vec2, Vec3};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use woven_core::reference::{TubeParams, TubeSet};
+use woven_core::testing::Pcg32;
 use woven_core::{
     Face, MeshPoint, ParallaxMode, Resolved, TwoStepReading, WeavePattern, WovenMaterial,
     WovenParams, YarnTop,
@@ -82,11 +83,8 @@ fn resolve_and_shadow_allocate_nothing() {
             })
         })
         .collect();
-    let mut state = 1u32;
-    let mut f = move || {
-        state = state.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
-        (state >> 8) as f32 / (1u32 << 24) as f32
-    };
+    let mut rng = Pcg32::new(1, 0);
+    let mut f = move || rng.f32();
     let (n, (yarns, lit)) = allocations_in(|| {
         let mut yarns = 0usize;
         let mut lit = 0.0f32;

@@ -6,21 +6,8 @@ use glam::Vec3;
 use std::collections::HashMap;
 use woven_core::YarnFamily;
 use woven_core::reference::{ReferenceError, TubeMesh, TubeParams, TubeSet};
+use woven_core::testing::Pcg32;
 use woven_core::{Face, WeavePattern};
-
-struct Rng(u64);
-impl Rng {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    fn f32(&mut self) -> f32 {
-        (self.next_u64() >> 40) as f32 / (1u64 << 24) as f32
-    }
-}
 
 /// Möller–Trumbore, double-sided; the nearest `t > 1e-6`.
 fn mesh_hit(mesh: &TubeMesh, o: Vec3, d: Vec3) -> Option<(f32, usize)> {
@@ -224,7 +211,7 @@ fn vertices_sit_on_the_tubes_and_the_mesh_is_closed_and_outward() {
 
 #[test]
 fn rays_on_the_mesh_agree_with_the_exact_tubes() {
-    let mut rng = Rng(99);
+    let mut rng = Pcg32::new(99, 0);
     for (name, p, params) in plain_cases() {
         let tubes = TubeSet::new(&p, params).unwrap();
         let (along, around) = (12u32, 24u32);

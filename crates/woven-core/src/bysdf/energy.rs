@@ -1,5 +1,5 @@
 //! Upper bounds of the specular lobes' directional albedos, tabulated once per yarn family: the
-//! energy-normalised combination's factor `q` and the specular compensation lobe (model.md §5.8).
+//! energy-normalised combination's factor `q` and the specular compensation lobe (docs/model.md §5.8).
 
 use super::fresnel::fresnel_dielectric;
 use super::ggx::{Ggx, reflect};

@@ -1,5 +1,5 @@
 //! The per-family, per-material part of the BYSDF: the four lobes, the splits and the energy
-//! tables, built once from a [`YarnAppearance`] (model.md §5).
+//! tables, built once from a [`YarnAppearance`] (docs/model.md §5).
 
 use super::energy::{C2_N, EnergyTable, MU_N};
 use super::ggx::Ggx;
@@ -8,7 +8,7 @@ use super::params::{CombineMode, YarnAppearance};
 use crate::error::ParamError;
 use glam::{Vec2, Vec3};
 
-/// Luminance weights (model.md §1).
+/// Luminance weights (docs/model.md §1).
 #[inline(always)]
 pub(crate) fn lum(c: Vec3) -> f32 {
     0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z

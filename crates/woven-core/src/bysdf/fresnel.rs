@@ -1,9 +1,9 @@
 //! Dielectric Fresnel reflectance and the diffusion-dipole albedo inversion used by the body
-//! reflection lobe (model.md §5.2, §5.4).
+//! reflection lobe (docs/model.md §5.2, §5.4).
 
 use crate::math::{exp, safe_sqrt, sqrt};
 
-/// Unpolarised dielectric Fresnel reflectance (model.md §5.2) for a direction at `|cos| = c`
+/// Unpolarised dielectric Fresnel reflectance (docs/model.md §5.2) for a direction at `|cos| = c`
 /// to the (micro)normal on the outside of an interface with relative index `eta` (inside over
 /// outside). Total internal reflection (only possible for `eta < 1`) gives 1.
 #[inline]
@@ -19,13 +19,13 @@ pub(crate) fn fresnel_dielectric(cos_i: f32, eta: f32) -> f32 {
     0.5 * (rs * rs + rp * rp)
 }
 
-/// Diffuse Fresnel reflectance `F_dr(η)` (polynomial fit, model.md §5.4), clamped to `[0, 1]`.
+/// Diffuse Fresnel reflectance `F_dr(η)` (polynomial fit, docs/model.md §5.4), clamped to `[0, 1]`.
 #[inline]
 pub(crate) fn diffuse_fresnel(eta: f32) -> f32 {
     (-1.440 / (eta * eta) + 0.710 / eta + 0.668 + 0.0636 * eta).clamp(0.0, 1.0)
 }
 
-/// Total diffuse reflectance of the classical dipole, `R_d(α')` (model.md §5.4, \[C\]).
+/// Total diffuse reflectance of the classical dipole, `R_d(α')` (docs/model.md §5.4, \[C\]).
 #[inline]
 pub(crate) fn dipole_albedo(alpha_prime: f32, eta: f32) -> f32 {
     let fdr = diffuse_fresnel(eta).min(0.999_999);
@@ -51,7 +51,7 @@ pub(crate) fn invert_dipole_albedo(rho: f32, eta: f32) -> f32 {
 }
 
 #[cfg(test)]
-/// The KZP*24 code's 17-entry table of `α'` at `ρ = j / 15.99` (model.md §5.4), kept as a
+/// The KZP*24 code's 17-entry table of `α'` at `ρ = j / 15.99` (docs/model.md §5.4), kept as a
 /// regression reference for [`invert_dipole_albedo`].
 pub(crate) const CODE_ALPHA_PRIME_TABLE: [f32; 17] = [
     0.000100004,

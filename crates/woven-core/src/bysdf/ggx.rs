@@ -1,5 +1,5 @@
 //! Anisotropic GGX (Trowbridge–Reitz) microfacets with Smith masking and visible-normal
-//! sampling (model.md §5.2; Heitz 2018 for the sampler).
+//! sampling (docs/model.md §5.2; Heitz 2018 for the sampler).
 //!
 //! Everything is in the lobe's own frame (`z` = macro normal, `x` across the fibre, `y` along
 //! it); the view direction `w` is assumed on the `+z` side.
@@ -22,7 +22,7 @@ impl Ggx {
         }
     }
 
-    /// Normal distribution `D(m)` (model.md §5.2); 0 for `m_z ≤ 0`.
+    /// Normal distribution `D(m)` (docs/model.md §5.2); 0 for `m_z ≤ 0`.
     #[inline]
     pub fn d(&self, m: Vec3) -> f32 {
         if m.z <= 0.0 {

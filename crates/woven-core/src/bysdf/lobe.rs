@@ -1,8 +1,8 @@
-//! The four lobes of the BYSDF in the fibre frame (model.md §5.3–§5.6; paper §5.1, Eq. 2).
+//! The four lobes of the BYSDF in the fibre frame (docs/model.md §5.3–§5.6; paper §5.1, Eq. 2).
 //!
 //! Each lobe is written for `wo_z > 0` (the `*_up` functions: `f` without the cosine, the lobe's
 //! own pdf and sampler). The [`Bsdf`] implementations make every lobe usable on its own (and by
-//! the test harness): for `wo_z < 0` both directions are mirrored in `z` first (model.md §5.2),
+//! the test harness): for `wo_z < 0` both directions are mirrored in `z` first (docs/model.md §5.2),
 //! so every lobe is two-sided.
 
 use super::fresnel::fresnel_dielectric;
@@ -67,7 +67,7 @@ macro_rules! two_sided_bsdf {
     };
 }
 
-/// `f_x^S`: rough dielectric specular reflection at the entry point (model.md §5.3, \[C\]).
+/// `f_x^S`: rough dielectric specular reflection at the entry point (docs/model.md §5.3, \[C\]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct SpecularReflection {
     /// Colour `k_Sx` (RGB, each in `[0, 1]`).
@@ -121,7 +121,7 @@ impl SpecularReflection {
 two_sided_bsdf!(SpecularReflection);
 
 /// `f_y^S`, surface version: mirrored rough reflection through a thin rough slab
-/// (model.md §5.5 \[PROP\]): `wi` is on the far side, `w̃i = (wi_x, wi_y, −wi_z)`.
+/// (docs/model.md §5.5 \[PROP\]): `wi` is on the far side, `w̃i = (wi_x, wi_y, −wi_z)`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct SpecularTransmission {
     /// Colour `k_Sy` (RGB, each in `[0, 1]`).
@@ -176,7 +176,7 @@ impl SpecularTransmission {
 two_sided_bsdf!(SpecularTransmission);
 
 /// `f_x^B`: body reflection, single scattering plus the dipole's multiple scattering
-/// (model.md §5.4, \[C\] with the \[PROP\] blend weight `w = (wo_z + wi_z)/2`), made
+/// (docs/model.md §5.4, \[C\] with the \[PROP\] blend weight `w = (wo_z + wi_z)/2`), made
 /// energy-complete [PROP, this crate]:
 ///
 /// `f = s/π + m · [ (1 − w)/π + (1 − E(μo)) (1 − E(μi)) / (π (1 − E_avg)) ]`
@@ -266,7 +266,7 @@ impl BodyReflection {
 }
 two_sided_bsdf!(BodyReflection);
 
-/// `f_y^B`: body transmission `ρ_y / π` to the far side (model.md §5.6, \[C\]).
+/// `f_y^B`: body transmission `ρ_y / π` to the far side (docs/model.md §5.6, \[C\]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct BodyTransmission {
     /// Albedo `ρ_y` per channel, in `[0, 1]`.

@@ -20,7 +20,7 @@ fn check3(
 /// Smallest GGX roughness accepted (sharper lobes are outside what the tests cover).
 pub const MIN_ROUGHNESS: f32 = 0.05;
 
-/// How the four lobes are combined (model.md §5.8).
+/// How the four lobes are combined (docs/model.md §5.8).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum CombineMode {
@@ -35,7 +35,7 @@ pub enum CombineMode {
     Additive,
 }
 
-/// Appearance of one yarn family: the four lobes' parameters (model.md §2, §5, §6).
+/// Appearance of one yarn family: the four lobes' parameters (docs/model.md §2, §5, §6).
 ///
 /// Colours are linear RGB reflectances in `[0, 1]`; roughnesses are GGX `α` in
 /// `[MIN_ROUGHNESS, 1]`; extinctions are given times the yarn radius (dimensionless).

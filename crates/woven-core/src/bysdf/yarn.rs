@@ -1,5 +1,5 @@
 //! The BYSDF at one yarn point ([`YarnBsdf`]) and its `wo`-dependent terms ([`ViewTerms`]):
-//! lobe selection, `eval`, `pdf` and `sample` (model.md §5.7–§5.9; paper §5.1, §6.1).
+//! lobe selection, `eval`, `pdf` and `sample` (docs/model.md §5.7–§5.9; paper §5.1, §6.1).
 
 use super::family::FamilyLobes;
 use super::fresnel::fresnel_dielectric;
@@ -10,7 +10,7 @@ use crate::frame::Frame;
 use glam::{Vec2, Vec3};
 
 /// The BYSDF at one yarn point: the family's lobes plus the per-hit fibre frame, geometric
-/// normal, attenuations and AO (model.md §5). Directions in the mesh's local shading frame.
+/// normal, attenuations and AO (docs/model.md §5). Directions in the mesh's local shading frame.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct YarnBsdf<'a> {
     /// The family's lobes.
@@ -39,7 +39,7 @@ struct Weights {
     cy: f32,
 }
 
-/// The `wo`-dependent terms of a [`YarnBsdf`], computed once per path vertex (model.md §5.9:
+/// The `wo`-dependent terms of a [`YarnBsdf`], computed once per path vertex (docs/model.md §5.9:
 /// the lobe-selection probabilities depend on `wo` and the shading point only): the fibre
 /// frame's orientation, `wo` in the oriented fibre frame, the side of `n_g`, the lobe weights
 /// and probabilities (with `F(wo_z)`, `q(wo)` and the compensation's `g(wo)` inside), and both
@@ -289,7 +289,7 @@ impl<'a> YarnBsdf<'a> {
     }
 
     /// Sample for the `wo` of `v`: one lobe chosen with `uc` and `v`'s probabilities, then its
-    /// own sampler with `u` (model.md §5.9).
+    /// own sampler with `u` (docs/model.md §5.9).
     #[inline]
     pub(crate) fn sample_with(&self, v: &ViewTerms, uc: f32, u: Vec2) -> Option<BsdfSample> {
         let p = &v.p;

@@ -1,16 +1,16 @@
-//! Ply and fibre frames from the two 1D textures with twist (paper §4.2; model.md §4.4, §4.5).
+//! Ply and fibre frames from the two 1D textures with twist (paper §4.2; docs/model.md §4.4, §4.5).
 //!
 //! Yarn level: `θ_Y = ψ − k_p l − φ_yarn(id)` indexes the yarn texture (ply circles) → ply
 //! tangent (helix of the hit ply) and ply normal; ply level: `θ_F = ω_p − k_f l_p − φ_ply` indexes
 //! the ply texture (fibre circles) → fibre tangent and normal. `φ_yarn = 2π·hash(family, global
-//! id)` (SplitMix64, model.md §12 item 22) breaks repetition across tiles; `φ_ply` adds a hash of
-//! the ply index \[PROP\]. Twist phases are reduced modulo one turn in `f64` (model.md §1, §3.6).
+//! id)` (SplitMix64, docs/model.md §12 item 22) breaks repetition across tiles; `φ_ply` adds a hash of
+//! the ply index \[PROP\]. Twist phases are reduced modulo one turn in `f64` (docs/model.md §1, §3.6).
 //!
 //! ## How the lookup is evaluated
 //!
 //! [`FibreDetail::lookup_reference`] transcribes §4.4 literally. [`FibreDetail::lookup`] computes
-//! the same quantities with the algebra done at build time (measured: half the instructions;
-//! its distance to the reference is bounded in `tests/fibre_lookup.rs`):
+//! the same quantities with the algebra done at build time (about half the work;
+//! its distance to the reference is bounded in `fibre/tests/lookup.rs`):
 //! * phases are kept in *turns*; `f64` only for `k_p l`, `k_f l_p` and the hashes, reduced by
 //!   truncation; one `sin_cos_turns` of each twist phase, combined with each circle's stored
 //!   `|c| (cos φ, sin φ)` by the angle-sum identities (no trig per circle);
@@ -26,8 +26,8 @@
 //!   length phases share one lane-parallel `sin_cos_turns2`, the vector algebra runs in `Vec3A`
 //!   lanes (both bit-identical to the scalar forms);
 //! * the cylinder normal rotated by `δ_Y` is `(sin, cos)(ψ + δ_Y)` in the yarn basis (ψ is the
-//!   normal's angle, model.md §1), one `sin_cos_turns` instead of projecting `hit.normal`
-//!   (differs from the projection by float rounding only; `tests/fibre_lookup.rs` checks the
+//!   normal's angle, docs/model.md §1), one `sin_cos_turns` instead of projecting `hit.normal`
+//!   (differs from the projection by float rounding only; `fibre/tests/lookup.rs` checks the
 //!   identity on mapped hits).
 
 #[cfg(test)]
@@ -44,7 +44,7 @@ use crate::weave::hit::{YarnFamily, YarnHit};
 use alloc::vec::Vec;
 use glam::Vec3A;
 
-/// Precision of the render-time textures (model.md §4.3 storage).
+/// Precision of the render-time textures (docs/model.md §4.3 storage).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
@@ -71,7 +71,7 @@ impl Default for TexturePrecision {
     }
 }
 
-/// Parameters of the ply and fibre detail of one yarn family (model.md §2, §4).
+/// Parameters of the ply and fibre detail of one yarn family (docs/model.md §2, §4).
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
@@ -93,15 +93,15 @@ pub struct FibreParams {
     pub ao_rays: u32,
     /// Seed of the AO jitter.
     pub seed: u64,
-    /// How the AO is baked (model.md §4.3); default [`AoModel::Geometric`], the exact
+    /// How the AO is baked (docs/model.md §4.3); default [`AoModel::Geometric`], the exact
     /// cosine-weighted open fraction of each texel's outward half-plane (no rays, no
     /// rescale). [`AoModel::Code`] is the KZP*24 code's min–max rescaled AO; measured on a
     /// white plain weave the geometric AO
     /// raises the mean AO factor from 0.77 to 0.85 (default floors) and the directional albedo
-    /// from 0.857 to 0.897 at normal view (`tests/fibre_ao.rs`). The floors
+    /// from 0.857 to 0.897 at normal view (`fibre/tests/geometric_ao.rs`). The floors
     /// `ao_floor_ply`/`ao_floor_fibre` apply to either.
     pub ao: AoModel,
-    /// Precision of the textures [`FibreDetail::lookup`] reads; default 16-bit `δ`, 8-bit AO.
+    /// Precision of the textures the fibre lookup reads; default 16-bit `δ`, 8-bit AO.
     pub precision: TexturePrecision,
 }
 
@@ -310,7 +310,7 @@ impl FibreDetail {
         }
     }
 
-    /// The fibre frame at a yarn point (model.md §4.4), with the textures of the chosen
+    /// The fibre frame at a yarn point (docs/model.md §4.4), with the textures of the chosen
     /// [`FibreParams::precision`] (quantised by default).
     #[inline]
     pub(crate) fn lookup(&self, hit: &YarnHit) -> DetailFrame {
@@ -335,7 +335,7 @@ impl FibreDetail {
         self.lookup_with(&self.yarn_f, &self.ply_f, hit)
     }
 
-    /// The fast evaluation of model.md §4.4 (see the module docs) with the given textures.
+    /// The fast evaluation of docs/model.md §4.4 (see the module docs) with the given textures.
     #[inline]
     fn lookup_with<T: TexelFetch>(&self, ytex: &T, ptex: &T, hit: &YarnHit) -> DetailFrame {
         const INV_TAU: f32 = 1.0 / TAU;
@@ -364,7 +364,7 @@ impl FibreDetail {
         let a = pe.kc * c1 - pe.ks * s1;
         let b = -(pe.ks * c1 + pe.kc * s1);
         // Cylinder normal rotated by δ_Y about T, in the yarn basis: the normal is
-        // `(sin ψ, cos ψ, 0)` there (ψ is its angle in the cross-section, model.md §1), so the
+        // `(sin ψ, cos ψ, 0)` there (ψ is its angle in the cross-section, docs/model.md §1), so the
         // rotated one is `(sin, cos)(ψ + δ_Y)`, one `sin_cos_turns` of the summed angle.
         let (n1x, n1y) = sin_cos_turns2(psi_t + fy.delta * INV_TAU, 0.0).0;
         // ω_p (common factor 1/(E D) dropped) and the ply normal in the ply basis, unnormalised.
@@ -412,7 +412,7 @@ impl FibreDetail {
     }
 
     #[cfg(test)]
-    /// A literal transcription of model.md §4.4 on the full-precision bakes (`f64` phases,
+    /// A literal transcription of docs/model.md §4.4 on the full-precision bakes (`f64` phases,
     /// libm trigonometry, every vector renormalised): the reference the fast
     /// [`FibreDetail::lookup`] is tested against.
     pub(crate) fn lookup_reference(&self, hit: &YarnHit) -> DetailFrame {

@@ -1,5 +1,5 @@
 //! SplitMix64: the deterministic generator of the cross-section generators and the hash behind
-//! the per-yarn and per-ply phase offsets (model.md §4.5, §12 item 22).
+//! the per-yarn and per-ply phase offsets (docs/model.md §4.5, §12 item 22).
 
 /// SplitMix64 (Steele, Lea, Flood 2014): a tiny deterministic generator and hash.
 #[derive(Clone, Debug)]

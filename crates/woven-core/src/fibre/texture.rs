@@ -10,7 +10,7 @@ use crate::math::PI;
 use crate::math::{TAU, rem_euclid};
 use alloc::vec::Vec;
 
-/// What one render-time texture fetch returns (model.md §4.4): interpolated `δ` and AO, and the
+/// What one render-time texture fetch returns (docs/model.md §4.4): interpolated `δ` and AO, and the
 /// nearer texel's circle.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct Fetched {
@@ -22,7 +22,7 @@ pub(crate) struct Fetched {
     pub index: u8,
 }
 
-/// A render-time texture: one fetch per lookup at an angle in *turns* in `[0, 1]` (model.md
+/// A render-time texture: one fetch per lookup at an angle in *turns* in `[0, 1]` (docs/model.md
 /// §4.4: `u = t · N_tex`, `j = ⌊u⌋`, linear `δ` and AO between `j` and `j + 1 mod N_tex`, circle
 /// of the nearer texel). Implemented by [`Texture1D`] (quantised) and [`TextureF32`].
 pub(crate) trait TexelFetch {
@@ -41,7 +41,7 @@ struct QTexel {
     ao: u8,
 }
 
-/// Quantised render-time texture (model.md §4.3 storage): `δ` as a signed integer of
+/// Quantised render-time texture (docs/model.md §4.3 storage): `δ` as a signed integer of
 /// `delta_bits` bits (step `π / (2^(bits−1) − 1)`; 16 bits by default), circle index `u8`, AO
 /// in `ao_bits` bits (8 by default): 4 bytes per texel, one extra texel (a copy of the first) so
 /// that a fetch never wraps, plus the circle table.
@@ -103,7 +103,7 @@ impl Texture1D {
     }
 
     #[cfg(test)]
-    /// Interpolated lookup at angle `theta` (radians, any real; wrapped), model.md §4.4.
+    /// Interpolated lookup at angle `theta` (radians, any real; wrapped), docs/model.md §4.4.
     #[inline]
     pub(crate) fn lookup(&self, theta: f32) -> Texel {
         texel_of(self, rem_euclid(theta, TAU) * (1.0 / TAU))

@@ -1,7 +1,7 @@
-//! Yarn and ply cross-sections and their 1D textures (paper §4.2; model.md §4.1–§4.3).
+//! Yarn and ply cross-sections and their 1D textures (paper §4.2; docs/model.md §4.1–§4.3).
 //!
 //! A [`CrossSection`] is a list of circles in the unit disk (parent strand radius 1; scale only
-//! enters through the twist products `r·k`, model.md §4.4). Generators: the KZP*24 ring \[C\],
+//! enters through the twist products `r·k`, docs/model.md §4.4). Generators: the KZP*24 ring \[C\],
 //! the ZLB16 fibre density \[Z\] and dart throwing with a packing density \[N\]; all deterministic
 //! from a seed ([`SplitMix64`], no `rand`). [`CrossSection::bake_with`] casts one inward radial
 //! ray per texel from the outer boundary (radius 1) and records the hit circle and the normal
@@ -19,7 +19,7 @@ use glam::Vec2;
 use super::hash::SplitMix64;
 
 /// One strand of a cross-section: centre (normalised), radius, phase = `ψ`-angle of the centre
-/// (model.md §1: from `+Y` towards `+X`), in `[0, 2π)`.
+/// (docs/model.md §1: from `+Y` towards `+X`), in `[0, 2π)`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct Circle {
     /// Centre, `(X, Y)` in units of the parent radius.
@@ -43,7 +43,7 @@ pub(crate) fn wrap_pi(a: f32) -> f32 {
     if r <= -PI { r + TAU } else { r }
 }
 
-/// How a cross-section's circles are placed (model.md §4.1).
+/// How a cross-section's circles are placed (docs/model.md §4.1).
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
@@ -86,7 +86,7 @@ pub enum Generator {
     },
 }
 
-/// A normalised cross-section (model.md §4.1).
+/// A normalised cross-section (docs/model.md §4.1).
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) struct CrossSection {
     circles: Vec<Circle>,
@@ -260,7 +260,7 @@ impl CrossSection {
     /// The inward radial ray from the boundary point at angle `psi` (radius 1): the first circle
     /// hit (`t ≥ 0`) and the outward normal there, or — when the ray slips between circles — the
     /// circle nearest to the ray and its normal towards the ray's closest approach (the
-    /// documented fallback, model.md §4.3). Returns `(index, normal, hit point, fallback)`.
+    /// documented fallback, docs/model.md §4.3). Returns `(index, normal, hit point, fallback)`.
     pub(crate) fn radial_hit(&self, psi: f32) -> (usize, Vec2, Vec2, bool) {
         let o = Vec2::new(sin(psi), cos(psi));
         let d = -o;
@@ -304,7 +304,7 @@ impl CrossSection {
     }
 
     #[cfg(test)]
-    /// Bake the 1D texture (model.md §4.3) with the code's AO ([`AoModel::Code`]):
+    /// Bake the 1D texture (docs/model.md §4.3) with the code's AO ([`AoModel::Code`]):
     /// `resolution` texels (16..=65536), `ao_rays` AO segments per texel (the code's full-circle,
     /// min–max rescaled AO; 0 = no AO, all 1).
     pub(crate) fn bake(
@@ -316,7 +316,7 @@ impl CrossSection {
         self.bake_with(resolution, AoModel::Code, ao_rays, seed)
     }
 
-    /// Bake with a choice of AO model (model.md §4.3); `ao_rays` and `seed` are used by
+    /// Bake with a choice of AO model (docs/model.md §4.3); `ao_rays` and `seed` are used by
     /// [`AoModel::Code`] only.
     pub(crate) fn bake_with(
         &self,
@@ -393,7 +393,7 @@ impl CrossSection {
     }
 
     #[cfg(test)]
-    /// Geometric AO at a boundary point (model.md §4.3 "physical variant", exact): the
+    /// Geometric AO at a boundary point (docs/model.md §4.3 "physical variant", exact): the
     /// cosine-weighted fraction of the outward half-plane `{d : d·n > 0}` at `q` (on circle
     /// `own`, outward unit normal `n`) whose rays escape every *other* circle of the section.
     /// In 2-D the cosine-weighted measure of directions at angle `θ ∈ [−π/2, π/2]` from `n` is
@@ -445,7 +445,7 @@ impl CrossSection {
     }
 }
 
-/// How the baked AO is computed (model.md §4.3).
+/// How the baked AO is computed (docs/model.md §4.3).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[non_exhaustive]
@@ -456,7 +456,7 @@ pub enum AoModel {
     /// the other texels, not on the geometry alone).
     Code,
     /// Geometric AO \[PROP\], the default: the exact cosine-weighted unblocked fraction of the
-    /// outward half-plane ([`CrossSection::geometric_ao`]), no rescale. Chosen as the default
+    /// outward half-plane at each texel, no rescale. Chosen as the default
     /// because it is the physical quantity the AO factor stands for (the fraction of the
     /// cross-section's exterior a boundary point sees), deterministic and exact; the code's
     /// variant is kept for comparison with KZP*24.
@@ -480,7 +480,7 @@ fn segment_hits(q: Vec2, dir: Vec2, len: f32, c: &Circle) -> bool {
 }
 
 #[cfg(test)]
-/// One texture lookup (model.md §4.4).
+/// One texture lookup (docs/model.md §4.4).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct Texel {
     /// Normal perturbation `δ` (signed angle from the radial to the hit circle's normal).

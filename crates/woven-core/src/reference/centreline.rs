@@ -1,4 +1,4 @@
-//! The reference's own centrelines: the C1 cosine rule of model.md §3.2 evaluated straight from the
+//! The reference's own centrelines: the C1 cosine rule of docs/model.md §3.2 evaluated straight from the
 //! pattern bits, and the closest point of one centreline to a point (a few safeguarded Newton
 //! steps per cell piece).
 //!
@@ -12,7 +12,7 @@ use alloc::vec::Vec;
 use core::f64::consts::PI;
 
 /// The pattern bits, bit-packed per row (rows = warps, columns = wefts, 1 = warp over weft,
-/// model.md §3.1). A private copy, so the reference does not depend on how `WeavePattern` stores
+/// docs/model.md §3.1). A private copy, so the reference does not depend on how `WeavePattern` stores
 /// its bits beyond `get`.
 #[derive(Clone, Debug)]
 pub(crate) struct Bits {
@@ -63,7 +63,7 @@ impl Bits {
         (self.words[r * self.words_per_row + c / 64] >> (c % 64)) & 1 == 1
     }
 
-    /// `q_k = ±1`: +1 when yarn `id` of `family` is on top at its crossing `k` (model.md §3.2,
+    /// `q_k = ±1`: +1 when yarn `id` of `family` is on top at its crossing `k` (docs/model.md §3.2,
     /// §3.3: warp `i` reads row `i`, weft `j` reads column `j` complemented).
     #[inline]
     pub(crate) fn q(&self, family: YarnFamily, id: i64, k: i64) -> f64 {
@@ -75,7 +75,7 @@ impl Bits {
     }
 }
 
-/// One piece of a centreline between two neighbouring cell centres (model.md §3.2):
+/// One piece of a centreline between two neighbouring cell centres (docs/model.md §3.2):
 /// `h(ξ) = mid + amp · cos(π τ)`, `τ = ξ/Δ − ½ − k ∈ [0, 1)`, in world units.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Piece {
@@ -111,7 +111,7 @@ impl Piece {
 pub(crate) struct Along {
     /// Cell size along the yarn (world): `Δ_U` for warps, `Δ_V` for wefts.
     pub spacing: f64,
-    /// Centreline amplitude `A` (world), model.md §3.3.
+    /// Centreline amplitude `A` (world), docs/model.md §3.3.
     pub amplitude: f64,
 }
 

@@ -1,6 +1,6 @@
 //! Shading of the explicit-yarn reference: the tessellated tubes as real geometry, with an entry
 //! and an exit vertex per yarn crossing, the BYSDF lobes at each and Beer–Lambert attenuation
-//! inside (model.md §5.11, §5.5 explicit version, §6; paper §5.2 Eq. 3; KZP*24 code).
+//! inside (docs/model.md §5.11, §5.5 explicit version, §6; paper §5.2 Eq. 3; KZP*24 code).
 //!
 //! Renderer-independent: [`ExplicitYarnShading`] is built once per yarn family from the same
 //! [`YarnAppearance`] as the surface model, and [`ExplicitYarnShading::at`] gives, per tube hit,
@@ -21,8 +21,8 @@
 //!
 //!   `f_R`, `f_T` are the reflection and transmission halves of one GGX rough dielectric
 //!   (Walter et al. 2007) with `f_x^S`'s anisotropic roughness (the code refracts with the
-//!   `f_x^S` microfacet set, model.md §5.5) and the fibre index `η` — `β k_Sx f_R` *is* A's
-//!   `f_x^S`; `f_x^B` is A's [`BodyReflection`]. The light that the surface model sends forward
+//!   `f_x^S` microfacet set, docs/model.md §5.5) and the fibre index `η` — `β k_Sx f_R` *is* A's
+//!   `f_x^S`; `f_x^B` is A's body reflection. The light that the surface model sends forward
 //!   (`β` specular, `(1 − β)(1 − m_r)` body) enters here, colourless.
 //! * **Exit** (`wo_z < 0`), with `d` the distance travelled since the previous vertex:
 //!
@@ -31,14 +31,14 @@
 //!   ```
 //!
 //!   the forward lobes: `f_y^S` as a rough dielectric seen from inside (its transmission half
-//!   refracts out, model.md §5.5 explicit version; its reflection half is internal reflection,
+//!   refracts out, docs/model.md §5.5 explicit version; its reflection half is internal reflection,
 //!   including total internal reflection beyond the critical angle, and keeps the path inside)
-//!   and `f_y^B = ρ_y/π` out (A's [`BodyTransmission`]). `b_S` splits the light that entered back
+//!   and `f_y^B = ρ_y/π` out (A's body transmission). `b_S` splits the light that entered back
 //!   into the surface model's `β : (1 − β)(1 − m_r)`, so a straight entry → exit path carries
 //!   `β f_T f_y^S + (1 − β)(1 − m_r) f_T f_y^B`, the surface model's forward lobes with the
 //!   interior made explicit. (`w_T = 0`: nothing enters; `b_S = 1` by convention.)
 //!
-//! **Which σ.** As in the KZP*24 code (model.md §5.11), the extinction is chosen by the *exit
+//! **Which σ.** As in the KZP*24 code (docs/model.md §5.11), the extinction is chosen by the *exit
 //! lobe*, not by a flag carried along the path: the specular lobe (both halves) is attenuated by
 //! `exp(−σ_S d)`, the body lobe by `exp(−σ_B d)`, with the same `d`. So the renderer needs no
 //! path state, only the length of the segment that ends at the hit. After an internal
@@ -62,11 +62,11 @@
 //! `f(wo, wi)/η_i² = f(wi, wo)/η_o²` when the same dielectric is seen from both sides (the radiance
 //! form satisfies it with `η_o`, `η_i` swapped), and in general the entry and exit refractions
 //! are different lobes (`α_x` vs `α_y`, `w_T` vs `b_S k_Sy e^{−σ_S d}`) — deliberately, as in the
-//! code; `tests/reference_shading.rs` checks the relation where the two coincide.
+//! code; `reference/tests/shading.rs` checks the relation where the two coincide.
 //!
 //! ## Sampling
 //!
-//! One lobe per sample with probabilities that depend on `wo` only (model.md §5.9): the
+//! One lobe per sample with probabilities that depend on `wo` only (docs/model.md §5.9): the
 //! dielectric `∝ lum(a_R) F(|wo_z|) + lum(a_T)(1 − F(|wo_z|))`, the body lobe `∝ lum` of its
 //! weight. In the dielectric a visible normal `m ~ D_wo` (Heitz 2018, from the side of `wo`),
 //! then reflection with probability `P_R(m) = lum(a_R) F / (lum(a_R) F + lum(a_T)(1 − F))`, else

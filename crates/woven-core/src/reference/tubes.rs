@@ -40,7 +40,7 @@ pub struct TubeParams {
 
 impl TubeParams {
     /// Unit cells (`Δ_U = Δ_V = 1`), one tile per UV unit and both radii `radius` (a fraction
-    /// of the spacing: `0.5` = touching yarns), the set-up of model.md A.1.
+    /// of the spacing: `0.5` = touching yarns), the set-up of docs/model.md A.1.
     pub fn unit_cells(radius: f32) -> TubeParams {
         TubeParams {
             spacing_u: 1.0,
@@ -55,7 +55,7 @@ impl TubeParams {
     /// The tubes matching a woven material's geometry on a flat, axis-aligned UV layout whose
     /// one UV unit spans `size_u` × `size_v` world units (`|dP/dU|`, `|dP/dV|`): spacings
     /// `Δ_U = size_u / (nU·W)`, `Δ_V = size_v / (nV·H)`, radii `radius_warp·Δ_V`,
-    /// `radius_weft·Δ_U` (model.md §3.1, §3.3). The mesh of that material lies at
+    /// `radius_weft·Δ_U` (docs/model.md §3.1, §3.3). The mesh of that material lies at
     /// `z = params.h0 · (A + max(R_w, R_f))` ([`TubeSet::half_height`]) in tube coordinates.
     pub fn from_weave(params: &WeaveParams, size_u: f32, size_v: f32) -> TubeParams {
         let du = size_u / (params.tiles_u * params.pattern.width() as f32);
@@ -161,7 +161,7 @@ struct Nearest {
     yarn: Option<(YarnFamily, i64, f64, Piece)>,
 }
 
-/// The union of swept tubes for one pattern: see the [module docs](self).
+/// The union of swept tubes for one pattern (the reference geometry of the `reference` module).
 #[derive(Clone, Debug)]
 pub struct TubeSet {
     pub(crate) bits: Bits,
@@ -255,7 +255,7 @@ impl TubeSet {
         (self.bits.height(), self.bits.width())
     }
 
-    /// Centreline amplitude `A = (R_w + R_f)/2` (world, model.md §3.3).
+    /// Centreline amplitude `A = (R_w + R_f)/2` (world, docs/model.md §3.3).
     pub fn amplitude(&self) -> f32 {
         self.warp.amplitude as f32
     }
@@ -266,7 +266,7 @@ impl TubeSet {
     }
 
     /// Height `h` and slope `dh/dξ` (world units) of the centreline of yarn `(family, id)` at
-    /// `along` (world `x` for warps, `y` for wefts): model.md §3.2–3.3, this module's own
+    /// `along` (world `x` for warps, `y` for wefts): docs/model.md §3.2–3.3, this module's own
     /// evaluation.
     pub fn centreline(&self, family: YarnFamily, id: i64, along: f64) -> (f64, f64) {
         let al = self.along(family);
@@ -366,7 +366,7 @@ impl TubeSet {
     }
 
     /// First hit of the ray `origin + t·dir`, `0 ≤ t ≤ tmax`, on the tubes (see the
-    /// [module docs](self)); `None` when the ray passes through the gaps.
+    /// `reference` module docs); `None` when the ray passes through the gaps.
     pub fn intersect(&self, origin: Vec3, dir: Vec3, tmax: f32) -> Option<TubeHit> {
         self.intersect_range(origin, dir, 0.0, tmax)
     }

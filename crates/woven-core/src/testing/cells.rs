@@ -105,7 +105,7 @@ pub(super) const MIXED: u8 = 3;
 /// cell whose nodes saw something else): a jump can make the coarse and fine estimates agree by
 /// accident, or hide in a sliver next to a cell edge that no node reaches (a grazing
 /// rough-dielectric cut-off gave a chi-square p = 1e-54 at 50 `cos` bins and p ≥ 0.39 at 49, 51
-/// or 53). Measured in `tests/harness_controls.rs`.
+/// or 53). Measured in `testing/tests.rs`.
 const FORCED_LEVELS_AT_EDGES: u32 = 5;
 
 /// Adaptive integral of `f` over a rectangle in `(a, φ)` (row map `m`; solid angle

@@ -1,4 +1,4 @@
-//! The harness's random numbers: PCG32, small and deterministic.
+//! The random numbers of the harness and of this crate's tests: PCG32, small and deterministic.
 
 use glam::{Vec2, Vec3};
 
@@ -29,9 +29,22 @@ impl Pcg32 {
         let rot = (old >> 59) as u32;
         xs.rotate_right(rot)
     }
-    /// Uniform in `[0, 1)`.
+    /// Next 64 random bits (two draws).
+    pub fn next_u64(&mut self) -> u64 {
+        let hi = self.next_u32() as u64;
+        (hi << 32) | self.next_u32() as u64
+    }
+    /// Uniform in `[0, 1)` (24 bits).
     pub fn f32(&mut self) -> f32 {
         (self.next_u32() >> 8) as f32 * (1.0 / 16_777_216.0)
+    }
+    /// Uniform in `[0, 1)` (53 bits).
+    pub fn f64(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 * (1.0 / 9_007_199_254_740_992.0)
+    }
+    /// Uniform in `0..n` for `n ≥ 1` (the modulo bias is below `n / 2^64`).
+    pub fn below(&mut self, n: usize) -> usize {
+        (self.next_u64() % n as u64) as usize
     }
     /// Uniform in `[0, 1)²`.
     pub fn vec2(&mut self) -> Vec2 {

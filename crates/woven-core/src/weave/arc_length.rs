@@ -1,4 +1,4 @@
-//! Arc length along a yarn centreline (model.md §3.6; paper §4.1): every transition piece has the
+//! Arc length along a yarn centreline (docs/model.md §3.6; paper §4.1): every transition piece has the
 //! same length `L_T`, so `l = n_tile·L_tile + T(m)·L_T + (m − T(m))·Δ + ℓ(τ)` with the O(1)
 //! transition counts of [`WeavePattern`]; the partial length `ℓ_T(τ)` of a transition piece by
 //! 8-point Gauss–Legendre quadrature or a per-material Hermite table ([`ArcTable`]).
@@ -39,7 +39,7 @@ fn elliptic_e_gl8(theta: f64, kappa2: f64) -> f64 {
     acc * half
 }
 
-/// Arc-length data of one family at one hit (model.md §3.6), in **cell units** (multiply by the
+/// Arc-length data of one family at one hit (docs/model.md §3.6), in **cell units** (multiply by the
 /// cell size `Δ` along the yarn for world units).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct ArcLength {
@@ -112,7 +112,7 @@ impl ArcLength {
 
     /// Arc length (cell units) along yarn `yarn` of `family` from the centre of crossing 0 of
     /// the tile containing global crossing 0 to position `x` (cell units along the yarn),
-    /// model.md §3.6. O(1) in the pattern size; continuous and increasing in `x`, also across
+    /// docs/model.md §3.6. O(1) in the pattern size; continuous and increasing in `x`, also across
     /// tile seams.
     pub(crate) fn length(
         &self,
@@ -169,12 +169,12 @@ impl ArcLength {
 pub(crate) const ARC_TABLE_N: usize = 128;
 
 /// [`ArcLength`] for one amplitude/cell ratio with the partial transition length tabulated
-/// (model.md §3.6): `ℓ_T(τ)/Δ` at the `ARC_TABLE_N + 1` nodes `τ_i = i/(2N)` of `[0, ½]` (each by
+/// (docs/model.md §3.6): `ℓ_T(τ)/Δ` at the `ARC_TABLE_N + 1` nodes `τ_i = i/(2N)` of `[0, ½]` (each by
 /// [`ArcLength::transition_partial`]) with its exact slope `dℓ_T/dτ = sqrt(1 + κ² sin² πτ)`,
 /// read by cubic Hermite interpolation (the other half by the symmetry about `τ = ½`). The
 /// interpolation error is at most `h⁴/384 · max|ℓ_T⁽⁴⁾|` with `h = 1/256`: against the
 /// Gauss–Legendre evaluation (eight square roots and sines per call) 1e-10 cells at the default
-/// `A/Δ = 0.5`, below 1e-9 for `A/Δ ≤ 0.7`, 2.7e-9 at `A/Δ = 1` (`tests/geometry_profile.rs`).
+/// `A/Δ = 0.5`, below 1e-9 for `A/Δ ≤ 0.7`, 2.7e-9 at `A/Δ = 1` (`weave/tests/centreline.rs`).
 /// Built once per material, no allocation.
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) struct ArcTable {

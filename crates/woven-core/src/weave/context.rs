@@ -1,5 +1,5 @@
 //! The per-hit context of the geometry stage (stack only): cell sizes, UV axes, radii and each
-//! family's cell coordinates as linear functions of the depth along the ray (model.md §3, §7.1).
+//! family's cell coordinates as linear functions of the depth along the ray (docs/model.md §3, §7.1).
 
 use super::hit::{MeshPoint, YarnFamily};
 use super::params::WeaveParams;
@@ -249,7 +249,7 @@ impl Ctx {
     #[inline(always)]
     pub(crate) fn with_base(b: &CtxBase, uv: Vec2, w: Vec3, side: f32) -> Ctx {
         let w_n = (side * w.z).max(b.grazing_min);
-        // World offset per unit depth (§7.1): −(w_t, w_b)/w_n; UV through the inverse Jacobian.
+        // World offset per unit depth (docs/model.md §7.1; paper Eq. 5): −(w_t, w_b)/w_n; UV through the inverse Jacobian.
         let off = Vec2::new(-w.x / w_n, -w.y / w_n);
         let (pu, pv) = (b.pu, b.pv);
         let du = (off.x * pv.y - off.y * pv.x) / b.det;

@@ -16,7 +16,7 @@ pub enum YarnFamily {
     Weft,
 }
 
-/// A point on an implicit yarn (model.md §3.8).
+/// A point on an implicit yarn (docs/model.md §3.8).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct YarnHit {
     /// Warp or weft.
@@ -29,14 +29,14 @@ pub(crate) struct YarnHit {
     pub uv: Vec2,
     /// Lateral phase in `[-1, 1]`, 0 on the yarn axis (paper §4.1).
     pub s: f32,
-    /// Cross-section angle `ψ` (model.md §3.5): `asin(s)` on the front, `π − asin(s)` on the back.
+    /// Cross-section angle `ψ` (docs/model.md §3.5): `asin(s)` on the front, `π − asin(s)` on the back.
     pub psi: f32,
-    /// Arc length along the curved yarn centreline (world units, `f64`, model.md §3.6).
+    /// Arc length along the curved yarn centreline (world units, `f64`, docs/model.md §3.6).
     pub l: f64,
     /// Height of the centreline above the yarn mid-plane (world units, along `n`).
     pub centre_height: f32,
     /// Depth of the hit below the mesh along `n` (`H0 − top`; negative above the mesh), used by
-    /// the shadow test. On the back side (`w · n_g < 0`) heights are mirrored (model.md §7.5), so
+    /// the shadow test. On the back side (`w · n_g < 0`) heights are mirrored (docs/model.md §7.5), so
     /// this is the depth measured from the mesh into the cloth, away from the viewer.
     pub depth: f32,
     /// Yarn tangent `T` (local frame).
@@ -49,7 +49,7 @@ pub(crate) struct YarnHit {
     pub normal: Vec3,
     /// Radius of this yarn (world units).
     pub radius: f32,
-    /// Whether the other family is present at this UV (for the double layer, model.md §6).
+    /// Whether the other family is present at this UV (for the double layer, docs/model.md §6).
     pub other_present: bool,
     /// The other family's lateral phase at this UV (meaningful when `other_present`).
     pub s_other: f32,
@@ -77,7 +77,7 @@ pub struct MeshPoint {
     pub dpdu: Vec3,
     /// `dP/dV`, local frame.
     pub dpdv: Vec3,
-    /// Geometric normal, local frame (decides front/back side, model.md §7.5).
+    /// Geometric normal, local frame (decides front/back side, docs/model.md §7.5).
     pub ng: Vec3,
 }
 

@@ -1,10 +1,10 @@
 //! Pattern mapping: from a mesh hit (UV, `dP/dU`, `dP/dV`, normal) to a point on an implicit warp
-//! or weft yarn, or a gap (model.md §3.1–3.9; paper §4.1).
+//! or weft yarn, or a gap (docs/model.md §3.1–3.9; paper §4.1).
 //!
 //! [`WeaveGeometry`] holds the validated parameters ([`WeaveParams`]); per hit it builds a small
 //! stack-only context from the [`MeshPoint`] (cell sizes, UV axes, radii, the UV Jacobian) and
-//! evaluates the two families. [`WeaveGeometry::resolve`] (in [`super::parallax`]) adds the
-//! parallax solve (§7) and is the normal entry point; [`WeaveGeometry::map`] maps at the given UV
+//! evaluates the two families. [`WeaveGeometry::resolve`] adds the parallax solve (paper §5.3,
+//! §6.2; docs/model.md §7) and is the normal entry point; the tests' `map` maps at the mesh UV
 //! without parallax.
 //!
 //! Units: UV axes and normals in the local shading frame (`z` = shading normal); radii are given
@@ -36,12 +36,12 @@ pub(crate) struct WeaveGeometry {
     pub(crate) cells_v: f64,
     /// Arc-length tables of the warp and the weft for the ratio `A/Δ` of a mesh point with
     /// `|dP/dU| = |dP/dV|` (or both scaled by a power of two); other points compute their
-    /// [`ArcLength`] per hit (model.md §3.6).
+    /// [`ArcLength`] per hit (docs/model.md §3.6).
     pub(crate) arc: [ArcTable; 2],
 }
 
 impl WeaveGeometry {
-    /// Validates the parameters (model.md §2).
+    /// Validates the parameters (docs/model.md §2).
     pub(crate) fn new(params: WeaveParams) -> Result<Self, ParamError> {
         params.validate()?;
         let cells_u = params.tiles_u as f64 * params.pattern.width() as f64;
@@ -123,8 +123,8 @@ impl WeaveGeometry {
     }
 
     #[cfg(test)]
-    /// Pattern mapping at the mesh point's own UV, no parallax (model.md §3.9): selection by the
-    /// configured yarn top (§3.7), side from `w · n_g` (§7.5).
+    /// Pattern mapping at the mesh point's own UV, no parallax (docs/model.md §3.9): selection by the
+    /// configured yarn top (docs/model.md §3.7), side from `w · n_g` (§7.5).
     pub(crate) fn map(&self, p: &MeshPoint, w: Vec3) -> PatternResult {
         match self.context(p, w) {
             None => PatternResult::Gap,
@@ -141,7 +141,7 @@ impl WeaveGeometry {
         }
     }
 
-    /// Interlacing and output (§3.7, §7.4): each family's `(ray depth at which its UV is taken,
+    /// Interlacing and output (docs/model.md §3.7, §7.4; paper §4.1): each family's `(ray depth at which its UV is taken,
     /// depth of its top below the mesh)` if hit; the smaller top depth wins (ties: warp).
     pub(crate) fn finish(
         &self,

@@ -1,24 +1,33 @@
-//! Parallax without a heightfield texture (model.md §7; paper §5.3, §6.2, §7.3.1).
+//! Parallax without a heightfield texture (paper §5.3, Eq. 5, §6.2, §7.3.1; docs/model.md §7).
 //!
 //! The ray enters the mesh at the hit along `−w`; at depth `d` below the mesh (along `n`,
-//! mirrored on the back side, §7.5) it has moved sideways by `Δ(d) = −d·(w_t, w_b)/w_n` (the
-//! **corrected** sign of model.md §7.1, not Eq. 5's), converted to UV with the inverse
-//! tangent-plane Jacobian. Each family is solved on its own yarn-top model ([`YarnTop`]) with the
-//! chosen [`ParallaxMode`]; the family hit first along the ray wins (§7.4). Every solve is bounded
-//! (at most [`MAX_PIECES`] pieces and a fixed iteration count) and allocates nothing.
+//! mirrored on the back side, docs/model.md §7.5) it has moved sideways by
+//! `Δ(d) = −d·(w_t, w_b)/w_n` (Eq. 5 with the sign corrected, docs/model.md §7.1), converted to
+//! UV with the inverse tangent-plane Jacobian. Each family is solved on its own yarn-top model
+//! (`YarnTop`) with the chosen `ParallaxMode`; the family hit first along the ray wins
+//! (docs/model.md §7.4). Every solve is bounded (a bounded walk and a fixed iteration count) and
+//! allocates nothing.
 //!
-//! ## Why the default is the bracketed first crossing on [`YarnTop::Envelope1`]
+//! The modes: `Off` maps at the mesh UV; `PaperTwoStep` is the paper's two offsets (paper §6.2: the
+//! centreline depth, then the flipped sinusoid); `FixedPoint` iterates `d ← r(UV0 + Δ(d))`;
+//! `Bracketed` and `BracketedNewton` walk the ray to the first piece where it crosses the yarn
+//! top (`weave::walk`) and refine that bracket (`weave::refine`) by Illinois steps or by a
+//! safeguarded Newton iteration. Both families are walked, the one likely met first (on top in
+//! the cell where the ray passes the crest level) first, so that the other walk can stop at its
+//! bracket; a family whose bracket lies entirely below the other's cannot be seen and is not
+//! refined.
+//!
+//! ## Why the default is the bracketed first crossing on `YarnTop::Envelope1`
 //!
 //! The default, `BracketedNewton { iters: 5, midpoint: true }`, walks exactly as
-//! `Bracketed { iters: 4, midpoint: true }` (model.md §7.3 steps 1–3) and refines the bracket by
-//! safeguarded Newton (step 4′, [`ParallaxMode::BracketedNewton`]) instead of four Illinois
-//! steps; the table below is `tests/fig4.rs` with it (the Illinois default of session 2 gave
-//! the same table except 11 of its ~230 numbers, each by at most 0.0007 in normal error,
-//! 0.001 cells or 0.1 points — 3 of 3000 rays, e.g. twill 2/2 at 45°: 2.7 → 2.6 %).
+//! `Bracketed { iters: 4, midpoint: true }` (docs/model.md §7.3 steps 1–3) and refines the
+//! bracket by safeguarded Newton (step 4′) instead of four Illinois steps; the two give the same
+//! table below to within 0.0007 in normal error, 0.001 cells or 0.1 points.
 //!
-//! Measured against swept tubes along the same centrelines (`tests/fig4.rs`, 3000 orthographic
-//! rays per case, mesh at the mid-plane; full tables in `docs/validation.md`). Mean UV error in
-//! cells / wrong warp-weft-gap class in %, touching yarns (`R = 0.5 Δ`):
+//! Measured against swept tubes along the same centrelines (the parallax-vs-tubes test of
+//! `weave::tests`, 3000 orthographic rays per case, mesh at the mid-plane; full tables in
+//! `docs/validation.md`). Mean UV error in cells / wrong warp-weft-gap class in %, touching yarns
+//! (`R = 0.5 Δ`):
 //!
 //! | pattern, elevation | no parallax | paper two-step A | two-step B | **default** | same on `Exact` |
 //! |---|---|---|---|---|---|
@@ -32,21 +41,10 @@
 //! Thin yarns (`R = 0.35 Δ`) at 30°: no parallax 0.88–0.92 cells / 46–59 %, default
 //! 0.023–0.039 / 3.1–8.7 %. The paper's two-step procedure on the centreline is no better than no
 //! parallax; the default beats no parallax in normal error, UV error and class at every oblique
-//! elevation for plain, twill 2/1, twill 2/2, basket and satin 5, and equals it at 90°. Cost
-//! (valgrind callgrind, the `benches/geometry.rs` stream of 1024 rays): with the Illinois
-//! refinement 4303 instructions per `resolve` on a 2×2 pattern, 4867 on 16384² (4886 / 5523
-//! before the session-2 work: run reads of the over/under window, shorter sine/cosine
-//! polynomials, unrolled cut search, the solver's profile value reused for the hit, the deeper
-//! family's refinement cut short); with the Newton refinement (2.2 instead of 5 yarn-top
-//! evaluations per refined family on that stream, the walk's 3.0 unchanged) see
-//! [`ParallaxMode::BracketedNewton`]. Session 3 (same results except the yarn length's last
-//! bits, see [`super::profile::ArcTable`]): the family likely met first (the one on top in the
-//! cell where the ray passes the crest level) is walked first, so the other walk stops at its
-//! bracket; the arc length of the hit comes from a per-material table; with parallax `Off` the
-//! centreline value is kept for the hit.
+//! elevation for plain, twill 2/1, twill 2/2, basket and satin 5, and equals it at 90°.
 
 use super::context::{Ctx, Fam};
-pub(crate) use super::params::{ParallaxMode, TwoStepReading, YarnTop};
+use super::params::{ParallaxMode, TwoStepReading, YarnTop};
 use super::profile;
 use super::refine::{
     Newton, Solved, newton_finish, refine, refine_any, refine_pair, refine_pair_newton,
@@ -62,7 +60,7 @@ pub(crate) struct Parallax<'a> {
 }
 
 impl Parallax<'_> {
-    /// Both families for the interlacing (§7.4). Bracketed: the warp's bracket over the whole
+    /// Both families for the interlacing (docs/model.md §7.4). Bracketed: the warp's bracket over the whole
     /// layer, the weft's only down to the end of the warp's bracket; a family whose bracket
     /// lies entirely below the other's cannot be the first yarn along the ray and is not
     /// refined (reported as `None`, which the interlacing treats the same). Other modes solve
@@ -133,7 +131,7 @@ impl Parallax<'_> {
 
     /// A guess of the family met first along the ray (only the walk order of
     /// [`Self::solve_both`] depends on it): the one on top in the cell where the ray passes the
-    /// crest level `H0' − A` (model.md §3.3: warp over where `P[i][j] = 1`).
+    /// crest level `H0' − A` (docs/model.md §3.3: warp over where `P[i][j] = 1`).
     #[inline(always)]
     pub(crate) fn warp_likely_first(&self, ctx: &Ctx) -> bool {
         let d = ctx.h0m - ctx.warp.amp;
@@ -168,7 +166,7 @@ impl Parallax<'_> {
 
     /// [`Self::solve`], where the bracketed solver may stop walking at pieces starting below
     /// ray depth `d_stop` (a crossing found there could not be above a top at `d_stop`; the
-    /// other modes ignore it). Also returns the yarn-top evaluations used (model.md A.1's
+    /// other modes ignore it). Also returns the yarn-top evaluations used (docs/model.md A.1's
     /// count: walk samples, refinement steps and the final evaluation).
     pub(crate) fn solve_until(&self, ctx: &Ctx, fam: &Fam, d_stop: f64) -> Option<(f64, f64, u32)> {
         let pat = self.tops.pattern;

@@ -1,11 +1,11 @@
-//! Parameters of the implicit yarn geometry (model.md §2, §7.2, §7.3): pattern, tiling, radii,
-//! mesh height, the parallax solver ([`ParallaxMode`]) and the yarn-top model ([`YarnTop`]),
-//! validated when the geometry is built.
+//! Parameters of the implicit yarn geometry (docs/model.md §2, §7.2, §7.3; paper §4.1, §5.3,
+//! §6.2): pattern, tiling, radii, mesh height, the parallax solver ([`ParallaxMode`]) and the
+//! yarn-top model ([`YarnTop`]), validated when the geometry is built.
 
 use super::pattern::WeavePattern;
 use crate::error::ParamError;
 
-/// Parameters of the implicit yarn geometry (model.md §2).
+/// Parameters of the implicit yarn geometry (docs/model.md §2).
 #[derive(Clone, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(
@@ -24,20 +24,20 @@ pub struct WeaveParams {
     /// Weft radius as a fraction of the weft spacing `Δ_U` (0.5 = touching), in `(0, 1]`.
     pub radius_weft: f32,
     /// Mesh height above the yarn mid-plane as a fraction of the layer half-thickness
-    /// `A + max(R_w, R_f)`: 0 = mesh on the mid-surface (default), 1 = on the crests (§7.2).
+    /// `A + max(R_w, R_f)`: 0 = mesh on the mid-surface (default), 1 = on the crests (docs/model.md §7.2).
     pub h0: f32,
-    /// Parallax solver (§7.3); default `BracketedNewton { iters: 5, midpoint: true }`
+    /// Parallax solver (docs/model.md §7.3); default `BracketedNewton { iters: 5, midpoint: true }`
     /// ([`ParallaxMode::DEFAULT`]).
     pub parallax: ParallaxMode,
-    /// Yarn-top model for interlacing, parallax and shadows (§7.2); default `Envelope1`.
+    /// Yarn-top model for interlacing, parallax and shadows (docs/model.md §7.2); default `Envelope1`.
     pub yarn_top: YarnTop,
     /// Grazing guard: the normal component of the view direction is clamped to at least this
-    /// (§7.1, default 0.05), in `(0, 1]`.
+    /// (docs/model.md §7.1, default 0.05), in `(0, 1]`.
     pub grazing_min: f32,
-    /// Shadow tolerance `ε_sh` as a fraction of `min(R_w, R_f)` (§8), in `[0, 1]`. Default
+    /// Shadow tolerance `ε_sh` as a fraction of `min(R_w, R_f)` (docs/model.md §8), in `[0, 1]`. Default
     /// 0.25: the smallest swept value whose shadowing error against swept tubes beats
     /// always-lit in every case at 30° and 15° light elevation (plain/twill/basket, touching and
-    /// thin; `crates/woven-core/tests/shadow_vs_tubes.rs`, docs/validation.md).
+    /// thin; `weave/tests/shadow_vs_tubes.rs`, docs/validation.md).
     pub shadow_eps: f32,
 }
 
@@ -121,7 +121,7 @@ impl WeaveParams {
     }
 }
 
-/// Which reading of the paper's two-step procedure (model.md §7.3): the second offset starts
+/// Which reading of the paper's two-step procedure (docs/model.md §7.3): the second offset starts
 /// from `UV0` (A) or from `UV1` (B).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -132,7 +132,7 @@ pub enum TwoStepReading {
     B,
 }
 
-/// Parallax solver (model.md §7.3): [`Off`](Self::Off), the paper's
+/// Parallax solver (docs/model.md §7.3): [`Off`](Self::Off), the paper's
 /// [`PaperTwoStep`](Self::PaperTwoStep), [`FixedPoint`](Self::FixedPoint), the bracketed
 /// first-crossing search with Illinois refinement [`Bracketed`](Self::Bracketed) and the same
 /// search with safeguarded Newton refinement [`BracketedNewton`](Self::BracketedNewton) (the
@@ -143,7 +143,7 @@ pub enum TwoStepReading {
 pub enum ParallaxMode {
     /// No parallax: both families mapped at the mesh UV.
     Off,
-    /// The paper's two steps (§6.2): centreline depth, then the flipped sinusoid.
+    /// The paper's two steps (paper §6.2): centreline depth, then the flipped sinusoid.
     PaperTwoStep {
         /// Where the second offset starts.
         reading: TwoStepReading,
@@ -154,23 +154,23 @@ pub enum ParallaxMode {
         n: u32,
     },
     /// First downward crossing of the yarn top along the ray: piecewise bracketing plus Illinois
-    /// regula falsi (model.md §7.3; `iters = 4`, `midpoint = true` was the default measured in
-    /// model.md A.3, now refined by [`ParallaxMode::BracketedNewton`]).
+    /// regula falsi (docs/model.md §7.3, measured in docs/model.md A.3 with `iters = 4`,
+    /// `midpoint = true`).
     Bracketed {
         /// Illinois steps in the bracket (1..=64).
         iters: u32,
         /// Also test the middle of each piece (catches rays that dip into a rounded top).
         midpoint: bool,
     },
-    /// The same first-crossing bracket as [`ParallaxMode::Bracketed`] (model.md §7.3 steps
+    /// The same first-crossing bracket as [`ParallaxMode::Bracketed`] (docs/model.md §7.3 steps
     /// 1–3), refined by a safeguarded Newton iteration on the gap function `g` instead of
-    /// Illinois steps (§7.3 step 4′; the default, `iters = 5`, `midpoint = true`): one
+    /// Illinois steps (docs/model.md §7.3 step 4′; the default, `iters = 5`, `midpoint = true`): one
     /// false-position start in the bracket, then Newton steps with the analytic slope of the
     /// Envelope1 top (profile `Y'`, `Y''` and the lateral `dρ/dd`). The bracket is kept up to
     /// date with every evaluation; a Newton step that would leave it, or that follows a step
     /// which failed to halve `|g|` (a yarn edge's square-root slope, a kink of the shifted
     /// profile), is replaced by an Illinois false-position step. It stops as soon as a Newton
-    /// step moves the solution by at most [`NEWTON_TOL`] cells (along, across and in depth)
+    /// step moves the solution by at most 1e-3 cells (along, across and in depth)
     /// and takes that step without evaluating the top again (its linear model gives the
     /// top's depth, `= d*`, and the centreline there by its Taylor polynomial). Envelope1
     /// only: on the other yarn tops this mode refines exactly as `Bracketed` with `iters`
@@ -186,10 +186,9 @@ pub enum ParallaxMode {
 
 impl ParallaxMode {
     /// `BracketedNewton { iters: 5, midpoint: true }`: the walk of `Bracketed { 4, midpoint }`
-    /// with the safeguarded Newton refinement (model.md §7.3 step 4′); the same Fig. 4 table
-    /// within sampling noise, at least its agreement with a dense march, fewer yarn-top
-    /// evaluations: 4098 instead of 4303 callgrind instructions per `resolve` (2×2 pattern,
-    /// the `benches/geometry.rs` stream), 4657 instead of 4867 on 16384².
+    /// with the safeguarded Newton refinement (docs/model.md §7.3 step 4′); the same Fig. 4
+    /// accuracy within sampling noise, at least its agreement with a dense march, and fewer
+    /// yarn-top evaluations per solve.
     pub const DEFAULT: ParallaxMode = ParallaxMode::BracketedNewton {
         iters: 5,
         midpoint: true,

@@ -1,4 +1,4 @@
-//! The binary weave matrix (model.md §3.1, §11; paper §4.1).
+//! The binary weave matrix (docs/model.md §3.1, §11; paper §4.1).
 //!
 //! Row `i` is warp `i` (a V-band, running along U), column `j` is weft `j` (a U-band, running along
 //! V); `1` means **warp over weft** at that crossing. The warp's over/under sequence is row `i`
@@ -6,7 +6,7 @@
 //!
 //! Storage: the bits, row-major, each row padded to whole 64-bit words, plus small prefix counts
 //! of *transitions* (cells whose yarn changes from over to under or back before the next cell,
-//! cyclically) so that the arc length of model.md §3.6 is O(1) for any row or column without
+//! cyclically) so that the arc length of docs/model.md §3.6 is O(1) for any row or column without
 //! per-yarn float tables. The counts cost 6.25 % (rows, plus one total per row) + 12.5 % (columns) of the bits, at most
 //! 18.75 % together for large patterns (plus rounding for tiny ones).
 
@@ -70,7 +70,7 @@ pub enum PatternError {
         max: usize,
     },
     /// A preset generator was called with parameters that do not make that weave
-    /// (model.md §11.2).
+    /// (docs/model.md §11.2).
     IllegalPreset {
         /// Which preset (`"basket"`, `"twill"`, `"satin"`).
         preset: &'static str,
@@ -151,7 +151,7 @@ impl fmt::Display for PatternError {
 
 impl core::error::Error for PatternError {}
 
-/// Which yarn family shows on the face of a twill or satin (model.md §11.2).
+/// Which yarn family shows on the face of a twill or satin (docs/model.md §11.2).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum Face {
@@ -162,7 +162,7 @@ pub enum Face {
 }
 
 /// A bit-packed binary weave matrix (`height` rows = warps, `width` columns = wefts, 1 = warp
-/// over weft), model.md §3.1.
+/// over weft), docs/model.md §3.1.
 #[derive(Clone, PartialEq, Eq)]
 pub struct WeavePattern {
     bits: BitMatrix,
@@ -344,12 +344,12 @@ impl WeavePattern {
         Ok(Self::from_bits(bits))
     }
 
-    /// Plain weave 1/1 (2×2, `10 01`), model.md §11.1.
+    /// Plain weave 1/1 (2×2, `10 01`), docs/model.md §11.1.
     pub fn plain() -> Self {
         Self::basket(1).expect("matt 1 is legal")
     }
 
-    /// Basket / matt `n` (size `2n × 2n`): `P[i][j] = 1 ⇔ ⌊i/n⌋ + ⌊j/n⌋` even (model.md §11.2).
+    /// Basket / matt `n` (size `2n × 2n`): `P[i][j] = 1 ⇔ ⌊i/n⌋ + ⌊j/n⌋` even (docs/model.md §11.2).
     pub fn basket(n: usize) -> Result<Self, PatternError> {
         if n == 0 {
             return Err(PatternError::IllegalPreset {
@@ -362,7 +362,7 @@ impl WeavePattern {
     }
 
     /// Twill `up/down` with move `shift` (size `n = up + down`):
-    /// `P[i][j] = 1 ⇔ ((j − shift·i) mod n) < up` (model.md §11.2); [`Face::Weft`] returns the
+    /// `P[i][j] = 1 ⇔ ((j − shift·i) mod n) < up` (docs/model.md §11.2); [`Face::Weft`] returns the
     /// complement (the wefts float over `up` warps).
     pub fn twill(up: u32, down: u32, shift: u32, face: Face) -> Result<Self, PatternError> {
         if up == 0 || down == 0 {
@@ -396,7 +396,7 @@ impl WeavePattern {
 
     /// Satin / sateen with `n` harnesses and move `shift`: legal iff `1 < shift < n − 1` and
     /// `gcd(shift, n) = 1`; warp-faced `P[i][j] = 0 ⇔ j ≡ shift·i (mod n)`, weft-faced the
-    /// complement (model.md §11.2).
+    /// complement (docs/model.md §11.2).
     pub fn satin(n: u32, shift: u32, face: Face) -> Result<Self, PatternError> {
         if n < 5 {
             return Err(PatternError::IllegalPreset {
@@ -498,14 +498,14 @@ impl WeavePattern {
     }
 
     /// Over/under sequence of warp `i` at crossing `k` (`true` = the warp is on top):
-    /// `P[i][k]`, indices reduced modulo the tile (model.md §3.3).
+    /// `P[i][k]`, indices reduced modulo the tile (docs/model.md §3.3).
     #[inline(always)]
     pub fn warp_over(&self, i: i64, k: i64) -> bool {
         self.get(i, k)
     }
 
     /// Over/under sequence of weft `j` at crossing `k` (`true` = the weft is on top):
-    /// `1 − P[k][j]`, indices reduced modulo the tile (model.md §3.3).
+    /// `1 − P[k][j]`, indices reduced modulo the tile (docs/model.md §3.3).
     #[inline(always)]
     pub fn weft_over(&self, j: i64, k: i64) -> bool {
         !self.get(k, j)
@@ -526,7 +526,7 @@ impl WeavePattern {
     }
 
     /// The transposed pattern (rows ↔ columns): converts textile drafts with warp ends in
-    /// columns (model.md §3.1).
+    /// columns (docs/model.md §3.1).
     pub fn transpose(&self) -> Self {
         let mut bits = BitMatrix::zeros(self.height(), self.width());
         for i in 0..self.height() {

@@ -1,4 +1,4 @@
-//! Yarn centrelines (model.md §3.2; paper §4.1, Eq. 1).
+//! Yarn centrelines (docs/model.md §3.2; paper §4.1, Eq. 1).
 //!
 //! A yarn's over/under sequence `c_k` (`true`: this yarn on top at crossing `k`) is read straight
 //! from the pattern bits: warp `i` reads row `i`, weft `j` the complement of column `j`
@@ -172,7 +172,7 @@ pub(crate) fn centreline_y(pattern: &WeavePattern, family: YarnFamily, yarn: i64
     piece_y(q(b0), q(b1), tau)
 }
 
-/// `Y(x)`, `Y'(x)` of a yarn (model.md §3.2); `x` in cell units along the yarn (`cu` for a
+/// `Y(x)`, `Y'(x)` of a yarn (docs/model.md §3.2); `x` in cell units along the yarn (`cu` for a
 /// warp, `cv` for a weft), `yarn` the global yarn index (reduced modulo the tile here).
 #[inline]
 pub(crate) fn centreline(
@@ -190,7 +190,7 @@ pub(crate) fn centreline(
 }
 
 /// [`centreline`] and whether `x` lies on a transition piece (`q_k ≠ q_{k+1}`, where
-/// `Y'' = −π² Y`; a float has `Y'' = 0`): the Newton refinement's curvature (model.md §7.3).
+/// `Y'' = −π² Y`; a float has `Y'' = 0`): the Newton refinement's curvature (docs/model.md §7.3).
 #[inline]
 pub(crate) fn centreline_transition(
     pattern: &WeavePattern,

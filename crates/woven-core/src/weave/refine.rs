@@ -1,4 +1,4 @@
-//! Refinement of a bracketed crossing (model.md §7.3 step 4 and 4′): Illinois regula falsi, and
+//! Refinement of a bracketed crossing (docs/model.md §7.3 step 4 and 4′; paper §6.2): Illinois regula falsi, and
 //! a safeguarded Newton iteration on the Envelope1 gap function.
 
 use super::context::{Ctx, Fam, ProfileHint};
@@ -8,8 +8,8 @@ use super::yarn_top::Tops;
 
 /// Convergence tolerance of [`ParallaxMode::BracketedNewton`], in cells: a Newton step `δ` of
 /// the ray depth is accepted as the solution when `|δ| (|g_along| + |g_lat| + 1/Δ) ≤ NEWTON_TOL`
-/// (its UV and depth change, in cells) — the 1e-3-cell agreement criterion of model.md A.3.5.
-/// The returned point's own error is of order `δ²` (`tests/geometry_newton.rs`: within 1e-3
+/// (its UV and depth change, in cells) — the 1e-3-cell agreement criterion of docs/model.md A.3.5.
+/// The returned point's own error is of order `δ²` (`weave/tests/newton_refinement.rs`: within 1e-3
 /// cells of the fully converged root for 99.86–100 % of solves, against 99.3–99.8 % for
 /// `Bracketed { 4, midpoint }`; 5.8–6.4 instead of 8.4–9.2 yarn-top evaluations per solved
 /// family).
@@ -37,7 +37,7 @@ pub(crate) fn refine_any(
     }
 }
 
-/// Safeguarded Newton refinement of a bracket (model.md §7.3 step 4′,
+/// Safeguarded Newton refinement of a bracket (docs/model.md §7.3 step 4′,
 /// [`ParallaxMode::BracketedNewton`]): at most `iters` evaluations of the Envelope1 top and
 /// its slope, then (if not converged) one more at the last estimate.
 pub(crate) fn refine_newton(tops: &Tops, ctx: &Ctx, fam: &Fam, br: &Bracket, iters: u32) -> Solved {
@@ -110,7 +110,7 @@ pub(crate) fn newton_finish(
 
 /// [`refine_pair`] for [`ParallaxMode::BracketedNewton`]: Newton evaluations on both
 /// families in lockstep; a family whose bracket (its solution, once converged) lies
-/// entirely below the other's is dropped (§7.4).
+/// entirely below the other's is dropped (docs/model.md §7.4).
 pub(crate) fn refine_pair_newton(
     tops: &Tops,
     ctx: &Ctx,
@@ -146,7 +146,7 @@ pub(crate) fn refine_pair_newton(
 
 /// Both families' brackets overlap (either could be the first yarn): Illinois steps on both
 /// in lockstep, and as soon as one bracket lies entirely below the other, that family cannot
-/// win (§7.4) and is dropped; the other finishes its `iters` steps. The winner's iterates are
+/// win (docs/model.md §7.4) and is dropped; the other finishes its `iters` steps. The winner's iterates are
 /// exactly those of [`refine`], so only the loser's work is saved.
 pub(crate) fn refine_pair(
     tops: &Tops,
@@ -181,7 +181,7 @@ pub(crate) fn refine_pair(
     )
 }
 
-/// Illinois regula falsi in a bracket (model.md §7.3 step 4): `iters` steps, then the final
+/// Illinois regula falsi in a bracket (docs/model.md §7.3 step 4): `iters` steps, then the final
 /// false-position estimate `d` and the depth of the top there.
 pub(crate) fn refine(tops: &Tops, ctx: &Ctx, fam: &Fam, br: &Bracket, iters: u32) -> Solved {
     let gfun = |d: f64| ctx.h0m - d - tops.in_window(fam, br.band, &br.win, d);
@@ -277,7 +277,7 @@ pub(crate) fn false_position(a: f64, fa: f64, b: f64, fb: f64) -> f64 {
     }
 }
 
-/// Safeguarded Newton state in a bracket (model.md §7.3 step 4′): `g(xa) > 0 ≥ g(xb)`, the
+/// Safeguarded Newton state in a bracket (docs/model.md §7.3 step 4′): `g(xa) > 0 ≥ g(xb)`, the
 /// next point `x` to evaluate, the evaluations used and, once converged, the solution
 /// `(ray depth, top depth, centreline there)`.
 #[derive(Clone, Copy)]

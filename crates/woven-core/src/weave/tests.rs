@@ -18,39 +18,13 @@ use super::hit::{MeshPoint, YarnFamily};
 use super::mapping::WeaveGeometry;
 use glam::{Vec2, Vec3};
 
-/// SplitMix64: a small deterministic generator for test inputs.
-pub(super) struct Rng(pub u64);
-
-impl Rng {
-    /// The next 64 random bits.
-    pub(super) fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    /// Uniform in `[0, 1)` with 24 bits.
-    pub(super) fn f(&mut self) -> f32 {
-        (self.next() >> 40) as f32 / (1u64 << 24) as f32
-    }
-    /// Uniform in `[0, 1)` with 53 bits.
-    pub(super) fn f64(&mut self) -> f64 {
-        (self.next() >> 11) as f64 / (1u64 << 53) as f64
-    }
-    /// Uniform in `0..n` (modulo bias is irrelevant for test inputs).
-    pub(super) fn below(&mut self, n: usize) -> usize {
-        (self.next() % n as u64) as usize
-    }
-}
-
 /// The unit direction at elevation `elev_deg` above the mesh plane and azimuth `az_deg`.
 pub(super) fn dir(elev_deg: f32, az_deg: f32) -> Vec3 {
     let (e, a) = (elev_deg.to_radians(), az_deg.to_radians());
     Vec3::new(e.cos() * a.cos(), e.cos() * a.sin(), e.sin())
 }
 
-/// First downward crossing of the same yarn-top model by dense marching (model.md A.3.5).
+/// First downward crossing of the same yarn-top model by dense marching (docs/model.md A.3.5).
 pub(super) fn dense_root(
     g: &WeaveGeometry,
     p: &MeshPoint,
@@ -94,7 +68,7 @@ pub(crate) struct FamilySolution {
     pub top_depth: f64,
     /// The corrected UV.
     pub uv: Vec2,
-    /// Yarn-top evaluations this solve used (model.md A.1's count: bracketed walk samples,
+    /// Yarn-top evaluations this solve used (docs/model.md A.1's count: bracketed walk samples,
     /// refinement evaluations and the final one; the other modes their fixed counts).
     pub evals: u32,
 }
@@ -160,7 +134,7 @@ impl WeaveGeometry {
         Some((ctx.h0m - ext, ctx.h0m + ext))
     }
 
-    /// Solves one family along the ray (model.md §7.3) with the configured mode and yarn top;
+    /// Solves one family along the ray (docs/model.md §7.3) with the configured mode and yarn top;
     /// `None` when that family is not hit.
     pub(crate) fn solve_family(
         &self,

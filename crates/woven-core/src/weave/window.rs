@@ -1,5 +1,5 @@
 //! The over/under window of a solver piece: a yarn's signs around one piece read from the pattern
-//! once, so the centreline evaluations inside the piece need no bit reads (model.md §3.2, §7.3).
+//! once, so the centreline evaluations inside the piece need no bit reads (docs/model.md §3.2, §7.3).
 
 use super::context::Fam;
 use super::context::cap;
@@ -8,7 +8,7 @@ use super::profile::{self, ProfileValue};
 use crate::math;
 
 /// Over/under signs `q_{k−1} … q_{k+2}` of one yarn around the piece `k` a solver piece lies
-/// in (model.md §3.2), read from the pattern once per piece: the profile evaluations inside the
+/// in (docs/model.md §3.2), read from the pattern once per piece: the profile evaluations inside the
 /// piece (including Envelope1's shifted second one, which may reach a neighbouring piece) then
 /// need no bit reads. Positions outside the window fall back to [`profile::centreline`].
 #[derive(Clone, Copy)]
@@ -127,7 +127,7 @@ impl Window {
     }
 
     /// The Envelope1 top of [`Self::envelope1_top_pv`] (same value, same operations) with its
-    /// derivative along the ray, `d top / d d` (model.md §7.3 step 4′): with `m` the mirrored
+    /// derivative along the ray, `d top / d d` (docs/model.md §7.3 step 4′): with `m` the mirrored
     /// world slope, `cos α = 1/sqrt(1 + m²)`, `ρ = R sqrt(1 − s²)` and the shifted point
     /// `x = along + ρ sin α / Δ`,
     /// `top' = σA Y'(x) x' + ρ' cos α − ρ sin α cos²α m'`, `x' = g_along + (ρ' sin α +
@@ -173,7 +173,7 @@ impl Window {
         (top, dtop, pv, ddy)
     }
 
-    /// The Envelope1 top (model.md §7.2) of `fam` in `band` at ray depth `d`: the same formula
+    /// The Envelope1 top (docs/model.md §7.2) of `fam` in `band` at ray depth `d`: the same formula
     /// and operation order as [`WeaveGeometry::top`] on [`Fam::at_depth`]; also returns the
     /// centreline value `Y`, `Y'` at the ray's along coordinate.
     #[inline(always)]

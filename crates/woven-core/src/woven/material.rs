@@ -140,8 +140,8 @@ impl WovenMaterial {
         }
     }
 
-    /// The BYSDF part of [`Self::yarn_point`]: fibre frame and AO (model.md §4.4), double-layer
-    /// attenuations (§6), geometric normal and the family's (tinted) lobes.
+    /// The BYSDF part of [`Self::yarn_point`]: fibre frame and AO (docs/model.md §4.4), double-layer
+    /// attenuations (paper Eq. 4, docs/model.md §6), geometric normal and the family's (tinted) lobes.
     #[inline(always)]
     fn yarn_bsdf(&self, p: &MeshPoint, hit: &YarnHit) -> YarnBsdf<'_> {
         let fd = match hit.family {
@@ -177,7 +177,7 @@ impl WovenMaterial {
     }
 
     /// Inter-yarn shadowing factor for light from `wi` at a yarn point resolved at `p` from `wo`
-    /// (model.md §8, G1's four-step test on a locally flat mesh): 1 lit, 0 occluded; 1 when
+    /// (paper §6.3, docs/model.md §8: the four-step test on a locally flat mesh): 1 lit, 0 occluded; 1 when
     /// shadowing is off or the light is behind the cloth.
     #[inline]
     pub fn shadow(&self, y: &YarnPoint<'_>, p: &MeshPoint, wo: Vec3, wi: Vec3) -> f32 {
@@ -189,7 +189,7 @@ impl WovenMaterial {
     }
 
     /// The light-independent part of [`Self::shadow`] at a yarn point resolved at `p` from `wo`
-    /// (model.md §8 steps 1–2 and the per-point part of 3–4: [`ShadowQuery`]), built once per
+    /// (docs/model.md §8 steps 1–2 and the per-point part of 3–4: [`ShadowQuery`]), built once per
     /// vertex and shared by every light direction there ([`Self::shadow_with`]). `None` when
     /// shadowing is off or the input is degenerate: then every direction is lit.
     #[inline]

@@ -30,20 +30,20 @@ pub struct FamilyParams {
 )]
 pub struct WovenParams {
     /// Pattern, tiling, radii, mesh height, parallax mode, yarn-top model, shadow tolerance
-    /// (helper G1's [`WeaveParams`]; `parallax: ParallaxMode::Off` turns parallax off).
+    /// (`parallax: ParallaxMode::Off` turns parallax off).
     pub weave: WeaveParams,
     /// Warp yarns.
     pub warp: FamilyParams,
     /// Weft yarns.
     pub weft: FamilyParams,
-    /// Lobe combination (model.md §5.8); default [`CombineMode::Normalized`].
+    /// Lobe combination (docs/model.md §5.8); default [`CombineMode::Normalized`].
     pub combine: CombineMode,
-    /// Inter-yarn shadowing (model.md §8); default on.
+    /// Inter-yarn shadowing (docs/model.md §8); default on.
     pub shadowing: bool,
-    /// Double layer (model.md §6): on = the hit yarn's `τ` times the other family's where it is
+    /// Double layer (docs/model.md §6): on = the hit yarn's `τ` times the other family's where it is
     /// present; off = the hit yarn's `τ` only. Default on.
     pub double_layer: bool,
-    /// Ply and fibre detail (model.md §4); off = the smooth cylinder frame, AO 1. Default on.
+    /// Ply and fibre detail (docs/model.md §4); off = the smooth cylinder frame, AO 1. Default on.
     pub fibre_detail: bool,
     /// Per-yarn tints of the warp's body lobes (empty = none, the default): warp yarn `id`
     /// takes entry `id.rem_euclid(len)`, so a table as long as the pattern tile repeats with

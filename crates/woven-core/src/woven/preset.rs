@@ -147,9 +147,9 @@ impl WovenParams {
     }
 }
 
-/// Named starting points. Provenance (\[C\] = KZP*24 code values, model.md §2/§4.1; \[N\] = SM24
-/// presets, model.md §4.1; ours = chosen by us, tuned only by the albedo budget in
-/// `tests/woven_energy.rs`, not against photographs):
+/// Named starting points. Provenance (\[C\] = KZP*24 code values, docs/model.md §2/§4.1; \[N\] = SM24
+/// presets, docs/model.md §4.1; ours = chosen by us, tuned only by the albedo budget in
+/// `woven/tests/white_furnace.rs`, not against photographs):
 ///
 /// Common to all four (ours, for the energy-normalised mode): `k_Sx = 1` (a dielectric's
 /// Fresnel already sets the highlight strength; the code's 0.175 / 0.875 were weights of its
@@ -171,7 +171,7 @@ impl WovenParams {
 /// * `DenimTwill`: 3/1 warp-faced twill; indigo warp (0.05, 0.09, 0.28) and ecru weft
 ///   (0.8, 0.78, 0.7), both ours; specular and splits as `CottonPlain`.
 ///
-/// All other values are the [`YarnAppearance`] / [`FibreParams`] defaults (model.md §2).
+/// All other values are the [`YarnAppearance`] / [`FibreParams`] defaults (docs/model.md §2).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum Preset {

@@ -22,7 +22,7 @@ pub enum Resolved<'a> {
 /// A resolved yarn point: the hit and its BYSDF ([`Bsdf`], local shading frame of the mesh).
 ///
 /// A point from `WovenMaterial::resolve` also holds the BYSDF's `wo`-dependent terms
-/// ([`ViewTerms`]: lobe probabilities, Fresnel and masking at `wo`, frame orientation), so that
+/// (lobe probabilities, Fresnel and masking at `wo`, frame orientation), so that
 /// `eval`, `pdf`, `eval_pdf` and `sample` called with that same `wo` (bitwise) do only the
 /// `wi`-dependent work; any other `wo` computes its terms per call (same values either way).
 #[derive(Clone, Copy, Debug)]
@@ -110,7 +110,7 @@ impl YarnPoint<'_> {
 }
 
 impl Bsdf for YarnPoint<'_> {
-    /// `f(wo, wi) · |cos θ_i|` of the four-lobe BYSDF (model.md §5).
+    /// `f(wo, wi) · |cos θ_i|` of the four-lobe BYSDF (docs/model.md §5).
     #[inline]
     fn eval(&self, wo: Vec3, wi: Vec3) -> Vec3 {
         self.with_view(wo, Vec3::ZERO, |v| self.bsdf.eval_with(v, wi))

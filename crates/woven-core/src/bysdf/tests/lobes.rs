@@ -1,4 +1,4 @@
-//! Every BYSDF lobe alone through the harness (model.md §5.3–§5.6, §10.3), over random
+//! Every BYSDF lobe alone through the harness (docs/model.md §5.3–§5.6, §10.3), over random
 //! parameters in range and `wo` from normal to grazing (cos 0.05) on both sides; the dipole
 //! inversion against the KZP*24 code's table (§5.4).
 
@@ -167,7 +167,7 @@ fn body_transmission_passes_harness() {
 
 #[test]
 fn dipole_inversion_matches_code_table() {
-    // model.md §5.4 / A.5: bisection inverse vs the code's table at ρ = j/15.99, j = 0…15,
+    // docs/model.md §5.4 / A.5: bisection inverse vs the code's table at ρ = j/15.99, j = 0…15,
     // within 0.02 in α' (entry 16 lies above R_d(1) = 1).
     let mut worst = 0.0f32;
     for (j, &a) in CODE_ALPHA_PRIME_TABLE.iter().enumerate().take(16) {
@@ -186,7 +186,7 @@ fn dipole_inversion_matches_code_table() {
 
 #[test]
 fn mirrored_transmission_albedo_is_below_its_colour() {
-    // model.md §5.5: albedo ≤ k_Sy; with k = 1 the mean weight is ∫ (1 − F)² ... ≤ 1 and the
+    // docs/model.md §5.5: albedo ≤ k_Sy; with k = 1 the mean weight is ∫ (1 − F)² ... ≤ 1 and the
     // straight-through direction is the peak.
     let l = SpecularTransmission {
         k: Vec3::ONE,

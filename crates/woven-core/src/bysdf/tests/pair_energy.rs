@@ -1,4 +1,4 @@
-//! Energy of the combined BYSDF (model.md §5.8): the specular pair `f_x^S + f_y^S` exceeds 1
+//! Energy of the combined BYSDF (docs/model.md §5.8): the specular pair `f_x^S + f_y^S` exceeds 1
 //! for unequal roughnesses, the default `Normalized` mode never does.
 
 use crate::bysdf::family::FamilyLobes;

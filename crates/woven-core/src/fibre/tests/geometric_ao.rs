@@ -1,4 +1,4 @@
-//! Geometric ply/fibre AO (model.md §4.3 "physical variant"; `AoModel::Geometric`): the
+//! Geometric ply/fibre AO (docs/model.md §4.3 "physical variant"; `AoModel::Geometric`): the
 //! cosine-weighted fraction of the outward half-plane at each boundary texel that no other
 //! circle of the same cross-section blocks. Checked against a brute-force ray estimate and
 //! against configurations with a known answer; and its effect on a white cloth's directional

@@ -1,5 +1,5 @@
-//! The fast fibre lookup (model.md §4.4) against its literal transcription, and the branch-free
-//! trigonometry it uses (`woven_core::math`, appended for it).
+//! The fast fibre lookup (docs/model.md §4.4) against its literal transcription, and the branch-free
+//! trigonometry it uses (`crate::math`).
 //!
 //! Tolerances: the polynomial `sin/cos/atan2` are within 1e-6 rad of `f64` libm; the fast
 //! lookup on the `f32` textures agrees with [`FibreDetail::lookup_reference`] (itself `f32`
@@ -375,7 +375,7 @@ fn paired_sin_cos_and_finite_atan2_are_bit_identical_to_the_scalar_forms() {
 }
 
 /// The lookup takes the cylinder normal in the yarn basis as `(sin ψ, cos ψ, 0)` instead of
-/// projecting `hit.normal` (model.md §1: ψ is the normal's angle in the cross-section). This
+/// projecting `hit.normal` (docs/model.md §1: ψ is the normal's angle in the cross-section). This
 /// holds for the hits of the real pattern mapping to a few ulps; the test fails if the mapping's
 /// `normal` and `psi` ever drift apart. Its effect on the frame is bounded by
 /// `fast_lookup_agrees_with_the_literal_transcription` (the reference projects `hit.normal`).

@@ -1,4 +1,4 @@
-//! The explicit-yarn shading (`reference::shading`, model.md §5.11, §5.5 explicit version)
+//! The explicit-yarn shading (`reference::shading`, docs/model.md §5.11, §5.5 explicit version)
 //! through the woven-core BSDF harness: chi-square of `sample` against `pdf`, white furnace
 //! (energy ≤ 1 with absorption off), `∫ pdf` = accepted fraction, `weight = eval/pdf`, for entry
 //! (`wo_z > 0`) and exit (`wo_z < 0`) vertices over random parameters and directions; the
@@ -314,7 +314,7 @@ fn reflection_is_reciprocal_refraction_obeys_the_eta_relation() {
 
     // Where the entry and exit refractions are the same dielectric (β = 1, colours 1, one
     // isotropic roughness, no absorption): f(wo, wi)/η_i² = f(wi, wo)/η_o², and so *not*
-    // f(wo, wi) = f(wi, wo) (refraction is non-reciprocal, model.md §5.5).
+    // f(wo, wi) = f(wi, wo) (refraction is non-reciprocal, docs/model.md §5.5).
     let (mut worst, mut nonzero) = (0.0f64, 0);
     for i in 0..6 {
         let eta = rng.range(1.2, 2.0);

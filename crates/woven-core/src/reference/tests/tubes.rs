@@ -7,28 +7,14 @@
 use crate::reference::ReferenceError;
 use crate::reference::TubeParams;
 use crate::reference::TubeSet;
+use crate::testing::Pcg32;
 use crate::weave::hit::YarnFamily;
 use crate::weave::pattern::Face;
 use crate::weave::pattern::WeavePattern;
 use crate::weave::profile;
 use glam::{Vec2, Vec3};
 
-/// Small deterministic generator (SplitMix64) for test inputs.
-struct Rng(u64);
-impl Rng {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    fn f64(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
-
-/// The C1 cosine rule (model.md §3.2–3.3) written independently from the pattern bits:
+/// The C1 cosine rule (docs/model.md §3.2–3.3) written independently from the pattern bits:
 /// height (world) of yarn `(family, id)` at `along` (world).
 fn rule_height(
     p: &WeavePattern,
@@ -118,7 +104,7 @@ fn odd_params() -> TubeParams {
 
 #[test]
 fn centrelines_agree_with_the_rule_and_with_weave_profile() {
-    let mut rng = Rng(7);
+    let mut rng = Pcg32::new(7, 0);
     // Random patterns too: the rule must hold for any bits, not just presets.
     let mut patterns = presets();
     for n in [3usize, 7, 13] {
@@ -176,7 +162,7 @@ fn centrelines_agree_with_the_rule_and_with_weave_profile() {
 
 #[test]
 fn signed_distance_matches_brute_force() {
-    let mut rng = Rng(11);
+    let mut rng = Pcg32::new(11, 0);
     let mut worst: f64 = 0.0;
     let mut compared = 0;
     for (name, p) in presets() {
@@ -259,7 +245,7 @@ fn brute_trace(
 
 #[test]
 fn ray_hits_match_an_independent_brute_force_tracer() {
-    let mut rng = Rng(23);
+    let mut rng = Pcg32::new(23, 0);
     let (mut rays, mut agree, mut hits) = (0, 0, 0);
     let mut worst_dt: f64 = 0.0;
     for (name, p) in presets().into_iter().step_by(2) {
@@ -341,7 +327,7 @@ fn ray_hits_match_an_independent_brute_force_tracer() {
 fn vertical_rays_reproduce_closed_forms() {
     // Thin yarns, normal incidence: the tube top over a plateau is A·q + sqrt(R² − dy²), the
     // normal (0, dy, sqrt(R² − dy²))/R (warps), and the gap fraction is
-    // (1 − 2R_w/Δ_V)(1 − 2R_f/Δ_U) (model.md §3.7).
+    // (1 − 2R_w/Δ_V)(1 − 2R_f/Δ_U) (docs/model.md §3.7).
     let p = WeavePattern::satin(5, 2, Face::Warp).unwrap();
     let params = TubeParams {
         spacing_u: 1.0,

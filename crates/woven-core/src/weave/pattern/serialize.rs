@@ -2,7 +2,7 @@
 //!
 //! A [`WeavePattern`] is (de)serialised as a map with one key, `rows`: a list
 //! of strings of `0`/`1`, one per warp (row `i` = warp `i`, character `j` = weft `j`, `1` = warp
-//! over weft; model.md §3.1, paper §4.1). In TOML: `pattern = { rows = ["10", "01"] }`.
+//! over weft; docs/model.md §3.1, paper §4.1). In TOML: `pattern = { rows = ["10", "01"] }`.
 //! Deserialisation validates while it reads, so a bad pattern is a deserialiser error that names
 //! the 0-based row and column, never a panic: only `0` and `1` (no spaces), all rows as long as
 //! row 0, at least one row and one column, and at most [`MAX_SIDE`] rows and columns (checked
@@ -24,7 +24,7 @@ const FIELDS: &[&str] = &["rows"];
 
 /// serde (feature `serde`): a pattern is written as a map with one key, `rows`, a list of
 /// strings of `0`/`1`, one per row (row `i` = warp `i`, character `j` = weft `j`, `1` = warp over
-/// weft; model.md §3.1). In TOML: `pattern = { rows = ["10", "01"] }`. `Deserialize` reads the
+/// weft; docs/model.md §3.1). In TOML: `pattern = { rows = ["10", "01"] }`. `Deserialize` reads the
 /// same form back.
 impl Serialize for WeavePattern {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {

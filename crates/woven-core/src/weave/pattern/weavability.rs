@@ -1,10 +1,10 @@
-//! Weavability of a [`WeavePattern`] (model.md §11.3): rows and columns that never interlace fall
+//! Weavability of a [`WeavePattern`] (docs/model.md §11.3): rows and columns that never interlace fall
 //! apart, long floats snag; [`WeavePattern::cap_floats`] repairs the floats.
 
 use super::{PatternError, WeavePattern};
 use alloc::vec::Vec;
 
-/// Weavability of a pattern (model.md §11.3): rows/columns that never interlace fall apart, long
+/// Weavability of a pattern (docs/model.md §11.3): rows/columns that never interlace fall apart, long
 /// floats snag. Callers decide whether this is an error or a warning.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct WeavabilityReport {
@@ -70,7 +70,7 @@ impl WeavePattern {
         }
     }
 
-    /// Rows and columns that never interlace and the longest cyclic floats (model.md §11.3).
+    /// Rows and columns that never interlace and the longest cyclic floats (docs/model.md §11.3).
     pub fn weavability(&self) -> WeavabilityReport {
         let rows_without_interlacing = (0..self.height())
             .filter(|&i| self.row_transitions(i) == 0)
@@ -95,7 +95,7 @@ impl WeavePattern {
     }
 
     /// Caps floats at `max` cells: repeatedly flips the middle cell of every cyclic run longer
-    /// than `max` in rows, then columns, until no run is longer (model.md §11.3); when the middle
+    /// than `max` in rows, then columns, until no run is longer (docs/model.md §11.3); when the middle
     /// cell's flip would create a float longer than `max` across the line, the nearest cell that
     /// does not is flipped instead. Returns the number of flipped cells. Bounded: at most 64
     /// passes; a greedy repair, so very tight caps (2) may fail with

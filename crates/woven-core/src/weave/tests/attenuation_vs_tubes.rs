@@ -1,4 +1,4 @@
-//! Paper Fig. 7 as a measurement (model.md §6, §10.2; paper §5.2, Eq. 4): the double-layer
+//! Paper Fig. 7 as a measurement (docs/model.md §6, §10.2; paper §5.2, Eq. 4): the double-layer
 //! attenuation `τ = τ_top · τ_other` of `weave::layer` against Beer–Lambert through the explicit
 //! swept tubes of `woven_core::reference`, `exp(−σ · L)` with `L` the length of the ray inside the
 //! tubes (`chord_w + chord_f`), measured by tracing entries and exits through the tube set.
@@ -29,6 +29,7 @@
 
 use crate::reference::TubeParams;
 use crate::reference::TubeSet;
+use crate::testing::Pcg32;
 use crate::weave::attenuation::double_layer;
 use crate::weave::attenuation::path_factor;
 use crate::weave::hit::MeshPoint;
@@ -125,18 +126,6 @@ fn inside_length(tubes: &TubeSet, o: Vec3, d: Vec3, tmax: f32) -> (f32, usize) {
     (total, segments)
 }
 
-struct Rng(u64);
-impl Rng {
-    fn f32(&mut self) -> f32 {
-        // SplitMix64.
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 40) as f32 / (1u64 << 24) as f32
-    }
-}
-
 /// `a > b`, false when either is NaN (a failed measurement must fail the check).
 fn above(a: f64, b: f64) -> bool {
     a.partial_cmp(&b) == Some(std::cmp::Ordering::Greater)
@@ -164,7 +153,7 @@ fn mean(v: impl Iterator<Item = f64>) -> f64 {
     if n == 0 { f64::NAN } else { s / n as f64 }
 }
 
-fn measure(pattern: &WeavePattern, radius: f32, rng: &mut Rng) -> Vec<Sample> {
+fn measure(pattern: &WeavePattern, radius: f32, rng: &mut Pcg32) -> Vec<Sample> {
     let (h, w) = (pattern.height(), pattern.width());
     let tubes = TubeSet::new(pattern, TubeParams::unit_cells(radius)).unwrap();
     let mut prm = WeaveParams::new(pattern.clone(), 1.0, 1.0);
@@ -227,7 +216,7 @@ fn fig7_double_layer_attenuation_against_tube_chords() {
         8 * RAYS_PER_CELL
     );
     let mut failures = Vec::new();
-    let mut rng = Rng(0xF167_0007);
+    let mut rng = Pcg32::new(0xF167_0007, 0);
     for radius in [0.5f32, 0.35] {
         let t0 = Instant::now();
         let samples = measure(&pattern, radius, &mut rng);

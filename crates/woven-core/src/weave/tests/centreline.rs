@@ -1,17 +1,16 @@
-//! Centreline profile and arc length (model.md §3.2, §3.6, §10.3).
+//! Centreline profile and arc length (docs/model.md §3.2, §3.6, §10.3).
 
+use crate::testing::Pcg32;
 use crate::weave::arc_length::ArcLength;
 use crate::weave::arc_length::ArcTable;
 use crate::weave::hit::YarnFamily;
 use crate::weave::pattern::WeavePattern;
 use crate::weave::profile::centreline;
 
-use super::Rng;
-
 fn random_pattern(w: usize, h: usize, seed: u64) -> WeavePattern {
-    let mut r = Rng(seed);
+    let mut r = Pcg32::new(seed, 0);
     let rows: Vec<Vec<u8>> = (0..h)
-        .map(|_| (0..w).map(|_| (r.next() & 1) as u8).collect())
+        .map(|_| (0..w).map(|_| (r.next_u64() & 1) as u8).collect())
         .collect();
     WeavePattern::from_rows(&rows).unwrap()
 }
@@ -150,14 +149,14 @@ fn arc_length_counts_equal_brute_force_on_large_patterns() {
     let p = random_pattern(2500, 1900, 4);
     let arc = ArcLength::new(0.42);
     let lt = arc.transition();
-    let mut r = Rng(8);
+    let mut r = Pcg32::new(8, 0);
     for _ in 0..200 {
         for fam in [YarnFamily::Warp, YarnFamily::Weft] {
             let (n, lines) = match fam {
                 YarnFamily::Warp => (2500i64, 1900i64),
                 YarnFamily::Weft => (1900, 2500),
             };
-            let yarn = (r.next() % (3 * lines as u64)) as i64 - lines;
+            let yarn = (r.next_u64() % (3 * lines as u64)) as i64 - lines;
             let x = (r.f64() * 3.0 - 1.0) * n as f64;
             // Brute force: sum over every piece from piece 0 (x = 0.5) of the tile of yarn.
             let over = |k: i64| match fam {
@@ -206,7 +205,7 @@ fn arc_table_matches_gauss_legendre() {
         eprintln!("A/Δ={a_over_delta}: {worst:e}");
         let tol = if a_over_delta <= 0.7 { 1e-9 } else { 1e-8 };
         assert!(worst < tol, "A/Δ={a_over_delta}: {worst:e}");
-        let mut rng = Rng(17);
+        let mut rng = Pcg32::new(17, 0);
         for _ in 0..2000 {
             let fam = if rng.f64() < 0.5 {
                 YarnFamily::Warp
@@ -234,10 +233,10 @@ fn hit_length_from_the_table_matches_the_per_hit_arc_length() {
     prm.radius_warp = 0.45;
     prm.radius_weft = 0.3;
     let g = WeaveGeometry::new(prm).unwrap();
-    let mut rng = Rng(23);
+    let mut rng = Pcg32::new(23, 0);
     let mut n = 0;
     for _ in 0..2000 {
-        let uv = Vec2::new(rng.f(), rng.f());
+        let uv = Vec2::new(rng.f32(), rng.f32());
         let (e, a) = (0.3 + 1.2 * rng.f64(), std::f64::consts::TAU * rng.f64());
         let w = Vec3::new(
             (e.cos() * a.cos()) as f32,

@@ -1,6 +1,7 @@
-//! Pattern mapping against explicit geometry (model.md §3, §10.3): frames, lateral phase, gap
+//! Pattern mapping against explicit geometry (docs/model.md §3, §10.3): frames, lateral phase, gap
 //! fraction, sheared and mirrored UV layouts, back side.
 
+use crate::testing::Pcg32;
 use crate::weave::hit::MeshPoint;
 use crate::weave::hit::PatternResult;
 use crate::weave::hit::YarnFamily;
@@ -11,8 +12,6 @@ use crate::weave::params::WeaveParams;
 use crate::weave::pattern::Face;
 use crate::weave::pattern::WeavePattern;
 use glam::{Vec2, Vec3};
-
-use super::Rng;
 
 fn geometry(pattern: WeavePattern, rw: f32, rf: f32, mode: ParallaxMode) -> WeaveGeometry {
     let mut prm = WeaveParams::new(pattern, 1.0, 1.0);
@@ -54,10 +53,14 @@ fn frames_are_orthonormal_right_handed_on_both_sides() {
         0.5,
         ParallaxMode::Off,
     );
-    let mut r = Rng(1);
+    let mut r = Pcg32::new(1, 0);
     let (mut warps, mut wefts) = (0, 0);
     for k in 0..20_000 {
-        let p = MeshPoint::flat(Vec2::new(r.f() * 3.0 - 1.0, r.f() * 3.0 - 1.0), 2.0, 1.5);
+        let p = MeshPoint::flat(
+            Vec2::new(r.f32() * 3.0 - 1.0, r.f32() * 3.0 - 1.0),
+            2.0,
+            1.5,
+        );
         let back = k % 2 == 1;
         let w = if back { -Vec3::Z } else { Vec3::Z };
         if let PatternResult::Yarn(h) = g.map(&p, w) {
@@ -89,10 +92,10 @@ fn lateral_phase_matches_explicit_distance_on_sheared_and_mirrored_layouts() {
         prm.radius_weft = 0.3;
         let g = WeaveGeometry::new(prm).unwrap();
         let (cu_per, cv_per) = (3.0 * 2.0, 2.0 * 2.0);
-        let mut r = Rng(7);
+        let mut r = Pcg32::new(7, 0);
         let mut n_hits = 0;
         for _ in 0..5000 {
-            let uv = Vec2::new(r.f(), r.f());
+            let uv = Vec2::new(r.f32(), r.f32());
             let p = MeshPoint {
                 uv,
                 dpdu,
@@ -166,11 +169,11 @@ fn gap_fraction_at_normal_incidence() {
             rf,
             mode,
         );
-        let mut r = Rng(3);
+        let mut r = Pcg32::new(2, 0);
         let n = 200_000;
         let mut gaps = 0;
         for _ in 0..n {
-            let p = MeshPoint::flat(Vec2::new(r.f(), r.f()), 1.0, 1.0);
+            let p = MeshPoint::flat(Vec2::new(r.f32(), r.f32()), 1.0, 1.0);
             if g.resolve(&p, Vec3::Z) == PatternResult::Gap {
                 gaps += 1;
             }
@@ -213,9 +216,9 @@ fn global_ids_cells_and_tiling() {
     let mut prm = WeaveParams::new(WeavePattern::twill(3, 1, 1, Face::Warp).unwrap(), 2.0, 3.0);
     prm.parallax = ParallaxMode::Off;
     let g = WeaveGeometry::new(prm).unwrap();
-    let mut r = Rng(11);
+    let mut r = Pcg32::new(11, 0);
     for _ in 0..2000 {
-        let uv = Vec2::new(r.f() * 8.0 - 4.0, r.f() * 8.0 - 4.0);
+        let uv = Vec2::new(r.f32() * 8.0 - 4.0, r.f32() * 8.0 - 4.0);
         let a = g.map(&MeshPoint::flat(uv, 1.0, 1.0), Vec3::Z);
         let b = g.map(
             &MeshPoint::flat(uv + Vec2::new(0.5, 1.0 / 3.0), 1.0, 1.0),

@@ -1,4 +1,4 @@
-//! Property tests over random patterns, parameters, UVs and directions (model.md §10.3):
+//! Property tests over random patterns, parameters, UVs and directions (docs/model.md §10.3):
 //! finite results, `|s| ≤ 1`, unit right-handed frames, for every parallax mode and yarn top.
 
 use crate::weave::hit::MeshPoint;

@@ -1,8 +1,8 @@
-//! The safeguarded Newton refinement (`ParallaxMode::BracketedNewton`, model.md §7.3 step 4′)
+//! The safeguarded Newton refinement (`ParallaxMode::BracketedNewton`, docs/model.md §7.3 step 4′)
 //! against the Illinois refinement of `Bracketed{4, midpoint}` and a dense march of the same
-//! Envelope1 gap function (A.3.5): agreement at least the old solver's, the same root as a
-//! fully converged Illinois solve (more often within 1e-3 cells than the old solver), at most
-//! one yarn-top evaluation more per solve than the old solver (the walk is shared; the
+//! Envelope1 gap function (docs/model.md A.3.5): agreement at least the Illinois solver's, the
+//! same root as a fully converged Illinois solve (more often within 1e-3 cells than the Illinois
+//! solver), at most one yarn-top evaluation more per solve than it (the walk is shared; the
 //! refinement is bounded by `iters + 1 = 6` against Illinois' 5), at least one fewer on average,
 //! and finite results below and at the grazing guard and on the back side.
 
@@ -16,7 +16,8 @@ use crate::weave::pattern::Face;
 use crate::weave::pattern::WeavePattern;
 use glam::{Vec2, Vec3};
 
-use super::{Rng, dense_root, dir};
+use super::{dense_root, dir};
+use crate::testing::Pcg32;
 
 /// The default's bound on Newton evaluations (one more than the Illinois steps).
 const NEWTON_ITERS: u32 = 5;
@@ -77,14 +78,14 @@ fn newton_agrees_with_a_dense_march_at_least_as_often_as_illinois() {
     for (name, pat, r) in patterns() {
         let old = geometry(pat.clone(), r, ILLINOIS);
         let new = geometry(pat.clone(), r, NEWTON);
-        let mut rng = Rng(31);
+        let mut rng = Pcg32::new(31, 0);
         for elev in [60.0f32, 45.0, 30.0, 15.0] {
             let (mut n, mut agree_old, mut agree_new) = (0usize, 0usize, 0usize);
             for k in 0..6 {
                 let w = dir(elev, 15.0 + 60.0 * k as f32);
                 let lat = lateral(w);
                 for _ in 0..40 {
-                    let (cu, cv) = (rng.f() * 4.0, rng.f() * 4.0);
+                    let (cu, cv) = (rng.f32() * 4.0, rng.f32() * 4.0);
                     let p = point(&old, cu, cv);
                     for fam in [YarnFamily::Warp, YarnFamily::Weft] {
                         n += 1;
@@ -129,12 +130,12 @@ fn newton_finds_the_converged_illinois_root_with_fewer_evaluations() {
         let reference = geometry(pat.clone(), r, conv);
         let old = geometry(pat.clone(), r, ILLINOIS);
         let new = geometry(pat.clone(), r, NEWTON);
-        let mut rng = Rng(5);
+        let mut rng = Pcg32::new(5, 0);
         let (mut n, mut e_old, mut e_new) = (0u64, 0u64, 0u64);
         let (mut far_old, mut far_new) = (0u64, 0u64);
         for _ in 0..1500 {
-            let w = dir(10.0 + 80.0 * rng.f(), 360.0 * rng.f());
-            let p = point(&old, rng.f() * 8.0, rng.f() * 8.0);
+            let w = dir(10.0 + 80.0 * rng.f32(), 360.0 * rng.f32());
+            let p = point(&old, rng.f32() * 8.0, rng.f32() * 8.0);
             let rate = lateral(w) + 1.0;
             for fam in [YarnFamily::Warp, YarnFamily::Weft] {
                 let (a, b, c) = (
@@ -176,17 +177,17 @@ fn newton_finds_the_converged_illinois_root_with_fewer_evaluations() {
 fn newton_is_finite_at_the_grazing_guard_and_on_the_back_side() {
     for (name, pat, r) in patterns() {
         let g = geometry(pat.clone(), r, NEWTON);
-        let mut rng = Rng(77);
+        let mut rng = Pcg32::new(77, 0);
         let (mut n, mut agree) = (0usize, 0usize);
         for _ in 0..300 {
-            let az = 360.0 * rng.f();
+            let az = 360.0 * rng.f32();
             // Below the guard (0.05), at it, and mirrored to the back side.
             for (elev, back) in [(1.0f32, false), (2.8, false), (30.0, true), (1.0, true)] {
                 let mut w = dir(elev, az);
                 if back {
                     w.z = -w.z;
                 }
-                let p = point(&g, rng.f() * 8.0, rng.f() * 8.0);
+                let p = point(&g, rng.f32() * 8.0, rng.f32() * 8.0);
                 for fam in [YarnFamily::Warp, YarnFamily::Weft] {
                     let s = g.solve_family(&p, w, fam);
                     if let Some(s) = s {

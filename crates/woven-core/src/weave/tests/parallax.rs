@@ -1,4 +1,4 @@
-//! Parallax (model.md §7, §10.3): zero offset at normal incidence, the corrected sign against an
+//! Parallax (docs/model.md §7, §10.3): zero offset at normal incidence, the corrected sign against an
 //! explicit straight tube, the bracketed solver against a dense march of the same yarn top
 //! (A.3.5), and the yarn-top models against each other and a brute-force maximisation.
 
@@ -15,7 +15,8 @@ use crate::weave::pattern::WeavePattern;
 use crate::weave::profile::centreline;
 use glam::{Vec2, Vec3};
 
-use super::{Rng, dense_root, dir};
+use super::{dense_root, dir};
+use crate::testing::Pcg32;
 
 /// Cells of world size 1: the mesh is `W × H` world units for one tile.
 fn geometry(pattern: WeavePattern, r: f32, mode: ParallaxMode, top: YarnTop) -> WeaveGeometry {
@@ -52,7 +53,7 @@ fn zero_offset_at_normal_incidence() {
             midpoint: false,
         },
     ];
-    let mut r = Rng(2);
+    let mut r = Pcg32::new(2, 0);
     for mode in modes {
         for top in [YarnTop::Centreline, YarnTop::Corrected, YarnTop::Envelope1] {
             let g = geometry(
@@ -62,7 +63,7 @@ fn zero_offset_at_normal_incidence() {
                 top,
             );
             for _ in 0..500 {
-                let p = point(&g, r.f() * 4.0, r.f() * 4.0);
+                let p = point(&g, r.f32() * 4.0, r.f32() * 4.0);
                 for w in [Vec3::Z, -Vec3::Z] {
                     let a = g.resolve(&p, w);
                     let b = g.map(&p, w);
@@ -127,13 +128,13 @@ fn corrected_sign_lands_on_an_explicit_straight_tube() {
             top,
         );
         let a = r as f64; // A = (Rw + Rf)/2
-        let mut rng = Rng(5);
+        let mut rng = Pcg32::new(5, 0);
         let (mut n, mut good, mut missed, mut far) = (0, 0, 0, 0);
         for elev in [60.0f32, 45.0, 30.0] {
             for k in 0..12 {
                 let w = dir(elev, 15.0 + 30.0 * k as f32);
                 for _ in 0..60 {
-                    let (cu, cv) = (rng.f() * 4.0, rng.f() * 4.0);
+                    let (cu, cv) = (rng.f32() * 4.0, rng.f32() * 4.0);
                     let p = point(&g, cu, cv);
                     let truth = cylinder_hit(Vec3::new(cu, cv, 0.0), w, a, r as f64);
                     let sol = g.solve_family(&p, w, YarnFamily::Warp);
@@ -185,14 +186,14 @@ fn bracketed_solver_agrees_with_a_dense_march() {
             },
             YarnTop::Envelope1,
         );
-        let mut rng = Rng(9);
+        let mut rng = Pcg32::new(9, 0);
         for elev in [60.0f32, 45.0, 30.0] {
             let (mut n, mut agree) = (0, 0);
             for k in 0..6 {
                 let w = dir(elev, 15.0 + 60.0 * k as f32);
                 let lat = (w.x * w.x + w.y * w.y).sqrt() as f64 / w.z as f64;
                 for _ in 0..60 {
-                    let p = point(&g, rng.f() * 2.0, rng.f() * 2.0);
+                    let p = point(&g, rng.f32() * 2.0, rng.f32() * 2.0);
                     for fam in [YarnFamily::Warp, YarnFamily::Weft] {
                         n += 1;
                         let sol = g.solve_family(&p, w, fam);
@@ -226,9 +227,9 @@ fn envelope1_is_a_lower_bound_of_the_exact_top() {
         let env = geometry(pat.clone(), r, ParallaxMode::Off, YarnTop::Envelope1);
         let exact = geometry(pat.clone(), r, ParallaxMode::Off, YarnTop::Exact);
         let cen = geometry(pat.clone(), r, ParallaxMode::Off, YarnTop::Centreline);
-        let mut rng = Rng(13);
+        let mut rng = Pcg32::new(13, 0);
         for _ in 0..600 {
-            let (cu, cv) = (rng.f() * 3.0, rng.f() * 3.0);
+            let (cu, cv) = (rng.f32() * 3.0, rng.f32() * 3.0);
             let p = point(&env, cu, cv);
             for fam in [YarnFamily::Warp, YarnFamily::Weft] {
                 let e = env.yarn_top_at(&p, Vec3::Z, fam, p.uv);
@@ -275,11 +276,11 @@ fn resolve_picks_the_family_met_first_with_its_own_solution() {
     ] {
         let g = geometry(pattern, r, ParallaxMode::DEFAULT, YarnTop::Envelope1);
         let (w, h) = (g.pattern().width() as f32, g.pattern().height() as f32);
-        let mut rng = Rng(77);
+        let mut rng = Pcg32::new(77, 0);
         let (mut both, mut ties) = (0usize, 0usize);
         for _ in 0..3000 {
-            let p = point(&g, rng.f() * w, rng.f() * h);
-            let wo = dir(25.0 + 65.0 * rng.f(), 360.0 * rng.f());
+            let p = point(&g, rng.f32() * w, rng.f32() * h);
+            let wo = dir(25.0 + 65.0 * rng.f32(), 360.0 * rng.f32());
             let sw = g.solve_family(&p, wo, YarnFamily::Warp);
             let sf = g.solve_family(&p, wo, YarnFamily::Weft);
             let expect = match (sw, sf) {

@@ -1,4 +1,4 @@
-//! Paper Fig. 4 as a measurement (model.md §10.2, Appendix A.1–A.3): the pattern mapping with
+//! Paper Fig. 4 as a measurement (docs/model.md §10.2, Appendix A.1–A.3): the pattern mapping with
 //! and without parallax against explicit swept tubes (`woven_core::reference`), orthographic
 //! rays, no shading.
 //!
@@ -17,6 +17,7 @@
 use crate::reference::TubeHit;
 use crate::reference::TubeParams;
 use crate::reference::TubeSet;
+use crate::testing::Pcg32;
 use crate::weave::hit::MeshPoint;
 use crate::weave::hit::PatternResult;
 use crate::weave::hit::YarnFamily;
@@ -43,20 +44,6 @@ fn rays_per_azimuth() -> usize {
 }
 const ELEVATIONS: [f32; 4] = [90.0, 60.0, 45.0, 30.0];
 
-struct Rng(u64);
-impl Rng {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    fn f32(&mut self) -> f32 {
-        (self.next_u64() >> 40) as f32 / (1u64 << 24) as f32
-    }
-}
-
 /// A method under test: label, solver, yarn top, mesh height (fraction of `A + R`).
 struct Method {
     label: &'static str,
@@ -69,7 +56,7 @@ fn methods() -> Vec<Method> {
     use ParallaxMode::*;
     use YarnTop::*;
     // The shipped default, whatever it is (BracketedNewton{5, midpoint} on Envelope1 since
-    // 15 Dec; model.md §7.3 names Bracketed{4, midpoint}).
+    // 15 Dec; docs/model.md §7.3 names Bracketed{4, midpoint}).
     let shipped = WeaveParams::new(WeavePattern::plain(), 1.0, 1.0);
     let m = |label, parallax, yarn_top, h0| Method {
         label,
@@ -184,7 +171,7 @@ fn measure(
     name: &'static str,
     pattern: &WeavePattern,
     radius: f32,
-    rng: &mut Rng,
+    rng: &mut Pcg32,
     methods: &[Method],
     trace_time: &mut f64,
 ) -> Vec<Row> {
@@ -314,7 +301,7 @@ fn fig4_mapping_and_parallax_against_swept_tubes() {
     let methods = methods();
     assert_eq!(methods[OFF].label, "Off");
     assert_eq!(methods[DEFAULT].label, "default");
-    let mut rng = Rng(0x5EED_F164);
+    let mut rng = Pcg32::new(0x5EED_F164, 0);
     let mut rows = Vec::new();
     let mut trace_time = 0.0;
     for (name, p) in &patterns {
@@ -370,7 +357,7 @@ fn fig4_mapping_and_parallax_against_swept_tubes() {
     print_table("coverage IoU", &rows, &methods, |m| format!("{:.4}", m.iou));
 
     // Default vs spec A.3.2 (reported side by side, asserted with a margin).
-    println!("\ndefault vs model.md A.3.2 (UV cells / wrong %):");
+    println!("\ndefault vs docs/model.md A.3.2 (UV cells / wrong %):");
     let mut failures = Vec::new();
     for r in &rows {
         let d = r.metrics[DEFAULT];
@@ -410,7 +397,7 @@ fn fig4_mapping_and_parallax_against_swept_tubes() {
             ));
         }
     }
-    // The reference itself: see-through at normal incidence is (1 − 2R/Δ)² (model.md §3.7,
+    // The reference itself: see-through at normal incidence is (1 − 2R/Δ)² (docs/model.md §3.7,
     // within 3σ of the binomial noise), and for thin yarns it falls with obliquity (§10.2).
     for r in &rows {
         let n = (12 * rays_per_azimuth()) as f64;

@@ -1,4 +1,4 @@
-//! Weave pattern: parsing, presets (model.md §11), every `PatternError`, transition counts
+//! Weave pattern: parsing, presets (docs/model.md §11), every `PatternError`, transition counts
 //! against brute force, storage bound, weavability and float capping (§11.3).
 
 use crate::weave::pattern::Face;
@@ -7,16 +7,15 @@ use crate::weave::pattern::MAX_SIDE;
 
 use crate::weave::pattern::PatternError;
 
+use crate::testing::Pcg32;
 use crate::weave::pattern::WeavePattern;
-
-use super::Rng;
 
 /// Small deterministic generator (SplitMix64) for random patterns.
 fn random_pattern(w: usize, h: usize, seed: u64) -> WeavePattern {
     let bits: Vec<Vec<u8>> = {
-        let mut r = Rng(seed);
+        let mut r = Pcg32::new(seed, 0);
         (0..h)
-            .map(|_| (0..w).map(|_| (r.next() & 1) as u8).collect())
+            .map(|_| (0..w).map(|_| (r.next_u64() & 1) as u8).collect())
             .collect()
     };
     WeavePattern::from_rows(&bits).unwrap()
@@ -133,7 +132,7 @@ fn every_error_case() {
             ..
         })
     ));
-    // Satin legality (model.md §11.2): 6 has no legal move; gcd and 1 < M < n - 1.
+    // Satin legality (docs/model.md §11.2): 6 has no legal move; gcd and 1 < M < n - 1.
     for m in 0..8 {
         assert!(WeavePattern::satin(6, m, Face::Warp).is_err(), "6/{m}");
     }
@@ -268,7 +267,7 @@ fn transition_counts_match_brute_force() {
         }
     }
     let p = random_pattern(3000, 2100, 7);
-    let mut r = Rng(99);
+    let mut r = Pcg32::new(99, 0);
     for _ in 0..300 {
         let (i, m) = (r.below(2100), r.below(3001));
         assert_eq!(p.row_transitions_before(i, m), brute_row(&p, i, m));
@@ -280,10 +279,10 @@ fn transition_counts_match_brute_force() {
 #[test]
 fn set_keeps_counts_consistent() {
     let mut p = random_pattern(130, 140, 11);
-    let mut r = Rng(5);
+    let mut r = Pcg32::new(5, 0);
     for _ in 0..200 {
         let (i, j) = (r.below(140), r.below(130));
-        let v = r.next() & 1 == 1;
+        let v = r.next_u64() & 1 == 1;
         p.set(i, j, v).unwrap();
         assert_eq!(p.get(i as i64, j as i64), v);
     }
@@ -352,7 +351,7 @@ fn brute_longest(p: &WeavePattern) -> (usize, usize) {
 fn cap_floats_bounds_every_run() {
     for seed in 0..6u64 {
         // Sparse random ones: long floats of zeros in rows and columns.
-        let mut r = Rng(seed);
+        let mut r = Pcg32::new(seed, 0);
         let mut p = WeavePattern::from_fn(40, 33, |_, _| false).unwrap();
         for _ in 0..30 {
             let (i, j) = (r.below(33), r.below(40));
@@ -399,7 +398,7 @@ fn cap_floats_bounds_every_run() {
 /// negative or huge indices.
 #[test]
 fn over_runs_match_single_reads() {
-    let mut r = Rng(31);
+    let mut r = Pcg32::new(31, 0);
     for (w, h) in [
         (1usize, 1usize),
         (2, 2),

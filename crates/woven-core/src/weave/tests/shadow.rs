@@ -1,4 +1,4 @@
-//! Inter-yarn shadowing (model.md §8, §10.3).
+//! Inter-yarn shadowing (docs/model.md §8, §10.3).
 
 use crate::weave::hit::MeshPoint;
 use crate::weave::hit::PatternResult;
@@ -10,7 +10,8 @@ use crate::weave::pattern::Face;
 use crate::weave::pattern::WeavePattern;
 use glam::{Vec2, Vec3};
 
-use super::{Rng, dir};
+use super::dir;
+use crate::testing::Pcg32;
 use crate::weave::shadow;
 use crate::weave::shadow::ShadowQuery;
 
@@ -33,24 +34,24 @@ fn a_flat_yarn_is_never_self_shadowed() {
     prm.radius_weft = 0.5;
     prm.shadow_eps = 1e-3;
     let g = WeaveGeometry::new(prm).unwrap();
-    let mut rng = Rng(1);
+    let mut rng = Pcg32::new(1, 0);
     let mut tested = 0;
     for _ in 0..3000 {
-        let uv = Vec2::new(rng.f(), rng.f());
+        let uv = Vec2::new(rng.f32(), rng.f32());
         let p = MeshPoint::flat(uv, 4.0, 4.0);
-        let wo = dir(45.0 + 45.0 * rng.f(), 360.0 * rng.f());
+        let wo = dir(45.0 + 45.0 * rng.f32(), 360.0 * rng.f32());
         let PatternResult::Yarn(hit) = g.resolve(&p, wo) else {
             continue;
         };
         assert_eq!(hit.family, YarnFamily::Warp);
         for k in 0..8 {
-            let along = dir(5.0 + 80.0 * rng.f(), if k % 2 == 0 { 0.0 } else { 180.0 });
+            let along = dir(5.0 + 80.0 * rng.f32(), if k % 2 == 0 { 0.0 } else { 180.0 });
             assert!(
                 shadow::visible(&g, &p, wo, &hit, along),
                 "light along the yarn shadowed: {hit:?}"
             );
             if hit.s.abs() <= 0.5 {
-                let any = dir(30.0 + 60.0 * rng.f(), 360.0 * rng.f());
+                let any = dir(30.0 + 60.0 * rng.f32(), 360.0 * rng.f32());
                 assert!(
                     shadow::visible(&g, &p, wo, &hit, any),
                     "crest shadowed by {any:?}: {hit:?}"
@@ -102,17 +103,17 @@ fn grazing_stats(top: YarnTop, eps: f32) -> [usize; 6] {
     prm.yarn_top = YarnTop::Exact;
     let exact = WeaveGeometry::new(prm).unwrap();
     let a = 0.5f32; // A = R = 0.5 cells, cells of world size 1
-    let mut rng = Rng(4);
+    let mut rng = Pcg32::new(4, 0);
     let mut out = [0usize; 6];
     for _ in 0..6_000 {
-        let p = MeshPoint::flat(Vec2::new(rng.f(), rng.f()), 2.0, 2.0);
+        let p = MeshPoint::flat(Vec2::new(rng.f32(), rng.f32()), 2.0, 2.0);
         let PatternResult::Yarn(hit) = g.resolve(&p, Vec3::Z) else {
             continue;
         };
         if hit.family != YarnFamily::Warp || hit.s.abs() > 0.5 {
             continue;
         }
-        let wi = dir(15.0, if rng.f() < 0.5 { 0.0 } else { 180.0 });
+        let wi = dir(15.0, if rng.f32() < 0.5 { 0.0 } else { 180.0 });
         // The light comes from the side where the warp descends towards its crossing under
         // the next weft.
         let towards_dip = hit.tangent.z * wi.x < 0.0;
@@ -139,7 +140,7 @@ fn grazing_light_shadows_the_lower_yarn_near_crossings() {
     // The four-step test against a march of the model's own heightfield (exact tube tops): near
     // a crossing the lower warp is shadowed by the weft rising towards the light; crests are
     // not. The default Envelope1 top under-estimates the top beside a crest (a lower bound,
-    // model.md §7.2), which shows up as false self-shadowing there unless ε_sh is large (open
+    // docs/model.md §7.2), which shows up as false self-shadowing there unless ε_sh is large (open
     // question 23): printed for the report, bounded loosely.
     for (top, eps, max_disagree, crest_max) in [
         (YarnTop::Exact, 1e-3, 0.15, 0),
@@ -171,15 +172,15 @@ fn grazing_light_shadows_the_lower_yarn_near_crossings() {
 #[test]
 fn lights_behind_the_cloth_and_gaps_are_lit() {
     let g = geometry(WeavePattern::plain(), 0.35);
-    let mut rng = Rng(8);
+    let mut rng = Pcg32::new(8, 0);
     let mut gap_paths = 0;
     for _ in 0..5000 {
-        let p = MeshPoint::flat(Vec2::new(rng.f(), rng.f()), 2.0, 2.0);
-        let wo = dir(30.0 + 60.0 * rng.f(), 360.0 * rng.f());
+        let p = MeshPoint::flat(Vec2::new(rng.f32(), rng.f32()), 2.0, 2.0);
+        let wo = dir(30.0 + 60.0 * rng.f32(), 360.0 * rng.f32());
         let PatternResult::Yarn(hit) = g.resolve(&p, wo) else {
             continue;
         };
-        let behind = dir(-10.0 - 80.0 * rng.f(), 360.0 * rng.f());
+        let behind = dir(-10.0 - 80.0 * rng.f32(), 360.0 * rng.f32());
         assert!(shadow::visible(&g, &p, wo, &hit, behind));
         // Light straight down the camera ray's mirror through a gap column: P' lands where the
         // light ray meets no yarn → lit. Checked through visible_from on a gap point.
@@ -199,23 +200,23 @@ fn shadow_query_reproduces_visible_for_many_lights() {
     let mut prm = WeaveParams::new(WeavePattern::twill(2, 1, 1, Face::Warp).unwrap(), 3.0, 2.0);
     prm.radius_weft = 0.35;
     let g = WeaveGeometry::new(prm).unwrap();
-    let mut rng = Rng(21);
+    let mut rng = Pcg32::new(21, 0);
     let (mut tests, mut shadowed) = (0usize, 0usize);
     for k in 0..3000 {
-        let mut p = MeshPoint::flat(Vec2::new(rng.f(), rng.f()), 1.0, 1.3);
+        let mut p = MeshPoint::flat(Vec2::new(rng.f32(), rng.f32()), 1.0, 1.3);
         if k % 2 == 0 {
-            p.dpdu = Vec3::new(1.0, 0.2 * rng.f() - 0.1, 0.3 * rng.f() - 0.15);
-            p.dpdv = Vec3::new(0.2 * rng.f() - 0.1, 1.2, 0.1 * rng.f());
+            p.dpdu = Vec3::new(1.0, 0.2 * rng.f32() - 0.1, 0.3 * rng.f32() - 0.15);
+            p.dpdv = Vec3::new(0.2 * rng.f32() - 0.1, 1.2, 0.1 * rng.f32());
         }
         let back = k % 3 == 0;
         let flip = |w: Vec3| if back { Vec3::new(w.x, w.y, -w.z) } else { w };
-        let wo = flip(dir(20.0 + 70.0 * rng.f(), 360.0 * rng.f()));
+        let wo = flip(dir(20.0 + 70.0 * rng.f32(), 360.0 * rng.f32()));
         let PatternResult::Yarn(hit) = g.resolve(&p, wo) else {
             continue;
         };
         let wis: Vec<Vec3> = (0..4)
             .map(|j| {
-                let w = flip(dir(5.0 + 80.0 * rng.f(), 360.0 * rng.f()));
+                let w = flip(dir(5.0 + 80.0 * rng.f32(), 360.0 * rng.f32()));
                 if j == 3 { Vec3::new(w.x, w.y, -w.z) } else { w }
             })
             .collect();
@@ -251,12 +252,12 @@ fn shadow_decision_agrees_with_a_dense_march_of_the_gap_function() {
         ),
     ] {
         let g = geometry(pattern, r);
-        let mut rng = Rng(99);
+        let mut rng = Pcg32::new(99, 0);
         let (mut n, mut agree, mut occluded) = (0usize, 0usize, 0usize);
         for _ in 0..1500 {
-            let p = MeshPoint::flat(Vec2::new(rng.f(), rng.f()), 1.0, 1.0);
-            let wo = dir(20.0 + 69.0 * rng.f(), 360.0 * rng.f());
-            let wi = dir(9.0 + 69.0 * rng.f(), 360.0 * rng.f());
+            let p = MeshPoint::flat(Vec2::new(rng.f32(), rng.f32()), 1.0, 1.0);
+            let wo = dir(20.0 + 69.0 * rng.f32(), 360.0 * rng.f32());
+            let wi = dir(9.0 + 69.0 * rng.f32(), 360.0 * rng.f32());
             let PatternResult::Yarn(h) = g.resolve(&p, wo) else {
                 continue;
             };

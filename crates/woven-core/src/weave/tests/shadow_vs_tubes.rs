@@ -1,4 +1,4 @@
-//! Accuracy of the four-step inter-yarn shadow test (model.md §8, open question 23; paper §5.3,
+//! Accuracy of the four-step inter-yarn shadow test (docs/model.md §8, open question 23; paper §5.3,
 //! §6.3) against true visibility through the explicit swept tubes of `woven_core::reference`.
 //!
 //! Per sample: an orthographic camera ray (elevation uniform in 45°–90°, random azimuth) through
@@ -22,8 +22,10 @@
 //!
 //! Run `cargo test --release -p woven-core --test shadow_vs_tubes -- --nocapture` for the tables.
 
+use super::dir;
 use crate::reference::TubeParams;
 use crate::reference::TubeSet;
+use crate::testing::Pcg32;
 use crate::weave::hit::MeshPoint;
 use crate::weave::hit::PatternResult;
 use crate::weave::mapping::WeaveGeometry;
@@ -42,23 +44,6 @@ const LIGHT_ELEVATIONS: [f32; 3] = [60.0, 30.0, 15.0];
 /// Offset of the truth shadow ray's origin along the tube normal (cells; the tube tracing
 /// tolerance is 1e-4 cells).
 const OFFSET: f32 = 1e-3;
-
-struct Rng(u64);
-impl Rng {
-    fn f32(&mut self) -> f32 {
-        // SplitMix64.
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 40) as f32 / (1u64 << 24) as f32
-    }
-}
-
-fn dir(elev_deg: f32, az_deg: f32) -> Vec3 {
-    let (e, a) = (elev_deg.to_radians(), az_deg.to_radians());
-    Vec3::new(e.cos() * a.cos(), e.cos() * a.sin(), e.sin())
-}
 
 /// Counts for one (pattern, radius, light elevation).
 #[derive(Default, Clone)]
@@ -97,7 +82,7 @@ impl Bucket {
     }
 }
 
-fn measure(pattern: &WeavePattern, radius: f32, light_elev: f32, rng: &mut Rng) -> Bucket {
+fn measure(pattern: &WeavePattern, radius: f32, light_elev: f32, rng: &mut Pcg32) -> Bucket {
     let (h, w) = (pattern.height(), pattern.width());
     let tubes = TubeSet::new(pattern, TubeParams::unit_cells(radius)).unwrap();
     let geoms: Vec<WeaveGeometry> = EPS
@@ -190,7 +175,7 @@ fn four_step_shadow_test_against_tube_visibility() {
         .iter()
         .position(|&e| e == default_eps)
         .expect("the shipped ε_sh is one of the swept values");
-    let mut rng = Rng(0x5AAD_0023);
+    let mut rng = Pcg32::new(0x5AAD_0023, 0);
     let mut rows: Vec<(&str, f32, f32, Bucket)> = Vec::new();
     let mut failures = Vec::new();
     for (name, p) in &patterns {

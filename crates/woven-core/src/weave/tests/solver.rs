@@ -1,6 +1,7 @@
 //! Unit tests of the geometry stage's solver internals: the walk's bounds, the walk order of the
 //! two families and the analytic slope of the Envelope1 top.
 
+use crate::testing::Pcg32;
 use crate::weave::context::Ctx;
 use crate::weave::hit::MeshPoint;
 use crate::weave::mapping::WeaveGeometry;
@@ -19,13 +20,8 @@ fn random_cases(mut f: impl FnMut(&WeaveGeometry, &Ctx, &mut dyn FnMut() -> f64)
         WeavePattern::from_fn(4, 4, |i, j| (i + j) % 4 < 2).unwrap(),
         WeavePattern::from_fn(5, 5, |i, j| (2 * i + j) % 5 == 0).unwrap(),
     ];
-    let mut seed = 11u64;
-    let mut rnd = move || {
-        seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (seed >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut rng = Pcg32::new(11, 0);
+    let mut rnd = move || rng.f64();
     for pat in pats {
         for (r, h0) in [(0.5, 0.0), (0.35, 0.0), (0.45, 0.5), (1.0, -0.3)] {
             let mut prm = WeaveParams::new(pat.clone(), 2.0, 2.0);
@@ -134,13 +130,8 @@ fn envelope1_slope_matches_central_differences() {
     prm.radius_weft = 0.45;
     let g = WeaveGeometry::new(prm).unwrap();
     let pat = &g.params.pattern;
-    let mut seed = 3u64;
-    let mut f = move || {
-        seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (seed >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut rng = Pcg32::new(3, 0);
+    let mut f = move || rng.f64();
     let (mut n, mut worst) = (0, 0f64);
     for _ in 0..2000 {
         let (e, a) = (0.3 + 1.2 * f(), core::f64::consts::TAU * f());

@@ -1,4 +1,4 @@
-//! Ply and fibre detail (model.md §4, §10.3): bake periodicity and coverage, twist against an
+//! Ply and fibre detail (docs/model.md §4, §10.3): bake periodicity and coverage, twist against an
 //! explicitly rotated cross-section, quantisation error and storage.
 
 use crate::bysdf::family::FamilyLobes;
@@ -139,7 +139,7 @@ fn synthetic_hit(s: f32, l: f64, id: i64) -> YarnHit {
 }
 
 /// Rotating the cross-section by `k_p l + φ_yarn` and intersecting it explicitly at `ψ` gives the
-/// normal the twisted texture lookup gives (model.md §10.3 "twist"), with a negligible helix
+/// normal the twisted texture lookup gives (docs/model.md §10.3 "twist"), with a negligible helix
 /// tilt (`k_p R = 0.01`) and a single-circle ply texture (no fibre perturbation).
 #[test]
 fn twisted_lookup_matches_explicitly_rotated_cross_section() {
@@ -289,7 +289,7 @@ fn quantised_textures_are_small_and_change_nothing_that_matters() {
     }
 }
 
-/// The two-lane `exp_pair` behind `τ_S`, `τ_B` (model.md §6) against `f64` `exp` over its whole
+/// The two-lane `exp_pair` behind `τ_S`, `τ_B` (docs/model.md §6) against `f64` `exp` over its whole
 /// range, and `ln_1_2_pair` behind the path factors against the scalar `ln_1_2` bit for bit.
 #[test]
 fn paired_exp_and_ln_match_their_references() {

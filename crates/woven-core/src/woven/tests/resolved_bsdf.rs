@@ -1,5 +1,5 @@
 //! The whole BYSDF at points produced by `WovenMaterial::resolve` through the harness
-//! (model.md §5, §10.3): ≥ 100 configurations with random parameters in range, random UVs
+//! (docs/model.md §5, §10.3): ≥ 100 configurations with random parameters in range, random UVs
 //! (warps, wefts, near yarn edges), `wo` from normal to grazing on both sides, fibre detail on
 //! and off, both combination modes; white furnace over random parameters in the default
 //! (normalised) mode.
@@ -59,7 +59,7 @@ fn random_appearance(rng: &mut Pcg32, white: bool) -> YarnAppearance {
     }
 }
 
-// `..default()` keeps this literal compiling while helper F adds fields to `FibreParams`.
+// `..default()` keeps the fields this test does not vary at their defaults.
 #[allow(clippy::needless_update)]
 fn random_fibre(rng: &mut Pcg32) -> FibreParams {
     let fibres = match rng.next_u32() % 3 {
@@ -265,7 +265,7 @@ fn bysdf_group_3_additive() {
     check_coverage(&run_group(3, CombineMode::Additive));
 }
 
-/// White furnace (model.md §10.3 (v)): colours 1, τ = 1, AO 1, normalised mode, random
+/// White furnace (docs/model.md §10.3 (v)): colours 1, τ = 1, AO 1, normalised mode, random
 /// roughnesses, η, β, m_r; 1000 random `wo` in total over 50 materials.
 #[test]
 fn white_furnace_normalized_random_parameters() {

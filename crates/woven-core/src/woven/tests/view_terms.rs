@@ -1,5 +1,5 @@
 //! The per-vertex `wo` terms of the BYSDF (`bysdf::ViewTerms`, computed once by
-//! `WovenMaterial::resolve`, model.md §5.9): a prepared yarn point must give exactly the values
+//! `WovenMaterial::resolve`, docs/model.md §5.9): a prepared yarn point must give exactly the values
 //! of an unprepared one (which computes the terms per call) for its own `wo`, and for any other
 //! `wo` too (the stored terms must not leak into another view direction); `eval_pdf` must be
 //! `(eval, pdf)` and `sample` must return `pdf(wo, wi)` and `eval / pdf` for its `wi`.

@@ -1,11 +1,12 @@
-//! A white, non-absorbing yarn looks white (model.md §5.4, §5.7, §5.8; `crate::bysdf` docs).
+//! A white, non-absorbing yarn looks white (docs/model.md §5.4, §5.7, §5.8; `crate::bysdf` docs).
 //!
 //! With every colour 1, σ = 0 and AO 1, the energy-normalised BYSDF should return (almost) all
 //! the light it receives: the body pair exactly (its albedo does not depend on how far the fibre
 //! normal is tilted from the geometric normal), the specular pair up to the slack of its
-//! conservative energy bounds. Before the fix this was 0.36 on the lead's flat plain-weave
-//! furnace scene (body lobes cut by the fibre-frame hemisphere test, the single-scattering
-//! GGX loss of `f_y^S` at α = 0.9, and a body reflection whose blend kept 0.39 at μ = 0.8).
+//! conservative energy bounds. What the tests guard against: body lobes cut by the fibre-frame
+//! hemisphere test, the single-scattering GGX loss of `f_y^S` at α = 0.9 left unreturned, and a
+//! body reflection whose blend keeps only 0.39 at μ = 0.8 — together 0.36 on the flat
+//! plain-weave furnace scene below.
 
 use crate::bsdf::Bsdf;
 use crate::bysdf::family::FamilyLobes;
@@ -54,7 +55,7 @@ fn albedo<B: Bsdf>(b: &B, wo: Vec3, rng: &mut Pcg32, n: usize) -> f64 {
     acc / n as f64
 }
 
-/// The lead's render-test scene (`woven-render/tests/woven.rs`): flat plain weave, R = 0.45,
+/// The scene of the renderer's furnace test (`woven-render/tests/woven.rs`): flat plain weave, R = 0.45,
 /// white yarns, shadowing off, viewed at 53° elevation. Per-lobe albedos averaged over resolved
 /// yarn points, with and without fibre detail.
 #[test]
