@@ -19,15 +19,28 @@ pub enum Command {
     /// Render a TOML scene to an EXR (beauty + AOVs) and a PNG preview.
     #[command(
         after_help = "Example:\n  woven render assets/scenes/default.toml -o out.exr --png out.png --spp 64\n\n\
-        Ctrl-C stops after the current tiles; the image rendered so far is written."
+        Outputs: -o must end in .exr and --png in .png; neither may be an input of the scene\n\
+        (the scene file, a mesh, a pattern file, WIF, picture or environment map), a directory\n\
+        or another special file, and the two must differ. Each is written to a temporary file\n\
+        beside it (created before rendering, so an unwritable directory fails at once), synced\n\
+        and renamed over the target.\n\n\
+        Ctrl-C or SIGTERM: the tiles in flight are finished, the image rendered so far is\n\
+        written (woven.stopped_early = true in the EXR) and woven exits with 130 (SIGINT) or\n\
+        143 (SIGTERM); a second signal quits at once without touching the outputs. An image\n\
+        stopped before its first full pass goes to NAME.partial.exr / NAME.partial.png and\n\
+        the command fails, leaving an existing NAME.exr as it was.\n\n\
+        Memory: the peak is estimated from the scene before anything is built; over the budget\n\
+        (75% of the physical memory or of the cgroup limit, or --max-memory) the render is\n\
+        refused. Images are limited to 16384 per side and 2^26 pixels in all."
     )]
     Render(RenderArgs),
     /// Check a scene and report every problem without rendering.
-    #[command(after_help = "Example:\n  woven validate assets/scenes/default.toml")]
-    Validate {
-        /// The scene file.
-        scene: PathBuf,
-    },
+    #[command(
+        after_help = "Example:\n  woven validate assets/scenes/default.toml\n\n\
+        Prints the memory estimate of the render and refuses a scene over the budget (see\n\
+        `woven render --help`)."
+    )]
+    Validate(ValidateArgs),
     /// Draw a pattern's drawdown (warp/weft colours) as a PNG and print its weavability.
     #[command(after_help = "Examples:\n  woven pattern twill2/2 -o twill.png\n  \
         woven pattern assets/patterns/eight_shaft.wif -o draft.png --cell 8\n  \
@@ -50,11 +63,19 @@ pub struct RenderArgs {
     #[arg(short, long)]
     pub output: Option<PathBuf>,
     /// PNG preview (default: the EXR path with `.png`).
-    #[arg(long)]
+    #[arg(long, conflicts_with = "no_png")]
     pub png: Option<PathBuf>,
     /// Do not write a PNG preview.
     #[arg(long)]
     pub no_png: bool,
+    /// Memory budget, e.g. `4G`, `512M` (default: 75% of the physical memory or of the cgroup
+    /// limit); a render estimated over it is refused before it starts.
+    #[arg(long, value_parser = crate::budget::parse_size)]
+    pub max_memory: Option<u64>,
+    /// Also store the render time (`woven.seconds`) in the EXR; without it the same command
+    /// writes the same bytes every time.
+    #[arg(long)]
+    pub timings: bool,
     /// Samples per pixel (overrides `[render] spp`).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=(1 << 20)))]
     pub spp: Option<u32>,
@@ -78,13 +99,23 @@ pub struct RenderArgs {
     pub quiet: bool,
 }
 
+/// `woven validate`.
+#[derive(Debug, clap::Args)]
+pub struct ValidateArgs {
+    /// The scene file.
+    pub scene: PathBuf,
+    /// Memory budget for the scene's render (see `woven render --max-memory`).
+    #[arg(long, value_parser = crate::budget::parse_size)]
+    pub max_memory: Option<u64>,
+}
+
 /// `woven pattern`.
 #[derive(Debug, clap::Args)]
 pub struct PatternArgs {
     /// A weave name (plain, basket2, twill2/2, twill3/1/1, satin8, sateen5, ...) or a file:
     /// `.wif`, a picture (`.png`, Fig. 15 conversion) or a text pattern.
     pub source: String,
-    /// Output PNG.
+    /// Output PNG (the name must end in `.png`).
     #[arg(short, long)]
     pub output: PathBuf,
     /// Pixels per cell.
@@ -100,7 +131,7 @@ pub struct PatternArgs {
 pub struct YarnsArgs {
     /// A weave name or pattern file, or a scene whose first woven material is used.
     pub source: String,
-    /// Output OBJ.
+    /// Output OBJ (the name must end in `.obj`).
     #[arg(short, long)]
     pub output: PathBuf,
     /// Yarn radius as a fraction of the spacing (0.5 = touching), for a pattern source.
@@ -155,6 +186,10 @@ mod tests {
         assert!(parse_resolution("0x10").is_err());
         assert!(parse_resolution("20000x10").is_err());
         assert!(Cli::try_parse_from(["woven", "render", "s.toml", "--spp", "2000000"]).is_err());
+        assert!(
+            Cli::try_parse_from(["woven", "render", "s.toml", "--png", "p.png", "--no-png"])
+                .is_err()
+        );
         let c = Cli::try_parse_from([
             "woven",
             "render",

@@ -2,18 +2,19 @@
 
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use anyhow::{Context, Result, anyhow};
 use woven_core::reference::{TubeParams, TubeSet};
 use woven_core::weave::pattern::WeavePattern;
-use woven_render::{RenderControl, RenderOutput, render};
+use woven_render::{RenderControl, RenderOutput, RenderSettings, render};
 
-use crate::args::{PatternArgs, RenderArgs, YarnsArgs};
+use crate::args::{PatternArgs, RenderArgs, ValidateArgs, YarnsArgs};
 use crate::convert::{self, Overrides};
 use crate::diag::Diagnostics;
-use crate::image_io::{Layer, OutputImage, write_exr, write_png, write_png_rgb8};
+use crate::image_io::{Layer, OutputImage, write_exr_to, write_png_to, write_png8_to};
+use crate::outputs::{self, Format};
+use crate::{budget, note, say, term};
 use crate::image_pattern::{GreyImage, ImagePatternOptions, pattern_from_image};
 use crate::weaves;
 use crate::wif::Wif;
@@ -36,8 +37,89 @@ impl From<Diagnostics> for UserError {
     }
 }
 
-/// Set by Ctrl-C; the renderer finishes its current tiles and the image is written.
-static CANCEL: AtomicBool = AtomicBool::new(false);
+/// A render stopped by a signal, its image written: exit with `code` (128 + the signal) after
+/// printing `message`.
+#[derive(Debug)]
+pub struct Stopped {
+    /// The exit code.
+    pub code: u8,
+    /// What was written where.
+    pub message: String,
+}
+
+impl std::fmt::Display for Stopped {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
+impl std::error::Error for Stopped {}
+
+/// What `render` and `validate` decide from the description alone, before building anything:
+/// the settings, the output files (checked and reserved) and the memory estimate (checked).
+struct Prepared {
+    settings: RenderSettings,
+    options: convert::OutputOptions,
+    estimate: budget::Estimate,
+    warnings: Vec<String>,
+}
+
+/// Parse the scene and decide everything that needs no building; `outputs` makes the output
+/// requests from the output options. `Err` with every problem of the file when it has any.
+fn prepare<'a>(
+    scene: &Path,
+    ov: &Overrides,
+    max_memory: Option<u64>,
+    outputs: impl FnOnce(&convert::OutputOptions) -> Vec<outputs::Request<'a>>,
+) -> Result<(Prepared, Vec<outputs::Output>, convert::Parsed)> {
+    let parsed = convert::parse(scene).map_err(UserError::from)?;
+    let (settings, options) = match convert::settings(&parsed, ov) {
+        Ok(x) if parsed.diags.is_empty() => x,
+        _ => {
+            // The file has problems: converting reports all of them.
+            return Err(match convert::build(parsed, ov) {
+                Err(d) => UserError::from(d).into(),
+                Ok(_) => anyhow!("internal error: a scene with problems converted"),
+            });
+        }
+    };
+    let reqs = outputs(&options);
+    let outs = outputs::plan(&reqs, &convert::input_files(&parsed))?;
+    let estimate = budget::estimate(&parsed, &settings);
+    budget::check(scene, &estimate, max_memory)?;
+    let warnings = scene_warnings(&parsed.desc);
+    Ok((
+        Prepared {
+            settings,
+            options,
+            estimate,
+            warnings,
+        },
+        outs,
+        parsed,
+    ))
+}
+
+/// What makes a scene render black or empty: no shapes, nothing that emits light.
+fn scene_warnings(desc: &crate::scene_file::SceneDesc) -> Vec<String> {
+    use crate::scene_file::material::MaterialKind;
+    let mut w = Vec::new();
+    if desc.shapes.is_empty() {
+        w.push("the scene has no [[shape]]: the image shows only the environment".to_string());
+    }
+    let emits = desc
+        .materials
+        .iter()
+        .any(|(_, m)| matches!(m.get_ref().kind, MaterialKind::Emission(..)));
+    if desc.lights.is_empty() && !emits && desc.environment.is_none() {
+        w.push(
+            "the scene has no [[light]], no emission material and no [environment]: \
+             the image will be black"
+                .to_string(),
+        );
+    }
+    w
+}
 
 /// `woven render`.
 pub fn render_cmd(a: &RenderArgs) -> Result<()> {
@@ -53,37 +135,44 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
             .map(|v| v.into_iter().filter(|s| !s.is_empty()).collect()),
     };
     let t_load = Instant::now();
-    let loaded = convert::load(&a.scene, &ov).map_err(UserError::from)?;
-    let quiet = a.quiet || !std::io::stdout().is_terminal();
-    let exr_path = a
-        .output
-        .clone()
-        .or(loaded.output.exr.clone())
-        .unwrap_or_else(|| {
-            PathBuf::from(a.scene.file_stem().unwrap_or_default()).with_extension("exr")
-        });
-    let png_path = (!a.no_png).then(|| {
-        a.png
-            .clone()
-            .unwrap_or_else(|| exr_path.with_extension("png"))
-    });
-    for p in std::iter::once(&exr_path).chain(png_path.as_ref()) {
-        if let Some(d) = p.parent().filter(|d| !d.as_os_str().is_empty())
-            && !d.is_dir()
-        {
-            return Err(UserError(format!(
-                "cannot write {}: the directory {} does not exist",
-                p.display(),
-                d.display()
-            ))
-            .into());
+    let (prep, mut outs, parsed) = prepare(&a.scene, &ov, a.max_memory, |o| {
+        let (flag, exr) = match (&a.output, &o.exr) {
+            (Some(p), _) => ("-o", p.clone()),
+            (None, Some(p)) => ("[render] output", p.clone()),
+            (None, None) => (
+                "the default output",
+                PathBuf::from(a.scene.file_stem().unwrap_or_default()).with_extension("exr"),
+            ),
+        };
+        let mut reqs = vec![outputs::Request {
+            flag,
+            path: exr.clone(),
+            format: Format::Exr,
+        }];
+        if !a.no_png {
+            reqs.push(match &a.png {
+                Some(p) => outputs::Request {
+                    flag: "--png",
+                    path: p.clone(),
+                    format: Format::Png,
+                },
+                None => outputs::Request {
+                    flag: "the preview (the EXR path with .png)",
+                    path: exr.with_extension("png"),
+                    format: Format::Png,
+                },
+            });
         }
+        reqs
+    })?;
+    for w in &prep.warnings {
+        note!("warning: {}: {w}", a.scene.display());
     }
-    // Ctrl-C: one handler per process (a second registration fails; the first one stays).
-    CANCEL.store(false, Ordering::SeqCst);
-    let _ = ctrlc::set_handler(|| CANCEL.store(true, Ordering::SeqCst));
-
-    let s = &loaded.settings;
+    // From here the first SIGINT/SIGTERM stops the render gently (see `term`).
+    term::begin_render();
+    let loaded = convert::build(parsed, &ov).map_err(UserError::from)?;
+    let quiet = a.quiet || !std::io::stdout().is_terminal();
+    let s = &prep.settings;
     let bar = if quiet {
         indicatif::ProgressBar::hidden()
     } else {
@@ -97,8 +186,8 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
         b
     };
     if !quiet {
-        eprintln!(
-            "{}: {}x{}, {} spp{}, scene loaded in {:.2} s",
+        note!(
+            "{}: {}x{}, {} spp{}, about {} of memory, scene loaded in {:.2} s",
             a.scene.display(),
             s.width,
             s.height,
@@ -106,6 +195,7 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
             s.time_budget
                 .map(|t| format!(", budget {:.0} s", t.as_secs_f64()))
                 .unwrap_or_default(),
+            budget::bytes(prep.estimate.total()),
             t_load.elapsed().as_secs_f64()
         );
     }
@@ -119,17 +209,34 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
         bar.set_message(format!("{} spp", p.samples_per_pixel_done));
     };
     let control = RenderControl {
-        cancel: Some(&CANCEL),
+        cancel: Some(&term::CANCEL),
         progress: Some(&progress),
     };
     let out = render(&loaded.scene, s, &control)
         .map_err(|e| UserError(format!("{}: {e}", a.scene.display())))?;
     bar.finish_and_clear();
-    let img = output_image(&out, s.seed, s.spp);
-    write_exr(&exr_path, &img)?;
-    if let Some(p) = &png_path {
-        write_png(p, &img, loaded.output.exposure, loaded.output.tone)?;
+    // Nothing complete to show: keep an existing output and write a name that says so.
+    let partial = out.samples_per_pixel_reached == 0;
+    if partial {
+        for o in &mut outs {
+            let p = outputs::partial_name(o.path());
+            o.rename_target(p);
+        }
     }
+    let img = output_image(&out, s.seed, s.spp, a.timings);
+    let mut outs = outs.into_iter();
+    let exr = outs.next().ok_or_else(|| anyhow!("internal error: no EXR output"))?;
+    let exr_path = exr.path().to_path_buf();
+    exr.commit(|t| write_exr_to(t, &img))?;
+    let png_path = match outs.next() {
+        Some(png) => {
+            let p = png.path().to_path_buf();
+            let (exposure, tone) = (prep.options.exposure, prep.options.tone);
+            png.commit(|t| write_png_to(t, &img, exposure, tone))?;
+            Some(p)
+        }
+        None => None,
+    };
     let st = &out.stats;
     let secs = st.time.as_secs_f64().max(1e-9);
     let samples = out.film.samples.iter().map(|&n| n as u64).sum::<u64>();
@@ -142,22 +249,59 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
         (st.rays + st.shadow_rays) as f64 / secs / 1e6,
         st.non_finite_dropped
     );
+    let signal = term::interrupted_by();
     if st.stopped_early {
-        line.push_str(if CANCEL.load(Ordering::SeqCst) {
-            " (interrupted)"
-        } else {
-            " (time budget)"
+        line.push_str(&match signal {
+            Some(sig) => format!(" (stopped by {})", term::signal_name(sig)),
+            None => " (time budget)".to_string(),
         });
     }
     if let Some(p) = &png_path {
         line.push_str(&format!(", preview {}", p.display()));
     }
-    println!("{line}");
+    say!("{line}");
+    term::end_render();
+    // The name the outputs would have had, for the message about a partial image.
+    let kept = if partial {
+        format!(
+            " (no full pass was done, so an existing {} is left as it was)",
+            exr_path
+                .file_name()
+                .map(|n| n.to_string_lossy().replace(".partial", ""))
+                .unwrap_or_default()
+        )
+    } else {
+        String::new()
+    };
+    if let Some(sig) = signal {
+        return Err(Stopped {
+            code: (128 + sig).clamp(0, 255) as u8,
+            message: format!(
+                "{}: stopped by {}; the image rendered so far ({} spp) is in {}{kept}",
+                a.scene.display(),
+                term::signal_name(sig),
+                out.samples_per_pixel_reached,
+                exr_path.display()
+            ),
+        }
+        .into());
+    }
+    if partial {
+        return Err(UserError(format!(
+            "{}: the time budget (--time / [render] time) ran out before one full pass; the \
+             incomplete image is in {}{kept}",
+            a.scene.display(),
+            exr_path.display()
+        ))
+        .into());
+    }
     Ok(())
 }
 
 /// The EXR contents of a render: beauty RGBA, AOVs as `albedo.RGB`, `N.XYZ`, `Z`, metadata.
-pub fn output_image(out: &RenderOutput, seed: u64, spp: u32) -> OutputImage {
+/// The render time (`woven.seconds`) is stored only with `timings`, so that by default the
+/// same command writes the same bytes.
+pub fn output_image(out: &RenderOutput, seed: u64, spp: u32, timings: bool) -> OutputImage {
     let f = &out.film;
     let mut layers = vec![Layer::new(
         "",
@@ -172,47 +316,56 @@ pub fn output_image(out: &RenderOutput, seed: u64, spp: u32) -> OutputImage {
             a.data.clone(),
         ));
     }
+    let mut metadata = vec![
+        (
+            "woven.samples".into(),
+            out.samples_per_pixel_reached.to_string(),
+        ),
+        ("woven.spp_requested".into(), spp.to_string()),
+        ("woven.seed".into(), seed.to_string()),
+        (
+            "woven.stopped_early".into(),
+            out.stats.stopped_early.to_string(),
+        ),
+        (
+            "woven.non_finite_dropped".into(),
+            out.stats.non_finite_dropped.to_string(),
+        ),
+    ];
+    if timings {
+        metadata.push((
+            "woven.seconds".into(),
+            format!("{:.3}", out.stats.time.as_secs_f64()),
+        ));
+    }
     OutputImage {
         width: f.width as usize,
         height: f.height as usize,
         layers,
-        metadata: vec![
-            (
-                "woven.samples".into(),
-                out.samples_per_pixel_reached.to_string(),
-            ),
-            ("woven.spp_requested".into(), spp.to_string()),
-            (
-                "woven.seconds".into(),
-                format!("{:.3}", out.stats.time.as_secs_f64()),
-            ),
-            ("woven.seed".into(), seed.to_string()),
-            (
-                "woven.stopped_early".into(),
-                out.stats.stopped_early.to_string(),
-            ),
-            (
-                "woven.non_finite_dropped".into(),
-                out.stats.non_finite_dropped.to_string(),
-            ),
-        ],
+        metadata,
     }
 }
 
-/// `woven validate`: every problem, no render.
-pub fn validate_cmd(scene: &Path) -> Result<()> {
-    let loaded = convert::load(scene, &Overrides::default()).map_err(UserError::from)?;
-    let s = &loaded.settings;
-    println!(
+/// `woven validate`: every problem, no render; the memory estimate and the warnings.
+pub fn validate_cmd(a: &ValidateArgs) -> Result<()> {
+    let ov = Overrides::default();
+    let (prep, _, parsed) = prepare(&a.scene, &ov, a.max_memory, |_| Vec::new())?;
+    let loaded = convert::build(parsed, &ov).map_err(UserError::from)?;
+    let s = &prep.settings;
+    say!(
         "{}: valid ({}x{}, {} spp, {} triangles)",
-        scene.display(),
+        a.scene.display(),
         s.width,
         s.height,
         s.spp,
         loaded.scene.triangle_count()
     );
+    say!("memory estimate: {}", prep.estimate.describe());
+    for w in &prep.warnings {
+        say!("warning: {w}");
+    }
     for w in &loaded.woven {
-        println!("material.{}:\n{}", w.name, indent(&w.report));
+        say!("material.{}:\n{}", w.name, indent(&w.report));
     }
     Ok(())
 }
@@ -278,7 +431,7 @@ pub fn pattern_source(source: &str) -> Result<PatternSource> {
             let img = GreyImage::read(path).map_err(|e| UserError(e.to_string()))?;
             let (p, st) = pattern_from_image(&img, &ImagePatternOptions::new())
                 .map_err(|e| UserError(format!("{source}: {e}")))?;
-            eprintln!(
+            note!(
                 "{source}: {} cells flipped to cap floats at {}",
                 st.flipped,
                 crate::image_pattern::DEFAULT_MAX_FLOAT
@@ -302,6 +455,7 @@ const WEFT_RGB: [u8; 3] = [52, 72, 128];
 /// `woven pattern`: the drawdown as a PNG (as on the cloth: U to the right, V up, so warp 0 is
 /// the bottom row; a cell shows the warp colour where the warp is over) + the weavability report.
 pub fn pattern_cmd(a: &PatternArgs) -> Result<()> {
+    let out = plan_one("-o", &a.output, Format::Png, &a.source)?;
     let src = pattern_source(&a.source)?;
     let p = &src.pattern;
     let (h, w) = (p.height(), p.width());
@@ -333,9 +487,9 @@ pub fn pattern_cmd(a: &PatternArgs) -> Result<()> {
             rgb[(y * iw + x) * 3..][..3].copy_from_slice(&c);
         }
     }
-    write_png_rgb8(&a.output, iw, ih, &rgb)?;
-    println!("{}", weaves::report(p, &p.weavability()));
-    println!(
+    out.commit(|t| write_png8_to(t, iw, ih, &rgb, image::ExtendedColorType::Rgb8))?;
+    say!("{}", weaves::report(p, &p.weavability()));
+    say!(
         "drawdown written to {} (U to the right, V up: warp 0 is the bottom row)",
         a.output.display()
     );
@@ -344,6 +498,7 @@ pub fn pattern_cmd(a: &PatternArgs) -> Result<()> {
 
 /// `woven yarns`: explicit swept tubes (woven_core::reference) as an OBJ file.
 pub fn yarns_cmd(a: &YarnsArgs) -> Result<()> {
+    let out = plan_one("-o", &a.output, Format::Obj, &a.source)?;
     let is_scene = a.source.ends_with(".toml");
     let (pattern, params) = if is_scene {
         let loaded =
@@ -371,7 +526,7 @@ pub fn yarns_cmd(a: &YarnsArgs) -> Result<()> {
     let mesh = set
         .tessellate(a.repeat, a.repeat, 8, 12)
         .map_err(|e| UserError(format!("{}: {e}", a.source)))?;
-    crate::image_io::write_atomically(&a.output, |tmp| {
+    out.commit(|tmp| {
         let f = std::fs::File::create(tmp)
             .with_context(|| format!("cannot create {}", tmp.display()))?;
         let mut w = std::io::BufWriter::new(f);
@@ -396,13 +551,28 @@ pub fn yarns_cmd(a: &YarnsArgs) -> Result<()> {
         }
         w.flush().map_err(|e| anyhow!(e))
     })?;
-    println!(
+    say!(
         "{}: {} triangles, {} vertices",
         a.output.display(),
         mesh.triangle_count(),
         mesh.positions.len()
     );
     Ok(())
+}
+
+/// Check and reserve the one output of `pattern` or `yarns`; `source`, when it is a file, is
+/// its input (a scene source's own inputs are not listed: `yarns` only reads its pattern).
+fn plan_one(flag: &str, path: &Path, format: Format, source: &str) -> Result<outputs::Output> {
+    let inputs = [outputs::InputFile {
+        path: PathBuf::from(source),
+        named_at: "the source".into(),
+    }];
+    let req = outputs::Request {
+        flag,
+        path: path.to_path_buf(),
+        format,
+    };
+    Ok(outputs::plan(&[req], &inputs)?.remove(0))
 }
 
 /// Whether an error is the user's (exit code 2) rather than the program's.

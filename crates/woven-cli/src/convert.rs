@@ -25,12 +25,13 @@ use woven_core::woven::WovenParams;
 use woven_render::{RenderSettings, Scene, SceneBuilder};
 
 use crate::diag::{Diagnostic, Diagnostics, SourceFile, suggest};
+use crate::outputs::InputFile;
 use crate::scene_file::material::MaterialKind;
 use crate::scene_file::{Opt, SceneDesc};
 
 pub use environment::sky_map;
 pub use pattern::LoadedPattern;
-pub use render::{AOV_NAMES, MAX_DEPTH, MAX_RESOLUTION, MAX_SPP, OutputOptions};
+pub use render::{AOV_NAMES, MAX_DEPTH, MAX_PIXELS, MAX_RESOLUTION, MAX_SPP, OutputOptions};
 pub use woven::{WOVEN_PRESETS, woven_to_render_material};
 
 use camera::camera;
@@ -302,9 +303,30 @@ pub fn convert(src: &SourceFile, desc: &SceneDesc, ov: &Overrides) -> Result<Loa
     }
 }
 
-/// Read, parse and convert a scene file.
-pub fn load(path: &Path, ov: &Overrides) -> Result<Loaded, Diagnostics> {
-    let (src, desc, mut diags) = crate::scene_file::read_scene(path)?;
+/// A scene file read and parsed, not yet converted: what is known before anything is built
+/// (the memory estimate, the input files and the output paths are decided from it).
+pub struct Parsed {
+    /// The file.
+    pub src: SourceFile,
+    /// Its sections that parsed.
+    pub desc: SceneDesc,
+    /// The problems found so far (converting reports the rest).
+    pub diags: Diagnostics,
+}
+
+/// Read and parse a scene file; `Err` only when it cannot be read.
+pub fn parse(path: &Path) -> Result<Parsed, Diagnostics> {
+    let (src, desc, diags) = crate::scene_file::read_scene(path)?;
+    Ok(Parsed { src, desc, diags })
+}
+
+/// Convert a parsed scene, with every problem of both steps.
+pub fn build(parsed: Parsed, ov: &Overrides) -> Result<Loaded, Diagnostics> {
+    let Parsed {
+        src,
+        desc,
+        mut diags,
+    } = parsed;
     if diags
         .0
         .iter()
@@ -320,4 +342,73 @@ pub fn load(path: &Path, ov: &Overrides) -> Result<Loaded, Diagnostics> {
             Err(diags.into_result().unwrap_err())
         }
     }
+}
+
+/// Read, parse and convert a scene file.
+pub fn load(path: &Path, ov: &Overrides) -> Result<Loaded, Diagnostics> {
+    build(parse(path)?, ov)
+}
+
+/// The render settings and output options of a parsed scene (overrides applied), without
+/// building anything; the problems of `[render]` and of the overrides otherwise.
+pub fn settings(
+    parsed: &Parsed,
+    ov: &Overrides,
+) -> Result<(RenderSettings, OutputOptions), Diagnostics> {
+    let mut cx = Cx {
+        src: &parsed.src,
+        diags: Diagnostics::default(),
+    };
+    let s = render_settings(&mut cx, &parsed.desc, ov);
+    let o = output_options(&mut cx, &parsed.desc);
+    cx.diags.into_result().map(|()| (s, o))
+}
+
+/// Every file the scene reads (the scene file itself, meshes, pattern files, WIF drafts,
+/// pattern pictures, environment maps), resolved as the converter resolves them, each with
+/// where it is named.
+pub fn input_files(parsed: &Parsed) -> Vec<InputFile> {
+    use crate::scene_file::environment::EnvironmentKind;
+    use crate::scene_file::shape::ShapeKind;
+    let src = &parsed.src;
+    let desc = &parsed.desc;
+    let mut named: Vec<(String, &Spanned<String>)> = Vec::new();
+    for (i, s) in &desc.shapes {
+        if let ShapeKind::Obj(o) = &s.get_ref().kind
+            && let Some(p) = &o.path
+        {
+            named.push((format!("shape[{i}].path"), p));
+        }
+    }
+    for (name, m) in &desc.materials {
+        if let MaterialKind::Woven(w, _) = &m.get_ref().kind
+            && let Some(p) = &w.pattern
+        {
+            let p = p.get_ref();
+            let key = |k: &str| format!("material.{}.pattern.{k}", name.get_ref());
+            for (k, v) in [("file", &p.file), ("wif", &p.wif), ("image", &p.image)] {
+                if let Some(v) = v {
+                    named.push((key(k), v));
+                }
+            }
+        }
+    }
+    if let Some(e) = &desc.environment
+        && let EnvironmentKind::Map(m, _) = &e.get_ref().kind
+        && let Some(p) = &m.path
+    {
+        named.push(("environment.path".into(), p));
+    }
+    let mut files = vec![InputFile {
+        path: src.path.clone(),
+        named_at: "the scene file".into(),
+    }];
+    for (key, v) in named {
+        let (line, col) = src.line_col(v.span().start);
+        files.push(InputFile {
+            path: resolve(&src.path, v.get_ref()),
+            named_at: format!("{}:{line}:{col}: {key}", src.path.display()),
+        });
+    }
+    files
 }

@@ -2,10 +2,12 @@
 //! preview, atomic writes, and reading environment maps (Radiance `.hdr`, OpenEXR).
 
 use std::fs;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use anyhow::{Context, Result, bail};
 use exr::prelude::*;
+
+use crate::outputs::{Format, write_atomically};
 
 /// Largest accepted environment map side (pixels); bigger files are refused before decoding.
 pub const MAX_ENV_SIDE: usize = 16384;
@@ -72,41 +74,19 @@ impl OutputImage {
     }
 }
 
-/// The temporary file next to `path` used for atomic writes (`out.exr` → `out.exr.tmp`).
-pub fn temp_path(path: &Path) -> PathBuf {
-    let mut name = path
-        .file_name()
-        .map(|n| n.to_os_string())
-        .unwrap_or_default();
-    name.push(".tmp");
-    path.with_file_name(name)
-}
+/// The EXR header attribute that holds all of [`OutputImage::metadata`], one `key = value`
+/// line per entry, sorted by key, so that the file's bytes do not depend on map order.
+pub const METADATA_ATTRIBUTE: &str = "woven";
 
-/// Write through a temporary file in the same directory, then rename over `path`, so readers
-/// never see a half-written file and an interrupted write leaves the old file intact.
-pub fn write_atomically(path: &Path, write: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty())
-        && !dir.is_dir()
-    {
-        bail!(
-            "cannot write {}: the directory {} does not exist",
-            path.display(),
-            dir.display()
-        );
-    }
-    let tmp = temp_path(path);
-    let result = write(&tmp).and_then(|()| {
-        fs::rename(&tmp, path)
-            .with_context(|| format!("cannot rename {} to {}", tmp.display(), path.display()))
-    });
-    if result.is_err() {
-        let _ = fs::remove_file(&tmp);
-    }
-    result
-}
-
-/// Write the EXR: one part, ZIP-compressed 32-bit float channels, AOVs as `layer.channel`.
+/// Write the EXR atomically (see [`crate::outputs`]).
 pub fn write_exr(path: &Path, img: &OutputImage) -> Result<()> {
+    write_atomically(path, Format::Exr, |tmp| write_exr_to(tmp, img))
+}
+
+/// Write the EXR to `file` directly: one part, ZIP-compressed 32-bit float channels, AOVs as
+/// `layer.channel`, the metadata in one text attribute ([`METADATA_ATTRIBUTE`]).
+pub fn write_exr_to(file: &Path, img: &OutputImage) -> Result<()> {
+    let path = file;
     let (w, h) = (img.width, img.height);
     let mut channels = Vec::new();
     for layer in &img.layers {
@@ -131,20 +111,23 @@ pub fn write_exr(path: &Path, img: &OutputImage) -> Result<()> {
     }
     let channels = AnyChannels::sort(SmallVec::from_vec(channels));
     let mut attributes = LayerAttributes::named("beauty");
-    for (k, v) in &img.metadata {
+    if !img.metadata.is_empty() {
+        let mut lines: Vec<String> = img
+            .metadata
+            .iter()
+            .map(|(k, v)| format!("{k} = {v}"))
+            .collect();
+        lines.sort();
         attributes.other.insert(
-            Text::from(k.as_str()),
-            AttributeValue::Text(Text::from(v.as_str())),
+            Text::from(METADATA_ATTRIBUTE),
+            AttributeValue::Text(Text::from(lines.join("\n").as_str())),
         );
     }
     let layer = exr::image::Layer::new((w, h), attributes, Encoding::SMALL_LOSSLESS, channels);
-    let image = Image::from_layer(layer);
-    write_atomically(path, |tmp| {
-        image
-            .write()
-            .to_file(tmp)
-            .with_context(|| format!("cannot write {}", path.display()))
-    })
+    Image::from_layer(layer)
+        .write()
+        .to_file(file)
+        .with_context(|| format!("cannot write {}", path.display()))
 }
 
 /// The tone curve of the PNG preview.
@@ -181,8 +164,15 @@ pub fn tone_map(c: f32, exposure: f32, curve: ToneCurve) -> u8 {
     (linear_to_srgb(y.clamp(0.0, 1.0)) * 255.0 + 0.5) as u8
 }
 
-/// Write the PNG preview of the beauty layer.
+/// Write the PNG preview of the beauty layer atomically.
 pub fn write_png(path: &Path, img: &OutputImage, exposure: f32, curve: ToneCurve) -> Result<()> {
+    write_atomically(path, Format::Png, |tmp| {
+        write_png_to(tmp, img, exposure, curve)
+    })
+}
+
+/// Write the PNG preview of the beauty layer to `file` directly.
+pub fn write_png_to(file: &Path, img: &OutputImage, exposure: f32, curve: ToneCurve) -> Result<()> {
     let mut rgb = Vec::with_capacity(img.width * img.height * 3);
     for y in 0..img.height {
         for x in 0..img.width {
@@ -191,7 +181,7 @@ pub fn write_png(path: &Path, img: &OutputImage, exposure: f32, curve: ToneCurve
             }
         }
     }
-    write_png_rgb8(path, img.width, img.height, &rgb)
+    write_png8_to(file, img.width, img.height, &rgb, image::ExtendedColorType::Rgb8)
 }
 
 /// Write an 8-bit RGB PNG atomically.
@@ -207,17 +197,28 @@ fn write_png8(
     data: &[u8],
     colour: image::ExtendedColorType,
 ) -> Result<()> {
-    write_atomically(path, |tmp| {
-        image::save_buffer_with_format(
-            tmp,
-            data,
-            width as u32,
-            height as u32,
-            colour,
-            image::ImageFormat::Png,
-        )
-        .with_context(|| format!("cannot write {}", path.display()))
+    write_atomically(path, Format::Png, |tmp| {
+        write_png8_to(tmp, width, height, data, colour)
     })
+}
+
+/// Write 8-bit pixels of `colour` as a PNG to `file` directly.
+pub fn write_png8_to(
+    file: &Path,
+    width: usize,
+    height: usize,
+    data: &[u8],
+    colour: image::ExtendedColorType,
+) -> Result<()> {
+    image::save_buffer_with_format(
+        file,
+        data,
+        width as u32,
+        height as u32,
+        colour,
+        image::ImageFormat::Png,
+    )
+    .with_context(|| format!("cannot write {}", file.display()))
 }
 
 /// A linear RGB picture read from disk (environment maps).
@@ -312,7 +313,7 @@ pub fn read_rgb(path: &Path) -> Result<RgbImage> {
 
 /// Write a linear RGB picture as Radiance `.hdr` (used for generated environment maps).
 pub fn write_hdr(path: &Path, img: &RgbImage) -> Result<()> {
-    write_atomically(path, |tmp| {
+    write_atomically(path, Format::Hdr, |tmp| {
         let file =
             fs::File::create(tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
         let enc = image::codecs::hdr::HdrEncoder::new(std::io::BufWriter::new(file));
@@ -340,7 +341,7 @@ pub fn read_grey_png(path: &Path) -> Result<(usize, usize, Vec<u8>)> {
 pub type ExrContents = (usize, usize, Vec<(String, Vec<f32>)>, Vec<(String, String)>);
 
 /// Read back an EXR written by [`write_exr`]: size, channels (sorted by name) and the text
-/// attributes.
+/// attributes, with the lines of [`METADATA_ATTRIBUTE`] as `(key, value)` pairs.
 pub fn read_exr(path: &Path) -> Result<ExrContents> {
     let img = read()
         .no_deep_data()
@@ -365,22 +366,27 @@ pub fn read_exr(path: &Path) -> Result<ExrContents> {
             (c.name.to_string(), v)
         })
         .collect();
-    let attrs = img
-        .layer_data
-        .attributes
-        .other
-        .iter()
-        .filter_map(|(k, v)| match v {
-            AttributeValue::Text(t) => Some((k.to_string(), t.to_string())),
-            _ => None,
-        })
-        .collect();
+    let mut attrs = Vec::new();
+    for (k, v) in &img.layer_data.attributes.other {
+        let AttributeValue::Text(t) = v else { continue };
+        let (k, t) = (k.to_string(), t.to_string());
+        if k == METADATA_ATTRIBUTE {
+            for line in t.lines() {
+                if let Some((a, b)) = line.split_once(" = ") {
+                    attrs.push((a.to_string(), b.to_string()));
+                }
+            }
+        } else {
+            attrs.push((k, t));
+        }
+    }
     Ok((size.width(), size.height(), channels, attrs))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::path::PathBuf;
 
     fn tmpdir(name: &str) -> PathBuf {
         let d = std::env::temp_dir().join(format!("woven-cli-{name}-{}", std::process::id()));
@@ -415,7 +421,7 @@ mod tests {
         let dir = tmpdir("exr");
         let path = dir.join("t.exr");
         write_exr(&path, &img).unwrap();
-        assert!(!temp_path(&path).exists());
+        assert_eq!(fs::read_dir(&dir).unwrap().count(), 1);
         let back = read()
             .no_deep_data()
             .largest_resolution_level()
@@ -454,9 +460,10 @@ mod tests {
             .layer_data
             .attributes
             .other
-            .get(&Text::from("woven.samples"))
+            .get(&Text::from(METADATA_ATTRIBUTE))
             .unwrap();
-        assert_eq!(meta, &AttributeValue::Text(Text::from("16")));
+        assert_eq!(meta, &AttributeValue::Text(Text::from("woven.samples = 16")));
+        assert_eq!(read_exr(&path).unwrap().3, [("woven.samples".to_string(), "16".to_string())]);
         fs::remove_dir_all(dir).unwrap();
     }
 
@@ -487,12 +494,12 @@ mod tests {
         let dir = tmpdir("atomic");
         let p = dir.join("a.png");
         write_png_rgb8(&p, 2, 1, &[255, 0, 0, 0, 0, 255]).unwrap();
-        let r = write_atomically(&p, |tmp| {
+        let r = write_atomically(&p, Format::Png, |tmp| {
             fs::write(tmp, b"partial")?;
             bail!("interrupted")
         });
         assert!(r.is_err());
-        assert!(!temp_path(&p).exists());
+        assert_eq!(fs::read_dir(&dir).unwrap().count(), 1);
         let back = image::open(&p).unwrap().to_rgb8();
         assert_eq!(back.get_pixel(0, 0).0, [255, 0, 0]);
         assert_eq!(back.get_pixel(1, 0).0, [0, 0, 255]);

@@ -19,13 +19,16 @@
 #![deny(missing_docs)]
 
 pub mod args;
+pub mod budget;
 pub mod commands;
 pub mod convert;
 pub mod diag;
 pub mod image_io;
 pub mod image_pattern;
 pub mod mesh_io;
+pub mod outputs;
 pub mod scene_file;
+pub mod term;
 pub mod weaves;
 pub mod wif;
 
@@ -40,7 +43,8 @@ pub fn run() -> ExitCode {
 }
 
 /// Run with explicit arguments (the first is the program name). Exit code 0 on success, 2 on
-/// any error (bad arguments, bad input files, unwritable outputs); errors go to stderr.
+/// any error (bad arguments, bad input files, unwritable outputs, a full stdout), 130 or 143
+/// when SIGINT or SIGTERM stopped a render (see [`term`]); errors go to stderr.
 pub fn run_with<I, T>(args: I) -> ExitCode
 where
     I: IntoIterator<Item = T>,
@@ -57,21 +61,32 @@ where
             };
         }
     };
+    term::install_signal_handlers();
     let result = match &cli.command {
         args::Command::Render(a) => commands::render_cmd(a),
-        args::Command::Validate { scene } => commands::validate_cmd(scene),
+        args::Command::Validate(a) => commands::validate_cmd(a),
         args::Command::Pattern(a) => commands::pattern_cmd(a),
         args::Command::Yarns(a) => commands::yarns_cmd(a),
     };
-    match result {
+    let code = match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
+            if let Some(s) = e.downcast_ref::<commands::Stopped>() {
+                note!("{s}");
+                return ExitCode::from(s.code);
+            }
             if commands::is_user_error(&e) {
-                eprintln!("{e}");
+                note!("{e}");
             } else {
-                eprintln!("error: {e:#}");
+                note!("error: {e:#}");
             }
             ExitCode::from(2)
         }
+    };
+    // A closed stdout pipe is not an error (`woven validate s.toml | head -1`); a full one is.
+    if let Some(e) = term::stdout_error() {
+        note!("error: cannot write to standard output: {e}");
+        return ExitCode::from(2);
     }
+    code
 }

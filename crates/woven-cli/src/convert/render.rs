@@ -13,6 +13,8 @@ use crate::scene_file::SceneDesc;
 
 /// Largest accepted image side (pixels).
 pub const MAX_RESOLUTION: u32 = 16384;
+/// Largest accepted image (pixels in all), the renderer's limit.
+pub const MAX_PIXELS: u64 = woven_render::render::MAX_PIXELS;
 /// Largest accepted samples per pixel.
 pub const MAX_SPP: u32 = 1 << 20;
 /// Largest accepted bounce count.
@@ -53,6 +55,19 @@ pub(super) fn render_settings(cx: &mut Cx<'_>, desc: &SceneDesc, ov: &Overrides)
     }
     if let Some((w, h)) = ov.resolution {
         (s.width, s.height) = (w, h);
+    }
+    if s.width as u64 * s.height as u64 > MAX_PIXELS {
+        let msg = format!(
+            "{}x{} is {} pixels; at most {MAX_PIXELS} (2^26, e.g. 8192x8192) in all",
+            s.width,
+            s.height,
+            s.width as u64 * s.height as u64
+        );
+        match (ov.resolution, &r.resolution) {
+            (Some(_), _) | (None, None) => cx.diags.push(Diagnostic::file("--resolution", "", msg)),
+            (None, Some(res)) => cx.err(res, "render.resolution", msg),
+        }
+        (s.width, s.height) = (640, 480);
     }
     if let Some(v) = &r.spp {
         let n = *v.get_ref();
