@@ -1,14 +1,17 @@
 //! The memory budget: the peak memory of a command, estimated from the scene description
 //! before anything is built, tessellated or rendered, and the limit it must stay under.
 //!
-//! The estimate adds, per part of the scene, the bytes the renderer and the writers hold at
-//! their peak (the constants below were measured as the peak resident set of `woven render
-//! --threads 1` on scenes dominated by that part, and are checked against fresh measurements by
-//! the integration test `cli_outputs::the_memory_estimate_matches_the_measured_peak`):
+//! The estimate is the peak of two phases that do not overlap: building the scene (meshes and
+//! the BVH build's temporaries) and rendering and writing (the film). What both phases hold
+//! (meshes, BVH, pictures, the program) is added to the larger of the two. The constants below
+//! were measured as the peak resident set of `woven render --threads 1` on scenes dominated by
+//! one part, and are checked against fresh measurements by the integration test
+//! `cli_budget::the_memory_estimate_is_within_the_measured_peak`:
 //! - the film: per pixel the beauty and AOV accumulators (`f64`), one pass of tile results,
 //!   the resolved image, and the EXR and PNG copies while they are written;
-//! - every mesh: per vertex and per triangle, including the world-space copy and the BVH
-//!   (built-in shapes from their `segments`, OBJ files from their size);
+//! - every mesh: per vertex and per triangle, kept for the render (positions, normals, UVs,
+//!   tangents, the world-space copy, the BVH) and held only while building (the BVH build);
+//!   built-in shapes count from their `segments`, OBJ files from their size;
 //! - environment maps (from the picture header), generated skies, and pattern pictures;
 //! - a fixed base (the program, its threads, the scene's small tables).
 //!
@@ -30,17 +33,19 @@ use crate::scene_file::shape::ShapeKind;
 pub const DEFAULT_FRACTION: f64 = 0.75;
 
 /// Fixed bytes of any run: the program, thread stacks, allocator slack.
-const BASE: u64 = 8 << 20;
+const BASE: u64 = 13 << 20;
 /// Film bytes per pixel with no AOV channel.
-const FILM_PER_PIXEL: u64 = 76;
+const FILM_PER_PIXEL: u64 = 70;
 /// Film bytes per pixel per AOV channel.
-const FILM_PER_CHANNEL: u64 = 16;
-/// Mesh bytes per vertex (position, normal, uv, tangents, world-space copy).
-const MESH_PER_VERTEX: u64 = 100;
-/// Mesh bytes per triangle (indices, BVH build and nodes).
-const MESH_PER_TRIANGLE: u64 = 150;
+const FILM_PER_CHANNEL: u64 = 17;
+/// Mesh bytes per vertex kept for the render (position, normal, uv, tangents, world copy).
+const MESH_PER_VERTEX: u64 = 120;
+/// Mesh bytes per triangle kept for the render (indices, BVH nodes and primitives).
+const MESH_PER_TRIANGLE: u64 = 130;
+/// Mesh bytes per triangle held only while the BVH is built.
+const BUILD_PER_TRIANGLE: u64 = 150;
 /// OBJ bytes per triangle on disk (a typical `v`/`vt`/`vn`/`f` file).
-const OBJ_BYTES_PER_TRIANGLE: u64 = 60;
+const OBJ_BYTES_PER_TRIANGLE: u64 = 45;
 /// Environment map bytes per pixel (decoded picture, RGB, sampling tables).
 const ENV_PER_PIXEL: u64 = 40;
 /// Pattern picture bytes per pixel (decoded and grey).
@@ -51,8 +56,10 @@ const PICTURE_PER_PIXEL: u64 = 8;
 pub struct Estimate {
     /// Film, AOVs, tiles and the written images.
     pub film: u64,
-    /// Meshes with their BVH.
+    /// Meshes with their BVH, as kept for the render.
     pub meshes: u64,
+    /// The BVH build's temporaries (freed before rendering).
+    pub build: u64,
     /// Environment maps, skies and pattern pictures.
     pub pictures: u64,
     /// The fixed base.
@@ -60,18 +67,19 @@ pub struct Estimate {
 }
 
 impl Estimate {
-    /// The whole estimate.
+    /// The whole estimate: what is kept, plus the larger of the build and render phases.
     pub fn total(&self) -> u64 {
-        self.film + self.meshes + self.pictures + self.base
+        self.meshes + self.pictures + self.base + self.film.max(self.build)
     }
 
-    /// `1.2 GiB (film 1.0 GiB, meshes 200 MiB, pictures 0 B)`.
+    /// `1.2 GiB (film 1.0 GiB, meshes 200 MiB + 100 MiB while built, pictures 0 B)`.
     pub fn describe(&self) -> String {
         format!(
-            "{} (film {}, meshes {}, pictures {})",
+            "{} (film {}, meshes {} + {} while built, pictures {})",
             bytes(self.total()),
             bytes(self.film),
             bytes(self.meshes),
+            bytes(self.build),
             bytes(self.pictures)
         )
     }
@@ -188,6 +196,7 @@ pub fn estimate(parsed: &Parsed, settings: &RenderSettings) -> Estimate {
     let channels: u64 = settings.aovs.iter().map(|a| a.channels() as u64).sum();
     let film = pixels * (FILM_PER_PIXEL + FILM_PER_CHANNEL * channels);
     let mut meshes = 0u64;
+    let mut build = 0u64;
     for (_, s) in &desc.shapes {
         let (verts, tris) = match &s.get_ref().kind {
             ShapeKind::Obj(o) => {
@@ -197,7 +206,7 @@ pub fn estimate(parsed: &Parsed, settings: &RenderSettings) -> Estimate {
                     .and_then(|p| std::fs::metadata(resolve(&parsed.src.path, p.get_ref())).ok())
                     .map_or(0, |m| m.len());
                 let tris = size / OBJ_BYTES_PER_TRIANGLE;
-                (tris, tris)
+                (tris / 2, tris)
             }
             ShapeKind::Rectangle(r) => grid(&r.segments, [1, 1], [1, 1]),
             ShapeKind::Cuboid(_) => (24, 12),
@@ -212,6 +221,7 @@ pub fn estimate(parsed: &Parsed, settings: &RenderSettings) -> Estimate {
             }
         };
         meshes += verts * MESH_PER_VERTEX + tris * MESH_PER_TRIANGLE;
+        build += tris * BUILD_PER_TRIANGLE;
     }
     let mut pictures = 0u64;
     if let Some(e) = &desc.environment {
@@ -241,6 +251,7 @@ pub fn estimate(parsed: &Parsed, settings: &RenderSettings) -> Estimate {
     Estimate {
         film,
         meshes,
+        build,
         pictures,
         base: BASE,
     }
