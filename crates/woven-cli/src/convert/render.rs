@@ -42,15 +42,20 @@ pub(super) fn render_settings(cx: &mut Cx<'_>, desc: &SceneDesc, ov: &Overrides)
         ..RenderSettings::default()
     };
     if let Some(res) = &r.resolution {
-        let [w, h] = *res.get_ref();
-        if w == 0 || h == 0 || w > MAX_RESOLUTION || h > MAX_RESOLUTION {
-            cx.err(
+        match *res.get_ref().as_slice() {
+            [w, h] if (1..=MAX_RESOLUTION).contains(&w) && (1..=MAX_RESOLUTION).contains(&h) => {
+                (s.width, s.height) = (w, h);
+            }
+            [w, h] => cx.err(
                 res,
                 "render.resolution",
                 format!("{w}x{h}: each side must be in 1..={MAX_RESOLUTION}"),
-            );
-        } else {
-            (s.width, s.height) = (w, h);
+            ),
+            ref v => cx.err(
+                res,
+                "render.resolution",
+                format!("{} numbers given: expected [width, height]", v.len()),
+            ),
         }
     }
     if let Some((w, h)) = ov.resolution {

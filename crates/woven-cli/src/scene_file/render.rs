@@ -5,8 +5,8 @@ use super::{Opt, RemovedKey, descs};
 descs! {
     /// `[render]`.
     pub struct RenderDesc {
-        /// `[width, height]` pixels.
-        pub resolution: Opt<[u32; 2]>,
+        /// `[width, height]` pixels (exactly two numbers).
+        pub resolution: Opt<Vec<u32>>,
         /// Samples per pixel.
         pub spp: Opt<u32>,
         /// Time budget in seconds.
