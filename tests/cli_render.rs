@@ -1,13 +1,13 @@
 //! End to end: `woven render` writes an EXR (beauty + AOV channels + metadata) and a PNG;
-//! Ctrl-C and the time budget stop the render early and the image is still written.
+//! Ctrl-C and the time budget stop the render early and the image is still written (signals in
+//! detail: `cli_terminal.rs`).
 
 mod common;
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 use std::time::{Duration, Instant};
 
-use common::{asset_scene, attr, temp_dir, woven};
+use common::{asset_scene, attr, signal, temporaries, spawn_woven, temp_dir, wait_for_temporary, wait_with_peak, woven};
 use woven_cli::image_io::read_exr;
 
 fn out_dir(name: &str) -> PathBuf {
@@ -67,42 +67,36 @@ fn render_writes_exr_with_aovs_and_metadata_and_a_png() {
     let nl = (get("N.X")[k].powi(2) + get("N.Y")[k].powi(2) + get("N.Z")[k].powi(2)).sqrt();
     assert!((nl - 1.0).abs() < 1e-3, "{nl}");
     assert!(png.is_file());
-    assert!(!Path::new(&format!("{}.tmp", exr.display())).exists());
+    assert!(temporaries(&d).is_empty(), "{:?}", temporaries(&d));
 }
 
 #[test]
 fn ctrl_c_stops_the_render_and_the_image_is_written() {
     let d = out_dir("ctrlc");
     let exr = d.join("c.exr");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_woven"))
-        .args([
-            "render",
-            &asset_scene("materials.toml"),
-            "-o",
-            exr.to_str().unwrap(),
-            "--no-png",
-        ])
-        .args([
-            "--spp",
-            "1048576",
-            "--resolution",
-            "64x48",
-            "--threads",
-            "1",
-            "-q",
-        ])
-        .spawn()
-        .unwrap();
+    let child = spawn_woven(&[
+        "render",
+        &asset_scene("materials.toml"),
+        "-o",
+        exr.to_str().unwrap(),
+        "--no-png",
+        "--spp",
+        "1048576",
+        "--resolution",
+        "64x48",
+        "--threads",
+        "1",
+        "-q",
+    ]);
+    wait_for_temporary(&d);
     std::thread::sleep(Duration::from_millis(1500));
     let t = Instant::now();
-    let kill = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(kill.success());
-    let status = child.wait().unwrap();
-    assert!(status.success(), "{status:?}");
-    assert!(t.elapsed() < Duration::from_secs(30));
+    signal(&child, libc::SIGINT);
+    let (code, _, stderr, _) = wait_with_peak(child);
+    // 130 = 128 + SIGINT, as shells expect of an interrupted command.
+    assert_eq!(code, 130, "{stderr}");
+    assert!(stderr.contains("stopped by SIGINT"), "{stderr}");
+    assert!(t.elapsed() < Duration::from_secs(60));
     let (_, _, _, attrs) = read_exr(&exr).unwrap();
     assert_eq!(attr(&attrs, "woven.stopped_early"), "true");
     let n: u32 = attr(&attrs, "woven.samples").parse().unwrap();

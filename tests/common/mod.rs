@@ -61,3 +61,75 @@ pub fn attr<'a>(attrs: &'a [(String, String)], k: &str) -> &'a str {
         .map(|(_, v)| v.as_str())
         .unwrap_or_else(|| panic!("no {k}"))
 }
+
+/// The names of the temporary files (`*.tmp`) in `dir`.
+pub fn temporaries(dir: &Path) -> Vec<String> {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+        .filter(|n| n.ends_with(".tmp"))
+        .collect()
+}
+
+/// Start `woven args...` with stdout and stderr captured.
+pub fn spawn_woven(args: &[&str]) -> std::process::Child {
+    Command::new(env!("CARGO_BIN_EXE_woven"))
+        .args(args)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
+/// Wait (up to two minutes, polling) until `woven render` writing into `dir` has reserved its
+/// temporary output: it has then parsed the scene and handles signals.
+pub fn wait_for_temporary(dir: &Path) {
+    let t = std::time::Instant::now();
+    while temporaries(dir).is_empty() {
+        assert!(
+            t.elapsed() < std::time::Duration::from_secs(120),
+            "no temporary file in {}",
+            dir.display()
+        );
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+}
+
+/// Send signal `sig` (`libc::SIGINT`, ...) to `child`.
+pub fn signal(child: &std::process::Child, sig: i32) {
+    // SAFETY: kill(2) on the pid of a child this test started and has not waited for.
+    let r = unsafe { libc::kill(child.id() as libc::pid_t, sig) };
+    assert_eq!(r, 0, "kill failed");
+}
+
+/// Wait for `child`: its exit code (128 + n when killed by signal n), stdout, stderr, and its
+/// peak resident set in bytes (`ru_maxrss`, the kernel's VmHWM of the process).
+pub fn wait_with_peak(mut child: std::process::Child) -> (i32, String, String, u64) {
+    use std::io::Read;
+    let (mut out, mut err) = (String::new(), String::new());
+    let mut so = child.stdout.take();
+    let mut se = child.stderr.take();
+    let reader = std::thread::spawn(move || {
+        let mut e = String::new();
+        if let Some(se) = se.as_mut() {
+            let _ = se.read_to_string(&mut e);
+        }
+        e
+    });
+    if let Some(so) = so.as_mut() {
+        let _ = so.read_to_string(&mut out);
+    }
+    err.push_str(&reader.join().unwrap());
+    let mut status = 0;
+    // SAFETY: a zeroed rusage is a valid out-parameter; wait4 reaps this child only.
+    let mut ru: libc::rusage = unsafe { std::mem::zeroed() };
+    let pid = unsafe { libc::wait4(child.id() as libc::pid_t, &mut status, 0, &mut ru) };
+    assert_eq!(pid, child.id() as libc::pid_t, "wait4 failed");
+    let code = if libc::WIFEXITED(status) {
+        libc::WEXITSTATUS(status)
+    } else {
+        128 + libc::WTERMSIG(status)
+    };
+    assert!(!err.contains("panicked"), "panic: {err}");
+    (code, out, err, ru.ru_maxrss as u64 * 1024)
+}
