@@ -69,6 +69,21 @@ fn an_output_that_is_an_input_is_refused_with_its_location() {
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("is an input of this command (the source)"), "{err}");
     assert_eq!(fs::read(d.join("pattern.png")).unwrap(), before);
+    // `woven yarns scene.toml -o` the mesh that scene reads.
+    fs::create_dir_all(d.join("scenes")).unwrap();
+    fs::create_dir_all(d.join("meshes")).unwrap();
+    fs::copy(repo("assets/scenes/curved.toml"), d.join("scenes/curved.toml")).unwrap();
+    fs::copy(repo("assets/meshes/drape.obj"), d.join("meshes/drape.obj")).unwrap();
+    let mesh = fs::read(d.join("meshes/drape.obj")).unwrap();
+    let (code, _, err) = woven(&[
+        "yarns",
+        s(&d.join("scenes/curved.toml")),
+        "-o",
+        s(&d.join("meshes/drape.obj")),
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("curved.toml:35:8: shape[0].path"), "{err}");
+    assert_eq!(fs::read(d.join("meshes/drape.obj")).unwrap(), mesh);
 }
 
 #[test]

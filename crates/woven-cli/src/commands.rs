@@ -455,7 +455,7 @@ const WEFT_RGB: [u8; 3] = [52, 72, 128];
 /// `woven pattern`: the drawdown as a PNG (as on the cloth: U to the right, V up, so warp 0 is
 /// the bottom row; a cell shows the warp colour where the warp is over) + the weavability report.
 pub fn pattern_cmd(a: &PatternArgs) -> Result<()> {
-    let out = plan_one("-o", &a.output, Format::Png, &a.source)?;
+    let out = plan_one("-o", &a.output, Format::Png, &a.source, Vec::new())?;
     let src = pattern_source(&a.source)?;
     let p = &src.pattern;
     let (h, w) = (p.height(), p.width());
@@ -498,8 +498,15 @@ pub fn pattern_cmd(a: &PatternArgs) -> Result<()> {
 
 /// `woven yarns`: explicit swept tubes (woven_core::reference) as an OBJ file.
 pub fn yarns_cmd(a: &YarnsArgs) -> Result<()> {
-    let out = plan_one("-o", &a.output, Format::Obj, &a.source)?;
     let is_scene = a.source.ends_with(".toml");
+    let out = if is_scene {
+        // The scene's own inputs (a mesh it reads, say) are inputs of this command too.
+        let parsed = convert::parse(Path::new(&a.source)).map_err(UserError::from)?;
+        let inputs = convert::input_files(&parsed);
+        plan_one("-o", &a.output, Format::Obj, &a.source, inputs)?
+    } else {
+        plan_one("-o", &a.output, Format::Obj, &a.source, Vec::new())?
+    };
     let (pattern, params) = if is_scene {
         let loaded =
             convert::load(Path::new(&a.source), &Overrides::default()).map_err(UserError::from)?;
@@ -561,12 +568,18 @@ pub fn yarns_cmd(a: &YarnsArgs) -> Result<()> {
 }
 
 /// Check and reserve the one output of `pattern` or `yarns`; `source`, when it is a file, is
-/// its input (a scene source's own inputs are not listed: `yarns` only reads its pattern).
-fn plan_one(flag: &str, path: &Path, format: Format, source: &str) -> Result<outputs::Output> {
-    let inputs = [outputs::InputFile {
+/// an input, and so is every file in `inputs`.
+fn plan_one(
+    flag: &str,
+    path: &Path,
+    format: Format,
+    source: &str,
+    mut inputs: Vec<outputs::InputFile>,
+) -> Result<outputs::Output> {
+    inputs.push(outputs::InputFile {
         path: PathBuf::from(source),
         named_at: "the source".into(),
-    }];
+    });
     let req = outputs::Request {
         flag,
         path: path.to_path_buf(),
