@@ -46,9 +46,27 @@ fn estimate(path: &Path) -> u64 {
 fn the_memory_estimate_is_within_the_measured_peak() {
     let d = dir("peak");
     let cases = [
-        ("small", scene(&d, "small", 320, 240, "kind = 'sphere'\nsegments = [128, 64]")),
+        (
+            "small",
+            scene(
+                &d,
+                "small",
+                320,
+                240,
+                "kind = 'sphere'\nsegments = [128, 64]",
+            ),
+        ),
         ("film", scene(&d, "film", 1024, 1024, "kind = 'cuboid'")),
-        ("mesh", scene(&d, "mesh", 64, 48, "kind = 'sphere'\nsegments = [1024, 1024]")),
+        (
+            "mesh",
+            scene(
+                &d,
+                "mesh",
+                64,
+                48,
+                "kind = 'sphere'\nsegments = [1024, 1024]",
+            ),
+        ),
     ];
     let mut table = String::from("scene    estimate MiB   peak MiB   estimate/peak\n");
     for (name, path) in &cases {
@@ -72,7 +90,13 @@ fn the_memory_estimate_is_within_the_measured_peak() {
 fn an_over_budget_render_is_refused_before_anything_is_built() {
     let d = dir("over");
     // A documented-legal sphere of 4096 x 4096 segments: about 11 GiB.
-    let p = scene(&d, "huge", 64, 48, "kind = 'sphere'\nsegments = [4096, 4096]");
+    let p = scene(
+        &d,
+        "huge",
+        64,
+        48,
+        "kind = 'sphere'\nsegments = [4096, 4096]",
+    );
     let exr = d.join("huge.exr");
     fs::write(&exr, "the previous render").unwrap();
     for cmd in ["validate", "render"] {
@@ -97,7 +121,10 @@ fn an_over_budget_render_is_refused_before_anything_is_built() {
     let small = scene(&d, "small", 64, 48, "kind = 'cuboid'");
     let (code, out, err) = woven(&["validate", s(&small), "--max-memory", "1G"]);
     assert_eq!(code, 0, "{err}");
-    assert!(out.contains("memory estimate: ") && out.contains("MiB"), "{out}");
+    assert!(
+        out.contains("memory estimate: ") && out.contains("MiB"),
+        "{out}"
+    );
     let (code, _, err) = woven(&["validate", s(&small), "--max-memory", "lots"]);
     assert_eq!(code, 2);
     assert!(err.contains("not a size"), "{err}");
@@ -123,7 +150,10 @@ fn the_pixel_cap_and_the_resolution_shape_name_their_key_or_flag() {
         s(&d.join("x.exr")),
     ]);
     assert_eq!(code, 2);
-    assert!(err.contains("--resolution") && err.contains("2^26"), "{err}");
+    assert!(
+        err.contains("--resolution") && err.contains("2^26"),
+        "{err}"
+    );
     let three = d.join("three.toml");
     fs::write(&three, "[render]\nresolution = [64, 48, 3]\n").unwrap();
     let (code, _, err) = woven(&["validate", s(&three)]);

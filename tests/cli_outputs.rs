@@ -67,12 +67,19 @@ fn an_output_that_is_an_input_is_refused_with_its_location() {
     // The source of `woven pattern` is an input too.
     let (code, _, err) = woven(&["pattern", s(&d.join("pattern.png")), "-o", s(&png)]);
     assert_eq!(code, 2, "{err}");
-    assert!(err.contains("is an input of this command (the source)"), "{err}");
+    assert!(
+        err.contains("is an input of this command (the source)"),
+        "{err}"
+    );
     assert_eq!(fs::read(d.join("pattern.png")).unwrap(), before);
     // `woven yarns scene.toml -o` the mesh that scene reads.
     fs::create_dir_all(d.join("scenes")).unwrap();
     fs::create_dir_all(d.join("meshes")).unwrap();
-    fs::copy(repo("assets/scenes/curved.toml"), d.join("scenes/curved.toml")).unwrap();
+    fs::copy(
+        repo("assets/scenes/curved.toml"),
+        d.join("scenes/curved.toml"),
+    )
+    .unwrap();
     fs::copy(repo("assets/meshes/drape.obj"), d.join("meshes/drape.obj")).unwrap();
     let mesh = fs::read(d.join("meshes/drape.obj")).unwrap();
     let (code, _, err) = woven(&[
@@ -91,7 +98,13 @@ fn special_files_and_directories_are_refused_before_rendering() {
     let d = dir("special");
     let fifo = d.join("f.exr");
     let _ = fs::remove_file(&fifo);
-    assert!(Command::new("mkfifo").arg(&fifo).status().unwrap().success());
+    assert!(
+        Command::new("mkfifo")
+            .arg(&fifo)
+            .status()
+            .unwrap()
+            .success()
+    );
     fs::create_dir_all(d.join("dir.exr")).unwrap();
     let scene = asset_scene("materials.toml");
     for (path, what) in [(fifo.clone(), "a FIFO"), (d.join("dir.exr"), "a directory")] {
@@ -118,7 +131,10 @@ fn the_exr_and_its_preview_must_be_different_files_with_their_own_extensions() {
         (&["-o", s(&exr), "--png", s(&exr)], "--png"),
         (&["-o", s(&pic)], "extension .exr"),
         (&["-o", s(&exr), "--png", s(&jpg)], "extension .png"),
-        (&["-o", s(&exr), "--png", s(&png), "--no-png"], "cannot be used"),
+        (
+            &["-o", s(&exr), "--png", s(&png), "--no-png"],
+            "cannot be used",
+        ),
     ];
     for (args, want) in cases {
         let mut all = vec!["render", scene.as_str()];
@@ -148,14 +164,7 @@ fn an_unwritable_directory_fails_in_milliseconds_not_after_the_render() {
     let out = ro.join("o.exr");
     let scene = d.join("m.toml");
     // A long render (2^20 spp) that must never start.
-    let args = [
-        "render",
-        s(&scene),
-        "-o",
-        s(&out),
-        "--spp",
-        "1048576",
-    ];
+    let args = ["render", s(&scene), "-o", s(&out), "--spp", "1048576"];
     let root = String::from_utf8(Command::new("id").arg("-u").output().unwrap().stdout)
         .unwrap()
         .trim()

@@ -7,7 +7,10 @@ mod common;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-use common::{asset_scene, attr, signal, temporaries, spawn_woven, temp_dir, wait_for_temporary, wait_with_peak, woven};
+use common::{
+    asset_scene, attr, signal, spawn_woven, temp_dir, temporaries, wait_for_temporary,
+    wait_with_peak, woven,
+};
 use woven_cli::image_io::read_exr;
 
 fn out_dir(name: &str) -> PathBuf {

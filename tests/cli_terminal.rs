@@ -56,7 +56,12 @@ fn a_closed_stdout_pipe_exits_quietly() {
 #[test]
 fn a_full_stdout_or_stderr_is_an_error_not_a_panic() {
     let d = dir("full");
-    let full = || fs::OpenOptions::new().write(true).open("/dev/full").unwrap();
+    let full = || {
+        fs::OpenOptions::new()
+            .write(true)
+            .open("/dev/full")
+            .unwrap()
+    };
     let out = Command::new(env!("CARGO_BIN_EXE_woven"))
         .args(["validate", &asset_scene("materials.toml")])
         .stdout(full())
@@ -158,7 +163,10 @@ fn empty_and_unlit_scenes_are_warnings() {
     );
     let (code, _, err) = woven(&["render", s(&scene), "-o", s(&d.join("e.exr"))]);
     assert_eq!(code, 0, "{err}");
-    assert!(err.contains("warning:") && err.contains("will be black"), "{err}");
+    assert!(
+        err.contains("warning:") && err.contains("will be black"),
+        "{err}"
+    );
     // A lit scene has no warning.
     let (_, out, _) = woven(&["validate", &asset_scene("materials.toml")]);
     assert!(!out.contains("warning"), "{out}");

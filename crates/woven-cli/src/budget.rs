@@ -122,7 +122,7 @@ pub fn parse_size(s: &str) -> Result<u64, String> {
         _ => return Err(format!("`{s}`: unknown unit (use K, M, G or T)")),
     };
     let b = v * scale as f64;
-    if b.is_finite() && b >= 1.0 && b < 1e19 {
+    if (1.0..1e19).contains(&b) {
         Ok(b as u64)
     } else {
         Err(format!("`{s}` is not a positive size"))
@@ -141,10 +141,13 @@ pub fn available() -> Option<u64> {
             .ok()
             .map(|kib| kib * 1024)
     });
-    let cgroup = ["/sys/fs/cgroup/memory.max", "/sys/fs/cgroup/memory/memory.limit_in_bytes"]
-        .iter()
-        .filter_map(|p| std::fs::read_to_string(p).ok()?.trim().parse::<u64>().ok())
-        .min();
+    let cgroup = [
+        "/sys/fs/cgroup/memory.max",
+        "/sys/fs/cgroup/memory/memory.limit_in_bytes",
+    ]
+    .iter()
+    .filter_map(|p| std::fs::read_to_string(p).ok()?.trim().parse::<u64>().ok())
+    .min();
     match (physical, cgroup) {
         (Some(p), Some(c)) => Some(p.min(c)),
         (p, c) => p.or(c),

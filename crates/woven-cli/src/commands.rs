@@ -13,11 +13,11 @@ use crate::args::{PatternArgs, RenderArgs, ValidateArgs, YarnsArgs};
 use crate::convert::{self, Overrides};
 use crate::diag::Diagnostics;
 use crate::image_io::{Layer, OutputImage, write_exr_to, write_png_to, write_png8_to};
-use crate::outputs::{self, Format};
-use crate::{budget, note, say, term};
 use crate::image_pattern::{GreyImage, ImagePatternOptions, pattern_from_image};
+use crate::outputs::{self, Format};
 use crate::weaves;
 use crate::wif::Wif;
+use crate::{budget, note, say, term};
 
 /// A user error (bad input): exit code 2.
 #[derive(Debug)]
@@ -225,7 +225,9 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
     }
     let img = output_image(&out, s.seed, s.spp, a.timings);
     let mut outs = outs.into_iter();
-    let exr = outs.next().ok_or_else(|| anyhow!("internal error: no EXR output"))?;
+    let exr = outs
+        .next()
+        .ok_or_else(|| anyhow!("internal error: no EXR output"))?;
     let exr_path = exr.path().to_path_buf();
     exr.commit(|t| write_exr_to(t, &img))?;
     let png_path = match outs.next() {

@@ -181,7 +181,13 @@ pub fn write_png_to(file: &Path, img: &OutputImage, exposure: f32, curve: ToneCu
             }
         }
     }
-    write_png8_to(file, img.width, img.height, &rgb, image::ExtendedColorType::Rgb8)
+    write_png8_to(
+        file,
+        img.width,
+        img.height,
+        &rgb,
+        image::ExtendedColorType::Rgb8,
+    )
 }
 
 /// Write an 8-bit RGB PNG atomically.
@@ -462,8 +468,14 @@ mod tests {
             .other
             .get(&Text::from(METADATA_ATTRIBUTE))
             .unwrap();
-        assert_eq!(meta, &AttributeValue::Text(Text::from("woven.samples = 16")));
-        assert_eq!(read_exr(&path).unwrap().3, [("woven.samples".to_string(), "16".to_string())]);
+        assert_eq!(
+            meta,
+            &AttributeValue::Text(Text::from("woven.samples = 16"))
+        );
+        assert_eq!(
+            read_exr(&path).unwrap().3,
+            [("woven.samples".to_string(), "16".to_string())]
+        );
         fs::remove_dir_all(dir).unwrap();
     }
 

@@ -361,7 +361,10 @@ mod tests {
         )
         .unwrap_err()
         .to_string();
-        assert!(err.contains("is an input of this command (the scene file)"), "{err}");
+        assert!(
+            err.contains("is an input of this command (the scene file)"),
+            "{err}"
+        );
         let a = plan(&[req(d.join("x.exr"), Format::Exr)], &[]).unwrap();
         let b = plan(&[req(d.join("x.exr"), Format::Exr)], &[]).unwrap();
         assert_ne!(a[0].tmp, b[0].tmp);
