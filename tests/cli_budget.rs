@@ -163,3 +163,28 @@ fn the_pixel_cap_and_the_resolution_shape_name_their_key_or_flag() {
         "{err}"
     );
 }
+
+#[test]
+fn a_stretched_repeat_that_would_make_parallax_slow_is_refused() {
+    let d = dir("repeat");
+    let p = d.join("r.toml");
+    let body = |r: &str| {
+        format!(
+            "[material.cloth]\nkind = 'woven'\npattern = {{ name = 'twill2/2' }}\n\
+             repeat = {r}\n\n[[shape]]\nkind = 'rectangle'\nmaterial = 'cloth'\n\n\
+             [[light]]\nkind = 'point'\nposition = [0, -2, 3]\nintensity = [10, 10, 10]\n"
+        )
+    };
+    fs::write(&p, body("[1e-4, 5]")).unwrap();
+    let (code, _, err) = woven(&["validate", s(&p)]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("r.toml:4:10")
+            && err.contains("material.cloth.repeat")
+            && err.contains("at most 100"),
+        "{err}"
+    );
+    fs::write(&p, body("[0.05, 5]")).unwrap();
+    let (code, _, err) = woven(&["validate", s(&p)]);
+    assert_eq!(code, 0, "{err}");
+}

@@ -45,6 +45,11 @@ pub fn woven_to_render_material(material: WovenMaterial, _params: &WovenParams) 
     Material::Woven(std::sync::Arc::new(material))
 }
 
+/// Largest ratio of the two `repeat` values. The parallax search cost grows with the cell's
+/// stretch: on the default scene a ratio of 100 costs about twice a square cell, 500 seven
+/// times, 50000 sixty times.
+pub const MAX_REPEAT_ASPECT: f32 = 100.0;
+
 /// The material's `WovenParams` and its pattern's weavability report.
 fn params(
     cx: &mut Cx<'_>,
@@ -58,7 +63,22 @@ fn params(
         None => (1.0, 1.0),
         Some(r) => {
             let [u, v] = *r.get_ref();
-            if u.is_finite() && v.is_finite() && u > 0.0 && v > 0.0 && u <= 1e6 && v <= 1e6 {
+            let in_range =
+                u.is_finite() && v.is_finite() && u > 0.0 && v > 0.0 && u <= 1e6 && v <= 1e6;
+            if in_range && u.max(v) / u.min(v) > MAX_REPEAT_ASPECT {
+                cx.err(
+                    r,
+                    &k("repeat"),
+                    format!(
+                        "{:?}: the larger repeat is {:.0} times the smaller; at most \
+                         {MAX_REPEAT_ASPECT} (cells stretched further make parallax many times \
+                         slower)",
+                        r.get_ref(),
+                        u.max(v) / u.min(v)
+                    ),
+                );
+                (1.0, 1.0)
+            } else if in_range {
                 (u, v)
             } else {
                 cx.err(
