@@ -1,6 +1,6 @@
 //! The terminal side: a closed or full stdout is not a panic; SIGINT and SIGTERM stop a render
 //! gently once (image written, 130 / 143) and at once the second time (outputs untouched); an
-//! empty or unlit scene is a warning. Each case is the real binary in a fresh directory.
+//! empty or unlit scene, or a camera that sees no surface, is a warning. Each case is the real binary in a fresh directory.
 
 mod common;
 
@@ -167,7 +167,26 @@ fn empty_and_unlit_scenes_are_warnings() {
         err.contains("warning:") && err.contains("will be black"),
         "{err}"
     );
-    // A lit scene has no warning.
+    // A lit cuboid behind the camera: nothing in view.
+    let behind = d.join("behind.toml");
+    fs::write(
+        &behind,
+        "[render]\nresolution = [8, 6]\nspp = 1\n\n[camera]\nposition = [0, -3, 1]\n\
+         look_at = [0, 0, 1]\n\n[material.m]\n\n[[shape]]\nkind = 'cuboid'\nmaterial = 'm'\n\
+         translate = [0, -6, 1]\n\n[[light]]\nkind = 'point'\nposition = [0, -2, 3]\n\
+         intensity = [10, 10, 10]\n",
+    )
+    .unwrap();
+    let (code, out, _) = woven(&["validate", s(&behind)]);
+    assert_eq!(code, 0);
+    assert!(out.contains("warning: the camera sees no surface"), "{out}");
+    let (code, _, err) = woven(&["render", s(&behind), "-o", s(&d.join("b.exr"))]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        err.contains("warning:") && err.contains("sees no surface"),
+        "{err}"
+    );
+    // A lit scene in view has no warning.
     let (_, out, _) = woven(&["validate", &asset_scene("materials.toml")]);
     assert!(!out.contains("warning"), "{out}");
 }

@@ -100,6 +100,9 @@ fn prepare<'a>(
     ))
 }
 
+const CAMERA_SEES_NOTHING: &str = "the camera sees no surface (none of a 64x48 grid of its rays hits a shape): the image \
+     shows only the environment";
+
 /// What makes a scene render black or empty: no shapes, nothing that emits light.
 fn scene_warnings(desc: &crate::scene_file::SceneDesc) -> Vec<String> {
     use crate::scene_file::material::MaterialKind;
@@ -119,6 +122,46 @@ fn scene_warnings(desc: &crate::scene_file::SceneDesc) -> Vec<String> {
         );
     }
     w
+}
+
+/// Whether any of a 64 x 48 grid of camera rays (through pixel centres, pinhole for the lens
+/// camera) hits a surface; `false` means the image shows only the environment.
+fn camera_sees_a_surface(scene: &woven_render::Scene, s: &RenderSettings) -> bool {
+    use glam::Vec3;
+    use woven_render::Camera;
+    let (look, fov, height) = match *scene.camera() {
+        Camera::Perspective {
+            look_at,
+            fov_y_degrees,
+        }
+        | Camera::ThinLens {
+            look_at,
+            fov_y_degrees,
+            ..
+        } => (look_at, Some(fov_y_degrees), 0.0),
+        Camera::Orthographic { look_at, height } => (look_at, None, height),
+    };
+    let forward = (look.target - look.eye).normalize_or_zero();
+    let right = forward.cross(look.up).normalize_or_zero();
+    let up = right.cross(forward);
+    let aspect = s.width as f32 / s.height as f32;
+    let (nx, ny) = (64, 48);
+    (0..nx * ny).any(|k| {
+        let x = ((k % nx) as f32 + 0.5) / nx as f32 * 2.0 - 1.0;
+        let y = ((k / nx) as f32 + 0.5) / ny as f32 * 2.0 - 1.0;
+        let (o, d) = match fov {
+            Some(f) => {
+                let t = (f.to_radians() * 0.5).tan();
+                let d = forward + right * (x * t * aspect) + up * (y * t);
+                (look.eye, d.normalize_or_zero())
+            }
+            None => {
+                let h = height * 0.5;
+                (look.eye + right * (x * h * aspect) + up * (y * h), forward)
+            }
+        };
+        d != Vec3::ZERO && scene.hit_distance(o, d, f32::INFINITY).is_some()
+    })
 }
 
 /// `woven render`.
@@ -171,6 +214,9 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
     // From here the first SIGINT/SIGTERM stops the render gently (see `term`).
     term::begin_render();
     let loaded = convert::build(parsed, &ov).map_err(UserError::from)?;
+    if loaded.scene.triangle_count() > 0 && !camera_sees_a_surface(&loaded.scene, &prep.settings) {
+        note!("warning: {}: {CAMERA_SEES_NOTHING}", a.scene.display());
+    }
     let quiet = a.quiet || !std::io::stdout().is_terminal();
     let s = &prep.settings;
     let bar = if quiet {
@@ -365,6 +411,9 @@ pub fn validate_cmd(a: &ValidateArgs) -> Result<()> {
     say!("memory estimate: {}", prep.estimate.describe());
     for w in &prep.warnings {
         say!("warning: {w}");
+    }
+    if loaded.scene.triangle_count() > 0 && !camera_sees_a_surface(&loaded.scene, s) {
+        say!("warning: {CAMERA_SEES_NOTHING}");
     }
     for w in &loaded.woven {
         say!("material.{}:\n{}", w.name, indent(&w.report));
