@@ -316,6 +316,15 @@ mod tests {
     }
 
     #[test]
+    fn the_default_budget_is_a_fraction_of_the_available_memory() {
+        let a = available().expect("/proc/meminfo");
+        let (l, how) = limit(None).unwrap();
+        assert_eq!(l, (a as f64 * DEFAULT_FRACTION) as u64);
+        assert!(how.contains("75%"), "{how}");
+        assert_eq!(limit(Some(5)).unwrap(), (5, "--max-memory".to_string()));
+    }
+
+    #[test]
     fn the_film_grows_with_pixels_and_channels() {
         let src = crate::diag::SourceFile::new("s.toml", "[render]\nresolution = [100, 10]\n");
         let parsed = Parsed {

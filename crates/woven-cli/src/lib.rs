@@ -7,6 +7,9 @@
 //! (validation, paths, meshes via [`mesh_io`], patterns via [`weaves`], [`wif`] and
 //! [`image_pattern`], woven materials) → `woven_render::render` → [`image_io`] (EXR + PNG).
 //! Every user-facing problem is a [`diag::Diagnostic`] naming file, line, column and key.
+//! Before anything is built, [`outputs`] checks and reserves every file a command writes and
+//! [`budget`] estimates the render's peak memory against the budget; [`term`] owns stdout,
+//! stderr and the signals.
 //!
 //! ```
 //! use woven_cli::diag::SourceFile;
