@@ -188,3 +188,30 @@ fn a_stretched_repeat_that_would_make_parallax_slow_is_refused() {
     let (code, _, err) = woven(&["validate", s(&p)]);
     assert_eq!(code, 0, "{err}");
 }
+
+#[test]
+fn an_over_budget_yarn_mesh_is_refused_before_tessellating() {
+    let d = dir("yarns");
+    let obj = d.join("y.obj");
+    let t = Instant::now();
+    let (code, _, err) = woven(&[
+        "yarns",
+        "twill2/2",
+        "-o",
+        s(&obj),
+        "--repeat",
+        "64",
+        "--max-memory",
+        "100M",
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("the yarn mesh would need about 1.2 GiB") && err.contains("--max-memory"),
+        "{err}"
+    );
+    assert!(t.elapsed() < Duration::from_secs(10));
+    assert!(!obj.exists());
+    let (code, out, err) = woven(&["yarns", "twill2/2", "-o", s(&obj), "--max-memory", "100M"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("triangles") && obj.is_file(), "{out}");
+}

@@ -140,6 +140,9 @@ pub struct YarnsArgs {
     /// Pattern repeats in each direction.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=64))]
     pub repeat: u32,
+    /// Memory budget for the mesh (see `woven render --max-memory`).
+    #[arg(long, value_parser = crate::budget::parse_size)]
+    pub max_memory: Option<u64>,
 }
 
 fn parse_seconds(s: &str) -> Result<f64, String> {

@@ -51,6 +51,23 @@ const ENV_PER_PIXEL: u64 = 40;
 /// Pattern picture bytes per pixel (decoded and grey).
 const PICTURE_PER_PIXEL: u64 = 8;
 
+/// Explicit yarn mesh (`woven yarns`) bytes per vertex: position, normal, tangent, uv, and two
+/// triangles' indices and yarn ids.
+const TUBE_PER_VERTEX: u64 = 100;
+
+/// The peak memory of `woven yarns` for a pattern of `rows` x `cols` cells repeated `repeat`
+/// times each way, with `along` segments per cell and `around` around each tube: every warp
+/// runs along every weft's cells and the other way round.
+pub fn tube_estimate(rows: u64, cols: u64, repeat: u64, along: u64, around: u64) -> Estimate {
+    let (warps, wefts) = (rows * repeat, cols * repeat);
+    let rings = warps * (wefts * along + 3) + wefts * (warps * along + 3);
+    Estimate {
+        meshes: rings.saturating_mul(around).saturating_mul(TUBE_PER_VERTEX),
+        base: BASE,
+        ..Estimate::default()
+    }
+}
+
 /// The estimate, by part, in bytes.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct Estimate {
@@ -175,13 +192,24 @@ pub fn limit(max_memory: Option<u64>) -> Option<(u64, String)> {
 
 /// Refuse `estimate` when it is over the budget, naming both and how to change either.
 pub fn check(what: &Path, estimate: &Estimate, max_memory: Option<u64>) -> Result<()> {
+    check_work(what, "the render", estimate, max_memory)
+}
+
+/// [`check`] for any `work` (`the render`, `the yarn mesh`).
+pub fn check_work(
+    what: &Path,
+    work: &str,
+    estimate: &Estimate,
+    max_memory: Option<u64>,
+) -> Result<()> {
     let Some((limit, how)) = limit(max_memory) else {
         return Ok(());
     };
     if estimate.total() > limit {
         return Err(UserError(format!(
-            "{}: the render would need about {} of memory, over {} ({}); lower \
-             `[render] resolution`, the AOVs or the mesh `segments`, or raise --max-memory",
+            "{}: {work} would need about {} of memory, over {} ({}); lower \
+             `[render] resolution`, the AOVs, the mesh `segments` or `--repeat`, or raise \
+             --max-memory",
             what.display(),
             estimate.describe(),
             bytes(limit),

@@ -579,10 +579,24 @@ pub fn yarns_cmd(a: &YarnsArgs) -> Result<()> {
             TubeParams::unit_cells(a.radius),
         )
     };
+    let (along, around) = (8, 12);
+    let estimate = budget::tube_estimate(
+        pattern.height() as u64,
+        pattern.width() as u64,
+        a.repeat as u64,
+        along,
+        around,
+    );
+    budget::check_work(
+        Path::new(&a.source),
+        "the yarn mesh",
+        &estimate,
+        a.max_memory,
+    )?;
     let set =
         TubeSet::new(&pattern, params).map_err(|e| UserError(format!("{}: {e}", a.source)))?;
     let mesh = set
-        .tessellate(a.repeat, a.repeat, 8, 12)
+        .tessellate(a.repeat, a.repeat, along as u32, around as u32)
         .map_err(|e| UserError(format!("{}: {e}", a.source)))?;
     out.commit(|tmp| {
         let f = std::fs::File::create(tmp)
