@@ -23,11 +23,11 @@ use std::path::Path;
 use anyhow::Result;
 use woven_render::RenderSettings;
 
-use crate::commands::UserError;
 use crate::convert::{Parsed, resolve};
 use crate::scene_file::environment::EnvironmentKind;
 use crate::scene_file::material::MaterialKind;
 use crate::scene_file::shape::ShapeKind;
+use crate::user_error::UserError;
 
 /// The default budget as a fraction of the memory available to the process.
 pub const DEFAULT_FRACTION: f64 = 0.75;

@@ -11,31 +11,13 @@ use woven_render::{RenderControl, RenderOutput, RenderSettings, render};
 
 use crate::args::{PatternArgs, RenderArgs, ValidateArgs, YarnsArgs};
 use crate::convert::{self, Overrides};
-use crate::diag::Diagnostics;
 use crate::image_io::{Layer, OutputImage, write_exr_to, write_png_to, write_png8_to};
 use crate::image_pattern::{GreyImage, ImagePatternOptions, pattern_from_image};
 use crate::outputs::{self, Format};
+use crate::user_error::UserError;
 use crate::weaves;
 use crate::wif::Wif;
 use crate::{budget, note, say, term};
-
-/// A user error (bad input): exit code 2.
-#[derive(Debug)]
-pub struct UserError(pub String);
-
-impl std::fmt::Display for UserError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.0)
-    }
-}
-
-impl std::error::Error for UserError {}
-
-impl From<Diagnostics> for UserError {
-    fn from(d: Diagnostics) -> Self {
-        UserError(d.to_string())
-    }
-}
 
 /// A render stopped by a signal, its image written: exit with `code` (128 + the signal) after
 /// printing `message`.

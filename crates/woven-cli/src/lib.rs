@@ -32,6 +32,7 @@ pub mod mesh_io;
 pub mod outputs;
 pub mod scene_file;
 pub mod term;
+pub mod user_error;
 pub mod weaves;
 pub mod wif;
 

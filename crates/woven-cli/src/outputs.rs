@@ -24,7 +24,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 use anyhow::{Context, Result};
 
-use crate::commands::UserError;
+use crate::user_error::UserError;
 
 /// A file format a command writes; the output's extension must be one of its extensions.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
