@@ -190,9 +190,17 @@ fn woven_material_on_a_mesh_without_uvs_is_refused_unless_planar_uvs_are_asked_f
 
 #[test]
 fn bad_woven_parameters_name_their_key() {
-    let m = "kind = 'woven'\npattern = { name = 'twill2/2' }\nwarp = { spec_roughness = [0.01, 0.3] }\nparallax = 'bracket'";
+    // A value out of its range is reported at its own key, inside the nested family table.
+    let m =
+        "kind = 'woven'\npattern = { name = 'twill2/2' }\nwarp = { spec_roughness = [0.01, 0.3] }";
     let err = bad("woven", &BASE.replace("kind = 'diffuse'", m));
     has_location(&err, 7, 27, "material.m.warp.spec_roughness");
+    assert!(err.contains("0.01 is outside [0.05, 1]"), "{err}");
+    // A misspelt name is refused at its value, with the nearest name.
+    let m = "kind = 'woven'\npattern = { name = 'twill2/2' }\nparallax = 'bracket'";
+    let err = bad("woven", &BASE.replace("kind = 'diffuse'", m));
+    has_location(&err, 7, 12, "material.m.parallax");
+    assert!(err.contains("unknown value `bracket`"), "{err}");
     assert!(err.contains("did you mean `bracketed`?"), "{err}");
     let err = bad(
         "pattern",

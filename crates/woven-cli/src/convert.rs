@@ -102,6 +102,11 @@ impl Cx<'_> {
         self.diags.push(d);
     }
 
+    fn err_span(&mut self, span: std::ops::Range<usize>, key: &str, msg: impl Into<String>) {
+        let d = self.src.at(span, key, msg);
+        self.diags.push(d);
+    }
+
     fn err_help<T>(
         &mut self,
         v: &Spanned<T>,

@@ -23,7 +23,6 @@ pub mod render;
 mod section;
 pub mod shape;
 pub mod woven;
-pub mod woven_params;
 
 use std::path::Path;
 
@@ -39,10 +38,9 @@ pub use light::LightDesc;
 pub use material::MaterialDesc;
 pub use pattern::PatternDesc;
 pub use render::RenderDesc;
-pub use section::{Kinds, NoKeys, RemovedKey, Section};
+pub use section::{KeySpans, Kinds, NoKeys, RemovedKey, Section};
 pub use shape::ShapeDesc;
 pub use woven::WovenDesc;
-pub use woven_params::{FamilyDesc, WovenParamsDesc};
 
 use section::{KindTable, declare_kinds, descs, read_plain, read_section};
 

@@ -63,8 +63,8 @@
 //! what a file leaves out keeps its default (`WovenParams::new(WeavePattern::plain(), 1.0, 1.0)`,
 //! i.e. one pattern tile per UV unit; [`YarnAppearance`] and [`FibreParams`] defaults for each
 //! family), and an unknown key is an error that names it. Vectors are arrays (`[r, g, b]`);
-//! enums are written by variant name (`yarn_top = "Exact"`,
-//! `parallax = { FixedPoint = { n = 3 } }`); a pattern is its rows, one string of `0`/`1` per
+//! enums are written by variant name in snake case (`yarn_top = "exact"`,
+//! `parallax = { fixed_point = { n = 3 } }`); a pattern is its rows, one string of `0`/`1` per
 //! warp (`1` = warp over weft), checked while it is read: a bad character or a ragged row is an
 //! error naming the 0-based row and column, and the size limit [`MAX_SIDE`] holds. Numeric
 //! ranges are *not* checked by deserialising: they are checked by [`WovenMaterial::new`], which
@@ -88,7 +88,7 @@
 //!     body_transmission = [0.05, 0.09, 0.28]
 //!
 //!     [weft.fibre]
-//!     plies = { Ring = { count = 2, radius = 0.45, jitter = 0.0, seed = 1 } }
+//!     plies = { ring = { count = 2, radius = 0.45, jitter = 0.0, seed = 1 } }
 //! "#;
 //! let params: WovenParams = toml::from_str(text)?;
 //! assert_eq!(params.weave.pattern, WeavePattern::twill(3, 1, 1, Face::Warp)?);
@@ -104,6 +104,37 @@
 //! assert!(typo.to_string().contains("tiles_uu"));
 //! let material = WovenMaterial::new(params)?;
 //! # let _ = material;
+//! # Ok(())
+//! # }
+//! # #[cfg(not(feature = "serde"))]
+//! # fn main() {}
+//! ```
+//!
+//! ## Overrides in a scene's form
+//!
+//! A scene file gives a material's parameters flat and only where they differ from where the
+//! material starts (a [`Preset`] or the defaults): [`WovenOverrides`] is that form (the keys of
+//! woven's scene format: `radius_warp`, `parallax` with `parallax_iters`, a family's `colour`,
+//! `plies` and `fibres` as ring counts, ...). [`WovenOverrides::apply`] writes what is given into
+//! a [`WovenParams`] and returns every value outside its range as a [`ParamError`] naming the
+//! family and key.
+//!
+//! ```
+//! # #[cfg(feature = "serde")]
+//! # fn main() -> Result<(), Box<dyn std::error::Error>> {
+//! use woven_core::{ParamError, Preset, WovenOverrides, WovenParams, YarnFamily};
+//!
+//! let mut params = WovenParams::preset(Preset::SilkSatin, 40.0, 40.0);
+//! let o: WovenOverrides = toml::from_str("radius_weft = 0.35\nwarp = { eta = 1.45 }")?;
+//! o.apply(&mut params).map_err(|e| e[0].clone())?;
+//! assert_eq!((params.weave.radius_weft, params.warp.appearance.eta), (0.35, 1.45));
+//!
+//! let bad: WovenOverrides = toml::from_str("weft = { beta = 1.5 }")?;
+//! let errors = bad.apply(&mut params).unwrap_err();
+//! assert!(matches!(
+//!     errors[0],
+//!     ParamError::OutOfRange { family: Some(YarnFamily::Weft), field: "beta", .. }
+//! ));
 //! # Ok(())
 //! # }
 //! # #[cfg(not(feature = "serde"))]
@@ -158,6 +189,7 @@ pub use weave::pattern::weavability::WeavabilityReport;
 pub use weave::pattern::{Face, MAX_SIDE, PatternError, WeavePattern};
 pub use weave::shadow::{ShadowQuery, ShadowRay};
 pub use woven::material::WovenMaterial;
+pub use woven::overrides::{FamilyOverrides, ParallaxSolver, TextureStorage, WovenOverrides};
 pub use woven::params::{FamilyParams, MAX_TINTS, WovenParams};
 pub use woven::preset::Preset;
 pub use woven::yarn_point::{Resolved, YarnPoint};

@@ -2,6 +2,8 @@
 //!
 //! * `params`: `WovenParams`, what a material is built from (the weave geometry, both families'
 //!   appearance and fibre detail, the lobe combination, the toggles, per-yarn tints);
+//! * `overrides`: the flat, all-optional form a scene file gives parameters in, applied on top
+//!   of a starting `WovenParams` with each key's range checked;
 //! * `preset`: named starting points and where their numbers come from;
 //! * `tints`: the per-yarn tint tables, validated and turned into tinted lobes;
 //! * `material`: `WovenMaterial`, built once (textures baked, tables built), per hit
@@ -15,6 +17,7 @@
 //! normal). Nothing here allocates per call or uses `dyn`.
 
 pub(crate) mod material;
+pub(crate) mod overrides;
 pub(crate) mod params;
 pub(crate) mod preset;
 #[cfg(test)]

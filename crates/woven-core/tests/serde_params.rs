@@ -269,13 +269,13 @@ fn a_fully_non_default_description_round_trips_exactly() {
 #[test]
 fn a_partial_file_takes_the_defaults_for_what_it_does_not_give() {
     let text = r#"
-combine = "Additive"
+combine = "additive"
 warp_tints = [[0.5, 0.25, 1.0]]
 
 [weave]
 tiles_u = 8.0
 pattern = { rows = ["1100", "0110", "0011", "1001"] }
-parallax = { FixedPoint = { n = 5 } }
+parallax = { fixed_point = { n = 5 } }
 
 [warp.appearance]
 beta = 0.3
@@ -283,7 +283,7 @@ spec_roughness = [0.25, 0.5]
 
 [weft.fibre]
 ply_twist_r = 1.0
-fibres = { DartThrowing = { count = 60, packing = 0.3, seed = 4 } }
+fibres = { dart_throwing = { count = 60, packing = 0.3, seed = 4 } }
 "#;
     let got: WovenParams = toml::from_str(text).expect("partial file");
     let mut want = defaults();
@@ -302,9 +302,9 @@ fibres = { DartThrowing = { count = 60, packing = 0.3, seed = 4 } }
     };
     assert_same(&got, &want, "partial TOML");
 
-    // The same through JSON; a `Ring` without `radius` is the inscribed ring (`None`).
+    // The same through JSON; a `ring` without `radius` is the inscribed ring (`None`).
     let json = r#"{"weave": {"tiles_v": 2.5, "h0": -0.5},
-                   "weft": {"fibre": {"plies": {"Ring": {"count": 4, "jitter": 0.0, "seed": 8}}}},
+                   "weft": {"fibre": {"plies": {"ring": {"count": 4, "jitter": 0.0, "seed": 8}}}},
                    "shadowing": false}"#;
     let got: WovenParams = serde_json::from_str(json).expect("partial JSON");
     let mut want = defaults();
@@ -349,7 +349,7 @@ fn unknown_keys_are_errors_that_name_the_key() {
             "Bisection",
         ),
         (
-            "[warp.fibre]\nplies = { Ring = { count = 3, jitter = 0.0, seed = 1, radiuss = 0.4 } }",
+            "[warp.fibre]\nplies = { ring = { count = 3, jitter = 0.0, seed = 1, radiuss = 0.4 } }",
             "radiuss",
         ),
         ("combine = \"Multiplicative\"", "Multiplicative"),

@@ -1,17 +1,19 @@
 //! `[material.<name>]` of kind `woven`: the preset, the pattern with its tiling and the WIF
 //! thread colours give the `WovenParams` the material starts from; the model parameters given
-//! override them (`woven_params.rs`); woven-core then builds and validates the material.
+//! (woven-core's `WovenOverrides`) override them (`woven_params.rs`); woven-core then builds and validates the material.
 
 use glam::Vec3;
 use toml::Spanned;
 use woven_core::WeavePattern;
-use woven_core::{FamilyParams, Preset, WovenMaterial, WovenParams};
+use woven_core::{
+    FamilyOverrides, FamilyParams, Preset, WovenMaterial, WovenOverrides, WovenParams,
+};
 use woven_render::Material;
 
 use super::pattern::pattern;
 use super::{Cx, WovenEntry, woven_params};
 use crate::diag::suggest;
-use crate::scene_file::{FamilyDesc, MaterialDesc, WovenDesc, WovenParamsDesc};
+use crate::scene_file::{MaterialDesc, WovenDesc};
 use crate::weaves;
 
 /// The renderer material of a woven `[material.<name>]` and its entry for reports.
@@ -20,7 +22,7 @@ pub(super) fn woven(
     name: &Spanned<String>,
     m: &Spanned<MaterialDesc>,
     d: &WovenDesc,
-    model: &WovenParamsDesc,
+    model: &WovenOverrides,
     key: &str,
 ) -> Option<(Material, WovenEntry)> {
     let (params, report) = params(cx, m, d, model, key)?;
@@ -55,7 +57,7 @@ fn params(
     cx: &mut Cx<'_>,
     m: &Spanned<MaterialDesc>,
     d: &WovenDesc,
-    model: &WovenParamsDesc,
+    model: &WovenOverrides,
     key: &str,
 ) -> Option<(WovenParams, String)> {
     let k = |s: &str| format!("{key}.{s}");
@@ -140,7 +142,7 @@ fn params(
         }
         None => {}
     }
-    woven_params::apply(cx, model, &mut params, key);
+    woven_params::apply(cx, m, model, &mut params, key);
     let report = weaves::report(&params.weave.pattern, &params.weave.pattern.weavability());
     Some((params, report))
 }
@@ -151,9 +153,9 @@ fn wif_colours(
     family: &mut FamilyParams,
     tints: &mut Vec<Vec3>,
     colours: &[[f32; 3]],
-    desc: &Option<Spanned<FamilyDesc>>,
+    desc: &FamilyOverrides,
 ) {
-    if desc.as_ref().is_some_and(|f| f.get_ref().colour.is_some()) {
+    if desc.colour.is_some() {
         return;
     }
     if let Some((colour, t)) = wif_tints(colours) {

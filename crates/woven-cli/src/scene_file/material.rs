@@ -1,7 +1,9 @@
-//! `[material.<name>]` as written: one Desc type per kind (the woven kind's two are in
-//! `woven.rs` and `woven_params.rs`).
+//! `[material.<name>]` as written: one Desc type per kind (the woven kind's scene-level keys are
+//! in `woven.rs`; its model keys are woven-core's `WovenOverrides`).
 
-use super::{NoKeys, Opt, Section, WovenDesc, WovenParamsDesc, declare_kinds, descs};
+use woven_core::WovenOverrides;
+
+use super::{NoKeys, Opt, Section, WovenDesc, declare_kinds, descs};
 
 /// `[material.<name>]`.
 pub type MaterialDesc = Section<NoKeys, MaterialKind>;
@@ -64,5 +66,5 @@ declare_kinds! {
     /// Invisible: rays pass through.
     Null(NoKeys) = "null",
     /// The woven-fabric material: where its weave comes from, and the model's parameters.
-    Woven(WovenDesc, WovenParamsDesc) = "woven",
+    Woven(WovenDesc, WovenOverrides) = "woven",
 }

@@ -25,6 +25,43 @@ pub struct Section<C, K> {
     pub common: C,
     /// The kind (`kind = "..."`) with its own keys.
     pub kind: K,
+    /// Where each key of the table is written, for errors found after reading.
+    pub spans: KeySpans,
+}
+
+/// The byte span of every key of a section's table and of its nested tables, by dotted path
+/// (`warp.eta`): where an error found after reading points (a value out of its range, say).
+#[derive(Clone, Debug, Default)]
+pub struct KeySpans(Vec<(String, Range<usize>)>);
+
+impl KeySpans {
+    /// The spans of `table`'s keys and, below them, of every nested table's.
+    fn of(table: &DeTable<'_>) -> KeySpans {
+        fn walk(table: &DeTable<'_>, prefix: &str, out: &mut Vec<(String, Range<usize>)>) {
+            for (k, v) in table.iter() {
+                let path = if prefix.is_empty() {
+                    k.get_ref().to_string()
+                } else {
+                    format!("{prefix}.{}", k.get_ref())
+                };
+                if let Some(t) = v.get_ref().as_table() {
+                    walk(t, &path, out);
+                }
+                out.push((path, v.span()));
+            }
+        }
+        let mut out = Vec::new();
+        walk(table, "", &mut out);
+        KeySpans(out)
+    }
+
+    /// The span of the value of key `path` (dotted), if the table has it.
+    pub fn get(&self, path: &str) -> Option<Range<usize>> {
+        self.0
+            .iter()
+            .find(|(k, _)| k == path)
+            .map(|(_, s)| s.clone())
+    }
 }
 
 impl<C: DeserializeOwned, K: Kinds> Section<C, K> {
@@ -216,8 +253,13 @@ pub(super) fn read_section<C: DeserializeOwned, K: Kinds>(
     }
     .check(table, diags);
     let kind = kind?;
-    let read = part::<C>(value)
-        .and_then(|common| K::read(&kind, value).map(|kind| Section { common, kind }));
+    let read = part::<C>(value).and_then(|common| {
+        K::read(&kind, value).map(|kind| Section {
+            common,
+            kind,
+            spans: KeySpans::of(table),
+        })
+    });
     match read {
         Ok(v) => checked.then(|| Spanned::new(value.span(), v)),
         Err(e) => {
@@ -373,12 +415,14 @@ fn key_at(table: &DeTable<'_>, pos: usize, prefix: &str) -> Option<String> {
         if ks.contains(&pos) {
             return Some(name);
         }
+        // A table written under its own header (`[material.m.warp]`) has a value span that
+        // need not cover its keys, so nested tables are searched whatever their span.
+        if let Some(t) = v.get_ref().as_table()
+            && let Some(inner) = key_at(t, pos, &name)
+        {
+            return Some(inner);
+        }
         if vs.contains(&pos) || vs.start == pos {
-            if let Some(t) = v.get_ref().as_table()
-                && let Some(inner) = key_at(t, pos, &name)
-            {
-                return Some(inner);
-            }
             return Some(name);
         }
     }
@@ -401,6 +445,13 @@ fn section_error(
         let candidates: Vec<&str> = rest.split('`').skip(1).step_by(2).collect();
         let mut d = src.at(span, key, format!("unknown key `{field}`"));
         d.help = Some(suggest(field, &candidates));
+        return d;
+    }
+    if let Some(rest) = msg.strip_prefix("unknown variant `") {
+        let (value, rest) = rest.split_once('`').unwrap_or((rest, ""));
+        let candidates: Vec<&str> = rest.split('`').skip(1).step_by(2).collect();
+        let mut d = src.at(span, key, format!("unknown value `{value}`"));
+        d.help = Some(suggest(value, &candidates));
         return d;
     }
     src.at(span, key, msg.replace("invalid type: ", "wrong type: "))

@@ -1,6 +1,6 @@
 //! `[material.<name>]` of kind `woven` as written: the scene-level keys, which say where the
-//! weave comes from and how it tiles the mesh. The model's own parameters are in
-//! `woven_params.rs`; the two Desc types share the material's table.
+//! weave comes from and how it tiles the mesh. The model's own parameters are
+//! woven-core's `WovenOverrides`; the two share the material's table.
 
 use toml::Spanned;
 

@@ -23,6 +23,7 @@ pub const MIN_ROUGHNESS: f32 = 0.05;
 /// How the four lobes are combined (docs/model.md §5.8).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
 pub enum CombineMode {
     /// Energy-safe: `β [f_x^S + c τ_S f_y^S] + (1 − β) S [m_r f_x^B + (1 − m_r) τ_B f_y^B]`,
     /// with the reciprocal factor `c(wo, wi) = min(1, q(wo), q(wi))` that keeps the specular pair's

@@ -49,6 +49,7 @@ use glam::Vec3A;
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 #[non_exhaustive]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
 pub enum TexturePrecision {
     /// `δ` in `delta_bits` bits (`2..=16`, step `π / (2^(bits−1) − 1)`) and AO in `ao_bits` bits
     /// (`1..=8`); 4 bytes per texel. Default: 16 and 8.

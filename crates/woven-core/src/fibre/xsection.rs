@@ -47,6 +47,7 @@ pub(crate) fn wrap_pi(a: f32) -> f32 {
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
 pub enum Generator {
     /// `count` circles on a ring, neighbours touching (KZP*24 code \[C\]).
     Ring {
@@ -449,6 +450,7 @@ impl CrossSection {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[non_exhaustive]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
 pub enum AoModel {
     /// The KZP*24 code's AO \[C\]: `ao_rays` segments of length 1 over the full circle, the hit
     /// count min–max rescaled over all texels, `ao = 1 − rescaled` (darkens the least

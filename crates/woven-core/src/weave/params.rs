@@ -125,6 +125,7 @@ impl WeaveParams {
 /// from `UV0` (A) or from `UV1` (B).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
 pub enum TwoStepReading {
     /// `UV2 = UV0 + Δ(r2)`.
     A,
@@ -140,6 +141,7 @@ pub enum TwoStepReading {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
 pub enum ParallaxMode {
     /// No parallax: both families mapped at the mesh UV.
     Off,
@@ -217,6 +219,7 @@ impl Default for ParallaxMode {
 /// `h'` the centreline height and world slope, `cos α = 1/sqrt(1 + h'²)`, `ρ = R sqrt(1 − s²)`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
 pub enum YarnTop {
     /// `h(x)` (the paper's §6.2 heightfield).
     Centreline,

@@ -174,6 +174,7 @@ impl WovenParams {
 /// All other values are the [`YarnAppearance`] / [`FibreParams`] defaults (docs/model.md §2).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
 pub enum Preset {
     /// Cotton, plain weave.
     CottonPlain,
