@@ -6,7 +6,9 @@ mod common;
 use common::repo;
 use woven_cli::convert::{Overrides, convert};
 use woven_cli::diag::SourceFile;
-use woven_cli::scene_file::{PatternDesc, RenderDesc, keys, kind_keys, kinds, parse_scene_text};
+use woven_cli::scene_file::{
+    DensityDesc, PatternDesc, RenderDesc, keys, kind_keys, kinds, parse_scene_text,
+};
 
 fn doc() -> String {
     std::fs::read_to_string(repo("docs/scene-format.md")).unwrap()
@@ -62,6 +64,7 @@ fn every_key_is_documented() {
         }
     }
     all.extend(keys::<PatternDesc>());
+    all.extend(keys::<DensityDesc>());
     all.extend(keys::<woven_core::FamilyOverrides>());
     for k in all {
         assert!(

@@ -399,6 +399,18 @@ pub fn validate_cmd(a: &ValidateArgs) -> Result<()> {
     }
     for w in &loaded.woven {
         say!("material.{}:\n{}", w.name, indent(&w.report));
+        if let Some(sp) = w.spacing {
+            say!(
+                "  yarn spacing: warp {:.4} mm, weft {:.4} mm ({:.1} ends/cm, {:.1} picks/cm)",
+                sp.warp * 1e3,
+                sp.weft * 1e3,
+                0.01 / sp.warp,
+                0.01 / sp.weft
+            );
+        }
+        for f in &w.fits {
+            say!("  {}", f.describe());
+        }
     }
     Ok(())
 }

@@ -6,12 +6,14 @@
 //! converter reports into; each scene section has its own file below `convert/`.
 
 mod camera;
+mod density;
 mod environment;
 mod light;
 mod material;
 mod pattern;
 mod render;
 mod shape;
+mod units;
 mod woven;
 mod woven_params;
 
@@ -29,9 +31,11 @@ use crate::outputs::InputFile;
 use crate::scene_file::material::MaterialKind;
 use crate::scene_file::{Opt, SceneDesc};
 
+pub use density::{ShapeFit, YarnSpacing};
 pub use environment::sky_map;
 pub use pattern::LoadedPattern;
 pub use render::{AOV_NAMES, MAX_DEPTH, MAX_PIXELS, MAX_RESOLUTION, MAX_SPP, OutputOptions};
+pub use units::UNITS;
 pub use woven::{WOVEN_PRESETS, woven_to_render_material};
 
 use camera::camera;
@@ -40,6 +44,7 @@ use light::light;
 use material::material;
 use render::{output_options, render_settings};
 use shape::{shape_mesh, transform};
+use units::{metres_per_unit, scale_camera, scale_light, scale_transform};
 
 /// Command-line values that override the scene's `[render]` section.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -67,6 +72,10 @@ pub struct WovenEntry {
     pub params: WovenParams,
     /// The weavability report of its pattern.
     pub report: String,
+    /// Its yarn spacing in metres, when given physically (`density` or `spacing`).
+    pub spacing: Option<YarnSpacing>,
+    /// How each shape it covers was fitted to that spacing.
+    pub fits: Vec<ShapeFit>,
 }
 
 /// A loaded, valid scene.
@@ -234,19 +243,21 @@ pub fn convert(src: &SourceFile, desc: &SceneDesc, ov: &Overrides) -> Result<Loa
     };
     let settings = render_settings(&mut cx, desc, ov);
     let output = output_options(&mut cx, desc);
+    let metres = metres_per_unit(&mut cx, desc);
     let mut b = SceneBuilder::new();
-    b.set_camera(camera(&mut cx, desc));
+    b.set_camera(scale_camera(camera(&mut cx, desc), metres));
     if let Some(env) = environment(&mut cx, desc) {
         b.set_environment(env);
     }
     for (i, l) in &desc.lights {
-        b.add_light(light(&mut cx, l.get_ref(), &format!("light[{i}]")));
+        let l = light(&mut cx, l.get_ref(), &format!("light[{i}]"));
+        b.add_light(scale_light(l, metres));
     }
     // Materials by name.
     let mut ids = HashMap::new();
     let mut woven = Vec::new();
     for (name, m) in &desc.materials {
-        if let Some(mat) = material(&mut cx, name, m, &mut woven) {
+        if let Some(mat) = material(&mut cx, name, m, &mut woven, metres) {
             ids.insert(name.get_ref().clone(), b.add_material(mat));
         }
     }
@@ -273,6 +284,10 @@ pub fn convert(src: &SourceFile, desc: &SceneDesc, ov: &Overrides) -> Result<Loa
             continue;
         };
         let Some(xf) = transform(&mut cx, &sd.common, &key) else {
+            continue;
+        };
+        let xf = scale_transform(xf, metres);
+        let Some(mesh) = fit_density(&mut cx, &mut woven, mname, mesh, &xf, &key) else {
             continue;
         };
         match ids.get(mname.get_ref()) {
@@ -305,6 +320,35 @@ pub fn convert(src: &SourceFile, desc: &SceneDesc, ov: &Overrides) -> Result<Loa
             woven,
         }),
         Err(e) => Err(Diagnostic::file(&src.path, "", format!("invalid scene: {e}")).into()),
+    }
+}
+
+/// The mesh of shape `key`, its UVs fitted to the yarn spacing of its woven material `mname`
+/// when the material gives one (`density.rs`); the fit is recorded with the material.
+fn fit_density(
+    cx: &mut Cx<'_>,
+    woven: &mut [WovenEntry],
+    mname: &Spanned<String>,
+    mesh: woven_render::Mesh,
+    xf: &glam::Affine3A,
+    key: &str,
+) -> Option<woven_render::Mesh> {
+    let Some(entry) = woven.iter_mut().find(|w| &w.name == mname.get_ref()) else {
+        return Some(mesh);
+    };
+    let Some(spacing) = entry.spacing else {
+        return Some(mesh);
+    };
+    let p = &entry.params.weave.pattern;
+    match density::fit(&mesh, xf, spacing, (p.width(), p.height()), key) {
+        Ok((mesh, fit)) => {
+            entry.fits.push(fit);
+            Some(mesh)
+        }
+        Err(e) => {
+            cx.err(mname, &format!("{key}.material"), e);
+            None
+        }
     }
 }
 

@@ -40,7 +40,7 @@ pub use pattern::PatternDesc;
 pub use render::RenderDesc;
 pub use section::{KeySpans, Kinds, NoKeys, RemovedKey, Section};
 pub use shape::ShapeDesc;
-pub use woven::WovenDesc;
+pub use woven::{DensityDesc, WovenDesc};
 
 use section::{KindTable, declare_kinds, descs, read_plain, read_section};
 
@@ -50,6 +50,8 @@ pub type Opt<T> = Option<Spanned<T>>;
 /// A whole scene file as written.
 #[derive(Clone, Debug, Default)]
 pub struct SceneDesc {
+    /// `units`: the length unit of the scene's numbers (`m` when left out).
+    pub units: Opt<String>,
     /// `[render]` (all keys optional).
     pub render: RenderDesc,
     /// `[camera]`.
@@ -70,6 +72,7 @@ pub struct SceneDesc {
 
 /// Top-level keys.
 pub const SECTIONS: &[&str] = &[
+    "units",
     "render",
     "camera",
     "environment",
@@ -128,6 +131,14 @@ pub fn parse_scene_partial(src: &SourceFile) -> (SceneDesc, Diagnostics) {
     for (k, v) in doc.get_ref().iter() {
         let name = k.get_ref().as_ref();
         match name {
+            "units" => match v.get_ref().as_str() {
+                Some(u) => desc.units = Some(Spanned::new(v.span(), u.to_string())),
+                None => diags.push(src.at(
+                    v.span(),
+                    "units",
+                    "`units` must be a string (`m`, `cm`, `mm`, `in`)",
+                )),
+            },
             "render" => {
                 if let Some(r) =
                     read_plain::<RenderDesc>(src, v, "render", render::REMOVED_KEYS, &mut diags)

@@ -44,10 +44,23 @@ impl HitContext {
     }
 }
 
-/// A closest hit: its BVH slot and the reconstructed context.
+/// A closest hit: its BVH slot, the reconstructed context and the ray offset off it.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct SurfaceHit {
     pub slot: u32,
     pub ctx: HitContext,
     pub material: u32,
+    /// How far a ray leaving the hit starts off the surface ([`offset_scale`]).
+    pub eps: f32,
+}
+
+/// The ray offset at a hit on a triangle whose vertices have largest coordinate magnitude
+/// `max_coord`: `2^-19` of it, 32 units in the last place of f32 at that magnitude, about
+/// ten times the rounding error bound of the barycentric hit point (`γ_7 Σ |b_i p_i|`, as in
+/// pbrt). Relative to the triangle, not to the scene's extent, so a cloth's yarn-scale
+/// detail keeps its offsets tiny in a large room (10 µm at 5 m from the origin) and a scene
+/// renders the same at any scale.
+#[inline(always)]
+pub(crate) fn offset_scale(max_coord: f32) -> f32 {
+    max_coord * (1.0 / 524_288.0)
 }

@@ -6,7 +6,7 @@ use woven_core::Frame;
 
 use crate::accel::Accel;
 use crate::camera::{Camera, CameraBasis};
-use crate::hit::{HitContext, SurfaceHit};
+use crate::hit::{HitContext, SurfaceHit, offset_scale};
 use crate::light::SceneLight;
 use crate::material::Material;
 use crate::mesh::Mesh;
@@ -151,7 +151,6 @@ pub struct Scene {
     pub(crate) camera: Camera,
     pub(crate) basis: CameraBasis,
     pub(crate) shadow_walk: bool,
-    pub(crate) extent: f32,
 }
 
 impl std::fmt::Debug for Scene {
@@ -194,12 +193,6 @@ impl Scene {
     /// True when any surface (null ones included) lies along `o + t d` for `t` in `(0, tmax)`.
     pub fn occluded(&self, o: Vec3, d: Vec3, tmax: f32) -> bool {
         self.accel.occluded(o, d, 0.0, tmax, u32::MAX)
-    }
-
-    /// Ray offset scale: absolute epsilon for spawning rays off surfaces.
-    #[inline]
-    pub(crate) fn eps(&self) -> f32 {
-        1e-5 * (1.0 + self.extent)
     }
 
     /// Closest hit along `o + t d`, `t` in `(tmin, tmax)`, skipping slot `skip`.
@@ -270,9 +263,11 @@ impl Scene {
             ),
             None => self.interpolated_shading(info, b0, b1, b2),
         };
+        let max_coord = w[0].abs().max(w[1].abs()).max(w[2].abs()).max_element();
         SurfaceHit {
             slot,
             material: info.material,
+            eps: offset_scale(max_coord),
             ctx: HitContext {
                 position: if position.is_finite() {
                     position

@@ -284,11 +284,6 @@ impl SceneBuilder {
                 }
             })
             .collect();
-        // Scene bounds for ray offsets.
-        let extent = world_tris
-            .iter()
-            .flat_map(|t| t.iter())
-            .fold(0.0f32, |m, p| m.max(p.abs().max_element()));
         Ok(Scene {
             meshes: self.meshes,
             materials: self.materials,
@@ -303,7 +298,6 @@ impl SceneBuilder {
             camera,
             basis,
             shadow_walk: any_transmit,
-            extent,
         })
     }
 }

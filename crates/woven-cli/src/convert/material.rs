@@ -15,6 +15,7 @@ pub(super) fn material(
     name: &Spanned<String>,
     m: &Spanned<MaterialDesc>,
     woven: &mut Vec<WovenEntry>,
+    metres: f32,
 ) -> Option<Material> {
     let key = format!("material.{}", name.get_ref());
     let k = |s: &str| format!("{key}.{s}");
@@ -53,7 +54,7 @@ pub(super) fn material(
         },
         MaterialKind::Null(_) => Material::Null,
         MaterialKind::Woven(d, model) => {
-            let (material, entry) = woven::woven(cx, name, m, d, model, &key)?;
+            let (material, entry) = woven::woven(cx, name, m, d, model, &key, metres)?;
             woven.push(entry);
             material
         }

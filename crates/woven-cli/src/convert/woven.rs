@@ -10,7 +10,9 @@ use woven_core::{
 };
 use woven_render::Material;
 
+use super::density::YarnSpacing;
 use super::pattern::pattern;
+use super::units::unit_length;
 use super::{Cx, WovenEntry, woven_params};
 use crate::diag::suggest;
 use crate::scene_file::{MaterialDesc, WovenDesc};
@@ -24,7 +26,9 @@ pub(super) fn woven(
     d: &WovenDesc,
     model: &WovenOverrides,
     key: &str,
+    metres: f32,
 ) -> Option<(Material, WovenEntry)> {
+    let spacing = yarn_spacing(cx, m, d, key, metres);
     let (params, report) = params(cx, m, d, model, key)?;
     match WovenMaterial::new(params.clone()) {
         Ok(built) => Some((
@@ -33,6 +37,8 @@ pub(super) fn woven(
                 name: name.get_ref().clone(),
                 params,
                 report,
+                spacing,
+                fits: Vec::new(),
             },
         )),
         Err(e) => {
@@ -45,6 +51,102 @@ pub(super) fn woven(
 /// **The integration point**: the one place where a woven material is handed to the renderer.
 pub fn woven_to_render_material(material: WovenMaterial, _params: &WovenParams) -> Material {
     Material::Woven(std::sync::Arc::new(material))
+}
+
+/// The yarn spacing in metres of `density` or `spacing` (`None` when neither is given, or on an
+/// error, reported). With either, the material tiles once per UV unit and each shape's UVs are
+/// scaled to the spacing (`density.rs`).
+fn yarn_spacing(
+    cx: &mut Cx<'_>,
+    m: &Spanned<MaterialDesc>,
+    d: &WovenDesc,
+    key: &str,
+    metres: f32,
+) -> Option<YarnSpacing> {
+    let k = |s: &str| format!("{key}.{s}");
+    if d.density.is_some() && d.spacing.is_some() {
+        cx.err(m, key, "give `density` or `spacing`, not both");
+        return None;
+    }
+    if let (Some(r), true) = (&d.repeat, d.density.is_some() || d.spacing.is_some()) {
+        cx.err_help(
+            r,
+            &k("repeat"),
+            "`repeat` and a physical yarn density exclude each other",
+            "the density fixes the tiles per UV unit of every shape; remove `repeat`",
+        );
+        return None;
+    }
+    let positive = |x: f32| x.is_finite() && x > 0.0;
+    let spacing = if let Some(dd) = &d.density {
+        let dens = dd.get_ref();
+        let per = match &dens.per {
+            None => 0.01,
+            Some(p) => match unit_length(p.get_ref()) {
+                Some(l) => l,
+                None => {
+                    cx.err_help(
+                        p,
+                        &k("density.per"),
+                        format!("unknown length `{}`", p.get_ref()),
+                        "one of `mm`, `cm`, `m`, `in`",
+                    );
+                    return None;
+                }
+            },
+        };
+        let count = |cx: &mut Cx<'_>, v: &crate::scene_file::Opt<f32>, name: &str| match v {
+            Some(n) if positive(*n.get_ref()) && *n.get_ref() <= 1e6 => Some(*n.get_ref()),
+            Some(n) => {
+                cx.err(
+                    n,
+                    &k(&format!("density.{name}")),
+                    format!("{} is outside (0, 1e6]", n.get_ref()),
+                );
+                None
+            }
+            None => {
+                cx.err(dd, &k("density"), format!("`density` needs `{name}`"));
+                None
+            }
+        };
+        let (ends, picks) = (
+            count(cx, &dens.ends, "ends"),
+            count(cx, &dens.picks, "picks"),
+        );
+        YarnSpacing {
+            warp: per / ends?,
+            weft: per / picks?,
+        }
+    } else if let Some(sp) = &d.spacing {
+        let [w, f] = *sp.get_ref();
+        if !(positive(w) && positive(f)) {
+            cx.err(
+                sp,
+                &k("spacing"),
+                format!("{:?}: both must be positive", sp.get_ref()),
+            );
+            return None;
+        }
+        YarnSpacing {
+            warp: w * metres,
+            weft: f * metres,
+        }
+    } else {
+        return None;
+    };
+    let ratio = spacing.warp.max(spacing.weft) / spacing.warp.min(spacing.weft);
+    if ratio > MAX_REPEAT_ASPECT {
+        cx.err(
+            m,
+            key,
+            format!(
+                "the warp and weft spacings differ {ratio:.0} times; at most {MAX_REPEAT_ASPECT}"
+            ),
+        );
+        return None;
+    }
+    Some(spacing)
 }
 
 /// Largest ratio of the two `repeat` values. The parallax search cost grows with the cell's

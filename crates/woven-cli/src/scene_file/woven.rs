@@ -1,5 +1,6 @@
 //! `[material.<name>]` of kind `woven` as written: the scene-level keys, which say where the
-//! weave comes from and how it tiles the mesh. The model's own parameters are
+//! weave comes from and how it tiles the mesh (`repeat` per UV unit, or a physical `density` or
+//! `spacing` fitted to each shape). The model's own parameters are
 //! woven-core's `WovenOverrides`; the two share the material's table.
 
 use toml::Spanned;
@@ -16,5 +17,21 @@ descs! {
         pub pattern: Option<Spanned<PatternDesc>>,
         /// Pattern tiles per UV unit `[u, v]`, each in `(0, 1e6]`; default `[1, 1]`.
         pub repeat: Opt<[f32; 2]>,
+        /// Yarn density as a textile is specified, instead of `repeat`: warp ends and weft
+        /// picks per length, fitted to each shape's UV layout.
+        pub density: Option<Spanned<DensityDesc>>,
+        /// Yarn spacing `[warp, weft]` in scene length units, instead of `repeat` (the centre
+        /// distance of neighbouring warps, of neighbouring wefts).
+        pub spacing: Opt<[f32; 2]>,
+    }
+
+    /// `density = { ends = 30, picks = 26, per = "cm" }`.
+    pub struct DensityDesc {
+        /// Warp ends per `per` (warps run along U, so they are counted along V).
+        pub ends: Opt<f32>,
+        /// Weft picks per `per` (counted along U).
+        pub picks: Opt<f32>,
+        /// The length the counts are per: `mm`, `cm` (default), `m`, `in`.
+        pub per: Opt<String>,
     }
 }

@@ -19,8 +19,6 @@ pub(crate) struct PathOptions {
 pub(super) struct PathContext<'s> {
     pub scene: &'s Scene,
     pub opts: &'s PathOptions,
-    /// The ray offset off surfaces ([`Scene::eps`]).
-    pub eps: f32,
     /// The probability of choosing a given light for next-event estimation (uniform over the
     /// scene's lights; 0 without lights).
     pub light_pdf: f32,
@@ -33,7 +31,6 @@ impl<'s> PathContext<'s> {
         PathContext {
             scene,
             opts,
-            eps: scene.eps(),
             light_pdf: if n_lights > 0 {
                 1.0 / n_lights as f32
             } else {

@@ -174,7 +174,7 @@ impl<'s> Vertex<'_, 's> {
                     f
                 };
                 if f.max_element() > 0.0 && ls.pdf > 0.0 {
-                    let origin = offset(p, ng, ls.wi, self.cx.eps);
+                    let origin = offset(p, ng, ls.wi, hit.eps);
                     let tr = transmittance(scene, origin, ls.wi, ls.dist, hit.slot, opts, counters);
                     if tr.max_element() > 0.0 {
                         let pl = ls.pdf * self.cx.light_pdf;
@@ -220,7 +220,7 @@ impl<'s> Vertex<'_, 's> {
         st.prev_delta = bs.delta;
         st.prev_p = p;
         st.bounces += 1;
-        st.o = offset(p, ng, wi, self.cx.eps);
+        st.o = offset(p, ng, wi, hit.eps);
         st.d = wi;
         st.skip = hit.slot;
 
