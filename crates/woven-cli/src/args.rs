@@ -94,6 +94,9 @@ pub struct RenderArgs {
     /// AOVs, comma separated: albedo, normal, depth (overrides `[render] aov`; empty for none).
     #[arg(long, value_delimiter = ',')]
     pub aov: Option<Vec<String>>,
+    /// Render from the named camera `[camera.NAME]` instead of `[camera]`.
+    #[arg(long, value_name = "NAME")]
+    pub camera: Option<String>,
     /// No progress bar.
     #[arg(short, long)]
     pub quiet: bool,

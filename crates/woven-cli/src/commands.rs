@@ -158,6 +158,7 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
             .aov
             .clone()
             .map(|v| v.into_iter().filter(|s| !s.is_empty()).collect()),
+        camera: a.camera.clone(),
     };
     let t_load = Instant::now();
     let (prep, mut outs, parsed) = prepare(&a.scene, &ov, a.max_memory, |o| {

@@ -61,6 +61,8 @@ pub struct Overrides {
     pub resolution: Option<(u32, u32)>,
     /// `--aov` list.
     pub aovs: Option<Vec<String>>,
+    /// `--camera NAME`: render from `[camera.NAME]` instead of `[camera]`.
+    pub camera: Option<String>,
 }
 
 /// A woven material of the scene, built and validated.
@@ -245,7 +247,10 @@ pub fn convert(src: &SourceFile, desc: &SceneDesc, ov: &Overrides) -> Result<Loa
     let output = output_options(&mut cx, desc);
     let metres = metres_per_unit(&mut cx, desc);
     let mut b = SceneBuilder::new();
-    b.set_camera(scale_camera(camera(&mut cx, desc), metres));
+    b.set_camera(scale_camera(
+        camera(&mut cx, desc, ov.camera.as_deref()),
+        metres,
+    ));
     if let Some(env) = environment(&mut cx, desc) {
         b.set_environment(env);
     }

@@ -54,8 +54,10 @@ pub struct SceneDesc {
     pub units: Opt<String>,
     /// `[render]` (all keys optional).
     pub render: RenderDesc,
-    /// `[camera]`.
+    /// `[camera]`: the camera a render uses unless `--camera` names another.
     pub camera: Option<Spanned<CameraDesc>>,
+    /// `[camera.<name>]`: further cameras of the same scene (a close-up, say), by name.
+    pub cameras: Vec<(Spanned<String>, Spanned<CameraDesc>)>,
     /// `[environment]`.
     pub environment: Option<Spanned<EnvironmentDesc>>,
     /// `[material.<name>]`, in file order.
@@ -146,7 +148,17 @@ pub fn parse_scene_partial(src: &SourceFile) -> (SceneDesc, Diagnostics) {
                     desc.render = r.into_inner();
                 }
             }
-            "camera" => desc.camera = read_section(src, v, "camera", &mut diags),
+            "camera" => {
+                // Sub-tables are named cameras; the other keys are the default camera.
+                let (own, named) = split_named(v);
+                desc.camera = read_section(src, &own, "camera", &mut diags);
+                for (n, cv) in named {
+                    let prefix = format!("camera.{}", n.get_ref());
+                    if let Some(c) = read_section(src, &cv, &prefix, &mut diags) {
+                        desc.cameras.push((n, c));
+                    }
+                }
+            }
             "environment" => desc.environment = read_section(src, v, "environment", &mut diags),
             "material" => match v.get_ref().as_table() {
                 Some(t) => {
@@ -193,6 +205,29 @@ pub fn parse_scene_partial(src: &SourceFile) -> (SceneDesc, Diagnostics) {
     }
     desc.materials.sort_by_key(|(n, _)| n.span().start);
     (desc, diags)
+}
+
+/// `[camera]`'s table without its sub-tables, and the sub-tables (the named cameras) by name.
+/// A value that is not a table is returned as it is (reading it reports the problem).
+fn split_named<'i>(
+    v: &Spanned<toml::de::DeValue<'i>>,
+) -> (
+    Spanned<toml::de::DeValue<'i>>,
+    Vec<(Spanned<String>, Spanned<toml::de::DeValue<'i>>)>,
+) {
+    let Some(t) = v.get_ref().as_table() else {
+        return (v.clone(), Vec::new());
+    };
+    let mut own = DeTable::new();
+    let mut named = Vec::new();
+    for (k, x) in t.iter() {
+        if x.get_ref().as_table().is_some() {
+            named.push((Spanned::new(k.span(), k.get_ref().to_string()), x.clone()));
+        } else {
+            own.insert(k.clone(), x.clone());
+        }
+    }
+    (Spanned::new(v.span(), toml::de::DeValue::Table(own)), named)
 }
 
 /// Read a scene file from disk and parse it as far as possible ([`parse_scene_partial`]).
