@@ -27,7 +27,7 @@ pub mod woven;
 use std::path::Path;
 
 use toml::Spanned;
-use toml::de::DeTable;
+use toml::de::{DeTable, DeValue};
 
 use crate::diag::{Diagnostic, Diagnostics, SourceFile, suggest};
 
@@ -207,14 +207,12 @@ pub fn parse_scene_partial(src: &SourceFile) -> (SceneDesc, Diagnostics) {
     (desc, diags)
 }
 
+/// A value of the file with its key.
+type NamedValue<'i> = (Spanned<String>, Spanned<DeValue<'i>>);
+
 /// `[camera]`'s table without its sub-tables, and the sub-tables (the named cameras) by name.
 /// A value that is not a table is returned as it is (reading it reports the problem).
-fn split_named<'i>(
-    v: &Spanned<toml::de::DeValue<'i>>,
-) -> (
-    Spanned<toml::de::DeValue<'i>>,
-    Vec<(Spanned<String>, Spanned<toml::de::DeValue<'i>>)>,
-) {
+fn split_named<'i>(v: &Spanned<DeValue<'i>>) -> (Spanned<DeValue<'i>>, Vec<NamedValue<'i>>) {
     let Some(t) = v.get_ref().as_table() else {
         return (v.clone(), Vec::new());
     };
@@ -227,7 +225,7 @@ fn split_named<'i>(
             own.insert(k.clone(), x.clone());
         }
     }
-    (Spanned::new(v.span(), toml::de::DeValue::Table(own)), named)
+    (Spanned::new(v.span(), DeValue::Table(own)), named)
 }
 
 /// Read a scene file from disk and parse it as far as possible ([`parse_scene_partial`]).
