@@ -51,12 +51,7 @@ pub(super) fn apply(
 
 #[cfg(test)]
 mod tests {
-    use glam::{Vec2, Vec3};
-    use woven_core::CombineMode;
-    use woven_core::TexturePrecision;
-    use woven_core::WovenParams;
-    use woven_core::{AoModel, Generator};
-    use woven_core::{ParallaxMode, YarnTop};
+    use woven_core::{ParallaxMode, WeavePattern, WovenOverrides, WovenParams};
 
     use crate::convert::{Overrides, convert};
     use crate::diag::SourceFile;
@@ -74,10 +69,11 @@ mod tests {
         loaded.woven[0].params.clone()
     }
 
+    /// Every model key, written in a scene, reaches the material as woven-core's own reading
+    /// of the same keys applies it (which woven-core's tests check field by field).
     #[test]
-    fn every_model_key_reaches_its_field() {
-        let p = params(
-            "radius_warp = 0.4\nradius_weft = 0.3\nh0 = 0.5\nshadow_eps = 0.5\n\
+    fn every_model_key_reaches_the_material_as_woven_core_applies_it() {
+        let keys = "radius_warp = 0.4\nradius_weft = 0.3\nh0 = 0.5\nshadow_eps = 0.5\n\
              parallax = 'fixed_point'\nparallax_iters = 7\nyarn_top = 'exact'\n\
              shadowing = false\ndouble_layer = false\nfibre_detail = false\ncombine = 'additive'\n\
              warp = { eta = 1.4, spec_colour = [0.5, 0.5, 0.5], spec_roughness = [0.3, 0.4], \
@@ -85,43 +81,22 @@ mod tests {
              body_transmission = [0.3, 0.2, 0.1], m_r = 0.3, beta = 0.7, sigma_spec_r = 5, \
              sigma_body_r = 1, ao_floor_ply = 0.1, ao_floor_fibre = 0.2, plies = 4, fibres = 30, \
              ply_twist_r = 1, fibre_twist_r = -1, ao_model = 'code', texture_precision = 'f32' }\n\
-             weft = { colour = [0.4, 0.5, 0.6] }",
+             weft = { colour = [0.4, 0.5, 0.6] }";
+        let o: WovenOverrides = toml::from_str(keys).unwrap();
+        let mut want = WovenParams::new(WeavePattern::plain(), 1.0, 1.0);
+        o.apply(&mut want).unwrap();
+        assert_eq!(params(keys), want);
+        // Every key moved its field away from the default.
+        assert_ne!(
+            want.warp,
+            WovenParams::new(WeavePattern::plain(), 1.0, 1.0).warp
         );
-        let w = &p.weave;
-        assert_eq!(
-            (w.radius_warp, w.radius_weft, w.h0, w.shadow_eps),
-            (0.4, 0.3, 0.5, 0.5)
-        );
-        assert_eq!(w.parallax, ParallaxMode::FixedPoint { n: 7 });
-        assert_eq!(w.yarn_top, YarnTop::Exact);
-        assert!(!p.shadowing && !p.double_layer && !p.fibre_detail);
-        assert_eq!(p.combine, CombineMode::Additive);
-        let a = &p.warp.appearance;
-        assert_eq!(
-            (a.eta, a.trans_roughness, a.m_r, a.beta),
-            (1.4, 0.5, 0.3, 0.7)
-        );
-        assert_eq!(a.spec_colour, Vec3::splat(0.5));
-        assert_eq!(a.spec_roughness, Vec2::new(0.3, 0.4));
-        assert_eq!(a.trans_colour, Vec3::splat(0.2));
-        assert_eq!(a.body_reflection, Vec3::new(0.1, 0.2, 0.3));
-        assert_eq!(a.body_transmission, Vec3::new(0.3, 0.2, 0.1));
-        assert_eq!((a.sigma_spec_r, a.sigma_body_r), (5.0, 1.0));
-        assert_eq!((a.ao_floor_ply, a.ao_floor_fibre), (0.1, 0.2));
-        let f = &p.warp.fibre;
-        assert!(matches!(f.plies, Generator::Ring { count: 4, .. }));
-        assert!(matches!(f.fibres, Generator::Ring { count: 30, .. }));
-        assert_eq!((f.ply_twist_r, f.fibre_twist_r), (1.0, -1.0));
-        assert_eq!(f.ao, AoModel::Code);
-        assert_eq!(f.precision, TexturePrecision::F32);
-        let b = &p.weft.appearance;
-        assert_eq!(b.body_reflection, Vec3::new(0.4, 0.5, 0.6));
-        assert_eq!(b.body_transmission, b.body_reflection);
+        assert_eq!(want.weave.parallax, ParallaxMode::FixedPoint { n: 7 });
     }
 
     #[test]
     fn keys_left_out_keep_the_starting_values() {
-        let start = WovenParams::new(woven_core::WeavePattern::plain(), 1.0, 1.0);
+        let start = WovenParams::new(WeavePattern::plain(), 1.0, 1.0);
         assert_eq!(params(""), start);
         // The iterations alone pick the default solver with that many iterations.
         let p = params("parallax_iters = 3");

@@ -440,19 +440,16 @@ fn section_error(
     let span = e.span().unwrap_or(fallback);
     let key = key_at(table, span.start, prefix).unwrap_or_else(|| prefix.to_string());
     let msg = e.message();
-    if let Some(rest) = msg.strip_prefix("unknown field `") {
-        let (field, rest) = rest.split_once('`').unwrap_or((rest, ""));
-        let candidates: Vec<&str> = rest.split('`').skip(1).step_by(2).collect();
-        let mut d = src.at(span, key, format!("unknown key `{field}`"));
-        d.help = Some(suggest(field, &candidates));
-        return d;
-    }
-    if let Some(rest) = msg.strip_prefix("unknown variant `") {
-        let (value, rest) = rest.split_once('`').unwrap_or((rest, ""));
-        let candidates: Vec<&str> = rest.split('`').skip(1).step_by(2).collect();
-        let mut d = src.at(span, key, format!("unknown value `{value}`"));
-        d.help = Some(suggest(value, &candidates));
-        return d;
+    // serde's "unknown field `x`, expected one of `a`, `b`" and "unknown variant ...": the
+    // name, and the nearest of the names it lists.
+    for (prefix, what) in [("unknown field `", "key"), ("unknown variant `", "value")] {
+        if let Some(rest) = msg.strip_prefix(prefix) {
+            let (name, rest) = rest.split_once('`').unwrap_or((rest, ""));
+            let candidates: Vec<&str> = rest.split('`').skip(1).step_by(2).collect();
+            let mut d = src.at(span, key, format!("unknown {what} `{name}`"));
+            d.help = Some(suggest(name, &candidates));
+            return d;
+        }
     }
     src.at(span, key, msg.replace("invalid type: ", "wrong type: "))
 }
