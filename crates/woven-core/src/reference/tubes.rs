@@ -314,25 +314,20 @@ impl TubeSet {
     fn nearest(&self, p: DVec3) -> Nearest {
         let mut best = self.cap;
         let mut yarn = None;
-        // Warps: lateral coordinate y, along x.
-        let i0 = floor(p.y / self.dv) as i64;
-        for i in i0 - 1..=i0 + 1 {
-            let dy = p.y - (i as f64 + 0.5) * self.dv;
-            if let Some((d, xi, piece)) =
-                self.yarn_distance(YarnFamily::Warp, i, dy, p.x, p.z, self.rw, best)
-            {
-                best = d;
-                yarn = Some((YarnFamily::Warp, i, xi, piece));
-            }
-        }
-        let j0 = floor(p.x / self.du) as i64;
-        for j in j0 - 1..=j0 + 1 {
-            let dx = p.x - (j as f64 + 0.5) * self.du;
-            if let Some((d, xi, piece)) =
-                self.yarn_distance(YarnFamily::Weft, j, dx, p.y, p.z, self.rf, best)
-            {
-                best = d;
-                yarn = Some((YarnFamily::Weft, j, xi, piece));
+        // Warps: lateral coordinate y, along x; wefts: lateral x, along y.
+        for (family, lat, along, spacing, radius) in [
+            (YarnFamily::Warp, p.y, p.x, self.dv, self.rw),
+            (YarnFamily::Weft, p.x, p.y, self.du, self.rf),
+        ] {
+            let k0 = floor(lat / spacing) as i64;
+            for k in k0 - 1..=k0 + 1 {
+                let dl = lat - (k as f64 + 0.5) * spacing;
+                if let Some((d, xi, piece)) =
+                    self.yarn_distance(family, k, dl, along, p.z, radius, best)
+                {
+                    best = d;
+                    yarn = Some((family, k, xi, piece));
+                }
             }
         }
         Nearest { value: best, yarn }

@@ -114,14 +114,8 @@ impl ArcLength {
     /// the tile containing global crossing 0 to position `x` (cell units along the yarn),
     /// docs/model.md §3.6. O(1) in the pattern size; continuous and increasing in `x`, also across
     /// tile seams.
-    pub(crate) fn length(
-        &self,
-        pattern: &WeavePattern,
-        family: YarnFamily,
-        yarn: i64,
-        x: f64,
-    ) -> f64 {
-        self.length_with(pattern, family, yarn, x, |tau| self.transition_partial(tau))
+    pub(crate) fn length(&self, pat: &WeavePattern, family: YarnFamily, yarn: i64, x: f64) -> f64 {
+        self.length_with(pat, family, yarn, x, |tau| self.transition_partial(tau))
     }
 
     /// [`Self::length`] with the partial transition length `ℓ_T(τ)/Δ` given by `partial`.
@@ -238,15 +232,9 @@ impl ArcTable {
 
     /// [`ArcLength::length`] with the tabulated partial length (the same tolerance).
     #[inline]
-    pub(crate) fn length(
-        &self,
-        pattern: &WeavePattern,
-        family: YarnFamily,
-        yarn: i64,
-        x: f64,
-    ) -> f64 {
+    pub(crate) fn length(&self, pat: &WeavePattern, family: YarnFamily, yarn: i64, x: f64) -> f64 {
         self.arc
-            .length_with(pattern, family, yarn, x, |tau| self.transition_partial(tau))
+            .length_with(pat, family, yarn, x, |tau| self.transition_partial(tau))
     }
 }
 

@@ -226,24 +226,6 @@ impl CtxBase {
 }
 
 impl Ctx {
-    /// The context for direction `w` (from the surface towards the ray origin) at mesh point `p`:
-    /// `None` for degenerate input (non-finite values, zero-length or parallel UV axes).
-    #[inline(always)]
-    pub(crate) fn new(
-        prm: &WeaveParams,
-        cells_u: f64,
-        cells_v: f64,
-        p: &MeshPoint,
-        w: Vec3,
-    ) -> Option<Ctx> {
-        let base = CtxBase::new(prm, cells_u, cells_v, p)?;
-        if !(p.uv.is_finite() && w.is_finite()) {
-            return None;
-        }
-        let side: f32 = if w.dot(p.ng) < 0.0 { -1.0 } else { 1.0 };
-        Some(Ctx::with_base(&base, p.uv, w, side))
-    }
-
     /// The per-direction half: `w` (finite, from the surface towards the ray origin) seen from
     /// side `side` (±1, from `w · n_g`) at UV `uv` (finite), on the mesh point's `b`.
     #[inline(always)]

@@ -81,7 +81,12 @@ impl WeaveGeometry {
     /// for degenerate input.
     #[inline(always)]
     pub(crate) fn context(&self, p: &MeshPoint, w: Vec3) -> Option<Ctx> {
-        Ctx::new(&self.params, self.cells_u, self.cells_v, p, w)
+        let base = self.context_base(p)?;
+        if !(p.uv.is_finite() && w.is_finite()) {
+            return None;
+        }
+        let side: f32 = if w.dot(p.ng) < 0.0 { -1.0 } else { 1.0 };
+        Some(Ctx::with_base(&base, p.uv, w, side))
     }
 
     /// The direction-free half of [`Self::context`], shared by every direction at one point.

@@ -46,9 +46,7 @@
 use super::context::{Ctx, Fam};
 use super::params::{ParallaxMode, TwoStepReading, YarnTop};
 use super::profile;
-use super::refine::{
-    Newton, Solved, newton_finish, refine, refine_any, refine_pair, refine_pair_newton,
-};
+use super::refine::{Newton, Pair, newton_finish, newton_pair, refine, refine_any, refine_pair};
 use super::walk::find_bracket;
 use super::yarn_top::Tops;
 
@@ -66,7 +64,7 @@ impl Parallax<'_> {
     /// refined (reported as `None`, which the interlacing treats the same). Other modes solve
     /// both.
     #[inline]
-    pub(crate) fn solve_both(&self, ctx: &Ctx) -> (Option<Solved>, Option<Solved>) {
+    pub(crate) fn solve_both(&self, ctx: &Ctx) -> Pair {
         let Some((iters, midpoint, newton)) = self.mode.bracketed() else {
             if self.mode == ParallaxMode::Off {
                 // As `solve` (the top at the mesh UV) and keeping the centreline value for the
@@ -94,7 +92,7 @@ impl Parallax<'_> {
         midpoint: bool,
         newton: bool,
         warp_first: bool,
-    ) -> (Option<Solved>, Option<Solved>) {
+    ) -> Pair {
         let (a, b) = if warp_first {
             let a = find_bracket(&self.tops, ctx, &ctx.warp, midpoint, f64::INFINITY);
             let stop = a.as_ref().map_or(f64::INFINITY, |br| br.xb);
@@ -117,7 +115,7 @@ impl Parallax<'_> {
                         Some(refine_any(&self.tops, ctx, &ctx.weft, &y, iters, newton)),
                     )
                 } else if newton {
-                    refine_pair_newton(&self.tops, ctx, &x, &y, iters)
+                    newton_pair(&self.tops, ctx, &x, &y, iters)
                 } else {
                     refine_pair(&self.tops, ctx, &x, &y, iters)
                 }

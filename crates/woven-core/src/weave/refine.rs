@@ -19,6 +19,9 @@ pub(crate) const NEWTON_TOL: f64 = 1e-3;
 /// value there when the solver computed it)`.
 pub(crate) type Solved = (f64, f64, ProfileHint);
 
+/// Both families' solutions (`None`: not hit, or not the first yarn along the ray).
+pub(crate) type Pair = (Option<Solved>, Option<Solved>);
+
 /// [`refine`] or, for [`ParallaxMode::BracketedNewton`] on Envelope1,
 /// [`refine_newton`].
 #[inline(always)]
@@ -111,13 +114,7 @@ pub(crate) fn newton_finish(
 /// [`refine_pair`] for [`ParallaxMode::BracketedNewton`]: Newton evaluations on both
 /// families in lockstep; a family whose bracket (its solution, once converged) lies
 /// entirely below the other's is dropped (docs/model.md §7.4).
-pub(crate) fn refine_pair_newton(
-    tops: &Tops,
-    ctx: &Ctx,
-    x: &Bracket,
-    y: &Bracket,
-    iters: u32,
-) -> (Option<Solved>, Option<Solved>) {
+pub(crate) fn newton_pair(tops: &Tops, ctx: &Ctx, x: &Bracket, y: &Bracket, iters: u32) -> Pair {
     let (fw, ff) = (&ctx.warp, &ctx.weft);
     let (mut sw, mut sf) = (Newton::new(x, fw), Newton::new(y, ff));
     for _ in 0..iters {
@@ -148,13 +145,7 @@ pub(crate) fn refine_pair_newton(
 /// in lockstep, and as soon as one bracket lies entirely below the other, that family cannot
 /// win (docs/model.md §7.4) and is dropped; the other finishes its `iters` steps. The winner's iterates are
 /// exactly those of [`refine`], so only the loser's work is saved.
-pub(crate) fn refine_pair(
-    tops: &Tops,
-    ctx: &Ctx,
-    x: &Bracket,
-    y: &Bracket,
-    iters: u32,
-) -> (Option<Solved>, Option<Solved>) {
+pub(crate) fn refine_pair(tops: &Tops, ctx: &Ctx, x: &Bracket, y: &Bracket, iters: u32) -> Pair {
     let (fw, ff) = (&ctx.warp, &ctx.weft);
     let gw = |d: f64| ctx.h0m - d - tops.in_window(fw, x.band, &x.win, d);
     let gf = |d: f64| ctx.h0m - d - tops.in_window(ff, y.band, &y.win, d);
@@ -210,12 +201,12 @@ pub(crate) fn finish_refine(
 /// Illinois halving of the retained end's value).
 #[derive(Clone, Copy)]
 pub(crate) struct Illinois {
-    pub(crate) xa: f64,
-    pub(crate) fa: f64,
-    pub(crate) xb: f64,
-    pub(crate) fb: f64,
+    xa: f64,
+    fa: f64,
+    xb: f64,
+    fb: f64,
     /// Side replaced by the previous step (+1: `a`, −1: `b`, 0: none yet).
-    pub(crate) last: i32,
+    last: i32,
 }
 
 impl Illinois {
