@@ -1,7 +1,7 @@
 //! The Lambertian reference BSDF: the yardstick for the woven material's cost and a known-good
 //! input for the test harness.
 
-use crate::bsdf::{Bsdf, BsdfSample};
+use crate::bsdf::{Bsdf, BsdfSample, unit_direction};
 use crate::math::INV_PI;
 use crate::sampling::{cosine_hemisphere_pdf, sample_cosine_hemisphere};
 use glam::{Vec2, Vec3};
@@ -18,6 +18,7 @@ impl Bsdf for Lambert {
     /// `albedo / π · |cos θ_i|` when `wo` and `wi` are on the same side, else 0.
     #[inline]
     fn eval(&self, wo: Vec3, wi: Vec3) -> Vec3 {
+        let wi = unit_direction(wi);
         if wo.z * wi.z > 0.0 {
             self.albedo * (INV_PI * wi.z.abs())
         } else {
@@ -27,6 +28,7 @@ impl Bsdf for Lambert {
 
     #[inline]
     fn pdf(&self, wo: Vec3, wi: Vec3) -> f32 {
+        let wi = unit_direction(wi);
         if wo.z * wi.z > 0.0 {
             cosine_hemisphere_pdf(wi.z.abs())
         } else {

@@ -52,6 +52,19 @@ pub(crate) mod f64 {
         cos => cos, cos;
         floor => floor, floor;
     }
+
+    /// IEEE remainder with the sign of `x` (`fmod`; exact).
+    #[inline(always)]
+    pub(crate) fn fmod(x: f64, m: f64) -> f64 {
+        #[cfg(feature = "std")]
+        {
+            x % m
+        }
+        #[cfg(not(feature = "std"))]
+        {
+            libm::fmod(x, m)
+        }
+    }
 }
 
 #[inline(always)]

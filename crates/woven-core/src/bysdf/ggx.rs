@@ -67,10 +67,13 @@ impl Ggx {
         self.g1(w) * w.dot(m).max(0.0) * self.d(m) / w.z
     }
 
-    /// Sample a visible normal `m ~ D_w` from `u ∈ [0,1)²` (Heitz 2018: stretch, sample the
-    /// projected hemisphere, unstretch). `w_z > 0`.
+    /// Sample a visible normal `m ~ D_w` from `u ∈ [0,1]²` (Heitz 2018: stretch, sample the
+    /// projected hemisphere, unstretch). `w_z > 0`. `u` goes through
+    /// [`open_unit_square`](crate::sampling::open_unit_square) first, so `u_x = 1` does not land
+    /// on the rim of the projected disk (normals perpendicular to `w`, density 0).
     #[inline]
     pub fn sample_visible(&self, w: Vec3, u: Vec2) -> Vec3 {
+        let u = crate::sampling::open_unit_square(u);
         // φ = 2π u_y: the branch-free polynomial in turns (abs. error ≲ 2e-7, no libm call).
         let (sin_phi, cos_phi) = sin_cos_turns(u.y);
         self.sample_visible_at(w, u.x, sin_phi, cos_phi)

@@ -55,6 +55,9 @@ macro_rules! two_sided_bsdf {
                     return None;
                 }
                 let weight = self.f_up(wo_u, wi_u) * (wi_u.z.abs() / pdf);
+                if !weight.is_finite() {
+                    return None;
+                }
                 let wi = if up { wi_u } else { flip_z(wi_u) };
                 Some(BsdfSample {
                     wi,

@@ -70,6 +70,12 @@ pub(crate) struct ViewTerms {
 }
 
 impl ViewTerms {
+    #[cfg(test)]
+    /// The lobe probabilities `(p_Sx, p_Sy, p_Bx, p_By, p_C)`.
+    pub(crate) fn probs(&self) -> [f32; 5] {
+        self.p
+    }
+
     /// Whether these terms were computed for exactly this `wo` (bitwise).
     #[inline(always)]
     pub(crate) fn is_for(&self, wo: Vec3) -> bool {
@@ -296,14 +302,15 @@ impl<'a> YarnBsdf<'a> {
         let l = self.lobes;
         let fr = self.oriented_frame(v.flip);
         let wo_f = v.wo_f;
-        let wi = if uc < p[0] {
+        let lobe = pick_lobe(p, uc);
+        let wi = if lobe == 0 {
             fr.to_world(l.spec_x.sample_up(wo_f, u)?)
-        } else if uc < p[0] + p[1] {
+        } else if lobe == 1 {
             fr.to_world(l.spec_y.sample_up(wo_f, u)?)
         } else {
             // Body lobes: a cosine sample about the fibre normal, point-mirrored (`wi → −wi`,
             // which keeps `|wi·n_f|`) when it lands on the wrong side of `n_g`.
-            let want_reflect = uc < p[0] + p[1] + p[2];
+            let want_reflect = lobe == 2;
             let wi = fr.to_world(l.body_x.sample_up(wo_f, u)?);
             let same = (wi.dot(self.ng) > 0.0) == v.front;
             if same == want_reflect { wi } else { -wi }
@@ -313,6 +320,34 @@ impl<'a> YarnBsdf<'a> {
         let (wi_f, reflect) = self.split(v, wi)?;
         let (f, pdf) = self.local::<true, true>(v, wi_f, reflect);
         BsdfSample::from_eval(wi, f, pdf)
+    }
+}
+
+/// The lobe that `uc` picks from the probabilities `p` (`0`: `f_x^S`, `1`: `f_y^S`, `2`: body
+/// reflection, `3`: body transmission with the compensation, probability `p_By + p_C`): the
+/// first whose cumulative probability exceeds `uc`. Where none does (`uc = 1`, or `uc` above a
+/// sum that rounded below 1), the last lobe of positive probability, so every `uc` in
+/// `[0, 1]` picks a lobe that can produce the direction (a negative or NaN `uc` counts as 0).
+#[inline(always)]
+pub(crate) fn pick_lobe(p: &[f32; 5], uc: f32) -> usize {
+    let uc = uc.max(0.0);
+    let c1 = p[0] + p[1];
+    let c2 = c1 + p[2];
+    if uc < p[0] {
+        0
+    } else if uc < c1 {
+        1
+    } else if uc < c2 || p[3] + p[4] <= 0.0 {
+        // Past every bound with no transmission: the last lobe of positive probability.
+        if uc < c2 || p[2] > 0.0 {
+            2
+        } else if p[1] > 0.0 {
+            1
+        } else {
+            0
+        }
+    } else {
+        3
     }
 }
 

@@ -78,11 +78,11 @@ impl WeaveGeometry {
     }
 
     /// The per-hit context for direction `w` (from the surface towards the ray origin); `None`
-    /// for degenerate input.
+    /// for degenerate input (non-finite UV or `w`, a zero `w`, degenerate UV axes).
     #[inline(always)]
     pub(crate) fn context(&self, p: &MeshPoint, w: Vec3) -> Option<Ctx> {
         let base = self.context_base(p)?;
-        if !(p.uv.is_finite() && w.is_finite()) {
+        if !(p.uv.is_finite() && w.is_finite() && w != Vec3::ZERO) {
             return None;
         }
         let side: f32 = if w.dot(p.ng) < 0.0 { -1.0 } else { 1.0 };
@@ -228,7 +228,10 @@ impl WeaveGeometry {
             reduce(i, pat.height()) as u32,
             reduce(j, pat.width()) as u32,
         );
-        let uv = Vec2::new((cu / self.cells_u) as f32, (cv / self.cells_v) as f32);
+        let uv = Vec2::new(
+            ((cu + ctx.wrapped.0) / self.cells_u) as f32,
+            ((cv + ctx.wrapped.1) / self.cells_v) as f32,
+        );
         let uv = if d_uv == 0.0 { p.uv } else { uv };
         YarnHit {
             family,

@@ -167,8 +167,8 @@ impl ShadowQuery {
         let thr = hit.depth - shadow_tolerance(&g.params, hit);
         Some(ShadowQuery {
             all_lit: above_every_top(&base, side, thr),
+            uv: base.wrapped_uv(p.uv),
             base,
-            uv: p.uv,
             ng: p.ng,
             side,
             cam: Vec2::new(-wo.x * r / wo_n, -wo.y * r / wo_n),

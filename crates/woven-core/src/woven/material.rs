@@ -117,8 +117,21 @@ impl WovenMaterial {
     /// Parallax + pattern mapping + fibre lookup + attenuation at a mesh hit seen from `wo`
     /// (local shading frame), with the BYSDF's `wo`-dependent terms ready
     /// ([`YarnPoint::prepare`]). O(1), no allocation.
+    ///
+    /// **Domain.** Every finite input gives a finite, deterministic result: non-finite or
+    /// degenerate input (a non-finite UV or `wo`, a zero `wo`, zero-length or parallel `dP/dU`,
+    /// `dP/dV`) resolves to [`Resolved::Gap`]; a non-unit `wo` is normalised (the
+    /// [`Bsdf`](crate::Bsdf) contract). The pattern is periodic, and so is everything resolved from it (yarn ids, arc
+    /// lengths and the per-yarn fibre detail) with the *wrap period* of `2^24` pattern repeats
+    /// along each UV axis, `2^24 / tiles_u` in U and `2^24 / tiles_v` in V: a UV whose cell
+    /// coordinate (`u · tiles_u · pattern width`, likewise `v`) lies outside half that period
+    /// of zero is first wrapped into it (an exact `f64` remainder, so no integer arithmetic
+    /// downstream can overflow), and resolves as the wrapped UV does (`YarnPoint::uv` excepted,
+    /// which stays near the input UV). Nearer UVs (`|u · tiles_u| < 2^23`, far beyond where
+    /// an `f32` UV still resolves single yarns) are not touched.
     #[inline]
     pub fn resolve(&self, p: &MeshPoint, wo: Vec3) -> Resolved<'_> {
+        let wo = crate::bsdf::unit_direction(wo);
         match self.geometry.resolve(p, wo) {
             PatternResult::Gap => Resolved::Gap,
             PatternResult::Yarn(hit) => {

@@ -1,6 +1,9 @@
 //! Tests of the whole material: validation and toggles, the BYSDF at resolved points, the white
-//! furnace, fibre detail, per-yarn tints and the per-vertex view terms.
+//! furnace, fibre detail, per-yarn tints, the per-vertex view terms, the per-hit contract and
+//! sampling on the closed unit square.
 
+mod closed_square;
+mod contract;
 mod fibre_detail;
 mod material;
 mod resolved_bsdf;

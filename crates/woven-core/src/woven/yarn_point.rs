@@ -1,7 +1,7 @@
 //! A resolved yarn point ([`YarnPoint`]): the hit and its BYSDF, the outcome of
 //! `WovenMaterial::resolve`.
 
-use crate::bsdf::{Bsdf, BsdfSample};
+use crate::bsdf::{Bsdf, BsdfSample, unit_direction};
 use crate::bysdf::yarn::ViewTerms;
 use crate::bysdf::yarn::YarnBsdf;
 use crate::frame::Frame;
@@ -85,6 +85,7 @@ impl YarnPoint<'_> {
     /// `eval` and `pdf` together (one half vector and one `D(h)` for both).
     #[inline]
     pub fn eval_pdf(&self, wo: Vec3, wi: Vec3) -> (Vec3, f32) {
+        let wi = unit_direction(wi);
         self.with_view(wo, (Vec3::ZERO, 0.0), |v| self.bsdf.eval_pdf_with(v, wi))
     }
 
@@ -92,13 +93,15 @@ impl YarnPoint<'_> {
     /// that later calls with this `wo` skip them.
     #[inline]
     pub fn prepare(&mut self, wo: Vec3) {
-        self.view = self.bsdf.view_terms(wo);
+        self.view = self.bsdf.view_terms(unit_direction(wo));
     }
 
     /// Run `f` with the terms for `wo`: the stored ones when they are for this `wo`, else
-    /// fresh ones; `none` when `wo` lies in the fibre or geometric plane.
+    /// fresh ones; `none` when `wo` lies in the fibre or geometric plane. `wo` is normalised
+    /// first when it is not unit (the [`Bsdf`] contract).
     #[inline(always)]
     fn with_view<R>(&self, wo: Vec3, none: R, f: impl FnOnce(&ViewTerms) -> R) -> R {
+        let wo = unit_direction(wo);
         match &self.view {
             Some(v) if v.is_for(wo) => f(v),
             _ => match self.bsdf.view_terms(wo) {
@@ -109,14 +112,19 @@ impl YarnPoint<'_> {
     }
 }
 
+/// The [`Bsdf`] contract holds (non-unit directions normalised, `u` on the closed square); the
+/// cosine in `eval` is against the fibre normal [`YarnPoint::frame`]`().n`.
 impl Bsdf for YarnPoint<'_> {
-    /// `f(wo, wi) · |cos θ_i|` of the four-lobe BYSDF (docs/model.md §5).
+    /// `f(wo, wi) · |cos θ_i|` of the four-lobe BYSDF (docs/model.md §5), `θ_i` against the
+    /// fibre normal.
     #[inline]
     fn eval(&self, wo: Vec3, wi: Vec3) -> Vec3 {
+        let wi = unit_direction(wi);
         self.with_view(wo, Vec3::ZERO, |v| self.bsdf.eval_with(v, wi))
     }
     #[inline]
     fn pdf(&self, wo: Vec3, wi: Vec3) -> f32 {
+        let wi = unit_direction(wi);
         self.with_view(wo, 0.0, |v| self.bsdf.pdf_with(v, wi))
     }
     #[inline]
