@@ -22,7 +22,11 @@
 //!
 //! 1. [`WovenMaterial::resolve`] with a [`MeshPoint`] (UV, `dP/dU`, `dP/dV`, geometric normal)
 //!    and `wo`: a gap (continue the ray unchanged, weight 1, not a bounce) or a [`YarnPoint`];
-//! 2. the yarn point is a [`Bsdf`]: `eval` (f·|cos|), `pdf`, `sample(wo, uc, u)`;
+//!    every finite UV is in its domain (see its docs);
+//! 2. the yarn point is a [`Bsdf`]: `eval` (f·|cos|, the cosine against the fibre normal
+//!    `YarnPoint::frame().n`, not the shading normal: a reciprocity check divides by it), `pdf`,
+//!    `sample(wo, uc, u)` with `uc ∈ [0, 1]`, `u ∈ [0, 1]²` (the per-hit contract is in the
+//!    [`Bsdf`] docs);
 //! 3. for direct light, multiply by [`WovenMaterial::shadow`] (inter-yarn shadowing; on a curved
 //!    mesh, [`WovenMaterial::shadow_ray`] and [`WovenMaterial::shadow_from`]);
 //! 4. a shadow ray that crosses the cloth is blocked where [`WovenMaterial::occludes`].
@@ -34,7 +38,8 @@
 //! // A plain weave, 16 × 16 pattern tiles over the UV square, default appearance.
 //! let material = WovenMaterial::new(WovenParams::new(WeavePattern::plain(), 16.0, 16.0))?;
 //!
-//! // A hit on a flat 1 × 1 quad (dP/dU = x, dP/dV = y, n_g = z), seen from 30° off the normal.
+//! // A hit on a flat 1 × 1 quad: `flat(uv, size_u, size_v)` sets dP/dU = size_u·x,
+//! // dP/dV = size_v·y, n_g = z. Seen from 30° off the normal.
 //! let p = MeshPoint::flat(Vec2::new(0.31, 0.62), 1.0, 1.0);
 //! let wo = Vec3::new(0.5, 0.0, 0.866);
 //! match material.resolve(&p, wo) {
@@ -143,6 +148,11 @@ mod weave;
 mod woven;
 
 pub use glam;
+
+/// The README's example, compiled and run as a doctest of this crate.
+#[cfg(doctest)]
+#[doc = include_str!("../../../README.md")]
+struct ReadmeDoctest;
 
 pub use bsdf::{Bsdf, BsdfSample};
 pub use bysdf::ggx::Ggx;

@@ -2,9 +2,9 @@
 //! deterministic result, equal to resolving the UV wrapped into the wrap period where that
 //! wrap is exact; never a NaN, never an integer overflow.
 //!
-//! The random-input test runs `WOVEN_UV_QUERIES` queries (default: 10⁷ with optimisations and
-//! no debug assertions, 10⁵ otherwise). CI also runs it with overflow checks on, in the
-//! `robust` profile (`opt-level = 1`, overflow checks, debug assertions) with 10⁶ queries:
+//! The random-input test runs `WOVEN_UV_QUERIES` queries (default 10⁶); an ignored one runs
+//! 10⁷, which CI runs explicitly in release. CI also runs this file with overflow checks on, in
+//! the `robust` profile (`opt-level = 1`, overflow checks, debug assertions) with 10⁶ queries:
 //! `WOVEN_UV_QUERIES=1000000 cargo test --profile robust -p woven-core --test huge_uv`.
 
 use woven_core::glam::{Vec2, Vec3};
@@ -187,18 +187,26 @@ fn extreme_uvs_resolve_to_finite_values() {
     assert!(yarns > 3000, "{yarns} yarn points");
 }
 
-/// Random finite UVs, directions and UV derivatives (every finite `f32` bit pattern for the UV).
+/// Random finite UVs, directions and UV derivatives (every finite `f32` bit pattern for the
+/// UV): `WOVEN_UV_QUERIES` queries (default 10⁶).
 #[test]
 fn random_finite_uvs_resolve_to_finite_values() {
-    let default = if cfg!(debug_assertions) {
-        100_000
-    } else {
-        10_000_000
-    };
     let n: usize = std::env::var("WOVEN_UV_QUERIES")
         .ok()
         .and_then(|s| s.parse().ok())
-        .unwrap_or(default);
+        .unwrap_or(1_000_000);
+    random_queries(n, 1818);
+}
+
+/// The same with 10⁷ queries (other seeds): run explicitly by CI
+/// (`cargo test --release -p woven-core --test huge_uv -- --ignored`; about 15 s of two cores).
+#[test]
+#[ignore]
+fn ten_million_random_finite_uvs_resolve_to_finite_values() {
+    random_queries(10_000_000, 1819);
+}
+
+fn random_queries(n: usize, seed: u64) {
     let mats = materials();
     // The exact yarn top costs about ten times the others: one query in 64 uses it.
     let (exact, cheap): (Vec<_>, Vec<_>) = mats.iter().partition(|(n, _)| n.contains("exact"));
@@ -207,7 +215,7 @@ fn random_finite_uvs_resolve_to_finite_values() {
         for t in 0..threads {
             let (exact, cheap) = (&exact, &cheap);
             scope.spawn(move || {
-                let mut rng = Pcg32::new(1818, t as u64);
+                let mut rng = Pcg32::new(seed, t as u64);
                 for i in (t..n).step_by(threads) {
                     let (_, m) = if i % 64 == 1 {
                         exact[0]

@@ -59,37 +59,82 @@ pub struct ChiSquareReport {
     pub bins: usize,
     /// Cells merged into pools.
     pub pooled_cells: usize,
-    /// Non-delta samples where `pdf(wo, wi) = 0`, plus samples in cells whose integrated pdf is
-    /// 0 (after a fully subdivided second quadrature of such cells).
+    /// Directions sampled where the BSDF's own density is zero: non-delta samples where
+    /// `pdf(wo, wi) = 0`, plus samples in cells whose integrated pdf is 0 (after a fully
+    /// subdivided second quadrature of such cells).
     pub zero_pdf_hits: usize,
     /// Samples with a non-finite direction, weight or pdf, or a non-unit direction.
     pub bad_samples: usize,
-    /// `None` results from `sample`.
+    /// `None` results from `sample` ("sample returned no direction").
     pub failures: usize,
+    /// Those of [`Self::failures`] that the pdf leaves no room for: all of them when `∫ pdf`
+    /// plus the delta probabilities reach 1 (then no sample may fail), else 0 (the failures are
+    /// one more outcome of the test, with expected count `N (1 − ∫ pdf − Σ P_delta)`).
+    pub unexpected_failures: usize,
     /// Delta samples.
     pub delta_samples: usize,
     /// Distinct delta directions seen.
     pub delta_atoms: usize,
     /// `∫ pdf` over the sphere (sum of the cell integrals).
     pub pdf_integral: f64,
-    /// The cell with the largest contribution to the statistic: (cell index, expected, observed).
-    pub worst_cell: (usize, f64, f64),
+    /// The outcome with the largest contribution to the statistic: (outcome, expected count,
+    /// observed count).
+    pub worst_cell: (Outcome, f64, f64),
+}
+
+/// One outcome of the chi-square test.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Outcome {
+    /// The direction cell `cos_bin` (of [`ChiSquareConfig::cos_bins`] equal steps of `cos θ`
+    /// from −1 to 1) × `phi_bin` (of [`ChiSquareConfig::phi_bins`] steps of `φ` from 0 to 2π).
+    Cell {
+        /// Index of the `cos θ` step.
+        cos_bin: usize,
+        /// Index of the `φ` step.
+        phi_bin: usize,
+    },
+    /// `sample` returned no direction.
+    NoDirection,
+    /// The `k`-th distinct delta direction.
+    Delta(usize),
+    /// Outcomes of expected count below 5, pooled into one bin.
+    Pool,
+}
+
+impl fmt::Display for Outcome {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Outcome::Cell { cos_bin, phi_bin } => {
+                write!(f, "direction cell (cos θ bin {cos_bin}, φ bin {phi_bin})")
+            }
+            Outcome::NoDirection => write!(f, "sample returned no direction"),
+            Outcome::Delta(k) => write!(f, "delta direction {k}"),
+            Outcome::Pool => write!(f, "pool of cells with fewer than 5 expected samples"),
+        }
+    }
 }
 
 impl ChiSquareReport {
-    /// Accepted at the corrected level, no sample in a zero-pdf cell, no bad sample.
+    /// Accepted at the corrected level, no sample where the pdf is zero, no failure the pdf
+    /// leaves no room for, no bad sample.
     pub fn passed(&self) -> bool {
-        self.p_value >= self.threshold && self.zero_pdf_hits == 0 && self.bad_samples == 0
+        self.p_value >= self.threshold
+            && self.zero_pdf_hits == 0
+            && self.unexpected_failures == 0
+            && self.bad_samples == 0
     }
 }
 
 impl fmt::Display for ChiSquareReport {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let verdict = if self.passed() { "passed" } else { "FAILED" };
         write!(
             f,
-            "chi2 wo={:?}: stat {:.1}, dof {}, p {:.3e} (threshold {:.3e}), {} bins ({} cells pooled), \
-             zero-pdf hits {}, bad {}, failures {}, delta {} in {} atoms, int pdf {:.5}, \
-             worst cell {} (expected {:.1}, observed {})",
+            "chi-square at wo={:?} {verdict}: statistic {:.1} on {} degrees of freedom, p-value {:.3e} \
+             (rejected below {:.3e}); {} bins ({} cells pooled); {} of {} samples returned no \
+             direction ({} where the pdf integrates to 1, so none may fail); {} samples where \
+             pdf(wo, wi) is 0; {} invalid samples (non-finite or non-unit); {} delta samples in {} \
+             directions; ∫pdf = {:.5}; largest deviation: {} (expected {:.1}, observed {})",
             self.wo,
             self.statistic,
             self.dof,
@@ -97,9 +142,11 @@ impl fmt::Display for ChiSquareReport {
             self.threshold,
             self.bins,
             self.pooled_cells,
+            self.failures,
+            self.config.samples,
+            self.unexpected_failures,
             self.zero_pdf_hits,
             self.bad_samples,
-            self.failures,
             self.delta_samples,
             self.delta_atoms,
             self.pdf_integral,
@@ -200,9 +247,14 @@ pub fn chi_square<B: Bsdf>(bsdf: &B, wo: Vec3, cfg: &ChiSquareConfig) -> ChiSqua
     outcomes.push((fail_p * nf, failures as f64, nc * np));
 
     let mut zero_pdf_hits = zero_pdf_samples;
-    outcomes.retain(|&(e, o, _)| {
+    let mut unexpected_failures = 0usize;
+    outcomes.retain(|&(e, o, id)| {
         if e <= 0.0 {
-            zero_pdf_hits += o as usize;
+            if id == nc * np {
+                unexpected_failures += o as usize;
+            } else {
+                zero_pdf_hits += o as usize;
+            }
             false
         } else {
             true
@@ -217,7 +269,7 @@ pub fn chi_square<B: Bsdf>(bsdf: &B, wo: Vec3, cfg: &ChiSquareConfig) -> ChiSqua
             po += o;
             pooled += 1;
             if pe >= 5.0 {
-                bins.push((pe, po, usize::MAX));
+                bins.push((pe, po, POOL));
                 pe = 0.0;
                 po = 0.0;
             }
@@ -230,11 +282,11 @@ pub fn chi_square<B: Bsdf>(bsdf: &B, wo: Vec3, cfg: &ChiSquareConfig) -> ChiSqua
             first.0 += pe;
             first.1 += po;
         } else {
-            bins.push((pe, po, usize::MAX));
+            bins.push((pe, po, POOL));
         }
     }
     let mut stat = 0.0;
-    let mut worst = (usize::MAX, 0.0, 0.0, 0.0f64);
+    let mut worst = (POOL, 0.0, 0.0, 0.0f64);
     for &(e, o, id) in &bins {
         let c = (o - e) * (o - e) / e;
         stat += c;
@@ -256,9 +308,31 @@ pub fn chi_square<B: Bsdf>(bsdf: &B, wo: Vec3, cfg: &ChiSquareConfig) -> ChiSqua
         zero_pdf_hits,
         bad_samples: bad,
         failures,
+        unexpected_failures,
         delta_samples,
         delta_atoms: atoms.len(),
         pdf_integral,
-        worst_cell: (worst.0, worst.1, worst.2),
+        worst_cell: (outcome(worst.0, nc, np), worst.1, worst.2),
+    }
+}
+
+/// The id of a pooled bin among the outcome ids (cells `0..nc·np`, the failures `nc·np`, the
+/// delta directions after it).
+const POOL: usize = usize::MAX;
+
+/// The [`Outcome`] of outcome id `id`.
+fn outcome(id: usize, nc: usize, np: usize) -> Outcome {
+    let cells = nc * np;
+    if id == POOL {
+        Outcome::Pool
+    } else if id < cells {
+        Outcome::Cell {
+            cos_bin: id / np,
+            phi_bin: id % np,
+        }
+    } else if id == cells {
+        Outcome::NoDirection
+    } else {
+        Outcome::Delta(id - cells - 1)
     }
 }

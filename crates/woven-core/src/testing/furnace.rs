@@ -86,28 +86,32 @@ impl FurnaceReport {
 
 impl fmt::Display for FurnaceReport {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let verdict = |ok: bool| if ok { "ok" } else { "FAILED" };
         write!(
             f,
-            "furnace wo={:?}: albedo [{:.5}, {:.5}, {:.5}] ± [{:.1e}, {:.1e}, {:.1e}], accepted {:.5}, \
-             delta {:.5}, int pdf {:.5}, max weight err {:.2e}, max pdf err {:.2e}, non-finite {}, \
-             delta inconsistent {} (energy {}, pdf {}, consistent {})",
+            "furnace at wo={:?}: energy {} (mean weight [{:.5}, {:.5}, {:.5}] ± [{:.1e}, {:.1e}, \
+             {:.1e}], must not exceed 1); pdf integral {} (∫pdf = {:.5} against {:.5} of samples \
+             returning a non-delta direction; {:.5} delta, the rest returned no direction); \
+             consistency {} (largest relative error of a weight against eval/pdf {:.2e}, of a \
+             sample's pdf against pdf() {:.2e}, both must be ≤ 1e-3; {} non-finite values; {} \
+             delta samples with a probability outside (0, 1])",
             self.wo,
+            verdict(self.energy_ok()),
             self.mean_weight[0],
             self.mean_weight[1],
             self.mean_weight[2],
             self.sigma[0],
             self.sigma[1],
             self.sigma[2],
+            verdict(self.pdf_integral_ok()),
+            self.pdf_integral,
             self.accepted_fraction,
             self.delta_fraction,
-            self.pdf_integral,
+            verdict(self.consistent()),
             self.max_weight_error,
             self.max_pdf_error,
             self.nonfinite,
             self.delta_inconsistent,
-            self.energy_ok(),
-            self.pdf_integral_ok(),
-            self.consistent()
         )
     }
 }

@@ -1,7 +1,8 @@
 //! Tests of the whole material: validation and toggles, the BYSDF at resolved points, the white
-//! furnace, fibre detail, per-yarn tints, the per-vertex view terms, the per-hit contract and
-//! sampling on the closed unit square.
+//! furnace, the known-albedo reference, fibre detail, per-yarn tints, the per-vertex view terms,
+//! the per-hit contract and sampling on the closed unit square.
 
+mod albedo_reference;
 mod closed_square;
 mod contract;
 mod fibre_detail;
