@@ -28,6 +28,8 @@ pub const OPEN_SQUARE_MAX: f32 = 1.0 - 1.0 / 4_194_304.0;
 /// open one, the identity inside the bounds. With it, `2u − 1` has magnitude
 /// `≤ 1 − 2^-21` in each component, so the concentric disk radius stays below 1.
 #[inline(always)]
+// Not `clamp`: it returns NaN for a NaN input, which must map to a valid point instead.
+#[allow(clippy::manual_clamp)]
 pub fn open_unit_square(u: Vec2) -> Vec2 {
     // `max` first: `f32::max(NaN, a) = a`.
     Vec2::new(

@@ -76,6 +76,14 @@ impl ViewTerms {
         self.p
     }
 
+    /// The same terms, answering [`Self::is_for`] for the caller's `wo` (of which the terms'
+    /// own `wo` is the unit direction, the [`Bsdf`] contract).
+    #[inline(always)]
+    pub(crate) fn answering(mut self, wo: Vec3) -> ViewTerms {
+        self.wo = wo;
+        self
+    }
+
     /// Whether these terms were computed for exactly this `wo` (bitwise).
     #[inline(always)]
     pub(crate) fn is_for(&self, wo: Vec3) -> bool {

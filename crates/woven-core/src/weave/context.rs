@@ -76,8 +76,9 @@ pub(crate) struct CtxBase {
     pub cells_v: f64,
     /// The grazing guard of the parameters.
     pub grazing_min: f32,
-    /// Wrap periods of the cell coordinates `(cu, cv)` ([`WRAP_REPEATS`] pattern repeats).
-    pub period: (f64, f64),
+    /// Half the wrap periods of the cell coordinates `(cu, cv)` ([`WRAP_REPEATS`] pattern
+    /// repeats per period).
+    pub half_period: (f64, f64),
 }
 
 /// Pattern repeats per wrap period of the cell coordinates (`2^24`): a UV whose cell coordinate
@@ -87,23 +88,27 @@ pub(crate) struct CtxBase {
 /// into yarns (`|u · tiles_u| < 2^23`) keeps its global yarn ids unchanged.
 pub(crate) const WRAP_REPEATS: f64 = 16_777_216.0;
 
-/// `c` wrapped into `[−period/2, period/2)` and the multiple of `period` removed (`c − wrapped`,
-/// rounded). `c` itself when it already lies inside (bit for bit); otherwise the exact `f64`
-/// remainder (IEEE `fmod` is exact, and so are the half-period corrections, by Sterbenz's
-/// lemma). `c` finite, `period` a positive power-of-two multiple of an integer.
+/// `c` wrapped into `[−half, half)` (the wrap period is `2 half`): `c` itself when it already
+/// lies inside (bit for bit), otherwise its exact `f64` remainder ([`wrap_far`]). `c` finite.
 #[inline(always)]
-pub(crate) fn wrap_cells(c: f64, period: f64) -> (f64, f64) {
-    let half = 0.5 * period;
-    if c.abs() < half {
-        return (c, 0.0);
-    }
-    let mut r = math::f64::fmod(c, period);
+pub(crate) fn wrap_cells(c: f64, half: f64) -> f64 {
+    if c.abs() < half { c } else { wrap_far(c, half) }
+}
+
+/// The far case of [`wrap_cells`]: IEEE `fmod` is exact, and so are the half-period
+/// corrections (Sterbenz's lemma), for `half` a power-of-two multiple of an integer.
+#[cold]
+#[inline(never)]
+fn wrap_far(c: f64, half: f64) -> f64 {
+    let period = 2.0 * half;
+    let r = math::f64::fmod(c, period);
     if r >= half {
-        r -= period;
+        r - period
     } else if r < -half {
-        r += period;
+        r + period
+    } else {
+        r
     }
-    (r, c - r)
 }
 
 /// A solver's centreline value `Y`, `Y'` at its solution, with the yarn (band) it belongs to.
@@ -126,9 +131,6 @@ pub(crate) struct Ctx {
     pub side: f32,
     /// `(cu, cv)` at `d = 0`, wrapped into the wrap period ([`wrap_cells`]).
     pub c0: (f64, f64),
-    /// The multiples of the wrap period removed from `(cu, cv)` (0 for every UV within half a
-    /// period: all practical ones); added back only for the reported UV.
-    pub wrapped: (f64, f64),
     /// `d(cu, cv)/d(depth)`.
     pub g: (f64, f64),
 }
@@ -252,9 +254,9 @@ impl CtxBase {
             cells_u,
             cells_v,
             grazing_min: prm.grazing_min,
-            period: (
-                prm.pattern.width() as f64 * WRAP_REPEATS,
-                prm.pattern.height() as f64 * WRAP_REPEATS,
+            half_period: (
+                prm.pattern.width() as f64 * (0.5 * WRAP_REPEATS),
+                prm.pattern.height() as f64 * (0.5 * WRAP_REPEATS),
             ),
         })
     }
@@ -266,19 +268,13 @@ impl CtxBase {
     /// offsets to this UV, so a far UV is offset at the precision of its wrapped copy).
     #[inline(always)]
     pub(crate) fn wrapped_uv(&self, uv: Vec2) -> Vec2 {
-        let (cu, wu) = wrap_cells(uv.x as f64 * self.cells_u, self.period.0);
-        let (cv, wv) = wrap_cells(uv.y as f64 * self.cells_v, self.period.1);
+        let (cu, cv) = (uv.x as f64 * self.cells_u, uv.y as f64 * self.cells_v);
+        if cu.abs() < self.half_period.0 && cv.abs() < self.half_period.1 {
+            return uv;
+        }
         Vec2::new(
-            if wu == 0.0 {
-                uv.x
-            } else {
-                (cu / self.cells_u) as f32
-            },
-            if wv == 0.0 {
-                uv.y
-            } else {
-                (cv / self.cells_v) as f32
-            },
+            (wrap_cells(cu, self.half_period.0) / self.cells_u) as f32,
+            (wrap_cells(cv, self.half_period.1) / self.cells_v) as f32,
         )
     }
 }
@@ -295,9 +291,10 @@ impl Ctx {
         let du = (off.x * pv.y - off.y * pv.x) / b.det;
         let dv = (pu.x * off.y - pu.y * off.x) / b.det;
         let g = (du as f64 * b.cells_u, dv as f64 * b.cells_v);
-        let (cu, wu) = wrap_cells(uv.x as f64 * b.cells_u, b.period.0);
-        let (cv, wv) = wrap_cells(uv.y as f64 * b.cells_v, b.period.1);
-        let c0 = (cu, cv);
+        let c0 = (
+            wrap_cells(uv.x as f64 * b.cells_u, b.half_period.0),
+            wrap_cells(uv.y as f64 * b.cells_v, b.half_period.1),
+        );
         let sd = side as f64;
         let warp = Fam {
             family: YarnFamily::Warp,
@@ -334,7 +331,6 @@ impl Ctx {
             w_n,
             side,
             c0,
-            wrapped: (wu, wv),
             g,
         }
     }

@@ -228,11 +228,20 @@ impl WeaveGeometry {
             reduce(i, pat.height()) as u32,
             reduce(j, pat.width()) as u32,
         );
-        let uv = Vec2::new(
-            ((cu + ctx.wrapped.0) / self.cells_u) as f32,
-            ((cv + ctx.wrapped.1) / self.cells_v) as f32,
-        );
-        let uv = if d_uv == 0.0 { p.uv } else { uv };
+        let uv = if d_uv == 0.0 {
+            p.uv
+        } else {
+            // The multiples of the wrap period taken off the mesh point's cell coordinates
+            // (0 unless it lies beyond half a period), put back: the UV near the mesh UV.
+            let shift = (
+                p.uv.x as f64 * self.cells_u - ctx.c0.0,
+                p.uv.y as f64 * self.cells_v - ctx.c0.1,
+            );
+            Vec2::new(
+                ((cu + shift.0) / self.cells_u) as f32,
+                ((cv + shift.1) / self.cells_v) as f32,
+            )
+        };
         YarnHit {
             family,
             yarn_id: fp.band,

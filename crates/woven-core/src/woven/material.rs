@@ -131,12 +131,13 @@ impl WovenMaterial {
     /// an `f32` UV still resolves single yarns) are not touched.
     #[inline]
     pub fn resolve(&self, p: &MeshPoint, wo: Vec3) -> Resolved<'_> {
-        let wo = crate::bsdf::unit_direction(wo);
-        match self.geometry.resolve(p, wo) {
+        let wo_unit = crate::bsdf::unit_direction(wo);
+        match self.geometry.resolve(p, wo_unit) {
             PatternResult::Gap => Resolved::Gap,
             PatternResult::Yarn(hit) => {
                 let mut y = self.yarn_point(p, hit);
-                y.prepare(wo);
+                // `prepare(wo)`, with the unit direction already at hand.
+                y.view = y.bsdf.view_terms(wo_unit).map(|v| v.answering(wo));
                 Resolved::Yarn(y)
             }
         }

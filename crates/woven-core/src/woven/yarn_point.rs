@@ -93,7 +93,10 @@ impl YarnPoint<'_> {
     /// that later calls with this `wo` skip them.
     #[inline]
     pub fn prepare(&mut self, wo: Vec3) {
-        self.view = self.bsdf.view_terms(unit_direction(wo));
+        self.view = self
+            .bsdf
+            .view_terms(unit_direction(wo))
+            .map(|v| v.answering(wo));
     }
 
     /// Run `f` with the terms for `wo`: the stored ones when they are for this `wo`, else
@@ -101,10 +104,9 @@ impl YarnPoint<'_> {
     /// first when it is not unit (the [`Bsdf`] contract).
     #[inline(always)]
     fn with_view<R>(&self, wo: Vec3, none: R, f: impl FnOnce(&ViewTerms) -> R) -> R {
-        let wo = unit_direction(wo);
         match &self.view {
             Some(v) if v.is_for(wo) => f(v),
-            _ => match self.bsdf.view_terms(wo) {
+            _ => match self.bsdf.view_terms(unit_direction(wo)) {
                 Some(v) => f(&v),
                 None => none,
             },
