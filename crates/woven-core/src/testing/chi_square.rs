@@ -97,8 +97,12 @@ pub enum Outcome {
     NoDirection,
     /// The `k`-th distinct delta direction.
     Delta(usize),
-    /// Outcomes of expected count below 5, pooled into one bin.
-    Pool,
+    /// Outcomes of expected count below 5, pooled into one bin; `no_direction`: the samples
+    /// that returned no direction are among them.
+    Pool {
+        /// Whether the pool holds the [`Outcome::NoDirection`] outcome.
+        no_direction: bool,
+    },
 }
 
 impl fmt::Display for Outcome {
@@ -109,7 +113,13 @@ impl fmt::Display for Outcome {
             }
             Outcome::NoDirection => write!(f, "sample returned no direction"),
             Outcome::Delta(k) => write!(f, "delta direction {k}"),
-            Outcome::Pool => write!(f, "pool of cells with fewer than 5 expected samples"),
+            Outcome::Pool { no_direction } => {
+                write!(f, "pool of cells with fewer than 5 expected samples")?;
+                if *no_direction {
+                    write!(f, " (with the samples that returned no direction)")?;
+                }
+                Ok(())
+            }
         }
     }
 }
@@ -263,15 +273,21 @@ pub fn chi_square<B: Bsdf>(bsdf: &B, wo: Vec3, cfg: &ChiSquareConfig) -> ChiSqua
     outcomes.sort_by(|a, b| a.0.total_cmp(&b.0));
     let mut bins: Vec<(f64, f64, usize)> = Vec::new();
     let (mut pe, mut po, mut pooled) = (0.0, 0.0, 0usize);
+    // The id a pool gets: `POOL_NO_DIRECTION` once the failures are in it.
+    let mut pool_id = POOL;
     for &(e, o, id) in &outcomes {
         if e < 5.0 {
             pe += e;
             po += o;
             pooled += 1;
+            if id == nc * np {
+                pool_id = POOL_NO_DIRECTION;
+            }
             if pe >= 5.0 {
-                bins.push((pe, po, POOL));
+                bins.push((pe, po, pool_id));
                 pe = 0.0;
                 po = 0.0;
+                pool_id = POOL;
             }
         } else {
             bins.push((e, o, id));
@@ -281,8 +297,13 @@ pub fn chi_square<B: Bsdf>(bsdf: &B, wo: Vec3, cfg: &ChiSquareConfig) -> ChiSqua
         if let Some(first) = bins.first_mut() {
             first.0 += pe;
             first.1 += po;
+            if pool_id == POOL_NO_DIRECTION {
+                first.2 = POOL_NO_DIRECTION;
+            } else if first.2 < POOL_NO_DIRECTION && first.2 != nc * np {
+                first.2 = POOL;
+            }
         } else {
-            bins.push((pe, po, POOL));
+            bins.push((pe, po, pool_id));
         }
     }
     let mut stat = 0.0;
@@ -317,14 +338,17 @@ pub fn chi_square<B: Bsdf>(bsdf: &B, wo: Vec3, cfg: &ChiSquareConfig) -> ChiSqua
 }
 
 /// The id of a pooled bin among the outcome ids (cells `0..nc·np`, the failures `nc·np`, the
-/// delta directions after it).
+/// delta directions after it), and of a pool that holds the failures.
 const POOL: usize = usize::MAX;
+const POOL_NO_DIRECTION: usize = usize::MAX - 1;
 
 /// The [`Outcome`] of outcome id `id`.
 fn outcome(id: usize, nc: usize, np: usize) -> Outcome {
     let cells = nc * np;
-    if id == POOL {
-        Outcome::Pool
+    if id == POOL || id == POOL_NO_DIRECTION {
+        Outcome::Pool {
+            no_direction: id == POOL_NO_DIRECTION,
+        }
     } else if id < cells {
         Outcome::Cell {
             cos_bin: id / np,

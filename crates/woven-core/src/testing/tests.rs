@@ -7,13 +7,14 @@ use crate::bysdf::lobe::SpecularReflection;
 use crate::lambert::Lambert;
 use crate::testing::ChiSquareConfig;
 use crate::testing::FurnaceConfig;
+use crate::testing::Outcome;
 use crate::testing::chi_square;
 use crate::testing::furnace;
 use crate::testing::reciprocity;
 use glam::{Vec2, Vec3};
 
 /// Tests of the chi-square kind in this file (Šidák correction).
-const TESTS: usize = 8;
+const TESTS: usize = 9;
 
 fn cfg(seed: u64) -> ChiSquareConfig {
     ChiSquareConfig {
@@ -246,4 +247,86 @@ fn pdf_quadrature_resolves_a_jump_next_to_a_cell_boundary() {
         };
         assert!(err.abs() <= bound, "z_e {z_e}: ∫ pdf − 1 = {err}");
     }
+}
+
+/// A Lambertian that returns no direction for `u_x < 0.1` although its pdf integrates to 1.
+struct Dropping(Lambert);
+
+impl Bsdf for Dropping {
+    fn eval(&self, wo: Vec3, wi: Vec3) -> Vec3 {
+        self.0.eval(wo, wi)
+    }
+    fn pdf(&self, wo: Vec3, wi: Vec3) -> f32 {
+        self.0.pdf(wo, wi)
+    }
+    fn sample(&self, wo: Vec3, uc: f32, u: Vec2) -> Option<BsdfSample> {
+        if u.x < 0.1 {
+            None
+        } else {
+            self.0.sample(wo, uc, u)
+        }
+    }
+}
+
+/// Reports say what happened in words: samples that returned no direction where the pdf leaves
+/// no room for failures are counted as such (not as zero-pdf hits), the verdict is printed, and
+/// no outcome is printed as a sentinel number.
+#[test]
+fn reports_name_what_happened() {
+    let b = Dropping(Lambert {
+        albedo: Vec3::splat(0.5),
+    });
+    let wo = wo_at(0.7, 0.3);
+    let r = chi_square(
+        &b,
+        wo,
+        &ChiSquareConfig {
+            samples: 100_000,
+            tests: TESTS,
+            ..ChiSquareConfig::default()
+        },
+    );
+    let text = r.to_string();
+    assert!(!r.passed(), "{text}");
+    // ∫pdf rounds to just below 1: the failures are an outcome of (tiny) expected count, pooled.
+    assert!(r.zero_pdf_hits == 0 && r.failures > 9_000, "{text}");
+    assert!(
+        matches!(
+            r.worst_cell.0,
+            Outcome::NoDirection | Outcome::Pool { no_direction: true }
+        ),
+        "{text}"
+    );
+    assert!(
+        text.contains("FAILED") && text.contains("returned no direction"),
+        "{text}"
+    );
+    assert!(!text.contains(&usize::MAX.to_string()), "{text}");
+    assert!(!text.contains(&(usize::MAX - 1).to_string()), "{text}");
+    assert_eq!(
+        Outcome::Pool {
+            no_direction: false
+        }
+        .to_string(),
+        "pool of cells with fewer than 5 expected samples"
+    );
+    assert_eq!(
+        Outcome::NoDirection.to_string(),
+        "sample returned no direction"
+    );
+    // The furnace names each check's verdict: ∫pdf = 1 against 90 % of samples with a direction.
+    let f = furnace(&b, wo, &FurnaceConfig::default());
+    let text = f.to_string();
+    assert!(
+        !f.pdf_integral_ok() && f.energy_ok() && f.consistent(),
+        "{text}"
+    );
+    assert!(
+        text.contains("energy ok") && text.contains("pdf integral FAILED"),
+        "{text}"
+    );
+    assert!(
+        text.contains("consistency ok") && text.contains("returned no direction"),
+        "{text}"
+    );
 }
