@@ -76,6 +76,39 @@ pub(crate) struct CtxBase {
     pub cells_v: f64,
     /// The grazing guard of the parameters.
     pub grazing_min: f32,
+    /// Half the wrap periods of the cell coordinates `(cu, cv)` ([`WRAP_REPEATS`] pattern
+    /// repeats per period).
+    pub half_period: (f64, f64),
+}
+
+/// Pattern repeats per wrap period of the cell coordinates (`2^24`): a UV whose cell coordinate
+/// lies beyond half a period from zero is wrapped into `[−period/2, period/2)` ([`wrap_cells`]),
+/// so yarn indices stay below `2^39` in magnitude ([`MAX_SIDE`](super::pattern::MAX_SIDE)
+/// `= 2^15`) and no index arithmetic can overflow, while every UV an `f32` can still resolve
+/// into yarns (`|u · tiles_u| < 2^23`) keeps its global yarn ids unchanged.
+pub(crate) const WRAP_REPEATS: f64 = 16_777_216.0;
+
+/// `c` wrapped into `[−half, half)` (the wrap period is `2 half`): `c` itself when it already
+/// lies inside (bit for bit), otherwise its exact `f64` remainder ([`wrap_far`]). `c` finite.
+#[inline(always)]
+pub(crate) fn wrap_cells(c: f64, half: f64) -> f64 {
+    if c.abs() < half { c } else { wrap_far(c, half) }
+}
+
+/// The far case of [`wrap_cells`]: IEEE `fmod` is exact, and so are the half-period
+/// corrections (Sterbenz's lemma), for `half` a power-of-two multiple of an integer.
+#[cold]
+#[inline(never)]
+fn wrap_far(c: f64, half: f64) -> f64 {
+    let period = 2.0 * half;
+    let r = math::f64::fmod(c, period);
+    if r >= half {
+        r - period
+    } else if r < -half {
+        r + period
+    } else {
+        r
+    }
 }
 
 /// A solver's centreline value `Y`, `Y'` at its solution, with the yarn (band) it belongs to.
@@ -96,7 +129,7 @@ pub(crate) struct Ctx {
     pub w_n: f32,
     /// Side sign.
     pub side: f32,
-    /// `(cu, cv)` at `d = 0`.
+    /// `(cu, cv)` at `d = 0`, wrapped into the wrap period ([`wrap_cells`]).
     pub c0: (f64, f64),
     /// `d(cu, cv)/d(depth)`.
     pub g: (f64, f64),
@@ -221,29 +254,32 @@ impl CtxBase {
             cells_u,
             cells_v,
             grazing_min: prm.grazing_min,
+            half_period: (
+                prm.pattern.width() as f64 * (0.5 * WRAP_REPEATS),
+                prm.pattern.height() as f64 * (0.5 * WRAP_REPEATS),
+            ),
         })
     }
 }
 
-impl Ctx {
-    /// The context for direction `w` (from the surface towards the ray origin) at mesh point `p`:
-    /// `None` for degenerate input (non-finite values, zero-length or parallel UV axes).
+impl CtxBase {
+    /// `uv` with each coordinate wrapped into the wrap period ([`wrap_cells`]): `uv` itself,
+    /// bit for bit, unless a coordinate lies beyond half a period (the shadow test adds its
+    /// offsets to this UV, so a far UV is offset at the precision of its wrapped copy).
     #[inline(always)]
-    pub(crate) fn new(
-        prm: &WeaveParams,
-        cells_u: f64,
-        cells_v: f64,
-        p: &MeshPoint,
-        w: Vec3,
-    ) -> Option<Ctx> {
-        let base = CtxBase::new(prm, cells_u, cells_v, p)?;
-        if !(p.uv.is_finite() && w.is_finite()) {
-            return None;
+    pub(crate) fn wrapped_uv(&self, uv: Vec2) -> Vec2 {
+        let (cu, cv) = (uv.x as f64 * self.cells_u, uv.y as f64 * self.cells_v);
+        if cu.abs() < self.half_period.0 && cv.abs() < self.half_period.1 {
+            return uv;
         }
-        let side: f32 = if w.dot(p.ng) < 0.0 { -1.0 } else { 1.0 };
-        Some(Ctx::with_base(&base, p.uv, w, side))
+        Vec2::new(
+            (wrap_cells(cu, self.half_period.0) / self.cells_u) as f32,
+            (wrap_cells(cv, self.half_period.1) / self.cells_v) as f32,
+        )
     }
+}
 
+impl Ctx {
     /// The per-direction half: `w` (finite, from the surface towards the ray origin) seen from
     /// side `side` (±1, from `w · n_g`) at UV `uv` (finite), on the mesh point's `b`.
     #[inline(always)]
@@ -255,7 +291,10 @@ impl Ctx {
         let du = (off.x * pv.y - off.y * pv.x) / b.det;
         let dv = (pu.x * off.y - pu.y * off.x) / b.det;
         let g = (du as f64 * b.cells_u, dv as f64 * b.cells_v);
-        let c0 = (uv.x as f64 * b.cells_u, uv.y as f64 * b.cells_v);
+        let c0 = (
+            wrap_cells(uv.x as f64 * b.cells_u, b.half_period.0),
+            wrap_cells(uv.y as f64 * b.cells_v, b.half_period.1),
+        );
         let sd = side as f64;
         let warp = Fam {
             family: YarnFamily::Warp,

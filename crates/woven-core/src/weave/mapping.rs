@@ -78,10 +78,15 @@ impl WeaveGeometry {
     }
 
     /// The per-hit context for direction `w` (from the surface towards the ray origin); `None`
-    /// for degenerate input.
+    /// for degenerate input (non-finite UV or `w`, a zero `w`, degenerate UV axes).
     #[inline(always)]
     pub(crate) fn context(&self, p: &MeshPoint, w: Vec3) -> Option<Ctx> {
-        Ctx::new(&self.params, self.cells_u, self.cells_v, p, w)
+        let base = self.context_base(p)?;
+        if !(p.uv.is_finite() && w.is_finite() && w != Vec3::ZERO) {
+            return None;
+        }
+        let side: f32 = if w.dot(p.ng) < 0.0 { -1.0 } else { 1.0 };
+        Some(Ctx::with_base(&base, p.uv, w, side))
     }
 
     /// The direction-free half of [`Self::context`], shared by every direction at one point.
@@ -223,8 +228,20 @@ impl WeaveGeometry {
             reduce(i, pat.height()) as u32,
             reduce(j, pat.width()) as u32,
         );
-        let uv = Vec2::new((cu / self.cells_u) as f32, (cv / self.cells_v) as f32);
-        let uv = if d_uv == 0.0 { p.uv } else { uv };
+        let uv = if d_uv == 0.0 {
+            p.uv
+        } else {
+            // The multiples of the wrap period taken off the mesh point's cell coordinates
+            // (0 unless it lies beyond half a period), put back: the UV near the mesh UV.
+            let shift = (
+                p.uv.x as f64 * self.cells_u - ctx.c0.0,
+                p.uv.y as f64 * self.cells_v - ctx.c0.1,
+            );
+            Vec2::new(
+                ((cu + shift.0) / self.cells_u) as f32,
+                ((cv + shift.1) / self.cells_v) as f32,
+            )
+        };
         YarnHit {
             family,
             yarn_id: fp.band,

@@ -1,7 +1,10 @@
 //! Tests of the whole material: validation and toggles, scene-form overrides, the BYSDF at
-//! resolved points, the white furnace, fibre detail, per-yarn tints and the per-vertex view
-//! terms.
+//! resolved points, the white furnace, the known-albedo reference, fibre detail, per-yarn tints,
+//! the per-vertex view terms, the per-hit contract and sampling on the closed unit square.
 
+mod albedo_reference;
+mod closed_square;
+mod contract;
 mod fibre_detail;
 mod material;
 mod overrides;
