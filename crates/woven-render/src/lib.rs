@@ -49,14 +49,14 @@ pub mod texture;
 pub use bsdf::HitBsdf;
 pub use camera::{Camera, LookAt};
 pub use explicit_yarn_cloth::{ClothLayout, ExplicitYarnCloth, ExplicitYarnError};
-pub use film::{Aov, AovImage, Film, Filter};
+pub use film::{Aov, AovImage, ExactSum, Film, Filter};
 pub use hit::HitContext;
 pub use light::{Environment, Light};
 pub use material::{BsdfAtHit, ExplicitYarn, Material, Metal, SurfaceEvent};
 pub use mesh::{Mesh, MeshError};
 pub use render::{
-    Progress, RenderControl, RenderError, RenderOutput, RenderSettings, RenderStats, Strategy,
-    render,
+    Crop, Progress, RenderControl, RenderError, RenderOutput, RenderSettings, RenderStats,
+    Strategy, render,
 };
 pub use sampler::Sampler;
 pub use scene::{InstanceId, MaterialId, MeshId, Scene};

@@ -3,8 +3,10 @@
 //!
 //! Determinism: every pixel sample `i` of pixel `(x, y)` uses its own [`crate::sampler::Sampler`] seeded by
 //! `(seed, x, y, i)`, the filter is importance-sampled (each pixel owns its samples), and each
-//! pixel accumulates its samples in index order, so the image is bit-identical for any thread
-//! count and tile size.
+//! pixel sums its samples exactly ([`crate::film::ExactSum`]), so the image is bit-identical
+//! for any thread count and tile size, and a crop or a sample range of it
+//! ([`RenderSettings::crop`], [`RenderSettings::sample_range`]) holds the very sums of the full
+//! render: parts merge into it bit for bit.
 
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
@@ -16,9 +18,9 @@ mod settings;
 mod tile;
 
 pub use error::RenderError;
-pub use settings::{MAX_IMAGE_SIDE, MAX_PIXELS, RenderSettings, Strategy};
+pub use settings::{Crop, MAX_IMAGE_SIDE, MAX_PIXELS, RenderSettings, Strategy};
 
-use crate::film::{AovImage, Film};
+use crate::film::{AovImage, ExactSum, Film, alpha, mean};
 use crate::integrator::PathOptions;
 use crate::scene::Scene;
 use tile::{Tile, TileResult, render_tile};
@@ -111,21 +113,24 @@ pub fn render(
 
 fn render_inner(scene: &Scene, s: &RenderSettings, control: &RenderControl<'_>) -> RenderOutput {
     let start = Instant::now();
-    let (w, h) = (s.width, s.height);
+    let region = s.region();
+    let (first, last) = s.samples();
+    let (w, h) = (region.width(), region.height());
     let npix = w as usize * h as usize;
     let aov_ch: usize = s.aovs.iter().map(|a| a.channels()).sum();
-    let mut beauty = vec![[0.0f64; 4]; npix];
-    let mut aov = vec![0.0f64; npix * aov_ch];
+    let ch = 3 + aov_ch;
+    let mut sums = vec![ExactSum::ZERO; npix * ch];
+    let mut hits = vec![0u32; npix];
     let mut counts = vec![0u32; npix];
     let mut tiles = Vec::new();
     let ts = s.tile_size;
-    for y0 in (0..h).step_by(ts as usize) {
-        for x0 in (0..w).step_by(ts as usize) {
+    for y0 in (region.y0..region.y1).step_by(ts as usize) {
+        for x0 in (region.x0..region.x1).step_by(ts as usize) {
             tiles.push(Tile {
                 x0,
                 y0,
-                w: ts.min(w - x0),
-                h: ts.min(h - y0),
+                w: ts.min(region.x1 - x0),
+                h: ts.min(region.y1 - y0),
             });
         }
     }
@@ -142,11 +147,12 @@ fn render_inner(scene: &Scene, s: &RenderSettings, control: &RenderControl<'_>) 
             || control.cancel.is_some_and(|c| c.load(Ordering::Relaxed))
             || s.time_budget.is_some_and(|b| start.elapsed() >= b)
     };
-    let mut done = 0u32;
+    let target = last - first;
+    let mut done = first;
     let mut pass = 0u32;
     let mut pass_spp = 1u32;
-    while done < s.spp {
-        let end = done.saturating_add(pass_spp).min(s.spp);
+    while done < last {
+        let end = done.saturating_add(pass_spp).min(last);
         let tiles_done = AtomicUsize::new(0);
         let results: Vec<TileResult> = tiles
             .par_iter()
@@ -164,9 +170,9 @@ fn render_inner(scene: &Scene, s: &RenderSettings, control: &RenderControl<'_>) 
                 if let Some(p) = control.progress {
                     p(Progress {
                         pass,
-                        samples_per_pixel_done: done,
-                        samples_per_pixel_pass_end: end,
-                        samples_per_pixel_target: s.spp,
+                        samples_per_pixel_done: done - first,
+                        samples_per_pixel_pass_end: end - first,
+                        samples_per_pixel_target: target,
                         tiles_done: n,
                         tiles_total: tiles.len(),
                         elapsed: start.elapsed(),
@@ -180,14 +186,13 @@ fn render_inner(scene: &Scene, s: &RenderSettings, control: &RenderControl<'_>) 
             let t = r.tile;
             for j in 0..t.h {
                 for i in 0..t.w {
-                    let k = (t.y0 + j) as usize * w as usize + (t.x0 + i) as usize;
+                    let k = (t.y0 + j - region.y0) as usize * w as usize
+                        + (t.x0 + i - region.x0) as usize;
                     let lk = (j * t.w + i) as usize;
-                    for (acc, v) in beauty[k].iter_mut().zip(r.beauty[lk]) {
-                        *acc += v;
+                    for c in 0..ch {
+                        sums[k * ch + c].add(&r.sums[lk * ch + c]);
                     }
-                    for c in 0..aov_ch {
-                        aov[k * aov_ch + c] += r.aov[lk * aov_ch + c];
-                    }
+                    hits[k] += r.hits[lk];
                     counts[k] += end - done;
                 }
             }
@@ -203,47 +208,41 @@ fn render_inner(scene: &Scene, s: &RenderSettings, control: &RenderControl<'_>) 
         pass += 1;
         done = end;
         pass_spp = pass_spp.saturating_mul(2);
-        if done < s.spp && should_stop() {
+        if done < last && should_stop() {
             stats.stopped_early = true;
             break;
         }
     }
 
     // Resolve.
-    let beauty_out: Vec<[f32; 4]> = beauty
-        .iter()
-        .zip(&counts)
-        .map(|(b, &c)| {
-            let inv = if c > 0 { 1.0 / c as f64 } else { 0.0 };
+    let beauty: Vec<[f32; 4]> = (0..npix)
+        .map(|k| {
+            let c = counts[k];
+            let px = &sums[k * ch..k * ch + 3];
             [
-                (b[0] * inv) as f32,
-                (b[1] * inv) as f32,
-                (b[2] * inv) as f32,
-                (b[3] * inv) as f32,
+                mean(&px[0], c),
+                mean(&px[1], c),
+                mean(&px[2], c),
+                alpha(hits[k], c),
             ]
         })
         .collect();
     let mut aovs = Vec::with_capacity(s.aovs.len());
-    let mut off = 0;
+    let mut off = 3;
     for a in &s.aovs {
-        let ch = a.channels();
-        let mut data = vec![0.0f32; npix * ch];
+        let n = a.channels();
+        let mut data = vec![0.0f32; npix * n];
         for k in 0..npix {
-            let inv = if counts[k] > 0 {
-                1.0 / counts[k] as f64
-            } else {
-                0.0
-            };
-            for c in 0..ch {
-                data[k * ch + c] = (aov[k * aov_ch + off + c] * inv) as f32;
+            for c in 0..n {
+                data[k * n + c] = mean(&sums[k * ch + off + c], counts[k]);
             }
         }
         aovs.push(AovImage {
             aov: *a,
-            channels: ch,
+            channels: n,
             data,
         });
-        off += ch;
+        off += n;
     }
     stats.time = start.elapsed();
     RenderOutput {
@@ -251,9 +250,13 @@ fn render_inner(scene: &Scene, s: &RenderSettings, control: &RenderControl<'_>) 
         film: Film {
             width: w,
             height: h,
-            beauty: beauty_out,
+            x0: region.x0,
+            y0: region.y0,
+            beauty,
             aovs,
             samples: counts,
+            sums,
+            hits,
         },
         stats,
     }

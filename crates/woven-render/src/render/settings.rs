@@ -7,8 +7,8 @@ use crate::film::{Aov, Filter};
 
 /// Largest accepted image side.
 pub const MAX_IMAGE_SIDE: u32 = 1 << 15;
-/// Largest accepted pixel count (8192²; the accumulators take 32 bytes per pixel plus 8 per
-/// AOV channel).
+/// Largest accepted pixel count (8192²; the accumulators take 128 bytes per pixel plus 40 per
+/// AOV channel, see [`crate::film::ExactSum`]).
 pub const MAX_PIXELS: u64 = 1 << 26;
 
 /// What to render and how.
@@ -40,6 +40,38 @@ pub struct RenderSettings {
     pub russian_roulette_depth: u32,
     /// Direct-lighting strategy (MIS by default; BSDF-only is a reference for tests).
     pub strategy: Strategy,
+    /// The part of the image to render (`None`: all of it). The camera keeps the full image's
+    /// pixel coordinates, so the pixels of a crop are those of the full render.
+    pub crop: Option<Crop>,
+    /// The sample indices of every pixel to render, `first..end` within `0..spp` (`None`:
+    /// `0..spp`). The random streams are keyed by the sample index and the film sums exactly
+    /// ([`crate::film::ExactSum`]), so ranges rendered apart and summed give the full render.
+    pub sample_range: Option<(u32, u32)>,
+}
+
+/// A rectangle of pixels `x0..x1` × `y0..y1` (ends exclusive) of the full image.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Crop {
+    /// First column.
+    pub x0: u32,
+    /// First row (0 is the top row).
+    pub y0: u32,
+    /// One past the last column.
+    pub x1: u32,
+    /// One past the last row.
+    pub y1: u32,
+}
+
+impl Crop {
+    /// Width in pixels.
+    pub fn width(&self) -> u32 {
+        self.x1.saturating_sub(self.x0)
+    }
+
+    /// Height in pixels.
+    pub fn height(&self) -> u32 {
+        self.y1.saturating_sub(self.y0)
+    }
 }
 
 /// How direct light is estimated.
@@ -69,11 +101,28 @@ impl Default for RenderSettings {
             max_null_events: 64,
             russian_roulette_depth: 3,
             strategy: Strategy::Mis,
+            crop: None,
+            sample_range: None,
         }
     }
 }
 
 impl RenderSettings {
+    /// The rendered rectangle: the crop, or the whole image.
+    pub fn region(&self) -> Crop {
+        self.crop.unwrap_or(Crop {
+            x0: 0,
+            y0: 0,
+            x1: self.width,
+            y1: self.height,
+        })
+    }
+
+    /// The rendered sample indices of every pixel: the sample range, or `0..spp`.
+    pub fn samples(&self) -> (u32, u32) {
+        self.sample_range.unwrap_or((0, self.spp))
+    }
+
     pub(super) fn validate(&self) -> Result<(), RenderError> {
         let bad = |what, reason| Err(RenderError::BadSettings { what, reason });
         if self.width == 0 || self.width > MAX_IMAGE_SIDE {
@@ -96,6 +145,16 @@ impl RenderSettings {
         }
         if self.threads == Some(0) {
             return bad("threads", "must be >= 1");
+        }
+        if let Some(c) = self.crop
+            && (c.x0 >= c.x1 || c.y0 >= c.y1 || c.x1 > self.width || c.y1 > self.height)
+        {
+            return bad("crop", "must be a non-empty rectangle inside the image");
+        }
+        if let Some((a, b)) = self.sample_range
+            && (a >= b || b > self.spp)
+        {
+            return bad("sample_range", "must be a non-empty range inside 0..spp");
         }
         let mut seen = Vec::new();
         for a in &self.aovs {

@@ -3,6 +3,7 @@
 use glam::{Vec2, Vec3};
 
 use super::settings::RenderSettings;
+use crate::film::ExactSum;
 use crate::integrator::{Counters, PathOptions, Primary, li};
 use crate::sampler::Sampler;
 use crate::scene::Scene;
@@ -16,11 +17,12 @@ pub(crate) struct Tile {
     pub h: u32,
 }
 
-/// What a task returns: the tile's sums per pixel (beauty RGBA, then the AOV channels).
+/// What a task returns: the tile's exact sums per pixel (beauty RGB, then the AOV channels)
+/// and its hit counts (the alpha sums).
 pub(crate) struct TileResult {
     pub tile: Tile,
-    pub beauty: Vec<[f64; 4]>,
-    pub aov: Vec<f64>,
+    pub sums: Vec<ExactSum>,
+    pub hits: Vec<u32>,
     pub counters: Counters,
     pub non_finite: u64,
 }
@@ -37,8 +39,9 @@ pub(crate) fn render_tile<const AOV: bool>(
     aov_ch: usize,
 ) -> TileResult {
     let n = (t.w * t.h) as usize;
-    let mut beauty = vec![[0.0f64; 4]; n];
-    let mut aov = vec![0.0f64; n * aov_ch];
+    let ch = 3 + aov_ch;
+    let mut sums = vec![ExactSum::ZERO; n * ch];
+    let mut hits = vec![0u32; n];
     let mut counters = Counters::default();
     let mut non_finite = 0u64;
     let aspect = s.width as f32 / s.height as f32;
@@ -47,9 +50,9 @@ pub(crate) fn render_tile<const AOV: bool>(
         for i in 0..t.w {
             let (x, y) = (t.x0 + i, t.y0 + j);
             let lk = (j * t.w + i) as usize;
-            // The pixel's sums, kept in registers over its samples and stored once (the same
-            // additions in the same order as accumulating in place).
-            let mut acc = beauty[lk];
+            // The pixel's beauty sums, kept on the stack over its samples and stored once.
+            let mut acc = [ExactSum::ZERO; 3];
+            let mut hit = 0u32;
             for si in from..to {
                 let mut sampler = Sampler::new(s.seed, x, y, si);
                 let off = s.filter.sample(sampler.next_2d());
@@ -71,29 +74,32 @@ pub(crate) fn render_tile<const AOV: bool>(
                     non_finite += 1;
                     l = Vec3::ZERO;
                 }
-                acc[0] += l.x as f64;
-                acc[1] += l.y as f64;
-                acc[2] += l.z as f64;
-                acc[3] += if primary.hit { 1.0 } else { 0.0 };
+                acc[0].add_f32(l.x);
+                acc[1].add_f32(l.y);
+                acc[2].add_f32(l.z);
+                hit += primary.hit as u32;
                 if !AOV {
                     continue;
                 }
-                let mut c = lk * aov_ch;
+                let mut c = lk * ch + 3;
                 for a in &s.aovs {
                     let v = primary.aov(*a);
                     for &vv in v.iter().take(a.channels()) {
-                        aov[c] += if vv.is_finite() { vv as f64 } else { 0.0 };
+                        if vv.is_finite() {
+                            sums[c].add_f32(vv);
+                        }
                         c += 1;
                     }
                 }
             }
-            beauty[lk] = acc;
+            sums[lk * ch..lk * ch + 3].copy_from_slice(&acc);
+            hits[lk] = hit;
         }
     }
     TileResult {
         tile: t,
-        beauty,
-        aov,
+        sums,
+        hits,
         counters,
         non_finite,
     }
