@@ -51,6 +51,14 @@ pub enum Command {
         after_help = "Examples:\n  woven yarns satin5 -o satin.obj\n  woven yarns assets/scenes/default.toml -o yarns.obj"
     )]
     Yarns(YarnsArgs),
+    /// Merge parts rendered with `--crop` and `--samples` into the full image, bit for bit.
+    #[command(after_help = "Example:\n  woven render s.toml --crop 0,0,320,240 --samples 0..32 -o a.exr --no-png\n  \
+        ...\n  woven merge parts/*.exr -o s.exr\n\n\
+        The parts must come from the same scene (the scene file and every file it reads, by\n\
+        content hash), the same settings and the same woven build; every crop must be rendered\n\
+        for sample ranges that cover 0..spp exactly, and the crops must tile the image without\n\
+        overlap. A part that stopped early (woven.stopped_early) is refused.")]
+    Merge(MergeArgs),
 }
 
 /// `woven render`.
@@ -94,9 +102,28 @@ pub struct RenderArgs {
     /// AOVs, comma separated: albedo, normal, depth (overrides `[render] aov`; empty for none).
     #[arg(long, value_delimiter = ',')]
     pub aov: Option<Vec<String>>,
+    /// Render only the pixels `x0..x1` x `y0..y1` of the image (ends exclusive, 0,0 the top
+    /// left), keeping the full image's camera: a part for `woven merge`.
+    #[arg(long, value_parser = parse_crop, value_name = "X0,Y0,X1,Y1")]
+    pub crop: Option<woven_render::Crop>,
+    /// Render only the sample indices `A..B` (end exclusive) of every pixel: a part for
+    /// `woven merge`, which stores its exact per-pixel sums.
+    #[arg(long, value_parser = parse_samples, value_name = "A..B")]
+    pub samples: Option<(u32, u32)>,
     /// No progress bar.
     #[arg(short, long)]
     pub quiet: bool,
+}
+
+/// `woven merge`.
+#[derive(Debug, clap::Args)]
+pub struct MergeArgs {
+    /// The parts (EXRs written by `woven render --crop` / `--samples`).
+    #[arg(required = true)]
+    pub parts: Vec<PathBuf>,
+    /// The merged EXR.
+    #[arg(short, long)]
+    pub output: PathBuf,
 }
 
 /// `woven validate`.
@@ -178,6 +205,39 @@ pub fn parse_resolution(s: &str) -> Result<(u32, u32), String> {
     Ok((side(w)?, side(h)?))
 }
 
+/// `x0,y0,x1,y1` with `x0 < x1`, `y0 < y1`.
+pub fn parse_crop(s: &str) -> Result<woven_render::Crop, String> {
+    let v: Vec<u32> = s
+        .split(',')
+        .map(|t| t.trim().parse::<u32>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| format!("`{s}`: expected four whole numbers x0,y0,x1,y1"))?;
+    let [x0, y0, x1, y1] = v[..] else {
+        return Err(format!("`{s}`: expected four numbers x0,y0,x1,y1"));
+    };
+    if x0 >= x1 || y0 >= y1 {
+        return Err(format!("`{s}`: the crop is empty (need x0 < x1 and y0 < y1)"));
+    }
+    Ok(woven_render::Crop { x0, y0, x1, y1 })
+}
+
+/// `A..B` with `A < B`.
+pub fn parse_samples(s: &str) -> Result<(u32, u32), String> {
+    let (a, b) = s
+        .split_once("..")
+        .ok_or_else(|| format!("`{s}`: expected a range of sample indices A..B, e.g. 0..64"))?;
+    let n = |v: &str| {
+        v.trim()
+            .parse::<u32>()
+            .map_err(|_| format!("`{v}` is not a whole number"))
+    };
+    let (a, b) = (n(a)?, n(b)?);
+    if a >= b {
+        return Err(format!("`{s}`: the range is empty (need A < B)"));
+    }
+    Ok((a, b))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -188,6 +248,20 @@ mod tests {
         assert!(parse_resolution("320").is_err());
         assert!(parse_resolution("0x10").is_err());
         assert!(parse_resolution("20000x10").is_err());
+        assert_eq!(
+            parse_crop("0, 8,16,24"),
+            Ok(woven_render::Crop {
+                x0: 0,
+                y0: 8,
+                x1: 16,
+                y1: 24
+            })
+        );
+        assert!(parse_crop("4,0,4,8").is_err());
+        assert!(parse_crop("0,0,8").is_err());
+        assert_eq!(parse_samples("8..24"), Ok((8, 24)));
+        assert!(parse_samples("8..8").is_err());
+        assert!(parse_samples("8-24").is_err());
         assert!(Cli::try_parse_from(["woven", "render", "s.toml", "--spp", "2000000"]).is_err());
         assert!(
             Cli::try_parse_from(["woven", "render", "s.toml", "--png", "p.png", "--no-png"])

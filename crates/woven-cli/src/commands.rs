@@ -14,6 +14,7 @@ use crate::convert::{self, Overrides};
 use crate::image_io::{Layer, OutputImage, write_exr_to, write_png_to, write_png8_to};
 use crate::image_pattern::{GreyImage, ImagePatternOptions, pattern_from_image};
 use crate::outputs::{self, Format};
+use crate::part::{self, Provenance};
 use crate::user_error::UserError;
 use crate::weaves;
 use crate::wif::Wif;
@@ -158,6 +159,8 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
             .aov
             .clone()
             .map(|v| v.into_iter().filter(|s| !s.is_empty()).collect()),
+        crop: a.crop,
+        samples: a.samples,
     };
     let t_load = Instant::now();
     let (prep, mut outs, parsed) = prepare(&a.scene, &ov, a.max_memory, |o| {
@@ -193,6 +196,12 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
     for w in &prep.warnings {
         note!("warning: {}: {w}", a.scene.display());
     }
+    // A part of a split render carries where it comes from (see `part`).
+    let provenance = if a.crop.is_some() || a.samples.is_some() {
+        Some(Provenance::of(&parsed, &prep.settings).map_err(|e| UserError(format!("{e:#}")))?)
+    } else {
+        None
+    };
     // From here the first SIGINT/SIGTERM stops the render gently (see `term`).
     term::begin_render();
     let loaded = convert::build(parsed, &ov).map_err(UserError::from)?;
@@ -251,7 +260,11 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
             o.rename_target(p);
         }
     }
-    let img = output_image(&out, s.seed, s.spp, a.timings);
+    let mut img = output_image(&out, s.seed, s.spp, a.timings);
+    if let Some(p) = &provenance {
+        let with_sums = s.samples() != (0, s.spp);
+        part::mark_part(&mut img, &out.film, s, p, with_sums);
+    }
     let mut outs = outs.into_iter();
     let exr = outs
         .next()
@@ -373,6 +386,7 @@ pub fn output_image(out: &RenderOutput, seed: u64, spp: u32, timings: bool) -> O
         height: f.height as usize,
         layers,
         metadata,
+        ..OutputImage::default()
     }
 }
 

@@ -56,6 +56,10 @@ pub struct Overrides {
     pub resolution: Option<(u32, u32)>,
     /// `--aov` list.
     pub aovs: Option<Vec<String>>,
+    /// `--crop x0,y0,x1,y1` (checked against the image size here, non-empty by its parser).
+    pub crop: Option<woven_render::Crop>,
+    /// `--samples A..B` (checked against spp here, non-empty by its parser).
+    pub samples: Option<(u32, u32)>,
 }
 
 /// A woven material of the scene, built and validated.

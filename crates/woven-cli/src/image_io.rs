@@ -54,6 +54,11 @@ pub struct OutputImage {
     pub layers: Vec<Layer>,
     /// Extra header attributes (`woven.samples`, `woven.seconds`, ...), written as text.
     pub metadata: Vec<(String, String)>,
+    /// Where the image lies in the full frame, `[x0, y0, full width, full height]` (the EXR
+    /// data and display windows); `None`: it is the full frame.
+    pub window: Option<[usize; 4]>,
+    /// Unsigned-integer channels `(name, width * height values)`: a part's exact sums.
+    pub u32_channels: Vec<(String, Vec<u32>)>,
 }
 
 impl OutputImage {
@@ -109,8 +114,19 @@ pub fn write_exr_to(file: &Path, img: &OutputImage) -> Result<()> {
             ));
         }
     }
+    for (name, plane) in &img.u32_channels {
+        if plane.len() != w * h {
+            bail!("internal error: channel `{name}` has {} values", plane.len());
+        }
+        channels.push(AnyChannel::new(
+            name.as_str(),
+            FlatSamples::U32(plane.clone()),
+        ));
+    }
     let channels = AnyChannels::sort(SmallVec::from_vec(channels));
     let mut attributes = LayerAttributes::named("beauty");
+    let [x0, y0, fw, fh] = img.window.unwrap_or([0, 0, w, h]);
+    attributes.layer_position = Vec2(x0 as i32, y0 as i32);
     if !img.metadata.is_empty() {
         let mut lines: Vec<String> = img
             .metadata
@@ -124,7 +140,8 @@ pub fn write_exr_to(file: &Path, img: &OutputImage) -> Result<()> {
         );
     }
     let layer = exr::image::Layer::new((w, h), attributes, Encoding::SMALL_LOSSLESS, channels);
-    Image::from_layer(layer)
+    let display = IntegerBounds::new(Vec2(0, 0), Vec2(fw, fh));
+    Image::new(ImageAttributes::new(display), layer)
         .write()
         .to_file(file)
         .with_context(|| format!("cannot write {}", path.display()))
@@ -423,6 +440,7 @@ mod tests {
                 Layer::new("", &["Z"], depth),
             ],
             metadata: vec![("woven.samples".into(), "16".into())],
+            ..OutputImage::default()
         };
         let dir = tmpdir("exr");
         let path = dir.join("t.exr");
@@ -546,6 +564,7 @@ mod tests {
                 img.pixels.iter().flatten().copied().collect(),
             )],
             metadata: vec![],
+            ..OutputImage::default()
         };
         write_exr(&e, &out).unwrap();
         assert_eq!(read_rgb(&e).unwrap(), img);

@@ -28,9 +28,12 @@ pub mod convert;
 pub mod diag;
 pub mod image_io;
 pub mod image_pattern;
+pub mod merge;
 pub mod mesh_io;
 pub mod outputs;
+pub mod part;
 pub mod scene_file;
+pub mod sha256;
 pub mod term;
 pub mod user_error;
 pub mod weaves;
@@ -71,6 +74,7 @@ where
         args::Command::Validate(a) => commands::validate_cmd(a),
         args::Command::Pattern(a) => commands::pattern_cmd(a),
         args::Command::Yarns(a) => commands::yarns_cmd(a),
+        args::Command::Merge(a) => merge::merge_cmd(a),
     };
     let code = match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -169,6 +169,31 @@ pub(super) fn render_settings(cx: &mut Cx<'_>, desc: &SceneDesc, ov: &Overrides)
         }
         s.aovs = aovs;
     }
+    if let Some(c) = ov.crop {
+        if c.x1 <= s.width && c.y1 <= s.height {
+            s.crop = Some(c);
+        } else {
+            cx.diags.push(Diagnostic::file(
+                "--crop",
+                "",
+                format!(
+                    "{},{},{},{} reaches outside the {}x{} image",
+                    c.x0, c.y0, c.x1, c.y1, s.width, s.height
+                ),
+            ));
+        }
+    }
+    if let Some((a, b)) = ov.samples {
+        if b <= s.spp {
+            s.sample_range = Some((a, b));
+        } else {
+            cx.diags.push(Diagnostic::file(
+                "--samples",
+                "",
+                format!("{a}..{b} reaches past the {} samples per pixel", s.spp),
+            ));
+        }
+    }
     s
 }
 
