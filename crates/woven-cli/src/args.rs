@@ -52,12 +52,14 @@ pub enum Command {
     )]
     Yarns(YarnsArgs),
     /// Merge parts rendered with `--crop` and `--samples` into the full image, bit for bit.
-    #[command(after_help = "Example:\n  woven render s.toml --crop 0,0,320,240 --samples 0..32 -o a.exr --no-png\n  \
+    #[command(
+        after_help = "Example:\n  woven render s.toml --crop 0,0,320,240 --samples 0..32 -o a.exr --no-png\n  \
         ...\n  woven merge parts/*.exr -o s.exr\n\n\
         The parts must come from the same scene (the scene file and every file it reads, by\n\
         content hash), the same settings and the same woven build; every crop must be rendered\n\
         for sample ranges that cover 0..spp exactly, and the crops must tile the image without\n\
-        overlap. A part that stopped early (woven.stopped_early) is refused.")]
+        overlap. A part that stopped early (woven.stopped_early) is refused."
+    )]
     Merge(MergeArgs),
 }
 
@@ -216,7 +218,9 @@ pub fn parse_crop(s: &str) -> Result<woven_render::Crop, String> {
         return Err(format!("`{s}`: expected four numbers x0,y0,x1,y1"));
     };
     if x0 >= x1 || y0 >= y1 {
-        return Err(format!("`{s}`: the crop is empty (need x0 < x1 and y0 < y1)"));
+        return Err(format!(
+            "`{s}`: the crop is empty (need x0 < x1 and y0 < y1)"
+        ));
     }
     Ok(woven_render::Crop { x0, y0, x1, y1 })
 }

@@ -116,7 +116,10 @@ pub fn write_exr_to(file: &Path, img: &OutputImage) -> Result<()> {
     }
     for (name, plane) in &img.u32_channels {
         if plane.len() != w * h {
-            bail!("internal error: channel `{name}` has {} values", plane.len());
+            bail!(
+                "internal error: channel `{name}` has {} values",
+                plane.len()
+            );
         }
         channels.push(AnyChannel::new(
             name.as_str(),

@@ -16,7 +16,9 @@ use woven_render::film::{ExactSum, alpha, mean};
 use crate::args::MergeArgs;
 use crate::image_io::{Layer, OutputImage, write_exr_to};
 use crate::outputs::{self, Format, InputFile};
-use crate::part::{BUILD_KEY, PartFile, SAMPLES_KEY, SCENE_KEY, SETTINGS_KEY, hits_channel, sum_at};
+use crate::part::{
+    BUILD_KEY, PartFile, SAMPLES_KEY, SCENE_KEY, SETTINGS_KEY, hits_channel, sum_at,
+};
 use crate::say;
 use crate::user_error::UserError;
 
@@ -92,7 +94,10 @@ fn headers(parts: &[PartFile]) -> Result<(Vec<Header<'_>>, u32), String> {
             ));
         }
         for (key, what) in [
-            (SCENE_KEY, "a different scene (the scene file or a file it reads differs)"),
+            (
+                SCENE_KEY,
+                "a different scene (the scene file or a file it reads differs)",
+            ),
             (SETTINGS_KEY, "different settings"),
             (BUILD_KEY, "a different woven build"),
         ] {
@@ -259,9 +264,15 @@ pub fn merge(parts: &[PartFile]) -> Result<OutputImage, String> {
             if *name == "A" {
                 let mut hits = Vec::with_capacity(g.len());
                 for hd in g {
-                    hits.push(hd.part.uint(&hits_channel()).ok_or_else(|| missing(hd, name))?);
+                    hits.push(
+                        hd.part
+                            .uint(&hits_channel())
+                            .ok_or_else(|| missing(hd, name))?,
+                    );
                 }
-                place(plane, crop, w, |p| alpha(hits.iter().map(|v| v[p]).sum(), spp));
+                place(plane, crop, w, |p| {
+                    alpha(hits.iter().map(|v| v[p]).sum(), spp)
+                });
             } else {
                 let mut sums = Vec::with_capacity(g.len());
                 for hd in g {

@@ -102,10 +102,15 @@ pub fn settings_text(s: &RenderSettings) -> String {
 pub fn build_id() -> Result<&'static str> {
     static ID: OnceLock<std::result::Result<String, String>> = OnceLock::new();
     let id = ID.get_or_init(|| {
-        let exe = std::env::current_exe().map_err(|e| format!("cannot find the executable: {e}"))?;
+        let exe =
+            std::env::current_exe().map_err(|e| format!("cannot find the executable: {e}"))?;
         let mut h = Sha256::default();
         sha256::file(&exe, &mut h).map_err(|e| format!("cannot hash {}: {e}", exe.display()))?;
-        Ok(format!("woven {} sha256:{}", env!("CARGO_PKG_VERSION"), h.hex()))
+        Ok(format!(
+            "woven {} sha256:{}",
+            env!("CARGO_PKG_VERSION"),
+            h.hex()
+        ))
     });
     id.as_deref().map_err(|e| anyhow!("{e}"))
 }
