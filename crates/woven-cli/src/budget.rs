@@ -7,8 +7,9 @@
 //! were measured as the peak resident set of `woven render --threads 1` on scenes dominated by
 //! one part, and are checked against fresh measurements by the integration test
 //! `cli_budget::the_memory_estimate_is_within_the_measured_peak`:
-//! - the film: per pixel the beauty and AOV accumulators (`f64`), one pass of tile results,
-//!   the resolved image, and the EXR and PNG copies while they are written;
+//! - the film: per pixel the beauty and AOV accumulators (exact 40-byte sums, see
+//!   `woven_render::film::ExactSum`), the resolved image, and the EXR and PNG copies while they
+//!   are written (of the crop only, for `--crop`);
 //! - every mesh: per vertex and per triangle, kept for the render (positions, normals, UVs,
 //!   tangents, the world-space copy, the BVH) and held only while building (the BVH build);
 //!   built-in shapes count from their `segments`, OBJ files from their size;
@@ -35,9 +36,9 @@ pub const DEFAULT_FRACTION: f64 = 0.75;
 /// Fixed bytes of any run: the program, thread stacks, allocator slack.
 const BASE: u64 = 13 << 20;
 /// Film bytes per pixel with no AOV channel.
-const FILM_PER_PIXEL: u64 = 70;
+const FILM_PER_PIXEL: u64 = 176;
 /// Film bytes per pixel per AOV channel.
-const FILM_PER_CHANNEL: u64 = 17;
+const FILM_PER_CHANNEL: u64 = 52;
 /// Mesh bytes per vertex kept for the render (position, normal, uv, tangents, world copy).
 const MESH_PER_VERTEX: u64 = 120;
 /// Mesh bytes per triangle kept for the render (indices, BVH nodes and primitives).
@@ -223,7 +224,8 @@ pub fn check_work(
 /// Estimate the peak memory of rendering `parsed` with `settings` (see the module docs).
 pub fn estimate(parsed: &Parsed, settings: &RenderSettings) -> Estimate {
     let desc = &parsed.desc;
-    let pixels = settings.width as u64 * settings.height as u64;
+    let region = settings.region();
+    let pixels = region.width() as u64 * region.height() as u64;
     let channels: u64 = settings.aovs.iter().map(|a| a.channels() as u64).sum();
     let film = pixels * (FILM_PER_PIXEL + FILM_PER_CHANNEL * channels);
     let mut meshes = 0u64;

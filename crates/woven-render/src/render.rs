@@ -8,6 +8,7 @@
 //! ([`RenderSettings::crop`], [`RenderSettings::sample_range`]) holds the very sums of the full
 //! render: parts merge into it bit for bit.
 
+use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
@@ -23,7 +24,7 @@ pub use settings::{Crop, MAX_IMAGE_SIDE, MAX_PIXELS, RenderSettings, Strategy};
 use crate::film::{AovImage, ExactSum, Film, alpha, mean};
 use crate::integrator::PathOptions;
 use crate::scene::Scene;
-use tile::{Tile, TileResult, render_tile};
+use tile::{Tile, render_tile};
 
 /// Progress report (called from worker threads after each tile).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -154,52 +155,53 @@ fn render_inner(scene: &Scene, s: &RenderSettings, control: &RenderControl<'_>) 
     while done < last {
         let end = done.saturating_add(pass_spp).min(last);
         let tiles_done = AtomicUsize::new(0);
-        let results: Vec<TileResult> = tiles
-            .par_iter()
-            .filter_map(|tile| {
-                if should_stop() {
-                    stop.store(true, Ordering::Relaxed);
-                    return None;
-                }
-                let r = if s.aovs.is_empty() {
-                    render_tile::<false>(scene, s, &opts, *tile, done, end, aov_ch)
-                } else {
-                    render_tile::<true>(scene, s, &opts, *tile, done, end, aov_ch)
-                };
-                let n = tiles_done.fetch_add(1, Ordering::Relaxed) + 1;
-                if let Some(p) = control.progress {
-                    p(Progress {
-                        pass,
-                        samples_per_pixel_done: done - first,
-                        samples_per_pixel_pass_end: end - first,
-                        samples_per_pixel_target: target,
-                        tiles_done: n,
-                        tiles_total: tiles.len(),
-                        elapsed: start.elapsed(),
-                    });
-                }
-                Some(r)
-            })
-            .collect();
-        let complete = results.len() == tiles.len();
-        for r in results {
-            let t = r.tile;
-            for j in 0..t.h {
-                for i in 0..t.w {
-                    let k = (t.y0 + j - region.y0) as usize * w as usize
-                        + (t.x0 + i - region.x0) as usize;
-                    let lk = (j * t.w + i) as usize;
-                    for c in 0..ch {
-                        sums[k * ch + c].add(&r.sums[lk * ch + c]);
-                    }
-                    hits[k] += r.hits[lk];
-                    counts[k] += end - done;
-                }
+        // Each finished tile is folded into the film at once (under a lock; the sums are exact,
+        // so the order does not matter): only the tiles in flight hold extra sums.
+        let film = Mutex::new((&mut sums, &mut hits, &mut counts, &mut stats));
+        tiles.par_iter().for_each(|tile| {
+            if should_stop() {
+                stop.store(true, Ordering::Relaxed);
+                return;
             }
-            stats.rays += r.counters.rays;
-            stats.shadow_rays += r.counters.shadow_rays;
-            stats.non_finite_dropped += r.non_finite;
-        }
+            let r = if s.aovs.is_empty() {
+                render_tile::<false>(scene, s, &opts, *tile, done, end, aov_ch)
+            } else {
+                render_tile::<true>(scene, s, &opts, *tile, done, end, aov_ch)
+            };
+            {
+                let mut guard = film.lock().unwrap_or_else(|e| e.into_inner());
+                let (sums, hits, counts, stats) = &mut *guard;
+                let t = r.tile;
+                for j in 0..t.h {
+                    for i in 0..t.w {
+                        let k = (t.y0 + j - region.y0) as usize * w as usize
+                            + (t.x0 + i - region.x0) as usize;
+                        let lk = (j * t.w + i) as usize;
+                        for c in 0..ch {
+                            sums[k * ch + c].add(&r.sums[lk * ch + c]);
+                        }
+                        hits[k] += r.hits[lk];
+                        counts[k] += end - done;
+                    }
+                }
+                stats.rays += r.counters.rays;
+                stats.shadow_rays += r.counters.shadow_rays;
+                stats.non_finite_dropped += r.non_finite;
+            }
+            let n = tiles_done.fetch_add(1, Ordering::Relaxed) + 1;
+            if let Some(p) = control.progress {
+                p(Progress {
+                    pass,
+                    samples_per_pixel_done: done - first,
+                    samples_per_pixel_pass_end: end - first,
+                    samples_per_pixel_target: target,
+                    tiles_done: n,
+                    tiles_total: tiles.len(),
+                    elapsed: start.elapsed(),
+                });
+            }
+        });
+        let complete = tiles_done.load(Ordering::Relaxed) == tiles.len();
         if !complete {
             stats.stopped_early = true;
             break;
