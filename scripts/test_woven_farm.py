@@ -93,18 +93,21 @@ def test_kill_a_worker_mid_job(woven, tmp):
             time.sleep(0.05)
     assert victim is not None, "no woven render job seen running:\n" + "".join(log)
     pid, worker, cmd = victim
+    print(f"  killing worker {worker} (SIGKILL) while its woven {pid} runs: {cmd}", flush=True)
     os.kill(worker, signal.SIGKILL)
     t = time.time()
     while alive(pid) and time.time() - t < 10:
         time.sleep(0.05)
     assert not alive(pid), f"woven process {pid} outlived its killed worker {worker}"
+    print(f"  woven {pid} died with its worker", flush=True)
     code = driver.wait(timeout=600)
     reader.join(timeout=10)
     out = "".join(log)
     assert code == 0, f"driver exited with {code}:\n{out}"
-    # The killed part was rendered (again) and is in the merge.
-    crop = cmd.split("--crop ")[1].split()[0]
-    assert any(crop.replace(",", "-") in line for line in out.splitlines() if "done" in line), out
+    print("".join("  | " + line for line in log if "done" in line or "killed" in line.lower()), end="")
+    # The killed part was rendered again on a worker.
+    name = os.path.basename(cmd.split(" -o ")[1].split()[0])
+    assert any(f"done {name}" in line for line in out.splitlines()), out
     # Bit for bit: the whole image as one part, merged, is the same file.
     whole = os.path.join(tmp, "whole.exr")
     run([woven, "render", SCENE, "-o", whole, "--no-png", "-q", "--threads", "2", "--crop", "0,0,48,36"] + SIZE)

@@ -244,7 +244,7 @@ def main(argv=None):
             futures = [
                 client.submit(run_part, woven, p.args, p.path, cwd, key=f"woven-{os.path.basename(p.path)}-{round_}",
                               pure=False, retries=2)
-                for p in bad
+                for p, _ in bad
             ]
             for f in as_completed(futures):
                 try:
