@@ -173,7 +173,7 @@ mod tests {
             f32::MIN_POSITIVE,
             1e-45,
             -1e-45,
-            123456.789,
+            123_456.79,
         ] {
             assert_eq!(sum(&[v]).to_f64(), v as f64, "{v}");
         }
