@@ -35,6 +35,66 @@ fn images_are_identical_at_any_thread_count_and_tile_size() {
 }
 
 #[test]
+fn crops_and_sample_ranges_hold_the_exact_sums_of_the_full_render() {
+    let scene = disk_light_scene(0.5, 1.0, 2.0, Some(Environment::Constant(Vec3::splat(0.1))));
+    let mut s = seeded_settings(21, 13, 11);
+    s.aovs = vec![Aov::Albedo, Aov::Depth];
+    s.filter = Filter::Tent { radius: 1.5 };
+    s.tile_size = 8;
+    let full = run(&scene, &s);
+    let ch = full.film.sum_channels();
+    assert_eq!(ch, 3 + 3 + 1);
+    // Crops off the tile grid, ranges off the pass boundaries (1, 3, 7): the sums add up to
+    // the full render's sums exactly, and each part's means are those sums resolved.
+    let crops = [(0, 0, 9, 13), (9, 0, 21, 5), (9, 5, 21, 13)];
+    let ranges = [(0, 2), (2, 6), (6, 11)];
+    let mut sums = vec![ExactSum::ZERO; full.film.sums.len()];
+    let mut hits = vec![0u32; full.film.hits.len()];
+    for &(x0, y0, x1, y1) in &crops {
+        for &(a, b) in &ranges {
+            let mut p = s.clone();
+            p.crop = Some(Crop { x0, y0, x1, y1 });
+            p.sample_range = Some((a, b));
+            p.threads = Some(2);
+            let part = run(&scene, &p);
+            let f = &part.film;
+            assert_eq!((f.x0, f.y0, f.width, f.height), (x0, y0, x1 - x0, y1 - y0));
+            assert_eq!(part.samples_per_pixel_reached, b - a);
+            for j in 0..f.height {
+                for i in 0..f.width {
+                    let lk = (j * f.width + i) as usize;
+                    let k = ((y0 + j) * s.width + x0 + i) as usize;
+                    for c in 0..ch {
+                        sums[k * ch + c].add(&f.sums[lk * ch + c]);
+                    }
+                    hits[k] += f.hits[lk];
+                    let r = woven_render::film::mean(&f.sums[lk * ch], b - a);
+                    assert_eq!(r.to_bits(), f.beauty[lk][0].to_bits());
+                }
+            }
+        }
+    }
+    assert_eq!(sums, full.film.sums);
+    assert_eq!(hits, full.film.hits);
+    for (k, px) in full.film.beauty.iter().enumerate() {
+        assert_eq!(px[0], woven_render::film::mean(&sums[k * ch], 11));
+        assert_eq!(px[3], woven_render::film::alpha(hits[k], 11));
+    }
+    // A crop or a range outside the image is a settings error.
+    let mut bad = s.clone();
+    bad.crop = Some(Crop {
+        x0: 3,
+        y0: 0,
+        x1: 22,
+        y1: 4,
+    });
+    assert!(render(&scene, &bad, &RenderControl::default()).is_err());
+    let mut bad = s.clone();
+    bad.sample_range = Some((4, 4));
+    assert!(render(&scene, &bad, &RenderControl::default()).is_err());
+}
+
+#[test]
 fn all_materials_render_finite_images() {
     let mut b = SceneBuilder::new();
     let sphere = b.add_mesh(Mesh::sphere(0.4, 32, 16).unwrap());
