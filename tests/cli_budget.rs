@@ -36,9 +36,9 @@ fn scene(d: &Path, name: &str, w: u32, h: u32, shape: &str) -> PathBuf {
     p
 }
 
-fn estimate(path: &Path) -> u64 {
+fn estimate(path: &Path, ov: &Overrides) -> u64 {
     let parsed = convert::parse(path).unwrap();
-    let (settings, _) = convert::settings(&parsed, &Overrides::default()).unwrap();
+    let (settings, _) = convert::settings(&parsed, ov).unwrap();
     budget::estimate(&parsed, &settings).total()
 }
 
@@ -57,6 +57,8 @@ fn the_memory_estimate_is_within_the_measured_peak() {
             ),
         ),
         ("film", scene(&d, "film", 1024, 1024, "kind = 'cuboid'")),
+        // A part of a split render with a sample range also writes its exact sums.
+        ("part", scene(&d, "part", 512, 512, "kind = 'cuboid'")),
         (
             "mesh",
             scene(
@@ -70,9 +72,19 @@ fn the_memory_estimate_is_within_the_measured_peak() {
     ];
     let mut table = String::from("scene    estimate MiB   peak MiB   estimate/peak\n");
     for (name, path) in &cases {
-        let est = estimate(path);
+        let part = *name == "part";
+        let ov = Overrides {
+            spp: part.then_some(2),
+            samples: part.then_some((0, 1)),
+            ..Overrides::default()
+        };
+        let est = estimate(path, &ov);
         let exr = d.join(format!("{name}.exr"));
-        let child = spawn_woven(&["render", s(path), "-o", s(&exr), "--threads", "1", "-q"]);
+        let mut args = vec!["render", s(path), "-o", s(&exr), "--threads", "1", "-q"];
+        if part {
+            args.extend(["--spp", "2", "--samples", "0..1"]);
+        }
+        let child = spawn_woven(&args);
         let (code, _, err, peak) = wait_with_peak(child);
         assert_eq!(code, 0, "{err}");
         let ratio = est as f64 / peak as f64;
@@ -116,7 +128,7 @@ fn an_over_budget_render_is_refused_before_anything_is_built() {
         assert!(t.elapsed() < Duration::from_secs(10), "{:?}", t.elapsed());
     }
     assert_eq!(fs::read(&exr).unwrap(), b"the previous render");
-    assert!(estimate(&p) > 10 << 30);
+    assert!(estimate(&p, &Overrides::default()) > 10 << 30);
     // Within the budget, validate prints the estimate.
     let small = scene(&d, "small", 64, 48, "kind = 'cuboid'");
     let (code, out, err) = woven(&["validate", s(&small), "--max-memory", "1G"]);

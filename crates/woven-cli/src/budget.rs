@@ -9,7 +9,8 @@
 //! `cli_budget::the_memory_estimate_is_within_the_measured_peak`:
 //! - the film: per pixel the beauty and AOV accumulators (exact 40-byte sums, see
 //!   `woven_render::film::ExactSum`), the resolved image, and the EXR and PNG copies while they
-//!   are written (of the crop only, for `--crop`);
+//!   are written (of the crop only, for `--crop`; with a `--samples` range also the sums as
+//!   EXR channels);
 //! - every mesh: per vertex and per triangle, kept for the render (positions, normals, UVs,
 //!   tangents, the world-space copy, the BVH) and held only while building (the BVH build);
 //!   built-in shapes count from their `segments`, OBJ files from their size;
@@ -39,6 +40,9 @@ const BASE: u64 = 13 << 20;
 const FILM_PER_PIXEL: u64 = 176;
 /// Film bytes per pixel per AOV channel.
 const FILM_PER_CHANNEL: u64 = 52;
+/// Extra film bytes per pixel per summed channel (beauty RGB and each AOV channel) of a part
+/// with a sample range: the exact sums as `u32` planes for the EXR, beside the sums.
+const PART_PER_CHANNEL: u64 = 41;
 /// Mesh bytes per vertex kept for the render (position, normal, uv, tangents, world copy).
 const MESH_PER_VERTEX: u64 = 120;
 /// Mesh bytes per triangle kept for the render (indices, BVH nodes and primitives).
@@ -227,7 +231,10 @@ pub fn estimate(parsed: &Parsed, settings: &RenderSettings) -> Estimate {
     let region = settings.region();
     let pixels = region.width() as u64 * region.height() as u64;
     let channels: u64 = settings.aovs.iter().map(|a| a.channels() as u64).sum();
-    let film = pixels * (FILM_PER_PIXEL + FILM_PER_CHANNEL * channels);
+    let mut film = pixels * (FILM_PER_PIXEL + FILM_PER_CHANNEL * channels);
+    if settings.samples() != (0, settings.spp) {
+        film += pixels * PART_PER_CHANNEL * (3 + channels);
+    }
     let mut meshes = 0u64;
     let mut build = 0u64;
     for (_, s) in &desc.shapes {

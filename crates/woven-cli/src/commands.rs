@@ -249,7 +249,7 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
         cancel: Some(&term::CANCEL),
         progress: Some(&progress),
     };
-    let out = render(&loaded.scene, s, &control)
+    let mut out = render(&loaded.scene, s, &control)
         .map_err(|e| UserError(format!("{}: {e}", a.scene.display())))?;
     bar.finish_and_clear();
     // Nothing complete to show: keep an existing output and write a name that says so.
@@ -263,14 +263,14 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
     let mut img = output_image(&out, s.seed, s.spp, a.timings);
     if let Some(p) = &provenance {
         let with_sums = s.samples() != (0, s.spp);
-        part::mark_part(&mut img, &out.film, s, p, with_sums);
+        part::mark_part(&mut img, &mut out.film, s, p, with_sums);
     }
     let mut outs = outs.into_iter();
     let exr = outs
         .next()
         .ok_or_else(|| anyhow!("internal error: no EXR output"))?;
     let exr_path = exr.path().to_path_buf();
-    exr.commit(|t| write_exr_to(t, &img))?;
+    // The preview first: the EXR writer takes the image.
     let png_path = match outs.next() {
         Some(png) => {
             let p = png.path().to_path_buf();
@@ -280,6 +280,7 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
         }
         None => None,
     };
+    exr.commit(|t| write_exr_to(t, img))?;
     let st = &out.stats;
     let secs = st.time.as_secs_f64().max(1e-9);
     let samples = out.film.samples.iter().map(|&n| n as u64).sum::<u64>();

@@ -85,16 +85,17 @@ pub const METADATA_ATTRIBUTE: &str = "woven";
 
 /// Write the EXR atomically (see [`crate::outputs`]).
 pub fn write_exr(path: &Path, img: &OutputImage) -> Result<()> {
-    write_atomically(path, Format::Exr, |tmp| write_exr_to(tmp, img))
+    write_atomically(path, Format::Exr, |tmp| write_exr_to(tmp, img.clone()))
 }
 
 /// Write the EXR to `file` directly: one part, ZIP-compressed 32-bit float channels, AOVs as
-/// `layer.channel`, the metadata in one text attribute ([`METADATA_ATTRIBUTE`]).
-pub fn write_exr_to(file: &Path, img: &OutputImage) -> Result<()> {
+/// `layer.channel`, the metadata in one text attribute ([`METADATA_ATTRIBUTE`]). Takes the
+/// image so that each layer's memory goes to its planes rather than being copied.
+pub fn write_exr_to(file: &Path, img: OutputImage) -> Result<()> {
     let path = file;
     let (w, h) = (img.width, img.height);
     let mut channels = Vec::new();
-    for layer in &img.layers {
+    for layer in img.layers {
         let n = layer.channels.len();
         if layer.data.len() != w * h * n {
             bail!(

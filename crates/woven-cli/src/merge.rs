@@ -45,9 +45,7 @@ pub fn merge_cmd(a: &MergeArgs) -> Result<()> {
         parts.push(PartFile::read(p).map_err(|e| UserError(format!("{e:#}")))?);
     }
     let img = merge(&parts).map_err(UserError)?;
-    let out = outs.remove(0);
-    out.commit(|t| write_exr_to(t, &img))?;
-    say!(
+    let line = format!(
         "{}: merged {} parts ({}x{}, {} spp)",
         a.output.display(),
         parts.len(),
@@ -55,6 +53,9 @@ pub fn merge_cmd(a: &MergeArgs) -> Result<()> {
         img.height,
         parts[0].get("woven.spp_requested").unwrap_or("?")
     );
+    drop(parts);
+    outs.remove(0).commit(|t| write_exr_to(t, img))?;
+    say!("{line}");
     Ok(())
 }
 

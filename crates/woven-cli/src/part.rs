@@ -142,10 +142,10 @@ pub fn hits_channel() -> String {
 }
 
 /// Make `img` (a render's output image) a part: its window in the full image, the header, and
-/// with `with_sums` the exact sums.
+/// with `with_sums` the exact sums (moved out of `film`, whose sums are left empty).
 pub fn mark_part(
     img: &mut OutputImage,
-    film: &Film,
+    film: &mut Film,
     s: &RenderSettings,
     provenance: &Provenance,
     with_sums: bool,
@@ -164,16 +164,19 @@ pub fn mark_part(
     }
     let names = summed_channel_names(film);
     let ch = names.len();
+    let sums = std::mem::take(&mut film.sums);
     let npix = film.hits.len();
     for (c, name) in names.iter().enumerate() {
         for k in 0..WORDS {
             let plane = (0..npix)
-                .map(|p| (film.sums[p * ch + c].limbs[k / 2] >> (32 * (k % 2))) as u32)
+                .map(|p| (sums[p * ch + c].limbs[k / 2] >> (32 * (k % 2))) as u32)
                 .collect();
             img.u32_channels.push((sum_channel(name, k), plane));
         }
     }
-    img.u32_channels.push((hits_channel(), film.hits.clone()));
+    drop(sums);
+    img.u32_channels
+        .push((hits_channel(), std::mem::take(&mut film.hits)));
 }
 
 /// The exact sum at pixel `p` of the word planes `planes` (see [`PartFile::sum_planes`]).
