@@ -31,7 +31,10 @@ pub enum Command {
         the command fails, leaving an existing NAME.exr as it was.\n\n\
         Memory: the peak is estimated from the scene before anything is built; over the budget\n\
         (75% of the physical memory or of the cgroup limit, or --max-memory) the render is\n\
-        refused. Images are limited to 16384 per side and 2^26 pixels in all."
+        refused. Images are limited to 16384 per side and 2^26 pixels in all.\n\n\
+        Split renders: --crop and --samples render a part of the image (its header holds the\n\
+        scene hash, the settings and the build; a sample range also its exact sums), and\n\
+        `woven merge` combines parts into the single render's image bit for bit."
     )]
     Render(RenderArgs),
     /// Check a scene and report every problem without rendering.
