@@ -9,7 +9,8 @@
 //! Every user-facing problem is a [`diag::Diagnostic`] naming file, line, column and key.
 //! Before anything is built, [`outputs`] checks and reserves every file a command writes and
 //! [`budget`] estimates the render's peak memory against the budget; [`term`] owns stdout,
-//! stderr and the signals.
+//! stderr and the signals. A split render's parts (`--crop`, `--samples`) carry the header and
+//! exact sums of [`part`]; [`merge`] combines them into the single render's image.
 //!
 //! ```
 //! use woven_cli::diag::SourceFile;
