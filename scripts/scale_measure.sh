@@ -76,7 +76,7 @@ done
 echo "render throughput, alternating runs (Msamples/s of woven's summary line, 2 threads):"
 for i in 1 2 3; do
   for m in 200k 10M; do
-    "$WOVEN" render mesh$m.toml -o m.exr --no-png -q --threads 2 | sed -E "s/.*s, ([0-9.]+) Msamples.*/$m \1/"
+    "$WOVEN" render mesh$m.toml -o m.exr --no-png -q --threads 2 | sed -E "s/.* ([0-9.]+) Msamples.*/$m \1/"
   done
 done
 echo "uptime: $(uptime)"
