@@ -14,6 +14,7 @@ use crate::convert::{self, Overrides};
 use crate::image_io::{Layer, OutputImage, write_exr_to, write_png_to, write_png8_to};
 use crate::image_pattern::{GreyImage, ImagePatternOptions, pattern_from_image};
 use crate::outputs::{self, Format};
+use crate::part::{self, Provenance};
 use crate::user_error::UserError;
 use crate::weaves;
 use crate::wif::Wif;
@@ -159,6 +160,8 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
             .clone()
             .map(|v| v.into_iter().filter(|s| !s.is_empty()).collect()),
         camera: a.camera.clone(),
+        crop: a.crop,
+        samples: a.samples,
     };
     let t_load = Instant::now();
     let (prep, mut outs, parsed) = prepare(&a.scene, &ov, a.max_memory, |o| {
@@ -194,6 +197,15 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
     for w in &prep.warnings {
         note!("warning: {}: {w}", a.scene.display());
     }
+    // A part of a split render carries where it comes from (see `part`).
+    let provenance = if a.crop.is_some() || a.samples.is_some() {
+        Some(
+            Provenance::of(&parsed, &prep.settings, a.camera.as_deref())
+                .map_err(|e| UserError(format!("{e:#}")))?,
+        )
+    } else {
+        None
+    };
     // From here the first SIGINT/SIGTERM stops the render gently (see `term`).
     term::begin_render();
     let loaded = convert::build(parsed, &ov).map_err(UserError::from)?;
@@ -241,7 +253,7 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
         cancel: Some(&term::CANCEL),
         progress: Some(&progress),
     };
-    let out = render(&loaded.scene, s, &control)
+    let mut out = render(&loaded.scene, s, &control)
         .map_err(|e| UserError(format!("{}: {e}", a.scene.display())))?;
     bar.finish_and_clear();
     // Nothing complete to show: keep an existing output and write a name that says so.
@@ -252,13 +264,17 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
             o.rename_target(p);
         }
     }
-    let img = output_image(&out, s.seed, s.spp, a.timings);
+    let mut img = output_image(&out, s.seed, s.spp, a.timings);
+    if let Some(p) = &provenance {
+        let with_sums = s.samples() != (0, s.spp);
+        part::mark_part(&mut img, &mut out.film, s, p, with_sums);
+    }
     let mut outs = outs.into_iter();
     let exr = outs
         .next()
         .ok_or_else(|| anyhow!("internal error: no EXR output"))?;
     let exr_path = exr.path().to_path_buf();
-    exr.commit(|t| write_exr_to(t, &img))?;
+    // The preview first: the EXR writer takes the image.
     let png_path = match outs.next() {
         Some(png) => {
             let p = png.path().to_path_buf();
@@ -268,6 +284,7 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
         }
         None => None,
     };
+    exr.commit(|t| write_exr_to(t, img))?;
     let st = &out.stats;
     let secs = st.time.as_secs_f64().max(1e-9);
     let samples = out.film.samples.iter().map(|&n| n as u64).sum::<u64>();
@@ -374,6 +391,7 @@ pub fn output_image(out: &RenderOutput, seed: u64, spp: u32, timings: bool) -> O
         height: f.height as usize,
         layers,
         metadata,
+        ..OutputImage::default()
     }
 }
 

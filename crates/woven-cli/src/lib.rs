@@ -9,7 +9,8 @@
 //! Every user-facing problem is a [`diag::Diagnostic`] naming file, line, column and key.
 //! Before anything is built, [`outputs`] checks and reserves every file a command writes and
 //! [`budget`] estimates the render's peak memory against the budget; [`term`] owns stdout,
-//! stderr and the signals.
+//! stderr and the signals. A split render's parts (`--crop`, `--samples`) carry the header and
+//! exact sums of [`part`]; [`merge`] combines them into the single render's image.
 //!
 //! ```
 //! use woven_cli::diag::SourceFile;
@@ -28,9 +29,12 @@ pub mod convert;
 pub mod diag;
 pub mod image_io;
 pub mod image_pattern;
+pub mod merge;
 pub mod mesh_io;
 pub mod outputs;
+pub mod part;
 pub mod scene_file;
+pub mod sha256;
 pub mod term;
 pub mod user_error;
 pub mod weaves;
@@ -71,6 +75,7 @@ where
         args::Command::Validate(a) => commands::validate_cmd(a),
         args::Command::Pattern(a) => commands::pattern_cmd(a),
         args::Command::Yarns(a) => commands::yarns_cmd(a),
+        args::Command::Merge(a) => merge::merge_cmd(a),
     };
     let code = match result {
         Ok(()) => ExitCode::SUCCESS,
