@@ -152,3 +152,42 @@ fn reciprocity_of_reflection() {
     let r = reciprocity(&c, 20_000, 3, 1e-3);
     assert!(r.passed(), "{r:?}");
 }
+
+/// Lobe choice on the closed interval: `uc = 1` and `uc = 0` give a direction whenever the
+/// BSDF has one to give; under total internal reflection every `uc` reflects.
+#[test]
+fn lobe_choice_is_defined_at_both_ends_of_uc() {
+    use woven_core::Bsdf;
+    let inside_grazing = Vec3::new(0.95, 0.0, -0.3122).normalize(); // beyond the critical angle
+    for (name, b) in cases() {
+        for wo in wos().into_iter().chain([inside_grazing]) {
+            for uc in [0.0, 1.0, 1.0 - f32::EPSILON / 2.0] {
+                for u in [glam::Vec2::new(0.5, 0.5), glam::Vec2::new(0.25, 0.75)] {
+                    if let Some(s) = b.sample(wo, uc, u) {
+                        assert!(
+                            s.pdf > 0.0 && s.weight.is_finite(),
+                            "{name} {wo} {uc}: {s:?}"
+                        );
+                    } else {
+                        assert!(
+                            !matches!(b, HitBsdf::Dielectric(DielectricBsdf { alpha: 0.0, .. })),
+                            "{name} {wo} {uc}: a smooth dielectric always has a direction"
+                        );
+                    }
+                }
+            }
+        }
+    }
+    // Under total internal reflection the smooth dielectric reflects even at `uc = 1`.
+    let smooth = DielectricBsdf {
+        eta: 1.5,
+        alpha: 0.0,
+    };
+    let s = smooth
+        .sample(inside_grazing, 1.0, glam::Vec2::ZERO)
+        .unwrap();
+    assert_eq!(
+        s.wi,
+        Vec3::new(-inside_grazing.x, -inside_grazing.y, inside_grazing.z)
+    );
+}

@@ -106,7 +106,8 @@ impl Bsdf for DielectricBsdf {
         if self.is_delta() {
             let r = fresnel_dielectric(wo.z, self.eta);
             let t = 1.0 - r;
-            if uc < r / (r + t) {
+            // `t == 0` (total internal reflection) reflects for every `uc` in [0, 1].
+            if t <= 0.0 || uc < r / (r + t) {
                 let wi = Vec3::new(-wo.x, -wo.y, wo.z);
                 return Some(BsdfSample {
                     wi,
@@ -129,7 +130,7 @@ impl Bsdf for DielectricBsdf {
         let c = wo.dot(wm);
         let r = fresnel_dielectric(c, self.eta);
         let t = 1.0 - r;
-        let wi = if uc < r / (r + t) {
+        let wi = if t <= 0.0 || uc < r / (r + t) {
             let wi = reflect(wo, wm);
             if wi.z * wo.z <= 0.0 {
                 return None;

@@ -34,7 +34,8 @@ impl Bsdf for ThinDielectricBsdf {
             r += t * t * r / (1.0 - r * r);
             t = 1.0 - r;
         }
-        if uc < r / (r + t) {
+        // `t == 0` reflects for every `uc` in [0, 1].
+        if t <= 0.0 || uc < r / (r + t) {
             Some(BsdfSample {
                 wi: Vec3::new(-wo.x, -wo.y, wo.z),
                 weight: Vec3::ONE,
