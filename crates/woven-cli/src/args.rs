@@ -51,6 +51,13 @@ pub enum Command {
         after_help = "Examples:\n  woven yarns satin5 -o satin.obj\n  woven yarns assets/scenes/default.toml -o yarns.obj"
     )]
     Yarns(YarnsArgs),
+    /// Simulate a piece of cloth until it settles and write it as OBJ with UVs and normals.
+    #[command(after_help = "Examples:\n  woven cloth curtain -o curtain.obj\n  \
+        woven cloth drape -o tablecloth.obj --size 1.8x1.8 --spacing 0.025\n\n\
+        Units are metres, z up. UVs are rest material coordinates in metres (1 UV unit = 1 m of\n\
+        fabric), so a woven material's `repeat` is its pattern repeats per metre. The same\n\
+        command writes the same bytes every time.")]
+    Cloth(ClothArgs),
 }
 
 /// `woven render`.
@@ -143,6 +150,45 @@ pub struct YarnsArgs {
     /// Memory budget for the mesh (see `woven render --max-memory`).
     #[arg(long, value_parser = crate::budget::parse_size)]
     pub max_memory: Option<u64>,
+}
+
+/// `woven cloth`.
+#[derive(Debug, clap::Args)]
+pub struct ClothArgs {
+    /// The shape.
+    #[arg(value_enum)]
+    pub shape: crate::cloth::Shape,
+    /// Output OBJ (the name must end in `.obj`).
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Rest size of the fabric `WxH` in metres (what W and H are depends on the shape; see the
+    /// OBJ header). Default: curtain 2x2, cushion 0.45x0.45, drape 1.5x1.5, seat 2.1x2.3,
+    /// skirt 1.2x0.6.
+    #[arg(long, value_parser = parse_size_m)]
+    pub size: Option<[f64; 2]>,
+    /// Particle spacing in metres (default: curtain 0.025, cushion 0.015, drape 0.02, seat
+    /// 0.03, skirt 0.02).
+    #[arg(long)]
+    pub spacing: Option<f64>,
+}
+
+/// `WxH` in metres, both positive.
+fn parse_size_m(s: &str) -> Result<[f64; 2], String> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("`{s}`: expected WIDTHxHEIGHT in metres, e.g. 2x2.2"))?;
+    let side = |v: &str| -> Result<f64, String> {
+        let x: f64 = v
+            .trim()
+            .parse()
+            .map_err(|_| format!("`{v}` is not a number"))?;
+        if x.is_finite() && x > 0.0 {
+            Ok(x)
+        } else {
+            Err(format!("{x}: must be positive"))
+        }
+    };
+    Ok([side(w)?, side(h)?])
 }
 
 fn parse_seconds(s: &str) -> Result<f64, String> {

@@ -1,4 +1,4 @@
-//! The subcommands: `render`, `validate`, `pattern`, `yarns`.
+//! The subcommands: `render`, `validate`, `pattern`, `yarns`, `cloth`.
 
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
@@ -9,7 +9,7 @@ use woven_core::WeavePattern;
 use woven_core::reference::{TubeParams, TubeSet};
 use woven_render::{RenderControl, RenderOutput, RenderSettings, render};
 
-use crate::args::{PatternArgs, RenderArgs, ValidateArgs, YarnsArgs};
+use crate::args::{ClothArgs, PatternArgs, RenderArgs, ValidateArgs, YarnsArgs};
 use crate::convert::{self, Overrides};
 use crate::image_io::{Layer, OutputImage, write_exr_to, write_png_to, write_png8_to};
 use crate::image_pattern::{GreyImage, ImagePatternOptions, pattern_from_image};
@@ -616,6 +616,36 @@ pub fn yarns_cmd(a: &YarnsArgs) -> Result<()> {
 
 /// Check and reserve the one output of `pattern` or `yarns`; `source`, when it is a file, is
 /// an input, and so is every file in `inputs`.
+/// `woven cloth`: simulate a shape until it settles and write its OBJ.
+pub fn cloth_cmd(a: &ClothArgs) -> Result<()> {
+    let req = outputs::Request {
+        flag: "-o",
+        path: a.output.clone(),
+        format: Format::Obj,
+    };
+    let out = outputs::plan(&[req], &[])?.remove(0);
+    let (size, spacing) = a.shape.defaults();
+    let (size, spacing) = (a.size.unwrap_or(size), a.spacing.unwrap_or(spacing));
+    let g = crate::cloth::generate(a.shape, size, spacing)
+        .map_err(|e| UserError(format!("woven cloth {}: {e}", a.shape.name())))?;
+    out.commit(|tmp| {
+        std::fs::write(tmp, &g.obj).with_context(|| format!("cannot write {}", tmp.display()))
+    })?;
+    say!(
+        "{}: {} vertices, {} triangles; settled after {:.2} s simulated; max edge strain {:.2} %, \
+         {} self-intersections, penetration {:.2} mm (cloth {:.1} mm thick)",
+        a.output.display(),
+        g.vertices,
+        g.triangles,
+        g.time,
+        g.max_strain * 100.0,
+        g.self_intersections,
+        g.penetration * 1e3,
+        g.thickness * 1e3
+    );
+    Ok(())
+}
+
 fn plan_one(
     flag: &str,
     path: &Path,

@@ -39,7 +39,7 @@ use environment::environment;
 use light::light;
 use material::material;
 use render::{output_options, render_settings};
-use shape::{shape_mesh, transform};
+use shape::{shape_parts, transform};
 
 /// Command-line values that override the scene's `[render]` section.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -259,34 +259,32 @@ pub fn convert(src: &SourceFile, desc: &SceneDesc, ov: &Overrides) -> Result<Loa
     for (i, s) in &desc.shapes {
         let key = format!("shape[{i}]");
         let sd = s.get_ref();
-        let Some(mname) = &sd.common.material else {
-            cx.err(s, &key, "the shape has no `material`");
-            continue;
-        };
-        let is_woven = woven_names.contains(&mname.get_ref().as_str());
-        let Some(mesh) = shape_mesh(&mut cx, s, &key, is_woven) else {
+        let Some(parts) = shape_parts(&mut cx, s, &key, &woven_names) else {
             continue;
         };
         let Some(xf) = transform(&mut cx, &sd.common, &key) else {
             continue;
         };
-        match ids.get(mname.get_ref()) {
-            Some(&mid) => {
-                let id = b.add_mesh(mesh);
-                b.add_instance(id, mid, xf);
+        for part in parts {
+            let mname = &part.material;
+            match ids.get(mname.get_ref()) {
+                Some(&mid) => {
+                    let id = b.add_mesh(part.mesh);
+                    b.add_instance(id, mid, xf);
+                }
+                None if names.contains(&mname.get_ref().as_str())
+                    || desc.failed_materials.contains(mname.get_ref()) => {} // its own error was reported
+                None => cx.err_help(
+                    mname,
+                    &part.key,
+                    format!("no material named `{}`", mname.get_ref()),
+                    if names.is_empty() {
+                        "the scene defines no [material.<name>] sections".to_string()
+                    } else {
+                        suggest(mname.get_ref(), &names).replace("valid keys", "materials")
+                    },
+                ),
             }
-            None if names.contains(&mname.get_ref().as_str())
-                || desc.failed_materials.contains(mname.get_ref()) => {} // its own error was reported
-            None => cx.err_help(
-                mname,
-                &format!("{key}.material"),
-                format!("no material named `{}`", mname.get_ref()),
-                if names.is_empty() {
-                    "the scene defines no [material.<name>] sections".to_string()
-                } else {
-                    suggest(mname.get_ref(), &names).replace("valid keys", "materials")
-                },
-            ),
         }
     }
     if !cx.diags.is_empty() {

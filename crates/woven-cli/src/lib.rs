@@ -23,6 +23,7 @@
 
 pub mod args;
 pub mod budget;
+pub mod cloth;
 pub mod commands;
 pub mod convert;
 pub mod diag;
@@ -31,6 +32,7 @@ pub mod image_pattern;
 pub mod mesh_io;
 pub mod outputs;
 pub mod scene_file;
+pub mod smooth_normals;
 pub mod term;
 pub mod user_error;
 pub mod weaves;
@@ -71,6 +73,7 @@ where
         args::Command::Validate(a) => commands::validate_cmd(a),
         args::Command::Pattern(a) => commands::pattern_cmd(a),
         args::Command::Yarns(a) => commands::yarns_cmd(a),
+        args::Command::Cloth(a) => commands::cloth_cmd(a),
     };
     let code = match result {
         Ok(()) => ExitCode::SUCCESS,

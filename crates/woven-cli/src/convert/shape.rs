@@ -9,15 +9,28 @@ use crate::scene_file::Opt;
 use crate::scene_file::ShapeDesc;
 use crate::scene_file::shape::{InstanceDesc, ShapeKind};
 
-/// The mesh of one `[[shape]]` (`woven`: its material is woven, so the mesh needs UVs).
-pub(super) fn shape_mesh(
+/// One mesh of a shape with the material it is drawn with: the name and where it was given
+/// (the shape's `material`, or an entry of an OBJ shape's `materials`), and the key to report.
+pub(super) struct ShapePart {
+    pub mesh: Mesh,
+    pub material: Spanned<String>,
+    pub key: String,
+}
+
+/// The meshes of one `[[shape]]`, each with its material. A built-in kind is one mesh; an OBJ
+/// is one mesh per part (object, group, `usemtl`): with a `materials` table each `usemtl` name
+/// is looked up in it (a name it lacks is an error) and faces without `usemtl` take
+/// `material`; without one, every part takes `material`. A part whose material is woven must
+/// have UVs (or `planar_uv`).
+pub(super) fn shape_parts(
     cx: &mut Cx<'_>,
     s: &Spanned<ShapeDesc>,
     key: &str,
-    woven: bool,
-) -> Option<Mesh> {
+    woven_names: &[&str],
+) -> Option<Vec<ShapePart>> {
     let d = s.get_ref();
     let k = |x: &str| format!("{key}.{x}");
+    let single = |r: Result<Mesh, String>| r.map(|m| vec![(m, None, String::new())]);
     let result = match &d.kind {
         ShapeKind::Obj(o) => {
             let Some(p) = &o.path else {
@@ -25,70 +38,172 @@ pub(super) fn shape_mesh(
                 return None;
             };
             let file = cx.file(p, &k("path"))?;
-            crate::mesh_io::load_obj(&file).map_err(|e| format!("{e:#}"))
+            crate::mesh_io::load_obj_parts(&file)
+                .map(|parts| {
+                    parts
+                        .into_iter()
+                        .map(|part| {
+                            let label = part.label();
+                            (part.mesh, part.material, label)
+                        })
+                        .collect()
+                })
+                .map_err(|e| format!("{e:#}"))
         }
         ShapeKind::Rectangle(r) => {
             let sz = sizes(cx, &r.size, &k("size"), &[2.0, 2.0]);
             let [a, b] = segments(cx, &r.segments, &k("segments"), [1, 1]);
-            Mesh::rectangle(sz[0], sz[1], a, b).map_err(|e| e.to_string())
+            single(Mesh::rectangle(sz[0], sz[1], a, b).map_err(|e| e.to_string()))
         }
         ShapeKind::Cuboid(c) => {
             let sz = sizes(cx, &c.size, &k("size"), &[1.0, 1.0, 1.0]);
-            Mesh::cuboid(Vec3::new(sz[0], sz[1], sz[2])).map_err(|e| e.to_string())
+            single(Mesh::cuboid(Vec3::new(sz[0], sz[1], sz[2])).map_err(|e| e.to_string()))
         }
         ShapeKind::Sphere(sp) => {
             let r = cx.range(&sp.radius, &k("radius"), 1e-6, 1e7, 1.0);
             let [a, b] = segments(cx, &sp.segments, &k("segments"), [64, 32]);
-            Mesh::sphere(r, a.max(3), b.max(2)).map_err(|e| e.to_string())
+            single(Mesh::sphere(r, a.max(3), b.max(2)).map_err(|e| e.to_string()))
         }
         ShapeKind::Cylinder(c) => {
             let r = cx.range(&c.radius, &k("radius"), 1e-6, 1e7, 1.0);
             let h = cx.range(&c.height, &k("height"), 1e-6, 1e7, 1.0);
             let [a, _] = segments(cx, &c.segments, &k("segments"), [64, 64]);
-            Mesh::cylinder(r, h, a.max(3)).map_err(|e| e.to_string())
+            single(Mesh::cylinder(r, h, a.max(3)).map_err(|e| e.to_string()))
         }
         ShapeKind::Disk(dk) => {
             let r = cx.range(&dk.radius, &k("radius"), 1e-6, 1e7, 1.0);
             let [a, _] = segments(cx, &dk.segments, &k("segments"), [64, 64]);
-            Mesh::disk(r, a.max(3)).map_err(|e| e.to_string())
+            single(Mesh::disk(r, a.max(3)).map_err(|e| e.to_string()))
         }
     };
-    let mut mesh = cx.ok(result, s, key)?;
+    let mut meshes = cx.ok(result, s, key)?;
     if let Some(pu) = &d.common.planar_uv {
-        match crate::mesh_io::planar_uvs(&mesh, pu.get_ref()) {
-            Some(uv) => {
-                let with_uvs = Mesh::new(
-                    mesh.positions.clone(),
-                    mesh.normals.clone(),
-                    Some(uv),
-                    mesh.indices.clone(),
-                );
-                mesh = cx.ok(with_uvs, pu, &k("planar_uv"))?;
-            }
-            None => {
-                cx.err_help(
-                    pu,
-                    &k("planar_uv"),
-                    format!("unknown projection `{}`", pu.get_ref()),
-                    "one of `xy`, `xz`, `yz`",
-                );
-                return None;
+        let (lo, hi) = crate::mesh_io::bounds(meshes.iter().map(|m| &m.0));
+        for (mesh, _, _) in &mut meshes {
+            match crate::mesh_io::planar_uvs(mesh, pu.get_ref(), lo, hi) {
+                Some(uv) => {
+                    let with_uvs = Mesh::new(
+                        mesh.positions.clone(),
+                        mesh.normals.clone(),
+                        Some(uv),
+                        mesh.indices.clone(),
+                    );
+                    *mesh = cx.ok(with_uvs, pu, &k("planar_uv"))?;
+                }
+                None => {
+                    cx.err_help(
+                        pu,
+                        &k("planar_uv"),
+                        format!("unknown projection `{}`", pu.get_ref()),
+                        "one of `xy`, `xz`, `yz`",
+                    );
+                    return None;
+                }
             }
         }
     }
-    if woven && mesh.uvs.is_none() {
-        let span = match &d.kind {
-            ShapeKind::Obj(o) => o.path.as_ref().map_or(s.span(), |p| p.span()),
-            _ => s.span(),
-        };
-        cx.diags.push(
-            cx.src
-                .at(span, k("path"), "a woven material needs texture coordinates, and this mesh has none")
-                .with_help("add UVs to the OBJ file, or set `planar_uv = \"xy\"` (or \"xz\", \"yz\") on the shape"),
-        );
-        return None;
+    let table = match &d.kind {
+        ShapeKind::Obj(o) => o.materials.as_ref(),
+        _ => None,
+    };
+    let path_span = match &d.kind {
+        ShapeKind::Obj(o) => o.path.as_ref().map_or(s.span(), |p| p.span()),
+        _ => s.span(),
+    };
+    let file = match &d.kind {
+        ShapeKind::Obj(o) => o.path.as_ref().map(|p| p.get_ref().clone()),
+        _ => None,
+    };
+    if let Some(t) = table {
+        // A `materials` entry naming a `usemtl` the file does not use is a typo.
+        let used: Vec<&str> = meshes.iter().filter_map(|m| m.1.as_deref()).collect();
+        for (name, v) in t.get_ref() {
+            if !used.contains(&name.as_str()) {
+                let mut listed = used.clone();
+                listed.sort_unstable();
+                listed.dedup();
+                cx.err_help(
+                    v,
+                    &format!("{}.{name}", k("materials")),
+                    format!("the OBJ file uses no material named `{name}`"),
+                    if listed.is_empty() {
+                        "the file has no `usemtl` lines".to_string()
+                    } else {
+                        format!("its `usemtl` names: {}", listed.join(", "))
+                    },
+                );
+            }
+        }
     }
-    Some(mesh)
+    let mut out = Vec::with_capacity(meshes.len());
+    let mut ok = true;
+    for (mesh, usemtl, label) in meshes {
+        let (material, mkey) = match (table, &usemtl) {
+            (Some(t), Some(u)) => match t.get_ref().get(u) {
+                Some(v) => (v.clone(), format!("{}.{u}", k("materials"))),
+                None => {
+                    let mut names: Vec<&str> = t.get_ref().keys().map(String::as_str).collect();
+                    names.sort_unstable();
+                    cx.err_help(
+                        t,
+                        &k("materials"),
+                        format!(
+                            "the OBJ material `{u}` ({label} of {}) is not mapped",
+                            file.as_deref().unwrap_or("the file")
+                        ),
+                        format!(
+                            "add `{u} = \"<material>\"` to `materials` (it maps: {})",
+                            names.join(", ")
+                        ),
+                    );
+                    ok = false;
+                    continue;
+                }
+            },
+            _ => match &d.common.material {
+                Some(m) => (m.clone(), k("material")),
+                None if table.is_some() => {
+                    cx.err_help(
+                        s,
+                        key,
+                        format!(
+                            "{label} of {} has no `usemtl` and the shape has no `material`",
+                            file.as_deref().unwrap_or("the file")
+                        ),
+                        "set `material`: it is the material of faces without `usemtl`",
+                    );
+                    ok = false;
+                    continue;
+                }
+                None => {
+                    cx.err(s, key, "the shape has no `material`");
+                    return None;
+                }
+            },
+        };
+        if woven_names.contains(&material.get_ref().as_str()) && mesh.uvs.is_none() {
+            let what = match &file {
+                Some(f) if label.is_empty() => format!("{f} has no texture coordinates"),
+                Some(f) => {
+                    format!("{label} of {f} has no texture coordinates (every face needs `vt`)")
+                }
+                None => "this mesh has no texture coordinates".into(),
+            };
+            cx.diags.push(
+                cx.src
+                    .at(path_span.clone(), k("path"), format!("the woven material `{}` needs UVs: {what}", material.get_ref()))
+                    .with_help("add UVs to the OBJ file, or set `planar_uv = \"xy\"` (or \"xz\", \"yz\") on the shape"),
+            );
+            ok = false;
+            continue;
+        }
+        out.push(ShapePart {
+            mesh,
+            material,
+            key: mkey,
+        });
+    }
+    ok.then_some(out)
 }
 
 pub(super) fn transform(cx: &mut Cx<'_>, d: &InstanceDesc, key: &str) -> Option<Affine3A> {

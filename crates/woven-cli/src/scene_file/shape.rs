@@ -46,6 +46,8 @@ descs! {
     pub struct ObjDesc {
         /// OBJ path.
         pub path: Opt<String>,
+        /// The OBJ's `usemtl` names mapped to scene material names.
+        pub materials: Opt<std::collections::BTreeMap<String, toml::Spanned<String>>>,
     }
 
     /// `kind = "rectangle"`.

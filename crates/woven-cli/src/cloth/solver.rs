@@ -1,0 +1,453 @@
+//! Extended position-based dynamics (XPBD) with small steps: each frame is cut into substeps,
+//! each substep predicts positions under gravity and projects every constraint once
+//! (Gauss-Seidel, in a fixed order, on one thread), so a run is the same on every machine
+//! that rounds the same way.
+//!
+//! Constraints: stretch (every triangle edge, inextensible), bending (particles two apart
+//! along a yarn, compliant), pins (moved along a path, then held), tethers (a particle stays
+//! within its rest distance of a pinned particle: long-range attachments that keep a hanging
+//! cloth from stretching), an optional enclosed volume (an inflated cushion), cloth-cloth
+//! contact and the support (with friction).
+//!
+//! Settle criterion: after the pins have reached their places, the cloth is settled when the
+//! fastest particle moves slower than [`Params::settle_speed`] over each of
+//! [`Params::settle_frames`] consecutive frames.
+
+use glam::DVec3;
+
+use super::piece::Piece;
+use super::self_contact::candidate_pairs;
+use super::support::Support;
+
+/// Simulation parameters.
+#[derive(Clone, Debug)]
+pub struct Params {
+    /// Gravity (m/s²).
+    pub gravity: DVec3,
+    /// Frame length (s): contacts are searched and the settle criterion is checked per frame.
+    pub frame: f64,
+    /// Substeps per frame.
+    pub substeps: u32,
+    /// Velocity damping (1/s).
+    pub damping: f64,
+    /// Bending compliance (m/N; 0 is rigid).
+    pub bend_compliance: f64,
+    /// Cloth thickness (m): the mid-surface keeps half of it from the support.
+    pub thickness: f64,
+    /// Distance kept between particles of different parts of the cloth (m).
+    pub contact: f64,
+    /// Particles closer than this at rest are neighbours, never contacts (m).
+    pub contact_exclude: f64,
+    /// Coulomb friction coefficient against the support.
+    pub friction: f64,
+    /// Time the pins take to reach their places (s).
+    pub gather_time: f64,
+    /// Settled: the fastest particle is slower than this (m/s) ...
+    pub settle_speed: f64,
+    /// ... over this many consecutive frames.
+    pub settle_frames: u32,
+    /// Give up (an error) after this much simulated time (s).
+    pub max_time: f64,
+}
+
+impl Default for Params {
+    fn default() -> Self {
+        Params {
+            gravity: DVec3::new(0.0, 0.0, -9.81),
+            frame: 1.0 / 60.0,
+            substeps: 16,
+            damping: 2.0,
+            bend_compliance: 2e-4,
+            thickness: 0.003,
+            contact: 0.008,
+            contact_exclude: 0.06,
+            friction: 0.5,
+            gather_time: 0.0,
+            settle_speed: 2e-3,
+            settle_frames: 30,
+            max_time: 40.0,
+        }
+    }
+}
+
+/// A particle held in place: it moves from `from` to `to` during the gathering time
+/// (smoothstep in time), then stays at `to`.
+#[derive(Clone, Copy, Debug)]
+pub struct Pin {
+    /// The particle.
+    pub particle: u32,
+    /// Start.
+    pub from: DVec3,
+    /// End.
+    pub to: DVec3,
+}
+
+/// `particle` stays within `max` of the pinned particle `anchor`.
+#[derive(Clone, Copy, Debug)]
+pub struct Tether {
+    /// The free particle.
+    pub particle: u32,
+    /// The pinned particle.
+    pub anchor: u32,
+    /// Its rest distance along the cloth (m).
+    pub max: f64,
+}
+
+/// The closed surface of `triangles` (particle indices, outward) is filled from its initial
+/// volume to `target` during the gathering time, then keeps it.
+#[derive(Clone, Debug)]
+pub struct Volume {
+    /// Triangles of particles.
+    pub triangles: Vec<[u32; 3]>,
+    /// Volume (m³).
+    pub target: f64,
+}
+
+/// A cloth to simulate.
+#[derive(Clone, Debug)]
+pub struct Setup {
+    /// Its topology and rest state.
+    pub piece: Piece,
+    /// Initial particle positions.
+    pub start: Vec<DVec3>,
+    /// Pins.
+    pub pins: Vec<Pin>,
+    /// Tethers.
+    pub tethers: Vec<Tether>,
+    /// What the cloth collides with.
+    pub support: Support,
+    /// An enclosed volume, if any.
+    pub volume: Option<Volume>,
+    /// Parameters.
+    pub params: Params,
+}
+
+/// The settled state.
+#[derive(Clone, Debug)]
+pub struct Settled {
+    /// Particle positions.
+    pub positions: Vec<DVec3>,
+    /// Simulated time (s).
+    pub time: f64,
+    /// Speed of the fastest particle over the last frame (m/s).
+    pub max_speed: f64,
+}
+
+fn smoothstep(t: f64) -> f64 {
+    let t = t.clamp(0.0, 1.0);
+    t * t * (3.0 - 2.0 * t)
+}
+
+/// Run the simulation until the cloth settles; an error if it has not by `max_time`.
+pub fn settle(s: &Setup) -> Result<Settled, String> {
+    let mut prm = s.params.clone();
+    let env = |k: &str| std::env::var(k).ok().and_then(|v| v.parse::<f64>().ok());
+    if let Some(v) = env("CLOTH_BEND") {
+        prm.bend_compliance = v;
+    }
+    if let Some(v) = env("CLOTH_CONTACT") {
+        prm.contact *= v;
+    }
+    if let Some(v) = env("CLOTH_SUB") {
+        prm.substeps = v as u32;
+    }
+    if let Some(v) = env("CLOTH_DAMP") {
+        prm.damping = v;
+    }
+    if let Some(v) = env("CLOTH_TMAX") {
+        prm.max_time = v;
+    }
+    let prm = &prm;
+    let n = s.piece.particles;
+    let mut x = s.start.clone();
+    let mut v = vec![DVec3::ZERO; n];
+    let mut w = vec![1.0f64; n];
+    for p in &s.pins {
+        w[p.particle as usize] = 0.0;
+    }
+    let mut p = x.clone();
+    let h = prm.frame / f64::from(prm.substeps);
+    let damp = (-prm.damping * h).exp();
+    let bend_alpha = prm.bend_compliance / (h * h);
+    let offset = 0.5 * prm.thickness;
+    let mut t = 0.0;
+    let mut calm = 0;
+    let mut frame_start = x.clone();
+    let start_volume = s
+        .volume
+        .as_ref()
+        .map_or(0.0, |v| enclosed_volume(&x, &v.triangles));
+    loop {
+        let pairs = candidate_pairs(
+            &x,
+            &s.piece.material,
+            1.5 * prm.contact,
+            prm.contact_exclude,
+        );
+        for _ in 0..prm.substeps {
+            t += h;
+            let gather = if prm.gather_time > 0.0 {
+                smoothstep(t / prm.gather_time)
+            } else {
+                1.0
+            };
+            for i in 0..n {
+                if w[i] > 0.0 {
+                    v[i] = (v[i] + prm.gravity * h) * damp;
+                    p[i] = x[i] + v[i] * h;
+                }
+            }
+            for pin in &s.pins {
+                p[pin.particle as usize] = pin.from.lerp(pin.to, gather);
+            }
+            for e in &s.piece.edges {
+                distance(&mut p, &w, e.a, e.b, e.rest, 0.0);
+            }
+            for b in &s.piece.bends {
+                distance(&mut p, &w, b.a, b.b, b.rest, bend_alpha);
+            }
+            for th in &s.tethers {
+                let (i, a) = (th.particle as usize, th.anchor as usize);
+                let d = p[i] - p[a];
+                let len = d.length();
+                if len > th.max && w[i] > 0.0 {
+                    p[i] -= d * ((len - th.max) / len);
+                }
+            }
+            if let Some(vol) = &s.volume {
+                let target = start_volume + (vol.target - start_volume) * gather;
+                volume(&mut p, &w, &vol.triangles, target);
+            }
+            contacts(&mut p, &w, &pairs, prm.contact);
+            collide(&mut p, &x, &w, &s.support, offset, prm.friction);
+            for i in 0..n {
+                v[i] = (p[i] - x[i]) / h;
+                x[i] = p[i];
+            }
+        }
+        let max_speed = x
+            .iter()
+            .zip(&frame_start)
+            .zip(&w)
+            .filter(|(_, wi)| **wi > 0.0)
+            .map(|((a, b), _)| (*a - *b).length())
+            .fold(0.0, f64::max)
+            / prm.frame;
+        frame_start.clone_from(&x);
+        if t >= prm.gather_time && max_speed < prm.settle_speed {
+            calm += 1;
+            if calm >= prm.settle_frames {
+                relax(&mut x, &w, s, &pairs, offset);
+                return Ok(Settled {
+                    positions: x,
+                    time: t,
+                    max_speed,
+                });
+            }
+        } else {
+            calm = 0;
+        }
+        if std::env::var_os("CLOTH_TRACE").is_some() && ((t / prm.frame) as u64).is_multiple_of(30) {
+            eprintln!("t {t:.2} max_speed {max_speed:.5} pairs {}", pairs.len());
+        }
+        if t > prm.max_time {
+            if std::env::var_os("CLOTH_TRACE").is_some() {
+                return Ok(Settled {
+                    positions: x,
+                    time: t,
+                    max_speed,
+                });
+            }
+            return Err(format!(
+                "the cloth did not settle in {:.0} s of simulated time (fastest particle {:.4} m/s)",
+                prm.max_time, max_speed
+            ));
+        }
+    }
+}
+
+/// Iterations of the final relaxation.
+const RELAX_ITERATIONS: usize = 200;
+
+/// The settled state projected onto its constraints without dynamics: [`RELAX_ITERATIONS`]
+/// Gauss-Seidel sweeps of the stretch constraints, the cloth-cloth contacts and the support
+/// (no friction: nothing moves along it). This removes the stretch that one projection per
+/// substep leaves under load, as an inextensible fabric would.
+fn relax(x: &mut [DVec3], w: &[f64], s: &Setup, pairs: &[(u32, u32)], offset: f64) {
+    let still = x.to_vec();
+    for _ in 0..RELAX_ITERATIONS {
+        for e in &s.piece.edges {
+            distance(x, w, e.a, e.b, e.rest, 0.0);
+        }
+        contacts(x, w, pairs, s.params.contact);
+        collide(x, &still, w, &s.support, offset, 0.0);
+    }
+}
+
+/// Cloth-cloth contacts: pairs closer than `contact` are pushed apart (pinned particles do
+/// not move).
+fn contacts(p: &mut [DVec3], w: &[f64], pairs: &[(u32, u32)], contact: f64) {
+    for &(i, j) in pairs {
+        let (i, j) = (i as usize, j as usize);
+        let d = p[j] - p[i];
+        let len = d.length();
+        let ws = w[i] + w[j];
+        if len < contact && len > 1e-12 && ws > 0.0 {
+            let c = d * ((contact - len) / (len * ws));
+            p[i] -= c * w[i];
+            p[j] += c * w[j];
+        }
+    }
+}
+
+/// Particles closer to the support than `offset` are pushed out along its normal; Coulomb
+/// friction takes back the tangential motion since `x` (all of it while it is below `friction`
+/// times the push).
+fn collide(p: &mut [DVec3], x: &[DVec3], w: &[f64], support: &Support, offset: f64, friction: f64) {
+    if support.solids.is_empty() {
+        return;
+    }
+    for i in 0..p.len() {
+        if w[i] == 0.0 {
+            continue;
+        }
+        let d = support.distance(p[i]);
+        if d < offset {
+            let nrm = support.normal(p[i]);
+            let depth = offset - d;
+            p[i] += nrm * depth;
+            let moved = p[i] - x[i];
+            let tangential = moved - nrm * moved.dot(nrm);
+            let tl = tangential.length();
+            let stop = friction * depth;
+            if tl <= stop {
+                p[i] -= tangential;
+            } else {
+                p[i] -= tangential * (stop / tl);
+            }
+        }
+    }
+}
+
+/// XPBD distance constraint, one projection (compliance `alpha` already divided by h²).
+fn distance(p: &mut [DVec3], w: &[f64], a: u32, b: u32, rest: f64, alpha: f64) {
+    let (a, b) = (a as usize, b as usize);
+    let ws = w[a] + w[b];
+    if ws == 0.0 {
+        return;
+    }
+    let d = p[b] - p[a];
+    let len = d.length();
+    if len < 1e-12 {
+        return;
+    }
+    let c = len - rest;
+    let lambda = -c / (ws + alpha);
+    let g = d / len;
+    p[a] -= g * (lambda * w[a]);
+    p[b] += g * (lambda * w[b]);
+}
+
+/// Signed volume of a closed triangle surface (outward triangles give a positive volume).
+pub fn enclosed_volume(p: &[DVec3], triangles: &[[u32; 3]]) -> f64 {
+    triangles
+        .iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|i| p[i as usize]);
+            a.dot(b.cross(c))
+        })
+        .sum::<f64>()
+        / 6.0
+}
+
+/// The volume constraint, one projection (rigid).
+fn volume(p: &mut [DVec3], w: &[f64], triangles: &[[u32; 3]], target: f64) {
+    let c = enclosed_volume(p, triangles) - target;
+    let mut grad = vec![DVec3::ZERO; p.len()];
+    for t in triangles {
+        let [a, b, cc] = t.map(|i| i as usize);
+        grad[a] += p[b].cross(p[cc]) / 6.0;
+        grad[b] += p[cc].cross(p[a]) / 6.0;
+        grad[cc] += p[a].cross(p[b]) / 6.0;
+    }
+    let denom: f64 = grad
+        .iter()
+        .zip(w)
+        .map(|(g, wi)| wi * g.length_squared())
+        .sum();
+    if denom < 1e-30 {
+        return;
+    }
+    let s = -c / denom;
+    for (i, g) in grad.iter().enumerate() {
+        p[i] += *g * (s * w[i]);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::piece::grid;
+    use super::*;
+
+    #[test]
+    fn a_pinned_strip_hangs_straight_and_settles() {
+        // A 5 x 20 strip, pinned along its top row, starting horizontal: it swings down and
+        // settles hanging below the pins with its edges at rest length.
+        let piece = grid(5, 20, 0.02, 0.02, false);
+        let start: Vec<DVec3> = piece
+            .uvs
+            .iter()
+            .map(|uv| DVec3::new(uv.x, uv.y, 0.0))
+            .collect();
+        let pins = (0..5)
+            .map(|i| Pin {
+                particle: i,
+                from: start[i as usize],
+                to: start[i as usize],
+            })
+            .collect();
+        let s = Setup {
+            piece: piece.clone(),
+            start,
+            pins,
+            tethers: Vec::new(),
+            support: Support::default(),
+            volume: None,
+            params: Params::default(),
+        };
+        let out = settle(&s).unwrap();
+        assert!(out.max_speed < 2e-3);
+        let bottom = out.positions[19 * 5 + 2];
+        assert!(bottom.z < -0.36 && bottom.y.abs() < 0.02, "{bottom}");
+        for e in &piece.edges {
+            let l = (out.positions[e.a as usize] - out.positions[e.b as usize]).length();
+            assert!(
+                (l / e.rest - 1.0).abs() < 0.03,
+                "strain {}",
+                l / e.rest - 1.0
+            );
+        }
+    }
+
+    #[test]
+    fn volume_of_a_unit_cube() {
+        let p: Vec<DVec3> = (0..8)
+            .map(|i| DVec3::new((i & 1) as f64, ((i >> 1) & 1) as f64, (i >> 2) as f64))
+            .collect();
+        let tris = [
+            [0, 2, 1],
+            [1, 2, 3],
+            [4, 5, 6],
+            [5, 7, 6],
+            [0, 1, 4],
+            [1, 5, 4],
+            [2, 6, 3],
+            [3, 6, 7],
+            [0, 4, 2],
+            [2, 4, 6],
+            [1, 3, 5],
+            [3, 7, 5],
+        ];
+        assert!((enclosed_volume(&p, &tris) - 1.0).abs() < 1e-12);
+    }
+}
