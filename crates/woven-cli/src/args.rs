@@ -53,7 +53,7 @@ pub enum Command {
     Yarns(YarnsArgs),
     /// Simulate a piece of cloth until it settles and write it as OBJ with UVs and normals.
     #[command(after_help = "Examples:\n  woven cloth curtain -o curtain.obj\n  \
-        woven cloth drape -o tablecloth.obj --size 1.8x1.8 --spacing 0.025\n\n\
+        woven cloth tablecloth -o tablecloth.obj --size 1.8x1.8 --spacing 0.025\n\n\
         Units are metres, z up. UVs are rest material coordinates in metres (1 UV unit = 1 m of\n\
         fabric), so a woven material's `repeat` is its pattern repeats per metre. The same\n\
         command writes the same bytes every time.")]
@@ -162,11 +162,11 @@ pub struct ClothArgs {
     #[arg(short, long)]
     pub output: PathBuf,
     /// Rest size of the fabric `WxH` in metres (what W and H are depends on the shape; see the
-    /// OBJ header). Default: curtain 2x2, cushion 0.45x0.45, drape 1.5x1.5, seat 2.1x2.3,
+    /// OBJ header). Default: curtain 2x2, cushion 0.45x0.45, tablecloth 1.5x1.5, seat 2.1x2.3,
     /// skirt 1.2x0.6.
     #[arg(long, value_parser = parse_size_m)]
     pub size: Option<[f64; 2]>,
-    /// Particle spacing in metres (default: curtain 0.025, cushion 0.015, drape 0.02, seat
+    /// Particle spacing in metres (default: curtain 0.025, cushion 0.015, tablecloth 0.02, seat
     /// 0.03, skirt 0.02).
     #[arg(long)]
     pub spacing: Option<f64>,

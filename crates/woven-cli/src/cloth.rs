@@ -14,7 +14,6 @@
 pub mod acceptance;
 mod curtain;
 mod cushion;
-mod drape;
 pub mod obj_writer;
 pub mod piece;
 mod seat;
@@ -22,6 +21,7 @@ pub mod self_contact;
 mod skirt;
 pub mod solver;
 pub mod support;
+mod tablecloth;
 
 use glam::{DVec3, Vec2, Vec3};
 
@@ -38,7 +38,7 @@ pub enum Shape {
     /// A filled cushion: two panels sewn at their edges.
     Cushion,
     /// A square cloth draped over a round table.
-    Drape,
+    Tablecloth,
     /// A throw covering a sofa frame.
     Seat,
     /// A gathered skirt hanging from a waistband over the hips.
@@ -50,7 +50,7 @@ impl Shape {
     pub const ALL: [Shape; 5] = [
         Shape::Curtain,
         Shape::Cushion,
-        Shape::Drape,
+        Shape::Tablecloth,
         Shape::Seat,
         Shape::Skirt,
     ];
@@ -60,7 +60,7 @@ impl Shape {
         match self {
             Shape::Curtain => "curtain",
             Shape::Cushion => "cushion",
-            Shape::Drape => "drape",
+            Shape::Tablecloth => "tablecloth",
             Shape::Seat => "seat",
             Shape::Skirt => "skirt",
         }
@@ -71,7 +71,7 @@ impl Shape {
         match self {
             Shape::Curtain => ([2.0, 2.0], 0.025),
             Shape::Cushion => ([0.45, 0.45], 0.015),
-            Shape::Drape => ([1.5, 1.5], 0.02),
+            Shape::Tablecloth => ([1.5, 1.5], 0.02),
             Shape::Seat => ([2.1, 2.3], 0.03),
             Shape::Skirt => ([1.2, 0.6], 0.02),
         }
@@ -88,7 +88,7 @@ impl Shape {
                 "size = panel width x height; centred at the origin, front facing +z; u along x, \
                  v along y, the back panel mirrors the front's UVs"
             }
-            Shape::Drape => {
+            Shape::Tablecloth => {
                 "size = cloth width x height; over a round table (top at z = 0.75, radius 0.45) \
                  on the z axis; u, v along the cloth's sides, faces up"
             }
@@ -130,7 +130,7 @@ pub fn setup(shape: Shape, size: [f64; 2], spacing: f64) -> Result<Setup, String
     Ok(match shape {
         Shape::Curtain => curtain::setup(size, spacing),
         Shape::Cushion => cushion::setup(size, spacing),
-        Shape::Drape => drape::setup(size, spacing),
+        Shape::Tablecloth => tablecloth::setup(size, spacing),
         Shape::Seat => seat::setup(size, spacing),
         Shape::Skirt => skirt::setup(size, spacing),
     })
@@ -140,7 +140,7 @@ pub fn setup(shape: Shape, size: [f64; 2], spacing: f64) -> Result<Setup, String
 pub fn support(shape: Shape) -> Support {
     match shape {
         Shape::Curtain | Shape::Cushion => Support::default(),
-        Shape::Drape => drape::table(),
+        Shape::Tablecloth => tablecloth::table(),
         Shape::Seat => seat::frame(),
         Shape::Skirt => skirt::body(),
     }

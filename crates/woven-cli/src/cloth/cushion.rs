@@ -14,7 +14,7 @@ use super::solver::{Params, Setup, Volume};
 use super::support::Support;
 
 /// Filling, as a fraction of the bound.
-const FILL: f64 = 0.55;
+const FILL: f64 = 0.75;
 
 pub(super) fn setup(size: [f64; 2], spacing: f64) -> Setup {
     let cols = (size[0] / spacing).round() as usize + 1;

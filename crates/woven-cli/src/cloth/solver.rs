@@ -28,6 +28,8 @@ pub struct Params {
     pub frame: f64,
     /// Substeps per frame.
     pub substeps: u32,
+    /// Gauss-Seidel sweeps of the stretch constraints per substep.
+    pub iterations: u32,
     /// Velocity damping (1/s).
     pub damping: f64,
     /// Bending compliance (m/N; 0 is rigid).
@@ -56,6 +58,7 @@ impl Default for Params {
             gravity: DVec3::new(0.0, 0.0, -9.81),
             frame: 1.0 / 60.0,
             substeps: 16,
+            iterations: 4,
             damping: 2.0,
             bend_compliance: 2e-4,
             thickness: 0.003,
@@ -140,24 +143,7 @@ fn smoothstep(t: f64) -> f64 {
 
 /// Run the simulation until the cloth settles; an error if it has not by `max_time`.
 pub fn settle(s: &Setup) -> Result<Settled, String> {
-    let mut prm = s.params.clone();
-    let env = |k: &str| std::env::var(k).ok().and_then(|v| v.parse::<f64>().ok());
-    if let Some(v) = env("CLOTH_BEND") {
-        prm.bend_compliance = v;
-    }
-    if let Some(v) = env("CLOTH_CONTACT") {
-        prm.contact *= v;
-    }
-    if let Some(v) = env("CLOTH_SUB") {
-        prm.substeps = v as u32;
-    }
-    if let Some(v) = env("CLOTH_DAMP") {
-        prm.damping = v;
-    }
-    if let Some(v) = env("CLOTH_TMAX") {
-        prm.max_time = v;
-    }
-    let prm = &prm;
+    let prm = &s.params;
     let n = s.piece.particles;
     let mut x = s.start.clone();
     let mut v = vec![DVec3::ZERO; n];
@@ -200,8 +186,10 @@ pub fn settle(s: &Setup) -> Result<Settled, String> {
             for pin in &s.pins {
                 p[pin.particle as usize] = pin.from.lerp(pin.to, gather);
             }
-            for e in &s.piece.edges {
-                distance(&mut p, &w, e.a, e.b, e.rest, 0.0);
+            for _ in 0..prm.iterations {
+                for e in &s.piece.edges {
+                    distance(&mut p, &w, e.a, e.b, e.rest, 0.0);
+                }
             }
             for b in &s.piece.bends {
                 distance(&mut p, &w, b.a, b.b, b.rest, bend_alpha);
@@ -247,17 +235,7 @@ pub fn settle(s: &Setup) -> Result<Settled, String> {
         } else {
             calm = 0;
         }
-        if std::env::var_os("CLOTH_TRACE").is_some() && ((t / prm.frame) as u64).is_multiple_of(30) {
-            eprintln!("t {t:.2} max_speed {max_speed:.5} pairs {}", pairs.len());
-        }
         if t > prm.max_time {
-            if std::env::var_os("CLOTH_TRACE").is_some() {
-                return Ok(Settled {
-                    positions: x,
-                    time: t,
-                    max_speed,
-                });
-            }
             return Err(format!(
                 "the cloth did not settle in {:.0} s of simulated time (fastest particle {:.4} m/s)",
                 prm.max_time, max_speed
@@ -270,17 +248,18 @@ pub fn settle(s: &Setup) -> Result<Settled, String> {
 const RELAX_ITERATIONS: usize = 200;
 
 /// The settled state projected onto its constraints without dynamics: [`RELAX_ITERATIONS`]
-/// Gauss-Seidel sweeps of the stretch constraints, the cloth-cloth contacts and the support
-/// (no friction: nothing moves along it). This removes the stretch that one projection per
-/// substep leaves under load, as an inextensible fabric would.
+/// Gauss-Seidel sweeps of the cloth-cloth contacts, the support (no friction: nothing moves
+/// along it) and then the stretch constraints. This removes the strain that a few projections
+/// per substep leave under load, as an inextensible fabric would; the support may then be
+/// entered by a fraction of a millimetre (the acceptance bounds it by the cloth's thickness).
 fn relax(x: &mut [DVec3], w: &[f64], s: &Setup, pairs: &[(u32, u32)], offset: f64) {
     let still = x.to_vec();
     for _ in 0..RELAX_ITERATIONS {
+        contacts(x, w, pairs, s.params.contact);
+        collide(x, &still, w, &s.support, offset, 0.0);
         for e in &s.piece.edges {
             distance(x, w, e.a, e.b, e.rest, 0.0);
         }
-        contacts(x, w, pairs, s.params.contact);
-        collide(x, &still, w, &s.support, offset, 0.0);
     }
 }
 

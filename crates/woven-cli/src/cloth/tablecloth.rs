@@ -20,19 +20,20 @@ const TURN: f64 = 12.0;
 /// Offset of the cloth's centre from the table's axis (m).
 const OFFSET: DVec2 = DVec2::new(0.03, -0.02);
 
-/// The table: a round top 4 cm thick with a rounded rim, on a central column, on the floor.
+/// The table: a round top 6 cm thick with a rim rounded to 3 cm, on a central column (its rounded top
+/// below the top's underside), on the floor.
 pub(super) fn table() -> Support {
     Support {
         solids: vec![
             Solid::RoundedCylinder {
-                centre: DVec3::new(0.0, 0.0, TABLE_TOP - 0.02),
+                centre: DVec3::new(0.0, 0.0, TABLE_TOP - 0.03),
                 radius: TABLE_RADIUS,
-                half_height: 0.02,
-                round: 0.02,
+                half_height: 0.03,
+                round: 0.03,
             },
             Solid::Capsule {
                 a: DVec3::ZERO,
-                b: DVec3::new(0.0, 0.0, TABLE_TOP - 0.02),
+                b: DVec3::new(0.0, 0.0, TABLE_TOP - 0.12),
                 radius: 0.05,
             },
             Solid::Floor { height: 0.0 },

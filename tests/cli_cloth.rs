@@ -1,0 +1,78 @@
+//! The committed cloth meshes (`assets/meshes/*.obj`, made by `woven cloth`) meet their
+//! acceptance: edge strain against the rest lengths (the UV lengths) at most 3 %, no two
+//! non-adjacent triangles intersecting, the support entered by less than the cloth's
+//! thickness, a triangle count between a few thousand and 30 000, smooth unit normals on the
+//! front side, UVs in physical proportion, files under 1.5 MB. The meshes are read from the
+//! files; only the smallest (the cushion) is simulated again, and its bytes must be the
+//! committed ones (the simulation is deterministic).
+
+mod common;
+
+use common::repo;
+use woven_cli::cloth::{Shape, acceptance, generate, setup, support};
+use woven_cli::mesh_io::load_obj;
+
+fn file(shape: Shape) -> String {
+    format!("assets/meshes/{}.obj", shape.name())
+}
+
+#[test]
+fn every_committed_cloth_meets_its_acceptance() {
+    for shape in Shape::ALL {
+        let path = repo(&file(shape));
+        let bytes = std::fs::metadata(&path)
+            .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+            .len();
+        assert!(bytes < 1_500_000, "{}: {bytes} bytes", shape.name());
+        let m = load_obj(&path).unwrap();
+        let name = shape.name();
+        let tris = m.triangle_count();
+        assert!((2000..=30_000).contains(&tris), "{name}: {tris} triangles");
+        let uvs = m.uvs.as_ref().expect("UVs");
+        let strain = acceptance::max_strain(&m.positions, uvs, &m.indices);
+        assert!(strain <= 0.03, "{name}: max edge strain {strain}");
+        let hits = acceptance::self_intersections(&m.positions, &m.indices);
+        assert!(
+            hits.is_empty(),
+            "{name}: {} intersecting triangle pairs",
+            hits.len()
+        );
+        let (size, spacing) = shape.defaults();
+        let thickness = setup(shape, size, spacing).unwrap().params.thickness;
+        let depth = acceptance::max_penetration(&m.positions, &m.indices, &support(shape));
+        assert!(depth < thickness, "{name}: {depth} m into the support");
+        // Normals: unit, and on the side the triangles face.
+        let n = m.normals.as_ref().expect("normals");
+        assert!(n.iter().all(|v| (v.length() - 1.0).abs() < 1e-3), "{name}");
+        let against = m
+            .indices
+            .iter()
+            .filter(|t| {
+                let [a, b, c] = t.map(|i| m.positions[i as usize]);
+                let face = (b - a).cross(c - a);
+                t.iter().any(|&i| n[i as usize].dot(face) <= 0.0)
+            })
+            .count();
+        assert!(
+            against * 1000 < tris,
+            "{name}: {against} triangles against their normals"
+        );
+        // UVs in metres of fabric: |dP/du| and |dP/dv| are 1 on average.
+        let mean = |v: &[glam::Vec3]| v.iter().map(|d| d.length()).sum::<f32>() / v.len() as f32;
+        for (what, d) in [("dP/du", &m.dpdu), ("dP/dv", &m.dpdv)] {
+            let l = mean(d);
+            assert!((l - 1.0).abs() < 0.03, "{name}: mean |{what}| = {l}");
+        }
+    }
+}
+
+#[test]
+fn the_cushion_regenerates_to_the_same_bytes() {
+    let (size, spacing) = Shape::Cushion.defaults();
+    let g = generate(Shape::Cushion, size, spacing).unwrap();
+    let committed = std::fs::read_to_string(repo(&file(Shape::Cushion))).unwrap();
+    assert!(
+        g.obj == committed,
+        "assets/meshes/cushion.obj differs from `woven cloth cushion -o cushion.obj`"
+    );
+}
