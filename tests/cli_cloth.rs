@@ -2,7 +2,7 @@
 //! acceptance: edge strain against the rest lengths (the UV lengths) at most 3 %, no two
 //! non-adjacent triangles intersecting, the support entered by less than the cloth's
 //! thickness, a triangle count between a few thousand and 30 000, smooth unit normals on the
-//! front side, UVs in physical proportion, files under 1.5 MB. The meshes are read from the
+//! front side, UVs in physical proportion (`|dP/du| = |dP/dv| = 1`: metres of fabric), files under 1.5 MB. The meshes are read from the
 //! files; only the smallest (the cushion) is simulated again, and its bytes must be the
 //! committed ones (the simulation is deterministic).
 
@@ -57,12 +57,30 @@ fn every_committed_cloth_meets_its_acceptance() {
             against * 1000 < tris,
             "{name}: {against} triangles against their normals"
         );
-        // UVs in metres of fabric: |dP/du| and |dP/dv| are 1 on average.
-        let mean = |v: &[glam::Vec3]| v.iter().map(|d| d.length()).sum::<f32>() / v.len() as f32;
-        for (what, d) in [("dP/du", &m.dpdu), ("dP/dv", &m.dpdv)] {
-            let l = mean(d);
-            assert!((l - 1.0).abs() < 0.03, "{name}: mean |{what}| = {l}");
+        // UVs in metres of fabric: per triangle, |dP/du| and |dP/dv| are 1 (area-weighted
+        // mean within 1 %, every triangle within 5 %).
+        let (mut sum, mut area) = (glam::DVec2::ZERO, 0.0);
+        for t in &m.indices {
+            let [a, b, c] = t.map(|i| m.positions[i as usize].as_dvec3());
+            let [ta, tb, tc] = t.map(|i| uvs[i as usize].as_dvec2());
+            let (e1, e2, d1, d2) = (b - a, c - a, tb - ta, tc - ta);
+            let det = d1.perp_dot(d2);
+            let dpdu = (e1 * d2.y - e2 * d1.y) / det;
+            let dpdv = (e2 * d1.x - e1 * d2.x) / det;
+            let j = glam::DVec2::new(dpdu.length(), dpdv.length());
+            assert!(
+                (j - 1.0).abs().max_element() < 0.05,
+                "{name}: |dP/du|, |dP/dv| = {j}"
+            );
+            let w = 0.5 * e1.cross(e2).length();
+            sum += j * w;
+            area += w;
         }
+        let mean = sum / area;
+        assert!(
+            (mean - 1.0).abs().max_element() < 0.01,
+            "{name}: mean {mean}"
+        );
     }
 }
 

@@ -162,7 +162,7 @@ pub struct ClothArgs {
     #[arg(short, long)]
     pub output: PathBuf,
     /// Rest size of the fabric `WxH` in metres (what W and H are depends on the shape; see the
-    /// OBJ header). Default: curtain 2x2, cushion 0.45x0.45, tablecloth 1.5x1.5, seat 2.1x2.3,
+    /// OBJ header). Default: curtain 2x2, cushion 0.45x0.45, tablecloth 1.5x1.5, seat 2.1x2.0,
     /// skirt 1.2x0.6.
     #[arg(long, value_parser = parse_size_m)]
     pub size: Option<[f64; 2]>,

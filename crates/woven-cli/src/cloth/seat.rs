@@ -46,8 +46,8 @@ pub(super) fn setup(size: [f64; 2], spacing: f64) -> Setup {
         support: frame(),
         volume: None,
         params: Params {
-            thickness: 0.004,
-            contact: 0.6 * spacing,
+            thickness: 0.006,
+            contact: 0.4 * spacing,
             contact_exclude: 3.0 * spacing,
             friction: 0.7,
             ..Params::default()

@@ -244,12 +244,18 @@ pub fn settle(s: &Setup) -> Result<Settled, String> {
     }
 }
 
-/// Iterations of the final relaxation.
+/// Rounds of the final relaxation.
 const RELAX_ITERATIONS: usize = 200;
+/// Stretch sweeps per round of the final relaxation.
+const RELAX_STRETCH_SWEEPS: usize = 16;
+/// Stretch sweeps closing the final relaxation (the support may be entered by a fraction of
+/// a millimetre where the cloth wraps a tight edge).
+const FINAL_STRETCH_SWEEPS: usize = 64;
 
 /// The settled state projected onto its constraints without dynamics: [`RELAX_ITERATIONS`]
-/// Gauss-Seidel sweeps of the cloth-cloth contacts, the support (no friction: nothing moves
-/// along it) and then the stretch constraints. This removes the strain that a few projections
+/// times a Gauss-Seidel sweep of the cloth-cloth contacts and of the support (no friction:
+/// nothing moves along it), then [`RELAX_STRETCH_SWEEPS`] sweeps of the stretch constraints;
+/// then [`FINAL_STRETCH_SWEEPS`] sweeps of stretch alone. This removes the strain that a few projections
 /// per substep leave under load, as an inextensible fabric would; the support may then be
 /// entered by a fraction of a millimetre (the acceptance bounds it by the cloth's thickness).
 fn relax(x: &mut [DVec3], w: &[f64], s: &Setup, pairs: &[(u32, u32)], offset: f64) {
@@ -257,6 +263,14 @@ fn relax(x: &mut [DVec3], w: &[f64], s: &Setup, pairs: &[(u32, u32)], offset: f6
     for _ in 0..RELAX_ITERATIONS {
         contacts(x, w, pairs, s.params.contact);
         collide(x, &still, w, &s.support, offset, 0.0);
+        stretch_sweeps(x, w, s, RELAX_STRETCH_SWEEPS);
+    }
+    stretch_sweeps(x, w, s, FINAL_STRETCH_SWEEPS);
+}
+
+/// `n` Gauss-Seidel sweeps of the stretch constraints alone.
+fn stretch_sweeps(x: &mut [DVec3], w: &[f64], s: &Setup, n: usize) {
+    for _ in 0..n {
         for e in &s.piece.edges {
             distance(x, w, e.a, e.b, e.rest, 0.0);
         }

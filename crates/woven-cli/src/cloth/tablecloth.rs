@@ -64,7 +64,7 @@ pub(super) fn setup(size: [f64; 2], spacing: f64) -> Setup {
         volume: None,
         params: Params {
             thickness: 0.004,
-            contact: 0.4 * spacing,
+            contact: 0.3 * spacing,
             contact_exclude: 3.0 * spacing,
             friction: 0.6,
             ..Params::default()
