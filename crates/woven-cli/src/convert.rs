@@ -43,7 +43,7 @@ use environment::environment;
 use light::light;
 use material::material;
 use render::{output_options, render_settings};
-use shape::{shape_mesh, transform};
+use shape::{shape_parts, transform};
 use units::{metres_per_unit, scale_camera, scale_light, scale_transform};
 
 /// Command-line values that override the scene's `[render]` section.
@@ -284,38 +284,37 @@ pub fn convert(src: &SourceFile, desc: &SceneDesc, ov: &Overrides) -> Result<Loa
     for (i, s) in &desc.shapes {
         let key = format!("shape[{i}]");
         let sd = s.get_ref();
-        let Some(mname) = &sd.common.material else {
-            cx.err(s, &key, "the shape has no `material`");
-            continue;
-        };
-        let is_woven = woven_names.contains(&mname.get_ref().as_str());
-        let Some(mesh) = shape_mesh(&mut cx, s, &key, is_woven) else {
+        let Some(parts) = shape_parts(&mut cx, s, &key, &woven_names) else {
             continue;
         };
         let Some(xf) = transform(&mut cx, &sd.common, &key) else {
             continue;
         };
         let xf = scale_transform(xf, metres);
-        let Some(mesh) = fit_density(&mut cx, &mut woven, mname, mesh, &xf, &key) else {
-            continue;
-        };
-        match ids.get(mname.get_ref()) {
-            Some(&mid) => {
-                let id = b.add_mesh(mesh);
-                b.add_instance(id, mid, xf);
+        for part in parts {
+            let mname = &part.material;
+            let Some(mesh) = fit_density(&mut cx, &mut woven, mname, part.mesh, &xf, &part.key)
+            else {
+                continue;
+            };
+            match ids.get(mname.get_ref()) {
+                Some(&mid) => {
+                    let id = b.add_mesh(mesh);
+                    b.add_instance(id, mid, xf);
+                }
+                None if names.contains(&mname.get_ref().as_str())
+                    || desc.failed_materials.contains(mname.get_ref()) => {} // its own error was reported
+                None => cx.err_help(
+                    mname,
+                    &part.key,
+                    format!("no material named `{}`", mname.get_ref()),
+                    if names.is_empty() {
+                        "the scene defines no [material.<name>] sections".to_string()
+                    } else {
+                        suggest(mname.get_ref(), &names).replace("valid keys", "materials")
+                    },
+                ),
             }
-            None if names.contains(&mname.get_ref().as_str())
-                || desc.failed_materials.contains(mname.get_ref()) => {} // its own error was reported
-            None => cx.err_help(
-                mname,
-                &format!("{key}.material"),
-                format!("no material named `{}`", mname.get_ref()),
-                if names.is_empty() {
-                    "the scene defines no [material.<name>] sections".to_string()
-                } else {
-                    suggest(mname.get_ref(), &names).replace("valid keys", "materials")
-                },
-            ),
         }
     }
     if !cx.diags.is_empty() {
@@ -332,8 +331,9 @@ pub fn convert(src: &SourceFile, desc: &SceneDesc, ov: &Overrides) -> Result<Loa
     }
 }
 
-/// The mesh of shape `key`, its UVs fitted to the yarn spacing of its woven material `mname`
-/// when the material gives one (`density.rs`); the fit is recorded with the material.
+/// The mesh of a shape's part (its material's key `key`), its UVs fitted to the yarn spacing of
+/// its woven material `mname` when the material gives one (`density.rs`); the fit is recorded
+/// with the material.
 fn fit_density(
     cx: &mut Cx<'_>,
     woven: &mut [WovenEntry],
@@ -355,7 +355,7 @@ fn fit_density(
             Some(mesh)
         }
         Err(e) => {
-            cx.err(mname, &format!("{key}.material"), e);
+            cx.err(mname, key, e);
             None
         }
     }
