@@ -245,7 +245,10 @@ fn validate_reports_the_fit_and_the_stretch_of_a_layout() {
     assert!(out.contains("yarn spacing: warp 50.0000 mm"), "{out}");
     assert!(out.contains("the UV layout is stretched"), "{out}");
     // |dP/dU| is 4 on the left half and 4/3 on the right; mean 8/3: 1.50x and 0.50x.
-    assert!(out.contains("0.50x to 1.50x the specified"), "{out}");
+    assert!(
+        out.contains("weft spacing 0.50x to 1.50x the specified"),
+        "{out}"
+    );
 }
 
 #[test]

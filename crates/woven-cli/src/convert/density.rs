@@ -44,21 +44,23 @@ pub struct ShapeFit {
 impl ShapeFit {
     /// One line for `woven validate`.
     pub fn describe(&self) -> String {
-        let uniform = |s: [f32; 2]| s[1] - s[0] < 0.01;
-        let mut line = format!(
-            "{}: repeat [{:.4}, {:.4}] per UV unit",
-            self.shape, self.repeat[0], self.repeat[1]
-        );
-        if uniform(self.stretch_u) && uniform(self.stretch_v) {
-            line.push_str(", the UV layout is uniform: the density holds everywhere");
+        let within = |s: [f32; 2], tol: f32| s[0] >= 1.0 - tol && s[1] <= 1.0 + tol;
+        let verdict = if within(self.stretch_u, 0.03) && within(self.stretch_v, 0.03) {
+            "the UV layout is uniform within 3 %"
         } else {
-            line.push_str(&format!(
-                "; the UV layout is stretched: the local weft spacing is {:.2}x to {:.2}x the \
-                 specified, the warp spacing {:.2}x to {:.2}x",
-                self.stretch_u[0], self.stretch_u[1], self.stretch_v[0], self.stretch_v[1]
-            ));
-        }
-        line
+            "the UV layout is stretched, so the yarn count varies over the shape"
+        };
+        format!(
+            "{}: repeat [{:.4}, {:.4}] per UV unit; local weft spacing {:.2}x to {:.2}x the \
+             specified, warp spacing {:.2}x to {:.2}x: {verdict}",
+            self.shape,
+            self.repeat[0],
+            self.repeat[1],
+            self.stretch_u[0],
+            self.stretch_u[1],
+            self.stretch_v[0],
+            self.stretch_v[1]
+        )
     }
 }
 
