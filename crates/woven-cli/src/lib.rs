@@ -24,6 +24,7 @@
 
 pub mod args;
 pub mod budget;
+pub mod cloth;
 pub mod commands;
 pub mod convert;
 pub mod diag;
@@ -35,6 +36,7 @@ pub mod outputs;
 pub mod part;
 pub mod scene_file;
 pub mod sha256;
+pub mod smooth_normals;
 pub mod term;
 pub mod user_error;
 pub mod weaves;
@@ -76,6 +78,7 @@ where
         args::Command::Pattern(a) => commands::pattern_cmd(a),
         args::Command::Yarns(a) => commands::yarns_cmd(a),
         args::Command::Merge(a) => merge::merge_cmd(a),
+        args::Command::Cloth(a) => commands::cloth_cmd(a),
     };
     let code = match result {
         Ok(()) => ExitCode::SUCCESS,
