@@ -367,17 +367,25 @@ pub fn read_grey_png(path: &Path) -> Result<(usize, usize, Vec<u8>)> {
 /// What [`read_exr`] returns: width, height, channels `(name, values)`, text attributes.
 pub type ExrContents = (usize, usize, Vec<(String, Vec<f32>)>, Vec<(String, String)>);
 
-/// Read back an EXR written by [`write_exr`]: size, channels (sorted by name) and the text
-/// attributes, with the lines of [`METADATA_ATTRIBUTE`] as `(key, value)` pairs.
-pub fn read_exr(path: &Path) -> Result<ExrContents> {
-    let img = read()
+/// An EXR as woven writes it: its first layer, every channel, every attribute.
+pub type ExrImage = exr::image::Image<exr::image::Layer<AnyChannels<FlatSamples>>>;
+
+/// Read the first layer of an EXR file, every channel and attribute (a render or a part).
+pub fn read_exr_image(path: &Path) -> Result<ExrImage> {
+    read()
         .no_deep_data()
         .largest_resolution_level()
         .all_channels()
         .first_valid_layer()
         .all_attributes()
         .from_file(path)
-        .with_context(|| format!("cannot read {}", path.display()))?;
+        .with_context(|| format!("cannot read {}", path.display()))
+}
+
+/// Read back an EXR written by [`write_exr`]: size, channels (sorted by name) and the text
+/// attributes, with the lines of [`METADATA_ATTRIBUTE`] as `(key, value)` pairs.
+pub fn read_exr(path: &Path) -> Result<ExrContents> {
+    let img = read_exr_image(path)?;
     let size = img.layer_data.size;
     let channels = img
         .layer_data

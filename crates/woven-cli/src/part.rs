@@ -27,7 +27,7 @@ use woven_render::film::{ExactSum, LIMBS};
 use woven_render::{Crop, Film, RenderSettings};
 
 use crate::convert::Parsed;
-use crate::image_io::{METADATA_ATTRIBUTE, OutputImage};
+use crate::image_io::{METADATA_ATTRIBUTE, OutputImage, read_exr_image};
 use crate::sha256::{self, Sha256};
 
 /// Header key of the scene hash.
@@ -215,14 +215,7 @@ pub struct PartFile {
 impl PartFile {
     /// Read a part (any EXR written by woven; the checks are the merge's).
     pub fn read(path: &Path) -> Result<PartFile> {
-        let img = read()
-            .no_deep_data()
-            .largest_resolution_level()
-            .all_channels()
-            .first_valid_layer()
-            .all_attributes()
-            .from_file(path)
-            .with_context(|| format!("cannot read {}", path.display()))?;
+        let img = read_exr_image(path)?;
         let dw = img.attributes.display_window;
         let pos = img.layer_data.attributes.layer_position;
         let size = img.layer_data.size;

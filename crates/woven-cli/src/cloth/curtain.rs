@@ -8,7 +8,7 @@
 
 use glam::DVec3;
 
-use super::piece::grid;
+use super::piece::{grid, sheet_dims};
 use super::solver::{Params, Pin, Setup, Tether};
 use super::support::Support;
 
@@ -22,9 +22,7 @@ const HOOK_OFFSET: f64 = 0.025;
 const HEM: f64 = 0.1;
 
 pub(super) fn setup(size: [f64; 2], spacing: f64) -> Setup {
-    let cols = (size[0] / spacing).round() as usize + 1;
-    let rows = (size[1] / spacing).round() as usize + 1;
-    let (du, dv) = (size[0] / (cols - 1) as f64, size[1] / (rows - 1) as f64);
+    let (cols, rows, du, dv) = sheet_dims(size, spacing);
     let piece = grid(cols, rows, du, dv, false);
     let top_z = size[1] + HEM;
     let start: Vec<DVec3> = (0..piece.particles)

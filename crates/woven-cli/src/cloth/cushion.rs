@@ -9,7 +9,7 @@
 
 use glam::DVec3;
 
-use super::piece::{Pair, Piece, edges_of, grid};
+use super::piece::{Pair, Piece, edges_of, grid, sheet_dims};
 use super::solver::{Params, Setup, Volume};
 use super::support::Support;
 
@@ -17,9 +17,7 @@ use super::support::Support;
 const FILL: f64 = 0.75;
 
 pub(super) fn setup(size: [f64; 2], spacing: f64) -> Setup {
-    let cols = (size[0] / spacing).round() as usize + 1;
-    let rows = (size[1] / spacing).round() as usize + 1;
-    let (du, dv) = (size[0] / (cols - 1) as f64, size[1] / (rows - 1) as f64);
+    let (cols, rows, du, dv) = sheet_dims(size, spacing);
     let front = grid(cols, rows, du, dv, false);
     // Back particles: the front's on the seam, new ones inside.
     let mut back_of = vec![0u32; front.particles];

@@ -38,6 +38,19 @@ pub struct Piece {
     pub material: Vec<DVec3>,
 }
 
+/// The particle grid of a flat piece of `size` (metres) at about `spacing`: `(cols, rows, du,
+/// dv)`, the counts rounded so that the spacings divide the size exactly.
+pub fn sheet_dims(size: [f64; 2], spacing: f64) -> (usize, usize, f64, f64) {
+    let cols = (size[0] / spacing).round() as usize + 1;
+    let rows = (size[1] / spacing).round() as usize + 1;
+    (
+        cols,
+        rows,
+        size[0] / (cols - 1) as f64,
+        size[1] / (rows - 1) as f64,
+    )
+}
+
 /// A grid of `cols x rows` particles spaced `du` along u and `dv` along v; `wrap` joins the
 /// last column to the first (a tube: the seam column is output twice, at u = 0 and at u = cols
 /// du). Quads are split along alternating diagonals, so the mesh has no preferred shear.

@@ -6,7 +6,7 @@
 
 use glam::DVec3;
 
-use super::piece::grid;
+use super::piece::{grid, sheet_dims};
 use super::solver::{Params, Setup};
 use super::support::{Solid, Support};
 
@@ -29,9 +29,7 @@ pub(super) fn frame() -> Support {
 }
 
 pub(super) fn setup(size: [f64; 2], spacing: f64) -> Setup {
-    let cols = (size[0] / spacing).round() as usize + 1;
-    let rows = (size[1] / spacing).round() as usize + 1;
-    let (du, dv) = (size[0] / (cols - 1) as f64, size[1] / (rows - 1) as f64);
+    let (cols, rows, du, dv) = sheet_dims(size, spacing);
     let piece = grid(cols, rows, du, dv, false);
     let start = piece
         .uvs
