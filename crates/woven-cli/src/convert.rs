@@ -349,7 +349,7 @@ fn fit_density(
         return Some(mesh);
     };
     let p = &entry.params.weave.pattern;
-    match density::fit(&mesh, xf, spacing, (p.width(), p.height()), key) {
+    match density::fit(mesh, xf, spacing, (p.width(), p.height()), key) {
         Ok((mesh, fit)) => {
             entry.fits.push(fit);
             Some(mesh)

@@ -58,12 +58,8 @@ pub(super) fn setup(size: [f64; 2], spacing: f64) -> Setup {
                 .min_by_key(|&&h| h.abs_diff(i))
                 .expect("a curtain has hooks");
             let anchor = top + h;
-            (k != anchor).then(|| Tether {
-                particle: k as u32,
-                anchor: anchor as u32,
-                max: ((h.abs_diff(i) as f64 * du).powi(2) + ((rows - 1 - j) as f64 * dv).powi(2))
-                    .sqrt(),
-            })
+            (k != anchor)
+                .then(|| Tether::across_grid(k, anchor, (h.abs_diff(i), rows - 1 - j), (du, dv)))
         })
         .collect();
     Setup {

@@ -80,11 +80,7 @@ pub(super) fn setup(size: [f64; 2], spacing: f64) -> Setup {
             let nearest = (i + STITCH_EVERY / 2) / STITCH_EVERY * STITCH_EVERY % cols;
             let anchor = top + nearest;
             let di = i.abs_diff(nearest).min(cols - i.abs_diff(nearest));
-            (k != anchor).then(|| Tether {
-                particle: k as u32,
-                anchor: anchor as u32,
-                max: ((di as f64 * du).powi(2) + ((rows - 1 - j) as f64 * dv).powi(2)).sqrt(),
-            })
+            (k != anchor).then(|| Tether::across_grid(k, anchor, (di, rows - 1 - j), (du, dv)))
         })
         .collect();
     Setup {

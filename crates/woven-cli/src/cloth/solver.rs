@@ -96,6 +96,23 @@ pub struct Tether {
     pub max: f64,
 }
 
+impl Tether {
+    /// A tether from `particle` to `anchor` of a grid spaced `du` × `dv`, `columns` and `rows`
+    /// apart: its rest distance is the straight line across the rest grid.
+    pub fn across_grid(
+        particle: usize,
+        anchor: usize,
+        (columns, rows): (usize, usize),
+        (du, dv): (f64, f64),
+    ) -> Tether {
+        Tether {
+            particle: particle as u32,
+            anchor: anchor as u32,
+            max: ((columns as f64 * du).powi(2) + (rows as f64 * dv).powi(2)).sqrt(),
+        }
+    }
+}
+
 /// The closed surface of `triangles` (particle indices, outward) is filled from its initial
 /// volume to `target` during the gathering time, then keeps it.
 #[derive(Clone, Debug)]

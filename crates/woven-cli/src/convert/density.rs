@@ -88,19 +88,19 @@ fn triangle_jacobian(mesh: &Mesh, xf: &Affine3A, t: usize) -> Option<(f32, f32, 
 /// `height` rows: the mesh with its UVs scaled, and the fit. An error when the mesh has no UVs
 /// or no triangle with a usable UV layout.
 pub(super) fn fit(
-    mesh: &Mesh,
+    mut mesh: Mesh,
     xf: &Affine3A,
     spacing: YarnSpacing,
     (width, height): (usize, usize),
     shape: &str,
 ) -> Result<(Mesh, ShapeFit), String> {
-    let Some(uvs) = &mesh.uvs else {
+    if mesh.uvs.is_none() {
         return Err(
             "a woven material with a `density` or `spacing` needs texture coordinates".into(),
         );
     };
     let tris: Vec<(f32, f32, f32)> = (0..mesh.indices.len())
-        .filter_map(|t| triangle_jacobian(mesh, xf, t))
+        .filter_map(|t| triangle_jacobian(&mesh, xf, t))
         .collect();
     let total: f64 = tris.iter().map(|t| t.2 as f64).sum();
     if tris.is_empty() || total <= 0.0 {
@@ -126,14 +126,13 @@ pub(super) fn fit(
         stretch_u: range(|t| t.0, ju),
         stretch_v: range(|t| t.1, jv),
     };
+    // Scaling U by `s` divides dP/dU by `s` (and the per-vertex averages of it with them):
+    // the mesh keeps its geometry and is not built again.
     let scale = Vec2::from_array(repeat);
-    let scaled: Vec<Vec2> = uvs.iter().map(|uv| *uv * scale).collect();
-    let mesh = Mesh::new(
-        mesh.positions.clone(),
-        mesh.normals.clone(),
-        Some(scaled),
-        mesh.indices.clone(),
-    )
-    .map_err(|e| e.to_string())?;
+    if let Some(uvs) = &mut mesh.uvs {
+        uvs.iter_mut().for_each(|uv| *uv *= scale);
+    }
+    mesh.dpdu.iter_mut().for_each(|d| *d /= scale.x);
+    mesh.dpdv.iter_mut().for_each(|d| *d /= scale.y);
     Ok((mesh, fit))
 }
