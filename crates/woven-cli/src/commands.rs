@@ -212,6 +212,9 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
     if loaded.scene.triangle_count() > 0 && !camera_sees_a_surface(&loaded.scene, &prep.settings) {
         note!("warning: {}: {CAMERA_SEES_NOTHING}", a.scene.display());
     }
+    for w in loaded.woven.iter().flat_map(|w| &w.warnings) {
+        note!("warning: {}: {w}", a.scene.display());
+    }
     let quiet = a.quiet || !std::io::stdout().is_terminal();
     let s = &prep.settings;
     let bar = if quiet {
@@ -416,8 +419,12 @@ pub fn validate_cmd(a: &ValidateArgs) -> Result<()> {
     if loaded.scene.triangle_count() > 0 && !camera_sees_a_surface(&loaded.scene, s) {
         say!("warning: {CAMERA_SEES_NOTHING}");
     }
+    for w in loaded.woven.iter().flat_map(|w| &w.warnings) {
+        say!("warning: {w}");
+    }
     for w in &loaded.woven {
         say!("material.{}:\n{}", w.name, indent(&w.report));
+        say!("{}", indent(&colour_report(&w.params)));
         if let Some(sp) = w.spacing {
             say!(
                 "  yarn spacing: warp {:.4} mm, weft {:.4} mm ({:.1} ends/cm, {:.1} picks/cm)",
@@ -432,6 +439,49 @@ pub fn validate_cmd(a: &ValidateArgs) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// Each family's colour at normal view: the reflectance, the range its body albedo can reach,
+/// the diffuse transmittance and the albedo (docs/model.md §10).
+fn colour_report(p: &woven_core::WovenParams) -> String {
+    use crate::convert::rgb;
+    use woven_core::YarnFamily;
+    let Ok(m) = woven_core::WovenMaterial::new(p.clone()) else {
+        return String::new();
+    };
+    let r = m.reflectance();
+    let mut out = Vec::new();
+    for (i, (fam, name, fp)) in [
+        (YarnFamily::Warp, "warp", &p.warp),
+        (YarnFamily::Weft, "weft", &p.weft),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let f = &r[i];
+        if f.coverage == 0.0 {
+            out.push(format!("{name}: not seen from the front at normal view"));
+            continue;
+        }
+        let albedo = m
+            .colour_fit(fam)
+            .map_or(fp.appearance.body_reflection, |c| c.albedo);
+        let asked = match m.colour_fit(fam) {
+            Some(c) if c.clamped => format!(" (colour {} out of range)", rgb(c.target)),
+            Some(_) => " (= colour)".to_string(),
+            None => String::new(),
+        };
+        out.push(format!(
+            "{name}: reflectance {}{asked}, reachable {} .. {}, transmittance {}, body albedo {}, {:.0} % of the front",
+            rgb(f.reflectance),
+            rgb(f.range[0]),
+            rgb(f.range[1]),
+            rgb(f.transmittance),
+            rgb(albedo),
+            100.0 * f.coverage
+        ));
+    }
+    out.join("\n")
 }
 
 fn indent(s: &str) -> String {

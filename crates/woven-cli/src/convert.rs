@@ -15,6 +15,7 @@ mod render;
 mod shape;
 mod units;
 mod woven;
+pub(crate) use woven::rgb;
 mod woven_params;
 
 use std::collections::HashMap;
@@ -82,6 +83,8 @@ pub struct WovenEntry {
     pub spacing: Option<YarnSpacing>,
     /// How each shape it covers was fitted to that spacing.
     pub fits: Vec<ShapeFit>,
+    /// Warnings about it (a colour brought into the reachable range).
+    pub warnings: Vec<String>,
 }
 
 /// A loaded, valid scene.

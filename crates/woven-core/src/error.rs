@@ -33,6 +33,16 @@ pub enum ParamError {
         /// The accepted range, in words (e.g. `"in (0, 1]"`).
         expected: &'static str,
     },
+    /// Two fields that set the same thing were both given (e.g. a family's `colour`, which
+    /// solves for the body albedos, and `body_reflection`, which sets one directly).
+    Conflict {
+        /// Yarn family whose parameters hold the fields; `None` for material-wide fields.
+        family: Option<YarnFamily>,
+        /// The first field.
+        field: &'static str,
+        /// The field it conflicts with.
+        with: &'static str,
+    },
     /// An iteration count of a parallax mode is outside `1..=64`.
     BadIterations {
         /// The count given.
@@ -65,6 +75,23 @@ impl fmt::Display for ParamError {
             ),
             ParamError::BadIterations { iters } => {
                 write!(f, "parallax iteration count {iters}: expected 1..=64")
+            }
+            ParamError::Conflict {
+                family,
+                field,
+                with,
+            } => {
+                let fam = match family {
+                    Some(YarnFamily::Warp) => "warp.",
+                    Some(YarnFamily::Weft) => "weft.",
+                    None => "",
+                };
+                write!(
+                    f,
+                    "{fam}{field} and {fam}{with} both given: give one (`colour` is a reflectance \
+                     the body albedos are solved for; `body_reflection` and \
+                     `body_transmission` set them directly)"
+                )
             }
         }
     }

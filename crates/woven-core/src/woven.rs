@@ -16,10 +16,12 @@
 //! Directions and `MeshPoint` vectors are in the mesh's local shading frame (`z` = shading
 //! normal). Nothing here allocates per call or uses `dyn`.
 
+pub(crate) mod colour;
 pub(crate) mod material;
 pub(crate) mod overrides;
 pub(crate) mod params;
 pub(crate) mod preset;
+pub(crate) mod reflectance;
 #[cfg(test)]
 mod tests;
 pub(crate) mod tints;

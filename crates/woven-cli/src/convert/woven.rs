@@ -4,7 +4,7 @@
 
 use glam::Vec3;
 use toml::Spanned;
-use woven_core::WeavePattern;
+use woven_core::{WeavePattern, YarnFamily};
 use woven_core::{
     FamilyOverrides, FamilyParams, Preset, WovenMaterial, WovenOverrides, WovenParams,
 };
@@ -31,22 +31,60 @@ pub(super) fn woven(
     let spacing = yarn_spacing(cx, m, d, key, metres);
     let (params, report) = params(cx, m, d, model, key)?;
     match WovenMaterial::new(params.clone()) {
-        Ok(built) => Some((
-            woven_to_render_material(built, &params),
-            WovenEntry {
-                name: name.get_ref().clone(),
-                params,
-                report,
-                spacing,
-                fits: Vec::new(),
-            },
-        )),
+        Ok(built) => {
+            let warnings = colour_warnings(&built, key);
+            Some((
+                woven_to_render_material(built, &params),
+                WovenEntry {
+                    name: name.get_ref().clone(),
+                    params,
+                    report,
+                    spacing,
+                    fits: Vec::new(),
+                    warnings,
+                },
+            ))
+        }
         Err(e) => {
             cx.err(m, key, format!("invalid woven material: {e}"));
             None
         }
     }
 }
+
+/// A warning for each family whose colour lay outside the reflectance its parameters can
+/// reach and was brought into that range (keeping its hue).
+fn colour_warnings(m: &WovenMaterial, key: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    for (fam, name) in [(YarnFamily::Warp, "warp"), (YarnFamily::Weft, "weft")] {
+        if let Some(f) = m.colour_fit(fam).filter(|f| f.clamped) {
+            out.push(format!(
+                "{key}.{name}.colour = {} is outside the reachable reflectance {} .. {} of this \
+                 material (see `woven validate`); rendering {} instead (same hue). A brighter \
+                 colour needs more body reflection: a lower `beta`, a higher `m_r` or higher \
+                 AO floors",
+                rgb(f.target),
+                rgb(f.range[0]),
+                rgb(f.range[1]),
+                rgb(f.reached)
+            ));
+        }
+    }
+    out
+}
+
+/// `[r, g, b]` with three decimals.
+pub(crate) fn rgb(c: Vec3) -> String {
+    format!("[{:.3}, {:.3}, {:.3}]", c.x, c.y, c.z)
+}
+
+/// The colour (a reflectance at normal view, woven-core's `FamilyParams::colour`) a family of
+/// a woven material without a preset gets when it is given neither `colour` nor raw body
+/// albedos: a brick-red warp and an oatmeal weft, inside the reachable range of the model's
+/// default lobe parameters on any pattern (`woven validate` prints it).
+pub const DEFAULT_WARP_COLOUR: [f32; 3] = [0.15, 0.045, 0.03];
+/// The weft's default colour (see [`DEFAULT_WARP_COLOUR`]).
+pub const DEFAULT_WEFT_COLOUR: [f32; 3] = [0.15, 0.13, 0.1];
 
 /// **The integration point**: the one place where a woven material is handed to the renderer.
 pub fn woven_to_render_material(material: WovenMaterial, _params: &WovenParams) -> Material {
@@ -195,7 +233,13 @@ fn params(
         }
     };
     let mut params = match &d.preset {
-        None => WovenParams::new(WeavePattern::plain(), tu, tv),
+        None => {
+            let mut p = WovenParams::new(WeavePattern::plain(), tu, tv);
+            p.warp.colour = Some(Vec3::from_array(DEFAULT_WARP_COLOUR));
+            p.weft.colour = Some(Vec3::from_array(DEFAULT_WEFT_COLOUR));
+            p
+        }
+        Some(p) if p.get_ref() == "paper" => WovenParams::preset(Preset::Paper, tu, tv),
         Some(p) => {
             let preset = match p.get_ref().as_str() {
                 "cotton_plain" => Some(Preset::CottonPlain),
@@ -263,6 +307,7 @@ fn wif_colours(
     if let Some((colour, t)) = wif_tints(colours) {
         family.appearance.body_reflection = colour;
         family.appearance.body_transmission = colour;
+        family.colour = None;
         *tints = t;
     }
 }
@@ -286,7 +331,8 @@ fn wif_tints(c: &[[f32; 3]]) -> Option<(Vec3, Vec<Vec3>)> {
 }
 
 /// Woven presets accepted by `preset`.
-pub const WOVEN_PRESETS: [&str; 4] = [
+pub const WOVEN_PRESETS: [&str; 5] = [
+    "paper",
     "cotton_plain",
     "silk_satin",
     "polyester_twill",

@@ -22,7 +22,7 @@ pub(super) fn apply(
         return;
     };
     for e in errors {
-        match e {
+        match &e {
             ParamError::OutOfRange {
                 family,
                 field,
@@ -37,14 +37,23 @@ pub(super) fn apply(
                 };
                 let span = m.get_ref().spans.get(&path).unwrap_or(m.span());
                 // The values are f32 (counts: small integers) widened; print them as written.
-                let (value, min, max) = (value as f32, min as f32, max as f32);
+                let (value, min, max) = (*value as f32, *min as f32, *max as f32);
                 cx.err_span(
                     span,
                     &format!("{key}.{path}"),
                     format!("{value} is outside [{min}, {max}]"),
                 );
             }
-            other => cx.err(m, key, other.to_string()),
+            ParamError::Conflict { family, field, .. } => {
+                let path = match family {
+                    Some(YarnFamily::Warp) => format!("warp.{field}"),
+                    Some(YarnFamily::Weft) => format!("weft.{field}"),
+                    None => field.to_string(),
+                };
+                let span = m.get_ref().spans.get(&path).unwrap_or(m.span());
+                cx.err_span(span, &format!("{key}.{path}"), e.to_string());
+            }
+            _ => cx.err(m, key, e.to_string()),
         }
     }
 }

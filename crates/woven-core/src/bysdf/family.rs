@@ -91,6 +91,20 @@ impl FamilyLobes {
         })
     }
 
+    /// A copy with other body albedos: `ρ_x` of `f_x^B` and `ρ_y` of `f_y^B` (each channel in
+    /// `[0, 1]`), every cached term refreshed; the same lobes as [`FamilyLobes::new`] with
+    /// those albedos, bit for bit (the colour solve evaluates its trials with it).
+    pub(crate) fn with_body_albedo(&self, rho_x: Vec3, rho_y: Vec3) -> FamilyLobes {
+        let mut l = self.clone();
+        l.body_x = BodyReflection::from_albedo(rho_x, self.spec_x.eta);
+        l.body_y = BodyTransmission { rho: rho_y };
+        l.lum_rx = lum(l.body_x.albedo());
+        l.lum_ry = lum(rho_y);
+        l.bx_parts = l.body_x.parts();
+        l.by_f = rho_y * crate::math::INV_PI;
+        l
+    }
+
     /// A copy with the body lobes scaled by the tint `t` (each channel in `[0, 1]`): `α'` and
     /// `R_d` of `f_x^B` and `ρ_y` of `f_y^B` (per-yarn tints, `woven`); selection weights and
     /// the specular lobes unchanged.

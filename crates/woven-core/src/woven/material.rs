@@ -1,11 +1,13 @@
 //! [`WovenMaterial`]: the model built once from [`WovenParams`], and per hit the pattern
 //! resolved into a [`YarnPoint`] or a gap, and the inter-yarn shadowing factor.
 
+use super::colour::{self, ColourFit};
 use super::params::{FamilyParams, WovenParams};
+use super::reflectance::{FamilyReflectance, Quadrature};
 use super::tints::build_tints;
 use super::yarn_point::{Resolved, YarnPoint};
 use crate::bysdf::family::FamilyLobes;
-use crate::bysdf::params::CombineMode;
+use crate::bysdf::params::{CombineMode, YarnAppearance};
 use crate::bysdf::yarn::YarnBsdf;
 use crate::error::ParamError;
 use crate::fibre::detail::{FibreDetail, yarn_frame};
@@ -68,6 +70,28 @@ impl FamilyData {
             thr_f: p.appearance.ao_floor_fibre,
         })
     }
+
+    /// Rebuild the lobes and their tinted copies for new appearance parameters (the fibre
+    /// detail and the other per-family values stay).
+    fn set_lobes(
+        &mut self,
+        app: &YarnAppearance,
+        tints: &[Vec3],
+        mode: CombineMode,
+        fam: YarnFamily,
+    ) -> Result<(), ParamError> {
+        self.lobes = FamilyLobes::new(app, mode)?;
+        let (tinted, tint_index) = build_tints(&self.lobes, tints, fam)?;
+        self.tinted = tinted;
+        self.tint_index = tint_index;
+        Ok(())
+    }
+}
+
+/// A family colour's channel `i` must lie in `[0, 1]`.
+fn check_colour(fam: YarnFamily, i: usize, x: f32) -> Result<(), ParamError> {
+    const FIELDS: [&str; 3] = ["colour.r", "colour.g", "colour.b"];
+    crate::error::check(Some(fam), FIELDS[i], x, 0.0, 1.0)
 }
 
 /// A woven material, built once (textures baked, tables built); shared read-only by all threads.
@@ -79,22 +103,95 @@ pub struct WovenMaterial {
     shadowing: bool,
     double_layer: bool,
     fibre_detail: bool,
+    /// The colour fits of the families given a colour (warp, weft).
+    fits: [Option<ColourFit>; 2],
 }
 
+/// The albedo a family's colour solve starts its sampling from (any albedo with every body
+/// lobe present would do: the quadrature covers the sphere whatever the proposal).
+const PROPOSAL_ALBEDO: f32 = 0.5;
+
 impl WovenMaterial {
-    /// Validate and build (bakes four 1D textures and two energy tables; milliseconds).
-    pub fn new(p: WovenParams) -> Result<WovenMaterial, ParamError> {
+    /// Validate and build (bakes four 1D textures and two energy tables; milliseconds). A
+    /// family given a [`FamilyParams::colour`] gets the body albedo that reflects it (a
+    /// deterministic quadrature and a per-channel solve, tens of milliseconds).
+    pub fn new(mut p: WovenParams) -> Result<WovenMaterial, ParamError> {
+        let targets = [p.warp.colour, p.weft.colour];
+        for (f, t, fam) in [
+            (&mut p.warp, targets[0], YarnFamily::Warp),
+            (&mut p.weft, targets[1], YarnFamily::Weft),
+        ] {
+            if let Some(c) = t {
+                for (i, x) in c.to_array().into_iter().enumerate() {
+                    check_colour(fam, i, x)?;
+                }
+                f.appearance.body_reflection = Vec3::splat(PROPOSAL_ALBEDO);
+                f.appearance.body_transmission = Vec3::splat(PROPOSAL_ALBEDO);
+            }
+        }
         let warp = FamilyData::new(&p.warp, &p.warp_tints, p.combine, YarnFamily::Warp)?;
         let weft = FamilyData::new(&p.weft, &p.weft_tints, p.combine, YarnFamily::Weft)?;
-        let geometry = WeaveGeometry::new(p.weave)?;
-        Ok(WovenMaterial {
+        let geometry = WeaveGeometry::new(p.weave.clone())?;
+        let mut m = WovenMaterial {
             geometry,
             warp,
             weft,
             shadowing: p.shadowing,
             double_layer: p.double_layer,
             fibre_detail: p.fibre_detail,
+            fits: [None; 2],
+        };
+        if targets.iter().any(Option::is_some) {
+            let q = Quadrature::build(&m);
+            m.fits = colour::solve(&q, [&m.warp.lobes, &m.weft.lobes], targets);
+            for (fit, fp, tints, data, fam) in [
+                (m.fits[0], &mut p.warp, &p.warp_tints, &mut m.warp, YarnFamily::Warp),
+                (m.fits[1], &mut p.weft, &p.weft_tints, &mut m.weft, YarnFamily::Weft),
+            ] {
+                if let Some(fit) = fit {
+                    fp.appearance.body_reflection = fit.albedo;
+                    fp.appearance.body_transmission = fit.albedo;
+                    data.set_lobes(&fp.appearance, tints, p.combine, fam)?;
+                }
+            }
+        }
+        Ok(m)
+    }
+
+    /// The colour fit of `family` when its [`FamilyParams::colour`] was given: the albedo
+    /// found, the reachable range, and whether the colour had to be clamped into it.
+    pub fn colour_fit(&self, family: YarnFamily) -> Option<ColourFit> {
+        match family {
+            YarnFamily::Warp => self.fits[0],
+            YarnFamily::Weft => self.fits[1],
+        }
+    }
+
+    /// Both families' reflectance and transmittance at normal view and the reachable range of
+    /// the reflectance (docs/model.md §10), by the quadrature the colour solve uses (warp,
+    /// weft). Allocates and takes tens of milliseconds: for reports, not per sample.
+    pub fn reflectance(&self) -> [FamilyReflectance; 2] {
+        let q = Quadrature::build(self);
+        let now = q.eval(&self.warp.lobes, &self.weft.lobes);
+        let at = |rho: f32| {
+            let r = Vec3::splat(rho);
+            q.eval(
+                &self.warp.lobes.with_body_albedo(r, r),
+                &self.weft.lobes.with_body_albedo(r, r),
+            )
+        };
+        let (lo, hi) = (at(0.0), at(1.0));
+        core::array::from_fn(|f| FamilyReflectance {
+            reflectance: now[f].reflectance,
+            transmittance: now[f].transmittance,
+            coverage: now[f].coverage,
+            range: [lo[f].reflectance, hi[f].reflectance],
         })
+    }
+
+    /// Pattern repeats per UV unit `(tiles_u, tiles_v)`.
+    pub(crate) fn tiles(&self) -> (f32, f32) {
+        (self.geometry.params.tiles_u, self.geometry.params.tiles_v)
     }
 
     #[cfg(test)]

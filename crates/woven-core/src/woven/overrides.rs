@@ -5,7 +5,7 @@
 //!
 //! The scene form differs from [`WovenParams`]' own (the material-file form) where a user thinks
 //! of one value and the model holds several: `parallax` names the solver and `parallax_iters`
-//! its iterations; a family's `colour` sets both body albedos; `plies` and `fibres` are counts of
+//! its iterations; a family's `colour` is the reflectance the body albedos are solved for; `plies` and `fibres` are counts of
 //! a touching ring; `texture_precision` picks the storage without its bit widths. Fields the
 //! scene format does not expose (texture resolution, AO rays, seeds, tints) keep the starting
 //! values.
@@ -62,8 +62,10 @@ pub struct WovenOverrides {
 #[cfg_attr(feature = "serde", derive(serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct FamilyOverrides {
-    /// Sets both `body_reflection` and `body_transmission`, each channel in `[0, 1]` (the
-    /// specific keys, when also given, win).
+    /// The family's colour as a reflectance at normal view, each channel in `[0, 1]`
+    /// ([`FamilyParams::colour`]: the body albedos are solved for when the material is built).
+    /// Not together with `body_reflection` or `body_transmission`, which set the albedos
+    /// directly (and end the fit of a starting colour).
     pub colour: Option<Vec3>,
     /// `η`, fibre refractive index, `[1, 3]`.
     pub eta: Option<f32>,
@@ -309,10 +311,22 @@ impl FamilyOverrides {
         let fam = Some(family);
         let a = &mut f.appearance;
         if let Some(col) = self.colour {
-            let mut both = a.body_reflection;
-            c.colour(fam, "colour", Some(col), &mut both);
-            a.body_reflection = both;
-            a.body_transmission = both;
+            if self.body_reflection.is_some() || self.body_transmission.is_some() {
+                c.errors.push(ParamError::Conflict {
+                    family: fam,
+                    field: "colour",
+                    with: if self.body_reflection.is_some() {
+                        "body_reflection"
+                    } else {
+                        "body_transmission"
+                    },
+                });
+            } else if let Some(v) = c.range(fam, "colour", col.to_array(), 0.0, 1.0) {
+                f.colour = Some(Vec3::from_array(v));
+            }
+        } else if self.body_reflection.is_some() || self.body_transmission.is_some() {
+            // Raw albedos: the family is no longer fitted to a colour.
+            f.colour = None;
         }
         c.scalar(fam, "eta", self.eta, (1.0, 3.0), &mut a.eta);
         c.colour(fam, "spec_colour", self.spec_colour, &mut a.spec_colour);

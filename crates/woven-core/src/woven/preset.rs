@@ -17,6 +17,7 @@ impl WovenParams {
             seed: 1,
         };
         match p {
+            Preset::Paper => WovenParams::new(WeavePattern::plain(), tiles_u, tiles_v),
             Preset::CottonPlain => {
                 let rho = Vec3::new(0.8, 0.78, 0.72);
                 let app = YarnAppearance {
@@ -42,6 +43,7 @@ impl WovenParams {
                 let fam = FamilyParams {
                     appearance: app,
                     fibre,
+                    colour: None,
                 };
                 WovenParams {
                     warp: fam,
@@ -69,6 +71,7 @@ impl WovenParams {
                 let fam = FamilyParams {
                     appearance: app,
                     fibre,
+                    colour: None,
                 };
                 let pat =
                     WeavePattern::satin(5, 2, Face::Warp).unwrap_or_else(|_| WeavePattern::plain());
@@ -98,6 +101,7 @@ impl WovenParams {
                 let fam = FamilyParams {
                     appearance: app,
                     fibre,
+                    colour: None,
                 };
                 let pat = WeavePattern::twill(2, 2, 1, Face::Warp)
                     .unwrap_or_else(|_| WeavePattern::plain());
@@ -125,6 +129,7 @@ impl WovenParams {
                         ..base
                     },
                     fibre: FibreParams::default(),
+                    colour: None,
                 };
                 let weft = FamilyParams {
                     appearance: YarnAppearance {
@@ -134,6 +139,7 @@ impl WovenParams {
                         ..base
                     },
                     fibre: FibreParams::default(),
+                    colour: None,
                 };
                 let pat = WeavePattern::twill(3, 1, 1, Face::Warp)
                     .unwrap_or_else(|_| WeavePattern::plain());
@@ -176,6 +182,11 @@ impl WovenParams {
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
 pub enum Preset {
+    /// The paper's own parameter values: every [`YarnAppearance`] and [`FibreParams`] default
+    /// (the KZP*24 code's satin values, body albedo `(0.045, 0.015, 0)`, docs/model.md §5) on a
+    /// plain weave, the albedos used as given (no colour fit); the same as
+    /// [`WovenParams::new`] with a plain pattern.
+    Paper,
     /// Cotton, plain weave.
     CottonPlain,
     /// Silk, 5-harness satin.
