@@ -4,6 +4,7 @@
 
 mod albedo_reference;
 mod closed_square;
+mod colour;
 mod contract;
 mod fibre_detail;
 mod material;
