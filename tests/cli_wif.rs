@@ -123,6 +123,8 @@ fn wif_thread_colours_become_per_yarn_tints() {
     assert_ne!(p.warp_tints[0], p.warp_tints[2]);
     let p = load(scene("warp = { colour = [0.5, 0.5, 0.5] }"));
     assert!(p.warp_tints.is_empty() && !p.weft_tints.is_empty());
-    assert_eq!(p.warp.appearance.body_reflection, glam::Vec3::splat(0.5));
+    assert_eq!(p.warp.colour, Some(glam::Vec3::splat(0.5)));
+    // The WIF colours are raw albedos: no colour fit.
+    assert_eq!(p.weft.colour, None);
     std::fs::remove_dir_all(&dir).ok();
 }

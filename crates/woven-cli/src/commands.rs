@@ -442,7 +442,7 @@ pub fn validate_cmd(a: &ValidateArgs) -> Result<()> {
 }
 
 /// Each family's colour at normal view: the reflectance, the range its body albedo can reach,
-/// the diffuse transmittance and the albedo (docs/model.md §10).
+/// the diffuse transmittance and the albedo (docs/model.md §13).
 fn colour_report(p: &woven_core::WovenParams) -> String {
     use crate::convert::rgb;
     use woven_core::YarnFamily;

@@ -31,6 +31,12 @@
 //!    mesh, [`WovenMaterial::shadow_ray`] and [`WovenMaterial::shadow_from`]);
 //! 4. a shadow ray that crosses the cloth is blocked where [`WovenMaterial::occludes`].
 //!
+//! **Colours.** The lobe albedos are not what a viewer sees (the specular lobes are colourless
+//! and much of the light goes into the yarns). Give a family a [`FamilyParams::colour`] to set
+//! its reflectance at normal view instead: the body albedo is solved for when the material is
+//! built, [`WovenMaterial::colour_fit`] reports the albedo found and the reachable range, and
+//! [`WovenMaterial::reflectance`] measures any material's families (`docs/model.md` §13).
+//!
 //! ```
 //! use woven_core::glam::{Vec2, Vec3};
 //! use woven_core::prelude::*;

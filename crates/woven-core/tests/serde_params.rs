@@ -51,6 +51,7 @@ fn non_default() -> WovenParams {
         a.sigma_body_r = 1.5 + k;
         a.ao_floor_ply = 0.7 + k;
         a.ao_floor_fibre = 0.4 + k;
+        fam.colour = Some(Vec3::new(0.1, 0.06, 0.04) + k);
         let f = &mut fam.fibre;
         f.ply_twist_r = 1.25 + k;
         f.fibre_twist_r = 0.3 + k;
@@ -335,7 +336,7 @@ fn unknown_keys_are_errors_that_name_the_key() {
         ("[weave]\ntiles_uu = 3.0", "tiles_uu"),
         ("[warp.appearance]\nbetta = 0.3", "betta"),
         ("[weft.fibre]\nply_twist = 1.0", "ply_twist"),
-        ("[warp]\ncolour = [1.0, 0.0, 0.0]", "colour"),
+        ("[warp]\ncolor = [1.0, 0.0, 0.0]", "color"),
         (
             "[weave]\npattern = { rows = [\"10\", \"01\"], cols = 2 }",
             "cols",

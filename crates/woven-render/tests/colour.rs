@@ -60,10 +60,16 @@ fn each_family_reflects_the_colour_it_was_given() {
     let mut rnd = uniform_stream(0xC010);
     let patterns = [
         ("plain", WeavePattern::plain()),
-        ("twill 2/2", WeavePattern::twill(2, 2, 1, Face::Warp).unwrap()),
+        (
+            "twill 2/2",
+            WeavePattern::twill(2, 2, 1, Face::Warp).unwrap(),
+        ),
         ("basket 2x2", WeavePattern::basket(2).unwrap()),
         ("satin 5", WeavePattern::satin(5, 2, Face::Warp).unwrap()),
-        ("twill 3/1", WeavePattern::twill(3, 1, 1, Face::Weft).unwrap()),
+        (
+            "twill 3/1",
+            WeavePattern::twill(3, 1, 1, Face::Weft).unwrap(),
+        ),
     ];
     let mut worst = 0.0f64;
     for (name, pattern) in patterns {
@@ -92,7 +98,10 @@ fn each_family_reflects_the_colour_it_was_given() {
                 let (mean, se) = got[k][c];
                 worst = worst.max((mean - want[k][c] as f64).abs());
                 // The test can see a 0.01 miss: the noise is a few thousandths.
-                assert!(se < 0.0035, "{name} family {k} channel {c}: standard error {se}");
+                assert!(
+                    se < 0.0035,
+                    "{name} family {k} channel {c}: standard error {se}"
+                );
                 assert!(
                     (mean - want[k][c] as f64).abs() < 0.01,
                     "{name} family {k} channel {c}: rendered {mean:.4} ± {se:.4}, colour {:.4}",

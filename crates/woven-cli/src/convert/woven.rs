@@ -4,10 +4,10 @@
 
 use glam::Vec3;
 use toml::Spanned;
-use woven_core::{WeavePattern, YarnFamily};
 use woven_core::{
     FamilyOverrides, FamilyParams, Preset, WovenMaterial, WovenOverrides, WovenParams,
 };
+use woven_core::{WeavePattern, YarnFamily};
 use woven_render::Material;
 
 use super::density::YarnSpacing;
@@ -73,18 +73,18 @@ fn colour_warnings(m: &WovenMaterial, key: &str) -> Vec<String> {
     out
 }
 
-/// `[r, g, b]` with three decimals.
+/// `[r, g, b]` with four decimals.
 pub(crate) fn rgb(c: Vec3) -> String {
-    format!("[{:.3}, {:.3}, {:.3}]", c.x, c.y, c.z)
+    format!("[{:.4}, {:.4}, {:.4}]", c.x, c.y, c.z)
 }
 
 /// The colour (a reflectance at normal view, woven-core's `FamilyParams::colour`) a family of
 /// a woven material without a preset gets when it is given neither `colour` nor raw body
 /// albedos: a brick-red warp and an oatmeal weft, inside the reachable range of the model's
 /// default lobe parameters on any pattern (`woven validate` prints it).
-pub const DEFAULT_WARP_COLOUR: [f32; 3] = [0.15, 0.045, 0.03];
+pub const DEFAULT_WARP_COLOUR: [f32; 3] = [0.12, 0.035, 0.025];
 /// The weft's default colour (see [`DEFAULT_WARP_COLOUR`]).
-pub const DEFAULT_WEFT_COLOUR: [f32; 3] = [0.15, 0.13, 0.1];
+pub const DEFAULT_WEFT_COLOUR: [f32; 3] = [0.12, 0.105, 0.08];
 
 /// **The integration point**: the one place where a woven material is handed to the renderer.
 pub fn woven_to_render_material(material: WovenMaterial, _params: &WovenParams) -> Material {

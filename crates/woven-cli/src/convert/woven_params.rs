@@ -105,7 +105,14 @@ mod tests {
 
     #[test]
     fn keys_left_out_keep_the_starting_values() {
-        let start = WovenParams::new(WeavePattern::plain(), 1.0, 1.0);
+        // Without a preset, the families start from the default colours.
+        let mut start = WovenParams::new(WeavePattern::plain(), 1.0, 1.0);
+        start.warp.colour = Some(glam::Vec3::from_array(
+            crate::convert::woven::DEFAULT_WARP_COLOUR,
+        ));
+        start.weft.colour = Some(glam::Vec3::from_array(
+            crate::convert::woven::DEFAULT_WEFT_COLOUR,
+        ));
         assert_eq!(params(""), start);
         // The iterations alone pick the default solver with that many iterations.
         let p = params("parallax_iters = 3");

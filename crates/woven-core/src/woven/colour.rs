@@ -1,4 +1,4 @@
-//! A family colour that means what it says (docs/model.md §10): the body albedo `ρ` (both
+//! A family colour that means what it says (docs/model.md §13): the body albedo `ρ` (both
 //! `ρ_x` and `ρ_y`) for which the family's reflectance at normal view
 //! ([`FamilyReflectance::reflectance`], all lobes, AO and shadowing included) equals the colour
 //! the user gave, found per channel when the material is built.

@@ -107,8 +107,9 @@ pub struct WovenMaterial {
     fits: [Option<ColourFit>; 2],
 }
 
-/// The albedo a family's colour solve starts its sampling from (any albedo with every body
-/// lobe present would do: the quadrature covers the sphere whatever the proposal).
+/// The body albedo of the material the reflectance quadrature samples from (any albedo with
+/// every body lobe present would do: the quadrature also covers the sphere uniformly in
+/// cosine).
 const PROPOSAL_ALBEDO: f32 = 0.5;
 
 impl WovenMaterial {
@@ -142,11 +143,23 @@ impl WovenMaterial {
             fits: [None; 2],
         };
         if targets.iter().any(Option::is_some) {
-            let q = Quadrature::build(&m);
+            let q = Quadrature::build(&m.proposal());
             m.fits = colour::solve(&q, [&m.warp.lobes, &m.weft.lobes], targets);
             for (fit, fp, tints, data, fam) in [
-                (m.fits[0], &mut p.warp, &p.warp_tints, &mut m.warp, YarnFamily::Warp),
-                (m.fits[1], &mut p.weft, &p.weft_tints, &mut m.weft, YarnFamily::Weft),
+                (
+                    m.fits[0],
+                    &mut p.warp,
+                    &p.warp_tints,
+                    &mut m.warp,
+                    YarnFamily::Warp,
+                ),
+                (
+                    m.fits[1],
+                    &mut p.weft,
+                    &p.weft_tints,
+                    &mut m.weft,
+                    YarnFamily::Weft,
+                ),
             ] {
                 if let Some(fit) = fit {
                     fp.appearance.body_reflection = fit.albedo;
@@ -156,6 +169,21 @@ impl WovenMaterial {
             }
         }
         Ok(m)
+    }
+
+    /// The material the reflectance quadrature samples its directions from: this one with
+    /// every family's body albedos at [`PROPOSAL_ALBEDO`] (so the colour solve and
+    /// [`Self::reflectance`] sample the same directions, whatever the albedos found).
+    fn proposal(&self) -> WovenMaterial {
+        let mut p = self.clone();
+        let a = Vec3::splat(PROPOSAL_ALBEDO);
+        for f in [&mut p.warp, &mut p.weft] {
+            f.lobes = f.lobes.with_body_albedo(a, a);
+            for t in &mut f.tinted {
+                *t = t.with_body_albedo(a, a);
+            }
+        }
+        p
     }
 
     /// The colour fit of `family` when its [`FamilyParams::colour`] was given: the albedo
@@ -168,10 +196,10 @@ impl WovenMaterial {
     }
 
     /// Both families' reflectance and transmittance at normal view and the reachable range of
-    /// the reflectance (docs/model.md §10), by the quadrature the colour solve uses (warp,
+    /// the reflectance (docs/model.md §13), by the quadrature the colour solve uses (warp,
     /// weft). Allocates and takes tens of milliseconds: for reports, not per sample.
     pub fn reflectance(&self) -> [FamilyReflectance; 2] {
-        let q = Quadrature::build(self);
+        let q = Quadrature::build(&self.proposal());
         let now = q.eval(&self.warp.lobes, &self.weft.lobes);
         let at = |rho: f32| {
             let r = Vec3::splat(rho);
@@ -187,6 +215,15 @@ impl WovenMaterial {
             coverage: now[f].coverage,
             range: [lo[f].reflectance, hi[f].reflectance],
         })
+    }
+
+    #[cfg(test)]
+    /// A family's (untinted) lobes.
+    pub(crate) fn lobes(&self, family: YarnFamily) -> &FamilyLobes {
+        match family {
+            YarnFamily::Warp => &self.warp.lobes,
+            YarnFamily::Weft => &self.weft.lobes,
+        }
     }
 
     /// Pattern repeats per UV unit `(tiles_u, tiles_v)`.

@@ -22,7 +22,7 @@ pub struct FamilyParams {
     /// The family's colour as a reflectance (linear RGB, each channel in `[0, 1]`): when given,
     /// the body albedos `appearance.body_reflection` and `appearance.body_transmission` are
     /// replaced, when the material is built, by the albedo for which the family's
-    /// directional-hemispherical reflectance at normal view is this colour (docs/model.md §10;
+    /// directional-hemispherical reflectance at normal view is this colour (docs/model.md §13;
     /// `WovenMaterial::colour_fit` reports the fit and the reachable range). `None` (the
     /// default): the albedos are used as given.
     pub colour: Option<Vec3>,

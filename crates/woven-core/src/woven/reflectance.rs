@@ -1,5 +1,5 @@
 //! A woven material's reflectance and transmittance at normal view, per yarn family, by a
-//! deterministic quadrature over one pattern repeat (docs/model.md §10).
+//! deterministic quadrature over one pattern repeat (docs/model.md §13).
 //!
 //! **What is measured.** The cloth lies flat (`dP/dU`, `dP/dV` along `x`, `y` with equal
 //! lengths, `n_g = z`) under uniform white light and is seen straight on (`wo = +z`). For each
@@ -97,7 +97,11 @@ pub(crate) struct Quadrature {
 /// The `n`-th point of the `d`-dimensional Roberts sequence, component `k` (`0.5` offset).
 fn roberts(n: u32, d: usize, k: usize) -> f32 {
     // φ_d: the root of x^(d+1) = x + 1 (d = 2: the plastic number).
-    const PHI: [f64; 3] = [1.618_033_988_749_895, 1.324_717_957_244_746, 1.220_744_084_605_759];
+    const PHI: [f64; 3] = [
+        1.618_033_988_749_895,
+        1.324_717_957_244_746,
+        1.220_744_084_605_759,
+    ];
     let phi = PHI[d - 1];
     let mut a = 1.0f64;
     for _ in 0..=k {
@@ -145,7 +149,11 @@ impl Quadrature {
                     }
                 } else {
                     let w = sample_cosine_hemisphere(u);
-                    if uc < 0.5 { w } else { Vec3::new(w.x, w.y, -w.z) }
+                    if uc < 0.5 {
+                        w
+                    } else {
+                        Vec3::new(w.x, w.y, -w.z)
+                    }
                 };
                 if wi.z == 0.0 {
                     continue;

@@ -1,4 +1,4 @@
-//! Family colours (docs/model.md §12): the solve meets the colour on a quadrature it did not
+//! Family colours (docs/model.md §13): the solve meets the colour on a quadrature it did not
 //! calibrate on, a colour-fitted material is the raw material with the albedo found, a colour
 //! outside the reachable range keeps its hue, and the scene form refuses a colour given with
 //! the albedos it would set.
@@ -7,6 +7,7 @@ use crate::bsdf::Bsdf;
 use crate::bysdf::family::FamilyLobes;
 use crate::testing::Pcg32;
 use crate::woven::colour::clamp_into;
+use crate::woven::reflectance::Quadrature;
 use crate::{
     CombineMode, Face, FamilyOverrides, MeshPoint, ParamError, Preset, Resolved, WeavePattern,
     WovenMaterial, WovenOverrides, WovenParams, YarnAppearance, YarnFamily,
@@ -72,15 +73,24 @@ fn a_fitted_colour_is_met_on_a_quadrature_it_was_not_solved_on() {
                 f.colour = Some(want[k]);
             }
             let m = WovenMaterial::new(p).unwrap();
-            // `reflectance` samples again, with the fitted lobes as its proposal: other
-            // directions than the solve's.
-            let r = m.reflectance();
+            // A quadrature sampled from the fitted material itself: other directions than
+            // the solve's. And `reflectance`, on the solve's directions, reports the colour.
+            let q = Quadrature::build(&m);
+            let r = q.eval(m.lobes(YarnFamily::Warp), m.lobes(YarnFamily::Weft));
+            let reported = m.reflectance();
             for (k, fam) in [YarnFamily::Warp, YarnFamily::Weft].into_iter().enumerate() {
                 let fit = m.colour_fit(fam).unwrap();
                 assert!(!fit.clamped, "{fit:?}");
+                assert!((reported[k].reflectance - want[k]).abs().max_element() < 2e-4);
+                assert_eq!(reported[k].range, fit.range);
                 let miss = (r[k].reflectance - want[k]).abs().max_element();
                 worst = worst.max(miss);
-                assert!(miss < 0.004, "{pattern:?}: {:?} vs {:?}", r[k].reflectance, want[k]);
+                assert!(
+                    miss < 0.004,
+                    "{pattern:?}: {:?} vs {:?}",
+                    r[k].reflectance,
+                    want[k]
+                );
                 // Transmission is reported, and energy is conserved.
                 assert!((r[k].reflectance + r[k].transmittance).max_element() <= 1.0);
             }
@@ -96,7 +106,10 @@ fn a_colour_fitted_material_is_the_raw_material_with_the_albedo_found() {
     p.weft.colour = Some(Vec3::new(0.06, 0.09, 0.11));
     let fitted = WovenMaterial::new(p.clone()).unwrap();
     let mut raw = p;
-    for (f, fam) in [(&mut raw.warp, YarnFamily::Warp), (&mut raw.weft, YarnFamily::Weft)] {
+    for (f, fam) in [
+        (&mut raw.warp, YarnFamily::Warp),
+        (&mut raw.weft, YarnFamily::Weft),
+    ] {
         let a = fitted.colour_fit(fam).unwrap().albedo;
         f.colour = None;
         f.appearance.body_reflection = a;
@@ -132,10 +145,16 @@ fn a_colour_out_of_reach_keeps_its_hue_and_says_so() {
     assert!(hi.max_element() < 0.3 && lo.max_element() < 0.02, "{fit:?}");
     // Same hue above the specular floor, the brightest channel at the top of the range.
     let (a, b) = (fit.reached - lo, cream - lo);
-    assert!((a / a.x - b / b.x).abs().max_element() < 1e-5, "{a:?} vs {b:?}");
+    assert!(
+        (a / a.x - b / b.x).abs().max_element() < 1e-5,
+        "{a:?} vs {b:?}"
+    );
     assert!((fit.reached.x - hi.x).abs() < 1e-6);
     let r = m.reflectance()[1].reflectance;
-    assert!((r - fit.reached).abs().max_element() < 0.004, "{r:?} vs {fit:?}");
+    assert!(
+        (r - fit.reached).abs().max_element() < 2e-4,
+        "{r:?} vs {fit:?}"
+    );
     // And the clamp itself: inside stays, below the floor rises to it.
     let (lo, hi) = (Vec3::splat(0.01), Vec3::splat(0.5));
     let inside = Vec3::new(0.2, 0.3, 0.4);

@@ -44,14 +44,14 @@ fn nothing_given_changes_nothing() {
 #[test]
 fn every_key_reaches_its_field() {
     let fam = FamilyOverrides {
-        colour: Some(Vec3::splat(0.9)),
+        colour: None,
         eta: Some(1.4),
         spec_colour: Some(Vec3::splat(0.5)),
         spec_roughness: Some(Vec2::new(0.3, 0.4)),
         trans_colour: Some(Vec3::splat(0.2)),
         trans_roughness: Some(0.5),
         body_reflection: Some(Vec3::new(0.1, 0.2, 0.3)),
-        body_transmission: None,
+        body_transmission: Some(Vec3::new(0.3, 0.2, 0.1)),
         m_r: Some(0.3),
         beta: Some(0.7),
         sigma_spec_r: Some(5.0),
@@ -103,9 +103,10 @@ fn every_key_reaches_its_field() {
         (a.spec_colour, a.spec_roughness, a.trans_colour),
         (Vec3::splat(0.5), Vec2::new(0.3, 0.4), Vec3::splat(0.2))
     );
-    // The specific body key wins over `colour`; the other body lobe takes `colour`.
+    // The raw body albedos: set as given, no colour fit.
     assert_eq!(a.body_reflection, Vec3::new(0.1, 0.2, 0.3));
-    assert_eq!(a.body_transmission, Vec3::splat(0.9));
+    assert_eq!(a.body_transmission, Vec3::new(0.3, 0.2, 0.1));
+    assert_eq!(p.warp.colour, None);
     assert_eq!((a.sigma_spec_r, a.sigma_body_r), (5.0, 1.0));
     assert_eq!((a.ao_floor_ply, a.ao_floor_fibre), (0.1, 0.2));
     let f = &p.warp.fibre;
@@ -122,9 +123,9 @@ fn every_key_reaches_its_field() {
             start().warp.fibre.seed
         )
     );
-    let b = &p.weft.appearance;
-    assert_eq!(b.body_reflection, Vec3::new(0.4, 0.5, 0.6));
-    assert_eq!(b.body_transmission, b.body_reflection);
+    // `colour` is the reflectance the albedos are solved for when the material is built.
+    assert_eq!(p.weft.colour, Some(Vec3::new(0.4, 0.5, 0.6)));
+    assert_eq!(p.weft.appearance, start().weft.appearance);
     assert_eq!(p.weft.fibre, start().weft.fibre);
 }
 
