@@ -161,7 +161,7 @@ impl Quadrature {
                 // Balance heuristic over the two techniques, `half` samples each.
                 let p_cos = wi.z.abs() * INV_PI * 0.5;
                 let p_mix = 0.5 * (bsdf.pdf(wo, wi) + p_cos);
-                if !(p_mix > 0.0) || !p_mix.is_finite() {
+                if p_mix.is_nan() || p_mix <= 0.0 || !p_mix.is_finite() {
                     continue;
                 }
                 let vis = if wi.z > 0.0 {
