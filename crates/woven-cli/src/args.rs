@@ -198,11 +198,11 @@ pub struct ClothArgs {
     pub output: PathBuf,
     /// Rest size of the fabric `WxH` in metres (what W and H are depends on the shape; see the
     /// OBJ header). Default: curtain 2x2, cushion 0.45x0.45, tablecloth 1.5x1.5, seat 2.1x2.0,
-    /// skirt 1.2x0.6.
+    /// skirt 1.2x0.6, trousers 1.0x0.95, sweater 1.05x0.62.
     #[arg(long, value_parser = parse_size_m)]
     pub size: Option<[f64; 2]>,
     /// Particle spacing in metres (default: curtain 0.025, cushion 0.015, tablecloth 0.02, seat
-    /// 0.03, skirt 0.02).
+    /// 0.03, skirt, trousers and sweater 0.02).
     #[arg(long)]
     pub spacing: Option<f64>,
 }

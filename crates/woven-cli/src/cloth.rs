@@ -1,5 +1,6 @@
 //! `woven cloth`: cloth meshes made by simulation — a curtain on a rod, a cushion, a cloth
-//! draped over a table, a throw over a sofa, a skirt on a waistband.
+//! draped over a table, a throw over a sofa, and garments: a skirt on a waistband, trousers,
+//! a sweater.
 //!
 //! Each shape is a rest sheet of fabric (a particle grid, [`piece`]) with pins, tethers or an
 //! enclosed volume, dropped or hung against its collision support ([`support`]) and simulated
@@ -21,7 +22,9 @@ pub mod self_contact;
 mod skirt;
 pub mod solver;
 pub mod support;
+mod sweater;
 mod tablecloth;
+mod trousers;
 
 use glam::{DVec3, Vec2, Vec3};
 
@@ -43,16 +46,22 @@ pub enum Shape {
     Seat,
     /// A gathered skirt hanging from a waistband over the hips.
     Skirt,
+    /// Trousers: hips and two legs sewn at the crotch, hanging from a waistband over the legs.
+    Trousers,
+    /// A sweater: a body tube hanging from its neckline over the shoulders, and two sleeves.
+    Sweater,
 }
 
 impl Shape {
     /// Every shape.
-    pub const ALL: [Shape; 5] = [
+    pub const ALL: [Shape; 7] = [
         Shape::Curtain,
         Shape::Cushion,
         Shape::Tablecloth,
         Shape::Seat,
         Shape::Skirt,
+        Shape::Trousers,
+        Shape::Sweater,
     ];
 
     /// The name on the command line.
@@ -63,6 +72,8 @@ impl Shape {
             Shape::Tablecloth => "tablecloth",
             Shape::Seat => "seat",
             Shape::Skirt => "skirt",
+            Shape::Trousers => "trousers",
+            Shape::Sweater => "sweater",
         }
     }
 
@@ -74,6 +85,8 @@ impl Shape {
             Shape::Tablecloth => ([1.5, 1.5], 0.02),
             Shape::Seat => ([2.1, 2.0], 0.03),
             Shape::Skirt => ([1.2, 0.6], 0.02),
+            Shape::Trousers => ([1.0, 0.95], 0.02),
+            Shape::Sweater => ([1.05, 0.62], 0.02),
         }
     }
 
@@ -99,6 +112,16 @@ impl Shape {
             Shape::Skirt => {
                 "size = circumference x length; waist (radius 0.13) at z = 1 on the z axis; u \
                  around (the seam at +x), v up (v = 0 at the hem), faces out"
+            }
+            Shape::Trousers => {
+                "size = hip circumference x outseam length; waist (radius 0.13) at z = 1 on the z \
+                 axis, front -y; panels hips, left leg, right leg: u around, v up (v = 0 at the \
+                 hems, continuing over the hips), faces out"
+            }
+            Shape::Sweater => {
+                "size = chest circumference x length; shoulders' top at z = 1.45 on the z axis, \
+                 front -y; panels body, right sleeve, left sleeve (0.36 x 0.5): u around, v up \
+                 (v = 0 at the hem and the cuffs), faces out"
             }
         }
     }
@@ -133,6 +156,8 @@ pub fn setup(shape: Shape, size: [f64; 2], spacing: f64) -> Result<Setup, String
         Shape::Tablecloth => tablecloth::setup(size, spacing),
         Shape::Seat => seat::setup(size, spacing),
         Shape::Skirt => skirt::setup(size, spacing),
+        Shape::Trousers => trousers::setup(size, spacing),
+        Shape::Sweater => sweater::setup(size, spacing),
     })
 }
 
@@ -143,6 +168,8 @@ pub fn support(shape: Shape) -> Support {
         Shape::Tablecloth => tablecloth::table(),
         Shape::Seat => seat::frame(),
         Shape::Skirt => skirt::body(),
+        Shape::Trousers => trousers::body(),
+        Shape::Sweater => sweater::body(),
     }
 }
 
@@ -248,3 +275,4 @@ pub fn generate(shape: Shape, size: [f64; 2], spacing: f64) -> Result<Generated,
         thickness: p.thickness,
     })
 }
+

@@ -55,60 +55,120 @@ pub fn sheet_dims(size: [f64; 2], spacing: f64) -> (usize, usize, f64, f64) {
 /// last column to the first (a tube: the seam column is output twice, at u = 0 and at u = cols
 /// du). Quads are split along alternating diagonals, so the mesh has no preferred shear.
 pub fn grid(cols: usize, rows: usize, du: f64, dv: f64, wrap: bool) -> Piece {
-    let vcols = cols + usize::from(wrap);
-    let p = |i: usize, j: usize| (j * cols + i % cols) as u32;
-    let v = |i: usize, j: usize| (j * vcols + i) as u32;
+    let chart = Chart {
+        cols,
+        rows,
+        du,
+        dv,
+        wrap,
+        uv_origin: DVec2::ZERO,
+        particle: (0..(cols * rows) as u32).collect(),
+    };
+    assemble(cols * rows, &[chart])
+}
+
+/// One panel of a sewn piece: a `cols x rows` grid of particles spaced `du` along u and `dv`
+/// along v (a tube when `wrap`), its UVs starting at `uv_origin`. `particle[j * cols + i]` is the
+/// particle at column `i`, row `j`: panels that name the same particle are sewn there (the
+/// particle carries one output vertex per panel, with that panel's UV).
+#[derive(Clone, Debug)]
+pub struct Chart {
+    /// Columns (around a tube: the seam column is not repeated).
+    pub cols: usize,
+    /// Rows.
+    pub rows: usize,
+    /// Spacing along u (m).
+    pub du: f64,
+    /// Spacing along v (m).
+    pub dv: f64,
+    /// The last column joins the first.
+    pub wrap: bool,
+    /// UV of column 0, row 0 (m).
+    pub uv_origin: DVec2,
+    /// The particle of each grid node, row by row.
+    pub particle: Vec<u32>,
+}
+
+/// Material positions of different panels lie this far apart (m), so particles of two panels
+/// are never rest neighbours (except through a shared particle): cloth-cloth contact acts
+/// between panels.
+const PANEL_APART: f64 = 100.0;
+
+/// A piece of `particles` particles sewn from `charts`. Per panel: output vertices row by row
+/// (a tube's seam column twice), quads split along alternating diagonals, bending pairs two
+/// apart along each yarn; stretch constraints on every triangle edge once. A particle's
+/// material position is its place in the first panel naming it: flat for a sheet, on the rest
+/// cylinder for a tube, panel `k` moved [`PANEL_APART`] `k` along x.
+pub fn assemble(particles: usize, charts: &[Chart]) -> Piece {
     let mut piece = Piece {
-        particles: cols * rows,
+        particles,
+        material: vec![DVec3::ZERO; particles],
         ..Default::default()
     };
-    for j in 0..rows {
-        for i in 0..vcols {
-            piece.vertex_particle.push(p(i, j));
-            piece.uvs.push(DVec2::new(i as f64 * du, j as f64 * dv));
-        }
-    }
-    let circumference = cols as f64 * du;
-    for j in 0..rows {
-        for i in 0..cols {
-            let (u, w) = (i as f64 * du, j as f64 * dv);
-            piece.material.push(if wrap {
-                let a = u / circumference * std::f64::consts::TAU;
-                let r = circumference / std::f64::consts::TAU;
-                DVec3::new(r * a.cos(), r * a.sin(), w)
-            } else {
-                DVec3::new(u, w, 0.0)
-            });
-        }
-    }
-    let qcols = if wrap { cols } else { cols - 1 };
-    for j in 0..rows - 1 {
-        for i in 0..qcols {
-            let (a, b, c, d) = (v(i, j), v(i + 1, j), v(i + 1, j + 1), v(i, j + 1));
-            if (i + j) % 2 == 0 {
-                piece.triangles.push([a, b, c]);
-                piece.triangles.push([a, c, d]);
-            } else {
-                piece.triangles.push([a, b, d]);
-                piece.triangles.push([b, c, d]);
+    let mut placed = vec![false; particles];
+    for (k, c) in charts.iter().enumerate() {
+        let (cols, rows, du, dv) = (c.cols, c.rows, c.du, c.dv);
+        let vcols = cols + usize::from(c.wrap);
+        let base = piece.uvs.len() as u32;
+        let p = |i: usize, j: usize| c.particle[j * cols + i % cols];
+        let v = |i: usize, j: usize| base + (j * vcols + i) as u32;
+        for j in 0..rows {
+            for i in 0..vcols {
+                piece.vertex_particle.push(p(i, j));
+                piece
+                    .uvs
+                    .push(c.uv_origin + DVec2::new(i as f64 * du, j as f64 * dv));
             }
         }
-    }
-    for j in 0..rows {
-        for i in 0..cols {
-            if wrap || i + 2 < cols {
-                piece.bends.push(Pair {
-                    a: p(i, j),
-                    b: p(i + 2, j),
-                    rest: 2.0 * du,
-                });
+        let circumference = cols as f64 * du;
+        let shift = DVec3::X * (PANEL_APART * k as f64);
+        for j in 0..rows {
+            for i in 0..cols {
+                let q = p(i, j) as usize;
+                if placed[q] {
+                    continue;
+                }
+                placed[q] = true;
+                let (u, w) = (i as f64 * du, j as f64 * dv);
+                piece.material[q] = shift
+                    + if c.wrap {
+                        let a = u / circumference * std::f64::consts::TAU;
+                        let r = circumference / std::f64::consts::TAU;
+                        DVec3::new(r * a.cos(), r * a.sin(), w)
+                    } else {
+                        DVec3::new(u, w, 0.0)
+                    };
             }
-            if j + 2 < rows {
-                piece.bends.push(Pair {
-                    a: p(i, j),
-                    b: p(i, j + 2),
-                    rest: 2.0 * dv,
-                });
+        }
+        let qcols = if c.wrap { cols } else { cols - 1 };
+        for j in 0..rows - 1 {
+            for i in 0..qcols {
+                let (a, b, cc, d) = (v(i, j), v(i + 1, j), v(i + 1, j + 1), v(i, j + 1));
+                if (i + j) % 2 == 0 {
+                    piece.triangles.push([a, b, cc]);
+                    piece.triangles.push([a, cc, d]);
+                } else {
+                    piece.triangles.push([a, b, d]);
+                    piece.triangles.push([b, cc, d]);
+                }
+            }
+        }
+        for j in 0..rows {
+            for i in 0..cols {
+                if c.wrap || i + 2 < cols {
+                    piece.bends.push(Pair {
+                        a: p(i, j),
+                        b: p(i + 2, j),
+                        rest: 2.0 * du,
+                    });
+                }
+                if j + 2 < rows {
+                    piece.bends.push(Pair {
+                        a: p(i, j),
+                        b: p(i, j + 2),
+                        rest: 2.0 * dv,
+                    });
+                }
             }
         }
     }

@@ -35,6 +35,41 @@ pub(super) fn body() -> Support {
     }
 }
 
+/// A band the top of a tube is stitched to: a circle of `radius` about `centre` in the plane
+/// of `axes`, the stitches alternately `gathers` outside and inside it.
+pub(super) struct Band {
+    /// Centre.
+    pub centre: DVec3,
+    /// Two orthonormal directions in its plane (angle 0 along the first).
+    pub axes: (DVec3, DVec3),
+    /// Radius (m).
+    pub radius: f64,
+    /// Depth of the gathers (m).
+    pub gathers: f64,
+}
+
+impl Band {
+    /// Pins taking each `(particle, angle)` from its start to its stitch on the band.
+    pub fn pins(&self, ring: &[(u32, f64)], start: &[DVec3]) -> Vec<Pin> {
+        ring.iter()
+            .enumerate()
+            .map(|(k, &(particle, a))| {
+                let rad = self.radius
+                    + if k % 2 == 0 {
+                        self.gathers
+                    } else {
+                        -self.gathers
+                    };
+                Pin {
+                    particle,
+                    from: start[particle as usize],
+                    to: self.centre + self.axes.0 * (rad * a.cos()) + self.axes.1 * (rad * a.sin()),
+                }
+            })
+            .collect()
+    }
+}
+
 pub(super) fn setup(size: [f64; 2], spacing: f64) -> Setup {
     let mut cols = (size[0] / spacing).round() as usize;
     cols = cols.div_ceil(2 * STITCH_EVERY) * 2 * STITCH_EVERY;
@@ -56,24 +91,17 @@ pub(super) fn setup(size: [f64; 2], spacing: f64) -> Setup {
         .collect();
     let top = (rows - 1) * cols;
     let stitches: Vec<usize> = (0..cols).step_by(STITCH_EVERY).collect();
-    let pins = stitches
+    let ring: Vec<(u32, f64)> = stitches
         .iter()
-        .enumerate()
-        .map(|(k, &i)| {
-            let rad = WAIST_RADIUS
-                + if k % 2 == 0 {
-                    GATHER_DEPTH
-                } else {
-                    -GATHER_DEPTH
-                };
-            let a = angle(i);
-            Pin {
-                particle: (top + i) as u32,
-                from: start[top + i],
-                to: DVec3::new(rad * a.cos(), rad * a.sin(), WAIST_HEIGHT),
-            }
-        })
+        .map(|&i| ((top + i) as u32, angle(i)))
         .collect();
+    let waist = Band {
+        centre: DVec3::new(0.0, 0.0, WAIST_HEIGHT),
+        axes: (DVec3::X, DVec3::Y),
+        radius: WAIST_RADIUS,
+        gathers: GATHER_DEPTH,
+    };
+    let pins = waist.pins(&ring, &start);
     let tethers = (0..piece.particles)
         .filter_map(|k| {
             let (i, j) = (k % cols, k / cols);

@@ -50,6 +50,10 @@ pub struct Params {
     pub settle_frames: u32,
     /// Give up (an error) after this much simulated time (s).
     pub max_time: f64,
+    /// The closing stretch sweeps of the final relaxation each end with a projection onto the
+    /// support (a garment drawn over narrow body parts, which the stretch sweeps alone pull the
+    /// cloth into).
+    pub final_support: bool,
 }
 
 impl Default for Params {
@@ -69,6 +73,7 @@ impl Default for Params {
             settle_speed: 2e-3,
             settle_frames: 30,
             max_time: 40.0,
+            final_support: false,
         }
     }
 }
@@ -111,6 +116,50 @@ impl Tether {
             max: ((columns as f64 * du).powi(2) + (rows as f64 * dv).powi(2)).sqrt(),
         }
     }
+}
+
+/// Tethers from every free particle of `piece` to the nearest of `anchors` along the cloth:
+/// the shortest path over the stretch edges (Dijkstra from all anchors at once, ties to the
+/// lower index), its length the tether's rest distance. A path along edges is never shorter
+/// than the cloth between its ends, so a tether only stops stretching, never pulls.
+pub fn tethers_along_edges(piece: &Piece, anchors: &[u32]) -> Vec<Tether> {
+    use std::cmp::Reverse;
+    use std::collections::BinaryHeap;
+    let n = piece.particles;
+    let mut next: Vec<Vec<(u32, f64)>> = vec![Vec::new(); n];
+    for e in &piece.edges {
+        next[e.a as usize].push((e.b, e.rest));
+        next[e.b as usize].push((e.a, e.rest));
+    }
+    let mut best = vec![(f64::INFINITY, u32::MAX); n];
+    // Distances are non-negative, so their bit patterns order like the numbers.
+    let mut heap = BinaryHeap::new();
+    for &a in anchors {
+        best[a as usize] = (0.0, a);
+        heap.push(Reverse((0u64, a, a)));
+    }
+    while let Some(Reverse((bits, k, anchor))) = heap.pop() {
+        let d = f64::from_bits(bits);
+        if (d, anchor) != best[k as usize] {
+            continue;
+        }
+        for &(m, rest) in &next[k as usize] {
+            let nd = d + rest;
+            let cur = best[m as usize];
+            if nd < cur.0 || (nd == cur.0 && anchor < cur.1) {
+                best[m as usize] = (nd, anchor);
+                heap.push(Reverse((nd.to_bits(), m, anchor)));
+            }
+        }
+    }
+    (0..n as u32)
+        .filter(|&k| best[k as usize].0 > 0.0 && best[k as usize].0.is_finite())
+        .map(|k| Tether {
+            particle: k,
+            anchor: best[k as usize].1,
+            max: best[k as usize].0,
+        })
+        .collect()
 }
 
 /// The closed surface of `triangles` (particle indices, outward) is filled from its initial
@@ -282,7 +331,14 @@ fn relax(x: &mut [DVec3], w: &[f64], s: &Setup, pairs: &[(u32, u32)], offset: f6
         collide(x, &still, w, &s.support, offset, 0.0);
         stretch_sweeps(x, w, s, RELAX_STRETCH_SWEEPS);
     }
-    stretch_sweeps(x, w, s, FINAL_STRETCH_SWEEPS);
+    if s.params.final_support {
+        for _ in 0..FINAL_STRETCH_SWEEPS {
+            stretch_sweeps(x, w, s, 1);
+            collide(x, &still, w, &s.support, offset, 0.0);
+        }
+    } else {
+        stretch_sweeps(x, w, s, FINAL_STRETCH_SWEEPS);
+    }
 }
 
 /// `n` Gauss-Seidel sweeps of the stretch constraints alone.
