@@ -4,12 +4,14 @@
 //! thickness, a triangle count between a few thousand and 30 000, smooth unit normals on the
 //! front side, UVs in physical proportion (`|dP/du| = |dP/dv| = 1`: metres of fabric), files under 1.5 MB. The meshes are read from the
 //! files; only the smallest (the cushion) is simulated again, and its bytes must be the
-//! committed ones (the simulation is deterministic).
+//! committed ones (the simulation is deterministic). The committed supports (the sofa frame and
+//! the garments' bodies, `woven cloth <shape> --support`) are made again and compared too, and
+//! their vertices lie on the colliders.
 
 mod common;
 
 use common::repo;
-use woven_cli::cloth::{Shape, acceptance, generate, setup, support};
+use woven_cli::cloth::{Shape, acceptance, generate, setup, support, support_obj};
 use woven_cli::mesh_io::load_obj;
 
 fn file(shape: Shape) -> String {
@@ -93,4 +95,33 @@ fn the_cushion_regenerates_to_the_same_bytes() {
         g.obj == committed,
         "assets/meshes/cushion.obj differs from `woven cloth cushion -o cushion.obj`"
     );
+}
+
+#[test]
+fn the_committed_supports_are_the_generated_ones() {
+    for (shape, file) in [
+        (Shape::Seat, "assets/meshes/sofa-frame.obj"),
+        (Shape::Skirt, "assets/meshes/skirt-body.obj"),
+        (Shape::Trousers, "assets/meshes/trousers-body.obj"),
+        (Shape::Sweater, "assets/meshes/sweater-body.obj"),
+    ] {
+        let (obj, _) = support_obj(shape);
+        let committed = std::fs::read_to_string(repo(file)).unwrap();
+        assert!(
+            obj == committed,
+            "{file} differs from `woven cloth {} --support {file}`",
+            shape.name()
+        );
+        // The support mesh is the colliders' surface: every vertex (written to 0.1 mm) on one.
+        let m = load_obj(&repo(file)).unwrap();
+        let s = support(shape);
+        for p in &m.positions {
+            let d = s
+                .solids
+                .iter()
+                .map(|solid| solid.distance(p.as_dvec3()).abs())
+                .fold(f64::INFINITY, f64::min);
+            assert!(d < 1e-4, "{file}: {p} is {d} m off the support");
+        }
+    }
 }

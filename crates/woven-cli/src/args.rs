@@ -194,8 +194,13 @@ pub struct ClothArgs {
     #[arg(value_enum)]
     pub shape: crate::cloth::Shape,
     /// Output OBJ (the name must end in `.obj`).
-    #[arg(short, long)]
-    pub output: PathBuf,
+    #[arg(short, long, required_unless_present = "support")]
+    pub output: Option<PathBuf>,
+    /// Also (or only) write the support the cloth settles on, its rounded boxes, capsules and
+    /// balls, as an OBJ with UVs in metres (e.g. the seat's sofa frame, to render under the
+    /// throw). Not simulated.
+    #[arg(long, value_name = "OBJ")]
+    pub support: Option<PathBuf>,
     /// Rest size of the fabric `WxH` in metres (what W and H are depends on the shape; see the
     /// OBJ header). Default: curtain 2x2, cushion 0.45x0.45, tablecloth 1.5x1.5, seat 2.1x2.0,
     /// skirt 1.2x0.6, trousers 1.0x0.95, sweater 1.05x0.62.

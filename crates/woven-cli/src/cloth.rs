@@ -22,6 +22,7 @@ pub mod self_contact;
 mod skirt;
 pub mod solver;
 pub mod support;
+pub mod support_mesh;
 mod sweater;
 mod tablecloth;
 mod trousers;
@@ -276,3 +277,34 @@ pub fn generate(shape: Shape, size: [f64; 2], spacing: f64) -> Result<Generated,
     })
 }
 
+/// The OBJ of `shape`'s support (its rounded boxes, capsules and balls; see [`support_mesh`]):
+/// the rigid body the cloth settles on, to render under it.
+pub fn support_obj(shape: Shape) -> (String, usize) {
+    let support = support(shape);
+    let m = support_mesh::support_mesh(&support);
+    let header = vec![
+        format!(
+            "woven cloth {} --support: the support the cloth settles on",
+            shape.name()
+        ),
+        format!("support: {}", support.describe()),
+        "units: metres, z up; UV = metres along the surface, one panel per box face (seams \
+         halfway round the rounded edges), capsules u around, v along"
+            .into(),
+        format!(
+            "{} vertices, {} triangles",
+            m.positions.len(),
+            m.triangles.len()
+        ),
+    ];
+    let name = format!("{}-support", shape.name());
+    let obj = obj_text(&ObjText {
+        header: &header,
+        name: &name,
+        positions: &m.positions,
+        uvs: &m.uvs,
+        normals: &m.normals,
+        triangles: &m.triangles,
+    });
+    (obj, m.triangles.len())
+}

@@ -647,33 +647,55 @@ pub fn yarns_cmd(a: &YarnsArgs) -> Result<()> {
 
 /// Check and reserve the one output of `pattern` or `yarns`; `source`, when it is a file, is
 /// an input, and so is every file in `inputs`.
-/// `woven cloth`: simulate a shape until it settles and write its OBJ.
+/// `woven cloth`: simulate a shape until it settles and write its OBJ; `--support` writes the
+/// rigid body it settles on.
 pub fn cloth_cmd(a: &ClothArgs) -> Result<()> {
-    let req = outputs::Request {
-        flag: "-o",
-        path: a.output.clone(),
-        format: Format::Obj,
-    };
-    let out = outputs::plan(&[req], &[])?.remove(0);
-    let (size, spacing) = a.shape.defaults();
-    let (size, spacing) = (a.size.unwrap_or(size), a.spacing.unwrap_or(spacing));
-    let g = crate::cloth::generate(a.shape, size, spacing)
-        .map_err(|e| UserError(format!("woven cloth {}: {e}", a.shape.name())))?;
-    out.commit(|tmp| {
-        std::fs::write(tmp, &g.obj).with_context(|| format!("cannot write {}", tmp.display()))
-    })?;
-    say!(
-        "{}: {} vertices, {} triangles; settled after {:.2} s simulated; max edge strain {:.2} %, \
-         {} self-intersections, penetration {:.2} mm (cloth {:.1} mm thick)",
-        a.output.display(),
-        g.vertices,
-        g.triangles,
-        g.time,
-        g.max_strain * 100.0,
-        g.self_intersections,
-        g.penetration * 1e3,
-        g.thickness * 1e3
-    );
+    let mut reqs = Vec::new();
+    if let Some(p) = &a.output {
+        reqs.push(outputs::Request {
+            flag: "-o",
+            path: p.clone(),
+            format: Format::Obj,
+        });
+    }
+    if let Some(p) = &a.support {
+        reqs.push(outputs::Request {
+            flag: "--support",
+            path: p.clone(),
+            format: Format::Obj,
+        });
+    }
+    let mut outs = outputs::plan(&reqs, &[])?.into_iter();
+    if let Some(path) = &a.output {
+        let out = outs.next().expect("one output per request");
+        let (size, spacing) = a.shape.defaults();
+        let (size, spacing) = (a.size.unwrap_or(size), a.spacing.unwrap_or(spacing));
+        let g = crate::cloth::generate(a.shape, size, spacing)
+            .map_err(|e| UserError(format!("woven cloth {}: {e}", a.shape.name())))?;
+        out.commit(|tmp| {
+            std::fs::write(tmp, &g.obj).with_context(|| format!("cannot write {}", tmp.display()))
+        })?;
+        say!(
+            "{}: {} vertices, {} triangles; settled after {:.2} s simulated; max edge strain {:.2} %, \
+             {} self-intersections, penetration {:.2} mm (cloth {:.1} mm thick)",
+            path.display(),
+            g.vertices,
+            g.triangles,
+            g.time,
+            g.max_strain * 100.0,
+            g.self_intersections,
+            g.penetration * 1e3,
+            g.thickness * 1e3
+        );
+    }
+    if let Some(path) = &a.support {
+        let out = outs.next().expect("one output per request");
+        let (obj, triangles) = crate::cloth::support_obj(a.shape);
+        out.commit(|tmp| {
+            std::fs::write(tmp, &obj).with_context(|| format!("cannot write {}", tmp.display()))
+        })?;
+        say!("{}: the support, {} triangles", path.display(), triangles);
+    }
     Ok(())
 }
 

@@ -45,7 +45,11 @@ const ARM_END: DVec3 = DVec3::new(0.4, 0.0, 0.93);
 const ARM_RADIUS: f64 = 0.038;
 
 fn mirror(p: DVec3, side: usize) -> DVec3 {
-    if side == 0 { p } else { DVec3::new(-p.x, p.y, p.z) }
+    if side == 0 {
+        p
+    } else {
+        DVec3::new(-p.x, p.y, p.z)
+    }
 }
 
 /// The body: chest, shoulders, neck, arms.
@@ -116,11 +120,8 @@ pub(super) fn setup(size: [f64; 2], spacing: f64) -> Setup {
     for j in 0..rows {
         for i in 0..n {
             let a = angle(i);
-            start[j * n + i] = DVec3::new(
-                r * a.cos(),
-                r * a.sin(),
-                top_z - (rows - 1 - j) as f64 * dv,
-            );
+            start[j * n + i] =
+                DVec3::new(r * a.cos(), r * a.sin(), top_z - (rows - 1 - j) as f64 * dv);
         }
     }
     // Sleeves: tubes at rest around the arms, (e1, e2, -axis) right-handed so that they face out.
@@ -159,10 +160,7 @@ pub(super) fn setup(size: [f64; 2], spacing: f64) -> Setup {
     }
     let neckline = Band {
         centre: NECK_CENTRE,
-        axes: (
-            DVec3::X,
-            DVec3::new(0.0, NECK_TILT.cos(), NECK_TILT.sin()),
-        ),
+        axes: (DVec3::X, DVec3::new(0.0, NECK_TILT.cos(), NECK_TILT.sin())),
         radius: neck_radius,
         gathers: 0.0,
     };

@@ -101,7 +101,11 @@ pub(super) fn setup(size: [f64; 2], spacing: f64) -> Setup {
     let particles = hips + seam + 2 * leg_cols * (leg_rows - 1);
     let top_ring = |side: usize, c: usize| -> u32 {
         if c <= n / 2 {
-            let i = if side == 0 { n / 4 + c } else { (3 * n / 4 + c) % n };
+            let i = if side == 0 {
+                n / 4 + c
+            } else {
+                (3 * n / 4 + c) % n
+            };
             i as u32
         } else {
             let s = c - n / 2 - 1;
