@@ -10,7 +10,7 @@
 
 mod common;
 
-use common::repo;
+use common::{repo, temp_dir, woven};
 use woven_cli::cloth::{Shape, acceptance, generate, setup, support, support_obj};
 use woven_cli::mesh_io::load_obj;
 
@@ -124,4 +124,16 @@ fn the_committed_supports_are_the_generated_ones() {
             assert!(d < 1e-4, "{file}: {p} is {d} m off the support");
         }
     }
+}
+
+#[test]
+fn the_support_alone_is_written_without_simulating_and_some_output_is_required() {
+    let out = temp_dir("cli_cloth", "support").join("frame.obj");
+    let (code, _, err) = woven(&["cloth", "seat", "--support", out.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let written = std::fs::read_to_string(&out).unwrap();
+    assert!(written == support_obj(Shape::Seat).0);
+    let (code, _, err) = woven(&["cloth", "seat"]);
+    assert_ne!(code, 0);
+    assert!(err.contains("--output") || err.contains("-o"), "{err}");
 }

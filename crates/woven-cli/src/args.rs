@@ -66,7 +66,8 @@ pub enum Command {
     Merge(MergeArgs),
     /// Simulate a piece of cloth until it settles and write it as OBJ with UVs and normals.
     #[command(after_help = "Examples:\n  woven cloth curtain -o curtain.obj\n  \
-        woven cloth tablecloth -o tablecloth.obj --size 1.8x1.8 --spacing 0.025\n\n\
+        woven cloth tablecloth -o tablecloth.obj --size 1.8x1.8 --spacing 0.025\n  \
+        woven cloth seat --support sofa-frame.obj\n\n\
         Units are metres, z up. UVs are rest material coordinates in metres (1 UV unit = 1 m of\n\
         fabric), so a woven material's `repeat` is its pattern repeats per metre. The same\n\
         command writes the same bytes every time.")]

@@ -6,7 +6,9 @@
 //! enclosed volume, dropped or hung against its collision support ([`support`]) and simulated
 //! with small-step XPBD ([`solver`]) until it settles; the settled particles become the mesh,
 //! with smooth normals ([`crate::smooth_normals`]), written as OBJ ([`obj_writer`]). The
-//! measures it is accepted by are in [`acceptance`].
+//! measures it is accepted by are in [`acceptance`]. Garments are sewn from several panels
+//! ([`piece::assemble`]). A support can be written as a mesh too ([`support_mesh`]), to render
+//! the body the cloth rests on.
 //!
 //! Units: metres, z up. UVs are the rest material coordinates in metres: one UV unit is one
 //! metre of fabric along each yarn direction, so `|dP/du| = |dP/dv| = 1` up to the strain, and

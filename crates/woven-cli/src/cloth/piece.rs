@@ -212,6 +212,29 @@ mod tests {
         // Horizontal edges: 6 per row; vertical: 6 per row gap; one diagonal per quad.
         assert_eq!(g.edges.len(), 6 * 3 + 6 * 2 + 6 * 2);
         assert!(g.edges.iter().all(|e| e.rest > 0.09 && e.rest < 0.23));
+        // Two 3 x 3 sheets sewn along a column: the second's first column is the first's last.
+        let sheet = |particle: Vec<u32>, u0: f64| Chart {
+            cols: 3,
+            rows: 3,
+            du: 0.1,
+            dv: 0.1,
+            wrap: false,
+            uv_origin: DVec2::new(u0, 0.0),
+            particle,
+        };
+        let left = sheet((0..9).collect(), 0.0);
+        let right = sheet(
+            (0..3)
+                .flat_map(|j| [3 * j + 2, 9 + 2 * j, 10 + 2 * j])
+                .collect(),
+            0.2,
+        );
+        let sewn = assemble(15, &[left, right]);
+        assert_eq!(sewn.uvs.len(), 18);
+        assert_eq!(sewn.triangles.len(), 16);
+        // 16 edges per sheet (6 along u, 6 along v, 4 diagonals), the shared column's 2 once.
+        assert_eq!(sewn.edges.len(), 2 * 16 - 2);
+        assert!(sewn.material[9].x > 50.0 && sewn.material[2].x < 1.0);
         let flat = grid(4, 4, 0.1, 0.1, false);
         assert_eq!(flat.triangles.len(), 18);
         assert_eq!(flat.bends.len(), 2 * 4 * 2);

@@ -496,6 +496,25 @@ mod tests {
     }
 
     #[test]
+    fn tethers_follow_the_shortest_path_over_the_edges() {
+        let piece = grid(5, 4, 0.1, 0.2, false);
+        let tethers = tethers_along_edges(&piece, &[0, 4]);
+        assert_eq!(tethers.len(), 18);
+        let of = |k: u32| tethers.iter().find(|t| t.particle == k).unwrap();
+        // Along the first row: the nearer anchor, straight.
+        assert_eq!(of(1).anchor, 0);
+        assert!((of(1).max - 0.1).abs() < 1e-12);
+        assert_eq!(of(3).anchor, 4);
+        // Ties go to the lower anchor; never shorter than the straight line across the sheet.
+        assert_eq!(of(2).anchor, 0);
+        for t in &tethers {
+            let a = piece.uvs[t.anchor as usize];
+            let p = piece.uvs[t.particle as usize];
+            assert!(t.max >= (p - a).length() - 1e-12);
+        }
+    }
+
+    #[test]
     fn volume_of_a_unit_cube() {
         let p: Vec<DVec3> = (0..8)
             .map(|i| DVec3::new((i & 1) as f64, ((i >> 1) & 1) as f64, (i >> 2) as f64))
