@@ -66,7 +66,8 @@ pub enum Command {
     Merge(MergeArgs),
     /// Simulate a piece of cloth until it settles and write it as OBJ with UVs and normals.
     #[command(after_help = "Examples:\n  woven cloth curtain -o curtain.obj\n  \
-        woven cloth tablecloth -o tablecloth.obj --size 1.8x1.8 --spacing 0.025\n\n\
+        woven cloth tablecloth -o tablecloth.obj --size 1.8x1.8 --spacing 0.025\n  \
+        woven cloth seat --support sofa-frame.obj\n\n\
         Units are metres, z up. UVs are rest material coordinates in metres (1 UV unit = 1 m of\n\
         fabric), so a woven material's `repeat` is its pattern repeats per metre. The same\n\
         command writes the same bytes every time.")]
@@ -194,15 +195,20 @@ pub struct ClothArgs {
     #[arg(value_enum)]
     pub shape: crate::cloth::Shape,
     /// Output OBJ (the name must end in `.obj`).
-    #[arg(short, long)]
-    pub output: PathBuf,
+    #[arg(short, long, required_unless_present = "support")]
+    pub output: Option<PathBuf>,
+    /// Also (or only) write the support the cloth settles on, its rounded boxes, capsules and
+    /// balls, as an OBJ with UVs in metres (e.g. the seat's sofa frame, to render under the
+    /// throw). Not simulated.
+    #[arg(long, value_name = "OBJ")]
+    pub support: Option<PathBuf>,
     /// Rest size of the fabric `WxH` in metres (what W and H are depends on the shape; see the
     /// OBJ header). Default: curtain 2x2, cushion 0.45x0.45, tablecloth 1.5x1.5, seat 2.1x2.0,
-    /// skirt 1.2x0.6.
+    /// skirt 1.2x0.6, trousers 1.0x0.95, sweater 1.05x0.62.
     #[arg(long, value_parser = parse_size_m)]
     pub size: Option<[f64; 2]>,
     /// Particle spacing in metres (default: curtain 0.025, cushion 0.015, tablecloth 0.02, seat
-    /// 0.03, skirt 0.02).
+    /// 0.03, skirt, trousers and sweater 0.02).
     #[arg(long)]
     pub spacing: Option<f64>,
 }
