@@ -35,7 +35,9 @@ pub mod shading;
 mod tessellate;
 #[cfg(test)]
 mod tests;
+mod tube_point;
 mod tubes;
 
 pub use tessellate::TubeMesh;
+pub use tube_point::TubePoint;
 pub use tubes::{HIT_TOLERANCE, MAX_TRACE_STEPS, ReferenceError, TubeHit, TubeParams, TubeSet};

@@ -7,6 +7,13 @@
 //! `Mesh::rectangle(size_u, size_v, ..)` quad, or the explicit tubes on the same footprint
 //! ([`ExplicitYarnCloth::add_to`] with the same transform). How a tube hit is shaded is told in
 //! the docs of [`ExplicitYarn`].
+//!
+//! **Faithful or smooth.** The tubes follow the cloth's own `fibre_detail` switch: on (the
+//! default) they carry the surface model's ply and fibre detail — fibre frames and AO from the
+//! same lookup at the exact `ψ`, `l` of each hit (KZP*24's yarns, the faithful reference for
+//! appearance comparisons); off, they are smooth tubes with the unperturbed frame and no AO
+//! (the reference of docs/validation.md §5, matching the surface model with
+//! `fibre_detail = false`).
 
 use std::sync::Arc;
 
@@ -92,9 +99,10 @@ pub struct ExplicitYarnCloth {
     pub warp_mesh: Mesh,
     /// Weft tubes, in the cloth's local frame.
     pub weft_mesh: Mesh,
-    /// Warp material ([`Material::ExplicitYarn`]).
+    /// Warp material ([`Material::ExplicitYarn`]) for the tubes at [`Self::placement`] (an
+    /// identity `to_world`; [`Self::add_to`] moves it with the instance).
     pub warp: Material,
-    /// Weft material ([`Material::ExplicitYarn`]).
+    /// Weft material ([`Material::ExplicitYarn`]), likewise.
     pub weft: Material,
     /// Tube coordinates → the cloth's local frame: the UV origin to the footprint's corner
     /// `(−size_u/2, −size_v/2)`, and the yarn mid-plane to `z = −h0 · (A + max R)`, so that the
@@ -139,10 +147,15 @@ impl ExplicitYarnCloth {
         ));
         let warp_mesh = family_mesh(&tm, YarnFamily::Warp, &placement)?;
         let weft_mesh = family_mesh(&tm, YarnFamily::Weft, &placement)?;
+        let shared = Arc::new(tubes.clone());
         let material = |family: YarnFamily, fp: &woven_core::FamilyParams| {
-            ExplicitYarn::new(family, &fp.appearance, tubes.radius(family))
-                .map(|m| Material::ExplicitYarn(Arc::new(m)))
-                .map_err(ExplicitYarnError::Appearance)
+            if params.fibre_detail {
+                ExplicitYarn::with_fibre_detail(family, fp, shared.clone(), placement)
+            } else {
+                ExplicitYarn::new(family, &fp.appearance, tubes.radius(family))
+            }
+            .map(|m| Material::ExplicitYarn(Arc::new(m)))
+            .map_err(ExplicitYarnError::Appearance)
         };
         let warp = material(YarnFamily::Warp, &params.warp)?;
         let weft = material(YarnFamily::Weft, &params.weft)?;
@@ -166,8 +179,12 @@ impl ExplicitYarnCloth {
     pub fn add_to(&self, b: &mut SceneBuilder, to_world: Affine3A) -> (InstanceId, InstanceId) {
         let wm = b.add_mesh(self.warp_mesh.clone());
         let fm = b.add_mesh(self.weft_mesh.clone());
-        let wmat = b.add_material(self.warp.clone());
-        let fmat = b.add_material(self.weft.clone());
+        let moved = |m: &Material| match m {
+            Material::ExplicitYarn(e) => Material::ExplicitYarn(Arc::new(e.moved(to_world))),
+            other => other.clone(),
+        };
+        let wmat = b.add_material(moved(&self.warp));
+        let fmat = b.add_material(moved(&self.weft));
         (
             b.add_instance(wm, wmat, to_world),
             b.add_instance(fm, fmat, to_world),

@@ -125,7 +125,7 @@ fn tube_hits_carry_the_tube_direction_and_the_outward_normal() {
 #[test]
 fn a_refracted_ray_continues_inside_its_tube_and_meets_the_wall_from_inside() {
     // The integrator's rule: offset the new origin along the geometric normal to the side of
-    // the new direction. A direction refracted into a tube (wi_z < 0) must then travel inside
+    // the new direction. A direction refracted into a tube (wi · n_g < 0) must then travel inside
     // and end on the same tube's wall as an exit vertex, having run inside the tube all the way.
     // Thin yarns (R = 0.2 spacing, A = R): warps and wefts touch at crossings but do not
     // interpenetrate (they do for A > Δ/(π√2) ≈ 0.225 Δ, where the centreline curvature brings
@@ -160,11 +160,12 @@ fn a_refracted_ray_continues_inside_its_tube_and_meets_the_wall_from_inside() {
             let Some(s) = bh.bsdf.sample(wo, uc, u) else {
                 continue;
             };
-            if s.wi.z >= 0.0 {
+            // Into the tube: the geometric side decides (a lobe's direction on the wrong
+            // side of the wall is mirrored across it, `ExplicitYarnHit`).
+            let wi = bh.frame.to_world(s.wi).normalize();
+            if wi.dot(h.geometric_normal) >= 0.0 {
                 continue;
             }
-            let wi = bh.frame.to_world(s.wi).normalize();
-            assert!(wi.dot(h.geometric_normal) < 0.0);
             let o = h.position - h.geometric_normal * eps;
             total += 1;
             // Near a contact point (2A = R_w + R_f) a chord of the other tube may come first.
@@ -393,4 +394,131 @@ fn fractional_tiles_and_bad_appearances_are_errors() {
         ExplicitYarnCloth::new(&p, &l),
         Err(ExplicitYarnError::Reference(_))
     ));
+}
+
+/// Entry and exit vertices of the faithful tubes as the renderer builds them: `(label, hit)`
+/// for rays from an oblique eye (entries) and, from each entry, the first refracted direction
+/// traced to the tube wall it meets from inside (exits).
+fn faithful_vertices(
+    scene: &Scene,
+    cloth: &ExplicitYarnCloth,
+    count: usize,
+) -> Vec<(&'static str, HitContext)> {
+    let eps = 1e-5 * (1.0 + 2.0 * SIZE);
+    let mut next = uniform_stream(0x51DE);
+    let eye = Vec3::new(0.2, -1.3, 1.6);
+    let mut out = Vec::new();
+    let (mut entries, mut exits) = (0, 0);
+    for _ in 0..50 * count {
+        if entries >= count && exits >= count {
+            break;
+        }
+        let target = Vec3::new(next() - 0.5, next() - 0.5, 0.0) * 1.6;
+        let d = (target - eye).normalize();
+        let Some(h) = scene.closest_hit(eye, d) else {
+            continue;
+        };
+        if entries < count {
+            entries += 1;
+            out.push(("entry", h));
+        }
+        if exits >= count {
+            continue;
+        }
+        let m = if h.instance == 0 {
+            &cloth.warp
+        } else {
+            &cloth.weft
+        };
+        let SurfaceEvent::Scatter(bh) = m.at_hit(&h) else {
+            panic!("a tube scatters");
+        };
+        let wo = bh.frame.to_local(h.wo);
+        let ng = h.geometric_normal;
+        let Some(s) = (0..16).find_map(|_| {
+            bh.bsdf
+                .sample(wo, next(), Vec2::new(next(), next()))
+                .filter(|s| bh.frame.to_world(s.wi).dot(ng) < 0.0)
+        }) else {
+            continue;
+        };
+        let di = bh.frame.to_world(s.wi).normalize();
+        if let Some(h2) = scene.closest_hit(h.position - ng * eps, di)
+            && h2.geometric_normal.dot(di) > 0.0
+        {
+            exits += 1;
+            out.push(("exit", h2));
+        }
+    }
+    out
+}
+
+#[test]
+fn faithful_tube_vertices_pass_the_bsdf_harness() {
+    // The tubes with the surface model's ply and fibre detail: the lobes in the perturbed fibre
+    // frame, the side of the interface from the geometric normal, a direction a lobe sends to
+    // the wrong side of the wall mirrored across it. Sampling must still match the pdf exactly
+    // (chi-square), and every vertex pass the white furnace (energy ≤ 1, ∫pdf = accepted
+    // fraction, weight = eval/pdf).
+    use woven_core::testing::{ChiSquareConfig, FurnaceConfig, chi_square, furnace};
+    let p = params(0.45, |p| {
+        for f in [&mut p.warp, &mut p.weft] {
+            let a = &mut f.appearance;
+            a.spec_colour = Vec3::ONE;
+            a.trans_colour = Vec3::ONE;
+            a.body_reflection = Vec3::ONE;
+            a.body_transmission = Vec3::ONE;
+            a.sigma_spec_r = 0.0;
+            a.sigma_body_r = 0.0;
+        }
+    });
+    assert!(p.fibre_detail);
+    let cloth = ExplicitYarnCloth::new(&p, &ClothLayout::new(SIZE, SIZE)).unwrap();
+    let scene = tube_scene(&p, Vec3::ZERO, None, ortho_down(1.5));
+    let verts = faithful_vertices(&scene, &cloth, 6);
+    let chi_tests = verts.len();
+    let (mut worst_p, mut max_white) = (1.0f64, [0.0f64; 2]);
+    let mut perturbed = 0;
+    for (k, (label, h)) in verts.iter().enumerate() {
+        let m = if h.instance == 0 {
+            &cloth.warp
+        } else {
+            &cloth.weft
+        };
+        let SurfaceEvent::Scatter(bh) = m.at_hit(h) else {
+            panic!("a tube scatters");
+        };
+        if bh.frame.n.dot(h.frame.n) < 0.9999 {
+            perturbed += 1;
+        }
+        let wo = bh.frame.to_local(h.wo);
+        let cfg = ChiSquareConfig {
+            tests: chi_tests,
+            seed: 300 + k as u64,
+            cos_bins: 50,
+            ..ChiSquareConfig::default()
+        };
+        let r = chi_square(&bh.bsdf, wo, &cfg);
+        assert!(r.passed(), "{label} {h:?}\n{r}");
+        worst_p = worst_p.min(r.p_value);
+        let f = furnace(
+            &bh.bsdf,
+            wo,
+            &FurnaceConfig {
+                samples: 40_000,
+                seed: 500 + k as u64,
+                cos_bins: 20,
+                phi_bins: 40,
+            },
+        );
+        assert!(f.passed(), "{label} {h:?}\n{f}");
+        let side = usize::from(*label == "exit");
+        max_white[side] = max_white[side].max(f.mean_weight.iter().cloned().fold(0.0, f64::max));
+    }
+    eprintln!(
+        "faithful tubes: {chi_tests} vertices ({perturbed} with a perturbed frame), smallest \
+         chi-square p {worst_p:.3e}, max white albedo entry {:.4}, exit {:.4}",
+        max_white[0], max_white[1]
+    );
+    assert!(chi_tests >= 10 && perturbed * 2 >= chi_tests);
 }

@@ -146,6 +146,18 @@ pub(crate) struct DetailFrame {
     pub ply: u8,
 }
 
+impl DetailFrame {
+    /// The AO factor `S_p S_f` with the floors `thr_p`, `thr_f` (docs/model.md §4.4):
+    /// `S_p = ao_p (1 − thr_p) + thr_p`, `S_f = ao_f (1 − thr_f) + thr_f`. What the surface model
+    /// and the explicit tubes multiply their body lobes by.
+    #[inline(always)]
+    pub(crate) fn ao_factor(&self, thr_p: f32, thr_f: f32) -> f32 {
+        let sp = self.ao_ply * (1.0 - thr_p) + thr_p;
+        let sf = self.ao_fibre * (1.0 - thr_f) + thr_f;
+        sp * sf
+    }
+}
+
 /// Per ply circle (yarn texture): the twist terms of the ply tangent, precomputed.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct PlyEntry {

@@ -64,6 +64,38 @@
 //! are different lobes (`α_x` vs `α_y`, `w_T` vs `b_S k_Sy e^{−σ_S d}`) — deliberately, as in the
 //! code; `reference/tests/shading.rs` checks the relation where the two coincide.
 //!
+//! ## Ply and fibre detail (the faithful reference)
+//!
+//! Built with [`ExplicitYarnShading::with_fibre_detail`], the tubes carry the surface model's
+//! ply and fibre detail, as KZP*24's yarns carry the same 1D cross-section textures: at each
+//! tube hit the exact angle `ψ` around the centreline and the arc length `l` along it
+//! ([`super::TubePoint`], recomputed from the hit point) form the yarn hit that the surface
+//! model's mapping builds at the same `(family, id, s, l)`, and the *same* lookup
+//! (`FibreDetail::lookup`, one implementation) gives the fibre frame and the ply and fibre AO
+//! ([`ExplicitYarnShading::fibre_at`]). The two models then differ only in geometry (implicit vs
+//! explicit yarns) and light transport (one vertex with the double-layer attenuation vs real
+//! refraction, absorption and inter-reflection).
+//!
+//! * **Frame.** The lobes are evaluated in the fibre frame (`z` = the perturbed fibre normal,
+//!   `y` along the fibre), as the surface model's are. The side of the interface stays the
+//!   tube's: the renderer decides entry or exit by the geometric normal and uses the fibre
+//!   frame only when `wo` lies on the same side of both normals (else the unperturbed frame at
+//!   this vertex); a direction that a lobe sends to the wrong side of the wall (a reflection
+//!   of the fibre frame pointing into the tube, a refraction staying outside) is mirrored
+//!   across the wall's plane, which keeps the solid angle. So each lobe keeps its meaning
+//!   (reflections leave, refractions enter), the vertex's albedo is the fibre-frame BSDF's
+//!   (white furnace ≤ 1, nothing discarded) and `sample`, `pdf` and `eval` fold the same way
+//!   (chi-square exact); `woven-render`'s `ExplicitYarnHit` does this.
+//! * **AO.** As in the surface model, where `S = S_p S_f` multiplies the two body lobes
+//!   (`(1 − β) m_r S f_x^B` and `(1 − β)(1 − m_r) S τ_B f_y^B`) and no specular lobe, `S`
+//!   multiplies exactly the body lobe of each vertex, with the AO of that vertex's own point:
+//!   at an entry the body reflection `(1 − β) m_r f_x^B`, at an exit the body transmission
+//!   `(1 − b_S) e^{−σ_B d} f_y^B` ([`ExplicitYarnBsdf::with_ao`]). The specular reflection
+//!   `β k_Sx f_R`, the refraction into the tube `w_T f_T` and the exit's dielectric are not
+//!   multiplied. A straight entry → exit path therefore carries
+//!   `β f_T f_y^S + (1 − β)(1 − m_r) S_exit f_T f_y^B`: the surface model's forward lobes, with
+//!   `S` read where the light leaves the yarn instead of at the single surface vertex.
+//!
 //! ## Sampling
 //!
 //! One lobe per sample with probabilities that depend on `wo` only (docs/model.md §5.9): the
@@ -96,6 +128,7 @@
 //! yarns) a ray inside one tube can meet another tube's wall from outside and is then treated as
 //! entering it (no nested-medium tracking) — a limitation of the reference.
 
+use super::tube_point::TubePoint;
 use super::tubes::TubeSet;
 use crate::bsdf::{Bsdf, BsdfSample};
 use crate::bysdf::family::lum;
@@ -105,9 +138,10 @@ use crate::bysdf::lobe::BodyReflection;
 use crate::bysdf::lobe::BodyTransmission;
 use crate::bysdf::params::YarnAppearance;
 use crate::error::ParamError;
+use crate::fibre::detail::{FibreDetail, FibreParams, yarn_frame};
 use crate::frame::Frame;
 use crate::math::{exp, safe_sqrt};
-use crate::weave::hit::YarnFamily;
+use crate::weave::hit::{YarnFamily, YarnHit};
 use glam::{Vec2, Vec3};
 
 /// The local shading frame of a tube hit: `z` = the outward normal `n`, `y` along the tube
@@ -274,8 +308,28 @@ impl Dielectric {
     }
 }
 
+/// The ply and fibre detail of one family on the tubes: the surface model's own baked
+/// textures and lookup ([`FibreDetail`]) and the AO floors.
+#[derive(Clone, Debug, PartialEq)]
+struct TubeFibre {
+    detail: FibreDetail,
+    thr_p: f32,
+    thr_f: f32,
+}
+
+/// The fibre frame and AO factor at a tube point ([`ExplicitYarnShading::fibre_at`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FibreShading {
+    /// The fibre frame in tube coordinates: `t` across the fibre, `b` along it, `n` the
+    /// (perturbed, outward) fibre normal. The smooth tube's frame without fibre detail.
+    pub frame: Frame,
+    /// The AO factor `S_p S_f` (1 without fibre detail).
+    pub ao: f32,
+}
+
 /// The per-family part of the explicit-yarn shading, built once from a [`YarnAppearance`] and
-/// the family's tube radius (module docs for the lobes and weights).
+/// the family's tube radius (module docs for the lobes and weights), optionally with the
+/// family's ply and fibre detail.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ExplicitYarnShading {
     entry_spec: Dielectric,
@@ -289,13 +343,15 @@ pub struct ExplicitYarnShading {
     /// `σ_S`, `σ_B` per world unit.
     sigma_s: f32,
     sigma_b: f32,
+    /// The ply and fibre detail (`None`: smooth tubes).
+    fibre: Option<TubeFibre>,
 }
 
 impl ExplicitYarnShading {
     /// Shading for tubes of radius `radius` (world units, `> 0`) with appearance `p`
     /// (validated, and `η ≥` [`MIN_ETA`]; `σ = σR / radius`). Uses `η`, `k_Sx`, `spec_roughness`, `k_Sy`,
-    /// `trans_roughness`, `ρ_x`, `ρ_y`, `β`, `m_r`, `sigma_spec_r`, `sigma_body_r`; the AO
-    /// floors are not used (no ply or fibre texture on the tubes).
+    /// `trans_roughness`, `ρ_x`, `ρ_y`, `β`, `m_r`, `sigma_spec_r`, `sigma_body_r`; smooth
+    /// tubes (no ply or fibre detail, the AO floors unused: [`Self::with_fibre_detail`]).
     pub fn new(p: &YarnAppearance, radius: f32) -> Result<ExplicitYarnShading, ParamError> {
         p.validate(None)?;
         if p.eta < MIN_ETA {
@@ -317,6 +373,56 @@ impl ExplicitYarnShading {
             });
         }
         Ok(Self::build(p, radius))
+    }
+
+    /// [`ExplicitYarnShading::new`] with the family's ply and fibre detail: the same baked
+    /// textures, twist and per-yarn offsets as the surface model's (`FibreDetail::new` of
+    /// `fibre`) and the appearance's AO floors, read at each tube point by
+    /// [`Self::fibre_at`].
+    pub fn with_fibre_detail(
+        p: &YarnAppearance,
+        fibre: &FibreParams,
+        radius: f32,
+    ) -> Result<ExplicitYarnShading, ParamError> {
+        let mut s = Self::new(p, radius)?;
+        s.fibre = Some(TubeFibre {
+            detail: FibreDetail::new(fibre)?,
+            thr_p: p.ao_floor_ply,
+            thr_f: p.ao_floor_fibre,
+        });
+        Ok(s)
+    }
+
+    /// Whether this shading carries the ply and fibre detail.
+    pub fn has_fibre_detail(&self) -> bool {
+        self.fibre.is_some()
+    }
+
+    /// The fibre frame and AO factor at the tube point `tp` of `tubes` (tube coordinates):
+    /// with fibre detail, the surface model's lookup (`FibreDetail::lookup`) of the yarn hit
+    /// that the surface model's mapping would build at the same `(family, id, s, l)`, and its
+    /// AO factor with this family's floors; without, the smooth tube's frame and AO 1.
+    #[inline]
+    pub fn fibre_at(&self, tubes: &TubeSet, tp: &TubePoint) -> FibreShading {
+        self.fibre_of_hit(&tp.yarn_hit(tubes))
+    }
+
+    /// [`Self::fibre_at`] for a yarn hit already built (the surface model's hits included).
+    #[inline]
+    pub(crate) fn fibre_of_hit(&self, hit: &YarnHit) -> FibreShading {
+        match &self.fibre {
+            Some(f) => {
+                let d = f.detail.lookup(hit);
+                FibreShading {
+                    frame: d.frame,
+                    ao: d.ao_factor(f.thr_p, f.thr_f),
+                }
+            }
+            None => FibreShading {
+                frame: yarn_frame(hit),
+                ao: 1.0,
+            },
+        }
     }
 
     /// [`ExplicitYarnShading::new`] with the radius of `family` in `tubes`.
@@ -360,6 +466,7 @@ impl ExplicitYarnShading {
             b_s,
             sigma_s: p.sigma_spec_r / radius,
             sigma_b: p.sigma_body_r / radius,
+            fibre: None,
         }
     }
 
@@ -379,6 +486,7 @@ impl ExplicitYarnShading {
             shading: self,
             att_s: att(self.sigma_s),
             att_b: att(self.sigma_b),
+            ao: 1.0,
         }
     }
 }
@@ -392,6 +500,8 @@ pub struct ExplicitYarnBsdf<'a> {
     att_s: f32,
     /// `exp(−σ_B d)`.
     att_b: f32,
+    /// AO factor on the body lobes (1: none).
+    ao: f32,
 }
 
 /// Which vertex a `wo` makes of a hit.
@@ -405,6 +515,19 @@ impl ExplicitYarnBsdf<'_> {
     /// Beer–Lambert factors `(exp(−σ_S d), exp(−σ_B d))` applied at an exit vertex.
     pub fn attenuation(&self) -> (f32, f32) {
         (self.att_s, self.att_b)
+    }
+
+    /// The same BSDF with the AO factor `ao` (clamped to `[0, 1]`; NaN counts as 1) on its
+    /// body lobe: the entry's body reflection, the exit's body transmission (module docs).
+    #[inline]
+    pub fn with_ao(mut self, ao: f32) -> Self {
+        self.ao = if ao.is_nan() { 1.0 } else { ao.clamp(0.0, 1.0) };
+        self
+    }
+
+    /// The AO factor on the body lobe.
+    pub fn ao(&self) -> f32 {
+        self.ao
     }
 
     #[inline]
@@ -423,8 +546,11 @@ impl ExplicitYarnBsdf<'_> {
     fn weights(&self, side: Side) -> (f32, Vec3) {
         let s = self.shading;
         match side {
-            Side::Entry => (1.0, Vec3::splat(s.w_body_entry)),
-            Side::Exit => (s.b_s * self.att_s, Vec3::splat((1.0 - s.b_s) * self.att_b)),
+            Side::Entry => (1.0, Vec3::splat(s.w_body_entry * self.ao)),
+            Side::Exit => (
+                s.b_s * self.att_s,
+                Vec3::splat((1.0 - s.b_s) * self.att_b * self.ao),
+            ),
         }
     }
 

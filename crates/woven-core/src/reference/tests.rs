@@ -2,4 +2,5 @@
 //! explicit-yarn shading through the BSDF harness.
 
 mod shading;
+mod tube_point;
 mod tubes;

@@ -4,6 +4,7 @@
 use super::centreline::{Along, Bits, Piece};
 use super::dvec::DVec3;
 use crate::math::f64::{floor, sqrt};
+use crate::weave::arc_length::ArcTable;
 use crate::weave::hit::YarnFamily;
 use crate::weave::params::WeaveParams;
 use crate::weave::pattern::WeavePattern;
@@ -181,6 +182,11 @@ pub struct TubeSet {
     pub(crate) eps: f64,
     /// Half-height of the slab holding every tube: `A + max(R_w, R_f)`.
     pub(crate) half_height: f64,
+    /// The pattern and the arc-length tables of the warp and the weft (`A/Δ_U`, `A/Δ_V`):
+    /// only for the arc length of a [`super::TubePoint`], which must share the surface
+    /// model's origin and quadrature (the geometry above reads `bits` alone).
+    pub(crate) pattern: WeavePattern,
+    pub(crate) arc: [ArcTable; 2],
 }
 
 fn positive(name: &'static str, v: f32) -> Result<f64, ReferenceError> {
@@ -242,6 +248,8 @@ impl TubeSet {
             cap,
             eps: HIT_TOLERANCE * cap,
             half_height: amplitude + rw.max(rf),
+            pattern: pattern.clone(),
+            arc: [ArcTable::new(amplitude / du), ArcTable::new(amplitude / dv)],
         })
     }
 

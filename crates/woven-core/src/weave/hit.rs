@@ -4,6 +4,7 @@
 //! All vectors are in the **local shading frame of the mesh hit** (`x = t`, `y = b`, `z = n`,
 //! see [`crate::frame`]); all lengths are world units.
 
+use crate::math;
 use glam::{Vec2, Vec3};
 
 /// Which family of yarns a point belongs to.
@@ -55,6 +56,53 @@ pub(crate) struct YarnHit {
     pub s_other: f32,
     /// The other family's radius (world units).
     pub radius_other: f32,
+}
+
+/// The frame of a yarn at one point of its centreline and the cylinder normal at one angle
+/// around it, in the local frame of a mesh whose normal is `z` (docs/model.md §3.5): one
+/// construction shared by the pattern mapping and the explicit tubes' fibre detail, so that
+/// the same `(direction along, slope, s, side)` gives the same bits in both.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct YarnAxes {
+    /// Yarn tangent `T = normalize(e + slope·z)`.
+    pub tangent: Vec3,
+    /// Reference normal `N_ref` (`z` with its `T` component removed).
+    pub ref_normal: Vec3,
+    /// Lateral axis `L = N_ref × T`.
+    pub lateral: Vec3,
+}
+
+impl YarnAxes {
+    /// The axes of a yarn running along the unit horizontal direction `e_along` with world
+    /// slope `slope` (`dh/dξ`).
+    #[inline(always)]
+    pub(crate) fn new(e_along: Vec3, slope: f32) -> YarnAxes {
+        let n = Vec3::Z;
+        let tangent = (e_along + n * slope).normalize();
+        let ref_normal = (n - tangent * n.dot(tangent)).normalize();
+        let lateral = ref_normal.cross(tangent);
+        YarnAxes {
+            tangent,
+            ref_normal,
+            lateral,
+        }
+    }
+
+    /// Cross-section angle `ψ` and cylinder normal `N` at lateral phase `s ∈ [−1, 1]`: on the
+    /// front (`front`, the half facing `+N_ref`) `ψ = asin(s)`, `N = s L + sqrt(1 − s²) N_ref`;
+    /// on the back `ψ = π − asin(s)`, `N = s L − sqrt(1 − s²) N_ref`.
+    #[inline(always)]
+    pub(crate) fn cross_section(&self, s: f32, front: bool) -> (f32, Vec3) {
+        let c = math::safe_sqrt(1.0 - s * s);
+        if front {
+            (math::asin(s), self.lateral * s + self.ref_normal * c)
+        } else {
+            (
+                math::PI - math::asin(s),
+                self.lateral * s - self.ref_normal * c,
+            )
+        }
+    }
 }
 
 /// The outcome of mapping a point: a yarn, or a gap through which the ray continues unchanged.

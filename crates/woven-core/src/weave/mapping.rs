@@ -13,14 +13,13 @@
 
 use super::arc_length::{ArcLength, ArcTable};
 use super::context::{Ctx, CtxBase, ProfileHint};
-use super::hit::{PatternResult, YarnFamily, YarnHit};
+use super::hit::{PatternResult, YarnAxes, YarnFamily, YarnHit};
 use super::parallax::Parallax;
 #[cfg(test)]
 use super::pattern::WeavePattern;
 use super::pattern::reduce;
 use super::profile;
 use super::yarn_top::Tops;
-use crate::math;
 use glam::{Vec2, Vec3};
 
 use super::hit::MeshPoint;
@@ -201,16 +200,8 @@ impl WeaveGeometry {
             _ => me.at(pat, along, lat, None),
         };
         let s = fp.s.clamp(-1.0, 1.0) as f32;
-        let n = Vec3::Z;
-        let tangent = (e_along + n * fp.slope as f32).normalize();
-        let ref_normal = (n - tangent * n.dot(tangent)).normalize();
-        let lateral = ref_normal.cross(tangent);
-        let c = math::safe_sqrt(1.0 - s * s);
-        let (psi, normal) = if ctx.side > 0.0 {
-            (math::asin(s), lateral * s + ref_normal * c)
-        } else {
-            (math::PI - math::asin(s), lateral * s - ref_normal * c)
-        };
+        let axes = YarnAxes::new(e_along, fp.slope as f32);
+        let (psi, normal) = axes.cross_section(s, ctx.side > 0.0);
         let (_, s_other) = other.band_s(olat);
         let a_over_delta = me.amp / me.delta_along;
         let table = match family {
@@ -252,9 +243,9 @@ impl WeaveGeometry {
             l,
             centre_height: fp.h as f32,
             depth: depth as f32,
-            tangent,
-            ref_normal,
-            lateral,
+            tangent: axes.tangent,
+            ref_normal: axes.ref_normal,
+            lateral: axes.lateral,
             normal,
             radius: me.r as f32,
             other_present: s_other.abs() <= 1.0,

@@ -164,9 +164,7 @@ impl WovenMaterial {
         };
         let (frame, ao) = if self.fibre_detail {
             let d = fd.detail.lookup(hit);
-            let sp = d.ao_ply * (1.0 - fd.thr_p) + fd.thr_p;
-            let sf = d.ao_fibre * (1.0 - fd.thr_f) + fd.thr_f;
-            (d.frame, sp * sf)
+            (d.frame, d.ao_factor(fd.thr_p, fd.thr_f))
         } else {
             (yarn_frame(hit), 1.0)
         };
