@@ -4,21 +4,25 @@
 //! camera, a sharp directional light, a dim constant environment) and the same camera, renders
 //! the texture-free surface model (`Material::Woven` on a quad) and the explicit-yarn reference
 //! (`ExplicitYarnCloth`, tessellated tubes on the same footprint; the tubes are swept along the
-//! model's own centrelines, radii and mesh height) and prints Markdown tables of
+//! model's own centrelines, radii and mesh height, and carry the surface model's ply and fibre
+//! detail: the faithful reference; the smooth tubes, `fibre_detail = false`, where stated) and
+//! prints Markdown tables of
 //!
-//! 1. time per sample (same process, interleaved, 2 threads);
+//! 1. time per sample (same process, interleaved, 2 threads), and the reference's own cost
+//!    (faithful and smooth tubes: µs per sample, rays per second);
 //! 2. spp and seconds to reach 10 %, 5 % and 2 % relative RMSE against each model's *own*
 //!    converged image, and the speed-up (explicit seconds / surface seconds at equal noise),
 //!    both at the same depth (8 / 8) and with the paper's Table 1 protocol (paper §7.1, text
 //!    after Table 1; docs/model.md §10.1): the surface model with a single cloth bounce (max
 //!    depth 1) against the explicit yarns at depth 8, which need 2–4 bounces to leave the cloth;
 //! 3. the bias between the two converged images (relative mean difference, relative RMSE) for
-//!    both protocols, plus, for plain, the surface model with the fibre detail off (the tubes
-//!    are smooth) and both with direct lighting only;
+//!    both protocols, plus, for plain: both models with the fibre detail off (smooth cylinder
+//!    frame and smooth tubes), the surface model against the smooth tubes, and each pair with
+//!    direct lighting only;
 //! 4. storage: pattern bits + textures vs the tube meshes;
-//! 5. the Fig. 12 ablation on plain: parallax on/off × shadowing on/off (fibre detail off) and
-//!    the full model, against the converged explicit reference, for a point light at the
-//!    camera, a sharp directional light and a grazing view (cloth tilted);
+//! 5. the Fig. 12 ablation on plain: parallax on/off × shadowing on/off (fibre detail on) and
+//!    the model without fibre detail, against the converged faithful reference, for a point
+//!    light at the camera, a sharp directional light and a grazing view (cloth tilted);
 //! 6. pictures `docs/images/sve_{plain,twill,basket}.png` (surface | explicit | error map of the
 //!    converged images; the quick run writes them to the temp dir instead).
 //!
@@ -213,7 +217,25 @@ fn picture_dir(quick: bool) -> PathBuf {
 struct Case {
     name: &'static str,
     params: WovenParams,
+    /// The faithful tubes (ply and fibre detail).
     cloth: ExplicitYarnCloth,
+    /// The smooth tubes (`fibre_detail = false`).
+    smooth: ExplicitYarnCloth,
+}
+
+/// Seconds and traced rays (camera-path and shadow rays) of one render.
+fn render_cost(scene: &Scene, cfg: &Config, spp: u32, seed: u64) -> (f64, u64) {
+    let s = RenderSettings {
+        spp,
+        seed,
+        ..base(cfg)
+    };
+    let t0 = Instant::now();
+    let out = render(scene, &s, &RenderControl::default()).expect("render");
+    (
+        t0.elapsed().as_secs_f64(),
+        out.stats.rays + out.stats.shadow_rays,
+    )
 }
 
 fn main() {
@@ -258,10 +280,14 @@ fn main() {
     .map(|(name, pattern)| {
         let params = cloth_params(pattern);
         let cloth = ExplicitYarnCloth::new(&params, &layout).expect("explicit cloth");
+        let mut sp = params.clone();
+        sp.fibre_detail = false;
+        let smooth = ExplicitYarnCloth::new(&sp, &layout).expect("explicit cloth");
         Case {
             name,
             params,
             cloth,
+            smooth,
         }
     })
     .collect();
@@ -279,7 +305,8 @@ fn main() {
          2 at the camera + (0.25, 0, 0.15), delta directional light of irradiance 1.5 at 30° \
          elevation (to_light (0.7, 0.4, 0.46)), constant environment 0.05. The explicit tubes \
          are swept along the surface model's own centrelines (same pattern, tiling, radii, mesh \
-         height; {} rings per cell, {} vertices per ring).\n",
+         height; {} rings per cell, {} vertices per ring) and carry the surface model's ply and \
+         fibre detail (the faithful reference) unless called smooth.\n",
         cfg.width, cfg.height, layout.segments_along_per_cell, layout.segments_around
     );
 
@@ -292,6 +319,10 @@ fn main() {
                 explicit_scene(&c.cloth, &view),
             )
         })
+        .collect();
+    let smooth_scenes: Vec<Scene> = cases
+        .iter()
+        .map(|c| explicit_scene(&c.smooth, &view))
         .collect();
     // The paper's Table 1 protocol (paper §7.1, text after Table 1): the surface model with a
     // single cloth bounce (max depth 1: direct light at the first vertex, the BSDF-sampled
@@ -307,35 +338,62 @@ fn main() {
         cfg.timing_spp, cfg.timing_reps
     );
     println!(
-        "| pattern | tube triangles | surface µs/sample | surface, 1 bounce µs/sample | explicit µs/sample | explicit / surface | explicit / surface 1 bounce |"
+        "| pattern | tube triangles | surface µs/sample | surface, 1 bounce µs/sample | explicit µs/sample | explicit smooth µs/sample | explicit / surface | explicit / surface 1 bounce |"
     );
-    println!("|---|---:|---:|---:|---:|---:|---:|");
+    println!("|---|---:|---:|---:|---:|---:|---:|---:|");
     let mut per_sample = Vec::new();
-    for (c, (s, e)) in cases.iter().zip(&scenes) {
-        let (mut ts, mut t1, mut te) = (Vec::new(), Vec::new(), Vec::new());
+    let mut ray_rates = Vec::new();
+    for ((c, (s, e)), es) in cases.iter().zip(&scenes).zip(&smooth_scenes) {
+        let (mut ts, mut t1, mut te, mut tm) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        let (mut rays_e, mut rays_m) = (0u64, 0u64);
         // Untimed warm-up (thread pool, caches, page faults of the BVH).
         render_img(s, &cfg, 1, 99);
         render_img(e, &cfg, 1, 99);
+        render_img(es, &cfg, 1, 99);
         for rep in 0..cfg.timing_reps {
             let seed = 100 + rep as u64;
             ts.push(render_img(s, &cfg, cfg.timing_spp, seed).1);
             t1.push(render_img(s, &cfg1, cfg.timing_spp, seed).1);
-            te.push(render_img(e, &cfg, cfg.timing_spp, seed).1);
+            let (t, r) = render_cost(e, &cfg, cfg.timing_spp, seed);
+            te.push(t);
+            rays_e += r;
+            let (t, r) = render_cost(es, &cfg, cfg.timing_spp, seed);
+            tm.push(t);
+            rays_m += r;
         }
         let n = pixels * cfg.timing_spp as f64;
-        let us = |t: Vec<f64>| median(t) / n * 1e6;
-        let (us_s, us_1, us_e) = (us(ts), us(t1), us(te));
+        let us = |t: &[f64]| median(t.to_vec()) / n * 1e6;
+        let rate = |r: u64, t: &[f64]| r as f64 / t.iter().sum::<f64>() / 1e6;
+        ray_rates.push((
+            rate(rays_e, &te),
+            rate(rays_m, &tm),
+            rays_e as f64 / (n * cfg.timing_reps as f64),
+            rays_m as f64 / (n * cfg.timing_reps as f64),
+        ));
+        let (us_s, us_1, us_e, us_m) = (us(&ts), us(&t1), us(&te), us(&tm));
         per_sample.push((us_s, us_1, us_e));
         println!(
-            "| {} | {} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} |",
+            "| {} | {} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} |",
             c.name,
             c.cloth.triangle_count(),
             us_s,
             us_1,
             us_e,
+            us_m,
             us_e / us_s,
             us_e / us_1
         );
+    }
+    println!(
+        "\nThe reference's own cost (same renders): rays traced per second (camera-path and \
+         shadow rays, 2 threads) and per sample.\n"
+    );
+    println!(
+        "| pattern | faithful Mrays/s | faithful rays/sample | smooth Mrays/s | smooth rays/sample |"
+    );
+    println!("|---|---:|---:|---:|---:|");
+    for (c, (re, rm, pe, pm)) in cases.iter().zip(&ray_rates) {
+        println!("| {} | {re:.2} | {pe:.2} | {rm:.2} | {pm:.2} |", c.name);
     }
 
     // --- 2. and 3. convergence and bias ---
@@ -442,9 +500,9 @@ fn main() {
         "Relative to the explicit image's mean. RMSE with both images' noise removed; the \
          noise floor is what was removed. Rows \"…, surface 1 bounce\": the surface model at max \
          depth 1 (the paper's Table 1 protocol) against the explicit tubes at depth 8. The last \
-         three rows (plain only): the surface model \
-         with `fibre_detail = false` (smooth cylinder frame, AO 1; the tubes are smooth and have \
-         no ply/fibre AO), and both models with direct lighting only (max depth 1, half the \
+         four rows (plain only): both models with `fibre_detail = false` (smooth cylinder frame \
+         and smooth tubes, AO 1), the full surface model against the smooth tubes, and the \
+         faithful and the smooth pair with direct lighting only (max depth 1, half the \
          spp).\n"
     );
     println!(
@@ -456,6 +514,7 @@ fn main() {
     let mut smooth = cases[0].params.clone();
     smooth.fibre_detail = false;
     let smooth_ref = converged(&surface_scene(&smooth, &view), &cfg, cfg.ref_spp, 1);
+    let smooth_tubes = converged(&smooth_scenes[0], &cfg, cfg.ref_spp, 1);
     // Direct lighting only (max depth 1), half the spp: separates the first-vertex shading
     // from the multiple scattering (inside the tubes, between yarns).
     let direct = Config {
@@ -466,6 +525,7 @@ fn main() {
     let explicit_direct = converged(&scenes[0].1, &direct, direct_spp, 1);
     let surface_direct = converged(&scenes[0].0, &direct, direct_spp, 1);
     let smooth_direct = converged(&surface_scene(&smooth, &view), &direct, direct_spp, 1);
+    let smooth_tubes_direct = converged(&smooth_scenes[0], &direct, direct_spp, 1);
     let rows = cases
         .iter()
         .zip(&refs)
@@ -478,9 +538,14 @@ fn main() {
         )
         .chain([
             (
-                "plain, fibre detail off".to_string(),
+                "plain, fibre detail off in both (smooth tubes)".to_string(),
                 &smooth_ref,
-                &refs[0].2,
+                &smooth_tubes,
+            ),
+            (
+                "plain, surface with fibre detail vs smooth tubes".to_string(),
+                &refs[0].0,
+                &smooth_tubes,
             ),
             (
                 "plain, direct only (max depth 1)".to_string(),
@@ -488,9 +553,9 @@ fn main() {
                 &explicit_direct,
             ),
             (
-                "plain, fibre detail off, direct only".to_string(),
+                "plain, fibre detail off in both, direct only".to_string(),
                 &smooth_direct,
-                &explicit_direct,
+                &smooth_tubes_direct,
             ),
         ]);
     for (name, rs, re) in rows {
@@ -629,14 +694,14 @@ fn main() {
             .to_degrees();
         let re = converged(&explicit_scene(&plain.cloth, v), &cfg, cfg.abl_ref_spp, 11);
         let me = mean(&re.img);
-        // Parallax × shadowing with the fibre detail off (the tubes are smooth: no ply frame,
-        // no fibre AO), then the full model (fibre detail on) for comparison.
+        // Parallax × shadowing with the fibre detail on (the faithful tubes carry it too), then
+        // the model without fibre detail for comparison.
         let variants = [
-            (true, true, false),
-            (true, false, false),
-            (false, true, false),
-            (false, false, false),
             (true, true, true),
+            (true, false, true),
+            (false, true, true),
+            (false, false, true),
+            (true, true, false),
         ];
         for (parallax, shadowing, fibre) in variants {
             let mut p = plain.params.clone();

@@ -220,6 +220,110 @@ impl Along {
     }
 }
 
+impl Along {
+    /// [`Along::closest`] by one safeguarded Newton solve where that is exact: when
+    /// `D(ξ) = (ξ − pa)² + (h − pz)²` is convex on the window `[pa − w, pa + w]` (`D'' > 0`,
+    /// tested exactly per piece, [`convex`]), `D'` increases over the whole window (it is
+    /// continuous across pieces, the centreline being C1), so its one root is the minimiser.
+    /// Points on the outer side of a bend or within its radius of curvature pass; the others
+    /// (under the crest of a touching yarn) fall back to [`Along::closest`]. Same result.
+    pub(crate) fn closest_fast(
+        &self,
+        bits: &Bits,
+        family: YarnFamily,
+        id: i64,
+        pa: f64,
+        pz: f64,
+        w: f64,
+    ) -> Option<(f64, f64, Piece)> {
+        let (lo, hi) = (pa - w, pa + w);
+        let d = self.spacing;
+        let k0 = floor(lo / d - 0.5) as i64;
+        let k1 = floor(hi / d - 0.5) as i64;
+        // At most two pieces for a window of one spacing or less.
+        if k1 - k0 > 1 {
+            return self.closest(bits, family, id, pa, pz, w);
+        }
+        let p0 = self.piece(bits, family, id, k0);
+        let p1 = if k1 == k0 {
+            p0
+        } else {
+            self.piece(bits, family, id, k1)
+        };
+        let part = |p: &Piece| (lo.max(p.start), hi.min(p.start + d));
+        let ((a0, b0), (a1, b1)) = (part(&p0), part(&p1));
+        if !(convex(&p0, pz, a0, b0) && (k1 == k0 || convex(&p1, pz, a1, b1))) {
+            return self.closest(bits, family, id, pa, pz, w);
+        }
+        let eval = |xi: f64| {
+            let piece = if xi < p1.start { p0 } else { p1 };
+            let (h, h1, h2) = piece.eval(xi);
+            (
+                (xi - pa) + (h - pz) * h1,
+                1.0 + h1 * h1 + (h - pz) * h2,
+                piece,
+            )
+        };
+        let (glo, _, _) = eval(lo);
+        let (ghi, _, _) = eval(hi);
+        let xi = if glo >= 0.0 {
+            lo
+        } else if ghi <= 0.0 {
+            hi
+        } else {
+            let (mut a, mut b) = (lo, hi);
+            let mut x = pa;
+            let tol = 1e-13 * (1.0 + pa.abs());
+            for _ in 0..NEWTON_ITERS {
+                let (g, gp, _) = eval(x);
+                if g == 0.0 {
+                    break;
+                }
+                if g < 0.0 {
+                    a = x;
+                } else {
+                    b = x;
+                }
+                let newton = x - g / gp;
+                let next = if gp > 0.0 && newton > a && newton < b {
+                    newton
+                } else {
+                    0.5 * (a + b)
+                };
+                let moved = (next - x).abs();
+                x = next;
+                if moved < tol || b - a < tol {
+                    break;
+                }
+            }
+            x
+        };
+        let piece = eval(xi).2;
+        let d2 = dist2(&piece, pa, pz, xi);
+        (d2 < w * w).then_some((d2, xi, piece))
+    }
+}
+
+/// Whether `D'' = 1 + h'² + (h − pz) h'' > 0` on the part `[a, b]` of `piece` (`a ≤ b`, or
+/// the piece does not meet the window: true). With `c = cos(f (ξ − start))`, `h − pz = m + amp c`
+/// (`m = mid − pz`), `h' ² = amp² f² (1 − c²)`, `h'' = −amp f² c`:
+/// `D'' = 1 + amp² f² (1 − 2c²) − amp f² m c`, a concave quadratic in `c`, and `c` is monotone
+/// on a piece, so `D''` is smallest at `a` or `b`: the test is exact.
+#[inline]
+fn convex(piece: &Piece, pz: f64, a: f64, b: f64) -> bool {
+    if piece.amp == 0.0 || a > b {
+        return true;
+    }
+    let f2 = piece.freq * piece.freq;
+    let k = piece.amp * piece.amp * f2;
+    let km = piece.amp * f2 * (piece.mid - pz);
+    let dd = |xi: f64| {
+        let c = cos((xi - piece.start) * piece.freq);
+        1.0 + k * (1.0 - 2.0 * c * c) - km * c
+    };
+    dd(a).min(dd(b)) > 1e-9
+}
+
 /// Squared planar distance `D(ξ) = (ξ − pa)² + (h(ξ) − pz)²` on one piece.
 #[inline]
 fn dist2(piece: &Piece, pa: f64, pz: f64, xi: f64) -> f64 {

@@ -64,10 +64,13 @@ pub struct TubePoint {
     radius_other: f32,
 }
 
+/// How far beyond the radius a point may lie and still get coordinates (relative).
+const SLACK: f64 = 1.02;
+
 impl TubeSet {
     /// The coordinates of `p` (tube coordinates) on the nearest tube of `family`: the yarn
-    /// whose band holds `p`, its closest centreline point within two radii. `None` when `p`
-    /// is not within two radii of that centreline, or not finite.
+    /// whose band holds `p`, its closest centreline point. `None` when `p` is farther than
+    /// `1.02 R` from that centreline, or not finite.
     pub fn tube_point(&self, family: YarnFamily, p: Vec3) -> Option<TubePoint> {
         if !p.is_finite() {
             return None;
@@ -79,7 +82,15 @@ impl TubeSet {
         };
         let id = floor(lat / lat_spacing) as i64;
         let dl = lat - (id as f64 + 0.5) * lat_spacing;
-        let (d2, xi, piece) = al.closest(&self.bits, family, id, pa, pz, 2.0 * radius)?;
+        // A point of the tube (or of its tessellation, which lies inside it) is within R of
+        // the centreline, so its closest centreline point is within `sqrt(R² − dl²)` in the
+        // yarn's plane; the slack covers the f32 rounding of a hit point.
+        let reach = SLACK * radius;
+        if dl.abs() >= reach {
+            return None;
+        }
+        let w = sqrt(reach * reach - dl * dl);
+        let (d2, xi, piece) = al.closest_fast(&self.bits, family, id, pa, pz, w)?;
         let (h, h1, _) = piece.eval(xi);
         let dist = sqrt(d2 + dl * dl);
         if dist <= 1e-300 {

@@ -179,7 +179,7 @@ fn points_off_the_tubes_and_non_finite_points_have_no_coordinates() {
             .tube_point(YarnFamily::Warp, Vec3::splat(f32::NAN))
             .is_none()
     );
-    // Far above the cloth: more than two radii from every centreline.
+    // Far above the cloth: farther than the radius from every centreline.
     assert!(
         s.tubes
             .tube_point(YarnFamily::Warp, Vec3::new(0.3, 0.3, 1.0))
@@ -191,4 +191,61 @@ fn points_off_the_tubes_and_non_finite_points_have_no_coordinates() {
     if let Some(tp) = s.tubes.tube_point(YarnFamily::Weft, p) {
         assert!(tp.distance < 1e-5 && tp.s.is_finite() && tp.psi.is_finite());
     }
+}
+
+#[test]
+fn the_convex_fast_path_finds_the_closest_point_of_the_full_search() {
+    // Points around the tubes at 0.9–1.02 R from their centreline, all around it (the folds
+    // under the crests included): the fast path's closest point is the full search's (to the
+    // rounding of a flat minimum), and where it falls back identical.
+    let mut rng = Pcg32::new(3, 9);
+    let (mut n, mut fast) = (0usize, 0usize);
+    for (pattern, r) in [
+        (WeavePattern::plain(), 0.5),
+        (WeavePattern::satin(5, 2, Face::Warp).expect("satin"), 0.3),
+    ] {
+        let s = setup(pattern, r);
+        for family in [YarnFamily::Warp, YarnFamily::Weft] {
+            let al = match family {
+                YarnFamily::Warp => &s.tubes.warp,
+                YarnFamily::Weft => &s.tubes.weft,
+            };
+            let radius = s.tubes.radius(family) as f64;
+            for _ in 0..3000 {
+                let id = (rng.f32() * 16.0) as i64;
+                let xi = rng.f32() as f64 * SIZE as f64;
+                let (h, h1) = s.tubes.centreline(family, id, xi);
+                let psi = rng.f32() as f64 * core::f64::consts::TAU;
+                let rho = radius * rng.range(0.9, 1.02) as f64;
+                let nn = (1.0 + h1 * h1).sqrt();
+                // In the yarn's plane (along, z) and across it.
+                let (lat, up) = (rho * psi.sin(), rho * psi.cos());
+                let (pa, pz) = (xi - h1 / nn * up, h + up / nn);
+                let w2 = (1.02 * radius).powi(2) - lat * lat;
+                if w2 <= 0.0 {
+                    continue;
+                }
+                let w = w2.sqrt();
+                let full = al.closest(&s.tubes.bits, family, id, pa, pz, w);
+                let quick = al.closest_fast(&s.tubes.bits, family, id, pa, pz, w);
+                n += 1;
+                match (full, quick) {
+                    (Some((d_full, x_full, _)), Some((d_quick, x_quick, _))) => {
+                        if x_full != x_quick {
+                            fast += 1;
+                        }
+                        assert!(
+                            (d_quick - d_full).abs() <= 1e-10 * d_full + 1e-12 * radius * radius,
+                            "D {d_quick} vs {d_full} at ξ {x_quick} vs {x_full}"
+                        );
+                        assert!((x_quick - x_full).abs() < 1e-5 * radius);
+                    }
+                    (None, None) => {}
+                    other => panic!("{other:?}"),
+                }
+            }
+        }
+    }
+    eprintln!("{n} points, {fast} with a closest ξ not bit-identical to the full search's");
+    assert!(n > 10_000);
 }
