@@ -50,6 +50,7 @@ pub(crate) mod f64 {
         sqrt => sqrt, sqrt;
         sin => sin, sin;
         cos => cos, cos;
+        acos => acos, acos;
         floor => floor, floor;
     }
 

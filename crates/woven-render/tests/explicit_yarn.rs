@@ -522,3 +522,92 @@ fn faithful_tube_vertices_pass_the_bsdf_harness() {
     );
     assert!(chi_tests >= 10 && perturbed * 2 >= chi_tests);
 }
+
+/// Mean of an image (all channels) and the standard error of that mean from the noise alone:
+/// two renders with different seeds, `Var(mean of their average) = mean((a − b)²) / (4 N)`.
+fn mean_and_noise(a: &RenderOutput, b: &RenderOutput) -> (f64, f64) {
+    let (mut sum, mut d2, mut n) = (0.0f64, 0.0f64, 0usize);
+    for (p, q) in a.film.beauty.iter().zip(&b.film.beauty) {
+        for c in 0..3 {
+            sum += 0.5 * (p[c] + q[c]) as f64;
+            d2 += ((p[c] - q[c]) as f64).powi(2);
+            n += 1;
+        }
+    }
+    (sum / n as f64, (d2 / n as f64 / (4.0 * n as f64)).sqrt())
+}
+
+/// The surface-vs-faithful mean ratio this test pins, measured with this test's own scene and
+/// settings (`cargo test --release -p woven-render --test explicit_yarn pins -- --nocapture`
+/// prints it); the tolerance is 4 standard errors of the noise of both renders.
+const PINNED_RATIO: f64 = 0.898;
+
+#[test]
+fn surface_to_faithful_mean_ratio_is_pinned_on_a_plain_close_up() {
+    // The plain close-up of `surface_vs_explicit` (cotton yarns, touching, 8 × 8 tiles on the
+    // footprint, camera at 40°, point light near the camera, sharp sun, dim sky) at a small
+    // size: a regression in either model's mean moves the ratio by more than the noise.
+    let mut p = WovenParams::preset(woven_core::Preset::CottonPlain, 8.0, 8.0);
+    p.weave = woven_core::WeaveParams::new(WeavePattern::plain(), 8.0, 8.0);
+    let eye = Vec3::new(0.0, -1.0, 1.2);
+    let camera = Camera::Perspective {
+        look_at: LookAt {
+            eye,
+            target: Vec3::ZERO,
+            up: Vec3::Z,
+        },
+        fov_y_degrees: 28.0,
+    };
+    let light = Light::Point {
+        position: eye + Vec3::new(0.25, 0.0, 0.15),
+        intensity: Vec3::splat(2.0),
+    };
+    let sun = Light::Directional {
+        to_light: Vec3::new(0.7, 0.4, 0.46),
+        irradiance: Vec3::splat(1.5),
+        angular_radius_degrees: 0.0,
+    };
+    let env = Vec3::splat(0.05);
+    let build = |explicit: bool| {
+        let mut b = SceneBuilder::new();
+        if explicit {
+            let cloth = ExplicitYarnCloth::new(&p, &ClothLayout::new(SIZE, SIZE)).unwrap();
+            cloth.add_to(&mut b, Affine3A::IDENTITY);
+        } else {
+            let quad = b.add_mesh(Mesh::rectangle(SIZE, SIZE, 1, 1).unwrap());
+            let m = b.add_material(Material::Woven(Arc::new(
+                WovenMaterial::new(p.clone()).unwrap(),
+            )));
+            b.add_instance(quad, m, Affine3A::IDENTITY);
+        }
+        b.add_light(light);
+        b.add_light(sun);
+        b.set_environment(Environment::Constant(env));
+        b.set_camera(camera);
+        b.build().unwrap()
+    };
+    let (quad, tubes) = (build(false), build(true));
+    let mut s = settings(32, 24, 96);
+    let run = |scene: &Scene, seed: u64, s: &mut RenderSettings| {
+        s.seed = seed;
+        render(scene, s, &RenderControl::default()).unwrap()
+    };
+    let (qa, qb) = (run(&quad, 1, &mut s), run(&quad, 2, &mut s));
+    let (ta, tb) = (run(&tubes, 1, &mut s), run(&tubes, 2, &mut s));
+    let (ms, ss) = mean_and_noise(&qa, &qb);
+    let (me, se) = mean_and_noise(&ta, &tb);
+    let ratio = ms / me;
+    let sigma = ratio * ((ss / ms).powi(2) + (se / me).powi(2)).sqrt();
+    eprintln!(
+        "plain close-up: surface {ms:.5} ± {ss:.5}, faithful explicit {me:.5} ± {se:.5}, \
+         ratio {ratio:.4} ± {sigma:.4} (pinned {PINNED_RATIO})"
+    );
+    assert!(
+        4.0 * sigma < 0.03 * ratio,
+        "noise too large to pin: {sigma}"
+    );
+    assert!(
+        (ratio - PINNED_RATIO).abs() < 4.0 * sigma + 5e-5,
+        "surface / faithful explicit = {ratio} ± {sigma}, pinned {PINNED_RATIO}"
+    );
+}

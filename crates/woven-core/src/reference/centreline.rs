@@ -6,7 +6,7 @@
 //! agree): the tubes share the model's centrelines by design, so they validate the *surface
 //! approximation* (mapping, yarn tops, parallax), not the centreline shape itself.
 
-use crate::math::f64::{cos, floor, sin};
+use crate::math::f64::{acos, cos, floor, sin, sqrt};
 use crate::weave::hit::YarnFamily;
 use alloc::vec::Vec;
 use core::f64::consts::PI;
@@ -221,12 +221,13 @@ impl Along {
 }
 
 impl Along {
-    /// [`Along::closest`] by one safeguarded Newton solve where that is exact: when
-    /// `D(ξ) = (ξ − pa)² + (h − pz)²` is convex on the window `[pa − w, pa + w]` (`D'' > 0`,
-    /// tested exactly per piece, [`convex`]), `D'` increases over the whole window (it is
-    /// continuous across pieces, the centreline being C1), so its one root is the minimiser.
-    /// Points on the outer side of a bend or within its radius of curvature pass; the others
-    /// (under the crest of a touching yarn) fall back to [`Along::closest`]. Same result.
+    /// [`Along::closest`] without sampling: on each piece overlapping the window
+    /// `[pa − w, pa + w]`, `D''` (`D(ξ) = (ξ − pa)² + (h − pz)²`) is a concave quadratic in
+    /// `c = cos(f (ξ − start))` and `c` is monotone, so `D''` changes sign at most twice, at
+    /// roots found in closed form ([`convex_cuts`]). Between them `D'` is monotone: every
+    /// local minimum of `D` is the one root of `D'` on a segment where `D'` increases and
+    /// changes sign (safeguarded Newton), or an end of the window or of a piece. The lowest of
+    /// those is the closest point, the same as [`Along::closest`]'s (tests).
     pub(crate) fn closest_fast(
         &self,
         bits: &Bits,
@@ -240,88 +241,84 @@ impl Along {
         let d = self.spacing;
         let k0 = floor(lo / d - 0.5) as i64;
         let k1 = floor(hi / d - 0.5) as i64;
-        // At most two pieces for a window of one spacing or less.
-        if k1 - k0 > 1 {
-            return self.closest(bits, family, id, pa, pz, w);
-        }
-        let p0 = self.piece(bits, family, id, k0);
-        let p1 = if k1 == k0 {
-            p0
-        } else {
-            self.piece(bits, family, id, k1)
-        };
-        let part = |p: &Piece| (lo.max(p.start), hi.min(p.start + d));
-        let ((a0, b0), (a1, b1)) = (part(&p0), part(&p1));
-        if !(convex(&p0, pz, a0, b0) && (k1 == k0 || convex(&p1, pz, a1, b1))) {
-            return self.closest(bits, family, id, pa, pz, w);
-        }
-        let eval = |xi: f64| {
-            let piece = if xi < p1.start { p0 } else { p1 };
-            let (h, h1, h2) = piece.eval(xi);
-            (
-                (xi - pa) + (h - pz) * h1,
-                1.0 + h1 * h1 + (h - pz) * h2,
-                piece,
-            )
-        };
-        let (glo, _, _) = eval(lo);
-        let (ghi, _, _) = eval(hi);
-        let xi = if glo >= 0.0 {
-            lo
-        } else if ghi <= 0.0 {
-            hi
-        } else {
-            let (mut a, mut b) = (lo, hi);
-            let mut x = pa;
-            let tol = 1e-13 * (1.0 + pa.abs());
-            for _ in 0..NEWTON_ITERS {
-                let (g, gp, _) = eval(x);
-                if g == 0.0 {
-                    break;
-                }
-                if g < 0.0 {
-                    a = x;
-                } else {
-                    b = x;
-                }
-                let newton = x - g / gp;
-                let next = if gp > 0.0 && newton > a && newton < b {
-                    newton
-                } else {
-                    0.5 * (a + b)
-                };
-                let moved = (next - x).abs();
-                x = next;
-                if moved < tol || b - a < tol {
-                    break;
-                }
+        let mut best: Option<(f64, f64, Piece)> = None;
+        let mut best_d2 = w * w;
+        for k in k0..=k1 {
+            let piece = self.piece(bits, family, id, k);
+            let a = lo.max(piece.start);
+            let b = hi.min(piece.start + d);
+            if a > b {
+                continue;
             }
-            x
-        };
-        let piece = eval(xi).2;
-        let d2 = dist2(&piece, pa, pz, xi);
-        (d2 < w * w).then_some((d2, xi, piece))
+            let mut consider = |xi: f64| {
+                let d2 = dist2(&piece, pa, pz, xi);
+                if d2 < best_d2 {
+                    best_d2 = d2;
+                    best = Some((d2, xi, piece));
+                }
+            };
+            if piece.amp == 0.0 {
+                consider(pa.clamp(a, b));
+                continue;
+            }
+            consider(a);
+            consider(b);
+            let g = |xi: f64| {
+                let (h, h1, h2) = piece.eval(xi);
+                ((xi - pa) + (h - pz) * h1, 1.0 + h1 * h1 + (h - pz) * h2)
+            };
+            let cuts = convex_cuts(&piece, pz, a, b);
+            let mut left = a;
+            let (mut g_left, mut gp_left) = g(a);
+            for &right in cuts.iter().filter(|&&x| x < b).chain(core::iter::once(&b)) {
+                if right <= left {
+                    continue;
+                }
+                let (g_right, gp_right) = g(right);
+                // D' increasing here (D'' > 0 inside the segment) and crossing zero.
+                if gp_left + gp_right > 0.0 && g_left < 0.0 && g_right > 0.0 {
+                    consider(newton_min(
+                        &piece,
+                        pa,
+                        pz,
+                        0.5 * (left + right),
+                        left,
+                        right,
+                    ));
+                }
+                (left, g_left, gp_left) = (right, g_right, gp_right);
+            }
+        }
+        best
     }
 }
 
-/// Whether `D'' = 1 + h'² + (h − pz) h'' > 0` on the part `[a, b]` of `piece` (`a ≤ b`, or
-/// the piece does not meet the window: true). With `c = cos(f (ξ − start))`, `h − pz = m + amp c`
-/// (`m = mid − pz`), `h' ² = amp² f² (1 − c²)`, `h'' = −amp f² c`:
-/// `D'' = 1 + amp² f² (1 − 2c²) − amp f² m c`, a concave quadratic in `c`, and `c` is monotone
-/// on a piece, so `D''` is smallest at `a` or `b`: the test is exact.
+/// The points of `(a, b)` (a part of `piece`, `amp ≠ 0`) where `D''` changes sign, in order
+/// (unused slots `+∞`). With `c = cos(f (ξ − start))`, `h − pz = m + amp c` (`m = mid − pz`),
+/// `h'² = amp² f² (1 − c²)`, `h'' = −amp f² c`: `D'' = 1 + K (1 − 2c²) − amp f² m c`
+/// (`K = amp² f²`), zero at the roots of `2K c² + amp f² m c − (1 + K)`, two real roots of
+/// opposite signs; `ξ = start + acos(c)/f` for those in `[−1, 1]`.
 #[inline]
-fn convex(piece: &Piece, pz: f64, a: f64, b: f64) -> bool {
-    if piece.amp == 0.0 || a > b {
-        return true;
-    }
+fn convex_cuts(piece: &Piece, pz: f64, a: f64, b: f64) -> [f64; 2] {
     let f2 = piece.freq * piece.freq;
     let k = piece.amp * piece.amp * f2;
-    let km = piece.amp * f2 * (piece.mid - pz);
-    let dd = |xi: f64| {
-        let c = cos((xi - piece.start) * piece.freq);
-        1.0 + k * (1.0 - 2.0 * c * c) - km * c
-    };
-    dd(a).min(dd(b)) > 1e-9
+    let (qa, qb, qc) = (2.0 * k, piece.amp * f2 * (piece.mid - pz), -(1.0 + k));
+    let disc = sqrt(qb * qb - 4.0 * qa * qc);
+    let mut out = [f64::INFINITY; 2];
+    let mut n = 0;
+    for c in [(-qb - disc) / (2.0 * qa), (-qb + disc) / (2.0 * qa)] {
+        if (-1.0..=1.0).contains(&c) {
+            let xi = piece.start + acos(c) / piece.freq;
+            if xi > a && xi < b {
+                out[n] = xi;
+                n += 1;
+            }
+        }
+    }
+    if out[0] > out[1] {
+        out.swap(0, 1);
+    }
+    out
 }
 
 /// Squared planar distance `D(ξ) = (ξ − pa)² + (h(ξ) − pz)²` on one piece.

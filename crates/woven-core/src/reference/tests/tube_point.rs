@@ -194,10 +194,11 @@ fn points_off_the_tubes_and_non_finite_points_have_no_coordinates() {
 }
 
 #[test]
-fn the_convex_fast_path_finds_the_closest_point_of_the_full_search() {
+fn the_sampling_free_search_finds_the_closest_point_of_the_full_search() {
     // Points around the tubes at 0.9–1.02 R from their centreline, all around it (the folds
-    // under the crests included): the fast path's closest point is the full search's (to the
-    // rounding of a flat minimum), and where it falls back identical.
+    // under the crests, where the squared distance has several minima, included): the
+    // segmented Newton search (`Along::closest_fast`) finds the closest point of the sampled
+    // search (`Along::closest`), to the rounding of a flat minimum.
     let mut rng = Pcg32::new(3, 9);
     let (mut n, mut fast) = (0usize, 0usize);
     for (pattern, r) in [
@@ -236,7 +237,7 @@ fn the_convex_fast_path_finds_the_closest_point_of_the_full_search() {
                         }
                         assert!(
                             (d_quick - d_full).abs() <= 1e-10 * d_full + 1e-12 * radius * radius,
-                            "D {d_quick} vs {d_full} at ξ {x_quick} vs {x_full}"
+                            "D {d_quick} vs {d_full} at ξ {x_quick} vs {x_full}; {family:?} {id} pa {pa} pz {pz} w {w}"
                         );
                         assert!((x_quick - x_full).abs() < 1e-5 * radius);
                     }

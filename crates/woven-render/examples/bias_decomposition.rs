@@ -1,0 +1,314 @@
+//! The bias of the surface model against the faithful explicit reference, decomposed (plain
+//! close-up of `surface_vs_explicit`, point light near the camera, black environment).
+//!
+//! Ingredients are switched on in one fixed cumulative order, each in the model(s) that have
+//! it, starting from the simplest matched pair (surface model with the smooth cylinder frame,
+//! no AO, shadowing, parallax or double layer, against the smooth tubes with direct light
+//! only):
+//!
+//! 1. fibre detail — the ply/fibre frame in both models (`fibre_detail = true`, AO floors 1
+//!    so that the AO factor is exactly 1);
+//! 2. AO — the AO floors back to the preset's (both models);
+//! 3. shadowing (surface model);
+//! 4. parallax (surface model);
+//! 5. double layer (surface model);
+//! 6. path depth — the explicit reference from depth 1 to 8 (the surface model on a flat quad
+//!    gives the same image at any depth).
+//!
+//! Per step: the relative mean difference (surface − explicit) / explicit and the relative RMSE
+//! per pixel and on images box-filtered to one pattern cell (both with the images' noise
+//! removed; per-pixel RMSE mostly measures misregistration). Then each ingredient alone from
+//! the base (AO: on top of the fibre frame, which it needs in both models), and the
+//! interaction residual: the total change minus the sum of the solo changes.
+//!
+//! `cargo run --release -p woven-render --example bias_decomposition -- [quick]`
+
+#[allow(dead_code)]
+#[path = "support/measure.rs"]
+mod measure;
+
+use std::sync::Arc;
+
+use glam::{Affine3A, Vec3};
+use woven_core::{ParallaxMode, Preset, WeaveParams, WeavePattern, WovenMaterial, WovenParams};
+use woven_render::*;
+
+use measure::{Converged, Image, mean, mse, rel_rmse_corrected};
+
+const SIZE: f32 = 2.0;
+const YARNS: f32 = 16.0;
+const FOV: f32 = 28.0;
+
+/// The switches of one configuration.
+#[derive(Clone, Copy, Debug, Default)]
+struct Config {
+    fibre: bool,
+    ao: bool,
+    shadowing: bool,
+    parallax: bool,
+    double_layer: bool,
+    /// Explicit reference at depth 8 (else 1).
+    deep: bool,
+}
+
+impl Config {
+    fn params(&self) -> WovenParams {
+        let mut p = WovenParams::preset(Preset::CottonPlain, YARNS / 2.0, YARNS / 2.0);
+        p.weave = WeaveParams::new(WeavePattern::plain(), YARNS / 2.0, YARNS / 2.0);
+        p.fibre_detail = self.fibre;
+        if !self.ao {
+            for f in [&mut p.warp, &mut p.weft] {
+                f.appearance.ao_floor_ply = 1.0;
+                f.appearance.ao_floor_fibre = 1.0;
+            }
+        }
+        p.shadowing = self.shadowing;
+        if !self.parallax {
+            p.weave.parallax = ParallaxMode::Off;
+        }
+        p.double_layer = self.double_layer;
+        p
+    }
+}
+
+fn eye() -> Vec3 {
+    Vec3::new(0.0, -1.0, 1.2)
+}
+
+fn finish(mut b: SceneBuilder) -> Scene {
+    b.add_light(Light::Point {
+        position: eye() + Vec3::new(0.25, 0.0, 0.15),
+        intensity: Vec3::splat(2.0),
+    });
+    b.set_environment(Environment::Constant(Vec3::ZERO));
+    b.set_camera(Camera::Perspective {
+        look_at: LookAt {
+            eye: eye(),
+            target: Vec3::ZERO,
+            up: Vec3::Z,
+        },
+        fov_y_degrees: FOV,
+    });
+    b.build().expect("scene")
+}
+
+fn surface_scene(c: &Config) -> Scene {
+    let mut b = SceneBuilder::new();
+    let quad = b.add_mesh(Mesh::rectangle(SIZE, SIZE, 1, 1).expect("quad"));
+    let m = b.add_material(Material::Woven(Arc::new(
+        WovenMaterial::new(c.params()).expect("material"),
+    )));
+    b.add_instance(quad, m, Affine3A::IDENTITY);
+    finish(b)
+}
+
+fn explicit_scene(c: &Config) -> Scene {
+    let mut b = SceneBuilder::new();
+    let cloth = ExplicitYarnCloth::new(&c.params(), &ClothLayout::new(SIZE, SIZE)).expect("cloth");
+    cloth.add_to(&mut b, Affine3A::IDENTITY);
+    finish(b)
+}
+
+/// Box filter of side `k` pixels over every full window (mean per window and channel).
+fn box_filter(img: &Image, w: usize, h: usize, k: usize) -> Image {
+    let mut out = Vec::new();
+    for y in 0..=h - k {
+        for x in 0..=w - k {
+            let mut s = [0.0f64; 3];
+            for yy in y..y + k {
+                for xx in x..x + k {
+                    for c in 0..3 {
+                        s[c] += img[yy * w + xx][c] as f64;
+                    }
+                }
+            }
+            let n = (k * k) as f64;
+            out.push([(s[0] / n) as f32, (s[1] / n) as f32, (s[2] / n) as f32]);
+        }
+    }
+    out
+}
+
+/// Relative mean difference, relative RMSE per pixel and box-filtered (noise removed).
+fn compare(s: &Converged, e: &Converged, w: usize, h: usize, k: usize) -> (f64, f64, f64) {
+    let (ms, me) = (mean(&s.img), mean(&e.img));
+    let pix = rel_rmse_corrected(&s.img, s.noise_mse, e);
+    let (bs, be) = (box_filter(&s.img, w, h, k), box_filter(&e.img, w, h, k));
+    // The noise of a k × k mean of independent pixels: the per-pixel noise / k².
+    let noise = (s.noise_mse + e.noise_mse) / (k * k) as f64;
+    let boxed = (mse(&bs, &be) - noise).max(0.0).sqrt() / me;
+    ((ms - me) / me, pix, boxed)
+}
+
+fn main() {
+    let quick = std::env::args().any(|a| a == "quick");
+    let (w, h, spp_s, spp_e) = if quick {
+        (48u32, 36u32, 64u32, 64u32)
+    } else {
+        (96, 72, 512, 768)
+    };
+    let base_settings = RenderSettings {
+        width: w,
+        height: h,
+        threads: Some(2),
+        ..RenderSettings::default()
+    };
+    let depth = |deep: bool| RenderSettings {
+        max_depth: if deep { 8 } else { 1 },
+        ..base_settings.clone()
+    };
+    // One pattern cell (two yarn spacings of the plain weave) in pixels at the image centre:
+    // the focal length in pixels over the camera distance.
+    let focal = 0.5 * h as f32 / (0.5 * FOV.to_radians()).tan();
+    let cell_px = (2.0 * SIZE / YARNS * focal / eye().length()).round() as usize;
+    let k = cell_px.clamp(2, h as usize);
+    let steps: [(&str, Config); 7] = {
+        let mut c = Config::default();
+        let mut v = [("base (all off, explicit depth 1)", c); 7];
+        c.fibre = true;
+        v[1] = ("+ fibre detail", c);
+        c.ao = true;
+        v[2] = ("+ AO", c);
+        c.shadowing = true;
+        v[3] = ("+ shadowing", c);
+        c.parallax = true;
+        v[4] = ("+ parallax", c);
+        c.double_layer = true;
+        v[5] = ("+ double layer", c);
+        c.deep = true;
+        v[6] = ("+ path depth (explicit 1 → 8)", c);
+        v
+    };
+    let solo: [(&str, Config); 6] = [
+        ("fibre detail", steps[1].1),
+        (
+            "AO (on the fibre frame)",
+            Config {
+                fibre: true,
+                ao: true,
+                ..Config::default()
+            },
+        ),
+        (
+            "shadowing",
+            Config {
+                shadowing: true,
+                ..Config::default()
+            },
+        ),
+        (
+            "parallax",
+            Config {
+                parallax: true,
+                ..Config::default()
+            },
+        ),
+        (
+            "double layer",
+            Config {
+                double_layer: true,
+                ..Config::default()
+            },
+        ),
+        (
+            "path depth",
+            Config {
+                deep: true,
+                ..Config::default()
+            },
+        ),
+    ];
+    // Converged images, cached by the switches each model reads.
+    let mut surf: Vec<(String, Converged)> = Vec::new();
+    let mut expl: Vec<(String, Converged)> = Vec::new();
+    let mut get = |c: &Config| -> (usize, usize) {
+        let ks = format!(
+            "{}{}{}{}{}",
+            c.fibre, c.ao, c.shadowing, c.parallax, c.double_layer
+        );
+        let ke = format!("{}{}{}", c.fibre, c.ao, c.deep);
+        let is = match surf.iter().position(|(k, _)| *k == ks) {
+            Some(i) => i,
+            None => {
+                let r = measure::converged(&surface_scene(c), &depth(true), spp_s, 1);
+                surf.push((ks, r));
+                surf.len() - 1
+            }
+        };
+        let ie = match expl.iter().position(|(k, _)| *k == ke) {
+            Some(i) => i,
+            None => {
+                let r = measure::converged(&explicit_scene(c), &depth(c.deep), spp_e, 1);
+                expl.push((ke, r));
+                expl.len() - 1
+            }
+        };
+        (is, ie)
+    };
+    let t0 = std::time::Instant::now();
+    let step_idx: Vec<(usize, usize)> = steps.iter().map(|(_, c)| get(c)).collect();
+    let solo_idx: Vec<(usize, usize)> = solo.iter().map(|(_, c)| get(c)).collect();
+    let (wu, hu) = (w as usize, h as usize);
+    println!(
+        "# Bias decomposition ({} mode)\n\n{w}×{h} px, plain, 16 × 16 touching cotton yarns \
+         (`Preset::CottonPlain`), camera at (0, −1, 1.2) (40°), point light of intensity 2 at \
+         the camera + (0.25, 0, 0.15), black environment. Surface {spp_s} spp, explicit \
+         {spp_e} spp (two seeds each). Box filter: {k} × {k} px (one plain pattern cell at the \
+         image centre), every full window.\n",
+        if quick { "quick" } else { "full" }
+    );
+    println!(
+        "| step | surface mean | explicit mean | rel. mean diff | Δ from previous step | rel. RMSE per pixel | rel. RMSE, box |"
+    );
+    println!("|---|---:|---:|---:|---:|---:|---:|");
+    let mut prev: Option<f64> = None;
+    let mut diffs = Vec::new();
+    for ((name, _), &(is, ie)) in steps.iter().zip(&step_idx) {
+        let (s, e) = (&surf[is].1, &expl[ie].1);
+        let (d, pix, boxed) = compare(s, e, wu, hu, k);
+        diffs.push(d);
+        let delta = prev.map_or("—".to_string(), |p| format!("{:+.1}%", 100.0 * (d - p)));
+        println!(
+            "| {name} | {:.4} | {:.4} | {:+.1}% | {delta} | {:.1}% | {:.1}% |",
+            mean(&s.img),
+            mean(&e.img),
+            100.0 * d,
+            100.0 * pix,
+            100.0 * boxed
+        );
+        prev = Some(d);
+    }
+    let base = diffs[0];
+    let total = diffs[6] - base;
+    println!(
+        "\nEach ingredient alone from the base (AO on the fibre frame: its change from the \
+         \"+ fibre detail\" row), change of the relative mean difference:\n"
+    );
+    println!(
+        "| ingredient | rel. mean diff | change from base (solo) | change in the cumulative order |"
+    );
+    println!("|---|---:|---:|---:|");
+    let mut solo_sum = 0.0;
+    for (i, ((name, _), &(is, ie))) in solo.iter().zip(&solo_idx).enumerate() {
+        let (d, _, _) = compare(&surf[is].1, &expl[ie].1, wu, hu, k);
+        let from = if i == 1 { diffs[1] } else { base };
+        let change = d - from;
+        solo_sum += change;
+        println!(
+            "| {name} | {:+.1}% | {:+.1}% | {:+.1}% |",
+            100.0 * d,
+            100.0 * change,
+            100.0 * (diffs[i + 1] - diffs[i])
+        );
+    }
+    println!(
+        "\nTotal change {:+.1}% (base {:+.1}% → full {:+.1}%), sum of the solo changes \
+         {:+.1}%, interaction residual {:+.1}%. Wall time {:.0} s.",
+        100.0 * total,
+        100.0 * base,
+        100.0 * diffs[6],
+        100.0 * solo_sum,
+        100.0 * (total - solo_sum),
+        t0.elapsed().as_secs_f64()
+    );
+}
