@@ -5,12 +5,14 @@
 use glam::{Vec2, Vec3};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
+use woven_core::reference::shading::ExplicitYarnShading;
 use woven_core::reference::{TubeParams, TubeSet};
 use woven_core::testing::Pcg32;
 use woven_core::{
     Face, MeshPoint, ParallaxMode, Resolved, TwoStepReading, WeavePattern, WovenMaterial,
     WovenParams, YarnTop,
 };
+use woven_core::{FibreParams, YarnAppearance};
 
 /// Counts the allocations (and reallocations) made by the thread that switched counting on.
 struct Counting;
@@ -124,7 +126,14 @@ fn tube_queries_do_not_allocate() {
         TubeParams::unit_cells(0.35),
     )
     .unwrap();
+    let shading = ExplicitYarnShading::with_fibre_detail(
+        &YarnAppearance::default(),
+        &FibreParams::default(),
+        0.35,
+    )
+    .unwrap();
     let mut hits = 0usize;
+    let mut points = 0usize;
     let mut inside = 0usize;
     let mut checksum = 0.0f32;
     let (n, ()) = allocations_in(|| {
@@ -136,6 +145,12 @@ fn tube_queries_do_not_allocate() {
             if let Some(h) = tubes.intersect(target + wo * 3.0, -wo, 10.0) {
                 hits += 1;
                 checksum += h.t;
+                // The faithful reference's per-hit coordinates and fibre lookup.
+                if let Some(tp) = tubes.tube_point(h.family, h.point) {
+                    points += 1;
+                    let fs = shading.fibre_at(&tubes, &tp);
+                    checksum += fs.ao + fs.frame.n.z;
+                }
             }
             let p = target + Vec3::new(0.0, 0.0, (a * 5.3).fract() - 0.5);
             inside += tubes.inside(p) as usize;
@@ -145,7 +160,7 @@ fn tube_queries_do_not_allocate() {
     assert_eq!(n, 0, "queries allocated {n} times");
     // The loop did real work (most rays hit; some points are inside).
     assert!(
-        hits > 300 && inside > 50 && checksum.is_finite(),
-        "{hits} {inside}"
+        hits > 300 && points == hits && inside > 50 && checksum.is_finite(),
+        "{hits} {points} {inside}"
     );
 }
