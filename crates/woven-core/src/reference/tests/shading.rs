@@ -437,3 +437,56 @@ fn slab_entry_exit_paths_match_the_closed_form() {
         );
     }
 }
+
+#[test]
+fn ao_scales_the_body_lobe_alone_and_keeps_the_harness() {
+    // The faithful reference's AO factor multiplies the body lobe of each vertex (the entry's
+    // body reflection, the exit's body transmission), a part of the BSDF: `eval` is affine in
+    // it, `f(S) = f(0) + S (f(1) − f(0))`; the sampler keeps matching the pdf and the vertex
+    // passes the furnace at any S.
+    let mut rng = Pcg32::new(91, 4);
+    let tests = 8;
+    for i in 0..tests {
+        let side = if i % 2 == 0 { 1.0 } else { -1.0 };
+        let p = random_appearance(&mut rng, i % 3 == 0);
+        let radius = rng.range(0.1, 2.0);
+        let sh = ExplicitYarnShading::new(&p, radius).unwrap();
+        let d = rng.range(0.0, 2.0 * radius);
+        let ao = rng.range(0.05, 1.0);
+        let (b0, b1, bs) = (
+            sh.at(d).with_ao(0.0),
+            sh.at(d).with_ao(1.0),
+            sh.at(d).with_ao(ao),
+        );
+        assert_eq!(bs.ao(), ao);
+        let wo = random_dir(&mut rng, side, i);
+        for k in 0..200 {
+            let wi = random_dir(&mut rng, if k % 2 == 0 { 1.0 } else { -1.0 }, k);
+            let (f0, f1, fs) = (b0.eval(wo, wi), b1.eval(wo, wi), bs.eval(wo, wi));
+            let want = f0 + (f1 - f0) * ao;
+            assert!(
+                (fs - want).abs().max_element() <= 1e-5 * (1.0 + f1.max_element()),
+                "S = {ao}: {fs} vs {want}"
+            );
+        }
+        let cfg = ChiSquareConfig {
+            tests,
+            seed: 700 + i as u64,
+            cos_bins: cos_bins_clear_of(refraction_edge(wo, p.eta)),
+            ..ChiSquareConfig::default()
+        };
+        let r = chi_square(&bs, wo, &cfg);
+        assert!(r.passed(), "S = {ao}\n{p:?}\n{r}");
+        let f = furnace(
+            &bs,
+            wo,
+            &FurnaceConfig {
+                samples: 40_000,
+                seed: 800 + i as u64,
+                cos_bins: 20,
+                phi_bins: 40,
+            },
+        );
+        assert!(f.passed(), "S = {ao}\n{p:?}\n{f}");
+    }
+}
