@@ -11,9 +11,8 @@
 //! **Faithful or smooth.** The tubes follow the cloth's own `fibre_detail` switch: on (the
 //! default) they carry the surface model's ply and fibre detail — fibre frames and AO from the
 //! same lookup at the exact `ψ`, `l` of each hit (KZP*24's yarns, the faithful reference for
-//! appearance comparisons); off, they are smooth tubes with the unperturbed frame and no AO
-//! (the reference of docs/validation.md §5, matching the surface model with
-//! `fibre_detail = false`).
+//! appearance comparisons); off, they are smooth tubes with the unperturbed frame and no AO,
+//! matching the surface model with `fibre_detail = false`.
 
 use std::sync::Arc;
 
