@@ -1,5 +1,6 @@
-//! The bias of the surface model against the faithful explicit reference, decomposed (plain
-//! close-up of `surface_vs_explicit`, point light near the camera, black environment).
+//! The bias of the surface model against the faithful explicit reference, decomposed (the
+//! close-up of `surface_vs_explicit` in plain, twill 2/2 or satin 5, point light near the
+//! camera, black environment).
 //!
 //! Ingredients are switched on in one fixed cumulative order, each in the model(s) that have
 //! it, starting from the simplest matched pair (surface model with the smooth cylinder frame,
@@ -21,7 +22,8 @@
 //! the base (AO: on top of the fibre frame, which it needs in both models), and the
 //! interaction residual: the total change minus the sum of the solo changes.
 //!
-//! `cargo run --release -p woven-render --example bias_decomposition -- [quick]`
+//! `cargo run --release -p woven-render --example bias_decomposition -- [plain|twill|satin] [quick]`
+//! (plain and twill: 16 yarns per family on the footprint; satin 5: 15, whole tiles).
 
 #[allow(dead_code)]
 #[path = "support/measure.rs"]
@@ -30,18 +32,21 @@ mod measure;
 use std::sync::Arc;
 
 use glam::{Affine3A, Vec3};
-use woven_core::{ParallaxMode, Preset, WeaveParams, WeavePattern, WovenMaterial, WovenParams};
+use woven_core::{
+    Face, ParallaxMode, Preset, WeaveParams, WeavePattern, WovenMaterial, WovenParams,
+};
 use woven_render::*;
 
 use measure::{Converged, Image, mean, mse, rel_rmse_corrected};
 
 const SIZE: f32 = 2.0;
-const YARNS: f32 = 16.0;
 const FOV: f32 = 28.0;
 
 /// The switches of one configuration.
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Debug)]
 struct Config {
+    /// 0 plain, 1 twill 2/2, 2 satin 5.
+    pattern: usize,
     fibre: bool,
     ao: bool,
     shadowing: bool,
@@ -51,10 +56,34 @@ struct Config {
     deep: bool,
 }
 
+/// The pattern and its tiles on the footprint (about 16 yarns per family, whole tiles).
+fn pattern(k: usize) -> (WeavePattern, f32) {
+    let p = match k {
+        0 => WeavePattern::plain(),
+        1 => WeavePattern::twill(2, 2, 1, Face::Warp).expect("twill"),
+        _ => WeavePattern::satin(5, 2, Face::Warp).expect("satin"),
+    };
+    let tiles = (16.0 / p.width() as f32).round();
+    (p, tiles)
+}
+
 impl Config {
+    fn base(pattern: usize) -> Config {
+        Config {
+            pattern,
+            fibre: false,
+            ao: false,
+            shadowing: false,
+            parallax: false,
+            double_layer: false,
+            deep: false,
+        }
+    }
+
     fn params(&self) -> WovenParams {
-        let mut p = WovenParams::preset(Preset::CottonPlain, YARNS / 2.0, YARNS / 2.0);
-        p.weave = WeaveParams::new(WeavePattern::plain(), YARNS / 2.0, YARNS / 2.0);
+        let (pat, tiles) = pattern(self.pattern);
+        let mut p = WovenParams::preset(Preset::CottonPlain, tiles, tiles);
+        p.weave = WeaveParams::new(pat, tiles, tiles);
         p.fibre_detail = self.fibre;
         if !self.ao {
             for f in [&mut p.warp, &mut p.weft] {
@@ -142,6 +171,14 @@ fn compare(s: &Converged, e: &Converged, w: usize, h: usize, k: usize) -> (f64, 
 
 fn main() {
     let quick = std::env::args().any(|a| a == "quick");
+    let pat = if std::env::args().any(|a| a == "satin") {
+        2
+    } else if std::env::args().any(|a| a == "twill") {
+        1
+    } else {
+        0
+    };
+    let pat_name = ["plain", "twill 2/2", "satin 5"][pat];
     let (w, h, spp_s, spp_e) = if quick {
         (48u32, 36u32, 64u32, 64u32)
     } else {
@@ -157,13 +194,13 @@ fn main() {
         max_depth: if deep { 8 } else { 1 },
         ..base_settings.clone()
     };
-    // One pattern cell (two yarn spacings of the plain weave) in pixels at the image centre:
-    // the focal length in pixels over the camera distance.
+    // One pattern cell (one tile) in pixels at the image centre: the focal length in pixels
+    // over the camera distance.
     let focal = 0.5 * h as f32 / (0.5 * FOV.to_radians()).tan();
-    let cell_px = (2.0 * SIZE / YARNS * focal / eye().length()).round() as usize;
+    let cell_px = (SIZE / pattern(pat).1 * focal / eye().length()).round() as usize;
     let k = cell_px.clamp(2, h as usize);
     let steps: [(&str, Config); 7] = {
-        let mut c = Config::default();
+        let mut c = Config::base(pat);
         let mut v = [("base (all off, explicit depth 1)", c); 7];
         c.fibre = true;
         v[1] = ("+ fibre detail", c);
@@ -186,35 +223,35 @@ fn main() {
             Config {
                 fibre: true,
                 ao: true,
-                ..Config::default()
+                ..Config::base(pat)
             },
         ),
         (
             "shadowing",
             Config {
                 shadowing: true,
-                ..Config::default()
+                ..Config::base(pat)
             },
         ),
         (
             "parallax",
             Config {
                 parallax: true,
-                ..Config::default()
+                ..Config::base(pat)
             },
         ),
         (
             "double layer",
             Config {
                 double_layer: true,
-                ..Config::default()
+                ..Config::base(pat)
             },
         ),
         (
             "path depth",
             Config {
                 deep: true,
-                ..Config::default()
+                ..Config::base(pat)
             },
         ),
     ];
@@ -250,10 +287,10 @@ fn main() {
     let solo_idx: Vec<(usize, usize)> = solo.iter().map(|(_, c)| get(c)).collect();
     let (wu, hu) = (w as usize, h as usize);
     println!(
-        "# Bias decomposition ({} mode)\n\n{w}×{h} px, plain, 16 × 16 touching cotton yarns \
+        "# Bias decomposition, {pat_name} ({} mode)\n\n{w}×{h} px, {pat_name}, touching cotton yarns \
          (`Preset::CottonPlain`), camera at (0, −1, 1.2) (40°), point light of intensity 2 at \
          the camera + (0.25, 0, 0.15), black environment. Surface {spp_s} spp, explicit \
-         {spp_e} spp (two seeds each). Box filter: {k} × {k} px (one plain pattern cell at the \
+         {spp_e} spp (two seeds each). Box filter: {k} × {k} px (one pattern cell at the \
          image centre), every full window.\n",
         if quick { "quick" } else { "full" }
     );
