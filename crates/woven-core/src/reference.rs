@@ -27,7 +27,9 @@
 //! [`TubeSet::tessellate`] turns the tubes into a triangle mesh (rings of vertices around the
 //! centreline, capped ends) for the renderer's explicit-yarn mode and the CLI's OBJ export.
 //! [`shading`] is that mode's BSDF: entry and exit vertices on the tubes, the BYSDF lobes at
-//! each and Beer–Lambert attenuation inside (docs/model.md §5.11).
+//! each and Beer–Lambert attenuation inside (docs/model.md §5.11). [`TubeSet::tube_point`] gives
+//! a tube point's yarn coordinates (exact angle around the centreline, arc length along it),
+//! from which the faithful reference reads the surface model's own ply and fibre detail.
 
 mod centreline;
 mod dvec;
