@@ -125,7 +125,7 @@ fn tube_hits_carry_the_tube_direction_and_the_outward_normal() {
 #[test]
 fn a_refracted_ray_continues_inside_its_tube_and_meets_the_wall_from_inside() {
     // The integrator's rule: offset the new origin along the geometric normal to the side of
-    // the new direction. A direction refracted into a tube (wi_z < 0) must then travel inside
+    // the new direction. A direction refracted into a tube (wi · n_g < 0) must then travel inside
     // and end on the same tube's wall as an exit vertex, having run inside the tube all the way.
     // Thin yarns (R = 0.2 spacing, A = R): warps and wefts touch at crossings but do not
     // interpenetrate (they do for A > Δ/(π√2) ≈ 0.225 Δ, where the centreline curvature brings
@@ -160,11 +160,12 @@ fn a_refracted_ray_continues_inside_its_tube_and_meets_the_wall_from_inside() {
             let Some(s) = bh.bsdf.sample(wo, uc, u) else {
                 continue;
             };
-            if s.wi.z >= 0.0 {
+            // Into the tube: the geometric side decides (a lobe's direction on the wrong
+            // side of the wall is mirrored across it, `ExplicitYarnHit`).
+            let wi = bh.frame.to_world(s.wi).normalize();
+            if wi.dot(h.geometric_normal) >= 0.0 {
                 continue;
             }
-            let wi = bh.frame.to_world(s.wi).normalize();
-            assert!(wi.dot(h.geometric_normal) < 0.0);
             let o = h.position - h.geometric_normal * eps;
             total += 1;
             // Near a contact point (2A = R_w + R_f) a chord of the other tube may come first.
@@ -393,4 +394,220 @@ fn fractional_tiles_and_bad_appearances_are_errors() {
         ExplicitYarnCloth::new(&p, &l),
         Err(ExplicitYarnError::Reference(_))
     ));
+}
+
+/// Entry and exit vertices of the faithful tubes as the renderer builds them: `(label, hit)`
+/// for rays from an oblique eye (entries) and, from each entry, the first refracted direction
+/// traced to the tube wall it meets from inside (exits).
+fn faithful_vertices(
+    scene: &Scene,
+    cloth: &ExplicitYarnCloth,
+    count: usize,
+) -> Vec<(&'static str, HitContext)> {
+    let eps = 1e-5 * (1.0 + 2.0 * SIZE);
+    let mut next = uniform_stream(0x51DE);
+    let eye = Vec3::new(0.2, -1.3, 1.6);
+    let mut out = Vec::new();
+    let (mut entries, mut exits) = (0, 0);
+    for _ in 0..50 * count {
+        if entries >= count && exits >= count {
+            break;
+        }
+        let target = Vec3::new(next() - 0.5, next() - 0.5, 0.0) * 1.6;
+        let d = (target - eye).normalize();
+        let Some(h) = scene.closest_hit(eye, d) else {
+            continue;
+        };
+        if entries < count {
+            entries += 1;
+            out.push(("entry", h));
+        }
+        if exits >= count {
+            continue;
+        }
+        let m = if h.instance == 0 {
+            &cloth.warp
+        } else {
+            &cloth.weft
+        };
+        let SurfaceEvent::Scatter(bh) = m.at_hit(&h) else {
+            panic!("a tube scatters");
+        };
+        let wo = bh.frame.to_local(h.wo);
+        let ng = h.geometric_normal;
+        let Some(s) = (0..16).find_map(|_| {
+            bh.bsdf
+                .sample(wo, next(), Vec2::new(next(), next()))
+                .filter(|s| bh.frame.to_world(s.wi).dot(ng) < 0.0)
+        }) else {
+            continue;
+        };
+        let di = bh.frame.to_world(s.wi).normalize();
+        if let Some(h2) = scene.closest_hit(h.position - ng * eps, di)
+            && h2.geometric_normal.dot(di) > 0.0
+        {
+            exits += 1;
+            out.push(("exit", h2));
+        }
+    }
+    out
+}
+
+#[test]
+fn faithful_tube_vertices_pass_the_bsdf_harness() {
+    // The tubes with the surface model's ply and fibre detail: the lobes in the perturbed fibre
+    // frame, the side of the interface from the geometric normal, a direction a lobe sends to
+    // the wrong side of the wall mirrored across it. Sampling must still match the pdf exactly
+    // (chi-square), and every vertex pass the white furnace (energy ≤ 1, ∫pdf = accepted
+    // fraction, weight = eval/pdf).
+    use woven_core::testing::{ChiSquareConfig, FurnaceConfig, chi_square, furnace};
+    let p = params(0.45, |p| {
+        for f in [&mut p.warp, &mut p.weft] {
+            let a = &mut f.appearance;
+            a.spec_colour = Vec3::ONE;
+            a.trans_colour = Vec3::ONE;
+            a.body_reflection = Vec3::ONE;
+            a.body_transmission = Vec3::ONE;
+            a.sigma_spec_r = 0.0;
+            a.sigma_body_r = 0.0;
+        }
+    });
+    assert!(p.fibre_detail);
+    let cloth = ExplicitYarnCloth::new(&p, &ClothLayout::new(SIZE, SIZE)).unwrap();
+    let scene = tube_scene(&p, Vec3::ZERO, None, ortho_down(1.5));
+    let verts = faithful_vertices(&scene, &cloth, 6);
+    let chi_tests = verts.len();
+    let (mut worst_p, mut max_white) = (1.0f64, [0.0f64; 2]);
+    let mut perturbed = 0;
+    for (k, (label, h)) in verts.iter().enumerate() {
+        let m = if h.instance == 0 {
+            &cloth.warp
+        } else {
+            &cloth.weft
+        };
+        let SurfaceEvent::Scatter(bh) = m.at_hit(h) else {
+            panic!("a tube scatters");
+        };
+        if bh.frame.n.dot(h.frame.n) < 0.9999 {
+            perturbed += 1;
+        }
+        let wo = bh.frame.to_local(h.wo);
+        let cfg = ChiSquareConfig {
+            tests: chi_tests,
+            seed: 300 + k as u64,
+            cos_bins: 50,
+            ..ChiSquareConfig::default()
+        };
+        let r = chi_square(&bh.bsdf, wo, &cfg);
+        assert!(r.passed(), "{label} {h:?}\n{r}");
+        worst_p = worst_p.min(r.p_value);
+        let f = furnace(
+            &bh.bsdf,
+            wo,
+            &FurnaceConfig {
+                samples: 40_000,
+                seed: 500 + k as u64,
+                cos_bins: 20,
+                phi_bins: 40,
+            },
+        );
+        assert!(f.passed(), "{label} {h:?}\n{f}");
+        let side = usize::from(*label == "exit");
+        max_white[side] = max_white[side].max(f.mean_weight.iter().cloned().fold(0.0, f64::max));
+    }
+    eprintln!(
+        "faithful tubes: {chi_tests} vertices ({perturbed} with a perturbed frame), smallest \
+         chi-square p {worst_p:.3e}, max white albedo entry {:.4}, exit {:.4}",
+        max_white[0], max_white[1]
+    );
+    assert!(chi_tests >= 10 && perturbed * 2 >= chi_tests);
+}
+
+/// Mean of an image (all channels) and the standard error of that mean from the noise alone:
+/// two renders with different seeds, `Var(mean of their average) = mean((a − b)²) / (4 N)`.
+fn mean_and_noise(a: &RenderOutput, b: &RenderOutput) -> (f64, f64) {
+    let (mut sum, mut d2, mut n) = (0.0f64, 0.0f64, 0usize);
+    for (p, q) in a.film.beauty.iter().zip(&b.film.beauty) {
+        for c in 0..3 {
+            sum += 0.5 * (p[c] + q[c]) as f64;
+            d2 += ((p[c] - q[c]) as f64).powi(2);
+            n += 1;
+        }
+    }
+    (sum / n as f64, (d2 / n as f64 / (4.0 * n as f64)).sqrt())
+}
+
+/// The surface-vs-faithful mean ratio this test pins, measured with this test's own scene and
+/// settings (`cargo test --release -p woven-render --test explicit_yarn pins -- --nocapture`
+/// prints it); the tolerance is 4 standard errors of the noise of both renders.
+const PINNED_RATIO: f64 = 0.898;
+
+#[test]
+fn surface_to_faithful_mean_ratio_is_pinned_on_a_plain_close_up() {
+    // The plain close-up of `surface_vs_explicit` (cotton yarns, touching, 8 × 8 tiles on the
+    // footprint, camera at 40°, point light near the camera, sharp sun, dim sky) at a small
+    // size: a regression in either model's mean moves the ratio by more than the noise.
+    let mut p = WovenParams::preset(woven_core::Preset::CottonPlain, 8.0, 8.0);
+    p.weave = woven_core::WeaveParams::new(WeavePattern::plain(), 8.0, 8.0);
+    let eye = Vec3::new(0.0, -1.0, 1.2);
+    let camera = Camera::Perspective {
+        look_at: LookAt {
+            eye,
+            target: Vec3::ZERO,
+            up: Vec3::Z,
+        },
+        fov_y_degrees: 28.0,
+    };
+    let light = Light::Point {
+        position: eye + Vec3::new(0.25, 0.0, 0.15),
+        intensity: Vec3::splat(2.0),
+    };
+    let sun = Light::Directional {
+        to_light: Vec3::new(0.7, 0.4, 0.46),
+        irradiance: Vec3::splat(1.5),
+        angular_radius_degrees: 0.0,
+    };
+    let env = Vec3::splat(0.05);
+    let build = |explicit: bool| {
+        let mut b = SceneBuilder::new();
+        if explicit {
+            let cloth = ExplicitYarnCloth::new(&p, &ClothLayout::new(SIZE, SIZE)).unwrap();
+            cloth.add_to(&mut b, Affine3A::IDENTITY);
+        } else {
+            let quad = b.add_mesh(Mesh::rectangle(SIZE, SIZE, 1, 1).unwrap());
+            let m = b.add_material(Material::Woven(Arc::new(
+                WovenMaterial::new(p.clone()).unwrap(),
+            )));
+            b.add_instance(quad, m, Affine3A::IDENTITY);
+        }
+        b.add_light(light);
+        b.add_light(sun);
+        b.set_environment(Environment::Constant(env));
+        b.set_camera(camera);
+        b.build().unwrap()
+    };
+    let (quad, tubes) = (build(false), build(true));
+    let mut s = settings(32, 24, 96);
+    let run = |scene: &Scene, seed: u64, s: &mut RenderSettings| {
+        s.seed = seed;
+        render(scene, s, &RenderControl::default()).unwrap()
+    };
+    let (qa, qb) = (run(&quad, 1, &mut s), run(&quad, 2, &mut s));
+    let (ta, tb) = (run(&tubes, 1, &mut s), run(&tubes, 2, &mut s));
+    let (ms, ss) = mean_and_noise(&qa, &qb);
+    let (me, se) = mean_and_noise(&ta, &tb);
+    let ratio = ms / me;
+    let sigma = ratio * ((ss / ms).powi(2) + (se / me).powi(2)).sqrt();
+    eprintln!(
+        "plain close-up: surface {ms:.5} ± {ss:.5}, faithful explicit {me:.5} ± {se:.5}, \
+         ratio {ratio:.4} ± {sigma:.4} (pinned {PINNED_RATIO})"
+    );
+    assert!(
+        4.0 * sigma < 0.03 * ratio,
+        "noise too large to pin: {sigma}"
+    );
+    assert!(
+        (ratio - PINNED_RATIO).abs() < 4.0 * sigma + 5e-5,
+        "surface / faithful explicit = {ratio} ± {sigma}, pinned {PINNED_RATIO}"
+    );
 }

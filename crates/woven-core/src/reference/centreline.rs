@@ -6,7 +6,7 @@
 //! agree): the tubes share the model's centrelines by design, so they validate the *surface
 //! approximation* (mapping, yarn tops, parallax), not the centreline shape itself.
 
-use crate::math::f64::{cos, floor, sin};
+use crate::math::f64::{acos, cos, floor, sin, sqrt};
 use crate::weave::hit::YarnFamily;
 use alloc::vec::Vec;
 use core::f64::consts::PI;
@@ -218,6 +218,107 @@ impl Along {
         }
         best
     }
+}
+
+impl Along {
+    /// [`Along::closest`] without sampling: on each piece overlapping the window
+    /// `[pa − w, pa + w]`, `D''` (`D(ξ) = (ξ − pa)² + (h − pz)²`) is a concave quadratic in
+    /// `c = cos(f (ξ − start))` and `c` is monotone, so `D''` changes sign at most twice, at
+    /// roots found in closed form ([`convex_cuts`]). Between them `D'` is monotone: every
+    /// local minimum of `D` is the one root of `D'` on a segment where `D'` increases and
+    /// changes sign (safeguarded Newton), or an end of the window or of a piece. The lowest of
+    /// those is the closest point, the same as [`Along::closest`]'s (tests).
+    pub(crate) fn closest_fast(
+        &self,
+        bits: &Bits,
+        family: YarnFamily,
+        id: i64,
+        pa: f64,
+        pz: f64,
+        w: f64,
+    ) -> Option<(f64, f64, Piece)> {
+        let (lo, hi) = (pa - w, pa + w);
+        let d = self.spacing;
+        let k0 = floor(lo / d - 0.5) as i64;
+        let k1 = floor(hi / d - 0.5) as i64;
+        let mut best: Option<(f64, f64, Piece)> = None;
+        let mut best_d2 = w * w;
+        for k in k0..=k1 {
+            let piece = self.piece(bits, family, id, k);
+            let a = lo.max(piece.start);
+            let b = hi.min(piece.start + d);
+            if a > b {
+                continue;
+            }
+            let mut consider = |xi: f64| {
+                let d2 = dist2(&piece, pa, pz, xi);
+                if d2 < best_d2 {
+                    best_d2 = d2;
+                    best = Some((d2, xi, piece));
+                }
+            };
+            if piece.amp == 0.0 {
+                consider(pa.clamp(a, b));
+                continue;
+            }
+            consider(a);
+            consider(b);
+            let g = |xi: f64| {
+                let (h, h1, h2) = piece.eval(xi);
+                ((xi - pa) + (h - pz) * h1, 1.0 + h1 * h1 + (h - pz) * h2)
+            };
+            let cuts = convex_cuts(&piece, pz, a, b);
+            let mut left = a;
+            let (mut g_left, mut gp_left) = g(a);
+            for &right in cuts.iter().filter(|&&x| x < b).chain(core::iter::once(&b)) {
+                if right <= left {
+                    continue;
+                }
+                let (g_right, gp_right) = g(right);
+                // D' increasing here (D'' > 0 inside the segment) and crossing zero.
+                if gp_left + gp_right > 0.0 && g_left < 0.0 && g_right > 0.0 {
+                    consider(newton_min(
+                        &piece,
+                        pa,
+                        pz,
+                        0.5 * (left + right),
+                        left,
+                        right,
+                    ));
+                }
+                (left, g_left, gp_left) = (right, g_right, gp_right);
+            }
+        }
+        best
+    }
+}
+
+/// The points of `(a, b)` (a part of `piece`, `amp ≠ 0`) where `D''` changes sign, in order
+/// (unused slots `+∞`). With `c = cos(f (ξ − start))`, `h − pz = m + amp c` (`m = mid − pz`),
+/// `h'² = amp² f² (1 − c²)`, `h'' = −amp f² c`: `D'' = 1 + K (1 − 2c²) − amp f² m c`
+/// (`K = amp² f²`), zero at the roots of `2K c² + amp f² m c − (1 + K)`, two real roots of
+/// opposite signs; `ξ = start + acos(c)/f` for those in `[−1, 1]`.
+#[inline]
+fn convex_cuts(piece: &Piece, pz: f64, a: f64, b: f64) -> [f64; 2] {
+    let f2 = piece.freq * piece.freq;
+    let k = piece.amp * piece.amp * f2;
+    let (qa, qb, qc) = (2.0 * k, piece.amp * f2 * (piece.mid - pz), -(1.0 + k));
+    let disc = sqrt(qb * qb - 4.0 * qa * qc);
+    let mut out = [f64::INFINITY; 2];
+    let mut n = 0;
+    for c in [(-qb - disc) / (2.0 * qa), (-qb + disc) / (2.0 * qa)] {
+        if (-1.0..=1.0).contains(&c) {
+            let xi = piece.start + acos(c) / piece.freq;
+            if xi > a && xi < b {
+                out[n] = xi;
+                n += 1;
+            }
+        }
+    }
+    if out[0] > out[1] {
+        out.swap(0, 1);
+    }
+    out
 }
 
 /// Squared planar distance `D(ξ) = (ξ − pa)² + (h(ξ) − pz)²` on one piece.
