@@ -118,12 +118,6 @@ pub(super) fn setup(size: [f64; 2], spacing: f64) -> Setup {
         tethers,
         support: body(),
         volume: None,
-        params: Params {
-            gather_time: 1.0,
-            thickness: 0.002,
-            contact: 0.4 * spacing,
-            contact_exclude: 3.0 * spacing,
-            ..Params::default()
-        },
+        params: Params::hung(spacing, 0.002, false),
     }
 }

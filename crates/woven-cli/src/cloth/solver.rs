@@ -56,6 +56,22 @@ pub struct Params {
     pub final_support: bool,
 }
 
+impl Params {
+    /// A garment hung on a body (skirt, trousers, sweater): pinned over one second, `thickness`
+    /// kept from the body, cloth-cloth contacts at 0.4 of the particle `spacing` between
+    /// particles more than three spacings apart in the cloth, and `final_support` as given.
+    pub fn hung(spacing: f64, thickness: f64, final_support: bool) -> Params {
+        Params {
+            gather_time: 1.0,
+            thickness,
+            contact: 0.4 * spacing,
+            contact_exclude: 3.0 * spacing,
+            final_support,
+            ..Params::default()
+        }
+    }
+}
+
 impl Default for Params {
     fn default() -> Self {
         Params {
