@@ -227,7 +227,10 @@ impl Along {
     /// roots found in closed form ([`convex_cuts`]). Between them `D'` is monotone: every
     /// local minimum of `D` is the one root of `D'` on a segment where `D'` increases and
     /// changes sign (safeguarded Newton), or an end of the window or of a piece. The lowest of
-    /// those is the closest point, the same as [`Along::closest`]'s (tests).
+    /// those is the closest point, the same as [`Along::closest`]'s (tests) on the windows
+    /// it is used with: half-widths within the tube radius (tube points). On the wider windows
+    /// of the signed distance it can miss the closest point (the brute-force distance test
+    /// fails with it), so the distance keeps [`Along::closest`].
     pub(crate) fn closest_fast(
         &self,
         bits: &Bits,
