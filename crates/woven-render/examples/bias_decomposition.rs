@@ -22,8 +22,12 @@
 //! the base (AO: on top of the fibre frame, which it needs in both models), and the
 //! interaction residual: the total change minus the sum of the solo changes.
 //!
-//! `cargo run --release -p woven-render --example bias_decomposition -- [plain|twill|satin] [quick]`
-//! (plain and twill: 16 yarns per family on the footprint; satin 5: 15, whole tiles).
+//! `cargo run --release -p woven-render --example bias_decomposition -- [plain|twill|satin]
+//! [point|grazing|back] [thin] [quick]` (plain and twill: 16 yarns per family on the footprint;
+//! satin 5: 15, whole tiles). The light: `point` (default) a point light near the camera;
+//! `grazing` a directional light 15° above the cloth from the side; `back` a directional light
+//! behind the cloth, seen in transmission. `thin`: yarn radii 0.35 of the spacing (gaps), else
+//! touching yarns.
 
 #[allow(dead_code)]
 #[path = "support/measure.rs"]
@@ -41,6 +45,21 @@ use measure::{Converged, Image, mean, mse, rel_rmse_corrected};
 
 const SIZE: f32 = 2.0;
 const FOV: f32 = 28.0;
+
+/// The light of a run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum LightCase {
+    Point,
+    Grazing,
+    Back,
+}
+
+/// The light and whether the yarns are thin, set once from the command line.
+static CASE: std::sync::OnceLock<(LightCase, bool)> = std::sync::OnceLock::new();
+
+fn case() -> (LightCase, bool) {
+    *CASE.get().unwrap_or(&(LightCase::Point, false))
+}
 
 /// The switches of one configuration.
 #[derive(Clone, Copy, Debug)]
@@ -84,6 +103,10 @@ impl Config {
         let (pat, tiles) = pattern(self.pattern);
         let mut p = WovenParams::preset(Preset::CottonPlain, tiles, tiles);
         p.weave = WeaveParams::new(pat, tiles, tiles);
+        if case().1 {
+            p.weave.radius_warp = 0.35;
+            p.weave.radius_weft = 0.35;
+        }
         p.fibre_detail = self.fibre;
         if !self.ao {
             for f in [&mut p.warp, &mut p.weft] {
@@ -105,9 +128,20 @@ fn eye() -> Vec3 {
 }
 
 fn finish(mut b: SceneBuilder) -> Scene {
-    b.add_light(Light::Point {
-        position: eye() + Vec3::new(0.25, 0.0, 0.15),
-        intensity: Vec3::splat(2.0),
+    let directional = |to_light: Vec3| Light::Directional {
+        to_light,
+        irradiance: Vec3::splat(3.0),
+        angular_radius_degrees: 0.0,
+    };
+    b.add_light(match case().0 {
+        LightCase::Point => Light::Point {
+            position: eye() + Vec3::new(0.25, 0.0, 0.15),
+            intensity: Vec3::splat(2.0),
+        },
+        // 15° above the cloth, from the camera's right.
+        LightCase::Grazing => directional(Vec3::new(0.966, 0.0, 0.259)),
+        // From behind the cloth, 30° off its normal, towards the camera's side.
+        LightCase::Back => directional(Vec3::new(0.0, 0.5, -0.866)),
     });
     b.set_environment(Environment::Constant(Vec3::ZERO));
     b.set_camera(Camera::Perspective {
@@ -171,6 +205,15 @@ fn compare(s: &Converged, e: &Converged, w: usize, h: usize, k: usize) -> (f64, 
 
 fn main() {
     let quick = std::env::args().any(|a| a == "quick");
+    let light = if std::env::args().any(|a| a == "grazing") {
+        LightCase::Grazing
+    } else if std::env::args().any(|a| a == "back") {
+        LightCase::Back
+    } else {
+        LightCase::Point
+    };
+    let thin = std::env::args().any(|a| a == "thin");
+    CASE.set((light, thin)).expect("set once");
     let pat = if std::env::args().any(|a| a == "satin") {
         2
     } else if std::env::args().any(|a| a == "twill") {
@@ -286,12 +329,19 @@ fn main() {
     let step_idx: Vec<(usize, usize)> = steps.iter().map(|(_, c)| get(c)).collect();
     let solo_idx: Vec<(usize, usize)> = solo.iter().map(|(_, c)| get(c)).collect();
     let (wu, hu) = (w as usize, h as usize);
+    let yarns = if thin { "thin (R = 0.35)" } else { "touching" };
+    let light_text = match light {
+        LightCase::Point => "point light of intensity 2 at the camera + (0.25, 0, 0.15)",
+        LightCase::Grazing => "directional light of irradiance 3, 15° above the cloth from +x",
+        LightCase::Back => {
+            "directional light of irradiance 3 behind the cloth, towards (0, 0.5, −0.866)"
+        }
+    };
     println!(
-        "# Bias decomposition, {pat_name} ({} mode)\n\n{w}×{h} px, {pat_name}, touching cotton yarns \
-         (`Preset::CottonPlain`), camera at (0, −1, 1.2) (40°), point light of intensity 2 at \
-         the camera + (0.25, 0, 0.15), black environment. Surface {spp_s} spp, explicit \
-         {spp_e} spp (two seeds each). Box filter: {k} × {k} px (one pattern cell at the \
-         image centre), every full window.\n",
+        "# Bias decomposition, {pat_name} ({} mode)\n\n{w}×{h} px, {pat_name}, {yarns} cotton yarns \
+         (`Preset::CottonPlain`), camera at (0, −1, 1.2) (40°), {light_text}, black environment. \
+         Surface {spp_s} spp, explicit {spp_e} spp (two seeds each). Box filter: {k} × {k} px \
+         (one pattern cell at the image centre), every full window.\n",
         if quick { "quick" } else { "full" }
     );
     println!(
