@@ -424,7 +424,7 @@ pub fn validate_cmd(a: &ValidateArgs) -> Result<()> {
     }
     for w in &loaded.woven {
         say!("material.{}:\n{}", w.name, indent(&w.report));
-        say!("{}", indent(&colour_report(&w.params)));
+        say!("{}", indent(&colour_report(&w.material, &w.params)));
         if let Some(sp) = w.spacing {
             say!(
                 "  yarn spacing: warp {:.4} mm, weft {:.4} mm ({:.1} ends/cm, {:.1} picks/cm)",
@@ -443,12 +443,9 @@ pub fn validate_cmd(a: &ValidateArgs) -> Result<()> {
 
 /// Each family's colour at normal view: the reflectance, the range its body albedo can reach,
 /// the diffuse transmittance and the albedo (docs/model.md §13).
-fn colour_report(p: &woven_core::WovenParams) -> String {
+fn colour_report(m: &woven_core::WovenMaterial, p: &woven_core::WovenParams) -> String {
     use crate::convert::rgb;
     use woven_core::YarnFamily;
-    let Ok(m) = woven_core::WovenMaterial::new(p.clone()) else {
-        return String::new();
-    };
     let r = m.reflectance();
     let mut out = Vec::new();
     for (i, (fam, name, fp)) in [

@@ -77,6 +77,8 @@ pub struct WovenEntry {
     pub name: String,
     /// The parameters.
     pub params: WovenParams,
+    /// The material built from them (the one the scene renders with).
+    pub material: std::sync::Arc<woven_core::WovenMaterial>,
     /// The weavability report of its pattern.
     pub report: String,
     /// Its yarn spacing in metres, when given physically (`density` or `spacing`).

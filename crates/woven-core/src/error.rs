@@ -86,6 +86,7 @@ impl fmt::Display for ParamError {
                     Some(YarnFamily::Weft) => "weft.",
                     None => "",
                 };
+                // Scene-form keys (lower case), as the user wrote them.
                 write!(
                     f,
                     "{fam}{field} and {fam}{with} both given: give one (`colour` is a reflectance \

@@ -244,6 +244,21 @@ fn furnace_walk(
     mean_and_se(&v)
 }
 
+/// Yarns of radius `radius` with every colour 1 and no absorption (a white furnace).
+fn white_lossless(radius: f32) -> WovenParams {
+    params(radius, |p| {
+        for f in [&mut p.warp, &mut p.weft] {
+            let a = &mut f.appearance;
+            a.spec_colour = Vec3::ONE;
+            a.trans_colour = Vec3::ONE;
+            a.body_reflection = Vec3::ONE;
+            a.body_transmission = Vec3::ONE;
+            a.sigma_spec_r = 0.0;
+            a.sigma_body_r = 0.0;
+        }
+    })
+}
+
 #[test]
 fn white_tubes_in_a_white_furnace_return_at_most_one_and_match_a_plain_walk() {
     // White yarns without absorption in a white environment: every path ends in the sky, so
@@ -254,17 +269,7 @@ fn white_tubes_in_a_white_furnace_return_at_most_one_and_match_a_plain_walk() {
     // with a plain random walk through the same tubes (no NEE, MIS or roulette): the two agree
     // only if the integrator continues rays inside tubes, blocks shadow rays there and
     // attenuates over the right segments.
-    let p = params(0.45, |p| {
-        for f in [&mut p.warp, &mut p.weft] {
-            let a = &mut f.appearance;
-            a.spec_colour = Vec3::ONE;
-            a.trans_colour = Vec3::ONE;
-            a.body_reflection = Vec3::ONE;
-            a.body_transmission = Vec3::ONE;
-            a.sigma_spec_r = 0.0;
-            a.sigma_body_r = 0.0;
-        }
-    });
+    let p = white_lossless(0.45);
     let cloth = ExplicitYarnCloth::new(&p, &ClothLayout::new(SIZE, SIZE)).unwrap();
     let eye = Vec3::new(0.0, -1.5, 2.0);
     let scene = tube_scene(&p, Vec3::ONE, None, oblique(eye, 1.0));
@@ -461,17 +466,7 @@ fn faithful_tube_vertices_pass_the_bsdf_harness() {
     // (chi-square), and every vertex pass the white furnace (energy ≤ 1, ∫pdf = accepted
     // fraction, weight = eval/pdf).
     use woven_core::testing::{ChiSquareConfig, FurnaceConfig, chi_square, furnace};
-    let p = params(0.45, |p| {
-        for f in [&mut p.warp, &mut p.weft] {
-            let a = &mut f.appearance;
-            a.spec_colour = Vec3::ONE;
-            a.trans_colour = Vec3::ONE;
-            a.body_reflection = Vec3::ONE;
-            a.body_transmission = Vec3::ONE;
-            a.sigma_spec_r = 0.0;
-            a.sigma_body_r = 0.0;
-        }
-    });
+    let p = white_lossless(0.45);
     assert!(p.fibre_detail);
     let cloth = ExplicitYarnCloth::new(&p, &ClothLayout::new(SIZE, SIZE)).unwrap();
     let scene = tube_scene(&p, Vec3::ZERO, None, ortho_down(1.5));

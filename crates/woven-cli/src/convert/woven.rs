@@ -33,11 +33,13 @@ pub(super) fn woven(
     match WovenMaterial::new(params.clone()) {
         Ok(built) => {
             let warnings = colour_warnings(&built, key);
+            let built = std::sync::Arc::new(built);
             Some((
-                woven_to_render_material(built, &params),
+                woven_to_render_material(built.clone(), &params),
                 WovenEntry {
                     name: name.get_ref().clone(),
                     params,
+                    material: built,
                     report,
                     spacing,
                     fits: Vec::new(),
@@ -87,8 +89,11 @@ pub const DEFAULT_WARP_COLOUR: [f32; 3] = [0.12, 0.035, 0.025];
 pub const DEFAULT_WEFT_COLOUR: [f32; 3] = [0.12, 0.105, 0.08];
 
 /// **The integration point**: the one place where a woven material is handed to the renderer.
-pub fn woven_to_render_material(material: WovenMaterial, _params: &WovenParams) -> Material {
-    Material::Woven(std::sync::Arc::new(material))
+pub fn woven_to_render_material(
+    material: std::sync::Arc<WovenMaterial>,
+    _params: &WovenParams,
+) -> Material {
+    Material::Woven(material)
 }
 
 /// The yarn spacing in metres of `density` or `spacing` (`None` when neither is given, or on an

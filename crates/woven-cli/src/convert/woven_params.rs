@@ -10,6 +10,15 @@ use woven_core::{ParamError, WovenOverrides, WovenParams, YarnFamily};
 use super::Cx;
 use crate::scene_file::MaterialDesc;
 
+/// The scene key of a woven-core field: `warp.<field>`, `weft.<field>`, or the field itself.
+fn key_path(family: Option<YarnFamily>, field: &str) -> String {
+    match family {
+        Some(YarnFamily::Warp) => format!("warp.{field}"),
+        Some(YarnFamily::Weft) => format!("weft.{field}"),
+        None => field.to_string(),
+    }
+}
+
 /// Apply the model parameters `o` of woven material `m` (key `key`) to `p`.
 pub(super) fn apply(
     cx: &mut Cx<'_>,
@@ -30,11 +39,7 @@ pub(super) fn apply(
                 min,
                 max,
             } => {
-                let path = match family {
-                    Some(YarnFamily::Warp) => format!("warp.{field}"),
-                    Some(YarnFamily::Weft) => format!("weft.{field}"),
-                    None => field.to_string(),
-                };
+                let path = key_path(*family, field);
                 let span = m.get_ref().spans.get(&path).unwrap_or(m.span());
                 // The values are f32 (counts: small integers) widened; print them as written.
                 let (value, min, max) = (*value as f32, *min as f32, *max as f32);
@@ -45,11 +50,7 @@ pub(super) fn apply(
                 );
             }
             ParamError::Conflict { family, field, .. } => {
-                let path = match family {
-                    Some(YarnFamily::Warp) => format!("warp.{field}"),
-                    Some(YarnFamily::Weft) => format!("weft.{field}"),
-                    None => field.to_string(),
-                };
+                let path = key_path(*family, field);
                 let span = m.get_ref().spans.get(&path).unwrap_or(m.span());
                 cx.err_span(span, &format!("{key}.{path}"), e.to_string());
             }

@@ -118,21 +118,14 @@ impl WovenMaterial {
     /// deterministic quadrature and a per-channel solve, tens of milliseconds).
     pub fn new(mut p: WovenParams) -> Result<WovenMaterial, ParamError> {
         let targets = [p.warp.colour, p.weft.colour];
-        for (f, t, fam) in [
-            (&mut p.warp, targets[0], YarnFamily::Warp),
-            (&mut p.weft, targets[1], YarnFamily::Weft),
-        ] {
-            if let Some(c) = t {
-                for (i, x) in c.to_array().into_iter().enumerate() {
-                    check_colour(fam, i, x)?;
-                }
-                f.appearance.body_reflection = Vec3::splat(PROPOSAL_ALBEDO);
-                f.appearance.body_transmission = Vec3::splat(PROPOSAL_ALBEDO);
+        for (t, fam) in targets.iter().zip([YarnFamily::Warp, YarnFamily::Weft]) {
+            for (i, x) in t.iter().flat_map(|c| c.to_array()).enumerate() {
+                check_colour(fam, i, x)?;
             }
         }
         let warp = FamilyData::new(&p.warp, &p.warp_tints, p.combine, YarnFamily::Warp)?;
         let weft = FamilyData::new(&p.weft, &p.weft_tints, p.combine, YarnFamily::Weft)?;
-        let geometry = WeaveGeometry::new(p.weave.clone())?;
+        let geometry = WeaveGeometry::new(p.weave)?;
         let mut m = WovenMaterial {
             geometry,
             warp,

@@ -89,9 +89,8 @@ struct DirRecord {
 pub(crate) struct Quadrature {
     points: Vec<PointRecord>,
     dirs: Vec<DirRecord>,
-    /// Points hit per family (warp, weft) and in all.
+    /// Points hit per family (warp, weft), of [`POINTS`].
     hits: [u32; 2],
-    total: u32,
 }
 
 /// The `n`-th point of the `d`-dimensional Roberts sequence, component `k` (`0.5` offset).
@@ -184,12 +183,7 @@ impl Quadrature {
                 first,
             });
         }
-        Quadrature {
-            points,
-            dirs,
-            hits,
-            total: POINTS,
-        }
+        Quadrature { points, dirs, hits }
     }
 
     /// Reflectance and transmittance of both families (warp, weft) with these lobes.
@@ -231,7 +225,7 @@ impl Quadrature {
             Measured {
                 reflectance: sum[fi].0 / n as f32,
                 transmittance: sum[fi].1 / n as f32,
-                coverage: n as f32 / self.total as f32,
+                coverage: n as f32 / POINTS as f32,
             }
         })
     }
