@@ -50,6 +50,7 @@ pub(crate) mod family;
 pub(crate) mod fresnel;
 pub(crate) mod ggx;
 pub(crate) mod lobe;
+pub(crate) mod multiple_scattering;
 pub(crate) mod params;
 #[cfg(test)]
 mod tests;

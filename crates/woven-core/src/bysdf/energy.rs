@@ -28,8 +28,9 @@ pub(crate) struct EnergyTable {
     pub(crate) sqrt_rest: f32,
 }
 
+/// The table direction of node `(cos θ = mu, cos² φ = c2)`.
 #[inline]
-fn table_dir(mu: f32, c2: f32) -> Vec3 {
+pub(crate) fn table_dir(mu: f32, c2: f32) -> Vec3 {
     let s = crate::math::safe_sqrt(1.0 - mu * mu);
     Vec3::new(
         s * crate::math::safe_sqrt(c2),
@@ -46,8 +47,9 @@ fn node_index(p: f32, max: usize) -> usize {
     (p as i32).clamp(0, max as i32) as usize
 }
 
+/// `cos θ` of node `k`.
 #[inline]
-fn mu_of(k: usize) -> f32 {
+pub(crate) fn mu_of(k: usize) -> f32 {
     MU_MIN + (1.0 - MU_MIN) * k as f32 / (MU_N - 1) as f32
 }
 
@@ -78,16 +80,7 @@ impl EnergyTable {
             }
             *e = (Self::upper(x) + Self::upper(y)).min(1.0);
         }
-        // Exact ∫ ê(μ) 2μ dμ: constant ê_0 on [0, μ_0], linear between nodes.
-        let m0 = mu_of(0) as f64;
-        let mut avg = node[0] as f64 * m0 * m0;
-        for k in 0..MU_N - 1 {
-            let (a, b) = (mu_of(k) as f64, mu_of(k + 1) as f64);
-            let (ea, eb) = (node[k] as f64, node[k + 1] as f64);
-            avg += ea * (b * b - a * a)
-                + (eb - ea) / (b - a) * (2.0 * (b * b * b - a * a * a) / 3.0 - a * (b * b - a * a));
-        }
-        let ep_avg = avg.clamp(0.0, 1.0) as f32;
+        let ep_avg = cosine_mean(&node).clamp(0.0, 1.0);
         EnergyTable {
             ex,
             ey,
@@ -105,42 +98,92 @@ impl EnergyTable {
         if rest <= 1e-6 {
             return 0.0;
         }
-        let mu = w.z.abs().clamp(MU_MIN, 1.0);
-        let p = (mu - MU_MIN) / (1.0 - MU_MIN) * (MU_N - 1) as f32;
-        let k = node_index(p, MU_N - 2);
-        let t = (p - k as f32).clamp(0.0, 1.0);
-        let e = self.ep[k] + (self.ep[k + 1] - self.ep[k]) * t;
-        (1.0 - e).max(0.0) / self.sqrt_rest
+        (1.0 - lerp_nodes(&self.ep, w)).max(0.0) / self.sqrt_rest
     }
 
     /// Stratified estimate of `E[F G1(wi)]` (reflection) or `E[(1 − F)² G1(w̃i)]` (mirrored
     /// transmission) over visible normals: the colourless directional albedo.
     fn albedo(g: Ggx, wo: Vec3, eta: f32, transmit: bool) -> f32 {
-        let mut sum = 0.0f32;
-        for a in 0..STRATA {
-            for b in 0..STRATA {
-                let u = Vec2::new(
-                    (a as f32 + 0.5) / STRATA as f32,
-                    (b as f32 + 0.5) / STRATA as f32,
-                );
-                let m = g.sample_visible(wo, u);
-                let wr = reflect(wo, m);
-                if wr.z <= 0.0 {
-                    continue;
-                }
-                let f = fresnel_dielectric(wo.dot(m), eta);
-                let e = if transmit { (1.0 - f) * (1.0 - f) } else { f };
-                sum += e * g.g1(wr);
-            }
+        albedo_weighted(g, wo, eta, transmit, |_| 1.0)
+    }
+
+    /// `ê_p` at node `k` (the white specular pair's albedo bound, [`EnergyTable::compensation`]).
+    #[inline]
+    pub(crate) fn pair_node(&self, k: usize) -> f32 {
+        self.ep[k]
+    }
+
+    /// The cosine-weighted mean over directions of the colourless `f_x^S` albedo estimates
+    /// (not the bounds): `∫ E_x(μ) 2μ dμ`, averaged over the azimuth nodes.
+    pub(crate) fn reflection_mean(&self) -> f32 {
+        let mut node = [0.0f32; MU_N];
+        for (k, e) in node.iter_mut().enumerate() {
+            *e = self.ex[k * C2_N..(k + 1) * C2_N].iter().sum::<f32>() / C2_N as f32;
         }
-        sum / (STRATA * STRATA) as f32
+        cosine_mean(&node)
     }
 
     #[inline]
     fn upper(v: f32) -> f32 {
         (v * 1.02 + 0.005).min(1.0)
     }
+}
 
+/// Stratified estimate over visible normals of `E[F G1(wi) w(wi)]` (reflection) or
+/// `E[(1 − F)² G1(w̃i) w(w̃i)]` (mirrored transmission, `w̃i` the mirrored direction above the
+/// plane): the colourless directional albedo of the lobe with the extra reciprocal weight `w`.
+pub(crate) fn albedo_weighted(
+    g: Ggx,
+    wo: Vec3,
+    eta: f32,
+    transmit: bool,
+    weight: impl Fn(Vec3) -> f32,
+) -> f32 {
+    let mut sum = 0.0f32;
+    for a in 0..STRATA {
+        for b in 0..STRATA {
+            let u = Vec2::new(
+                (a as f32 + 0.5) / STRATA as f32,
+                (b as f32 + 0.5) / STRATA as f32,
+            );
+            let m = g.sample_visible(wo, u);
+            let wr = reflect(wo, m);
+            if wr.z <= 0.0 {
+                continue;
+            }
+            let f = fresnel_dielectric(wo.dot(m), eta);
+            let e = if transmit { (1.0 - f) * (1.0 - f) } else { f };
+            sum += e * g.g1(wr) * weight(wr);
+        }
+    }
+    sum / (STRATA * STRATA) as f32
+}
+
+/// `∫ e(μ) 2μ dμ` over `[0, 1]` of the piecewise-linear function through the nodes
+/// (`e_0` constant on `[0, μ_0]`), exactly (in `f64`).
+pub(crate) fn cosine_mean(node: &[f32; MU_N]) -> f32 {
+    let m0 = mu_of(0) as f64;
+    let mut avg = node[0] as f64 * m0 * m0;
+    for k in 0..MU_N - 1 {
+        let (a, b) = (mu_of(k) as f64, mu_of(k + 1) as f64);
+        let (ea, eb) = (node[k] as f64, node[k + 1] as f64);
+        avg += ea * (b * b - a * a)
+            + (eb - ea) / (b - a) * (2.0 * (b * b * b - a * a * a) / 3.0 - a * (b * b - a * a));
+    }
+    avg as f32
+}
+
+/// The piecewise-linear function through the nodes at `|w_z|` (clamped to the node range).
+#[inline]
+pub(crate) fn lerp_nodes(node: &[f32; MU_N], w: Vec3) -> f32 {
+    let mu = w.z.abs().clamp(MU_MIN, 1.0);
+    let p = (mu - MU_MIN) / (1.0 - MU_MIN) * (MU_N - 1) as f32;
+    let k = node_index(p, MU_N - 2);
+    let t = (p - k as f32).clamp(0.0, 1.0);
+    node[k] + (node[k + 1] - node[k]) * t
+}
+
+impl EnergyTable {
     #[cfg(test)]
     /// Conservative `Ê_x(w)` and `Ê_y(w)` for a direction in the fibre frame (either side).
     #[inline]

@@ -4,6 +4,7 @@
 use super::energy::{C2_N, EnergyTable, MU_N};
 use super::ggx::Ggx;
 use super::lobe::{BodyReflection, BodyTransmission, SpecularReflection, SpecularTransmission};
+use super::multiple_scattering::{ForwardTable, LayerAlbedo, MultipleScattering};
 use super::params::{CombineMode, YarnAppearance};
 use crate::error::ParamError;
 use glam::{Vec2, Vec3};
@@ -43,6 +44,8 @@ pub(crate) struct FamilyLobes {
     /// by [`FamilyLobes::tinted`]).
     pub(crate) bx_parts: (Vec3, Vec3),
     pub(crate) by_f: Vec3,
+    /// The multiple-scattering lobe's data (docs/model.md §5.12), `None` when it is off.
+    pub(crate) ms: Option<MultipleScattering>,
 }
 
 impl FamilyLobes {
@@ -88,7 +91,50 @@ impl FamilyLobes {
             lum_ry: lum(p.body_transmission),
             bx_parts: body_x.parts(),
             by_f: p.body_transmission * crate::math::INV_PI,
+            ms: None,
         })
+    }
+
+    /// The forward specular pair's lower-bound table of this family (docs/model.md §5.12).
+    pub(crate) fn forward_table(&self) -> ForwardTable {
+        ForwardTable::build(
+            self.spec_y.ggx,
+            self.spec_y.eta,
+            &self.table,
+            |w| self.energy_q(w),
+            self.mode,
+        )
+    }
+
+    /// This family's layer albedos (docs/model.md §5.12) with its forward table `forward`.
+    pub(crate) fn layer(&self, forward: &ForwardTable) -> LayerAlbedo {
+        LayerAlbedo::of(self, forward.mean())
+    }
+
+    /// A copy with the multiple-scattering lobe on: this family's `forward` table, and `other`
+    /// the crossing family's layer albedos.
+    pub(crate) fn with_multiple_scattering(
+        &self,
+        forward: ForwardTable,
+        other: LayerAlbedo,
+    ) -> FamilyLobes {
+        let mut l = self.clone();
+        l.ms = Some(MultipleScattering {
+            own: self.layer(&forward),
+            forward,
+            other,
+        });
+        l
+    }
+
+    /// Refresh the multiple-scattering lobe's own layer albedos after a change of colours.
+    fn refresh_layer(&mut self) {
+        if let Some(ms) = &self.ms {
+            let own = self.layer(&ms.forward);
+            if let Some(ms) = &mut self.ms {
+                ms.own = own;
+            }
+        }
     }
 
     /// A copy with other body albedos: `ρ_x` of `f_x^B` and `ρ_y` of `f_y^B` (each channel in
@@ -102,6 +148,7 @@ impl FamilyLobes {
         l.lum_ry = lum(rho_y);
         l.bx_parts = l.body_x.parts();
         l.by_f = rho_y * crate::math::INV_PI;
+        l.refresh_layer();
         l
     }
 
@@ -115,6 +162,7 @@ impl FamilyLobes {
         l.body_y.rho *= t;
         l.bx_parts = l.body_x.parts();
         l.by_f = l.body_y.rho * crate::math::INV_PI;
+        l.refresh_layer();
         l
     }
 

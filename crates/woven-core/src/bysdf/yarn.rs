@@ -1,9 +1,10 @@
 //! The BYSDF at one yarn point ([`YarnBsdf`]) and its `wo`-dependent terms ([`ViewTerms`]):
 //! lobe selection, `eval`, `pdf` and `sample` (docs/model.md §5.7–§5.9; paper §5.1, §6.1).
 
-use super::family::FamilyLobes;
+use super::family::{FamilyLobes, lum};
 use super::fresnel::fresnel_dielectric;
 use super::lobe::BodyReflection;
+use super::multiple_scattering::MsView;
 use super::params::CombineMode;
 use crate::bsdf::{Bsdf, BsdfSample};
 use crate::frame::Frame;
@@ -67,6 +68,8 @@ pub(crate) struct ViewTerms {
     /// `G1(wo)` of `f_x^S` and of `f_y^S`.
     g1x_o: f32,
     g1y_o: f32,
+    /// The multiple-scattering lobe's terms (docs/model.md §5.12; all 0: off or nothing lost).
+    ms: MsView,
 }
 
 impl ViewTerms {
@@ -127,11 +130,32 @@ impl<'a> YarnBsdf<'a> {
         }
     }
 
+    /// The multiple-scattering lobe's terms at this point for `wo_f` (docs/model.md §5.12):
+    /// the white losses' weights `a_S`, `a_B` from `τ`, AO and the splits.
+    #[inline]
+    fn ms_view(&self, wo_f: Vec3) -> Option<(MsView, f32)> {
+        let l = self.lobes;
+        let ms = l.ms.as_ref()?;
+        let (a_s, a_b) = match l.mode {
+            CombineMode::Normalized => (
+                l.beta * (1.0 - self.tau_s),
+                (1.0 - l.beta) * self.ao * (1.0 - l.m_r) * (1.0 - self.tau_b),
+            ),
+            CombineMode::Additive => (
+                (1.0 - l.m_r) * (1.0 - self.tau_s),
+                (1.0 - l.m_r) * self.ao * (1.0 - self.tau_b),
+            ),
+        };
+        ms.view(a_s, a_b, self.ao, l.spec_y.k.min(l.body_y.rho), wo_f)
+    }
+
     /// Lobe selection probabilities `(p_Sx, p_Sy, p_Bx, p_By, p_C)` for `wo_f` (fibre frame,
     /// `z > 0`), with `q(wo)` (1 in the additive mode) and the compensation factor `g(wo)` (0
-    /// when the compensation is off) they use.
+    /// when the compensation is off) they use. The multiple-scattering lobe `ms` shares the
+    /// body lobes' cosine sampler: its near side's albedo adds to `p_Bx`, its far side's to
+    /// `p_C`.
     #[inline]
-    fn probs(&self, w: &Weights, wo_f: Vec3) -> ([f32; 5], f32, f32) {
+    fn probs(&self, w: &Weights, wo_f: Vec3, ms: &Option<(MsView, f32)>) -> ([f32; 5], f32, f32) {
         let l = self.lobes;
         let f = fresnel_dielectric(wo_f.z, l.spec_x.eta);
         let qy = if l.mode == CombineMode::Normalized {
@@ -152,6 +176,10 @@ impl<'a> YarnBsdf<'a> {
             // Albedo of the compensation lobe: k_y τ_S g(wo) ∫ g(wi)|cos|/π = k_y τ_S (1 − ê_p).
             w.cy * l.lum_ky * gc * l.table.sqrt_rest,
         ];
+        if let Some((m, albedo_scale)) = ms {
+            p[2] += lum(m.near) * albedo_scale;
+            p[4] += lum(m.far) * albedo_scale;
+        }
         let sum = p[0] + p[1] + p[2] + p[3] + p[4];
         if sum > 0.0 && sum.is_finite() {
             let inv = 1.0 / sum;
@@ -179,7 +207,8 @@ impl<'a> YarnBsdf<'a> {
             return None;
         }
         let w = self.weights();
-        let (p, q_o, g_o) = self.probs(&w, wo_f);
+        let ms = self.ms_view(wo_f);
+        let (p, q_o, g_o) = self.probs(&w, wo_f, &ms);
         let l = self.lobes;
         Some(ViewTerms {
             wo,
@@ -192,6 +221,7 @@ impl<'a> YarnBsdf<'a> {
             cg_o: w.cy * g_o,
             g1x_o: l.spec_x.ggx.g1(wo_f),
             g1y_o: l.spec_y.ggx.g1(wo_f),
+            ms: ms.map_or(MsView::default(), |m| m.0),
         })
     }
 
@@ -250,7 +280,11 @@ impl<'a> YarnBsdf<'a> {
                 // `f_x^B.f_up(wo_f, up(wi_f))` with its parts read from the material: both
                 // z components are > 0 here (`split` and `view_terms` exclude 0).
                 let (m, s) = l.bx_parts;
-                BodyReflection::f_up_parts(m, s, wo_f.z, wi_f.z.abs()) * w.bx
+                let b = BodyReflection::f_up_parts(m, s, wo_f.z, wi_f.z.abs()) * w.bx;
+                match &l.ms {
+                    Some(ms) if v.ms.is_on() => b + v.ms.near * v.ms.g(&ms.forward, wi_f),
+                    _ => b,
+                }
             } else {
                 let comp = if v.cg_o > 0.0 {
                     l.spec_y.k * (v.cg_o * l.table.compensation(wi_f) * crate::math::INV_PI)
@@ -258,7 +292,11 @@ impl<'a> YarnBsdf<'a> {
                     Vec3::ZERO
                 };
                 // `f_y^B.f_up(wo_f, down(wi_f))` = ρ_y/π (`down(wi_f)` is below the plane).
-                l.by_f * w.by + comp
+                let b = l.by_f * w.by + comp;
+                match &l.ms {
+                    Some(ms) if v.ms.is_on() => b + v.ms.far * v.ms.g(&ms.forward, wi_f),
+                    _ => b,
+                }
             };
             (spec + body) * wi_f.z.abs()
         } else {

@@ -7,6 +7,7 @@ use super::reflectance::{FamilyReflectance, Quadrature};
 use super::tints::build_tints;
 use super::yarn_point::{Resolved, YarnPoint};
 use crate::bysdf::family::FamilyLobes;
+use crate::bysdf::multiple_scattering::{ForwardTable, LayerAlbedo};
 use crate::bysdf::params::{CombineMode, YarnAppearance};
 use crate::bysdf::yarn::YarnBsdf;
 use crate::error::ParamError;
@@ -86,6 +87,24 @@ impl FamilyData {
         self.tint_index = tint_index;
         Ok(())
     }
+
+    /// Turn the multiple-scattering lobe on in the lobes and their tinted copies: this
+    /// family's forward table, `other` the crossing family's layer albedos.
+    fn set_multiple_scattering(&mut self, forward: &ForwardTable, other: LayerAlbedo) {
+        self.lobes = self.lobes.with_multiple_scattering(forward.clone(), other);
+        for t in &mut self.tinted {
+            *t = t.with_multiple_scattering(forward.clone(), other);
+        }
+    }
+}
+
+/// Turn the multiple-scattering lobe on in both families (docs/model.md §5.12), each with the
+/// other's (untinted) layer albedos.
+fn attach_multiple_scattering(warp: &mut FamilyData, weft: &mut FamilyData) {
+    let (fw, fe) = (warp.lobes.forward_table(), weft.lobes.forward_table());
+    let (lw, le) = (warp.lobes.layer(&fw), weft.lobes.layer(&fe));
+    warp.set_multiple_scattering(&fw, le);
+    weft.set_multiple_scattering(&fe, lw);
 }
 
 /// A family colour's channel `i` must lie in `[0, 1]`.
@@ -123,9 +142,12 @@ impl WovenMaterial {
                 check_colour(fam, i, x)?;
             }
         }
-        let warp = FamilyData::new(&p.warp, &p.warp_tints, p.combine, YarnFamily::Warp)?;
-        let weft = FamilyData::new(&p.weft, &p.weft_tints, p.combine, YarnFamily::Weft)?;
-        let geometry = WeaveGeometry::new(p.weave)?;
+        let mut warp = FamilyData::new(&p.warp, &p.warp_tints, p.combine, YarnFamily::Warp)?;
+        let mut weft = FamilyData::new(&p.weft, &p.weft_tints, p.combine, YarnFamily::Weft)?;
+        if p.multiple_scattering {
+            attach_multiple_scattering(&mut warp, &mut weft);
+        }
+        let geometry = WeaveGeometry::new(p.weave.clone())?;
         let mut m = WovenMaterial {
             geometry,
             warp,
@@ -137,31 +159,52 @@ impl WovenMaterial {
         };
         if targets.iter().any(Option::is_some) {
             let q = Quadrature::build(&m.proposal());
-            m.fits = colour::solve(&q, [&m.warp.lobes, &m.weft.lobes], targets);
-            for (fit, fp, tints, data, fam) in [
-                (
-                    m.fits[0],
-                    &mut p.warp,
-                    &p.warp_tints,
-                    &mut m.warp,
-                    YarnFamily::Warp,
-                ),
-                (
-                    m.fits[1],
-                    &mut p.weft,
-                    &p.weft_tints,
-                    &mut m.weft,
-                    YarnFamily::Weft,
-                ),
-            ] {
-                if let Some(fit) = fit {
-                    fp.appearance.body_reflection = fit.albedo;
-                    fp.appearance.body_transmission = fit.albedo;
-                    data.set_lobes(&fp.appearance, tints, p.combine, fam)?;
-                }
+            // With the multiple-scattering lobe a family's reflectance also depends on the
+            // crossing family's albedo: a second solve against the first one's albedos.
+            let passes = if p.multiple_scattering { 2 } else { 1 };
+            for _ in 0..passes {
+                m.fit_colours(&q, &mut p, targets)?;
             }
         }
         Ok(m)
+    }
+
+    /// One colour solve against the current lobes (both families' albedos as they are), its
+    /// albedos written into `p` and the lobes rebuilt with them.
+    fn fit_colours(
+        &mut self,
+        q: &Quadrature,
+        p: &mut WovenParams,
+        targets: [Option<Vec3>; 2],
+    ) -> Result<(), ParamError> {
+        let m = self;
+        m.fits = colour::solve(q, [&m.warp.lobes, &m.weft.lobes], targets);
+        for (fit, fp, tints, data, fam) in [
+            (
+                m.fits[0],
+                &mut p.warp,
+                &p.warp_tints,
+                &mut m.warp,
+                YarnFamily::Warp,
+            ),
+            (
+                m.fits[1],
+                &mut p.weft,
+                &p.weft_tints,
+                &mut m.weft,
+                YarnFamily::Weft,
+            ),
+        ] {
+            if let Some(fit) = fit {
+                fp.appearance.body_reflection = fit.albedo;
+                fp.appearance.body_transmission = fit.albedo;
+                data.set_lobes(&fp.appearance, tints, p.combine, fam)?;
+            }
+        }
+        if p.multiple_scattering {
+            attach_multiple_scattering(&mut m.warp, &mut m.weft);
+        }
+        Ok(())
     }
 
     /// The material the reflectance quadrature samples its directions from: this one with

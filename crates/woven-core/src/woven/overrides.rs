@@ -46,6 +46,8 @@ pub struct WovenOverrides {
     pub double_layer: Option<bool>,
     /// Ply and fibre detail (docs/model.md §4).
     pub fibre_detail: Option<bool>,
+    /// The multiple-scattering lobe (docs/model.md §5.12).
+    pub multiple_scattering: Option<bool>,
     /// Lobe combination (docs/model.md §5.8).
     pub combine: Option<CombineMode>,
     /// Shadow tolerance `ε_sh` as a fraction of the smaller radius, `[0, 1]` (docs/model.md §8).
@@ -287,6 +289,7 @@ impl WovenOverrides {
             (&mut params.shadowing, self.shadowing),
             (&mut params.double_layer, self.double_layer),
             (&mut params.fibre_detail, self.fibre_detail),
+            (&mut params.multiple_scattering, self.multiple_scattering),
         ] {
             if let Some(v) = value {
                 *field = v;

@@ -52,6 +52,10 @@ pub struct WovenParams {
     pub double_layer: bool,
     /// Ply and fibre detail (docs/model.md §4); off = the smooth cylinder frame, AO 1. Default on.
     pub fibre_detail: bool,
+    /// The multiple-scattering lobe (docs/model.md §5.12): the light the double layer takes out
+    /// of the forward lobes, returned after it meets the crossing yarn. Off = the paper's
+    /// single-vertex model. Default off.
+    pub multiple_scattering: bool,
     /// Per-yarn tints of the warp's body lobes (empty = none, the default): warp yarn `id`
     /// takes entry `id.rem_euclid(len)`, so a table as long as the pattern tile repeats with
     /// it. Each channel in `[0, 1]` scales the body albedo of `f_x^B` and `f_y^B` relative to
@@ -76,6 +80,7 @@ impl WovenParams {
             shadowing: true,
             double_layer: true,
             fibre_detail: true,
+            multiple_scattering: false,
             warp_tints: Vec::new(),
             weft_tints: Vec::new(),
         }

@@ -75,6 +75,7 @@ fn every_key_reaches_its_field() {
         shadowing: Some(false),
         double_layer: Some(false),
         fibre_detail: Some(false),
+        multiple_scattering: Some(true),
         combine: Some(CombineMode::Additive),
         shadow_eps: Some(0.5),
         warp: fam.clone(),
@@ -92,7 +93,7 @@ fn every_key_reaches_its_field() {
     );
     assert_eq!(w.parallax, ParallaxMode::FixedPoint { n: 7 });
     assert_eq!(w.yarn_top, YarnTop::Exact);
-    assert!(!p.shadowing && !p.double_layer && !p.fibre_detail);
+    assert!(!p.shadowing && !p.double_layer && !p.fibre_detail && p.multiple_scattering);
     assert_eq!(p.combine, CombineMode::Additive);
     let a = &p.warp.appearance;
     assert_eq!(

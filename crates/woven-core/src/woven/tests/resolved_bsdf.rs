@@ -114,6 +114,7 @@ fn random_material(rng: &mut Pcg32, white: bool, mode: CombineMode) -> WovenMate
     p.warp.fibre = random_fibre(rng);
     p.weft.fibre = random_fibre(rng);
     p.fibre_detail = rng.f32() < 0.7;
+    p.multiple_scattering = rng.f32() < 0.5;
     p.combine = mode;
     WovenMaterial::new(p).expect("parameters in range")
 }
