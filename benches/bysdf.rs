@@ -44,7 +44,7 @@ fn case(seed: u64) -> Case {
     }
 }
 
-fn material(parallax: bool, detail: bool) -> WovenMaterial {
+fn material(parallax: bool, detail: bool, ms: bool) -> WovenMaterial {
     let mut p = WovenParams::new(
         WeavePattern::twill(2, 2, 1, woven_core::Face::Warp).unwrap(),
         16.0,
@@ -54,6 +54,7 @@ fn material(parallax: bool, detail: bool) -> WovenMaterial {
         p.weave.parallax = ParallaxMode::Off;
     }
     p.fibre_detail = detail;
+    p.multiple_scattering = ms;
     WovenMaterial::new(p).unwrap()
 }
 
@@ -103,13 +104,28 @@ fn bench(cr: &mut Criterion) {
             })
         });
     }
-    for (parallax, detail) in [(true, true), (false, true), (true, false), (false, false)] {
-        let m = material(parallax, detail);
-        let tag = format!(
-            "woven[parallax={},detail={}]",
-            if parallax { "on" } else { "off" },
-            if detail { "on" } else { "off" }
-        );
+    let on_off = |b: bool| if b { "on" } else { "off" };
+    for (parallax, detail, ms) in [
+        (true, true, false),
+        (true, true, true),
+        (false, true, false),
+        (true, false, false),
+        (false, false, false),
+    ] {
+        let m = material(parallax, detail, ms);
+        let tag = if ms {
+            format!(
+                "woven[parallax={},detail={},ms=on]",
+                on_off(parallax),
+                on_off(detail)
+            )
+        } else {
+            format!(
+                "woven[parallax={},detail={}]",
+                on_off(parallax),
+                on_off(detail)
+            )
+        };
         let pts = yarn_points(&m, &c);
         let mut k = 0usize;
         g.bench_function(format!("{tag}/eval"), |b| {

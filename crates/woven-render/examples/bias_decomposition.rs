@@ -73,6 +73,8 @@ struct Config {
     double_layer: bool,
     /// Explicit reference at depth 8 (else 1).
     deep: bool,
+    /// The surface model's multiple-scattering lobe.
+    ms: bool,
 }
 
 /// The pattern and its tiles on the footprint (about 16 yarns per family, whole tiles).
@@ -96,6 +98,7 @@ impl Config {
             parallax: false,
             double_layer: false,
             deep: false,
+            ms: false,
         }
     }
 
@@ -119,6 +122,7 @@ impl Config {
             p.weave.parallax = ParallaxMode::Off;
         }
         p.double_layer = self.double_layer;
+        p.multiple_scattering = self.ms;
         p
     }
 }
@@ -242,9 +246,9 @@ fn main() {
     let focal = 0.5 * h as f32 / (0.5 * FOV.to_radians()).tan();
     let cell_px = (SIZE / pattern(pat).1 * focal / eye().length()).round() as usize;
     let k = cell_px.clamp(2, h as usize);
-    let steps: [(&str, Config); 7] = {
+    let steps: [(&str, Config); 8] = {
         let mut c = Config::base(pat);
-        let mut v = [("base (all off, explicit depth 1)", c); 7];
+        let mut v = [("base (all off, explicit depth 1)", c); 8];
         c.fibre = true;
         v[1] = ("+ fibre detail", c);
         c.ao = true;
@@ -257,6 +261,8 @@ fn main() {
         v[5] = ("+ double layer", c);
         c.deep = true;
         v[6] = ("+ path depth (explicit 1 → 8)", c);
+        c.ms = true;
+        v[7] = ("+ multiple scattering (surface)", c);
         v
     };
     let solo: [(&str, Config); 6] = [
@@ -303,8 +309,8 @@ fn main() {
     let mut expl: Vec<(String, Converged)> = Vec::new();
     let mut get = |c: &Config| -> (usize, usize) {
         let ks = format!(
-            "{}{}{}{}{}",
-            c.fibre, c.ao, c.shadowing, c.parallax, c.double_layer
+            "{}{}{}{}{}{}",
+            c.fibre, c.ao, c.shadowing, c.parallax, c.double_layer, c.ms
         );
         let ke = format!("{}{}{}", c.fibre, c.ao, c.deep);
         let is = match surf.iter().position(|(k, _)| *k == ks) {
@@ -397,5 +403,12 @@ fn main() {
         100.0 * solo_sum,
         100.0 * (total - solo_sum),
         t0.elapsed().as_secs_f64()
+    );
+    let gain = |a: &Converged, b: &Converged| 100.0 * (mean(&b.img) / mean(&a.img) - 1.0);
+    println!(
+        "\nMultiple scattering: the surface model's lobe adds {:+.1}% to its image; paths beyond \
+         the first vertex add {:+.1}% to the explicit tubes' (depth 1 → 8).",
+        gain(&surf[step_idx[6].0].1, &surf[step_idx[7].0].1),
+        gain(&expl[step_idx[5].1].1, &expl[step_idx[6].1].1),
     );
 }

@@ -43,7 +43,7 @@ pub enum HitBsdf<'a> {
 
 // The woven yarn point carries its whole yarn hit (frames, phases) for the shadow test and the
 // debug AOVs; everything else fits in 32 bytes.
-const _: () = assert!(std::mem::size_of::<HitBsdf>() <= 320);
+const _: () = assert!(std::mem::size_of::<HitBsdf>() <= 336);
 
 impl HitBsdf<'_> {
     /// True when the BSDF has only delta lobes (next-event estimation is pointless).

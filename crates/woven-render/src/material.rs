@@ -127,7 +127,7 @@ pub enum SurfaceEvent<'a> {
     Absorb,
 }
 
-const _: () = assert!(std::mem::size_of::<SurfaceEvent>() <= 416);
+const _: () = assert!(std::mem::size_of::<SurfaceEvent>() <= 432);
 
 /// The surface event of material `$material` at hit context `$ctx`, written once for
 /// [`Material::at_hit`] and the path integrator: it evaluates `$scatter!(Variant, bsdf, frame,

@@ -72,9 +72,11 @@ fn each_family_reflects_the_colour_it_was_given() {
         ),
     ];
     let mut worst = 0.0f64;
-    for (name, pattern) in patterns {
+    for (i, (name, pattern)) in patterns.into_iter().enumerate() {
         let tiles = 16.0 / pattern.width().max(pattern.height()) as f32;
         let mut p = WovenParams::new(pattern, tiles, tiles);
+        // Every other cloth with the multiple-scattering lobe: the solve includes it.
+        p.multiple_scattering = i % 2 == 1;
         let r = 0.38 + 0.12 * rnd();
         p.weave.radius_warp = r;
         p.weave.radius_weft = 0.38 + 0.12 * rnd();

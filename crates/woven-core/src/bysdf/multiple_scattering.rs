@@ -25,22 +25,22 @@
 //! trip); it leaves upwards through yarn 1 (`T̄_1`) or downwards through yarn 2 (`T̄_2`):
 //!
 //! ```text
-//! C_R = c (R̄_2 T̄_1) / (1 − R̄_1 R̄_2),   C_T = c T̄_2 / (1 − R̄_1 R̄_2)
+//! C_R = R̄_2 T̄_1 / (1 − R̄_1 R̄_2),   C_T = T̄_2 / (1 − R̄_1 R̄_2)
 //! ```
 //!
-//! with `c = min(k_Sy, ρ_y)` per channel, the colour the light took on entering yarn 1. For
-//! white lossless lobes (`R̄ + T̄ = 1`) `C_R + C_T = 1`: every lost unit comes back.
+//! For white lossless lobes (`R̄ + T̄ = 1`) `C_R + C_T = 1`: every lost unit comes back.
 //!
 //! **The lobe.** Kulla–Conty style, reciprocal and normalised by construction:
 //!
 //! ```text
-//! f_M(wo, wi) = C · g(wo) g(wi) / π,   g(w) = L̂(w) / sqrt(L̄),   L̄ = a_S P̄ + a_B
+//! f_M(wo, wi) = C g(wo) g(wi) / π,   g(w) = L̂_c(w) / sqrt(L̄_c),   L̂_c(w) = a_S k_Sy P̂(w) + a_B ρ_y
 //! ```
 //!
-//! on the near side of `n_g` with `C = C_R` and on the far side with `C = C_T`, `|cos|` against
-//! the fibre normal as the body lobes. Its directional albedo is `(C_R + C_T) L̂(wo) ≤ c L(wo)`,
-//! at most the coloured energy the double layer removed, so the BYSDF stays at most as bright as
-//! with `τ = 1` (furnace ≤ 1). No constant is fitted: everything comes from the family's own
+//! per channel (`L̄_c = a_S k_Sy P̄ + a_B ρ_y` its cosine-weighted mean: the loss in the colour
+//! the forward lobes give it), on the near side of `n_g` with `C = C_R` and on the far side with
+//! `C = C_T`, `|cos|` against the fibre normal as the body lobes. Its directional albedo is
+//! `(C_R + C_T) L̂_c(wo)`, at most the coloured energy the double layer removed, so the BYSDF
+//! stays at most as bright as with `τ = 1` (furnace ≤ 1). No constant is fitted: everything comes from the family's own
 //! lobes, its `τ` and its AO (the crossing yarn's AO is taken as the hit point's: the same
 //! textures and floors).
 
@@ -171,14 +171,14 @@ pub(crate) struct MultipleScattering {
     pub(crate) other: LayerAlbedo,
 }
 
-/// The per-vertex part of the lobe: the `wi` factor `g(wi) = s_S P̂(wi) + s_B` and the two
-/// sides' `C g(wo) / π` (all 0: off, or nothing lost).
+/// The per-vertex part of the lobe, per channel: the `wi` factor `g(wi) = s_S P̂(wi) + s_B` and
+/// the two sides' `C g(wo) / π` (all 0: off, or nothing lost).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub(crate) struct MsView {
-    /// `a_S / sqrt(L̄)`.
-    pub(crate) s_s: f32,
-    /// `a_B / sqrt(L̄)`.
-    pub(crate) s_b: f32,
+    /// `a_S k_Sy / sqrt(L̄)`.
+    pub(crate) s_s: Vec3,
+    /// `a_B ρ_y / sqrt(L̄)`.
+    pub(crate) s_b: Vec3,
     /// `C_R g(wo) / π` (near side of `n_g`).
     pub(crate) near: Vec3,
     /// `C_T g(wo) / π` (far side).
@@ -188,27 +188,28 @@ pub(crate) struct MsView {
 impl MultipleScattering {
     /// The lobe's terms at a yarn point (`a_S`, `a_B` the white losses' weights, module docs)
     /// for `wo_f` (oriented fibre frame), with the hit family's forward colours `k_Sy`, `ρ_y`,
-    /// and `π sqrt(L̄)` (a side's albedo is its `C g(wo) / π` times this); `None` when nothing
-    /// is lost (`L̄ = 0`).
+    /// and `π sqrt(L̄)` per channel (a side's albedo is its `C g(wo) / π` times this); `None`
+    /// when nothing is lost (`L̄ = 0`).
     #[inline]
     pub(crate) fn view(
         &self,
         a_s: f32,
         a_b: f32,
         ao: f32,
-        colour: Vec3,
+        (k_y, rho_y): (Vec3, Vec3),
         wo_f: Vec3,
-    ) -> Option<(MsView, f32)> {
-        let lbar = a_s * self.forward.mean() + a_b;
-        if lbar <= 1e-7 {
+    ) -> Option<(MsView, Vec3)> {
+        let (cs, cb) = (k_y * a_s, rho_y * a_b);
+        let lbar = cs * self.forward.mean() + cb;
+        if lbar.max_element() <= 1e-7 {
             return None;
         }
-        let inv = 1.0 / crate::math::sqrt(lbar);
-        let (s_s, s_b) = (a_s * inv, a_b * inv);
+        let inv = Vec3::new(inv_sqrt(lbar.x), inv_sqrt(lbar.y), inv_sqrt(lbar.z));
+        let (s_s, s_b) = (cs * inv, cb * inv);
         let g_o = s_s * self.forward.at(wo_f) + s_b;
         let (r1, t1) = self.own.at(ao);
         let (r2, t2) = self.other.at(ao);
-        let k = colour * (g_o * crate::math::INV_PI) / (Vec3::ONE - r1 * r2);
+        let k = g_o * crate::math::INV_PI / (Vec3::ONE - r1 * r2);
         Some((
             MsView {
                 s_s,
@@ -216,8 +217,18 @@ impl MultipleScattering {
                 near: k * r2 * t1,
                 far: k * t2,
             },
-            core::f32::consts::PI * lbar * inv,
+            lbar * inv * core::f32::consts::PI,
         ))
+    }
+}
+
+/// `1 / sqrt(x)`, 0 for `x ≤ 0` (a channel with nothing lost).
+#[inline(always)]
+fn inv_sqrt(x: f32) -> f32 {
+    if x > 0.0 {
+        1.0 / crate::math::sqrt(x)
+    } else {
+        0.0
     }
 }
 
@@ -225,12 +236,12 @@ impl MsView {
     /// Whether the lobe is present (something is lost at this point).
     #[inline(always)]
     pub(crate) fn is_on(&self) -> bool {
-        self.s_s > 0.0 || self.s_b > 0.0
+        (self.s_s + self.s_b).max_element() > 0.0
     }
 
-    /// `g(wi)` for `wi_f` in the oriented fibre frame.
+    /// `g(wi)` per channel for `wi_f` in the oriented fibre frame.
     #[inline(always)]
-    pub(crate) fn g(&self, forward: &ForwardTable, wi_f: Vec3) -> f32 {
+    pub(crate) fn g(&self, forward: &ForwardTable, wi_f: Vec3) -> Vec3 {
         self.s_s * forward.at(wi_f) + self.s_b
     }
 }

@@ -133,7 +133,7 @@ impl<'a> YarnBsdf<'a> {
     /// The multiple-scattering lobe's terms at this point for `wo_f` (docs/model.md §5.12):
     /// the white losses' weights `a_S`, `a_B` from `τ`, AO and the splits.
     #[inline]
-    fn ms_view(&self, wo_f: Vec3) -> Option<(MsView, f32)> {
+    fn ms_view(&self, wo_f: Vec3) -> Option<(MsView, Vec3)> {
         let l = self.lobes;
         let ms = l.ms.as_ref()?;
         let (a_s, a_b) = match l.mode {
@@ -146,7 +146,7 @@ impl<'a> YarnBsdf<'a> {
                 (1.0 - l.m_r) * self.ao * (1.0 - self.tau_b),
             ),
         };
-        ms.view(a_s, a_b, self.ao, l.spec_y.k.min(l.body_y.rho), wo_f)
+        ms.view(a_s, a_b, self.ao, (l.spec_y.k, l.body_y.rho), wo_f)
     }
 
     /// Lobe selection probabilities `(p_Sx, p_Sy, p_Bx, p_By, p_C)` for `wo_f` (fibre frame,
@@ -155,7 +155,7 @@ impl<'a> YarnBsdf<'a> {
     /// body lobes' cosine sampler: its near side's albedo adds to `p_Bx`, its far side's to
     /// `p_C`.
     #[inline]
-    fn probs(&self, w: &Weights, wo_f: Vec3, ms: &Option<(MsView, f32)>) -> ([f32; 5], f32, f32) {
+    fn probs(&self, w: &Weights, wo_f: Vec3, ms: &Option<(MsView, Vec3)>) -> ([f32; 5], f32, f32) {
         let l = self.lobes;
         let f = fresnel_dielectric(wo_f.z, l.spec_x.eta);
         let qy = if l.mode == CombineMode::Normalized {
@@ -177,8 +177,8 @@ impl<'a> YarnBsdf<'a> {
             w.cy * l.lum_ky * gc * l.table.sqrt_rest,
         ];
         if let Some((m, albedo_scale)) = ms {
-            p[2] += lum(m.near) * albedo_scale;
-            p[4] += lum(m.far) * albedo_scale;
+            p[2] += lum(m.near * *albedo_scale);
+            p[4] += lum(m.far * *albedo_scale);
         }
         let sum = p[0] + p[1] + p[2] + p[3] + p[4];
         if sum > 0.0 && sum.is_finite() {

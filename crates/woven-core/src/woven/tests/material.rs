@@ -220,10 +220,10 @@ fn presets_build_small_and_render_finite_values() {
         "YarnPoint: {} bytes",
         std::mem::size_of::<YarnPoint<'static>>()
     );
-    // 192 bytes of hit and BYSDF plus the 116 bytes of `wo`-dependent terms computed once per
-    // vertex (`bysdf::ViewTerms`, 32 of them the multiple-scattering lobe's); it must stay well
+    // 192 bytes of hit and BYSDF plus the 132 bytes of `wo`-dependent terms computed once per
+    // vertex (`bysdf::ViewTerms`, 48 of them the multiple-scattering lobe's); it must stay well
     // inside the renderer's per-hit event.
-    assert!(std::mem::size_of::<YarnPoint<'static>>() <= 320);
+    assert!(std::mem::size_of::<YarnPoint<'static>>() <= 336);
 }
 
 /// `math::ln_1_2` (the path factor's `ln` without libm) against `f64` `ln` over `[1, 2]`
