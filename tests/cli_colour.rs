@@ -96,3 +96,37 @@ fn a_colour_with_the_albedo_it_sets_is_an_error_at_its_key() {
     assert!(err.contains("`material.cloth.warp.colour`"), "{err}");
     assert!(err.contains("body_reflection"), "{err}");
 }
+
+/// `multiple_scattering` is a switch of the woven material: on, the colour solve still meets
+/// the colour (the lobe is in the reflectance it inverts) and the cloth transmits more (the
+/// lobe returns the double layer's loss, much of it to the far side); a value that is not a
+/// bool is an error at its line and key.
+#[test]
+fn multiple_scattering_is_a_material_switch() {
+    let keys = "warp = { colour = [0.1, 0.05, 0.02] }";
+    let transmittance = |switch: &str| {
+        let p = scene(
+            &format!("ms-{switch}"),
+            &format!("multiple_scattering = {switch}\n{keys}"),
+        );
+        let (code, out, err) = woven(&["validate", &p]);
+        assert_eq!(code, 0, "{err}");
+        let warp = &out[out.find("  warp: reflectance").expect(&out)..];
+        for (got, want) in triple(warp, "reflectance ").iter().zip([0.1, 0.05, 0.02]) {
+            assert!((got - want).abs() < 5e-4, "{out}");
+        }
+        triple(warp, "transmittance ")
+    };
+    let (off, on) = (transmittance("false"), transmittance("true"));
+    assert!(
+        on[0] > off[0] * 1.02,
+        "transmittance {on:?} with, {off:?} without"
+    );
+    let p = scene("ms-bad", &format!("multiple_scattering = 'yes'\n{keys}"));
+    let (code, _, err) = woven(&["validate", &p]);
+    assert_ne!(code, 0);
+    assert!(
+        err.contains("scene.toml:16:") && err.contains("material.cloth.multiple_scattering"),
+        "{err}"
+    );
+}

@@ -14,7 +14,8 @@
 //! 4. parallax (surface model);
 //! 5. double layer (surface model);
 //! 6. path depth — the explicit reference from depth 1 to 8 (the surface model on a flat quad
-//!    gives the same image at any depth).
+//!    gives the same image at any depth);
+//! 7. multiple scattering — the surface model's multiple-scattering lobe (docs/model.md §5.12).
 //!
 //! Per step: the relative mean difference (surface − explicit) / explicit and the relative RMSE
 //! per pixel and on images box-filtered to one pattern cell (both with the images' noise
@@ -27,7 +28,9 @@
 //! satin 5: 15, whole tiles). The light: `point` (default) a point light near the camera;
 //! `grazing` a directional light 15° above the cloth from the side; `back` a directional light
 //! behind the cloth, seen in transmission. `thin`: yarn radii 0.35 of the spacing (gaps), else
-//! touching yarns.
+//! touching yarns. `ms`: only the last three steps (the paper's model with everything on, the
+//! same with the multiple-scattering lobe, the explicit reference at depth 1 and 8), one
+//! table row.
 
 #[allow(dead_code)]
 #[path = "support/measure.rs"]
@@ -332,9 +335,31 @@ fn main() {
         (is, ie)
     };
     let t0 = std::time::Instant::now();
+    let (wu, hu) = (w as usize, h as usize);
+    if std::env::args().any(|a| a == "ms") {
+        let idx: Vec<(usize, usize)> = steps[5..].iter().map(|(_, c)| get(c)).collect();
+        let (off, on) = (idx[1], idx[2]);
+        let (d0, p0, b0) = compare(&surf[off.0].1, &expl[off.1].1, wu, hu, k);
+        let (d1, p1, b1) = compare(&surf[on.0].1, &expl[on.1].1, wu, hu, k);
+        let gain = |a: &Converged, b: &Converged| 100.0 * (mean(&b.img) / mean(&a.img) - 1.0);
+        let light_name = ["point", "grazing", "back"][light as usize];
+        let yarns = if thin { "thin" } else { "touching" };
+        println!(
+            "| {pat_name} | {light_name} | {yarns} | {:+.1}% | {:+.1}% | {:.1} / {:.1}% | {:.1} / {:.1}% | {:+.1}% | {:+.1}% |",
+            100.0 * d0,
+            100.0 * d1,
+            100.0 * p0,
+            100.0 * b0,
+            100.0 * p1,
+            100.0 * b1,
+            gain(&surf[off.0].1, &surf[on.0].1),
+            gain(&expl[idx[0].1].1, &expl[off.1].1),
+        );
+        eprintln!("wall time {:.0} s", t0.elapsed().as_secs_f64());
+        return;
+    }
     let step_idx: Vec<(usize, usize)> = steps.iter().map(|(_, c)| get(c)).collect();
     let solo_idx: Vec<(usize, usize)> = solo.iter().map(|(_, c)| get(c)).collect();
-    let (wu, hu) = (w as usize, h as usize);
     let yarns = if thin { "thin (R = 0.35)" } else { "touching" };
     let light_text = match light {
         LightCase::Point => "point light of intensity 2 at the camera + (0.25, 0, 0.15)",
