@@ -4,6 +4,7 @@
 //! Chi-square, furnace, `∫ pdf` and reciprocity with the lobe on are in `resolved_bsdf.rs`
 //! (half of its random materials have it).
 
+use super::white_furnace::{albedo, dir};
 use crate::bsdf::Bsdf;
 use crate::bysdf::family::FamilyLobes;
 use crate::bysdf::params::{CombineMode, YarnAppearance};
@@ -16,22 +17,6 @@ use crate::woven::material::WovenMaterial;
 use crate::woven::params::WovenParams;
 use crate::woven::yarn_point::Resolved;
 use glam::{Vec2, Vec3};
-
-fn dir(cos_theta: f32, phi: f32) -> Vec3 {
-    let s = (1.0 - cos_theta * cos_theta).max(0.0).sqrt();
-    Vec3::new(s * phi.cos(), s * phi.sin(), cos_theta)
-}
-
-/// Mean sample weight (channel 0) of `n` samples: the directional albedo.
-fn albedo<B: Bsdf>(b: &B, wo: Vec3, rng: &mut Pcg32, n: usize) -> f64 {
-    let mut acc = 0.0;
-    for _ in 0..n {
-        if let Some(s) = b.sample(wo, rng.f32(), rng.vec2()) {
-            acc += s.weight.x as f64;
-        }
-    }
-    acc / n as f64
-}
 
 /// `P̂(wo)` never exceeds the forward specular pair's albedo: the far-side albedo of a
 /// BYSDF without body lobes (`β = 1`, or black body lobes in the additive mode, where the far

@@ -39,13 +39,13 @@ fn white() -> YarnAppearance {
     }
 }
 
-fn dir(cos_theta: f32, phi: f32) -> Vec3 {
+pub(super) fn dir(cos_theta: f32, phi: f32) -> Vec3 {
     let s = (1.0 - cos_theta * cos_theta).max(0.0).sqrt();
     Vec3::new(s * phi.cos(), s * phi.sin(), cos_theta)
 }
 
 /// Mean sample weight (channel 0) of `n` samples: the directional albedo.
-fn albedo<B: Bsdf>(b: &B, wo: Vec3, rng: &mut Pcg32, n: usize) -> f64 {
+pub(super) fn albedo<B: Bsdf>(b: &B, wo: Vec3, rng: &mut Pcg32, n: usize) -> f64 {
     let mut acc = 0.0;
     for _ in 0..n {
         if let Some(s) = b.sample(wo, rng.f32(), rng.vec2()) {
