@@ -1,6 +1,5 @@
 //! The bias of the surface model against the faithful explicit reference, decomposed (the
-//! close-up of `surface_vs_explicit` in plain, twill 2/2 or satin 5, point light near the
-//! camera, black environment).
+//! close-up of `surface_vs_explicit` in plain, twill 2/2, basket 2×2 or satin 5, one light).
 //!
 //! Ingredients are switched on in one fixed cumulative order, each in the model(s) that have
 //! it, starting from the simplest matched pair (surface model with the smooth cylinder frame,
@@ -22,12 +21,17 @@
 //! the base (AO: on top of the fibre frame, which it needs in both models), and the
 //! interaction residual: the total change minus the sum of the solo changes.
 //!
-//! `cargo run --release -p woven-render --example bias_decomposition -- [plain|twill|satin]
-//! [point|grazing|back] [thin] [quick]` (plain and twill: 16 yarns per family on the footprint;
-//! satin 5: 15, whole tiles). The light: `point` (default) a point light near the camera;
-//! `grazing` a directional light 15° above the cloth from the side; `back` a directional light
-//! behind the cloth, seen in transmission. `thin`: yarn radii 0.35 of the spacing (gaps), else
-//! touching yarns.
+//! `cargo run --release -p woven-render --example bias_decomposition --
+//! [plain|twill|basket|satin] [point|grazing|back] [thin] [quick]` (plain, twill and basket: 16
+//! yarns per family on the footprint; satin 5: 15, whole tiles). The light, with a black
+//! environment for `point` and `grazing`: `point` (default) a point light near the camera;
+//! `grazing` a directional light 15° above the cloth from the side; `back` the cloth seen in
+//! transmission against a uniform back hemisphere (an environment of radiance 1 in every
+//! direction behind the cloth, 0 in front): an extended light that paths refracted through the
+//! tubes reach as they leave the cloth, and that the camera sees directly through the gaps.
+//! `thin`: yarn radii 0.35 of the spacing (gaps), else touching yarns. `clear`: no extinction
+//! inside the yarns (`sigma_spec_r = sigma_body_r = 0` in both models), a check that what the
+//! tubes transmit is limited by absorption, not by paths that cannot reach the light.
 
 #[allow(dead_code)]
 #[path = "support/measure.rs"]
@@ -35,7 +39,7 @@ mod measure;
 
 use std::sync::Arc;
 
-use glam::{Affine3A, Vec3};
+use glam::{Affine3A, Mat3, Vec3};
 use woven_core::{
     Face, ParallaxMode, Preset, WeaveParams, WeavePattern, WovenMaterial, WovenParams,
 };
@@ -54,17 +58,18 @@ enum LightCase {
     Back,
 }
 
-/// The light and whether the yarns are thin, set once from the command line.
-static CASE: std::sync::OnceLock<(LightCase, bool)> = std::sync::OnceLock::new();
+/// The light, whether the yarns are thin and whether they are clear (no extinction), set once
+/// from the command line.
+static CASE: std::sync::OnceLock<(LightCase, bool, bool)> = std::sync::OnceLock::new();
 
-fn case() -> (LightCase, bool) {
-    *CASE.get().unwrap_or(&(LightCase::Point, false))
+fn case() -> (LightCase, bool, bool) {
+    *CASE.get().unwrap_or(&(LightCase::Point, false, false))
 }
 
 /// The switches of one configuration.
 #[derive(Clone, Copy, Debug)]
 struct Config {
-    /// 0 plain, 1 twill 2/2, 2 satin 5.
+    /// 0 plain, 1 twill 2/2, 2 satin 5, 3 basket 2×2.
     pattern: usize,
     fibre: bool,
     ao: bool,
@@ -80,7 +85,8 @@ fn pattern(k: usize) -> (WeavePattern, f32) {
     let p = match k {
         0 => WeavePattern::plain(),
         1 => WeavePattern::twill(2, 2, 1, Face::Warp).expect("twill"),
-        _ => WeavePattern::satin(5, 2, Face::Warp).expect("satin"),
+        2 => WeavePattern::satin(5, 2, Face::Warp).expect("satin"),
+        _ => WeavePattern::basket(2).expect("basket"),
     };
     let tiles = (16.0 / p.width() as f32).round();
     (p, tiles)
@@ -108,6 +114,12 @@ impl Config {
             p.weave.radius_weft = 0.35;
         }
         p.fibre_detail = self.fibre;
+        if case().2 {
+            for f in [&mut p.warp, &mut p.weft] {
+                f.appearance.sigma_spec_r = 0.0;
+                f.appearance.sigma_body_r = 0.0;
+            }
+        }
         if !self.ao {
             for f in [&mut p.warp, &mut p.weft] {
                 f.appearance.ao_floor_ply = 1.0;
@@ -127,23 +139,54 @@ fn eye() -> Vec3 {
     Vec3::new(0.0, -1.0, 1.2)
 }
 
-fn finish(mut b: SceneBuilder) -> Scene {
-    let directional = |to_light: Vec3| Light::Directional {
-        to_light,
-        irradiance: Vec3::splat(3.0),
-        angular_radius_degrees: 0.0,
-    };
-    b.add_light(match case().0 {
-        LightCase::Point => Light::Point {
-            position: eye() + Vec3::new(0.25, 0.0, 0.15),
-            intensity: Vec3::splat(2.0),
+/// Radiance 1 from every direction behind the cloth (`z < 0`), 0 in front: a lat-long map
+/// whose upper half emits, its pole turned to `−z` so that the horizon row boundary lies in
+/// the cloth's plane.
+fn back_hemisphere() -> Environment {
+    let (width, height) = (8u32, 8u32);
+    let texels = (0..width * height)
+        .map(|i| {
+            if i / width < height / 2 {
+                Vec3::ONE
+            } else {
+                Vec3::ZERO
+            }
+        })
+        .collect();
+    Environment::Map {
+        map: EnvMap {
+            width,
+            height,
+            texels,
         },
-        // 15° above the cloth, from the camera's right.
-        LightCase::Grazing => directional(Vec3::new(0.966, 0.0, 0.259)),
-        // From behind the cloth, 30° off its normal, towards the camera's side.
-        LightCase::Back => directional(Vec3::new(0.0, 0.5, -0.866)),
-    });
-    b.set_environment(Environment::Constant(Vec3::ZERO));
+        scale: 1.0,
+        // Map +y (the zenith row) → world −z.
+        rotation: Mat3::from_rotation_x(-std::f32::consts::FRAC_PI_2),
+    }
+}
+
+fn finish(mut b: SceneBuilder) -> Scene {
+    match case().0 {
+        LightCase::Point => {
+            b.add_light(Light::Point {
+                position: eye() + Vec3::new(0.25, 0.0, 0.15),
+                intensity: Vec3::splat(2.0),
+            });
+            b.set_environment(Environment::Constant(Vec3::ZERO));
+        }
+        LightCase::Grazing => {
+            // 15° above the cloth, from the camera's right.
+            b.add_light(Light::Directional {
+                to_light: Vec3::new(0.966, 0.0, 0.259),
+                irradiance: Vec3::splat(3.0),
+                angular_radius_degrees: 0.0,
+            });
+            b.set_environment(Environment::Constant(Vec3::ZERO));
+        }
+        LightCase::Back => {
+            b.set_environment(back_hemisphere());
+        }
+    }
     b.set_camera(Camera::Perspective {
         look_at: LookAt {
             eye: eye(),
@@ -213,15 +256,18 @@ fn main() {
         LightCase::Point
     };
     let thin = std::env::args().any(|a| a == "thin");
-    CASE.set((light, thin)).expect("set once");
+    let clear = std::env::args().any(|a| a == "clear");
+    CASE.set((light, thin, clear)).expect("set once");
     let pat = if std::env::args().any(|a| a == "satin") {
         2
     } else if std::env::args().any(|a| a == "twill") {
         1
+    } else if std::env::args().any(|a| a == "basket") {
+        3
     } else {
         0
     };
-    let pat_name = ["plain", "twill 2/2", "satin 5"][pat];
+    let pat_name = ["plain", "twill 2/2", "satin 5", "basket 2×2"][pat];
     let (w, h, spp_s, spp_e) = if quick {
         (48u32, 36u32, 64u32, 64u32)
     } else {
@@ -329,17 +375,24 @@ fn main() {
     let step_idx: Vec<(usize, usize)> = steps.iter().map(|(_, c)| get(c)).collect();
     let solo_idx: Vec<(usize, usize)> = solo.iter().map(|(_, c)| get(c)).collect();
     let (wu, hu) = (w as usize, h as usize);
-    let yarns = if thin { "thin (R = 0.35)" } else { "touching" };
+    let yarns = match (thin, clear) {
+        (false, false) => "touching",
+        (true, false) => "thin (R = 0.35)",
+        (false, true) => "touching, clear (no extinction)",
+        (true, true) => "thin (R = 0.35), clear (no extinction)",
+    };
     let light_text = match light {
-        LightCase::Point => "point light of intensity 2 at the camera + (0.25, 0, 0.15)",
-        LightCase::Grazing => "directional light of irradiance 3, 15° above the cloth from +x",
-        LightCase::Back => {
-            "directional light of irradiance 3 behind the cloth, towards (0, 0.5, −0.866)"
+        LightCase::Point => {
+            "point light of intensity 2 at the camera + (0.25, 0, 0.15), black environment"
         }
+        LightCase::Grazing => {
+            "directional light of irradiance 3, 15° above the cloth from +x, black environment"
+        }
+        LightCase::Back => "uniform back hemisphere of radiance 1 (environment, 0 in front)",
     };
     println!(
         "# Bias decomposition, {pat_name} ({} mode)\n\n{w}×{h} px, {pat_name}, {yarns} cotton yarns \
-         (`Preset::CottonPlain`), camera at (0, −1, 1.2) (40°), {light_text}, black environment. \
+         (`Preset::CottonPlain`), camera at (0, −1, 1.2) (40°), {light_text}. \
          Surface {spp_s} spp, explicit {spp_e} spp (two seeds each). Box filter: {k} × {k} px \
          (one pattern cell at the image centre), every full window.\n",
         if quick { "quick" } else { "full" }
@@ -350,10 +403,12 @@ fn main() {
     println!("|---|---:|---:|---:|---:|---:|---:|");
     let mut prev: Option<f64> = None;
     let mut diffs = Vec::new();
+    let mut last_rmse = (0.0, 0.0);
     for ((name, _), &(is, ie)) in steps.iter().zip(&step_idx) {
         let (s, e) = (&surf[is].1, &expl[ie].1);
         let (d, pix, boxed) = compare(s, e, wu, hu, k);
         diffs.push(d);
+        last_rmse = (pix, boxed);
         let delta = prev.map_or("—".to_string(), |p| format!("{:+.1}%", 100.0 * (d - p)));
         println!(
             "| {name} | {:.4} | {:.4} | {:+.1}% | {delta} | {:.1}% | {:.1}% |",
@@ -397,5 +452,25 @@ fn main() {
         100.0 * solo_sum,
         100.0 * (total - solo_sum),
         t0.elapsed().as_secs_f64()
+    );
+    let light_name = match light {
+        LightCase::Point => "point",
+        LightCase::Grazing => "grazing",
+        LightCase::Back => "back",
+    };
+    let cells: Vec<String> = diffs
+        .iter()
+        .map(|d| format!("{:+.1} %", 100.0 * d))
+        .collect();
+    println!(
+        "\nSummary row:\n\n| {pat_name} | {light_name} | {} | {} | {:.1} % / {:.1} % | {:+.1} % | \
+         {:+.1} % | {:+.1} % |",
+        yarns,
+        cells.join(" | "),
+        100.0 * last_rmse.0,
+        100.0 * last_rmse.1,
+        100.0 * solo_sum,
+        100.0 * total,
+        100.0 * (total - solo_sum)
     );
 }
