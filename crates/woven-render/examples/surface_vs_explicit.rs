@@ -1,6 +1,6 @@
 //! Surface model vs explicit yarns (paper §7.1, Table 1, Fig. 12).
 //!
-//! For plain, twill 2/2 and basket 2×2 close-ups under the same lights (a point light near the
+//! For plain, twill 2/2, basket 2×2 and satin 5 close-ups under the same lights (a point light near the
 //! camera, a sharp directional light, a dim constant environment) and the same camera, renders
 //! the texture-free surface model (`Material::Woven` on a quad) and the explicit-yarn reference
 //! (`ExplicitYarnCloth`, tessellated tubes on the same footprint; the tubes are swept along the
@@ -23,12 +23,14 @@
 //! 5. the Fig. 12 ablation on plain: parallax on/off × shadowing on/off (fibre detail on) and
 //!    the model without fibre detail, against the converged faithful reference, for a point
 //!    light at the camera, a sharp directional light and a grazing view (cloth tilted);
-//! 6. pictures `docs/images/sve_{plain,twill,basket}.png` (surface | explicit | error map of the
-//!    converged images; the quick run writes them to the temp dir instead).
+//! 6. pictures `docs/images/sve_{plain,twill,basket,satin}.png` (surface | explicit | error map
+//!    of the converged images; the quick run writes them to the temp dir instead).
 //!
-//! Image size 96×72 (quick: 48×36).
+//! Image size 96×72 (quick: 48×36). Yarns per family: 16 (satin 5: 15, whole tiles).
 //!
-//! `cargo run --release -p woven-render --example surface_vs_explicit -- [quick]`
+//! `cargo run --release -p woven-render --example surface_vs_explicit -- [plain] [twill]
+//! [basket] [satin] [quick]`: the patterns named (all four when none is); the plain-only rows of
+//! §3 and the ablation of §5 need `plain` among them.
 //!
 //! Error measures: see `support/measure.rs` (relative RMSE against two-seed converged images,
 //! the references' own noise removed in quadrature).
@@ -55,7 +57,7 @@ use pictures::Picture;
 
 /// Footprint side (world units) of the square cloth, centred at the origin, normal `+z`.
 const SIZE: f32 = 2.0;
-/// Yarns per family across the footprint.
+/// Yarns per family across the footprint (rounded down to whole tiles).
 const YARNS: u32 = 16;
 const THREADS: usize = 2;
 /// Vertical field of view of the close-ups (degrees); the grazing view uses `GRAZING_FOV`
@@ -216,11 +218,25 @@ fn picture_dir(quick: bool) -> PathBuf {
 
 struct Case {
     name: &'static str,
+    /// Picture file name.
+    picture: &'static str,
+    /// Yarns per family on the footprint.
+    yarns: usize,
     params: WovenParams,
     /// The faithful tubes (ply and fibre detail).
     cloth: ExplicitYarnCloth,
     /// The smooth tubes (`fibre_detail = false`).
     smooth: ExplicitYarnCloth,
+}
+
+/// The plain-only images of §3: the smooth pair, and both pairs with direct light only.
+struct PlainExtras {
+    smooth_ref: Converged,
+    smooth_tubes: Converged,
+    explicit_direct: Converged,
+    surface_direct: Converged,
+    smooth_direct: Converged,
+    smooth_tubes_direct: Converged,
 }
 
 /// Seconds and traced rays (camera-path and shadow rays) of one render.
@@ -268,29 +284,49 @@ fn main() {
     let t_start = Instant::now();
     let pixels = (cfg.width * cfg.height) as f64;
     let layout = ClothLayout::new(SIZE, SIZE);
-    let cases: Vec<Case> = [
-        ("plain", WeavePattern::plain()),
+    let all = [
+        ("plain", "plain", "sve_plain.png", WeavePattern::plain()),
         (
+            "twill",
             "twill 2/2",
+            "sve_twill.png",
             WeavePattern::twill(2, 2, 1, Face::Warp).expect("twill"),
         ),
-        ("basket 2x2", WeavePattern::basket(2).expect("basket")),
-    ]
-    .into_iter()
-    .map(|(name, pattern)| {
-        let params = cloth_params(pattern);
-        let cloth = ExplicitYarnCloth::new(&params, &layout).expect("explicit cloth");
-        let mut sp = params.clone();
-        sp.fibre_detail = false;
-        let smooth = ExplicitYarnCloth::new(&sp, &layout).expect("explicit cloth");
-        Case {
-            name,
-            params,
-            cloth,
-            smooth,
-        }
-    })
-    .collect();
+        (
+            "basket",
+            "basket 2x2",
+            "sve_basket.png",
+            WeavePattern::basket(2).expect("basket"),
+        ),
+        (
+            "satin",
+            "satin 5",
+            "sve_satin.png",
+            WeavePattern::satin(5, 2, Face::Warp).expect("satin"),
+        ),
+    ];
+    let named = |key: &str| std::env::args().any(|a| a == key);
+    let any_named = all.iter().any(|(key, ..)| named(key));
+    let cases: Vec<Case> = all
+        .into_iter()
+        .filter(|(key, ..)| !any_named || named(key))
+        .map(|(_, name, picture, pattern)| {
+            let yarns = (YARNS as usize / pattern.width()) * pattern.width();
+            let params = cloth_params(pattern);
+            let cloth = ExplicitYarnCloth::new(&params, &layout).expect("explicit cloth");
+            let mut sp = params.clone();
+            sp.fibre_detail = false;
+            let smooth = ExplicitYarnCloth::new(&sp, &layout).expect("explicit cloth");
+            Case {
+                name,
+                picture,
+                yarns,
+                params,
+                cloth,
+                smooth,
+            }
+        })
+        .collect();
     let view = standard_view(Affine3A::IDENTITY, FOV);
 
     println!(
@@ -298,7 +334,7 @@ fn main() {
         if quick { "quick" } else { "full" }
     );
     println!(
-        "{}×{} px, {YARNS}×{YARNS} yarns on a {SIZE}×{SIZE} footprint, `Preset::CottonPlain` yarns \
+        "{}×{} px, {YARNS}×{YARNS} yarns (satin 5: 15×15, whole tiles) on a {SIZE}×{SIZE} footprint, `Preset::CottonPlain` yarns \
          (appearance and fibres) with `WeaveParams::new` geometry (touching yarns, mesh at the mid-surface, default parallax, \
          shadowing on), max depth 8, MIS, {THREADS} threads. Camera at (0, −1, 1.2) looking at the \
          cloth centre (40° from the normal), vertical fov 28°. Lights: point light of intensity \
@@ -509,24 +545,7 @@ fn main() {
         "| pattern | surface mean | explicit mean | rel. mean diff | rel. RMSE | noise floor | coverage s / e |"
     );
     println!("|---|---:|---:|---:|---:|---:|---:|");
-    // The plain cloth once more with the fibre detail off (smooth cylinder frame, AO 1: the
-    // explicit tubes are smooth and carry no ply/fibre AO, docs/model.md §10.2).
-    let mut smooth = cases[0].params.clone();
-    smooth.fibre_detail = false;
-    let smooth_ref = converged(&surface_scene(&smooth, &view), &cfg, cfg.ref_spp, 1);
-    let smooth_tubes = converged(&smooth_scenes[0], &cfg, cfg.ref_spp, 1);
-    // Direct lighting only (max depth 1), half the spp: separates the first-vertex shading
-    // from the multiple scattering (inside the tubes, between yarns).
-    let direct = Config {
-        max_depth: 1,
-        ..cfg.clone()
-    };
-    let direct_spp = (cfg.ref_spp / 2).max(2);
-    let explicit_direct = converged(&scenes[0].1, &direct, direct_spp, 1);
-    let surface_direct = converged(&scenes[0].0, &direct, direct_spp, 1);
-    let smooth_direct = converged(&surface_scene(&smooth, &view), &direct, direct_spp, 1);
-    let smooth_tubes_direct = converged(&smooth_scenes[0], &direct, direct_spp, 1);
-    let rows = cases
+    let rows: Vec<(String, &Converged, &Converged)> = cases
         .iter()
         .zip(&refs)
         .map(|(c, (rs, _, re))| (c.name.to_string(), rs, re))
@@ -536,28 +555,56 @@ fn main() {
                 .zip(&refs)
                 .map(|(c, (_, r1, re))| (format!("{}, surface 1 bounce", c.name), r1, re)),
         )
-        .chain([
+        .collect();
+    let plain_index = cases.iter().position(|c| c.name == "plain");
+    // The plain cloth once more with the fibre detail off (smooth cylinder frame, AO 1: the
+    // explicit tubes are smooth and carry no ply/fibre AO, docs/model.md §10.2), and both
+    // pairs with direct lighting only (max depth 1), half the spp: separates the first-vertex
+    // shading from the multiple scattering (inside the tubes, between yarns).
+    let extras = plain_index.map(|pi| {
+        let mut smooth = cases[pi].params.clone();
+        smooth.fibre_detail = false;
+        let direct = Config {
+            max_depth: 1,
+            ..cfg.clone()
+        };
+        let direct_spp = (cfg.ref_spp / 2).max(2);
+        let smooth_surface = surface_scene(&smooth, &view);
+        PlainExtras {
+            smooth_ref: converged(&smooth_surface, &cfg, cfg.ref_spp, 1),
+            smooth_tubes: converged(&smooth_scenes[pi], &cfg, cfg.ref_spp, 1),
+            explicit_direct: converged(&scenes[pi].1, &direct, direct_spp, 1),
+            surface_direct: converged(&scenes[pi].0, &direct, direct_spp, 1),
+            smooth_direct: converged(&smooth_surface, &direct, direct_spp, 1),
+            smooth_tubes_direct: converged(&smooth_scenes[pi], &direct, direct_spp, 1),
+        }
+    });
+    let mut extra: Vec<(String, &Converged, &Converged)> = Vec::new();
+    if let (Some(pi), Some(x)) = (plain_index, &extras) {
+        extra.extend([
             (
                 "plain, fibre detail off in both (smooth tubes)".to_string(),
-                &smooth_ref,
-                &smooth_tubes,
+                &x.smooth_ref,
+                &x.smooth_tubes,
             ),
             (
                 "plain, surface with fibre detail vs smooth tubes".to_string(),
-                &refs[0].0,
-                &smooth_tubes,
+                &refs[pi].0,
+                &x.smooth_tubes,
             ),
             (
                 "plain, direct only (max depth 1)".to_string(),
-                &surface_direct,
-                &explicit_direct,
+                &x.surface_direct,
+                &x.explicit_direct,
             ),
             (
                 "plain, fibre detail off in both, direct only".to_string(),
-                &smooth_direct,
-                &smooth_tubes_direct,
+                &x.smooth_direct,
+                &x.smooth_tubes_direct,
             ),
         ]);
+    }
+    let rows = rows.into_iter().chain(extra);
     for (name, rs, re) in rows {
         let (ms, me) = (mean(&rs.img), mean(&re.img));
         println!(
@@ -581,12 +628,8 @@ fn main() {
          |Δ| over RGB) in {}:\n",
         dir.display()
     );
-    for ((c, (rs, _, re)), file) in
-        cases
-            .iter()
-            .zip(&refs)
-            .zip(["sve_plain.png", "sve_twill.png", "sve_basket.png"])
-    {
+    for (c, (rs, _, re)) in cases.iter().zip(&refs) {
+        let file = c.picture;
         let (w, h) = (cfg.width as usize, cfg.height as usize);
         let m = mean(&re.img) as f32;
         let crop_w = w - w / 12;
@@ -635,13 +678,24 @@ fn main() {
             c.cloth.triangle_count(),
             kib(eb),
             eb as f64 / (pb + tb) as f64,
-            eb as f64 / (YARNS * YARNS) as f64,
-            eb as f64 / (YARNS * YARNS) as f64 * 1e6 / (1u64 << 30) as f64,
+            eb as f64 / (c.yarns * c.yarns) as f64,
+            eb as f64 / (c.yarns * c.yarns) as f64 * 1e6 / (1u64 << 30) as f64,
         );
     }
 
     // --- 5. Fig. 12 ablation (plain) ---
-    let plain = &cases[0];
+    if let Some(pi) = plain_index {
+        ablation(&cases[pi], &cfg);
+    }
+    println!(
+        "\nTotal wall time {:.0} s (converged images of §2–3: {:.0} s).",
+        t_start.elapsed().as_secs_f64(),
+        ref_secs
+    );
+}
+
+/// §5: the Fig. 12 ablation on `plain`.
+fn ablation(plain: &Case, cfg: &Config) {
     let eye = close_up_eye();
     let tilt = Affine3A::from_rotation_x(-TILT_DEGREES.to_radians());
     let abl_views = [
@@ -692,7 +746,7 @@ fn main() {
             .clamp(-1.0, 1.0)
             .acos()
             .to_degrees();
-        let re = converged(&explicit_scene(&plain.cloth, v), &cfg, cfg.abl_ref_spp, 11);
+        let re = converged(&explicit_scene(&plain.cloth, v), cfg, cfg.abl_ref_spp, 11);
         let me = mean(&re.img);
         // Parallax × shadowing with the fibre detail on (the faithful tubes carry it too), then
         // the model without fibre detail for comparison.
@@ -710,7 +764,7 @@ fn main() {
             }
             p.shadowing = shadowing;
             p.fibre_detail = fibre;
-            let rs = converged(&surface_scene(&p, v), &cfg, cfg.abl_spp, 21);
+            let rs = converged(&surface_scene(&p, v), cfg, cfg.abl_spp, 21);
             let ms = mean(&rs.img);
             let on = |b: bool| if b { "on" } else { "off" };
             println!(
@@ -725,9 +779,4 @@ fn main() {
         }
         eprintln!("[{label}: explicit coverage {:.3}]", re.alpha);
     }
-    println!(
-        "\nTotal wall time {:.0} s (converged images of §2–3: {:.0} s).",
-        t_start.elapsed().as_secs_f64(),
-        ref_secs
-    );
 }
