@@ -453,6 +453,14 @@ fn main() {
         100.0 * (total - solo_sum),
         t0.elapsed().as_secs_f64()
     );
+    // Under the back hemisphere every camera ray through a gap meets radiance 1, so 1 − coverage
+    // is the part of the image mean seen directly through the gaps.
+    let (is, ie) = step_idx[6];
+    println!(
+        "\nCoverage (mean alpha: the fraction of camera rays that meet a yarn) of the full pair: \
+         surface {:.4}, explicit {:.4}.",
+        surf[is].1.alpha, expl[ie].1.alpha
+    );
     let light_name = match light {
         LightCase::Point => "point",
         LightCase::Grazing => "grazing",
