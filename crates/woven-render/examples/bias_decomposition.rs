@@ -30,8 +30,9 @@
 //! direction behind the cloth, 0 in front): an extended light that paths refracted through the
 //! tubes reach as they leave the cloth, and that the camera sees directly through the gaps.
 //! `thin`: yarn radii 0.35 of the spacing (gaps), else touching yarns. `clear`: no extinction
-//! inside the yarns (`sigma_spec_r = sigma_body_r = 0` in both models), a check that what the
-//! tubes transmit is limited by absorption, not by paths that cannot reach the light.
+//! inside the yarns (`sigma_spec_r = sigma_body_r = 0` in both models): a check that the
+//! back-lit tubes' image follows the yarns' transparency, i.e. that paths through the tubes do
+//! reach the light.
 
 #[allow(dead_code)]
 #[path = "support/measure.rs"]
