@@ -95,6 +95,7 @@ fn non_default() -> WovenParams {
     p.shadowing = false;
     p.double_layer = false;
     p.fibre_detail = false;
+    p.multiple_scattering = true;
     p.warp_tints = vec![Vec3::new(0.5, 0.6, 0.7), Vec3::ONE];
     p.weft_tints = vec![Vec3::new(0.2, 0.3, 0.4)];
     p
