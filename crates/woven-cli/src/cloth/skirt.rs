@@ -24,11 +24,12 @@ const STITCH_EVERY: usize = 3;
 /// Gathers sit this far inside and outside the band (m).
 const GATHER_DEPTH: f64 = 0.008;
 
-/// The body: hips of radius 0.16 m below the waist.
+/// The body: hips of radius 0.16 m below the waist, ending 4 cm above the hem of the default
+/// 0.6 m skirt (a dress form, so that it does not show below the skirt).
 pub(super) fn body() -> Support {
     Support {
         solids: vec![Solid::Capsule {
-            a: DVec3::new(0.0, 0.0, WAIST_HEIGHT - 0.8),
+            a: DVec3::new(0.0, 0.0, WAIST_HEIGHT - 0.39),
             b: DVec3::new(0.0, 0.0, WAIST_HEIGHT - 0.15),
             radius: 0.16,
         }],
