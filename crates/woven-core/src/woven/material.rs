@@ -132,7 +132,8 @@ pub struct WovenMaterial {
 const PROPOSAL_ALBEDO: f32 = 0.5;
 
 impl WovenMaterial {
-    /// Validate and build (bakes four 1D textures and two energy tables; milliseconds). A
+    /// Validate and build (bakes four 1D textures and two energy tables, and with
+    /// [`WovenParams::multiple_scattering`] two forward tables; milliseconds). A
     /// family given a [`FamilyParams::colour`] gets the body albedo that reflects it (a
     /// deterministic quadrature and a per-channel solve, tens of milliseconds).
     pub fn new(mut p: WovenParams) -> Result<WovenMaterial, ParamError> {

@@ -161,7 +161,7 @@ fn white_double_layer_loss_comes_back() {
         "the double layer removed only {lost:.3} over {points} points"
     );
     assert!(
-        frac >= 0.8 && frac <= 1.02,
+        (0.8..=1.02).contains(&frac),
         "returned {:.1} % of the loss",
         100.0 * frac
     );
