@@ -127,13 +127,24 @@ impl FamilyLobes {
         l
     }
 
+    /// These lobes with `old`'s multiple-scattering lobe, if it had one (its forward table, which
+    /// depends on the specular lobes only, and the crossing family's layer albedos), its own
+    /// layer albedos refreshed from these lobes' colours. For lobes rebuilt with other body
+    /// albedos.
+    pub(crate) fn keeping_multiple_scattering(mut self, old: &FamilyLobes) -> FamilyLobes {
+        self.ms = old.ms.clone();
+        self.refresh_layer();
+        self
+    }
+
     /// Refresh the multiple-scattering lobe's own layer albedos after a change of colours.
     fn refresh_layer(&mut self) {
-        if let Some(ms) = &self.ms {
-            let own = self.layer(&ms.forward);
-            if let Some(ms) = &mut self.ms {
-                ms.own = own;
-            }
+        let Some(mean) = self.ms.as_ref().map(|m| m.forward.mean()) else {
+            return;
+        };
+        let own = LayerAlbedo::of(self, mean);
+        if let Some(ms) = &mut self.ms {
+            ms.own = own;
         }
     }
 

@@ -72,8 +72,8 @@ impl FamilyData {
         })
     }
 
-    /// Rebuild the lobes and their tinted copies for new appearance parameters (the fibre
-    /// detail and the other per-family values stay).
+    /// Rebuild the lobes and their tinted copies for new body albedos (the fibre detail, the
+    /// other per-family values and the multiple-scattering lobe's forward table stay).
     fn set_lobes(
         &mut self,
         app: &YarnAppearance,
@@ -81,7 +81,7 @@ impl FamilyData {
         mode: CombineMode,
         fam: YarnFamily,
     ) -> Result<(), ParamError> {
-        self.lobes = FamilyLobes::new(app, mode)?;
+        self.lobes = FamilyLobes::new(app, mode)?.keeping_multiple_scattering(&self.lobes);
         let (tinted, tint_index) = build_tints(&self.lobes, tints, fam)?;
         self.tinted = tinted;
         self.tint_index = tint_index;
@@ -99,9 +99,14 @@ impl FamilyData {
 }
 
 /// Turn the multiple-scattering lobe on in both families (docs/model.md §5.12), each with the
-/// other's (untinted) layer albedos.
+/// other's (untinted) layer albedos. The forward tables depend on the specular lobes only, so a
+/// family that had the lobe keeps its table (a colour solve changes only body albedos).
 fn attach_multiple_scattering(warp: &mut FamilyData, weft: &mut FamilyData) {
-    let (fw, fe) = (warp.lobes.forward_table(), weft.lobes.forward_table());
+    let forward = |f: &FamilyData| match &f.lobes.ms {
+        Some(ms) => ms.forward.clone(),
+        None => f.lobes.forward_table(),
+    };
+    let (fw, fe) = (forward(warp), forward(weft));
     let (lw, le) = (warp.lobes.layer(&fw), weft.lobes.layer(&fe));
     warp.set_multiple_scattering(&fw, le);
     weft.set_multiple_scattering(&fe, lw);

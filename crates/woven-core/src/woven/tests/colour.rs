@@ -99,9 +99,18 @@ fn a_fitted_colour_is_met_on_a_quadrature_it_was_not_solved_on() {
     std::println!("largest miss on an independent quadrature: {worst:.5}");
 }
 
+/// Bit for bit, with and without the multiple-scattering lobe (whose forward tables the fit
+/// keeps rather than rebuilds).
 #[test]
 fn a_colour_fitted_material_is_the_raw_material_with_the_albedo_found() {
+    for ms in [false, true] {
+        fitted_equals_raw(ms);
+    }
+}
+
+fn fitted_equals_raw(multiple_scattering: bool) {
     let mut p = WovenParams::new(WeavePattern::twill(2, 2, 1, Face::Warp).unwrap(), 4.0, 4.0);
+    p.multiple_scattering = multiple_scattering;
     p.warp.colour = Some(Vec3::new(0.12, 0.05, 0.02));
     p.weft.colour = Some(Vec3::new(0.06, 0.09, 0.11));
     let fitted = WovenMaterial::new(p.clone()).unwrap();

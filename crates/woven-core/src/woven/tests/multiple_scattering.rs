@@ -170,7 +170,7 @@ fn white_double_layer_loss_comes_back() {
 /// With the lobe on, a point without double-layer loss (`τ = 1`: σ = 0) evaluates bit for bit
 /// as with it off; with loss (the default σ), no value decreases and most increase.
 #[test]
-fn switch_off_is_the_single_vertex_model() {
+fn without_loss_the_lobe_changes_nothing_and_with_loss_it_only_adds() {
     let mut p = WovenParams::new(WeavePattern::plain(), 1.0, 1.0);
     let off = WovenMaterial::new(p.clone()).unwrap();
     p.multiple_scattering = true;
