@@ -51,7 +51,8 @@ pub enum Shape {
     Skirt,
     /// Trousers: hips and two legs sewn at the crotch, hanging from a waistband over the legs.
     Trousers,
-    /// A sweater: a body tube hanging from its neckline over the shoulders, and two sleeves.
+    /// A sweater cut as a T (body and sleeves in one), front and back sewn round it, hanging
+    /// over the shoulders and the arms held out.
     Sweater,
 }
 
@@ -122,9 +123,10 @@ impl Shape {
                  hems, continuing over the hips), faces out"
             }
             Shape::Sweater => {
-                "size = chest circumference x length; shoulders' top at z = 1.45 on the z axis, \
-                 front -y; panels body, right sleeve, left sleeve (0.36 x 0.5): u around, v up \
-                 (v = 0 at the hem and the cuffs), faces out"
+                "size = chest circumference x length; top seams at z = 1.47 before settling, on \
+                 the z axis, front -y; panels front, back (T-shaped: body and 0.44 m sleeves \
+                 0.36 round): u along +x on the front, -x on the back, v up (v = 0 at the \
+                 hem), faces out"
             }
         }
     }

@@ -63,6 +63,8 @@ pub fn grid(cols: usize, rows: usize, du: f64, dv: f64, wrap: bool) -> Piece {
         wrap,
         uv_origin: DVec2::ZERO,
         particle: (0..(cols * rows) as u32).collect(),
+        cells: None,
+        uv: None,
     };
     assemble(cols * rows, &[chart])
 }
@@ -70,7 +72,10 @@ pub fn grid(cols: usize, rows: usize, du: f64, dv: f64, wrap: bool) -> Piece {
 /// One panel of a sewn piece: a `cols x rows` grid of particles spaced `du` along u and `dv`
 /// along v (a tube when `wrap`), its UVs starting at `uv_origin`. `particle[j * cols + i]` is the
 /// particle at column `i`, row `j`: panels that name the same particle are sewn there (the
-/// particle carries one output vertex per panel, with that panel's UV).
+/// particle carries one output vertex per panel, with that panel's UV). A panel cut to a shape
+/// (a T of body and sleeves) keeps only the grid cells of `cells`; the nodes of no kept cell
+/// are not part of it (their `particle` entries are not read). A panel whose nodes are not
+/// evenly spaced (a curved edge) gives each node's UV, and its rest state follows them.
 #[derive(Clone, Debug)]
 pub struct Chart {
     /// Columns (around a tube: the seam column is not repeated).
@@ -87,6 +92,67 @@ pub struct Chart {
     pub uv_origin: DVec2,
     /// The particle of each grid node, row by row.
     pub particle: Vec<u32>,
+    /// The cells kept, `cells[j * quads + i]` for the cell from node `(i, j)` to `(i + 1, j +
+    /// 1)`, `quads` = `cols` around a tube, `cols - 1` across a sheet; `None` keeps them all.
+    pub cells: Option<Vec<bool>>,
+    /// The UV of each node row by row (m), for a sheet (not a tube) not evenly spaced; `None`
+    /// puts node `(i, j)` at `uv_origin + (i du, j dv)`.
+    pub uv: Option<Vec<DVec2>>,
+}
+
+impl Chart {
+    /// UV of node `(i, j)` (`i` up to `cols`, the seam column of a tube twice).
+    fn node_uv(&self, i: usize, j: usize) -> DVec2 {
+        match &self.uv {
+            Some(uv) => uv[j * self.cols + i],
+            None => self.uv_origin + DVec2::new(i as f64 * self.du, j as f64 * self.dv),
+        }
+    }
+
+    /// Rest length from node `(i, j)` to `(i + di, j + dj)`, `even` if the nodes are evenly
+    /// spaced.
+    fn rest(&self, (i, j): (usize, usize), (di, dj): (usize, usize), even: f64) -> f64 {
+        match self.uv {
+            Some(_) => (self.node_uv(i + di, j + dj) - self.node_uv(i, j)).length(),
+            None => even,
+        }
+    }
+
+    /// Cells across a row.
+    fn quads(&self) -> usize {
+        if self.wrap { self.cols } else { self.cols - 1 }
+    }
+
+    /// Whether cell `(i, j)` is kept (false outside the grid).
+    fn cell(&self, i: isize, j: isize) -> bool {
+        let q = self.quads() as isize;
+        let i = if self.wrap { i.rem_euclid(q) } else { i };
+        if i < 0 || j < 0 || i >= q || j >= self.rows as isize - 1 {
+            return false;
+        }
+        self.cells
+            .as_ref()
+            .is_none_or(|c| c[j as usize * q as usize + i as usize])
+    }
+
+    /// Whether node `(i, j)` (`i` up to `cols`, the seam column of a tube twice) is a corner
+    /// of a kept cell.
+    fn node(&self, i: usize, j: usize) -> bool {
+        let (i, j) = (i as isize, j as isize);
+        self.cell(i - 1, j - 1) || self.cell(i, j - 1) || self.cell(i - 1, j) || self.cell(i, j)
+    }
+
+    /// Whether the edge from node `(i, j)` to `(i + 1, j)` borders a kept cell.
+    fn edge_u(&self, i: usize, j: usize) -> bool {
+        let (i, j) = (i as isize, j as isize);
+        self.cell(i, j - 1) || self.cell(i, j)
+    }
+
+    /// Whether the edge from node `(i, j)` to `(i, j + 1)` borders a kept cell.
+    fn edge_v(&self, i: usize, j: usize) -> bool {
+        let (i, j) = (i as isize, j as isize);
+        self.cell(i - 1, j) || self.cell(i, j)
+    }
 }
 
 /// Material positions of different panels lie this far apart (m), so particles of two panels
@@ -95,8 +161,9 @@ pub struct Chart {
 const PANEL_APART: f64 = 100.0;
 
 /// A piece of `particles` particles sewn from `charts`. Per panel: output vertices row by row
-/// (a tube's seam column twice), quads split along alternating diagonals, bending pairs two
-/// apart along each yarn; stretch constraints on every triangle edge once. A particle's
+/// (a tube's seam column twice) for the nodes of its kept cells, those cells split along
+/// alternating diagonals, bending pairs two apart along each yarn where both edges between
+/// them are in the panel; stretch constraints on every triangle edge once. A particle's
 /// material position is its place in the first panel naming it: flat for a sheet, on the rest
 /// cylinder for a tube, panel `k` moved [`PANEL_APART`] `k` along x.
 pub fn assemble(particles: usize, charts: &[Chart]) -> Piece {
@@ -109,27 +176,34 @@ pub fn assemble(particles: usize, charts: &[Chart]) -> Piece {
     for (k, c) in charts.iter().enumerate() {
         let (cols, rows, du, dv) = (c.cols, c.rows, c.du, c.dv);
         let vcols = cols + usize::from(c.wrap);
-        let base = piece.uvs.len() as u32;
         let p = |i: usize, j: usize| c.particle[j * cols + i % cols];
-        let v = |i: usize, j: usize| base + (j * vcols + i) as u32;
+        let mut vertex = vec![u32::MAX; vcols * rows];
         for j in 0..rows {
             for i in 0..vcols {
-                piece.vertex_particle.push(p(i, j));
-                piece
-                    .uvs
-                    .push(c.uv_origin + DVec2::new(i as f64 * du, j as f64 * dv));
+                if c.node(i, j) {
+                    vertex[j * vcols + i] = piece.uvs.len() as u32;
+                    piece.vertex_particle.push(p(i, j));
+                    piece.uvs.push(c.node_uv(i, j));
+                }
             }
         }
+        let v = |i: usize, j: usize| vertex[j * vcols + i];
         let circumference = cols as f64 * du;
         let shift = DVec3::X * (PANEL_APART * k as f64);
         for j in 0..rows {
             for i in 0..cols {
+                if !c.node(i, j) {
+                    continue;
+                }
                 let q = p(i, j) as usize;
                 if placed[q] {
                     continue;
                 }
                 placed[q] = true;
-                let (u, w) = (i as f64 * du, j as f64 * dv);
+                let (u, w) = match c.uv {
+                    Some(_) => (c.node_uv(i, j) - c.uv_origin).into(),
+                    None => (i as f64 * du, j as f64 * dv),
+                };
                 piece.material[q] = shift
                     + if c.wrap {
                         let a = u / circumference * std::f64::consts::TAU;
@@ -140,9 +214,11 @@ pub fn assemble(particles: usize, charts: &[Chart]) -> Piece {
                     };
             }
         }
-        let qcols = if c.wrap { cols } else { cols - 1 };
         for j in 0..rows - 1 {
-            for i in 0..qcols {
+            for i in 0..c.quads() {
+                if !c.cell(i as isize, j as isize) {
+                    continue;
+                }
                 let (a, b, cc, d) = (v(i, j), v(i + 1, j), v(i + 1, j + 1), v(i, j + 1));
                 if (i + j) % 2 == 0 {
                     piece.triangles.push([a, b, cc]);
@@ -155,18 +231,18 @@ pub fn assemble(particles: usize, charts: &[Chart]) -> Piece {
         }
         for j in 0..rows {
             for i in 0..cols {
-                if c.wrap || i + 2 < cols {
+                if (c.wrap || i + 2 < cols) && c.edge_u(i, j) && c.edge_u(i + 1, j) {
                     piece.bends.push(Pair {
                         a: p(i, j),
                         b: p(i + 2, j),
-                        rest: 2.0 * du,
+                        rest: c.rest((i, j), (2, 0), 2.0 * du),
                     });
                 }
-                if j + 2 < rows {
+                if j + 2 < rows && c.edge_v(i, j) && c.edge_v(i, j + 1) {
                     piece.bends.push(Pair {
                         a: p(i, j),
                         b: p(i, j + 2),
-                        rest: 2.0 * dv,
+                        rest: c.rest((i, j), (0, 2), 2.0 * dv),
                     });
                 }
             }
@@ -221,6 +297,8 @@ mod tests {
             wrap: false,
             uv_origin: DVec2::new(u0, 0.0),
             particle,
+            cells: None,
+            uv: None,
         };
         let left = sheet((0..9).collect(), 0.0);
         let right = sheet(

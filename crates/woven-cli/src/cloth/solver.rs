@@ -54,6 +54,16 @@ pub struct Params {
     /// support (a garment drawn over narrow body parts, which the stretch sweeps alone pull the
     /// cloth into).
     pub final_support: bool,
+    /// The support starts at this fraction of its size (each part scaled about its centre or
+    /// axis, [`Support::grown`]) and grows to its full size during the gathering time (1: it
+    /// does not grow): a garment cut as flat front and back panels is laid round the thin
+    /// body and dressed as the body fills out.
+    pub grow_from: f64,
+    /// The pins hold only during the gathering time, then let go (a garment held at its
+    /// shoulders while the body grows into it, then left to hang).
+    pub release_pins: bool,
+    /// Rounds of the final relaxation ([`RELAX_ROUNDS`] unless a shape needs more to converge).
+    pub relax_rounds: usize,
 }
 
 impl Params {
@@ -90,6 +100,9 @@ impl Default for Params {
             settle_frames: 30,
             max_time: 40.0,
             final_support: false,
+            grow_from: 1.0,
+            release_pins: false,
+            relax_rounds: RELAX_ROUNDS,
         }
     }
 }
@@ -265,8 +278,14 @@ pub fn settle(s: &Setup) -> Result<Settled, String> {
                     p[i] = x[i] + v[i] * h;
                 }
             }
-            for pin in &s.pins {
-                p[pin.particle as usize] = pin.from.lerp(pin.to, gather);
+            if prm.release_pins && t > prm.gather_time {
+                for pin in &s.pins {
+                    w[pin.particle as usize] = 1.0;
+                }
+            } else {
+                for pin in &s.pins {
+                    p[pin.particle as usize] = pin.from.lerp(pin.to, gather);
+                }
             }
             for _ in 0..prm.iterations {
                 for e in &s.piece.edges {
@@ -289,7 +308,16 @@ pub fn settle(s: &Setup) -> Result<Settled, String> {
                 volume(&mut p, &w, &vol.triangles, target);
             }
             contacts(&mut p, &w, &pairs, prm.contact);
-            collide(&mut p, &x, &w, &s.support, offset, prm.friction);
+            let grown;
+            let support = if prm.grow_from < 1.0 && gather < 1.0 {
+                grown = s
+                    .support
+                    .grown(prm.grow_from + (1.0 - prm.grow_from) * gather);
+                &grown
+            } else {
+                &s.support
+            };
+            collide(&mut p, &x, &w, support, offset, prm.friction);
             for i in 0..n {
                 v[i] = (p[i] - x[i]) / h;
                 x[i] = p[i];
@@ -326,23 +354,22 @@ pub fn settle(s: &Setup) -> Result<Settled, String> {
     }
 }
 
-/// Rounds of the final relaxation.
-const RELAX_ITERATIONS: usize = 200;
+/// Rounds of the final relaxation, as a rule.
+pub const RELAX_ROUNDS: usize = 200;
 /// Stretch sweeps per round of the final relaxation.
 const RELAX_STRETCH_SWEEPS: usize = 16;
 /// Stretch sweeps closing the final relaxation (the support may be entered by a fraction of
 /// a millimetre where the cloth wraps a tight edge).
 const FINAL_STRETCH_SWEEPS: usize = 64;
 
-/// The settled state projected onto its constraints without dynamics: [`RELAX_ITERATIONS`]
-/// times a Gauss-Seidel sweep of the cloth-cloth contacts and of the support (no friction:
+/// The settled state projected onto its constraints without dynamics: `relax_rounds` times a Gauss-Seidel sweep of the cloth-cloth contacts and of the support (no friction:
 /// nothing moves along it), then [`RELAX_STRETCH_SWEEPS`] sweeps of the stretch constraints;
 /// then [`FINAL_STRETCH_SWEEPS`] sweeps of stretch alone. This removes the strain that a few projections
 /// per substep leave under load, as an inextensible fabric would; the support may then be
 /// entered by a fraction of a millimetre (the acceptance bounds it by the cloth's thickness).
 fn relax(x: &mut [DVec3], w: &[f64], s: &Setup, pairs: &[(u32, u32)], offset: f64) {
     let still = x.to_vec();
-    for _ in 0..RELAX_ITERATIONS {
+    for _ in 0..s.params.relax_rounds {
         contacts(x, w, pairs, s.params.contact);
         collide(x, &still, w, &s.support, offset, 0.0);
         stretch_sweeps(x, w, s, RELAX_STRETCH_SWEEPS);

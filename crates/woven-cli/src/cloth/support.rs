@@ -111,6 +111,48 @@ impl Support {
         g.normalize_or(DVec3::Z)
     }
 
+    /// The support with every part scaled by `scale` about its own centre (a ball, a box)
+    /// or axis (a capsule, a cylinder); the floor stays. At 1 it is the support itself.
+    pub fn grown(&self, scale: f64) -> Support {
+        let solids = self
+            .solids
+            .iter()
+            .map(|s| match *s {
+                Solid::Sphere { centre, radius } => Solid::Sphere {
+                    centre,
+                    radius: radius * scale,
+                },
+                Solid::RoundedBox {
+                    centre,
+                    half,
+                    round,
+                } => Solid::RoundedBox {
+                    centre,
+                    half: half * scale,
+                    round: round * scale,
+                },
+                Solid::RoundedCylinder {
+                    centre,
+                    radius,
+                    half_height,
+                    round,
+                } => Solid::RoundedCylinder {
+                    centre,
+                    radius: radius * scale,
+                    half_height: half_height * scale,
+                    round: round * scale,
+                },
+                Solid::Capsule { a, b, radius } => Solid::Capsule {
+                    a,
+                    b,
+                    radius: radius * scale,
+                },
+                Solid::Floor { height } => Solid::Floor { height },
+            })
+            .collect();
+        Support { solids }
+    }
+
     /// A one-line description (for the OBJ header, so a scene can place matching primitives).
     pub fn describe(&self) -> String {
         let v = |p: DVec3| format!("[{:.3}, {:.3}, {:.3}]", p.x, p.y, p.z);
@@ -195,5 +237,30 @@ mod tests {
         };
         assert!((k.distance(DVec3::new(1.0, 0.0, 0.5)) - 0.8).abs() < 1e-12);
         assert!(Support::default().distance(DVec3::ZERO).is_infinite());
+    }
+
+    #[test]
+    fn a_grown_support_scales_each_part_about_its_centre() {
+        let b = Support {
+            solids: vec![
+                Solid::RoundedBox {
+                    centre: DVec3::new(0.0, 0.0, 1.0),
+                    half: DVec3::new(0.2, 0.1, 0.3),
+                    round: 0.05,
+                },
+                Solid::Capsule {
+                    a: DVec3::new(0.5, 0.0, 1.0),
+                    b: DVec3::new(1.0, 0.0, 1.0),
+                    radius: 0.04,
+                },
+                Solid::Floor { height: 0.0 },
+            ],
+        };
+        let half = b.grown(0.5);
+        // The box half as deep, the capsule half as thick about its axis, the floor kept.
+        assert!((half.distance(DVec3::new(0.0, 0.2, 1.0)) - 0.15).abs() < 1e-12);
+        assert!((half.distance(DVec3::new(0.7, 0.0, 1.1)) - 0.08).abs() < 1e-12);
+        assert!((half.distance(DVec3::new(3.0, 0.0, 0.25)) - 0.25).abs() < 1e-12);
+        assert_eq!(b.grown(1.0), b);
     }
 }

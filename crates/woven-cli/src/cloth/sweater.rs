@@ -1,58 +1,63 @@
-//! A sweater: a body tube `size = [chest circumference, length]` and two sleeves. The tube's
-//! top edge is stitched, every third particle, to a neckline (a tilted ring around the neck,
-//! lower at the front) along two arcs, the front and the back of the neck; the edge between
-//! them is free and lies over the shoulders. Each sleeve, a tube of [`SLEEVE_CIRCUMFERENCE`] x
-//! [`SLEEVE_LENGTH`], is stitched at its top to a ring around the top of an arm, just outside
-//! the body tube. Everything hangs over a body of rounded box (chest), capsules (shoulders,
-//! neck, arms hanging down and out).
+//! A sweater cut as a T, body and sleeves in one (kimono sleeves): a front and a back panel,
+//! each a body `size[0] / 2` wide and `size[1]` long with a sleeve band [`SLEEVE_DEPTH`] deep
+//! running [`SLEEVE_LENGTH`] out from each side of its top, sewn to each other (shared
+//! particles) along the side seams, under the sleeves and over the sleeves and shoulders up to
+//! the neck; hem, cuffs and the neck stay open. The neck is [`NECK_WIDTH`] wide in the top
+//! seam and scooped out of the panels, a raised cosine [`NECK_FRONT`] deep in front and
+//! [`NECK_BACK`] at the back: the columns under it are shortened, their top
+//! [`NECK_ROWS`] rows drawn closer, so the neckline is the panel's smooth top edge. So a
+//! sleeve is `2 SLEEVE_DEPTH` around and the body `size[0]`, and body and sleeves are one
+//! cloth.
 //!
-//! Layout: z up, the body on the z axis, the shoulders' top at [`SHOULDER_HEIGHT`], the front
-//! facing -y. Three panels: the body (u around, counter-clockwise seen from above, its seam at
-//! +x under the right arm) and the sleeves (u around the arm); v up (warp, the hanging
-//! direction), v = 0 at the hems and cuffs. Faces outward.
-
-use std::f64::consts::{PI, TAU};
+//! It is dressed the way a flat-cut garment is: the two panels start flat, a few millimetres
+//! apart, round a body shrunk to [`GROW_FROM`] of its size (each part about its centre or
+//! axis), which grows to its full size during the first second (`Params::grow_from`); the
+//! garment then hangs from its shoulder seams over the shoulders and the arms, held out to the
+//! sides (a display form). Nothing is pinned.
+//!
+//! Layout: z up, the body on the z axis, the top seams at [`TOP`], the front facing -y. Front
+//! panel: u along +x, v up (v = 0 at the hem); the back panel's u runs along -x (so both face
+//! out), its v the same. The warp (v) hangs down the body and runs round the sleeves, as in a
+//! kimono sleeve cut with the body.
 
 use glam::{DVec2, DVec3};
 
 use super::piece::{Chart, assemble};
-use super::skirt::Band;
-use super::solver::{Params, Setup, tethers_along_edges};
+use super::solver::{Params, Pin, Setup};
 use super::support::{Solid, Support};
 
-/// Height of the top of the shoulders (m).
-pub const SHOULDER_HEIGHT: f64 = 1.45;
-/// Sleeve circumference (m of fabric).
-pub const SLEEVE_CIRCUMFERENCE: f64 = 0.36;
-/// Sleeve length (m of fabric).
-pub const SLEEVE_LENGTH: f64 = 0.5;
-/// Stitches every this many particles.
-const STITCH_EVERY: usize = 3;
-/// Neckline: centre, radius, tilt (rad; the front is lower).
-const NECK_CENTRE: DVec3 = DVec3::new(0.0, -0.01, 1.465);
-const NECK_RADIUS: f64 = 0.085;
-const NECK_TILT: f64 = 0.25;
-/// The free edge over each shoulder leaves the neckline this far (rad of the ring) from its
-/// side points.
-const NECK_GAP: f64 = 0.3;
-/// Neckline length over the fabric stitched to it (the ring's radius is set from the fabric's
-/// arcs: [`NECK_RADIUS`] is its size before the arcs are rounded to whole stitches).
-const NECK_GATHER: f64 = 0.98;
-/// Tops and lower ends of the arms' axes (right arm; the left is its mirror image in x).
-const ARM_TOP: DVec3 = DVec3::new(0.27, 0.0, 1.36);
-const ARM_END: DVec3 = DVec3::new(0.4, 0.0, 0.93);
+/// Height of the shoulder and sleeve seams before the garment settles onto the body (m).
+pub const TOP: f64 = 1.47;
+/// Depth of a sleeve band, half its circumference (m of fabric).
+pub const SLEEVE_DEPTH: f64 = 0.18;
+/// Sleeve length from the body's side seam to the cuff (m of fabric).
+pub const SLEEVE_LENGTH: f64 = 0.44;
+/// Width of the neck opening in the top seam (m of fabric).
+pub const NECK_WIDTH: f64 = 0.24;
+/// Depth of the neck's scoop at the front (m of fabric): a straight edge across the seam's gap
+/// would have to be longer than the gap to pass round the neck.
+pub const NECK_FRONT: f64 = 0.08;
+/// Depth of the neck's scoop at the back (m of fabric).
+pub const NECK_BACK: f64 = 0.02;
+/// Rows of a column under the neck that take up its scoop.
+pub const NECK_ROWS: usize = 8;
+/// The body starts at this fraction of its size.
+pub const GROW_FROM: f64 = 0.02;
+/// Rounds of the final relaxation: four times the rule (which leaves 2.9 % strain where the
+/// cloth passes over the shoulders beside the neck; these, 2.1 %).
+const RELAX_ROUNDS_SWEATER: usize = 4 * super::solver::RELAX_ROUNDS;
+/// The panels start this far in front of and behind the plane y = 0, except on the seams (m).
+const START_APART: f64 = 0.004;
+/// Height of the shoulders' axis (m).
+const SHOULDER_Z: f64 = 1.40;
+/// The right arm's axis (the left is its mirror image in x): held out to the side, dropping a
+/// little to the hand.
+const ARM_START: DVec3 = DVec3::new(0.12, 0.0, 1.40);
+const ARM_END: DVec3 = DVec3::new(0.74, 0.0, 1.36);
 /// Arm radius (m).
 const ARM_RADIUS: f64 = 0.038;
 
-fn mirror(p: DVec3, side: usize) -> DVec3 {
-    if side == 0 {
-        p
-    } else {
-        DVec3::new(-p.x, p.y, p.z)
-    }
-}
-
-/// The body: chest, shoulders, neck, arms.
+/// The body: chest (a rounded box), shoulders, neck and arms (capsules).
 pub(super) fn body() -> Support {
     let mut solids = vec![
         Solid::RoundedBox {
@@ -61,8 +66,8 @@ pub(super) fn body() -> Support {
             round: 0.08,
         },
         Solid::Capsule {
-            a: DVec3::new(-0.11, 0.0, SHOULDER_HEIGHT - 0.05),
-            b: DVec3::new(0.11, 0.0, SHOULDER_HEIGHT - 0.05),
+            a: DVec3::new(-0.11, 0.0, SHOULDER_Z),
+            b: DVec3::new(0.11, 0.0, SHOULDER_Z),
             radius: 0.05,
         },
         Solid::Capsule {
@@ -71,124 +76,328 @@ pub(super) fn body() -> Support {
             radius: 0.055,
         },
     ];
-    for side in 0..2 {
+    for end in [ARM_END, DVec3::new(-ARM_END.x, ARM_END.y, ARM_END.z)] {
+        let start = DVec3::new(ARM_START.x * end.x.signum(), ARM_START.y, ARM_START.z);
         solids.push(Solid::Capsule {
-            a: mirror(ARM_TOP, side),
-            b: mirror(ARM_END, side),
+            a: start,
+            b: end,
             radius: ARM_RADIUS,
         });
     }
     Support { solids }
 }
 
+/// The T of one panel on its grid of `cols x rows` nodes (node column `centre` on x = 0):
+/// which nodes it uses, which are on a seam shared with the other panel, and which cells it
+/// keeps.
+#[derive(Clone, Copy)]
+struct Cut {
+    cols: usize,
+    rows: usize,
+    centre: usize,
+    body: usize,
+    sleeve: usize,
+    neck: usize,
+    band: usize,
+}
+
+impl Cut {
+    /// Column distance of node or cell column `i` from the centre line, in half columns.
+    fn half_columns(&self, twice_i: isize) -> usize {
+        (twice_i - 2 * self.centre as isize).unsigned_abs()
+    }
+
+    /// Whether cell `(i, j)` is cloth: the body's cells, and the sleeve band's.
+    fn cell(&self, i: usize, j: usize) -> bool {
+        let h = self.half_columns(2 * i as isize + 1);
+        h < 2 * self.body || (j >= self.rows - 1 - self.band && h < 2 * (self.body + self.sleeve))
+    }
+
+    /// The rest position of node `(i, j)` in the plane of the T (m: x across, from the centre
+    /// line; z up, from the hem), the columns under the neck shortened by a raised cosine
+    /// `scoop` deep (it meets the top seam tangentially, so no cell is sheared much).
+    fn rest(&self, (i, j): (usize, usize), (du, dv): (f64, f64), scoop: f64) -> DVec2 {
+        let x = (i as f64 - self.centre as f64) * du;
+        let z = j as f64 * dv;
+        let r = x.abs() / (self.neck as f64 * du);
+        let first = (self.rows - 1).saturating_sub(NECK_ROWS);
+        if r >= 1.0 || j <= first {
+            return DVec2::new(x, z);
+        }
+        let depth = scoop * 0.5 * (1.0 + (std::f64::consts::PI * r).cos());
+        let t = (j - first) as f64 / (self.rows - 1 - first) as f64;
+        DVec2::new(x, z - t * depth)
+    }
+
+    /// The kept cells in a chart's order, its columns along +x or (`mirrored`) along -x.
+    fn cells(&self, mirrored: bool) -> Vec<bool> {
+        let q = self.cols - 1;
+        (0..self.rows - 1)
+            .flat_map(|j| (0..q).map(move |i| (if mirrored { q - 1 - i } else { i }, j)))
+            .map(|(i, j)| self.cell(i, j))
+            .collect()
+    }
+
+    /// Whether node `(i, j)` is on a seam: a side seam, under a sleeve, or over a sleeve and
+    /// shoulder up to the neck.
+    fn seam(&self, i: usize, j: usize) -> bool {
+        let a = self.half_columns(2 * i as isize) / 2;
+        let underarm = self.rows - 1 - self.band;
+        (a == self.body && j <= underarm)
+            || (j == underarm && a >= self.body && a <= self.body + self.sleeve)
+            || (j == self.rows - 1 && a >= self.neck && a <= self.body + self.sleeve)
+    }
+
+    /// Whether node `(i, j)` is a corner of a kept cell.
+    fn node(&self, i: usize, j: usize) -> bool {
+        let ok = |ci: isize, cj: isize| {
+            ci >= 0
+                && cj >= 0
+                && (ci as usize) < self.cols - 1
+                && (cj as usize) < self.rows - 1
+                && self.cell(ci as usize, cj as usize)
+        };
+        let (i, j) = (i as isize, j as isize);
+        ok(i - 1, j - 1) || ok(i, j - 1) || ok(i - 1, j) || ok(i, j)
+    }
+}
+
 pub(super) fn setup(size: [f64; 2], spacing: f64) -> Setup {
-    let n = ((size[0] / spacing / 4.0).round() as usize).max(2) * 4;
-    let du = size[0] / n as f64;
+    let body = ((0.25 * size[0] / spacing).round() as usize).max(2);
+    let du = 0.25 * size[0] / body as f64;
+    let sleeve = ((SLEEVE_LENGTH / du).round() as usize).max(2);
+    let neck = ((0.5 * NECK_WIDTH / du).round() as usize).clamp(1, body - 1);
     let rows = (size[1] / spacing).round() as usize + 1;
     let dv = size[1] / (rows - 1) as f64;
-    let sleeve_cols = ((SLEEVE_CIRCUMFERENCE / du / 3.0).round() as usize).max(2) * 3;
-    let sleeve_rows = (SLEEVE_LENGTH / dv).round() as usize + 1;
-    let body_n = n * rows;
-    let sleeve_n = sleeve_cols * sleeve_rows;
-    let particles = body_n + 2 * sleeve_n;
-    let body_chart = Chart {
-        cols: n,
+    let band = ((SLEEVE_DEPTH / dv).round() as usize).clamp(2, rows - 2);
+    let cut = Cut {
+        cols: 2 * (body + sleeve) + 1,
         rows,
-        du,
-        dv,
-        wrap: true,
-        uv_origin: DVec2::ZERO,
-        particle: (0..body_n as u32).collect(),
+        centre: body + sleeve,
+        body,
+        sleeve,
+        neck,
+        band,
     };
-    let sleeve_chart = |side: usize| Chart {
-        cols: sleeve_cols,
-        rows: sleeve_rows,
-        du,
-        dv,
-        wrap: true,
-        uv_origin: DVec2::ZERO,
-        particle: (0..sleeve_n as u32)
-            .map(|k| (body_n + side * sleeve_n) as u32 + k)
-            .collect(),
-    };
-    let piece = assemble(particles, &[body_chart, sleeve_chart(0), sleeve_chart(1)]);
-
-    let r = size[0] / TAU;
-    let angle = |i: usize| i as f64 / n as f64 * TAU;
-    let top_z = SHOULDER_HEIGHT + 0.025;
-    let mut start = vec![DVec3::ZERO; particles];
+    let cols = cut.cols;
+    // Particles: the front's nodes, then the back's off the seams.
+    let mut front = vec![u32::MAX; cols * rows];
+    let mut back = vec![u32::MAX; cols * rows];
+    let mut particles = 0u32;
     for j in 0..rows {
-        for i in 0..n {
-            let a = angle(i);
-            start[j * n + i] =
-                DVec3::new(r * a.cos(), r * a.sin(), top_z - (rows - 1 - j) as f64 * dv);
-        }
-    }
-    // Sleeves: tubes at rest around the arms, (e1, e2, -axis) right-handed so that they face out.
-    let sleeve_r = sleeve_cols as f64 * du / TAU;
-    let frame = |side: usize| {
-        let axis = (mirror(ARM_END, side) - mirror(ARM_TOP, side)).normalize();
-        (axis, DVec3::Y.cross(-axis), DVec3::Y)
-    };
-    for side in 0..2 {
-        let (axis, e1, e2) = frame(side);
-        let top = mirror(ARM_TOP, side);
-        for j in 0..sleeve_rows {
-            for c in 0..sleeve_cols {
-                let t = c as f64 / sleeve_cols as f64 * TAU;
-                start[body_n + side * sleeve_n + j * sleeve_cols + c] = top
-                    + (e1 * t.cos() + e2 * t.sin()) * sleeve_r
-                    + axis * ((sleeve_rows - 1 - j) as f64 * dv);
+        for i in 0..cols {
+            if cut.node(i, j) {
+                front[j * cols + i] = particles;
+                particles += 1;
             }
         }
     }
-
-    // The neckline: the front arc (around angle 3 pi / 2 of the tube) and the back arc (around
-    // pi / 2), each `arc` edges, stitched every third particle to the two halves of the ring.
-    let (neck_gap, neck_gather) = (NECK_GAP, NECK_GATHER);
-    let ring_half = (PI - 2.0 * neck_gap) * NECK_RADIUS;
-    let arc = ((ring_half / (neck_gather * du) / 6.0).round() as usize).max(1) * 6;
-    let neck_radius = neck_gather * arc as f64 * du / (PI - 2.0 * neck_gap);
-    let top_row = (rows - 1) * n;
-    let mut neck: Vec<(u32, f64)> = Vec::new();
-    for (centre_col, theta0) in [(3 * n / 4, PI + neck_gap), (n / 4, neck_gap)] {
-        for k in (0..=arc).step_by(STITCH_EVERY) {
-            let i = centre_col + k - arc / 2;
-            let theta = theta0 + k as f64 / arc as f64 * (PI - 2.0 * neck_gap);
-            neck.push(((top_row + i) as u32, theta));
+    for j in 0..rows {
+        for i in 0..cols {
+            if cut.node(i, j) {
+                back[j * cols + i] = if cut.seam(i, j) {
+                    front[j * cols + i]
+                } else {
+                    particles += 1;
+                    particles - 1
+                };
+            }
         }
     }
-    let neckline = Band {
-        centre: NECK_CENTRE,
-        axes: (DVec3::X, DVec3::new(0.0, NECK_TILT.cos(), NECK_TILT.sin())),
-        radius: neck_radius,
-        gathers: 0.0,
+    // UVs: the front's u along +x, the back's along -x (its chart's column i is the grid's
+    // column cols - 1 - i), u = 0 at the left cuff as seen from outside; v up from the hem.
+    let width = (cols - 1) as f64 * du;
+    let node_uv = |i: usize, j: usize, scoop: f64| cut.rest((i, j), (du, dv), scoop);
+    let front_uv: Vec<DVec2> = (0..rows)
+        .flat_map(|j| (0..cols).map(move |i| (i, j)))
+        .map(|(i, j)| node_uv(i, j, NECK_FRONT) + DVec2::new(0.5 * width, 0.0))
+        .collect();
+    let back_uv: Vec<DVec2> = (0..rows)
+        .flat_map(|j| (0..cols).map(move |i| (cols - 1 - i, j)))
+        .map(|(i, j)| {
+            let r = node_uv(i, j, NECK_BACK);
+            DVec2::new(0.5 * width - r.x, r.y)
+        })
+        .collect();
+    let mirrored: Vec<u32> = (0..rows)
+        .flat_map(|j| (0..cols).map(move |i| (j, cols - 1 - i)))
+        .map(|(j, i)| back[j * cols + i])
+        .collect();
+    let front_chart = Chart {
+        cols,
+        rows,
+        du,
+        dv,
+        wrap: false,
+        uv_origin: DVec2::ZERO,
+        particle: front.clone(),
+        cells: Some(cut.cells(false)),
+        uv: Some(front_uv),
     };
-    let mut pins = neckline.pins(&neck, &start);
-    for side in 0..2 {
-        let (_, e1, e2) = frame(side);
-        let top = body_n + side * sleeve_n + (sleeve_rows - 1) * sleeve_cols;
-        let ring: Vec<(u32, f64)> = (0..sleeve_cols)
-            .step_by(STITCH_EVERY)
-            .map(|c| ((top + c) as u32, c as f64 / sleeve_cols as f64 * TAU))
-            .collect();
-        let cuff = Band {
-            centre: mirror(ARM_TOP, side),
-            axes: (e1, e2),
-            radius: 0.95 * sleeve_r,
-            gathers: 0.004,
-        };
-        pins.extend(cuff.pins(&ring, &start));
+    let back_chart = Chart {
+        particle: mirrored,
+        cells: Some(cut.cells(true)),
+        uv: Some(back_uv),
+        ..front_chart.clone()
+    };
+    let piece = assemble(particles as usize, &[front_chart, back_chart]);
+
+    let hem = TOP - size[1];
+    let mut start = vec![DVec3::ZERO; particles as usize];
+    for j in 0..rows {
+        for i in 0..cols {
+            if !cut.node(i, j) {
+                continue;
+            }
+            let apart = if cut.seam(i, j) { 0.0 } else { START_APART };
+            let f = node_uv(i, j, NECK_FRONT);
+            let b = node_uv(i, j, NECK_BACK);
+            start[front[j * cols + i] as usize] = DVec3::new(f.x, -apart, hem + f.y);
+            start[back[j * cols + i] as usize] = DVec3::new(b.x, apart, hem + b.y);
+        }
     }
-    let anchors: Vec<u32> = pins.iter().map(|p| p.particle).collect();
-    let tethers = tethers_along_edges(&piece, &anchors);
+    // Held at the top seams while the body grows.
+    let pins = (0..cols)
+        .filter(|&i| cut.node(i, rows - 1) && cut.seam(i, rows - 1))
+        .map(|i| {
+            let k = front[(rows - 1) * cols + i];
+            Pin {
+                particle: k,
+                from: start[k as usize],
+                to: start[k as usize],
+            }
+        })
+        .collect();
     Setup {
         piece,
         start,
         pins,
-        tethers,
-        support: body(),
+        tethers: Vec::new(),
+        support: self::body(),
         volume: None,
-        params: Params::hung(spacing, 0.002, true),
+        params: Params {
+            grow_from: GROW_FROM,
+            release_pins: true,
+            relax_rounds: RELAX_ROUNDS_SWEATER,
+            ..Params::hung(spacing, 0.002, true)
+        },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_panels_are_one_cloth_sewn_round_the_t() {
+        let s = setup([1.05, 0.62], 0.02);
+        let p = &s.piece;
+        // Every particle of the body is a particle of a triangle; the two panels share the
+        // seams, so one connected cloth; the open edges (used by one triangle) are the hem,
+        // the two cuffs and the neck.
+        let mut parent: Vec<usize> = (0..p.particles).collect();
+        fn find(parent: &mut [usize], k: usize) -> usize {
+            let mut k = k;
+            while parent[k] != k {
+                parent[k] = parent[parent[k]];
+                k = parent[k];
+            }
+            k
+        }
+        for e in &p.edges {
+            let (a, b) = (
+                find(&mut parent, e.a as usize),
+                find(&mut parent, e.b as usize),
+            );
+            parent[a] = b;
+        }
+        let root = find(&mut parent, 0);
+        assert!((0..p.particles).all(|k| find(&mut parent, k) == root));
+        let mut uses = std::collections::HashMap::new();
+        for t in &p.triangles {
+            for k in 0..3 {
+                let (a, b) = (
+                    p.vertex_particle[t[k] as usize],
+                    p.vertex_particle[t[(k + 1) % 3] as usize],
+                );
+                *uses.entry((a.min(b), a.max(b))).or_insert(0) += 1;
+            }
+        }
+        assert!(uses.values().all(|&n| n <= 2));
+        let open: Vec<(u32, u32)> = uses
+            .iter()
+            .filter(|(_, n)| **n == 1)
+            .map(|(e, _)| *e)
+            .collect();
+        // They form four loops: the hem (the chest round), two cuffs (a sleeve round) and
+        // the neck (the top seam's gap, front and back, and the scoops' sides).
+        let mut loop_of: Vec<usize> = (0..p.particles).collect();
+        for &(a, b) in &open {
+            let (a, b) = (
+                find(&mut loop_of, a as usize),
+                find(&mut loop_of, b as usize),
+            );
+            loop_of[a] = b;
+        }
+        let mut loops: std::collections::BTreeMap<usize, (f64, DVec3, usize)> = Default::default();
+        let rest: std::collections::HashMap<(u32, u32), f64> =
+            p.edges.iter().map(|e| ((e.a, e.b), e.rest)).collect();
+        for &(a, b) in &open {
+            let (pa, pb) = (s.start[a as usize], s.start[b as usize]);
+            let l = loops.entry(find(&mut loop_of, a as usize)).or_default();
+            l.0 += rest[&(a, b)];
+            l.1 += 0.5 * (pa + pb);
+            l.2 += 1;
+        }
+        assert_eq!(loops.len(), 4, "{loops:?}");
+        let (hem, cuff_x) = (TOP - 0.62, 0.2625 + SLEEVE_LENGTH);
+        let mut found = [0; 3];
+        for (length, sum, n) in loops.values() {
+            let m = *sum / *n as f64;
+            if (m.z - hem).abs() < 1e-6 {
+                assert!((length - 1.05).abs() < 1e-9, "hem {length}");
+                found[0] += 1;
+            } else if (m.x.abs() - cuff_x).abs() < 0.02 {
+                assert!((length - 2.0 * SLEEVE_DEPTH).abs() < 0.021, "cuff {length}");
+                found[1] += 1;
+            } else {
+                // The neck: two raised cosines across the top seam's gap (their arc length
+                // summed finely; the rim is a polygon inscribed in them).
+                let a = 0.5 * NECK_WIDTH;
+                let arc = |depth: f64| {
+                    let z = |x: f64| depth * 0.5 * (1.0 + (std::f64::consts::PI * x / a).cos());
+                    (0..1000)
+                        .map(|k| {
+                            let (x0, x1) = (
+                                -a + 2.0 * a * k as f64 / 1000.0,
+                                -a + 2.0 * a * (k + 1) as f64 / 1000.0,
+                            );
+                            (DVec2::new(x1, z(x1)) - DVec2::new(x0, z(x0))).length()
+                        })
+                        .sum::<f64>()
+                };
+                let want = arc(NECK_FRONT) + arc(NECK_BACK);
+                assert!(m.x.abs() < 1e-9 && m.z > TOP - NECK_FRONT, "neck at {m}");
+                assert!((length - want).abs() < 0.01, "neck {length} vs {want}");
+                found[2] += 1;
+            }
+        }
+        assert_eq!(found, [1, 2, 1]);
+        // Both panels face out: the front's triangles towards -y, the back's towards +y.
+        // (The front's vertices come first, vertex k on particle k.)
+        let front = (0..p.uvs.len())
+            .position(|k| p.vertex_particle[k] as usize != k)
+            .unwrap();
+        for (k, t) in p.triangles.iter().enumerate() {
+            let [a, b, c] = t.map(|v| s.start[p.vertex_particle[v as usize] as usize]);
+            let n = (b - a).cross(c - a);
+            let want = if (t[0] as usize) < front { -1.0 } else { 1.0 };
+            assert!(n.y * want > 0.0, "triangle {k}: normal {n}");
+        }
+        // The start stays out of the shrunk body.
+        for q in &s.start {
+            let d = s.support.grown(GROW_FROM).distance(*q);
+            assert!(d > 0.5 * s.params.thickness, "{q}: {d}");
+        }
     }
 }

@@ -120,6 +120,8 @@ pub(super) fn setup(size: [f64; 2], spacing: f64) -> Setup {
         wrap: true,
         uv_origin: DVec2::new(0.0, (leg_rows - 1) as f64 * dv),
         particle: (0..hips as u32).collect(),
+        cells: None,
+        uv: None,
     };
     let leg_chart = |side: usize| Chart {
         cols: leg_cols,
@@ -139,6 +141,8 @@ pub(super) fn setup(size: [f64; 2], spacing: f64) -> Setup {
                 })
             })
             .collect(),
+        cells: None,
+        uv: None,
     };
     let piece = assemble(particles, &[hip_chart, leg_chart(0), leg_chart(1)]);
     // Start: the hips a tube whose section goes from a circle at the waist to a stadium at
