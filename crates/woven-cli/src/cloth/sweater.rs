@@ -87,10 +87,9 @@ pub(super) fn body() -> Support {
     Support { solids }
 }
 
-/// The T of one panel on its grid of `cols x rows` nodes (node column `centre` on x = 0):
-/// which nodes it uses, which are on a seam shared with the other panel, and which cells it
-/// keeps.
-#[derive(Clone, Copy)]
+/// The T both panels are cut to, on a grid of `cols x rows` nodes (node column `centre` on
+/// x = 0): which cells they keep, which nodes they use and which of those are on a seam the two
+/// share.
 struct Cut {
     cols: usize,
     rows: usize,
