@@ -203,7 +203,7 @@ pub struct ClothArgs {
     #[arg(long, value_name = "OBJ")]
     pub support: Option<PathBuf>,
     /// Rest size of the fabric `WxH` in metres (what W and H are depends on the shape; see the
-    /// OBJ header). Default: curtain 2x2, cushion 0.45x0.45, tablecloth 1.5x1.5, seat 2.1x2.0,
+    /// OBJ header). Default: curtain 2x2, cushion 0.45x0.45, tablecloth 1.5x1.5, seat 1.3x1.6,
     /// skirt 1.2x0.6, trousers 1.0x0.95, sweater 1.05x0.62.
     #[arg(long, value_parser = parse_size_m)]
     pub size: Option<[f64; 2]>,

@@ -86,7 +86,7 @@ impl Shape {
             Shape::Curtain => ([2.0, 2.0], 0.025),
             Shape::Cushion => ([0.45, 0.45], 0.015),
             Shape::Tablecloth => ([1.5, 1.5], 0.02),
-            Shape::Seat => ([2.1, 2.0], 0.03),
+            Shape::Seat => ([1.3, 1.6], 0.03),
             Shape::Skirt => ([1.2, 0.6], 0.02),
             Shape::Trousers => ([1.0, 0.95], 0.02),
             Shape::Sweater => ([1.05, 0.62], 0.02),

@@ -48,6 +48,7 @@ pub(super) fn setup(size: [f64; 2], spacing: f64) -> Setup {
             contact: 0.4 * spacing,
             contact_exclude: 3.0 * spacing,
             friction: 0.7,
+            symmetric_stretch: true,
             ..Params::default()
         },
     }

@@ -30,6 +30,18 @@ pub struct Params {
     pub substeps: u32,
     /// Gauss-Seidel sweeps of the stretch constraints per substep.
     pub iterations: u32,
+    /// The stretch sweeps of a substep alternate forward and backward through the edges
+    /// (symmetric Gauss-Seidel; with an even `iterations`) instead of all running forward.
+    ///
+    /// A forward sweep is, about a solution, a product of projections in a fixed order: a
+    /// non-symmetric map, whose complex eigenvalues, with the velocity taken from the
+    /// positions, can keep a taut free span of cloth ringing at a few tens of hertz without
+    /// decay (the seat's throw spanned from the sofa's back to its seat, with its ends held by
+    /// friction). A forward sweep followed by the backward one is that product's transpose
+    /// times itself: symmetric, its eigenvalues real in [0, 1], which the velocity update only
+    /// damps. Only the seat sweeps this way: the other shapes settle with forward sweeps and
+    /// meet their acceptance as committed, and do not all with alternating ones (docs/cloth.md).
+    pub symmetric_stretch: bool,
     /// Velocity damping (1/s).
     pub damping: f64,
     /// Bending compliance (m/N; 0 is rigid).
@@ -79,6 +91,7 @@ impl Default for Params {
             frame: 1.0 / 60.0,
             substeps: 16,
             iterations: 4,
+            symmetric_stretch: false,
             damping: 2.0,
             bend_compliance: 2e-4,
             thickness: 0.003,
@@ -268,9 +281,15 @@ pub fn settle(s: &Setup) -> Result<Settled, String> {
             for pin in &s.pins {
                 p[pin.particle as usize] = pin.from.lerp(pin.to, gather);
             }
-            for _ in 0..prm.iterations {
-                for e in &s.piece.edges {
-                    distance(&mut p, &w, e.a, e.b, e.rest, 0.0);
+            for k in 0..prm.iterations {
+                if prm.symmetric_stretch && k % 2 == 1 {
+                    for e in s.piece.edges.iter().rev() {
+                        distance(&mut p, &w, e.a, e.b, e.rest, 0.0);
+                    }
+                } else {
+                    for e in &s.piece.edges {
+                        distance(&mut p, &w, e.a, e.b, e.rest, 0.0);
+                    }
                 }
             }
             for b in &s.piece.bends {
