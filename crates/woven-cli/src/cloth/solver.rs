@@ -530,6 +530,62 @@ mod tests {
         }
     }
 
+    /// A 21 x 21 sheet (3 cm spacing) held along two opposite edges 0.95 of its length apart,
+    /// starting flat: a hammock.
+    fn hammock(symmetric_stretch: bool) -> Setup {
+        let (n, sp) = (21, 0.03);
+        let piece = grid(n, n, sp, sp, false);
+        let len = (n - 1) as f64 * sp;
+        let start: Vec<DVec3> = piece
+            .uvs
+            .iter()
+            .map(|uv| DVec3::new(uv.x, 0.95 * uv.y, 0.0))
+            .collect();
+        let pins = (0..n)
+            .flat_map(|i| [i, (n - 1) * n + i])
+            .map(|k| Pin {
+                particle: k as u32,
+                from: start[k],
+                to: start[k],
+            })
+            .collect();
+        assert!((start[n * n - 1].y - 0.95 * len).abs() < 1e-12);
+        Setup {
+            piece,
+            start,
+            pins,
+            tethers: Vec::new(),
+            support: Support::default(),
+            volume: None,
+            params: Params {
+                max_time: 10.0,
+                symmetric_stretch,
+                ..Params::default()
+            },
+        }
+    }
+
+    #[test]
+    fn a_hammock_settles_with_symmetric_sweeps_and_rings_with_forward_ones() {
+        // Symmetric sweeps: it sags between the held edges and comes to rest, edges at rest
+        // length.
+        let s = hammock(true);
+        let out = settle(&s).unwrap();
+        let middle = out.positions[10 * 21 + 10];
+        assert!(middle.z < -0.05, "{middle}");
+        for e in &s.piece.edges {
+            let l = (out.positions[e.a as usize] - out.positions[e.b as usize]).length();
+            assert!(
+                (l / e.rest - 1.0).abs() < 0.03,
+                "strain {}",
+                l / e.rest - 1.0
+            );
+        }
+        // Forward sweeps only: the same sheet is still vibrating after 10 s.
+        let err = settle(&hammock(false)).unwrap_err();
+        assert!(err.contains("did not settle"), "{err}");
+    }
+
     #[test]
     fn tethers_follow_the_shortest_path_over_the_edges() {
         let piece = grid(5, 4, 0.1, 0.2, false);
