@@ -1,5 +1,9 @@
 //! A sofa-like seat: a throw `size = [w, h]` dropped over a two-seat sofa frame (seat, back
-//! and arms, rounded boxes standing on the floor) covers it like a loose slipcover.
+//! and arms, rounded boxes standing on the floor). At the default 1.3 x 1.6 m it lies over the
+//! seat and the back between the arms and hangs a little over the seat's front, so that the
+//! arms and most of the upholstery show. Its stretch sweeps alternate in direction
+//! ([`Params::symmetric_stretch`]): the span from the back's top down to the seat, held at
+//! both ends by friction, never comes to rest under forward sweeps alone.
 //!
 //! Layout: z up, the sofa faces -y, centred on the z axis, on the floor z = 0; the throw starts
 //! horizontal above it, u along x, v along y; faces up (out of the sofa).
