@@ -30,6 +30,18 @@ pub struct Params {
     pub substeps: u32,
     /// Gauss-Seidel sweeps of the stretch constraints per substep.
     pub iterations: u32,
+    /// The stretch sweeps of a substep alternate forward and backward through the edges
+    /// (symmetric Gauss-Seidel; with an even `iterations`) instead of all running forward.
+    ///
+    /// A forward sweep is, about a solution, a product of projections in a fixed order: a
+    /// non-symmetric map, whose complex eigenvalues, with the velocity taken from the
+    /// positions, can keep a taut free span of cloth ringing at a few tens of hertz without
+    /// decay (the seat's throw spanned from the sofa's back to its seat, with its ends held by
+    /// friction). A forward sweep followed by the backward one is that product's transpose
+    /// times itself: symmetric, its eigenvalues real in [0, 1], which the velocity update only
+    /// damps. Only the seat sweeps this way: the other shapes settle with forward sweeps and
+    /// meet their acceptance as committed, and do not all with alternating ones (docs/cloth.md).
+    pub symmetric_stretch: bool,
     /// Velocity damping (1/s).
     pub damping: f64,
     /// Bending compliance (m/N; 0 is rigid).
@@ -89,6 +101,7 @@ impl Default for Params {
             frame: 1.0 / 60.0,
             substeps: 16,
             iterations: 4,
+            symmetric_stretch: false,
             damping: 2.0,
             bend_compliance: 2e-4,
             thickness: 0.003,
@@ -287,9 +300,15 @@ pub fn settle(s: &Setup) -> Result<Settled, String> {
                     p[pin.particle as usize] = pin.from.lerp(pin.to, gather);
                 }
             }
-            for _ in 0..prm.iterations {
-                for e in &s.piece.edges {
-                    distance(&mut p, &w, e.a, e.b, e.rest, 0.0);
+            for k in 0..prm.iterations {
+                if prm.symmetric_stretch && k % 2 == 1 {
+                    for e in s.piece.edges.iter().rev() {
+                        distance(&mut p, &w, e.a, e.b, e.rest, 0.0);
+                    }
+                } else {
+                    for e in &s.piece.edges {
+                        distance(&mut p, &w, e.a, e.b, e.rest, 0.0);
+                    }
                 }
             }
             for b in &s.piece.bends {
@@ -536,6 +555,62 @@ mod tests {
                 l / e.rest - 1.0
             );
         }
+    }
+
+    /// A 21 x 21 sheet (3 cm spacing) held along two opposite edges 0.95 of its length apart,
+    /// starting flat: a hammock.
+    fn hammock(symmetric_stretch: bool) -> Setup {
+        let (n, sp) = (21, 0.03);
+        let piece = grid(n, n, sp, sp, false);
+        let len = (n - 1) as f64 * sp;
+        let start: Vec<DVec3> = piece
+            .uvs
+            .iter()
+            .map(|uv| DVec3::new(uv.x, 0.95 * uv.y, 0.0))
+            .collect();
+        let pins = (0..n)
+            .flat_map(|i| [i, (n - 1) * n + i])
+            .map(|k| Pin {
+                particle: k as u32,
+                from: start[k],
+                to: start[k],
+            })
+            .collect();
+        assert!((start[n * n - 1].y - 0.95 * len).abs() < 1e-12);
+        Setup {
+            piece,
+            start,
+            pins,
+            tethers: Vec::new(),
+            support: Support::default(),
+            volume: None,
+            params: Params {
+                max_time: 10.0,
+                symmetric_stretch,
+                ..Params::default()
+            },
+        }
+    }
+
+    #[test]
+    fn a_hammock_settles_with_symmetric_sweeps_and_rings_with_forward_ones() {
+        // Symmetric sweeps: it sags between the held edges and comes to rest, edges at rest
+        // length.
+        let s = hammock(true);
+        let out = settle(&s).unwrap();
+        let middle = out.positions[10 * 21 + 10];
+        assert!(middle.z < -0.05, "{middle}");
+        for e in &s.piece.edges {
+            let l = (out.positions[e.a as usize] - out.positions[e.b as usize]).length();
+            assert!(
+                (l / e.rest - 1.0).abs() < 0.03,
+                "strain {}",
+                l / e.rest - 1.0
+            );
+        }
+        // Forward sweeps only: the same sheet is still vibrating after 10 s.
+        let err = settle(&hammock(false)).unwrap_err();
+        assert!(err.contains("did not settle"), "{err}");
     }
 
     #[test]
