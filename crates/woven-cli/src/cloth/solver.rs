@@ -7,7 +7,8 @@
 //! along a yarn, compliant), pins (moved along a path, then held), tethers (a particle stays
 //! within its rest distance of a pinned particle: long-range attachments that keep a hanging
 //! cloth from stretching), an optional enclosed volume (an inflated cushion), cloth-cloth
-//! contact and the support (with friction).
+//! contact and the support (with friction). A garment cut flat can be dressed: the support
+//! grows from a fraction of its size while pins hold the garment, then the pins let go.
 //!
 //! Settle criterion: after the pins have reached their places, the cloth is settled when the
 //! fastest particle moves slower than [`Params::settle_speed`] over each of
@@ -381,11 +382,13 @@ const RELAX_STRETCH_SWEEPS: usize = 16;
 /// a millimetre where the cloth wraps a tight edge).
 const FINAL_STRETCH_SWEEPS: usize = 64;
 
-/// The settled state projected onto its constraints without dynamics: `relax_rounds` times a Gauss-Seidel sweep of the cloth-cloth contacts and of the support (no friction:
-/// nothing moves along it), then [`RELAX_STRETCH_SWEEPS`] sweeps of the stretch constraints;
-/// then [`FINAL_STRETCH_SWEEPS`] sweeps of stretch alone. This removes the strain that a few projections
-/// per substep leave under load, as an inextensible fabric would; the support may then be
-/// entered by a fraction of a millimetre (the acceptance bounds it by the cloth's thickness).
+/// The settled state projected onto its constraints without dynamics: `relax_rounds` times a
+/// Gauss-Seidel sweep of the cloth-cloth contacts and of the support (no friction: nothing
+/// moves along it), then [`RELAX_STRETCH_SWEEPS`] sweeps of the stretch constraints; then
+/// [`FINAL_STRETCH_SWEEPS`] sweeps of stretch alone. This removes the strain that a few
+/// projections per substep leave under load, as an inextensible fabric would; the support may
+/// then be entered by a fraction of a millimetre (the acceptance bounds it by the cloth's
+/// thickness).
 fn relax(x: &mut [DVec3], w: &[f64], s: &Setup, pairs: &[(u32, u32)], offset: f64) {
     let still = x.to_vec();
     for _ in 0..s.params.relax_rounds {
