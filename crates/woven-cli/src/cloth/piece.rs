@@ -95,8 +95,9 @@ pub struct Chart {
     /// The cells kept, `cells[j * quads + i]` for the cell from node `(i, j)` to `(i + 1, j +
     /// 1)`, `quads` = `cols` around a tube, `cols - 1` across a sheet; `None` keeps them all.
     pub cells: Option<Vec<bool>>,
-    /// The UV of each node row by row (m), for a sheet (not a tube) not evenly spaced; `None`
-    /// puts node `(i, j)` at `uv_origin + (i du, j dv)`.
+    /// The UV of each node row by row (m), for a panel not evenly spaced (around a tube the
+    /// seam column's second copy is one circumference `cols du` on); `None` puts node `(i, j)`
+    /// at `uv_origin + (i du, j dv)`.
     pub uv: Option<Vec<DVec2>>,
 }
 
@@ -104,6 +105,10 @@ impl Chart {
     /// UV of node `(i, j)` (`i` up to `cols`, the seam column of a tube twice).
     fn node_uv(&self, i: usize, j: usize) -> DVec2 {
         match &self.uv {
+            // A tube's seam column again, one circumference on.
+            Some(uv) if i >= self.cols => {
+                uv[j * self.cols + i % self.cols] + DVec2::new(self.cols as f64 * self.du, 0.0)
+            }
             Some(uv) => uv[j * self.cols + i],
             None => self.uv_origin + DVec2::new(i as f64 * self.du, j as f64 * self.dv),
         }
@@ -313,6 +318,42 @@ mod tests {
         // 16 edges per sheet (6 along u, 6 along v, 4 diagonals), the shared column's 2 once.
         assert_eq!(sewn.edges.len(), 2 * 16 - 2);
         assert!(sewn.material[9].x > 50.0 && sewn.material[2].x < 1.0);
+        // An L of three cells cut from a 3 x 3 grid (the top right cell dropped), its top row
+        // drawn down by 0.05: 8 nodes, 6 triangles, 13 edges, the bends only along whole rows
+        // and columns, rest lengths from the UVs.
+        let uv: Vec<DVec2> = (0..9)
+            .map(|k| {
+                DVec2::new(
+                    (k % 3) as f64 * 0.1,
+                    (k / 3) as f64 * 0.1 - if k >= 6 { 0.05 } else { 0.0 },
+                )
+            })
+            .collect();
+        let l = Chart {
+            cols: 3,
+            rows: 3,
+            du: 0.1,
+            dv: 0.1,
+            wrap: false,
+            uv_origin: DVec2::ZERO,
+            particle: (0..9).collect(),
+            cells: Some(vec![true, true, true, false]),
+            uv: Some(uv),
+        };
+        let cut = assemble(9, &[l]);
+        assert_eq!(cut.uvs.len(), 8);
+        assert!(!cut.vertex_particle.contains(&8));
+        assert_eq!(cut.triangles.len(), 6);
+        assert_eq!(cut.edges.len(), 13);
+        assert_eq!(cut.bends.len(), 4);
+        let rest = |a: u32, b: u32| {
+            cut.edges
+                .iter()
+                .find(|e| (e.a, e.b) == (a, b))
+                .unwrap()
+                .rest
+        };
+        assert!((rest(3, 6) - 0.05).abs() < 1e-12 && (rest(6, 7) - 0.1).abs() < 1e-12);
         let flat = grid(4, 4, 0.1, 0.1, false);
         assert_eq!(flat.triangles.len(), 18);
         assert_eq!(flat.bends.len(), 2 * 4 * 2);
