@@ -10,7 +10,7 @@ use woven_core::{WovenMaterial, WovenParams};
 use woven_render::*;
 
 mod common;
-use common::{mean_and_se, ortho_down, settings, uniform_stream};
+use common::{make_white_lossless, mean_and_se, ortho_down, settings, uniform_stream};
 
 const SIZE: f32 = 2.0;
 const TILES: f32 = 8.0;
@@ -246,17 +246,7 @@ fn furnace_walk(
 
 /// Yarns of radius `radius` with every colour 1 and no absorption (a white furnace).
 fn white_lossless(radius: f32) -> WovenParams {
-    params(radius, |p| {
-        for f in [&mut p.warp, &mut p.weft] {
-            let a = &mut f.appearance;
-            a.spec_colour = Vec3::ONE;
-            a.trans_colour = Vec3::ONE;
-            a.body_reflection = Vec3::ONE;
-            a.body_transmission = Vec3::ONE;
-            a.sigma_spec_r = 0.0;
-            a.sigma_body_r = 0.0;
-        }
-    })
+    params(radius, make_white_lossless)
 }
 
 #[test]

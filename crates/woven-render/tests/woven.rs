@@ -11,7 +11,7 @@ use woven_core::{WovenMaterial, WovenParams};
 use woven_render::*;
 
 mod common;
-use common::{mean_and_se, ortho_down, settings, uniform_stream};
+use common::{make_white_lossless, mean_and_se, ortho_down, settings, uniform_stream};
 
 const SIZE: f32 = 2.0;
 const TILES: f32 = 8.0;
@@ -151,16 +151,10 @@ fn a_white_cloth_in_a_white_furnace_returns_at_most_one() {
     // be ≤ 1 and equal that albedo, estimated here independently with woven-core alone.
     let cloth = woven(0.45, |p| {
         p.shadowing = false;
+        make_white_lossless(p);
         for f in [&mut p.warp, &mut p.weft] {
-            let a = &mut f.appearance;
-            a.spec_colour = Vec3::ONE;
-            a.trans_colour = Vec3::ONE;
-            a.body_reflection = Vec3::ONE;
-            a.body_transmission = Vec3::ONE;
-            a.sigma_spec_r = 0.0;
-            a.sigma_body_r = 0.0;
-            a.ao_floor_ply = 1.0;
-            a.ao_floor_fibre = 1.0;
+            f.appearance.ao_floor_ply = 1.0;
+            f.appearance.ao_floor_fibre = 1.0;
         }
     });
     let eye = Vec3::new(0.0, -1.5, 2.0);

@@ -141,8 +141,8 @@ impl Chart {
     }
 
     /// Whether node `(i, j)` (`i` up to `cols`, the seam column of a tube twice) is a corner
-    /// of a kept cell.
-    fn node(&self, i: usize, j: usize) -> bool {
+    /// of a kept cell: part of the panel.
+    pub fn node(&self, i: usize, j: usize) -> bool {
         let (i, j) = (i as isize, j as isize);
         self.cell(i - 1, j - 1) || self.cell(i, j - 1) || self.cell(i - 1, j) || self.cell(i, j)
     }

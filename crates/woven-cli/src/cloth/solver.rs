@@ -267,6 +267,7 @@ pub fn settle(s: &Setup) -> Result<Settled, String> {
     let offset = 0.5 * prm.thickness;
     let mut t = 0.0;
     let mut calm = 0;
+    let mut released = false;
     let mut frame_start = x.clone();
     let start_volume = s
         .volume
@@ -293,8 +294,11 @@ pub fn settle(s: &Setup) -> Result<Settled, String> {
                 }
             }
             if prm.release_pins && t > prm.gather_time {
-                for pin in &s.pins {
-                    w[pin.particle as usize] = 1.0;
+                if !released {
+                    released = true;
+                    for pin in &s.pins {
+                        w[pin.particle as usize] = 1.0;
+                    }
                 }
             } else {
                 for pin in &s.pins {

@@ -88,8 +88,7 @@ pub(super) fn body() -> Support {
 }
 
 /// The T both panels are cut to, on a grid of `cols x rows` nodes (node column `centre` on
-/// x = 0): which cells they keep, which nodes they use and which of those are on a seam the two
-/// share.
+/// x = 0): which cells they keep and which nodes are on a seam the two share.
 struct Cut {
     cols: usize,
     rows: usize,
@@ -146,19 +145,6 @@ impl Cut {
             || (j == underarm && a >= self.body && a <= self.body + self.sleeve)
             || (j == self.rows - 1 && a >= self.neck && a <= self.body + self.sleeve)
     }
-
-    /// Whether node `(i, j)` is a corner of a kept cell.
-    fn node(&self, i: usize, j: usize) -> bool {
-        let ok = |ci: isize, cj: isize| {
-            ci >= 0
-                && cj >= 0
-                && (ci as usize) < self.cols - 1
-                && (cj as usize) < self.rows - 1
-                && self.cell(ci as usize, cj as usize)
-        };
-        let (i, j) = (i as isize, j as isize);
-        ok(i - 1, j - 1) || ok(i, j - 1) || ok(i - 1, j) || ok(i, j)
-    }
 }
 
 pub(super) fn setup(size: [f64; 2], spacing: f64) -> Setup {
@@ -179,13 +165,26 @@ pub(super) fn setup(size: [f64; 2], spacing: f64) -> Setup {
         band,
     };
     let cols = cut.cols;
+    // The T as a chart (particles and UVs given per panel below): its nodes are the panels'.
+    let shape = Chart {
+        cols,
+        rows,
+        du,
+        dv,
+        wrap: false,
+        uv_origin: DVec2::ZERO,
+        particle: Vec::new(),
+        cells: Some(cut.cells(false)),
+        uv: None,
+    };
+    let node = |i: usize, j: usize| shape.node(i, j);
     // Particles: the front's nodes, then the back's off the seams.
     let mut front = vec![u32::MAX; cols * rows];
     let mut back = vec![u32::MAX; cols * rows];
     let mut particles = 0u32;
     for j in 0..rows {
         for i in 0..cols {
-            if cut.node(i, j) {
+            if node(i, j) {
                 front[j * cols + i] = particles;
                 particles += 1;
             }
@@ -193,7 +192,7 @@ pub(super) fn setup(size: [f64; 2], spacing: f64) -> Setup {
     }
     for j in 0..rows {
         for i in 0..cols {
-            if cut.node(i, j) {
+            if node(i, j) {
                 back[j * cols + i] = if cut.seam(i, j) {
                     front[j * cols + i]
                 } else {
@@ -223,21 +222,15 @@ pub(super) fn setup(size: [f64; 2], spacing: f64) -> Setup {
         .map(|(j, i)| back[j * cols + i])
         .collect();
     let front_chart = Chart {
-        cols,
-        rows,
-        du,
-        dv,
-        wrap: false,
-        uv_origin: DVec2::ZERO,
         particle: front.clone(),
-        cells: Some(cut.cells(false)),
         uv: Some(front_uv),
+        ..shape.clone()
     };
     let back_chart = Chart {
         particle: mirrored,
         cells: Some(cut.cells(true)),
         uv: Some(back_uv),
-        ..front_chart.clone()
+        ..shape.clone()
     };
     let piece = assemble(particles as usize, &[front_chart, back_chart]);
 
@@ -245,7 +238,7 @@ pub(super) fn setup(size: [f64; 2], spacing: f64) -> Setup {
     let mut start = vec![DVec3::ZERO; particles as usize];
     for j in 0..rows {
         for i in 0..cols {
-            if !cut.node(i, j) {
+            if !node(i, j) {
                 continue;
             }
             let apart = if cut.seam(i, j) { 0.0 } else { START_APART };
@@ -257,7 +250,7 @@ pub(super) fn setup(size: [f64; 2], spacing: f64) -> Setup {
     }
     // Held at the top seams while the body grows.
     let pins = (0..cols)
-        .filter(|&i| cut.node(i, rows - 1) && cut.seam(i, rows - 1))
+        .filter(|&i| node(i, rows - 1) && cut.seam(i, rows - 1))
         .map(|i| {
             let k = front[(rows - 1) * cols + i];
             Pin {

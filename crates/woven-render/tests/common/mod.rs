@@ -132,3 +132,17 @@ pub fn disk_light_scene_with(
     b.set_camera(top_ortho(4.0));
     b.build().unwrap()
 }
+
+/// Both yarn families of `p` white and lossless: every colour 1, no absorption (a white
+/// furnace's cloth; the caller sets AO floors and shadowing as its test needs).
+pub fn make_white_lossless(p: &mut woven_core::WovenParams) {
+    for f in [&mut p.warp, &mut p.weft] {
+        let a = &mut f.appearance;
+        a.spec_colour = Vec3::ONE;
+        a.trans_colour = Vec3::ONE;
+        a.body_reflection = Vec3::ONE;
+        a.body_transmission = Vec3::ONE;
+        a.sigma_spec_r = 0.0;
+        a.sigma_body_r = 0.0;
+    }
+}
